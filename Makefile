@@ -1,0 +1,41 @@
+# fricomp: the two commands of the README are `make demo` and `make test`.
+# Both create a local virtual environment (.venv) and install the package into it,
+# which compiles the C core; nothing outside this directory is touched.
+
+PYTHON ?= python3
+VENV   := .venv
+PY     := $(VENV)/bin/python
+STAMP  := $(VENV)/.fricomp-installed
+CORE_SOURCES := $(wildcard csrc/fricomp/*.c csrc/fricomp/*.h) build_core.py setup.py pyproject.toml
+
+.PHONY: all install demo test ctest pytest bench clean
+
+all: test
+
+$(STAMP): $(CORE_SOURCES)
+	@test -x $(PY) || $(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install --quiet --upgrade pip
+	$(PY) -m pip install --quiet -e ".[test]"
+	@touch $@
+
+install: $(STAMP)
+
+## The main job: reproduce the paper's figures into out/paper/
+demo: install
+	$(VENV)/bin/fricomp run paper
+
+## Every test: the C core's own tests (double, float, ASan+UBSan) and the Python suite
+test: install ctest pytest
+
+ctest:
+	$(MAKE) -C tests/c all
+
+pytest: install
+	$(PY) -m pytest -q
+
+bench: install
+	$(PY) bench/run_all.py
+
+clean:
+	rm -rf build out src/fricomp/_core*.so src/*.egg-info
+	$(MAKE) -C tests/c clean

@@ -1,0 +1,42 @@
+"""cffi build script: compiles the C core (csrc/fricomp/*.c) into fricomp._core.
+
+The declarations given to cffi are the core's own public headers, run through
+the C preprocessor with FC_CDEF defined (which leaves out the system includes),
+so there is one source of truth and the compiler checks every struct layout.
+"""
+import glob
+import os
+import re
+import shlex
+import subprocess
+import sysconfig
+
+from cffi import FFI
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+CSRC = os.path.join(HERE, "csrc", "fricomp")
+
+
+def _preprocessed_header() -> str:
+    cc = shlex.split(os.environ.get("CC") or sysconfig.get_config_var("CC") or "cc")[:1]
+    out = subprocess.run(cc + ["-E", "-P", "-DFC_CDEF", os.path.join(CSRC, "fricomp.h")],
+                         check=True, capture_output=True, text=True).stdout
+    # integer capacities, so Python can size arrays from the same numbers
+    with open(os.path.join(CSRC, "fc_types.h")) as fh:
+        defines = re.findall(r"^#define (FC_[A-Z_]+) (\d+)\b", fh.read(), flags=re.M)
+    return out + "\n" + "\n".join(f"#define {k} {v}" for k, v in defines) + "\n"
+
+
+ffibuilder = FFI()
+ffibuilder.cdef(_preprocessed_header())
+ffibuilder.set_source(
+    "fricomp._core",
+    '#include "fricomp.h"',
+    sources=sorted(os.path.relpath(p, HERE) for p in glob.glob(os.path.join(CSRC, "*.c"))),
+    include_dirs=[os.path.relpath(CSRC, HERE)],
+    extra_compile_args=["-std=c99", "-O2"],
+    libraries=["m"],
+)
+
+if __name__ == "__main__":
+    ffibuilder.compile(verbose=True)

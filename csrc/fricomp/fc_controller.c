@@ -1,0 +1,267 @@
+#include "fc_controller.h"
+#include "fc_math.h"
+
+fc_controller_config_t fc_controller_default_config(void)
+{
+    fc_controller_config_t cfg;
+    cfg.kind = FC_CONTROLLER_PI;
+    cfg.period = FC_R(0.001);
+    cfg.pi = fc_pi_default_config();
+    cfg.dither = 0;
+    cfg.dither_seed = 1;
+    cfg.neurofuzzy.nfn = fc_nfn_default_config(3, 3, 2);
+    cfg.neurofuzzy.nni = fc_nni_default_config();
+    cfg.neurofuzzy.learn_nfn = 1;
+    cfg.neurofuzzy.learn_nni = 1;
+    cfg.neurofuzzy.jacobian_min = -INFINITY;
+    cfg.neurofuzzy.jacobian_max = INFINITY;
+    cfg.neurofuzzy.sign_deadband = 0;
+    cfg.neurofuzzy.error_from_plant = 0;
+    return cfg;
+}
+
+static fc_status_t fc_nfc_init(fc_nfc_t *n, const fc_nfc_config_t *cfg)
+{
+    fc_status_t st;
+    if (isnan(cfg->jacobian_min) || isnan(cfg->jacobian_max) || !FC_ISFINITE(cfg->sign_deadband))
+        return FC_ERR_NONFINITE;
+    if (cfg->jacobian_min > cfg->jacobian_max || cfg->sign_deadband < 0)
+        return FC_ERR_LIMIT;
+    st = fc_nfn_init(&n->nfn, &cfg->nfn);
+    if (st != FC_OK)
+        return st;
+    st = fc_nni_init(&n->nni, &cfg->nni);
+    if (st != FC_OK)
+        return st;
+    n->cfg = *cfg;
+    return FC_OK;
+}
+
+static void fc_nfc_restart(fc_nfc_t *n)
+{
+    n->history = 0;
+    n->torque_past[0] = n->torque_past[1] = 0;
+    n->velocity_past[0] = n->velocity_past[1] = 0;
+    n->nni_output = 0;
+    n->jacobian = 0;
+    n->trace.output = 0;
+}
+
+fc_status_t fc_controller_init(fc_controller_t *c, const fc_controller_config_t *cfg)
+{
+    fc_status_t st;
+    if (!c || !cfg)
+        return FC_ERR_NULL;
+    if (cfg->kind != FC_CONTROLLER_PI && cfg->kind != FC_CONTROLLER_NEUROFUZZY && cfg->kind != FC_CONTROLLER_ORACLE)
+        return FC_ERR_CONTROLLER;
+    if (!FC_ISFINITE(cfg->period) || !FC_ISFINITE(cfg->dither))
+        return FC_ERR_NONFINITE;
+    if (cfg->period <= 0)
+        return FC_ERR_PERIOD;
+    if (cfg->dither < 0)
+        return FC_ERR_LIMIT;
+    st = fc_pi_init(&c->pi, &cfg->pi);
+    if (st != FC_OK)
+        return st;
+    if (cfg->kind == FC_CONTROLLER_NEUROFUZZY) {
+        st = fc_nfc_init(&c->nfc, &cfg->neurofuzzy);
+        if (st != FC_OK)
+            return st;
+    }
+    c->cfg = *cfg;
+    fc_controller_reset(c);
+    return FC_OK;
+}
+
+void fc_controller_restart(fc_controller_t *c)
+{
+    fc_pi_reset(&c->pi);
+    fc_rng_seed(&c->dither_rng, c->cfg.dither_seed);
+    if (c->cfg.kind == FC_CONTROLLER_NEUROFUZZY)
+        fc_nfc_restart(&c->nfc);
+    c->t1 = c->t2 = c->torque = 0;
+}
+
+void fc_controller_reset(fc_controller_t *c)
+{
+    if (c->cfg.kind == FC_CONTROLLER_NEUROFUZZY) {
+        fc_nni_reset(&c->nfc.nni);
+        fc_nfn_reset(&c->nfc.nfn);
+    }
+    c->faults = FC_FAULT_NONE;
+    c->compensating = 1;
+    fc_controller_restart(c);
+}
+
+/* The neuro-fuzzy compensation for sample k: first learn from w(k) what T(k-1)
+ * did (NNI and NFN, eqs. 4-12, paired with the activations that produced T(k-1)),
+ * then evaluate the NFN for T2(k). Returns NaN if a parameter became non-finite. */
+static fc_real_t fc_nfc_compensate(fc_nfc_t *n, fc_real_t reference, fc_real_t measured, fc_real_t error,
+                                   fc_real_t integral)
+{
+    fc_real_t in[FC_NFN_INPUTS];
+    if (n->history >= 2) {
+        fc_real_t x[FC_NNI_INPUTS];
+        fc_real_t estimate, jac;
+        x[0] = n->torque_past[0];
+        x[1] = n->torque_past[1];
+        x[2] = n->velocity_past[0];
+        x[3] = n->velocity_past[1];
+        estimate = fc_nni_forward(&n->nni, x);
+        jac = fc_nni_jacobian(&n->nni);
+        if (n->cfg.learn_nni)
+            fc_nni_learn(&n->nni, measured, n->cfg.nni.rate);
+        if (n->cfg.learn_nfn) {
+            /* e_c(k) = w_d(k) - w-hat(k)   (eq. 9) */
+            fc_real_t ec = reference - (n->cfg.error_from_plant ? measured : estimate);
+            fc_nfn_learn(&n->nfn, &n->trace, ec * fc_clamp(jac, n->cfg.jacobian_min, n->cfg.jacobian_max));
+        }
+        n->nni_output = estimate;
+        n->jacobian = jac;
+        if (!fc_nni_is_finite(&n->nni) || !fc_nfn_is_finite(&n->nfn))
+            return NAN;
+    }
+    in[0] = error;
+    in[1] = integral;
+    in[2] = FC_FABS(measured) <= n->cfg.sign_deadband ? 0 : fc_sgn(measured);
+    return fc_nfn_forward(&n->nfn, in, &n->trace);
+}
+
+static void fc_nfc_record(fc_nfc_t *n, fc_real_t torque, fc_real_t measured)
+{
+    n->torque_past[1] = n->torque_past[0];
+    n->torque_past[0] = torque;
+    n->velocity_past[1] = n->velocity_past[0];
+    n->velocity_past[0] = measured;
+    if (n->history < 2)
+        ++n->history;
+}
+
+/* Oracle: the plant's true friction at its true state. At rest a stiction model's
+ * friction is set-valued; the oracle then adds the breakaway level in the
+ * direction the PI pushes, which is what exact cancellation means there. */
+static fc_real_t fc_oracle(const fc_plant_t *p, fc_real_t t1)
+{
+    const fc_friction_config_t *f = &p->cfg.friction;
+    if (fc_friction_has_stiction(f) && p->velocity == 0) {
+        int d = t1 > 0 ? 1 : (t1 < 0 ? -1 : 0);
+        return d == 0 ? 0 : (fc_real_t)d * fc_friction_breakaway(f, d);
+    }
+    return fc_plant_friction_now(p, t1);
+}
+
+fc_real_t fc_controller_step(fc_controller_t *c, fc_real_t reference, fc_real_t measured, const fc_plant_t *truth)
+{
+    fc_real_t e, integral, t1, t2 = 0, command, torque;
+    if (!FC_ISFINITE(reference) || !FC_ISFINITE(measured)) {
+        /* nothing sensible can be computed: command zero torque and say so */
+        c->faults |= FC_FAULT_NONFINITE_INPUT;
+        c->t1 = c->t2 = c->torque = 0;
+        return 0;
+    }
+    e = reference - measured;
+    integral = fc_pi_candidate(&c->pi, e, c->cfg.period);
+    t1 = fc_pi_output(&c->pi, e, integral);
+    if (c->compensating) {
+        if (c->cfg.kind == FC_CONTROLLER_NEUROFUZZY)
+            t2 = fc_nfc_compensate(&c->nfc, reference, measured, e, integral);
+        else if (c->cfg.kind == FC_CONTROLLER_ORACLE && truth)
+            t2 = fc_oracle(truth, t1);
+        if (!FC_ISFINITE(t2)) {
+            c->faults |= FC_FAULT_NONFINITE_STATE;
+            c->compensating = 0;
+            t2 = 0;
+        }
+    }
+    command = t1 + t2;
+    if (c->cfg.dither > 0)
+        command += c->cfg.dither * (2 * fc_rng_uniform(&c->dither_rng) - 1);
+    torque = fc_pi_saturate(&c->pi, command);
+    if (torque != command)
+        c->faults |= FC_FAULT_SATURATED;
+    fc_pi_commit(&c->pi, e, integral, command);
+    if (c->cfg.kind == FC_CONTROLLER_NEUROFUZZY)
+        fc_nfc_record(&c->nfc, torque, measured);
+    c->t1 = t1;
+    c->t2 = t2;
+    c->torque = torque;
+    return torque;
+}
+
+void fc_controller_set_learning(fc_controller_t *c, int32_t learn_nfn, int32_t learn_nni)
+{
+    c->nfc.cfg.learn_nfn = learn_nfn ? 1 : 0;
+    c->nfc.cfg.learn_nni = learn_nni ? 1 : 0;
+}
+
+uint32_t fc_controller_faults(const fc_controller_t *c) { return c->faults; }
+
+void fc_controller_clear_faults(fc_controller_t *c) { c->faults = FC_FAULT_NONE; }
+
+fc_status_t fc_controller_get_params(const fc_controller_t *c, fc_nfc_params_t *p)
+{
+    int32_t i, j;
+    if (!c || !p)
+        return FC_ERR_NULL;
+    if (c->cfg.kind != FC_CONTROLLER_NEUROFUZZY)
+        return FC_ERR_CONTROLLER;
+    p->hidden = c->nfc.nni.cfg.hidden;
+    p->use_bias = c->nfc.nni.cfg.use_bias;
+    for (i = 0; i < FC_NNI_MAX_HIDDEN; ++i) {
+        for (j = 0; j < FC_NNI_INPUTS; ++j)
+            p->nni_v[i][j] = c->nfc.nni.v[i][j];
+        p->nni_b[i] = c->nfc.nni.b[i];
+        p->nni_w[i] = c->nfc.nni.w[i];
+    }
+    p->nni_bo = c->nfc.nni.bo;
+    for (i = 0; i < FC_NFN_INPUTS; ++i) {
+        p->terms[i] = c->nfc.nfn.cfg.terms[i];
+        for (j = 0; j < FC_NFN_MAX_TERMS; ++j) {
+            p->centre[i][j] = c->nfc.nfn.centre[i][j];
+            p->width[i][j] = c->nfc.nfn.width[i][j];
+        }
+    }
+    for (j = 0; j < FC_NFN_MAX_RULES; ++j)
+        p->weight[j] = c->nfc.nfn.weight[j];
+    return FC_OK;
+}
+
+fc_status_t fc_controller_set_params(fc_controller_t *c, const fc_nfc_params_t *p)
+{
+    fc_nni_t nni;
+    fc_nfn_t nfn;
+    int32_t i, j;
+    if (!c || !p)
+        return FC_ERR_NULL;
+    if (c->cfg.kind != FC_CONTROLLER_NEUROFUZZY)
+        return FC_ERR_CONTROLLER;
+    if (p->hidden != c->nfc.nni.cfg.hidden || p->use_bias != c->nfc.nni.cfg.use_bias)
+        return FC_ERR_PARAMS;
+    for (i = 0; i < FC_NFN_INPUTS; ++i)
+        if (p->terms[i] != c->nfc.nfn.cfg.terms[i])
+            return FC_ERR_PARAMS;
+    /* build into copies, so a rejected file leaves the controller untouched */
+    nni = c->nfc.nni;
+    nfn = c->nfc.nfn;
+    for (i = 0; i < p->hidden; ++i) {
+        for (j = 0; j < FC_NNI_INPUTS; ++j)
+            nni.v[i][j] = p->nni_v[i][j];
+        nni.b[i] = p->use_bias ? p->nni_b[i] : 0;
+        nni.w[i] = p->nni_w[i];
+    }
+    nni.bo = p->use_bias ? p->nni_bo : 0;
+    for (i = 0; i < FC_NFN_INPUTS; ++i)
+        for (j = 0; j < p->terms[i]; ++j) {
+            if (!(p->width[i][j] >= nfn.cfg.width_floor))
+                return FC_ERR_PARAMS;
+            nfn.centre[i][j] = p->centre[i][j];
+            nfn.width[i][j] = p->width[i][j];
+        }
+    for (j = 0; j < nfn.rules; ++j)
+        nfn.weight[j] = p->weight[j];
+    if (!fc_nni_is_finite(&nni) || !fc_nfn_is_finite(&nfn))
+        return FC_ERR_PARAMS;
+    c->nfc.nni = nni;
+    c->nfc.nfn = nfn;
+    return FC_OK;
+}

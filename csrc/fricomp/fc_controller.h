@@ -1,0 +1,128 @@
+/**
+ * @file fc_controller.h
+ * @brief Velocity controllers: the PI of eq. (7) plus a friction compensator.
+ *
+ * Every kind is @f$T = \mathrm{sat}(T_1 + T_2 + d)@f$ with the same PI part T1
+ * (the paper's fairness rule), a compensation torque T2 that depends on the kind,
+ * and an optional seeded dither d (identification excitation). The controller
+ * owns saturation, anti-windup, fault flags and the non-finite fallback: if T2 or
+ * any learned parameter becomes NaN/Inf the compensator is switched off for good
+ * (sticky FC_FAULT_NONFINITE_STATE) and the PI output is used, so the returned
+ * torque is always finite.
+ */
+#ifndef FC_CONTROLLER_H
+#define FC_CONTROLLER_H
+
+#include "fc_pi.h"
+#include "fc_nni.h"
+#include "fc_nfn.h"
+#include "fc_plant.h"
+
+typedef enum {
+    FC_CONTROLLER_PI = 0,          /**< T2 = 0 */
+    FC_CONTROLLER_NEUROFUZZY = 1,  /**< T2 from the NFN trained through the NNI (the paper) */
+    FC_CONTROLLER_ORACLE = 2       /**< T2 = the simulator's true friction (upper bound) */
+} fc_controller_kind_t;
+
+/** Neuro-fuzzy compensator settings (NFN, NNI and the indirect learning). */
+typedef struct {
+    fc_nfn_config_t nfn;
+    fc_nni_config_t nni;
+    int32_t learn_nfn;            /**< 1 = NFN learns online */
+    int32_t learn_nni;            /**< 1 = NNI learns online (series-parallel) */
+    fc_real_t jacobian_min;       /**< lower clamp of dw-hat/dT in the NFN update [(rad/s)/(N·m)]; -INFINITY = none (paper) */
+    fc_real_t jacobian_max;       /**< upper clamp; INFINITY = none (paper) */
+    fc_real_t sign_deadband;      /**< sgn(w) = 0 while |w| <= this [rad/s], >= 0; 0 = paper */
+    int32_t error_from_plant;     /**< 0: e_c = w_d - w-hat (paper eq. 9); 1: e_c = w_d - w */
+} fc_nfc_config_t;
+
+typedef struct {
+    fc_controller_kind_t kind;
+    fc_real_t period;             /**< control period Ts [s], > 0 */
+    fc_pi_config_t pi;
+    fc_real_t dither;             /**< amplitude of uniform dither in +-dither [N·m], >= 0 */
+    uint32_t dither_seed;
+    fc_nfc_config_t neurofuzzy;   /**< used by FC_CONTROLLER_NEUROFUZZY */
+} fc_controller_config_t;
+
+/** Neuro-fuzzy compensator state. */
+typedef struct {
+    fc_nfc_config_t cfg;
+    fc_nni_t nni;
+    fc_nfn_t nfn;
+    fc_nfn_trace_t trace;         /**< activations that produced the last torque */
+    int32_t history;              /**< samples of (T, w) history available, 0..2 */
+    fc_real_t torque_past[2];     /**< T(k-1), T(k-2) applied [N·m] */
+    fc_real_t velocity_past[2];   /**< w(k-1), w(k-2) measured [rad/s] */
+    fc_real_t nni_output;         /**< w-hat(k) [rad/s] */
+    fc_real_t jacobian;           /**< dw-hat(k)/dT(k-1) of the NNI [(rad/s)/(N·m)] */
+} fc_nfc_t;
+
+typedef struct {
+    fc_controller_config_t cfg;
+    fc_pi_t pi;
+    fc_rng_t dither_rng;
+    fc_nfc_t nfc;
+    uint32_t faults;              /**< sticky FC_FAULT_* bits */
+    int32_t compensating;         /**< 0 once a non-finite state switched T2 off */
+    fc_real_t t1;                 /**< last PI part [N·m] */
+    fc_real_t t2;                 /**< last compensation [N·m] */
+    fc_real_t torque;             /**< last command [N·m] */
+} fc_controller_t;
+
+/** Learned parameters of the neuro-fuzzy compensator, for save/load and deployment. */
+typedef struct {
+    int32_t hidden;
+    int32_t use_bias;
+    fc_real_t nni_v[FC_NNI_MAX_HIDDEN][FC_NNI_INPUTS];
+    fc_real_t nni_b[FC_NNI_MAX_HIDDEN];
+    fc_real_t nni_w[FC_NNI_MAX_HIDDEN];
+    fc_real_t nni_bo;
+    int32_t terms[FC_NFN_INPUTS];
+    fc_real_t centre[FC_NFN_INPUTS][FC_NFN_MAX_TERMS];
+    fc_real_t width[FC_NFN_INPUTS][FC_NFN_MAX_TERMS];
+    fc_real_t weight[FC_NFN_MAX_RULES];
+} fc_nfc_params_t;
+
+/** PI with the paper's gains at 1 kHz; neuro-fuzzy settings at the project preset. */
+fc_controller_config_t fc_controller_default_config(void);
+
+/**
+ * Validates and copies `cfg` and initialises every part.
+ * @return FC_OK, FC_ERR_NULL, FC_ERR_NONFINITE, FC_ERR_PERIOD, FC_ERR_CONTROLLER,
+ *         FC_ERR_LIMIT, FC_ERR_GAIN, FC_ERR_SIZE or FC_ERR_RATE.
+ */
+fc_status_t fc_controller_init(fc_controller_t *c, const fc_controller_config_t *cfg);
+
+/** Everything back to the configuration, learned parameters included; faults cleared. */
+void fc_controller_reset(fc_controller_t *c);
+
+/** A new run with the learned parameters kept: integrator, histories and dither restart. */
+void fc_controller_restart(fc_controller_t *c);
+
+/**
+ * One control period.
+ * @param reference  w_d(k) [rad/s]
+ * @param measured   measured w(k) [rad/s]
+ * @param truth      the simulated plant, needed by FC_CONTROLLER_ORACLE only (NULL otherwise)
+ * @return the torque command T(k) [N·m], always finite and within the limit
+ */
+fc_real_t fc_controller_step(fc_controller_t *c, fc_real_t reference, fc_real_t measured,
+                             const fc_plant_t *truth);
+
+/** Switches online learning on or off (freeze/unfreeze) without touching the parameters. */
+void fc_controller_set_learning(fc_controller_t *c, int32_t learn_nfn, int32_t learn_nni);
+
+uint32_t fc_controller_faults(const fc_controller_t *c);
+/** Clears the fault bits; a compensator switched off by a non-finite state stays off until reset. */
+void fc_controller_clear_faults(fc_controller_t *c);
+
+/** Copies the learned parameters out. @return FC_OK, FC_ERR_NULL or FC_ERR_CONTROLLER (not neuro-fuzzy). */
+fc_status_t fc_controller_get_params(const fc_controller_t *c, fc_nfc_params_t *params);
+/**
+ * Loads learned parameters (sizes must match the configuration, every value
+ * finite, widths above the floor). @return FC_OK, FC_ERR_NULL, FC_ERR_CONTROLLER or FC_ERR_PARAMS.
+ */
+fc_status_t fc_controller_set_params(fc_controller_t *c, const fc_nfc_params_t *params);
+
+#endif

@@ -1,0 +1,194 @@
+#include "fc_nfn.h"
+#include "fc_math.h"
+
+fc_nfn_config_t fc_nfn_default_config(int32_t terms0, int32_t terms1, int32_t terms2)
+{
+    fc_nfn_config_t cfg;
+    int32_t i, j, t[FC_NFN_INPUTS];
+    t[0] = terms0;
+    t[1] = terms1;
+    t[2] = terms2;
+    for (i = 0; i < FC_NFN_INPUTS; ++i) {
+        cfg.terms[i] = t[i];
+        cfg.input_scale[i] = 1;
+        for (j = 0; j < FC_NFN_MAX_TERMS; ++j) {
+            if (t[i] > 1) {
+                /* evenly on [-1, 1]; width = spacing, so neighbours cross at exp(-1/4) */
+                fc_real_t spacing = FC_R(2.0) / (fc_real_t)(t[i] - 1);
+                cfg.centre[i][j] = -1 + spacing * (fc_real_t)j;
+                cfg.width[i][j] = spacing;
+            } else {
+                cfg.centre[i][j] = 0;
+                cfg.width[i][j] = 1;
+            }
+        }
+    }
+    for (j = 0; j < FC_NFN_MAX_RULES; ++j)
+        cfg.weight[j] = 0;
+    cfg.output_scale = 1;
+    cfg.rate_weight = FC_R(0.015);
+    cfg.rate_centre = FC_R(0.01);
+    cfg.rate_width = FC_R(0.012);
+    cfg.width_floor = FC_R(0.05);
+    cfg.weight_limit = 100;
+    cfg.centre_limit = 3;
+    return cfg;
+}
+
+fc_status_t fc_nfn_init(fc_nfn_t *nfn, const fc_nfn_config_t *cfg)
+{
+    int32_t i, j, rules = 1;
+    if (!nfn || !cfg)
+        return FC_ERR_NULL;
+    for (i = 0; i < FC_NFN_INPUTS; ++i) {
+        if (cfg->terms[i] < 1 || cfg->terms[i] > FC_NFN_MAX_TERMS)
+            return FC_ERR_SIZE;
+        rules *= cfg->terms[i];
+    }
+    if (!FC_ISFINITE(cfg->output_scale) || !FC_ISFINITE(cfg->rate_weight) || !FC_ISFINITE(cfg->rate_centre) ||
+        !FC_ISFINITE(cfg->rate_width) || !FC_ISFINITE(cfg->width_floor) || !FC_ISFINITE(cfg->weight_limit) ||
+        !FC_ISFINITE(cfg->centre_limit))
+        return FC_ERR_NONFINITE;
+    for (i = 0; i < FC_NFN_INPUTS; ++i) {
+        if (!FC_ISFINITE(cfg->input_scale[i]))
+            return FC_ERR_NONFINITE;
+        if (cfg->input_scale[i] <= 0)
+            return FC_ERR_LIMIT;
+        for (j = 0; j < cfg->terms[i]; ++j) {
+            if (!FC_ISFINITE(cfg->centre[i][j]) || !FC_ISFINITE(cfg->width[i][j]))
+                return FC_ERR_NONFINITE;
+            if (cfg->width[i][j] < cfg->width_floor || FC_FABS(cfg->centre[i][j]) > cfg->centre_limit)
+                return FC_ERR_LIMIT;
+        }
+    }
+    for (j = 0; j < rules; ++j) {
+        if (!FC_ISFINITE(cfg->weight[j]))
+            return FC_ERR_NONFINITE;
+        if (FC_FABS(cfg->weight[j]) > cfg->weight_limit)
+            return FC_ERR_LIMIT;
+    }
+    if (cfg->rate_weight < 0 || cfg->rate_centre < 0 || cfg->rate_width < 0)
+        return FC_ERR_RATE;
+    if (cfg->output_scale <= 0 || cfg->width_floor <= 0 || cfg->weight_limit <= 0 || cfg->centre_limit <= 0)
+        return FC_ERR_LIMIT;
+    nfn->cfg = *cfg;
+    nfn->rules = rules;
+    fc_nfn_reset(nfn);
+    return FC_OK;
+}
+
+void fc_nfn_reset(fc_nfn_t *nfn)
+{
+    int32_t i, j;
+    for (i = 0; i < FC_NFN_INPUTS; ++i)
+        for (j = 0; j < FC_NFN_MAX_TERMS; ++j) {
+            nfn->centre[i][j] = nfn->cfg.centre[i][j];
+            nfn->width[i][j] = nfn->cfg.width[i][j];
+        }
+    for (j = 0; j < FC_NFN_MAX_RULES; ++j)
+        nfn->weight[j] = j < nfn->rules ? nfn->cfg.weight[j] : 0;
+}
+
+fc_real_t fc_nfn_forward(const fc_nfn_t *nfn, const fc_real_t inputs[FC_NFN_INPUTS], fc_nfn_trace_t *tr)
+{
+    const int32_t n0 = nfn->cfg.terms[0], n1 = nfn->cfg.terms[1], n2 = nfn->cfg.terms[2];
+    int32_t i, j, j0, j1, j2, k = 0;
+    fc_real_t sum = 0;
+    for (i = 0; i < FC_NFN_INPUTS; ++i) {
+        tr->x[i] = inputs[i] / nfn->cfg.input_scale[i];
+        for (j = 0; j < nfn->cfg.terms[i]; ++j) {
+            /* mu_ij = exp(-(x_i - m_ij)^2 / sigma_ij^2) */
+            fc_real_t d = (tr->x[i] - nfn->centre[i][j]) / nfn->width[i][j];
+            tr->mu[i][j] = FC_EXP(-d * d);
+        }
+    }
+    /* phi_k = prod_i mu_{i, j_i(k)},  T2 = s_o sum_k w_k phi_k   (eq. 8, w_jk = 1) */
+    for (j2 = 0; j2 < n2; ++j2)
+        for (j1 = 0; j1 < n1; ++j1) {
+            fc_real_t p12 = tr->mu[2][j2] * tr->mu[1][j1];
+            for (j0 = 0; j0 < n0; ++j0, ++k) {
+                tr->phi[k] = p12 * tr->mu[0][j0];
+                sum += nfn->weight[k] * tr->phi[k];
+            }
+        }
+    tr->output = nfn->cfg.output_scale * sum;
+    return tr->output;
+}
+
+/* A_ij = sum over the rules that use term j of input i of w_k phi_k */
+static void fc_nfn_rule_sums(const fc_nfn_t *nfn, const fc_nfn_trace_t *tr,
+                             fc_real_t a[FC_NFN_INPUTS][FC_NFN_MAX_TERMS])
+{
+    const int32_t n0 = nfn->cfg.terms[0], n1 = nfn->cfg.terms[1], n2 = nfn->cfg.terms[2];
+    int32_t i, j, j0, j1, j2, k = 0;
+    for (i = 0; i < FC_NFN_INPUTS; ++i)
+        for (j = 0; j < FC_NFN_MAX_TERMS; ++j)
+            a[i][j] = 0;
+    for (j2 = 0; j2 < n2; ++j2)
+        for (j1 = 0; j1 < n1; ++j1)
+            for (j0 = 0; j0 < n0; ++j0, ++k) {
+                fc_real_t wp = nfn->weight[k] * tr->phi[k];
+                a[0][j0] += wp;
+                a[1][j1] += wp;
+                a[2][j2] += wp;
+            }
+}
+
+void fc_nfn_gradient(const fc_nfn_t *nfn, const fc_nfn_trace_t *tr, fc_real_t d_weight[FC_NFN_MAX_RULES],
+                     fc_real_t d_centre[FC_NFN_INPUTS][FC_NFN_MAX_TERMS],
+                     fc_real_t d_width[FC_NFN_INPUTS][FC_NFN_MAX_TERMS])
+{
+    fc_real_t a[FC_NFN_INPUTS][FC_NFN_MAX_TERMS];
+    const fc_real_t so = nfn->cfg.output_scale;
+    int32_t i, j, k;
+    fc_nfn_rule_sums(nfn, tr, a);
+    for (k = 0; k < FC_NFN_MAX_RULES; ++k)
+        d_weight[k] = k < nfn->rules ? so * tr->phi[k] : 0;
+    for (i = 0; i < FC_NFN_INPUTS; ++i)
+        for (j = 0; j < FC_NFN_MAX_TERMS; ++j) {
+            if (j < nfn->cfg.terms[i]) {
+                fc_real_t s = nfn->width[i][j], d = tr->x[i] - nfn->centre[i][j];
+                /* dT2/dm = s_o A 2 (x - m) / s^2 ;  dT2/dsigma = s_o A 2 (x - m)^2 / s^3 */
+                d_centre[i][j] = so * a[i][j] * 2 * d / (s * s);
+                d_width[i][j] = so * a[i][j] * 2 * d * d / (s * s * s);
+            } else {
+                d_centre[i][j] = 0;
+                d_width[i][j] = 0;
+            }
+        }
+}
+
+void fc_nfn_learn(fc_nfn_t *nfn, const fc_nfn_trace_t *tr, fc_real_t g)
+{
+    fc_real_t a[FC_NFN_INPUTS][FC_NFN_MAX_TERMS];
+    const fc_nfn_config_t *c = &nfn->cfg;
+    const fc_real_t so = c->output_scale;
+    const fc_real_t gm = c->rate_centre * g * so * 2, gs = c->rate_width * g * so * 2, gw = c->rate_weight * g * so;
+    int32_t i, j, k;
+    if (c->rate_centre > 0 || c->rate_width > 0) {
+        /* the centre and width gradients use the weights that produced the torque */
+        fc_nfn_rule_sums(nfn, tr, a);
+        for (i = 0; i < FC_NFN_INPUTS; ++i)
+            for (j = 0; j < c->terms[i]; ++j) {
+                fc_real_t s = nfn->width[i][j], d = tr->x[i] - nfn->centre[i][j];
+                fc_real_t q = a[i][j] * d / (s * s);
+                nfn->centre[i][j] = fc_clamp(nfn->centre[i][j] + gm * q, -c->centre_limit, c->centre_limit);
+                s += gs * q * d / s;
+                nfn->width[i][j] = s > c->width_floor ? s : c->width_floor;
+            }
+    }
+    for (k = 0; k < nfn->rules; ++k)
+        nfn->weight[k] = fc_clamp(nfn->weight[k] + gw * tr->phi[k], -c->weight_limit, c->weight_limit);
+}
+
+int fc_nfn_is_finite(const fc_nfn_t *nfn)
+{
+    fc_real_t sum = 0;
+    int32_t i, j, k;
+    for (i = 0; i < FC_NFN_INPUTS; ++i)
+        for (j = 0; j < nfn->cfg.terms[i]; ++j)
+            sum += nfn->centre[i][j] + nfn->width[i][j];
+    for (k = 0; k < nfn->rules; ++k)
+        sum += nfn->weight[k];
+    return FC_ISFINITE(sum) ? 1 : 0;
+}

@@ -1,0 +1,119 @@
+#include "fc_nni.h"
+#include "fc_math.h"
+
+fc_nni_config_t fc_nni_default_config(void)
+{
+    fc_nni_config_t cfg;
+    cfg.hidden = 5;
+    cfg.rate = FC_R(0.015);
+    cfg.use_bias = 0;
+    cfg.torque_scale = 1;
+    cfg.velocity_scale = 1;
+    cfg.init_range = FC_R(0.5);
+    cfg.seed = 1;
+    return cfg;
+}
+
+fc_status_t fc_nni_init(fc_nni_t *nni, const fc_nni_config_t *cfg)
+{
+    if (!nni || !cfg)
+        return FC_ERR_NULL;
+    if (!FC_ISFINITE(cfg->rate) || !FC_ISFINITE(cfg->torque_scale) || !FC_ISFINITE(cfg->velocity_scale) ||
+        !FC_ISFINITE(cfg->init_range))
+        return FC_ERR_NONFINITE;
+    if (cfg->hidden < 1 || cfg->hidden > FC_NNI_MAX_HIDDEN)
+        return FC_ERR_SIZE;
+    if (cfg->rate < 0)
+        return FC_ERR_RATE;
+    if (cfg->torque_scale <= 0 || cfg->velocity_scale <= 0 || cfg->init_range < 0)
+        return FC_ERR_LIMIT;
+    nni->cfg = *cfg;
+    fc_nni_reset(nni);
+    return FC_OK;
+}
+
+void fc_nni_reset(fc_nni_t *nni)
+{
+    fc_rng_t rng;
+    int32_t m, l;
+    fc_rng_seed(&rng, nni->cfg.seed);
+    for (m = 0; m < FC_NNI_MAX_HIDDEN; ++m) {
+        for (l = 0; l < FC_NNI_INPUTS; ++l)
+            nni->v[m][l] = 0;
+        nni->w[m] = 0;
+        nni->b[m] = 0;
+        nni->h[m] = 0;
+    }
+    for (m = 0; m < nni->cfg.hidden; ++m) {
+        for (l = 0; l < FC_NNI_INPUTS; ++l)
+            nni->v[m][l] = nni->cfg.init_range * (2 * fc_rng_uniform(&rng) - 1);
+        nni->w[m] = nni->cfg.init_range * (2 * fc_rng_uniform(&rng) - 1);
+    }
+    nni->bo = 0;
+    for (l = 0; l < FC_NNI_INPUTS; ++l)
+        nni->x[l] = 0;
+    nni->output = 0;
+}
+
+fc_real_t fc_nni_forward(fc_nni_t *nni, const fc_real_t inputs[FC_NNI_INPUTS])
+{
+    fc_real_t y = nni->bo;
+    fc_real_t st = FC_R(1.0) / nni->cfg.torque_scale, sw = FC_R(1.0) / nni->cfg.velocity_scale;
+    int32_t m;
+    nni->x[0] = inputs[0] * st;
+    nni->x[1] = inputs[1] * st;
+    nni->x[2] = inputs[2] * sw;
+    nni->x[3] = inputs[3] * sw;
+    for (m = 0; m < nni->cfg.hidden; ++m) {
+        /* h_m = tanh(sum_l v_lm x_l + b_m)   (eq. 3) */
+        fc_real_t net = nni->b[m] + nni->v[m][0] * nni->x[0] + nni->v[m][1] * nni->x[1] +
+                        nni->v[m][2] * nni->x[2] + nni->v[m][3] * nni->x[3];
+        nni->h[m] = FC_TANH(net);
+        y += nni->w[m] * nni->h[m];
+    }
+    nni->output = y * nni->cfg.velocity_scale;
+    return nni->output;
+}
+
+fc_real_t fc_nni_jacobian(const fc_nni_t *nni)
+{
+    /* d w-hat / d T(k-1) = (s_w / s_T) sum_m w_m (1 - h_m^2) v_1m */
+    fc_real_t j = 0;
+    int32_t m;
+    for (m = 0; m < nni->cfg.hidden; ++m)
+        j += nni->w[m] * (FC_R(1.0) - nni->h[m] * nni->h[m]) * nni->v[m][0];
+    return j * nni->cfg.velocity_scale / nni->cfg.torque_scale;
+}
+
+void fc_nni_learn(fc_nni_t *nni, fc_real_t target, fc_real_t rate)
+{
+    /* error in scaled units: e~ = (w(k) - w-hat(k)) / s_w   (eq. 4) */
+    fc_real_t e = (target - nni->output) / nni->cfg.velocity_scale;
+    fc_real_t g = rate * e;
+    int32_t m, l;
+    for (m = 0; m < nni->cfg.hidden; ++m) {
+        /* eq. (6), corrected: v_lm += eta e x_l (1 - h_m^2) w_m, with the w_m before its own update */
+        fc_real_t delta = g * nni->w[m] * (FC_R(1.0) - nni->h[m] * nni->h[m]);
+        for (l = 0; l < FC_NNI_INPUTS; ++l)
+            nni->v[m][l] += delta * nni->x[l];
+        if (nni->cfg.use_bias)
+            nni->b[m] += delta;
+        /* eq. (5): w_m += eta e h_m */
+        nni->w[m] += g * nni->h[m];
+    }
+    if (nni->cfg.use_bias)
+        nni->bo += g;
+}
+
+int fc_nni_is_finite(const fc_nni_t *nni)
+{
+    int32_t m, l;
+    fc_real_t sum = nni->bo;
+    /* a sum of products is non-finite iff some term is (or overflows): one test instead of 31 */
+    for (m = 0; m < nni->cfg.hidden; ++m) {
+        sum += nni->w[m] + nni->b[m];
+        for (l = 0; l < FC_NNI_INPUTS; ++l)
+            sum += nni->v[m][l];
+    }
+    return FC_ISFINITE(sum) ? 1 : 0;
+}

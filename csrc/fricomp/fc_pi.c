@@ -1,0 +1,56 @@
+#include "fc_pi.h"
+#include "fc_math.h"
+
+fc_pi_config_t fc_pi_default_config(void)
+{
+    fc_pi_config_t cfg;
+    cfg.kp = 4;
+    cfg.ki = 2;
+    cfg.output_limit = 10;
+    cfg.anti_windup = 1;
+    return cfg;
+}
+
+fc_status_t fc_pi_init(fc_pi_t *pi, const fc_pi_config_t *cfg)
+{
+    if (!pi || !cfg)
+        return FC_ERR_NULL;
+    if (!FC_ISFINITE(cfg->kp) || !FC_ISFINITE(cfg->ki) || FC_ISNAN_OR_NEG_INF(cfg->output_limit))
+        return FC_ERR_NONFINITE;
+    if (cfg->kp < 0 || cfg->ki < 0)
+        return FC_ERR_GAIN;
+    if (!(cfg->output_limit > 0))
+        return FC_ERR_LIMIT;
+    pi->cfg = *cfg;
+    fc_pi_reset(pi);
+    return FC_OK;
+}
+
+void fc_pi_reset(fc_pi_t *pi) { pi->integral = 0; }
+
+fc_real_t fc_pi_candidate(const fc_pi_t *pi, fc_real_t error, fc_real_t period)
+{
+    /* I(k) = I(k-1) + Ts e(k)   (backward Euler) */
+    return pi->integral + period * error;
+}
+
+fc_real_t fc_pi_output(const fc_pi_t *pi, fc_real_t error, fc_real_t integral)
+{
+    /* T1 = Kp e + Ki I */
+    return pi->cfg.kp * error + pi->cfg.ki * integral;
+}
+
+void fc_pi_commit(fc_pi_t *pi, fc_real_t error, fc_real_t candidate, fc_real_t command)
+{
+    int saturated = command > pi->cfg.output_limit || command < -pi->cfg.output_limit;
+    if (pi->cfg.anti_windup && saturated && error * command > 0)
+        return;
+    pi->integral = candidate;
+}
+
+fc_real_t fc_pi_saturate(const fc_pi_t *pi, fc_real_t command)
+{
+    if (!FC_ISFINITE(command))
+        return 0;
+    return fc_clamp(command, -pi->cfg.output_limit, pi->cfg.output_limit);
+}

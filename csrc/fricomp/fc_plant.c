@@ -1,0 +1,196 @@
+#include "fc_plant.h"
+#include "fc_math.h"
+
+/* Bisection iterations when locating a zero crossing of w inside one RK4 step:
+ * enough to reach the precision of fc_real_t from any step size. */
+#ifdef FC_USE_FLOAT
+#define FC_CROSSING_ITERATIONS 30
+#else
+#define FC_CROSSING_ITERATIONS 60
+#endif
+/* A sub-step can contain at most a stop, a breakaway and one more stop;
+ * this bounds the loop against pathological parameter sets. */
+#define FC_MAX_EVENTS_PER_SUBSTEP 8
+
+typedef struct {
+    fc_real_t position, velocity, bristle;
+} fc_plant_state_t;
+
+fc_plant_config_t fc_plant_default_config(void)
+{
+    fc_plant_config_t cfg;
+    cfg.inertia = FC_R(0.0143);
+    cfg.damping = FC_R(0.9385);
+    cfg.torque_limit = 10;
+    cfg.substeps = 10;
+    cfg.initial_velocity = 0;
+    cfg.friction = fc_friction_default_config();
+    return cfg;
+}
+
+fc_status_t fc_plant_init(fc_plant_t *plant, const fc_plant_config_t *cfg)
+{
+    if (!plant || !cfg)
+        return FC_ERR_NULL;
+    if (!FC_ISFINITE(cfg->inertia) || !FC_ISFINITE(cfg->damping) || !FC_ISFINITE(cfg->initial_velocity) ||
+        FC_ISNAN_OR_NEG_INF(cfg->torque_limit))
+        return FC_ERR_NONFINITE;
+    if (cfg->inertia <= 0)
+        return FC_ERR_INERTIA;
+    if (cfg->damping < 0)
+        return FC_ERR_DAMPING;
+    if (!(cfg->torque_limit > 0))
+        return FC_ERR_LIMIT;
+    if (cfg->substeps < 1 || cfg->substeps > FC_MAX_SUBSTEPS)
+        return FC_ERR_SUBSTEPS;
+    {
+        fc_status_t st = fc_friction_validate(&cfg->friction);
+        if (st != FC_OK)
+            return st;
+    }
+    plant->cfg = *cfg;
+    fc_plant_reset(plant);
+    return FC_OK;
+}
+
+void fc_plant_reset(fc_plant_t *plant)
+{
+    plant->velocity = plant->cfg.initial_velocity;
+    plant->position = 0;
+    plant->bristle = 0;
+    plant->stuck = fc_friction_has_stiction(&plant->cfg.friction) && plant->velocity == 0;
+    plant->friction_torque = 0;
+    plant->applied_torque = 0;
+}
+
+/* Derivatives of (theta, w, z). For stiction models the kinetic branch of
+ * `direction` is used, so the flow is smooth up to and through w = 0 and the
+ * crossing can be located on it. */
+static void fc_plant_rate(const fc_plant_t *p, const fc_plant_state_t *s, fc_real_t u, int direction,
+                          fc_plant_state_t *ds)
+{
+    const fc_friction_config_t *f = &p->cfg.friction;
+    fc_real_t tf;
+    ds->position = s->velocity;
+    ds->bristle = 0;
+    if (fc_friction_is_dynamic(f)) {
+        ds->bristle = fc_friction_state_rate(f, s->bristle, s->velocity);
+        tf = fc_friction_dynamic(f, s->bristle, s->velocity);
+    } else if (f->model == FC_FRICTION_NONE) {
+        tf = 0;
+    } else {
+        tf = fc_friction_kinetic(f, s->velocity, direction);
+    }
+    /* J dw/dt = -B w + T - T_d - T_f   (eq. 1) */
+    ds->velocity = (u - p->cfg.damping * s->velocity - tf) / p->cfg.inertia;
+}
+
+static void fc_rk4(const fc_plant_t *p, const fc_plant_state_t *s, fc_real_t u, int direction, fc_real_t h,
+                   fc_plant_state_t *out)
+{
+    fc_plant_state_t k1, k2, k3, k4, t;
+    fc_real_t hh = h * FC_R(0.5);
+    fc_plant_rate(p, s, u, direction, &k1);
+    t.position = s->position + hh * k1.position;
+    t.velocity = s->velocity + hh * k1.velocity;
+    t.bristle = s->bristle + hh * k1.bristle;
+    fc_plant_rate(p, &t, u, direction, &k2);
+    t.position = s->position + hh * k2.position;
+    t.velocity = s->velocity + hh * k2.velocity;
+    t.bristle = s->bristle + hh * k2.bristle;
+    fc_plant_rate(p, &t, u, direction, &k3);
+    t.position = s->position + h * k3.position;
+    t.velocity = s->velocity + h * k3.velocity;
+    t.bristle = s->bristle + h * k3.bristle;
+    fc_plant_rate(p, &t, u, direction, &k4);
+    /* x+ = x + h/6 (k1 + 2 k2 + 2 k3 + k4) */
+    out->position = s->position + h / 6 * (k1.position + 2 * k2.position + 2 * k3.position + k4.position);
+    out->velocity = s->velocity + h / 6 * (k1.velocity + 2 * k2.velocity + 2 * k3.velocity + k4.velocity);
+    out->bristle = s->bristle + h / 6 * (k1.bristle + 2 * k2.bristle + 2 * k3.bristle + k4.bristle);
+}
+
+/* One sub-step of length h for a stiction model: stick/slip decided exactly at w = 0. */
+static void fc_substep_stiction(fc_plant_t *p, fc_plant_state_t *s, fc_real_t u, fc_real_t h)
+{
+    const fc_friction_config_t *f = &p->cfg.friction;
+    fc_real_t remaining = h;
+    int events;
+    for (events = 0; events < FC_MAX_EVENTS_PER_SUBSTEP && remaining > 0; ++events) {
+        int direction;
+        fc_plant_state_t next;
+        if (p->stuck) {
+            /* At rest static friction balances u up to the breakaway level of each side. */
+            if (u <= fc_friction_breakaway(f, 1) && u >= -fc_friction_breakaway(f, -1)) {
+                p->friction_torque = u;
+                return;
+            }
+            p->stuck = 0;
+            s->velocity = 0;
+            direction = u > 0 ? 1 : -1;
+        } else {
+            direction = s->velocity > 0 ? 1 : -1;
+        }
+        fc_rk4(p, s, u, direction, remaining, &next);
+        if (next.velocity * (fc_real_t)direction > 0) {
+            *s = next;
+            p->friction_torque = fc_friction_kinetic(f, s->velocity, direction);
+            return;
+        }
+        /* w reaches 0 inside the step: bisect for the crossing time on the RK4 flow. */
+        {
+            fc_real_t lo = 0, hi = remaining;
+            int i;
+            for (i = 0; i < FC_CROSSING_ITERATIONS; ++i) {
+                fc_real_t mid = FC_R(0.5) * (lo + hi);
+                fc_rk4(p, s, u, direction, mid, &next);
+                if (next.velocity * (fc_real_t)direction > 0)
+                    lo = mid;
+                else
+                    hi = mid;
+            }
+            fc_rk4(p, s, u, direction, hi, &next);
+            s->position = next.position;
+            s->velocity = 0;
+            remaining -= hi;
+            p->stuck = 1;
+            p->friction_torque = fc_clamp(u, -fc_friction_breakaway(f, -1), fc_friction_breakaway(f, 1));
+        }
+    }
+}
+
+fc_real_t fc_plant_step(fc_plant_t *plant, fc_real_t torque, fc_real_t load, fc_real_t dt)
+{
+    const fc_friction_config_t *f = &plant->cfg.friction;
+    fc_real_t applied = FC_ISFINITE(torque) ? fc_clamp(torque, -plant->cfg.torque_limit, plant->cfg.torque_limit) : 0;
+    fc_real_t u = applied - (FC_ISFINITE(load) ? load : 0);
+    fc_real_t h = dt / (fc_real_t)plant->cfg.substeps;
+    fc_plant_state_t s;
+    int32_t i;
+    s.position = plant->position;
+    s.velocity = plant->velocity;
+    s.bristle = plant->bristle;
+    if (fc_friction_has_stiction(f)) {
+        for (i = 0; i < plant->cfg.substeps; ++i)
+            fc_substep_stiction(plant, &s, u, h);
+    } else {
+        for (i = 0; i < plant->cfg.substeps; ++i)
+            fc_rk4(plant, &s, u, 1, h, &s);
+        plant->friction_torque = fc_friction_is_dynamic(f) ? fc_friction_dynamic(f, s.bristle, s.velocity)
+                                                           : fc_friction_kinetic(f, s.velocity, 1);
+    }
+    plant->position = s.position;
+    plant->velocity = s.velocity;
+    plant->bristle = s.bristle;
+    plant->applied_torque = applied;
+    return applied;
+}
+
+fc_real_t fc_plant_friction_now(const fc_plant_t *plant, fc_real_t net_torque)
+{
+    const fc_friction_config_t *f = &plant->cfg.friction;
+    if (fc_friction_is_dynamic(f))
+        return fc_friction_dynamic(f, plant->bristle, plant->velocity);
+    if (fc_friction_has_stiction(f) && (plant->stuck || plant->velocity == 0))
+        return fc_clamp(net_torque, -fc_friction_breakaway(f, -1), fc_friction_breakaway(f, 1));
+    return fc_friction_kinetic(f, plant->velocity, plant->velocity < 0 ? -1 : 1);
+}

@@ -1,0 +1,51 @@
+#include "fc_sensor.h"
+#include "fc_math.h"
+
+fc_sensor_config_t fc_sensor_default_config(void)
+{
+    fc_sensor_config_t cfg;
+    cfg.kind = FC_SENSOR_IDEAL;
+    cfg.counts_per_rev = 4096;
+    cfg.noise_std = 0;
+    cfg.seed = 1;
+    return cfg;
+}
+
+static int64_t fc_encoder_count(const fc_sensor_t *s, fc_real_t position)
+{
+    return (int64_t)FC_FLOOR(position * s->cfg.counts_per_rev / FC_TWO_PI);
+}
+
+fc_status_t fc_sensor_init(fc_sensor_t *sensor, const fc_sensor_config_t *cfg, fc_real_t position)
+{
+    if (!sensor || !cfg)
+        return FC_ERR_NULL;
+    if (!FC_ISFINITE(cfg->counts_per_rev) || !FC_ISFINITE(cfg->noise_std))
+        return FC_ERR_NONFINITE;
+    if ((cfg->kind != FC_SENSOR_IDEAL && cfg->kind != FC_SENSOR_ENCODER) || cfg->counts_per_rev < 1 ||
+        cfg->noise_std < 0)
+        return FC_ERR_SENSOR;
+    sensor->cfg = *cfg;
+    fc_sensor_reset(sensor, position);
+    return FC_OK;
+}
+
+void fc_sensor_reset(fc_sensor_t *sensor, fc_real_t position)
+{
+    fc_rng_seed(&sensor->rng, sensor->cfg.seed);
+    sensor->last_count = fc_encoder_count(sensor, position);
+}
+
+fc_real_t fc_sensor_measure(fc_sensor_t *sensor, fc_real_t position, fc_real_t velocity, fc_real_t period)
+{
+    fc_real_t w = velocity;
+    if (sensor->cfg.kind == FC_SENSOR_ENCODER) {
+        int64_t count = fc_encoder_count(sensor, position);
+        /* backward difference of the quantised angle over one period */
+        w = (fc_real_t)(count - sensor->last_count) * FC_TWO_PI / (sensor->cfg.counts_per_rev * period);
+        sensor->last_count = count;
+    }
+    if (sensor->cfg.noise_std > 0)
+        w += sensor->cfg.noise_std * fc_rng_normal(&sensor->rng);
+    return w;
+}

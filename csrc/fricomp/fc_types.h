@@ -1,0 +1,72 @@
+/**
+ * @file fc_types.h
+ * @brief Precision switch, status codes and compile-time sizes shared by the
+ *        whole fricomp core.
+ *
+ * The core uses no heap, no I/O and no clock; every array lives inside a struct
+ * and its size is fixed here, so a firmware build knows its RAM at link time.
+ * Build with `-DFC_USE_FLOAT` to make every real number a `float` (for an MCU
+ * with a single-precision FPU); the default is `double`.
+ */
+#ifndef FC_TYPES_H
+#define FC_TYPES_H
+
+#ifndef FC_CDEF
+#include <stddef.h>
+#include <stdint.h>
+#endif
+
+#ifdef FC_USE_FLOAT
+typedef float fc_real_t;
+#else
+typedef double fc_real_t;
+#endif
+
+/** Status codes returned by every init/setter (CMSIS style: OK = 0, errors < 0). */
+typedef enum {
+    FC_OK = 0,
+    FC_ERR_NULL = -1,          /**< a required pointer is NULL */
+    FC_ERR_NONFINITE = -2,     /**< a configuration value is NaN or infinite */
+    FC_ERR_PERIOD = -3,        /**< control period <= 0 */
+    FC_ERR_INERTIA = -4,       /**< J <= 0 */
+    FC_ERR_DAMPING = -5,       /**< B < 0 */
+    FC_ERR_SUBSTEPS = -6,      /**< sub-step count outside [1, FC_MAX_SUBSTEPS] */
+    FC_ERR_FRICTION_MODEL = -7,/**< unknown friction model */
+    FC_ERR_FRICTION_PARAM = -8,/**< friction parameter out of range */
+    FC_ERR_TABLE = -9,         /**< friction table: size or ordering invalid */
+    FC_ERR_SENSOR = -10,       /**< sensor configuration invalid */
+    FC_ERR_LIMIT = -11,        /**< a limit (torque, weight, sigma floor) <= 0 */
+    FC_ERR_GAIN = -12,         /**< a controller gain negative */
+    FC_ERR_CONTROLLER = -13,   /**< unknown controller kind */
+    FC_ERR_SIZE = -14,         /**< a network size outside the compiled maximum */
+    FC_ERR_RATE = -15,         /**< a learning rate negative */
+    FC_ERR_PARAMS = -16        /**< imported parameters invalid (shape or non-finite) */
+} fc_status_t;
+
+/** Sticky fault flags of a controller (bit mask, read with a getter). */
+enum {
+    FC_FAULT_NONE = 0,
+    FC_FAULT_NONFINITE_INPUT = 1,   /**< reference or measurement was NaN/Inf */
+    FC_FAULT_NONFINITE_STATE = 2,   /**< a learned parameter became NaN/Inf: learning stopped, PI output used */
+    FC_FAULT_SATURATED = 4          /**< the torque command hit the limit at least once */
+};
+
+/* ---- compile-time capacities (raise them here for bigger networks) ---- */
+#define FC_MAX_SUBSTEPS 1000      /**< plant integration sub-steps per control period */
+#define FC_TABLE_MAX 32           /**< points of a tabulated friction curve */
+#define FC_NNI_INPUTS 4           /**< [T(k-1), T(k-2), w(k-1), w(k-2)] */
+#define FC_NNI_MAX_HIDDEN 16      /**< hidden units of the identifier */
+#define FC_NFN_INPUTS 3           /**< [e, integral of e, sgn(w)] */
+#define FC_NFN_MAX_TERMS 5        /**< membership terms per input */
+#define FC_NFN_MAX_RULES 125      /**< FC_NFN_MAX_TERMS ^ FC_NFN_INPUTS */
+
+/** Returns 1 when x is neither NaN nor infinite (C99 isfinite without <math.h> in headers). */
+int fc_is_finite(fc_real_t x);
+
+/** Returns the status code's name, e.g. "FC_ERR_INERTIA". */
+const char *fc_status_name(fc_status_t status);
+
+/** sizeof(fc_real_t): 4 in a float build, 8 in a double build. */
+int fc_real_size(void);
+
+#endif /* FC_TYPES_H */

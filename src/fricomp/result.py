@@ -1,0 +1,117 @@
+"""The result of a simulation run: signal arrays, metrics, plots and CSV export."""
+from __future__ import annotations
+
+import csv
+import os
+import tempfile
+
+import numpy as np
+
+from fricomp import metrics as _metrics
+
+__all__ = ["Result"]
+
+
+class Result:
+    """Signals of one run, sample k at ``t[k]``.
+
+    Attributes
+    ----------
+    t : ndarray
+        Time [s].
+    reference : ndarray
+        w_d [rad/s] (closed loop), or the commanded torque (open loop, ``open_loop`` True).
+    velocity, measured, position, torque, t1, t2, friction, nni_output, jacobian : ndarray
+        See ``fc_sim_outputs_t`` in ``csrc/fricomp/fc_sim.h``.
+    true_jacobian : ndarray or None
+        The plant's dw(k+1)/dT(k), when requested.
+    faults : ndarray of uint32
+        Controller fault bits after each sample.
+    """
+
+    def __init__(self, t, drive, load, faults, arrays, controller="", open_loop=False):
+        self.t = t
+        self.reference = drive
+        self.load = load if load is not None else np.zeros_like(t)
+        self.faults = faults
+        self.controller = controller
+        self.open_loop = open_loop
+        self.true_jacobian = None
+        for k, v in arrays.items():
+            setattr(self, k, v)
+
+    @property
+    def period(self) -> float:
+        return float(self.t[1] - self.t[0]) if self.t.size > 1 else 0.0
+
+    @property
+    def error(self):
+        """e = w_d - w [rad/s] (true velocity)."""
+        return self.reference - self.velocity
+
+    def window(self, start: float | None = None, stop: float | None = None) -> "Result":
+        """The samples with start <= t < stop, as a new Result (arrays are views)."""
+        lo = 0 if start is None else int(np.searchsorted(self.t, start - 1e-12))
+        hi = self.t.size if stop is None else int(np.searchsorted(self.t, stop - 1e-12))
+        sl = slice(lo, hi)
+        arrays = {k: getattr(self, k)[sl] for k in
+                  ("velocity", "measured", "position", "torque", "t1", "t2", "friction", "nni_output", "jacobian")}
+        r = Result(self.t[sl], self.reference[sl], self.load[sl], self.faults[sl], arrays, self.controller,
+                   self.open_loop)
+        r.true_jacobian = None if self.true_jacobian is None else self.true_jacobian[sl]
+        return r
+
+    def metrics(self, kind: str = "tracking", **kw) -> dict:
+        """Metrics of this run (definitions in :mod:`fricomp.metrics`).
+
+        Parameters
+        ----------
+        kind : {"tracking", "step", "sine"}
+            ``tracking``: RMS, max, IAE, ISE. ``step`` adds the step metrics, ``sine``
+            the stuck time per zero crossing.
+        """
+        m = _metrics.tracking(self.reference, self.velocity, self.period)
+        if kind == "step":
+            m.update(_metrics.step_response(self.t, self.reference, self.velocity, **kw))
+        elif kind == "sine":
+            st = _metrics.stuck_times(self.t, self.reference, self.velocity, **kw)
+            m["stuck_time_per_crossing"] = float(np.mean(st)) if st else 0.0
+            m["stuck_times"] = st
+        elif kind != "tracking":
+            raise ValueError(f"kind: unknown metric set {kind!r} (tracking, step, sine)")
+        m["faults"] = int(self.faults[-1]) if self.faults.size else 0
+        return m
+
+    def columns(self) -> dict:
+        cols = {"t": self.t, "reference": self.reference, "velocity": self.velocity, "measured": self.measured,
+                "torque": self.torque, "t1": self.t1, "t2": self.t2, "friction": self.friction,
+                "load": self.load}
+        if self.controller == "neurofuzzy":
+            cols["nni_output"] = self.nni_output
+            cols["jacobian"] = self.jacobian
+        if self.true_jacobian is not None:
+            cols["true_jacobian"] = self.true_jacobian
+        return cols
+
+    def to_csv(self, path, columns=None) -> None:
+        """Write the signals as CSV (header row, full float precision), atomically."""
+        cols = self.columns()
+        names = list(cols) if columns is None else list(columns)
+        data = np.column_stack([cols[n] for n in names])
+        directory = os.path.dirname(os.path.abspath(path))
+        fd, tmp = tempfile.mkstemp(dir=directory, suffix=".tmp")
+        try:
+            with os.fdopen(fd, "w", newline="") as fh:
+                w = csv.writer(fh)
+                w.writerow(names)
+                w.writerows(data.tolist())
+            os.replace(tmp, path)
+        except BaseException:
+            os.unlink(tmp)
+            raise
+
+    def plot(self, ax=None, label: str | None = None, reference: bool = True):
+        """Velocity against time (and the reference) on a matplotlib axis; returns the axis."""
+        from fricomp import plots
+
+        return plots.plot_response(self, ax=ax, label=label, reference=reference)

@@ -1,0 +1,588 @@
+"""Plant, sensor and controller configurations, and the closed-loop simulation.
+
+The objects here are plain frozen dataclasses; ``Simulation`` copies them into the
+C core's structs (``fc_sim_config_t``), lets the core validate them, and runs
+whole trajectories in C (``fc_sim_run``): no per-sample Python.
+
+Examples
+--------
+>>> import fricomp as fc
+>>> sim = fc.Simulation(fc.Plant(friction=fc.friction.Stribeck()), fc.PIController())
+>>> res = sim.run(fc.reference.step(duration=2.0, period=sim.period, amplitude=1.0))
+>>> 0.7 < res.velocity[-1] < 1.0
+True
+"""
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass, field
+from typing import ClassVar, Optional, Sequence
+
+import numpy as np
+
+from fricomp._c import CoreError, check, ffi, lib
+from fricomp.friction import Friction, NoFriction
+
+__all__ = [
+    "Plant", "Sensor", "PI", "NNI", "NFN", "Controller", "PIController", "NeuroFuzzyController",
+    "OracleController", "Simulation", "ControllerRuntime", "CoreError",
+]
+
+INF = float("inf")
+
+
+@dataclass(frozen=True)
+class Plant:
+    """DC motor of eq. (1), J dw/dt = -B w + T - T_f - T_d; paper values from eq. (13).
+
+    Parameters
+    ----------
+    inertia : float, default 0.0143
+        J [kg·m²], > 0.
+    damping : float, default 0.9385
+        B [N·m·s/rad], >= 0.
+    torque_limit : float, default 10
+        Actuator saturation [N·m], > 0 (``inf`` for none).
+    substeps : int, default 10
+        RK4 sub-steps per control period.
+    initial_velocity : float, default 0
+        w(0) [rad/s].
+    friction : Friction, default NoFriction()
+        The friction model (see :mod:`fricomp.friction`).
+    """
+
+    inertia: float = 0.0143
+    damping: float = 0.9385
+    torque_limit: float = 10.0
+    substeps: int = 10
+    initial_velocity: float = 0.0
+    friction: Friction = field(default_factory=NoFriction)
+
+    def fill(self, cfg) -> None:
+        cfg.inertia = self.inertia
+        cfg.damping = self.damping
+        cfg.torque_limit = self.torque_limit
+        cfg.substeps = int(self.substeps)
+        cfg.initial_velocity = self.initial_velocity
+        cfg.friction = lib.fc_friction_default_config()
+        self.friction.fill(cfg.friction)
+
+    def transfer_function(self):
+        """The linear part 1/(J s + B) as a python-control ``TransferFunction`` (torque -> velocity).
+
+        Examples
+        --------
+        >>> import fricomp as fc
+        >>> G = fc.Plant().transfer_function()
+        >>> round(float(G.dcgain()), 4)
+        1.0655
+        """
+        import control
+
+        return control.tf([1.0], [self.inertia, self.damping])
+
+    def state_space(self):
+        """The linear part as a python-control ``StateSpace`` (state w, input T, output w)."""
+        import control
+
+        return control.ss([[-self.damping / self.inertia]], [[1.0 / self.inertia]], [[1.0]], [[0.0]])
+
+    def discrete(self, period: float):
+        """Zero-order-hold discretisation at ``period`` [s] (python-control ``TransferFunction``)."""
+        return self.transfer_function().sample(period, method="zoh")
+
+
+@dataclass(frozen=True)
+class Sensor:
+    """Velocity measurement.
+
+    Parameters
+    ----------
+    kind : {"ideal", "encoder"}, default "ideal"
+        ``encoder`` differentiates the quantised position over the control period.
+    counts_per_rev : float, default 4096
+        Encoder counts per revolution (after quadrature).
+    noise_std : float, default 0
+        Standard deviation of additive Gaussian velocity noise [rad/s].
+    seed : int, default 1
+        Noise seed.
+    """
+
+    kind: str = "ideal"
+    counts_per_rev: float = 4096.0
+    noise_std: float = 0.0
+    seed: int = 1
+
+    KINDS: ClassVar[dict] = {"ideal": lib.FC_SENSOR_IDEAL, "encoder": lib.FC_SENSOR_ENCODER}
+
+    def fill(self, cfg) -> None:
+        cfg.kind = self.KINDS.get(self.kind, 99)
+        cfg.counts_per_rev = self.counts_per_rev
+        cfg.noise_std = self.noise_std
+        cfg.seed = int(self.seed) & 0xFFFFFFFF
+
+
+@dataclass(frozen=True)
+class PI:
+    """The linear controller T1 = Kp e + Ki ∫e (paper: Kp = 4, Ki = 2).
+
+    ∫e is the time integral [rad] (backward Euler, I += Ts e), so Ki is in N·m/rad.
+
+    Parameters
+    ----------
+    kp : float, default 4
+    ki : float, default 2
+    output_limit : float, default 10
+        Limit of the whole command |T| [N·m].
+    anti_windup : bool, default True
+        Conditional integration while saturated.
+    """
+
+    kp: float = 4.0
+    ki: float = 2.0
+    output_limit: float = 10.0
+    anti_windup: bool = True
+
+    def fill(self, cfg) -> None:
+        cfg.kp = self.kp
+        cfg.ki = self.ki
+        cfg.output_limit = self.output_limit
+        cfg.anti_windup = 1 if self.anti_windup else 0
+
+
+@dataclass(frozen=True)
+class NNI:
+    """Neural-network identifier of eqs. (3)-(6).
+
+    The paper's form is ``torque_scale = velocity_scale = 1`` and ``use_bias = False``.
+
+    Parameters
+    ----------
+    hidden : int, default 5
+    rate : float, default 0.015
+        eta, per sample.
+    use_bias : bool, default False
+    torque_scale, velocity_scale : float, default 1
+        Inputs are divided by these (extension; 1 = the paper's raw signals).
+    init_range : float, default 0.5
+        Initial weights uniform in ±init_range.
+    seed : int, default 1
+    """
+
+    hidden: int = 5
+    rate: float = 0.015
+    use_bias: bool = False
+    torque_scale: float = 1.0
+    velocity_scale: float = 1.0
+    init_range: float = 0.5
+    seed: int = 1
+
+    def fill(self, cfg) -> None:
+        cfg.hidden = int(self.hidden)
+        cfg.rate = self.rate
+        cfg.use_bias = 1 if self.use_bias else 0
+        cfg.torque_scale = self.torque_scale
+        cfg.velocity_scale = self.velocity_scale
+        cfg.init_range = self.init_range
+        cfg.seed = int(self.seed) & 0xFFFFFFFF
+
+
+@dataclass(frozen=True)
+class NFN:
+    """Neuro-fuzzy network of eq. (8) with inputs [e, ∫e, sgn(w)].
+
+    Parameters
+    ----------
+    terms : tuple of 3 int, default (3, 3, 2)
+        Gaussian terms per input; the rule layer is their full grid.
+    input_scale : tuple of 3 float, default (1, 1, 1)
+        Inputs are divided by these before the memberships.
+    output_scale : float, default 1
+        T2 = output_scale · Σ w_k φ_k [N·m].
+    centres, widths : sequence of 3 sequences, optional
+        Initial m_ij, σ_ij (scaled units); default evenly on [-1, 1], width = spacing.
+    weights : sequence of float, optional
+        Initial w_k; default 0.
+    rate_weight, rate_centre, rate_width : float
+        η_c = 0.015, η_m = 0.01, η_σ = 0.012 (paper).
+    width_floor : float, default 0.05
+    weight_limit : float, default 100
+    centre_limit : float, default 3
+    """
+
+    terms: Sequence[int] = (3, 3, 2)
+    input_scale: Sequence[float] = (1.0, 1.0, 1.0)
+    output_scale: float = 1.0
+    centres: Optional[Sequence[Sequence[float]]] = None
+    widths: Optional[Sequence[Sequence[float]]] = None
+    weights: Optional[Sequence[float]] = None
+    rate_weight: float = 0.015
+    rate_centre: float = 0.01
+    rate_width: float = 0.012
+    width_floor: float = 0.05
+    weight_limit: float = 100.0
+    centre_limit: float = 3.0
+
+    @property
+    def rules(self) -> int:
+        return int(np.prod(self.terms))
+
+    def c_default(self):
+        """The core's default layout (fc_nfn_default_config) for these terms."""
+        terms = [int(t) for t in self.terms]
+        ok = len(terms) == lib.FC_NFN_INPUTS and all(1 <= t <= lib.FC_NFN_MAX_TERMS for t in terms)
+        return lib.fc_nfn_default_config(*(terms if ok else (1, 1, 1)))
+
+    def fill(self, cfg) -> None:
+        """Write into a ``fc_nfn_config_t`` that holds :meth:`c_default`."""
+        terms = [int(t) for t in self.terms]
+        if len(terms) != lib.FC_NFN_INPUTS or any(not 1 <= t <= lib.FC_NFN_MAX_TERMS for t in terms):
+            cfg.terms[0] = 0  # rejected by the core as FC_ERR_SIZE
+            return
+        for i in range(3):
+            cfg.input_scale[i] = self.input_scale[i]
+            for j in range(terms[i]):
+                if self.centres is not None:
+                    cfg.centre[i][j] = self.centres[i][j]
+                if self.widths is not None:
+                    cfg.width[i][j] = self.widths[i][j]
+        if self.weights is not None:
+            for k, w in enumerate(self.weights[: lib.FC_NFN_MAX_RULES]):
+                cfg.weight[k] = w
+        cfg.output_scale = self.output_scale
+        cfg.rate_weight = self.rate_weight
+        cfg.rate_centre = self.rate_centre
+        cfg.rate_width = self.rate_width
+        cfg.width_floor = self.width_floor
+        cfg.weight_limit = self.weight_limit
+        cfg.centre_limit = self.centre_limit
+
+
+@dataclass(frozen=True)
+class Controller:
+    """Base of every controller: the same PI plus a compensation torque T2.
+
+    ``dither`` adds seeded uniform noise in ±dither [N·m] to the command
+    (identification excitation).
+    """
+
+    name: ClassVar[str] = ""
+    kind_id: ClassVar[int] = -1
+    pi: PI = field(default_factory=PI)
+    dither: float = 0.0
+    dither_seed: int = 1
+
+    def fill(self, cfg) -> None:
+        cfg.kind = self.kind_id
+        self.pi.fill(cfg.pi)
+        cfg.dither = self.dither
+        cfg.dither_seed = int(self.dither_seed) & 0xFFFFFFFF
+
+    def c_config(self, period: float):
+        cfg = ffi.new("fc_controller_config_t *", lib.fc_controller_default_config())
+        cfg.period = period
+        self.fill(cfg)
+        return cfg
+
+    def replace(self, **changes):
+        return dataclasses.replace(self, **changes)
+
+
+@dataclass(frozen=True)
+class PIController(Controller):
+    """PI alone (baseline (a))."""
+
+    name: ClassVar[str] = "pi"
+    kind_id: ClassVar[int] = lib.FC_CONTROLLER_PI
+
+
+@dataclass(frozen=True)
+class OracleController(Controller):
+    """PI plus exact cancellation of the simulator's true friction: an upper bound, not a controller."""
+
+    name: ClassVar[str] = "oracle"
+    kind_id: ClassVar[int] = lib.FC_CONTROLLER_ORACLE
+
+
+@dataclass(frozen=True)
+class NeuroFuzzyController(Controller):
+    """PI plus the NFN trained online through the NNI (the paper's controller).
+
+    Parameters
+    ----------
+    nfn : NFN
+    nni : NNI
+    learn_nfn, learn_nni : bool, default True
+        Online learning of each network.
+    jacobian_min, jacobian_max : float, default -inf, inf
+        Clamp of the NNI Jacobian used by the NFN update (extension; none in the paper).
+    sign_deadband : float, default 0
+        sgn(w) = 0 while |w| <= this [rad/s].
+    error_from_plant : bool, default False
+        Use w_d - w instead of the paper's w_d - w-hat as the NFN's error.
+    """
+
+    name: ClassVar[str] = "neurofuzzy"
+    kind_id: ClassVar[int] = lib.FC_CONTROLLER_NEUROFUZZY
+    nfn: NFN = field(default_factory=NFN)
+    nni: NNI = field(default_factory=NNI)
+    learn_nfn: bool = True
+    learn_nni: bool = True
+    jacobian_min: float = -INF
+    jacobian_max: float = INF
+    sign_deadband: float = 0.0
+    error_from_plant: bool = False
+
+    def fill(self, cfg) -> None:
+        super().fill(cfg)
+        n = cfg.neurofuzzy
+        n.nfn = self.nfn.c_default()
+        self.nfn.fill(n.nfn)
+        self.nni.fill(n.nni)
+        n.learn_nfn = 1 if self.learn_nfn else 0
+        n.learn_nni = 1 if self.learn_nni else 0
+        n.jacobian_min = self.jacobian_min
+        n.jacobian_max = self.jacobian_max
+        n.sign_deadband = self.sign_deadband
+        n.error_from_plant = 1 if self.error_from_plant else 0
+
+
+def _params_to_dict(p) -> dict:
+    h = p.hidden
+    terms = [int(p.terms[i]) for i in range(3)]
+    rules = int(np.prod(terms))
+    return {
+        "format": "fricomp-neurofuzzy-params/1",
+        "nni": {
+            "hidden": h,
+            "use_bias": bool(p.use_bias),
+            "v": [[float(p.nni_v[m][l]) for l in range(4)] for m in range(h)],
+            "b": [float(p.nni_b[m]) for m in range(h)],
+            "w": [float(p.nni_w[m]) for m in range(h)],
+            "bo": float(p.nni_bo),
+        },
+        "nfn": {
+            "terms": terms,
+            "centres": [[float(p.centre[i][j]) for j in range(terms[i])] for i in range(3)],
+            "widths": [[float(p.width[i][j]) for j in range(terms[i])] for i in range(3)],
+            "weights": [float(p.weight[k]) for k in range(rules)],
+        },
+    }
+
+
+def _dict_to_params(d: dict):
+    p = ffi.new("fc_nfc_params_t *")
+    nni, nfn = d["nni"], d["nfn"]
+    p.hidden = int(nni["hidden"])
+    p.use_bias = 1 if nni["use_bias"] else 0
+    if not 0 < p.hidden <= lib.FC_NNI_MAX_HIDDEN or len(nni["v"]) != p.hidden:
+        raise ValueError(f"nni.hidden: {p.hidden} does not match the weights given")
+    for m in range(p.hidden):
+        for l in range(4):
+            p.nni_v[m][l] = float(nni["v"][m][l])
+        p.nni_b[m] = float(nni["b"][m])
+        p.nni_w[m] = float(nni["w"][m])
+    p.nni_bo = float(nni["bo"])
+    terms = [int(t) for t in nfn["terms"]]
+    if len(terms) != 3 or any(not 1 <= t <= lib.FC_NFN_MAX_TERMS for t in terms):
+        raise ValueError(f"nfn.terms: {terms} is not 3 counts in 1..{lib.FC_NFN_MAX_TERMS}")
+    for i in range(3):
+        p.terms[i] = terms[i]
+        for j in range(terms[i]):
+            p.centre[i][j] = float(nfn["centres"][i][j])
+            p.width[i][j] = float(nfn["widths"][i][j])
+    if len(nfn["weights"]) != int(np.prod(terms)):
+        raise ValueError(f"nfn.weights: {len(nfn['weights'])} values for {int(np.prod(terms))} rules")
+    for k, w in enumerate(nfn["weights"]):
+        p.weight[k] = float(w)
+    return p
+
+
+class _ControllerOps:
+    """Learning switches, faults and parameter save/load shared by the runtimes."""
+
+    def _controller_ptr(self):  # pragma: no cover - overridden
+        raise NotImplementedError
+
+    def set_learning(self, nfn: bool = True, nni: bool = True) -> None:
+        """Freeze (False) or unfreeze (True) online learning of each network."""
+        lib.fc_controller_set_learning(self._controller_ptr(), 1 if nfn else 0, 1 if nni else 0)
+
+    @property
+    def faults(self) -> int:
+        """Sticky fault bits (``FC_FAULT_*``)."""
+        return int(lib.fc_controller_faults(self._controller_ptr()))
+
+    def clear_faults(self) -> None:
+        lib.fc_controller_clear_faults(self._controller_ptr())
+
+    def get_params(self) -> dict:
+        """The learned parameters of a neuro-fuzzy controller as a JSON-ready dict."""
+        p = ffi.new("fc_nfc_params_t *")
+        check(lib.fc_controller_get_params(self._controller_ptr(), p), "controller.params")
+        return _params_to_dict(p)
+
+    def set_params(self, params: dict) -> None:
+        """Load parameters from :meth:`get_params` (sizes must match the configuration)."""
+        check(lib.fc_controller_set_params(self._controller_ptr(), _dict_to_params(params)), "controller.params")
+
+    def save_params(self, path) -> None:
+        """Write the learned parameters to a JSON file (floats round-trip exactly)."""
+        import json
+        import os
+        import tempfile
+
+        text = json.dumps(self.get_params(), indent=1)
+        directory = os.path.dirname(os.path.abspath(path))
+        fd, tmp = tempfile.mkstemp(dir=directory, suffix=".tmp")
+        with os.fdopen(fd, "w") as fh:
+            fh.write(text)
+        os.replace(tmp, path)  # never a half-written parameter file
+
+    def load_params(self, path) -> None:
+        import json
+
+        with open(path) as fh:
+            self.set_params(json.load(fh))
+
+
+class ControllerRuntime(_ControllerOps):
+    """A controller stepped one sample at a time (for a real-time loop or a custom plant).
+
+    Parameters
+    ----------
+    controller : Controller
+    period : float
+        Control period Ts [s].
+
+    Examples
+    --------
+    >>> import fricomp as fc
+    >>> rt = fc.ControllerRuntime(fc.PIController(), period=0.001)
+    >>> round(rt.step(reference=1.0, measured=0.0), 6)    # Kp e + Ki Ts e
+    4.002
+    """
+
+    def __init__(self, controller: Controller, period: float = 0.001):
+        self.controller = controller
+        self.period = period
+        self._c = ffi.new("fc_controller_t *")
+        check(lib.fc_controller_init(self._c, controller.c_config(period)), "controller")
+
+    def _controller_ptr(self):
+        return self._c
+
+    def step(self, reference: float, measured: float) -> float:
+        """One control period: returns the torque command T(k) [N·m]."""
+        return float(lib.fc_controller_step(self._c, reference, measured, ffi.NULL))
+
+    @property
+    def t1(self) -> float:
+        return float(self._c.t1)
+
+    @property
+    def t2(self) -> float:
+        return float(self._c.t2)
+
+    def reset(self) -> None:
+        """Back to the configuration (learning lost)."""
+        lib.fc_controller_reset(self._c)
+
+    def restart(self) -> None:
+        """New run, learned parameters kept."""
+        lib.fc_controller_restart(self._c)
+
+
+SIGNALS = ("velocity", "measured", "position", "torque", "t1", "t2", "friction",
+           "nni_output", "jacobian", "true_jacobian")
+
+
+class Simulation(_ControllerOps):
+    """A closed loop of plant, sensor and controller, run in C.
+
+    Parameters
+    ----------
+    plant : Plant
+    controller : Controller
+    sensor : Sensor, default Sensor()
+    period : float, default 0.001
+        Control period Ts [s] (the project's preset: 1 kHz, see docs/control-rate.md).
+
+    Raises
+    ------
+    CoreError
+        When the C core rejects the configuration; the message names the status.
+    """
+
+    def __init__(self, plant: Plant, controller: Controller, sensor: Sensor | None = None,
+                 period: float = 0.001):
+        self.plant = plant
+        self.controller = controller
+        self.sensor = sensor if sensor is not None else Sensor()
+        self.period = float(period)
+        cfg = ffi.new("fc_sim_config_t *", lib.fc_sim_default_config())
+        plant.fill(cfg.plant)
+        self.sensor.fill(cfg.sensor)
+        cfg.controller = controller.c_config(self.period)[0]
+        self._cfg = cfg
+        self._sim = ffi.new("fc_sim_t *")
+        check(lib.fc_sim_init(self._sim, cfg), "simulation")
+        self.time = 0.0
+
+    def _controller_ptr(self):
+        return ffi.addressof(self._sim, "controller")
+
+    def reset(self) -> None:
+        """Plant, sensor and controller back to their initial state (learning lost)."""
+        lib.fc_sim_reset(self._sim)
+        self.time = 0.0
+
+    def restart(self) -> None:
+        """Plant at rest again, controller keeps what it learned."""
+        lib.fc_sim_restart(self._sim)
+        self.time = 0.0
+
+    def _run(self, fn, drive, load, true_jacobian: bool, label: str):
+        from fricomp.result import Result
+
+        drive = np.ascontiguousarray(drive, dtype=np.float64)
+        n = drive.shape[0]
+        if drive.ndim != 1 or not np.all(np.isfinite(drive)):
+            raise ValueError(f"{label}: must be a 1-D array of finite values")
+        load_arr = None
+        if load is not None:
+            load_arr = np.ascontiguousarray(np.broadcast_to(np.asarray(load, dtype=np.float64), (n,)))
+        arrays = {k: np.zeros(n) for k in SIGNALS if k != "true_jacobian" or true_jacobian}
+        faults = np.zeros(n, dtype=np.uint32)
+        out = ffi.new("fc_sim_outputs_t *")
+        for k, a in arrays.items():
+            setattr(out, k, ffi.cast("fc_real_t *", ffi.from_buffer(a)))
+        out.faults = ffi.cast("uint32_t *", ffi.from_buffer(faults))
+        ld = ffi.cast("fc_real_t *", ffi.from_buffer(load_arr)) if load_arr is not None else ffi.NULL
+        check(fn(self._sim, n, ffi.cast("fc_real_t *", ffi.from_buffer(drive)), ld, out), "simulation.run")
+        t = self.time + self.period * np.arange(n)
+        self.time += self.period * n
+        return Result(t=t, drive=drive, load=load_arr, faults=faults, arrays=arrays,
+                      controller=self.controller.name, open_loop=(fn is lib.fc_sim_open_loop))
+
+    def run(self, reference, load=None, *, true_jacobian: bool = False):
+        """Run the closed loop over a reference, continuing from the current state.
+
+        Parameters
+        ----------
+        reference : array_like
+            w_d(k) [rad/s], one value per control period.
+        load : array_like or float, optional
+            Load torque T_d(k) [N·m].
+        true_jacobian : bool, default False
+            Also record the plant's true sensitivity dw(k+1)/dT(k) (costs two plant steps).
+
+        Returns
+        -------
+        fricomp.result.Result
+        """
+        return self._run(lib.fc_sim_run, reference, load, true_jacobian, "reference")
+
+    def run_open_loop(self, torque, load=None, *, true_jacobian: bool = False):
+        """Drive the plant with a torque array (no controller)."""
+        return self._run(lib.fc_sim_open_loop, torque, load, true_jacobian, "torque")

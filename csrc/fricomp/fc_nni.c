@@ -75,15 +75,17 @@ fc_real_t fc_nni_forward(fc_nni_t *nni, const fc_real_t inputs[FC_NNI_INPUTS])
     return nni->output;
 }
 
-fc_real_t fc_nni_jacobian(const fc_nni_t *nni)
+fc_real_t fc_nni_input_jacobian(const fc_nni_t *nni, int32_t input)
 {
-    /* d w-hat / d T(k-1) = (s_w / s_T) sum_m w_m (1 - h_m^2) v_1m */
+    /* d w-hat / d u_l = (s_w / s_l) sum_m w_m (1 - h_m^2) v_lm */
     fc_real_t j = 0;
     int32_t m;
     for (m = 0; m < nni->cfg.hidden; ++m)
-        j += nni->w[m] * (FC_R(1.0) - nni->h[m] * nni->h[m]) * nni->v[m][0];
-    return j * nni->cfg.velocity_scale / nni->cfg.torque_scale;
+        j += nni->w[m] * (FC_R(1.0) - nni->h[m] * nni->h[m]) * nni->v[m][input];
+    return j * nni->cfg.velocity_scale / (input < 2 ? nni->cfg.torque_scale : nni->cfg.velocity_scale);
 }
+
+fc_real_t fc_nni_jacobian(const fc_nni_t *nni) { return fc_nni_input_jacobian(nni, 0); }
 
 void fc_nni_learn(fc_nni_t *nni, fc_real_t target, fc_real_t rate)
 {

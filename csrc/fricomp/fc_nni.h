@@ -66,6 +66,9 @@ fc_real_t fc_nni_forward(fc_nni_t *nni, const fc_real_t inputs[FC_NNI_INPUTS]);
  */
 fc_real_t fc_nni_jacobian(const fc_nni_t *nni);
 
+/** Jacobian of the cached forward pass with respect to physical input `input` (0..3). */
+fc_real_t fc_nni_input_jacobian(const fc_nni_t *nni, int32_t input);
+
 /** One gradient step towards `target` = w(k) [rad/s] at the cached forward pass, with rate `rate`. */
 void fc_nni_learn(fc_nni_t *nni, fc_real_t target, fc_real_t rate);
 

@@ -1,0 +1,75 @@
+"""The project's paper preset in one place: plant, friction, PI, rate, references.
+
+The paper gives J, B (eq. 13) and the PI gains; it gives no friction values,
+amplitudes or frequencies, and its 100 Hz rate is unstable with Kp = 4 under a
+zero-order hold (docs/control-rate.md). The values below are the project's
+documented choices (docs/paper-preset.md).
+"""
+from __future__ import annotations
+
+from fricomp.friction import Stribeck
+from fricomp.system import PI, Plant, Sensor
+
+__all__ = ["PERIOD", "paper_friction", "paper_plant", "paper_pi", "paper_sensor",
+           "STEP_AMPLITUDE", "SINE_AMPLITUDE", "SINE_FREQUENCY"]
+
+PERIOD = 0.001           # s: 1 kHz control (the paper's 100 Hz is unstable with Kp = 4)
+STEP_AMPLITUDE = 1.0     # rad/s
+SINE_AMPLITUDE = 1.0     # rad/s
+SINE_FREQUENCY = 0.25    # Hz
+
+
+def paper_friction() -> Stribeck:
+    """Stribeck friction with stiction: F_c = 0.3 N·m, F_s = 0.5 N·m, w_s = 0.05 rad/s."""
+    return Stribeck(coulomb=0.3, breakaway=0.5, stribeck_velocity=0.05, exponent=2.0)
+
+
+def paper_plant(friction=None) -> Plant:
+    """J = 0.0143 kg·m², B = 0.9385 N·m·s/rad (eq. 13), T_max = 10 N·m, 10 RK4 sub-steps."""
+    return Plant(inertia=0.0143, damping=0.9385, torque_limit=10.0, substeps=10,
+                 friction=paper_friction() if friction is None else friction)
+
+
+def paper_pi() -> PI:
+    """Kp = 4 N·m/(rad/s), Ki = 2 N·m/rad, |T| <= 10 N·m, anti-windup."""
+    return PI(kp=4.0, ki=2.0, output_limit=10.0, anti_windup=True)
+
+
+def paper_sensor(seed: int = 1, noise_std: float = 0.002) -> Sensor:
+    """Ideal velocity plus seeded Gaussian noise of 0.002 rad/s."""
+    return Sensor(kind="ideal", noise_std=noise_std, seed=seed)
+
+
+# The paper's "3-6-9-1" read as 3 terms on e and on ∫e (6 membership nodes, 3 x 3 = 9
+# rules) plus 2 terms on sgn(w), which the paper requires for the Coulomb term; see
+# docs/learning.md for why and for the alternatives measured.
+PAPER_NFN_TERMS = (3, 3, 2)
+
+# Jacobian floor relative to the value the NNI identified in pre-training: the
+# sign of dw/dT is physics (more torque, more speed), its size is not known a
+# priori; online learning without excitation lets the estimate drift, down to the
+# wrong sign (READING-NOTES), which turns the NFN's learning the wrong way.
+JACOBIAN_FLOOR_FRACTION = 0.8
+
+
+def neurofuzzy_controller(seed: int = 1, **changes):
+    """The paper's neuro-fuzzy controller at the project preset.
+
+    Paper values: NNI 4-5-1, tanh, no biases, raw signals, eta = 0.015; NFN
+    learning rates eta_c = 0.015, eta_m = 0.01, eta_sigma = 0.012; PI Kp = 4, Ki = 2.
+    Extensions (docs/learning.md): NFN terms (3, 3, 2), a floor on the Jacobian
+    used by the NFN update (set by the protocol from pre-training), sigma floor and
+    weight projection.
+
+    Parameters
+    ----------
+    seed : int
+        Seeds the NNI initial weights and the dither.
+    **changes
+        Fields of :class:`fricomp.NeuroFuzzyController` to override.
+    """
+    from fricomp.system import NFN, NNI, NeuroFuzzyController
+
+    ctrl = NeuroFuzzyController(pi=paper_pi(), nfn=NFN(terms=PAPER_NFN_TERMS), nni=NNI(seed=seed),
+                                dither_seed=seed)
+    return ctrl.replace(**changes) if changes else ctrl

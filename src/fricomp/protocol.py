@@ -1,0 +1,133 @@
+"""The evaluation protocol shared by the paper experiments, `fricomp bench` and Monte Carlo.
+
+A case is (controller, plant, sensor, reference kind). Fixed controllers are run
+once on the evaluation reference. The neuro-fuzzy controller first has its NNI
+pre-trained on excitation data (closed loop under PI with a seeded torque dither,
+NFN frozen), then learns online during a learning phase on the same kind of
+reference (LEARNING_TIME simulated seconds at most), and is then evaluated from
+rest with learning still on, as in the paper. Everything per sample runs in C.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from fricomp import presets, reference as ref
+from fricomp.result import Result
+from fricomp.system import Controller, NeuroFuzzyController, Plant, Sensor, Simulation
+
+__all__ = ["REFERENCE_KINDS", "LEARNING_TIME", "PRETRAIN_TIME", "evaluation_reference", "learning_reference",
+           "CaseResult", "run_case", "pretrain_reference"]
+
+REFERENCE_KINDS = ("sine", "step", "triangle")
+LEARNING_TIME = 20.0   # s, simulated: NFN online learning before evaluation
+PRETRAIN_TIME = 10.0   # s, NNI pre-training on excitation data (with LEARNING_TIME: 30 s in all)
+PRETRAIN_DITHER = 1.0  # N·m, uniform torque dither during pre-training
+
+
+def evaluation_reference(kind: str, period: float = presets.PERIOD) -> np.ndarray:
+    """The reference a case is scored on: the Fig. 8 sine (8 s), a 1 rad/s step (10 s), or a slow triangle (20 s)."""
+    if kind == "sine":
+        return ref.sine(8.0, period, presets.SINE_AMPLITUDE, presets.SINE_FREQUENCY)
+    if kind == "step":
+        return ref.step(10.0, period, presets.STEP_AMPLITUDE)
+    if kind == "triangle":
+        return ref.triangle(20.0, period, 1.0, 0.05)
+    raise ValueError(f"reference: unknown kind {kind!r} ({', '.join(REFERENCE_KINDS)})")
+
+
+def learning_reference(kind: str, period: float = presets.PERIOD) -> np.ndarray:
+    """The learning-phase reference for `kind`: the evaluation signal repeated to LEARNING_TIME.
+
+    For the step the learning signal is a square wave of the same amplitude (steps
+    up and down, 5 s each), since a single step teaches nothing after it settles.
+    """
+    if kind == "step":
+        return ref.square(LEARNING_TIME, period, presets.STEP_AMPLITUDE, 0.1)
+    base = evaluation_reference(kind, period)
+    n = int(round(LEARNING_TIME / period))
+    return np.resize(base, n)
+
+
+def pretrain_reference(period: float = presets.PERIOD, seed: int = 1) -> np.ndarray:
+    """Excitation reference for NNI pre-training: seeded random velocity levels in ±1.5 rad/s held 0.5 s."""
+    rng = np.random.default_rng(seed)
+    n = int(round(PRETRAIN_TIME / period))
+    hold = int(round(0.5 / period))
+    levels = rng.uniform(-1.5, 1.5, size=n // hold + 1)
+    return np.repeat(levels, hold)[:n]
+
+
+@dataclass
+class CaseResult:
+    metrics: dict
+    result: Result
+    learning: Result | None = None
+    pretrain: Result | None = None
+    params: dict | None = field(default=None, repr=False)
+
+
+class PretrainingError(RuntimeError):
+    """The identifier did not learn a positive torque-to-velocity gain."""
+
+
+def identified_jacobian(pre: Result) -> float:
+    """Median NNI Jacobian over the last 20 % of pre-training [(rad/s)/(N·m)]."""
+    tail = pre.jacobian[int(0.8 * pre.jacobian.size):]
+    return float(np.median(tail))
+
+
+def _with_jacobian_floor(controller: NeuroFuzzyController, pre: Result) -> NeuroFuzzyController:
+    if controller.jacobian_min != -np.inf:
+        return controller  # the user set one
+    j = identified_jacobian(pre)
+    if not j > 0:
+        raise PretrainingError(f"NNI pre-training identified dw/dT = {j:.4g} <= 0; more excitation is needed")
+    return controller.replace(jacobian_min=presets.JACOBIAN_FLOOR_FRACTION * j)
+
+
+def _score(res: Result, kind: str) -> dict:
+    return res.metrics("step" if kind == "step" else "sine" if kind in ("sine", "triangle") else "tracking")
+
+
+def run_case(controller: Controller, plant: Plant, sensor: Sensor | None = None, kind: str = "sine", *,
+             period: float = presets.PERIOD, keep_signals: bool = True, true_jacobian: bool = False) -> CaseResult:
+    """Run one case of the protocol and score it.
+
+    Parameters
+    ----------
+    controller : Controller
+    plant : Plant
+    sensor : Sensor, optional
+    kind : {"sine", "step", "triangle"}
+    period : float
+    keep_signals : bool
+        Keep the learning/pre-training results (memory) as well as the evaluation.
+    true_jacobian : bool
+        Record the plant's true sensitivity beside the NNI's Jacobian.
+
+    Returns
+    -------
+    CaseResult
+    """
+    sensor = sensor if sensor is not None else Sensor()
+    evaluation = evaluation_reference(kind, period)
+    pre = learn = None
+    params = None
+    if isinstance(controller, NeuroFuzzyController):
+        pre_ctrl = controller.replace(dither=PRETRAIN_DITHER, learn_nfn=False, learn_nni=True)
+        pre_sim = Simulation(plant, pre_ctrl, sensor, period)
+        pre = pre_sim.run(pretrain_reference(period, controller.nni.seed), true_jacobian=true_jacobian)
+        controller = _with_jacobian_floor(controller, pre)
+        sim = Simulation(plant, controller, sensor, period)
+        sim.set_params(pre_sim.get_params())
+        learn = sim.run(learning_reference(kind, period), true_jacobian=true_jacobian)
+        sim.restart()
+    else:
+        sim = Simulation(plant, controller, sensor, period)
+    res = sim.run(evaluation, true_jacobian=true_jacobian)
+    if isinstance(controller, NeuroFuzzyController):
+        params = sim.get_params()
+    metrics = _score(res, kind)
+    return CaseResult(metrics, res, learn if keep_signals else None, pre if keep_signals else None, params)

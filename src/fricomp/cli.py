@@ -1,0 +1,306 @@
+"""The ``fricomp`` command line.
+
+Usage::
+
+    fricomp list                              # experiments and shipped configs
+    fricomp run paper-fig5 [--out DIR]        # one registered experiment -> DIR/paper/fig5/
+    fricomp run paper                         # every paper figure        -> DIR/paper/
+    fricomp simulate paper.toml               # a scenario file (or a shipped name) -> DIR/simulate/paper/
+    fricomp --help | fricomp SUBCOMMAND --help
+
+``--out DIR`` (default ``out``) and ``--quiet`` go before or after the subcommand.
+A user error (bad config, unknown experiment, missing file, bad argument) prints
+one line ``fricomp: error: ...`` on stderr and exits with status 2. Every run is
+written into a temporary directory beside its target and renamed into place
+only once complete, so a failed run leaves neither partial output nor a damaged
+previous result.
+
+Examples
+--------
+>>> from fricomp.cli import main
+>>> main(["list"])  # doctest: +ELLIPSIS
+experiments (fricomp run NAME):
+  paper ...
+0
+"""
+from __future__ import annotations
+
+import argparse
+import contextlib
+import os
+import shutil
+import sys
+import tempfile
+import tomllib
+from pathlib import Path
+
+__all__ = ["main", "output_directory", "EXIT_USAGE"]
+
+EXIT_USAGE = 2
+
+
+class UsageError(Exception):
+    """A user error to report in one line (exit status 2)."""
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse, but errors are raised (and reported in one line by ``main``) instead of printed with usage."""
+
+    def error(self, message):
+        raise UsageError(f"{message} (see '{self.prog} --help')")
+
+
+def _build_parser() -> argparse.ArgumentParser:
+    common = _Parser(add_help=False)
+    # SUPPRESS: given after the subcommand it overrides the value before it, absent it leaves it alone
+    common.add_argument("--out", metavar="DIR", default=argparse.SUPPRESS,
+                        help="output root directory (default: out)")
+    common.add_argument("--quiet", "-q", action="store_true", default=argparse.SUPPRESS,
+                        help="no progress bar and no summary on stdout")
+
+    parser = _Parser(prog="fricomp", description="Friction compensation of DC motor drives: run the paper's "
+                     "experiments or simulate a TOML scenario.", epilog="Outputs go to DIR/paper/..., "
+                     "DIR/simulate/<config>/. Exit status 2 on a user error.")
+    parser.add_argument("--version", action="version", version=f"%(prog)s {_version()}")
+    parser.add_argument("--out", metavar="DIR", default="out", help="output root directory (default: out)")
+    parser.add_argument("--quiet", "-q", action="store_true", default=False,
+                        help="no progress bar and no summary on stdout")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
+
+    p = sub.add_parser("run", parents=[common], help="run a registered experiment (see 'fricomp list')",
+                       description="Run a registered experiment into DIR/<its output>, e.g. "
+                       "'paper-fig5' into DIR/paper/fig5/, 'paper' (every figure) into DIR/paper/.")
+    p.add_argument("name", metavar="NAME", help="experiment name, e.g. paper-fig5 or paper")
+    p.set_defaults(handler=_cmd_run)
+
+    p = sub.add_parser("simulate", parents=[common], help="simulate a TOML scenario",
+                       description="Simulate a TOML scenario (a path, or the name of a shipped config such "
+                       "as 'paper') into DIR/simulate/<config name>/: <controller>.csv, metrics.json, "
+                       "response.png and a copy of the config. The schema is in fricomp.config's docstring.")
+    p.add_argument("config", metavar="CONFIG", help="scenario file (.toml) or shipped config name")
+    p.set_defaults(handler=_cmd_simulate)
+
+    p = sub.add_parser("list", parents=[common], help="list experiments and shipped configs",
+                       description="List the registered experiments and the shipped example configs.")
+    p.set_defaults(handler=_cmd_list)
+    return parser
+
+
+def _version() -> str:
+    from fricomp import __version__
+
+    return __version__
+
+
+# --------------------------------------------------------------------------- atomic output
+
+
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
+def _replace_directory(new: Path, target: Path) -> None:
+    """Move the finished ``new`` to ``target``; a previous ``target`` is removed only once ``new`` is in place."""
+    if not (target.exists() or target.is_symlink()):
+        os.rename(new, target)
+        return
+    if target.is_symlink() or not target.is_dir():
+        raise UsageError(f"{target}: exists and is not a directory; not replacing it")
+    backup = Path(tempfile.mkdtemp(prefix=f".{target.name}.", suffix=".old", dir=target.parent))
+    os.rmdir(backup)  # only its unique name is wanted
+    os.rename(target, backup)
+    try:
+        os.rename(new, target)
+    except BaseException:
+        os.rename(backup, target)
+        raise
+    shutil.rmtree(backup, ignore_errors=True)
+
+
+@contextlib.contextmanager
+def output_directory(target):
+    """A fresh temporary directory beside ``target`` that becomes ``target`` when the block succeeds.
+
+    On an exception the temporary directory, and any parent this call created,
+    are removed, and an existing ``target`` is untouched.
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> root = pathlib.Path(tempfile.mkdtemp())
+    >>> with output_directory(root / "a" / "b") as tmp:
+    ...     _ = (tmp / "x.txt").write_text("done")
+    >>> (root / "a" / "b" / "x.txt").read_text()
+    'done'
+    """
+    target = Path(target)
+    missing = []
+    parent = target.parent
+    while not parent.exists():
+        missing.append(parent)
+        parent = parent.parent
+    try:
+        for d in reversed(missing):
+            d.mkdir()
+        tmp = Path(tempfile.mkdtemp(prefix=f".{target.name}.", suffix=".partial", dir=target.parent))
+    except BaseException:
+        _remove_empty(missing)
+        raise
+    try:
+        yield tmp
+        os.chmod(tmp, 0o777 & ~_umask())  # mkdtemp makes it private; the result is ordinary output
+        _replace_directory(tmp, target)
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        _remove_empty(missing)
+        raise
+
+
+def _remove_empty(dirs) -> None:
+    for d in dirs:  # deepest first
+        try:
+            d.rmdir()
+        except OSError:
+            break
+
+
+# --------------------------------------------------------------------------- commands
+
+
+def _progress(args, description: str):
+    from fricomp.progress import Progress
+
+    return Progress(description, enabled=not args.quiet)
+
+
+def _say(args, text: str) -> None:
+    if not args.quiet:
+        print(text)
+
+
+def _cmd_list(args) -> int:
+    from fricomp import config
+    from fricomp.experiments import EXPERIMENTS
+
+    print("experiments (fricomp run NAME):")
+    width = max(len(n) for n in EXPERIMENTS)
+    for name, exp in sorted(EXPERIMENTS.items()):
+        print(f"  {name:<{width}}  {exp.description}")
+    print("shipped configs (fricomp simulate NAME):")
+    shipped = config.shipped_configs()
+    width = max((len(n) for n in shipped), default=0)
+    for name, path in shipped.items():
+        try:
+            description = tomllib.loads(path.read_text(encoding="utf-8")).get("description", "")
+        except (OSError, tomllib.TOMLDecodeError) as exc:
+            description = f"(unreadable: {exc})"
+        print(f"  {name:<{width}}  {description}")
+    return 0
+
+
+def _cmd_run(args) -> int:
+    from fricomp.experiments import EXPERIMENTS
+
+    exp = EXPERIMENTS.get(args.name)
+    if exp is None:
+        raise UsageError(f"run: unknown experiment {args.name!r} (known: {', '.join(sorted(EXPERIMENTS))})")
+    target = Path(args.out) / exp.output
+    with output_directory(target) as tmp, _progress(args, exp.name) as bar:
+        exp.run(tmp, bar)
+    _say(args, f"wrote {target}")
+    return 0
+
+
+def _plot_scenario(scenario, res, title: str, path: Path) -> None:
+    from fricomp import plots
+
+    fig, (ax_w, ax_t) = plots.plt.subplots(2, 1, figsize=(8, 5.5), sharex=True, gridspec_kw={"height_ratios": [3, 2]})
+    ax_w.plot(res.t, res.reference, "k--", lw=1, label="reference")
+    ax_w.plot(res.t, res.velocity, lw=1.2, label=f"velocity ({res.controller})")
+    if scenario.sensor.kind != "ideal" or scenario.sensor.noise_std > 0:
+        ax_w.plot(res.t, res.measured, lw=0.6, alpha=0.5, label="measured")
+    ax_w.set_ylabel("velocity [rad/s]")
+    ax_w.set_title(title, fontsize=10)
+    ax_t.plot(res.t, res.torque, lw=1, label="command T")
+    if res.controller != "pi":
+        ax_t.plot(res.t, res.t2, lw=1, label="compensation T2")
+    if scenario.plant.friction.name != "none":
+        ax_t.plot(res.t, res.friction, lw=1, label="friction T_f")
+    if scenario.load is not None:
+        ax_t.plot(res.t, res.load, lw=1, label="load T_d")
+    ax_t.set_ylabel("torque [N·m]")
+    ax_t.set_xlabel("time [s]")
+    for ax in (ax_w, ax_t):
+        ax.grid(True, alpha=0.3)
+        ax.legend(loc="best", fontsize=8)
+    fig.tight_layout()
+    plots.save(fig, path)
+
+
+def _cmd_simulate(args) -> int:
+    from fricomp import config
+    from fricomp.experiments import common
+
+    scenario = config.load(args.config)  # every check happens here, before anything is created
+    source = scenario.source
+    target = Path(args.out) / "simulate" / source.stem
+    with output_directory(target) as tmp, _progress(args, source.stem) as bar:
+        res = scenario.run(progress=bar)
+        name = scenario.controller.name
+        if scenario.output.csv:
+            common.write_csv(res, tmp / f"{name}.csv", columns=scenario.output.columns)
+        metrics = scenario.metrics(res)
+        common.write_json(tmp / "metrics.json", {
+            "config": source.name, "controller": name, "metrics_kind": scenario.metrics_kind,
+            "period": scenario.period, "duration": scenario.duration, "samples": scenario.samples,
+            "metrics": metrics,
+        })
+        if scenario.output.plot:
+            _plot_scenario(scenario, res, f"{source.stem}: {scenario.description or name}", tmp / "response.png")
+        shutil.copyfile(source, tmp / source.name)
+    _say(args, f"wrote {target}")
+    return 0
+
+
+# --------------------------------------------------------------------------- entry point
+
+
+def _error(message: str) -> int:
+    print("fricomp: error: " + " ".join(str(message).split()), file=sys.stderr)
+    return EXIT_USAGE
+
+
+def main(argv=None) -> int:
+    """Run the command line; returns the exit status (0 ok, 2 user error).
+
+    Parameters
+    ----------
+    argv : list of str, optional
+        Arguments without the program name; default ``sys.argv[1:]``.
+    """
+    from fricomp._c import CoreError
+    from fricomp.config import ConfigError
+
+    parser = _build_parser()
+    try:
+        args = parser.parse_args(argv)
+        return args.handler(args)
+    except UsageError as exc:
+        return _error(str(exc))
+    except ConfigError as exc:
+        source = getattr(args, "config", None)
+        return _error(f"{source}: {exc}" if source and exc.key != "config" else str(exc))
+    except CoreError as exc:
+        return _error(f"rejected by the C core: {exc}")
+    except OSError as exc:
+        where = f"{exc.filename}: " if exc.filename else ""
+        return _error(f"{where}{exc.strerror or exc}")
+    except KeyboardInterrupt:
+        print("fricomp: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -96,5 +96,10 @@ def stuck_times(t, reference, velocity, threshold: float = STUCK_THRESHOLD) -> l
     if not crossings:
         return []
     stuck = (np.abs(r) > threshold) & (np.abs(y) <= threshold)
-    bounds = [0] + [(a + b) // 2 for a, b in zip(crossings[:-1], crossings[1:])] + [t.size]
+    # each crossing's window reaches half-way to its neighbours; the outer ones as far
+    # out as the inner half-gap, so a start from rest is not counted as a crossing
+    mids = [(a + b) // 2 for a, b in zip(crossings[:-1], crossings[1:])]
+    first = max(0, crossings[0] - (mids[0] - crossings[0])) if mids else 0
+    last = min(t.size, crossings[-1] + (crossings[-1] - mids[-1])) if mids else t.size
+    bounds = [first] + mids + [last]
     return [float(np.count_nonzero(stuck[bounds[i]:bounds[i + 1]]) * period) for i in range(len(crossings))]

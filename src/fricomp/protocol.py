@@ -21,6 +21,7 @@ __all__ = ["REFERENCE_KINDS", "LEARNING_TIME", "PRETRAIN_TIME", "evaluation_refe
            "CaseResult", "run_case", "pretrain_reference"]
 
 REFERENCE_KINDS = ("sine", "step", "triangle")
+FIG8_KIND = "sine_step"  # the paper's Fig. 8: a sine, then a step
 LEARNING_TIME = 20.0   # s, simulated: NFN online learning before evaluation
 PRETRAIN_TIME = 10.0   # s, NNI pre-training on excitation data (with LEARNING_TIME: 30 s in all)
 PRETRAIN_DITHER = 1.0  # N·m, uniform torque dither during pre-training
@@ -34,6 +35,8 @@ def evaluation_reference(kind: str, period: float = presets.PERIOD) -> np.ndarra
         return ref.step(10.0, period, presets.STEP_AMPLITUDE)
     if kind == "triangle":
         return ref.triangle(20.0, period, 1.0, 0.05)
+    if kind == FIG8_KIND:
+        return ref.sine_step(12.0, period, presets.SINE_AMPLITUDE, presets.SINE_FREQUENCY, step_time=8.0)
     raise ValueError(f"reference: unknown kind {kind!r} ({', '.join(REFERENCE_KINDS)})")
 
 
@@ -88,11 +91,19 @@ def _with_jacobian_floor(controller: NeuroFuzzyController, pre: Result) -> Neuro
 
 
 def _score(res: Result, kind: str) -> dict:
+    if kind == FIG8_KIND:
+        # dead zone on the sine part, step metrics on the step part
+        m = res.metrics("sine")
+        step = res.window(8.0).metrics("step", step_time=8.0)
+        m.update({f"step_{k}": v for k, v in step.items() if k in ("rise_time", "overshoot", "settling_time",
+                                                                    "steady_state_error")})
+        return m
     return res.metrics("step" if kind == "step" else "sine" if kind in ("sine", "triangle") else "tracking")
 
 
 def run_case(controller: Controller, plant: Plant, sensor: Sensor | None = None, kind: str = "sine", *,
-             period: float = presets.PERIOD, keep_signals: bool = True, true_jacobian: bool = False) -> CaseResult:
+             period: float = presets.PERIOD, keep_signals: bool = True, true_jacobian: bool = False,
+             progress=None) -> CaseResult:
     """Run one case of the protocol and score it.
 
     Parameters
@@ -106,6 +117,8 @@ def run_case(controller: Controller, plant: Plant, sensor: Sensor | None = None,
         Keep the learning/pre-training results (memory) as well as the evaluation.
     true_jacobian : bool
         Record the plant's true sensitivity beside the NNI's Jacobian.
+    progress : fricomp.progress.Progress, optional
+        Advanced by the samples of each phase.
 
     Returns
     -------
@@ -115,18 +128,30 @@ def run_case(controller: Controller, plant: Plant, sensor: Sensor | None = None,
     evaluation = evaluation_reference(kind, period)
     pre = learn = None
     params = None
-    if isinstance(controller, NeuroFuzzyController):
+    learns = isinstance(controller, NeuroFuzzyController)
+    phases = [pretrain_reference(period, controller.nni.seed), learning_reference(kind, period)] if learns else []
+    if progress is not None:
+        progress.total += sum(p.size for p in phases) + evaluation.size
+
+    def advance(n):
+        if progress is not None:
+            progress.update(n)
+
+    if learns:
         pre_ctrl = controller.replace(dither=PRETRAIN_DITHER, learn_nfn=False, learn_nni=True)
         pre_sim = Simulation(plant, pre_ctrl, sensor, period)
-        pre = pre_sim.run(pretrain_reference(period, controller.nni.seed), true_jacobian=true_jacobian)
+        pre = pre_sim.run(phases[0], true_jacobian=true_jacobian)
+        advance(phases[0].size)
         controller = _with_jacobian_floor(controller, pre)
         sim = Simulation(plant, controller, sensor, period)
         sim.set_params(pre_sim.get_params())
-        learn = sim.run(learning_reference(kind, period), true_jacobian=true_jacobian)
+        learn = sim.run(phases[1], true_jacobian=true_jacobian)
+        advance(phases[1].size)
         sim.restart()
     else:
         sim = Simulation(plant, controller, sensor, period)
     res = sim.run(evaluation, true_jacobian=true_jacobian)
+    advance(evaluation.size)
     if isinstance(controller, NeuroFuzzyController):
         params = sim.get_params()
     metrics = _score(res, kind)

@@ -1,0 +1,76 @@
+/* Times one full neuro-fuzzy controller step (NFN forward, NNI forward and
+ * backward, every update, PI, saturation) on the core compiled as the user
+ * builds it. The measurement comes from a first-order model of the motor so
+ * the learning sees realistic signals; its cost is timed separately and
+ * subtracted. Prints the median over repeats. */
+#define _POSIX_C_SOURCE 199309L
+#include <stdio.h>
+#include <stdlib.h>
+#include <math.h>
+#include <time.h>
+#include "fricomp.h"
+
+static double now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+static int cmp(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+/* w(k+1) = a w(k) + b (T - 0.3 sgn w): the ZOH motor at 1 kHz with Coulomb friction */
+static fc_real_t model(fc_real_t w, fc_real_t t)
+{
+    return (fc_real_t)(0.9365 * w + 0.0677 * (t - 0.3 * ((w > 0) - (w < 0))));
+}
+
+int main(int argc, char **argv)
+{
+    const int n = 200000, repeats = argc > 1 ? atoi(argv[1]) : 15;
+    double per_step[64], model_only[64];
+    fc_controller_config_t cfg = fc_controller_default_config();
+    fc_controller_t c;
+    int r, k;
+    volatile fc_real_t sink = 0;
+    cfg.kind = FC_CONTROLLER_NEUROFUZZY;
+    cfg.neurofuzzy.jacobian_min = (fc_real_t)0.04;
+    if (fc_controller_init(&c, &cfg) != FC_OK)
+        return 1;
+    for (r = 0; r < repeats && r < 64; ++r) {
+        fc_real_t w = 0, t = 0;
+        double t0, t1;
+        t0 = now();
+        for (k = 0; k < n; ++k) {
+            fc_real_t ref = (fc_real_t)sin(0.0015707963 * (double)k);
+            t = fc_controller_step(&c, ref, w, 0);
+            w = model(w, t);
+        }
+        t1 = now();
+        per_step[r] = (t1 - t0) / n * 1e9;
+        sink += w;
+        w = 0;
+        t0 = now();
+        for (k = 0; k < n; ++k) {
+            fc_real_t ref = (fc_real_t)sin(0.0015707963 * (double)k);
+            t = ref * 4 - w;
+            w = model(w, t);
+        }
+        t1 = now();
+        model_only[r] = (t1 - t0) / n * 1e9;
+        sink += w;
+    }
+    qsort(per_step, (size_t)r, sizeof(double), cmp);
+    qsort(model_only, (size_t)r, sizeof(double), cmp);
+    printf("neuro-fuzzy controller step (%s, NFN %dx%dx%d = %d rules, NNI 4-%d-1): "
+           "median %.1f ns/step (loop with model %.1f, model alone %.1f; %d repeats x %d steps)\n",
+           sizeof(fc_real_t) == 8 ? "double" : "float", cfg.neurofuzzy.nfn.terms[0], cfg.neurofuzzy.nfn.terms[1],
+           cfg.neurofuzzy.nfn.terms[2], c.nfc.nfn.rules, cfg.neurofuzzy.nni.hidden,
+           per_step[r / 2] - model_only[r / 2], per_step[r / 2], model_only[r / 2], r, n);
+    printf("faults %u, final T %.4f\n", (unsigned)c.faults, (double)c.torque + 0 * (double)sink);
+    return 0;
+}

@@ -78,8 +78,8 @@ def _run_paper(out_dir: Path, progress: Progress) -> dict:
 
 
 _register("paper_fig5")
-# _register("paper_fig6")
-# _register("paper_fig8")
+_register("paper_fig6")
+_register("paper_fig8")
 
 register(Experiment(name="paper", description="All of the paper's figures (every registered paper-fig*) into paper/",
                     output="paper", run=_run_paper))

@@ -1,6 +1,9 @@
 #include "fc_controller.h"
 #include "fc_math.h"
 
+#define FC_CONTROLLER_IS_BASELINE(kind) \
+    ((kind) == FC_CONTROLLER_COULOMB_FF || (kind) == FC_CONTROLLER_LUGRE_OBSERVER || (kind) == FC_CONTROLLER_FRIEDLAND_PARK)
+
 fc_controller_config_t fc_controller_default_config(void)
 {
     fc_controller_config_t cfg;
@@ -17,6 +20,7 @@ fc_controller_config_t fc_controller_default_config(void)
     cfg.neurofuzzy.jacobian_max = INFINITY;
     cfg.neurofuzzy.sign_deadband = 0;
     cfg.neurofuzzy.error_from_plant = 0;
+    cfg.baseline = fc_baseline_default_config();
     return cfg;
 }
 
@@ -52,7 +56,8 @@ fc_status_t fc_controller_init(fc_controller_t *c, const fc_controller_config_t 
     fc_status_t st;
     if (!c || !cfg)
         return FC_ERR_NULL;
-    if (cfg->kind != FC_CONTROLLER_PI && cfg->kind != FC_CONTROLLER_NEUROFUZZY && cfg->kind != FC_CONTROLLER_ORACLE)
+    if (cfg->kind != FC_CONTROLLER_PI && cfg->kind != FC_CONTROLLER_NEUROFUZZY && cfg->kind != FC_CONTROLLER_ORACLE &&
+        !FC_CONTROLLER_IS_BASELINE(cfg->kind))
         return FC_ERR_CONTROLLER;
     if (!FC_ISFINITE(cfg->period) || !FC_ISFINITE(cfg->dither))
         return FC_ERR_NONFINITE;
@@ -68,6 +73,12 @@ fc_status_t fc_controller_init(fc_controller_t *c, const fc_controller_config_t 
         if (st != FC_OK)
             return st;
     }
+    if (FC_CONTROLLER_IS_BASELINE(cfg->kind)) {
+        st = fc_baseline_init(&c->baseline, (fc_baseline_kind_t)(cfg->kind - FC_CONTROLLER_COULOMB_FF),
+                              &cfg->baseline, cfg->period);
+        if (st != FC_OK)
+            return st;
+    }
     c->cfg = *cfg;
     fc_controller_reset(c);
     return FC_OK;
@@ -79,6 +90,8 @@ void fc_controller_restart(fc_controller_t *c)
     fc_rng_seed(&c->dither_rng, c->cfg.dither_seed);
     if (c->cfg.kind == FC_CONTROLLER_NEUROFUZZY)
         fc_nfc_restart(&c->nfc);
+    if (FC_CONTROLLER_IS_BASELINE(c->cfg.kind))
+        fc_baseline_restart(&c->baseline);
     c->t1 = c->t2 = c->torque = 0;
 }
 
@@ -88,6 +101,8 @@ void fc_controller_reset(fc_controller_t *c)
         fc_nni_reset(&c->nfc.nni);
         fc_nfn_reset(&c->nfc.nfn);
     }
+    if (FC_CONTROLLER_IS_BASELINE(c->cfg.kind))
+        fc_baseline_reset(&c->baseline);
     c->faults = FC_FAULT_NONE;
     c->compensating = 1;
     fc_controller_restart(c);
@@ -167,6 +182,8 @@ fc_real_t fc_controller_step(fc_controller_t *c, fc_real_t reference, fc_real_t 
             t2 = fc_nfc_compensate(&c->nfc, reference, measured, e, integral);
         else if (c->cfg.kind == FC_CONTROLLER_ORACLE && truth)
             t2 = fc_oracle(truth, t1);
+        else if (FC_CONTROLLER_IS_BASELINE(c->cfg.kind))
+            t2 = fc_baseline_step(&c->baseline, reference, measured);
         if (!FC_ISFINITE(t2)) {
             c->faults |= FC_FAULT_NONFINITE_STATE;
             c->compensating = 0;
@@ -182,6 +199,8 @@ fc_real_t fc_controller_step(fc_controller_t *c, fc_real_t reference, fc_real_t 
     fc_pi_commit(&c->pi, e, integral, command);
     if (c->cfg.kind == FC_CONTROLLER_NEUROFUZZY)
         fc_nfc_record(&c->nfc, torque, measured);
+    if (FC_CONTROLLER_IS_BASELINE(c->cfg.kind))
+        fc_baseline_record(&c->baseline, torque, measured);
     c->t1 = t1;
     c->t2 = t2;
     c->torque = torque;

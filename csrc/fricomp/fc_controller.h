@@ -17,11 +17,15 @@
 #include "fc_nni.h"
 #include "fc_nfn.h"
 #include "fc_plant.h"
+#include "fc_baselines.h"
 
 typedef enum {
     FC_CONTROLLER_PI = 0,          /**< T2 = 0 */
     FC_CONTROLLER_NEUROFUZZY = 1,  /**< T2 from the NFN trained through the NNI (the paper) */
-    FC_CONTROLLER_ORACLE = 2       /**< T2 = the simulator's true friction (upper bound) */
+    FC_CONTROLLER_ORACLE = 2,      /**< T2 = the simulator's true friction (upper bound) */
+    FC_CONTROLLER_COULOMB_FF = 3,  /**< T2 = fixed Coulomb feedforward (fc_baselines.h (c)) */
+    FC_CONTROLLER_LUGRE_OBSERVER = 4, /**< T2 = LuGre observer estimate (fc_baselines.h (d)) */
+    FC_CONTROLLER_FRIEDLAND_PARK = 5  /**< T2 = Friedland-Park adaptive Coulomb (fc_baselines.h (e)) */
 } fc_controller_kind_t;
 
 /** Neuro-fuzzy compensator settings (NFN, NNI and the indirect learning). */
@@ -43,6 +47,7 @@ typedef struct {
     fc_real_t dither;             /**< amplitude of uniform dither in +-dither [N·m], >= 0 */
     uint32_t dither_seed;
     fc_nfc_config_t neurofuzzy;   /**< used by FC_CONTROLLER_NEUROFUZZY */
+    fc_baseline_config_t baseline;/**< used by FC_CONTROLLER_COULOMB_FF, _LUGRE_OBSERVER, _FRIEDLAND_PARK */
 } fc_controller_config_t;
 
 /** Neuro-fuzzy compensator state. */
@@ -63,6 +68,7 @@ typedef struct {
     fc_pi_t pi;
     fc_rng_t dither_rng;
     fc_nfc_t nfc;
+    fc_baseline_t baseline;       /**< state of the baseline kinds 3-5 */
     uint32_t faults;              /**< sticky FC_FAULT_* bits */
     int32_t compensating;         /**< 0 once a non-finite state switched T2 off */
     fc_real_t t1;                 /**< last PI part [N·m] */

@@ -12,6 +12,7 @@
 #include "fc_pi.h"
 #include "fc_nni.h"
 #include "fc_nfn.h"
+#include "fc_baselines.h"
 #include "fc_controller.h"
 #include "fc_sim.h"
 #endif

@@ -12,6 +12,8 @@ from fricomp.system import (
     PIController, Plant, Sensor, Simulation,
 )
 
+from fricomp.baselines import CoulombFeedforward, FriedlandPark, LuGreObserver  # noqa: E402 (baselines)
+
 __version__ = "0.1.0"
 
 __all__ = [
@@ -19,3 +21,4 @@ __all__ = [
     "ControllerRuntime", "NeuroFuzzyController", "OracleController", "PIController", "Plant", "Sensor",
     "Simulation", "__version__",
 ]
+__all__ += ["CoulombFeedforward", "FriedlandPark", "LuGreObserver"]

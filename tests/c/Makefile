@@ -42,3 +42,19 @@ run-asan: $(BUILD)/test_asan
 
 clean:
 	rm -rf $(BUILD)
+
+# Baseline compensators (tests/c/test_baselines.c), the same three variants.
+all: $(addprefix run-baselines-,$(VARIANTS))
+$(BUILD)/test_baselines_double: test_baselines.c $(SOURCES) $(HEADERS) | $(BUILD)
+	$(CC) $(CFLAGS_COMMON) -o $@ test_baselines.c $(SOURCES) -lm
+$(BUILD)/test_baselines_float: test_baselines.c $(SOURCES) $(HEADERS) | $(BUILD)
+	$(CC) $(CFLAGS_COMMON) -DFC_USE_FLOAT -o $@ test_baselines.c $(SOURCES) -lm
+$(BUILD)/test_baselines_asan: test_baselines.c $(SOURCES) $(HEADERS) | $(BUILD)
+	$(CC) $(CFLAGS_COMMON) -O1 $(SAN) -o $@ test_baselines.c $(SOURCES) -lm
+run-baselines-double: $(BUILD)/test_baselines_double
+	./$<
+run-baselines-float: $(BUILD)/test_baselines_float
+	./$<
+run-baselines-asan: $(BUILD)/test_baselines_asan
+	ASAN_OPTIONS=detect_leaks=0:abort_on_error=0 UBSAN_OPTIONS=print_stacktrace=1 ./$<
+.PHONY: $(addprefix run-baselines-,$(VARIANTS))

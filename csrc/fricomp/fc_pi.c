@@ -43,6 +43,11 @@ fc_real_t fc_pi_output(const fc_pi_t *pi, fc_real_t error, fc_real_t integral)
 void fc_pi_commit(fc_pi_t *pi, fc_real_t error, fc_real_t candidate, fc_real_t command)
 {
     int saturated = command > pi->cfg.output_limit || command < -pi->cfg.output_limit;
+    /* An overflowing error (finite w_d and w of opposite sign near DBL_MAX) gives an
+     * infinite candidate and, with Kp = 0, a NaN command that no comparison flags as
+     * saturated: never store a non-finite integral, it would pin T1 at NaN for good. */
+    if (!FC_ISFINITE(candidate))
+        return;
     if (pi->cfg.anti_windup && saturated && error * command > 0)
         return;
     pi->integral = candidate;

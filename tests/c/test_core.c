@@ -285,7 +285,7 @@ static void test_controller_validation(void)
     c = ok; c.period = -(fc_real_t)0.001; CHECK_STATUS(controller_status(c), FC_ERR_PERIOD);
     c = ok; c.period = NAN; CHECK_STATUS(controller_status(c), FC_ERR_NONFINITE);
     c = ok; c.period = INFINITY; CHECK_STATUS(controller_status(c), FC_ERR_NONFINITE);
-    c = ok; c.kind = (fc_controller_kind_t)3; CHECK_STATUS(controller_status(c), FC_ERR_CONTROLLER);
+    c = ok; c.kind = (fc_controller_kind_t)99; CHECK_STATUS(controller_status(c), FC_ERR_CONTROLLER);
     c = ok; c.dither = -1; CHECK_STATUS(controller_status(c), FC_ERR_LIMIT);
     c = ok; c.dither = NAN; CHECK_STATUS(controller_status(c), FC_ERR_NONFINITE);
     c = ok; c.pi.kp = -4; CHECK_STATUS(controller_status(c), FC_ERR_GAIN);
@@ -778,6 +778,19 @@ static void test_controller_nonfinite(void)
         }
         CHECK(ok);
         CHECK(isfinite(c.pi.integral));
+    }
+    /* an error that overflows (finite inputs of opposite sign near the largest value)
+     * must not poison the integral, also with Kp = 0 where the command is NaN */
+    {
+        fc_controller_config_t cfg = fc_controller_default_config();
+        fc_controller_t c;
+        const fc_real_t huge = (fc_real_t)(sizeof(fc_real_t) == 4 ? 3e38 : 1e308);
+        cfg.pi.kp = 0;
+        CHECK_STATUS(fc_controller_init(&c, &cfg), FC_OK);
+        CHECK(finite_and_limited(fc_controller_step(&c, huge, -huge, NULL), cfg.pi.output_limit));
+        CHECK(isfinite(c.pi.integral));
+        CHECK_NEAR(fc_controller_step(&c, 1, 0, NULL), 2 * (double)c.pi.integral, TOL_EXACT);
+        CHECK(fc_controller_step(&c, 1, 0, NULL) > 0);
     }
     /* a NaN measurement alone: zero torque, fault raised, integral untouched */
     {

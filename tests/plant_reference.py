@@ -1,0 +1,222 @@
+"""An independent reference simulator of the plant, for tests/test_plant_accuracy.py.
+
+Nothing here calls the C core: the friction laws are written out again from their
+documented formulas (csrc/fricomp/fc_friction.h), and the motor equation
+J dw/dt = -B w + u - T_f is integrated with scipy's adaptive DOP853 at tight
+tolerances, restarted at every control period (zero-order hold on the torque).
+
+Stiction models are integrated piecewise: each piece runs on the kinetic branch of
+its direction of motion until a terminal event at w = 0; there the shaft sticks
+while -F_s^- <= u <= F_s^+ and otherwise breaks away in the direction of u, on the
+branch (and breakaway level) of that side.
+
+Run ``python tests/test_plant_accuracy.py`` to print the measured error table.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+J = 0.0143     # inertia of eq. (13) [kg·m²]
+B = 0.9385     # viscous damping of eq. (13) [N·m·s/rad]
+RTOL = 1e-10
+ATOL = 1e-12
+
+
+def _sgn(x: float) -> float:
+    return 1.0 if x > 0 else (-1.0 if x < 0 else 0.0)
+
+
+@dataclass
+class Side:
+    """Parameters of one direction of motion (as fc_friction_side_t)."""
+
+    coulomb: float = 0.0
+    breakaway: float = 0.0
+    stribeck_velocity: float = 0.05
+    exponent: float = 2.0
+    viscous: float = 0.0
+
+    def stribeck(self, speed: float) -> float:
+        """g(|w|) = F_c + (F_s - F_c) exp(-|w/w_s|^delta)."""
+        return self.coulomb + (self.breakaway - self.coulomb) * math.exp(
+            -abs(speed / self.stribeck_velocity) ** self.exponent)
+
+
+@dataclass
+class RefModel:
+    """One friction law, written out from the header's formulas.
+
+    kind: none, coulomb, stribeck, asymmetric, table (static, with stiction for all
+    but none), lugre, dahl (state z), tanh (smooth, memoryless).
+    """
+
+    kind: str
+    positive: Side = field(default_factory=Side)
+    negative: Side | None = None
+    stiffness: float = 100.0        # sigma0 [N·m/rad]
+    damping: float = 0.3            # sigma1 [N·m·s/rad]
+    dahl_exponent: float = 1.0      # alpha
+    tanh_velocity: float = 0.05     # epsilon [rad/s]
+    table_velocity: tuple = ()
+    table_torque: tuple = ()
+
+    @property
+    def stiction(self) -> bool:
+        return self.kind in ("coulomb", "stribeck", "asymmetric", "table")
+
+    @property
+    def dynamic(self) -> bool:
+        return self.kind in ("lugre", "dahl")
+
+    def side(self, direction: int) -> Side:
+        if self.kind == "asymmetric" and direction < 0:
+            return self.negative
+        return self.positive
+
+    def breakaway(self, direction: int) -> float:
+        """Static friction limit at rest for motion in `direction` [N·m]."""
+        s = self.side(direction)
+        if self.kind == "coulomb":
+            return s.coulomb
+        if self.kind in ("stribeck", "asymmetric"):
+            return s.breakaway
+        if self.kind == "table":
+            return self.table_torque[0]
+        return 0.0
+
+    def kinetic(self, w: float, direction: int) -> float:
+        """T_f of a memoryless model on the branch of `direction` (continuous up to w = 0)."""
+        s = self.side(direction)
+        if self.kind == "none":
+            return 0.0
+        if self.kind == "coulomb":
+            return direction * s.coulomb + s.viscous * w
+        if self.kind in ("stribeck", "asymmetric"):
+            return direction * s.stribeck(abs(w)) + s.viscous * w
+        if self.kind == "table":
+            return direction * float(np.interp(abs(w), self.table_velocity, self.table_torque)) + s.viscous * w
+        if self.kind == "tanh":
+            return s.coulomb * math.tanh(w / self.tanh_velocity) + s.viscous * w
+        raise ValueError(self.kind)
+
+    def z_rate(self, z: float, w: float) -> float:
+        s = self.positive
+        if self.kind == "lugre":
+            # dz/dt = w - sigma0 |w| z / g(w)
+            return w - self.stiffness * abs(w) * z / s.stribeck(abs(w))
+        # Dahl, F = sigma0 z: dF/dt = sigma0 w |r|^alpha sgn(r), r = 1 - sgn(w) F / F_c
+        r = 1.0 - _sgn(w) * self.stiffness * z / s.coulomb
+        return w * _sgn(r) * abs(r) ** self.dahl_exponent
+
+    def dynamic_friction(self, z: float, w: float) -> float:
+        s = self.positive
+        if self.kind == "lugre":
+            # T_f = sigma0 z + sigma1 dz/dt + F_v w
+            return self.stiffness * z + self.damping * self.z_rate(z, w) + s.viscous * w
+        return self.stiffness * z + s.viscous * w
+
+
+@dataclass
+class RefState:
+    theta: float = 0.0
+    w: float = 0.0
+    z: float = 0.0
+    stuck: bool = False
+
+
+def _advance_smooth(m: RefModel, s: RefState, u: float, ts: float) -> None:
+    if m.dynamic:
+        def rhs(_t, y):
+            zd = m.z_rate(y[2], y[1])
+            return [y[1], (u - B * y[1] - m.dynamic_friction(y[2], y[1])) / J, zd]
+        y0 = [s.theta, s.w, s.z]
+    else:
+        def rhs(_t, y):
+            return [y[1], (u - B * y[1] - m.kinetic(y[1], 1)) / J]
+        y0 = [s.theta, s.w]
+    sol = solve_ivp(rhs, (0.0, ts), y0, method="DOP853", rtol=RTOL, atol=ATOL)
+    s.theta, s.w = float(sol.y[0, -1]), float(sol.y[1, -1])
+    if m.dynamic:
+        s.z = float(sol.y[2, -1])
+
+
+def _advance_stiction(m: RefModel, s: RefState, u: float, ts: float) -> None:
+    t = 0.0
+    for _ in range(16):  # a period holds at most a stop, a breakaway and a stop
+        if s.stuck:
+            if -m.breakaway(-1) <= u <= m.breakaway(1):
+                return  # static friction balances u for the rest of the period
+            s.stuck = False
+            s.w = 0.0
+            direction = 1 if u > 0 else -1
+        else:
+            direction = 1 if s.w > 0 else -1
+
+        def rhs(_t, y, d=direction):
+            return [y[1], (u - B * y[1] - m.kinetic(y[1], d)) / J]
+
+        def stop(_t, y):
+            return y[1]
+        stop.terminal = True
+        stop.direction = -direction  # only w reaching 0 from the side of motion
+        sol = solve_ivp(rhs, (t, ts), [s.theta, s.w], method="DOP853", rtol=RTOL, atol=ATOL, events=stop)
+        if sol.status == 1:
+            t = float(sol.t_events[0][0])
+            s.theta = float(sol.y_events[0][0][0])
+            s.w = 0.0
+            s.stuck = True
+            if ts - t <= 0.0:
+                return
+        else:
+            s.theta, s.w = float(sol.y[0, -1]), float(sol.y[1, -1])
+            return
+    raise RuntimeError("reference: too many stick/slip events in one period")
+
+
+def advance(m: RefModel, s: RefState, u: float, ts: float) -> None:
+    """Integrate one control period with the net torque u held constant."""
+    if m.stiction:
+        _advance_stiction(m, s, u, ts)
+    else:
+        _advance_smooth(m, s, u, ts)
+
+
+def simulate_open_loop(m: RefModel, torque, ts: float, w0: float = 0.0, torque_limit: float = 10.0):
+    """w(k), theta(k) at t = k ts (before the period's torque acts), like fc_sim_open_loop."""
+    n = len(torque)
+    w = np.empty(n)
+    th = np.empty(n)
+    s = RefState(w=w0, stuck=m.stiction and w0 == 0.0)
+    for k in range(n):
+        w[k], th[k] = s.w, s.theta
+        advance(m, s, float(np.clip(torque[k], -torque_limit, torque_limit)), ts)
+    return w, th
+
+
+def simulate_pi(m: RefModel, reference, ts: float, kp: float = 4.0, ki: float = 2.0, limit: float = 10.0,
+                anti_windup: bool = True):
+    """Closed loop with the PI of eq. (7), written out again, and an ideal sensor.
+
+    e = w_d - w, I_cand = I + Ts e (backward Euler), T = sat(Kp e + Ki I_cand);
+    I <- I_cand unless the command is beyond the limit and e pushes further into it.
+    """
+    n = len(reference)
+    w = np.empty(n)
+    torque = np.empty(n)
+    s = RefState(stuck=m.stiction)
+    integral = 0.0
+    for k in range(n):
+        w[k] = s.w
+        e = reference[k] - s.w
+        cand = integral + ts * e
+        command = kp * e + ki * cand
+        t = min(max(command, -limit), limit)
+        if not (anti_windup and abs(command) > limit and e * command > 0):
+            integral = cand
+        torque[k] = t
+        advance(m, s, t, ts)
+    return w, torque

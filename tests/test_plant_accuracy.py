@@ -1,0 +1,195 @@
+"""The C core's plant against an independent high-accuracy reference.
+
+For every friction model the C core (through ``fricomp.Simulation``, RK4 with the
+default 10 sub-steps per 1 ms period, stick/slip decided at located zero
+crossings) is compared with ``tests/plant_reference.py``: the same equations
+written out again and integrated by scipy's DOP853 at rtol 1e-10 / atol 1e-12,
+restarted every period (ZOH), stiction models piecewise with a terminal event at
+w = 0 and the stick/slip decision taken in the test.
+
+Open-loop torque profile (3.5 s): 0.55 sin(2π·1 t) + 0.35 sin(2π·9 t) for 3 s,
+which makes the shaft stick and slip repeatedly (18-30 stops) with reversals and
+zero crossings of the torque, then a ±1.5 N·m square wave at 4 Hz whose reversals
+carry w through zero without sticking. Closed loop: the paper's PI (Kp = 4,
+Ki = 2) on a 1 rad/s, 0.5 Hz sine for 4 s.
+
+Measured max |w_C - w_ref| [rad/s] (double build, substeps = 10; regenerate with
+``python tests/test_plant_accuracy.py``), and the tolerance asserted:
+
+=========== ============ ============ ========== =================================
+model       open loop    closed (PI)  tolerance  limited by
+=========== ============ ============ ========== =================================
+none        1.8e-11      --           1e-9       RK4, h^4
+coulomb     2.1e-11      1.6e-13      1e-9       RK4, h^4
+stribeck    1.9e-08      2.4e-11      2e-7       RK4 near w = 0 (negative slope)
+asymmetric  3.5e-08      6.6e-11      3e-7       |w/w_s|^1.5 not smooth at w = 0
+lugre       5.9e-07      1.6e-08      5e-6       |w| kink at w = 0 (order ~2)
+dahl        9.4e-07      --           5e-6       |w| kink at w = 0 (order ~2)
+tanh        1.1e-08      --           1e-7       RK4, h^4
+table       1.9e-06      4.4e-07      1e-5       RK4 across the table's kinks
+=========== ============ ============ ========== =================================
+
+The reference itself is good to about 1e-10 rad/s (rtol 1e-10 and 1e-12 runs agree
+to 1.4e-10 for Stribeck, 6e-10 for the table). The set of samples at which the
+shaft is stuck (w exactly 0) must be identical in both, which checks every
+stick/slip decision. Position errors are recorded too and asserted with the same
+numbers (they are 10-100x smaller).
+"""
+from __future__ import annotations
+
+import functools
+import sys
+
+import numpy as np
+import pytest
+
+import fricomp as fc
+from fricomp import friction as F
+from fricomp._c import lib
+
+import plant_reference as R
+
+if lib.fc_real_size() != 8:  # pragma: no cover - the package is built in double
+    pytest.skip("tolerances are for the double build; the float build is tested in tests/c",
+                allow_module_level=True)
+
+TS = 1e-3
+SUBSTEPS = 10
+
+
+def _torque_profile() -> np.ndarray:
+    t = np.arange(3500) * TS
+    stick_slip = 0.55 * np.sin(2 * np.pi * 1.0 * t) + 0.35 * np.sin(2 * np.pi * 9.0 * t)
+    # phase offset so the square wave never sits exactly on a sample's sign change
+    square = 1.5 * np.sign(np.sin(2 * np.pi * 4.0 * (t - 3.0) + 1e-9))
+    return np.where(t < 3.0, stick_slip, square)
+
+
+TORQUE = _torque_profile()
+SINE_REFERENCE = np.sin(2 * np.pi * 0.5 * np.arange(4000) * TS)
+
+ASYM_NEG = dict(coulomb=0.2, breakaway=0.35, stribeck_velocity=0.08, exponent=1.5, viscous=0.02)
+TABLE_V, TABLE_T = (0.0, 0.05, 0.2, 1.0), (0.5, 0.35, 0.3, 0.3)
+
+# (C model, the same numbers for the reference, velocity tolerance [rad/s])
+CASES = {
+    "none": (F.NoFriction(), R.RefModel("none"), 1e-9),
+    "coulomb": (F.Coulomb(coulomb=0.3, viscous=0.1),
+                R.RefModel("coulomb", R.Side(coulomb=0.3, viscous=0.1)), 1e-9),
+    "stribeck": (F.Stribeck(coulomb=0.3, breakaway=0.5, stribeck_velocity=0.05, exponent=2.0, viscous=0.05),
+                 R.RefModel("stribeck", R.Side(0.3, 0.5, 0.05, 2.0, 0.05)), 2e-7),
+    "asymmetric": (F.Asymmetric(positive=F.Stribeck(0.3, 0.5, 0.05), negative=F.Stribeck(**ASYM_NEG)),
+                   R.RefModel("asymmetric", R.Side(0.3, 0.5, 0.05), R.Side(**ASYM_NEG)), 3e-7),
+    "lugre": (F.LuGre(coulomb=0.3, breakaway=0.5, stribeck_velocity=0.05, stiffness=100.0, damping=0.3),
+              R.RefModel("lugre", R.Side(0.3, 0.5, 0.05), stiffness=100.0, damping=0.3), 5e-6),
+    "dahl": (F.Dahl(coulomb=0.3, stiffness=100.0, exponent=1.0),
+             R.RefModel("dahl", R.Side(coulomb=0.3), stiffness=100.0, dahl_exponent=1.0), 5e-6),
+    "tanh": (F.TanhCoulomb(coulomb=0.3, velocity_scale=0.05),
+             R.RefModel("tanh", R.Side(coulomb=0.3), tanh_velocity=0.05), 1e-7),
+    "table": (F.Table(velocity=TABLE_V, torque=TABLE_T),
+              R.RefModel("table", table_velocity=TABLE_V, table_torque=TABLE_T), 1e-5),
+}
+CLOSED_LOOP = ("coulomb", "stribeck", "asymmetric", "table", "lugre")
+
+
+@functools.lru_cache(maxsize=None)
+def reference_open_loop(name: str):
+    return R.simulate_open_loop(CASES[name][1], TORQUE, TS)
+
+
+@functools.lru_cache(maxsize=None)
+def reference_closed_loop(name: str):
+    return R.simulate_pi(CASES[name][1], SINE_REFERENCE, TS)
+
+
+def core_open_loop(name: str, substeps: int = SUBSTEPS):
+    sim = fc.Simulation(fc.Plant(friction=CASES[name][0], substeps=substeps), fc.PIController(), period=TS)
+    return sim.run_open_loop(TORQUE)
+
+
+def core_closed_loop(name: str):
+    sim = fc.Simulation(fc.Plant(friction=CASES[name][0], substeps=SUBSTEPS), fc.PIController(), period=TS)
+    return sim.run(SINE_REFERENCE)
+
+
+def _stops(w: np.ndarray) -> int:
+    return int(np.sum((w[1:] == 0) & (w[:-1] != 0)))
+
+
+@pytest.mark.parametrize("name", list(CASES), ids=list(CASES))
+def test_open_loop_matches_reference(name):
+    _, model, tol = CASES[name]
+    w_ref, th_ref = reference_open_loop(name)
+    res = core_open_loop(name)
+    err_w = np.max(np.abs(res.velocity - w_ref))
+    err_th = np.max(np.abs(res.position - th_ref))
+    print(f"\n{name}: open loop max|dw| = {err_w:.2e} rad/s, max|dtheta| = {err_th:.2e} rad (tol {tol:g})")
+    np.testing.assert_allclose(res.velocity, w_ref, rtol=0, atol=tol)
+    np.testing.assert_allclose(res.position, th_ref, rtol=0, atol=tol)
+    if model.stiction:
+        # the profile must exercise what it claims to: repeated stops, reversals through zero
+        assert _stops(w_ref) >= 12
+        assert np.sum(np.diff(np.sign(w_ref[w_ref != 0])) != 0) >= 5
+        # every stick/slip decision is the same: w is exactly 0 on the same samples
+        np.testing.assert_array_equal(res.velocity == 0, w_ref == 0)
+
+
+@pytest.mark.parametrize("name", CLOSED_LOOP, ids=CLOSED_LOOP)
+def test_closed_loop_pi_matches_reference(name):
+    _, model, tol = CASES[name]
+    w_ref, torque_ref = reference_closed_loop(name)
+    res = core_closed_loop(name)
+    err_w = np.max(np.abs(res.velocity - w_ref))
+    print(f"\n{name}: closed loop max|dw| = {err_w:.2e} rad/s")
+    np.testing.assert_allclose(res.velocity, w_ref, rtol=0, atol=tol)
+    # the torque is Kp e + Ki I, so its error is about Kp times the velocity error
+    np.testing.assert_allclose(res.torque, torque_ref, rtol=0, atol=5 * tol)
+    if model.stiction:
+        assert np.sum(w_ref == 0) > 100  # the PI's deadzone at the sine's zero crossings
+        np.testing.assert_array_equal(res.velocity == 0, w_ref == 0)
+
+
+CONVERGENCE = [
+    # smooth right-hand sides: RK4 is 4th order, halving h cuts the error ~16x
+    # (measured ratios 15.5-18.3 for none and tanh)
+    ("none", (2, 4, 8, 16), 12.0),
+    ("tanh", (2, 4, 8, 16), 12.0),
+    # LuGre's and Dahl's |w| is not differentiable at w = 0 and the core does not cut
+    # steps there, so the error depends on where a crossing falls inside a step and is
+    # not monotone in h (lugre: 7.5e-7 at 8 sub-steps, 7.0e-7 at 16); quadrupling the
+    # sub-steps still cut it by 5.7-39x in every measured case
+    ("lugre", (2, 8, 32, 128), 3.0),
+    ("dahl", (2, 8, 32, 128), 3.0),
+]
+
+
+@pytest.mark.parametrize("name, substeps, min_ratio", CONVERGENCE, ids=[c[0] for c in CONVERGENCE])
+def test_error_shrinks_with_substeps(name, substeps, min_ratio):
+    w_ref, _ = reference_open_loop(name)
+    errors = [np.max(np.abs(core_open_loop(name, substeps=n).velocity - w_ref)) for n in substeps]
+    print(f"\n{name}: errors at substeps {substeps}: " + ", ".join(f"{e:.2e}" for e in errors))
+    ratios = np.array(errors[:-1]) / np.array(errors[1:])
+    assert np.all(ratios > min_ratio), ratios
+
+
+def measure() -> list[tuple[str, float, float, float | None]]:
+    """(model, open-loop max|dw|, open-loop max|dtheta|, closed-loop max|dw| or None)."""
+    rows = []
+    for name in CASES:
+        w_ref, th_ref = reference_open_loop(name)
+        res = core_open_loop(name)
+        closed = None
+        if name in CLOSED_LOOP:
+            closed = float(np.max(np.abs(core_closed_loop(name).velocity - reference_closed_loop(name)[0])))
+        rows.append((name, float(np.max(np.abs(res.velocity - w_ref))),
+                     float(np.max(np.abs(res.position - th_ref))), closed))
+    return rows
+
+
+if __name__ == "__main__":
+    print(f"{'model':11s} {'open dw':>10s} {'open dth':>10s} {'closed dw':>10s} {'tol':>8s}  stops")
+    for name, ew, eth, ec in measure():
+        stops = _stops(reference_open_loop(name)[0])
+        closed = f"{ec:10.1e}" if ec is not None else f"{'--':>10s}"
+        print(f"{name:11s} {ew:10.1e} {eth:10.1e} {closed} {CASES[name][2]:8.0e}  {stops}")
+    sys.exit(0)

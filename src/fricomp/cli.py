@@ -31,6 +31,7 @@ import os
 import shutil
 import sys
 import tempfile
+import textwrap
 import tomllib
 from pathlib import Path
 
@@ -217,12 +218,12 @@ def _plot_scenario(scenario, res, title: str, path: Path) -> None:
     from fricomp import plots
 
     fig, (ax_w, ax_t) = plots.plt.subplots(2, 1, figsize=(8, 5.5), sharex=True, gridspec_kw={"height_ratios": [3, 2]})
+    if scenario.sensor.kind != "ideal" or scenario.sensor.noise_std > 0:  # behind the true velocity
+        ax_w.plot(res.t, res.measured, color="0.6", lw=0.5, alpha=0.6, label="measured")
     ax_w.plot(res.t, res.reference, "k--", lw=1, label="reference")
-    ax_w.plot(res.t, res.velocity, lw=1.2, label=f"velocity ({res.controller})")
-    if scenario.sensor.kind != "ideal" or scenario.sensor.noise_std > 0:
-        ax_w.plot(res.t, res.measured, lw=0.6, alpha=0.5, label="measured")
+    ax_w.plot(res.t, res.velocity, color="C0", lw=1.2, label=f"velocity ({res.controller})")
     ax_w.set_ylabel("velocity [rad/s]")
-    ax_w.set_title(title, fontsize=10)
+    ax_w.set_title(textwrap.fill(title, 90), fontsize=9)
     ax_t.plot(res.t, res.torque, lw=1, label="command T")
     if res.controller != "pi":
         ax_t.plot(res.t, res.t2, lw=1, label="compensation T2")

@@ -169,8 +169,10 @@ def _show(value: Any) -> str:
 def _type_name(value: Any) -> str:
     if isinstance(value, bool):
         return "a boolean"
-    if isinstance(value, (int, float)):
-        return "a number"
+    if isinstance(value, int):
+        return "an integer"
+    if isinstance(value, float):
+        return "a float"
     return {str: "a string", dict: "a table", list: "an array"}.get(type(value), type(value).__name__)
 
 
@@ -674,7 +676,9 @@ def _load(t: Optional[_Table], period: float, samples: int) -> Optional[np.ndarr
         return None
     torque = t.number("torque", 0.0)
     start = t.number("start", 0.0, ge=0.0)
-    stop = t.number("stop", math.inf, gt=start, allow_inf=True)
+    stop = t.number("stop", math.inf, allow_inf=True)
+    if not stop > start:
+        raise ConfigError(t.key("stop"), f"must be > start ({start:g})", stop)
     t.finish()
     time = np.arange(samples) * period
     return np.where((time >= start - 1e-12) & (time < stop - 1e-12), torque, 0.0)
@@ -782,9 +786,18 @@ def from_dict(data: dict, base_dir: Optional[Path] = None, source: Optional[Path
     load = _load(top.table("load"), period, reference.size)
     output = _output(top.table("output"))
     top.finish()
+    if output.columns is not None and controller.name != "neurofuzzy":
+        for i, c in enumerate(output.columns):
+            if c in ("nni_output", "jacobian"):
+                raise ConfigError(f"output.columns[{i}]", f'only for controller.kind = "neurofuzzy", '
+                                  f'not "{controller.name}"', c)
     _core_check(plant, sensor, controller, period)
-    return Scenario(plant=plant, sensor=sensor, controller=controller, period=period, reference=reference,
+    scenario = Scenario(plant=plant, sensor=sensor, controller=controller, period=period, reference=reference,
                     load=load, reference_kind=kind, output=output, description=description, source=source)
+    if scenario.metrics_kind == "step" and reference[-1] == 0.0:
+        raise ConfigError("output.metrics" if output.metrics == "step" else "reference",
+                          "step metrics need a non-zero final reference value", float(reference[-1]))
+    return scenario
 
 
 def loads(text: str, base_dir: Optional[Path] = None, source: Optional[Path] = None) -> Scenario:

@@ -232,3 +232,13 @@ def test_paper_runs_every_registered_figure(tmp_path, monkeypatch):
     for sub in calls:
         assert (tmp_path / "paper" / sub / "done").exists()
     assert json.loads((tmp_path / "paper" / "metrics.json").read_text())["fig8"] == {"ok": 1}
+
+
+@pytest.mark.parametrize("module", ["fricomp.config", "fricomp.cli", "fricomp.progress", "fricomp.experiments",
+                                    "fricomp.experiments.common", "fricomp.experiments.paper_fig5"])
+def test_docstring_examples(module):
+    import doctest
+    import importlib
+
+    result = doctest.testmod(importlib.import_module(module), optionflags=doctest.ELLIPSIS)
+    assert result.failed == 0 and result.attempted > 0

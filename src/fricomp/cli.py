@@ -84,6 +84,9 @@ def _build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("list", parents=[common], help="list experiments and shipped configs",
                        description="List the registered experiments and the shipped example configs.")
     p.set_defaults(handler=_cmd_list)
+
+    from fricomp import bench, montecarlo  # sweeps: fricomp bench, fricomp montecarlo
+    bench.add_cli(sub, parents=[common]); montecarlo.add_cli(sub, parents=[common])
     return parser
 
 
@@ -293,8 +296,10 @@ def main(argv=None) -> int:
     except ConfigError as exc:
         source = getattr(args, "config", None)
         return _error(f"{source}: {exc}" if source and exc.key != "config" else str(exc))
-    except CoreError as exc:
-        return _error(f"rejected by the C core: {exc}")
+    except CoreError as exc:  # normally caught as a ConfigError while loading; this is the backstop
+        from fricomp.config import core_error_message
+
+        return _error(core_error_message(exc))
     except OSError as exc:
         where = f"{exc.filename}: " if exc.filename else ""
         return _error(f"{where}{exc.strerror or exc}")

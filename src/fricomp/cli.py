@@ -84,9 +84,6 @@ def _build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("list", parents=[common], help="list experiments and shipped configs",
                        description="List the registered experiments and the shipped example configs.")
     p.set_defaults(handler=_cmd_list)
-
-    from fricomp import bench, montecarlo  # sweeps: fricomp bench, fricomp montecarlo
-    bench.add_cli(sub, parents=[common]); montecarlo.add_cli(sub, parents=[common])
     return parser
 
 

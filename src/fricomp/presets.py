@@ -71,5 +71,5 @@ def neurofuzzy_controller(seed: int = 1, **changes):
     from fricomp.system import NFN, NNI, NeuroFuzzyController
 
     ctrl = NeuroFuzzyController(pi=paper_pi(), nfn=NFN(terms=PAPER_NFN_TERMS), nni=NNI(seed=seed),
-                                dither_seed=seed)
+                                dither_seed=seed, jacobian_floor_fraction=JACOBIAN_FLOOR_FRACTION)
     return ctrl.replace(**changes) if changes else ctrl

@@ -82,12 +82,13 @@ def identified_jacobian(pre: Result) -> float:
 
 
 def _with_jacobian_floor(controller: NeuroFuzzyController, pre: Result) -> NeuroFuzzyController:
-    if controller.jacobian_min != -np.inf:
-        return controller  # the user set one
+    """Set jacobian_min from pre-training when the controller asks for it (jacobian_floor_fraction)."""
+    if controller.jacobian_floor_fraction is None:
+        return controller
     j = identified_jacobian(pre)
     if not j > 0:
         raise PretrainingError(f"NNI pre-training identified dw/dT = {j:.4g} <= 0; more excitation is needed")
-    return controller.replace(jacobian_min=presets.JACOBIAN_FLOOR_FRACTION * j)
+    return controller.replace(jacobian_min=controller.jacobian_floor_fraction * j)
 
 
 def _score(res: Result, kind: str) -> dict:
@@ -156,3 +157,57 @@ def run_case(controller: Controller, plant: Plant, sensor: Sensor | None = None,
         params = sim.get_params()
     metrics = _score(res, kind)
     return CaseResult(metrics, res, learn if keep_signals else None, pre if keep_signals else None, params)
+
+
+TARGETS = {"stuck_cut": 0.70, "rms_cut": 0.30, "steady_state_error": 1.0, "extra_overshoot": 5.0}
+"""The paper preset's acceptance targets against PI with the same gains (issue 3)."""
+
+
+def compare_with_pi(make_controller, seeds=range(1, 21), plant: Plant | None = None) -> list[dict]:
+    """Score a controller against PI on the sine and the step, one row per seed.
+
+    Parameters
+    ----------
+    make_controller : callable
+        ``seed -> Controller``.
+    seeds : iterable of int
+        Each seed also seeds the sensor noise (``presets.paper_sensor(seed)``).
+    plant : Plant, optional
+        Default ``presets.paper_plant()``.
+
+    Returns
+    -------
+    list of dict
+        Per seed: PI's and the controller's sine and step metrics, the relative cuts
+        ``stuck_cut`` and ``rms_cut`` (fractions), ``extra_overshoot`` (percentage
+        points) and ``passed`` against :data:`TARGETS`.
+    """
+    from fricomp.system import PIController
+
+    plant = plant if plant is not None else presets.paper_plant()
+    pi = PIController(pi=presets.paper_pi())
+    rows = []
+    for seed in seeds:
+        sensor = presets.paper_sensor(seed)
+        ctrl = make_controller(seed)
+        row = {"seed": seed}
+        for kind in ("sine", "step"):
+            row[f"pi_{kind}"] = run_case(pi, plant, sensor, kind, keep_signals=False).metrics
+            try:
+                row[f"nf_{kind}"] = run_case(ctrl, plant, sensor, kind, keep_signals=False).metrics
+            except PretrainingError as exc:
+                row["error"] = str(exc)
+        if "error" in row:
+            row.update(stuck_cut=float("nan"), rms_cut=float("nan"), extra_overshoot=float("nan"), passed=False)
+            rows.append(row)
+            continue
+        s_pi, s_nf, t_pi, t_nf = row["pi_sine"], row["nf_sine"], row["pi_step"], row["nf_step"]
+        row["stuck_cut"] = 1 - s_nf["stuck_time_per_crossing"] / s_pi["stuck_time_per_crossing"]
+        row["rms_cut"] = 1 - s_nf["rms_error"] / s_pi["rms_error"]
+        row["extra_overshoot"] = t_nf["overshoot"] - t_pi["overshoot"]
+        row["passed"] = bool(row["stuck_cut"] >= TARGETS["stuck_cut"] and row["rms_cut"] >= TARGETS["rms_cut"]
+                             and t_nf["steady_state_error"] <= TARGETS["steady_state_error"]
+                             and row["extra_overshoot"] <= TARGETS["extra_overshoot"]
+                             and s_nf["faults"] == 0 and t_nf["faults"] == 0)
+        rows.append(row)
+    return rows

@@ -320,6 +320,9 @@ class NeuroFuzzyController(Controller):
         sgn(w) = 0 while |w| <= this [rad/s].
     error_from_plant : bool, default False
         Use w_d - w instead of the paper's w_d - w-hat as the NFN's error.
+    jacobian_floor_fraction : float, optional
+        Not a C setting: when given, :func:`fricomp.protocol.run_case` sets
+        ``jacobian_min`` to this fraction of the Jacobian identified in pre-training.
     """
 
     name: ClassVar[str] = "neurofuzzy"
@@ -332,6 +335,7 @@ class NeuroFuzzyController(Controller):
     jacobian_max: float = INF
     sign_deadband: float = 0.0
     error_from_plant: bool = False
+    jacobian_floor_fraction: Optional[float] = None
 
     def fill(self, cfg) -> None:
         super().fill(cfg)

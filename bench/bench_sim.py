@@ -28,9 +28,21 @@ import fricomp as fc
 PERIOD = 0.001
 
 
+def _current_cpu() -> int:
+    """The CPU this process runs on now (field 39 of /proc/self/stat), so that two
+    benchmarks started together are not both pinned to CPU 0."""
+    with open("/proc/self/stat") as fh:
+        return int(fh.read().rsplit(")", 1)[1].split()[36])
+
+
 def pin_to_one_core() -> str:
     try:
-        cpu = min(os.sched_getaffinity(0))
+        allowed = os.sched_getaffinity(0)
+        try:
+            cpu = _current_cpu()
+        except (OSError, ValueError, IndexError):
+            cpu = min(allowed)
+        cpu = cpu if cpu in allowed else min(allowed)
         os.sched_setaffinity(0, {cpu})
         return f"pinned to CPU {cpu}"
     except (AttributeError, OSError):  # not Linux, or not allowed

@@ -25,6 +25,7 @@ stribeck    1.9e-08      2.4e-11      2e-7       RK4 near w = 0 (negative slope)
 asymmetric  3.5e-08      6.6e-11      3e-7       |w/w_s|^1.5 not smooth at w = 0
 lugre       5.9e-07      1.6e-08      5e-6       |w| kink at w = 0 (order ~2)
 dahl        9.4e-07      --           5e-6       |w| kink at w = 0 (order ~2)
+dahl-alpha2 1.9e-06      --           1e-5       |w| kink at w = 0 (order ~2)
 tanh        1.1e-08      --           1e-7       RK4, h^4
 table       1.9e-06      4.4e-07      1e-5       RK4 across the table's kinks
 =========== ============ ============ ========== =================================
@@ -84,6 +85,9 @@ CASES = {
               R.RefModel("lugre", R.Side(0.3, 0.5, 0.05), stiffness=100.0, damping=0.3), 5e-6),
     "dahl": (F.Dahl(coulomb=0.3, stiffness=100.0, exponent=1.0),
              R.RefModel("dahl", R.Side(coulomb=0.3), stiffness=100.0, dahl_exponent=1.0), 5e-6),
+    # alpha = 2 takes the core's pow() branch of the Dahl shape function
+    "dahl-alpha2": (F.Dahl(coulomb=0.3, stiffness=100.0, exponent=2.0),
+                    R.RefModel("dahl", R.Side(coulomb=0.3), stiffness=100.0, dahl_exponent=2.0), 1e-5),
     "tanh": (F.TanhCoulomb(coulomb=0.3, velocity_scale=0.05),
              R.RefModel("tanh", R.Side(coulomb=0.3), tanh_velocity=0.05), 1e-7),
     "table": (F.Table(velocity=TABLE_V, torque=TABLE_T),
@@ -147,6 +151,20 @@ def test_closed_loop_pi_matches_reference(name):
     if model.stiction:
         assert np.sum(w_ref == 0) > 100  # the PI's deadzone at the sine's zero crossings
         np.testing.assert_array_equal(res.velocity == 0, w_ref == 0)
+
+
+@pytest.mark.parametrize("w0", [0.8, -0.8], ids=["coast-positive", "coast-negative"])
+def test_coasting_from_initial_velocity_sticks_like_reference(w0):
+    """A shaft started at w(0) != 0 under zero torque stops (in 18 ms) and sticks; then the profile."""
+    friction, model, tol = CASES["stribeck"]
+    torque = np.concatenate([np.zeros(300), TORQUE[:1000]])
+    w_ref, th_ref = R.simulate_open_loop(model, torque, TS, w0=w0)
+    res = fc.Simulation(fc.Plant(friction=friction, initial_velocity=w0), fc.PIController(),
+                        period=TS).run_open_loop(torque)
+    assert res.velocity[0] == w0 and np.all(w_ref[30:300] == 0)
+    np.testing.assert_allclose(res.velocity, w_ref, rtol=0, atol=tol)   # measured 6.7e-10
+    np.testing.assert_allclose(res.position, th_ref, rtol=0, atol=tol)
+    np.testing.assert_array_equal(res.velocity == 0, w_ref == 0)
 
 
 CONVERGENCE = [

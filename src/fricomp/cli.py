@@ -84,6 +84,10 @@ def _build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("list", parents=[common], help="list experiments and shipped configs",
                        description="List the registered experiments and the shipped example configs.")
     p.set_defaults(handler=_cmd_list)
+
+    from fricomp import bench, montecarlo  # the sweeps: fricomp bench, fricomp montecarlo
+    for sweep in (bench, montecarlo):
+        sweep.add_cli(sub, parents=[common])
     return parser
 
 

@@ -1,0 +1,225 @@
+"""Sweeps of independent cases that scale out: all local cores, or a Dask cluster, resumable.
+
+A sweep is a list of *specs* (JSON-ready dicts, each with a unique ``"id"``) and a
+*case function* ``fn(spec) -> dict`` defined at module level (so it pickles). A
+case must be a pure function of its spec, seeds included, so the numbers do not
+depend on which process, machine or backend computed them, nor in which order.
+
+Backends:
+
+* ``workers=1``: in this process, one case after another;
+* ``workers=N > 1`` (default: every local core): ``concurrent.futures.ProcessPoolExecutor``;
+* ``scheduler="tcp://host:8786"``: the cases are submitted to that Dask
+  distributed scheduler (its workers need fricomp installed); a
+  ``dask.distributed.Client`` or ``LocalCluster`` object may be given instead.
+
+Every finished case is appended to the results file at once as one JSON line
+``{"id": ..., "spec": ..., "result": ...}`` and flushed. A sweep that is killed
+therefore leaves every finished case on disk; run it again with the same file
+and it computes only the cases whose id is not there. A torn last line (the
+kill hit mid-write) is dropped on resume, duplicate ids (two sweeps run into the
+same file) are read once, lines of other sweeps are kept but ignored. Floats go
+through ``json`` as ``repr``, which round-trips exactly.
+
+Examples
+--------
+>>> import tempfile, os
+>>> from fricomp.sweep import run_sweep, _square
+>>> path = os.path.join(tempfile.mkdtemp(), "cases.jsonl")
+>>> specs = [{"id": f"x{i}", "x": i} for i in range(4)]
+>>> out = run_sweep(specs, _square, path, workers=1, progress=False)
+>>> [r["y"] for r in out.results]
+[0, 1, 4, 9]
+>>> run_sweep(specs, _square, path, workers=1, progress=False).computed   # all on disk already
+0
+"""
+from __future__ import annotations
+
+import concurrent.futures as cf
+import hashlib
+import json
+import os
+from dataclasses import dataclass
+from typing import Callable, Iterable
+
+__all__ = ["run_sweep", "SweepOutcome", "read_results", "spec_id", "default_workers"]
+
+
+def default_workers() -> int:
+    """The cores this process may use (``os.sched_getaffinity`` where available)."""
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except AttributeError:  # pragma: no cover - not Linux
+        return max(1, os.cpu_count() or 1)
+
+
+def spec_id(spec: dict) -> str:
+    """A stable id for a spec without one: the first 16 hex digits of the SHA-256 of its canonical JSON."""
+    body = {k: v for k, v in spec.items() if k != "id"}
+    return hashlib.sha256(json.dumps(body, sort_keys=True).encode()).hexdigest()[:16]
+
+
+def _square(spec: dict) -> dict:  # for the docstring example and tests
+    return {"y": spec["x"] ** 2}
+
+
+@dataclass
+class SweepOutcome:
+    """What :func:`run_sweep` returns.
+
+    Attributes
+    ----------
+    results : list of dict
+        The case results, in the order of the specs.
+    computed : int
+        Cases computed by this call.
+    reused : int
+        Cases found in the results file and not recomputed.
+    """
+
+    results: list
+    computed: int
+    reused: int
+
+
+def read_results(path) -> dict:
+    """The finished cases in a results file, ``{id: {"spec", "result"}}``, and repair a torn tail.
+
+    A last line without its newline, or one that is not valid JSON, is what a
+    kill mid-write leaves; it is cut off the file so appends start on a clean
+    line. The first record of an id wins.
+    """
+    done: dict = {}
+    if not os.path.exists(path):
+        return done
+    with open(path, "rb") as fh:
+        data = fh.read()
+    good_end = 0
+    pos = 0
+    while pos < len(data):
+        nl = data.find(b"\n", pos)
+        if nl < 0:
+            break  # torn: no newline
+        line = data[pos:nl]
+        try:
+            rec = json.loads(line)
+            ok = isinstance(rec, dict) and "id" in rec and "result" in rec
+        except ValueError:
+            ok = False
+        if not ok:
+            if data.find(b"\n", nl + 1) < 0 and not data[nl + 1:].strip():
+                break  # a damaged last line: drop it like a torn one
+            lineno = data.count(b"\n", 0, pos) + 1
+            raise ValueError(f"{path}: line {lineno} is not a sweep record; "
+                             "not resuming from a file this code did not write")
+        done.setdefault(rec["id"], rec)
+        good_end = nl + 1
+        pos = nl + 1
+    if good_end < len(data):
+        with open(path, "r+b") as fh:
+            fh.truncate(good_end)
+    return done
+
+
+class _Writer:
+    def __init__(self, path):
+        self.fh = open(path, "a", encoding="utf-8")
+
+    def write(self, spec: dict, result: dict) -> None:
+        self.fh.write(json.dumps({"id": spec["id"], "spec": spec, "result": result}) + "\n")
+        self.fh.flush()
+        os.fsync(self.fh.fileno())
+
+    def close(self) -> None:
+        self.fh.close()
+
+
+def _iter_local(fn, todo, workers):
+    if workers <= 1:
+        for spec in todo:
+            yield spec, fn(spec)
+        return
+    with cf.ProcessPoolExecutor(max_workers=workers) as pool:
+        futures = {pool.submit(fn, spec): spec for spec in todo}
+        try:
+            for fut in cf.as_completed(futures):
+                yield futures[fut], fut.result()
+        except BaseException:
+            for f in futures:
+                f.cancel()
+            raise
+
+
+def _iter_dask(fn, todo, scheduler):
+    from dask.distributed import Client, as_completed
+
+    own = isinstance(scheduler, str)
+    if own:
+        client = Client(scheduler, timeout="10s")
+    elif isinstance(scheduler, Client):
+        client = scheduler
+    else:  # a cluster object (LocalCluster, ...)
+        client = Client(scheduler)
+        own = True
+    try:
+        # pure=False: the key must not depend on a hash of fn/spec that could collide across sweeps
+        futures = client.map(fn, todo, key=[f"fricomp-{s['id']}" for s in todo], pure=False)
+        by_key = {f.key: s for f, s in zip(futures, todo)}
+        for fut in as_completed(futures):
+            yield by_key[fut.key], fut.result()
+            fut.release()
+    finally:
+        if own:
+            client.close()
+
+
+def run_sweep(specs: Iterable[dict], fn: Callable[[dict], dict], path, *, workers: int | None = None,
+              scheduler=None, progress: bool = True, description: str = "sweep") -> SweepOutcome:
+    """Run every spec not yet in the results file ``path`` and return all results.
+
+    Parameters
+    ----------
+    specs : iterable of dict
+        JSON-ready case descriptions; each needs a unique ``"id"`` (see :func:`spec_id`).
+    fn : callable
+        ``fn(spec) -> dict`` (JSON-ready), importable at module level.
+    path : str or path-like
+        Results file (JSON lines), appended to; created if missing.
+    workers : int, optional
+        Local processes; default every core. 1 runs in this process.
+    scheduler : str or dask Client/cluster, optional
+        Run on Dask instead (``"tcp://host:8786"``); ``workers`` is then ignored.
+    progress : bool, default True
+        A tqdm bar on stderr.
+    description : str
+        Label of the bar.
+
+    Returns
+    -------
+    SweepOutcome
+    """
+    from fricomp.progress import Progress
+
+    specs = list(specs)
+    ids = [s["id"] for s in specs]
+    if len(set(ids)) != len(ids):
+        raise ValueError("sweep: spec ids are not unique")
+    done = read_results(path)
+    todo = [s for s in specs if s["id"] not in done]
+    reused = len(specs) - len(todo)
+    results = {i: done[i]["result"] for i in ids if i in done}
+    workers = default_workers() if workers is None else max(1, int(workers))
+    writer = _Writer(path)
+    try:
+        with Progress(description, enabled=progress, delay=0.5, unit="case") as bar:
+            bar.total = len(specs)
+            bar.update(reused)
+            if todo:
+                it = _iter_dask(fn, todo, scheduler) if scheduler is not None else _iter_local(fn, todo, workers)
+                for spec, res in it:
+                    writer.write(spec, res)
+                    results[spec["id"]] = res
+                    bar.update(1)
+    finally:
+        writer.close()
+    return SweepOutcome([results[i] for i in ids], computed=len(todo), reused=reused)

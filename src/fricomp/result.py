@@ -2,12 +2,11 @@
 from __future__ import annotations
 
 import csv
-import os
-import tempfile
 
 import numpy as np
 
 from fricomp import metrics as _metrics
+from fricomp._io import atomic_open
 
 __all__ = ["Result"]
 
@@ -98,17 +97,10 @@ class Result:
         cols = self.columns()
         names = list(cols) if columns is None else list(columns)
         data = np.column_stack([cols[n] for n in names])
-        directory = os.path.dirname(os.path.abspath(path))
-        fd, tmp = tempfile.mkstemp(dir=directory, suffix=".tmp")
-        try:
-            with os.fdopen(fd, "w", newline="") as fh:
-                w = csv.writer(fh)
-                w.writerow(names)
-                w.writerows(data.tolist())
-            os.replace(tmp, path)
-        except BaseException:
-            os.unlink(tmp)
-            raise
+        with atomic_open(path, newline="") as fh:
+            w = csv.writer(fh)
+            w.writerow(names)
+            w.writerows(data.tolist())
 
     def plot(self, ax=None, label: str | None = None, reference: bool = True):
         """Velocity against time (and the reference) on a matplotlib axis; returns the axis."""

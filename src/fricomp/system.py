@@ -433,15 +433,10 @@ class _ControllerOps:
     def save_params(self, path) -> None:
         """Write the learned parameters to a JSON file (floats round-trip exactly)."""
         import json
-        import os
-        import tempfile
 
-        text = json.dumps(self.get_params(), indent=1)
-        directory = os.path.dirname(os.path.abspath(path))
-        fd, tmp = tempfile.mkstemp(dir=directory, suffix=".tmp")
-        with os.fdopen(fd, "w") as fh:
-            fh.write(text)
-        os.replace(tmp, path)  # never a half-written parameter file
+        from fricomp._io import atomic_write_text
+
+        atomic_write_text(path, json.dumps(self.get_params(), indent=1))  # never a half-written file
 
     def load_params(self, path) -> None:
         import json

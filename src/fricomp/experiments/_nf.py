@@ -88,8 +88,4 @@ def write_pair(out_dir: Path, pi, nf) -> None:
                                                                "true_jacobian"])
     common.write_csv(nf.learning, out_dir / "nf_learning.csv",
                      columns=["t", "reference", "velocity", "torque", "t1", "t2", "nni_output", "jacobian"])
-    with open(out_dir / "nf_params.json.tmp", "w") as fh:
-        import json
-
-        json.dump(nf.params, fh, indent=1)
-    (out_dir / "nf_params.json.tmp").replace(out_dir / "nf_params.json")
+    common.write_json(out_dir / "nf_params.json", nf.params)

@@ -18,8 +18,6 @@ from __future__ import annotations
 
 import json
 import math
-import os
-import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable, Optional
@@ -27,6 +25,7 @@ from typing import Callable, Optional
 import numpy as np
 
 from fricomp import plots, presets
+from fricomp._io import atomic_write_text
 from fricomp import reference as ref
 from fricomp.friction import Friction, NoFriction
 from fricomp.progress import Progress, run_chunked
@@ -128,38 +127,14 @@ def jsonable(value):
     return value
 
 
-def _umask_mode() -> int:
-    mask = os.umask(0)
-    os.umask(mask)
-    return 0o666 & ~mask
-
-
-def _publish(path) -> None:
-    """Ordinary file permissions: mkstemp creates 0600 files, output is meant to be shared."""
-    os.chmod(path, _umask_mode())
-
-
-def _atomic_text(path: Path, text: str) -> None:
-    fd, tmp = tempfile.mkstemp(dir=Path(path).parent, prefix=Path(path).name, suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8", newline="") as fh:
-            fh.write(text)
-        _publish(tmp)
-        os.replace(tmp, path)
-    except BaseException:
-        os.unlink(tmp)
-        raise
-
-
 def write_json(path, data: dict) -> None:
     """``data`` as indented JSON (NaN/inf as null, so any JSON reader accepts it)."""
-    _atomic_text(Path(path), json.dumps(jsonable(data), indent=2, allow_nan=False) + "\n")
+    atomic_write_text(Path(path), json.dumps(jsonable(data), indent=2, allow_nan=False) + "\n")
 
 
 def write_csv(result: Result, path, columns=None) -> None:
     """A run's signals (``Result.to_csv``; default every column, which includes REQUIRED_COLUMNS)."""
     result.to_csv(path, columns=columns)
-    _publish(path)
 
 
 def write_columns(path, columns: dict) -> None:
@@ -167,7 +142,7 @@ def write_columns(path, columns: dict) -> None:
     names = list(columns)
     data = np.column_stack([np.asarray(columns[n], dtype=float) for n in names])
     lines = [",".join(names)] + [",".join(repr(float(x)) for x in row) for row in data]
-    _atomic_text(Path(path), "\n".join(lines) + "\n")
+    atomic_write_text(Path(path), "\n".join(lines) + "\n")
 
 
 def save_figure(fig, path) -> None:

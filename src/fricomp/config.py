@@ -42,6 +42,10 @@ which are the paper's values, see ``configs/paper.toml``)::
     [controller.pi]         # kp, ki (>= 0), output_limit (> 0, inf = none), anti_windup
     [controller.nfn]        # neurofuzzy only: the fields of fricomp.system.NFN
     [controller.nni]        # neurofuzzy only: the fields of fricomp.system.NNI
+    [controller.pretrain]   # neurofuzzy only: NNI pre-training before the run (docs/learning.md)
+    duration = 10.0         # [s], > 0, under PI with the NFN frozen, random velocity levels
+    dither = 1.0            # [N·m], >= 0: uniform torque dither that makes dw/dT identifiable
+    jacobian_floor_fraction = 0.8   # > 0: NFN update uses max(J, fraction x identified J); 0 = none
 
     [reference]
     kind = "step"           # required: step sine sine_step square triangle ramp array
@@ -344,6 +348,7 @@ class Scenario:
     output: Output = field(default_factory=Output)
     description: str = ""
     source: Optional[Path] = None
+    pretrain: Optional["Pretrain"] = None
 
     @property
     def samples(self) -> int:
@@ -362,8 +367,23 @@ class Scenario:
                 "triangle": "sine"}.get(self.reference_kind, "tracking")
 
     def simulation(self) -> Simulation:
-        """A fresh closed loop of this scenario's plant, controller and sensor."""
-        return Simulation(self.plant, self.controller, self.sensor, period=self.period)
+        """A fresh closed loop of this scenario's plant, controller and sensor.
+
+        With ``[controller.pretrain]`` the NNI is first pre-trained (and the
+        Jacobian floor set) by :func:`fricomp.protocol.pretrained_simulation`.
+        """
+        if self.pretrain is None:
+            return Simulation(self.plant, self.controller, self.sensor, period=self.period)
+        from fricomp import protocol
+
+        n = int(round(self.pretrain.duration / self.period))
+        excitation = np.resize(protocol.pretrain_reference(self.period, self.controller.nni.seed), n)
+        try:
+            sim, _ = protocol.pretrained_simulation(self.controller, self.plant, self.sensor, self.period,
+                                                    excitation=excitation, dither=self.pretrain.dither)
+        except protocol.PretrainingError as exc:
+            raise ConfigError("controller.pretrain", str(exc)) from None
+        return sim
 
     def run(self, progress=None, chunk: int | None = None) -> Result:
         """Simulate the whole scenario from rest (in chunks, so a progress bar can move).
@@ -547,19 +567,37 @@ def _nfn(t: Optional[_Table]) -> NFN:
 
 
 _NEUROFUZZY_KEYS = ("learn_nfn", "learn_nni", "jacobian_min", "jacobian_max", "sign_deadband",
-                    "error_from_plant", "nfn", "nni")
+                    "error_from_plant", "nfn", "nni", "pretrain")
 
 
-def _controller(t: Optional[_Table]) -> Controller:
+@dataclass(frozen=True)
+class Pretrain:
+    """NNI pre-training before a neuro-fuzzy run (fricomp.protocol.pretrained_simulation)."""
+
+    duration: float = 10.0
+    dither: float = 1.0
+
+
+def _pretrain(t: Optional[_Table]) -> tuple[Optional[Pretrain], Optional[float]]:
     if t is None:
-        return PIController()
+        return None, None
+    p = Pretrain(duration=t.number("duration", Pretrain.duration, gt=0.0),
+                 dither=t.number("dither", Pretrain.dither, ge=0.0))
+    fraction = t.number("jacobian_floor_fraction", 0.8, ge=0.0)
+    t.finish()
+    return p, (fraction if fraction > 0 else None)
+
+
+def _controller(t: Optional[_Table]) -> tuple[Controller, Optional[Pretrain]]:
+    if t is None:
+        return PIController(), None
     kind = t.string("kind", choices=tuple(CONTROLLERS), what="controller kind")
     common = dict(pi=_pi(t.table("pi")), dither=t.number("dither", 0.0, ge=0.0),
                   dither_seed=t.integer("dither_seed", 1, ge=0, le=2**32 - 1))
     if kind != "neurofuzzy":
         t.forbid(_NEUROFUZZY_KEYS, f'only for controller.kind = "neurofuzzy", not "{kind}"')
         t.finish()
-        return CONTROLLERS[kind](**common)
+        return CONTROLLERS[kind](**common), None
     d = NeuroFuzzyController()
     jmin = t.number("jacobian_min", d.jacobian_min, allow_neg_inf=True)
     jmax = t.number("jacobian_max", d.jacobian_max, allow_inf=True)
@@ -572,8 +610,9 @@ def _controller(t: Optional[_Table]) -> Controller:
         sign_deadband=t.number("sign_deadband", d.sign_deadband, ge=0.0),
         error_from_plant=t.boolean("error_from_plant", d.error_from_plant),
     )
+    pretrain, fraction = _pretrain(t.table("pretrain"))
     t.finish()
-    return c
+    return c.replace(jacobian_floor_fraction=fraction), pretrain
 
 
 def _reference_parameters(kind: str) -> dict:
@@ -778,7 +817,7 @@ def from_dict(data: dict, base_dir: Optional[Path] = None, source: Optional[Path
     period, duration, substeps = _simulation(top.table("simulation"))
     plant = _plant(top.table("plant"), substeps)
     sensor = _sensor(top.table("sensor"))
-    controller = _controller(top.table("controller"))
+    controller, pretrain = _controller(top.table("controller"))
     rt = top.table("reference")
     if rt is None:
         raise ConfigError("reference", "missing required table")
@@ -793,7 +832,8 @@ def from_dict(data: dict, base_dir: Optional[Path] = None, source: Optional[Path
                                   f'not "{controller.name}"', c)
     _core_check(plant, sensor, controller, period)
     scenario = Scenario(plant=plant, sensor=sensor, controller=controller, period=period, reference=reference,
-                    load=load, reference_kind=kind, output=output, description=description, source=source)
+                        load=load, reference_kind=kind, output=output, description=description, source=source,
+                        pretrain=pretrain)
     if scenario.metrics_kind == "step" and reference[-1] == 0.0:
         raise ConfigError("output.metrics" if output.metrics == "step" else "reference",
                           "step metrics need a non-zero final reference value", float(reference[-1]))

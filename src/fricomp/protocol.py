@@ -17,8 +17,9 @@ from fricomp import presets, reference as ref
 from fricomp.result import Result
 from fricomp.system import Controller, NeuroFuzzyController, Plant, Sensor, Simulation
 
-__all__ = ["REFERENCE_KINDS", "LEARNING_TIME", "PRETRAIN_TIME", "evaluation_reference", "learning_reference",
-           "CaseResult", "run_case", "pretrain_reference"]
+__all__ = ["REFERENCE_KINDS", "LEARNING_TIME", "PRETRAIN_TIME", "PRETRAIN_DITHER", "evaluation_reference",
+           "learning_reference", "CaseResult", "run_case", "pretrain_reference", "pretrained_simulation",
+           "identified_jacobian", "PretrainingError", "compare_with_pi", "TARGETS"]
 
 REFERENCE_KINDS = ("sine", "step", "triangle")
 FIG8_KIND = "sine_step"  # the paper's Fig. 8: a sine, then a step
@@ -81,6 +82,30 @@ def identified_jacobian(pre: Result) -> float:
     return float(np.median(tail))
 
 
+def pretrained_simulation(controller: NeuroFuzzyController, plant: Plant, sensor: Sensor | None = None,
+                          period: float = presets.PERIOD, *, excitation=None, dither: float = PRETRAIN_DITHER,
+                          true_jacobian: bool = False) -> tuple[Simulation, Result]:
+    """Pre-train the NNI, then return a closed loop that starts from those weights.
+
+    Pre-training runs the controller with the NFN frozen and a seeded uniform torque
+    dither of ±``dither`` on ``excitation`` (default :func:`pretrain_reference`); the
+    returned simulation holds the identified NNI, the jacobian floor asked for by
+    ``controller.jacobian_floor_fraction``, and the plant at rest.
+
+    Raises
+    ------
+    PretrainingError
+        When a floor is asked for and the identified dw/dT is not positive.
+    """
+    if excitation is None:
+        excitation = pretrain_reference(period, controller.nni.seed)
+    pre_sim = Simulation(plant, controller.replace(dither=dither, learn_nfn=False, learn_nni=True), sensor, period)
+    pre = pre_sim.run(excitation, true_jacobian=true_jacobian)
+    sim = Simulation(plant, _with_jacobian_floor(controller, pre), sensor, period)
+    sim.set_params(pre_sim.get_params())
+    return sim, pre
+
+
 def _with_jacobian_floor(controller: NeuroFuzzyController, pre: Result) -> NeuroFuzzyController:
     """Set jacobian_min from pre-training when the controller asks for it (jacobian_floor_fraction)."""
     if controller.jacobian_floor_fraction is None:
@@ -139,13 +164,9 @@ def run_case(controller: Controller, plant: Plant, sensor: Sensor | None = None,
             progress.update(n)
 
     if learns:
-        pre_ctrl = controller.replace(dither=PRETRAIN_DITHER, learn_nfn=False, learn_nni=True)
-        pre_sim = Simulation(plant, pre_ctrl, sensor, period)
-        pre = pre_sim.run(phases[0], true_jacobian=true_jacobian)
+        sim, pre = pretrained_simulation(controller, plant, sensor, period, excitation=phases[0],
+                                         true_jacobian=true_jacobian)
         advance(phases[0].size)
-        controller = _with_jacobian_floor(controller, pre)
-        sim = Simulation(plant, controller, sensor, period)
-        sim.set_params(pre_sim.get_params())
         learn = sim.run(phases[1], true_jacobian=true_jacobian)
         advance(phases[1].size)
         sim.restart()

@@ -167,3 +167,12 @@ def test_cli_errors_are_one_line_and_leave_no_output(tmp_path, capsys, argv, mes
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and message in err and "Traceback" not in err
     assert not (tmp_path / "o").exists()
+
+
+@pytest.mark.parametrize("module", ["fricomp.sweep", "fricomp.baselines"])
+def test_docstring_examples(module):
+    import doctest
+    import importlib
+
+    result = doctest.testmod(importlib.import_module(module), optionflags=doctest.ELLIPSIS)
+    assert result.failed == 0 and result.attempted > 0

@@ -264,7 +264,7 @@ def _zoom_window(t, reference):
         return t[0], t[-1]
     i = cross[1] if len(cross) > 1 else cross[0]
     gap = (t[cross[1]] - t[cross[0]]) if len(cross) > 1 else (t[-1] - t[0]) / 4
-    return t[i] - 0.05 * gap, t[i] + 0.2 * gap
+    return t[i] - 0.05 * gap, t[i] + 0.25 * gap
 
 
 def plot_outputs(out_dir, rows) -> None:

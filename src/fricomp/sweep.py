@@ -150,6 +150,10 @@ def _iter_local(fn, todo, workers):
             raise
 
 
+def _run_chunk(fn, specs):
+    return [fn(spec) for spec in specs]
+
+
 def _iter_dask(fn, todo, scheduler):
     from dask.distributed import Client, as_completed
 
@@ -162,11 +166,17 @@ def _iter_dask(fn, todo, scheduler):
         client = Client(scheduler)
         own = True
     try:
-        # pure=False: the key must not depend on a hash of fn/spec that could collide across sweeps
-        futures = client.map(fn, todo, key=[f"fricomp-{s['id']}" for s in todo], pure=False)
-        by_key = {f.key: s for f, s in zip(futures, todo)}
+        # tasks of a few cases each: a Dask task costs about a millisecond of scheduling, a case ~10-100 ms
+        nworkers = max(1, len(client.scheduler_info().get("workers", {})))
+        size = max(1, min(8, len(todo) // (4 * nworkers)))
+        chunks = [todo[i:i + size] for i in range(0, len(todo), size)]
+        # explicit keys: pure=False would do, but these name the cases in the dashboard
+        futures = [client.submit(_run_chunk, fn, chunk, key=f"fricomp-{chunk[0]['id']}-{len(chunk)}", pure=False)
+                   for chunk in chunks]
+        by_key = {f.key: c for f, c in zip(futures, chunks)}
         for fut in as_completed(futures):
-            yield by_key[fut.key], fut.result()
+            for spec, res in zip(by_key[fut.key], fut.result()):
+                yield spec, res
             fut.release()
     finally:
         if own:

@@ -170,7 +170,6 @@ def test_coasting_from_initial_velocity_sticks_like_reference(w0):
 CONVERGENCE = [
     # smooth right-hand sides: RK4 is 4th order, halving h cuts the error ~16x
     # (measured ratios 15.5-18.3 for none and tanh)
-    ("none", (2, 4, 8, 16), 12.0),
     ("tanh", (2, 4, 8, 16), 12.0),
     # LuGre's and Dahl's |w| is not differentiable at w = 0 and the core does not cut
     # steps there, so the error depends on where a crossing falls inside a step and is
@@ -188,6 +187,16 @@ def test_error_shrinks_with_substeps(name, substeps, min_ratio):
     print(f"\n{name}: errors at substeps {substeps}: " + ", ".join(f"{e:.2e}" for e in errors))
     ratios = np.array(errors[:-1]) / np.array(errors[1:])
     assert np.all(ratios > min_ratio), ratios
+
+
+@pytest.mark.parametrize("substeps", [1, 10], ids=lambda n: f"substeps={n}")
+def test_linear_plant_is_solved_exactly(substeps):
+    """Without friction eq. (1) is linear; the core's fast path uses its exact solution
+    over each period, so the error is round-off whatever the sub-step count."""
+    w_ref, th_ref = reference_open_loop("none")
+    res = core_open_loop("none", substeps=substeps)
+    assert np.max(np.abs(res.velocity - w_ref)) < 1e-12
+    assert np.max(np.abs(res.position - th_ref)) < 1e-12
 
 
 def measure() -> list[tuple[str, float, float, float | None]]:

@@ -124,6 +124,11 @@ static fc_real_t fc_nfc_compensate(fc_nfc_t *n, fc_real_t reference, fc_real_t m
         x[3] = n->velocity_past[1];
         estimate = fc_nni_forward(&n->nni, x);
         jac = fc_nni_jacobian(&n->nni);
+        /* A non-finite NNI weight always reaches the estimate or the Jacobian (NaN and
+         * inf propagate through every product and tanh here), and one in the NFN
+         * reaches T2, which the caller checks: no per-parameter scan is needed. */
+        if (!FC_ISFINITE(estimate) || !FC_ISFINITE(jac))
+            return NAN;
         if (n->cfg.learn_nni)
             fc_nni_learn(&n->nni, measured, n->cfg.nni.rate);
         if (n->cfg.learn_nfn) {
@@ -133,8 +138,6 @@ static fc_real_t fc_nfc_compensate(fc_nfc_t *n, fc_real_t reference, fc_real_t m
         }
         n->nni_output = estimate;
         n->jacobian = jac;
-        if (!fc_nni_is_finite(&n->nni) || !fc_nfn_is_finite(&n->nfn))
-            return NAN;
     }
     in[0] = error;
     in[1] = integral;

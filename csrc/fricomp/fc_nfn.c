@@ -98,7 +98,9 @@ fc_real_t fc_nfn_forward(const fc_nfn_t *nfn, const fc_real_t inputs[FC_NFN_INPU
         tr->x[i] = inputs[i] / nfn->cfg.input_scale[i];
         for (j = 0; j < nfn->cfg.terms[i]; ++j) {
             /* mu_ij = exp(-(x_i - m_ij)^2 / sigma_ij^2) */
-            fc_real_t d = (tr->x[i] - nfn->centre[i][j]) / nfn->width[i][j];
+            fc_real_t inv = FC_R(1.0) / nfn->width[i][j];
+            fc_real_t d = (tr->x[i] - nfn->centre[i][j]) * inv;
+            tr->inv_width[i][j] = inv;
             tr->mu[i][j] = FC_EXP(-d * d);
         }
     }
@@ -160,25 +162,34 @@ void fc_nfn_gradient(const fc_nfn_t *nfn, const fc_nfn_trace_t *tr, fc_real_t d_
 
 void fc_nfn_learn(fc_nfn_t *nfn, const fc_nfn_trace_t *tr, fc_real_t g)
 {
-    fc_real_t a[FC_NFN_INPUTS][FC_NFN_MAX_TERMS];
     const fc_nfn_config_t *c = &nfn->cfg;
+    const int32_t n0 = c->terms[0], n1 = c->terms[1], n2 = c->terms[2];
     const fc_real_t so = c->output_scale;
     const fc_real_t gm = c->rate_centre * g * so * 2, gs = c->rate_width * g * so * 2, gw = c->rate_weight * g * so;
-    int32_t i, j, k;
+    fc_real_t a[FC_NFN_INPUTS][FC_NFN_MAX_TERMS] = {{0}};
+    int32_t i, j, j0, j1, j2, k = 0;
+    /* one pass over the rules: the sums A_ij use each weight before it moves, then
+     * w_k += eta_c g s_o phi_k with the projection |w_k| <= limit */
+    for (j2 = 0; j2 < n2; ++j2)
+        for (j1 = 0; j1 < n1; ++j1)
+            for (j0 = 0; j0 < n0; ++j0, ++k) {
+                fc_real_t wp = nfn->weight[k] * tr->phi[k];
+                a[0][j0] += wp;
+                a[1][j1] += wp;
+                a[2][j2] += wp;
+                nfn->weight[k] = fc_clamp(nfn->weight[k] + gw * tr->phi[k], -c->weight_limit, c->weight_limit);
+            }
     if (c->rate_centre > 0 || c->rate_width > 0) {
-        /* the centre and width gradients use the weights that produced the torque */
-        fc_nfn_rule_sums(nfn, tr, a);
         for (i = 0; i < FC_NFN_INPUTS; ++i)
             for (j = 0; j < c->terms[i]; ++j) {
-                fc_real_t s = nfn->width[i][j], d = tr->x[i] - nfn->centre[i][j];
-                fc_real_t q = a[i][j] * d / (s * s);
+                /* the trace's 1/sigma is that of the current widths: nothing moved them since */
+                fc_real_t inv = tr->inv_width[i][j], d = tr->x[i] - nfn->centre[i][j];
+                fc_real_t q = a[i][j] * d * inv * inv;
+                fc_real_t s = nfn->width[i][j] + gs * q * d * inv;
                 nfn->centre[i][j] = fc_clamp(nfn->centre[i][j] + gm * q, -c->centre_limit, c->centre_limit);
-                s += gs * q * d / s;
                 nfn->width[i][j] = s > c->width_floor ? s : c->width_floor;
             }
     }
-    for (k = 0; k < nfn->rules; ++k)
-        nfn->weight[k] = fc_clamp(nfn->weight[k] + gw * tr->phi[k], -c->weight_limit, c->weight_limit);
 }
 
 int fc_nfn_is_finite(const fc_nfn_t *nfn)

@@ -50,6 +50,7 @@ typedef struct {
 typedef struct {
     fc_real_t x[FC_NFN_INPUTS];                        /**< scaled inputs */
     fc_real_t mu[FC_NFN_INPUTS][FC_NFN_MAX_TERMS];     /**< memberships */
+    fc_real_t inv_width[FC_NFN_INPUTS][FC_NFN_MAX_TERMS]; /**< 1/sigma_ij of that pass (saves the update its divisions) */
     fc_real_t phi[FC_NFN_MAX_RULES];                   /**< rule activations */
     fc_real_t output;                                  /**< T2 [N·m] */
 } fc_nfn_trace_t;

@@ -1,6 +1,15 @@
 #include "fc_nni.h"
 #include "fc_math.h"
 
+/* tanh(x) = 1 - 2 / (exp(2x) + 1): one exp and one division, about three times
+ * cheaper than the C library's tanh on x86-64 glibc (bench/bench_step.py) and
+ * exact to a few ulp in absolute terms, which is what the network needs; the
+ * limits are right too (exp overflows to inf -> 1, underflows to 0 -> -1). */
+static fc_real_t fc_fast_tanh(fc_real_t x)
+{
+    return FC_R(1.0) - FC_R(2.0) / (FC_EXP(FC_R(2.0) * x) + FC_R(1.0));
+}
+
 fc_nni_config_t fc_nni_default_config(void)
 {
     fc_nni_config_t cfg;
@@ -68,7 +77,7 @@ fc_real_t fc_nni_forward(fc_nni_t *nni, const fc_real_t inputs[FC_NNI_INPUTS])
         /* h_m = tanh(sum_l v_lm x_l + b_m)   (eq. 3) */
         fc_real_t net = nni->b[m] + nni->v[m][0] * nni->x[0] + nni->v[m][1] * nni->x[1] +
                         nni->v[m][2] * nni->x[2] + nni->v[m][3] * nni->x[3];
-        nni->h[m] = FC_TANH(net);
+        nni->h[m] = fc_fast_tanh(net);
         y += nni->w[m] * nni->h[m];
     }
     nni->output = y * nni->cfg.velocity_scale;

@@ -16,6 +16,104 @@ typedef struct {
     fc_real_t position, velocity, bristle;
 } fc_plant_state_t;
 
+/* Relative size below which a friction term is lost in the rounding of fc_real_t. */
+#ifdef FC_USE_FLOAT
+#define FC_NEGLIGIBLE FC_R(1e-8)
+#else
+#define FC_NEGLIGIBLE FC_R(1e-17)
+#endif
+
+/* The speed from which a memoryless model is F + F_v w on the side of `direction`
+ * (0 for every speed, < 0 for never), and that F. */
+static fc_real_t fc_linear_speed(const fc_friction_config_t *f, int direction)
+{
+    const fc_friction_side_t *s = (f->model == FC_FRICTION_ASYMMETRIC && direction < 0) ? &f->negative : &f->positive;
+    switch (f->model) {
+    case FC_FRICTION_NONE:
+    case FC_FRICTION_COULOMB:
+        return 0;
+    case FC_FRICTION_STRIBECK:
+    case FC_FRICTION_ASYMMETRIC:
+        if (s->breakaway <= s->coulomb)
+            return 0;
+        /* (F_s - F_c) exp(-(w/w_s)^delta) <= eps F_s */
+        return s->stribeck_velocity *
+               FC_POW((fc_real_t)log((double)((s->breakaway - s->coulomb) / (FC_NEGLIGIBLE * s->breakaway))),
+                      FC_R(1.0) / s->stribeck_exponent);
+    case FC_FRICTION_TABLE:
+        return f->table_velocity[f->table_size - 1];
+    case FC_FRICTION_TANH:
+        /* 1 - tanh(x) < 2 exp(-2x) */
+        return f->tanh_velocity * FC_R(0.5) * (fc_real_t)log((double)(FC_R(2.0) / FC_NEGLIGIBLE));
+    default:
+        return -1;
+    }
+}
+
+static fc_real_t fc_linear_force(const fc_friction_config_t *f, int direction)
+{
+    const fc_friction_side_t *s = (f->model == FC_FRICTION_ASYMMETRIC && direction < 0) ? &f->negative : &f->positive;
+    switch (f->model) {
+    case FC_FRICTION_NONE: return 0;
+    case FC_FRICTION_TABLE: return f->table_torque[f->table_size - 1];
+    default: return s->coulomb;
+    }
+}
+
+static fc_real_t fc_side_viscous(const fc_friction_config_t *f, int side)
+{
+    if (f->model == FC_FRICTION_NONE)
+        return 0;
+    return (f->model == FC_FRICTION_ASYMMETRIC && side == 1) ? f->negative.viscous : f->positive.viscous;
+}
+
+/* The period-dependent constants of the exact solution, recomputed only when dt changes. */
+static void fc_plant_cache(fc_plant_t *p, fc_real_t dt)
+{
+    int side;
+    for (side = 0; side < 2; ++side) {
+        fc_real_t k = p->cfg.damping + fc_side_viscous(&p->cfg.friction, side);
+        p->decay[side] = FC_EXP(-k * dt / p->cfg.inertia);
+        p->inv_k[side] = k > 0 ? FC_R(1.0) / k : 0;
+        p->lag[side] = k > 0 ? p->cfg.inertia / k * (FC_R(1.0) - p->decay[side]) : 0;
+    }
+    p->cached_dt = dt;
+}
+
+/* One whole period by the exact solution of the linear ODE, if it stays in the
+ * affine region; returns 0 (state untouched) otherwise. */
+static int fc_plant_exact_step(fc_plant_t *p, fc_real_t u, fc_real_t dt)
+{
+    const fc_friction_config_t *f = &p->cfg.friction;
+    const fc_real_t w0 = p->velocity;
+    const int direction = w0 < 0 ? -1 : 1, side = w0 < 0 ? 1 : 0;
+    const fc_real_t limit = p->linear_speed[side];
+    fc_real_t force, drive, w1, theta1;
+    if (p->stuck || limit < 0 || (f->model != FC_FRICTION_NONE && (fc_real_t)direction * w0 <= limit))
+        return 0;
+    if (dt != p->cached_dt)
+        fc_plant_cache(p, dt);
+    force = (fc_real_t)direction * fc_linear_force(f, direction);
+    /* J w' = drive - k w, drive = u - direction F, k = B + F_v */
+    drive = u - force;
+    if (p->inv_k[side] > 0) {
+        /* w(t) = w_inf + (w0 - w_inf) e^{-t/tau};  theta(t) = theta0 + w_inf t + (w0 - w_inf) tau (1 - e^{-t/tau}) */
+        fc_real_t winf = drive * p->inv_k[side];
+        w1 = winf + (w0 - winf) * p->decay[side];
+        theta1 = p->position + winf * dt + (w0 - winf) * p->lag[side];
+    } else {
+        fc_real_t acc = drive / p->cfg.inertia;
+        w1 = w0 + acc * dt;
+        theta1 = p->position + w0 * dt + FC_R(0.5) * acc * dt * dt;
+    }
+    if (f->model != FC_FRICTION_NONE && (fc_real_t)direction * w1 <= limit)
+        return 0;  /* leaves the affine region (or reverses): integrate it properly */
+    p->velocity = w1;
+    p->position = theta1;
+    p->friction_torque = force + fc_side_viscous(f, side) * w1;
+    return 1;
+}
+
 fc_plant_config_t fc_plant_default_config(void)
 {
     fc_plant_config_t cfg;
@@ -49,6 +147,9 @@ fc_status_t fc_plant_init(fc_plant_t *plant, const fc_plant_config_t *cfg)
             return st;
     }
     plant->cfg = *cfg;
+    plant->linear_speed[0] = fc_linear_speed(&cfg->friction, 1);
+    plant->linear_speed[1] = fc_linear_speed(&cfg->friction, -1);
+    plant->cached_dt = -1;
     fc_plant_reset(plant);
     return FC_OK;
 }
@@ -166,6 +267,14 @@ fc_real_t fc_plant_step(fc_plant_t *plant, fc_real_t torque, fc_real_t load, fc_
     fc_real_t h = dt / (fc_real_t)plant->cfg.substeps;
     fc_plant_state_t s;
     int32_t i;
+    plant->applied_torque = applied;
+    if (fc_plant_exact_step(plant, u, dt))
+        return applied;
+    if (plant->stuck && u <= fc_friction_breakaway(f, 1) && u >= -fc_friction_breakaway(f, -1)) {
+        /* held by stiction for the whole period: u is constant over it (zero-order hold) */
+        plant->friction_torque = u;
+        return applied;
+    }
     s.position = plant->position;
     s.velocity = plant->velocity;
     s.bristle = plant->bristle;

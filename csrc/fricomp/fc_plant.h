@@ -9,6 +9,14 @@
  * on the RK4 flow), and the stick/slip decision is taken there with the exact
  * set-valued friction law, so stick-slip is integrated without the chattering
  * of a smoothed sign function.
+ *
+ * Fast path: where the friction is affine in w over a whole period -- no
+ * friction, or a memoryless model moving faster than the velocity beyond which
+ * its nonlinear part is below the rounding of fc_real_t (the critical velocity
+ * of eq. 2; for Stribeck w_s (ln((F_s - F_c)/(eps F_s)))^(1/delta)) -- eq. (1) is
+ * linear and the period is advanced by its exact solution,
+ * @f$w(t) = w_\infty + (w_0 - w_\infty) e^{-(B + F_v) t / J}@f$; the solution is
+ * monotone, so both ends inside the region prove the whole period is.
  */
 #ifndef FC_PLANT_H
 #define FC_PLANT_H
@@ -33,6 +41,12 @@ typedef struct {
     int32_t stuck;             /**< 1 while a stiction model holds the shaft at rest */
     fc_real_t friction_torque; /**< T_f at the end of the last step [N·m] */
     fc_real_t applied_torque;  /**< saturated T of the last step [N·m] */
+    /* fast-path data, derived from cfg at init */
+    fc_real_t linear_speed[2]; /**< |w| from which friction is affine, for w > 0 [0] and w < 0 [1]; < 0: never */
+    fc_real_t cached_dt;       /**< the period the decay factors below are for [s] */
+    fc_real_t decay[2];        /**< e = exp(-k dt / J) per direction, k = B + F_v */
+    fc_real_t inv_k[2];        /**< 1/k (0 when k = 0) */
+    fc_real_t lag[2];          /**< (J/k)(1 - e), the position gain of the transient */
 } fc_plant_t;
 
 /** Paper preset: J = 0.0143, B = 0.9385, T_max = 10 N·m, 10 sub-steps, no friction. */

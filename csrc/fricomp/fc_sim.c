@@ -85,6 +85,13 @@ static fc_status_t fc_sim_loop(fc_sim_t *sim, int32_t n, const fc_real_t *refere
             if (out->nni_output) out->nni_output[k] = nf ? c->nfc.nni_output : 0;
             if (out->jacobian) out->jacobian[k] = nf ? c->nfc.jacobian : 0;
             if (out->faults) out->faults[k] = c->faults;
+        } else {
+            /* open loop: no controller, its signals are defined as 0 */
+            if (out->t1) out->t1[k] = 0;
+            if (out->t2) out->t2[k] = 0;
+            if (out->nni_output) out->nni_output[k] = 0;
+            if (out->jacobian) out->jacobian[k] = 0;
+            if (out->faults) out->faults[k] = 0;
         }
         ++sim->samples;
     }

@@ -63,8 +63,8 @@ fc_status_t fc_sim_run(fc_sim_t *sim, int32_t n, const fc_real_t *reference,
 
 /**
  * Open-loop run: the torque array drives the plant (saturated), for
- * identification data and plant-accuracy tests. Outputs as above; controller
- * fields untouched.
+ * identification data and plant-accuracy tests. Outputs as above; the controller
+ * signals (t1, t2, nni_output, jacobian, faults) are written as 0.
  */
 fc_status_t fc_sim_open_loop(fc_sim_t *sim, int32_t n, const fc_real_t *torque,
                              const fc_real_t *load, const fc_sim_outputs_t *out);

@@ -551,7 +551,11 @@ class Simulation(_ControllerOps):
         load_arr = None
         if load is not None:
             load_arr = np.ascontiguousarray(np.broadcast_to(np.asarray(load, dtype=np.float64), (n,)))
-        arrays = {k: np.zeros(n) for k in SIGNALS if k != "true_jacobian" or true_jacobian}
+        names = [k for k in SIGNALS if k != "true_jacobian" or true_jacobian]
+        # one block for every signal: a single allocation (and first touch) instead of
+        # ten page-aligned ones, which cost more than the simulation on short runs
+        block = np.empty((len(names), n))
+        arrays = dict(zip(names, block))
         faults = np.zeros(n, dtype=np.uint32)
         out = ffi.new("fc_sim_outputs_t *")
         for k, a in arrays.items():

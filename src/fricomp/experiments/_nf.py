@@ -9,7 +9,7 @@ from fricomp import presets, protocol
 from fricomp.experiments import common
 from fricomp.system import PIController, Simulation
 
-__all__ = ["run_pair", "write_pair", "jacobian_figure", "learning_curve"]
+__all__ = ["run_pair", "write_pair", "jacobian_figure", "learning_curve", "plot_learning_curve", "protocol_summary"]
 
 
 def run_pair(kind: str, progress, seed: int = 1):
@@ -89,3 +89,22 @@ def write_pair(out_dir: Path, pi, nf) -> None:
     common.write_csv(nf.learning, out_dir / "nf_learning.csv",
                      columns=["t", "reference", "velocity", "torque", "t1", "t2", "nni_output", "jacobian"])
     common.write_json(out_dir / "nf_params.json", nf.params)
+
+
+def plot_learning_curve(ax, curve: dict, title: str) -> None:
+    """The learning curve of :func:`learning_curve` against PI on the same signal."""
+    window = curve["window_end"][0]
+    ax.plot(curve["window_end"], curve["pi_rms_error"], "s--", label="PI on the same signal")
+    ax.plot(curve["window_end"], curve["rms_error"], "o-", label="neuro-fuzzy, learning online")
+    ax.set_xlabel("learning time [s]")
+    ax.set_ylabel(f"RMS error per {window:g} s [rad/s]")
+    ax.set_title(title)
+    ax.legend(fontsize=8)
+    ax.grid(True, alpha=0.3)
+
+
+def protocol_summary(learning_reference: str) -> dict:
+    """The protocol settings written into metrics.json."""
+    return {"pretrain_s": protocol.PRETRAIN_TIME, "pretrain_dither_Nm": protocol.PRETRAIN_DITHER,
+            "learning_s": protocol.LEARNING_TIME, "learning_reference": learning_reference,
+            "jacobian_floor_fraction": presets.JACOBIAN_FLOOR_FRACTION}

@@ -11,9 +11,9 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from fricomp import protocol
 from fricomp.experiments import common
-from fricomp.experiments._nf import jacobian_figure, learning_curve, run_pair, write_pair
+from fricomp.experiments._nf import (jacobian_figure, learning_curve, plot_learning_curve, protocol_summary,
+                                     run_pair, write_pair)
 
 KIND = "step"
 
@@ -43,21 +43,13 @@ def run(out_dir: Path, progress) -> dict:
     ax.set_title("(b) torque")
     ax.legend(fontsize=8)
     ax.grid(True, alpha=0.3)
-    ax = axes[2]
-    ax.plot(curve["window_end"], curve["pi_rms_error"], "s--", label="PI on the same signal")
-    ax.plot(curve["window_end"], curve["rms_error"], "o-", label="neuro-fuzzy, learning online")
-    ax.set_xlabel("learning time [s]")
-    ax.set_ylabel("RMS error per 5 s [rad/s]")
-    ax.set_title("(c) learning curve (square wave ±1 rad/s)")
-    ax.legend(fontsize=8)
-    ax.grid(True, alpha=0.3)
+    plot_learning_curve(axes[2], curve, "(c) learning curve (square wave ±1 rad/s)")
     fig.tight_layout()
     common.save_figure(fig, out_dir / "fig6.png")
 
     metrics = {
         "reference": "step 1 rad/s, 10 s, from rest",
-        "protocol": {"pretrain_s": protocol.PRETRAIN_TIME, "pretrain_dither_Nm": protocol.PRETRAIN_DITHER,
-                     "learning_s": protocol.LEARNING_TIME, "learning_reference": "square wave ±1 rad/s, 0.1 Hz"},
+        "protocol": protocol_summary("square wave ±1 rad/s, 0.1 Hz"),
         "pi": pi.metrics,
         "neurofuzzy": nf.metrics,
         "learning_curve": curve,

@@ -16,7 +16,8 @@ import numpy as np
 from fricomp import metrics as fm
 from fricomp import protocol
 from fricomp.experiments import common
-from fricomp.experiments._nf import jacobian_figure, learning_curve, run_pair, write_pair
+from fricomp.experiments._nf import (jacobian_figure, learning_curve, plot_learning_curve, protocol_summary,
+                                     run_pair, write_pair)
 
 KIND = protocol.FIG8_KIND
 
@@ -62,22 +63,14 @@ def run(out_dir: Path, progress) -> dict:
     ax.set_title("(d) dead zone at each crossing")
     ax.legend(fontsize=8)
     ax.grid(True, alpha=0.3)
-    ax = fig.add_subplot(grid[2, 1])
-    ax.plot(curve["window_end"], curve["pi_rms_error"], "s--", label="PI on the same signal")
-    ax.plot(curve["window_end"], curve["rms_error"], "o-", label="neuro-fuzzy, learning online")
-    ax.set_xlabel("learning time [s]")
-    ax.set_ylabel("RMS error per 4 s [rad/s]")
-    ax.set_title("(e) learning curve")
-    ax.legend(fontsize=8)
-    ax.grid(True, alpha=0.3)
+    plot_learning_curve(fig.add_subplot(grid[2, 1]), curve, "(e) learning curve")
     fig.tight_layout()
     common.save_figure(fig, out_dir / "fig8.png")
 
     metrics = {
         "reference": "sine 1 rad/s 0.25 Hz for 8 s, then a 1 rad/s step for 4 s",
         "stuck_threshold_rad_s": fm.STUCK_THRESHOLD,
-        "protocol": {"pretrain_s": protocol.PRETRAIN_TIME, "pretrain_dither_Nm": protocol.PRETRAIN_DITHER,
-                     "learning_s": protocol.LEARNING_TIME, "learning_reference": "the same signal, repeated"},
+        "protocol": protocol_summary("the same signal, repeated"),
         "pi": pi.metrics,
         "neurofuzzy": nf.metrics,
         "stuck_time_reduction": 1 - nf.metrics["stuck_time_per_crossing"] / pi.metrics["stuck_time_per_crossing"],

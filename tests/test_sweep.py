@@ -176,3 +176,15 @@ def test_docstring_examples(module):
 
     result = doctest.testmod(importlib.import_module(module), optionflags=doctest.ELLIPSIS)
     assert result.failed == 0 and result.attempted > 0
+
+
+def test_unreachable_scheduler_is_a_one_line_error_and_leaves_nothing(tmp_path, capsys, monkeypatch):
+    pytest.importorskip("dask.distributed")
+    from fricomp import sweep
+
+    monkeypatch.setattr(sweep, "DASK_CONNECT_TIMEOUT", "1s")
+    out = tmp_path / "a" / "b"
+    assert main(["bench", "--scheduler", "tcp://127.0.0.1:1", "--out", str(out), "--no-plots"]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("fricomp: error: --scheduler tcp://127.0.0.1:1") and err.count("\n") == 1
+    assert not (tmp_path / "a").exists()

@@ -364,13 +364,24 @@ def run_cli_sweep(args, target: Path, body, what: str) -> int:
     from fricomp.cli import UsageError, output_directory
 
     check_sweep_arguments(args, UsageError)
+    created = []  # parents made here for the state file, removed again if nothing was computed
+    parent = target.parent
+    while not parent.exists():
+        created.append(parent)
+        parent = parent.parent
     target.parent.mkdir(parents=True, exist_ok=True)
     state = sweep_state_file(target, args.fresh)
     try:
         with output_directory(target) as tmp:
             outcome = body(tmp, state)  # writes tmp/cases.jsonl from the state file
-    except (OSError, TimeoutError) as exc:
-        if args.scheduler is not None and not isinstance(exc, FileNotFoundError):
+    except BaseException as exc:
+        if not state.exists():
+            for d in created:  # deepest first
+                try:
+                    d.rmdir()
+                except OSError:
+                    break
+        if isinstance(exc, OSError) and args.scheduler is not None and not isinstance(exc, FileNotFoundError):
             raise UsageError(f"--scheduler {args.scheduler}: {exc}") from None
         raise
     state.unlink(missing_ok=True)

@@ -44,6 +44,8 @@ from typing import Callable, Iterable
 
 __all__ = ["run_sweep", "SweepOutcome", "read_results", "spec_id", "default_workers"]
 
+DASK_CONNECT_TIMEOUT = "10s"  # how long to try reaching a scheduler given by address
+
 
 def default_workers() -> int:
     """The cores this process may use (``os.sched_getaffinity`` where available)."""
@@ -122,16 +124,22 @@ def read_results(path) -> dict:
 
 
 class _Writer:
+    """Appends records; the file is opened at the first one, so a sweep that computes nothing creates nothing."""
+
     def __init__(self, path):
-        self.fh = open(path, "a", encoding="utf-8")
+        self.path = path
+        self.fh = None
 
     def write(self, spec: dict, result: dict) -> None:
+        if self.fh is None:
+            self.fh = open(self.path, "a", encoding="utf-8")
         self.fh.write(json.dumps({"id": spec["id"], "spec": spec, "result": result}) + "\n")
         self.fh.flush()
         os.fsync(self.fh.fileno())
 
     def close(self) -> None:
-        self.fh.close()
+        if self.fh is not None:
+            self.fh.close()
 
 
 def _iter_local(fn, todo, workers):
@@ -159,7 +167,7 @@ def _iter_dask(fn, todo, scheduler):
 
     own = isinstance(scheduler, str)
     if own:
-        client = Client(scheduler, timeout="10s")
+        client = Client(scheduler, timeout=DASK_CONNECT_TIMEOUT)
     elif isinstance(scheduler, Client):
         client = scheduler
     else:  # a cluster object (LocalCluster, ...)

@@ -43,7 +43,9 @@ which are the paper's values, see ``configs/paper.toml``)::
     [controller.nfn]        # neurofuzzy only: the fields of fricomp.system.NFN
     [controller.nni]        # neurofuzzy only: the fields of fricomp.system.NNI
     [controller.pretrain]   # neurofuzzy only: NNI pre-training before the run (docs/learning.md)
-    duration = 10.0         # [s], > 0, under PI with the NFN frozen, random velocity levels
+    duration = 10.0         # [s], > 0, under PI with the NFN frozen
+    excitation = "levels"   # levels (random velocity levels, held 0.5 s) | chirp (0.05 -> 2 Hz)
+    amplitude = 1.5         # [rad/s], > 0, of the excitation reference
     dither = 1.0            # [N·m], >= 0: uniform torque dither that makes dw/dT identifiable
     jacobian_floor_fraction = 0.8   # > 0: NFN update uses max(J, fraction x identified J); 0 = none
 
@@ -376,8 +378,9 @@ class Scenario:
             return Simulation(self.plant, self.controller, self.sensor, period=self.period)
         from fricomp import protocol
 
-        n = int(round(self.pretrain.duration / self.period))
-        excitation = np.resize(protocol.pretrain_reference(self.period, self.controller.nni.seed), n)
+        excitation = protocol.pretrain_reference(self.period, self.controller.nni.seed,
+                                                 duration=self.pretrain.duration, kind=self.pretrain.excitation,
+                                                 amplitude=self.pretrain.amplitude)
         try:
             sim, _ = protocol.pretrained_simulation(self.controller, self.plant, self.sensor, self.period,
                                                     excitation=excitation, dither=self.pretrain.dither)
@@ -576,13 +579,20 @@ class Pretrain:
 
     duration: float = 10.0
     dither: float = 1.0
+    excitation: str = "levels"
+    amplitude: float = 1.5
 
 
 def _pretrain(t: Optional[_Table]) -> tuple[Optional[Pretrain], Optional[float]]:
+    from fricomp.protocol import EXCITATIONS
+
     if t is None:
         return None, None
     p = Pretrain(duration=t.number("duration", Pretrain.duration, gt=0.0),
-                 dither=t.number("dither", Pretrain.dither, ge=0.0))
+                 dither=t.number("dither", Pretrain.dither, ge=0.0),
+                 excitation=t.string("excitation", Pretrain.excitation, choices=EXCITATIONS,
+                                     what="excitation kind"),
+                 amplitude=t.number("amplitude", Pretrain.amplitude, gt=0.0))
     fraction = t.number("jacobian_floor_fraction", 0.8, ge=0.0)
     t.finish()
     return p, (fraction if fraction > 0 else None)

@@ -54,13 +54,37 @@ def learning_reference(kind: str, period: float = presets.PERIOD) -> np.ndarray:
     return np.resize(base, n)
 
 
-def pretrain_reference(period: float = presets.PERIOD, seed: int = 1) -> np.ndarray:
-    """Excitation reference for NNI pre-training: seeded random velocity levels in ±1.5 rad/s held 0.5 s."""
-    rng = np.random.default_rng(seed)
-    n = int(round(PRETRAIN_TIME / period))
-    hold = int(round(0.5 / period))
-    levels = rng.uniform(-1.5, 1.5, size=n // hold + 1)
-    return np.repeat(levels, hold)[:n]
+EXCITATIONS = ("levels", "chirp")
+
+
+def pretrain_reference(period: float = presets.PERIOD, seed: int = 1, *, duration: float | None = None,
+                       kind: str = "levels", amplitude: float = 1.5) -> np.ndarray:
+    """Excitation reference for NNI pre-training (the torque dither is added by the controller).
+
+    Parameters
+    ----------
+    period : float
+    seed : int
+    duration : float, default PRETRAIN_TIME
+    kind : {"levels", "chirp"}
+        ``levels``: seeded random velocity levels in ±amplitude held 0.5 s (the preset);
+        ``chirp``: a sine of ±amplitude sweeping 0.05 -> 2 Hz.
+    amplitude : float, default 1.5
+        [rad/s]
+    """
+    duration = PRETRAIN_TIME if duration is None else duration
+    n = int(round(duration / period))
+    if kind == "levels":
+        rng = np.random.default_rng(seed)
+        hold = int(round(0.5 / period))
+        levels = rng.uniform(-amplitude, amplitude, size=n // hold + 1)
+        return np.repeat(levels, hold)[:n]
+    if kind == "chirp":
+        from scipy.signal import chirp
+
+        t = np.arange(n) * period
+        return amplitude * chirp(t, f0=0.05, t1=max(t[-1], period), f1=2.0, method="logarithmic")
+    raise ValueError(f"excitation: unknown kind {kind!r} ({', '.join(EXCITATIONS)})")
 
 
 @dataclass

@@ -8,7 +8,7 @@ PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.fricomp-installed
 CORE_SOURCES := $(wildcard csrc/fricomp/*.c csrc/fricomp/*.h) build_core.py setup.py pyproject.toml
 
-.PHONY: all install demo test ctest pytest bench clean
+.PHONY: all install demo test ctest pytest bench figures clean
 
 all: test
 
@@ -35,6 +35,11 @@ pytest: install
 
 bench: install
 	$(PY) bench/run_all.py
+
+## Refresh the README's figures from a fresh `make demo` run
+figures: demo
+	cp out/paper/fig5/fig5.png out/paper/fig6/fig6.png out/paper/fig8/fig8.png docs/img/
+	cp out/paper/fig8/jacobian.png docs/img/fig8-jacobian.png
 
 clean:
 	rm -rf build out src/fricomp/_core*.so src/*.egg-info

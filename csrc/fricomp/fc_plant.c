@@ -150,6 +150,25 @@ fc_status_t fc_plant_init(fc_plant_t *plant, const fc_plant_config_t *cfg)
     plant->linear_speed[0] = fc_linear_speed(&cfg->friction, 1);
     plant->linear_speed[1] = fc_linear_speed(&cfg->friction, -1);
     plant->cached_dt = -1;
+    plant->inv_inertia = FC_R(1.0) / cfg->inertia;
+    {
+        /* The RK4 sub-steps near zero speed evaluate the Stribeck curve four times each;
+         * with its constants at hand and delta = 2 (the usual Gaussian curve) it is one
+         * exp, no call and no division. Other models take the general path. */
+        const fc_friction_config_t *f = &cfg->friction;
+        const fc_friction_side_t *sides[2];
+        int side;
+        sides[0] = &f->positive;
+        sides[1] = f->model == FC_FRICTION_ASYMMETRIC ? &f->negative : &f->positive;
+        plant->gaussian_stribeck = (f->model == FC_FRICTION_STRIBECK || f->model == FC_FRICTION_ASYMMETRIC) &&
+                                   sides[0]->stribeck_exponent == 2 && sides[1]->stribeck_exponent == 2;
+        for (side = 0; side < 2; ++side) {
+            plant->curve[side][0] = sides[side]->coulomb;
+            plant->curve[side][1] = sides[side]->breakaway - sides[side]->coulomb;
+            plant->curve[side][2] = FC_R(1.0) / sides[side]->stribeck_velocity;
+            plant->curve[side][3] = sides[side]->viscous;
+        }
+    }
     fc_plant_reset(plant);
     return FC_OK;
 }
@@ -174,7 +193,12 @@ static void fc_plant_rate(const fc_plant_t *p, const fc_plant_state_t *s, fc_rea
     fc_real_t tf;
     ds->position = s->velocity;
     ds->bristle = 0;
-    if (fc_friction_is_dynamic(f)) {
+    if (p->gaussian_stribeck) {
+        /* T_f = d [F_c + (F_s - F_c) exp(-(w/w_s)^2)] + F_v w on the branch of `direction` */
+        const fc_real_t *c = p->curve[direction < 0 ? 1 : 0];
+        fc_real_t r = s->velocity * c[2];
+        tf = (fc_real_t)direction * (c[0] + c[1] * FC_EXP(-r * r)) + c[3] * s->velocity;
+    } else if (fc_friction_is_dynamic(f)) {
         ds->bristle = fc_friction_state_rate(f, s->bristle, s->velocity);
         tf = fc_friction_dynamic(f, s->bristle, s->velocity);
     } else if (f->model == FC_FRICTION_NONE) {
@@ -183,7 +207,7 @@ static void fc_plant_rate(const fc_plant_t *p, const fc_plant_state_t *s, fc_rea
         tf = fc_friction_kinetic(f, s->velocity, direction);
     }
     /* J dw/dt = -B w + T - T_d - T_f   (eq. 1) */
-    ds->velocity = (u - p->cfg.damping * s->velocity - tf) / p->cfg.inertia;
+    ds->velocity = (u - p->cfg.damping * s->velocity - tf) * p->inv_inertia;
 }
 
 static void fc_rk4(const fc_plant_t *p, const fc_plant_state_t *s, fc_real_t u, int direction, fc_real_t h,

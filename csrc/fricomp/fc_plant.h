@@ -47,6 +47,9 @@ typedef struct {
     fc_real_t decay[2];        /**< e = exp(-k dt / J) per direction, k = B + F_v */
     fc_real_t inv_k[2];        /**< 1/k (0 when k = 0) */
     fc_real_t lag[2];          /**< (J/k)(1 - e), the position gain of the transient */
+    fc_real_t inv_inertia;     /**< 1/J */
+    int32_t gaussian_stribeck; /**< 1: Stribeck/asymmetric with delta = 2 on both sides (inlined curve) */
+    fc_real_t curve[2][4];     /**< per direction: F_c, F_s - F_c, 1/w_s, F_v of that curve */
 } fc_plant_t;
 
 /** Paper preset: J = 0.0143, B = 0.9385, T_max = 10 N·m, 10 sub-steps, no friction. */

@@ -24,6 +24,13 @@ from fricomp import montecarlo
 from fricomp.sweep import default_workers, run_sweep
 
 
+def core_stamp() -> float:
+    """mtime of the compiled core: fresh worker processes load whatever is on disk now."""
+    import fricomp._core
+
+    return os.stat(fricomp._core.__file__).st_mtime
+
+
 def timed(specs, workers=None, scheduler=None):
     with tempfile.TemporaryDirectory() as d:
         start = time.perf_counter()
@@ -38,6 +45,7 @@ def main() -> int:
     ap.add_argument("--repeats", type=int, default=5)
     ap.add_argument("--dask", action="store_true", help="also time a 2-process dask LocalCluster")
     args = ap.parse_args()
+    stamp = core_stamp()  # the core this process loaded at import
     specs = montecarlo.montecarlo_specs(cases=args.cases, seed=1)
     cores = default_workers()
     print(f"Monte Carlo sweep: {len(specs)} cases ({args.cases} plants x 6 controllers x 2 sensors), "
@@ -72,6 +80,10 @@ def main() -> int:
             for _ in range(args.repeats):
                 t, r = timed(specs, scheduler=client)
                 if r != ref:
+                    if core_stamp() != stamp:
+                        print("the C core was rebuilt while this ran (make install elsewhere): Dask workers "
+                              "loaded the new one, so the comparison is void; run again")
+                        return 0
                     print("MISMATCH: the Dask results differ from the local results")
                     return 1
                 times.append(t)

@@ -263,7 +263,7 @@ def add_cli(subparsers, parents=()) -> None:
     """Register ``fricomp montecarlo`` on the CLI's subparsers."""
     p = subparsers.add_parser(
         "montecarlo", parents=list(parents), help="robustness over randomised plants and frictions",
-        description="Run N randomised, seeded plants (J, B ±30 %%, friction levels ±50 %%, Stribeck velocity "
+        description="Run N randomised, seeded plants (J, B ±30 %, friction levels ±50 %, Stribeck velocity "
         "×0.5-2) per controller, with an ideal sensor and with an encoder + noise, into DIR/montecarlo/: "
         "summary.md (failure counts, medians), cases.csv, boxplots. An interrupted run resumes where it stopped "
         "(DIR/.montecarlo.cases.jsonl).")

@@ -293,13 +293,10 @@ static double rt_hist_quantile(const rt_hist_t *h, double q)
 
 /* ------------------------------------------------------------------ stability */
 
-/* Spectral radius of the sampled PI loop on the paper's motor under a ZOH
- * (docs/control-rate.md): (z - 1)(z - a) + b[(Kp + Ki Ts) z - Kp] = 0,
- * a = exp(-B Ts / J), b = (1 - a) / B. */
-static double rt_loop_radius(double ts, double kp, double ki)
+/* Largest root magnitude of z^2 + c1 z + c0. */
+static double rt_radius2(double c1, double c0)
 {
-    double a = exp(-RT_PAPER_B * ts / RT_PAPER_J), b = (1 - a) / RT_PAPER_B;
-    double c1 = b * (kp + ki * ts) - 1 - a, c0 = a - b * kp, disc = c1 * c1 - 4 * c0;
+    double disc = c1 * c1 - 4 * c0;
     if (disc >= 0) {
         double r1 = fabs((-c1 + sqrt(disc)) / 2), r2 = fabs((-c1 - sqrt(disc)) / 2);
         return r1 > r2 ? r1 : r2;
@@ -307,24 +304,78 @@ static double rt_loop_radius(double ts, double kp, double ki)
     return sqrt(c0);
 }
 
-static void rt_warn_stability(const rt_options_t *o, double ts)
+/* Largest root magnitude of z^3 + c2 z^2 + c1 z + c0: a real root r by
+ * bisection inside the Cauchy bound, then the quadratic left by deflation. */
+static double rt_radius3(double c2, double c1, double c0)
 {
-    double lo = 1e-6, hi = ts, r = rt_loop_radius(ts, o->kp, o->ki);
+    double m = 1 + fmax(fabs(c2), fmax(fabs(c1), fabs(c0))), lo = -m, hi = m, r, q;
     int i;
-    if (r < 1 || rt_loop_radius(lo, o->kp, o->ki) >= 1)
-        return;
-    for (i = 0; i < 60; ++i) { /* largest stable period by bisection */
+    for (i = 0; i < 200; ++i) { /* p(-m) < 0 < p(m) */
         double mid = 0.5 * (lo + hi);
-        if (rt_loop_radius(mid, o->kp, o->ki) < 1)
+        if (((mid + c2) * mid + c1) * mid + c0 < 0)
             lo = mid;
         else
             hi = mid;
     }
+    r = 0.5 * (lo + hi);
+    q = rt_radius2(c2 + r, c1 + r * (c2 + r));
+    return fabs(r) > q ? fabs(r) : q;
+}
+
+/* Spectral radius of the sampled PI loop on the paper's motor under a ZOH,
+ * a = exp(-B Ts / J), b = (1 - a) / B, K1 = Kp + Ki Ts.
+ * encoder = 0, the velocity sampled at t = k Ts (docs/control-rate.md):
+ *   (z - 1)(z - a) + b (K1 z - Kp) = 0.
+ * encoder = 1, the velocity differentiated from the position over the period
+ * (what this loop measures: the mean velocity over [(k-1) Ts, k Ts]),
+ * y(k+1) = c w(k) + d T(k), c = tau (1 - a) / Ts, d = (1 - c) / B, tau = J / B:
+ *   z (z - a)(z - 1) + (d z + c b - d a)(K1 z - Kp) = 0. */
+static double rt_loop_radius(double ts, double kp, double ki, int encoder)
+{
+    double a = exp(-RT_PAPER_B * ts / RT_PAPER_J), b = (1 - a) / RT_PAPER_B, k1 = kp + ki * ts;
+    double c, d, e;
+    if (!encoder)
+        return rt_radius2(b * k1 - 1 - a, a - b * kp);
+    c = (RT_PAPER_J / RT_PAPER_B) * (1 - a) / ts;
+    d = (1 - c) / RT_PAPER_B;
+    e = c * b - d * a;
+    return rt_radius3(d * k1 - (1 + a), a + e * k1 - d * kp, -e * kp);
+}
+
+/* Largest stable period in (lo, hi] by bisection (the radius grows with Ts here). */
+static double rt_stable_limit(double lo, double hi, double kp, double ki, int encoder)
+{
+    int i;
+    for (i = 0; i < 60; ++i) {
+        double mid = 0.5 * (lo + hi);
+        if (rt_loop_radius(mid, kp, ki, encoder) < 1)
+            lo = mid;
+        else
+            hi = mid;
+    }
+    return lo;
+}
+
+static void rt_warn_stability(const rt_options_t *o, double ts)
+{
+    double r = rt_loop_radius(ts, o->kp, o->ki, 0), re = rt_loop_radius(ts, o->kp, o->ki, 1), limit, elimit;
+    char tail[160];
+    if (r < 1 || rt_loop_radius(1e-6, o->kp, o->ki, 0) >= 1)
+        return;
+    limit = rt_stable_limit(1e-6, ts, o->kp, o->ki, 0);
+    if (rt_loop_radius(1e-6, o->kp, o->ki, 1) >= 1)
+        snprintf(tail, sizeof tail, "unstable too");
+    else {
+        elimit = rt_stable_limit(1e-6, 1.0, o->kp, o->ki, 1);
+        snprintf(tail, sizeof tail, "stable only for Ts < %.2f ms, above %.0f Hz: %s", elimit * 1e3,
+                 ceil(1 / elimit), re < 1 ? "stable here, but lightly damped (it rings)" : "unstable here too");
+    }
     fprintf(stderr,
             "%s: warning: --rate %g: Kp = %g, Ki = %g is unstable at Ts = %g ms on the paper's motor "
-            "(J = %g, B = %g) under a zero-order hold: closed-loop pole of magnitude %.3f, stable only for "
-            "Ts < %.2f ms (above %.0f Hz); see docs/control-rate.md. Running anyway.\n",
-            rt_prog, o->rate, o->kp, o->ki, ts * 1e3, RT_PAPER_J, RT_PAPER_B, r, lo * 1e3, ceil(1 / lo));
+            "(J = %g, B = %g, zero-order hold) with the velocity sampled: pole of magnitude %.3f, stable only for "
+            "Ts < %.2f ms, above %.0f Hz (docs/control-rate.md). This loop differentiates the encoder over the "
+            "period (the paper's measurement: the mean velocity of the period), which is %s. Running anyway.\n",
+            rt_prog, o->rate, o->kp, o->ki, ts * 1e3, RT_PAPER_J, RT_PAPER_B, r, limit * 1e3, ceil(1 / limit), tail);
 }
 
 /* ------------------------------------------------------------------ the run */

@@ -143,7 +143,7 @@ def test_bench_small_writes_tables_and_plots(tmp_path):
 def test_montecarlo_cli_writes_and_resumes(tmp_path, capsys):
     # an interrupted earlier run left 3 finished cases in the state file beside the target
     specs = montecarlo.montecarlo_specs(cases=2, seed=1, controllers=("pi", "coulomb_ff"))
-    state = tmp_path / ".montecarlo.cases.jsonl"
+    state = bench.sweep_state_file(tmp_path / "montecarlo")
     run_sweep(specs[:3], montecarlo.montecarlo_case, state, workers=1, progress=False)
     args = ["montecarlo", "--cases", "2", "--controllers", "pi,coulomb_ff", "--out", str(tmp_path),
             "--workers", "1", "--no-plots"]
@@ -153,6 +153,18 @@ def test_montecarlo_cli_writes_and_resumes(tmp_path, capsys):
     assert "| PI | 0/2 | 0/2 |" in summary
     assert len((tmp_path / "montecarlo" / "cases.jsonl").read_text().splitlines()) == 8
     assert not state.exists()  # the state file goes once the run is complete
+    assert list(tmp_path.glob(".*")) == []
+
+
+def test_state_file_of_other_code_is_not_resumed(tmp_path, capsys):
+    target = tmp_path / "montecarlo"
+    stale = tmp_path / ".montecarlo.0123456789abcdef.cases.jsonl"  # an interrupted run of other code
+    specs = montecarlo.montecarlo_specs(cases=1, seed=1, controllers=("pi",))
+    run_sweep(specs, montecarlo.montecarlo_case, stale, workers=1, progress=False)
+    assert bench.sweep_state_file(target) != stale
+    assert main(["montecarlo", "--cases", "1", "--controllers", "pi", "--out", str(tmp_path), "--no-plots"]) == 0
+    assert "2 cases computed, 0 resumed" in capsys.readouterr().out
+    assert not stale.exists()
 
 
 @pytest.mark.parametrize("argv,message", [

@@ -351,12 +351,22 @@ def check_sweep_arguments(args, error) -> None:
             raise error("--scheduler: needs dask[distributed] (pip install 'fricomp[dask]')") from None
 
 
-def sweep_state_file(target: Path, fresh: bool) -> Path:
-    """The resumable results file of the run into ``target``: ``.<name>.cases.jsonl`` beside it."""
-    state = target.parent / f".{target.name}.cases.jsonl"
-    if fresh and state.exists():
-        state.unlink()
-    return state
+def sweep_state_file(target: Path, fresh: bool = False) -> Path:
+    """The resumable results file of the run into ``target``: ``.<name>.<code>.cases.jsonl`` beside it.
+
+    ``<code>`` is :func:`fricomp.sweep.code_fingerprint`, so an interrupted run is
+    resumed only by the same code. ``fresh`` removes every earlier state file of ``target``.
+    """
+    from fricomp.sweep import code_fingerprint
+
+    if fresh:
+        _remove_state_files(target)
+    return target.parent / f".{target.name}.{code_fingerprint()}.cases.jsonl"
+
+
+def _remove_state_files(target: Path) -> None:
+    for old in target.parent.glob(f".{target.name}.*.cases.jsonl"):
+        old.unlink(missing_ok=True)
 
 
 def run_cli_sweep(args, target: Path, body, what: str) -> int:
@@ -384,7 +394,7 @@ def run_cli_sweep(args, target: Path, body, what: str) -> int:
         if isinstance(exc, OSError) and args.scheduler is not None and not isinstance(exc, FileNotFoundError):
             raise UsageError(f"--scheduler {args.scheduler}: {exc}") from None
         raise
-    state.unlink(missing_ok=True)
+    _remove_state_files(target)  # this one, and any left by other code
     if not args.quiet:
         print(f"wrote {target} ({outcome.computed} cases computed, {outcome.reused} resumed from an earlier run)")
     return 0
@@ -408,7 +418,7 @@ def add_cli(subparsers, parents=()) -> None:
         description="Run every controller (PI, oracle, Coulomb FF, LuGre observer, Friedland-Park, neuro-fuzzy) "
         "on every friction model (Coulomb, Stribeck, LuGre, Dahl, asymmetric) and reference (sine, step, "
         "triangle) into DIR/bench/: table.md, results.csv, cases.jsonl and plots. An interrupted run resumes "
-        "where it stopped (DIR/.bench.cases.jsonl).")
+        "where it stopped (DIR/.bench.*.cases.jsonl).")
     add_common_sweep_arguments(p)
     p.add_argument("--no-plots", action="store_true", help="tables only")
     p.set_defaults(handler=_cmd_bench)

@@ -266,7 +266,7 @@ def add_cli(subparsers, parents=()) -> None:
         description="Run N randomised, seeded plants (J, B ±30 %, friction levels ±50 %, Stribeck velocity "
         "×0.5-2) per controller, with an ideal sensor and with an encoder + noise, into DIR/montecarlo/: "
         "summary.md (failure counts, medians), cases.csv, boxplots. An interrupted run resumes where it stopped "
-        "(DIR/.montecarlo.cases.jsonl).")
+        "(DIR/.montecarlo.*.cases.jsonl).")
     p.add_argument("--cases", type=int, default=200, metavar="N", help="randomised plants (default 200)")
     p.add_argument("--seed", type=int, default=1, metavar="S", help="seed of the draw (default 1)")
     p.add_argument("--controllers", default=",".join(CONTROLLERS), metavar="LIST",

@@ -42,7 +42,7 @@ import os
 from dataclasses import dataclass
 from typing import Callable, Iterable
 
-__all__ = ["run_sweep", "SweepOutcome", "read_results", "spec_id", "default_workers"]
+__all__ = ["run_sweep", "SweepOutcome", "read_results", "spec_id", "default_workers", "code_fingerprint"]
 
 DASK_CONNECT_TIMEOUT = "10s"  # how long to try reaching a scheduler given by address
 
@@ -59,6 +59,26 @@ def spec_id(spec: dict) -> str:
     """A stable id for a spec without one: the first 16 hex digits of the SHA-256 of its canonical JSON."""
     body = {k: v for k, v in spec.items() if k != "id"}
     return hashlib.sha256(json.dumps(body, sort_keys=True).encode()).hexdigest()[:16]
+
+
+def code_fingerprint() -> str:
+    """16 hex digits naming the code that computes cases: the compiled core and fricomp's Python sources.
+
+    A resumable results file named with it is never resumed by different code
+    (a case is a pure function of its spec *and* of the code).
+    """
+    import glob
+
+    import fricomp
+    import fricomp._core
+
+    root = os.path.dirname(os.path.abspath(fricomp.__file__))
+    h = hashlib.sha256()
+    for path in [fricomp._core.__file__] + sorted(glob.glob(os.path.join(root, "**", "*.py"), recursive=True)):
+        h.update(os.path.relpath(path, root).encode() + b"\0")
+        with open(path, "rb") as fh:
+            h.update(fh.read())
+    return h.hexdigest()[:16]
 
 
 def _square(spec: dict) -> dict:  # for the docstring example and tests

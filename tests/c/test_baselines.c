@@ -15,6 +15,7 @@
 #include <string.h>
 
 #include "fricomp.h"
+#include "check.h"
 
 #ifdef FC_USE_FLOAT
 #define TOL_EXACT 1e-5
@@ -25,42 +26,6 @@
 #define TOL_ODE 1e-9
 #define VARIANT "double"
 #endif
-
-static int g_passed, g_failed;
-
-#define CHECK(cond)                                                                  \
-    do {                                                                             \
-        if (cond) {                                                                  \
-            ++g_passed;                                                              \
-        } else {                                                                     \
-            ++g_failed;                                                              \
-            printf("FAIL %s:%d: %s\n", __FILE__, __LINE__, #cond);                   \
-        }                                                                            \
-    } while (0)
-
-#define CHECK_STATUS(expr, expected)                                                 \
-    do {                                                                             \
-        fc_status_t st_ = (expr);                                                    \
-        if (st_ == (expected)) {                                                     \
-            ++g_passed;                                                              \
-        } else {                                                                     \
-            ++g_failed;                                                              \
-            printf("FAIL %s:%d: %s returned %s, expected %s\n", __FILE__, __LINE__, #expr, \
-                   fc_status_name(st_), fc_status_name(expected));                   \
-        }                                                                            \
-    } while (0)
-
-#define CHECK_NEAR(a, b, tol)                                                        \
-    do {                                                                             \
-        double a_ = (double)(a), b_ = (double)(b);                                   \
-        if (fabs(a_ - b_) <= (tol)) {                                                \
-            ++g_passed;                                                              \
-        } else {                                                                     \
-            ++g_failed;                                                              \
-            printf("FAIL %s:%d: %s = %.12g, expected %.12g (tol %g)\n", __FILE__, __LINE__, #a, a_, b_, \
-                   (double)(tol));                                                   \
-        }                                                                            \
-    } while (0)
 
 static fc_baseline_t g_b;
 
@@ -292,6 +257,5 @@ int main(void)
     test_friedland_park_sample();
     test_friedland_park_converges();
     test_finite_torque();
-    printf("test_baselines (%s): %d passed, %d failed\n", VARIANT, g_passed, g_failed);
-    return g_failed ? 1 : 0;
+    return check_summary("test_baselines (" VARIANT ")");
 }

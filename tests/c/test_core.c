@@ -19,6 +19,7 @@
 #include <string.h>
 
 #include "fricomp.h"
+#include "check.h"
 
 #ifdef FC_USE_FLOAT
 #define TOL_EXACT 1e-5
@@ -31,42 +32,6 @@
 #define TOL_SETTLE 1e-9
 #define VARIANT "double"
 #endif
-
-static int g_passed, g_failed;
-
-#define CHECK(cond)                                                                  \
-    do {                                                                             \
-        if (cond) {                                                                  \
-            ++g_passed;                                                              \
-        } else {                                                                     \
-            ++g_failed;                                                              \
-            printf("FAIL %s:%d: %s\n", __FILE__, __LINE__, #cond);                   \
-        }                                                                            \
-    } while (0)
-
-#define CHECK_STATUS(expr, expected)                                                 \
-    do {                                                                             \
-        fc_status_t st_ = (expr);                                                    \
-        if (st_ == (expected)) {                                                     \
-            ++g_passed;                                                              \
-        } else {                                                                     \
-            ++g_failed;                                                              \
-            printf("FAIL %s:%d: %s returned %s, expected %s\n", __FILE__, __LINE__, #expr, \
-                   fc_status_name(st_), fc_status_name(expected));                   \
-        }                                                                            \
-    } while (0)
-
-#define CHECK_NEAR(a, b, tol)                                                        \
-    do {                                                                             \
-        double a_ = (double)(a), b_ = (double)(b);                                   \
-        if (fabs(a_ - b_) <= (tol)) {                                                \
-            ++g_passed;                                                              \
-        } else {                                                                     \
-            ++g_failed;                                                              \
-            printf("FAIL %s:%d: %s = %.17g, expected %s = %.17g (tol %g)\n", __FILE__, __LINE__, #a, a_, \
-                   #b, b_, (double)(tol));                                           \
-        }                                                                            \
-    } while (0)
 
 static const fc_real_t TS = (fc_real_t)0.001; /* the project's control period [s] */
 
@@ -853,6 +818,5 @@ int main(void)
     test_controller_nonfinite();
     test_sim_open_loop_matches_plant();
     printf("variant: %s (sizeof(fc_real_t) = %d)\n", VARIANT, fc_real_size());
-    printf("%d passed, %d failed\n", g_passed, g_failed);
-    return g_failed == 0 ? 0 : 1;
+    return check_summary("test_core (" VARIANT ")");
 }

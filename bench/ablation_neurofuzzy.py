@@ -12,13 +12,18 @@ from fricomp import presets, protocol
 from fricomp.system import NFN, NNI
 
 VARIANTS = [
-    ("project preset: NFN (3,3,2), Jacobian floor 0.8 x pre-trained", {}),
+    ("project preset: NFN (3,3,2), Jacobian floor 0.8 x pre-trained, sgn(e) at rest", {}),
     ("paper: no Jacobian floor", {"jacobian_floor_fraction": None}),
     ("Jacobian floor 0.3 x pre-trained", {"jacobian_floor_fraction": 0.3}),
     ("Jacobian floor 0.5 x pre-trained", {"jacobian_floor_fraction": 0.5}),
     ("NNI frozen after pre-training (not online)", {"learn_nni": False}),
     ("no floor, dither 0.05 N·m kept on during control", {"dither": 0.05, "jacobian_floor_fraction": None}),
     ("no floor, NNI online rate 0.0015 (paper / 10)", {"jacobian_floor_fraction": None, "nni_rate": 0.0015}),
+    ("paper: sgn(w) = 0 at rest (no dead band), sensor noise 0.002", {"sign_at_rest_from_error": False,
+                                                                    "sign_deadband": 0.0}),
+    ("paper: sgn(w) = 0 at rest, noise-free sensor", {"sign_at_rest_from_error": False, "sign_deadband": 0.0,
+                                                      "noise": 0.0}),
+    ("project preset, noise-free sensor", {"noise": 0.0}),
     ("e_c = w_d - w (plant) instead of w_d - w-hat", {"error_from_plant": True}),
     ("NFN (3,3,1): no sgn(w) input", {"terms": (3, 3, 1)}),
     ("NFN (2,2,2): 6 membership nodes, 8 rules", {"terms": (2, 2, 2)}),
@@ -30,6 +35,7 @@ def maker(change):
     change = dict(change)
     terms = change.pop("terms", None)
     nni_rate = change.pop("nni_rate", None)
+    change.pop("noise", None)
 
     def make(seed):
         extra = dict(change)
@@ -49,7 +55,8 @@ def main():
     print("| variant | seeds passing | worst stuck cut | worst RMS cut | worst e_ss [%] |")
     print("|---|---|---|---|---|")
     for label, change in VARIANTS:
-        rows = protocol.compare_with_pi(maker(change), range(1, args.seeds + 1))
+        noise = change.get("noise", presets.paper_sensor().noise_std)
+        rows = protocol.compare_with_pi(maker(change), range(1, args.seeds + 1), noise_std=noise)
         ok = [r for r in rows if "error" not in r]
         worst = lambda k: min(r[k] for r in ok) * 100 if ok else float("nan")  # noqa: E731
         sse = max(r["nf_step"]["steady_state_error"] for r in ok) if ok else float("nan")

@@ -469,6 +469,10 @@ int main(int argc, char **argv)
     cc.neurofuzzy.learn_nfn = o.learn_nfn;
     cc.neurofuzzy.learn_nni = o.learn_nni;
     cc.neurofuzzy.jacobian_min = (fc_real_t)o.jacobian_min;
+    /* as the project preset (fricomp.presets.neurofuzzy_controller): at rest the NFN's
+     * direction input is sgn(e), since an encoder at standstill reads exactly 0 */
+    cc.neurofuzzy.sign_at_rest_from_error = 1;
+    cc.neurofuzzy.sign_deadband = (fc_real_t)0.005;
     st = fc_controller_init(&ctrl, &cc);
     if (st != FC_OK) {
         fprintf(stderr, "%s: controller rejected the options: %s\n", rt_prog, fc_status_name(st));

@@ -50,7 +50,7 @@ def weights(rt):
 
 
 def test_sigma_floor_and_weight_projection_hold_under_aggressive_learning():
-    nfn = fc.NFN(terms=(3, 3, 2), rate_weight=50.0, rate_centre=50.0, rate_width=50.0, width_floor=0.2,
+    nfn = fc.NFN(terms=(3, 3, 2), rate_weight=500.0, rate_centre=500.0, rate_width=500.0, width_floor=0.2,
                  weight_limit=0.7, centre_limit=1.5)
     rt = runtime(nfn=nfn)
     torques = drive(rt, 3000)

@@ -19,6 +19,7 @@ fc_controller_config_t fc_controller_default_config(void)
     cfg.neurofuzzy.jacobian_min = -INFINITY;
     cfg.neurofuzzy.jacobian_max = INFINITY;
     cfg.neurofuzzy.sign_deadband = 0;
+    cfg.neurofuzzy.sign_at_rest_from_error = 0;
     cfg.neurofuzzy.error_from_plant = 0;
     cfg.baseline = fc_baseline_default_config();
     return cfg;
@@ -141,7 +142,10 @@ static fc_real_t fc_nfc_compensate(fc_nfc_t *n, fc_real_t reference, fc_real_t m
     }
     in[0] = error;
     in[1] = integral;
-    in[2] = FC_FABS(measured) <= n->cfg.sign_deadband ? 0 : fc_sgn(measured);
+    if (FC_FABS(measured) > n->cfg.sign_deadband)
+        in[2] = fc_sgn(measured);
+    else
+        in[2] = n->cfg.sign_at_rest_from_error ? fc_sgn(error) : 0;
     return fc_nfn_forward(&n->nfn, in, &n->trace);
 }
 

@@ -37,6 +37,9 @@ typedef struct {
     fc_real_t jacobian_min;       /**< lower clamp of dw-hat/dT in the NFN update [(rad/s)/(N·m)]; -INFINITY = none (paper) */
     fc_real_t jacobian_max;       /**< upper clamp; INFINITY = none (paper) */
     fc_real_t sign_deadband;      /**< sgn(w) = 0 while |w| <= this [rad/s], >= 0; 0 = paper */
+    /** 0: the third NFN input is sgn(w) (paper; 0 at rest). 1: sgn(w) while moving and
+     *  sgn(e) at rest (|w| <= sign_deadband), the direction the shaft must break away in. */
+    int32_t sign_at_rest_from_error;
     int32_t error_from_plant;     /**< 0: e_c = w_d - w-hat (paper eq. 9); 1: e_c = w_d - w */
 } fc_nfc_config_t;
 

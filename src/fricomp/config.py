@@ -38,7 +38,7 @@ which are the paper's values, see ``configs/paper.toml``)::
     dither = 0.0            # [N·m], >= 0
     dither_seed = 1
     # neurofuzzy only: learn_nfn, learn_nni, jacobian_min (-inf = none),
-    # jacobian_max (inf = none), sign_deadband, error_from_plant
+    # jacobian_max (inf = none), sign_deadband, sign_at_rest_from_error, error_from_plant
     [controller.pi]         # kp, ki (>= 0), output_limit (> 0, inf = none), anti_windup
     [controller.nfn]        # neurofuzzy only: the fields of fricomp.system.NFN
     [controller.nni]        # neurofuzzy only: the fields of fricomp.system.NNI
@@ -570,7 +570,7 @@ def _nfn(t: Optional[_Table]) -> NFN:
 
 
 _NEUROFUZZY_KEYS = ("learn_nfn", "learn_nni", "jacobian_min", "jacobian_max", "sign_deadband",
-                    "error_from_plant", "nfn", "nni", "pretrain")
+                    "sign_at_rest_from_error", "error_from_plant", "nfn", "nni", "pretrain")
 
 
 @dataclass(frozen=True)
@@ -618,6 +618,7 @@ def _controller(t: Optional[_Table]) -> tuple[Controller, Optional[Pretrain]]:
         learn_nfn=t.boolean("learn_nfn", d.learn_nfn), learn_nni=t.boolean("learn_nni", d.learn_nni),
         jacobian_min=jmin, jacobian_max=jmax,
         sign_deadband=t.number("sign_deadband", d.sign_deadband, ge=0.0),
+        sign_at_rest_from_error=t.boolean("sign_at_rest_from_error", d.sign_at_rest_from_error),
         error_from_plant=t.boolean("error_from_plant", d.error_from_plant),
     )
     pretrain, fraction = _pretrain(t.table("pretrain"))

@@ -52,14 +52,21 @@ PAPER_NFN_TERMS = (3, 3, 2)
 JACOBIAN_FLOOR_FRACTION = 0.8
 
 
+# At rest the paper's sgn(w) is 0 and tells the NFN nothing about the direction to
+# break away in; with a noise-free sensor (an encoder at standstill reads exactly 0)
+# that leaves 10x the dead zone (docs/learning.md). The preset feeds sgn(e) there,
+# "at rest" meaning |w| <= 0.005 rad/s (2.5 sigma of the preset's sensor noise).
+SIGN_DEADBAND = 0.005
+
+
 def neurofuzzy_controller(seed: int = 1, **changes):
     """The paper's neuro-fuzzy controller at the project preset.
 
     Paper values: NNI 4-5-1, tanh, no biases, raw signals, eta = 0.015; NFN
     learning rates eta_c = 0.015, eta_m = 0.01, eta_sigma = 0.012; PI Kp = 4, Ki = 2.
     Extensions (docs/learning.md): NFN terms (3, 3, 2), a floor on the Jacobian
-    used by the NFN update (set by the protocol from pre-training), sigma floor and
-    weight projection.
+    used by the NFN update (set by the protocol from pre-training), sgn(e) as the
+    direction input at rest, sigma floor and weight projection.
 
     Parameters
     ----------
@@ -71,5 +78,6 @@ def neurofuzzy_controller(seed: int = 1, **changes):
     from fricomp.system import NFN, NNI, NeuroFuzzyController
 
     ctrl = NeuroFuzzyController(pi=paper_pi(), nfn=NFN(terms=PAPER_NFN_TERMS), nni=NNI(seed=seed),
-                                dither_seed=seed, jacobian_floor_fraction=JACOBIAN_FLOOR_FRACTION)
+                                dither_seed=seed, jacobian_floor_fraction=JACOBIAN_FLOOR_FRACTION,
+                                sign_at_rest_from_error=True, sign_deadband=SIGN_DEADBAND)
     return ctrl.replace(**changes) if changes else ctrl

@@ -208,7 +208,8 @@ TARGETS = {"stuck_cut": 0.70, "rms_cut": 0.30, "steady_state_error": 1.0, "extra
 """The paper preset's acceptance targets against PI with the same gains (issue 3)."""
 
 
-def compare_with_pi(make_controller, seeds=range(1, 21), plant: Plant | None = None) -> list[dict]:
+def compare_with_pi(make_controller, seeds=range(1, 21), plant: Plant | None = None,
+                    noise_std: float | None = None) -> list[dict]:
     """Score a controller against PI on the sine and the step, one row per seed.
 
     Parameters
@@ -219,6 +220,8 @@ def compare_with_pi(make_controller, seeds=range(1, 21), plant: Plant | None = N
         Each seed also seeds the sensor noise (``presets.paper_sensor(seed)``).
     plant : Plant, optional
         Default ``presets.paper_plant()``.
+    noise_std : float, optional
+        Sensor noise [rad/s]; default the preset's (``presets.paper_sensor``).
 
     Returns
     -------
@@ -233,7 +236,7 @@ def compare_with_pi(make_controller, seeds=range(1, 21), plant: Plant | None = N
     pi = PIController(pi=presets.paper_pi())
     rows = []
     for seed in seeds:
-        sensor = presets.paper_sensor(seed)
+        sensor = presets.paper_sensor(seed) if noise_std is None else presets.paper_sensor(seed, noise_std)
         ctrl = make_controller(seed)
         row = {"seed": seed}
         for kind in ("sine", "step"):

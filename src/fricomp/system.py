@@ -318,6 +318,9 @@ class NeuroFuzzyController(Controller):
         Clamp of the NNI Jacobian used by the NFN update (extension; none in the paper).
     sign_deadband : float, default 0
         sgn(w) = 0 while |w| <= this [rad/s].
+    sign_at_rest_from_error : bool, default False
+        At rest (|w| <= sign_deadband) feed the NFN sgn(e) instead of 0: the direction
+        the shaft must break away in (extension; the paper's sgn(0) = 0 says nothing).
     error_from_plant : bool, default False
         Use w_d - w instead of the paper's w_d - w-hat as the NFN's error.
     jacobian_floor_fraction : float, optional
@@ -334,6 +337,7 @@ class NeuroFuzzyController(Controller):
     jacobian_min: float = -INF
     jacobian_max: float = INF
     sign_deadband: float = 0.0
+    sign_at_rest_from_error: bool = False
     error_from_plant: bool = False
     jacobian_floor_fraction: Optional[float] = None
 
@@ -348,6 +352,7 @@ class NeuroFuzzyController(Controller):
         n.jacobian_min = self.jacobian_min
         n.jacobian_max = self.jacobian_max
         n.sign_deadband = self.sign_deadband
+        n.sign_at_rest_from_error = 1 if self.sign_at_rest_from_error else 0
         n.error_from_plant = 1 if self.error_from_plant else 0
 
 

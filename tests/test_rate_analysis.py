@@ -99,3 +99,25 @@ def test_core_brackets_the_boundary(ts, grows):
     res = closed_loop(ts, 1500, limit=math.inf)
     late_error = np.max(np.abs(1.0 - res.velocity[-100:]))
     assert bool(late_error > 1e3) == grows
+
+
+def test_encoder_measurement_moves_the_boundary_past_100_hz():
+    """With the paper's differentiated encoder (mean velocity of the period) the loop is
+    stable up to ~11.65 ms; the sampled-velocity loop is not beyond ~7.27 ms."""
+    from fricomp.analysis import encoder_loop_radius, largest_stable_period_encoder
+
+    boundary = largest_stable_period_encoder()
+    assert 0.0110 < boundary < 0.0125
+    assert encoder_loop_radius(0.001) == pytest.approx(analysis.loop_at(0.001).max_pole, abs=1e-4)  # same slow pole
+    assert encoder_loop_radius(0.010) < 1 < analysis.loop_at(0.010).max_pole
+
+
+@pytest.mark.parametrize("period, bounded", [(0.010, True), (0.013, False)], ids=["10ms", "13ms"])
+def test_core_with_a_fine_encoder_agrees(period, bounded):
+    """The C core's loop with a 2^30 counts/rev encoder: bounded at 10 ms, diverging at 13 ms."""
+    plant = fc.Plant(friction=fc.friction.NoFriction(), torque_limit=float("inf"))
+    ctrl = fc.PIController(pi=fc.PI(output_limit=float("inf")))
+    sim = fc.Simulation(plant, ctrl, fc.Sensor(kind="encoder", counts_per_rev=2.0 ** 30), period=period)
+    res = sim.run(fc.reference.step(8.0, period, 1.0))
+    tail = np.abs(res.velocity[-100:] - 1.0).max()
+    assert (tail < 0.05) if bounded else (tail > 10.0)

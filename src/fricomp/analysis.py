@@ -29,7 +29,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["LoopAnalysis", "loop_at", "sweep", "largest_stable_period", "continuous_poles", "main"]
+__all__ = ["LoopAnalysis", "loop_at", "sweep", "largest_stable_period", "continuous_poles",
+           "encoder_loop_radius", "largest_stable_period_encoder", "main"]
 
 J = 0.0143      # [kg·m²], eq. (13)
 B = 0.9385      # [N·m·s/rad], eq. (13)
@@ -125,6 +126,41 @@ def largest_stable_period(kp: float = KP, ki: float = KI, inertia: float = J, da
         else:
             hi = mid
     return 0.5 * (lo + hi)
+
+
+def encoder_loop_radius(period: float, kp: float = KP, ki: float = KI, inertia: float = J,
+                        damping: float = B) -> float:
+    """Spectral radius of the loop when the velocity is a differentiated encoder.
+
+    The paper's measurement, y(k) = (theta(k) - theta(k-1))/Ts, is the *mean*
+    velocity of the previous period, not the sample w(k). With the ZOH plant
+    w(k+1) = a w + b T and theta(k+1) - theta(k) = c_w w + c_T T, where
+    c_w = tau (1 - a), c_T = (Ts - tau (1 - a))/B, tau = J/B, the loop has the
+    state [w, I, y]; this returns the largest |eigenvalue| of its matrix
+    (infinitely fine quantisation).
+
+    Examples
+    --------
+    >>> from fricomp.analysis import encoder_loop_radius
+    >>> encoder_loop_radius(0.010) < 1      # the paper's 100 Hz: stable with this measurement
+    True
+    """
+    a = math.exp(-damping * period / inertia)
+    b = (1 - a) / damping
+    tau = inertia / damping
+    cw, ct = tau * (1 - a), (period - tau * (1 - a)) / damping
+    g = kp + ki * period   # T = Kp e + Ki (I + Ts e), e = -y at zero reference
+    m = np.array([[a, b * ki, -b * g],
+                  [0.0, 1.0, -period],
+                  [cw / period, ct * ki / period, -ct * g / period]])
+    return float(np.max(np.abs(np.linalg.eigvals(m))))
+
+
+def largest_stable_period_encoder(kp: float = KP, ki: float = KI, lo: float = 1e-3, hi: float = 0.05) -> float:
+    """The period [s] where :func:`encoder_loop_radius` reaches 1 (about 11.65 ms for the paper's gains)."""
+    from scipy.optimize import brentq
+
+    return float(brentq(lambda ts: encoder_loop_radius(ts, kp, ki) - 1.0, lo, hi, xtol=1e-9))
 
 
 def p_only_boundary(kp: float = KP, inertia: float = J, damping: float = B) -> float:

@@ -2,7 +2,8 @@
 
 The paper scenario at the project preset: 1 kHz control, J = 0.0143, B = 0.9385,
 Stribeck friction (F_c = 0.3, F_s = 0.5 N·m, w_s = 0.05 rad/s) with stiction,
-10 RK4 sub-steps per period, ideal sensor, sine-and-step reference. Each run
+10 RK4 sub-steps per period, ideal sensor; two references (SCENARIOS): the step
+of Figs. 5-6 and the sine of Fig. 8. Each run
 simulates SIM_SECONDS from rest through ``Simulation.run`` (one call into C, so
 the figure includes the NumPy/cffi wrapping but no per-sample Python). The
 median of REPEATS runs is reported, on one CPU core (the process is pinned to
@@ -24,6 +25,7 @@ import time
 import numpy as np
 
 import fricomp as fc
+from fricomp import presets
 
 PERIOD = 0.001
 
@@ -54,16 +56,25 @@ def paper_plant() -> fc.Plant:
     return fc.Plant(inertia=0.0143, damping=0.9385, torque_limit=10.0, substeps=10, friction=friction)
 
 
-def reference(seconds: float) -> np.ndarray:
-    """0.25 Hz, 1 rad/s sine with a 0.5 rad/s step halfway (the Fig. 8 kind of signal)."""
+SCENARIOS = {
+    # Figs. 5-6: a 1 rad/s step from rest; after the first milliseconds the shaft moves
+    # faster than the Stribeck region, where the plant has an exact solution
+    "step (Figs. 5-6)": lambda t: np.ones_like(t),
+    # Fig. 8: the 0.25 Hz, 1 rad/s sine; every zero crossing goes through the
+    # Stribeck region, integrated with 10 RK4 sub-steps and stick/slip events
+    "sine (Fig. 8)": lambda t: np.sin(2 * np.pi * 0.25 * t),
+}
+
+
+def reference(seconds: float, scenario: str) -> np.ndarray:
     t = np.arange(int(round(seconds / PERIOD))) * PERIOD
-    return np.sin(2 * np.pi * 0.25 * t) + 0.5 * (t >= seconds / 2)
+    return SCENARIOS[scenario](t)
 
 
-def measure(controller: fc.Controller, seconds: float, repeats: int) -> list[float]:
+def measure(controller: fc.Controller, seconds: float, repeats: int, scenario: str) -> list[float]:
     """Simulated seconds per wall second of each repeat (learning starts afresh each time)."""
     sim = fc.Simulation(paper_plant(), controller, period=PERIOD)
-    ref = reference(seconds)
+    ref = reference(seconds, scenario)
     rates = []
     for _ in range(repeats):
         sim.reset()
@@ -76,7 +87,7 @@ def measure(controller: fc.Controller, seconds: float, repeats: int) -> list[flo
 def report(name: str, rates: list[float]) -> str:
     median = statistics.median(rates)
     per_sample_us = 1e6 * PERIOD / median
-    return (f"{name:32s} {median:10.0f} x real time  ({per_sample_us:5.2f} µs per 1 ms sample; "
+    return (f"{name:40s} {median:10.0f} x real time  ({per_sample_us:5.2f} µs per 1 ms sample; "
             f"range {min(rates):.0f}-{max(rates):.0f}, {len(rates)} repeats)")
 
 
@@ -88,14 +99,16 @@ def main(argv=None) -> int:
     print(f"bench_sim: {args.seconds:g} s simulated per run, 1 kHz, Stribeck, 10 sub-steps; "
           f"{pin_to_one_core()}; {platform.python_implementation()} {platform.python_version()}, "
           f"{platform.machine()}, fc_real_t of {fc._c.lib.fc_real_size()} bytes")
-    print(report("PI", measure(fc.PIController(), args.seconds, args.repeats)))
-    try:
-        nf = fc.NeuroFuzzyController()
-        rates = measure(nf, args.seconds, args.repeats)
-    except Exception as exc:  # report, do not hide, a controller that does not build
-        print(f"{'neuro-fuzzy (learning)':32s} not run: {type(exc).__name__}: {exc}")
-    else:
-        print(report("neuro-fuzzy (learning)", rates))
+    for scenario in SCENARIOS:
+        print(report(f"{scenario}, PI", measure(fc.PIController(), args.seconds, args.repeats, scenario)))
+        try:
+            # the preset with a fixed floor: the protocol would set it from pre-training
+            nf = presets.neurofuzzy_controller(1, jacobian_min=0.045)
+            rates = measure(nf, args.seconds, args.repeats, scenario)
+        except Exception as exc:  # report, do not hide, a controller that does not build
+            print(f"{scenario + ', neuro-fuzzy':32s} not run: {type(exc).__name__}: {exc}")
+        else:
+            print(report(f"{scenario}, neuro-fuzzy learning", rates))
     return 0
 
 

@@ -1,6 +1,18 @@
 #include "fc_nfn.h"
 #include "fc_math.h"
 
+/* Memberships below exp(-cutoff) are set to exactly 0. Learned widths can shrink
+ * towards the floor, and then far terms give memberships whose products (the rule
+ * activations, products of three factors) can be subnormal numbers, which cost
+ * tens to hundreds of cycles per operation on x86 instead of a few. With each
+ * factor >= exp(-cutoff), every product of three is normal or exactly 0, and
+ * nothing of a size the network could use is lost. */
+#ifdef FC_USE_FLOAT
+#define FC_MU_CUTOFF FC_R(27.0)   /* exp(-27) = 1.9e-12; its cube is above FLT_MIN */
+#else
+#define FC_MU_CUTOFF FC_R(230.0)  /* exp(-230) = 1.3e-100; its cube is above DBL_MIN */
+#endif
+
 fc_nfn_config_t fc_nfn_default_config(int32_t terms0, int32_t terms1, int32_t terms2)
 {
     fc_nfn_config_t cfg;
@@ -101,7 +113,7 @@ fc_real_t fc_nfn_forward(const fc_nfn_t *nfn, const fc_real_t inputs[FC_NFN_INPU
             fc_real_t inv = FC_R(1.0) / nfn->width[i][j];
             fc_real_t d = (tr->x[i] - nfn->centre[i][j]) * inv;
             tr->inv_width[i][j] = inv;
-            tr->mu[i][j] = FC_EXP(-d * d);
+            tr->mu[i][j] = d * d < FC_MU_CUTOFF ? FC_EXP(-d * d) : 0;
         }
     }
     /* phi_k = prod_i mu_{i, j_i(k)},  T2 = s_o sum_k w_k phi_k   (eq. 8, w_jk = 1) */

@@ -85,6 +85,8 @@ fc_status_t fc_nfn_init(fc_nfn_t *nfn, const fc_nfn_config_t *cfg)
         return FC_ERR_LIMIT;
     nfn->cfg = *cfg;
     nfn->rules = rules;
+    for (i = 0; i < FC_NFN_INPUTS; ++i)
+        nfn->inv_input_scale[i] = FC_R(1.0) / cfg->input_scale[i];
     fc_nfn_reset(nfn);
     return FC_OK;
 }
@@ -107,7 +109,7 @@ fc_real_t fc_nfn_forward(const fc_nfn_t *nfn, const fc_real_t inputs[FC_NFN_INPU
     int32_t i, j, j0, j1, j2, k = 0;
     fc_real_t sum = 0;
     for (i = 0; i < FC_NFN_INPUTS; ++i) {
-        tr->x[i] = inputs[i] / nfn->cfg.input_scale[i];
+        tr->x[i] = inputs[i] * nfn->inv_input_scale[i];
         for (j = 0; j < nfn->cfg.terms[i]; ++j) {
             /* mu_ij = exp(-(x_i - m_ij)^2 / sigma_ij^2) */
             fc_real_t inv = FC_R(1.0) / nfn->width[i][j];

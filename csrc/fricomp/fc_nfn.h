@@ -44,6 +44,7 @@ typedef struct {
     fc_real_t centre[FC_NFN_INPUTS][FC_NFN_MAX_TERMS];
     fc_real_t width[FC_NFN_INPUTS][FC_NFN_MAX_TERMS];
     fc_real_t weight[FC_NFN_MAX_RULES];
+    fc_real_t inv_input_scale[FC_NFN_INPUTS];      /**< 1/s_i (derived at init) */
 } fc_nfn_t;
 
 /** Activations of one forward pass, kept so the update can be paired with it. */

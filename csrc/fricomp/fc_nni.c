@@ -37,6 +37,9 @@ fc_status_t fc_nni_init(fc_nni_t *nni, const fc_nni_config_t *cfg)
     if (cfg->torque_scale <= 0 || cfg->velocity_scale <= 0 || cfg->init_range < 0)
         return FC_ERR_LIMIT;
     nni->cfg = *cfg;
+    /* the step multiplies by these instead of dividing by the scales */
+    nni->inv_scale[0] = nni->inv_scale[1] = FC_R(1.0) / cfg->torque_scale;
+    nni->inv_scale[2] = nni->inv_scale[3] = FC_R(1.0) / cfg->velocity_scale;
     fc_nni_reset(nni);
     return FC_OK;
 }
@@ -67,12 +70,11 @@ void fc_nni_reset(fc_nni_t *nni)
 fc_real_t fc_nni_forward(fc_nni_t *nni, const fc_real_t inputs[FC_NNI_INPUTS])
 {
     fc_real_t y = nni->bo;
-    fc_real_t st = FC_R(1.0) / nni->cfg.torque_scale, sw = FC_R(1.0) / nni->cfg.velocity_scale;
     int32_t m;
-    nni->x[0] = inputs[0] * st;
-    nni->x[1] = inputs[1] * st;
-    nni->x[2] = inputs[2] * sw;
-    nni->x[3] = inputs[3] * sw;
+    nni->x[0] = inputs[0] * nni->inv_scale[0];
+    nni->x[1] = inputs[1] * nni->inv_scale[1];
+    nni->x[2] = inputs[2] * nni->inv_scale[2];
+    nni->x[3] = inputs[3] * nni->inv_scale[3];
     for (m = 0; m < nni->cfg.hidden; ++m) {
         /* h_m = tanh(sum_l v_lm x_l + b_m)   (eq. 3) */
         fc_real_t net = nni->b[m] + nni->v[m][0] * nni->x[0] + nni->v[m][1] * nni->x[1] +
@@ -91,7 +93,7 @@ fc_real_t fc_nni_input_jacobian(const fc_nni_t *nni, int32_t input)
     int32_t m;
     for (m = 0; m < nni->cfg.hidden; ++m)
         j += nni->w[m] * (FC_R(1.0) - nni->h[m] * nni->h[m]) * nni->v[m][input];
-    return j * nni->cfg.velocity_scale / (input < 2 ? nni->cfg.torque_scale : nni->cfg.velocity_scale);
+    return j * nni->cfg.velocity_scale * nni->inv_scale[input];
 }
 
 fc_real_t fc_nni_jacobian(const fc_nni_t *nni) { return fc_nni_input_jacobian(nni, 0); }
@@ -99,7 +101,7 @@ fc_real_t fc_nni_jacobian(const fc_nni_t *nni) { return fc_nni_input_jacobian(nn
 void fc_nni_learn(fc_nni_t *nni, fc_real_t target, fc_real_t rate)
 {
     /* error in scaled units: e~ = (w(k) - w-hat(k)) / s_w   (eq. 4) */
-    fc_real_t e = (target - nni->output) / nni->cfg.velocity_scale;
+    fc_real_t e = (target - nni->output) * nni->inv_scale[2];
     fc_real_t g = rate * e;
     int32_t m, l;
     for (m = 0; m < nni->cfg.hidden; ++m) {

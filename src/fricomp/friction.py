@@ -48,6 +48,7 @@ class Friction:
         cfg.model = self.model_id
 
     def c_config(self):
+        """A new C ``fc_friction_config_t`` holding this model."""
         cfg = ffi.new("fc_friction_config_t *", lib.fc_friction_default_config())
         self.fill(cfg)
         return cfg
@@ -71,6 +72,7 @@ class Friction:
         return float(out) if out.ndim == 0 else out
 
     def to_dict(self) -> dict:
+        """``{"model": name, **parameters}``, the form of a TOML ``[plant.friction]`` table."""
         d = {"model": self.name}
         for f in fields(self):
             val = getattr(self, f.name)
@@ -83,6 +85,7 @@ class Friction:
 
     @property
     def has_stiction(self) -> bool:
+        """True for models with set-valued friction at rest (Coulomb, Stribeck, asymmetric, table)."""
         return bool(lib.fc_friction_has_stiction(self.c_config()))
 
     def breakaway_level(self, direction: int = 1) -> float:

@@ -82,6 +82,7 @@ class Result:
         return m
 
     def columns(self) -> dict:
+        """The signals by CSV column name (``nni_output``, ``jacobian`` for neuro-fuzzy runs only)."""
         cols = {"t": self.t, "reference": self.reference, "velocity": self.velocity, "measured": self.measured,
                 "torque": self.torque, "t1": self.t1, "t2": self.t2, "friction": self.friction,
                 "load": self.load}

@@ -9,7 +9,7 @@ Examples
 >>> import fricomp as fc
 >>> sim = fc.Simulation(fc.Plant(friction=fc.friction.Stribeck()), fc.PIController())
 >>> res = sim.run(fc.reference.step(duration=2.0, period=sim.period, amplitude=1.0))
->>> 0.7 < res.velocity[-1] < 1.0
+>>> bool(0.7 < res.velocity[-1] < 1.0)
 True
 """
 from __future__ import annotations
@@ -59,6 +59,7 @@ class Plant:
     friction: Friction = field(default_factory=NoFriction)
 
     def fill(self, cfg) -> None:
+        """Write these settings into the C core's ``fc_plant_config_t`` (used by :class:`Simulation`)."""
         cfg.inertia = self.inertia
         cfg.damping = self.damping
         cfg.torque_limit = self.torque_limit
@@ -116,6 +117,7 @@ class Sensor:
     KINDS: ClassVar[dict] = {"ideal": lib.FC_SENSOR_IDEAL, "encoder": lib.FC_SENSOR_ENCODER}
 
     def fill(self, cfg) -> None:
+        """Write these settings into the C core's ``fc_sensor_config_t`` (used by :class:`Simulation`)."""
         cfg.kind = self.KINDS.get(self.kind, 99)
         cfg.counts_per_rev = self.counts_per_rev
         cfg.noise_std = self.noise_std
@@ -144,6 +146,7 @@ class PI:
     anti_windup: bool = True
 
     def fill(self, cfg) -> None:
+        """Write these settings into the C core's ``fc_pi_config_t`` (used by :class:`Simulation`)."""
         cfg.kp = self.kp
         cfg.ki = self.ki
         cfg.output_limit = self.output_limit
@@ -178,6 +181,7 @@ class NNI:
     seed: int = 1
 
     def fill(self, cfg) -> None:
+        """Write these settings into the C core's ``fc_nni_config_t`` (used by :class:`Simulation`)."""
         cfg.hidden = int(self.hidden)
         cfg.rate = self.rate
         cfg.use_bias = 1 if self.use_bias else 0
@@ -225,6 +229,7 @@ class NFN:
 
     @property
     def rules(self) -> int:
+        """Rule nodes: the product of the terms."""
         return int(np.prod(self.terms))
 
     def c_default(self):
@@ -273,18 +278,21 @@ class Controller:
     dither_seed: int = 1
 
     def fill(self, cfg) -> None:
+        """Write these settings into the C core's ``fc_controller_config_t`` (used by :class:`Simulation`)."""
         cfg.kind = self.kind_id
         self.pi.fill(cfg.pi)
         cfg.dither = self.dither
         cfg.dither_seed = int(self.dither_seed) & 0xFFFFFFFF
 
     def c_config(self, period: float):
+        """A new C ``fc_controller_config_t`` holding this controller at control period ``period`` [s]."""
         cfg = ffi.new("fc_controller_config_t *", lib.fc_controller_default_config())
         cfg.period = period
         self.fill(cfg)
         return cfg
 
     def replace(self, **changes):
+        """A copy with the given fields changed (``dataclasses.replace``)."""
         return dataclasses.replace(self, **changes)
 
 
@@ -423,6 +431,7 @@ class _ControllerOps:
         return int(lib.fc_controller_faults(self._controller_ptr()))
 
     def clear_faults(self) -> None:
+        """Clear the fault bits (a compensator switched off by a non-finite state stays off until reset)."""
         lib.fc_controller_clear_faults(self._controller_ptr())
 
     def get_params(self) -> dict:
@@ -444,6 +453,7 @@ class _ControllerOps:
         atomic_write_text(path, json.dumps(self.get_params(), indent=1))  # never a half-written file
 
     def load_params(self, path) -> None:
+        """Load parameters written by :meth:`save_params`; a rejected file changes nothing."""
         import json
 
         with open(path) as fh:
@@ -482,10 +492,12 @@ class ControllerRuntime(_ControllerOps):
 
     @property
     def t1(self) -> float:
+        """The PI part of the last command [N·m]."""
         return float(self._c.t1)
 
     @property
     def t2(self) -> float:
+        """The compensation part of the last command [N·m]."""
         return float(self._c.t2)
 
     def reset(self) -> None:

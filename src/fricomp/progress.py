@@ -51,8 +51,9 @@ class Progress:
         if enabled:
             from tqdm import tqdm
 
-            self._bar = tqdm(total=0, desc=description or None, unit=unit, unit_scale=True, delay=delay,
-                             file=sys.stderr, dynamic_ncols=True, leave=False)
+            # k/M scaling suits sample counts; case counts stay integers ("25/90", not "25.0/90.0")
+            self._bar = tqdm(total=0, desc=description or None, unit=unit, unit_scale=(unit == "sample"),
+                             delay=delay, file=sys.stderr, dynamic_ncols=True, leave=False)
 
     @property
     def total(self) -> int:
@@ -73,7 +74,8 @@ class Progress:
 
     def set_description(self, text: str) -> None:
         if self._bar is not None:
-            self._bar.set_description_str(text)
+            # no refresh: a refresh would draw the bar before its start-up delay has passed
+            self._bar.set_description_str(text, refresh=False)
 
     def close(self) -> None:
         if self._bar is not None:

@@ -34,6 +34,8 @@ ffibuilder.set_source(
     '#include "fricomp.h"',
     sources=sorted(os.path.relpath(p, HERE) for p in glob.glob(os.path.join(CSRC, "*.c"))),
     include_dirs=[os.path.relpath(CSRC, HERE)],
+    # a changed header (fc_math.h, a comment-only edit...) must rebuild the extension too
+    depends=sorted(os.path.relpath(p, HERE) for p in glob.glob(os.path.join(CSRC, "*.h"))),
     extra_compile_args=["-std=c99", "-O2"],
     libraries=["m"],
 )

@@ -257,8 +257,7 @@ static void fc_substep_stiction(fc_plant_t *p, fc_plant_state_t *s, fc_real_t u,
         }
         fc_rk4(p, s, u, direction, remaining, &next);
         if (next.velocity * (fc_real_t)direction > 0) {
-            *s = next;
-            p->friction_torque = fc_friction_kinetic(f, s->velocity, direction);
+            *s = next;  /* moving: fc_plant_step logs the friction once, at the end of the period */
             return;
         }
         /* w reaches 0 inside the step: bisect for the crossing time on the RK4 flow. */
@@ -305,6 +304,8 @@ fc_real_t fc_plant_step(fc_plant_t *plant, fc_real_t torque, fc_real_t load, fc_
     if (fc_friction_has_stiction(f)) {
         for (i = 0; i < plant->cfg.substeps; ++i)
             fc_substep_stiction(plant, &s, u, h);
+        if (!plant->stuck)  /* (a stuck shaft's static friction was set when it stuck) */
+            plant->friction_torque = fc_friction_kinetic(f, s.velocity, s.velocity > 0 ? 1 : -1);
     } else {
         for (i = 0; i < plant->cfg.substeps; ++i)
             fc_rk4(plant, &s, u, 1, h, &s);

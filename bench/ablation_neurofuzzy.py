@@ -43,7 +43,7 @@ def maker(change):
             extra["nfn"] = NFN(terms=terms)
         if nni_rate is not None:
             extra["nni"] = NNI(seed=seed, rate=nni_rate)
-        return presets.neurofuzzy_controller(seed, **extra)
+        return presets.paper_neurofuzzy_controller(seed, **extra)
 
     return make
 

@@ -44,7 +44,7 @@ def main():
     ap.add_argument("--seeds", type=int, default=20)
     args = ap.parse_args()
     t0 = time.perf_counter()
-    rows = protocol.compare_with_pi(presets.neurofuzzy_controller, range(1, args.seeds + 1))
+    rows = protocol.compare_with_pi(presets.paper_neurofuzzy_controller, range(1, args.seeds + 1))
     wall = time.perf_counter() - t0
     print(f"Paper preset, {args.seeds} seeds: median (min – max)\n")
     print(table(rows))

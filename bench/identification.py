@@ -15,7 +15,7 @@ SETTINGS = [(10.0, 0.0), (10.0, 0.5), (10.0, 1.0), (30.0, 1.0)]
 
 
 def identified(duration, dither, seed):
-    ctrl = presets.neurofuzzy_controller(seed, dither=dither, learn_nfn=False)
+    ctrl = presets.paper_neurofuzzy_controller(seed, dither=dither, learn_nfn=False)
     sim = Simulation(presets.paper_plant(), ctrl, presets.paper_sensor(seed), presets.PERIOD)
     excitation = protocol.pretrain_reference(presets.PERIOD, seed, duration=duration)
     return protocol.identified_jacobian(sim.run(excitation))

@@ -11,7 +11,7 @@ from fricomp._c import ffi, lib
 
 
 def runtime(**changes):
-    return fc.ControllerRuntime(presets.neurofuzzy_controller(1, **changes), period=presets.PERIOD)
+    return fc.ControllerRuntime(presets.paper_neurofuzzy_controller(1, **changes), period=presets.PERIOD)
 
 
 def drive(rt, n, seed=0):
@@ -151,7 +151,7 @@ def test_loading_mismatched_or_non_finite_parameters_is_refused_and_changes_noth
 
 def test_step_api_matches_the_whole_run_simulation():
     """Replaying a simulation's measurements through ControllerRuntime gives the same torques."""
-    ctrl = presets.neurofuzzy_controller(3, jacobian_min=0.04)
+    ctrl = presets.paper_neurofuzzy_controller(3, jacobian_min=0.04)
     sim = fc.Simulation(presets.paper_plant(), ctrl, presets.paper_sensor(3), presets.PERIOD)
     res = sim.run(fc.reference.sine(3.0, presets.PERIOD))
     rt = fc.ControllerRuntime(ctrl, presets.PERIOD)
@@ -162,7 +162,7 @@ def test_step_api_matches_the_whole_run_simulation():
 @pytest.mark.parametrize("seed", range(1, 6))
 def test_pretrained_identifier_has_the_plants_sign_and_size(seed):
     """The reading notes' failure mode: a wrong-signed dw/dT(k-1). With the dither it is right."""
-    case = protocol.run_case(presets.neurofuzzy_controller(seed), presets.paper_plant(), presets.paper_sensor(seed),
+    case = protocol.run_case(presets.paper_neurofuzzy_controller(seed), presets.paper_plant(), presets.paper_sensor(seed),
                              "sine", true_jacobian=True)
     identified = protocol.identified_jacobian(case.pretrain)
     true = np.median(case.pretrain.true_jacobian[case.pretrain.true_jacobian > 0])
@@ -174,7 +174,7 @@ def test_paper_preset_targets_hold_for_twenty_seeds():
     """Issue targets, against PI with the same gains, 20 seeds (NNI init, dither, sensor noise):
     sine: stuck time per crossing -70 % or better, RMS error -30 % or better;
     step: steady-state error <= 1 %, overshoot <= PI's + 5 percentage points."""
-    rows = protocol.compare_with_pi(presets.neurofuzzy_controller, range(1, 21))
+    rows = protocol.compare_with_pi(presets.paper_neurofuzzy_controller, range(1, 21))
     failures = [(r["seed"], r["stuck_cut"], r["rms_cut"], r["nf_step"]["steady_state_error"], r["extra_overshoot"])
                 for r in rows if not r["passed"]]
     assert len(rows) == 20 and not failures, failures
@@ -182,6 +182,6 @@ def test_paper_preset_targets_hold_for_twenty_seeds():
 
 def test_without_the_jacobian_floor_some_seeds_fail():
     """The paper's exact law (no floor) misses the targets for some seeds: the floor is doing real work."""
-    rows = protocol.compare_with_pi(lambda s: presets.neurofuzzy_controller(s, jacobian_floor_fraction=None),
+    rows = protocol.compare_with_pi(lambda s: presets.paper_neurofuzzy_controller(s, jacobian_floor_fraction=None),
                                     range(1, 21))
     assert sum(r["passed"] for r in rows) < 20

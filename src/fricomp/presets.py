@@ -11,7 +11,8 @@ from fricomp.friction import Stribeck
 from fricomp.system import PI, Plant, Sensor
 
 __all__ = ["PERIOD", "paper_friction", "paper_plant", "paper_pi", "paper_sensor",
-           "STEP_AMPLITUDE", "SINE_AMPLITUDE", "SINE_FREQUENCY"]
+           "STEP_AMPLITUDE", "SINE_AMPLITUDE", "SINE_FREQUENCY", "paper_neurofuzzy_controller",
+           "neurofuzzy_controller"]
 
 PERIOD = 0.001           # s: 1 kHz control (the paper's 100 Hz is unstable with Kp = 4)
 STEP_AMPLITUDE = 1.0     # rad/s
@@ -59,8 +60,8 @@ JACOBIAN_FLOOR_FRACTION = 0.8
 SIGN_DEADBAND = 0.005
 
 
-def neurofuzzy_controller(seed: int = 1, **changes):
-    """The paper's neuro-fuzzy controller at the project preset.
+def paper_neurofuzzy_controller(seed: int = 1, **changes):
+    """The paper's neuro-fuzzy controller at the project preset (used with the protocol's pre-training).
 
     Paper values: NNI 4-5-1, tanh, no biases, raw signals, eta = 0.015; NFN
     learning rates eta_c = 0.015, eta_m = 0.01, eta_sigma = 0.012; PI Kp = 4, Ki = 2.
@@ -74,6 +75,10 @@ def neurofuzzy_controller(seed: int = 1, **changes):
         Seeds the NNI initial weights and the dither.
     **changes
         Fields of :class:`fricomp.NeuroFuzzyController` to override.
+
+    This is the configuration behind Figs. 5, 6, 8 and the README's 20-seed table;
+    it needs the NNI pre-training of :mod:`fricomp.protocol` (the Jacobian floor is
+    set from it). :func:`neurofuzzy_controller` is the default for new plants.
     """
     from fricomp.system import NFN, NNI, NeuroFuzzyController
 
@@ -81,3 +86,19 @@ def neurofuzzy_controller(seed: int = 1, **changes):
                                 dither_seed=seed, jacobian_floor_fraction=JACOBIAN_FLOOR_FRACTION,
                                 sign_at_rest_from_error=True, sign_deadband=SIGN_DEADBAND)
     return ctrl.replace(**changes) if changes else ctrl
+
+
+def neurofuzzy_controller(seed: int = 1, **changes):
+    """The default neuro-fuzzy controller for a plant that is not the paper's.
+
+    For now the same configuration as :func:`paper_neurofuzzy_controller`; its
+    learning law is being made plant-invariant (issue 7, docs/learning.md).
+
+    Parameters
+    ----------
+    seed : int
+        Seeds the NNI initial weights and the dither.
+    **changes
+        Fields of :class:`fricomp.NeuroFuzzyController` to override.
+    """
+    return paper_neurofuzzy_controller(seed, **changes)

@@ -16,7 +16,7 @@ def run_pair(kind: str, progress, seed: int = 1):
     """PI and the neuro-fuzzy controller (same PI gains) on the paper preset for reference `kind`."""
     plant, sensor = presets.paper_plant(), presets.paper_sensor(seed)
     pi = protocol.run_case(PIController(pi=presets.paper_pi()), plant, sensor, kind, progress=progress)
-    nf = protocol.run_case(presets.neurofuzzy_controller(seed), plant, sensor, kind, true_jacobian=True,
+    nf = protocol.run_case(presets.paper_neurofuzzy_controller(seed), plant, sensor, kind, true_jacobian=True,
                            progress=progress)
     return pi, nf
 

@@ -45,7 +45,8 @@ COMMON = ["-std=c99", "-Os", "-Wall", "-Wextra", "-Werror", "-ffunction-sections
 STEP_PATH = ["fc_controller_step", "fc_nni_forward", "fc_nni_jacobian", "fc_nni_learn", "fc_nfn_learn",
              "fc_nfn_gradient", "fc_nfn_forward", "fc_pi_candidate", "fc_pi_output", "fc_pi_commit",
              "fc_pi_saturate", "fc_rng_uniform"]
-SETUP = ["fc_controller_default_config", "fc_controller_init", "fc_controller_set_params", "fc_controller_get_params"]
+SETUP = ["fc_controller_default_config", "fc_controller_init", "fc_controller_check_params", "fc_controller_set_params",
+         "fc_controller_get_params"]
 ARM = ["-mcpu=cortex-m4", "-mthumb", "-mfloat-abi=hard", "-mfpu=fpv4-sp-d16"]
 
 SIZEOF_C = "#include <stdio.h>\n#include \"fricomp.h\"\nint main(void)\n{\n" + "".join(

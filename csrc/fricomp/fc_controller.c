@@ -252,42 +252,116 @@ fc_status_t fc_controller_get_params(const fc_controller_t *c, fc_nfc_params_t *
     return FC_OK;
 }
 
-fc_status_t fc_controller_set_params(fc_controller_t *c, const fc_nfc_params_t *p)
+fc_status_t fc_controller_params_shape(const fc_controller_t *c, fc_nfc_params_shape_t *s)
 {
-    fc_nni_t nni;
-    fc_nfn_t nfn;
-    int32_t i, j;
-    if (!c || !p)
+    int32_t i;
+    if (!c || !s)
         return FC_ERR_NULL;
     if (c->cfg.kind != FC_CONTROLLER_NEUROFUZZY)
         return FC_ERR_CONTROLLER;
-    if (p->hidden != c->nfc.nni.cfg.hidden || p->use_bias != c->nfc.nni.cfg.use_bias)
-        return FC_ERR_PARAMS;
+    s->hidden = c->nfc.nni.cfg.hidden;
+    s->use_bias = c->nfc.nni.cfg.use_bias;
     for (i = 0; i < FC_NFN_INPUTS; ++i)
-        if (p->terms[i] != c->nfc.nfn.cfg.terms[i])
-            return FC_ERR_PARAMS;
-    /* build into copies, so a rejected file leaves the controller untouched */
-    nni = c->nfc.nni;
-    nfn = c->nfc.nfn;
+        s->terms[i] = c->nfc.nfn.cfg.terms[i];
+    s->weight_limit = c->nfc.nfn.cfg.weight_limit;
+    s->centre_limit = c->nfc.nfn.cfg.centre_limit;
+    s->width_floor = c->nfc.nfn.cfg.width_floor;
+    return FC_OK;
+}
+
+/* Records the first refusal; returns 1 when x was refused. NaN fails every comparison. */
+static int fc_params_refuse(fc_params_fault_t *f, fc_params_fault_kind_t kind, const char *field, int32_t i0,
+                            int32_t i1, fc_real_t x, fc_real_t low, fc_real_t high)
+{
+    f->kind = kind;
+    f->field = field;
+    f->index[0] = i0;
+    f->index[1] = i1;
+    f->value = x;
+    f->low = low;
+    f->high = high;
+    return 1;
+}
+
+static int fc_params_value(fc_params_fault_t *f, const char *field, int32_t i0, int32_t i1, fc_real_t x,
+                           fc_real_t low, fc_real_t high)
+{
+    if (!FC_ISFINITE(x))
+        return fc_params_refuse(f, FC_PARAMS_NONFINITE, field, i0, i1, x, low, high);
+    if (!(x >= low && x <= high))
+        return fc_params_refuse(f, FC_PARAMS_RANGE, field, i0, i1, x, low, high);
+    return 0;
+}
+
+static int fc_params_size(fc_params_fault_t *f, const char *field, int32_t i0, int32_t given, int32_t configured)
+{
+    if (given == configured)
+        return 0;
+    return fc_params_refuse(f, FC_PARAMS_MISMATCH, field, i0, -1, (fc_real_t)given, (fc_real_t)configured,
+                            (fc_real_t)configured);
+}
+
+fc_status_t fc_controller_check_params(const fc_controller_t *c, const fc_nfc_params_t *p, fc_params_fault_t *fault)
+{
+    fc_params_fault_t local, *f = fault ? fault : &local;
+    fc_nfc_params_shape_t s;
+    fc_real_t bias_max;
+    int32_t i, j, rules = 1, bad = 0;
+    f->kind = FC_PARAMS_OK;
+    f->field = 0;
+    if (!c || !p)
+        return FC_ERR_NULL;
+    if (fc_controller_params_shape(c, &s) != FC_OK)
+        return FC_ERR_CONTROLLER;
+    /* biases are fixed at 0 without use_bias: a file that sets them would be silently changed */
+    bias_max = s.use_bias ? INFINITY : 0;
+    bad = fc_params_size(f, "nni.hidden", -1, p->hidden, s.hidden) ||
+          fc_params_size(f, "nni.use_bias", -1, p->use_bias, s.use_bias);
+    for (i = 0; i < FC_NFN_INPUTS && !bad; ++i) {
+        bad = fc_params_size(f, "nfn.terms", i, p->terms[i], s.terms[i]);
+        rules *= s.terms[i];
+    }
+    for (i = 0; i < s.hidden && !bad; ++i)
+        for (j = 0; j < FC_NNI_INPUTS && !bad; ++j)
+            bad = fc_params_value(f, "nni.v", i, j, p->nni_v[i][j], -INFINITY, INFINITY);
+    for (i = 0; i < s.hidden && !bad; ++i)
+        bad = fc_params_value(f, "nni.b", i, -1, p->nni_b[i], -bias_max, bias_max);
+    for (i = 0; i < s.hidden && !bad; ++i)
+        bad = fc_params_value(f, "nni.w", i, -1, p->nni_w[i], -INFINITY, INFINITY);
+    if (!bad)
+        bad = fc_params_value(f, "nni.bo", -1, -1, p->nni_bo, -bias_max, bias_max);
+    /* the ranges the projection of fc_nfn_learn keeps the parameters in */
+    for (i = 0; i < FC_NFN_INPUTS && !bad; ++i)
+        for (j = 0; j < s.terms[i] && !bad; ++j)
+            bad = fc_params_value(f, "nfn.centres", i, j, p->centre[i][j], -s.centre_limit, s.centre_limit);
+    for (i = 0; i < FC_NFN_INPUTS && !bad; ++i)
+        for (j = 0; j < s.terms[i] && !bad; ++j)
+            bad = fc_params_value(f, "nfn.widths", i, j, p->width[i][j], s.width_floor, INFINITY);
+    for (j = 0; j < rules && !bad; ++j)
+        bad = fc_params_value(f, "nfn.weights", j, -1, p->weight[j], -s.weight_limit, s.weight_limit);
+    return bad ? FC_ERR_PARAMS : FC_OK;
+}
+
+fc_status_t fc_controller_set_params(fc_controller_t *c, const fc_nfc_params_t *p)
+{
+    fc_status_t st = fc_controller_check_params(c, p, 0);
+    int32_t i, j;
+    if (st != FC_OK)
+        return st;
+    /* checked first, so nothing below can fail and a refused set changes nothing */
     for (i = 0; i < p->hidden; ++i) {
         for (j = 0; j < FC_NNI_INPUTS; ++j)
-            nni.v[i][j] = p->nni_v[i][j];
-        nni.b[i] = p->use_bias ? p->nni_b[i] : 0;
-        nni.w[i] = p->nni_w[i];
+            c->nfc.nni.v[i][j] = p->nni_v[i][j];
+        c->nfc.nni.b[i] = p->nni_b[i];
+        c->nfc.nni.w[i] = p->nni_w[i];
     }
-    nni.bo = p->use_bias ? p->nni_bo : 0;
+    c->nfc.nni.bo = p->nni_bo;
     for (i = 0; i < FC_NFN_INPUTS; ++i)
         for (j = 0; j < p->terms[i]; ++j) {
-            if (!(p->width[i][j] >= nfn.cfg.width_floor))
-                return FC_ERR_PARAMS;
-            nfn.centre[i][j] = p->centre[i][j];
-            nfn.width[i][j] = p->width[i][j];
+            c->nfc.nfn.centre[i][j] = p->centre[i][j];
+            c->nfc.nfn.width[i][j] = p->width[i][j];
         }
-    for (j = 0; j < nfn.rules; ++j)
-        nfn.weight[j] = p->weight[j];
-    if (!fc_nni_is_finite(&nni) || !fc_nfn_is_finite(&nfn))
-        return FC_ERR_PARAMS;
-    c->nfc.nni = nni;
-    c->nfc.nfn = nfn;
+    for (j = 0; j < c->nfc.nfn.rules; ++j)
+        c->nfc.nfn.weight[j] = p->weight[j];
     return FC_OK;
 }

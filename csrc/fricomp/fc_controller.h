@@ -126,11 +126,48 @@ uint32_t fc_controller_faults(const fc_controller_t *c);
 /** Clears the fault bits; a compensator switched off by a non-finite state stays off until reset. */
 void fc_controller_clear_faults(fc_controller_t *c);
 
+/** Why fc_controller_check_params refused a parameter set. */
+typedef enum {
+    FC_PARAMS_OK = 0,
+    FC_PARAMS_MISMATCH = 1,  /**< a size (or use_bias) differs from the configuration; `low` = `high` = the configured one */
+    FC_PARAMS_NONFINITE = 2, /**< NaN or infinite (in a float build also a double beyond the float range) */
+    FC_PARAMS_RANGE = 3      /**< outside [low, high]: the projection of the learning law (NFN), 0 for biases without use_bias */
+} fc_params_fault_kind_t;
+
+/** The first value fc_controller_check_params refused, named as in the parameter file. */
+typedef struct {
+    fc_params_fault_kind_t kind;
+    const char *field;        /**< "nni.hidden", "nni.use_bias", "nni.v", "nni.b", "nni.w", "nni.bo", "nfn.terms",
+                                   "nfn.centres", "nfn.widths" or "nfn.weights"; NULL when accepted */
+    int32_t index[2];         /**< the element: index[0] into the field, index[1] into its row; -1 = not used */
+    fc_real_t value;          /**< the refused value */
+    fc_real_t low, high;      /**< the accepted closed range (high may be INFINITY) */
+} fc_params_fault_t;
+
+/** The sizes and value ranges that fc_controller_set_params accepts for this controller. */
+typedef struct {
+    int32_t hidden, use_bias, terms[FC_NFN_INPUTS];
+    fc_real_t weight_limit;   /**< |nfn.weights[k]| <= weight_limit */
+    fc_real_t centre_limit;   /**< |nfn.centres[i][j]| <= centre_limit */
+    fc_real_t width_floor;    /**< nfn.widths[i][j] >= width_floor */
+} fc_nfc_params_shape_t;
+
 /** Copies the learned parameters out. @return FC_OK, FC_ERR_NULL or FC_ERR_CONTROLLER (not neuro-fuzzy). */
 fc_status_t fc_controller_get_params(const fc_controller_t *c, fc_nfc_params_t *params);
+/** The shape and limits a parameter set must have. @return FC_OK, FC_ERR_NULL or FC_ERR_CONTROLLER. */
+fc_status_t fc_controller_params_shape(const fc_controller_t *c, fc_nfc_params_shape_t *shape);
 /**
- * Loads learned parameters (sizes must match the configuration, every value
- * finite, widths above the floor). @return FC_OK, FC_ERR_NULL, FC_ERR_CONTROLLER or FC_ERR_PARAMS.
+ * Checks a parameter set against the controller without loading it: sizes equal to the
+ * configuration, every value finite, NFN weights, centres and widths within the limits
+ * the learning law's projection keeps them in, biases 0 without use_bias.
+ * @param fault  receives the first refused value (may be NULL)
+ * @return FC_OK, FC_ERR_NULL, FC_ERR_CONTROLLER or FC_ERR_PARAMS.
+ */
+fc_status_t fc_controller_check_params(const fc_controller_t *c, const fc_nfc_params_t *params,
+                                       fc_params_fault_t *fault);
+/**
+ * Loads learned parameters after fc_controller_check_params accepted them; a refused
+ * set changes nothing. @return FC_OK, FC_ERR_NULL, FC_ERR_CONTROLLER or FC_ERR_PARAMS.
  */
 fc_status_t fc_controller_set_params(fc_controller_t *c, const fc_nfc_params_t *params);
 

@@ -40,7 +40,7 @@ typedef enum {
     FC_ERR_CONTROLLER = -13,   /**< unknown controller kind */
     FC_ERR_SIZE = -14,         /**< a network size outside the compiled maximum */
     FC_ERR_RATE = -15,         /**< a learning rate negative */
-    FC_ERR_PARAMS = -16        /**< imported parameters invalid (shape or non-finite) */
+    FC_ERR_PARAMS = -16        /**< imported parameters invalid (fc_controller_check_params names the value) */
 } fc_status_t;
 
 /** Sticky fault flags of a controller (bit mask, read with a getter). */

@@ -372,6 +372,7 @@ def _remove_state_files(target: Path) -> None:
 def run_cli_sweep(args, target: Path, body, what: str) -> int:
     """The shared CLI flow: state file beside the target, temp dir renamed into place, one-line errors."""
     from fricomp.cli import UsageError, output_directory
+    from fricomp.sweep import StateFileError
 
     check_sweep_arguments(args, UsageError)
     created = []  # parents made here for the state file, removed again if nothing was computed
@@ -383,7 +384,11 @@ def run_cli_sweep(args, target: Path, body, what: str) -> int:
     state = sweep_state_file(target, args.fresh)
     try:
         with output_directory(target) as tmp:
-            outcome = body(tmp, state)  # writes tmp/cases.jsonl from the state file
+            try:
+                outcome = body(tmp, state)  # writes tmp/cases.jsonl from the state file
+            except StateFileError as exc:
+                raise UsageError(f"{exc.path}: line {exc.lineno} is not a sweep record, so the interrupted "
+                                 f"run cannot be resumed; run again with --fresh to start over") from None
     except BaseException as exc:
         if not state.exists():
             for d in created:  # deepest first

@@ -10,7 +10,8 @@ Usage::
 
 ``--out DIR`` (default ``out``) and ``--quiet`` go before or after the subcommand.
 A user error (bad config, unknown experiment, missing file, bad argument) prints
-one line ``fricomp: error: ...`` on stderr and exits with status 2. Every run is
+one line ``fricomp: error: ...`` on stderr and exits with status 2 (3 when the
+simulation diverged: a non-finite signal is never written). Every run is
 written into a temporary directory beside its target and renamed into place
 only once complete, so a failed run leaves neither partial output nor a damaged
 previous result.
@@ -35,9 +36,14 @@ import textwrap
 import tomllib
 from pathlib import Path
 
-__all__ = ["main", "output_directory", "EXIT_USAGE"]
+__all__ = ["main", "output_directory", "EXIT_USAGE", "EXIT_DIVERGED"]
 
 EXIT_USAGE = 2
+EXIT_DIVERGED = 3  # the run was valid but the simulation diverged: nothing is written
+
+
+class DivergedError(Exception):
+    """The simulated signals stopped being finite numbers (exit status 3, nothing written)."""
 
 
 class UsageError(Exception):
@@ -61,7 +67,7 @@ def _build_parser() -> argparse.ArgumentParser:
 
     parser = _Parser(prog="fricomp", description="Friction compensation of DC motor drives: run the paper's "
                      "experiments or simulate a TOML scenario.", epilog="Outputs go to DIR/paper/..., "
-                     "DIR/simulate/<config>/. Exit status 2 on a user error.")
+                     "DIR/simulate/<config>/. Exit status 2 on a user error, 3 when a simulation diverged.")
     parser.add_argument("--version", action="version", version=f"%(prog)s {_version()}")
     parser.add_argument("--out", metavar="DIR", default="out", help="output root directory (default: out)")
     parser.add_argument("--quiet", "-q", action="store_true", default=False,
@@ -79,6 +85,9 @@ def _build_parser() -> argparse.ArgumentParser:
                        "as 'paper') into DIR/simulate/<config name>/: <controller>.csv, metrics.json, "
                        "response.png and a copy of the config. The schema is in fricomp.config's docstring.")
     p.add_argument("config", metavar="CONFIG", help="scenario file (.toml) or shipped config name")
+    p.add_argument("--memory-budget", metavar="GIB", type=_gibibytes, default=None,
+                   help="memory the run may hold, checked before it starts (default: "
+                   f"{_default_budget_gib():g} GiB)")
     p.set_defaults(handler=_cmd_simulate)
 
     p = sub.add_parser("list", parents=[common], help="list experiments and shipped configs",
@@ -89,6 +98,23 @@ def _build_parser() -> argparse.ArgumentParser:
     for sweep in (bench, montecarlo):
         sweep.add_cli(sub, parents=[common])
     return parser
+
+
+def _default_budget_gib() -> float:
+    from fricomp.config import DEFAULT_MEMORY_BUDGET
+
+    return DEFAULT_MEMORY_BUDGET / 2**30
+
+
+def _gibibytes(text: str) -> int:
+    """``--memory-budget`` in GiB (a float), as bytes."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be a number of GiB, got {text!r}") from None
+    if not (value > 0 and value < 2**20):  # also refuses nan and inf
+        raise argparse.ArgumentTypeError(f"must be > 0 and < 1048576 GiB, got {text!r}")
+    return int(value * 2**30)
 
 
 def _version() -> str:
@@ -106,6 +132,40 @@ def _umask() -> int:
     return mask
 
 
+def _pid_alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:  # someone else's live process
+        return True
+    return True
+
+
+def _clean_stale(target: Path) -> None:
+    """Remove what a killed run into ``target`` left beside it.
+
+    Temporary directories are named ``.<target>.<pid>.<random>.partial`` (and
+    ``.old`` for the previous result while it is being replaced); those of a pid
+    that is no longer alive are left-overs. A left-over ``.old`` with no
+    ``target`` is the previous result of a run killed mid-replace: it is put back.
+    """
+    import glob
+
+    stem = f".{target.name}."
+    for d in sorted(target.parent.glob(glob.escape(stem) + "*")):
+        kind = d.suffix
+        if kind not in (".partial", ".old") or not d.is_dir() or d.is_symlink():
+            continue
+        pid = d.name[len(stem):].split(".", 1)[0]
+        if not pid.isdigit() or _pid_alive(int(pid)):
+            continue
+        if kind == ".old" and not (target.exists() or target.is_symlink()):
+            os.rename(d, target)
+        else:
+            shutil.rmtree(d, ignore_errors=True)
+
+
 def _replace_directory(new: Path, target: Path) -> None:
     """Move the finished ``new`` to ``target``; a previous ``target`` is removed only once ``new`` is in place."""
     if not (target.exists() or target.is_symlink()):
@@ -113,7 +173,7 @@ def _replace_directory(new: Path, target: Path) -> None:
         return
     if target.is_symlink() or not target.is_dir():
         raise UsageError(f"{target}: exists and is not a directory; not replacing it")
-    backup = Path(tempfile.mkdtemp(prefix=f".{target.name}.", suffix=".old", dir=target.parent))
+    backup = Path(tempfile.mkdtemp(prefix=f".{target.name}.{os.getpid()}.", suffix=".old", dir=target.parent))
     os.rmdir(backup)  # only its unique name is wanted
     os.rename(target, backup)
     try:
@@ -129,7 +189,8 @@ def output_directory(target):
     """A fresh temporary directory beside ``target`` that becomes ``target`` when the block succeeds.
 
     On an exception the temporary directory, and any parent this call created,
-    are removed, and an existing ``target`` is untouched.
+    are removed, and an existing ``target`` is untouched. What a killed earlier
+    run left beside ``target`` is cleaned up first (:func:`_clean_stale`).
 
     Examples
     --------
@@ -149,7 +210,9 @@ def output_directory(target):
     try:
         for d in reversed(missing):
             d.mkdir()
-        tmp = Path(tempfile.mkdtemp(prefix=f".{target.name}.", suffix=".partial", dir=target.parent))
+        _clean_stale(target)
+        tmp = Path(tempfile.mkdtemp(prefix=f".{target.name}.{os.getpid()}.", suffix=".partial",
+                                    dir=target.parent))
     except BaseException:
         _remove_empty(missing)
         raise
@@ -248,11 +311,17 @@ def _cmd_simulate(args) -> int:
     from fricomp import config
     from fricomp.experiments import common
 
-    scenario = config.load(args.config)  # every check happens here, before anything is created
+    # every check happens here, before anything is created
+    scenario = config.load(args.config, memory_budget=args.memory_budget)
     source = scenario.source
     target = Path(args.out) / "simulate" / source.stem
     with output_directory(target) as tmp, _progress(args, source.stem) as bar:
         res = scenario.run(progress=bar)
+        bad = res.first_nonfinite()
+        if bad is not None:  # exit 0 means every number written is finite
+            signal, k = bad
+            raise DivergedError(f"{source.name}: the simulation diverged: {signal} is not finite from "
+                                f"t = {res.t[k]:.6g} s (sample {k}); nothing written")
         name = scenario.controller.name
         if scenario.output.csv:
             common.write_csv(res, tmp / f"{name}.csv", columns=scenario.output.columns)
@@ -278,7 +347,7 @@ def _error(message: str) -> int:
 
 
 def main(argv=None) -> int:
-    """Run the command line; returns the exit status (0 ok, 2 user error).
+    """Run the command line; returns the exit status (0 ok, 2 user error, 3 the simulation diverged).
 
     Parameters
     ----------
@@ -294,6 +363,9 @@ def main(argv=None) -> int:
         return args.handler(args)
     except UsageError as exc:
         return _error(str(exc))
+    except DivergedError as exc:
+        _error(str(exc))
+        return EXIT_DIVERGED
     except ConfigError as exc:
         source = getattr(args, "config", None)
         return _error(f"{source}: {exc}" if source and exc.key != "config" else str(exc))

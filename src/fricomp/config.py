@@ -93,11 +93,15 @@ plant.inertia: must be > 0, got -1.0
 """
 from __future__ import annotations
 
+import array
 import csv
 import dataclasses
 import inspect
+import io
 import json
 import math
+import os
+import stat
 import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -110,18 +114,27 @@ from fricomp import reference as ref
 from fricomp._c import CoreError, ffi, lib, status_name
 from fricomp.result import Result
 from fricomp.system import (
-    NFN, NNI, PI, Controller, NeuroFuzzyController, OracleController, PIController, Plant, Sensor,
+    NFN, NNI, PI, SIGNALS, Controller, NeuroFuzzyController, OracleController, PIController, Plant, Sensor,
     Simulation,
 )
 
 __all__ = ["ConfigError", "Scenario", "Output", "load", "loads", "from_dict", "resolve", "shipped_configs",
-           "CONFIG_DIR", "core_error_message"]
+           "CONFIG_DIR", "core_error_message", "DEFAULT_MEMORY_BUDGET", "BYTES_PER_SAMPLE", "REFERENCE_FILE_MAX"]
 
 CONFIG_DIR = Path(__file__).with_name("configs")
 """Directory of the shipped example scenarios (package data)."""
 
 DEFAULT_PERIOD = 0.001   # s; the project's 1 kHz (docs/control-rate.md)
-MAX_SAMPLES = 100_000_000  # a guard against a typo such as period = 1e-9 filling the memory
+DEFAULT_MEMORY_BUDGET = 2 * 2**30
+"""Bytes a scenario may hold in memory (2 GiB): every duration, rate and sample count
+is checked against it before anything is allocated; ``fricomp simulate
+--memory-budget GIB`` raises it."""
+# What one simulated sample costs while a run is held: every signal of
+# fricomp.system.SIGNALS plus t, reference and load as float64 and the fault bits,
+# twice over while fricomp.progress.run_chunked joins its chunks.
+BYTES_PER_SAMPLE = 2 * ((len(SIGNALS) + 3) * 8 + 4)
+REFERENCE_FILE_MAX = 256 * 2**20
+"""Largest reference CSV read [bytes]; its value count is also held to the memory budget."""
 
 CONTROLLERS: dict[str, type[Controller]] = {
     "pi": PIController, "neurofuzzy": NeuroFuzzyController, "oracle": OracleController,
@@ -303,6 +316,18 @@ def _check_integer(key: str, value: Any, *, ge: int | None = None, le: int | Non
     if le is not None and value > le:
         raise ConfigError(key, f"must be <= {le}", value)
     return value
+
+
+def _gib(nbytes: float) -> str:
+    return f"{nbytes / 2**30:.3g} GiB"
+
+
+def _check_budget(key: str, samples: float, value: Any, budget: int) -> None:
+    """Refuse, before any allocation, a run whose signals would not fit in ``budget`` bytes."""
+    need = samples * BYTES_PER_SAMPLE
+    if need > budget:
+        raise ConfigError(key, f"needs about {_gib(need)} for {samples:.4g} samples, above the memory budget of "
+                          f"{_gib(budget)} (raise it with --memory-budget)", value)
 
 
 # --------------------------------------------------------------------------- the scenario
@@ -638,10 +663,10 @@ _POSITIVE = {"frequency"}
 
 
 def _reference(t: _Table, period: float, duration: Optional[float], base_dir: Optional[Path],
-               duration_key: str) -> tuple[np.ndarray, str]:
+               duration_key: str, max_samples: int) -> tuple[np.ndarray, str]:
     kind = t.string("kind", choices=REFERENCE_KINDS, what="reference kind")
     if kind == "array":
-        values = _reference_array(t, base_dir)
+        values = _reference_array(t, base_dir, max_samples)
         t.finish()
         if duration is not None and abs(duration / period - values.size) > 0.5:
             raise ConfigError(duration_key, f"does not match the {values.size} reference values at period "
@@ -663,7 +688,7 @@ def _reference(t: _Table, period: float, duration: Optional[float], base_dir: Op
     return getattr(ref, kind)(duration=duration, period=period, **params), kind
 
 
-def _reference_array(t: _Table, base_dir: Optional[Path]) -> np.ndarray:
+def _reference_array(t: _Table, base_dir: Optional[Path], max_samples: int) -> np.ndarray:
     if t.has("values") == t.has("file"):
         raise ConfigError(t.key("values"), 'give exactly one of "values" or "file" for kind = "array"')
     if t.has("values"):
@@ -671,6 +696,8 @@ def _reference_array(t: _Table, base_dir: Optional[Path]) -> np.ndarray:
         values = np.array(t.numbers("values"), dtype=float)
         if values.size == 0:
             raise ConfigError(t.key("values"), "must not be empty", [])
+        if values.size > max_samples:
+            _check_budget(t.key("values"), values.size, f"{values.size} values", max_samples * BYTES_PER_SAMPLE)
         return values
     name = t.string("file")
     column = t.raw("column", None)
@@ -679,46 +706,88 @@ def _reference_array(t: _Table, base_dir: Optional[Path]) -> np.ndarray:
     path = Path(name).expanduser()
     if not path.is_absolute() and base_dir is not None:
         path = base_dir / path
-    return _read_reference_csv(path, column, t.key("file"), t.key("column"), name)
+    return _read_reference_csv(path, column, t.key("file"), t.key("column"), name, max_samples)
 
 
-def _read_reference_csv(path: Path, column, file_key: str, column_key: str, shown: str) -> np.ndarray:
+def _read_text_file(path: Path, key: str, shown: str, limit: int) -> str:
+    """A regular file's text, at most ``limit`` bytes, strict UTF-8 (a BOM is allowed).
+
+    A FIFO, a device (``/dev/zero``) or a directory is refused before it is read,
+    so a name in a scenario can neither hang the run nor fill the memory.
+    """
     try:
-        with open(path, newline="") as fh:
-            rows = [r for r in csv.reader(fh) if r and any(c.strip() for c in r)]
+        # O_NONBLOCK: should the name turn into a FIFO between the check and the
+        # read, open() still returns at once instead of waiting for a writer
+        fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0))
     except OSError as exc:
-        raise ConfigError(file_key, f"cannot read ({exc.strerror or exc})", shown) from None
-    if not rows:
-        raise ConfigError(file_key, "holds no values", shown)
-    header = None
+        raise ConfigError(key, f"cannot read ({exc.strerror or exc})", shown) from None
+    mode = os.fstat(fd).st_mode
+    if not stat.S_ISREG(mode):
+        os.close(fd)
+        raise ConfigError(key, "is a directory" if stat.S_ISDIR(mode) else "is not a regular file", shown)
+    with os.fdopen(fd, "rb") as fh:
+        try:
+            data = fh.read(limit + 1)
+        except OSError as exc:
+            raise ConfigError(key, f"cannot read ({exc.strerror or exc})", shown) from None
+    if len(data) > limit:
+        raise ConfigError(key, f"is larger than {limit // 2**20} MiB", shown)
     try:
-        float(rows[0][0])
-    except ValueError:
-        header, rows = [c.strip() for c in rows[0]], rows[1:]
+        return data.decode("utf-8-sig")
+    except UnicodeDecodeError as exc:
+        line = data.count(b"\n", 0, exc.start) + 1
+        raise ConfigError(key, f"line {line} of {shown}: not UTF-8 text (byte 0x{data[exc.start]:02x})") from None
+
+
+def _read_reference_csv(path: Path, column, file_key: str, column_key: str, shown: str,
+                        max_samples: int) -> np.ndarray:
+    text = _read_text_file(path, file_key, shown, REFERENCE_FILE_MAX)
+    reader = csv.reader(io.StringIO(text, newline=""))
+    header = None
+    index = None
+    values = array.array("d")  # 8 bytes a value, however many lines the file has
+    try:
+        for row in reader:
+            if not row or not any(c.strip() for c in row):
+                continue
+            line = reader.line_num
+            if index is None:  # the first non-empty row: a header, or the first values
+                try:
+                    float(row[0])
+                except ValueError:
+                    header = [c.strip() for c in row]
+                    index = _reference_column(column, header, len(row), column_key, shown)
+                    continue
+                index = _reference_column(column, header, len(row), column_key, shown)
+            try:
+                x = float(row[index])
+            except (ValueError, IndexError):
+                raise ConfigError(file_key, f"line {line} of {shown}: not a number in column {index}",
+                                  row[index] if index < len(row) else "") from None
+            if not math.isfinite(x):
+                raise ConfigError(file_key, f"line {line} of {shown}: must be finite", x)
+            if len(values) >= max_samples:
+                _check_budget(file_key, len(values) + 1, shown, max_samples * BYTES_PER_SAMPLE)
+            values.append(x)
+    except csv.Error as exc:
+        raise ConfigError(file_key, f"line {reader.line_num} of {shown}: not CSV ({exc})") from None
+    if not values:
+        raise ConfigError(file_key, "holds no values", shown)
+    return np.frombuffer(values, dtype=float).copy()
+
+
+def _reference_column(column, header, width: int, column_key: str, shown: str) -> int:
+    """The 0-based column to read, from ``column`` (None, a header name or an index)."""
     if column is None:
-        if rows and len(rows[0]) != 1:
-            raise ConfigError(column_key, f"missing: the file has {len(rows[0])} columns", shown)
-        index = 0
-    elif isinstance(column, str):
+        if width != 1:
+            raise ConfigError(column_key, f"missing: the file has {width} columns", shown)
+        return 0
+    if isinstance(column, str):
         if header is None or column not in header:
             raise ConfigError(column_key, f"no such column in {shown}" + (f" ({', '.join(header)})" if header else
                                                                         " (it has no header)"), column)
-        index = header.index(column)
-    else:
-        index = column
-    values = []
-    for line, row in enumerate(rows, start=2 if header else 1):
-        try:
-            x = float(row[index])
-        except (ValueError, IndexError):
-            raise ConfigError(file_key, f"line {line}: not a number in column {index}",
-                              row[index] if index < len(row) else "") from None
-        if not math.isfinite(x):
-            raise ConfigError(file_key, f"line {line}: must be finite", x)
-        values.append(x)
-    if not values:
-        raise ConfigError(file_key, "holds no values", shown)
-    return np.array(values)
+        return header.index(column)
+    return column
 
 
 def _load(t: Optional[_Table], period: float, samples: int) -> Optional[np.ndarray]:
@@ -762,14 +831,10 @@ def _simulation(t: Optional[_Table]) -> tuple[float, Optional[float], int]:
         t.taken.add("rate_hz")
         period = t.number("period", DEFAULT_PERIOD, gt=0.0)
     duration = t.number("duration", None, gt=0.0)
-    substeps = t.integer("substeps", Plant().substeps, ge=1, le=1000)
+    substeps = t.integer("substeps", Plant().substeps, ge=1, le=lib.FC_MAX_SUBSTEPS)
     t.finish()
-    if duration is not None:
-        if duration < period:
-            raise ConfigError(t.key("duration"), f"must be at least one period ({period:g} s)", duration)
-        if duration / period > MAX_SAMPLES:
-            raise ConfigError(t.key("duration"), f"gives more than {MAX_SAMPLES} samples at period {period:g} s",
-                              duration)
+    if duration is not None and duration < period:
+        raise ConfigError(t.key("duration"), f"must be at least one period ({period:g} s)", duration)
     return period, duration, substeps
 
 
@@ -799,7 +864,8 @@ def core_error_message(err: CoreError) -> str:
 # --------------------------------------------------------------------------- entry points
 
 
-def from_dict(data: dict, base_dir: Optional[Path] = None, source: Optional[Path] = None) -> Scenario:
+def from_dict(data: dict, base_dir: Optional[Path] = None, source: Optional[Path] = None, *,
+              memory_budget: Optional[int] = None) -> Scenario:
     """Validate a parsed TOML document and build the scenario.
 
     Parameters
@@ -810,6 +876,8 @@ def from_dict(data: dict, base_dir: Optional[Path] = None, source: Optional[Path
         Where relative file names (``reference.file``) are looked up; default the working directory.
     source : pathlib.Path, optional
         Recorded in :attr:`Scenario.source`.
+    memory_budget : int, optional
+        Bytes the run may hold (default :data:`DEFAULT_MEMORY_BUDGET`); checked before any allocation.
 
     Raises
     ------
@@ -829,10 +897,21 @@ def from_dict(data: dict, base_dir: Optional[Path] = None, source: Optional[Path
     plant = _plant(top.table("plant"), substeps)
     sensor = _sensor(top.table("sensor"))
     controller, pretrain = _controller(top.table("controller"))
+    budget = DEFAULT_MEMORY_BUDGET if memory_budget is None else memory_budget
+    pre_samples = 0.0
+    if pretrain is not None:
+        if pretrain.duration < period:
+            raise ConfigError("controller.pretrain.duration", f"must be at least one period ({period:g} s)",
+                              pretrain.duration)
+        pre_samples = pretrain.duration / period
+        _check_budget("controller.pretrain.duration", pre_samples, pretrain.duration, budget)
+    if duration is not None:
+        _check_budget("simulation.duration", duration / period + pre_samples, duration, budget)
     rt = top.table("reference")
     if rt is None:
         raise ConfigError("reference", "missing required table")
-    reference, kind = _reference(rt, period, duration, base_dir, "simulation.duration")
+    max_samples = int(budget // BYTES_PER_SAMPLE - pre_samples)
+    reference, kind = _reference(rt, period, duration, base_dir, "simulation.duration", max_samples)
     load = _load(top.table("load"), period, reference.size)
     output = _output(top.table("output"))
     top.finish()
@@ -851,13 +930,14 @@ def from_dict(data: dict, base_dir: Optional[Path] = None, source: Optional[Path
     return scenario
 
 
-def loads(text: str, base_dir: Optional[Path] = None, source: Optional[Path] = None) -> Scenario:
+def loads(text: str, base_dir: Optional[Path] = None, source: Optional[Path] = None, *,
+          memory_budget: Optional[int] = None) -> Scenario:
     """Parse TOML text into a :class:`Scenario` (see the module docstring for the schema)."""
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise ConfigError(str(source) if source else "toml", f"invalid TOML: {exc}") from None
-    return from_dict(data, base_dir=base_dir, source=source)
+    return from_dict(data, base_dir=base_dir, source=source, memory_budget=memory_budget)
 
 
 def shipped_configs() -> dict[str, Path]:
@@ -893,7 +973,7 @@ def resolve(name_or_path) -> Path:
                       str(name_or_path))
 
 
-def load(name_or_path) -> Scenario:
+def load(name_or_path, *, memory_budget: Optional[int] = None) -> Scenario:
     """Read and validate a scenario file (a path, or a shipped name such as ``"paper"``).
 
     Raises
@@ -909,8 +989,5 @@ def load(name_or_path) -> Scenario:
     (0.0143, 'stribeck', 4.0, 0.001)
     """
     path = resolve(name_or_path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as exc:
-        raise ConfigError("config", f"cannot read ({exc})", str(path)) from None
-    return loads(text, base_dir=path.parent, source=path)
+    text = _read_text_file(path, "config", str(path), REFERENCE_FILE_MAX)
+    return loads(text, base_dir=path.parent, source=path, memory_budget=memory_budget)

@@ -73,10 +73,10 @@ def pretrain_reference(period: float = presets.PERIOD, seed: int = 1, *, duratio
         [rad/s]
     """
     duration = PRETRAIN_TIME if duration is None else duration
-    n = int(round(duration / period))
+    n = max(1, int(round(duration / period)))
     if kind == "levels":
         rng = np.random.default_rng(seed)
-        hold = int(round(0.5 / period))
+        hold = max(1, int(round(0.5 / period)))  # at least one sample a level, whatever the period
         levels = rng.uniform(-amplitude, amplitude, size=n // hold + 1)
         return np.repeat(levels, hold)[:n]
     if kind == "chirp":

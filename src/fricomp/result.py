@@ -39,6 +39,26 @@ class Result:
         for k, v in arrays.items():
             setattr(self, k, v)
 
+    def first_nonfinite(self):
+        """The first signal and sample where the run stopped being finite, as ``(name, k)``, or None.
+
+        Examples
+        --------
+        >>> import fricomp as fc
+        >>> fc.Simulation(fc.Plant(), fc.PIController()).run([1.0] * 10).first_nonfinite() is None
+        True
+        """
+        first = None
+        for name in ("velocity", "measured", "position", "torque", "t1", "t2", "friction", "nni_output",
+                     "jacobian", "true_jacobian"):
+            values = getattr(self, name, None)
+            if values is None:
+                continue
+            bad = np.flatnonzero(~np.isfinite(values))
+            if bad.size and (first is None or bad[0] < first[1]):
+                first = (name, int(bad[0]))
+        return first
+
     @property
     def period(self) -> float:
         return float(self.t[1] - self.t[0]) if self.t.size > 1 else 0.0

@@ -42,7 +42,8 @@ import os
 from dataclasses import dataclass
 from typing import Callable, Iterable
 
-__all__ = ["run_sweep", "SweepOutcome", "read_results", "spec_id", "default_workers", "code_fingerprint"]
+__all__ = ["run_sweep", "SweepOutcome", "read_results", "spec_id", "default_workers", "code_fingerprint",
+           "StateFileError"]
 
 DASK_CONNECT_TIMEOUT = "10s"  # how long to try reaching a scheduler given by address
 
@@ -79,6 +80,16 @@ def code_fingerprint() -> str:
         with open(path, "rb") as fh:
             h.update(fh.read())
     return h.hexdigest()[:16]
+
+
+class StateFileError(ValueError):
+    """A results file holds a line that no sweep wrote (``str(err)`` names the file and the line)."""
+
+    def __init__(self, path, lineno: int):
+        self.path = str(path)
+        self.lineno = lineno
+        super().__init__(f"{path}: line {lineno} is not a sweep record; "
+                         "not resuming from a file this code did not write")
 
 
 def _square(spec: dict) -> dict:  # for the docstring example and tests
@@ -131,9 +142,7 @@ def read_results(path) -> dict:
         if not ok:
             if data.find(b"\n", nl + 1) < 0 and not data[nl + 1:].strip():
                 break  # a damaged last line: drop it like a torn one
-            lineno = data.count(b"\n", 0, pos) + 1
-            raise ValueError(f"{path}: line {lineno} is not a sweep record; "
-                             "not resuming from a file this code did not write")
+            raise StateFileError(path, data.count(b"\n", 0, pos) + 1)
         done.setdefault(rec["id"], rec)
         good_end = nl + 1
         pos = nl + 1
@@ -162,12 +171,44 @@ class _Writer:
             self.fh.close()
 
 
+def _die_with_parent() -> None:
+    """Pool-worker initializer: end this worker when the process that started it dies.
+
+    A pool's own shutdown stops its workers, but a SIGKILL of the main process runs
+    no Python code; Linux's PR_SET_PDEATHSIG makes the kernel send SIGKILL to the
+    worker then. Elsewhere a daemon thread polls the parent pid.
+    """
+    import signal
+
+    parent = os.getppid()
+    try:
+        import ctypes
+
+        libc = ctypes.CDLL(None, use_errno=True)
+        PR_SET_PDEATHSIG = 1
+        if libc.prctl(PR_SET_PDEATHSIG, int(signal.SIGKILL), 0, 0, 0) == 0:
+            if os.getppid() != parent:  # the parent died before prctl took effect
+                os._exit(1)
+            return
+    except (OSError, AttributeError):  # pragma: no cover - not Linux
+        pass
+    import threading
+    import time
+
+    def watch() -> None:  # pragma: no cover - not Linux
+        while os.getppid() == parent:
+            time.sleep(1.0)
+        os._exit(1)
+
+    threading.Thread(target=watch, daemon=True).start()  # pragma: no cover - not Linux
+
+
 def _iter_local(fn, todo, workers):
     if workers <= 1:
         for spec in todo:
             yield spec, fn(spec)
         return
-    with cf.ProcessPoolExecutor(max_workers=workers) as pool:
+    with cf.ProcessPoolExecutor(max_workers=workers, initializer=_die_with_parent) as pool:
         futures = {pool.submit(fn, spec): spec for spec in todo}
         try:
             for fut in cf.as_completed(futures):

@@ -38,7 +38,9 @@ from fricomp.bench import (CONTROLLERS, LABELS, METRICS, _clean, add_common_swee
 from fricomp.system import Plant, Sensor
 
 __all__ = ["SENSORS", "randomised_case", "montecarlo_specs", "montecarlo_case", "run_montecarlo", "add_cli",
-           "ENCODER_COUNTS"]
+           "ENCODER_COUNTS", "FAMILIES", "FAMILY_CONTROLLERS", "FAMILY_TARGETS", "family_draw", "family_plant",
+           "family_sensor", "family_reference", "family_specs", "family_case", "family_verdicts", "family_markdown",
+           "run_family", "update_doc"]
 
 SENSORS = ("ideal", "encoder")
 ENCODER_COUNTS = 2 ** 17   # counts/rev: a 17-bit servo encoder
@@ -224,7 +226,496 @@ def plot_boxplots(out_dir, rows) -> None:
         plots.save(fig, Path(out_dir) / f"boxplot_{m}.png")
 
 
+# --------------------------------------------------------------------------- the "drives" family (issue 7)
+#
+# ``fricomp montecarlo --family drives``: plants that are not the paper's, the way
+# a user's drive differs from it, and the controllers at their NOMINAL settings
+# (tuned for the paper plant). Each case i of seed S draws every axis below from
+# ``default_rng([S, i, FAMILY_STREAM])``, always all of them in the same order, so
+# a case's plant does not change when an axis is unused or added at the end.
+
+FAMILIES = ("drives",)
+FAMILY_STREAM = 7  # the issue number: keeps the family's draw apart from the plain Monte Carlo's
+FAMILY_CONTROLLERS = ("pi", "coulomb_ff", "lugre_observer", "friedland_park", "neurofuzzy")
+FAMILY_OPTIONAL = ("neurofuzzy_paper", "oracle")
+FAMILY_BASELINES = ("coulomb_ff", "lugre_observer", "friedland_park")
+FAMILY_LABELS = dict(LABELS, neurofuzzy_paper="neuro-fuzzy (paper config)")
+FAMILY_REFERENCES = ("fig8", "sine", "triangle")
+IDEAL_FRACTION = 0.25        # of the cases measure the velocity exactly; the others through an encoder
+ENCODER_BITS = (14, 20)      # counts/rev 2^14 .. 2^20
+ENCODER_NOISE_MAX = 0.003    # rad/s, uniform 0 .. this on top of the encoder
+LOAD_MAX = 0.5               # load step up to this fraction of F_c (either sign)
+LAG_MAX = 0.005              # s, first-order actuator lag
+DELAY_MAX = 2                # control periods
+STUCK_CUT = 0.80             # the NF must cut PI's stuck time per crossing by this much ...
+WORSE_MARGIN = 0.05          # ... and never be worse than PI by more than this (stuck, RMS, max)
+FAMILY_TARGETS = {"stuck_cut": 0.95, "beats_baselines": 0.90, "worse_than_pi": 0, "diverged": 0}
+"""The issue's targets: fraction of cases with the cut, fraction no worse than the best baseline, counts."""
+
+
+def _loguniform(rng, lo: float, hi: float) -> float:
+    return float(np.exp(rng.uniform(np.log(lo), np.log(hi))))
+
+
+def _plant_fields() -> set:
+    import dataclasses
+
+    return {f.name for f in dataclasses.fields(Plant)}
+
+
+def actuator_axes_available() -> dict:
+    """Which actuator axes this build's :class:`Plant` has (``torque_lag``, ``delay``); absent ones run at 0."""
+    fields = _plant_fields()
+    return {"torque_lag": "torque_lag" in fields, "delay": "delay" in fields}
+
+
+def family_draw(seed: int, case: int, family: str = "drives") -> dict:
+    """The drawn parameters of case ``case`` (JSON-ready; factors are relative to the paper preset)."""
+    if family not in FAMILIES:
+        raise ValueError(f"family: unknown {family!r} ({', '.join(FAMILIES)})")
+    rng = np.random.default_rng([int(seed), int(case), FAMILY_STREAM])
+    p = {
+        "inertia_factor": _loguniform(rng, 0.5, 3.0),
+        "damping_factor": _loguniform(rng, 0.3, 2.0),
+        "coulomb_factor": float(rng.uniform(0.5, 1.5)),
+        "breakaway_factor": float(rng.uniform(0.5, 1.5)),
+        "stribeck_velocity_factor": _loguniform(rng, 0.5, 2.0),
+        "asymmetry": float(rng.uniform(-0.3, 0.3)),
+        "torque_lag": float(rng.uniform(0.0, LAG_MAX)),
+        "delay": int(rng.integers(0, DELAY_MAX + 1)),
+    }
+    ideal = bool(rng.random() < IDEAL_FRACTION)
+    bits = int(rng.integers(ENCODER_BITS[0], ENCODER_BITS[1] + 1))
+    noise = float(rng.uniform(0.0, ENCODER_NOISE_MAX))
+    p["encoder_bits"] = 0 if ideal else bits
+    p["noise_std"] = 0.0 if ideal else noise
+    p["load_factor"] = float(rng.uniform(-LOAD_MAX, LOAD_MAX))
+    p["load_time_fraction"] = float(rng.uniform(0.25, 0.75))
+    kind = FAMILY_REFERENCES[int(rng.integers(0, len(FAMILY_REFERENCES)))]
+    freq = _loguniform(rng, 0.05, 0.5)
+    p["reference"] = kind
+    p["frequency"] = {"fig8": presets.SINE_FREQUENCY, "sine": freq, "triangle": 0.05}[kind]
+    p["noise_seed"], p["controller_seed"] = (int(x) for x in rng.integers(1, 2 ** 31 - 1, size=2))
+    available = actuator_axes_available()
+    for axis in ("torque_lag", "delay"):
+        if not available[axis]:
+            p[axis] = 0 if axis == "delay" else 0.0
+    return p
+
+
+def family_plant(p: dict) -> Plant:
+    """The plant of drawn parameters ``p``: asymmetric Stribeck friction, the actuator axes this build has."""
+    nominal = presets.paper_plant()
+    base = presets.paper_friction()
+    fc = base.coulomb * p["coulomb_factor"]
+    fs = max(base.breakaway * p["breakaway_factor"], fc)
+    ws = base.stribeck_velocity * p["stribeck_velocity_factor"]
+    a = 1.0 + p["asymmetry"]
+    friction = fr.Asymmetric(positive=fr.Stribeck(fc, fs, ws, base.exponent),
+                             negative=fr.Stribeck(fc * a, fs * a, ws, base.exponent))
+    extra = {}
+    fields = _plant_fields()
+    if "torque_lag" in fields:
+        extra["torque_lag"] = p["torque_lag"]
+    if "delay" in fields:
+        extra["delay"] = int(p["delay"])
+    return Plant(inertia=nominal.inertia * p["inertia_factor"], damping=nominal.damping * p["damping_factor"],
+                 torque_limit=nominal.torque_limit, substeps=nominal.substeps, friction=friction, **extra)
+
+
+def family_sensor(p: dict) -> Sensor:
+    if p["encoder_bits"] == 0:
+        return Sensor()
+    return Sensor(kind="encoder", counts_per_rev=float(2 ** p["encoder_bits"]), noise_std=p["noise_std"],
+                  seed=p["noise_seed"])
+
+
+def family_reference(p: dict, period: float = presets.PERIOD) -> tuple[np.ndarray, np.ndarray]:
+    """``(evaluation reference, load torque)`` of case ``p``.
+
+    fig8: the protocol's Fig. 8 sine (1 rad/s, 0.25 Hz, 8 s); sine: 1 rad/s at the
+    drawn frequency over a whole number of periods, at least 8 s; triangle: the
+    protocol's ±1 rad/s, 0.05 Hz triangle (20 s). The load steps from 0 to
+    ``load_factor`` · F_c at ``load_time_fraction`` of the run.
+    """
+    from fricomp import reference as ref
+
+    kind = p["reference"]
+    if kind == "fig8":
+        evaluation = protocol.evaluation_reference("sine", period)
+    elif kind == "triangle":
+        evaluation = protocol.evaluation_reference("triangle", period)
+    elif kind == "sine":
+        f = p["frequency"]
+        evaluation = ref.sine(np.ceil(8.0 * f) / f, period, 1.0, f)
+    else:
+        raise ValueError(f"reference: unknown family kind {kind!r} ({', '.join(FAMILY_REFERENCES)})")
+    t = np.arange(evaluation.size) * period
+    level = p["load_factor"] * presets.paper_friction().coulomb * p["coulomb_factor"]
+    load = np.where(t >= p["load_time_fraction"] * t[-1], level, 0.0)
+    return evaluation, load
+
+
+def _family_controller(name: str, seed: int):
+    if name == "neurofuzzy_paper":
+        return presets.paper_neurofuzzy_controller(seed)
+    return make_controller(name, seed)
+
+
+def family_specs(cases: int = 200, seed: int = 1, controllers=FAMILY_CONTROLLERS, family: str = "drives") -> list:
+    """One spec per case × controller (a case is a pure function of family, seed and index)."""
+    return [{"id": f"family/{family}/{c}/s{seed}/{i}", "family": family, "controller": c, "seed": int(seed),
+             "case": i} for i in range(int(cases)) for c in controllers]
+
+
+def family_case(spec: dict) -> dict:
+    """Run one controller on one drawn plant: metrics, divergence checks, the drawn parameters (JSON-ready)."""
+    p = family_draw(spec["seed"], spec["case"], spec["family"])
+    plant = family_plant(p)
+    controller = _family_controller(spec["controller"], p["controller_seed"])
+    evaluation, load = family_reference(p)
+    try:
+        case = protocol.run_case(controller, plant, family_sensor(p), "sine", evaluation=evaluation, load=load,
+                                 keep_signals=True)
+    except protocol.PretrainingError as exc:  # the controller refused to compensate: a failed case, not a crash
+        # None, not NaN: JSON has no NaN, and NaN != NaN would make identical sweeps compare unequal
+        return {"rms_error": None, "max_error": None, "stuck_time_per_crossing": None, "crossings": 0,
+                "failed": False, "error": str(exc)}
+    out = _clean({k: v for k, v in case.metrics.items() if k != "stuck_times"})
+    out["crossings"] = len(case.metrics.get("stuck_times", []))
+    out.update(assess(case, min(plant.torque_limit, controller.pi.output_limit), presets.PERIOD))
+    return out
+
+
+def family_verdicts(rows) -> list[dict]:
+    """Per case: the criteria of the issue from the paired runs of one drawn plant.
+
+    A case *fails* when the neuro-fuzzy controller (a) cuts PI's stuck time per
+    crossing by less than STUCK_CUT, (b) sticks longer than the best of the fixed
+    baselines run, (c) is worse than PI by more than WORSE_MARGIN on stuck time,
+    RMS or maximum error, or (d) diverged. Cases without both PI and the
+    neuro-fuzzy run are skipped.
+    """
+    by: dict = {}
+    for s, r in rows:
+        by.setdefault((s["family"], s["seed"], s["case"]), {})[s["controller"]] = r
+    out = []
+    for (family, seed, i), runs in sorted(by.items()):
+        if "pi" not in runs or "neurofuzzy" not in runs:
+            continue
+        pi, nf = runs["pi"], {k: (float("nan") if v is None else v) for k, v in runs["neurofuzzy"].items()}
+        st_pi, st_nf = pi["stuck_time_per_crossing"], nf["stuck_time_per_crossing"]
+        cut = (1 - st_nf / st_pi) if st_pi > 0 else (1.0 if st_nf == 0 else -np.inf)
+        base = {c: runs[c]["stuck_time_per_crossing"] for c in FAMILY_BASELINES if c in runs}
+        best = min(base, key=base.get) if base else None
+        worse = [m for m, key in (("stuck", "stuck_time_per_crossing"), ("RMS", "rms_error"), ("max", "max_error"))
+                 if nf[key] > (1 + WORSE_MARGIN) * pi[key]]
+        v = {"family": family, "seed": seed, "case": i, "params": family_draw(seed, i, family),
+             "pi_stuck": st_pi, "nf_stuck": st_nf, "stuck_cut": float(cut),
+             "best_baseline": best, "best_baseline_stuck": base[best] if best else float("nan"),
+             "pi_rms": pi["rms_error"], "nf_rms": nf["rms_error"], "pi_max": pi["max_error"],
+             "nf_max": nf["max_error"], "worse_than_pi": worse, "diverged": bool(nf.get("failed")),
+             "baselines_diverged": [c for c in runs if c != "neurofuzzy" and runs[c].get("failed")],
+             "controllers": {c: {k: runs[c].get(k) for k in ("stuck_time_per_crossing", "rms_error", "max_error",
+                                                              "failed", "error") if k in runs[c]} for c in runs}}
+        v["cut_ok"] = bool(cut >= STUCK_CUT)
+        v["beats_baselines"] = bool(best is None or st_nf <= base[best])
+        reasons = []
+        if not v["cut_ok"]:
+            reasons.append(f"cut {_pct(cut)} < {_pct(STUCK_CUT)}")
+        if not v["beats_baselines"]:
+            reasons.append(f"stuck > {FAMILY_LABELS[best]}")
+        if worse:
+            reasons.append("worse than PI: " + ", ".join(worse))
+        if v["diverged"]:
+            reasons.append("diverged")
+        if nf.get("error"):
+            v["cut_ok"] = v["beats_baselines"] = False
+            reasons = [f"no compensation: {nf['error']}"]
+        v["reasons"] = reasons
+        v["failed"] = bool(reasons)
+        out.append(v)
+    return out
+
+
+def _pct(x: float) -> str:
+    if np.isnan(x):
+        return "–"
+    return "−∞" if not np.isfinite(x) else f"{100 * x:.0f} %"
+
+
+def _ratio(a: float, b: float) -> str:
+    return f"{a / b:.2f}" if np.isfinite(a) and b > 0 else "–"
+
+
+def _ms(x: float) -> str:
+    if x is None or not np.isfinite(x):
+        return "–"
+    return f"{1000 * x:.0f}" if 1000 * x >= 100 else f"{1000 * x:.3g}"
+
+
+def _reference_class(p):
+    if p["reference"] == "sine":
+        return "sine 0.05–0.15 Hz" if p["frequency"] < 0.15 else "sine 0.15–0.5 Hz"
+    return {"fig8": "Fig. 8 sine (0.25 Hz)", "triangle": "triangle 0.05 Hz"}[p["reference"]]
+
+
+def _bins(edges, fmt):
+    """A classifier value -> label over consecutive [lo, hi) bins (the last closed)."""
+    labels = [fmt(lo, hi) for lo, hi in zip(edges[:-1], edges[1:])]
+
+    def classify(x):
+        for (lo, hi), label in zip(zip(edges[:-1], edges[1:]), labels):
+            if x < hi:
+                return label
+        return labels[-1]
+
+    return classify, labels
+
+
+def _factor_axis(name, key, edges):
+    classify, labels = _bins(edges, lambda lo, hi: f"×{lo:g}–{hi:g}")
+    return name, (lambda p: classify(p[key])), labels
+
+
+def family_classes():
+    """The family member classes of the per-class table: ``[(axis, classify(params) -> label, labels)]``."""
+    asym, asym_labels = _bins([0, 0.1, 0.2, 0.3], lambda lo, hi: f"{100 * lo:.0f}–{100 * hi:.0f} %")
+    lag, lag_labels = _bins([0, 0.001, 0.003, LAG_MAX], lambda lo, hi: f"{1000 * lo:g}–{1000 * hi:g} ms")
+    load, load_labels = _bins([0, 0.17, 0.34, LOAD_MAX], lambda lo, hi: f"{lo:g}–{hi:g} F_c")
+
+    def sensor(p):
+        b = p["encoder_bits"]
+        return "ideal" if b == 0 else "2^14–2^15" if b <= 15 else "2^16–2^17" if b <= 17 else "2^18–2^20"
+
+    return [
+        _factor_axis("inertia J", "inertia_factor", [0.5, 1.0, 2.0, 3.0]),
+        _factor_axis("damping B", "damping_factor", [0.3, 0.6, 1.2, 2.0]),
+        _factor_axis("Coulomb level F_c", "coulomb_factor", [0.5, 0.83, 1.17, 1.5]),
+        _factor_axis("Stribeck velocity w_s", "stribeck_velocity_factor", [0.5, 1.0, 2.0]),
+        ("asymmetry |F(−)/F(+) − 1|", lambda p: asym(abs(p["asymmetry"])), asym_labels),
+        ("actuator lag τ", lambda p: lag(p["torque_lag"]), lag_labels),
+        ("delay", lambda p: f"{p['delay']} period{'s' if p['delay'] != 1 else ''}",
+         [f"{d} period{'s' if d != 1 else ''}" for d in range(DELAY_MAX + 1)]),
+        ("sensor (counts/rev)", sensor, ["ideal", "2^14–2^15", "2^16–2^17", "2^18–2^20"]),
+        ("load step |T_d|", lambda p: load(abs(p["load_factor"])), load_labels),
+        ("reference", _reference_class, ["Fig. 8 sine (0.25 Hz)", "sine 0.05–0.15 Hz", "sine 0.15–0.5 Hz",
+                                         "triangle 0.05 Hz"]),
+    ]
+
+
+def describe_case(p: dict) -> str:
+    """A one-line account of drawn parameters, for the failure list."""
+    sensor = "ideal" if p["encoder_bits"] == 0 else f"2^{p['encoder_bits']} + {1000 * p['noise_std']:.1f} mrad/s"
+    ref = {"fig8": "Fig. 8 sine", "triangle": "triangle 0.05 Hz"}.get(p["reference"], f"sine {p['frequency']:.3g} Hz")
+    return (f"J×{p['inertia_factor']:.2f} B×{p['damping_factor']:.2f} F_c×{p['coulomb_factor']:.2f} "
+            f"F_s×{p['breakaway_factor']:.2f} w_s×{p['stribeck_velocity_factor']:.2f} "
+            f"asym {100 * p['asymmetry']:+.0f} % τ {1000 * p['torque_lag']:.1f} ms delay {p['delay']} "
+            f"{sensor}, load {p['load_factor']:+.2f} F_c, {ref}")
+
+
+def _nanmedian(x) -> float:
+    x = np.asarray(x, float)
+    x = x[np.isfinite(x)]
+    return float(np.median(x)) if x.size else float("nan")
+
+
+def _g(x: float) -> str:
+    return f"{x:.0f}" if abs(x) >= 100 else f"{x:.3g}"
+
+
+def _share(vs, key) -> str:
+    n = len(vs)
+    k = sum(1 for v in vs if v[key])
+    return f"{k}/{n} ({100 * k / n:.0f} %)" if n else "–"
+
+
+def family_markdown(rows, command: str) -> str:
+    """The summary: targets, per-controller medians, the per-class table and every failing case."""
+    verdicts = family_verdicts(rows)
+    buf = io.StringIO()
+    p = buf.write
+    n = len(verdicts)
+    spec0 = rows[0][0] if rows else {}
+    ctrls = [c for c in FAMILY_CONTROLLERS + FAMILY_OPTIONAL if any(s["controller"] == c for s, _ in rows)]
+    avail = actuator_axes_available()
+    p(f"Produced by `{command}`: {n} drawn drives (family `{spec0.get('family')}`, seed {spec0.get('seed')}); "
+      "J ×0.5–3 and B ×0.3–2 (log-uniform), F_c and F_s ×0.5–1.5 (F_s ≥ F_c), w_s ×0.5–2, the negative "
+      "direction's levels ±30 % of the positive's, first-order actuator lag 0–5 ms, delay 0–2 periods, "
+      f"an ideal sensor in {_pct(IDEAL_FRACTION)} of the cases and otherwise an encoder of 2^14–2^20 counts/rev "
+      f"differentiated over the period plus 0–{1000 * ENCODER_NOISE_MAX:g} mrad/s noise, a load step of up to "
+      "±F_c/2 during the scored run; references: the Fig. 8 sine, a sine of 0.05–0.5 Hz (log-uniform), the "
+      "0.05 Hz triangle (a third each). Every controller at its nominal (paper preset) parameters.\n\n")
+    missing = [a for a, ok in avail.items() if not ok]
+    if missing:
+        p(f"**Not in this build**: `Plant` has no {' / '.join(missing)}; those axes ran at 0.\n\n")
+    if not verdicts:
+        p("No case has both PI and the neuro-fuzzy controller: no criteria to report.\n\n")
+    else:
+        cut = sum(v["cut_ok"] for v in verdicts)
+        beat = sum(v["beats_baselines"] for v in verdicts)
+        worse = sum(bool(v["worse_than_pi"]) for v in verdicts)
+        div = sum(v["diverged"] for v in verdicts)
+        t = FAMILY_TARGETS
+        p("### Targets (neuro-fuzzy, per case)\n\n| criterion | target | measured | met |\n|---|---:|---:|:---:|\n")
+        p(f"| stuck time per crossing cut by ≥ {_pct(STUCK_CUT)} against PI | ≥ {_pct(t['stuck_cut'])} of cases | "
+          f"{cut}/{n} ({100 * cut / n:.1f} %) | {'yes' if cut / n >= t['stuck_cut'] else '**no**'} |\n")
+        p(f"| stuck time ≤ the best of {', '.join(FAMILY_LABELS[c] for c in FAMILY_BASELINES)} | "
+          f"≥ {_pct(t['beats_baselines'])} of cases | {beat}/{n} ({100 * beat / n:.1f} %) | "
+          f"{'yes' if beat / n >= t['beats_baselines'] else '**no**'} |\n")
+        p(f"| worse than PI by > {_pct(WORSE_MARGIN)} on stuck time, RMS or max error | 0 cases | {worse} | "
+          f"{'yes' if worse == 0 else '**no**'} |\n")
+        p(f"| diverged | 0 cases | {div} | {'yes' if div == 0 else '**no**'} |\n\n")
+        refused = sum(1 for v in verdicts if v["controllers"]["neurofuzzy"].get("error"))
+        if refused:
+            p(f"In {refused} of those cases the neuro-fuzzy controller refused to compensate (identification "
+              "failed its check); they count as failing the first two criteria.\n\n")
+        bdiv = sorted({c for v in verdicts for c in v["baselines_diverged"]})
+        p(f"Failing cases (any criterion): {sum(v['failed'] for v in verdicts)}/{n}. Other controllers that "
+          f"diverged somewhere: {', '.join(bdiv) if bdiv else 'none'}.\n\n")
+    p("### Per controller: median (25 %–75 %) over the cases\n\n| controller | stuck / crossing [ms] | RMS [rad/s] | "
+      "max error [rad/s] | diverged |\n|---|---:|---:|---:|---:|\n")
+    for c in ctrls:
+        rs = [r for s, r in rows if s["controller"] == c]
+        cells = []
+        for key, scale in (("stuck_time_per_crossing", 1000.0), ("rms_error", 1.0), ("max_error", 1.0)):
+            x = np.array([np.nan if r.get(key) is None else r[key] for r in rs], float) * scale
+            x = x[np.isfinite(x)]
+            q1, q3 = np.percentile(x, [25, 75]) if x.size else (0, 0)
+            cells.append("–" if x.size == 0 else f"{_g(np.median(x))} ({_g(q1)}–{_g(q3)})")
+        p(f"| {FAMILY_LABELS[c]} | " + " | ".join(cells) + f" | {sum(bool(r.get('failed')) for r in rs)}/{len(rs)} |\n")
+    p("\n")
+    if verdicts:
+        p("### Per family member class\n\nEach axis splits the same cases; stuck times are medians over the class "
+          "[ms].\n\n| axis | class | cases | cut ≥ " + _pct(STUCK_CUT) + " | ≤ best baseline | worse than PI | diverged | "
+          "PI stuck | best baseline stuck | NF stuck |\n|---|---|---:|---:|---:|---:|---:|---:|---:|---:|\n")
+        for axis, classify, labels in family_classes():
+            groups = {label: [] for label in labels}
+            for v in verdicts:
+                groups.setdefault(classify(v["params"]), []).append(v)
+            for label, vs in groups.items():
+                if not vs:
+                    continue
+                med = [_nanmedian([v[k] for v in vs]) for k in ("pi_stuck", "best_baseline_stuck", "nf_stuck")]
+                p(f"| {axis} | {label} | {len(vs)} | {_share(vs, 'cut_ok')} | {_share(vs, 'beats_baselines')} | "
+                  f"{sum(bool(v['worse_than_pi']) for v in vs)} | {sum(v['diverged'] for v in vs)} | "
+                  + " | ".join(_ms(x) for x in med) + " |\n")
+        p("\n")
+        failed = [v for v in verdicts if v["failed"]]
+        p(f"### Failing cases ({len(failed)} of {n}), every one\n\n")
+        if failed:
+            p("Stuck times per crossing [ms]; NF/PI: the neuro-fuzzy RMS and max error over PI's.\n\n"
+              "| case | drawn drive | PI stuck | best baseline stuck | NF stuck | cut | NF/PI RMS | NF/PI max | "
+              "failed on |\n|---:|---|---:|---:|---:|---:|---:|---:|---|\n")
+            for v in failed:
+                best = f"{_ms(v['best_baseline_stuck'])} ({FAMILY_LABELS[v['best_baseline']]})" if v["best_baseline"] \
+                    else "–"
+                p(f"| {v['case']} | {describe_case(v['params'])} | {_ms(v['pi_stuck'])} | {best} | "
+                  f"{_ms(v['nf_stuck'])} | {_pct(v['stuck_cut'])} | {_ratio(v['nf_rms'], v['pi_rms'])} | "
+                  f"{_ratio(v['nf_max'], v['pi_max'])} | {'; '.join(v['reasons'])} |\n")
+        else:
+            p("None.\n")
+        p("\n")
+    return buf.getvalue()
+
+
+def write_family_outputs(out_dir, rows, command: str) -> None:
+    """``summary.md``, ``cases.csv`` (one row per case: drawn parameters, every controller, the verdicts)."""
+    out_dir = Path(out_dir)
+    verdicts = family_verdicts(rows)
+    (out_dir / "summary.md").write_text(family_markdown(rows, command), encoding="utf-8")
+    if not verdicts:
+        return
+    pkeys = list(verdicts[0]["params"])
+    ctrls = [c for c in FAMILY_CONTROLLERS + FAMILY_OPTIONAL if c in verdicts[0]["controllers"]]
+    mkeys = ("stuck_time_per_crossing", "rms_error", "max_error", "failed")
+    with open(out_dir / "cases.csv", "w", newline="", encoding="utf-8") as fh:
+        w = csv.writer(fh)
+        w.writerow(["case", "seed"] + pkeys + [f"{c}_{k}" for c in ctrls for k in mkeys] +
+                   ["stuck_cut", "best_baseline", "cut_ok", "beats_baselines", "worse_than_pi", "diverged", "failed",
+                    "reasons"])
+        for v in verdicts:
+            w.writerow([v["case"], v["seed"]] + [v["params"][k] for k in pkeys] +
+                       [v["controllers"].get(c, {}).get(k, "") for c in ctrls for k in mkeys] +
+                       [v["stuck_cut"], v["best_baseline"] or "", v["cut_ok"], v["beats_baselines"],
+                        ";".join(v["worse_than_pi"]), v["diverged"], v["failed"], "; ".join(v["reasons"])])
+
+
+DOC_BEGIN = "<!-- fricomp montecarlo --family {family}: begin (generated, do not edit by hand) -->"
+DOC_END = "<!-- fricomp montecarlo --family {family}: end -->"
+
+
+def update_doc(path, family: str, markdown: str) -> None:
+    """Replace the generated block of ``family`` in the Markdown file ``path`` (its markers must be there)."""
+    from fricomp._io import atomic_write_text
+
+    path = Path(path)
+    text = path.read_text(encoding="utf-8")
+    begin, end = DOC_BEGIN.format(family=family), DOC_END.format(family=family)
+    i, j = text.find(begin), text.find(end)
+    if i < 0 or j < i:
+        raise ValueError(f"{path}: no generated block for family {family!r} (the lines {begin!r} ... {end!r})")
+    atomic_write_text(path, text[:i + len(begin)] + "\n\n" + markdown.rstrip() + "\n\n" + text[j:])
+
+
+def run_family(out_dir, *, family: str = "drives", cases: int = 200, seed: int = 1, controllers=FAMILY_CONTROLLERS,
+               workers=None, scheduler=None, progress=True, state_file=None, command: str | None = None):
+    """Run the family sweep and write its outputs into ``out_dir`` (which must exist)."""
+    from fricomp.bench import _copy_records
+    from fricomp.sweep import run_sweep
+
+    out_dir = Path(out_dir)
+    command = command or f"fricomp montecarlo --family {family} --cases {cases} --seed {seed}"
+    specs = family_specs(cases, seed, controllers, family)
+    state = Path(state_file) if state_file is not None else out_dir / "cases.jsonl"
+    outcome = run_sweep(specs, family_case, state, workers=workers, scheduler=scheduler, progress=progress,
+                        description=f"family {family}")
+    rows = list(zip(specs, outcome.results))
+    write_family_outputs(out_dir, rows, command)
+    if state != out_dir / "cases.jsonl":
+        _copy_records(state, out_dir / "cases.jsonl", {s["id"] for s in specs})
+    return rows, outcome
+
+
 # --------------------------------------------------------------------------- CLI
+
+
+def _cmd_family(args) -> int:
+    from fricomp.cli import UsageError
+
+    if args.family not in FAMILIES:
+        raise UsageError(f"--family: unknown {args.family!r} (known: {', '.join(FAMILIES)})")
+    given = [f"--{k}" for k in ("friction", "reference", "sensors") if getattr(args, k) is not None]
+    if given:
+        raise UsageError(f"{given[0]}: not with --family (the family draws it per case)")
+    known = FAMILY_CONTROLLERS + FAMILY_OPTIONAL
+    controllers = FAMILY_CONTROLLERS if args.controllers is None else tuple(x for x in args.controllers.split(",") if x)
+    bad = [c for c in controllers if c not in known]
+    if bad or not controllers:
+        raise UsageError(f"--controllers: unknown {', '.join(bad) or '(none)'} (known: {', '.join(known)})")
+    doc = None
+    if args.doc is not None:
+        doc = Path(args.doc)
+        begin = DOC_BEGIN.format(family=args.family)
+        if not doc.is_file() or begin not in doc.read_text(encoding="utf-8"):
+            raise UsageError(f"--doc: {doc} has no generated block for family {args.family!r} ({begin})")
+    target = Path(args.out) / f"family-{args.family}"
+    command = f"fricomp montecarlo --family {args.family} --cases {args.cases} --seed {args.seed}"
+    if args.controllers is not None:
+        command += f" --controllers {','.join(controllers)}"
+
+    def body(tmp, state):
+        _, outcome = run_family(tmp, family=args.family, cases=args.cases, seed=args.seed, controllers=controllers,
+                                workers=args.workers, scheduler=args.scheduler, progress=not args.quiet,
+                                state_file=state, command=command)
+        return outcome
+
+    rc = run_cli_sweep(args, target, body, f"family-{args.family}")
+    if doc is not None:
+        update_doc(doc, args.family, (target / "summary.md").read_text(encoding="utf-8"))
+        if not args.quiet:
+            print(f"updated {doc}")
+    return rc
 
 
 def _cmd_montecarlo(args) -> int:
@@ -233,6 +724,14 @@ def _cmd_montecarlo(args) -> int:
 
     if args.cases < 1:
         raise UsageError(f"--cases: must be >= 1, got {args.cases}")
+    if args.family is not None:
+        return _cmd_family(args)
+    if args.doc is not None:
+        raise UsageError("--doc: only with --family")
+    args.controllers = ",".join(CONTROLLERS) if args.controllers is None else args.controllers
+    args.sensors = ",".join(SENSORS) if args.sensors is None else args.sensors
+    args.friction = "stribeck" if args.friction is None else args.friction
+    args.reference = "sine" if args.reference is None else args.reference
     controllers = tuple(x for x in args.controllers.split(",") if x)
     bad = [c for c in controllers if c not in CONTROLLERS]
     if bad or not controllers:
@@ -269,12 +768,19 @@ def add_cli(subparsers, parents=()) -> None:
         "(DIR/.montecarlo.*.cases.jsonl).")
     p.add_argument("--cases", type=int, default=200, metavar="N", help="randomised plants (default 200)")
     p.add_argument("--seed", type=int, default=1, metavar="S", help="seed of the draw (default 1)")
-    p.add_argument("--controllers", default=",".join(CONTROLLERS), metavar="LIST",
-                   help=f"comma-separated (default: all: {','.join(CONTROLLERS)})")
-    p.add_argument("--friction", default="stribeck", metavar="MODEL",
+    p.add_argument("--family", default=None, metavar="NAME",
+                   help="a family of drawn drives instead: 'drives' (J x0.5-3, B x0.3-2, friction +-50 %%, "
+                   "asymmetry, actuator lag, delay, encoders, load steps, sines and a triangle) into "
+                   "DIR/family-NAME/: summary.md with the targets, the per-class table and every failing case")
+    p.add_argument("--doc", default=None, metavar="FILE",
+                   help="with --family: also replace the family's generated block in FILE (docs/benchmark.md)")
+    p.add_argument("--controllers", default=None, metavar="LIST",
+                   help=f"comma-separated (default: all: {','.join(CONTROLLERS)}; with --family: "
+                   f"{','.join(FAMILY_CONTROLLERS)}, optional {','.join(FAMILY_OPTIONAL)})")
+    p.add_argument("--friction", default=None, metavar="MODEL",
                    help="friction family to randomise (default stribeck, the paper preset)")
-    p.add_argument("--reference", default="sine", metavar="KIND", help="sine (default), step or triangle")
-    p.add_argument("--sensors", default=",".join(SENSORS), metavar="LIST", help="ideal,encoder (default both)")
+    p.add_argument("--reference", default=None, metavar="KIND", help="sine (default), step or triangle")
+    p.add_argument("--sensors", default=None, metavar="LIST", help="ideal,encoder (default both)")
     add_common_sweep_arguments(p)
     p.add_argument("--no-plots", action="store_true", help="tables only")
     p.set_defaults(handler=_cmd_montecarlo)

@@ -153,7 +153,7 @@ def _score(res: Result, kind: str) -> dict:
 
 def run_case(controller: Controller, plant: Plant, sensor: Sensor | None = None, kind: str = "sine", *,
              period: float = presets.PERIOD, keep_signals: bool = True, true_jacobian: bool = False,
-             progress=None) -> CaseResult:
+             progress=None, evaluation=None, learning=None, load=None) -> CaseResult:
     """Run one case of the protocol and score it.
 
     Parameters
@@ -169,17 +169,31 @@ def run_case(controller: Controller, plant: Plant, sensor: Sensor | None = None,
         Record the plant's true sensitivity beside the NNI's Jacobian.
     progress : fricomp.progress.Progress, optional
         Advanced by the samples of each phase.
+    evaluation : array_like, optional
+        The scored reference w_d(k) instead of :func:`evaluation_reference` (``kind``
+        then only picks the metrics: ``step`` the step metrics, else the stuck time).
+    learning : array_like, optional
+        The learning-phase reference; default :func:`learning_reference`, or with
+        ``evaluation`` given, ``evaluation`` repeated to LEARNING_TIME.
+    load : array_like or float, optional
+        Load torque T_d(k) during the scored run [N·m] (the phases before it run unloaded).
 
     Returns
     -------
     CaseResult
     """
     sensor = sensor if sensor is not None else Sensor()
-    evaluation = evaluation_reference(kind, period)
+    if evaluation is None:
+        evaluation = evaluation_reference(kind, period)
+        learning = learning_reference(kind, period) if learning is None else ref.from_array(learning)
+    else:
+        evaluation = ref.from_array(evaluation)
+        learning = (np.resize(evaluation, int(round(LEARNING_TIME / period))) if learning is None
+                    else ref.from_array(learning))
     pre = learn = None
     params = None
     learns = isinstance(controller, NeuroFuzzyController)
-    phases = [pretrain_reference(period, controller.nni.seed), learning_reference(kind, period)] if learns else []
+    phases = [pretrain_reference(period, controller.nni.seed), learning] if learns else []
     if progress is not None:
         progress.total += sum(p.size for p in phases) + evaluation.size
 
@@ -196,7 +210,7 @@ def run_case(controller: Controller, plant: Plant, sensor: Sensor | None = None,
         sim.restart()
     else:
         sim = Simulation(plant, controller, sensor, period)
-    res = sim.run(evaluation, true_jacobian=true_jacobian)
+    res = sim.run(evaluation, load, true_jacobian=true_jacobian)
     advance(evaluation.size)
     if isinstance(controller, NeuroFuzzyController):
         params = sim.get_params()

@@ -1,0 +1,125 @@
+"""The drives family of `fricomp montecarlo --family drives` (issue 7): the draw, the criteria, the outputs."""
+import csv
+import json
+
+import numpy as np
+import pytest
+
+from fricomp import montecarlo as mc
+from fricomp import presets
+from fricomp.cli import main
+
+
+def test_draw_is_seeded_and_spans_every_axis_and_class():
+    assert mc.family_draw(3, 11) == mc.family_draw(3, 11)
+    assert mc.family_draw(3, 11) != mc.family_draw(3, 12) != mc.family_draw(4, 11)
+    draws = [mc.family_draw(1, i) for i in range(400)]
+    col = {k: np.array([d[k] for d in draws]) for k in ("inertia_factor", "damping_factor", "coulomb_factor",
+                                                         "breakaway_factor", "stribeck_velocity_factor",
+                                                         "asymmetry", "load_factor", "encoder_bits", "delay",
+                                                         "torque_lag")}
+    for key, lo, hi in (("inertia_factor", 0.5, 3.0), ("damping_factor", 0.3, 2.0), ("coulomb_factor", 0.5, 1.5),
+                        ("stribeck_velocity_factor", 0.5, 2.0), ("asymmetry", -0.3, 0.3), ("load_factor", -0.5, 0.5)):
+        x = col[key]
+        assert lo <= x.min() and x.max() <= hi, key
+        assert x.min() < lo + 0.1 * (hi - lo) and x.max() > hi - 0.1 * (hi - lo), key  # the whole range is used
+    bits = col["encoder_bits"]
+    assert set(bits[bits > 0]) == set(range(14, 21)) and 0.15 < np.mean(bits == 0) < 0.35
+    assert {d["reference"] for d in draws} == set(mc.FAMILY_REFERENCES)
+    sines = [d["frequency"] for d in draws if d["reference"] == "sine"]
+    assert 0.05 <= min(sines) < 0.07 and 0.4 < max(sines) <= 0.5
+    avail = mc.actuator_axes_available()
+    assert (col["torque_lag"].max() > 0.004) == avail["torque_lag"] and (col["delay"].max() == 2) == avail["delay"]
+    for axis, classify, labels in mc.family_classes():
+        seen = {classify(d) for d in draws}
+        assert seen <= set(labels), axis
+        if axis not in ("actuator lag τ", "delay") or all(avail.values()):
+            assert seen == set(labels), axis  # every class of the table is populated by 400 cases
+
+
+def test_drawn_plant_sensor_and_reference_follow_the_parameters():
+    p = dict(mc.family_draw(1, 0), inertia_factor=2.0, damping_factor=0.5, coulomb_factor=1.2,
+             breakaway_factor=0.4, asymmetry=-0.2, encoder_bits=16, noise_std=0.001, reference="sine",
+             frequency=0.3, load_factor=0.5, load_time_fraction=0.5)
+    plant = mc.family_plant(p)
+    nominal = presets.paper_plant()
+    assert plant.inertia == pytest.approx(2 * nominal.inertia) and plant.damping == pytest.approx(0.5 * nominal.damping)
+    f = plant.friction
+    assert f.positive.coulomb == pytest.approx(0.36) and f.positive.breakaway == pytest.approx(0.36)  # F_s >= F_c
+    assert f.negative.coulomb == pytest.approx(0.36 * 0.8)
+    s = mc.family_sensor(p)
+    assert s.kind == "encoder" and s.counts_per_rev == 2 ** 16 and s.noise_std == 0.001
+    assert mc.family_sensor(dict(p, encoder_bits=0)).kind == "ideal"
+    r, load = mc.family_reference(p)
+    assert r.size == 10000  # 3 whole periods of 0.3 Hz, the first >= 8 s
+    assert load[0] == 0 and load[-1] == pytest.approx(0.5 * 0.36) and np.count_nonzero(load) == pytest.approx(5000, abs=2)
+
+
+def _row(case, ctrl, stuck, rms=0.1, mx=0.2, failed=False, **extra):
+    spec = {"id": f"{ctrl}/{case}", "family": "drives", "controller": ctrl, "seed": 1, "case": case}
+    return spec, dict({"stuck_time_per_crossing": stuck, "rms_error": rms, "max_error": mx, "failed": failed}, **extra)
+
+
+def test_verdicts_apply_the_issue_criteria():
+    rows = []
+    for case, (pi, nf, bases, nf_rms, nf_max, div) in enumerate([
+            (0.100, 0.010, (0.05, 0.02, 0.03), 0.104, 0.2, False),   # passes (RMS 4 % worse is allowed)
+            (0.100, 0.010, (0.05, 0.02, 0.03), 0.106, 0.2, False),   # RMS 6 % worse than PI
+            (0.100, 0.025, (0.05, 0.02, 0.03), 0.05, 0.1, False),    # cut 75 %, and > the LuGre observer
+            (0.100, 0.019, (0.05, 0.02, 0.03), 0.05, 0.1, True),     # diverged
+            (0.0, 0.0, (0.0, 0.0, 0.0), 0.05, 0.25, False)]):        # no stuck at all; max error 25 % worse
+        rows.append(_row(case, "pi", pi))
+        rows.append(_row(case, "neurofuzzy", nf, nf_rms, nf_max, div))
+        for name, b in zip(("coulomb_ff", "lugre_observer", "friedland_park"), bases):
+            rows.append(_row(case, name, b))
+    v = mc.family_verdicts(rows)
+    assert [x["failed"] for x in v] == [False, True, True, True, True]
+    assert v[1]["worse_than_pi"] == ["RMS"] and v[1]["cut_ok"] and v[1]["beats_baselines"]
+    assert not v[2]["cut_ok"] and not v[2]["beats_baselines"] and v[2]["best_baseline"] == "lugre_observer"
+    assert v[3]["diverged"] and v[3]["reasons"] == ["diverged"]
+    assert v[4]["cut_ok"] and v[4]["worse_than_pi"] == ["max"]
+    md = mc.family_markdown(rows, "test")
+    assert "| stuck time per crossing cut by ≥ 80 % against PI | ≥ 95 % of cases | 4/5 (80.0 %) | **no** |" in md
+    assert "| diverged | 0 cases | 1 | **no** |" in md
+    assert "### Failing cases (4 of 5), every one" in md and "worse than PI: RMS" in md
+
+
+def test_family_cli_writes_summary_csv_and_the_doc_block(tmp_path, capsys):
+    doc = tmp_path / "bench.md"
+    doc.write_text("intro\n" + mc.DOC_BEGIN.format(family="drives") + "\nold\n" + mc.DOC_END.format(family="drives")
+                   + "\noutro\n")
+    argv = ["montecarlo", "--family", "drives", "--cases", "3", "--seed", "2", "--controllers",
+            "pi,coulomb_ff,neurofuzzy", "--out", str(tmp_path), "--workers", "1", "--doc", str(doc)]
+    assert main(argv) == 0
+    out = tmp_path / "family-drives"
+    summary = (out / "summary.md").read_text()
+    assert "Produced by `fricomp montecarlo --family drives --cases 3 --seed 2 --controllers" in summary
+    assert "### Per family member class" in summary and "| inertia J |" in summary
+    text = doc.read_text()
+    assert text.startswith("intro\n") and text.endswith("outro\n") and "old" not in text and summary.strip() in text
+    records = [json.loads(line) for line in (out / "cases.jsonl").read_text().splitlines()]
+    assert len(records) == 9
+    with open(out / "cases.csv") as fh:
+        cases = list(csv.DictReader(fh))
+    assert [int(c["case"]) for c in cases] == [0, 1, 2]
+    for c in cases:  # the verdict columns agree with the raw records, recomputed here
+        res = {r["spec"]["controller"]: r["result"] for r in records if r["spec"]["case"] == int(c["case"])}
+        pi, nf = res["pi"]["stuck_time_per_crossing"], res["neurofuzzy"]["stuck_time_per_crossing"]
+        assert (c["cut_ok"] == "True") == (nf <= 0.2 * pi)
+        assert (c["beats_baselines"] == "True") == (nf <= res["coulomb_ff"]["stuck_time_per_crossing"])
+    assert "updated" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize("argv,message", [
+    (["--family", "cars"], "--family: unknown 'cars'"),
+    (["--family", "drives", "--friction", "coulomb"], "--friction: not with --family"),
+    (["--family", "drives", "--controllers", "pi,magic"], "--controllers: unknown magic"),
+    (["--doc", "x.md"], "--doc: only with --family"),
+    (["--family", "drives", "--doc", "missing.md"], "--doc: missing.md has no generated block"),
+])
+def test_family_cli_errors_are_one_line(argv, message, tmp_path, capsys, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    assert main(["montecarlo"] + argv + ["--cases", "1"]) == 2
+    err = capsys.readouterr().err
+    assert message in err and err.count("\n") == 1
+    assert list(tmp_path.iterdir()) == []

@@ -290,3 +290,33 @@ def _is_zombie(pid: int) -> bool:
         return Path(f"/proc/{pid}/stat").read_text().split(")")[-1].split()[0] == "Z"
     except OSError:
         return True
+
+
+# --------------------------------------------------------------------------- logs
+
+
+def test_progress_is_plain_lines_when_stderr_is_not_a_terminal(monkeypatch):
+    import io
+
+    from fricomp import progress
+
+    monkeypatch.setattr(progress, "PLAIN_EVERY", 0.0)
+    err = io.StringIO()
+    monkeypatch.setattr(sys, "stderr", err)
+    with progress.Progress("run", enabled=True, delay=0.0) as bar:
+        bar.total = 10
+        for _ in range(3):
+            bar.update(2)
+    text = err.getvalue()
+    assert "\r" not in text and "\x1b" not in text
+    assert text.splitlines() == ["run: 2/10 samples", "run: 4/10 samples", "run: 6/10 samples"]
+
+
+def test_the_version_is_written_once():
+    import importlib.metadata
+
+    import fricomp
+
+    assert importlib.metadata.version("fricomp") == fricomp.__version__
+    text = (Path(__file__).parents[1] / "pyproject.toml").read_text()
+    assert 'dynamic = ["version"]' in text and fricomp.__version__ not in text

@@ -195,10 +195,7 @@ def table(periods_ms=TABLE_PERIODS_MS) -> str:
 
 def plot(path: str) -> None:
     """Spectral radius and gain margin against Ts, written to ``path`` (PNG)."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from fricomp.plots import plt
 
     periods = np.geomspace(1e-4, 2e-2, 120)
     results = sweep(periods)

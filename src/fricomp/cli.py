@@ -354,6 +354,8 @@ def main(argv=None) -> int:
     argv : list of str, optional
         Arguments without the program name; default ``sys.argv[1:]``.
     """
+    # figures go to files: the command line needs no display, whatever the environment says
+    os.environ["MPLBACKEND"] = "Agg"
     from fricomp._c import CoreError
     from fricomp.config import ConfigError
 

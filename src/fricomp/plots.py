@@ -1,10 +1,11 @@
-"""Plotting helpers (matplotlib, headless-safe)."""
+"""Plotting helpers (matplotlib).
+
+The library leaves the backend to its user (matplotlib falls back to Agg where
+there is no display); the ``fricomp`` command line picks Agg for itself.
+"""
 from __future__ import annotations
 
-import matplotlib
-
-matplotlib.use("Agg")  # figures are written to files; no display is assumed
-import matplotlib.pyplot as plt  # noqa: E402
+import matplotlib.pyplot as plt
 
 __all__ = ["plt", "plot_response", "save"]
 

@@ -26,6 +26,9 @@ from fricomp.result import Result
 
 __all__ = ["Progress", "run_chunked", "concatenate", "CHUNK"]
 
+PLAIN_EVERY = 30.0
+"""Seconds between the plain progress lines written when stderr is not a terminal."""
+
 CHUNK = 50_000
 """Samples per call into the C core in :func:`run_chunked` (50 s at 1 kHz: well under a second of work)."""
 
@@ -48,7 +51,10 @@ class Progress:
         self.n = 0
         self._total = 0
         self._bar = None
-        if enabled:
+        if enabled and not _is_terminal(sys.stderr):
+            # a log file gets a plain line now and then, not a flood of carriage-return redraws
+            self._bar = _PlainLines(description, unit, delay)
+        elif enabled:
             from tqdm import tqdm
 
             # k/M scaling suits sample counts; case counts stay integers ("25/90", not "25.0/90.0")
@@ -87,6 +93,42 @@ class Progress:
 
     def __exit__(self, *exc) -> None:
         self.close()
+
+
+def _is_terminal(stream) -> bool:
+    try:
+        return stream.isatty()
+    except (AttributeError, ValueError):  # replaced or closed streams
+        return False
+
+
+class _PlainLines:
+    """What :class:`Progress` draws when stderr is not a terminal: ``description: n/total unit`` every ``every`` s."""
+
+    def __init__(self, description: str, unit: str, delay: float, every: float | None = None):
+        import time
+
+        every = PLAIN_EVERY if every is None else every
+        self._clock = time.monotonic
+        self.desc = description or "progress"
+        self.unit = unit
+        self.total = 0
+        self.n = 0
+        self.every = every
+        self._next = self._clock() + max(delay, every)
+
+    def update(self, n: int) -> None:
+        self.n += n
+        now = self._clock()
+        if now >= self._next:
+            self._next = now + self.every
+            print(f"{self.desc}: {self.n}/{self.total} {self.unit}s", file=sys.stderr, flush=True)
+
+    def set_description_str(self, text: str, refresh: bool = False) -> None:
+        self.desc = text
+
+    def close(self) -> None:
+        pass
 
 
 def concatenate(parts: list[Result]) -> Result:

@@ -21,6 +21,8 @@ fc_controller_config_t fc_controller_default_config(void)
     cfg.neurofuzzy.sign_deadband = 0;
     cfg.neurofuzzy.sign_at_rest_from_error = 0;
     cfg.neurofuzzy.error_from_plant = 0;
+    cfg.neurofuzzy.commission = fc_commission_default_config();
+    cfg.neurofuzzy.plausibility = fc_plausibility_default_config();
     cfg.baseline = fc_baseline_default_config();
     return cfg;
 }
@@ -32,6 +34,12 @@ static fc_status_t fc_nfc_init(fc_nfc_t *n, const fc_nfc_config_t *cfg)
         return FC_ERR_NONFINITE;
     if (cfg->jacobian_min > cfg->jacobian_max || cfg->sign_deadband < 0)
         return FC_ERR_LIMIT;
+    st = fc_commission_validate(&cfg->commission);
+    if (st != FC_OK)
+        return st;
+    st = fc_plausibility_validate(&cfg->plausibility);
+    if (st != FC_OK)
+        return st;
     st = fc_nfn_init(&n->nfn, &cfg->nfn);
     if (st != FC_OK)
         return st;
@@ -73,6 +81,8 @@ fc_status_t fc_controller_init(fc_controller_t *c, const fc_controller_config_t 
         st = fc_nfc_init(&c->nfc, &cfg->neurofuzzy);
         if (st != FC_OK)
             return st;
+        fc_commission_init(&c->nfc.comm, &cfg->neurofuzzy.commission, &cfg->neurofuzzy.plausibility, cfg->period,
+                           cfg->pi.output_limit, cfg->dither_seed);
     }
     if (FC_CONTROLLER_IS_BASELINE(cfg->kind)) {
         st = fc_baseline_init(&c->baseline, (fc_baseline_kind_t)(cfg->kind - FC_CONTROLLER_COULOMB_FF),
@@ -89,8 +99,10 @@ void fc_controller_restart(fc_controller_t *c)
 {
     fc_pi_reset(&c->pi);
     fc_rng_seed(&c->dither_rng, c->cfg.dither_seed);
-    if (c->cfg.kind == FC_CONTROLLER_NEUROFUZZY)
+    if (c->cfg.kind == FC_CONTROLLER_NEUROFUZZY) {
         fc_nfc_restart(&c->nfc);
+        fc_commission_restart(&c->nfc.comm);
+    }
     if (FC_CONTROLLER_IS_BASELINE(c->cfg.kind))
         fc_baseline_restart(&c->baseline);
     c->t1 = c->t2 = c->torque = 0;
@@ -101,6 +113,9 @@ void fc_controller_reset(fc_controller_t *c)
     if (c->cfg.kind == FC_CONTROLLER_NEUROFUZZY) {
         fc_nni_reset(&c->nfc.nni);
         fc_nfn_reset(&c->nfc.nfn);
+        c->nfc.cfg.jacobian_min = c->cfg.neurofuzzy.jacobian_min;
+        fc_commission_init(&c->nfc.comm, &c->cfg.neurofuzzy.commission, &c->cfg.neurofuzzy.plausibility,
+                           c->cfg.period, c->cfg.pi.output_limit, c->cfg.dither_seed);
     }
     if (FC_CONTROLLER_IS_BASELINE(c->cfg.kind))
         fc_baseline_reset(&c->baseline);
@@ -113,7 +128,7 @@ void fc_controller_reset(fc_controller_t *c)
  * did (NNI and NFN, eqs. 4-12, paired with the activations that produced T(k-1)),
  * then evaluate the NFN for T2(k). Returns NaN if a parameter became non-finite. */
 static fc_real_t fc_nfc_compensate(fc_nfc_t *n, fc_real_t reference, fc_real_t measured, fc_real_t error,
-                                   fc_real_t integral)
+                                   fc_real_t integral, int32_t learn_nfn, int32_t learn_nni)
 {
     fc_real_t in[FC_NFN_INPUTS];
     if (n->history >= 2) {
@@ -130,9 +145,9 @@ static fc_real_t fc_nfc_compensate(fc_nfc_t *n, fc_real_t reference, fc_real_t m
          * reaches T2, which the caller checks: no per-parameter scan is needed. */
         if (!FC_ISFINITE(estimate) || !FC_ISFINITE(jac))
             return NAN;
-        if (n->cfg.learn_nni)
+        if (learn_nni)
             fc_nni_learn(&n->nni, measured, n->cfg.nni.rate);
-        if (n->cfg.learn_nfn) {
+        if (learn_nfn) {
             /* e_c(k) = w_d(k) - w-hat(k)   (eq. 9) */
             fc_real_t ec = reference - (n->cfg.error_from_plant ? measured : estimate);
             fc_nfn_learn(&n->nfn, &n->trace, ec * fc_clamp(jac, n->cfg.jacobian_min, n->cfg.jacobian_max));
@@ -172,21 +187,70 @@ static fc_real_t fc_oracle(const fc_plant_t *p, fc_real_t t1)
     return fc_plant_friction_now(p, t1);
 }
 
+/* What the phase allows this sample: bit 0 NFN learns, bit 1 NNI learns, bit 2 T2 applied. */
+static int32_t fc_nfc_permits(fc_controller_t *c, fc_real_t measured)
+{
+    fc_commission_t *m = &c->nfc.comm;
+    int32_t allow = (c->nfc.cfg.learn_nfn ? 1 : 0) | (c->nfc.cfg.learn_nni ? 2 : 0) | 4;
+    uint32_t flags = fc_plausibility_check(m, measured, c->torque);
+    c->faults |= flags;
+    if (m->phase == FC_PHASE_EXCITE)
+        allow = 2;              /* identification: the NNI learns, the NFN waits, no T2 */
+    else if (m->phase == FC_PHASE_FAILED)
+        allow = 0;              /* an untrusted model is neither learned nor used */
+    else if (m->phase == FC_PHASE_LEARN)
+        allow |= 1 | 2;
+    if (fc_commission_suspended(m))
+        allow = 0;              /* implausible: nothing learned from it, no T2 on it */
+    return allow;
+}
+
+/* After the torque of an excitation sample: feed the fit, and on its end the checks. */
+static void fc_nfc_commission_after(fc_controller_t *c, fc_real_t measured, fc_real_t torque)
+{
+    fc_commission_t *m = &c->nfc.comm;
+    if (m->phase == FC_PHASE_EXCITE) {
+        if (fc_commission_record(m, measured, torque, c->nfc.jacobian)) {
+            if (m->phase == FC_PHASE_FAILED)
+                c->faults |= FC_FAULT_IDENTIFICATION;
+            else if (m->cfg.floor_fraction > 0) {
+                /* today's protocol rule, in the controller: floor the NFN update's
+                 * Jacobian at a fraction of the identified gain */
+                fc_real_t floor = m->cfg.floor_fraction * m->ident.gain;
+                c->nfc.cfg.jacobian_min = floor < c->nfc.cfg.jacobian_max ? floor : c->nfc.cfg.jacobian_max;
+            }
+        }
+    } else
+        fc_commission_tick(m);
+}
+
 fc_real_t fc_controller_step(fc_controller_t *c, fc_real_t reference, fc_real_t measured, const fc_plant_t *truth)
 {
-    fc_real_t e, integral, t1, t2 = 0, command, torque;
+    fc_real_t e, integral, t1, t2 = 0, command, torque, dither = c->cfg.dither;
+    int32_t nf = c->cfg.kind == FC_CONTROLLER_NEUROFUZZY, allow = 0;
     if (!FC_ISFINITE(reference) || !FC_ISFINITE(measured)) {
         /* nothing sensible can be computed: command zero torque and say so */
         c->faults |= FC_FAULT_NONFINITE_INPUT;
         c->t1 = c->t2 = c->torque = 0;
         return 0;
     }
+    if (nf) {
+        allow = fc_nfc_permits(c, measured);
+        if (c->nfc.comm.phase == FC_PHASE_EXCITE) {
+            /* auto-tune: the controller's own reference and dither replace the caller's */
+            reference = fc_commission_reference(&c->nfc.comm);
+            dither = c->nfc.comm.cfg.excite_dither;
+        }
+    }
     e = reference - measured;
     integral = fc_pi_candidate(&c->pi, e, c->cfg.period);
     t1 = fc_pi_output(&c->pi, e, integral);
     if (c->compensating) {
-        if (c->cfg.kind == FC_CONTROLLER_NEUROFUZZY)
-            t2 = fc_nfc_compensate(&c->nfc, reference, measured, e, integral);
+        if (nf) {
+            t2 = fc_nfc_compensate(&c->nfc, reference, measured, e, integral, allow & 1, (allow >> 1) & 1);
+            if (!(allow & 4) && FC_ISFINITE(t2))
+                t2 = 0;
+        }
         else if (c->cfg.kind == FC_CONTROLLER_ORACLE && truth)
             t2 = fc_oracle(truth, t1);
         else if (FC_CONTROLLER_IS_BASELINE(c->cfg.kind))
@@ -198,14 +262,17 @@ fc_real_t fc_controller_step(fc_controller_t *c, fc_real_t reference, fc_real_t 
         }
     }
     command = t1 + t2;
-    if (c->cfg.dither > 0)
-        command += c->cfg.dither * (2 * fc_rng_uniform(&c->dither_rng) - 1);
+    if (dither > 0)
+        command += dither * (2 * fc_rng_uniform(&c->dither_rng) - 1);
     torque = fc_pi_saturate(&c->pi, command);
     if (torque != command)
         c->faults |= FC_FAULT_SATURATED;
     fc_pi_commit(&c->pi, e, integral, command);
-    if (c->cfg.kind == FC_CONTROLLER_NEUROFUZZY)
+    if (nf) {
         fc_nfc_record(&c->nfc, torque, measured);
+        if (c->nfc.comm.phase != FC_PHASE_NONE)
+            fc_nfc_commission_after(c, measured, torque);
+    }
     if (FC_CONTROLLER_IS_BASELINE(c->cfg.kind))
         fc_baseline_record(&c->baseline, torque, measured);
     c->t1 = t1;
@@ -221,6 +288,65 @@ void fc_controller_set_learning(fc_controller_t *c, int32_t learn_nfn, int32_t l
 }
 
 uint32_t fc_controller_faults(const fc_controller_t *c) { return c->faults; }
+
+fc_status_t fc_controller_recommission(fc_controller_t *c)
+{
+    if (!c)
+        return FC_ERR_NULL;
+    if (c->cfg.kind != FC_CONTROLLER_NEUROFUZZY)
+        return FC_ERR_CONTROLLER;
+    c->nfc.cfg.jacobian_min = c->cfg.neurofuzzy.jacobian_min;
+    c->faults &= ~(uint32_t)FC_FAULT_IDENTIFICATION;
+    fc_commission_start(&c->nfc.comm);
+    fc_controller_restart(c);
+    return FC_OK;
+}
+
+#define FC_NF(c) ((c)->cfg.kind == FC_CONTROLLER_NEUROFUZZY)
+
+fc_phase_t fc_controller_phase(const fc_controller_t *c) { return FC_NF(c) ? c->nfc.comm.phase : FC_PHASE_NONE; }
+
+fc_commission_reason_t fc_controller_commission_reason(const fc_controller_t *c)
+{
+    return FC_NF(c) ? c->nfc.comm.reason : FC_COMMISSION_OK;
+}
+
+fc_real_t fc_controller_commission_progress(const fc_controller_t *c)
+{
+    return FC_NF(c) ? fc_commission_progress(&c->nfc.comm) : 0;
+}
+
+fc_real_t fc_controller_commission_time_left(const fc_controller_t *c)
+{
+    return FC_NF(c) ? fc_commission_time_left(&c->nfc.comm) : 0;
+}
+
+const fc_identification_t *fc_controller_identification(const fc_controller_t *c)
+{
+    return FC_NF(c) ? &c->nfc.comm.ident : 0;
+}
+
+fc_real_t fc_controller_identified_gain(const fc_controller_t *c)
+{
+    return FC_NF(c) && c->nfc.comm.ident.valid ? c->nfc.comm.ident.gain : NAN;
+}
+
+uint32_t fc_controller_plausibility_flags(const fc_controller_t *c) { return FC_NF(c) ? c->nfc.comm.plaus.flags : 0; }
+
+fc_real_t fc_controller_nni_output(const fc_controller_t *c) { return FC_NF(c) ? c->nfc.nni_output : 0; }
+
+fc_real_t fc_controller_jacobian(const fc_controller_t *c) { return FC_NF(c) ? c->nfc.jacobian : 0; }
+
+fc_real_t fc_controller_jacobian_floor(const fc_controller_t *c)
+{
+    return FC_NF(c) ? c->nfc.cfg.jacobian_min : -INFINITY;
+}
+
+fc_real_t fc_controller_t1(const fc_controller_t *c) { return c->t1; }
+
+fc_real_t fc_controller_t2(const fc_controller_t *c) { return c->t2; }
+
+fc_real_t fc_controller_torque(const fc_controller_t *c) { return c->torque; }
 
 void fc_controller_clear_faults(fc_controller_t *c) { c->faults = FC_FAULT_NONE; }
 
@@ -363,5 +489,8 @@ fc_status_t fc_controller_set_params(fc_controller_t *c, const fc_nfc_params_t *
         }
     for (j = 0; j < c->nfc.nfn.rules; ++j)
         c->nfc.nfn.weight[j] = p->weight[j];
+    /* trained parameters: no commissioning needed (FC_PHASE_NONE stays NONE) */
+    fc_commission_skip(&c->nfc.comm);
+    c->faults &= ~(uint32_t)FC_FAULT_IDENTIFICATION;
     return FC_OK;
 }

@@ -18,6 +18,7 @@
 #include "fc_nfn.h"
 #include "fc_plant.h"
 #include "fc_baselines.h"
+#include "fc_commission.h"
 
 typedef enum {
     FC_CONTROLLER_PI = 0,          /**< T2 = 0 */
@@ -41,6 +42,8 @@ typedef struct {
      *  sgn(e) at rest (|w| <= sign_deadband), the direction the shaft must break away in. */
     int32_t sign_at_rest_from_error;
     int32_t error_from_plant;     /**< 0: e_c = w_d - w-hat (paper eq. 9); 1: e_c = w_d - w */
+    fc_commission_config_t commission;     /**< self-commissioning (fc_commission.h); off by default (paper) */
+    fc_plausibility_config_t plausibility; /**< measurement plausibility (fc_commission.h); off by default (paper) */
 } fc_nfc_config_t;
 
 typedef struct {
@@ -64,6 +67,7 @@ typedef struct {
     fc_real_t velocity_past[2];   /**< w(k-1), w(k-2) measured [rad/s] */
     fc_real_t nni_output;         /**< w-hat(k) [rad/s] */
     fc_real_t jacobian;           /**< dw-hat(k)/dT(k-1) of the NNI [(rad/s)/(N·m)] */
+    fc_commission_t comm;         /**< phase, identification and plausibility state */
 } fc_nfc_t;
 
 typedef struct {
@@ -103,11 +107,29 @@ fc_controller_config_t fc_controller_default_config(void);
  */
 fc_status_t fc_controller_init(fc_controller_t *c, const fc_controller_config_t *cfg);
 
-/** Everything back to the configuration, learned parameters included; faults cleared. */
+/**
+ * Everything back to the configuration, learned parameters included; faults cleared.
+ * With commissioning enabled that is an untrained controller again: phase EXCITE,
+ * identification cleared, jacobian_min back to its configured value.
+ */
 void fc_controller_reset(fc_controller_t *c);
 
-/** A new run with the learned parameters kept: integrator, histories and dither restart. */
+/**
+ * A new run with the learned parameters kept: integrator, histories and dither
+ * restart. The phase, the identification and the Jacobian floor it set are kept;
+ * in phase EXCITE the excitation starts over (its time, fit and statistics; the
+ * NNI keeps its weights); the LEARN timer continues.
+ */
 void fc_controller_restart(fc_controller_t *c);
+
+/**
+ * Starts commissioning over (also when `commission.enable` is 0, with those
+ * settings): phase EXCITE, identification, reason and FC_FAULT_IDENTIFICATION
+ * cleared, jacobian_min back to its configured value, a new run
+ * (fc_controller_restart). The NNI and NFN weights are kept as the starting point.
+ * @return FC_OK, FC_ERR_NULL or FC_ERR_CONTROLLER (not neuro-fuzzy)
+ */
+fc_status_t fc_controller_recommission(fc_controller_t *c);
 
 /**
  * One control period.
@@ -152,6 +174,32 @@ typedef struct {
     fc_real_t width_floor;    /**< nfn.widths[i][j] >= width_floor */
 } fc_nfc_params_shape_t;
 
+/* ---- getters (use these rather than the struct members) ---- */
+/** The phase; FC_PHASE_NONE for every kind but a commissioning neuro-fuzzy controller. */
+fc_phase_t fc_controller_phase(const fc_controller_t *c);
+/** Which identification check failed (FC_COMMISSION_OK while none has). */
+fc_commission_reason_t fc_controller_commission_reason(const fc_controller_t *c);
+/** Fraction of excitation + learning done, 0..1 (1 when COMPENSATE or FAILED, 0 when NONE). */
+fc_real_t fc_controller_commission_progress(const fc_controller_t *c);
+/** Plant time until COMPENSATE [s] (0 when there is none left). */
+fc_real_t fc_controller_commission_time_left(const fc_controller_t *c);
+/** What commissioning identified (valid = 0 until its checks passed); NULL unless neuro-fuzzy. */
+const fc_identification_t *fc_controller_identification(const fc_controller_t *c);
+/** The identified gain (fc_identification_t.gain) [(rad/s)/(N·m)]; NAN if none. */
+fc_real_t fc_controller_identified_gain(const fc_controller_t *c);
+/** FC_FAULT_* plausibility bits of the last sample (0 when it was plausible). */
+uint32_t fc_controller_plausibility_flags(const fc_controller_t *c);
+/** The NNI's prediction w-hat(k) of the last sample [rad/s]; 0 unless neuro-fuzzy. */
+fc_real_t fc_controller_nni_output(const fc_controller_t *c);
+/** The NNI's dw-hat(k)/dT(k-1) of the last sample [(rad/s)/(N·m)]; 0 unless neuro-fuzzy. */
+fc_real_t fc_controller_jacobian(const fc_controller_t *c);
+/** The Jacobian floor in force in the NFN update (jacobian_min, or the one commissioning set). */
+fc_real_t fc_controller_jacobian_floor(const fc_controller_t *c);
+/** The PI part T1, the compensation T2 and the command T of the last sample [N·m]. */
+fc_real_t fc_controller_t1(const fc_controller_t *c);
+fc_real_t fc_controller_t2(const fc_controller_t *c);
+fc_real_t fc_controller_torque(const fc_controller_t *c);
+
 /** Copies the learned parameters out. @return FC_OK, FC_ERR_NULL or FC_ERR_CONTROLLER (not neuro-fuzzy). */
 fc_status_t fc_controller_get_params(const fc_controller_t *c, fc_nfc_params_t *params);
 /** The shape and limits a parameter set must have. @return FC_OK, FC_ERR_NULL or FC_ERR_CONTROLLER. */
@@ -168,6 +216,9 @@ fc_status_t fc_controller_check_params(const fc_controller_t *c, const fc_nfc_pa
 /**
  * Loads learned parameters after fc_controller_check_params accepted them; a refused
  * set changes nothing. @return FC_OK, FC_ERR_NULL, FC_ERR_CONTROLLER or FC_ERR_PARAMS.
+ * A commissioning controller then skips commissioning: phase COMPENSATE (the
+ * Jacobian floor stays as configured: the parameters carry no identified gain),
+ * FC_FAULT_IDENTIFICATION cleared.
  */
 fc_status_t fc_controller_set_params(fc_controller_t *c, const fc_nfc_params_t *params);
 

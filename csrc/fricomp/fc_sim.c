@@ -85,6 +85,7 @@ static fc_status_t fc_sim_loop(fc_sim_t *sim, int32_t n, const fc_real_t *refere
             if (out->nni_output) out->nni_output[k] = nf ? c->nfc.nni_output : 0;
             if (out->jacobian) out->jacobian[k] = nf ? c->nfc.jacobian : 0;
             if (out->faults) out->faults[k] = c->faults;
+            if (out->phase) out->phase[k] = (int32_t)fc_controller_phase(c);
         } else {
             /* open loop: no controller, its signals are defined as 0 */
             if (out->t1) out->t1[k] = 0;
@@ -92,6 +93,7 @@ static fc_status_t fc_sim_loop(fc_sim_t *sim, int32_t n, const fc_real_t *refere
             if (out->nni_output) out->nni_output[k] = 0;
             if (out->jacobian) out->jacobian[k] = 0;
             if (out->faults) out->faults[k] = 0;
+            if (out->phase) out->phase[k] = FC_PHASE_NONE;
         }
         ++sim->samples;
     }

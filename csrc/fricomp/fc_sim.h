@@ -39,6 +39,7 @@ typedef struct {
     fc_real_t *jacobian;       /**< NNI dw-hat(k)/dT(k-1) (neuro-fuzzy only) */
     fc_real_t *true_jacobian;  /**< plant dw(k)/dT(k-1) by a central difference on a copy of the plant */
     uint32_t *faults;          /**< controller fault bits after sample k */
+    int32_t *phase;            /**< controller phase (fc_phase_t) after sample k */
 } fc_sim_outputs_t;
 
 fc_sim_config_t fc_sim_default_config(void);

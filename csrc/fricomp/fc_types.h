@@ -48,7 +48,12 @@ enum {
     FC_FAULT_NONE = 0,
     FC_FAULT_NONFINITE_INPUT = 1,   /**< reference or measurement was NaN/Inf */
     FC_FAULT_NONFINITE_STATE = 2,   /**< a learned parameter became NaN/Inf: learning stopped, PI output used */
-    FC_FAULT_SATURATED = 4          /**< the torque command hit the limit at least once */
+    FC_FAULT_SATURATED = 4,         /**< the torque command hit the limit at least once */
+    FC_FAULT_IDENTIFICATION = 8,    /**< self-commissioning failed its checks: PI only (reason: fc_controller_commission_reason) */
+    FC_FAULT_IMPLAUSIBLE_ACCELERATION = 16, /**< a measurement changed faster than the torque limit allows: not learned */
+    FC_FAULT_IMPLAUSIBLE_VELOCITY = 32,     /**< a measurement beyond the plausible speed: not learned */
+    FC_FAULT_FROZEN_MEASUREMENT = 64,       /**< the reading stayed at one non-zero value while the torque moved: not learned */
+    FC_FAULT_SIGN_INCONSISTENT = 128        /**< the speed persistently opposed a large torque against the identified gain: not learned */
 };
 
 /* ---- compile-time capacities (raise them here for bigger networks) ---- */

@@ -1,0 +1,497 @@
+#include "fc_commission.h"
+#include "fc_math.h"
+
+#define FC_ARX_P0 FC_R(1000.0)   /* initial covariance of the fit (scaled units): a vague prior */
+
+fc_commission_config_t fc_commission_default_config(void)
+{
+    fc_commission_config_t c;
+    c.enable = 0;
+    c.excite_time = 10;
+    c.excite_amplitude = FC_R(1.5);
+    c.excite_hold = FC_R(0.5);
+    c.excite_dither = 1;
+    c.learn_time = 20;
+    c.floor_fraction = FC_R(0.8);
+    c.horizon_time = FC_R(0.02);
+    c.gain_min = FC_R(1e-3);
+    c.gain_max = FC_R(1e3);
+    c.max_gain_uncertainty = FC_R(0.5);
+    c.min_torque_std = FC_R(0.05);
+    c.moving_velocity = FC_R(0.05);
+    c.min_moving_fraction = FC_R(0.3);
+    c.runaway_factor = 4;
+    c.runaway_time = FC_R(0.1);
+    return c;
+}
+
+fc_plausibility_config_t fc_plausibility_default_config(void)
+{
+    fc_plausibility_config_t c;
+    c.enable = 0;
+    c.max_acceleration = INFINITY;
+    c.accel_margin = 4;
+    c.max_velocity = INFINITY;
+    c.frozen_time = FC_R(0.05);
+    c.frozen_torque_fraction = FC_R(0.2);
+    c.sign_time = FC_R(0.2);
+    c.sign_threshold = FC_R(-0.5);
+    c.sign_velocity = FC_R(0.2);
+    c.sign_torque_fraction = FC_R(0.1);
+    c.hold_samples = 3;
+    return c;
+}
+
+fc_status_t fc_commission_validate(const fc_commission_config_t *c)
+{
+    if (!FC_ISFINITE(c->excite_time) || !FC_ISFINITE(c->excite_amplitude) || !FC_ISFINITE(c->excite_hold) ||
+        !FC_ISFINITE(c->excite_dither) || !FC_ISFINITE(c->learn_time) || !FC_ISFINITE(c->floor_fraction) ||
+        !FC_ISFINITE(c->horizon_time) || !FC_ISFINITE(c->gain_min) || !FC_ISFINITE(c->gain_max) ||
+        !FC_ISFINITE(c->max_gain_uncertainty) || !FC_ISFINITE(c->min_torque_std) ||
+        !FC_ISFINITE(c->moving_velocity) || !FC_ISFINITE(c->min_moving_fraction) ||
+        !FC_ISFINITE(c->runaway_factor) || !FC_ISFINITE(c->runaway_time))
+        return FC_ERR_NONFINITE;
+    /* upper bounds keep the sample counts within int64 at any period and the times meaningful */
+    if (c->excite_time <= 0 || c->excite_time > FC_R(1e6) || c->excite_amplitude < 0 || c->excite_hold <= 0 ||
+        c->excite_dither < 0 || c->learn_time < 0 || c->learn_time > FC_R(1e6) || c->floor_fraction < 0 ||
+        c->horizon_time <= 0 || c->gain_min <= 0 || c->gain_max <= c->gain_min || c->max_gain_uncertainty <= 0 ||
+        c->min_torque_std < 0 || c->moving_velocity < 0 || c->min_moving_fraction < 0 ||
+        c->min_moving_fraction > 1 || c->runaway_factor <= 0 || c->runaway_time <= 0 ||
+        (c->enable != 0 && c->enable != 1))
+        return FC_ERR_LIMIT;
+    return FC_OK;
+}
+
+fc_status_t fc_plausibility_validate(const fc_plausibility_config_t *c)
+{
+    if (isnan(c->max_acceleration) || isnan(c->max_velocity) || !FC_ISFINITE(c->accel_margin) ||
+        !FC_ISFINITE(c->frozen_time) || !FC_ISFINITE(c->frozen_torque_fraction) || !FC_ISFINITE(c->sign_time) ||
+        !FC_ISFINITE(c->sign_threshold) || !FC_ISFINITE(c->sign_velocity) || !FC_ISFINITE(c->sign_torque_fraction))
+        return FC_ERR_NONFINITE;
+    if (c->max_acceleration <= 0 || c->max_velocity <= 0 || c->accel_margin < 1 || c->frozen_time <= 0 ||
+        c->frozen_time > FC_R(1e6) || c->frozen_torque_fraction <= 0 || c->sign_time <= 0 ||
+        c->sign_threshold <= -1 || c->sign_threshold >= 1 || c->sign_velocity < 0 || c->sign_torque_fraction < 0 ||
+        c->sign_torque_fraction >= 1 || c->hold_samples < 0 || c->hold_samples > 1000000 ||
+        (c->enable != 0 && c->enable != 1))
+        return FC_ERR_LIMIT;
+    return FC_OK;
+}
+
+static int64_t fc_samples(fc_real_t seconds, fc_real_t period)
+{
+    double n = FC_FLOOR(seconds / period + FC_R(0.5));
+    return n < 1 ? 1 : (int64_t)n;
+}
+
+void fc_commission_init(fc_commission_t *m, const fc_commission_config_t *cfg, const fc_plausibility_config_t *pcfg,
+                        fc_real_t period, fc_real_t torque_limit, uint32_t seed)
+{
+    m->cfg = *cfg;
+    m->pcfg = *pcfg;
+    m->period = period;
+    m->torque_limit = torque_limit;
+    m->seed = seed;
+    m->excite_samples = fc_samples(cfg->excite_time, period);
+    m->learn_samples = cfg->learn_time > 0 ? fc_samples(cfg->learn_time, period) : 0;
+    m->hold_samples = fc_samples(cfg->excite_hold, period);
+    /* the fit runs in units where torque and velocity are O(1) (conditioning, float builds) */
+    m->u_scale = FC_ISFINITE(torque_limit) ? torque_limit : FC_R(10.0);
+    m->y_scale = cfg->excite_amplitude > FC_R(0.1) ? cfg->excite_amplitude : FC_R(0.1);
+    fc_plausibility_restart(m);
+    if (cfg->enable)
+        fc_commission_start(m);
+    else {
+        fc_identification_t *id = &m->ident;
+        m->phase = FC_PHASE_NONE;
+        m->reason = FC_COMMISSION_OK;
+        m->done = 0;
+        id->valid = 0;
+        id->gain = id->gain_std = id->one_step_gain = id->horizon_gain = id->nni_jacobian = NAN;
+        id->torque_std = id->velocity_std = id->moving_fraction = id->residual_std = NAN;
+        id->peak_lag = id->horizon = 0;
+        id->max_velocity_step = INFINITY;
+    }
+}
+
+static void fc_commission_begin_excitation(fc_commission_t *m)
+{
+    int32_t i, j;
+    /* a stream apart from the dither's, from the same seed */
+    fc_rng_seed(&m->level_rng, (uint64_t)m->seed ^ 0x5eed1e7e15ULL);
+    m->block = -1;
+    m->level = 0;
+    m->done = 0;
+    for (i = 0; i < FC_ARX_PARAMS; ++i) {
+        m->theta[i] = 0;
+        for (j = 0; j < FC_ARX_PARAMS; ++j)
+            m->p[i][j] = i == j ? FC_ARX_P0 : 0;
+    }
+    for (i = 0; i < FC_ARX_TORQUE_LAGS; ++i)
+        m->u_past[i] = 0;
+    m->y_past[0] = m->y_past[1] = 0;
+    m->history = 0;
+    m->skip = 0;
+    m->fit_n = m->stat_n = m->moving_n = m->runaway_n = m->jac_n = 0;
+    m->res_sum2 = m->t_mean = m->t_m2 = m->w_mean = m->w_m2 = m->jac_sum = 0;
+}
+
+void fc_commission_start(fc_commission_t *m)
+{
+    fc_identification_t *id = &m->ident;
+    m->phase = FC_PHASE_EXCITE;
+    m->reason = FC_COMMISSION_OK;
+    id->valid = 0;
+    id->gain = id->gain_std = id->one_step_gain = id->horizon_gain = id->nni_jacobian = NAN;
+    id->torque_std = id->velocity_std = id->moving_fraction = id->residual_std = NAN;
+    id->peak_lag = id->horizon = 0;
+    id->max_velocity_step = INFINITY;
+    fc_commission_begin_excitation(m);
+}
+
+void fc_commission_restart(fc_commission_t *m)
+{
+    if (m->phase == FC_PHASE_EXCITE)
+        fc_commission_begin_excitation(m);
+    fc_plausibility_restart(m);
+}
+
+void fc_commission_skip(fc_commission_t *m)
+{
+    if (m->phase != FC_PHASE_NONE) {
+        m->phase = FC_PHASE_COMPENSATE;
+        m->reason = FC_COMMISSION_OK;
+    }
+}
+
+fc_real_t fc_commission_reference(fc_commission_t *m)
+{
+    int64_t b = m->done / m->hold_samples;
+    if (b != m->block) {
+        m->block = b;
+        m->level = m->cfg.excite_amplitude * (2 * fc_rng_uniform(&m->level_rng) - 1);
+    }
+    return m->level;
+}
+
+/* One recursive least-squares step (no forgetting) on the scaled regressor phi
+ * and target z: v = P phi, K = v / (1 + phi' v), theta += K (z - phi' theta),
+ * P -= v v' / (1 + phi' v) (a symmetric update). Returns the a-priori error. */
+static fc_real_t fc_rls_update(fc_commission_t *m, const fc_real_t phi[FC_ARX_PARAMS], fc_real_t z)
+{
+    fc_real_t v[FC_ARX_PARAMS], denom = 1, pred = 0, err;
+    int32_t i, j;
+    for (i = 0; i < FC_ARX_PARAMS; ++i) {
+        fc_real_t s = 0;
+        for (j = 0; j < FC_ARX_PARAMS; ++j)
+            s += m->p[i][j] * phi[j];
+        v[i] = s;
+        denom += phi[i] * s;
+        pred += phi[i] * m->theta[i];
+    }
+    err = z - pred;
+    for (i = 0; i < FC_ARX_PARAMS; ++i) {
+        m->theta[i] += v[i] * err / denom;
+        for (j = 0; j < FC_ARX_PARAMS; ++j)
+            m->p[i][j] -= v[i] * v[j] / denom;
+    }
+    return err;
+}
+
+/* The impulse response of the fitted ARX, h(i) = a1 h(i-1) + a2 h(i-2) + b_i with
+ * a1 = c1 + 1 + c2, a2 = -c2 (the difference form), its peak over the horizon and
+ * the gradient of the peak with respect to theta, carried along by the same
+ * recursion (dh/da1 = h(i-1) + a1 dh(i-1)/da1 + a2 dh(i-2)/da1, ...). Scaled units. */
+static void fc_arx_response(const fc_commission_t *m, int32_t horizon, fc_real_t *peak, int32_t *peak_lag,
+                            fc_real_t *one_step, fc_real_t *sum, fc_real_t grad[FC_ARX_PARAMS])
+{
+    const fc_real_t a1 = m->theta[0] + 1 + m->theta[1], a2 = -m->theta[1];
+    fc_real_t h1 = 0, h2 = 0;                 /* h(i-1), h(i-2) */
+    fc_real_t s1[8] = {0}, s2[8] = {0};       /* d h / d (a1, a2, b1..b6) at i-1, i-2 */
+    int32_t i, j;
+    *peak = -INFINITY;
+    *peak_lag = 0;
+    *sum = 0;
+    *one_step = 0;
+    for (j = 0; j < FC_ARX_PARAMS; ++j)
+        grad[j] = 0;
+    for (i = 1; i <= horizon; ++i) {
+        fc_real_t h = a1 * h1 + a2 * h2 + (i <= FC_ARX_TORQUE_LAGS ? m->theta[1 + i] : 0);
+        fc_real_t s[8];
+        s[0] = h1 + a1 * s1[0] + a2 * s2[0];
+        s[1] = h2 + a1 * s1[1] + a2 * s2[1];
+        for (j = 2; j < 8; ++j)
+            s[j] = a1 * s1[j] + a2 * s2[j] + (i == j - 1 ? 1 : 0);
+        if (i == 1)
+            *one_step = h;
+        *sum += h;
+        if (h > *peak) {
+            *peak = h;
+            *peak_lag = i;
+            /* theta = (c1, c2, b1..b6, f, d): d/dc1 = d/da1, d/dc2 = d/da1 - d/da2 */
+            grad[0] = s[0];
+            grad[1] = s[0] - s[1];
+            for (j = 2; j < 8; ++j)
+                grad[j] = s[j];
+        }
+        h2 = h1;
+        h1 = h;
+        for (j = 0; j < 8; ++j) {
+            s2[j] = s1[j];
+            s1[j] = s[j];
+        }
+    }
+}
+
+static fc_commission_reason_t fc_commission_evaluate(fc_commission_t *m)
+{
+    fc_identification_t *id = &m->ident;
+    const fc_commission_config_t *c = &m->cfg;
+    fc_real_t peak, one, sum, grad[FC_ARX_PARAMS], var = 0, res_var, unit = m->y_scale / m->u_scale;
+    int32_t lag, i, j, horizon = (int32_t)fc_samples(c->horizon_time, m->period);
+    if (horizon > FC_COMMISSION_HORIZON_MAX)
+        horizon = FC_COMMISSION_HORIZON_MAX;
+    id->horizon = horizon;
+    id->torque_std = m->stat_n > 1 ? FC_SQRT(m->t_m2 / (fc_real_t)(m->stat_n - 1)) : 0;
+    id->velocity_std = m->stat_n > 1 ? FC_SQRT(m->w_m2 / (fc_real_t)(m->stat_n - 1)) : 0;
+    id->moving_fraction = m->stat_n > 0 ? (fc_real_t)m->moving_n / (fc_real_t)m->stat_n : 0;
+    id->nni_jacobian = m->jac_n > 0 ? m->jac_sum / (fc_real_t)m->jac_n : NAN;
+    res_var = m->fit_n > FC_ARX_PARAMS ? m->res_sum2 / (fc_real_t)(m->fit_n - FC_ARX_PARAMS) : NAN;
+    id->residual_std = FC_SQRT(res_var) * m->y_scale;
+    fc_arx_response(m, horizon, &peak, &lag, &one, &sum, grad);
+    for (i = 0; i < FC_ARX_PARAMS; ++i)
+        for (j = 0; j < FC_ARX_PARAMS; ++j)
+            var += grad[i] * m->p[i][j] * grad[j];
+    id->gain = peak * unit;
+    id->peak_lag = lag;
+    id->one_step_gain = one * unit;
+    id->horizon_gain = sum * unit;
+    id->gain_std = FC_SQRT((var > 0 ? var : 0) * res_var) * unit;
+    if (!(id->torque_std >= c->min_torque_std) || m->stat_n < 2)
+        return FC_COMMISSION_NO_EXCITATION;
+    if (!(id->moving_fraction >= c->min_moving_fraction))
+        return FC_COMMISSION_NOT_MOVING;
+    if (!FC_ISFINITE(id->gain) || !FC_ISFINITE(id->horizon_gain) || !FC_ISFINITE(id->gain_std) ||
+        !FC_ISFINITE(id->residual_std) || !FC_ISFINITE(id->nni_jacobian))
+        return FC_COMMISSION_NONFINITE;
+    if (!(id->gain > 0) || !(id->horizon_gain > 0))
+        return FC_COMMISSION_GAIN_SIGN;
+    if (id->horizon_gain < c->gain_min || id->horizon_gain > c->gain_max)
+        return FC_COMMISSION_GAIN_RANGE;
+    if (id->gain_std > c->max_gain_uncertainty * id->gain)
+        return FC_COMMISSION_GAIN_UNCERTAIN;
+    /* the largest velocity change one sample can show: the torque swinging over its
+     * whole range through the peak response, with a margin, plus measurement noise */
+    id->max_velocity_step = m->pcfg.accel_margin * 2 * m->torque_limit * id->gain + 10 * id->residual_std;
+    if (FC_ISFINITE(m->pcfg.max_acceleration))
+        id->max_velocity_step = m->pcfg.max_acceleration * m->period;
+    return FC_COMMISSION_OK;
+}
+
+static void fc_commission_finish(fc_commission_t *m, fc_commission_reason_t reason)
+{
+    m->reason = reason;
+    if (reason == FC_COMMISSION_OK) {
+        m->ident.valid = 1;
+        m->phase = m->learn_samples > 0 ? FC_PHASE_LEARN : FC_PHASE_COMPENSATE;
+    } else {
+        m->ident.valid = 0;
+        m->phase = FC_PHASE_FAILED;
+    }
+}
+
+int32_t fc_commission_record(fc_commission_t *m, fc_real_t measured, fc_real_t torque, fc_real_t nni_jacobian)
+{
+    const fc_commission_config_t *c = &m->cfg;
+    fc_real_t runaway = c->runaway_factor * (c->excite_amplitude + c->moving_velocity);
+    int32_t i, usable;
+    ++m->done;
+    if (FC_FABS(measured) > runaway) {
+        if (++m->runaway_n >= fc_samples(c->runaway_time, m->period)) {
+            fc_commission_evaluate(m);
+            fc_commission_finish(m, FC_COMMISSION_RUNAWAY);
+            return 1;
+        }
+    } else
+        m->runaway_n = 0;
+    /* a sample the plausibility checks flagged, or beyond the run-away speed, and
+     * the lags that hold it afterwards, stay out of the fit and the statistics */
+    usable = !(m->plaus.flags || FC_FABS(measured) > runaway);
+    if (!usable)
+        m->skip = FC_ARX_TORQUE_LAGS + 2;
+    else if (m->skip > 0)
+        --m->skip;
+    if (usable && m->skip == 0) {
+        fc_real_t d;
+        ++m->stat_n;
+        /* Welford's running mean and sum of squared deviations */
+        d = torque - m->t_mean;
+        m->t_mean += d / (fc_real_t)m->stat_n;
+        m->t_m2 += d * (torque - m->t_mean);
+        d = measured - m->w_mean;
+        m->w_mean += d / (fc_real_t)m->stat_n;
+        m->w_m2 += d * (measured - m->w_mean);
+        if (FC_FABS(measured) > c->moving_velocity)
+            ++m->moving_n;
+        if (m->done > m->excite_samples - m->excite_samples / 5 && FC_ISFINITE(nni_jacobian)) {
+            m->jac_sum += nni_jacobian;
+            ++m->jac_n;
+        }
+        if (m->history >= FC_ARX_TORQUE_LAGS + 1) {
+            fc_real_t phi[FC_ARX_PARAMS], y = measured / m->y_scale, err;
+            phi[0] = m->y_past[0];
+            phi[1] = m->y_past[0] - m->y_past[1];
+            for (i = 0; i < FC_ARX_TORQUE_LAGS; ++i)
+                phi[2 + i] = m->u_past[i];
+            phi[8] = fc_sgn(m->y_past[0]);
+            phi[9] = 1;
+            err = fc_rls_update(m, phi, y - m->y_past[0]);
+            /* residual of the second half, once the fit has settled */
+            if (m->done > m->excite_samples / 2) {
+                m->res_sum2 += err * err;
+                ++m->fit_n;
+            }
+        }
+    }
+    /* shift the histories (every sample, so the lags stay aligned in time) */
+    for (i = FC_ARX_TORQUE_LAGS - 1; i > 0; --i)
+        m->u_past[i] = m->u_past[i - 1];
+    m->u_past[0] = torque / m->u_scale;
+    m->y_past[1] = m->y_past[0];
+    m->y_past[0] = measured / m->y_scale;
+    if (usable) {
+        if (m->history < FC_ARX_TORQUE_LAGS + 1)
+            ++m->history;
+    } else
+        m->history = 0;
+    if (m->done >= m->excite_samples) {
+        fc_commission_finish(m, fc_commission_evaluate(m));
+        return 1;
+    }
+    return 0;
+}
+
+int32_t fc_commission_tick(fc_commission_t *m)
+{
+    if (m->phase != FC_PHASE_LEARN)
+        return 0;
+    if (++m->done >= m->excite_samples + m->learn_samples) {
+        m->phase = FC_PHASE_COMPENSATE;
+        return 1;
+    }
+    return 0;
+}
+
+void fc_plausibility_restart(fc_commission_t *m)
+{
+    fc_plausibility_t *p = &m->plaus;
+    p->have_last = 0;
+    p->last_velocity = 0;
+    p->since_last = 0;
+    p->frozen_count = 0;
+    p->frozen_value = p->frozen_torque0 = p->frozen_torque_dev = 0;
+    p->sign_avg = 1;
+    p->suspend = 0;
+    p->flags = 0;
+}
+
+uint32_t fc_plausibility_check(fc_commission_t *m, fc_real_t w, fc_real_t last_torque)
+{
+    const fc_plausibility_config_t *c = &m->pcfg;
+    fc_plausibility_t *p = &m->plaus;
+    uint32_t f = 0;
+    fc_real_t step = m->ident.max_velocity_step;
+    if (!c->enable)
+        return 0;
+    if (!FC_ISFINITE(step) && FC_ISFINITE(c->max_acceleration))
+        step = c->max_acceleration * m->period;
+    /* speed and acceleration: against the last plausible reading, allowing the
+     * largest change the torque could have produced in the samples since */
+    if (FC_FABS(w) > c->max_velocity)
+        f |= FC_FAULT_IMPLAUSIBLE_VELOCITY;
+    if (p->have_last && FC_ISFINITE(step) && FC_FABS(w - p->last_velocity) > (fc_real_t)p->since_last * step)
+        f |= FC_FAULT_IMPLAUSIBLE_ACCELERATION;
+    if (f == 0 || !p->have_last) {
+        if (f == 0) {
+            p->last_velocity = w;
+            p->have_last = 1;
+        }
+        p->since_last = 1;
+    } else if (p->since_last < 1000000000)
+        ++p->since_last;
+    /* frozen: the identical non-zero reading while the command moved */
+    if (w != 0 && w == p->frozen_value) {
+        fc_real_t dev = FC_FABS(last_torque - p->frozen_torque0);
+        ++p->frozen_count;
+        if (dev > p->frozen_torque_dev)
+            p->frozen_torque_dev = dev;
+        if ((fc_real_t)p->frozen_count * m->period >= c->frozen_time &&
+            p->frozen_torque_dev >= c->frozen_torque_fraction * m->torque_limit)
+            f |= FC_FAULT_FROZEN_MEASUREMENT;
+    } else {
+        p->frozen_value = w;
+        p->frozen_count = 0;
+        p->frozen_torque0 = last_torque;
+        p->frozen_torque_dev = 0;
+    }
+    /* sign: with a positive gain a large torque and the speed it holds agree in
+     * sign, except briefly while reversing; a running average tells them apart */
+    if (m->phase != FC_PHASE_EXCITE && m->phase != FC_PHASE_FAILED && FC_FABS(w) > c->sign_velocity &&
+        FC_FABS(last_torque) > c->sign_torque_fraction * m->torque_limit && !(f & FC_FAULT_IMPLAUSIBLE_ACCELERATION)) {
+        fc_real_t alpha = m->period / c->sign_time;
+        p->sign_avg += (alpha < 1 ? alpha : 1) * (fc_sgn(w) * fc_sgn(last_torque) - p->sign_avg);
+    }
+    if (p->sign_avg < c->sign_threshold)
+        f |= FC_FAULT_SIGN_INCONSISTENT;
+    if (f)
+        p->suspend = c->hold_samples + 1;
+    else if (p->suspend > 0)
+        --p->suspend;
+    p->flags = f;
+    return f;
+}
+
+int32_t fc_commission_suspended(const fc_commission_t *m) { return m->plaus.suspend > 0; }
+
+fc_real_t fc_commission_progress(const fc_commission_t *m)
+{
+    int64_t total = m->excite_samples + m->learn_samples;
+    if (m->phase == FC_PHASE_NONE)
+        return 0;
+    if (m->phase == FC_PHASE_COMPENSATE || m->phase == FC_PHASE_FAILED)
+        return 1;
+    return (fc_real_t)m->done / (fc_real_t)total;
+}
+
+fc_real_t fc_commission_time_left(const fc_commission_t *m)
+{
+    if (m->phase != FC_PHASE_EXCITE && m->phase != FC_PHASE_LEARN)
+        return 0;
+    return (fc_real_t)(m->excite_samples + m->learn_samples - m->done) * m->period;
+}
+
+const char *fc_phase_name(fc_phase_t phase)
+{
+    switch (phase) {
+    case FC_PHASE_NONE: return "FC_PHASE_NONE";
+    case FC_PHASE_EXCITE: return "FC_PHASE_EXCITE";
+    case FC_PHASE_LEARN: return "FC_PHASE_LEARN";
+    case FC_PHASE_COMPENSATE: return "FC_PHASE_COMPENSATE";
+    case FC_PHASE_FAILED: return "FC_PHASE_FAILED";
+    }
+    return "FC_PHASE_UNKNOWN";
+}
+
+const char *fc_commission_reason_name(fc_commission_reason_t reason)
+{
+    switch (reason) {
+    case FC_COMMISSION_OK: return "FC_COMMISSION_OK";
+    case FC_COMMISSION_NO_EXCITATION: return "FC_COMMISSION_NO_EXCITATION";
+    case FC_COMMISSION_NOT_MOVING: return "FC_COMMISSION_NOT_MOVING";
+    case FC_COMMISSION_RUNAWAY: return "FC_COMMISSION_RUNAWAY";
+    case FC_COMMISSION_NONFINITE: return "FC_COMMISSION_NONFINITE";
+    case FC_COMMISSION_GAIN_SIGN: return "FC_COMMISSION_GAIN_SIGN";
+    case FC_COMMISSION_GAIN_RANGE: return "FC_COMMISSION_GAIN_RANGE";
+    case FC_COMMISSION_GAIN_UNCERTAIN: return "FC_COMMISSION_GAIN_UNCERTAIN";
+    }
+    return "FC_COMMISSION_UNKNOWN";
+}

@@ -1,0 +1,213 @@
+/**
+ * @file fc_commission.h
+ * @brief Self-commissioning of the neuro-fuzzy controller (identify -> check ->
+ *        learn -> compensate, like a drive's auto-tune) and plausibility checks
+ *        of the measurement.
+ *
+ * A neuro-fuzzy controller with `commission.enable = 1` starts untrained in
+ * FC_PHASE_EXCITE: for `excite_time` it ignores the caller's reference and
+ * tracks its own (seeded velocity levels in +-excite_amplitude, each held
+ * `excite_hold`) under its PI with a uniform torque dither of +-excite_dither;
+ * its NNI learns (the NFN is frozen and T2 = 0), and a least-squares ARX model
+ * of the torque -> velocity response is fitted recursively beside it:
+ * @f$\Delta y(k) = c_1 y(k-1) + c_2 \Delta y(k-1) + \sum_{i=1}^{6} b_i u(k-i) + f\,\mathrm{sgn}(y(k-1)) + d@f$
+ * (the difference form of ARX(2, 6): six torque lags cover a few ms of current-loop
+ * lag, 0-2 periods of delay and the encoder's mean-velocity measurement). From
+ * it come the impulse response h(i) = dw(k+i)/dT(k), its peak (the identified
+ * one-step-equivalent gain, `fc_identification_t.gain`) and the step response
+ * after the horizon. Then the checks, in this order, each with a reason code:
+ * torque excitation, time moving, run-away (also during the excitation: the
+ * excitation stops at once), a finite fit, the sign of the gain, its range and
+ * its statistical uncertainty. Passed: FC_PHASE_LEARN (the NFN learns on the
+ * caller's reference and compensates; the NFN update's Jacobian floor becomes
+ * floor_fraction x gain) for `learn_time`, then FC_PHASE_COMPENSATE. Failed:
+ * FC_PHASE_FAILED, the controller stays a PI (T2 = 0, nothing learns) and
+ * raises FC_FAULT_IDENTIFICATION with the reason readable by a getter.
+ *
+ * Plausibility (`plausibility.enable = 1`): every measurement is checked
+ * against the physics the controller runs on -- a velocity change per sample
+ * beyond what the torque limit can produce through the identified gain
+ * (FC_FAULT_IMPLAUSIBLE_ACCELERATION), a speed beyond `max_velocity`
+ * (FC_FAULT_IMPLAUSIBLE_VELOCITY), a reading frozen at a non-zero value while the
+ * command moved (FC_FAULT_FROZEN_MEASUREMENT), a velocity persistently opposite
+ * to a large torque although the identified gain is positive
+ * (FC_FAULT_SIGN_INCONSISTENT). Such a sample, and `hold_samples` after it, is
+ * not learned from and gets T2 = 0 (the PI still acts on it), so garbage never
+ * reaches the learned parameters.
+ */
+#ifndef FC_COMMISSION_H
+#define FC_COMMISSION_H
+
+#include "fc_rng.h"
+
+/** Phase of a neuro-fuzzy controller (fc_controller_phase). */
+typedef enum {
+    FC_PHASE_NONE = 0,       /**< no commissioning: runs as configured (the paper's path, PI and baselines) */
+    FC_PHASE_EXCITE = 1,     /**< own excitation reference + dither, NNI and ARX identify, T2 = 0 */
+    FC_PHASE_LEARN = 2,      /**< identification passed: NFN learns on the caller's reference and compensates */
+    FC_PHASE_COMPENSATE = 3, /**< commissioned (or trained parameters loaded): learning as configured */
+    FC_PHASE_FAILED = 4      /**< identification failed its checks: PI only, FC_FAULT_IDENTIFICATION */
+} fc_phase_t;
+
+/** Which identification check failed (fc_controller_commission_reason). */
+typedef enum {
+    FC_COMMISSION_OK = 0,           /**< no check failed (yet) */
+    FC_COMMISSION_NO_EXCITATION = 1,/**< torque standard deviation below min_torque_std */
+    FC_COMMISSION_NOT_MOVING = 2,   /**< |w| > moving_velocity in less than min_moving_fraction of the samples */
+    FC_COMMISSION_RUNAWAY = 3,      /**< |w| > runaway_factor x excite_amplitude for runaway_time (e.g. inverted torque) */
+    FC_COMMISSION_NONFINITE = 4,    /**< the fit or the NNI became non-finite */
+    FC_COMMISSION_GAIN_SIGN = 5,    /**< the identified torque -> velocity gain is not positive */
+    FC_COMMISSION_GAIN_RANGE = 6,   /**< the horizon gain is outside [gain_min, gain_max] */
+    FC_COMMISSION_GAIN_UNCERTAIN = 7/**< the gain's standard error exceeds max_gain_uncertainty x gain */
+} fc_commission_reason_t;
+
+#define FC_ARX_TORQUE_LAGS 6  /**< b_1..b_6 */
+#define FC_ARX_PARAMS 10      /**< c_1, c_2, b_1..b_6, f, d */
+#define FC_COMMISSION_HORIZON_MAX 1000 /**< samples of impulse response examined at most */
+
+typedef struct {
+    int32_t enable;               /**< 1 = an untrained controller commissions itself; 0 (default) = paper path */
+    fc_real_t excite_time;        /**< excitation + identification [s], > 0; default 10 */
+    fc_real_t excite_amplitude;   /**< levels of the own reference in +-this [rad/s], >= 0; default 1.5 */
+    fc_real_t excite_hold;        /**< hold time of each level [s], > 0; default 0.5 */
+    fc_real_t excite_dither;      /**< uniform torque dither +-this during the excitation [N·m], >= 0; default 1 */
+    fc_real_t learn_time;         /**< LEARN phase before COMPENSATE [s], >= 0; default 20 */
+    fc_real_t floor_fraction;     /**< > 0: jacobian_min := this x identified gain on entering LEARN; 0 = keep; default 0.8 */
+    fc_real_t horizon_time;       /**< horizon of the step-response gain [s], > 0; default 0.02 */
+    fc_real_t gain_min;           /**< accepted horizon gain [(rad/s)/(N·m)], > 0; default 1e-3 */
+    fc_real_t gain_max;           /**< > gain_min; default 1e3 */
+    fc_real_t max_gain_uncertainty; /**< standard error / gain at most, > 0; default 0.5 */
+    fc_real_t min_torque_std;     /**< [N·m], >= 0; default 0.05 */
+    fc_real_t moving_velocity;    /**< |w| above this counts as moving [rad/s], >= 0; default 0.05 */
+    fc_real_t min_moving_fraction;/**< [0, 1]; default 0.3 */
+    fc_real_t runaway_factor;     /**< > 0; default 4 */
+    fc_real_t runaway_time;       /**< [s], > 0; default 0.1 */
+} fc_commission_config_t;
+
+typedef struct {
+    int32_t enable;               /**< 1 = check every measurement; 0 (default) = paper path */
+    fc_real_t max_acceleration;   /**< |dw/dt| bound [rad/s^2], > 0; INFINITY (default) = derived from commissioning:
+                                       accel_margin x 2 T_limit x gain per sample + 10 x the fit's residual std */
+    fc_real_t accel_margin;       /**< >= 1; default 4 */
+    fc_real_t max_velocity;       /**< |w| bound [rad/s], > 0; INFINITY (default) = none */
+    fc_real_t frozen_time;        /**< identical non-zero readings for this long [s] are frozen, > 0; default 0.05 */
+    fc_real_t frozen_torque_fraction; /**< ... if the command moved by this x torque limit meanwhile, > 0; default 0.2 */
+    fc_real_t sign_time;          /**< time constant of the sign-consistency average [s], > 0; default 0.2 */
+    fc_real_t sign_threshold;     /**< average of sgn(w) sgn(T) below this is inconsistent, in (-1, 1); default -0.5 */
+    fc_real_t sign_velocity;      /**< only samples with |w| above this [rad/s] count, >= 0; default 0.2 */
+    fc_real_t sign_torque_fraction; /**< ... and |T| above this x torque limit, in [0, 1); default 0.1 */
+    int32_t hold_samples;         /**< learning stays suspended this many samples after a flagged one, >= 0; default 3 */
+} fc_plausibility_config_t;
+
+/** What commissioning identified (all NAN/0 until it ran). */
+typedef struct {
+    int32_t valid;                /**< 1 once the checks passed */
+    fc_real_t gain;               /**< peak of h(i) = dw(k+i)/dT(k), i = 1..horizon [(rad/s)/(N·m)]: the hand-off to the learning law */
+    int32_t peak_lag;             /**< i at the peak (1 = no delay) */
+    fc_real_t gain_std;           /**< standard error of gain (from the fit's covariance) */
+    fc_real_t one_step_gain;      /**< h(1) */
+    fc_real_t horizon_gain;       /**< sum of h(i) over the horizon: the step response after horizon_time */
+    int32_t horizon;              /**< samples */
+    fc_real_t nni_jacobian;       /**< mean NNI dw-hat/dT(k-1) over the last 20 % of the excitation */
+    fc_real_t torque_std;         /**< [N·m] over the excitation */
+    fc_real_t velocity_std;       /**< [rad/s] */
+    fc_real_t moving_fraction;    /**< [-] */
+    fc_real_t residual_std;       /**< one-step residual of the fit [rad/s] */
+    fc_real_t max_velocity_step;  /**< derived plausibility bound per sample [rad/s]; INFINITY if none */
+} fc_identification_t;
+
+/** Plausibility state (private by convention). */
+typedef struct {
+    int32_t have_last;
+    fc_real_t last_velocity;      /**< last plausible measurement [rad/s] */
+    int32_t since_last;           /**< samples since it */
+    int32_t frozen_count;
+    fc_real_t frozen_value, frozen_torque0, frozen_torque_dev;
+    fc_real_t sign_avg;
+    int32_t suspend;              /**< samples of learning still suspended */
+    uint32_t flags;               /**< FC_FAULT_* plausibility bits raised by the last sample */
+} fc_plausibility_t;
+
+/** Commissioning state (private by convention; read it with the fc_controller_* getters). */
+typedef struct {
+    fc_commission_config_t cfg;
+    fc_plausibility_config_t pcfg;
+    fc_phase_t phase;
+    fc_commission_reason_t reason;
+    fc_identification_t ident;
+    fc_plausibility_t plaus;
+    fc_real_t period, torque_limit;
+    int64_t excite_samples, learn_samples, done;   /**< done: samples of the current run of the machine */
+    int64_t run_start;            /**< first sample of the current excitation (restart begins it again) */
+    fc_rng_t level_rng;
+    uint32_t seed;
+    fc_real_t level;
+    int64_t hold_samples, block;
+    /* fit and statistics of the excitation */
+    fc_real_t theta[FC_ARX_PARAMS];
+    fc_real_t p[FC_ARX_PARAMS][FC_ARX_PARAMS];
+    fc_real_t u_past[FC_ARX_TORQUE_LAGS];
+    fc_real_t y_past[2];
+    int32_t history, skip;
+    int64_t fit_n, stat_n, moving_n, runaway_n, jac_n;
+    fc_real_t res_sum2, t_mean, t_m2, w_mean, w_m2, jac_sum;
+    fc_real_t u_scale, y_scale;
+} fc_commission_t;
+
+/** Defaults as documented per field (enable = 0). */
+fc_commission_config_t fc_commission_default_config(void);
+/** Defaults as documented per field (enable = 0). */
+fc_plausibility_config_t fc_plausibility_default_config(void);
+
+/** @return FC_OK, FC_ERR_NONFINITE or FC_ERR_LIMIT. */
+fc_status_t fc_commission_validate(const fc_commission_config_t *cfg);
+/** @return FC_OK, FC_ERR_NONFINITE or FC_ERR_LIMIT. */
+fc_status_t fc_plausibility_validate(const fc_plausibility_config_t *cfg);
+
+/** Copies the (validated) configurations; phase EXCITE if enabled, else NONE. */
+void fc_commission_init(fc_commission_t *m, const fc_commission_config_t *cfg, const fc_plausibility_config_t *pcfg,
+                        fc_real_t period, fc_real_t torque_limit, uint32_t seed);
+/** Starts over: phase EXCITE, identification cleared. */
+void fc_commission_start(fc_commission_t *m);
+/** A new run: in EXCITE the excitation starts again (time, fit, statistics); elsewhere nothing is lost. */
+void fc_commission_restart(fc_commission_t *m);
+/** Trained parameters were loaded: phase COMPENSATE unless the machine is off (NONE). */
+void fc_commission_skip(fc_commission_t *m);
+
+/** The excitation reference for this sample [rad/s] (phase EXCITE only). */
+fc_real_t fc_commission_reference(fc_commission_t *m);
+
+/**
+ * Records sample k of the excitation: the measurement w(k) and the torque T(k)
+ * just commanded, and the NNI's Jacobian of this sample. Ends the excitation
+ * (checks, then phase LEARN or FAILED) when its time is up or on a run-away.
+ * @return 1 when the phase changed
+ */
+int32_t fc_commission_record(fc_commission_t *m, fc_real_t measured, fc_real_t torque, fc_real_t nni_jacobian);
+
+/** Advances the LEARN timer by one sample; @return 1 when it moved on to COMPENSATE. */
+int32_t fc_commission_tick(fc_commission_t *m);
+
+/**
+ * Checks measurement w(k) against the last plausible one and the torque T(k-1)
+ * last commanded; @return the FC_FAULT_* plausibility bits of this sample (0 when
+ * plausible or when disabled). fc_commission_suspended() then says whether this
+ * sample may be learned from.
+ */
+uint32_t fc_plausibility_check(fc_commission_t *m, fc_real_t measured, fc_real_t last_torque);
+/** 1 while learning (and T2) is suspended by a recent implausible sample. */
+int32_t fc_commission_suspended(const fc_commission_t *m);
+/** Clears the plausibility history (a new run). */
+void fc_plausibility_restart(fc_commission_t *m);
+
+/** 0..1: fraction of excite_time + learn_time done (1 in COMPENSATE/FAILED, 0 in NONE). */
+fc_real_t fc_commission_progress(const fc_commission_t *m);
+/** Plant time left until COMPENSATE [s] (0 in NONE, COMPENSATE and FAILED). */
+fc_real_t fc_commission_time_left(const fc_commission_t *m);
+
+/** "FC_PHASE_EXCITE", ... */
+const char *fc_phase_name(fc_phase_t phase);
+/** "FC_COMMISSION_GAIN_SIGN", ... */
+const char *fc_commission_reason_name(fc_commission_reason_t reason);
+
+#endif

@@ -1,0 +1,399 @@
+/*
+ * Self-commissioning and plausibility (fc_commission.h) on a plant written here,
+ * independently of fc_plant.c: J dw/dt = T_a - B w - friction - load, with a
+ * first-order actuator lag on the command, an integer delay of whole periods,
+ * Stribeck friction with stiction (stick-slip handled by a zero-crossing rule),
+ * and an ideal or an encoder measurement (quantised position differentiated over
+ * the period) with Gaussian noise. Semi-implicit Euler with 20 sub-steps.
+ *
+ * Run with an argument "survey" it prints the identification over a grid of the
+ * issue-7 family instead of testing (for docs/commissioning.md).
+ */
+#include <stdlib.h>
+#include <string.h>
+
+#include "check.h"
+
+typedef struct {
+    double j, b, fc, fs, ws, load, tau, limit, cpr, noise, sign;
+    int delay;
+    int stuck_sensor;
+    /* state */
+    double w, theta, ta, queue[4];
+    long long last_count;
+    fc_rng_t rng;
+} test_plant_t;
+
+static void plant_init(test_plant_t *p, double j, double b, double fc, double fs)
+{
+    memset(p, 0, sizeof *p);
+    p->j = j;
+    p->b = b;
+    p->fc = fc;
+    p->fs = fs;
+    p->ws = 0.05;
+    p->limit = 10;
+    p->sign = 1;
+    fc_rng_seed(&p->rng, 99);
+}
+
+static double plant_friction(const test_plant_t *p, double w)
+{
+    double s = w > 0 ? 1 : -1;
+    return s * (p->fc + (p->fs - p->fc) * exp(-(w / p->ws) * (w / p->ws)));
+}
+
+/* one control period with command u */
+static void plant_step(test_plant_t *p, double u, double ts)
+{
+    const int sub = 20;
+    double h = ts / sub, cmd;
+    int i;
+    u = u > p->limit ? p->limit : (u < -p->limit ? -p->limit : u);
+    /* delay: the command of period k acts from period k + delay */
+    for (i = 3; i > 0; --i)
+        p->queue[i] = p->queue[i - 1];
+    p->queue[0] = u;
+    cmd = p->sign * p->queue[p->delay];
+    for (i = 0; i < sub; ++i) {
+        double drive, wn;
+        p->ta = p->tau > 0 ? p->ta + (cmd - p->ta) * (1 - exp(-h / p->tau)) : cmd;
+        drive = p->ta - p->load;
+        if (p->w == 0 && fabs(drive) <= p->fs) {
+            continue; /* stuck */
+        }
+        {
+            double f = p->w == 0 ? (drive > 0 ? p->fs : -p->fs) : plant_friction(p, p->w);
+            wn = (p->j * p->w + h * (drive - f)) / (p->j + h * p->b);
+        }
+        if (p->w != 0 && (wn > 0) != (p->w > 0) && fabs(drive) <= p->fs)
+            wn = 0; /* crossed zero and the drive cannot break away: stick */
+        p->theta += 0.5 * (p->w + wn) * h;
+        p->w = wn;
+    }
+}
+
+static double plant_measure(test_plant_t *p, double ts)
+{
+    double y;
+    if (p->stuck_sensor)
+        return 0;
+    if (p->cpr > 0) {
+        long long c = (long long)floor(p->theta * p->cpr / 6.283185307179586);
+        y = (double)(c - p->last_count) * 6.283185307179586 / (p->cpr * ts);
+        p->last_count = c;
+    } else
+        y = p->w;
+    if (p->noise > 0)
+        y += p->noise * (double)fc_rng_normal(&p->rng);
+    return y;
+}
+
+static fc_controller_config_t nf_config(void)
+{
+    fc_controller_config_t cc = fc_controller_default_config();
+    cc.kind = FC_CONTROLLER_NEUROFUZZY;
+    cc.neurofuzzy.sign_at_rest_from_error = 1;
+    cc.neurofuzzy.sign_deadband = (fc_real_t)0.005;
+    cc.neurofuzzy.commission.enable = 1;
+    cc.neurofuzzy.plausibility.enable = 1;
+    return cc;
+}
+
+/* runs n samples of reference r(t) = amplitude sin(2 pi 0.25 t) on plant p */
+static void run(fc_controller_t *c, test_plant_t *p, long n, double amplitude, double ts)
+{
+    long k;
+    for (k = 0; k < n; ++k) {
+        double y = plant_measure(p, ts);
+        double r = amplitude * sin(6.283185307179586 * 0.25 * (double)k * ts);
+        double u = (double)fc_controller_step(c, (fc_real_t)r, (fc_real_t)y, NULL);
+        plant_step(p, u, ts);
+    }
+}
+
+static const double TS = 0.001;
+static const double PJ = 0.0143, PB = 0.9385;
+
+static void test_config_validation(void)
+{
+    fc_controller_t c;
+    fc_controller_config_t cc = nf_config();
+    CHECK_STATUS(fc_controller_init(&c, &cc), FC_OK);
+    cc.neurofuzzy.commission.excite_time = 0;
+    CHECK_STATUS(fc_controller_init(&c, &cc), FC_ERR_LIMIT);
+    cc = nf_config();
+    cc.neurofuzzy.commission.gain_max = cc.neurofuzzy.commission.gain_min;
+    CHECK_STATUS(fc_controller_init(&c, &cc), FC_ERR_LIMIT);
+    cc = nf_config();
+    cc.neurofuzzy.commission.excite_dither = NAN;
+    CHECK_STATUS(fc_controller_init(&c, &cc), FC_ERR_NONFINITE);
+    cc = nf_config();
+    cc.neurofuzzy.commission.min_moving_fraction = (fc_real_t)1.5;
+    CHECK_STATUS(fc_controller_init(&c, &cc), FC_ERR_LIMIT);
+    cc = nf_config();
+    cc.neurofuzzy.commission.enable = 2;
+    CHECK_STATUS(fc_controller_init(&c, &cc), FC_ERR_LIMIT);
+    cc = nf_config();
+    cc.neurofuzzy.plausibility.max_acceleration = 0;
+    CHECK_STATUS(fc_controller_init(&c, &cc), FC_ERR_LIMIT);
+    cc = nf_config();
+    cc.neurofuzzy.plausibility.max_velocity = NAN;
+    CHECK_STATUS(fc_controller_init(&c, &cc), FC_ERR_NONFINITE);
+    cc = nf_config();
+    cc.neurofuzzy.plausibility.sign_threshold = -1;
+    CHECK_STATUS(fc_controller_init(&c, &cc), FC_ERR_LIMIT);
+    cc = nf_config();
+    cc.neurofuzzy.plausibility.hold_samples = -1;
+    CHECK_STATUS(fc_controller_init(&c, &cc), FC_ERR_LIMIT);
+    /* defaults: the paper path has neither */
+    cc = fc_controller_default_config();
+    CHECK(cc.neurofuzzy.commission.enable == 0);
+    CHECK(cc.neurofuzzy.plausibility.enable == 0);
+    cc.kind = FC_CONTROLLER_NEUROFUZZY;
+    CHECK_STATUS(fc_controller_init(&c, &cc), FC_OK);
+    CHECK(fc_controller_phase(&c) == FC_PHASE_NONE);
+    CHECK(fc_controller_commission_progress(&c) == 0);
+    CHECK(isnan(fc_controller_identified_gain(&c)));
+    cc.kind = FC_CONTROLLER_PI;
+    CHECK_STATUS(fc_controller_init(&c, &cc), FC_OK);
+    CHECK(fc_controller_phase(&c) == FC_PHASE_NONE);
+    CHECK(fc_controller_identification(&c) == NULL);
+    CHECK_STATUS(fc_controller_recommission(&c), FC_ERR_CONTROLLER);
+    CHECK_STATUS(fc_controller_recommission(NULL), FC_ERR_NULL);
+    CHECK(strcmp(fc_phase_name(FC_PHASE_FAILED), "FC_PHASE_FAILED") == 0);
+    CHECK(strcmp(fc_commission_reason_name(FC_COMMISSION_NOT_MOVING), "FC_COMMISSION_NOT_MOVING") == 0);
+}
+
+/* The paper plant: the phases in order, at the documented times, and the gain near the truth. */
+static void test_phases_paper_plant(void)
+{
+    static fc_controller_t c;
+    test_plant_t p;
+    fc_controller_config_t cc = nf_config();
+    const fc_identification_t *id;
+    double a = exp(-PB * TS / PJ), truth = (1 - a) / PB; /* dw(k+1)/dT(k), ZOH */
+    long k, excite = 10000;
+    int saw_t2_excite = 0;
+    plant_init(&p, PJ, PB, 0.3, 0.5);
+    CHECK_STATUS(fc_controller_init(&c, &cc), FC_OK);
+    CHECK(fc_controller_phase(&c) == FC_PHASE_EXCITE);
+    CHECK_NEAR(fc_controller_commission_time_left(&c), 30.0, 1e-3);
+    for (k = 0; k < excite - 1; ++k) {
+        double y = plant_measure(&p, TS);
+        /* a reference the controller must ignore while it excites */
+        double u = (double)fc_controller_step(&c, (fc_real_t)100.0, (fc_real_t)y, NULL);
+        if (fc_controller_t2(&c) != 0)
+            saw_t2_excite = 1;
+        plant_step(&p, u, TS);
+    }
+    CHECK(saw_t2_excite == 0);
+    CHECK(fabs(p.w) < 5); /* it tracked its own levels, not 100 rad/s */
+    CHECK(fc_controller_phase(&c) == FC_PHASE_EXCITE);
+    CHECK_NEAR(fc_controller_commission_progress(&c), (double)(excite - 1) / 30000.0, 1e-6);
+    run(&c, &p, 1, 1.0, TS);
+    CHECK(fc_controller_phase(&c) == FC_PHASE_LEARN);
+    CHECK(fc_controller_commission_reason(&c) == FC_COMMISSION_OK);
+    CHECK((fc_controller_faults(&c) & FC_FAULT_IDENTIFICATION) == 0);
+    id = fc_controller_identification(&c);
+    CHECK(id->valid == 1);
+    CHECK(id->peak_lag == 1);
+    CHECK(fabs(id->gain / truth - 1) < 0.25);
+    CHECK(id->horizon_gain > id->gain);
+    CHECK(id->nni_jacobian > 0);
+    CHECK_NEAR(fc_controller_jacobian_floor(&c), 0.8 * id->gain, 1e-6);
+    CHECK_NEAR(fc_controller_commission_time_left(&c), 20.0, 1e-3);
+    run(&c, &p, 20000, 1.0, TS);
+    CHECK(fc_controller_phase(&c) == FC_PHASE_COMPENSATE);
+    CHECK(fc_controller_commission_progress(&c) == 1);
+    CHECK(fc_controller_commission_time_left(&c) == 0);
+    /* normal operation raised no plausibility flag */
+    CHECK((fc_controller_faults(&c) & ~(uint32_t)FC_FAULT_SATURATED) == 0);
+    /* restart keeps the phase, the identification and the floor */
+    {
+        fc_real_t floor = fc_controller_jacobian_floor(&c), gain = fc_controller_identified_gain(&c);
+        fc_controller_restart(&c);
+        CHECK(fc_controller_phase(&c) == FC_PHASE_COMPENSATE);
+        CHECK(fc_controller_jacobian_floor(&c) == floor);
+        CHECK(fc_controller_identified_gain(&c) == gain);
+    }
+    /* recommission starts over with the weights kept */
+    {
+        fc_nfc_params_t before, after;
+        fc_controller_get_params(&c, &before);
+        CHECK_STATUS(fc_controller_recommission(&c), FC_OK);
+        fc_controller_get_params(&c, &after);
+        CHECK(fc_controller_phase(&c) == FC_PHASE_EXCITE);
+        CHECK(isnan(fc_controller_identified_gain(&c)));
+        CHECK(fc_controller_jacobian_floor(&c) == -INFINITY);
+        CHECK(memcmp(before.weight, after.weight, sizeof before.weight) == 0);
+        /* loading parameters skips it */
+        CHECK_STATUS(fc_controller_set_params(&c, &before), FC_OK);
+        CHECK(fc_controller_phase(&c) == FC_PHASE_COMPENSATE);
+    }
+    /* reset: untrained again, so it commissions again */
+    fc_controller_reset(&c);
+    CHECK(fc_controller_phase(&c) == FC_PHASE_EXCITE);
+    CHECK(fc_controller_faults(&c) == 0);
+}
+
+/* restart during the excitation starts the excitation over */
+static void test_restart_in_excitation(void)
+{
+    static fc_controller_t c;
+    test_plant_t p;
+    fc_controller_config_t cc = nf_config();
+    plant_init(&p, PJ, PB, 0.3, 0.5);
+    fc_controller_init(&c, &cc);
+    run(&c, &p, 3000, 1.0, TS);
+    CHECK_NEAR(fc_controller_commission_time_left(&c), 27.0, 1e-3);
+    fc_controller_restart(&c);
+    CHECK(fc_controller_phase(&c) == FC_PHASE_EXCITE);
+    CHECK_NEAR(fc_controller_commission_time_left(&c), 30.0, 1e-3);
+}
+
+static int commission(test_plant_t *p, fc_controller_config_t cc, fc_commission_reason_t *reason)
+{
+    static fc_controller_t c;
+    long k;
+    if (fc_controller_init(&c, &cc) != FC_OK)
+        return -1;
+    for (k = 0; k < 10000 && fc_controller_phase(&c) == FC_PHASE_EXCITE; ++k) {
+        double y = plant_measure(p, TS);
+        double u = (double)fc_controller_step(&c, 0, (fc_real_t)y, NULL);
+        plant_step(p, u, TS);
+    }
+    *reason = fc_controller_commission_reason(&c);
+    if (fc_controller_phase(&c) == FC_PHASE_FAILED) {
+        /* a failed controller is a PI: T2 = 0 and the fault is set, for good */
+        int ok = (fc_controller_faults(&c) & FC_FAULT_IDENTIFICATION) != 0;
+        for (k = 0; k < 2000; ++k) {
+            double y = plant_measure(p, TS);
+            double u = (double)fc_controller_step(&c, (fc_real_t)sin((double)k * 0.00157), (fc_real_t)y, NULL);
+            if (fc_controller_t2(&c) != 0 || fc_controller_phase(&c) != FC_PHASE_FAILED)
+                ok = 0;
+            plant_step(p, u, TS);
+        }
+        return ok ? 0 : -2;
+    }
+    return fc_controller_phase(&c) == FC_PHASE_LEARN ? 1 : -3;
+}
+
+/* Plants whose gain cannot be identified end in PI with the named reason. */
+static void test_unidentifiable(void)
+{
+    test_plant_t p;
+    fc_controller_config_t cc = nf_config();
+    fc_commission_reason_t r;
+    /* torque sign inverted: runs away at once */
+    plant_init(&p, PJ, PB, 0.3, 0.5);
+    p.sign = -1;
+    CHECK(commission(&p, cc, &r) == 0);
+    CHECK(r == FC_COMMISSION_RUNAWAY);
+    /* inverted with a torque limit too small to run away: the fitted sign says it */
+    plant_init(&p, PJ, PB, 0.03, 0.05);
+    p.sign = -1;
+    cc.pi.output_limit = (fc_real_t)1.0;
+    CHECK(commission(&p, cc, &r) == 0);
+    CHECK(r == FC_COMMISSION_GAIN_SIGN);
+    /* torque limit below breakaway: never moves */
+    cc = nf_config();
+    cc.pi.output_limit = (fc_real_t)0.4;
+    plant_init(&p, PJ, PB, 0.3, 0.5);
+    CHECK(commission(&p, cc, &r) == 0);
+    CHECK(r == FC_COMMISSION_NOT_MOVING);
+    /* sensor stuck at 0 */
+    cc = nf_config();
+    plant_init(&p, PJ, PB, 0.3, 0.5);
+    p.stuck_sensor = 1;
+    CHECK(commission(&p, cc, &r) == 0);
+    CHECK(r == FC_COMMISSION_NOT_MOVING);
+    /* zero excitation */
+    cc.neurofuzzy.commission.excite_amplitude = 0;
+    cc.neurofuzzy.commission.excite_dither = 0;
+    plant_init(&p, PJ, PB, 0.3, 0.5);
+    CHECK(commission(&p, cc, &r) == 0);
+    CHECK(r == FC_COMMISSION_NO_EXCITATION);
+    /* a gain outside the configured bounds */
+    cc = nf_config();
+    cc.neurofuzzy.commission.gain_min = 50;
+    cc.neurofuzzy.commission.gain_max = 100;
+    plant_init(&p, PJ, PB, 0.3, 0.5);
+    CHECK(commission(&p, cc, &r) == 0);
+    CHECK(r == FC_COMMISSION_GAIN_RANGE);
+}
+
+/* One member of the issue-7 family; returns commission()'s code and the identification. */
+static int family_member(double jf, double bf, double ff, double tau, int delay, double cpr, double noise,
+                         double load, fc_identification_t *out, fc_commission_reason_t *reason)
+{
+    static fc_controller_t c;
+    test_plant_t p;
+    fc_controller_config_t cc = nf_config();
+    long k;
+    plant_init(&p, PJ * jf, PB * bf, 0.3 * ff, 0.5 * ff);
+    p.tau = tau;
+    p.delay = delay;
+    p.cpr = cpr;
+    p.noise = noise;
+    p.load = load;
+    fc_controller_init(&c, &cc);
+    for (k = 0; k < 10000; ++k) {
+        double y = plant_measure(&p, TS);
+        double u = (double)fc_controller_step(&c, 0, (fc_real_t)y, NULL);
+        plant_step(&p, u, TS);
+    }
+    *out = *fc_controller_identification(&c);
+    *reason = fc_controller_commission_reason(&c);
+    return fc_controller_phase(&c) == FC_PHASE_LEARN;
+}
+
+static const double J_F[] = {0.5, 1, 3}, B_F[] = {0.3, 1, 2}, F_F[] = {0.5, 1.5}, TAU[] = {0, 0.002, 0.005};
+static const int DELAY[] = {0, 2};
+static const double CPR[] = {0, 16384, 1048576};
+
+static void test_family(int survey)
+{
+    int i, j, f, t, d, s, passed = 0, total = 0;
+    for (i = 0; i < 3; ++i)
+        for (j = 0; j < 3; ++j)
+            for (f = 0; f < 2; ++f)
+                for (t = 0; t < 3; ++t)
+                    for (d = 0; d < 2; ++d)
+                        for (s = 0; s < 3; ++s) {
+                            fc_identification_t id;
+                            fc_commission_reason_t r;
+                            double noise = CPR[s] == 0 ? 0.002 : 0, load = f == 0 ? 0.5 * 0.15 : 0;
+                            int ok;
+                            /* survey: everything; test: a thinned grid (time) */
+                            if (!survey && ((i + j + f + t + d + s) % 4) != 0)
+                                continue;
+                            ok = family_member(J_F[i], B_F[j], F_F[f], TAU[t], DELAY[d], CPR[s], noise, load, &id, &r);
+                            ++total;
+                            passed += ok;
+                            if (survey || !ok)
+                                printf("J x%.1f B x%.1f F x%.1f tau %.0f ms delay %d cpr %.0f: %s gain %.4g (+-%.2g) "
+                                       "lag %d horizon %.4g nni %.4g torque_std %.3g moving %.2f res %.3g\n",
+                                       J_F[i], B_F[j], F_F[f], TAU[t] * 1e3, DELAY[d], CPR[s],
+                                       ok ? "ok" : fc_commission_reason_name(r), (double)id.gain,
+                                       (double)id.gain_std, (int)id.peak_lag, (double)id.horizon_gain,
+                                       (double)id.nni_jacobian, (double)id.torque_std, (double)id.moving_fraction,
+                                       (double)id.residual_std);
+                        }
+    printf("family: %d of %d identified\n", passed, total);
+    CHECK(passed == total);
+}
+
+int main(int argc, char **argv)
+{
+    if (argc > 1 && strcmp(argv[1], "survey") == 0) {
+        test_family(1);
+        return 0;
+    }
+    test_config_validation();
+    test_phases_paper_plant();
+    test_restart_in_excitation();
+    test_unidentifiable();
+    test_family(0);
+    return check_summary("test_commission");
+}

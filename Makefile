@@ -8,7 +8,7 @@ PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.fricomp-installed
 CORE_SOURCES := $(wildcard csrc/fricomp/*.c csrc/fricomp/*.h) build_core.py setup.py pyproject.toml
 
-.PHONY: all install demo test ctest pytest bench figures clean
+.PHONY: all install demo test ctest pytest rtsan bench figures clean
 
 all: test
 
@@ -24,14 +24,19 @@ install: $(STAMP)
 demo: install
 	$(VENV)/bin/fricomp run paper
 
-## Every test: the C core's own tests (double, float, ASan+UBSan) and the Python suite
-test: install ctest pytest
+## Every test: the C core's own tests (double, float, ASan+UBSan), the Python suite, and
+## the real-time loop's tests again on its ASan+UBSan build
+test: install ctest pytest rtsan
 
 ctest:
 	$(MAKE) -C tests/c all
 
 pytest: install
 	$(PY) -m pytest -q
+
+rtsan: install
+	$(MAKE) -C rt asan
+	FRICOMP_RT_BUILD=build-asan $(PY) -m pytest -q tests/test_realtime.py
 
 bench: install
 	$(PY) bench/run_all.py

@@ -2,38 +2,54 @@
 #
 #   make -C rt                  build (with the simulated motor, port_sim.c)
 #   make -C rt PORT=port_x.c    build around another port (any file implementing fc_port.h)
-#   make -C rt check            run 2 s at 1 kHz on the simulated motor, must exit 0
+#   make -C rt faults           rt/build/fricomp_rt_faults: the loop on the fault-injecting port
+#   make -C rt asan             both binaries under AddressSanitizer + UBSan, in build-asan/
+#   make -C rt check            run 2 s at 1 kHz on the simulated motor, must exit 0 (no deadline policy)
 #   make -C rt clean
 #
+# `make test` at the top runs tests/test_realtime.py on build/ and again on build-asan/.
 # Only the loop file reads a clock, so only it gets -D_POSIX_C_SOURCE; the port,
-# the parameter reader and the core are plain C99.
+# the parameter reader, the supervisor and the core are plain C99 (port_faults.c,
+# a test port, defines it itself for nanosleep).
 
 CC      ?= cc
 CORE    := ../csrc/fricomp
 BUILD   := build
 PORT    ?= port_sim.c
-CFLAGS  := -std=c99 -Wall -Wextra -Werror -O2 -I$(CORE) -I.
+OPT     := -O2
+SAN     :=
+CFLAGS  := -std=c99 -Wall -Wextra -Werror $(OPT) $(SAN) -I$(CORE) -I.
 POSIX   := -D_POSIX_C_SOURCE=200809L
 LDLIBS  := -lm
 
 CORE_SRC := $(wildcard $(CORE)/*.c)
 CORE_HDR := $(wildcard $(CORE)/*.h)
-# rt/*.c: the loop, the parameter file and every port_*.c; only $(PORT) is linked
-RT_SRC   := fricomp_rt.c params_json.c $(PORT)
+RT_HDR   := fc_port.h params_json.h rt_safety.h
+# rt/*.c: the loop, the parameter file, the supervisor and every port_*.c; one port is linked
+LOOP_OBJ := $(BUILD)/fricomp_rt.o $(BUILD)/params_json.o $(BUILD)/rt_safety.o
 CORE_OBJ := $(patsubst $(CORE)/%.c,$(BUILD)/core/%.o,$(CORE_SRC))
-RT_OBJ   := $(patsubst %.c,$(BUILD)/%.o,$(RT_SRC))
+SANFLAGS := -fsanitize=address,undefined,float-cast-overflow -fno-sanitize-recover=all -fno-omit-frame-pointer -g
 
-.PHONY: all clean check
+.PHONY: all faults asan clean check
 
 all: $(BUILD)/fricomp_rt
 
-$(BUILD)/fricomp_rt: $(RT_OBJ) $(CORE_OBJ)
-	$(CC) -o $@ $^ $(LDLIBS)
+faults: $(BUILD)/fricomp_rt_faults
 
-$(BUILD)/fricomp_rt.o: fricomp_rt.c fc_port.h params_json.h $(CORE_HDR) | $(BUILD)
+$(BUILD)/fricomp_rt: $(LOOP_OBJ) $(BUILD)/$(PORT:.c=.o) $(CORE_OBJ)
+	$(CC) $(SAN) -o $@ $^ $(LDLIBS)
+
+$(BUILD)/fricomp_rt_faults: $(LOOP_OBJ) $(BUILD)/port_faults.o $(CORE_OBJ)
+	$(CC) $(SAN) -o $@ $^ $(LDLIBS)
+
+$(BUILD)/fricomp_rt.o: fricomp_rt.c $(RT_HDR) $(CORE_HDR) | $(BUILD)
 	$(CC) $(CFLAGS) $(POSIX) -c -o $@ $<
 
-$(BUILD)/%.o: %.c fc_port.h params_json.h $(CORE_HDR) | $(BUILD)
+# port_faults.c includes port_sim.c (the simulated motor under other names)
+$(BUILD)/port_faults.o: port_faults.c port_sim.c $(RT_HDR) $(CORE_HDR) | $(BUILD)
+	$(CC) $(CFLAGS) -c -o $@ $<
+
+$(BUILD)/%.o: %.c $(RT_HDR) $(CORE_HDR) | $(BUILD)
 	$(CC) $(CFLAGS) -c -o $@ $<
 
 $(BUILD)/core/%.o: $(CORE)/%.c $(CORE_HDR) | $(BUILD)
@@ -42,9 +58,13 @@ $(BUILD)/core/%.o: $(CORE)/%.c $(CORE_HDR) | $(BUILD)
 $(BUILD):
 	mkdir -p $(BUILD)/core
 
+asan:
+	$(MAKE) BUILD=build-asan OPT=-O1 SAN="$(SANFLAGS)" PORT=port_sim.c build-asan/fricomp_rt build-asan/fricomp_rt_faults
+
+# a build smoke: the deadline-miss policy is off, so that a loaded machine does not fail it
 check: $(BUILD)/fricomp_rt
-	./$(BUILD)/fricomp_rt --rate 1000 --seconds 2 --controller pi --reference step
+	./$(BUILD)/fricomp_rt --rate 1000 --seconds 2 --controller pi --reference step --max-misses 0 --max-miss-ratio 1
 	@echo "check: fricomp_rt ran 2 s at 1 kHz on the simulated motor and exited 0"
 
 clean:
-	rm -rf $(BUILD)
+	rm -rf $(BUILD) build-asan

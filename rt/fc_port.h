@@ -16,6 +16,7 @@
  *     repeat every period Ts:
  *         fc_port_read_count(&count)              start of sample k
  *         fc_port_write_torque(torque)            end of sample k
+ *         fc_port_heartbeat(beat)                 after the write, if the port defines it
  *     fc_port_close()                             once, also after any error
  *
  * Rules for an implementation:
@@ -31,6 +32,7 @@
  *   is the port's business; the loop has already limited it to --torque-limit.
  * - close must leave the drive at zero torque (write 0, then disable the
  *   amplifier if it has an enable line), whatever state the loop ended in.
+ *   The loop itself writes 0 N·m before it calls close, on every stop.
  */
 #ifndef FC_PORT_H
 #define FC_PORT_H
@@ -68,5 +70,23 @@ int fc_port_write_torque(double torque);
 
 /** Commands zero torque and releases the drive. Safe to call after a failed open. */
 void fc_port_close(void);
+
+/**
+ * OPTIONAL. Tells an external watchdog that the loop is alive: toggle a GPIO
+ * line, write the beat to the drive's watchdog register, kick a hardware timer.
+ * The watchdog, not this program, must then disable the amplifier when the beats
+ * stop (the process hung, died or was killed), which no code in the process can.
+ *
+ * Called once per sample, after a successful fc_port_write_torque, with
+ * beat = 0, 1, 2, ... (the number of earlier beats, wrapping at 2^32). Same rules
+ * as read and write: fast, no blocking, no allocation, no printing.
+ *
+ * A port without a watchdog simply does not define it: the loop declares it a weak
+ * symbol (`#pragma weak`, GCC and Clang) and then never calls it; its report says
+ * "heartbeat: none".
+ * @return 0 on success, a negative value on failure (the loop then stops with
+ *         reason heartbeat-failed, exit status 1).
+ */
+int fc_port_heartbeat(uint32_t beat);
 
 #endif /* FC_PORT_H */

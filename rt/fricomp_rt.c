@@ -36,11 +36,19 @@
 #include "fc_port.h"
 #include "fricomp.h"
 #include "params_json.h"
+#include "rt_safety.h"
 
 #define RT_TWO_PI 6.283185307179586
 #define RT_LOG_MAX 300000           /* logged samples at most: 5 min at 1 kHz */
 #define RT_HIST_BINS 200000         /* timing histogram bins (see rt_hist_t) */
-#define RT_MAX_READ_FAILURES 3      /* consecutive failed encoder reads that stop the run */
+#define RT_RATE_MAX 1e6             /* Hz: a bound on the option only; the start-up check decides */
+#define RT_TRIAL_TIME 0.05          /* s, the start-up timing trial */
+#define RT_TRIAL_PERIOD_MAX 1000000 /* ns: the trial's period at most (the latency it measures does not
+                                     * depend on the period, so a slow rate need not wait long) */
+#define RT_TRIAL_MAX 50000          /* trial samples at most (RT_TRIAL_TIME at 1 MHz) */
+#define RT_TRIAL_ATTEMPTS 3         /* a rate is refused only if every attempt failed: load spikes pass */
+#define RT_STEP_LOAD_MAX 0.5        /* the controller step may take this fraction of Ts at most */
+#define RT_SPEED_WINDOW 0.005       /* s, averaging of the over-speed velocity */
 #define RT_LEVEL_HOLD 0.5           /* s, hold time of the "levels" excitation */
 /* the plant the stability warning is about: the paper's motor, eq. (13) */
 #define RT_PAPER_J 0.0143
@@ -54,6 +62,9 @@ typedef struct {
     double rate, seconds, amplitude, frequency, step_time, cpr;
     double kp, ki, torque_limit, dither, jacobian_min;
     int neurofuzzy, learn_nfn, learn_nni, priority;
+    /* the safety supervisor (rt_safety.h); max_velocity NAN = derived from the amplitude */
+    double max_velocity, max_miss_ratio, max_read_failure_ratio, safety_window, stall_time;
+    int64_t max_misses, max_read_failures;
     rt_reference_t reference;
     const char *log_path, *params_path, *save_params_path, *device;
 } rt_options_t;
@@ -64,7 +75,7 @@ static void rt_usage(FILE *f)
 {
     fprintf(f,
             "usage: fricomp_rt [options]\n"
-            "  --rate HZ             control rate, 1..50000 (default 1000)\n"
+            "  --rate HZ             control rate (default 1000); refused at start-up if this machine cannot keep it\n"
             "  --seconds S           run length (default 5); Ctrl-C stops early\n"
             "  --controller K        pi | neurofuzzy (default pi)\n"
             "  --reference R         step | sine | levels (default step)\n"
@@ -81,14 +92,40 @@ static void rt_usage(FILE *f)
             "  --save-params FILE    write the learned parameters after the run\n"
             "  --log FILE.csv        log every sample (written after the run, at most %d samples)\n"
             "  --priority P          SCHED_FIFO priority 1..99, 0 = do not ask (default 80)\n"
-            "  --device STR          passed to the port (sim: sim | sim:nofriction)\n",
-            RT_LOG_MAX);
+            "  --device STR          passed to the port (sim: sim | sim:nofriction)\n"
+            "safety (every stop writes 0 N*m, closes the port and exits with the status of its reason):\n"
+            "  --max-velocity W      over-speed trip [rad/s] on the encoder's velocity over %g ms\n"
+            "                        (default 2 |amplitude| + 2)\n"
+            "  --max-misses N        stop after N deadline misses in a row, 0 = never (default 10)\n"
+            "  --max-miss-ratio R    stop above R x window misses in the window, 1 = never (default 0.05)\n"
+            "  --max-read-failures N stop after N failed encoder reads in a row, 0 = never (default 3)\n"
+            "  --max-read-failure-ratio R  as --max-miss-ratio, for failed reads (default 0.01)\n"
+            "  --safety-window S     the window of both ratios [s] (default 1)\n"
+            "  --stall-time S        stop when the torque sits at the limit for S s and the encoder does not\n"
+            "                        move, 0 = never (default 1)\n"
+            "exit status: 0 done, 1 port failure, 2 invalid option, 3 rate refused at start-up, 4 over-speed,\n"
+            "  5 deadline misses, 6 encoder read failures, 7 stall, 8 an output file not written,\n"
+            "  128 + n stopped by signal n (130 SIGINT, 143 SIGTERM)\n",
+            RT_LOG_MAX, RT_SPEED_WINDOW * 1e3);
 }
+
+/* Exit status, one per class of stop (docs/realtime.md, section 5); a signal n gives 128 + n. */
+enum {
+    RT_EXIT_DONE = 0,      /* the whole --seconds ran */
+    RT_EXIT_PORT = 1,      /* the port did not open, gave no first reading, or a write or heartbeat failed */
+    RT_EXIT_USAGE = 2,     /* an invalid option or parameter file */
+    RT_EXIT_STARTUP = 3,   /* the start-up check refused the rate */
+    RT_EXIT_OVERSPEED = 4, /* over-speed trip */
+    RT_EXIT_DEADLINE = 5,  /* deadline-miss policy */
+    RT_EXIT_ENCODER = 6,   /* encoder read failures */
+    RT_EXIT_STALL = 7,     /* torque at the limit, encoder not moving */
+    RT_EXIT_OUTPUT = 8     /* --log or --save-params not written */
+};
 
 static void rt_bad(const char *option, const char *value, const char *why)
 {
     fprintf(stderr, "%s: %s: invalid value '%s' (%s)\n", rt_prog, option, value, why);
-    exit(2);
+    exit(RT_EXIT_USAGE);
 }
 
 static double rt_number(const char *option, const char *value, double lo, double hi, const char *why)
@@ -100,6 +137,14 @@ static double rt_number(const char *option, const char *value, double lo, double
     if (end == value || *end != 0 || errno == ERANGE || !isfinite(x) || x < lo || x > hi)
         rt_bad(option, value, why);
     return x;
+}
+
+static int64_t rt_count(const char *option, const char *value)
+{
+    double x = rt_number(option, value, 0, 1e15, "a whole number >= 0, 0 = no limit");
+    if (x != floor(x))
+        rt_bad(option, value, "a whole number >= 0, 0 = no limit");
+    return (int64_t)x;
 }
 
 static void rt_parse(int argc, char **argv, rt_options_t *o)
@@ -121,6 +166,13 @@ static void rt_parse(int argc, char **argv, rt_options_t *o)
     o->priority = 80;
     o->reference = REF_STEP;
     o->log_path = o->params_path = o->save_params_path = o->device = NULL;
+    o->max_velocity = NAN;
+    o->max_misses = 10;
+    o->max_miss_ratio = 0.05;
+    o->max_read_failures = 3;
+    o->max_read_failure_ratio = 0.01;
+    o->safety_window = 1;
+    o->stall_time = 1;
     for (i = 1; i < argc; ++i) {
         const char *a = argv[i], *v;
         if (strcmp(a, "--help") == 0 || strcmp(a, "-h") == 0) {
@@ -129,15 +181,15 @@ static void rt_parse(int argc, char **argv, rt_options_t *o)
         }
         if (strncmp(a, "--", 2) != 0) {
             fprintf(stderr, "%s: %s: unexpected argument (options start with --; see --help)\n", rt_prog, a);
-            exit(2);
+            exit(RT_EXIT_USAGE);
         }
         if (i + 1 >= argc) {
             fprintf(stderr, "%s: %s: missing value\n", rt_prog, a);
-            exit(2);
+            exit(RT_EXIT_USAGE);
         }
         v = argv[++i];
         if (strcmp(a, "--rate") == 0)
-            o->rate = rt_number(a, v, 1, 50000, "a rate in Hz, 1..50000");
+            o->rate = rt_number(a, v, 1, RT_RATE_MAX, "a rate in Hz, 1..1e6");
         else if (strcmp(a, "--seconds") == 0) {
             o->seconds = rt_number(a, v, 0, 1e7, "a duration in s, > 0");
             if (!(o->seconds > 0))
@@ -206,10 +258,34 @@ static void rt_parse(int argc, char **argv, rt_options_t *o)
             o->save_params_path = v;
         else if (strcmp(a, "--device") == 0)
             o->device = v;
+        else if (strcmp(a, "--max-velocity") == 0) {
+            o->max_velocity = rt_number(a, v, 0, 1e12, "a velocity in rad/s, > 0");
+            if (!(o->max_velocity > 0))
+                rt_bad(a, v, "a velocity in rad/s, > 0");
+        } else if (strcmp(a, "--max-misses") == 0)
+            o->max_misses = rt_count(a, v);
+        else if (strcmp(a, "--max-read-failures") == 0)
+            o->max_read_failures = rt_count(a, v); else if (strcmp(a, "--max-miss-ratio") == 0)
+            o->max_miss_ratio = rt_number(a, v, 0, 1, "a fraction 0..1, 1 = no limit");
+        else if (strcmp(a, "--max-read-failure-ratio") == 0)
+            o->max_read_failure_ratio = rt_number(a, v, 0, 1, "a fraction 0..1, 1 = no limit");
+        else if (strcmp(a, "--safety-window") == 0) {
+            o->safety_window = rt_number(a, v, 0, 1e7, "a duration in s, > 0");
+            if (!(o->safety_window > 0))
+                rt_bad(a, v, "a duration in s, > 0");
+        } else if (strcmp(a, "--stall-time") == 0)
+            o->stall_time = rt_number(a, v, 0, 1e7, "a duration in s, >= 0, 0 = no stall check");
         else {
             fprintf(stderr, "%s: %s: unknown option (see --help)\n", rt_prog, a);
-            exit(2);
+            exit(RT_EXIT_USAGE);
         }
+    }
+    if (isnan(o->max_velocity)) /* twice the fastest reference plus a margin: a shaft beyond it runs away */
+        o->max_velocity = 2 * fabs(o->amplitude) + 2;
+    if (llround(o->safety_window * o->rate) > RT_SAFETY_WINDOW_MAX) {
+        char v[64];
+        snprintf(v, sizeof v, "%g", o->safety_window);
+        rt_bad("--safety-window", v, "at most 1048576 samples at this --rate");
     }
     if (!o->neurofuzzy) {
         if (o->params_path)
@@ -228,18 +304,21 @@ static int64_t rt_now(void)
     return (int64_t)ts.tv_sec * 1000000000 + ts.tv_nsec;
 }
 
-static volatile sig_atomic_t rt_stop;
+static volatile sig_atomic_t rt_stop; /* the signal number that asked to stop, 0 = none */
 
 static void rt_on_signal(int sig)
 {
-    (void)sig;
-    rt_stop = 1;
+    rt_stop = sig;
 }
 
-/* Sleeps until the absolute CLOCK_MONOTONIC time t [ns]; returns early only on a stop request. */
+/* Sleeps until the absolute CLOCK_MONOTONIC time t [ns]; returns early only on a stop request.
+ * A deadline already past returns at once without the system call, which costs tens of
+ * microseconds on some virtual machines even when it does not sleep. */
 static void rt_sleep_until(int64_t t)
 {
     struct timespec ts;
+    if (rt_now() >= t)
+        return;
     ts.tv_sec = (time_t)(t / 1000000000);
     ts.tv_nsec = (long)(t % 1000000000);
     while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, NULL) == EINTR)
@@ -428,22 +507,176 @@ static int rt_write_log(const char *path, int64_t n, double ts)
     return fclose(f) == 0 && ok ? 0 : -1;
 }
 
+/* ------------------------------------------------------------------ start-up check */
+
+/* What the start-up check measured, for the refusal line and the report. */
+typedef struct {
+    double step_median_ns, step_max_ns;  /* controller step, per call: median and max of batch means */
+    int64_t trial_period_ns, trial_n;    /* the timing trial: its sleep and samples */
+    int64_t trial_late;                  /* wake-ups later than the run's Ts */
+    double latency_median_ns, latency_max_ns;
+    int attempts;                        /* trials made (a pass ends them) */
+    int refused;                         /* 0 kept; 1 step too slow; 2 step + wake-up longer than Ts;
+                                          * 3 more late wake-ups than --max-miss-ratio allows */
+} rt_startup_t;
+
+#define RT_STEP_BATCHES 21
+#define RT_STEP_BATCH 50
+
+static fc_controller_t rt_scratch; /* a copy of the controller: the check never touches the real one */
+static int32_t rt_trial_latency[RT_TRIAL_MAX];
+
+static int rt_cmp_double(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return x < y ? -1 : x > y;
+}
+
+static int rt_cmp_i32(const void *a, const void *b)
+{
+    int32_t x = *(const int32_t *)a, y = *(const int32_t *)b;
+    return x < y ? -1 : x > y;
+}
+
+/* One scratch controller step on the reference and a measurement that keep the
+ * learning laws busy (error nonzero, the sign changing). */
+static void rt_scratch_step(int64_t i, double amplitude)
+{
+    double r = (amplitude != 0 ? amplitude : 1) * ((i & 64) ? 1 : -1);
+    (void)fc_controller_step(&rt_scratch, (fc_real_t)r, (fc_real_t)(0.5 * r), NULL);
+}
+
+/* Measures the controller step time and the timer's wake-up latency on this machine
+ * at this rate, before the port is opened: the motor never sees a rate that cannot be
+ * kept. The trial (50 ms) sleeps min(Ts, 1 ms) from now to an absolute deadline, as the
+ * loop does, measures how late it woke, and runs the scratch step: each wake-up is
+ * measured on its own, so one stall of the machine is one late sample, not a burst,
+ * and its median says what the timer can do. */
+static void rt_startup_check(const fc_controller_t *ctrl, const rt_options_t *o, int64_t period_ns,
+                             rt_startup_t *r)
+{
+    double batch[RT_STEP_BATCHES];
+    int b, attempt;
+    int64_t i;
+    memset(r, 0, sizeof *r);
+    rt_scratch = *ctrl;
+    for (b = 0; b < RT_STEP_BATCHES; ++b) {
+        int64_t t = rt_now();
+        for (i = 0; i < RT_STEP_BATCH; ++i)
+            rt_scratch_step(b * RT_STEP_BATCH + i, o->amplitude);
+        batch[b] = (double)(rt_now() - t) / RT_STEP_BATCH;
+    }
+    qsort(batch, RT_STEP_BATCHES, sizeof batch[0], rt_cmp_double);
+    r->step_median_ns = batch[RT_STEP_BATCHES / 2];
+    r->step_max_ns = batch[RT_STEP_BATCHES - 1];
+    if (r->step_median_ns > RT_STEP_LOAD_MAX * (double)period_ns) {
+        r->refused = 1;
+        return;
+    }
+    r->trial_period_ns = period_ns < RT_TRIAL_PERIOD_MAX ? period_ns : RT_TRIAL_PERIOD_MAX;
+    r->trial_n = (int64_t)(RT_TRIAL_TIME * 1e9) / r->trial_period_ns;
+    if (r->trial_n > RT_TRIAL_MAX)
+        r->trial_n = RT_TRIAL_MAX;
+    for (attempt = 1; attempt <= RT_TRIAL_ATTEMPTS && !rt_stop; ++attempt) {
+        int64_t limit;
+        r->attempts = attempt;
+        r->trial_late = 0;
+        for (i = 0; i < r->trial_n; ++i) {
+            int64_t deadline = rt_now() + r->trial_period_ns, lat;
+            rt_sleep_until(deadline);
+            lat = rt_now() - deadline;
+            rt_scratch_step(i, o->amplitude);
+            rt_trial_latency[i] = (int32_t)(lat < INT32_MAX ? lat : INT32_MAX);
+            r->trial_late += lat > period_ns;
+        }
+        qsort(rt_trial_latency, (size_t)r->trial_n, sizeof rt_trial_latency[0], rt_cmp_i32);
+        r->latency_median_ns = rt_trial_latency[r->trial_n / 2];
+        r->latency_max_ns = rt_trial_latency[r->trial_n - 1];
+        /* the run's miss ratio, applied to the trial's wake-ups as if they were the window */
+        limit = (int64_t)floor(o->max_miss_ratio * (double)r->trial_n + 1e-9);
+        if (r->latency_median_ns + r->step_median_ns > (double)period_ns)
+            r->refused = 2;
+        else if (r->trial_late > limit)
+            r->refused = 3;
+        else
+            r->refused = 0;
+        if (!r->refused)
+            return;
+    }
+}
+
+static void rt_startup_refusal(const rt_options_t *o, const rt_startup_t *r, double ts)
+{
+    char why[400];
+    if (r->refused == 1)
+        snprintf(why, sizeof why, "the controller step takes %.3g us (median), more than %.0f %% of the period "
+                 "Ts = %.3g us, and the port's read and write need the rest", r->step_median_ns * 1e-3,
+                 RT_STEP_LOAD_MAX * 100, ts * 1e6);
+    else
+        snprintf(why, sizeof why, "in a %.0f ms trial (%d attempts) the timer woke %.3g us late (median; max %.3g us)"
+                 " and the controller step takes %.3g us: %s (%lld of %lld wake-ups later than Ts = %.3g us)",
+                 RT_TRIAL_TIME * 1e3, r->attempts, r->latency_median_ns * 1e-3, r->latency_max_ns * 1e-3,
+                 r->step_median_ns * 1e-3,
+                 r->refused == 2 ? "together more than the period"
+                                 : "more late wake-ups than --max-miss-ratio allows, the run would be stopped",
+                 (long long)r->trial_late, (long long)r->trial_n, ts * 1e6);
+    fprintf(stderr, "%s: --rate %g: refused, this machine cannot keep it: %s. The port was not opened "
+                    "(exit %d, stop startup-rate).\n", rt_prog, o->rate, why, RT_EXIT_STARTUP);
+}
+
+/* ------------------------------------------------------------------ the stop */
+
+/* Why the run ended: a name for scripts, a sentence for people, and the exit status. */
+typedef struct {
+    const char *name;
+    char detail[400];
+    int exit_code;
+} rt_end_t;
+
+static void rt_end(rt_end_t *e, const char *name, int exit_code, const char *detail)
+{
+    e->name = name;
+    e->exit_code = exit_code;
+    snprintf(e->detail, sizeof e->detail, "%s", detail);
+}
+
+static int rt_exit_of(rt_stop_t r)
+{
+    switch (r) {
+    case RT_STOP_OVERSPEED: return RT_EXIT_OVERSPEED;
+    case RT_STOP_DEADLINE_MISSES:
+    case RT_STOP_DEADLINE_MISS_RATIO: return RT_EXIT_DEADLINE;
+    case RT_STOP_READ_FAILURES:
+    case RT_STOP_READ_FAILURE_RATIO: return RT_EXIT_ENCODER;
+    case RT_STOP_STALL: return RT_EXIT_STALL;
+    case RT_STOP_NONE: break;
+    }
+    return RT_EXIT_DONE;
+}
+
+/* The heartbeat is optional: a port that defines no fc_port_heartbeat links, and
+ * the weak reference is then NULL (GCC and Clang; see fc_port.h). */
+#pragma weak fc_port_heartbeat
+
 int main(int argc, char **argv)
 {
     static fc_controller_t ctrl;
     static fc_nfc_params_t params;
+    static rt_safety_t safety;
     rt_options_t o;
     fc_controller_config_t cc;
     fc_port_config_t pc;
+    rt_safety_config_t sc;
+    rt_startup_t check;
+    rt_end_t end;
     fc_status_t st;
     fc_rng_t level_rng;
     struct sigaction sa;
-    char err[256], sched_note[160], lock_note[160];
-    int64_t period_ns, n, k, t0, prev_start = 0, count, last_count, misses = 0, read_failures = 0, gap = 1;
-    int64_t level_block = -1, jac_from, jac_n = 0, done = 0;
-    double ts, level = 0, jac_sum = 0, reference = 0, velocity = 0, torque = 0;
-    int read_streak = 0, exit_code = 0, logging;
-    const char *stop_reason = NULL;
+    char err[256], sched_note[160], lock_note[160], line[400];
+    int64_t period_ns, n, k, t0, prev_start = 0, count = 0, last_count, misses = 0, read_failures = 0, gap = 1;
+    int64_t level_block = -1, jac_from, jac_n = 0, done = 0, beats = 0;
+    double ts, level = 0, jac_sum = 0, reference = 0, velocity = 0, torque = 0, last_torque = 0;
+    int exit_code, logging, have_heartbeat = fc_port_heartbeat != NULL, final_write_failed;
 
     rt_parse(argc, argv, &o);
     period_ns = (int64_t)llround(1e9 / o.rate);
@@ -455,7 +688,7 @@ int main(int argc, char **argv)
     if (logging && n > RT_LOG_MAX) {
         fprintf(stderr, "%s: --seconds: %g s at %g Hz is %lld samples, more than the log holds (%d); shorten the "
                         "run or drop --log\n", rt_prog, o.seconds, o.rate, (long long)n, RT_LOG_MAX);
-        return 2;
+        return RT_EXIT_USAGE;
     }
 
     /* the controller: the core's defaults (paper gains at the project preset) with the options on top */
@@ -476,7 +709,7 @@ int main(int argc, char **argv)
     st = fc_controller_init(&ctrl, &cc);
     if (st != FC_OK) {
         fprintf(stderr, "%s: controller rejected the options: %s\n", rt_prog, fc_status_name(st));
-        return 2;
+        return RT_EXIT_USAGE;
     }
     if (o.params_path) {
         if (fc_rt_params_read(o.params_path, &params, err, sizeof err) != 0)
@@ -500,16 +733,22 @@ int main(int argc, char **argv)
     } else {
         snprintf(sched_note, sizeof sched_note, "SCHED_OTHER (--priority 0)");
     }
+#if defined(__SANITIZE_ADDRESS__)
+    /* AddressSanitizer maps terabytes of shadow memory: locking it all would exhaust RAM */
+    snprintf(lock_note, sizeof lock_note, "not locked (an AddressSanitizer build)");
+#else
     if (mlockall(MCL_CURRENT | MCL_FUTURE) == 0)
         snprintf(lock_note, sizeof lock_note, "locked (mlockall)");
     else
         snprintf(lock_note, sizeof lock_note, "not locked (mlockall: %s)", strerror(errno));
+#endif
     /* fault every page the loop touches in now, not in the loop */
     rt_hist_init(&rt_period_hist, period_ns * 4 > 20000000 ? period_ns * 4 : 20000000);
     rt_hist_init(&rt_compute_hist, period_ns * 4 > 20000000 ? period_ns * 4 : 20000000);
     rt_hist_init(&rt_latency_hist, period_ns * 4 > 20000000 ? period_ns * 4 : 20000000);
     if (logging)
         memset(rt_log, 0, (size_t)n * sizeof rt_log[0]);
+    memset(&safety, 0, sizeof safety);
     fc_rng_seed(&level_rng, 1);
     jac_from = n - n / 5; /* identified dw/dT: mean over the last 20 % */
 
@@ -519,58 +758,92 @@ int main(int argc, char **argv)
     sigaction(SIGINT, &sa, NULL);
     sigaction(SIGTERM, &sa, NULL);
 
+    /* before the port opens: can this machine keep the rate at all? */
+    rt_startup_check(&ctrl, &o, period_ns, &check);
+    if (check.refused) {
+        rt_startup_refusal(&o, &check, ts);
+        return RT_EXIT_STARTUP;
+    }
+
     pc.period = ts;
     pc.counts_per_rev = o.cpr;
     pc.device = o.device;
     if (fc_port_open(&pc) != 0) {
-        fprintf(stderr, "%s: the port did not open\n", rt_prog);
+        fprintf(stderr, "%s: the port did not open (exit %d, stop port-open)\n", rt_prog, RT_EXIT_PORT);
         fc_port_close();
-        return 1;
+        return RT_EXIT_PORT;
     }
     if (fc_port_read_count(&last_count) != 0) {
-        fprintf(stderr, "%s: the port gave no initial encoder reading\n", rt_prog);
+        fprintf(stderr, "%s: the port gave no initial encoder reading (exit %d, stop port-no-reading)\n", rt_prog,
+                RT_EXIT_PORT);
+        fc_port_write_torque(0);
         fc_port_close();
-        return 1;
+        return RT_EXIT_PORT;
     }
+    sc.period = ts;
+    sc.counts_per_rev = o.cpr;
+    sc.max_velocity = o.max_velocity;
+    sc.speed_window = RT_SPEED_WINDOW;
+    sc.max_misses = o.max_misses;
+    sc.max_miss_ratio = o.max_miss_ratio;
+    sc.max_read_failures = o.max_read_failures;
+    sc.max_read_failure_ratio = o.max_read_failure_ratio;
+    sc.window = llround(o.safety_window * o.rate) > 0 ? llround(o.safety_window * o.rate) : 1;
+    sc.stall_time = o.stall_time;
+    sc.torque_limit = o.torque_limit;
+    if (rt_safety_init(&safety, &sc, last_count, err, sizeof err) != 0) {
+        fprintf(stderr, "%s: the safety supervisor rejected its settings: %s\n", rt_prog, err);
+        fc_port_write_torque(0);
+        fc_port_close();
+        return RT_EXIT_USAGE;
+    }
+    rt_end(&end, "completed", RT_EXIT_DONE, "the whole run");
 
     /* ---------------- the timed loop: no I/O, no allocation ---------------- */
     t0 = rt_now() + period_ns;
     for (k = 0; k < n && !rt_stop; ++k) {
-        int64_t deadline = t0 + k * period_ns, start, end, latency;
+        int64_t deadline = t0 + k * period_ns, start, stop_at, latency;
+        rt_stop_t why;
+        int read_ok, late;
+        const char *port_stop = NULL;
         rt_sleep_until(deadline);
         if (rt_stop)
             break;
         start = rt_now();
         latency = start - deadline;
-        if (latency > period_ns)
-            ++misses;
+        late = latency > period_ns;
+        misses += late;
         if (k > 0)
             rt_hist_add(&rt_period_hist, start - prev_start);
         prev_start = start;
 
-        if (fc_port_read_count(&count) == 0) {
+        read_ok = fc_port_read_count(&count) == 0;
+        if (read_ok) {
             /* w(k) = 2 pi (count(k) - count(k-g)) / (cpr g Ts), as fc_sensor.c for g = 1 */
             velocity = (double)(count - last_count) * RT_TWO_PI / (o.cpr * (ts * (double)gap));
             last_count = count;
             gap = 1;
-            read_streak = 0;
         } else {
             velocity = NAN; /* the core commands 0 N*m and raises FC_FAULT_NONFINITE_INPUT */
             ++read_failures;
             ++gap;
-            if (++read_streak >= RT_MAX_READ_FAILURES)
-                stop_reason = "the encoder failed to read 3 times in a row";
         }
+        why = rt_safety_sample(&safety, late, read_ok, count, last_torque);
         reference = rt_reference_at(&o, (double)k * ts, &level_rng, &level, &level_block);
         torque = (double)fc_controller_step(&ctrl, (fc_real_t)reference, (fc_real_t)velocity, NULL);
-        if (stop_reason)
+        if (why != RT_STOP_NONE)
             torque = 0;
-        if (fc_port_write_torque(torque) != 0 && !stop_reason)
-            stop_reason = "the torque write failed";
-        end = rt_now();
+        if (fc_port_write_torque(torque) != 0)
+            port_stop = "write-failed";
+        else if (have_heartbeat && fc_port_heartbeat((uint32_t)beats) != 0)
+            port_stop = "heartbeat-failed";
+        else if (have_heartbeat)
+            ++beats;
+        last_torque = torque;
+        stop_at = rt_now();
 
         rt_hist_add(&rt_latency_hist, latency);
-        rt_hist_add(&rt_compute_hist, end - start);
+        rt_hist_add(&rt_compute_hist, stop_at - start);
         if (o.neurofuzzy && k >= jac_from) {
             jac_sum += (double)ctrl.nfc.jacobian;
             ++jac_n;
@@ -583,17 +856,28 @@ int main(int argc, char **argv)
             r->t1 = (double)ctrl.t1;
             r->t2 = (double)ctrl.t2;
             r->latency_ns = (int32_t)(latency < INT32_MAX ? latency : INT32_MAX);
-            r->compute_ns = (int32_t)(end - start < INT32_MAX ? end - start : INT32_MAX);
+            r->compute_ns = (int32_t)(stop_at - start < INT32_MAX ? stop_at - start : INT32_MAX);
         }
         done = k + 1;
-        if (stop_reason)
+        if (why != RT_STOP_NONE) {
+            rt_safety_describe(&safety, why, line, sizeof line);
+            rt_end(&end, rt_stop_name(why), rt_exit_of(why), line);
             break;
+        }
+        if (port_stop) {
+            snprintf(line, sizeof line, "the port's %s failed at t = %.6g s",
+                     port_stop[0] == 'w' ? "torque write" : "heartbeat", (double)k * ts);
+            rt_end(&end, port_stop, RT_EXIT_PORT, line);
+            break;
+        }
     }
     /* ---------------- end of the timed loop ---------------- */
-    fc_port_write_torque(0);
+    final_write_failed = fc_port_write_torque(0) != 0;
     fc_port_close();
-    if (rt_stop && !stop_reason)
-        stop_reason = "stopped by a signal";
+    if (rt_stop) {
+        snprintf(line, sizeof line, "%s at t = %.6g s", rt_stop == SIGINT ? "SIGINT" : "SIGTERM", (double)done * ts);
+        rt_end(&end, "signal", 128 + (int)rt_stop, line);
+    }
 
     /* report */
     printf("fricomp_rt: %s controller, %s reference (amplitude %g rad/s), %g Hz (Ts = %g ms), %lld of %lld samples"
@@ -603,6 +887,21 @@ int main(int argc, char **argv)
            ts * 1e3, (long long)done, (long long)n, o.cpr);
     printf("scheduling: %s\n", sched_note);
     printf("memory: %s\n", lock_note);
+    printf("start-up check: controller step %.3f us (median, %.2f %% of Ts; max %.3f us); trial %lld samples at "
+           "%g us: wake-up latency median %.3f us, max %.3f us, %lld later than Ts (attempt %d): rate kept\n",
+           check.step_median_ns * 1e-3, 100 * check.step_median_ns / (double)period_ns, check.step_max_ns * 1e-3,
+           (long long)check.trial_n, (double)check.trial_period_ns * 1e-3, check.latency_median_ns * 1e-3,
+           check.latency_max_ns * 1e-3, (long long)check.trial_late, check.attempts);
+    printf("safety: --max-velocity %g rad/s (over %g ms), --max-misses %lld, --max-miss-ratio %g, "
+           "--max-read-failures %lld, --max-read-failure-ratio %g, --safety-window %g s (%lld samples), "
+           "--stall-time %g s\n",
+           o.max_velocity, (double)safety.speed_n * ts * 1e3, (long long)o.max_misses, o.max_miss_ratio,
+           (long long)o.max_read_failures, o.max_read_failure_ratio, o.safety_window, (long long)sc.window,
+           o.stall_time);
+    if (have_heartbeat)
+        printf("heartbeat: %lld beats (fc_port_heartbeat)\n", (long long)beats);
+    else
+        printf("heartbeat: none (the port defines no fc_port_heartbeat)\n");
     printf("timing [us]           median         p99         max\n");
     if (rt_period_hist.count > 0)
         printf("period         %12.3f %11.3f %11.3f\n", rt_hist_quantile(&rt_period_hist, 0.5) * 1e-3,
@@ -617,28 +916,31 @@ int main(int argc, char **argv)
     printf("deadline misses: %lld of %lld samples (start more than one period late)\n", (long long)misses,
            (long long)done);
     printf("encoder read failures: %lld\n", (long long)read_failures);
+    printf("peak |w| over %g ms: %.6g rad/s\n", (double)safety.speed_n * ts * 1e3, safety.peak_speed);
     rt_print_faults(fc_controller_faults(&ctrl));
     printf("last sample: reference %.6g rad/s, velocity %.6g rad/s, torque %.6g N*m\n", reference, velocity, torque);
     if (o.neurofuzzy && jac_n > 0)
         printf("identified dw/dT (NNI, mean over the last 20 %%): %.6g (rad/s)/(N*m); 0.8 of it: --jacobian-min %.6g\n",
                jac_sum / (double)jac_n, 0.8 * jac_sum / (double)jac_n);
-    if (stop_reason) {
-        printf("stopped early: %s\n", stop_reason);
-        if (!rt_stop)
-            exit_code = 1;
-    }
-    fflush(stdout);
+    printf("final command: 0 N*m written%s, port closed\n",
+           final_write_failed ? " (the write FAILED: the port's close must zero the drive)" : "");
+    printf("stop: %s: %s\n", end.name, end.detail);
+    exit_code = end.exit_code;
 
     if (logging && rt_write_log(o.log_path, done, ts) != 0) {
         fprintf(stderr, "%s: --log: cannot write '%s': %s\n", rt_prog, o.log_path, strerror(errno));
-        exit_code = 1;
+        if (exit_code == RT_EXIT_DONE)
+            exit_code = RT_EXIT_OUTPUT;
     }
     if (o.save_params_path) {
         if (fc_controller_get_params(&ctrl, &params) != FC_OK ||
             fc_rt_params_write(o.save_params_path, &params, err, sizeof err) != 0) {
             fprintf(stderr, "%s: --save-params: '%s': %s\n", rt_prog, o.save_params_path, err);
-            exit_code = 1;
+            if (exit_code == RT_EXIT_DONE)
+                exit_code = RT_EXIT_OUTPUT;
         }
     }
+    printf("exit status: %d\n", exit_code);
+    fflush(stdout);
     return exit_code;
 }

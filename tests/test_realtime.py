@@ -1,8 +1,16 @@
-"""The real-time loop rt/fricomp_rt on its simulated-motor port.
+"""The real-time loop rt/fricomp_rt on its simulated-motor port, and its safety stops.
 
-Builds it with ``make -C rt``, runs it for about 1 s at 1 kHz, and checks the
-control (from the CSV log), the report and the option errors. No timing
-thresholds are asserted: timing on a shared machine is not a property of the code.
+Builds it with ``make -C rt all faults``, runs it for about 1 s at 1 kHz, and checks
+the control (from the CSV log), the report and the option errors. No timing
+thresholds are asserted: timing on a shared machine is not a property of the code,
+so the runs that test the control switch the deadline-miss policy off.
+
+Every stop reason of the safety supervisor is provoked with the fault-injecting port
+(rt/port_faults.c, binary fricomp_rt_faults), which prints, when the loop closes it,
+the last torque it was given: every stop must end on 0 N*m and a closed port.
+
+With FRICOMP_RT_BUILD=build-asan (``make test`` does this after the plain run) the
+same tests drive the binaries built under AddressSanitizer + UBSan (``make -C rt asan``).
 
 Because the simulated port advances the plant by the nominal period, a run is
 the core's offline closed loop with an encoder sensor, sample for sample; the
@@ -13,8 +21,12 @@ from __future__ import annotations
 
 import json
 import math
+import os
+import re
 import shutil
+import signal
 import subprocess
+import time
 from pathlib import Path
 
 import numpy as np
@@ -25,7 +37,11 @@ from fricomp import presets
 
 ROOT = Path(__file__).resolve().parents[1]
 RT = ROOT / "rt"
-EXE = RT / "build" / "fricomp_rt"
+BUILD = os.environ.get("FRICOMP_RT_BUILD", "build")
+EXE = RT / BUILD / "fricomp_rt"
+FAULTS = RT / BUILD / "fricomp_rt_faults"
+# the control tests must not depend on the machine's load: deadline-miss policy off
+NO_DEADLINE_POLICY = ("--max-misses", 0, "--max-miss-ratio", 1)
 CPR = 2 ** 20
 RATE = 1000.0
 
@@ -34,14 +50,34 @@ pytestmark = pytest.mark.skipif(shutil.which("make") is None or shutil.which("cc
 
 
 @pytest.fixture(scope="module")
-def exe():
-    subprocess.run(["make", "-C", str(RT), "--quiet"], check=True, capture_output=True, text=True)
-    assert EXE.exists()
-    return EXE
+def built():
+    target = ["asan"] if BUILD == "build-asan" else ["all", "faults"]
+    subprocess.run(["make", "-C", str(RT), "--quiet", *target], check=True, capture_output=True, text=True)
+    assert EXE.exists() and FAULTS.exists()
+    return EXE, FAULTS
 
 
-def run(exe, *args, timeout=20):
-    return subprocess.run([str(exe), *map(str, args)], capture_output=True, text=True, timeout=timeout)
+@pytest.fixture(scope="module")
+def exe(built):
+    return built[0]
+
+
+@pytest.fixture(scope="module")
+def faults(built):
+    return built[1]
+
+
+# LeakSanitizer needs ptrace, which some containers forbid; the loop allocates nothing
+SAN_ENV = {**os.environ, "ASAN_OPTIONS": "detect_leaks=0:abort_on_error=0", "UBSAN_OPTIONS": "print_stacktrace=1"}
+
+
+def run(exe, *args, timeout=20, strict=False):
+    """The binary with args; the deadline-miss policy is off unless strict."""
+    head = [] if strict else list(NO_DEADLINE_POLICY)
+    proc = subprocess.run([str(exe), *map(str, head + list(args))], capture_output=True, text=True,
+                          timeout=timeout, env=SAN_ENV)
+    assert "runtime error" not in proc.stderr and "Sanitizer" not in proc.stderr, proc.stderr
+    return proc
 
 
 def read_log(path):
@@ -157,6 +193,16 @@ def read_log_of(exe, tmp_path, rate):
     (["--bogus", "1"], "--bogus"),
     (["--rate"], "--rate"),
     (["--params", "x.json"], "--params"),  # needs --controller neurofuzzy
+    (["--rate", "2e6"], "--rate"),
+    (["--max-velocity", "0"], "--max-velocity"),
+    (["--max-misses", "1.5"], "--max-misses"),
+    (["--max-misses", "-1"], "--max-misses"),
+    (["--max-miss-ratio", "1.5"], "--max-miss-ratio"),
+    (["--max-read-failures", "x"], "--max-read-failures"),
+    (["--max-read-failure-ratio", "-0.1"], "--max-read-failure-ratio"),
+    (["--safety-window", "0"], "--safety-window"),
+    (["--safety-window", "2000"], "--safety-window"),  # 2e6 samples at 1 kHz: more than the window holds
+    (["--stall-time", "-1"], "--stall-time"),
 ], ids=lambda v: " ".join(v) if isinstance(v, list) else None)
 def test_bad_option_is_one_line_and_exit_2(exe, args, option):
     proc = run(exe, *args)
@@ -227,3 +273,203 @@ def test_nan_in_params_file_is_refused(exe, tmp_path):
     path.write_text(json.dumps(d))  # Python writes NaN, which is not JSON
     proc = run(exe, "--controller", "neurofuzzy", "--seconds", 0.01, "--params", path)
     assert proc.returncode == 2 and "nni.bo" in proc.stderr
+
+
+# ----------------------------------------------------------------- safety stops
+# Each test provokes one stop with the fault-injecting port and checks: the exit
+# status of its class, the named reason in the report, the time it tripped where
+# the schedule makes that exact, the tripping sample commanded 0 N*m (log), and the
+# port saw 0 N*m last and was closed (its close line).
+
+EXIT = {"completed": 0, "port": 1, "usage": 2, "startup-rate": 3, "over-speed": 4, "deadline": 5, "encoder": 6,
+        "stall": 7, "output": 8}
+CLOSED = re.compile(r"^port_faults: closed: reads (\d+) \(failed (\d+), frozen (\d+), glitched (\d+), "
+                    r"delayed (\d+)\), writes (\d+) \(failed (\d+)\), heartbeats (\d+) \(failed (\d+)\), "
+                    r"last torque (\S+) N\*m$", re.M)
+
+
+def closed(proc):
+    m = CLOSED.search(proc.stderr)
+    assert m, f"the port was not closed:\n{proc.stderr}"
+    g = m.groups()
+    return dict(reads=int(g[0]), read_failed=int(g[1]), frozen=int(g[2]), glitched=int(g[3]), delayed=int(g[4]),
+                writes=int(g[5]), write_failed=int(g[6]), beats=int(g[7]), beat_failed=int(g[8]),
+                last_torque=float(g[9]))
+
+
+def stop_of(proc):
+    m = re.search(r"^stop: ([a-z-]+): (.*)$", proc.stdout, re.M)
+    assert m, proc.stdout + proc.stderr
+    assert re.search(rf"^exit status: {proc.returncode}$", proc.stdout, re.M)
+    return m.group(1), m.group(2)
+
+
+def stopped(faults, tmp_path, device, *args, reason, code, strict=False, seconds=1):
+    """Runs the faults port; asserts the stop, 0 N*m at the end and a closed port; returns (proc, log, port)."""
+    log = tmp_path / "stop.csv"
+    proc = run(faults, "--seconds", seconds, "--device", device, "--log", log, *args, strict=strict)
+    name, detail = stop_of(proc)
+    assert (name, proc.returncode) == (reason, code), proc.stdout + proc.stderr
+    port = closed(proc)
+    assert port["last_torque"] == 0.0
+    assert "final command: 0 N*m written" in proc.stdout
+    d = read_log(log)
+    if reason not in ("completed", "write-failed", "heartbeat-failed"):
+        assert d["torque"][-1] == 0.0  # the supervisor's trip: that very sample commanded 0 N*m
+    return proc, d, port, detail
+
+
+def trip_time(detail):
+    return float(re.search(r"at t = (\S+) s", detail).group(1))
+
+
+def test_completed_run_beats_every_sample_and_ends_on_zero(faults, tmp_path):
+    proc, d, port, _ = stopped(faults, tmp_path, "faults", seconds=0.2, reason="completed", code=0)
+    assert d.size == 200 and port["beats"] == 200 and port["writes"] == 201 and port["reads"] == 201
+    assert "heartbeat: 200 beats" in proc.stdout
+
+
+def test_port_without_heartbeat_is_reported(exe):
+    proc = run(exe, "--seconds", 0.05)
+    assert proc.returncode == 0 and "heartbeat: none" in proc.stdout
+
+
+def test_overspeed_trip_on_a_run_away_shaft(faults, tmp_path):
+    """A swapped motor lead: the PI's torque accelerates the shaft away from the reference."""
+    proc, d, port, detail = stopped(faults, tmp_path, "faults:torque_sign=-1", reason="over-speed",
+                                    code=EXIT["over-speed"])
+    assert "--max-velocity 4 rad/s" in detail  # the default: 2 |amplitude| + 2
+    assert d.size < 200 and d["velocity"][-2] < 0  # it ran the wrong way, and was caught within 0.2 s
+    assert float(re.search(r"\|w\| = (\S+) rad/s", detail).group(1)) > 4
+
+
+def test_overspeed_trip_honours_the_option(faults, tmp_path):
+    slow = stopped(faults, tmp_path, "faults:torque_sign=-1", "--max-velocity", 1, reason="over-speed", code=4)
+    fast = stopped(faults, tmp_path, "faults:torque_sign=-1", "--max-velocity", 8, reason="over-speed", code=4)
+    assert slow[1].size < fast[1].size
+
+
+def test_overspeed_trip_on_a_glitching_count(faults, tmp_path):
+    """One bad frame of +100000 counts (2^20 cpr): 120 rad/s over the 5 ms window, at sample 199 exactly."""
+    proc, d, port, detail = stopped(faults, tmp_path, "faults:glitch=at:200+1", reason="over-speed", code=4)
+    assert port["glitched"] == 1 and d.size == 200 and trip_time(detail) == pytest.approx(0.199)
+
+
+def test_no_trip_below_the_limit(faults, tmp_path):
+    """A small glitch (100 counts: 0.12 rad/s over the window) is not a run-away."""
+    stopped(faults, tmp_path, "faults:glitch=every:50,glitch_counts=100", seconds=0.3, reason="completed", code=0)
+
+
+def test_deadline_misses_in_a_row(faults, tmp_path):
+    """Five reads of 3 ms at 1 kHz: the loop falls behind and stays behind for more than 3 samples."""
+    proc, d, port, detail = stopped(faults, tmp_path, "faults:delay=at:50+5,delay_us=3000", "--max-misses", 3,
+                                    reason="deadline-misses", code=EXIT["deadline"], strict=True)
+    assert port["delayed"] >= 3 and "3 samples in a row" in detail
+    assert trip_time(detail) >= 0.05 and d.size < 70
+
+
+def test_deadline_miss_ratio(faults, tmp_path):
+    """Every 20th read takes 2.5 ms: one or two late starts in 20, never 50 in a row; the ratio trips."""
+    proc, d, port, detail = stopped(faults, tmp_path, "faults:delay=every:20,delay_us=2500", "--max-misses", 50,
+                                    "--max-miss-ratio", 0.02, "--safety-window", 0.2,
+                                    reason="deadline-miss-ratio", code=EXIT["deadline"], strict=True)
+    assert "of the last 200 samples" in detail and d.size < 200
+
+
+def test_read_failures_in_a_row(faults, tmp_path):
+    """Reads 100..102 fail (samples 99..101): the third in a row stops at t = 0.101 s."""
+    proc, d, port, detail = stopped(faults, tmp_path, "faults:read_fail=at:100+3", reason="read-failures",
+                                    code=EXIT["encoder"])
+    assert trip_time(detail) == pytest.approx(0.101) and port["read_failed"] == 3 and d.size == 102
+    assert np.all(np.isnan(d["velocity"][-3:])) and np.all(d["torque"][-3:] == 0)
+
+
+def test_intermittent_read_failures_stop_on_the_ratio(faults, tmp_path):
+    """A read failing every other sample (never 2 in a row): 11 failures in the 1 s window trip the 1 % ratio."""
+    proc, d, port, detail = stopped(faults, tmp_path, "faults:read_fail=every:2", reason="read-failure-ratio",
+                                    code=EXIT["encoder"])
+    assert trip_time(detail) == pytest.approx(0.020) and port["read_failed"] == 11
+
+
+def test_random_read_failures_stop_on_the_ratio(faults, tmp_path):
+    stopped(faults, tmp_path, "faults:read_fail=ratio:0.05,seed=3", "--max-read-failures", 0,
+            reason="read-failure-ratio", code=EXIT["encoder"])
+
+
+def test_rare_read_failures_do_not_stop(faults, tmp_path):
+    """0.5 % of the reads failing (below the 1 % default): the run completes, each a 0 N*m sample."""
+    proc, d, port, _ = stopped(faults, tmp_path, "faults:read_fail=every:200", seconds=0.6, reason="completed",
+                               code=0)
+    assert port["read_failed"] == 3 and "encoder read failures: 3" in proc.stdout
+
+
+def test_stall_frozen_encoder(faults, tmp_path):
+    """The count frozen from the start, the torque at the limit (error 5 rad/s): stall after 0.1 s."""
+    proc, d, port, detail = stopped(faults, tmp_path, "faults:freeze=at:1", "--amplitude", 5, "--stall-time", 0.1,
+                                    reason="stall", code=EXIT["stall"])
+    assert trip_time(detail) == pytest.approx(0.100) and np.all(d["velocity"] == 0)
+
+
+def test_saturated_but_moving_is_no_stall(faults, tmp_path):
+    """A 20 rad/s step, beyond the motor's 10.6 rad/s at 10 N*m: the torque sits at the limit all along, but the
+    shaft moves, so no stall."""
+    proc, d, port, _ = stopped(faults, tmp_path, "faults", "--amplitude", 20, "--stall-time", 0.1, seconds=0.3,
+                               reason="completed", code=0)
+    assert np.count_nonzero(np.abs(d["torque"]) == 10) == 300
+
+
+def test_torque_write_failure(faults, tmp_path):
+    """Write 30 and every later one fails: stop at sample 30; the final 0 N*m fails too and the report says so."""
+    proc, d, port, detail = stopped(faults, tmp_path, "faults:write_fail=at:30", reason="write-failed",
+                                    code=EXIT["port"])
+    assert trip_time(detail) == pytest.approx(0.030) and "FAILED" in proc.stdout and port["write_failed"] == 2
+
+
+def test_heartbeat_failure(faults, tmp_path):
+    proc, d, port, detail = stopped(faults, tmp_path, "faults:heartbeat_fail=at:40", reason="heartbeat-failed",
+                                    code=EXIT["port"])
+    assert trip_time(detail) == pytest.approx(0.040) and port["beats"] == 41
+
+
+@pytest.mark.parametrize("device, stop", [("faults:open_fail=1", "port-open"),
+                                          ("faults:read_fail=at:0+1", "port-no-reading"),
+                                          ("faults:freeze=sometimes", "port-open")])
+def test_port_failures_before_the_loop(faults, device, stop):
+    proc = run(faults, "--seconds", 0.1, "--device", device)
+    assert proc.returncode == EXIT["port"] and f"stop {stop}" in proc.stderr
+    if stop == "port-no-reading":
+        assert closed(proc)["last_torque"] == 0.0
+
+
+@pytest.mark.parametrize("rate", [50000, 1000000])
+def test_startup_check_refuses_a_rate_it_cannot_keep(faults, rate):
+    """Refused before the port opens (no close line: never opened), in one line with the measured figures."""
+    proc = run(faults, "--rate", rate, "--seconds", 1, "--controller", "neurofuzzy", strict=True)
+    assert proc.returncode == EXIT["startup-rate"], proc.stdout + proc.stderr
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1 and f"--rate {rate:g}: refused" in lines[0] and "stop startup-rate" in lines[0]
+    assert "controller step" in lines[0] and proc.stdout == "" and "port_faults" not in proc.stderr
+
+
+def test_startup_check_is_reported(exe):
+    proc = run(exe, "--seconds", 0.05)
+    m = re.search(r"^start-up check: controller step (\S+) us \(median.*: rate kept$", proc.stdout, re.M)
+    assert m and 0 < float(m.group(1)) < 500
+
+
+@pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGINT])
+def test_signal_stops_with_128_plus_n(faults, sig):
+    proc = subprocess.Popen([str(faults), *map(str, NO_DEADLINE_POLICY),
+                             "--seconds", "10", "--device", "faults"], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True, env=SAN_ENV)
+    time.sleep(0.4)
+    proc.send_signal(sig)
+    out, err = proc.communicate(timeout=10)
+    assert proc.returncode == 128 + sig
+    assert re.search(rf"^stop: signal: {signal.Signals(sig).name} at t = ", out, re.M), out
+    assert CLOSED.search(err) and float(CLOSED.search(err).group(10)) == 0.0
+
+
+def test_unwritable_log_is_exit_8(exe, tmp_path):
+    proc = run(exe, "--seconds", 0.02, "--log", tmp_path / "no" / "such" / "dir.csv")
+    assert proc.returncode == EXIT["output"] and "--log" in proc.stderr

@@ -9,6 +9,14 @@ the deadline), each as median / p99 / max, the period jitter (period - Ts) and
 the deadline misses (a start more than one period late), plus how the process
 was scheduled (SCHED_FIFO or not, memory locked or not).
 
+It also prints the loop's start-up check (the controller step time measured on a
+copy of the controller, the timer's wake-up latency in a 50 ms trial) and, over a
+ladder of rates, which ones that check keeps and which it refuses: the highest rate
+this machine can run the loop at.
+
+The deadline-miss policy is switched off here (--max-misses 0 --max-miss-ratio 1):
+the benchmark measures the misses instead of stopping at them.
+
 The figures are this machine's, under its load at the time: a shared or
 virtualised machine without PREEMPT_RT shows tails that a dedicated real-time
 kernel does not.
@@ -27,6 +35,8 @@ import sys
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 EXE = os.path.join(ROOT, "rt", "build", "fricomp_rt")
 RATES = (1000.0, 100.0)
+LADDER = (1000, 2000, 5000, 10000, 20000, 50000, 100000)
+NO_POLICY = ["--max-misses", "0", "--max-miss-ratio", "1"]
 
 
 def parse_report(text: str) -> dict:
@@ -37,6 +47,10 @@ def parse_report(text: str) -> dict:
             out[name] = tuple(float(x) for x in m.groups())
     m = re.search(r"deadline misses: (\d+) of (\d+)", text)
     out["misses"], out["samples"] = (int(m.group(1)), int(m.group(2))) if m else (None, None)
+    m = re.search(r"^start-up check: controller step ([\d.]+) us .*wake-up latency median ([\d.]+) us, "
+                  r"max ([\d.]+) us", text, re.M)
+    if m:
+        out["step"], out["wake_median"], out["wake_max"] = (float(x) for x in m.groups())
     for key in ("scheduling", "memory", "controller faults"):
         m = re.search(rf"^{key}: (.*)$", text, re.M)
         out[key] = m.group(1) if m else "?"
@@ -45,7 +59,7 @@ def parse_report(text: str) -> dict:
 
 def run(rate: float, seconds: float, controller: str) -> dict:
     proc = subprocess.run([EXE, "--rate", str(rate), "--seconds", str(seconds), "--controller", controller,
-                           "--reference", "sine"], capture_output=True, text=True)
+                           "--reference", "sine", *NO_POLICY], capture_output=True, text=True)
     if proc.returncode != 0:
         raise SystemExit(f"fricomp_rt failed at {rate} Hz (exit {proc.returncode}): {proc.stderr.strip()}")
     return parse_report(proc.stdout)
@@ -75,6 +89,21 @@ def main() -> int:
             print(f"  {'jitter |period - Ts|':<22}{abs(med - ts_us):11.2f}{abs(p99 - ts_us):11.2f}{mx - ts_us:11.2f}"
                   "   (from the period quantiles; max = longest period - Ts)")
         print(f"  deadline misses: {r['misses']} of {r['samples']}; controller faults: {r['controller faults']}")
+        if "step" in r:
+            print(f"  start-up check: controller step {r['step']:.3f} us (median of batch means), "
+                  f"wake-up latency median {r['wake_median']:.1f} us, max {r['wake_max']:.1f} us")
+    print(f"\nstart-up check over rates ({args.controller}, default deadline policy):")
+    for rate in LADDER:
+        proc = subprocess.run([EXE, "--rate", str(rate), "--seconds", "0.01", "--controller", args.controller],
+                              capture_output=True, text=True)
+        if proc.returncode == 3:
+            why = re.search(r"the timer woke ([\d.e+]+) us late \(median.*?step takes ([\d.e+]+) us", proc.stderr)
+            print(f"  {rate:>7g} Hz: refused" + (f" (wake-up {why.group(1)} us median, step {why.group(2)} us)"
+                                                 if why else f": {proc.stderr.strip()}"))
+        else:
+            r = parse_report(proc.stdout)
+            print(f"  {rate:>7g} Hz: kept (wake-up {r.get('wake_median', float('nan')):.1f} us median; "
+                  f"the 10 ms run then exited {proc.returncode})")
     return 0
 
 

@@ -39,6 +39,14 @@
 #include "rt_safety.h"
 
 #define RT_TWO_PI 6.283185307179586
+#if defined(__has_feature)
+#if __has_feature(address_sanitizer) /* clang's spelling of __SANITIZE_ADDRESS__ */
+#define RT_CLANG_ASAN 1
+#endif
+#endif
+#ifndef RT_CLANG_ASAN
+#define RT_CLANG_ASAN 0
+#endif
 #define RT_LOG_MAX 300000           /* logged samples at most: 5 min at 1 kHz */
 #define RT_HIST_BINS 200000         /* timing histogram bins (see rt_hist_t) */
 #define RT_RATE_MAX 1e6             /* Hz: a bound on the option only; the start-up check decides */
@@ -557,7 +565,7 @@ static void rt_startup_check(const fc_controller_t *ctrl, const rt_options_t *o,
 {
     double batch[RT_STEP_BATCHES];
     int b, attempt;
-    int64_t i;
+    int64_t i, trial_max;
     memset(r, 0, sizeof *r);
     rt_scratch = *ctrl;
     for (b = 0; b < RT_STEP_BATCHES; ++b) {
@@ -577,11 +585,13 @@ static void rt_startup_check(const fc_controller_t *ctrl, const rt_options_t *o,
     r->trial_n = (int64_t)(RT_TRIAL_TIME * 1e9) / r->trial_period_ns;
     if (r->trial_n > RT_TRIAL_MAX)
         r->trial_n = RT_TRIAL_MAX;
+    trial_max = r->trial_n;
     for (attempt = 1; attempt <= RT_TRIAL_ATTEMPTS && !rt_stop; ++attempt) {
-        int64_t limit;
+        int64_t limit, n = trial_max, trial_end = rt_now() + (int64_t)(RT_TRIAL_TIME * 1e9);
         r->attempts = attempt;
         r->trial_late = 0;
-        for (i = 0; i < r->trial_n; ++i) {
+        /* 50 ms of wall time at most: where a wake-up costs more than the period, fewer samples */
+        for (i = 0; i < n && (i == 0 || rt_now() < trial_end); ++i) {
             int64_t deadline = rt_now() + r->trial_period_ns, lat;
             rt_sleep_until(deadline);
             lat = rt_now() - deadline;
@@ -589,6 +599,7 @@ static void rt_startup_check(const fc_controller_t *ctrl, const rt_options_t *o,
             rt_trial_latency[i] = (int32_t)(lat < INT32_MAX ? lat : INT32_MAX);
             r->trial_late += lat > period_ns;
         }
+        r->trial_n = i;
         qsort(rt_trial_latency, (size_t)r->trial_n, sizeof rt_trial_latency[0], rt_cmp_i32);
         r->latency_median_ns = rt_trial_latency[r->trial_n / 2];
         r->latency_max_ns = rt_trial_latency[r->trial_n - 1];
@@ -733,7 +744,7 @@ int main(int argc, char **argv)
     } else {
         snprintf(sched_note, sizeof sched_note, "SCHED_OTHER (--priority 0)");
     }
-#if defined(__SANITIZE_ADDRESS__)
+#if defined(__SANITIZE_ADDRESS__) || RT_CLANG_ASAN
     /* AddressSanitizer maps terabytes of shadow memory: locking it all would exhaust RAM */
     snprintf(lock_note, sizeof lock_note, "not locked (an AddressSanitizer build)");
 #else

@@ -49,7 +49,14 @@ int rt_safety_init(rt_safety_t *s, const rt_safety_config_t *c, int64_t initial_
 
     memset(s, 0, sizeof *s);
     s->cfg = *c;
+    /* the window is speed_window, or longer on a coarse encoder: one count over the window
+     * (2 pi / (cpr n Ts)) at most a quarter of the limit, so that quantisation never trips it */
     s->speed_n = (int64_t)llround(c->speed_window / c->period);
+    if (isfinite(c->max_velocity)) {
+        double quantum = 4 * RT_TWO_PI / (c->counts_per_rev * c->max_velocity * c->period);
+        if (quantum > (double)s->speed_n)
+            s->speed_n = quantum < RT_SAFETY_SPEED_MAX ? (int64_t)ceil(quantum) : RT_SAFETY_SPEED_MAX;
+    }
     if (s->speed_n < 1)
         s->speed_n = 1;
     if (s->speed_n > RT_SAFETY_SPEED_MAX - 1)

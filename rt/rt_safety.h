@@ -43,7 +43,8 @@ typedef struct {
     double period;                 /**< Ts [s], > 0 */
     double counts_per_rev;         /**< encoder counts per revolution, >= 1 */
     double max_velocity;           /**< [rad/s] > 0; INFINITY = no over-speed trip */
-    double speed_window;           /**< [s] averaging of the over-speed velocity, >= 0 (at least one sample) */
+    double speed_window;           /**< [s] averaging of the over-speed velocity, >= 0 (at least one sample; longer
+                                    *   on a coarse encoder, so that one count is at most max_velocity / 4) */
     int64_t max_misses;            /**< late starts in a row that stop, >= 0; 0 = no limit */
     double max_miss_ratio;         /**< [0, 1]; late starts in the window above ratio x window stop; 1 = no limit */
     int64_t max_read_failures;     /**< failed reads in a row that stop, >= 0; 0 = no limit */

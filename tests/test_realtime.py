@@ -473,3 +473,12 @@ def test_signal_stops_with_128_plus_n(faults, sig):
 def test_unwritable_log_is_exit_8(exe, tmp_path):
     proc = run(exe, "--seconds", 0.02, "--log", tmp_path / "no" / "such" / "dir.csv")
     assert proc.returncode == EXIT["output"] and "--log" in proc.stderr
+
+
+def test_overspeed_window_grows_on_a_coarse_encoder(exe):
+    """512 cpr at 1 kHz: one count in 5 ms is 2.45 rad/s, so the window grows until a count is at most a
+    quarter of the limit (4 rad/s): 4 x 2 pi / (512 x 4 x 1 ms) = 12.3 -> 13 ms; the step runs to the end."""
+    proc = run(exe, "--seconds", 0.5, "--cpr", 512)
+    assert proc.returncode == 0, proc.stdout
+    assert "--max-velocity 4 rad/s (over 13 ms)" in proc.stdout
+    assert "--max-velocity 4 rad/s (over 5 ms)" in run(exe, "--seconds", 0.05).stdout

@@ -8,8 +8,8 @@ from fricomp import friction, metrics, reference
 from fricomp._c import CoreError
 from fricomp.result import Result
 from fricomp.system import (
-    NFN, NNI, PI, Controller, ControllerRuntime, NeuroFuzzyController, OracleController,
-    PIController, Plant, Sensor, Simulation,
+    NFN, NNI, PI, Controller, ControllerRuntime, Fault, NeuroFuzzyController, OracleController,
+    PIController, Plant, PlantLoop, Sensor, Simulation,
 )
 
 from fricomp.baselines import CoulombFeedforward, FriedlandPark, LuGreObserver  # noqa: E402 (baselines)
@@ -19,6 +19,11 @@ __version__ = "0.1.0"
 __all__ = [
     "friction", "metrics", "reference", "CoreError", "Result", "NFN", "NNI", "PI", "Controller",
     "ControllerRuntime", "NeuroFuzzyController", "OracleController", "PIController", "Plant", "Sensor",
-    "Simulation", "__version__",
+    "Simulation", "PlantLoop", "Fault", "__version__",
 ]
+try:
+    from fricomp.system import CommissionReason, Phase  # a core with self-commissioning (fc_commission.h)
+    __all__ += ["Phase", "CommissionReason"]
+except ImportError:  # pragma: no cover
+    pass
 __all__ += ["CoulombFeedforward", "FriedlandPark", "LuGreObserver"]

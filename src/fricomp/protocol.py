@@ -1,11 +1,17 @@
 """The evaluation protocol shared by the paper experiments, `fricomp bench` and Monte Carlo.
 
-A case is (controller, plant, sensor, reference kind). Fixed controllers are run
-once on the evaluation reference. The neuro-fuzzy controller first has its NNI
-pre-trained on excitation data (closed loop under PI with a seeded torque dither,
-NFN frozen), then learns online during a learning phase on the same kind of
-reference (LEARNING_TIME simulated seconds at most), and is then evaluated from
-rest with learning still on, as in the paper. Everything per sample runs in C.
+A case is (controller, plant, sensor, reference kind). The plant is fricomp's
+:class:`~fricomp.Plant` (simulated in C) or any plant of yours, an object or a
+callable that takes a torque and returns a measurement (:func:`closed_loop`).
+Fixed controllers are run once on the evaluation reference. A self-commissioning
+neuro-fuzzy controller (``commission.enable``) is stepped untrained for its
+commissioning time (it excites and identifies the plant by itself, then learns on
+the reference) and then scored from rest. Otherwise the neuro-fuzzy controller
+first has its NNI pre-trained on excitation data (closed loop under PI with a
+seeded torque dither, NFN frozen), then learns online during a learning phase on
+the same kind of reference (LEARNING_TIME simulated seconds at most), and is then
+evaluated from rest with learning still on, as in the paper. Every sample is
+computed in C; a plant of yours is stepped from Python.
 """
 from __future__ import annotations
 
@@ -15,11 +21,11 @@ import numpy as np
 
 from fricomp import presets, reference as ref
 from fricomp.result import Result
-from fricomp.system import Controller, NeuroFuzzyController, Plant, Sensor, Simulation
+from fricomp.system import Controller, NeuroFuzzyController, Plant, PlantLoop, Sensor, Simulation
 
 __all__ = ["REFERENCE_KINDS", "LEARNING_TIME", "PRETRAIN_TIME", "PRETRAIN_DITHER", "evaluation_reference",
            "learning_reference", "CaseResult", "run_case", "pretrain_reference", "pretrained_simulation",
-           "identified_jacobian", "PretrainingError", "compare_with_pi", "TARGETS"]
+           "identified_jacobian", "PretrainingError", "compare_with_pi", "TARGETS", "closed_loop", "commissions"]
 
 REFERENCE_KINDS = ("sine", "step", "triangle")
 FIG8_KIND = "sine_step"  # the paper's Fig. 8: a sine, then a step
@@ -106,15 +112,41 @@ def identified_jacobian(pre: Result) -> float:
     return float(np.median(tail))
 
 
-def pretrained_simulation(controller: NeuroFuzzyController, plant: Plant, sensor: Sensor | None = None,
+def closed_loop(plant, controller: Controller, sensor: Sensor | None = None, period: float = presets.PERIOD):
+    """The closed loop of ``controller`` on ``plant``, the plant at rest.
+
+    ``plant`` is fricomp's :class:`Plant` (a :class:`Simulation`, run in C, with
+    ``sensor``), or any plant of yours: an object with ``step(torque) ->
+    measurement`` or a callable ``torque -> measurement``, stepped sample by sample
+    through :class:`fricomp.ControllerRuntime` (a :class:`fricomp.PlantLoop`; see
+    there for the optional ``reset()``, ``velocity`` and ``position``). A plant of
+    yours measures for itself, so ``sensor`` must then be None; ``reset()``, if it
+    has one, is called first.
+    """
+    if isinstance(plant, Plant):
+        return Simulation(plant, controller, sensor, period)
+    if sensor is not None:
+        raise ValueError("sensor: a plant of your own returns its own measurement; give no sensor")
+    loop = PlantLoop(plant, controller, period)
+    loop.restart()
+    return loop
+
+
+def commissions(controller: Controller) -> bool:
+    """True when ``controller`` identifies and learns by itself in the C core (``commission.enable``)."""
+    return bool(getattr(getattr(controller, "commission", None), "enable", False))
+
+
+def pretrained_simulation(controller: NeuroFuzzyController, plant, sensor: Sensor | None = None,
                           period: float = presets.PERIOD, *, excitation=None, dither: float = PRETRAIN_DITHER,
-                          true_jacobian: bool = False) -> tuple[Simulation, Result]:
+                          true_jacobian: bool = False):
     """Pre-train the NNI, then return a closed loop that starts from those weights.
 
     Pre-training runs the controller with the NFN frozen and a seeded uniform torque
     dither of ±``dither`` on ``excitation`` (default :func:`pretrain_reference`); the
-    returned simulation holds the identified NNI, the jacobian floor asked for by
-    ``controller.jacobian_floor_fraction``, and the plant at rest.
+    returned loop (a :class:`Simulation`, or a :class:`fricomp.PlantLoop` for a plant
+    of your own, see :func:`closed_loop`) holds the identified NNI, the jacobian floor
+    asked for by ``controller.jacobian_floor_fraction``, and the plant at rest.
 
     Raises
     ------
@@ -123,9 +155,9 @@ def pretrained_simulation(controller: NeuroFuzzyController, plant: Plant, sensor
     """
     if excitation is None:
         excitation = pretrain_reference(period, controller.nni.seed)
-    pre_sim = Simulation(plant, controller.replace(dither=dither, learn_nfn=False, learn_nni=True), sensor, period)
+    pre_sim = closed_loop(plant, controller.replace(dither=dither, learn_nfn=False, learn_nni=True), sensor, period)
     pre = pre_sim.run(excitation, true_jacobian=true_jacobian)
-    sim = Simulation(plant, _with_jacobian_floor(controller, pre), sensor, period)
+    sim = closed_loop(plant, _with_jacobian_floor(controller, pre), sensor, period)
     sim.set_params(pre_sim.get_params())
     return sim, pre
 
@@ -151,7 +183,7 @@ def _score(res: Result, kind: str) -> dict:
     return res.metrics("step" if kind == "step" else "sine" if kind in ("sine", "triangle") else "tracking")
 
 
-def run_case(controller: Controller, plant: Plant, sensor: Sensor | None = None, kind: str = "sine", *,
+def run_case(controller: Controller, plant, sensor: Sensor | None = None, kind: str = "sine", *,
              period: float = presets.PERIOD, keep_signals: bool = True, true_jacobian: bool = False,
              progress=None, evaluation=None, learning=None, load=None) -> CaseResult:
     """Run one case of the protocol and score it.
@@ -159,8 +191,10 @@ def run_case(controller: Controller, plant: Plant, sensor: Sensor | None = None,
     Parameters
     ----------
     controller : Controller
-    plant : Plant
+    plant : Plant, or a plant of your own
+        An object with ``step(torque) -> measurement`` or a callable (:func:`closed_loop`).
     sensor : Sensor, optional
+        For fricomp's :class:`Plant` only (default ideal).
     kind : {"sine", "step", "triangle"}
     period : float
     keep_signals : bool
@@ -182,7 +216,8 @@ def run_case(controller: Controller, plant: Plant, sensor: Sensor | None = None,
     -------
     CaseResult
     """
-    sensor = sensor if sensor is not None else Sensor()
+    if isinstance(plant, Plant):
+        sensor = sensor if sensor is not None else Sensor()
     if evaluation is None:
         evaluation = evaluation_reference(kind, period)
         learning = learning_reference(kind, period) if learning is None else ref.from_array(learning)
@@ -193,7 +228,17 @@ def run_case(controller: Controller, plant: Plant, sensor: Sensor | None = None,
     pre = learn = None
     params = None
     learns = isinstance(controller, NeuroFuzzyController)
-    phases = [pretrain_reference(period, controller.nni.seed), learning] if learns else []
+    self_commissioning = learns and commissions(controller)
+    if self_commissioning:
+        # the controller excites and identifies by itself (ignoring the reference meanwhile), then learns on
+        # the reference for learn_time: one run of excite_time + learn_time, no pre-training here
+        c = controller.commission
+        n_excite, n_learn = (int(round(x / period)) for x in (c.excite_time, c.learn_time))
+        phases = [np.concatenate([np.zeros(n_excite), np.resize(learning, n_learn)])]
+    elif learns:
+        phases = [pretrain_reference(period, controller.nni.seed), learning]
+    else:
+        phases = []
     if progress is not None:
         progress.total += sum(p.size for p in phases) + evaluation.size
 
@@ -201,7 +246,12 @@ def run_case(controller: Controller, plant: Plant, sensor: Sensor | None = None,
         if progress is not None:
             progress.update(n)
 
-    if learns:
+    if self_commissioning:
+        sim = closed_loop(plant, controller, sensor, period)
+        learn = sim.run(phases[0], true_jacobian=true_jacobian)
+        advance(phases[0].size)
+        sim.restart()
+    elif learns:
         sim, pre = pretrained_simulation(controller, plant, sensor, period, excitation=phases[0],
                                          true_jacobian=true_jacobian)
         advance(phases[0].size)
@@ -209,12 +259,15 @@ def run_case(controller: Controller, plant: Plant, sensor: Sensor | None = None,
         advance(phases[1].size)
         sim.restart()
     else:
-        sim = Simulation(plant, controller, sensor, period)
+        sim = closed_loop(plant, controller, sensor, period)
     res = sim.run(evaluation, load, true_jacobian=true_jacobian)
     advance(evaluation.size)
     if isinstance(controller, NeuroFuzzyController):
         params = sim.get_params()
     metrics = _score(res, kind)
+    if self_commissioning:
+        metrics["phase"] = sim.phase.name
+        metrics["identified_gain"] = sim.identified_gain
     return CaseResult(metrics, res, learn if keep_signals else None, pre if keep_signals else None, params)
 
 
@@ -222,7 +275,7 @@ TARGETS = {"stuck_cut": 0.70, "rms_cut": 0.30, "steady_state_error": 1.0, "extra
 """The paper preset's acceptance targets against PI with the same gains (issue 3)."""
 
 
-def compare_with_pi(make_controller, seeds=range(1, 21), plant: Plant | None = None,
+def compare_with_pi(make_controller, seeds=range(1, 21), plant=None,
                     noise_std: float | None = None) -> list[dict]:
     """Score a controller against PI on the sine and the step, one row per seed.
 
@@ -232,10 +285,11 @@ def compare_with_pi(make_controller, seeds=range(1, 21), plant: Plant | None = N
         ``seed -> Controller``.
     seeds : iterable of int
         Each seed also seeds the sensor noise (``presets.paper_sensor(seed)``).
-    plant : Plant, optional
-        Default ``presets.paper_plant()``.
+    plant : Plant, or a plant of your own, optional
+        Default ``presets.paper_plant()``. A plant of your own (see :func:`closed_loop`)
+        measures for itself, and needs a ``reset()`` for every run to start at rest.
     noise_std : float, optional
-        Sensor noise [rad/s]; default the preset's (``presets.paper_sensor``).
+        Sensor noise [rad/s] of fricomp's plant; default the preset's (``presets.paper_sensor``).
 
     Returns
     -------
@@ -250,7 +304,12 @@ def compare_with_pi(make_controller, seeds=range(1, 21), plant: Plant | None = N
     pi = PIController(pi=presets.paper_pi())
     rows = []
     for seed in seeds:
-        sensor = presets.paper_sensor(seed) if noise_std is None else presets.paper_sensor(seed, noise_std)
+        if not isinstance(plant, Plant):
+            sensor = None
+        elif noise_std is None:
+            sensor = presets.paper_sensor(seed)
+        else:
+            sensor = presets.paper_sensor(seed, noise_std)
         ctrl = make_controller(seed)
         row = {"seed": seed}
         for kind in ("sine", "step"):

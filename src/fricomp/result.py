@@ -36,6 +36,7 @@ class Result:
         self.controller = controller
         self.open_loop = open_loop
         self.true_jacobian = None
+        self.unknown = ()  # signals the run could not observe (NaN by design, e.g. a user plant's friction)
         for k, v in arrays.items():
             setattr(self, k, v)
 
@@ -52,7 +53,7 @@ class Result:
         for name in ("velocity", "measured", "position", "torque", "t1", "t2", "friction", "nni_output",
                      "jacobian", "true_jacobian"):
             values = getattr(self, name, None)
-            if values is None:
+            if values is None or name in self.unknown:
                 continue
             bad = np.flatnonzero(~np.isfinite(values))
             if bad.size and (first is None or bad[0] < first[1]):

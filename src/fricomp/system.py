@@ -15,6 +15,7 @@ True
 from __future__ import annotations
 
 import dataclasses
+import enum
 from dataclasses import dataclass, field
 from typing import ClassVar, Optional, Sequence
 
@@ -25,7 +26,7 @@ from fricomp.friction import Friction, NoFriction
 
 __all__ = [
     "Plant", "Sensor", "PI", "NNI", "NFN", "Controller", "PIController", "NeuroFuzzyController",
-    "OracleController", "Simulation", "ControllerRuntime", "CoreError",
+    "OracleController", "Simulation", "ControllerRuntime", "PlantLoop", "CoreError", "Fault",
 ]
 
 INF = float("inf")
@@ -415,8 +416,59 @@ def _dict_to_params(d: dict):
     return p
 
 
+def _c_constants(prefix: str) -> dict:
+    """``{NAME: value}`` of the C core's constants ``<prefix>NAME`` as cffi exports them (the C owns the values)."""
+    return {n[len(prefix):]: int(getattr(lib, n)) for n in dir(lib) if n.startswith(prefix)}
+
+
+def _c_enum(type_name: str, prefix: str) -> dict:
+    """The members of the C enum ``type_name``, prefix stripped; empty when this core has no such type."""
+    try:
+        elements = ffi.typeof(type_name).relements
+    except ffi.error:
+        return {}
+    return {k[len(prefix):]: int(v) for k, v in sorted(elements.items(), key=lambda kv: kv[1])}
+
+
+Fault = enum.IntFlag("Fault", {k: v for k, v in _c_constants("FC_FAULT_").items() if v}, module=__name__)
+Fault.__doc__ = """The controller's sticky fault bits, one flag per ``FC_FAULT_*`` constant of the C core.
+
+``Fault(0)`` is no fault; test one with ``Fault.SATURATED in rt.faults``. An ``int``,
+so a logged mask converts back with ``Fault(mask)``.
+"""
+
+_PHASES = _c_enum("fc_phase_t", "FC_PHASE_")
+_REASONS = _c_enum("fc_commission_reason_t", "FC_COMMISSION_")
+if _PHASES:
+    Phase = enum.IntEnum("Phase", _PHASES, module=__name__)
+    Phase.__doc__ = """Self-commissioning phase of a controller (``FC_PHASE_*`` of the C core).
+
+    NONE: no commissioning (the paper's path, PI, baselines); EXCITE: the controller
+    drives its own excitation and identifies the plant (the caller's reference is
+    ignored); LEARN: identification passed, the NFN learns and compensates;
+    COMPENSATE: commissioned, or trained parameters loaded; FAILED: identification
+    failed its checks, the controller stays a PI with ``Fault.IDENTIFICATION``
+    (``commission_reason`` says which check).
+    """
+    CommissionReason = enum.IntEnum("CommissionReason", _REASONS, module=__name__)
+    CommissionReason.__doc__ = "Which identification check failed (``FC_COMMISSION_*``); OK while none has."
+    __all__ += ["Phase", "CommissionReason"]
+
+
+def _core(name: str):
+    fn = getattr(lib, name, None)
+    if fn is None:  # pragma: no cover - only with a core built before self-commissioning
+        raise NotImplementedError(f"this build of the C core has no {name}; reinstall fricomp")
+    return fn
+
+
+_IDENTIFICATION_FIELDS = ("valid", "gain", "peak_lag", "gain_std", "one_step_gain", "horizon_gain", "horizon",
+                          "nni_jacobian", "torque_std", "velocity_std", "moving_fraction", "residual_std",
+                          "max_velocity_step")
+
+
 class _ControllerOps:
-    """Learning switches, faults and parameter save/load shared by the runtimes."""
+    """Learning switches, faults, commissioning state and parameter save/load shared by the runtimes."""
 
     def _controller_ptr(self):  # pragma: no cover - overridden
         raise NotImplementedError
@@ -426,9 +478,67 @@ class _ControllerOps:
         lib.fc_controller_set_learning(self._controller_ptr(), 1 if nfn else 0, 1 if nni else 0)
 
     @property
-    def faults(self) -> int:
-        """Sticky fault bits (``FC_FAULT_*``)."""
-        return int(lib.fc_controller_faults(self._controller_ptr()))
+    def faults(self) -> Fault:
+        """Sticky fault bits as :class:`Fault` flags (an ``int``: ``rt.faults & Fault.SATURATED``)."""
+        return Fault(int(lib.fc_controller_faults(self._controller_ptr())))
+
+    @property
+    def phase(self):
+        """Self-commissioning phase (:class:`Phase`); ``Phase.NONE`` unless a commissioning neuro-fuzzy controller."""
+        return Phase(int(_core("fc_controller_phase")(self._controller_ptr())))
+
+    @property
+    def commission_reason(self):
+        """:class:`CommissionReason`: why identification failed (``OK`` while nothing has)."""
+        return CommissionReason(int(_core("fc_controller_commission_reason")(self._controller_ptr())))
+
+    @property
+    def commission_progress(self) -> float:
+        """Fraction 0..1 of excitation + learning done (1 once compensating or failed, 0 without commissioning)."""
+        return float(_core("fc_controller_commission_progress")(self._controller_ptr()))
+
+    @property
+    def commission_time_left(self) -> float:
+        """Plant time until the controller compensates fully [s] (0 when none is left)."""
+        return float(_core("fc_controller_commission_time_left")(self._controller_ptr()))
+
+    @property
+    def identification(self) -> dict | None:
+        """What commissioning identified (``valid`` is False until its checks passed); None unless neuro-fuzzy."""
+        ident = _core("fc_controller_identification")(self._controller_ptr())
+        if ident == ffi.NULL:
+            return None
+        out = {k: getattr(ident, k) for k in _IDENTIFICATION_FIELDS if hasattr(ident, k)}
+        return {k: (bool(v) if k == "valid" else int(v) if isinstance(v, int) else float(v)) for k, v in out.items()}
+
+    @property
+    def identified_gain(self) -> float:
+        """The identified torque-to-velocity gain [(rad/s)/(N·m)] the learning law uses; NaN before identification."""
+        return float(_core("fc_controller_identified_gain")(self._controller_ptr()))
+
+    @property
+    def nni_output(self) -> float:
+        """The NNI's prediction w-hat(k) of the last sample [rad/s] (0 unless neuro-fuzzy)."""
+        return float(_core("fc_controller_nni_output")(self._controller_ptr()))
+
+    @property
+    def jacobian(self) -> float:
+        """The NNI's Jacobian dw-hat(k)/dT(k-1) of the last sample [(rad/s)/(N·m)] (0 unless neuro-fuzzy)."""
+        return float(_core("fc_controller_jacobian")(self._controller_ptr()))
+
+    @property
+    def jacobian_floor(self) -> float:
+        """The floor on the Jacobian in force in the NFN update (configured, or set by commissioning in C)."""
+        return float(_core("fc_controller_jacobian_floor")(self._controller_ptr()))
+
+    @property
+    def plausibility_flags(self) -> Fault:
+        """The plausibility :class:`Fault` bits raised by the last sample alone (not sticky)."""
+        return Fault(int(_core("fc_controller_plausibility_flags")(self._controller_ptr())))
+
+    def recommission(self) -> None:
+        """Start self-commissioning over (phase EXCITE, identification cleared; the weights are the starting point)."""
+        check(_core("fc_controller_recommission")(self._controller_ptr()), "controller.recommission")
 
     def clear_faults(self) -> None:
         """Clear the fault bits (a compensator switched off by a non-finite state stays off until reset)."""
@@ -500,6 +610,11 @@ class ControllerRuntime(_ControllerOps):
         """The compensation part of the last command [N·m]."""
         return float(self._c.t2)
 
+    @property
+    def torque(self) -> float:
+        """The last command T(k) [N·m]."""
+        return float(self._c.torque)
+
     def reset(self) -> None:
         """Back to the configuration (learning lost)."""
         lib.fc_controller_reset(self._c)
@@ -507,6 +622,131 @@ class ControllerRuntime(_ControllerOps):
     def restart(self) -> None:
         """New run, learned parameters kept."""
         lib.fc_controller_restart(self._c)
+
+
+class PlantLoop(_ControllerOps):
+    """A controller in closed loop with *any* plant, stepped one sample at a time.
+
+    The plant is yours: a simulator of your own, a hardware link, a co-simulation.
+    Each control period the loop calls ``ControllerRuntime.step(w_d(k), m(k))`` and
+    hands the torque to the plant, which returns the next measurement:
+
+    * an object with ``step(torque) -> measurement``: apply T(k) for one period and
+      return m(k+1) [rad/s]. Optional: ``reset()`` puts it at rest again (called by
+      :meth:`restart` and :meth:`reset`; may return the first measurement, else 0),
+      and ``velocity`` / ``position`` attributes, the true state at the measurement,
+      which the run records (metrics are computed on ``velocity``; without it, on
+      the measurement);
+    * or a callable ``torque -> measurement`` (the same as ``step``).
+
+    Parameters
+    ----------
+    plant : object or callable
+    controller : Controller
+    period : float, default 0.001
+        Control period Ts [s] (the plant must advance by this much per step).
+    initial_measurement : float, default 0
+        m(0), before the plant was stepped [rad/s].
+
+    Examples
+    --------
+    >>> import fricomp as fc
+    >>> class Motor:                      # J dw/dt = -B w + T, explicit Euler at 1 kHz
+    ...     velocity = 0.0
+    ...     def step(self, torque):
+    ...         self.velocity += 0.001 * (torque - 0.9385 * self.velocity) / 0.0143
+    ...         return self.velocity
+    >>> loop = fc.PlantLoop(Motor(), fc.PIController())
+    >>> res = loop.run(fc.reference.step(2.0, 0.001))
+    >>> bool(0.7 < res.velocity[-1] < 1.0)
+    True
+    """
+
+    def __init__(self, plant, controller: Controller, period: float = 0.001, initial_measurement: float = 0.0):
+        step = getattr(plant, "step", None)
+        if not callable(step):
+            if not callable(plant):
+                raise TypeError(f"plant: needs a step(torque) method or to be callable, got {type(plant).__name__}")
+            step = plant
+        self.plant = plant
+        self._step = step
+        self.controller = controller
+        self.period = float(period)
+        self.runtime = ControllerRuntime(controller, self.period)
+        self.measurement = float(initial_measurement)
+        self.time = 0.0
+
+    def _controller_ptr(self):
+        return self.runtime._controller_ptr()
+
+    def _rest(self) -> None:
+        reset = getattr(self.plant, "reset", None)
+        if callable(reset):
+            first = reset()
+            self.measurement = float(first) if first is not None else 0.0
+        self.time = 0.0
+
+    def reset(self) -> None:
+        """The plant at rest again (its ``reset()``, if it has one), the controller back to its configuration."""
+        self._rest()
+        self.runtime.reset()
+
+    def restart(self) -> None:
+        """The plant at rest again (its ``reset()``, if it has one); the controller keeps what it learned."""
+        self._rest()
+        self.runtime.restart()
+
+    def run(self, reference, load=None, *, true_jacobian: bool = False):
+        """Step the loop over a reference, continuing from the current state (a :class:`fricomp.Result`).
+
+        ``friction`` is unknown (NaN) and ``position`` is the plant's if it has one,
+        else the integral of the recorded velocity. ``load`` and ``true_jacobian``
+        need fricomp's own plant model (:class:`Simulation`).
+        """
+        from fricomp.result import Result
+
+        if load is not None:
+            raise ValueError("load: a user plant applies its own load; use fricomp.Simulation for a load signal")
+        if true_jacobian:
+            raise ValueError("true_jacobian: needs fricomp's own plant model (fricomp.Simulation)")
+        drive = np.ascontiguousarray(reference, dtype=np.float64)
+        if drive.ndim != 1 or not np.all(np.isfinite(drive)):
+            raise ValueError("reference: must be a 1-D array of finite values")
+        n = drive.shape[0]
+        names = [k for k in SIGNALS if k != "true_jacobian"]
+        arrays = {k: np.empty(n) for k in names}
+        faults = np.zeros(n, dtype=np.uint32)
+        c = self._controller_ptr()
+        nf = isinstance(self.controller, NeuroFuzzyController)
+        has_v, has_x = hasattr(self.plant, "velocity"), hasattr(self.plant, "position")
+        velocity, measured, position = arrays["velocity"], arrays["measured"], arrays["position"]
+        torque, t1, t2 = arrays["torque"], arrays["t1"], arrays["t2"]
+        nni_output, jacobian = arrays["nni_output"], arrays["jacobian"]
+        m = self.measurement
+        step_c, step_p = lib.fc_controller_step, self._step
+        for k in range(n):
+            measured[k] = m
+            velocity[k] = float(self.plant.velocity) if has_v else m
+            if has_x:
+                position[k] = float(self.plant.position)
+            u = float(step_c(c, drive[k], m, ffi.NULL))
+            torque[k], t1[k], t2[k] = u, c.t1, c.t2
+            if nf:
+                nni_output[k], jacobian[k] = c.nfc.nni_output, c.nfc.jacobian
+            faults[k] = c.faults
+            m = float(step_p(u))
+        self.measurement = m
+        if not nf:
+            nni_output[:] = 0.0
+            jacobian[:] = 0.0
+        if not has_x:
+            position[:] = np.concatenate(([0.0], np.cumsum(velocity[:-1]))) * self.period if n else velocity
+        arrays["friction"][:] = np.nan
+        t = self.time + self.period * np.arange(n)
+        self.time += self.period * n
+        res = Result(t=t, drive=drive, load=None, faults=faults, arrays=arrays, controller=self.controller.name)
+        res.unknown = ("friction",)
+        return res
 
 
 SIGNALS = ("velocity", "measured", "position", "torque", "t1", "t2", "friction",

@@ -1,0 +1,111 @@
+"""Any plant: docs/your-plant.md runs as written, and PlantLoop steps the controller exactly as the C loop does."""
+import pathlib
+import re
+
+import numpy as np
+import pytest
+
+import fricomp as fc
+from fricomp import presets, protocol
+
+DOC = pathlib.Path(__file__).resolve().parents[1] / "docs" / "your-plant.md"
+BLOCKS = re.findall(r"```python\n(.*?)```", DOC.read_text(), re.S)
+SELF_COMMISSIONING = hasattr(fc, "Phase") and protocol.commissions(presets.neurofuzzy_controller(1))
+
+
+def _namespace():
+    ns = {}
+    exec(compile(BLOCKS[0], str(DOC), "exec"), ns)
+    return ns
+
+
+def test_the_doc_has_the_plant_the_runtime_and_the_protocol_examples():
+    assert len(BLOCKS) == 3
+    assert "ControllerRuntime(controller" in BLOCKS[1] and "presets.neurofuzzy_controller(seed=1)" in BLOCKS[1]
+    assert "protocol.run_case" in BLOCKS[2]
+    assert "import fricomp" not in BLOCKS[0]  # the plant is plain numpy
+
+
+@pytest.mark.skipif(not SELF_COMMISSIONING, reason="the default controller does not commission itself in this build")
+def test_the_runtime_alone_ends_up_compensating_on_the_numpy_plant():
+    ns = _namespace()
+    exec(compile(BLOCKS[1], str(DOC), "exec"), ns)
+    assert ns["rt"].phase == fc.Phase.COMPENSATE and not (ns["rt"].faults & fc.Fault.IDENTIFICATION)
+    assert ns["rt"].identified_gain > 0
+    assert ns["nf_stuck"] <= 0.2 * ns["pi_stuck"]  # the issue's cut of >= 80 %, with nothing else done
+
+
+def test_the_protocol_runs_on_the_numpy_plant():
+    ns = _namespace()
+    ns.update(fc=fc, presets=presets)
+    exec(compile(BLOCKS[2], str(DOC), "exec"), ns)
+    pi, nf = ns["pi"], ns["nf"]
+    assert pi.metrics["stuck_time_per_crossing"] > 0.1  # the numpy plant sticks like a real one under PI
+    assert nf.metrics["stuck_time_per_crossing"] < pi.metrics["stuck_time_per_crossing"]
+    assert np.all(np.isnan(nf.result.friction)) and nf.result.first_nonfinite() is None
+
+
+class LinearMotor:
+    """The exact zero-order-hold discretisation of J dw/dt = -B w + T (independent of the C plant)."""
+
+    def __init__(self, plant=fc.Plant(), period=0.001):
+        self.a = np.exp(-plant.damping / plant.inertia * period)
+        self.b = (1 - self.a) / plant.damping
+        self.B, self.tau, self.period = plant.damping, plant.inertia / plant.damping, period
+        self.reset()
+
+    def reset(self):
+        self.velocity = self.position = 0.0
+
+    def step(self, torque):
+        final = torque / self.B  # w -> final exponentially: integrate that exactly for the position
+        self.position += final * self.period + (self.velocity - final) * self.tau * (1 - self.a)
+        self.velocity = self.a * self.velocity + self.b * torque
+        return self.velocity
+
+
+@pytest.mark.parametrize("controller", [fc.PIController(), presets.paper_neurofuzzy_controller(3)],
+                         ids=["pi", "neurofuzzy"])
+def test_plant_loop_matches_the_c_simulation_on_the_same_plant(controller):
+    r = fc.reference.sine(3.0, 0.001, 1.0, 0.5)
+    sim = fc.Simulation(fc.Plant(substeps=50), controller).run(r)
+    loop = fc.PlantLoop(LinearMotor(), controller).run(r)
+    # RK4 with 50 sub-steps against the exact solution: the same loop to integration accuracy
+    for name in ("velocity", "measured", "torque", "t1", "t2", "nni_output", "jacobian"):
+        np.testing.assert_allclose(getattr(loop, name), getattr(sim, name), rtol=0, atol=1e-7, err_msg=name)
+    np.testing.assert_allclose(loop.position, sim.position, rtol=0, atol=1e-7)
+    bare = fc.PlantLoop(LinearMotor().step, controller).run(r)  # no position: the integral of the velocity
+    np.testing.assert_allclose(bare.position, sim.position, rtol=0, atol=1e-3)
+
+
+def test_plant_loop_takes_a_callable_continues_and_restarts():
+    motor = LinearMotor()
+    loop = fc.PlantLoop(motor.step, fc.PIController())  # a bare callable: no reset, no velocity
+    a = loop.run(np.ones(500))
+    b = loop.run(np.ones(500))
+    assert loop.time == pytest.approx(1.0) and b.t[0] == pytest.approx(0.5)
+    np.testing.assert_array_equal(a.velocity, a.measured)  # scored on the measurement
+    assert b.measured[0] > a.measured[-1]  # it went on from where it was
+    obj = fc.PlantLoop(LinearMotor(), fc.PIController())
+    first = obj.run(np.ones(300))
+    obj.restart()
+    np.testing.assert_array_equal(obj.run(np.ones(300)).velocity, first.velocity)  # at rest again, same run
+
+
+def test_user_plant_errors_name_the_argument():
+    with pytest.raises(TypeError, match="plant: needs a step"):
+        fc.PlantLoop(object(), fc.PIController())
+    with pytest.raises(ValueError, match="sensor: a plant of your own"):
+        protocol.run_case(fc.PIController(), LinearMotor(), fc.Sensor(), "sine")
+    with pytest.raises(ValueError, match="load: a user plant"):
+        protocol.run_case(fc.PIController(), LinearMotor(), kind="sine", load=0.1)
+    with pytest.raises(ValueError, match="reference: must be a 1-D"):
+        fc.PlantLoop(LinearMotor(), fc.PIController()).run([[1.0]])
+
+
+def test_compare_with_pi_on_a_user_plant():
+    rows = protocol.compare_with_pi(presets.paper_neurofuzzy_controller, seeds=[1], plant=LinearMotor())
+    c_pi = protocol.run_case(fc.PIController(pi=presets.paper_pi()), fc.Plant(substeps=50), None, "sine").metrics
+    for key in ("stuck_time_per_crossing", "rms_error", "max_error"):  # the same PI case as on the C plant
+        assert rows[0]["pi_sine"][key] == pytest.approx(c_pi[key], rel=1e-6, abs=1e-9), key
+    assert set(rows[0]) >= {"stuck_cut", "rms_cut", "passed"}

@@ -603,17 +603,17 @@ class ControllerRuntime(_ControllerOps):
     @property
     def t1(self) -> float:
         """The PI part of the last command [N·m]."""
-        return float(self._c.t1)
+        return float(lib.fc_controller_t1(self._c))
 
     @property
     def t2(self) -> float:
         """The compensation part of the last command [N·m]."""
-        return float(self._c.t2)
+        return float(lib.fc_controller_t2(self._c))
 
     @property
     def torque(self) -> float:
         """The last command T(k) [N·m]."""
-        return float(self._c.torque)
+        return float(lib.fc_controller_torque(self._c))
 
     def reset(self) -> None:
         """Back to the configuration (learning lost)."""
@@ -724,16 +724,18 @@ class PlantLoop(_ControllerOps):
         nni_output, jacobian = arrays["nni_output"], arrays["jacobian"]
         m = self.measurement
         step_c, step_p = lib.fc_controller_step, self._step
+        get_t1, get_t2, get_faults = lib.fc_controller_t1, lib.fc_controller_t2, lib.fc_controller_faults
+        get_nni, get_jac = lib.fc_controller_nni_output, lib.fc_controller_jacobian
         for k in range(n):
             measured[k] = m
             velocity[k] = float(self.plant.velocity) if has_v else m
             if has_x:
                 position[k] = float(self.plant.position)
             u = float(step_c(c, drive[k], m, ffi.NULL))
-            torque[k], t1[k], t2[k] = u, c.t1, c.t2
+            torque[k], t1[k], t2[k] = u, get_t1(c), get_t2(c)
             if nf:
-                nni_output[k], jacobian[k] = c.nfc.nni_output, c.nfc.jacobian
-            faults[k] = c.faults
+                nni_output[k], jacobian[k] = get_nni(c), get_jac(c)
+            faults[k] = get_faults(c)
             m = float(step_p(u))
         self.measurement = m
         if not nf:

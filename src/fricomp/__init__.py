@@ -13,6 +13,7 @@ from fricomp.system import (
 )
 
 from fricomp.baselines import CoulombFeedforward, FriedlandPark, LuGreObserver  # noqa: E402 (baselines)
+from fricomp.system import Commission, Plausibility  # noqa: E402 (self-commissioning, fc_commission.h)
 
 __version__ = "0.1.0"
 
@@ -27,3 +28,4 @@ try:
 except ImportError:  # pragma: no cover
     pass
 __all__ += ["CoulombFeedforward", "FriedlandPark", "LuGreObserver"]
+__all__ += ["Commission", "Plausibility"]

@@ -48,6 +48,11 @@ which are the paper's values, see ``configs/paper.toml``)::
     amplitude = 1.5         # [rad/s], > 0, of the excitation reference
     dither = 1.0            # [N·m], >= 0: uniform torque dither that makes dw/dT identifiable
     jacobian_floor_fraction = 0.8   # > 0: NFN update uses max(J, fraction x identified J); 0 = none
+    [controller.commission] # neurofuzzy only: self-commissioning in the C core (fricomp.Commission)
+    enable = true           # excite 10 s, identify, check, learn 20 s, compensate; not with [controller.pretrain]
+    ...                     # the fields of fricomp.Commission; ranges checked by the C core
+    [controller.plausibility] # neurofuzzy only: measurement plausibility (fricomp.Plausibility)
+    enable = true           # ...and the fields of fricomp.Plausibility
 
     [reference]
     kind = "step"           # required: step sine sine_step square triangle ramp array
@@ -114,8 +119,8 @@ from fricomp import reference as ref
 from fricomp._c import CoreError, ffi, lib, status_name
 from fricomp.result import Result
 from fricomp.system import (
-    NFN, NNI, PI, SIGNALS, Controller, NeuroFuzzyController, OracleController, PIController, Plant, Sensor,
-    Simulation,
+    NFN, NNI, PI, SIGNALS, Commission, Controller, NeuroFuzzyController, OracleController, PIController,
+    Plausibility, Plant, Sensor, Simulation,
 )
 
 __all__ = ["ConfigError", "Scenario", "Output", "load", "loads", "from_dict", "resolve", "shipped_configs",
@@ -595,7 +600,37 @@ def _nfn(t: Optional[_Table]) -> NFN:
 
 
 _NEUROFUZZY_KEYS = ("learn_nfn", "learn_nni", "jacobian_min", "jacobian_max", "sign_deadband",
-                    "sign_at_rest_from_error", "error_from_plant", "nfn", "nni", "pretrain")
+                    "sign_at_rest_from_error", "error_from_plant", "nfn", "nni", "pretrain", "commission",
+                    "plausibility")
+
+
+def _core_table(t: Optional[_Table], cls, ctype: str, default_fn, validate_fn):
+    """A table of the fields of ``cls`` (Commission, Plausibility), each range checked by the C core.
+
+    The fields are applied one at a time onto the core's defaults and the core's
+    validator runs after each, so the first value it refuses is the one named.
+    """
+    if t is None:
+        return cls()
+    d = cls()
+    cfg = ffi.new(f"{ctype} *", default_fn())
+    values = {}
+    for f in dataclasses.fields(cls):
+        default = getattr(d, f.name)
+        if isinstance(default, bool):
+            value = t.boolean(f.name, default)
+        elif isinstance(default, int):
+            value = t.integer(f.name, default, ge=-2**31, le=2**31 - 1)  # int32_t in C
+        else:
+            value = t.number(f.name, default, allow_inf=math.isinf(default))
+        setattr(cfg, f.name, int(value) if isinstance(value, bool) else value)
+        st = validate_fn(cfg)
+        if st != lib.FC_OK:
+            raise ConfigError(t.key(f.name), f"out of range (the C core refuses it: {status_name(st)}; "
+                              f"see {ctype} in csrc/fricomp/fc_commission.h)", value)
+        values[f.name] = value
+    t.finish()
+    return cls(**values)
 
 
 @dataclass(frozen=True)
@@ -646,9 +681,16 @@ def _controller(t: Optional[_Table]) -> tuple[Controller, Optional[Pretrain]]:
         sign_at_rest_from_error=t.boolean("sign_at_rest_from_error", d.sign_at_rest_from_error),
         error_from_plant=t.boolean("error_from_plant", d.error_from_plant),
     )
+    commission = _core_table(t.table("commission"), Commission, "fc_commission_config_t",
+                             lib.fc_commission_default_config, lib.fc_commission_validate)
+    plausibility = _core_table(t.table("plausibility"), Plausibility, "fc_plausibility_config_t",
+                               lib.fc_plausibility_default_config, lib.fc_plausibility_validate)
     pretrain, fraction = _pretrain(t.table("pretrain"))
+    if commission.enable and pretrain is not None:
+        raise ConfigError(t.key("pretrain"), "not with controller.commission.enable = true (the controller "
+                          "identifies the plant itself)", t.data["pretrain"])
     t.finish()
-    return c.replace(jacobian_floor_fraction=fraction), pretrain
+    return c.replace(jacobian_floor_fraction=fraction, commission=commission, plausibility=plausibility), pretrain
 
 
 def _reference_parameters(kind: str) -> dict:

@@ -25,8 +25,8 @@ from fricomp._c import CoreError, check, ffi, lib
 from fricomp.friction import Friction, NoFriction
 
 __all__ = [
-    "Plant", "Sensor", "PI", "NNI", "NFN", "Controller", "PIController", "NeuroFuzzyController",
-    "OracleController", "Simulation", "ControllerRuntime", "PlantLoop", "CoreError", "Fault",
+    "Plant", "Sensor", "PI", "NNI", "NFN", "Commission", "Plausibility", "Controller", "PIController",
+    "NeuroFuzzyController", "OracleController", "Simulation", "ControllerRuntime", "PlantLoop", "CoreError", "Fault",
 ]
 
 INF = float("inf")
@@ -264,6 +264,143 @@ class NFN:
         cfg.centre_limit = self.centre_limit
 
 
+def _c_fields(ctype) -> tuple:
+    """The field names of a C struct (a type name or a ctype), in declaration order (from the core's headers)."""
+    t = ffi.typeof(ctype) if isinstance(ctype, str) else ctype
+    return tuple(name for name, _ in t.fields)
+
+
+def _fill_fields(obj, cfg) -> None:
+    for name in _c_fields(ffi.typeof(cfg)):
+        value = getattr(obj, name)
+        setattr(cfg, name, int(value) if isinstance(value, bool) else value)
+
+
+_COMMISSION_DEFAULT = lib.fc_commission_default_config()
+_PLAUSIBILITY_DEFAULT = lib.fc_plausibility_default_config()
+
+
+@dataclass(frozen=True)
+class Commission:
+    """Self-commissioning of a neuro-fuzzy controller (``fc_commission_config_t``, csrc/fricomp/fc_commission.h).
+
+    With ``enable`` the untrained controller first excites the plant itself for
+    ``excite_time`` (its own reference: seeded velocity levels in ±``excite_amplitude``
+    held ``excite_hold``, plus a ±``excite_dither`` torque dither; the caller's
+    reference is ignored meanwhile), identifies the torque -> velocity gain (NNI and a
+    least-squares ARX fit), checks it (torque excitation, time moving, run-away, sign,
+    range, uncertainty), then learns on the caller's reference for ``learn_time`` and
+    compensates. A failed check leaves a PI with ``FC_FAULT_IDENTIFICATION``. Every
+    default below is read from the C core's ``fc_commission_default_config()``; see the
+    header for each field's unit and range. The default ``enable = False`` is the paper's
+    path (pre-training by :mod:`fricomp.protocol` instead).
+
+    Parameters
+    ----------
+    enable : bool, default False
+    excite_time : float, default 10
+        [s]
+    excite_amplitude : float, default 1.5
+        [rad/s]
+    excite_hold : float, default 0.5
+        [s]
+    excite_dither : float, default 1
+        [N·m]
+    learn_time : float, default 20
+        [s]; excitation + learning: 30 s of plant time.
+    floor_fraction : float, default 0.8
+        The NFN update's Jacobian floor becomes this × the identified gain (0 = keep ``jacobian_min``).
+    horizon_time : float, default 0.02
+        [s] horizon of the step-response gain checked against ``gain_min``/``gain_max``.
+    gain_min, gain_max : float, default 1e-3, 1e3
+        [(rad/s)/(N·m)]
+    max_gain_uncertainty : float, default 0.5
+        Standard error / gain at most.
+    min_torque_std : float, default 0.05
+        [N·m]
+    moving_velocity : float, default 0.05
+        [rad/s]
+    min_moving_fraction : float, default 0.3
+    runaway_factor : float, default 4
+        The excitation stops (reason RUNAWAY) when |w| > runaway_factor × (excite_amplitude +
+        moving_velocity) for ``runaway_time``.
+    runaway_time : float, default 0.1
+        [s]
+    """
+
+    enable: bool = bool(_COMMISSION_DEFAULT.enable)
+    excite_time: float = float(_COMMISSION_DEFAULT.excite_time)
+    excite_amplitude: float = float(_COMMISSION_DEFAULT.excite_amplitude)
+    excite_hold: float = float(_COMMISSION_DEFAULT.excite_hold)
+    excite_dither: float = float(_COMMISSION_DEFAULT.excite_dither)
+    learn_time: float = float(_COMMISSION_DEFAULT.learn_time)
+    floor_fraction: float = float(_COMMISSION_DEFAULT.floor_fraction)
+    horizon_time: float = float(_COMMISSION_DEFAULT.horizon_time)
+    gain_min: float = float(_COMMISSION_DEFAULT.gain_min)
+    gain_max: float = float(_COMMISSION_DEFAULT.gain_max)
+    max_gain_uncertainty: float = float(_COMMISSION_DEFAULT.max_gain_uncertainty)
+    min_torque_std: float = float(_COMMISSION_DEFAULT.min_torque_std)
+    moving_velocity: float = float(_COMMISSION_DEFAULT.moving_velocity)
+    min_moving_fraction: float = float(_COMMISSION_DEFAULT.min_moving_fraction)
+    runaway_factor: float = float(_COMMISSION_DEFAULT.runaway_factor)
+    runaway_time: float = float(_COMMISSION_DEFAULT.runaway_time)
+
+    def fill(self, cfg) -> None:
+        """Write into a ``fc_commission_config_t``."""
+        _fill_fields(self, cfg)
+
+
+@dataclass(frozen=True)
+class Plausibility:
+    """Plausibility checks of the measurement (``fc_plausibility_config_t``, csrc/fricomp/fc_commission.h).
+
+    With ``enable`` a measurement that implies an acceleration beyond what the torque
+    limit can produce through the identified gain (``FC_FAULT_IMPLAUSIBLE_ACCELERATION``),
+    a speed beyond ``max_velocity`` (``FC_FAULT_IMPLAUSIBLE_VELOCITY``), a reading frozen
+    at a non-zero value while the command moved (``FC_FAULT_FROZEN_MEASUREMENT``) or a
+    speed persistently opposite to a large torque (``FC_FAULT_SIGN_INCONSISTENT``)
+    raises that fault; the sample and ``hold_samples`` after it are not learned from
+    and get T2 = 0. Defaults are read from ``fc_plausibility_default_config()``.
+
+    Parameters
+    ----------
+    enable : bool, default False
+    max_acceleration : float, default inf
+        [rad/s²]; inf = derived from commissioning (``accel_margin`` × 2 T_limit × gain per
+        sample + 10 × the fit's residual), no bound without it.
+    accel_margin : float, default 4
+    max_velocity : float, default inf
+        [rad/s]; inf = none.
+    frozen_time : float, default 0.05
+        [s]
+    frozen_torque_fraction : float, default 0.2
+        Of the torque limit: how far the command must move while the reading is frozen.
+    sign_time : float, default 0.2
+        [s] time constant of the running average of sgn(w)·sgn(T).
+    sign_threshold : float, default -0.5
+    sign_velocity : float, default 0.2
+        [rad/s]
+    sign_torque_fraction : float, default 0.1
+    hold_samples : int, default 3
+    """
+
+    enable: bool = bool(_PLAUSIBILITY_DEFAULT.enable)
+    max_acceleration: float = float(_PLAUSIBILITY_DEFAULT.max_acceleration)
+    accel_margin: float = float(_PLAUSIBILITY_DEFAULT.accel_margin)
+    max_velocity: float = float(_PLAUSIBILITY_DEFAULT.max_velocity)
+    frozen_time: float = float(_PLAUSIBILITY_DEFAULT.frozen_time)
+    frozen_torque_fraction: float = float(_PLAUSIBILITY_DEFAULT.frozen_torque_fraction)
+    sign_time: float = float(_PLAUSIBILITY_DEFAULT.sign_time)
+    sign_threshold: float = float(_PLAUSIBILITY_DEFAULT.sign_threshold)
+    sign_velocity: float = float(_PLAUSIBILITY_DEFAULT.sign_velocity)
+    sign_torque_fraction: float = float(_PLAUSIBILITY_DEFAULT.sign_torque_fraction)
+    hold_samples: int = int(_PLAUSIBILITY_DEFAULT.hold_samples)
+
+    def fill(self, cfg) -> None:
+        """Write into a ``fc_plausibility_config_t``."""
+        _fill_fields(self, cfg)
+
+
 @dataclass(frozen=True)
 class Controller:
     """Base of every controller: the same PI plus a compensation torque T2.
@@ -335,6 +472,10 @@ class NeuroFuzzyController(Controller):
     jacobian_floor_fraction : float, optional
         Not a C setting: when given, :func:`fricomp.protocol.run_case` sets
         ``jacobian_min`` to this fraction of the Jacobian identified in pre-training.
+    commission : Commission, default Commission() (off)
+        Self-commissioning in the C core (:class:`Commission`).
+    plausibility : Plausibility, default Plausibility() (off)
+        Measurement plausibility checks in the C core (:class:`Plausibility`).
     """
 
     name: ClassVar[str] = "neurofuzzy"
@@ -349,6 +490,8 @@ class NeuroFuzzyController(Controller):
     sign_at_rest_from_error: bool = False
     error_from_plant: bool = False
     jacobian_floor_fraction: Optional[float] = None
+    commission: Commission = field(default_factory=Commission)
+    plausibility: Plausibility = field(default_factory=Plausibility)
 
     def fill(self, cfg) -> None:
         super().fill(cfg)
@@ -363,6 +506,8 @@ class NeuroFuzzyController(Controller):
         n.sign_deadband = self.sign_deadband
         n.sign_at_rest_from_error = 1 if self.sign_at_rest_from_error else 0
         n.error_from_plant = 1 if self.error_from_plant else 0
+        self.commission.fill(n.commission)
+        self.plausibility.fill(n.plausibility)
 
 
 def _params_to_dict(p) -> dict:

@@ -1,0 +1,294 @@
+"""Self-commissioning and measurement plausibility (csrc/fricomp/fc_commission.h), through ControllerRuntime.
+
+The plant is written here in plain Python (not fricomp's C plant): the controller
+is stepped on it sample by sample, as a user would on their own simulator or motor.
+Phases, reasons and fault bits are read through the C getters and compared with the
+C constants (lib.FC_*), never with numbers written here.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+import fricomp as fc
+from fricomp import presets
+from fricomp._c import lib
+
+TS = 0.001
+
+
+class Motor:
+    """J dw/dt = s T_a - B w - F(w) - load, Stribeck friction with stiction (stick while
+    |drive| <= F_s at w = 0), semi-implicit Euler with 5 sub-steps; an optional delay of
+    whole periods; the measurement is w plus Gaussian noise, or a constant when stuck."""
+
+    def __init__(self, J=0.0143, B=0.9385, Fc=0.3, Fs=0.5, ws=0.05, sign=1.0, delay=0, noise=0.002, seed=1,
+                 stuck_at=None, limit=10.0):
+        self.J, self.B, self.Fc, self.Fs, self.ws, self.sign, self.limit = J, B, Fc, Fs, ws, sign, limit
+        self.noise, self.stuck_at = noise, stuck_at
+        self.queue = [0.0] * delay   # commands of the last `delay` periods, newest first
+        self.w = 0.0
+        self.rng = np.random.default_rng(seed)
+
+    def measure(self) -> float:
+        if self.stuck_at is not None:
+            return self.stuck_at
+        return self.w + self.noise * float(self.rng.standard_normal())
+
+    def step(self, u: float) -> None:
+        self.queue.insert(0, min(max(u, -self.limit), self.limit))
+        drive = self.sign * self.queue.pop()
+        h = TS / 5
+        for _ in range(5):
+            if self.w == 0.0 and abs(drive) <= self.Fs:
+                continue
+            if self.w == 0.0:
+                f = math.copysign(self.Fs, drive)
+            else:
+                f = math.copysign(self.Fc + (self.Fs - self.Fc) * math.exp(-(self.w / self.ws) ** 2), self.w)
+            wn = (self.J * self.w + h * (drive - f)) / (self.J + h * self.B)
+            if self.w != 0.0 and (wn > 0) != (self.w > 0) and abs(drive) <= self.Fs:
+                wn = 0.0
+            self.w = wn
+
+
+def commissioning(seed=1, **changes):
+    """The default controller with commissioning and plausibility on (whatever the preset says)."""
+    settings = dict(commission=fc.Commission(enable=True), plausibility=fc.Plausibility(enable=True))
+    return presets.neurofuzzy_controller(seed).replace(**{**settings, **changes})
+
+
+def sine(k: int) -> float:
+    return math.sin(2 * math.pi * 0.25 * k * TS)
+
+
+def drive(rt, motor, n, start=0, garbage=None, record=None):
+    """Step n samples of the 0.25 Hz sine; `garbage` = (k0, k1, value) replaces the measurement."""
+    for k in range(start, start + n):
+        y = motor.measure()
+        if garbage is not None and garbage[0] <= k < garbage[1]:
+            y = garbage[2]
+        u = rt.step(sine(k), y)
+        if record is not None:
+            record.append((sine(k), motor.w, rt.t2))
+        motor.step(u)
+    return start + n
+
+
+def phase(rt) -> int:
+    return lib.fc_controller_phase(rt._controller_ptr())
+
+
+def reason(rt) -> int:
+    return lib.fc_controller_commission_reason(rt._controller_ptr())
+
+
+@pytest.fixture(scope="module")
+def commissioned():
+    """A controller stepped 30 s on the paper motor from untrained, with its phases sampled."""
+    rt = fc.ControllerRuntime(commissioning(1), TS)
+    motor = Motor()
+    seen = []
+    k = 0
+    t2_while_exciting = 0.0
+    for _ in range(300):
+        for _ in range(100):
+            y = motor.measure()
+            u = rt.step(sine(k), y)
+            if phase(rt) == lib.FC_PHASE_EXCITE:
+                t2_while_exciting = max(t2_while_exciting, abs(rt.t2))
+            motor.step(u)
+            k += 1
+        seen.append((k, phase(rt), lib.fc_controller_commission_time_left(rt._controller_ptr())))
+    return rt, motor, k, seen, t2_while_exciting
+
+
+def test_default_config_has_no_machine():
+    # the paper path: no commissioning, phase NONE, nothing identified
+    for ctrl in (presets.paper_neurofuzzy_controller(1), fc.NeuroFuzzyController(), fc.PIController()):
+        rt = fc.ControllerRuntime(ctrl, TS)
+        assert phase(rt) == lib.FC_PHASE_NONE
+        assert math.isnan(lib.fc_controller_identified_gain(rt._controller_ptr()))
+    assert fc.Commission().enable is False and fc.Plausibility().enable is False
+
+
+def test_dataclasses_match_the_c_structs():
+    import dataclasses
+
+    from fricomp.system import _c_fields
+    assert tuple(f.name for f in dataclasses.fields(fc.Commission)) == _c_fields("fc_commission_config_t")
+    assert tuple(f.name for f in dataclasses.fields(fc.Plausibility)) == _c_fields("fc_plausibility_config_t")
+    c = lib.fc_commission_default_config()
+    assert fc.Commission().excite_time == c.excite_time and fc.Commission().learn_time == c.learn_time
+
+
+def test_phases_in_order_at_the_documented_times(commissioned):
+    rt, _, _, seen, t2_while_exciting = commissioned
+    phases = [p for _, p, _ in seen]
+    # excitation for excite_time (10 s), learning to 30 s, then compensating
+    assert {p for k, p, _ in seen if k < 10000} == {lib.FC_PHASE_EXCITE}
+    assert {p for k, p, _ in seen if 10000 <= k < 30000} == {lib.FC_PHASE_LEARN}
+    assert phases[-1] == lib.FC_PHASE_COMPENSATE
+    assert t2_while_exciting == 0.0   # no compensation with a model not yet checked
+    left = [t for k, _, t in seen]
+    assert left[0] == pytest.approx(29.9, abs=1e-6) and left[-1] == 0.0
+    assert all(a >= b for a, b in zip(left, left[1:]))
+    assert reason(rt) == lib.FC_COMMISSION_OK
+    ident = lib.fc_controller_identification(rt._controller_ptr())
+    assert ident.valid == 1 and ident.peak_lag == 1
+    # the paper motor's dw(k+1)/dT(k) under a zero-order hold: (1 - a) / B
+    a = math.exp(-0.9385 * TS / 0.0143)
+    assert ident.gain == pytest.approx((1 - a) / 0.9385, rel=0.25)
+    assert lib.fc_controller_jacobian_floor(rt._controller_ptr()) == pytest.approx(0.8 * ident.gain)
+    assert rt.faults & ~lib.FC_FAULT_SATURATED == 0
+
+
+def test_commissioned_controller_compensates(commissioned):
+    # after the 30 s of commissioning + learning: the dead zone against a PI on the same motor
+    rt, motor, k, _, _ = commissioned
+    rec = []
+    drive(rt, motor, 4000, start=k, record=rec)
+    pi_rt, pi_motor, pi_rec = fc.ControllerRuntime(fc.PIController(pi=presets.paper_pi()), TS), Motor(), []
+    drive(pi_rt, pi_motor, k + 4000, record=pi_rec)
+
+    def stuck(rec):
+        r, w = np.array([x[0] for x in rec]), np.array([x[1] for x in rec])
+        return np.count_nonzero((np.abs(r) > 0.01) & (np.abs(w) <= 0.01))
+
+    assert stuck(rec) < 0.2 * stuck(pi_rec[-4000:])
+    assert any(x[2] != 0 for x in rec)
+
+
+def test_restart_keeps_and_set_params_skips(commissioned):
+    rt = commissioned[0]
+    c = rt._controller_ptr()
+    gain, floor = lib.fc_controller_identified_gain(c), lib.fc_controller_jacobian_floor(c)
+    params = rt.get_params()
+    rt.restart()
+    assert phase(rt) == lib.FC_PHASE_COMPENSATE
+    assert lib.fc_controller_identified_gain(c) == gain and lib.fc_controller_jacobian_floor(c) == floor
+    assert rt.get_params() == params
+    # a fresh commissioning controller given trained parameters does not commission
+    fresh = fc.ControllerRuntime(commissioning(2), TS)
+    assert phase(fresh) == lib.FC_PHASE_EXCITE
+    fresh.set_params(params)
+    assert phase(fresh) == lib.FC_PHASE_COMPENSATE
+    assert lib.fc_controller_commission_time_left(fresh._controller_ptr()) == 0.0
+
+
+def test_recommission_and_reset_start_over():
+    rt = fc.ControllerRuntime(commissioning(3), TS)
+    motor = Motor()
+    drive(rt, motor, 10500)
+    assert phase(rt) == lib.FC_PHASE_LEARN
+    params = rt.get_params()
+    assert lib.fc_controller_recommission(rt._controller_ptr()) == lib.FC_OK
+    assert phase(rt) == lib.FC_PHASE_EXCITE
+    assert lib.fc_controller_commission_time_left(rt._controller_ptr()) == pytest.approx(30.0)
+    assert math.isnan(lib.fc_controller_identified_gain(rt._controller_ptr()))
+    assert rt.get_params() == params          # the weights are the starting point, kept
+    rt.reset()                                 # back to the configuration: untrained, commissioning again
+    assert phase(rt) == lib.FC_PHASE_EXCITE and rt.faults == 0
+    assert rt.get_params() != params
+
+
+UNIDENTIFIABLE = {
+    "torque sign inverted": (dict(sign=-1.0), {}, "FC_COMMISSION_RUNAWAY"),
+    "torque limit below breakaway": (dict(limit=0.4), dict(pi=fc.PI(output_limit=0.4)), "FC_COMMISSION_NOT_MOVING"),
+    "sensor stuck at 0": (dict(stuck_at=0.0), {}, "FC_COMMISSION_NOT_MOVING"),
+    "zero excitation": ({}, dict(commission=fc.Commission(enable=True, excite_amplitude=0.0, excite_dither=0.0)),
+                        "FC_COMMISSION_NO_EXCITATION"),
+}
+
+
+@pytest.mark.parametrize("motor_kw, ctrl_kw, expected", UNIDENTIFIABLE.values(), ids=UNIDENTIFIABLE.keys())
+def test_unidentifiable_plant_stays_pi_with_a_named_fault(motor_kw, ctrl_kw, expected):
+    rt = fc.ControllerRuntime(commissioning(1).replace(**ctrl_kw), TS)
+    motor = Motor(**motor_kw)
+    k = 0
+    while phase(rt) == lib.FC_PHASE_EXCITE and k < 10001:
+        k = drive(rt, motor, 1, start=k)
+    assert phase(rt) == lib.FC_PHASE_FAILED
+    assert reason(rt) == getattr(lib, expected)
+    assert rt.faults & lib.FC_FAULT_IDENTIFICATION
+    # ...and a PI from then on: no compensation, nothing learned
+    params = rt.get_params()
+    rec = []
+    drive(rt, Motor(**motor_kw), 2000, record=rec)
+    assert all(x[2] == 0.0 for x in rec)
+    assert rt.get_params() == params
+    assert phase(rt) == lib.FC_PHASE_FAILED
+
+
+def test_garbage_measurements_are_flagged_and_not_learned():
+    """Issue 9 item 4: 1 s of 1e6 rad/s readings after commissioning; within a few
+    seconds the tracking error is back within 1.2 x PI's (on the same readings)."""
+    k0, k1, n = 31000, 32000, 36000
+    window = slice(33000, 36000)   # 1 s after the garbage ends, 3 s long
+
+    def rms(rec):
+        r, w = np.array([x[0] for x in rec]), np.array([x[1] for x in rec])
+        return float(np.sqrt(np.mean((r[window] - w[window]) ** 2)))
+
+    nf, nf_rec = fc.ControllerRuntime(commissioning(1), TS), []
+    drive(nf, Motor(), n, garbage=(k0, k1, 1e6), record=nf_rec)
+    pi, pi_rec = fc.ControllerRuntime(fc.PIController(pi=presets.paper_pi()), TS), []
+    drive(pi, Motor(), n, garbage=(k0, k1, 1e6), record=pi_rec)
+    assert rms(nf_rec) <= 1.2 * rms(pi_rec)
+    assert nf.faults & lib.FC_FAULT_IMPLAUSIBLE_ACCELERATION     # the flag says why
+    assert phase(nf) == lib.FC_PHASE_COMPENSATE
+    assert all(x[2] == 0.0 for x in nf_rec[k0:k1])               # no compensation on garbage
+    assert lib.fc_controller_plausibility_flags(nf._controller_ptr()) == 0   # the last sample was plausible
+
+
+def test_plausibility_off_learns_the_garbage():
+    # the same run without the checks: the failure issue 9 describes (not a requirement, the contrast)
+    nf, rec = fc.ControllerRuntime(commissioning(1, plausibility=fc.Plausibility(enable=False)), TS), []
+    drive(nf, Motor(), 36000, garbage=(31000, 32000, 1e6), record=rec)
+    err = np.array([x[0] - x[1] for x in rec[33000:36000]])
+    assert float(np.sqrt(np.mean(err ** 2))) > 1.0
+    assert nf.faults & lib.FC_FAULT_IMPLAUSIBLE_ACCELERATION == 0
+
+
+def test_frozen_and_sign_flags():
+    # a reading frozen at 0.7 rad/s while the PI works on it, then a sign-flipped sensor
+    rt = fc.ControllerRuntime(commissioning(1), TS)
+    motor = Motor()
+    drive(rt, motor, 30000)
+    rt.clear_faults()
+    drive(rt, motor, 300, start=30000, garbage=(30000, 30300, 0.7))
+    assert rt.faults & lib.FC_FAULT_FROZEN_MEASUREMENT
+    assert not rt.faults & lib.FC_FAULT_IMPLAUSIBLE_ACCELERATION
+    rt.restart()
+    rt.clear_faults()
+    motor = Motor()
+    params = rt.get_params()
+    for k in range(1000):
+        u = rt.step(1.0, -motor.measure())
+        motor.step(u)
+    assert rt.faults & lib.FC_FAULT_SIGN_INCONSISTENT
+    # the NFN did not learn on the inconsistent samples after the flag (weights move little)
+    w0, w1 = np.array(params["nfn"]["weights"]), np.array(rt.get_params()["nfn"]["weights"])
+    assert np.max(np.abs(w1 - w0)) < 0.5 * max(1.0, np.max(np.abs(w0)))
+
+
+FAMILY = {
+    "J x3, B x0.3": dict(J=3 * 0.0143, B=0.3 * 0.9385),
+    "J x0.5, B x2, friction x1.5": dict(J=0.5 * 0.0143, B=2 * 0.9385, Fc=0.45, Fs=0.75),
+    "delay 2 periods, friction x0.5": dict(delay=2, Fc=0.15, Fs=0.25),
+}
+
+
+@pytest.mark.parametrize("motor_kw", FAMILY.values(), ids=FAMILY.keys())
+def test_family_members_identified(motor_kw):
+    rt = fc.ControllerRuntime(commissioning(4), TS)
+    drive(rt, Motor(**motor_kw), 10001)
+    assert phase(rt) == lib.FC_PHASE_LEARN, lib.fc_commission_reason_name(reason(rt))
+    ident = lib.fc_controller_identification(rt._controller_ptr())
+    # the response's first sample after the delay, or the next when it decays by < 1 % a sample (J x3, B x0.3)
+    assert ident.peak_lag in (1 + motor_kw.get("delay", 0), 2 + motor_kw.get("delay", 0))
+    # the first non-zero sample of the response, (1 - a) / B with a = exp(-B Ts / J)
+    J, B = motor_kw.get("J", 0.0143), motor_kw.get("B", 0.9385)
+    assert ident.gain == pytest.approx((1 - math.exp(-B * TS / J)) / B, rel=0.25)

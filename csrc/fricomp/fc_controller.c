@@ -226,6 +226,12 @@ static void fc_nfc_commission_after(fc_controller_t *c, fc_real_t measured, fc_r
 
 fc_real_t fc_controller_step(fc_controller_t *c, fc_real_t reference, fc_real_t measured, const fc_plant_t *truth)
 {
+    return fc_controller_step_extra(c, reference, measured, truth, 0);
+}
+
+fc_real_t fc_controller_step_extra(fc_controller_t *c, fc_real_t reference, fc_real_t measured,
+                                   const fc_plant_t *truth, fc_real_t extra)
+{
     fc_real_t e, integral, t1, t2 = 0, command, torque, dither = c->cfg.dither;
     int32_t nf = c->cfg.kind == FC_CONTROLLER_NEUROFUZZY, allow = 0;
     if (!FC_ISFINITE(reference) || !FC_ISFINITE(measured)) {
@@ -262,6 +268,10 @@ fc_real_t fc_controller_step(fc_controller_t *c, fc_real_t reference, fc_real_t 
         }
     }
     command = t1 + t2;
+    if (!FC_ISFINITE(extra))
+        c->faults |= FC_FAULT_NONFINITE_INPUT; /* ignored, and said so */
+    else if (extra != 0)
+        command += extra;
     if (dither > 0)
         command += dither * (2 * fc_rng_uniform(&c->dither_rng) - 1);
     torque = fc_pi_saturate(&c->pi, command);

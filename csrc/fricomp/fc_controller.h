@@ -141,6 +141,16 @@ fc_status_t fc_controller_recommission(fc_controller_t *c);
 fc_real_t fc_controller_step(fc_controller_t *c, fc_real_t reference, fc_real_t measured,
                              const fc_plant_t *truth);
 
+/**
+ * As fc_controller_step, with an external torque `extra` [N·m] added to T1 + T2
+ * before saturation (so anti-windup and the learning histories see the command
+ * actually applied): for an outer compensator such as a learning agent. A
+ * non-finite `extra` is ignored and sets FC_FAULT_NONFINITE_INPUT; c->t2 stays
+ * the built-in compensator's part.
+ */
+fc_real_t fc_controller_step_extra(fc_controller_t *c, fc_real_t reference, fc_real_t measured,
+                                   const fc_plant_t *truth, fc_real_t extra);
+
 /** Switches online learning on or off (freeze/unfreeze) without touching the parameters. */
 void fc_controller_set_learning(fc_controller_t *c, int32_t learn_nfn, int32_t learn_nni);
 

@@ -15,4 +15,5 @@
 #include "fc_baselines.h"
 #include "fc_controller.h"
 #include "fc_sim.h"
+#include "fc_env.h"
 #endif

@@ -1,0 +1,624 @@
+"""FMI 2.0 co-simulation FMUs of the controller and of the plant, built from the C core.
+
+An FMU is a zip with ``modelDescription.xml``, the binary for this platform and
+its C sources. Both are generated here from one variable table per model
+(:data:`CONTROLLER_VARIABLES`, :data:`PLANT_VARIABLES`): the table gives the XML
+(names, units, descriptions, causality/variability, start values) and the C
+header that maps each value reference to a member of the FMI layer's data
+(``csrc/fmi/fc_fmu.c``). The binary is compiled by the system C compiler from
+``csrc/fricomp/*.c`` plus that thin FMI layer: no Python at run time. The FMI
+headers are the Modelica Association's FMI 2.0 headers (2-clause BSD), as FMPy
+ships them, vendored in ``csrc/fmi/fmi2``.
+
+The configuration the FMU is built with (a preset, ``set`` overrides, trained
+neuro-fuzzy parameters) is baked in as the bytes of the core's config struct:
+the parameters in the table are the start values an importer may change, every
+other field keeps its built value. See docs/fmi.md.
+
+Examples
+--------
+>>> import fricomp.fmu as fmu, tempfile, pathlib
+>>> path = pathlib.Path(tempfile.mkdtemp()) / "plant.fmu"
+>>> fmu.build_plant(path).name
+'plant.fmu'
+"""
+from __future__ import annotations
+
+import math
+import os
+import shlex
+import subprocess
+import sys
+import sysconfig
+import tempfile
+import uuid
+import zipfile
+from dataclasses import dataclass, field
+from pathlib import Path
+from xml.sax.saxutils import escape, quoteattr
+
+from fricomp._c import CoreError, ffi, lib
+
+__all__ = ["Variable", "CONTROLLER_VARIABLES", "PLANT_VARIABLES", "FmuError", "build_controller", "build_plant",
+           "CONTROLLER_PRESETS", "controller_preset", "PLANT_FRICTIONS", "csrc_directory"]
+
+REPO = Path(__file__).resolve().parents[2]
+
+
+class FmuError(ValueError):
+    """A user error while building an FMU (bad option, missing compiler...), in one line."""
+
+
+@dataclass(frozen=True)
+class Variable:
+    """One FMI variable: ``path`` is the member of ``fc_fmu_data_t`` (csrc/fmi/fc_fmu.c) that holds it."""
+
+    name: str
+    path: str
+    type: str            # "real", "int", "uint", "enum", "bool"
+    causality: str       # "parameter", "input", "output"
+    unit: str = ""
+    description: str = ""
+    min: float | None = None
+    max: float | None = None
+    start: object = field(default=None, compare=False)  # inputs only; parameters read theirs from the config
+
+
+P, I, O = "parameter", "input", "output"
+R = "real"
+
+# Units in FMI's notation, with their SI base-unit exponents.
+UNITS = {
+    "rad/s": {"s": -1, "rad": 1}, "rad": {"rad": 1}, "s": {"s": 1}, "N.m": {"kg": 1, "m": 2, "s": -2},
+    "N.m.s/rad": {"kg": 1, "m": 2, "s": -1, "rad": -1}, "N.m/rad": {"kg": 1, "m": 2, "s": -2, "rad": -1},
+    "kg.m2": {"kg": 1, "m": 2}, "rad/(N.m.s)": {"kg": -1, "m": -2, "s": 1, "rad": 1},
+    "N.m/(rad/s)": {"kg": 1, "m": 2, "s": -1, "rad": -1},
+}
+
+_NFC = "cfg.neurofuzzy"
+_BL = "cfg.baseline"
+
+CONTROLLER_VARIABLES = (
+    Variable("period", "cfg.period", R, P, "s", "control period Ts: the FMU's fixed communication step size", 0),
+    Variable("controller.kind", "cfg.kind", "enum", P, "", "0 PI, 1 neuro-fuzzy, 3 Coulomb feed-forward, "
+             "4 LuGre observer, 5 Friedland-Park (2, the oracle, needs the true plant and is refused)", 0, 5),
+    Variable("pi.kp", "cfg.pi.kp", R, P, "N.m/(rad/s)", "proportional gain Kp of T1 = Kp e + Ki integral(e)", 0),
+    Variable("pi.ki", "cfg.pi.ki", R, P, "N.m/rad", "integral gain Ki", 0),
+    Variable("pi.output_limit", "cfg.pi.output_limit", R, P, "N.m", "limit of the whole command |T|", 0),
+    Variable("pi.anti_windup", "cfg.pi.anti_windup", "bool", P, "", "conditional integration while saturated"),
+    Variable("dither", "cfg.dither", R, P, "N.m", "seeded uniform torque dither amplitude (identification)", 0),
+    Variable("dither_seed", "cfg.dither_seed", "uint", P, "", "dither seed", 0),
+    Variable("neurofuzzy.learn_nfn", f"{_NFC}.learn_nfn", "bool", P, "", "the NFN learns online"),
+    Variable("neurofuzzy.learn_nni", f"{_NFC}.learn_nni", "bool", P, "", "the NNI learns online"),
+    Variable("neurofuzzy.jacobian_min", f"{_NFC}.jacobian_min", R, P, "rad/(N.m.s)",
+             "lower clamp of the NNI Jacobian in the NFN update (-inf: none)"),
+    Variable("neurofuzzy.jacobian_max", f"{_NFC}.jacobian_max", R, P, "rad/(N.m.s)",
+             "upper clamp of the NNI Jacobian in the NFN update (inf: none)"),
+    Variable("neurofuzzy.sign_deadband", f"{_NFC}.sign_deadband", R, P, "rad/s", "sgn(w) = 0 while |w| <= this", 0),
+    Variable("neurofuzzy.sign_at_rest_from_error", f"{_NFC}.sign_at_rest_from_error", "bool", P, "",
+             "at rest the NFN's direction input is sgn(e)"),
+    Variable("neurofuzzy.error_from_plant", f"{_NFC}.error_from_plant", "bool", P, "",
+             "NFN error w_d - w instead of the paper's w_d - w_hat"),
+    Variable("neurofuzzy.nfn.rate_weight", f"{_NFC}.nfn.rate_weight", R, P, "", "NFN learning rate eta_c", 0),
+    Variable("neurofuzzy.nfn.rate_centre", f"{_NFC}.nfn.rate_centre", R, P, "", "NFN learning rate eta_m", 0),
+    Variable("neurofuzzy.nfn.rate_width", f"{_NFC}.nfn.rate_width", R, P, "", "NFN learning rate eta_sigma", 0),
+    Variable("neurofuzzy.nfn.output_scale", f"{_NFC}.nfn.output_scale", R, P, "N.m", "T2 = output_scale sum(w phi)",
+             0),
+    Variable("neurofuzzy.nfn.width_floor", f"{_NFC}.nfn.width_floor", R, P, "", "floor of the membership widths", 0),
+    Variable("neurofuzzy.nfn.weight_limit", f"{_NFC}.nfn.weight_limit", R, P, "", "projection |w_k| <= limit", 0),
+    Variable("neurofuzzy.nfn.centre_limit", f"{_NFC}.nfn.centre_limit", R, P, "", "projection |m_ij| <= limit", 0),
+    Variable("neurofuzzy.nni.rate", f"{_NFC}.nni.rate", R, P, "", "NNI learning rate eta", 0),
+    Variable("neurofuzzy.nni.init_range", f"{_NFC}.nni.init_range", R, P, "", "initial NNI weights in +-range", 0),
+    Variable("neurofuzzy.nni.seed", f"{_NFC}.nni.seed", "uint", P, "", "NNI weight-initialisation seed", 0),
+    Variable("coulomb_ff.coulomb", f"{_BL}.coulomb_ff.coulomb", R, P, "N.m", "Coulomb feed-forward level F_c", 0),
+    Variable("coulomb_ff.deadband", f"{_BL}.coulomb_ff.deadband", R, P, "rad/s", "T2 = 0 while |v| <= this", 0),
+    Variable("lugre.coulomb", f"{_BL}.lugre.coulomb", R, P, "N.m", "LuGre observer F_c", 0),
+    Variable("lugre.breakaway", f"{_BL}.lugre.breakaway", R, P, "N.m", "LuGre observer F_s", 0),
+    Variable("lugre.stribeck_velocity", f"{_BL}.lugre.stribeck_velocity", R, P, "rad/s", "LuGre observer w_s", 0),
+    Variable("lugre.stiffness", f"{_BL}.lugre.stiffness", R, P, "N.m/rad", "LuGre observer sigma_0", 0),
+    Variable("lugre.damping", f"{_BL}.lugre.damping", R, P, "N.m.s/rad", "LuGre observer sigma_1", 0),
+    Variable("lugre.viscous", f"{_BL}.lugre.viscous", R, P, "N.m.s/rad", "LuGre observer sigma_2", 0),
+    Variable("lugre.gain", f"{_BL}.lugre.gain", R, P, "", "LuGre observer error gain k", 0),
+    Variable("friedland_park.gain", f"{_BL}.friedland_park.gain", R, P, "", "Friedland-Park gain k", 0),
+    Variable("friedland_park.exponent", f"{_BL}.friedland_park.exponent", R, P, "", "Friedland-Park exponent mu", 0),
+    Variable("friedland_park.inertia", f"{_BL}.friedland_park.inertia", R, P, "kg.m2", "nominal J", 0),
+    Variable("friedland_park.damping", f"{_BL}.friedland_park.damping", R, P, "N.m.s/rad", "nominal B", 0),
+    Variable("use_trained_params", "use_trained_params", "bool", P, "",
+             "load the neuro-fuzzy parameters baked in at build time (false when none were given)"),
+    Variable("reference", "reference", R, I, "rad/s", "velocity reference w_d", start=0.0),
+    Variable("measured", "measured", R, I, "rad/s", "measured velocity w", start=0.0),
+    Variable("feedforward", "feedforward", R, I, "N.m", "external torque added to T1 + T2 before saturation",
+             start=0.0),
+    Variable("learning", "learning", "bool", I, "", "online learning allowed (and-ed with the learn_* parameters)",
+             start=True),
+    Variable("torque", "torque", R, O, "N.m", "torque command T = sat(T1 + T2 + feedforward)"),
+    Variable("t1", "t1", R, O, "N.m", "PI part T1"),
+    Variable("t2", "t2", R, O, "N.m", "compensation torque T2"),
+    Variable("nni_output", "nni_output", R, O, "rad/s", "NNI velocity estimate w_hat (neuro-fuzzy only)"),
+    Variable("jacobian", "jacobian", R, O, "rad/(N.m.s)", "NNI Jacobian dw_hat/dT (neuro-fuzzy only)"),
+    Variable("faults", "faults", "int", O, "", "sticky fault bits: 1 non-finite input, 2 non-finite state "
+             "(compensator off), 4 saturated"),
+)
+
+_F = "cfg.friction"
+PLANT_VARIABLES = (
+    Variable("plant.inertia", "cfg.inertia", R, P, "kg.m2", "J", 0),
+    Variable("plant.damping", "cfg.damping", R, P, "N.m.s/rad", "viscous coefficient B", 0),
+    Variable("plant.torque_limit", "cfg.torque_limit", R, P, "N.m", "actuator saturation T_max (inf: none)", 0),
+    Variable("plant.substeps", "cfg.substeps", "int", P, "", "RK4 sub-steps per integration period", 1, 1000),
+    Variable("plant.initial_velocity", "cfg.initial_velocity", R, P, "rad/s", "w(0)"),
+    Variable("plant.integration_period", "integration_period", R, P, "s",
+             "longest plant step inside a communication step (a step of h runs ceil(h/this) equal pieces)", 0),
+    Variable("friction.model", f"{_F}.model", "enum", P, "", "0 none, 1 Coulomb, 2 Stribeck, 3 asymmetric Stribeck, "
+             "4 LuGre, 5 Dahl, 6 tanh, 7 table", 0, 7),
+    Variable("friction.coulomb", f"{_F}.positive.coulomb", R, P, "N.m", "F_c (w > 0 side for asymmetric)", 0),
+    Variable("friction.breakaway", f"{_F}.positive.breakaway", R, P, "N.m", "F_s", 0),
+    Variable("friction.stribeck_velocity", f"{_F}.positive.stribeck_velocity", R, P, "rad/s", "w_s", 0),
+    Variable("friction.stribeck_exponent", f"{_F}.positive.stribeck_exponent", R, P, "", "delta", 0),
+    Variable("friction.viscous", f"{_F}.positive.viscous", R, P, "N.m.s/rad", "F_v, added to B", 0),
+    Variable("friction.negative.coulomb", f"{_F}.negative.coulomb", R, P, "N.m", "asymmetric: F_c for w < 0", 0),
+    Variable("friction.negative.breakaway", f"{_F}.negative.breakaway", R, P, "N.m", "asymmetric: F_s for w < 0", 0),
+    Variable("friction.negative.stribeck_velocity", f"{_F}.negative.stribeck_velocity", R, P, "rad/s",
+             "asymmetric: w_s for w < 0", 0),
+    Variable("friction.negative.stribeck_exponent", f"{_F}.negative.stribeck_exponent", R, P, "",
+             "asymmetric: delta for w < 0", 0),
+    Variable("friction.negative.viscous", f"{_F}.negative.viscous", R, P, "N.m.s/rad", "asymmetric: F_v for w < 0",
+             0),
+    Variable("friction.stiffness", f"{_F}.stiffness", R, P, "N.m/rad", "LuGre/Dahl sigma_0", 0),
+    Variable("friction.damping", f"{_F}.damping", R, P, "N.m.s/rad", "LuGre sigma_1", 0),
+    Variable("friction.dahl_exponent", f"{_F}.dahl_exponent", R, P, "", "Dahl alpha", 1),
+    Variable("friction.tanh_velocity", f"{_F}.tanh_velocity", R, P, "rad/s", "tanh epsilon", 0),
+    Variable("sensor.kind", "sensor_cfg.kind", "enum", P, "", "0 ideal, 1 encoder (differentiated counts)", 0, 1),
+    Variable("sensor.counts_per_rev", "sensor_cfg.counts_per_rev", R, P, "", "encoder counts per revolution", 1),
+    Variable("sensor.noise_std", "sensor_cfg.noise_std", R, P, "rad/s", "std of Gaussian velocity noise", 0),
+    Variable("sensor.seed", "sensor_cfg.seed", "uint", P, "", "noise seed", 0),
+    Variable("torque", "torque", R, I, "N.m", "commanded torque T (saturated at the limit)", start=0.0),
+    Variable("load", "load", R, I, "N.m", "load torque T_d", start=0.0),
+    Variable("velocity", "velocity", R, O, "rad/s", "true velocity w"),
+    Variable("position", "position", R, O, "rad", "position theta"),
+    Variable("measured", "measured", R, O, "rad/s", "sensor output (ideal or encoder, with noise)"),
+    Variable("friction", "friction", R, O, "N.m", "friction torque T_f at the end of the step"),
+    Variable("applied_torque", "applied_torque", R, O, "N.m", "torque applied after saturation"),
+    Variable("stuck", "stuck", "int", O, "", "1 while stiction holds the shaft at rest"),
+)
+
+_FMI_TYPE = {"real": "Real", "int": "Integer", "uint": "Integer", "enum": "Integer", "bool": "Boolean"}
+_C_TYPE = {"real": "FMU_REAL", "int": "FMU_INT32", "uint": "FMU_UINT32", "enum": "FMU_ENUM", "bool": "FMU_BOOL"}
+_C_CAUSALITY = {P: "FMU_PARAMETER", I: "FMU_INPUT", O: "FMU_OUTPUT"}
+
+
+def csrc_directory() -> Path:
+    """The C sources the FMU binary is compiled from (a source checkout's ``csrc/``)."""
+    d = REPO / "csrc"
+    if not (d / "fricomp" / "fricomp.h").is_file() or not (d / "fmi" / "fc_fmu.c").is_file():
+        raise FmuError(f"fmu: the C sources are not found at {d}; build FMUs from a source checkout of fricomp")
+    return d
+
+
+# --------------------------------------------------------------------------- the configuration
+
+
+class _Data:
+    """The build-time values of the variables: the core's config structs (cffi) plus the FMI layer's scalars."""
+
+    def __init__(self, structs: dict, scalars: dict):
+        self.structs = structs
+        self.scalars = scalars
+
+    def _locate(self, path: str):
+        head, _, rest = path.partition(".")
+        if head in self.structs:
+            obj = self.structs[head][0]
+            parts = rest.split(".")
+            for p in parts[:-1]:
+                obj = getattr(obj, p)
+            return obj, parts[-1]
+        return None, path
+
+    def get(self, var: Variable):
+        obj, name = self._locate(var.path)
+        value = getattr(obj, name) if obj is not None else self.scalars[name]
+        if var.type == "bool":
+            return bool(value)
+        return float(value) if var.type == "real" else int(value)
+
+    def set(self, var: Variable, value) -> None:
+        obj, name = self._locate(var.path)
+        if obj is None:
+            self.scalars[name] = value
+        else:
+            setattr(obj, name, int(value) if var.type == "bool" else value)
+
+
+def _parse_value(var: Variable, text: str):
+    t = str(text).strip()
+    if var.type == "bool":
+        low = t.lower()
+        if low in ("1", "true", "yes", "on"):
+            return True
+        if low in ("0", "false", "no", "off"):
+            return False
+        raise FmuError(f"set: {var.name} = {text!r} is not a Boolean (true/false)")
+    if var.type == "real":
+        try:
+            v = float(t)
+        except ValueError:
+            raise FmuError(f"set: {var.name} = {text!r} is not a number") from None
+        if math.isnan(v):
+            raise FmuError(f"set: {var.name} = {text!r} is not a number")
+        return v
+    try:
+        v = int(t)
+    except ValueError:
+        raise FmuError(f"set: {var.name} = {text!r} is not an integer") from None
+    if var.type == "uint" and not 0 <= v < 2 ** 32:
+        raise FmuError(f"set: {var.name} = {text!r} must be in 0..4294967295")
+    if var.type != "uint" and not -2 ** 31 <= v < 2 ** 31:
+        raise FmuError(f"set: {var.name} = {text!r} does not fit a 32-bit integer")
+    return v
+
+
+def _apply_sets(data: _Data, variables, sets) -> list:
+    """Apply ``sets`` (mapping or "name=value" strings) to the parameters; returns [(var, value)]."""
+    by_name = {v.name: v for v in variables if v.causality == P}
+    items = sets.items() if isinstance(sets, dict) else [_split_set(s) for s in (sets or ())]
+    done = []
+    for name, text in items:
+        var = by_name.get(name)
+        if var is None:
+            raise FmuError(f"set: unknown parameter {name!r} (known: {', '.join(by_name)})")
+        value = text if not isinstance(text, str) else _parse_value(var, text)
+        if isinstance(value, float) and math.isnan(value):
+            raise FmuError(f"set: {name} = nan is not a number")
+        data.set(var, value)
+        done.append((var, value))
+    return done
+
+
+def _split_set(item: str):
+    name, eq, value = str(item).partition("=")
+    if not eq or not name.strip():
+        raise FmuError(f"set: {item!r} is not NAME=VALUE")
+    return name.strip(), value
+
+
+# --------------------------------------------------------------------------- presets
+
+CONTROLLER_PRESETS = ("pi", "paper_neurofuzzy", "neurofuzzy", "coulomb_ff", "lugre_observer", "friedland_park")
+PLANT_FRICTIONS = ("none", "coulomb", "stribeck", "lugre", "dahl", "asymmetric")
+
+
+def controller_preset(name: str, seed: int = 1):
+    """The controller of preset ``name`` (see :data:`CONTROLLER_PRESETS`), all with the paper PI.
+
+    ``paper_neurofuzzy`` is the paper's configuration (``presets.paper_neurofuzzy_controller``
+    where it exists, else today's ``presets.neurofuzzy_controller``); the others are
+    ``fricomp bench``'s controllers (:func:`fricomp.bench.make_controller`).
+    """
+    from fricomp import bench, presets
+
+    if name == "paper_neurofuzzy":
+        factory = getattr(presets, "paper_neurofuzzy_controller", None) or presets.neurofuzzy_controller
+        return factory(seed)
+    if name not in CONTROLLER_PRESETS:
+        raise FmuError(f"preset: unknown controller preset {name!r} ({', '.join(CONTROLLER_PRESETS)})")
+    return bench.make_controller(name, seed)
+
+
+# --------------------------------------------------------------------------- generation
+
+
+def _fmt_real(x: float) -> str:
+    if math.isinf(x):
+        return "INF" if x > 0 else "-INF"
+    return repr(float(x))
+
+
+def _start_attr(var: Variable, value) -> str:
+    if var.type == "bool":
+        return "true" if value else "false"
+    if var.type == "real":
+        return _fmt_real(value)
+    return str(int(value))
+
+
+def _model_description(name: str, variables, data: _Data, guid: str, description: str, *, fixed_step: float | None,
+                       sources) -> str:
+    units = sorted({v.unit for v in variables if v.unit})
+    lines = ['<?xml version="1.0" encoding="UTF-8"?>',
+             f'<fmiModelDescription fmiVersion="2.0" modelName="{name}" guid="{guid}"',
+             f'  description={quoteattr(description)}',
+             f'  generationTool="fricomp {_version()}" variableNamingConvention="structured"',
+             f'  numberOfEventIndicators="0">',
+             f'  <CoSimulation modelIdentifier="{name}" needsExecutionTool="false"',
+             f'    canHandleVariableCommunicationStepSize="{"false" if fixed_step else "true"}"',
+             '    canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false"',
+             '    canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="false"',
+             '    canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false">',
+             '    <SourceFiles>']
+    lines += [f'      <File name="{s}"/>' for s in sources]
+    lines += ['    </SourceFiles>', '  </CoSimulation>', '  <UnitDefinitions>']
+    for u in units:
+        base = " ".join(f'{k}="{e}"' for k, e in UNITS[u].items())
+        lines.append(f'    <Unit name={quoteattr(u)}><BaseUnit {base}/></Unit>')
+    lines += ['  </UnitDefinitions>', '  <LogCategories>',
+              '    <Category name="logStatusError" description="errors, each naming the variable at fault"/>',
+              '  </LogCategories>']
+    step = fixed_step if fixed_step else 0.001
+    lines.append(f'  <DefaultExperiment startTime="0" stopTime="1" stepSize="{_fmt_real(step)}"/>')
+    lines.append('  <ModelVariables>')
+    outputs = []
+    for vr, var in enumerate(variables):
+        fmi_type = _FMI_TYPE[var.type]
+        if var.causality == O:
+            outputs.append(vr + 1)
+            variability = "continuous" if var.type == "real" else "discrete"
+            attrs = f'causality="output" variability="{variability}" initial="calculated"'
+            start = ""
+        elif var.causality == I:
+            variability = "continuous" if var.type == "real" else "discrete"
+            attrs = f'causality="input" variability="{variability}"'
+            start = f' start="{_start_attr(var, var.start)}"'
+        else:
+            attrs = 'causality="parameter" variability="fixed" initial="exact"'
+            start = f' start="{_start_attr(var, data.get(var))}"'
+        extra = ""
+        if var.unit and fmi_type == "Real":
+            extra += f' unit={quoteattr(var.unit)}'
+        if fmi_type != "Boolean":
+            if var.min is not None:
+                extra += f' min="{_fmt_real(var.min) if fmi_type == "Real" else int(var.min)}"'
+            if var.max is not None:
+                extra += f' max="{_fmt_real(var.max) if fmi_type == "Real" else int(var.max)}"'
+        lines.append(f'    <ScalarVariable name="{var.name}" valueReference="{vr}" '
+                     f'description={quoteattr(var.description)} {attrs}>')
+        lines.append(f'      <{fmi_type}{start}{extra}/>')
+        lines.append('    </ScalarVariable>')
+    lines += ['  </ModelVariables>', '  <ModelStructure>', '    <Outputs>']
+    lines += [f'      <Unknown index="{i}"/>' for i in outputs]
+    lines += ['    </Outputs>', '    <InitialUnknowns>']
+    lines += [f'      <Unknown index="{i}"/>' for i in outputs]
+    lines += ['    </InitialUnknowns>', '  </ModelStructure>', '</fmiModelDescription>', '']
+    return "\n".join(lines)
+
+
+def _c_bytes(name: str, buf: bytes) -> str:
+    body = ",".join(str(b) for b in buf)
+    return f"static const unsigned char {name}[{len(buf)}] = {{{body}}};\n"
+
+
+def _model_header(kind: str, variables, guid: str, blobs: dict, defines: dict) -> str:
+    out = [f"/* generated by fricomp.fmu for the {kind} FMU: do not edit */",
+           f'#define FMU_GUID "{guid}"']
+    out += [f"#define {k} {v}" for k, v in defines.items()]
+    for name, (ctype, buf) in blobs.items():
+        out.append(_c_bytes(name, buf))
+        out.append(f"typedef char {name.lower()}_size_check[(sizeof({ctype}) == {len(buf)}) ? 1 : -1];")
+    out.append("static const fmu_var_t FMU_VARS[] = {")
+    for vr, v in enumerate(variables):
+        out.append(f'    {{{vr}u, {_C_TYPE[v.type]}, offsetof(fc_fmu_data_t, {v.path}), '
+                   f'{_C_CAUSALITY[v.causality]}, "{v.name}"}},')
+    out.append("};")
+    return "\n".join(out) + "\n"
+
+
+def _version() -> str:
+    from fricomp import __version__
+
+    return __version__
+
+
+def _platform() -> tuple[str, str]:
+    bits = "64" if sys.maxsize > 2 ** 32 else "32"
+    if sys.platform.startswith("linux"):
+        return f"linux{bits}", ".so"
+    if sys.platform == "darwin":
+        return f"darwin{bits}", ".dylib"
+    if sys.platform.startswith("win"):
+        return f"win{bits}", ".dll"
+    raise FmuError(f"fmu: no FMI platform name for {sys.platform!r}")
+
+
+def _compile(sources, include_dirs, output: Path) -> None:
+    cc = shlex.split(os.environ.get("CC") or sysconfig.get_config_var("CC") or "cc")
+    cmd = cc + ["-std=c99", "-O2", "-shared", "-fPIC", "-fvisibility=hidden"]
+    cmd += [f"-I{d}" for d in include_dirs] + [str(s) for s in sources] + ["-o", str(output), "-lm"]
+    try:
+        proc = subprocess.run(cmd, capture_output=True, text=True)
+    except OSError as exc:
+        raise FmuError(f"fmu: cannot run the C compiler {cc[0]!r}: {exc.strerror or exc}") from None
+    if proc.returncode != 0:
+        first = (proc.stderr.strip().splitlines() or ["(no message)"])[0]
+        raise FmuError(f"fmu: compiling the FMU failed: {first}")
+
+
+def _build(out, kind: str, name: str, variables, data: _Data, blobs: dict, defines: dict, description: str,
+           fixed_step: float | None) -> Path:
+    out = Path(out)
+    csrc = csrc_directory()
+    core = sorted((csrc / "fricomp").glob("*.[ch]"))
+    fmi_headers = sorted((csrc / "fmi" / "fmi2").glob("*.h"))
+    layer = csrc / "fmi" / "fc_fmu.c"
+    source_names = [f"fricomp/{p.name}" for p in core if p.suffix == ".c"] + ["fc_fmu.c"]
+    # the GUID identifies this exact build: the description (without it) and the baked bytes
+    draft = _model_description(name, variables, data, "{guid}", description, fixed_step=fixed_step,
+                               sources=source_names)
+    digest = draft + "".join(buf.hex() for _, buf in blobs.values()) + str(defines)
+    guid = "{" + str(uuid.uuid5(uuid.NAMESPACE_URL, "fricomp:" + digest)) + "}"
+    xml = draft.replace('guid="{guid}"', f'guid="{guid}"')
+    header = _model_header(kind, variables, guid, blobs, defines)
+    kind_header = f"/* generated by fricomp.fmu */\n#define FC_FMU_{kind.upper()} 1\n"
+    plat, ext = _platform()
+    with tempfile.TemporaryDirectory(prefix="fricomp-fmu-") as tmp:
+        tmp = Path(tmp)
+        (tmp / "fc_fmu_model.h").write_text(header)
+        (tmp / "fc_fmu_kind.h").write_text(kind_header)
+        binary = tmp / f"{name}{ext}"
+        _compile([p for p in core if p.suffix == ".c"] + [layer],
+                 [tmp, csrc / "fricomp", csrc / "fmi" / "fmi2"], binary)
+        out.parent.mkdir(parents=True, exist_ok=True)
+        fd, partial = tempfile.mkstemp(prefix=f".{out.name}.", suffix=".partial", dir=out.parent)
+        os.close(fd)
+        try:
+            with zipfile.ZipFile(partial, "w", zipfile.ZIP_DEFLATED) as zf:
+                zf.writestr("modelDescription.xml", xml)
+                zf.write(binary, f"binaries/{plat}/{name}{ext}")
+                for p in core:
+                    zf.write(p, f"sources/fricomp/{p.name}")
+                for p in fmi_headers:
+                    zf.write(p, f"sources/{p.name}")
+                zf.write(layer, "sources/fc_fmu.c")
+                zf.writestr("sources/fc_fmu_model.h", header)
+                zf.writestr("sources/fc_fmu_kind.h", kind_header)
+                zf.writestr("documentation/index.html", _documentation(name, variables, data, description))
+            os.chmod(partial, 0o644)
+            os.replace(partial, out)  # never a half-written FMU
+        except BaseException:
+            os.unlink(partial)
+            raise
+    return out
+
+
+def _documentation(name, variables, data: _Data, description: str) -> str:
+    rows = []
+    for v in variables:
+        start = data.get(v) if v.causality == P else (v.start if v.causality == I else "")
+        rows.append(f"<tr><td>{escape(v.name)}</td><td>{v.causality}</td><td>{_FMI_TYPE[v.type]}</td>"
+                    f"<td>{escape(v.unit)}</td><td>{escape(str(start))}</td><td>{escape(v.description)}</td></tr>")
+    return (f"<html><head><meta charset='utf-8'><title>{name}</title></head><body><h1>{name}</h1>"
+            f"<p>{escape(description)}</p><p>Built by fricomp {_version()} from its C core; see docs/fmi.md.</p>"
+            "<table border='1'><tr><th>name</th><th>causality</th><th>type</th><th>unit</th><th>start</th>"
+            f"<th>description</th></tr>{''.join(rows)}</table></body></html>\n")
+
+
+def _check_core(what: str, init, done) -> None:
+    """Raise FmuError naming the ``set`` item the C core rejects (or the preset, if none was set)."""
+    status = init()
+    if status == lib.FC_OK:
+        return
+    err = CoreError(what, status)
+    names = ", ".join(f"{v.name} = {val}" for v, val in done)
+    raise FmuError(f"{what}: rejected by the C core ({err.status})" + (f" with {names}" if names else ""))
+
+
+def build_controller(out, controller=None, *, period: float | None = None, params=None, sets=None,
+                     description: str | None = None) -> Path:
+    """Build the controller FMU into ``out`` (a ``.fmu`` path).
+
+    Parameters
+    ----------
+    out : path
+    controller : fricomp.Controller or str, default "pi"
+        A controller object or a preset name (:data:`CONTROLLER_PRESETS`).
+    period : float, default presets.PERIOD
+        The control period: the FMU's fixed communication step [s].
+    params : dict or path, optional
+        Trained neuro-fuzzy parameters (``Simulation.get_params()`` or a file of
+        ``save_params``), baked into the FMU and loaded at initialisation while the
+        ``use_trained_params`` parameter is true.
+    sets : mapping or list of "name=value", optional
+        Start values of FMU parameters (:data:`CONTROLLER_VARIABLES`).
+    """
+    import json
+
+    from fricomp import presets
+    from fricomp.system import Controller, _dict_to_params
+
+    if controller is None or isinstance(controller, str):
+        controller = controller_preset(controller or "pi")
+    if not isinstance(controller, Controller):
+        raise FmuError(f"controller: expected a fricomp Controller or a preset name, got {type(controller).__name__}")
+    period = presets.PERIOD if period is None else float(period)
+    if not (period > 0 and math.isfinite(period)):
+        raise FmuError(f"period: {period} must be a finite number > 0")
+    cfg = controller.c_config(period)
+    p_bytes = None
+    if params is not None:
+        if not isinstance(params, dict):
+            try:
+                params = json.loads(Path(params).read_text())
+            except (OSError, ValueError) as exc:
+                raise FmuError(f"params: cannot read {params}: {exc}") from None
+        try:
+            p = _dict_to_params(params)
+        except (KeyError, TypeError, ValueError, IndexError) as exc:
+            raise FmuError(f"params: not neuro-fuzzy parameters ({exc})") from None
+        p_bytes = bytes(ffi.buffer(p))
+    data = _Data({"cfg": cfg}, {"use_trained_params": params is not None})
+    done = _apply_sets(data, CONTROLLER_VARIABLES, sets)
+    if int(cfg.kind) == lib.FC_CONTROLLER_ORACLE:
+        raise FmuError("controller.kind: 2 (oracle) needs the true plant and cannot run in a controller FMU")
+    if data.scalars["use_trained_params"] and p_bytes is None:
+        raise FmuError("use_trained_params: true, but no trained parameters were given (params)")
+    c = ffi.new("fc_controller_t *")
+
+    def init():
+        st = lib.fc_controller_init(c, cfg)
+        if st == lib.FC_OK and p_bytes is not None and data.scalars["use_trained_params"]:
+            st = lib.fc_controller_set_params(c, ffi.from_buffer("fc_nfc_params_t *", p_bytes))
+        return st
+
+    _check_core("controller", init, done)
+    blobs = {"FMU_CONFIG_BYTES": ("fc_controller_config_t", bytes(ffi.buffer(cfg)))}
+    if p_bytes is not None:
+        blobs["FMU_PARAMS_BYTES"] = ("fc_nfc_params_t", p_bytes)
+    defines = {"FMU_HAS_PARAMS": 1 if p_bytes is not None else 0}
+    text = description or (f"fricomp {controller.name} velocity controller (PI + friction compensation) at "
+                           f"Ts = {period:g} s, from fricomp's C core")
+    return _build(out, "controller", "fricomp_controller", CONTROLLER_VARIABLES, data, blobs, defines, text,
+                  fixed_step=float(cfg.period))
+
+
+def build_plant(out, plant=None, sensor=None, *, integration_period: float | None = None, sets=None,
+                description: str | None = None) -> Path:
+    """Build the plant FMU into ``out`` (a ``.fmu`` path).
+
+    Parameters
+    ----------
+    out : path
+    plant : fricomp.Plant or str, default the paper plant
+        A plant, or a friction name (:data:`PLANT_FRICTIONS`) for the paper plant with
+        that friction (``fricomp bench``'s models).
+    sensor : fricomp.Sensor, default ideal without noise
+    integration_period : float, default presets.PERIOD
+        The longest plant step inside one communication step [s]; a step of that
+        size reproduces ``fricomp.Simulation`` at the same period exactly.
+    sets : mapping or list of "name=value", optional
+        Start values of FMU parameters (:data:`PLANT_VARIABLES`).
+    """
+    from fricomp import bench, presets
+    from fricomp.friction import NoFriction
+    from fricomp.system import Plant, Sensor
+
+    if plant is None or isinstance(plant, str):
+        name = plant or "stribeck"
+        if name not in PLANT_FRICTIONS:
+            raise FmuError(f"friction: unknown {name!r} ({', '.join(PLANT_FRICTIONS)})")
+        plant = presets.paper_plant(NoFriction() if name == "none" else bench.make_friction(name))
+    if not isinstance(plant, Plant):
+        raise FmuError(f"plant: expected a fricomp Plant or a friction name, got {type(plant).__name__}")
+    sensor = sensor if sensor is not None else Sensor()
+    cfg = ffi.new("fc_plant_config_t *", lib.fc_plant_default_config())
+    plant.fill(cfg)
+    scfg = ffi.new("fc_sensor_config_t *", lib.fc_sensor_default_config())
+    sensor.fill(scfg)
+    ip = presets.PERIOD if integration_period is None else float(integration_period)
+    data = _Data({"cfg": cfg, "sensor_cfg": scfg}, {"integration_period": ip})
+    done = _apply_sets(data, PLANT_VARIABLES, sets)
+    ip = data.scalars["integration_period"]
+    if not (ip > 0 and math.isfinite(ip)):
+        raise FmuError(f"plant.integration_period: {ip} must be a finite number > 0")
+    pl = ffi.new("fc_plant_t *")
+    se = ffi.new("fc_sensor_t *")
+
+    def init():
+        st = lib.fc_plant_init(pl, cfg)
+        return lib.fc_sensor_init(se, scfg, 0.0) if st == lib.FC_OK else st
+
+    _check_core("plant", init, done)
+    blobs = {"FMU_CONFIG_BYTES": ("fc_plant_config_t", bytes(ffi.buffer(cfg))),
+             "FMU_SENSOR_BYTES": ("fc_sensor_config_t", bytes(ffi.buffer(scfg)))}
+    defines = {"FMU_INTEGRATION_PERIOD": _fmt_real(ip)}
+    text = description or (f"fricomp DC motor J dw/dt = -B w + T - T_f - T_d with {plant.friction.name or 'no'} "
+                           "friction and a velocity sensor, from fricomp's C core")
+    return _build(out, "plant", "fricomp_plant", PLANT_VARIABLES, data, blobs, defines, text, fixed_step=None)

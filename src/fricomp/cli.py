@@ -94,6 +94,26 @@ def _build_parser() -> argparse.ArgumentParser:
                        description="List the registered experiments and the shipped example configs.")
     p.set_defaults(handler=_cmd_list)
 
+    p = sub.add_parser("fmu", parents=[common], help="build an FMI 2.0 co-simulation FMU of the controller or plant",
+                       description="Build an FMI 2.0 co-simulation FMU (modelDescription.xml, the binary for this "
+                       "platform compiled from the C core, its sources) for Simulink, OpenModelica, FMPy... "
+                       "--out FILE.fmu names the file; a directory gets fricomp_<model>.fmu. See docs/fmi.md.")
+    p.add_argument("model", metavar="MODEL", choices=("controller", "plant"), help="controller or plant")
+    p.add_argument("--preset", metavar="NAME", default=None,
+                   help="controller: pi (default), paper_neurofuzzy, neurofuzzy, coulomb_ff, lugre_observer, "
+                   "friedland_park; plant: the paper plant with friction none, coulomb, stribeck (default), lugre, "
+                   "dahl or asymmetric")
+    p.add_argument("--set", metavar="NAME=VALUE", action="append", default=[], dest="sets",
+                   help="start value of an FMU parameter (repeatable), e.g. --set pi.kp=3 or --set plant.inertia=0.02")
+    p.add_argument("--period", type=float, default=None, metavar="S",
+                   help="controller: control period = the fixed step (default 0.001); plant: integration period")
+    p.add_argument("--params", metavar="FILE", default=None,
+                   help="controller: trained neuro-fuzzy parameters (JSON of save_params) to bake in")
+    p.add_argument("--pretrain", action="store_true",
+                   help="controller: pre-train the NNI on the paper plant (fricomp.protocol) and bake in the "
+                   "parameters and the Jacobian floor it sets")
+    p.set_defaults(handler=_cmd_fmu)
+
     from fricomp import bench, montecarlo  # the sweeps: fricomp bench, fricomp montecarlo
     for sweep in (bench, montecarlo):
         sweep.add_cli(sub, parents=[common])
@@ -335,6 +355,38 @@ def _cmd_simulate(args) -> int:
             _plot_scenario(scenario, res, f"{source.stem}: {scenario.description or name}", tmp / "response.png")
         shutil.copyfile(source, tmp / source.name)
     _say(args, f"wrote {target}")
+    return 0
+
+
+def _cmd_fmu(args) -> int:
+    from fricomp import fmu
+
+    out = Path(args.out)
+    if out.suffix != ".fmu":
+        out = out / f"fricomp_{args.model}.fmu"
+    try:
+        if args.model == "controller":
+            controller, params = fmu.controller_preset(args.preset or "pi"), args.params
+            if args.pretrain:
+                from fricomp import presets, protocol
+                from fricomp.system import NeuroFuzzyController
+
+                if not isinstance(controller, NeuroFuzzyController):
+                    raise UsageError(f"fmu: --pretrain needs a neuro-fuzzy preset, not {args.preset or 'pi'!r}")
+                if params is not None:
+                    raise UsageError("fmu: give --params or --pretrain, not both")
+                sim, _ = protocol.pretrained_simulation(controller, presets.paper_plant(), presets.paper_sensor(),
+                                                        args.period or presets.PERIOD)
+                controller, params = sim.controller, sim.get_params()
+            fmu.build_controller(out, controller, period=args.period, params=params, sets=args.sets)
+        else:
+            for name in ("params", "pretrain"):
+                if getattr(args, name):
+                    raise UsageError(f"fmu: --{name} is for the controller FMU")
+            fmu.build_plant(out, args.preset, integration_period=args.period, sets=args.sets)
+    except fmu.FmuError as exc:
+        raise UsageError(str(exc)) from None
+    _say(args, f"wrote {out}")
     return 0
 
 

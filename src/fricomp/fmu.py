@@ -419,17 +419,48 @@ def _platform() -> tuple[str, str]:
     raise FmuError(f"fmu: no FMI platform name for {sys.platform!r}")
 
 
-def _compile(sources, include_dirs, output: Path) -> None:
-    cc = shlex.split(os.environ.get("CC") or sysconfig.get_config_var("CC") or "cc")
-    cmd = cc + ["-std=c99", "-O2", "-shared", "-fPIC", "-fvisibility=hidden"]
-    cmd += [f"-I{d}" for d in include_dirs] + [str(s) for s in sources] + ["-o", str(output), "-lm"]
+_CFLAGS = ["-std=c99", "-O2", "-fPIC", "-fvisibility=hidden"]
+_object_cache: dict = {}
+
+
+def _compiler() -> list:
+    return shlex.split(os.environ.get("CC") or sysconfig.get_config_var("CC") or "cc")
+
+
+def _run_cc(cmd, cwd=None) -> None:
     try:
-        proc = subprocess.run(cmd, capture_output=True, text=True)
+        proc = subprocess.run(cmd, capture_output=True, text=True, cwd=cwd)
     except OSError as exc:
-        raise FmuError(f"fmu: cannot run the C compiler {cc[0]!r}: {exc.strerror or exc}") from None
+        raise FmuError(f"fmu: cannot run the C compiler {cmd[0]!r}: {exc.strerror or exc}") from None
     if proc.returncode != 0:
         first = (proc.stderr.strip().splitlines() or ["(no message)"])[0]
         raise FmuError(f"fmu: compiling the FMU failed: {first}")
+
+
+def _core_objects(core_sources, include_dir: Path) -> list:
+    """The core compiled once per process and source state (most of a build's time), then reused."""
+    import atexit
+    import hashlib
+    import shutil
+
+    cc = _compiler()
+    key = hashlib.sha256("\0".join(cc + _CFLAGS).encode()
+                         + b"".join(p.read_bytes() for p in sorted((include_dir).glob("*.[ch]")))).hexdigest()
+    objs = _object_cache.get(key)
+    if objs and all(o.is_file() for o in objs):
+        return objs
+    d = Path(tempfile.mkdtemp(prefix="fricomp-fmu-core-"))
+    atexit.register(shutil.rmtree, d, True)
+    _run_cc(cc + _CFLAGS + ["-c", f"-I{include_dir}"] + [str(s) for s in core_sources], cwd=d)
+    objs = [d / (Path(s).stem + ".o") for s in core_sources]
+    _object_cache[key] = objs
+    return objs
+
+
+def _compile(layer: Path, core_sources, include_dirs, output: Path) -> None:
+    objs = _core_objects(core_sources, include_dirs[1])
+    cmd = _compiler() + _CFLAGS + ["-shared"] + [f"-I{d}" for d in include_dirs]
+    _run_cc(cmd + [str(layer)] + [str(o) for o in objs] + ["-o", str(output), "-lm"])
 
 
 def _build(out, kind: str, name: str, variables, data: _Data, blobs: dict, defines: dict, description: str,
@@ -454,8 +485,7 @@ def _build(out, kind: str, name: str, variables, data: _Data, blobs: dict, defin
         (tmp / "fc_fmu_model.h").write_text(header)
         (tmp / "fc_fmu_kind.h").write_text(kind_header)
         binary = tmp / f"{name}{ext}"
-        _compile([p for p in core if p.suffix == ".c"] + [layer],
-                 [tmp, csrc / "fricomp", csrc / "fmi" / "fmi2"], binary)
+        _compile(layer, [p for p in core if p.suffix == ".c"], [tmp, csrc / "fricomp", csrc / "fmi" / "fmi2"], binary)
         out.parent.mkdir(parents=True, exist_ok=True)
         fd, partial = tempfile.mkstemp(prefix=f".{out.name}.", suffix=".partial", dir=out.parent)
         os.close(fd)

@@ -1,0 +1,264 @@
+"""The FMUs checked with a real importer (FMPy): validation, simulation, a closed loop of the
+two FMUs against fricomp.Simulation, FMU state, and bad parameters."""
+import numpy as np
+import pytest
+
+fmpy = pytest.importorskip("fmpy")
+
+from fmpy import extract, read_model_description  # noqa: E402
+from fmpy.fmi1 import FMICallException  # noqa: E402
+from fmpy.fmi2 import (FMU2Slave, calloc, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,  # noqa: E402
+                       fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, fmi2CallbackFreeMemoryTYPE as _free_t, free)
+from fmpy.validation import validate_fmu  # noqa: E402
+
+import fricomp as fc  # noqa: E402
+from fricomp import fmu, presets, protocol  # noqa: E402
+from fricomp.cli import main  # noqa: E402
+
+TS = presets.PERIOD
+# Both FMUs run the core's own per-sample code in the same order as fc_sim_run, so the
+# closed loop reproduces fricomp.Simulation to the last bit; the stated tolerance is that.
+MATCH_TOL = 1e-12  # rad/s and N·m
+
+
+class Instance:
+    """An FMU2Slave with a logger that keeps every message."""
+
+    def __init__(self, path, name="fmu", guid=None):
+        self.md = read_model_description(str(path))
+        self.vr = {v.name: v.valueReference for v in self.md.modelVariables}
+        self.messages = []
+        self._logger = fmi2CallbackLoggerTYPE(self._log)
+        self.callbacks = fmi2CallbackFunctions()
+        self.callbacks.logger = self._logger
+        self.callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+        self.callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+        self.slave = FMU2Slave(guid=guid or self.md.guid, unzipDirectory=extract(str(path)),
+                               modelIdentifier=self.md.coSimulation.modelIdentifier, instanceName=name)
+        self.slave.instantiate(callbacks=self.callbacks)
+
+    def _log(self, env, name, status, category, message):
+        self.messages.append(message.decode())
+
+    def init(self, **params):
+        s = self.slave
+        s.setupExperiment(startTime=0.0)
+        s.enterInitializationMode()
+        for k, v in params.items():
+            self.set(k, v)
+        s.exitInitializationMode()
+        return self
+
+    def set(self, name, value):
+        if isinstance(value, bool):
+            self.slave.setBoolean([self.vr[name]], [value])
+        elif isinstance(value, int):
+            self.slave.setInteger([self.vr[name]], [value])
+        else:
+            self.slave.setReal([self.vr[name]], [float(value)])
+
+    def get(self, *names):
+        return self.slave.getReal([self.vr[n] for n in names])
+
+    def close(self):
+        self.slave.terminate()
+        self.slave.freeInstance()
+
+
+def closed_loop(cpath, ppath, reference):
+    """The master loop: y(k) -> controller -> T(k) -> plant over [k Ts, (k+1) Ts)."""
+    c = Instance(cpath, "controller").init()
+    p = Instance(ppath, "plant").init()
+    n = reference.size
+    w, torque, t2 = np.empty(n), np.empty(n), np.empty(n)
+    for k in range(n):
+        w[k], y = p.get("velocity", "measured")
+        c.slave.setReal([c.vr["reference"], c.vr["measured"]], [reference[k], y])
+        c.slave.doStep(k * TS, TS)
+        torque[k], t2[k] = c.get("torque", "t2")
+        p.slave.setReal([p.vr["torque"]], [torque[k]])
+        p.slave.doStep(k * TS, TS)
+    c.close()
+    p.close()
+    return w, torque, t2
+
+
+@pytest.fixture(scope="module")
+def built(tmp_path_factory):
+    d = tmp_path_factory.mktemp("fmu")
+    plant, sensor = presets.paper_plant(), presets.paper_sensor(seed=3)
+    ctrl = (getattr(presets, "paper_neurofuzzy_controller", None) or presets.neurofuzzy_controller)(1)
+    sim, _ = protocol.pretrained_simulation(ctrl, plant, sensor, TS)
+    paths = {
+        "plant": fmu.build_plant(d / "plant.fmu", plant, sensor),
+        "pi": fmu.build_controller(d / "pi.fmu", "pi"),
+        "nf": fmu.build_controller(d / "nf.fmu", sim.controller, params=sim.get_params()),
+        "lugre_encoder": fmu.build_plant(d / "lugre.fmu", "lugre",
+                                         sets=["sensor.kind=1", "sensor.counts_per_rev=4096"]),
+    }
+    return paths, plant, sensor, sim
+
+
+def test_fmpy_validation_reports_no_problem(built):
+    paths = built[0]
+    for name, path in paths.items():
+        assert validate_fmu(str(path)) == [], name
+        md = read_model_description(str(path), validate=True)
+        assert md.coSimulation.canGetAndSetFMUstate and md.coSimulation.canSerializeFMUstate
+    md = read_model_description(str(paths["pi"]))
+    assert md.coSimulation.canHandleVariableCommunicationStepSize is False
+    assert float(md.defaultExperiment.stepSize) == TS
+    units = {v.name: v.unit for v in md.modelVariables}
+    assert units["torque"] == "N.m" and units["reference"] == "rad/s" and units["pi.ki"] == "N.m/rad"
+    starts = {v.name: v.start for v in md.modelVariables if v.causality == "parameter"}
+    assert float(starts["pi.kp"]) == presets.paper_pi().kp and float(starts["period"]) == TS
+    md = read_model_description(str(paths["plant"]))
+    starts = {v.name: v.start for v in md.modelVariables if v.causality == "parameter"}
+    assert float(starts["plant.inertia"]) == presets.paper_plant().inertia
+    assert float(starts["friction.breakaway"]) == presets.paper_friction().breakaway
+
+
+def test_fmpy_simulates_the_plant_as_the_core_does(built):
+    paths, plant, sensor, _ = built
+    n = 600
+    torque = np.where(np.arange(n) < 300, 2.0, -0.4)
+    signal = np.array(list(zip(np.arange(n) * TS, torque, np.zeros(n))),
+                      dtype=[("time", float), ("torque", float), ("load", float)])
+    out = fmpy.simulate_fmu(str(paths["plant"]), stop_time=(n - 1) * TS, step_size=TS, output_interval=TS,
+                            input=signal, output=["velocity", "measured", "friction"])
+    ref = fc.Simulation(plant, fc.PIController(), sensor, TS).run_open_loop(torque)
+    # fmpy records the outputs after each step: row k+1 is the state after torque[k]
+    np.testing.assert_allclose(out["velocity"][1:n], ref.velocity[1:n], rtol=0, atol=MATCH_TOL)
+    assert out["velocity"][299] > 1.5  # (2 - F_c) / B = 1.81 rad/s after 20 time constants
+    # any communication step works: 2.5 ms steps (3 pieces of 0.83 ms) stay close to the 1 ms run
+    coarse = fmpy.simulate_fmu(str(paths["plant"]), stop_time=0.25, step_size=0.0025, output_interval=0.0025,
+                               input=signal[:260], output=["velocity"])
+    i = np.arange(2, coarse.size, 2)  # every 5 ms, where both runs have a sample
+    np.testing.assert_allclose(coarse["velocity"][i], ref.velocity[(i * 5) // 2], atol=2e-3)
+
+
+def test_fmpy_simulates_the_controller_as_the_runtime_does(built):
+    paths = built[0]
+    n = 50
+    t = np.arange(n) * TS
+    signal = np.array(list(zip(t, np.ones(n), np.linspace(0, 0.5, n))),
+                      dtype=[("time", float), ("reference", float), ("measured", float)])
+    out = fmpy.simulate_fmu(str(paths["pi"]), stop_time=(n - 1) * TS, step_size=TS, output_interval=TS,
+                            input=signal, output=["torque", "t1"])
+    rt = fc.ControllerRuntime(fc.PIController(pi=presets.paper_pi()), TS)
+    expected = [rt.step(1.0, m) for m in signal["measured"][: n - 1]]
+    np.testing.assert_allclose(out["torque"][1:], expected, atol=MATCH_TOL)
+
+
+@pytest.mark.parametrize("which", ["pi", "nf"])
+def test_closed_loop_of_the_two_fmus_matches_the_simulation(built, which):
+    paths, plant, sensor, sim = built
+    reference = protocol.evaluation_reference("sine")[:2500]
+    w, torque, t2 = closed_loop(paths[which], paths["plant"], reference)
+    if which == "pi":
+        res = fc.Simulation(plant, fc.PIController(pi=presets.paper_pi()), sensor, TS).run(reference)
+    else:
+        res = sim.run(reference)  # the pre-trained NF, learning online as in the FMU
+        assert np.max(np.abs(res.t2)) > 0.1  # the compensator is really acting
+    assert np.max(np.abs(w - res.velocity)) <= MATCH_TOL
+    assert np.max(np.abs(torque - res.torque)) <= MATCH_TOL
+    assert np.max(np.abs(t2 - res.t2)) <= MATCH_TOL
+
+
+def test_fmu_state_get_set_and_serialize(built):
+    c = Instance(built[0]["nf"], "c").init()
+    s = c.slave
+
+    def run(k0, n):
+        out = []
+        for k in range(k0, k0 + n):
+            s.setReal([c.vr["reference"], c.vr["measured"]], [np.sin(k * 0.01), 0.5 * np.sin(k * 0.01 - 0.2)])
+            s.doStep(k * TS, TS)
+            out.append(c.get("torque")[0])
+        return out
+
+    run(0, 200)
+    state = s.getFMUstate()
+    blob = s.serializeFMUstate(state)
+    first = run(200, 200)
+    s.setFMUstate(state)
+    assert run(200, 200) == first
+    restored = s.deSerializeFMUstate(blob)
+    s.setFMUstate(restored)
+    assert run(200, 200) == first
+    s.freeFMUstate(state)
+    s.freeFMUstate(restored)
+    c.close()
+
+
+def test_bad_parameters_fail_initialisation_with_a_message_naming_them(built):
+    paths = built[0]
+    p = Instance(paths["plant"], "p")
+    with pytest.raises(FMICallException):
+        p.init(**{"plant.inertia": -0.01})
+    assert any("plant.inertia" in m and "FC_ERR_INERTIA" in m for m in p.messages), p.messages
+    p.slave.freeInstance()
+
+    p = Instance(paths["plant"], "p")
+    p.slave.setupExperiment(startTime=0.0)
+    p.slave.enterInitializationMode()
+    with pytest.raises(FMICallException):
+        p.set("friction.coulomb", float("nan"))
+    assert any("friction.coulomb" in m and "nan" in m for m in p.messages), p.messages
+    p.set("friction.breakaway", 0.1)  # below F_c = 0.3: the core rejects it at exit
+    with pytest.raises(FMICallException):
+        p.slave.exitInitializationMode()
+    assert any("friction.breakaway" in m and "FC_ERR_FRICTION_PARAM" in m for m in p.messages), p.messages
+    p.slave.freeInstance()
+
+    c = Instance(paths["pi"], "c")
+    with pytest.raises(FMICallException):
+        c.init(**{"pi.kp": -4.0})
+    assert any("pi.kp" in m for m in c.messages)
+    c.slave.freeInstance()
+
+    c = Instance(paths["pi"], "c")
+    with pytest.raises(FMICallException):
+        c.init(**{"use_trained_params": True})  # none were baked into the PI FMU
+    assert any("use_trained_params" in m for m in c.messages)
+    c.slave.freeInstance()
+
+
+def test_controller_refuses_a_wrong_step_a_nonfinite_input_and_late_parameters(built):
+    c = Instance(built[0]["pi"], "c").init()
+    with pytest.raises(FMICallException):
+        c.slave.doStep(0.0, 2 * TS)
+    assert any("communicationStepSize" in m and "fixed period" in m for m in c.messages), c.messages
+    with pytest.raises(FMICallException):
+        c.set("measured", float("inf"))
+    assert any("measured" in m and "not a finite number" in m for m in c.messages)
+    with pytest.raises(FMICallException):
+        c.set("pi.kp", 1.0)
+    assert any("pi.kp is a fixed parameter" in m for m in c.messages)
+    c.slave.doStep(0.0, TS)  # the instance is still usable
+    c.close()
+
+
+def test_instantiate_refuses_a_wrong_guid(built):
+    with pytest.raises(Exception, match="instantiate"):
+        Instance(built[0]["pi"], "c", guid="{00000000-0000-0000-0000-000000000000}")
+
+
+def test_cli_builds_both_fmus_and_rejects_bad_options_in_one_line(tmp_path, capsys):
+    out = tmp_path / "c.fmu"
+    assert main(["--quiet", "fmu", "controller", "--out", str(out), "--set", "pi.kp=3"]) == 0
+    md = read_model_description(str(out))
+    assert float(next(v.start for v in md.modelVariables if v.name == "pi.kp")) == 3.0
+    assert main(["--quiet", "fmu", "plant", "--out", str(tmp_path), "--preset", "coulomb"]) == 0
+    assert validate_fmu(str(tmp_path / "fricomp_plant.fmu")) == []
+    capsys.readouterr()
+    bad = tmp_path / "bad.fmu"
+    for argv, word in ((["plant", "--set", "plant.inertia=-1"], "plant.inertia"),
+                       (["plant", "--set", "plant.inertia=nan"], "plant.inertia"),
+                       (["controller", "--set", "controller.kind=2"], "oracle"),
+                       (["controller", "--preset", "nope"], "preset"),
+                       (["plant", "--set", "sensor.noise=1"], "sensor.noise")):
+        assert main(["fmu", *argv, "--out", str(bad)]) == 2
+        err = capsys.readouterr().err
+        assert err.count("\n") == 1 and word in err and "Traceback" not in err, err
+        assert not bad.exists()

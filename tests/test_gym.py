@@ -1,0 +1,160 @@
+"""The Gymnasium environments: the checker, seeding, equality with fricomp.Simulation and with
+`fricomp bench`'s metrics, the vector environment, options, and the documented example."""
+import doctest
+import pathlib
+import re
+import warnings
+
+import numpy as np
+import pytest
+
+gymnasium = pytest.importorskip("gymnasium")
+
+import fricomp as fc  # noqa: E402
+import fricomp.gym as fg  # noqa: E402
+from fricomp import bench, presets, protocol  # noqa: E402
+
+DOC = pathlib.Path(__file__).resolve().parents[1] / "docs" / "gym.md"
+
+
+def rollout(env, actions, seed):
+    obs, _ = env.reset(seed=seed)
+    out = [obs]
+    for a in actions:
+        obs, r, term, trunc, info = env.step(np.array([a], np.float32))
+        out.append(np.append(obs, [r, info["velocity"]]))
+    return out
+
+
+@pytest.mark.parametrize("env_id", [fg.ENV_ID, fg.TORQUE_ENV_ID])
+def test_passes_the_gymnasium_checker(env_id):
+    from gymnasium.utils.env_checker import check_env
+
+    env = gymnasium.make(env_id, reference="step")
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", UserWarning)  # advice on unbounded observations / unnormalised actions
+        check_env(env.unwrapped)
+    obs, _ = env.reset(seed=0)
+    assert env.observation_space.contains(obs) and obs.shape == (len(fg.OBSERVATION),)
+
+
+def test_seeding_is_reproducible_and_seeds_differ():
+    actions = np.random.default_rng(5).uniform(-1, 1, 300)
+    a = rollout(fg.FrictionCompensationEnv(reference=("sine", "step"), randomize={"inertia": (0.8, 1.2)}),
+                actions, 7)
+    b = rollout(fg.FrictionCompensationEnv(reference=("sine", "step"), randomize={"inertia": (0.8, 1.2)}),
+                actions, 7)
+    c = rollout(fg.FrictionCompensationEnv(reference=("sine", "step"), randomize={"inertia": (0.8, 1.2)}),
+                actions, 8)
+    assert all(np.array_equal(x, y) for x, y in zip(a, b))
+    assert not all(np.array_equal(x, y) for x, y in zip(a[1:], c[1:]))
+
+
+def test_zero_action_is_the_simulation_and_the_action_adds_to_the_pi():
+    sensor = presets.paper_sensor(seed=4)
+    env = fg.FrictionCompensationEnv(sensor=sensor, reseed_sensor=False, reference="sine")
+    ref = protocol.evaluation_reference("sine")[:1500]
+    res = fc.Simulation(presets.paper_plant(), fc.PIController(pi=presets.paper_pi()), sensor).run(ref)
+    obs, info = env.reset(seed=0)
+    w = [info["velocity"]]
+    for k in range(ref.size - 1):
+        assert obs[1] == np.float32(res.measured[k]) and obs[0] == np.float32(ref[k])
+        obs, _, _, _, info = env.step(np.zeros(1, np.float32))
+        w.append(info["velocity"])
+    assert np.array_equal(np.array(w), res.velocity)
+    # an action is added to T1 before the saturation: +0.3 N·m shows in the first torque
+    env.reset(seed=0)
+    _, _, _, _, info0 = env.step(np.zeros(1, np.float32))
+    env.reset(seed=0)
+    _, _, _, _, info1 = env.step(np.array([0.3], np.float32))
+    assert info1["torque"] == pytest.approx(info0["torque"] + 0.3, abs=1e-6)
+
+
+def test_whole_torque_mode_is_the_open_loop_plant():
+    env = fg.FrictionCompensationEnv(mode="torque", sensor="ideal", reference="step")
+    torque = np.where(np.arange(400) < 200, 1.5, -1.5)
+    res = fc.Simulation(presets.paper_plant(), fc.PIController()).run_open_loop(torque)
+    env.reset(seed=0)
+    w = [env.step(np.array([t], np.float32))[4]["velocity"] for t in torque]
+    np.testing.assert_allclose(w[:-1], res.velocity[1:], atol=1e-6)  # float32 actions: 1.5 is exact
+    assert env.action_space.high[0] == presets.paper_plant().torque_limit
+
+
+def test_reward_is_the_documented_one():
+    env = fg.FrictionCompensationEnv(reference="step", dead_zone_weight=2.0, action_weight=0.5, reward_scale=3.0)
+    obs, _ = env.reset(seed=0)
+    _, r, _, _, info = env.step(np.array([0.1], np.float32))
+    e = 1.0 - info["velocity"]  # the step reference is 1 rad/s from t = 0
+    stuck = abs(info["velocity"]) <= 0.01
+    assert r == pytest.approx(-3.0 * e * e - 2.0 * stuck - 0.5 * float(np.float32(0.1)) ** 2)
+
+
+@pytest.mark.parametrize("name", ["pi", "coulomb_ff", "lugre_observer", "neurofuzzy"])
+def test_builtin_compensators_score_as_in_fricomp_bench(name):
+    m = fg.evaluate_builtin(name, "sine")
+    ref = protocol.run_case(bench.make_controller(name, 1), presets.paper_plant(), presets.paper_sensor(1),
+                            "sine").metrics
+    for key in ("rms_error", "max_error", "iae", "stuck_time_per_crossing", "faults"):
+        assert m[key] == pytest.approx(ref[key], rel=1e-12, abs=1e-15), key
+
+
+def test_an_agent_is_scored_like_the_builtins():
+    env = fg.FrictionCompensationEnv(reference="step", sensor=presets.paper_sensor(1), reseed_sensor=False)
+    pi = fg.evaluate(env)
+    ff = fg.evaluate(env, lambda obs: np.array([0.3 * np.sign(obs[0])], np.float32))  # a hand-made Coulomb FF
+    assert set(pi) >= {"rms_error", "rise_time", "overshoot", "steady_state_error"}
+    assert ff["steady_state_error"] < pi["steady_state_error"]
+
+
+def test_vector_env_steps_every_plant_in_one_call_and_autoresets():
+    ref = protocol.evaluation_reference("sine")[:60]
+    venv = gymnasium.make_vec(fg.ENV_ID, num_envs=3, vectorization_mode="vector_entry_point", reference=ref,
+                              reseed_sensor=False)
+    single = fg.FrictionCompensationEnv(reference=ref, reseed_sensor=False)
+    obs, _ = venv.reset(seed=1)
+    s_obs, _ = single.reset(seed=1)
+    assert obs.shape == (3, len(fg.OBSERVATION)) and np.array_equal(obs[0], s_obs)
+    actions = np.linspace(-0.5, 0.5, 3 * 60).reshape(60, 3, 1).astype(np.float32)
+    for k in range(60):
+        obs, reward, term, trunc, info = venv.step(actions[k])
+        s_obs, s_r, _, s_trunc, _ = single.step(actions[k][0])
+        assert np.array_equal(obs[0], s_obs) and reward[0] == pytest.approx(s_r, rel=1e-12)
+        assert trunc.tolist() == [s_trunc] * 3
+    assert trunc.all()
+    obs, reward, term, trunc, _ = venv.step(actions[0])  # NEXT_STEP autoreset: reset obs, reward 0
+    assert np.array_equal(obs[0], single.reset(seed=1)[0]) and not trunc.any() and np.all(reward == 0)
+    venv.close()
+
+
+def test_montecarlo_family_draws_a_plant_per_episode():
+    env = fg.FrictionCompensationEnv(family="montecarlo", reference="step", randomize={"friction": (0.5, 0.5)})
+    _, a = env.reset(seed=1)
+    _, b = env.reset(seed=2)
+    assert a["plant"].inertia != b["plant"].inertia
+    nominal = presets.paper_plant().inertia
+    assert 0.7 * nominal <= a["plant"].inertia <= 1.3 * nominal
+    assert a["friction_scale"] == 0.5 and a["plant"].friction.coulomb == pytest.approx(0.5 * a["coulomb"])
+
+
+@pytest.mark.parametrize("options, word", [
+    ({"mode": "speed"}, "mode"), ({"reference": "square"}, "reference"), ({"friction": "glue"}, "friction"),
+    ({"sensor": "camera"}, "sensor"), ({"controller": "oracle"}, "controller"), ({"period": 0}, "period"),
+    ({"period": float("nan")}, "period"), ({"randomize": {"mass": (1, 2)}}, "randomize"),
+    ({"randomize": {"inertia": (2, 1)}}, "randomize.inertia"), ({"family": "wide"}, "family"),
+    ({"dead_zone_weight": -1}, "dead_zone_weight"), ({"plant": fc.Plant(inertia=-1.0)}, "C core"),
+    ({"controller_params": {"nni": {}}}, "controller_params"), ({"load": "heavy"}, "load"),
+])
+def test_bad_options_fail_at_construction_in_one_line(options, word):
+    with pytest.raises(fg.EnvOptionError) as err:
+        fg.FrictionCompensationEnv(**options)
+    assert word in str(err.value) and "\n" not in str(err.value)
+    with pytest.raises(fg.EnvOptionError, match="num_envs"):
+        fg.FrictionCompensationVectorEnv(num_envs=0)
+
+
+def test_docstring_example_and_the_documented_example_run():
+    assert doctest.testmod(fg, optionflags=doctest.ELLIPSIS).failed == 0
+    blocks = re.findall(r"```python\n(.*?)```", DOC.read_text(), re.S)
+    assert blocks, "docs/gym.md has no example"
+    for code in blocks:
+        exec(compile(code, str(DOC), "exec"), {})

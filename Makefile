@@ -8,7 +8,7 @@ PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.fricomp-installed
 CORE_SOURCES := $(wildcard csrc/fricomp/*.c csrc/fricomp/*.h) build_core.py setup.py pyproject.toml
 
-.PHONY: all install demo test ctest pytest rtsan bench figures clean
+.PHONY: all install demo test ctest pytest rtsan bench fmu figures clean
 
 all: test
 
@@ -40,6 +40,12 @@ rtsan: install
 
 bench: install
 	$(PY) bench/run_all.py
+
+## FMI 2.0 co-simulation FMUs of the paper's controller and plant into out/fmu/ (docs/fmi.md)
+fmu: install
+	$(VENV)/bin/fricomp fmu controller --out out/fmu/fricomp_controller.fmu
+	$(VENV)/bin/fricomp fmu controller --preset paper_neurofuzzy --pretrain --out out/fmu/fricomp_neurofuzzy.fmu
+	$(VENV)/bin/fricomp fmu plant --out out/fmu/fricomp_plant.fmu
 
 ## Refresh the README's figures from a fresh `make demo` run
 figures: demo

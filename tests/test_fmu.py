@@ -262,3 +262,16 @@ def test_cli_builds_both_fmus_and_rejects_bad_options_in_one_line(tmp_path, caps
         err = capsys.readouterr().err
         assert err.count("\n") == 1 and word in err and "Traceback" not in err, err
         assert not bad.exists()
+
+
+def test_docs_list_every_variable_and_their_example_runs(tmp_path, monkeypatch):
+    import pathlib
+    import re
+
+    doc = (pathlib.Path(__file__).resolve().parents[1] / "docs" / "fmi.md").read_text()
+    listed = re.findall(r"^\| `([^`]+)` \|", doc.split("## Variables")[1], re.M)
+    assert listed == [v.name for v in fmu.CONTROLLER_VARIABLES + fmu.PLANT_VARIABLES]
+    fmu.build_plant(tmp_path / "fricomp_plant.fmu")
+    monkeypatch.chdir(tmp_path)
+    for code in re.findall(r"```python\n(.*?)```", doc, re.S):
+        exec(compile(code, "docs/fmi.md", "exec"), {})

@@ -275,3 +275,19 @@ def test_docs_list_every_variable_and_their_example_runs(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     for code in re.findall(r"```python\n(.*?)```", doc, re.S):
         exec(compile(code, "docs/fmi.md", "exec"), {})
+
+
+def test_self_commissioning_phase_is_an_output(tmp_path):
+    path = fmu.build_controller(tmp_path / "sc.fmu", "paper_neurofuzzy", sets=["commission.enable=true"])
+    c = Instance(path, "c").init()
+    phases = set()
+    for k in range(20):
+        c.slave.setReal([c.vr["reference"], c.vr["measured"]], [1.0, 0.0])
+        c.slave.doStep(k * TS, TS)
+        phases.add(c.slave.getInteger([c.vr["phase"]])[0])
+    assert phases == {1}  # FC_PHASE_EXCITE: identifying on its own excitation
+    c.close()
+    c = Instance(built_pi := fmu.build_controller(tmp_path / "pi.fmu", "pi"), "c").init()
+    c.slave.doStep(0.0, TS)
+    assert c.slave.getInteger([c.vr["phase"]])[0] == 0 and built_pi.exists()
+    c.close()

@@ -37,6 +37,8 @@ typedef struct {
     int32_t learning;             /* input: online learning allowed */
     fc_real_t torque, t1, t2, nni_output, jacobian;  /* outputs */
     int32_t faults;               /* output: FC_FAULT_* bits */
+    int32_t phase;                /* output: fc_phase_t (self-commissioning; 0 when off) */
+    int32_t commission_reason;    /* output: fc_commission_reason_t */
     fc_controller_t core;
 #else
     fc_plant_config_t cfg;
@@ -176,6 +178,8 @@ static fc_status_t fmu_model_init(fc_fmu_data_t *d)
 #endif
     d->torque = d->t1 = d->t2 = d->nni_output = d->jacobian = 0;
     d->faults = 0;
+    d->phase = st == FC_OK ? (int32_t)fc_controller_phase(&d->core) : 0;
+    d->commission_reason = 0;
     return st;
 }
 
@@ -194,6 +198,8 @@ static fmi2Status fmu_model_step(fmu_t *m, fmi2Real h)
     d->nni_output = d->cfg.kind == FC_CONTROLLER_NEUROFUZZY ? d->core.nfc.nni_output : 0;
     d->jacobian = d->cfg.kind == FC_CONTROLLER_NEUROFUZZY ? d->core.nfc.jacobian : 0;
     d->faults = (int32_t)fc_controller_faults(&d->core);
+    d->phase = (int32_t)fc_controller_phase(&d->core);
+    d->commission_reason = (int32_t)fc_controller_commission_reason(&d->core);
     return fmi2OK;
 }
 #else

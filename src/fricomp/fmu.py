@@ -110,6 +110,22 @@ CONTROLLER_VARIABLES = (
     Variable("neurofuzzy.nni.rate", f"{_NFC}.nni.rate", R, P, "", "NNI learning rate eta", 0),
     Variable("neurofuzzy.nni.init_range", f"{_NFC}.nni.init_range", R, P, "", "initial NNI weights in +-range", 0),
     Variable("neurofuzzy.nni.seed", f"{_NFC}.nni.seed", "uint", P, "", "NNI weight-initialisation seed", 0),
+    Variable("commission.enable", f"{_NFC}.commission.enable", "bool", P, "",
+             "an untrained neuro-fuzzy controller commissions itself (excite, identify, check, learn, compensate)"),
+    Variable("commission.excite_time", f"{_NFC}.commission.excite_time", R, P, "s", "excitation + identification",
+             0),
+    Variable("commission.excite_amplitude", f"{_NFC}.commission.excite_amplitude", R, P, "rad/s",
+             "levels of the excitation's own reference in +-this", 0),
+    Variable("commission.excite_dither", f"{_NFC}.commission.excite_dither", R, P, "N.m",
+             "torque dither during the excitation", 0),
+    Variable("commission.learn_time", f"{_NFC}.commission.learn_time", R, P, "s", "learning phase before compensating",
+             0),
+    Variable("commission.floor_fraction", f"{_NFC}.commission.floor_fraction", R, P, "",
+             "Jacobian floor = this x identified gain on entering the learning phase (0: keep)", 0),
+    Variable("plausibility.enable", f"{_NFC}.plausibility.enable", "bool", P, "",
+             "check every measurement; implausible samples are not learned from"),
+    Variable("plausibility.max_velocity", f"{_NFC}.plausibility.max_velocity", R, P, "rad/s",
+             "plausible |w| bound (inf: none)", 0),
     Variable("coulomb_ff.coulomb", f"{_BL}.coulomb_ff.coulomb", R, P, "N.m", "Coulomb feed-forward level F_c", 0),
     Variable("coulomb_ff.deadband", f"{_BL}.coulomb_ff.deadband", R, P, "rad/s", "T2 = 0 while |v| <= this", 0),
     Variable("lugre.coulomb", f"{_BL}.lugre.coulomb", R, P, "N.m", "LuGre observer F_c", 0),
@@ -137,7 +153,12 @@ CONTROLLER_VARIABLES = (
     Variable("nni_output", "nni_output", R, O, "rad/s", "NNI velocity estimate w_hat (neuro-fuzzy only)"),
     Variable("jacobian", "jacobian", R, O, "rad/(N.m.s)", "NNI Jacobian dw_hat/dT (neuro-fuzzy only)"),
     Variable("faults", "faults", "int", O, "", "sticky fault bits: 1 non-finite input, 2 non-finite state "
-             "(compensator off), 4 saturated"),
+             "(compensator off), 4 saturated, 8 identification failed, 16 implausible acceleration, 32 implausible "
+             "velocity, 64 frozen measurement, 128 sign inconsistent"),
+    Variable("phase", "phase", "int", O, "", "self-commissioning phase: 0 none (off), 1 excite, 2 learn, "
+             "3 compensate, 4 failed (PI only)"),
+    Variable("commission_reason", "commission_reason", "int", O, "", "why commissioning failed: 0 ok, 1 no "
+             "excitation, 2 not moving, 3 runaway, 4 non-finite, 5 gain sign, 6 gain range, 7 gain uncertain"),
 )
 
 _F = "cfg.friction"

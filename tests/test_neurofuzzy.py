@@ -185,3 +185,17 @@ def test_without_the_jacobian_floor_some_seeds_fail():
     rows = protocol.compare_with_pi(lambda s: presets.paper_neurofuzzy_controller(s, jacobian_floor_fraction=None),
                                     range(1, 21))
     assert sum(r["passed"] for r in rows) < 20
+
+
+def test_learning_law_names_follow_the_core_enum():
+    from fricomp.system import LEARNING_LAWS
+    core = [lib.FC_NFC_LAW_INDIRECT, lib.FC_NFC_LAW_SIGN, lib.FC_NFC_LAW_NORMALISED, lib.FC_NFC_LAW_FEEDBACK_ERROR,
+            lib.FC_NFC_LAW_HYBRID]
+    assert core == list(range(len(LEARNING_LAWS)))
+    with pytest.raises(fc.CoreError):
+        fc.ControllerRuntime(presets.paper_neurofuzzy_controller(1, law="newton"), period=presets.PERIOD)
+
+
+def test_paper_preset_keeps_the_paper_learning_law():
+    c = presets.paper_neurofuzzy_controller(1)
+    assert c.law == "indirect" and c.gain == 0.0 and c.normalise == 0.0

@@ -23,6 +23,9 @@ fc_controller_config_t fc_controller_default_config(void)
     cfg.neurofuzzy.error_from_plant = 0;
     cfg.neurofuzzy.commission = fc_commission_default_config();
     cfg.neurofuzzy.plausibility = fc_plausibility_default_config();
+    cfg.neurofuzzy.law = FC_NFC_LAW_INDIRECT;
+    cfg.neurofuzzy.gain = 0;
+    cfg.neurofuzzy.normalise = 0;
     cfg.baseline = fc_baseline_default_config();
     return cfg;
 }
@@ -30,9 +33,10 @@ fc_controller_config_t fc_controller_default_config(void)
 static fc_status_t fc_nfc_init(fc_nfc_t *n, const fc_nfc_config_t *cfg)
 {
     fc_status_t st;
-    if (isnan(cfg->jacobian_min) || isnan(cfg->jacobian_max) || !FC_ISFINITE(cfg->sign_deadband))
+    if (isnan(cfg->jacobian_min) || isnan(cfg->jacobian_max) || !FC_ISFINITE(cfg->sign_deadband) ||
+        !FC_ISFINITE(cfg->gain) || !FC_ISFINITE(cfg->normalise))
         return FC_ERR_NONFINITE;
-    if (cfg->jacobian_min > cfg->jacobian_max || cfg->sign_deadband < 0)
+    if (cfg->jacobian_min > cfg->jacobian_max || cfg->sign_deadband < 0 || cfg->normalise < 0)
         return FC_ERR_LIMIT;
     st = fc_commission_validate(&cfg->commission);
     if (st != FC_OK)
@@ -40,6 +44,8 @@ static fc_status_t fc_nfc_init(fc_nfc_t *n, const fc_nfc_config_t *cfg)
     st = fc_plausibility_validate(&cfg->plausibility);
     if (st != FC_OK)
         return st;
+    if (cfg->law < FC_NFC_LAW_INDIRECT || cfg->law > FC_NFC_LAW_HYBRID)
+        return FC_ERR_CONTROLLER;
     st = fc_nfn_init(&n->nfn, &cfg->nfn);
     if (st != FC_OK)
         return st;
@@ -116,6 +122,7 @@ void fc_controller_reset(fc_controller_t *c)
         c->nfc.cfg.jacobian_min = c->cfg.neurofuzzy.jacobian_min;
         fc_commission_init(&c->nfc.comm, &c->cfg.neurofuzzy.commission, &c->cfg.neurofuzzy.plausibility,
                            c->cfg.period, c->cfg.pi.output_limit, c->cfg.dither_seed);
+        c->nfc.gain = c->nfc.cfg.gain;
     }
     if (FC_CONTROLLER_IS_BASELINE(c->cfg.kind))
         fc_baseline_reset(&c->baseline);
@@ -124,12 +131,44 @@ void fc_controller_reset(fc_controller_t *c)
     fc_controller_restart(c);
 }
 
+/* The teaching signal g of fc_nfn_learn for sample k (fc_nfc_law_t): the paper's
+ * e_c times the clamped Jacobian, or one of the laws that need only the identified
+ * gain (its sign, or its size to turn e_c into a torque), optionally NLMS-normalised
+ * by the activations that produced T(k-1). */
+static fc_real_t fc_nfc_teaching(const fc_nfc_t *n, fc_real_t ec, fc_real_t jac, fc_real_t t1, fc_real_t t1p,
+                                 int32_t moving)
+{
+    fc_real_t g, energy = 0;
+    int32_t k;
+    if (n->cfg.law == FC_NFC_LAW_INDIRECT)
+        return ec * fc_clamp(jac, n->cfg.jacobian_min, n->cfg.jacobian_max);
+    if (n->gain == 0)
+        return 0;
+    if (n->cfg.law == FC_NFC_LAW_SIGN)
+        g = n->gain > 0 ? ec : -ec;
+    else if (n->cfg.law == FC_NFC_LAW_NORMALISED)
+        g = ec / n->gain;
+    else if (n->cfg.law == FC_NFC_LAW_FEEDBACK_ERROR || moving)
+        g = n->gain > 0 ? t1 : -t1;
+    else
+        g = n->gain > 0 ? t1p : -t1p;
+    if (n->cfg.normalise > 0) {
+        const fc_real_t so = n->nfn.cfg.output_scale;
+        for (k = 0; k < n->nfn.rules; ++k)
+            energy += n->trace.phi[k] * n->trace.phi[k];
+        g /= n->cfg.normalise + so * so * energy;
+    }
+    return g;
+}
+
 /* The neuro-fuzzy compensation for sample k: first learn from w(k) what T(k-1)
  * did (NNI and NFN, eqs. 4-12, paired with the activations that produced T(k-1)),
  * then evaluate the NFN for T2(k). Returns NaN if a parameter became non-finite. */
 static fc_real_t fc_nfc_compensate(fc_nfc_t *n, fc_real_t reference, fc_real_t measured, fc_real_t error,
-                                   fc_real_t integral, int32_t learn_nfn, int32_t learn_nni)
+                                   fc_real_t integral, fc_real_t t1, fc_real_t t1p, int32_t learn_nfn,
+                                   int32_t learn_nni)
 {
+    const int32_t moving = FC_FABS(measured) > n->cfg.sign_deadband;
     fc_real_t in[FC_NFN_INPUTS];
     if (n->history >= 2) {
         fc_real_t x[FC_NNI_INPUTS];
@@ -150,14 +189,14 @@ static fc_real_t fc_nfc_compensate(fc_nfc_t *n, fc_real_t reference, fc_real_t m
         if (learn_nfn) {
             /* e_c(k) = w_d(k) - w-hat(k)   (eq. 9) */
             fc_real_t ec = reference - (n->cfg.error_from_plant ? measured : estimate);
-            fc_nfn_learn(&n->nfn, &n->trace, ec * fc_clamp(jac, n->cfg.jacobian_min, n->cfg.jacobian_max));
+            fc_nfn_learn(&n->nfn, &n->trace, fc_nfc_teaching(n, ec, jac, t1, t1p, moving));
         }
         n->nni_output = estimate;
         n->jacobian = jac;
     }
     in[0] = error;
     in[1] = integral;
-    if (FC_FABS(measured) > n->cfg.sign_deadband)
+    if (moving)
         in[2] = fc_sgn(measured);
     else
         in[2] = n->cfg.sign_at_rest_from_error ? fc_sgn(error) : 0;
@@ -213,7 +252,9 @@ static void fc_nfc_commission_after(fc_controller_t *c, fc_real_t measured, fc_r
         if (fc_commission_record(m, measured, torque, c->nfc.jacobian)) {
             if (m->phase == FC_PHASE_FAILED)
                 c->faults |= FC_FAULT_IDENTIFICATION;
-            else if (m->cfg.floor_fraction > 0) {
+            else
+                c->nfc.gain = m->ident.gain; /* what the learning laws other than INDIRECT read */
+            if (m->phase != FC_PHASE_FAILED && m->cfg.floor_fraction > 0) {
                 /* today's protocol rule, in the controller: floor the NFN update's
                  * Jacobian at a fraction of the identified gain */
                 fc_real_t floor = m->cfg.floor_fraction * m->ident.gain;
@@ -253,7 +294,8 @@ fc_real_t fc_controller_step_extra(fc_controller_t *c, fc_real_t reference, fc_r
     t1 = fc_pi_output(&c->pi, e, integral);
     if (c->compensating) {
         if (nf) {
-            t2 = fc_nfc_compensate(&c->nfc, reference, measured, e, integral, allow & 1, (allow >> 1) & 1);
+            t2 = fc_nfc_compensate(&c->nfc, reference, measured, e, integral, t1, c->pi.cfg.kp * e,
+                                   allow & 1, (allow >> 1) & 1);
             if (!(allow & 4) && FC_ISFINITE(t2))
                 t2 = 0;
         }
@@ -306,6 +348,7 @@ fc_status_t fc_controller_recommission(fc_controller_t *c)
     if (c->cfg.kind != FC_CONTROLLER_NEUROFUZZY)
         return FC_ERR_CONTROLLER;
     c->nfc.cfg.jacobian_min = c->cfg.neurofuzzy.jacobian_min;
+    c->nfc.gain = c->cfg.neurofuzzy.gain;
     c->faults &= ~(uint32_t)FC_FAULT_IDENTIFICATION;
     fc_commission_start(&c->nfc.comm);
     fc_controller_restart(c);

@@ -29,7 +29,18 @@ typedef enum {
     FC_CONTROLLER_FRIEDLAND_PARK = 5  /**< T2 = Friedland-Park adaptive Coulomb (fc_baselines.h (e)) */
 } fc_controller_kind_t;
 
-/** Neuro-fuzzy compensator settings (NFN, NNI and the indirect learning). */
+/** The NFN's learning law: how the teaching signal g of fc_nfn_learn is formed (docs/learning.md). */
+typedef enum {
+    FC_NFC_LAW_INDIRECT = 0,       /**< g = e_c * clamp(dw-hat/dT): the paper's eqs. (9)-(12) (default) */
+    FC_NFC_LAW_SIGN = 1,           /**< g = sgn(gain) * e_c: the identified gain's sign only [rad/s] */
+    FC_NFC_LAW_NORMALISED = 2,     /**< g = e_c / gain: the step divided by the identified gain [N·m] */
+    FC_NFC_LAW_FEEDBACK_ERROR = 3, /**< g = sgn(gain) * T1: feedback-error learning, the PI output teaches T2 [N·m] */
+    /** g = sgn(gain) * T1 while moving, sgn(gain) * Kp e at rest (|w| <= sign_deadband) [N·m]: at rest the
+     *  PI's integral part still holds the previous direction's friction and would teach the wrong way */
+    FC_NFC_LAW_HYBRID = 4
+} fc_nfc_law_t;
+
+/** Neuro-fuzzy compensator settings (NFN, NNI and the learning law). */
 typedef struct {
     fc_nfn_config_t nfn;
     fc_nni_config_t nni;
@@ -44,6 +55,14 @@ typedef struct {
     int32_t error_from_plant;     /**< 0: e_c = w_d - w-hat (paper eq. 9); 1: e_c = w_d - w */
     fc_commission_config_t commission;     /**< self-commissioning (fc_commission.h); off by default (paper) */
     fc_plausibility_config_t plausibility; /**< measurement plausibility (fc_commission.h); off by default (paper) */
+    int32_t law;                  /**< fc_nfc_law_t; FC_NFC_LAW_INDIRECT = paper */
+    /** Identified plant gain [(rad/s)/(N·m)], finite; 0 = not identified: the laws other than
+     *  FC_NFC_LAW_INDIRECT then leave the NFN untouched. Copied into fc_nfc_t.gain at reset;
+     *  commissioning may overwrite the state's copy. */
+    fc_real_t gain;
+    /** NLMS normalisation for the laws other than INDIRECT: g is divided by
+     *  (normalise + s_o^2 sum_k phi_k^2) when > 0; 0 = none. >= 0. */
+    fc_real_t normalise;
 } fc_nfc_config_t;
 
 typedef struct {
@@ -68,6 +87,7 @@ typedef struct {
     fc_real_t nni_output;         /**< w-hat(k) [rad/s] */
     fc_real_t jacobian;           /**< dw-hat(k)/dT(k-1) of the NNI [(rad/s)/(N·m)] */
     fc_commission_t comm;         /**< phase, identification and plausibility state */
+    fc_real_t gain;               /**< identified plant gain the learning law uses (cfg.gain at reset; kept by restart) */
 } fc_nfc_t;
 
 typedef struct {

@@ -450,6 +450,10 @@ class OracleController(Controller):
     kind_id: ClassVar[int] = lib.FC_CONTROLLER_ORACLE
 
 
+LEARNING_LAWS = ("indirect", "sign", "normalised", "feedback_error", "hybrid")
+"""Names of the NFN learning laws, in the order of the core's fc_nfc_law_t."""
+
+
 @dataclass(frozen=True)
 class NeuroFuzzyController(Controller):
     """PI plus the NFN trained online through the NNI (the paper's controller).
@@ -469,6 +473,14 @@ class NeuroFuzzyController(Controller):
         the shaft must break away in (extension; the paper's sgn(0) = 0 says nothing).
     error_from_plant : bool, default False
         Use w_d - w instead of the paper's w_d - w-hat as the NFN's error.
+    law : {"indirect", "sign", "normalised", "feedback_error"}, default "indirect"
+        The NFN's learning law (docs/learning.md): the paper's e_c·∂ŵ/∂T, e_c times the
+        sign of ``gain``, e_c / ``gain``, or the PI output T1 as the teaching torque.
+    gain : float, default 0
+        Identified plant gain [(rad/s)/(N·m)] for the laws other than "indirect"; 0 = not
+        identified (they then do not learn).
+    normalise : float, default 0
+        NLMS: the step is divided by (normalise + s_o²·Σφ²) when > 0 (not for "indirect").
     jacobian_floor_fraction : float, optional
         Not a C setting: when given, :func:`fricomp.protocol.run_case` sets
         ``jacobian_min`` to this fraction of the Jacobian identified in pre-training.
@@ -489,6 +501,9 @@ class NeuroFuzzyController(Controller):
     sign_deadband: float = 0.0
     sign_at_rest_from_error: bool = False
     error_from_plant: bool = False
+    law: str = "indirect"
+    gain: float = 0.0
+    normalise: float = 0.0
     jacobian_floor_fraction: Optional[float] = None
     commission: Commission = field(default_factory=Commission)
     plausibility: Plausibility = field(default_factory=Plausibility)
@@ -508,6 +523,10 @@ class NeuroFuzzyController(Controller):
         n.error_from_plant = 1 if self.error_from_plant else 0
         self.commission.fill(n.commission)
         self.plausibility.fill(n.plausibility)
+        # an unknown name is passed as -1, which the core rejects (FC_ERR_CONTROLLER)
+        n.law = LEARNING_LAWS.index(self.law) if self.law in LEARNING_LAWS else -1
+        n.gain = self.gain
+        n.normalise = self.normalise
 
 
 def _params_to_dict(p) -> dict:

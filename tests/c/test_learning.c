@@ -1,0 +1,163 @@
+/*
+ * Tests of the NFN learning laws of fc_controller.c (fc_nfc_law_t): validation,
+ * the paper law as the default, and for each of the other laws the exact weight
+ * step w_k += eta_c * s_o * g * phi_k(k-1) with the teaching signal g the law
+ * defines (recomputed here from the controller's own outputs), the NLMS
+ * normalisation, no learning while the gain is not identified, the sign of the
+ * gain, and what reset and restart do with the gain.
+ */
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "fricomp.h"
+#include "check.h"
+
+#ifdef FC_USE_FLOAT
+#define TOL_STEP 1e-6
+#define VARIANT "float"
+#else
+#define TOL_STEP 1e-13
+#define VARIANT "double"
+#endif
+
+static fc_controller_config_t nf_config(int32_t law, double gain)
+{
+    fc_controller_config_t cfg = fc_controller_default_config();
+    cfg.kind = FC_CONTROLLER_NEUROFUZZY;
+    cfg.neurofuzzy.law = law;
+    cfg.neurofuzzy.gain = (fc_real_t)gain;
+    cfg.neurofuzzy.sign_at_rest_from_error = 1;
+    cfg.neurofuzzy.sign_deadband = (fc_real_t)0.005;
+    cfg.neurofuzzy.nfn.output_scale = (fc_real_t)1.5; /* s_o != 1, so a missing factor shows */
+    return cfg;
+}
+
+static fc_status_t status_of(fc_controller_config_t cfg)
+{
+    fc_controller_t c;
+    return fc_controller_init(&c, &cfg);
+}
+
+static void test_validation(void)
+{
+    fc_controller_config_t ok = nf_config(FC_NFC_LAW_HYBRID, 0.05), c;
+    fc_controller_config_t d = fc_controller_default_config();
+    CHECK(d.neurofuzzy.law == FC_NFC_LAW_INDIRECT); /* the paper's law is the default */
+    CHECK(d.neurofuzzy.gain == 0 && d.neurofuzzy.normalise == 0);
+    CHECK_STATUS(status_of(ok), FC_OK);
+    c = ok; c.neurofuzzy.law = -1; CHECK_STATUS(status_of(c), FC_ERR_CONTROLLER);
+    c = ok; c.neurofuzzy.law = FC_NFC_LAW_HYBRID + 1; CHECK_STATUS(status_of(c), FC_ERR_CONTROLLER);
+    c = ok; c.neurofuzzy.gain = NAN; CHECK_STATUS(status_of(c), FC_ERR_NONFINITE);
+    c = ok; c.neurofuzzy.gain = INFINITY; CHECK_STATUS(status_of(c), FC_ERR_NONFINITE);
+    c = ok; c.neurofuzzy.gain = -1; CHECK_STATUS(status_of(c), FC_OK); /* a sign, checked by the law */
+    c = ok; c.neurofuzzy.normalise = -1; CHECK_STATUS(status_of(c), FC_ERR_LIMIT);
+    c = ok; c.neurofuzzy.normalise = NAN; CHECK_STATUS(status_of(c), FC_ERR_NONFINITE);
+}
+
+/* A first-order motor with Coulomb friction, enough to move the NFN through its rules. */
+typedef struct {
+    double w;
+} motor_t;
+
+static double motor_step(motor_t *m, double torque)
+{
+    double s = m->w > 0 ? 1.0 : (m->w < 0 ? -1.0 : 0.0);
+    m->w = 0.9365 * m->w + 0.0677 * (torque - 0.3 * s);
+    return m->w;
+}
+
+/* Runs n samples and checks every weight step from sample 3 on against the law's
+ * g; `rest` forces the measurement to 0 (the shaft at rest) on every sample. */
+static void check_steps(int32_t law, double gain, double normalise, int rest, int n)
+{
+    fc_controller_config_t cfg = nf_config(law, gain);
+    fc_controller_t c;
+    motor_t m = {0};
+    double w = 0, worst = 0, moved = 0;
+    int k, j;
+    cfg.neurofuzzy.normalise = (fc_real_t)normalise;
+    CHECK_STATUS(fc_controller_init(&c, &cfg), FC_OK);
+    for (k = 0; k < n; ++k) {
+        fc_real_t before[FC_NFN_MAX_RULES], phi[FC_NFN_MAX_RULES];
+        double ref = sin(2 * 3.14159265358979 * 0.5 * k * 1e-3), meas = rest ? 0.0 : w, e, g, energy = 0;
+        const int rules = c.nfc.nfn.rules;
+        const double so = c.nfc.nfn.cfg.output_scale, eta = c.nfc.nfn.cfg.rate_weight;
+        memcpy(before, c.nfc.nfn.weight, sizeof before);
+        memcpy(phi, c.nfc.trace.phi, sizeof phi); /* the activations that produced T(k-1) */
+        w = motor_step(&m, fc_controller_step(&c, (fc_real_t)ref, (fc_real_t)meas, NULL));
+        if (k < 2)
+            continue; /* the NNI's history is not full yet: no update */
+        e = ref - meas;
+        if (law == FC_NFC_LAW_SIGN)
+            g = ref - c.nfc.nni_output; /* e_c = w_d - w-hat (eq. 9) */
+        else if (law == FC_NFC_LAW_NORMALISED)
+            g = (ref - c.nfc.nni_output) / fabs(gain);
+        else if (law == FC_NFC_LAW_FEEDBACK_ERROR || fabs(meas) > 0.005)
+            g = c.t1;
+        else
+            g = c.cfg.pi.kp * e; /* hybrid at rest: the PI's proportional part */
+        if (gain < 0)
+            g = -g;
+        if (gain == 0)
+            g = 0;
+        for (j = 0; j < rules; ++j)
+            energy += phi[j] * phi[j];
+        if (normalise > 0)
+            g /= normalise + so * so * energy;
+        for (j = 0; j < rules; ++j) {
+            double step = c.nfc.nfn.weight[j] - before[j], expected = eta * so * g * phi[j];
+            double err = fabs(step - expected) / (1e-3 + fabs(expected));
+            if (fabs(c.nfc.nfn.weight[j]) >= c.nfc.nfn.cfg.weight_limit)
+                continue; /* projected: with the gain's sign wrong for this motor the weights run away */
+            if (err > worst)
+                worst = err;
+            moved += fabs(step);
+        }
+    }
+    CHECK(worst <= TOL_STEP * 1e3);
+    if (gain == 0)
+        CHECK(moved == 0); /* not identified: the NFN does not learn */
+    else
+        CHECK(moved > 0);
+    if (worst > TOL_STEP * 1e3)
+        printf("  law %d gain %g normalise %g rest %d: worst relative step error %.3g\n", (int)law, gain, normalise,
+               rest, worst);
+}
+
+static void test_weight_steps(void)
+{
+    check_steps(FC_NFC_LAW_SIGN, 0.05, 0, 0, 3000);
+    check_steps(FC_NFC_LAW_SIGN, -0.05, 0, 0, 3000);
+    check_steps(FC_NFC_LAW_NORMALISED, 0.05, 0, 0, 3000);
+    check_steps(FC_NFC_LAW_FEEDBACK_ERROR, 0.05, 0, 0, 3000);
+    check_steps(FC_NFC_LAW_FEEDBACK_ERROR, -0.05, 0, 0, 3000);
+    check_steps(FC_NFC_LAW_FEEDBACK_ERROR, 0.05, 0.5, 0, 3000);
+    check_steps(FC_NFC_LAW_HYBRID, 0.05, 0, 0, 3000);
+    check_steps(FC_NFC_LAW_HYBRID, 0.05, 0, 1, 500);
+    check_steps(FC_NFC_LAW_HYBRID, 0.05, 0.2, 1, 500);
+    check_steps(FC_NFC_LAW_HYBRID, 0, 0, 0, 3000);
+    check_steps(FC_NFC_LAW_FEEDBACK_ERROR, 0, 0, 0, 3000);
+}
+
+static void test_gain_reset_and_restart(void)
+{
+    fc_controller_config_t cfg = nf_config(FC_NFC_LAW_HYBRID, 0.05);
+    fc_controller_t c;
+    CHECK_STATUS(fc_controller_init(&c, &cfg), FC_OK);
+    CHECK(c.nfc.gain == cfg.neurofuzzy.gain);
+    c.nfc.gain = (fc_real_t)0.02; /* as commissioning would set it */
+    fc_controller_restart(&c);
+    CHECK(c.nfc.gain == (fc_real_t)0.02); /* a new run keeps what was identified */
+    fc_controller_reset(&c);
+    CHECK(c.nfc.gain == cfg.neurofuzzy.gain); /* back to the configuration */
+}
+
+int main(void)
+{
+    test_validation();
+    test_weight_steps();
+    test_gain_reset_and_restart();
+    printf("variant: %s\n", VARIANT);
+    return check_summary("test_learning (" VARIANT ")");
+}

@@ -249,6 +249,7 @@ LAG_MAX = 0.005              # s, first-order actuator lag
 DELAY_MAX = 2                # control periods
 STUCK_CUT = 0.80             # the NF must cut PI's stuck time per crossing by this much ...
 WORSE_MARGIN = 0.05          # ... and never be worse than PI by more than this (stuck, RMS, max)
+LEARNING_BUDGET = 30.0       # s of plant time for identification + learning (the issue's target)
 FAMILY_TARGETS = {"stuck_cut": 0.95, "beats_baselines": 0.90, "worse_than_pi": 0, "diverged": 0}
 """The issue's targets: fraction of cases with the cut, fraction no worse than the best baseline, counts."""
 
@@ -383,6 +384,13 @@ def family_case(spec: dict) -> dict:
                 "failed": False, "error": str(exc)}
     out = _clean({k: v for k, v in case.metrics.items() if k != "stuck_times"})
     out["crossings"] = len(case.metrics.get("stuck_times", []))
+    # plant time spent identifying and learning before the scored run
+    out["learning_time"] = sum(r.t.size for r in (case.pretrain, case.learning) if r is not None) * presets.PERIOD
+    if case.commissioning is not None:
+        out["phase"] = case.commissioning["phase"]
+        out["commission_reason"] = case.commissioning["reason"]
+        g = case.commissioning["identified_gain"]
+        out["identified_gain"] = float(g) if np.isfinite(g) else None
     out.update(assess(case, min(plant.torque_limit, controller.pi.output_limit), presets.PERIOD))
     return out
 
@@ -417,7 +425,9 @@ def family_verdicts(rows) -> list[dict]:
              "nf_max": nf["max_error"], "worse_than_pi": worse, "diverged": bool(nf.get("failed")),
              "baselines_diverged": [c for c in runs if c != "neurofuzzy" and runs[c].get("failed")],
              "controllers": {c: {k: runs[c].get(k) for k in ("stuck_time_per_crossing", "rms_error", "max_error",
-                                                              "failed", "error") if k in runs[c]} for c in runs}}
+                                                              "failed", "error", "phase", "learning_time")
+                                 if k in runs[c]}
+                             for c in runs}}
         v["cut_ok"] = bool(cut >= STUCK_CUT)
         v["beats_baselines"] = bool(best is None or st_nf <= base[best])
         reasons = []
@@ -432,6 +442,8 @@ def family_verdicts(rows) -> list[dict]:
         if nf.get("error"):
             v["cut_ok"] = v["beats_baselines"] = False
             reasons = [f"no compensation: {nf['error']}"]
+        elif nf.get("phase") not in (None, "COMPENSATE"):
+            reasons.append(f"commissioning ended in {nf['phase']} ({nf.get('commission_reason')})")
         v["reasons"] = reasons
         v["failed"] = bool(reasons)
         out.append(v)
@@ -565,7 +577,17 @@ def family_markdown(rows, command: str) -> str:
           f"{'yes' if beat / n >= t['beats_baselines'] else '**no**'} |\n")
         p(f"| worse than PI by > {_pct(WORSE_MARGIN)} on stuck time, RMS or max error | 0 cases | {worse} | "
           f"{'yes' if worse == 0 else '**no**'} |\n")
-        p(f"| diverged | 0 cases | {div} | {'yes' if div == 0 else '**no**'} |\n\n")
+        p(f"| diverged | 0 cases | {div} | {'yes' if div == 0 else '**no**'} |\n")
+        lt = [v["controllers"]["neurofuzzy"].get("learning_time") for v in verdicts]
+        lt = [x for x in lt if x is not None]
+        if lt:
+            p(f"| identification + learning, plant time before the scored run | ≤ {LEARNING_BUDGET:g} s | "
+              f"{min(lt):g}–{max(lt):g} s | {'yes' if max(lt) <= LEARNING_BUDGET + 1e-9 else '**no**'} |\n")
+        p("\n")
+        phases = [v["controllers"]["neurofuzzy"].get("phase") for v in verdicts]
+        if any(phases):
+            p("Commissioning of the neuro-fuzzy controller ended in: " + ", ".join(
+                f"{name} {phases.count(name)}" for name in sorted({x for x in phases if x})) + ".\n\n")
         refused = sum(1 for v in verdicts if v["controllers"]["neurofuzzy"].get("error"))
         if refused:
             p(f"In {refused} of those cases the neuro-fuzzy controller refused to compensate (identification "

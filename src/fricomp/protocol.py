@@ -100,6 +100,8 @@ class CaseResult:
     learning: Result | None = None
     pretrain: Result | None = None
     params: dict | None = field(default=None, repr=False)
+    commissioning: dict | None = None
+    """Of a self-commissioning controller: ``phase`` and ``reason`` (names), ``identified_gain``, ``time`` [s]."""
 
 
 class PretrainingError(RuntimeError):
@@ -265,10 +267,12 @@ def run_case(controller: Controller, plant, sensor: Sensor | None = None, kind: 
     if isinstance(controller, NeuroFuzzyController):
         params = sim.get_params()
     metrics = _score(res, kind)
+    commissioning = None
     if self_commissioning:
-        metrics["phase"] = sim.phase.name
-        metrics["identified_gain"] = sim.identified_gain
-    return CaseResult(metrics, res, learn if keep_signals else None, pre if keep_signals else None, params)
+        commissioning = {"phase": sim.phase.name, "reason": sim.commission_reason.name,
+                         "identified_gain": sim.identified_gain, "time": phases[0].size * period}
+    return CaseResult(metrics, res, learn if keep_signals else None, pre if keep_signals else None, params,
+                      commissioning)
 
 
 TARGETS = {"stuck_cut": 0.70, "rms_cut": 0.30, "steady_state_error": 1.0, "extra_overshoot": 5.0}

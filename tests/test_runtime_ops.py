@@ -27,7 +27,7 @@ def test_runtime_faults_are_named():
 
 
 def test_runtime_state_matches_the_simulation_signals():
-    ctrl = presets.paper_neurofuzzy_controller(2)
+    ctrl = presets.paper_neurofuzzy_controller(2, jacobian_floor_fraction=None)
     r = fc.reference.sine(1.0, 0.001)
     res = fc.Simulation(fc.Plant(), ctrl).run(r)
     rt = fc.ControllerRuntime(ctrl)
@@ -53,3 +53,12 @@ def test_phase_enum_is_the_c_enum():
     assert [p.name for p in fc.Phase] == ["NONE", "EXCITE", "LEARN", "COMPENSATE", "FAILED"]
     assert [p.value for p in fc.Phase] == [getattr(lib, f"FC_PHASE_{p.name}") for p in fc.Phase]
     assert fc.CommissionReason.GAIN_SIGN == lib.FC_COMMISSION_GAIN_SIGN
+
+
+def test_an_unset_jacobian_floor_is_said_not_silently_ignored(recwarn):
+    with pytest.warns(UserWarning, match="jacobian_floor_fraction is applied by fricomp.protocol"):
+        fc.ControllerRuntime(presets.paper_neurofuzzy_controller(1))
+    recwarn.clear()
+    fc.ControllerRuntime(presets.paper_neurofuzzy_controller(1, jacobian_min=0.05))  # a floor is set
+    fc.ControllerRuntime(presets.paper_neurofuzzy_controller(1, learn_nfn=False))   # the floor does not matter
+    assert not [w for w in recwarn if "jacobian_floor_fraction" in str(w.message)]

@@ -64,7 +64,7 @@ class LinearMotor:
         return self.velocity
 
 
-@pytest.mark.parametrize("controller", [fc.PIController(), presets.paper_neurofuzzy_controller(3)],
+@pytest.mark.parametrize("controller", [fc.PIController(), presets.paper_neurofuzzy_controller(3, jacobian_floor_fraction=None)],
                          ids=["pi", "neurofuzzy"])
 def test_plant_loop_matches_the_c_simulation_on_the_same_plant(controller):
     r = fc.reference.sine(3.0, 0.001, 1.0, 0.5)

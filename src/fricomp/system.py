@@ -734,6 +734,21 @@ class _ControllerOps:
             self.set_params(json.load(fh))
 
 
+def _warn_unset_floor(controller) -> None:
+    """``jacobian_floor_fraction`` is a protocol setting: say so when it would matter and nothing sets it."""
+    if not isinstance(controller, NeuroFuzzyController) or controller.jacobian_floor_fraction is None:
+        return
+    if not controller.learn_nfn or np.isfinite(controller.jacobian_min):
+        return
+    if getattr(getattr(controller, "commission", None), "enable", False):
+        return  # the C core sets the floor when commissioning passes
+    import warnings
+
+    warnings.warn("jacobian_floor_fraction is applied by fricomp.protocol's pre-training only: this controller runs "
+                  "without a Jacobian floor; pre-train it (protocol.pretrained_simulation), set jacobian_min, or "
+                  "let it commission itself in C", stacklevel=3)
+
+
 class ControllerRuntime(_ControllerOps):
     """A controller stepped one sample at a time (for a real-time loop or a custom plant).
 
@@ -756,6 +771,7 @@ class ControllerRuntime(_ControllerOps):
         self.period = period
         self._c = ffi.new("fc_controller_t *")
         check(lib.fc_controller_init(self._c, controller.c_config(period)), "controller")
+        _warn_unset_floor(controller)
 
     def _controller_ptr(self):
         return self._c

@@ -109,3 +109,35 @@ def test_compare_with_pi_on_a_user_plant():
     for key in ("stuck_time_per_crossing", "rms_error", "max_error"):  # the same PI case as on the C plant
         assert rows[0]["pi_sine"][key] == pytest.approx(c_pi[key], rel=1e-6, abs=1e-9), key
     assert set(rows[0]) >= {"stuck_cut", "rms_cut", "passed"}
+
+
+def _commissioning(seed=1):
+    return presets.paper_neurofuzzy_controller(seed, jacobian_floor_fraction=None, commission=fc.Commission(enable=True))
+
+
+def test_protocol_lets_a_self_commissioning_controller_identify_by_itself():
+    ns = _namespace()
+    case = protocol.run_case(_commissioning(), ns["NumpyMotor"](), kind="sine")
+    c = case.commissioning
+    assert c["phase"] == "COMPENSATE" and c["reason"] == "OK" and c["time"] == pytest.approx(30.0)
+    assert case.pretrain is None and case.learning.t.size == 30000  # no Python pre-training: one run in C
+    assert 0 < c["identified_gain"] < 1 / ns["NumpyMotor"]().B  # positive, below the static gain 1/B
+    pi = protocol.run_case(fc.PIController(pi=presets.paper_pi()), ns["NumpyMotor"](), kind="sine")
+    assert case.metrics["stuck_time_per_crossing"] < 0.5 * pi.metrics["stuck_time_per_crossing"]
+
+
+class InvertedMotor(LinearMotor):
+    """A plant wired the wrong way round: positive torque drives it backwards."""
+
+    def step(self, torque):
+        return super().step(-torque)
+
+
+def test_a_plant_that_cannot_be_identified_ends_in_pi_with_a_named_fault():
+    loop = fc.PlantLoop(InvertedMotor(), _commissioning())
+    res = loop.run(np.zeros(15000))
+    assert loop.phase == fc.Phase.FAILED and fc.Fault.IDENTIFICATION in loop.faults
+    assert loop.commission_reason in (fc.CommissionReason.RUNAWAY, fc.CommissionReason.GAIN_SIGN)
+    after = loop.run(fc.reference.sine(4.0, 0.001))
+    assert np.all(after.t2 == 0)  # it does not compensate with a model it does not trust
+    assert res.first_nonfinite() is None and np.all(np.isfinite(after.torque))

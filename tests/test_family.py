@@ -115,6 +115,9 @@ def test_family_cli_writes_summary_csv_and_the_doc_block(tmp_path, capsys):
     (["--family", "drives", "--friction", "coulomb"], "--friction: not with --family"),
     (["--family", "drives", "--controllers", "pi,magic"], "--controllers: unknown magic"),
     (["--doc", "x.md"], "--doc: only with --family"),
+    (["--judge", "neurofuzzy"], "--judge: only with --family"),
+    (["--family", "drives", "--controllers", "pi,coulomb_ff", "--judge", "neurofuzzy"],
+     "--judge: 'neurofuzzy' is not among the controllers run"),
     (["--family", "drives", "--doc", "missing.md"], "--doc: missing.md has no generated block"),
 ])
 def test_family_cli_errors_are_one_line(argv, message, tmp_path, capsys, monkeypatch):
@@ -123,3 +126,13 @@ def test_family_cli_errors_are_one_line(argv, message, tmp_path, capsys, monkeyp
     err = capsys.readouterr().err
     assert message in err and err.count("\n") == 1
     assert list(tmp_path.iterdir()) == []
+
+
+def test_the_criteria_can_judge_another_configuration():
+    rows = [_row(0, "pi", 0.1), _row(0, "neurofuzzy", 0.05), _row(0, "neurofuzzy_commissioning", 0.01),
+            _row(0, "coulomb_ff", 0.03)]
+    assert mc.family_verdicts(rows)[0]["failed"]
+    v = mc.family_verdicts(rows, judge="neurofuzzy_commissioning")[0]
+    assert not v["failed"] and v["nf_stuck"] == 0.01 and v["judge"] == "neurofuzzy_commissioning"
+    assert "### Targets (neuro-fuzzy (paper config, commissioning in C), per case)" in mc.family_markdown(
+        rows, "x", judge="neurofuzzy_commissioning")

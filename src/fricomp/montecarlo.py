@@ -237,9 +237,10 @@ def plot_boxplots(out_dir, rows) -> None:
 FAMILIES = ("drives",)
 FAMILY_STREAM = 7  # the issue number: keeps the family's draw apart from the plain Monte Carlo's
 FAMILY_CONTROLLERS = ("pi", "coulomb_ff", "lugre_observer", "friedland_park", "neurofuzzy")
-FAMILY_OPTIONAL = ("neurofuzzy_paper", "oracle")
+FAMILY_OPTIONAL = ("neurofuzzy_paper", "neurofuzzy_commissioning", "oracle")
 FAMILY_BASELINES = ("coulomb_ff", "lugre_observer", "friedland_park")
-FAMILY_LABELS = dict(LABELS, neurofuzzy_paper="neuro-fuzzy (paper config)")
+FAMILY_LABELS = dict(LABELS, neurofuzzy_paper="neuro-fuzzy (paper config)",
+                     neurofuzzy_commissioning="neuro-fuzzy (paper config, commissioning in C)")
 FAMILY_REFERENCES = ("fig8", "sine", "triangle")
 IDEAL_FRACTION = 0.25        # of the cases measure the velocity exactly; the others through an encoder
 ENCODER_BITS = (14, 20)      # counts/rev 2^14 .. 2^20
@@ -360,6 +361,11 @@ def family_reference(p: dict, period: float = presets.PERIOD) -> tuple[np.ndarra
 def _family_controller(name: str, seed: int):
     if name == "neurofuzzy_paper":
         return presets.paper_neurofuzzy_controller(seed)
+    if name == "neurofuzzy_commissioning":  # ablation: the paper's learning law, identified by the C machine
+        from fricomp.system import Commission
+
+        return presets.paper_neurofuzzy_controller(seed, jacobian_floor_fraction=None,
+                                                   commission=Commission(enable=True))
     return make_controller(name, seed)
 
 
@@ -395,23 +401,24 @@ def family_case(spec: dict) -> dict:
     return out
 
 
-def family_verdicts(rows) -> list[dict]:
+def family_verdicts(rows, judge: str = "neurofuzzy") -> list[dict]:
     """Per case: the criteria of the issue from the paired runs of one drawn plant.
 
     A case *fails* when the neuro-fuzzy controller (a) cuts PI's stuck time per
     crossing by less than STUCK_CUT, (b) sticks longer than the best of the fixed
     baselines run, (c) is worse than PI by more than WORSE_MARGIN on stuck time,
     RMS or maximum error, or (d) diverged. Cases without both PI and the
-    neuro-fuzzy run are skipped.
+    neuro-fuzzy run are skipped. ``judge`` names the controller the criteria are
+    applied to (another neuro-fuzzy configuration of the sweep, for an ablation).
     """
     by: dict = {}
     for s, r in rows:
         by.setdefault((s["family"], s["seed"], s["case"]), {})[s["controller"]] = r
     out = []
     for (family, seed, i), runs in sorted(by.items()):
-        if "pi" not in runs or "neurofuzzy" not in runs:
+        if "pi" not in runs or judge not in runs:
             continue
-        pi, nf = runs["pi"], {k: (float("nan") if v is None else v) for k, v in runs["neurofuzzy"].items()}
+        pi, nf = runs["pi"], {k: (float("nan") if v is None else v) for k, v in runs[judge].items()}
         st_pi, st_nf = pi["stuck_time_per_crossing"], nf["stuck_time_per_crossing"]
         cut = (1 - st_nf / st_pi) if st_pi > 0 else (1.0 if st_nf == 0 else -np.inf)
         base = {c: runs[c]["stuck_time_per_crossing"] for c in FAMILY_BASELINES if c in runs}
@@ -423,7 +430,7 @@ def family_verdicts(rows) -> list[dict]:
              "best_baseline": best, "best_baseline_stuck": base[best] if best else float("nan"),
              "pi_rms": pi["rms_error"], "nf_rms": nf["rms_error"], "pi_max": pi["max_error"],
              "nf_max": nf["max_error"], "worse_than_pi": worse, "diverged": bool(nf.get("failed")),
-             "baselines_diverged": [c for c in runs if c != "neurofuzzy" and runs[c].get("failed")],
+             "judge": judge, "baselines_diverged": [c for c in runs if c != judge and runs[c].get("failed")],
              "controllers": {c: {k: runs[c].get(k) for k in ("stuck_time_per_crossing", "rms_error", "max_error",
                                                               "failed", "error", "phase", "learning_time")
                                  if k in runs[c]}
@@ -542,9 +549,9 @@ def _share(vs, key) -> str:
     return f"{k}/{n} ({100 * k / n:.0f} %)" if n else "–"
 
 
-def family_markdown(rows, command: str) -> str:
+def family_markdown(rows, command: str, judge: str = "neurofuzzy") -> str:
     """The summary: targets, per-controller medians, the per-class table and every failing case."""
-    verdicts = family_verdicts(rows)
+    verdicts = family_verdicts(rows, judge)
     buf = io.StringIO()
     p = buf.write
     n = len(verdicts)
@@ -569,7 +576,7 @@ def family_markdown(rows, command: str) -> str:
         worse = sum(bool(v["worse_than_pi"]) for v in verdicts)
         div = sum(v["diverged"] for v in verdicts)
         t = FAMILY_TARGETS
-        p("### Targets (neuro-fuzzy, per case)\n\n| criterion | target | measured | met |\n|---|---:|---:|:---:|\n")
+        p(f"### Targets ({FAMILY_LABELS[judge]}, per case)\n\n| criterion | target | measured | met |\n|---|---:|---:|:---:|\n")
         p(f"| stuck time per crossing cut by ≥ {_pct(STUCK_CUT)} against PI | ≥ {_pct(t['stuck_cut'])} of cases | "
           f"{cut}/{n} ({100 * cut / n:.1f} %) | {'yes' if cut / n >= t['stuck_cut'] else '**no**'} |\n")
         p(f"| stuck time ≤ the best of {', '.join(FAMILY_LABELS[c] for c in FAMILY_BASELINES)} | "
@@ -578,17 +585,17 @@ def family_markdown(rows, command: str) -> str:
         p(f"| worse than PI by > {_pct(WORSE_MARGIN)} on stuck time, RMS or max error | 0 cases | {worse} | "
           f"{'yes' if worse == 0 else '**no**'} |\n")
         p(f"| diverged | 0 cases | {div} | {'yes' if div == 0 else '**no**'} |\n")
-        lt = [v["controllers"]["neurofuzzy"].get("learning_time") for v in verdicts]
+        lt = [v["controllers"][judge].get("learning_time") for v in verdicts]
         lt = [x for x in lt if x is not None]
         if lt:
             p(f"| identification + learning, plant time before the scored run | ≤ {LEARNING_BUDGET:g} s | "
               f"{min(lt):g}–{max(lt):g} s | {'yes' if max(lt) <= LEARNING_BUDGET + 1e-9 else '**no**'} |\n")
         p("\n")
-        phases = [v["controllers"]["neurofuzzy"].get("phase") for v in verdicts]
+        phases = [v["controllers"][judge].get("phase") for v in verdicts]
         if any(phases):
             p("Commissioning of the neuro-fuzzy controller ended in: " + ", ".join(
                 f"{name} {phases.count(name)}" for name in sorted({x for x in phases if x})) + ".\n\n")
-        refused = sum(1 for v in verdicts if v["controllers"]["neurofuzzy"].get("error"))
+        refused = sum(1 for v in verdicts if v["controllers"][judge].get("error"))
         if refused:
             p(f"In {refused} of those cases the neuro-fuzzy controller refused to compensate (identification "
               "failed its check); they count as failing the first two criteria.\n\n")
@@ -641,11 +648,11 @@ def family_markdown(rows, command: str) -> str:
     return buf.getvalue()
 
 
-def write_family_outputs(out_dir, rows, command: str) -> None:
+def write_family_outputs(out_dir, rows, command: str, judge: str = "neurofuzzy") -> None:
     """``summary.md``, ``cases.csv`` (one row per case: drawn parameters, every controller, the verdicts)."""
     out_dir = Path(out_dir)
-    verdicts = family_verdicts(rows)
-    (out_dir / "summary.md").write_text(family_markdown(rows, command), encoding="utf-8")
+    verdicts = family_verdicts(rows, judge)
+    (out_dir / "summary.md").write_text(family_markdown(rows, command, judge), encoding="utf-8")
     if not verdicts:
         return
     pkeys = list(verdicts[0]["params"])
@@ -681,7 +688,8 @@ def update_doc(path, family: str, markdown: str) -> None:
 
 
 def run_family(out_dir, *, family: str = "drives", cases: int = 200, seed: int = 1, controllers=FAMILY_CONTROLLERS,
-               workers=None, scheduler=None, progress=True, state_file=None, command: str | None = None):
+               workers=None, scheduler=None, progress=True, state_file=None, command: str | None = None,
+               judge: str = "neurofuzzy"):
     """Run the family sweep and write its outputs into ``out_dir`` (which must exist)."""
     from fricomp.bench import _copy_records
     from fricomp.sweep import run_sweep
@@ -693,7 +701,7 @@ def run_family(out_dir, *, family: str = "drives", cases: int = 200, seed: int =
     outcome = run_sweep(specs, family_case, state, workers=workers, scheduler=scheduler, progress=progress,
                         description=f"family {family}")
     rows = list(zip(specs, outcome.results))
-    write_family_outputs(out_dir, rows, command)
+    write_family_outputs(out_dir, rows, command, judge)
     if state != out_dir / "cases.jsonl":
         _copy_records(state, out_dir / "cases.jsonl", {s["id"] for s in specs})
     return rows, outcome
@@ -715,6 +723,9 @@ def _cmd_family(args) -> int:
     bad = [c for c in controllers if c not in known]
     if bad or not controllers:
         raise UsageError(f"--controllers: unknown {', '.join(bad) or '(none)'} (known: {', '.join(known)})")
+    judge = args.judge or "neurofuzzy"
+    if judge not in controllers:
+        raise UsageError(f"--judge: {judge!r} is not among the controllers run ({','.join(controllers)})")
     doc = None
     if args.doc is not None:
         doc = Path(args.doc)
@@ -725,11 +736,13 @@ def _cmd_family(args) -> int:
     command = f"fricomp montecarlo --family {args.family} --cases {args.cases} --seed {args.seed}"
     if args.controllers is not None:
         command += f" --controllers {','.join(controllers)}"
+    if args.judge is not None:
+        command += f" --judge {judge}"
 
     def body(tmp, state):
         _, outcome = run_family(tmp, family=args.family, cases=args.cases, seed=args.seed, controllers=controllers,
                                 workers=args.workers, scheduler=args.scheduler, progress=not args.quiet,
-                                state_file=state, command=command)
+                                state_file=state, command=command, judge=judge)
         return outcome
 
     rc = run_cli_sweep(args, target, body, f"family-{args.family}")
@@ -748,8 +761,8 @@ def _cmd_montecarlo(args) -> int:
         raise UsageError(f"--cases: must be >= 1, got {args.cases}")
     if args.family is not None:
         return _cmd_family(args)
-    if args.doc is not None:
-        raise UsageError("--doc: only with --family")
+    if args.doc is not None or args.judge is not None:
+        raise UsageError(f"{'--doc' if args.doc is not None else '--judge'}: only with --family")
     args.controllers = ",".join(CONTROLLERS) if args.controllers is None else args.controllers
     args.sensors = ",".join(SENSORS) if args.sensors is None else args.sensors
     args.friction = "stribeck" if args.friction is None else args.friction
@@ -796,6 +809,8 @@ def add_cli(subparsers, parents=()) -> None:
                    "DIR/family-NAME/: summary.md with the targets, the per-class table and every failing case")
     p.add_argument("--doc", default=None, metavar="FILE",
                    help="with --family: also replace the family's generated block in FILE (docs/benchmark.md)")
+    p.add_argument("--judge", default=None, metavar="NAME",
+                   help="with --family: the controller the criteria are applied to (default neurofuzzy)")
     p.add_argument("--controllers", default=None, metavar="LIST",
                    help=f"comma-separated (default: all: {','.join(CONTROLLERS)}; with --family: "
                    f"{','.join(FAMILY_CONTROLLERS)}, optional {','.join(FAMILY_OPTIONAL)})")

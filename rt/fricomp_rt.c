@@ -771,6 +771,11 @@ int main(int argc, char **argv)
 
     /* before the port opens: can this machine keep the rate at all? */
     rt_startup_check(&ctrl, &o, period_ns, &check);
+    if (rt_stop) {
+        fprintf(stderr, "%s: stopped by %s during the start-up check; the port was not opened (exit %d, stop "
+                        "signal)\n", rt_prog, rt_stop == SIGINT ? "SIGINT" : "SIGTERM", 128 + (int)rt_stop);
+        return 128 + (int)rt_stop;
+    }
     if (check.refused) {
         rt_startup_refusal(&o, &check, ts);
         return RT_EXIT_STARTUP;
@@ -841,9 +846,11 @@ int main(int argc, char **argv)
         }
         why = rt_safety_sample(&safety, late, read_ok, count, last_torque);
         reference = rt_reference_at(&o, (double)k * ts, &level_rng, &level, &level_block);
-        torque = (double)fc_controller_step(&ctrl, (fc_real_t)reference, (fc_real_t)velocity, NULL);
-        if (why != RT_STOP_NONE)
-            torque = 0;
+        /* a sample that trips is not handed to the controller: what tripped it (a glitch,
+         * a run-away) must not be learned, and --save-params saves the networks before it */
+        torque = why == RT_STOP_NONE
+                     ? (double)fc_controller_step(&ctrl, (fc_real_t)reference, (fc_real_t)velocity, NULL)
+                     : 0.0;
         if (fc_port_write_torque(torque) != 0)
             port_stop = "write-failed";
         else if (have_heartbeat && fc_port_heartbeat((uint32_t)beats) != 0)

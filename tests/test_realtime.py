@@ -361,16 +361,19 @@ def test_no_trip_below_the_limit(faults, tmp_path):
 
 
 def test_deadline_misses_in_a_row(faults, tmp_path):
-    """Five reads of 3 ms at 1 kHz: the loop falls behind and stays behind for more than 3 samples."""
-    proc, d, port, detail = stopped(faults, tmp_path, "faults:delay=at:50+5,delay_us=3000", "--max-misses", 3,
-                                    reason="deadline-misses", code=EXIT["deadline"], strict=True)
-    assert port["delayed"] >= 3 and "3 samples in a row" in detail
-    assert trip_time(detail) >= 0.05 and d.size < 70
+    """The first read takes 30 ms at 1 kHz: samples 1..28 start more than a period late, the 20th in a row stops
+    (t = 0.020 s unless the machine itself stalls too; the ratio is off, so only this rule can trip)."""
+    proc, d, port, detail = stopped(faults, tmp_path, "faults:delay=at:1+1,delay_us=30000", "--max-misses", 20,
+                                    "--max-miss-ratio", 1, reason="deadline-misses", code=EXIT["deadline"],
+                                    strict=True)
+    assert port["delayed"] == 1 and "20 samples in a row" in detail and d.size < 60
+    assert np.all(d["latency_us"][1:] > 1000)
 
 
 def test_deadline_miss_ratio(faults, tmp_path):
-    """Every 20th read takes 2.5 ms: one or two late starts in 20, never 50 in a row; the ratio trips."""
-    proc, d, port, detail = stopped(faults, tmp_path, "faults:delay=every:20,delay_us=2500", "--max-misses", 50,
+    """Every 20th read takes 2.5 ms: one or two late starts in 20; 0.02 over 0.2 s trips at the 5th (the rule of
+    misses in a row is off, so only the ratio can trip)."""
+    proc, d, port, detail = stopped(faults, tmp_path, "faults:delay=every:20,delay_us=2500", "--max-misses", 0,
                                     "--max-miss-ratio", 0.02, "--safety-window", 0.2,
                                     reason="deadline-miss-ratio", code=EXIT["deadline"], strict=True)
     assert "of the last 200 samples" in detail and d.size < 200
@@ -482,3 +485,13 @@ def test_overspeed_window_grows_on_a_coarse_encoder(exe):
     assert proc.returncode == 0, proc.stdout
     assert "--max-velocity 4 rad/s (over 13 ms)" in proc.stdout
     assert "--max-velocity 4 rad/s (over 5 ms)" in run(exe, "--seconds", 0.05).stdout
+
+
+def test_the_tripping_sample_is_not_learned(faults, tmp_path):
+    """A glitch trips at sample 199: the networks saved are those of a clean run of exactly 199 samples."""
+    tripped, clean = tmp_path / "tripped.json", tmp_path / "clean.json"
+    proc = run(faults, "--controller", "neurofuzzy", "--seconds", 1, "--device", "faults:glitch=at:200+1",
+               "--save-params", tripped)
+    assert proc.returncode == EXIT["over-speed"] and "at t = 0.199 s" in proc.stdout
+    assert run(faults, "--controller", "neurofuzzy", "--seconds", 0.199, "--save-params", clean).returncode == 0
+    assert json.loads(tripped.read_text()) == json.loads(clean.read_text())

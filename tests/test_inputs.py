@@ -320,3 +320,16 @@ def test_the_version_is_written_once():
     assert importlib.metadata.version("fricomp") == fricomp.__version__
     text = (Path(__file__).parents[1] / "pyproject.toml").read_text()
     assert 'dynamic = ["version"]' in text and fricomp.__version__ not in text
+
+
+def test_metrics_of_huge_but_finite_errors_stay_finite_or_stop_the_cli(tmp_path):
+    from fricomp import metrics
+
+    m = metrics.tracking(np.full(10, 1.3e154), np.zeros(10), 0.001)
+    assert m["rms_error"] == pytest.approx(1.3e154) and np.isfinite(m["ise"])
+    assert metrics.tracking(np.ones(3), np.zeros(3), 0.1)["iae"] == 3 * 0.1  # plain formulas below 1e150
+    (tmp_path / "h.toml").write_text('[reference]\nkind = "step"\namplitude = 1e160\n[simulation]\nduration = 5.0\n')
+    r = subprocess.run([sys.executable, "-W", "error::RuntimeWarning", "-m", "fricomp.cli", "simulate", "h.toml",
+                        "--out", "o"], cwd=tmp_path, capture_output=True, text=True, timeout=120)
+    assert r.returncode == cli.EXIT_DIVERGED, r.stderr
+    assert "metric ise is infinite" in r.stderr and r.stderr.count("\n") == 1

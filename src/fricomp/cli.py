@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import math
 import os
 import shutil
 import sys
@@ -346,6 +347,11 @@ def _cmd_simulate(args) -> int:
         if scenario.output.csv:
             common.write_csv(res, tmp / f"{name}.csv", columns=scenario.output.columns)
         metrics = scenario.metrics(res)
+        overflow = [k for k, v in metrics.items() if isinstance(v, float) and math.isinf(v)]
+        if overflow:
+            raise DivergedError(f"{source.name}: the run left the range of floating point: metric "
+                                f"{overflow[0]} is infinite (max error {metrics.get('max_error', math.nan):.3g} "
+                                f"rad/s); nothing written")
         common.write_json(tmp / "metrics.json", {
             "config": source.name, "controller": name, "metrics_kind": scenario.metrics_kind,
             "period": scenario.period, "duration": scenario.duration, "samples": scenario.samples,

@@ -28,12 +28,20 @@ SETTLING_BAND = 0.02    # fraction of the step size
 def tracking(reference, velocity, period: float) -> dict:
     """RMS, maximum, IAE and ISE of e = reference - velocity."""
     e = np.asarray(reference, float) - np.asarray(velocity, float)
-    return {
-        "rms_error": float(np.sqrt(np.mean(e ** 2))),
-        "max_error": float(np.max(np.abs(e))),
-        "iae": float(np.sum(np.abs(e)) * period),
-        "ise": float(np.sum(e ** 2) * period),
-    }
+    peak = float(np.max(np.abs(e))) if e.size else 0.0
+    # Beyond 1e150 rad/s (a diverged or absurd run) e² would overflow: e/peak keeps the
+    # squares in range, so the RMS stays finite and only a sum truly beyond the float
+    # range is inf. Below, the plain formulas (and their last bits) are kept.
+    scale = peak if 1e150 < peak < np.inf else 1.0
+    with np.errstate(over="ignore", invalid="ignore"):
+        unit = e / scale
+        mean_square = float(np.mean(unit ** 2)) if e.size else float("nan")
+        return {
+            "rms_error": scale * float(np.sqrt(mean_square)),
+            "max_error": peak,
+            "iae": float(np.sum(np.abs(unit)) * period) * scale,
+            "ise": float(np.float64(np.sum(unit ** 2) * period) * scale * scale),
+        }
 
 
 def step_response(t, reference, velocity, step_time: float | None = None) -> dict:

@@ -5,12 +5,13 @@
 #   make -C rt faults           rt/build/fricomp_rt_faults: the loop on the fault-injecting port
 #   make -C rt asan             both binaries under AddressSanitizer + UBSan, in build-asan/
 #   make -C rt check            run 2 s at 1 kHz on the simulated motor, must exit 0 (no deadline policy)
+#   make -C rt params-check     build/params_check: the parameter reader alone, under ASan + UBSan
 #   make -C rt clean
 #
 # `make test` at the top runs tests/test_realtime.py on build/ and again on build-asan/.
 # Only the loop file reads a clock, so only it gets -D_POSIX_C_SOURCE; the port,
-# the parameter reader, the supervisor and the core are plain C99 (port_faults.c,
-# a test port, defines it itself for nanosleep).
+# the supervisor and the core are plain C99 (port_faults.c, a test port, defines it
+# itself for nanosleep; params_json.c for open/fstat/mkstemp).
 
 CC      ?= cc
 CORE    := ../csrc/fricomp
@@ -30,7 +31,7 @@ LOOP_OBJ := $(BUILD)/fricomp_rt.o $(BUILD)/params_json.o $(BUILD)/rt_safety.o
 CORE_OBJ := $(patsubst $(CORE)/%.c,$(BUILD)/core/%.o,$(CORE_SRC))
 SANFLAGS := -fsanitize=address,undefined,float-cast-overflow -fno-sanitize-recover=all -fno-omit-frame-pointer -g
 
-.PHONY: all faults asan clean check
+.PHONY: all faults asan clean check params-check
 
 all: $(BUILD)/fricomp_rt
 
@@ -52,6 +53,8 @@ $(BUILD)/port_faults.o: port_faults.c port_sim.c $(RT_HDR) $(CORE_HDR) | $(BUILD
 $(BUILD)/%.o: %.c $(RT_HDR) $(CORE_HDR) | $(BUILD)
 	$(CC) $(CFLAGS) -c -o $@ $<
 
+$(BUILD)/params_json.o: third_party/jsmn/jsmn.h
+
 $(BUILD)/core/%.o: $(CORE)/%.c $(CORE_HDR) | $(BUILD)
 	$(CC) $(CFLAGS) -c -o $@ $<
 
@@ -65,6 +68,12 @@ asan:
 check: $(BUILD)/fricomp_rt
 	./$(BUILD)/fricomp_rt --rate 1000 --seconds 2 --controller pi --reference step --max-misses 0 --max-miss-ratio 1
 	@echo "check: fricomp_rt ran 2 s at 1 kHz on the simulated motor and exited 0"
+
+# the parameter reader alone (tests/test_params_file.py compares it with Python's on mutated files)
+$(BUILD)/params_check: params_check.c params_json.c params_json.h third_party/jsmn/jsmn.h $(CORE_SRC) $(CORE_HDR) | $(BUILD)
+	$(CC) $(CFLAGS) -O1 $(SANFLAGS) -o $@ params_check.c params_json.c $(CORE_SRC) $(LDLIBS)
+
+params-check: $(BUILD)/params_check
 
 clean:
 	rm -rf $(BUILD) build-asan

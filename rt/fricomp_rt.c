@@ -722,15 +722,8 @@ int main(int argc, char **argv)
         fprintf(stderr, "%s: controller rejected the options: %s\n", rt_prog, fc_status_name(st));
         return RT_EXIT_USAGE;
     }
-    if (o.params_path) {
-        if (fc_rt_params_read(o.params_path, &params, err, sizeof err) != 0)
-            rt_bad("--params", o.params_path, err);
-        st = fc_controller_set_params(&ctrl, &params);
-        if (st != FC_OK)
-            rt_bad("--params", o.params_path,
-                   "sizes do not match the controller (NNI 5 hidden, no bias, NFN terms 3 3 2) or a width is "
-                   "below the floor: FC_ERR_PARAMS");
-    }
+    if (o.params_path && fc_rt_params_load(o.params_path, &ctrl, err, sizeof err) != 0)
+        rt_bad("--params", o.params_path, err); /* names the value: sizes, type, or the controller's limits */
     rt_warn_stability(&o, ts);
 
     /* real-time privileges, if permitted: reported, never required */

@@ -1,15 +1,17 @@
 /**
  * @file params_json.h
- * @brief Reads and writes the neuro-fuzzy parameter file of the Python package
- *        (format "fricomp-neurofuzzy-params/1", written by `_params_to_dict` in
- *        src/fricomp/system.py through `Simulation.save_params` and
- *        `ControllerRuntime.save_params`), so parameters trained in Python or on
- *        the motor move between the two without conversion.
+ * @brief Reads and writes the neuro-fuzzy parameter file, format
+ *        "fricomp-neurofuzzy-params/1" (schema: src/fricomp/schemas/params.schema.json),
+ *        which Python writes with `save_params` and reads with `load_params`
+ *        (src/fricomp/params.py), so parameters trained in Python or on the motor move
+ *        between the two without conversion.
  *
- * The reader is purpose-written, not a general JSON library: it accepts any
- * valid JSON text whose structure is that format (keys in any order, any white
- * space, unknown keys ignored) and rejects everything else with a message that
- * names the offending field. Called outside the timed loop only.
+ * The reader accepts exactly the files the Python reader accepts (tests/test_params_file.py
+ * checks both on mutated files): one RFC 8259 JSON object in UTF-8, keys in any order and
+ * any white space, no unknown or repeated keys, numbers only where numbers belong, rows of
+ * the sizes the counts give. Everything else is refused with one line that names the JSON
+ * path and the value. The text is split into tokens by jsmn (rt/third_party/jsmn). No static
+ * state: the functions are reentrant. Called outside the timed loop only (the read allocates).
  */
 #ifndef FC_RT_PARAMS_JSON_H
 #define FC_RT_PARAMS_JSON_H
@@ -18,16 +20,30 @@
 
 #include "fricomp.h"
 
+/** Largest file read, in bytes: x-fricomp-max-bytes of the schema. */
+#define FC_RT_PARAMS_MAX_BYTES 262144
+
 /**
- * Reads `path` into `params`.
+ * Parses the `len` bytes at `text` (need not end in a NUL) into `params`.
  * @param error  receives a one-line reason on failure (may be NULL)
  * @return 0 on success, -1 on failure
  */
+int fc_rt_params_parse(const char *text, size_t len, fc_nfc_params_t *params, char *error, size_t error_size);
+
+/** fc_rt_params_parse of a regular file of at most FC_RT_PARAMS_MAX_BYTES bytes. */
 int fc_rt_params_read(const char *path, fc_nfc_params_t *params, char *error, size_t error_size);
 
 /**
- * Writes `params` to `path` in the same format (floats with 17 significant
- * digits, so they round-trip exactly). Refuses non-finite values.
+ * Reads `path` and loads it into `ctrl` when fc_controller_check_params accepts it (sizes
+ * of the configuration, values within its projection limits); a refusal names the value
+ * and changes nothing.
+ * @return 0 on success, -1 on failure (reason in `error`)
+ */
+int fc_rt_params_load(const char *path, fc_controller_t *ctrl, char *error, size_t error_size);
+
+/**
+ * Writes `params` to `path` in the same format (shortest decimals that read back exactly),
+ * atomically: a temporary file beside it, renamed onto it. Refuses non-finite values.
  * @return 0 on success, -1 on failure (reason in `error`)
  */
 int fc_rt_params_write(const char *path, const fc_nfc_params_t *params, char *error, size_t error_size);

@@ -137,14 +137,14 @@ def test_loading_mismatched_or_non_finite_parameters_is_refused_and_changes_noth
     good = rt.get_params()
     bad = json.loads(json.dumps(good))
     bad["nfn"]["weights"][3] = float("nan")
-    with pytest.raises(fc.CoreError, match="FC_ERR_PARAMS"):
+    with pytest.raises(fc.ParamsError, match=r"^nfn\.weights\[3\]: must be finite.*got nan$"):
         rt.set_params(bad)
     other = json.loads(json.dumps(good))
     other["nfn"]["terms"] = [2, 2, 2]
     other["nfn"]["centres"] = [[0, 0]] * 3
     other["nfn"]["widths"] = [[1, 1]] * 3
     other["nfn"]["weights"] = [0.0] * 8
-    with pytest.raises(fc.CoreError, match="FC_ERR_PARAMS"):
+    with pytest.raises(fc.ParamsError, match=r"^nfn\.terms\[0\]: must be 3 as the controller is configured, got 2"):
         rt.set_params(other)
     assert rt.get_params() == good
 

@@ -4,8 +4,9 @@ A C99 core (plant with friction models, sensor, PI, the neuro-fuzzy controller
 with its online identifier, baselines, closed-loop simulation) and, around it,
 this Python API, experiments, metrics, plots, TOML configurations and the CLI.
 """
-from fricomp import friction, metrics, reference
+from fricomp import friction, metrics, params, reference
 from fricomp._c import CoreError
+from fricomp.params import ParamsError
 from fricomp.result import Result
 from fricomp.system import (
     NFN, NNI, PI, Controller, ControllerRuntime, Fault, NeuroFuzzyController, OracleController,
@@ -18,7 +19,7 @@ from fricomp.system import Commission, Plausibility  # noqa: E402 (self-commissi
 __version__ = "0.1.0"
 
 __all__ = [
-    "friction", "metrics", "reference", "CoreError", "Result", "NFN", "NNI", "PI", "Controller",
+    "friction", "metrics", "params", "reference", "CoreError", "ParamsError", "Result", "NFN", "NNI", "PI", "Controller",
     "ControllerRuntime", "NeuroFuzzyController", "OracleController", "PIController", "Plant", "Sensor",
     "Simulation", "PlantLoop", "Fault", "__version__",
 ]

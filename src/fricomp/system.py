@@ -21,6 +21,7 @@ from typing import ClassVar, Optional, Sequence
 
 import numpy as np
 
+from fricomp import params
 from fricomp._c import CoreError, check, ffi, lib
 from fricomp.friction import Friction, NoFriction
 
@@ -529,57 +530,6 @@ class NeuroFuzzyController(Controller):
         n.normalise = self.normalise
 
 
-def _params_to_dict(p) -> dict:
-    h = p.hidden
-    terms = [int(p.terms[i]) for i in range(3)]
-    rules = int(np.prod(terms))
-    return {
-        "format": "fricomp-neurofuzzy-params/1",
-        "nni": {
-            "hidden": h,
-            "use_bias": bool(p.use_bias),
-            "v": [[float(p.nni_v[m][l]) for l in range(4)] for m in range(h)],
-            "b": [float(p.nni_b[m]) for m in range(h)],
-            "w": [float(p.nni_w[m]) for m in range(h)],
-            "bo": float(p.nni_bo),
-        },
-        "nfn": {
-            "terms": terms,
-            "centres": [[float(p.centre[i][j]) for j in range(terms[i])] for i in range(3)],
-            "widths": [[float(p.width[i][j]) for j in range(terms[i])] for i in range(3)],
-            "weights": [float(p.weight[k]) for k in range(rules)],
-        },
-    }
-
-
-def _dict_to_params(d: dict):
-    p = ffi.new("fc_nfc_params_t *")
-    nni, nfn = d["nni"], d["nfn"]
-    p.hidden = int(nni["hidden"])
-    p.use_bias = 1 if nni["use_bias"] else 0
-    if not 0 < p.hidden <= lib.FC_NNI_MAX_HIDDEN or len(nni["v"]) != p.hidden:
-        raise ValueError(f"nni.hidden: {p.hidden} does not match the weights given")
-    for m in range(p.hidden):
-        for l in range(4):
-            p.nni_v[m][l] = float(nni["v"][m][l])
-        p.nni_b[m] = float(nni["b"][m])
-        p.nni_w[m] = float(nni["w"][m])
-    p.nni_bo = float(nni["bo"])
-    terms = [int(t) for t in nfn["terms"]]
-    if len(terms) != 3 or any(not 1 <= t <= lib.FC_NFN_MAX_TERMS for t in terms):
-        raise ValueError(f"nfn.terms: {terms} is not 3 counts in 1..{lib.FC_NFN_MAX_TERMS}")
-    for i in range(3):
-        p.terms[i] = terms[i]
-        for j in range(terms[i]):
-            p.centre[i][j] = float(nfn["centres"][i][j])
-            p.width[i][j] = float(nfn["widths"][i][j])
-    if len(nfn["weights"]) != int(np.prod(terms)):
-        raise ValueError(f"nfn.weights: {len(nfn['weights'])} values for {int(np.prod(terms))} rules")
-    for k, w in enumerate(nfn["weights"]):
-        p.weight[k] = float(w)
-    return p
-
-
 def _c_constants(prefix: str) -> dict:
     """``{NAME: value}`` of the C core's constants ``<prefix>NAME`` as cffi exports them (the C owns the values)."""
     return {n[len(prefix):]: int(getattr(lib, n)) for n in dir(lib) if n.startswith(prefix)}
@@ -709,29 +659,34 @@ class _ControllerOps:
         lib.fc_controller_clear_faults(self._controller_ptr())
 
     def get_params(self) -> dict:
-        """The learned parameters of a neuro-fuzzy controller as a JSON-ready dict."""
+        """The learned parameters of a neuro-fuzzy controller as a JSON-ready dict (see :mod:`fricomp.params`)."""
         p = ffi.new("fc_nfc_params_t *")
         check(lib.fc_controller_get_params(self._controller_ptr(), p), "controller.params")
-        return _params_to_dict(p)
+        return params.from_c(p)
 
-    def set_params(self, params: dict) -> None:
-        """Load parameters from :meth:`get_params` (sizes must match the configuration)."""
-        check(lib.fc_controller_set_params(self._controller_ptr(), _dict_to_params(params)), "controller.params")
+    def set_params(self, values: dict) -> None:
+        """Load parameters from :meth:`get_params`; a refused set raises :class:`fricomp.params.ParamsError`
+        naming the value (sizes must match the configuration, values within its projection limits)
+        and changes nothing."""
+        check(lib.fc_controller_set_params(self._controller_ptr(), params.check_against(self._controller_ptr(), values)),
+              "controller.params")
 
     def save_params(self, path) -> None:
-        """Write the learned parameters to a JSON file (floats round-trip exactly)."""
-        import json
-
-        from fricomp._io import atomic_write_text
-
-        atomic_write_text(path, json.dumps(self.get_params(), indent=1))  # never a half-written file
+        """Write the learned parameters to a JSON file, atomically (floats round-trip exactly)."""
+        params.write(path, self.get_params())
 
     def load_params(self, path) -> None:
-        """Load parameters written by :meth:`save_params`; a rejected file changes nothing."""
-        import json
+        """Load parameters written by :meth:`save_params`; a refused file raises
+        :class:`fricomp.params.ParamsError` (one line: file, JSON path, value) and changes nothing."""
+        values = params.read(path)
+        try:
+            self.set_params(values)
+        except params.ParamsError as err:
+            raise err.in_file(path) from None
 
-        with open(path) as fh:
-            self.set_params(json.load(fh))
+    def params_schema(self) -> dict:
+        """The exact JSON Schema of the parameter files this controller loads (sizes and limits from C)."""
+        return params.schema_for(self._controller_ptr())
 
 
 def _warn_unset_floor(controller) -> None:

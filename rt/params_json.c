@@ -60,6 +60,22 @@ static int pj_fail(pj_t *j, const char *fmt, ...)
     return -1;
 }
 
+/* "what 'NaN, 0.5]' at line 3 column 9": up to 12 bytes of the text from `pos`, non-printable as '?' */
+static int pj_fail_at(pj_t *j, const char *what, size_t pos)
+{
+    char shown[16];
+    size_t i, line = 1, column = 1;
+    for (i = 0; i < pos && i < j->len; ++i, ++column)
+        if (j->s[i] == '\n')
+            ++line, column = 0;
+    for (i = 0; i < 12 && pos + i < j->len; ++i) {
+        unsigned char c = (unsigned char)j->s[pos + i];
+        shown[i] = c >= 0x20 && c < 0x7F ? (char)c : '?';
+    }
+    shown[i] = 0;
+    return pj_fail(j, "%s '%s' at line %lu column %lu", what, shown, (unsigned long)line, (unsigned long)column);
+}
+
 /* ---- 1. bytes ---- */
 
 /* Well-formed UTF-8 (Unicode Table 3-7: no overlong forms, no surrogates, at most U+10FFFF). */
@@ -269,7 +285,7 @@ static int pj_json(pj_t *j, jsmntok_t *tokens)
     if (r == JSMN_ERROR_NOMEM)
         return pj_fail(j, "more than %d values, not a parameter file", PJ_MAX_TOKENS);
     if (r == JSMN_ERROR_INVAL)
-        return pj_fail(j, "not JSON: invalid text at byte %u", parser.pos);
+        return pj_fail_at(j, "not JSON: invalid text", parser.pos);
     if (r == JSMN_ERROR_PART)
         return pj_fail(j, "not JSON: the text ends inside a value");
     if (r <= 0)

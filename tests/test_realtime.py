@@ -270,9 +270,9 @@ def test_nan_in_params_file_is_refused(exe, tmp_path):
     d = rt.get_params()
     d["nni"]["bo"] = math.nan
     path = tmp_path / "nan.json"
-    path.write_text(json.dumps(d))  # Python writes NaN, which is not JSON
+    path.write_text(json.dumps(d))  # json.dumps writes NaN, which is not JSON (save_params refuses it)
     proc = run(exe, "--controller", "neurofuzzy", "--seconds", 0.01, "--params", path)
-    assert proc.returncode == 2 and "nni.bo" in proc.stderr
+    assert proc.returncode == 2 and "not JSON: invalid text 'NaN" in proc.stderr
 
 
 # ----------------------------------------------------------------- safety stops

@@ -70,6 +70,9 @@ typedef struct {
     double rate, seconds, amplitude, frequency, step_time, cpr;
     double kp, ki, torque_limit, dither, jacobian_min;
     int neurofuzzy, learn_nfn, learn_nni, priority;
+    /* self-commissioning (fc_commission.h): -1 = default (on for neurofuzzy), 0 off, 1 on */
+    int commission, plausibility;
+    double excite_time, learn_time;
     /* the safety supervisor (rt_safety.h); max_velocity NAN = derived from the amplitude */
     double max_velocity, max_miss_ratio, max_read_failure_ratio, safety_window, stall_time;
     int64_t max_misses, max_read_failures;
@@ -96,6 +99,11 @@ static void rt_usage(FILE *f)
             "  --dither D            uniform torque dither +-D [N*m] (default 0)\n"
             "  --learn L             both | nni | nfn | none: online learning (default both)\n"
             "  --jacobian-min J      floor of dw/dT in the NFN update [(rad/s)/(N*m)] (default none)\n"
+            "  --commission on|off   neurofuzzy: identify, check, learn, then compensate by itself (default on;\n"
+            "                        skipped when --params loads trained parameters)\n"
+            "  --excite-time S       commissioning: excitation on its own reference + dither (default 10)\n"
+            "  --learn-time S        commissioning: learning on --reference before compensating (default 20)\n"
+            "  --plausibility on|off neurofuzzy: implausible readings are flagged and not learned (default on)\n"
             "  --params FILE         load neuro-fuzzy parameters (JSON of save_params)\n"
             "  --save-params FILE    write the learned parameters after the run\n"
             "  --log FILE.csv        log every sample (written after the run, at most %d samples)\n"
@@ -169,6 +177,9 @@ static void rt_parse(int argc, char **argv, rt_options_t *o)
     o->torque_limit = 10;
     o->dither = 0;
     o->jacobian_min = -INFINITY;
+    o->commission = o->plausibility = -1;
+    o->excite_time = (double)fc_commission_default_config().excite_time;
+    o->learn_time = (double)fc_commission_default_config().learn_time;
     o->neurofuzzy = 0;
     o->learn_nfn = o->learn_nni = 1;
     o->priority = 80;
@@ -251,7 +262,18 @@ static void rt_parse(int argc, char **argv, rt_options_t *o)
                 o->learn_nfn = o->learn_nni = 0;
             else
                 rt_bad(a, v, "both, nni, nfn or none");
-        } else if (strcmp(a, "--jacobian-min") == 0)
+        } else if (strcmp(a, "--commission") == 0 || strcmp(a, "--plausibility") == 0) {
+            int on = strcmp(v, "on") == 0;
+            if (!on && strcmp(v, "off") != 0)
+                rt_bad(a, v, "on or off");
+            *(a[2] == 'c' ? &o->commission : &o->plausibility) = on;
+        } else if (strcmp(a, "--excite-time") == 0) {
+            o->excite_time = rt_number(a, v, 0, 1e6, "a duration in s, > 0");
+            if (!(o->excite_time > 0))
+                rt_bad(a, v, "a duration in s, > 0");
+        } else if (strcmp(a, "--learn-time") == 0)
+            o->learn_time = rt_number(a, v, 0, 1e6, "a duration in s, >= 0");
+        else if (strcmp(a, "--jacobian-min") == 0)
             o->jacobian_min = rt_number(a, v, -1e9, 1e9, "a number in (rad/s)/(N*m)");
         else if (strcmp(a, "--priority") == 0) {
             double p = rt_number(a, v, 0, 99, "an integer 0..99");
@@ -288,8 +310,15 @@ static void rt_parse(int argc, char **argv, rt_options_t *o)
             exit(RT_EXIT_USAGE);
         }
     }
-    if (isnan(o->max_velocity)) /* twice the fastest reference plus a margin: a shaft beyond it runs away */
-        o->max_velocity = 2 * fabs(o->amplitude) + 2;
+    if (!o->neurofuzzy && (o->commission == 1 || o->plausibility == 1))
+        rt_bad(o->commission == 1 ? "--commission" : "--plausibility", "on", "needs --controller neurofuzzy");
+    /* a neuro-fuzzy controller is never run untrained by accident: it commissions itself */
+    o->commission = o->neurofuzzy && o->commission != 0;
+    o->plausibility = o->neurofuzzy && o->plausibility != 0;
+    if (isnan(o->max_velocity)) { /* twice the fastest reference plus a margin: a shaft beyond it runs away */
+        double fastest = fabs(o->amplitude), excite = (double)fc_commission_default_config().excite_amplitude;
+        o->max_velocity = 2 * (o->commission && excite > fastest ? excite : fastest) + 2;
+    }
     if (llround(o->safety_window * o->rate) > RT_SAFETY_WINDOW_MAX) {
         char v[64];
         snprintf(v, sizeof v, "%g", o->safety_window);
@@ -469,7 +498,7 @@ static void rt_warn_stability(const rt_options_t *o, double ts)
 
 typedef struct {
     double reference, velocity, torque, t1, t2;
-    int32_t latency_ns, compute_ns;
+    int32_t latency_ns, compute_ns, phase;
 } rt_record_t;
 
 static rt_record_t rt_log[RT_LOG_MAX];
@@ -494,8 +523,13 @@ static void rt_print_faults(uint32_t f)
         printf("controller faults: none\n");
         return;
     }
-    printf("controller faults: 0x%x%s%s%s\n", (unsigned)f, f & FC_FAULT_NONFINITE_INPUT ? " NONFINITE_INPUT" : "",
-           f & FC_FAULT_NONFINITE_STATE ? " NONFINITE_STATE" : "", f & FC_FAULT_SATURATED ? " SATURATED" : "");
+    printf("controller faults: 0x%x%s%s%s%s%s%s%s%s\n", (unsigned)f,
+           f & FC_FAULT_NONFINITE_INPUT ? " NONFINITE_INPUT" : "", f & FC_FAULT_NONFINITE_STATE ? " NONFINITE_STATE" : "",
+           f & FC_FAULT_SATURATED ? " SATURATED" : "", f & FC_FAULT_IDENTIFICATION ? " IDENTIFICATION" : "",
+           f & FC_FAULT_IMPLAUSIBLE_ACCELERATION ? " IMPLAUSIBLE_ACCELERATION" : "",
+           f & FC_FAULT_IMPLAUSIBLE_VELOCITY ? " IMPLAUSIBLE_VELOCITY" : "",
+           f & FC_FAULT_FROZEN_MEASUREMENT ? " FROZEN_MEASUREMENT" : "",
+           f & FC_FAULT_SIGN_INCONSISTENT ? " SIGN_INCONSISTENT" : "");
 }
 
 static int rt_write_log(const char *path, int64_t n, double ts)
@@ -505,11 +539,11 @@ static int rt_write_log(const char *path, int64_t n, double ts)
     int ok;
     if (!f)
         return -1;
-    fputs("t,reference,velocity,torque,t1,t2,latency_us,compute_us\n", f);
+    fputs("t,reference,velocity,torque,t1,t2,latency_us,compute_us,phase\n", f);
     for (k = 0; k < n; ++k) {
         const rt_record_t *r = &rt_log[k];
-        fprintf(f, "%.9g,%.17g,%.17g,%.17g,%.17g,%.17g,%.3f,%.3f\n", (double)k * ts, r->reference, r->velocity,
-                r->torque, r->t1, r->t2, r->latency_ns * 1e-3, r->compute_ns * 1e-3);
+        fprintf(f, "%.9g,%.17g,%.17g,%.17g,%.17g,%.17g,%.3f,%.3f,%d\n", (double)k * ts, r->reference, r->velocity,
+                r->torque, r->t1, r->t2, r->latency_ns * 1e-3, r->compute_ns * 1e-3, (int)r->phase);
     }
     ok = !ferror(f);
     return fclose(f) == 0 && ok ? 0 : -1;
@@ -717,6 +751,10 @@ int main(int argc, char **argv)
      * direction input is sgn(e), since an encoder at standstill reads exactly 0 */
     cc.neurofuzzy.sign_at_rest_from_error = 1;
     cc.neurofuzzy.sign_deadband = (fc_real_t)0.005;
+    cc.neurofuzzy.commission.enable = o.commission;
+    cc.neurofuzzy.commission.excite_time = (fc_real_t)o.excite_time;
+    cc.neurofuzzy.commission.learn_time = (fc_real_t)o.learn_time;
+    cc.neurofuzzy.plausibility.enable = o.plausibility;
     st = fc_controller_init(&ctrl, &cc);
     if (st != FC_OK) {
         fprintf(stderr, "%s: controller rejected the options: %s\n", rt_prog, fc_status_name(st));
@@ -856,7 +894,7 @@ int main(int argc, char **argv)
         rt_hist_add(&rt_latency_hist, latency);
         rt_hist_add(&rt_compute_hist, stop_at - start);
         if (o.neurofuzzy && k >= jac_from) {
-            jac_sum += (double)ctrl.nfc.jacobian;
+            jac_sum += (double)fc_controller_jacobian(&ctrl);
             ++jac_n;
         }
         if (logging) {
@@ -864,8 +902,9 @@ int main(int argc, char **argv)
             r->reference = reference;
             r->velocity = velocity;
             r->torque = torque;
-            r->t1 = (double)ctrl.t1;
-            r->t2 = (double)ctrl.t2;
+            r->t1 = (double)fc_controller_t1(&ctrl);
+            r->t2 = (double)fc_controller_t2(&ctrl);
+            r->phase = (int32_t)fc_controller_phase(&ctrl);
             r->latency_ns = (int32_t)(latency < INT32_MAX ? latency : INT32_MAX);
             r->compute_ns = (int32_t)(stop_at - start < INT32_MAX ? stop_at - start : INT32_MAX);
         }
@@ -933,6 +972,15 @@ int main(int argc, char **argv)
     if (o.neurofuzzy && jac_n > 0)
         printf("identified dw/dT (NNI, mean over the last 20 %%): %.6g (rad/s)/(N*m); 0.8 of it: --jacobian-min %.6g\n",
                jac_sum / (double)jac_n, 0.8 * jac_sum / (double)jac_n);
+    if (o.neurofuzzy) {
+        const fc_identification_t *id = fc_controller_identification(&ctrl);
+        printf("commissioning: %s, phase %s (%s), %.6g s left; identified gain %.6g (rad/s)/(N*m) at lag %d, "
+               "horizon gain %.6g, NNI %.6g; Jacobian floor %.6g\n",
+               o.commission ? "on" : "off", fc_phase_name(fc_controller_phase(&ctrl)),
+               fc_commission_reason_name(fc_controller_commission_reason(&ctrl)),
+               (double)fc_controller_commission_time_left(&ctrl), (double)id->gain, (int)id->peak_lag,
+               (double)id->horizon_gain, (double)id->nni_jacobian, (double)fc_controller_jacobian_floor(&ctrl));
+    }
     printf("final command: 0 N*m written%s, port closed\n",
            final_write_failed ? " (the write FAILED: the port's close must zero the drive)" : "");
     printf("stop: %s: %s\n", end.name, end.detail);

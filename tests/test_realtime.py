@@ -92,16 +92,18 @@ def offline(controller, seconds, amplitude=1.0):
 
 CONTROLLERS = {
     "pi": fc.PIController(pi=presets.paper_pi()),
-    # the C loop has no pre-training of its own: the preset without the protocol's floor
-    "neurofuzzy": presets.neurofuzzy_controller(jacobian_floor_fraction=None),
+    # the loop with --commission off --plausibility off: the paper preset without the protocol's floor
+    "neurofuzzy": presets.paper_neurofuzzy_controller(jacobian_floor_fraction=None),
 }
+# the loop commissions a neuro-fuzzy controller by default; the runs compared with CONTROLLERS do not
+NO_COMMISSIONING = {"pi": (), "neurofuzzy": ("--commission", "off", "--plausibility", "off")}
 
 
 @pytest.fixture(scope="module", params=sorted(CONTROLLERS), ids=sorted(CONTROLLERS))
 def step_run(request, exe, tmp_path_factory):
     log = tmp_path_factory.mktemp("rt") / f"{request.param}.csv"
     proc = run(exe, "--rate", RATE, "--seconds", 1, "--controller", request.param, "--reference", "step",
-               "--amplitude", 1.0, "--cpr", CPR, "--log", log)
+               "--amplitude", 1.0, "--cpr", CPR, "--log", log, *NO_COMMISSIONING[request.param])
     return request.param, proc, read_log(log)
 
 
@@ -109,7 +111,8 @@ def test_step_exits_0_and_logs_every_sample(step_run):
     name, proc, log = step_run
     assert proc.returncode == 0, proc.stderr
     assert log.size == 1000
-    assert list(log.dtype.names) == ["t", "reference", "velocity", "torque", "t1", "t2", "latency_us", "compute_us"]
+    assert list(log.dtype.names) == ["t", "reference", "velocity", "torque", "t1", "t2", "latency_us", "compute_us",
+                                     "phase"]
     np.testing.assert_allclose(log["t"], np.arange(1000) / RATE, atol=1e-9)
 
 
@@ -140,6 +143,32 @@ def test_the_timing_report_is_printed(step_run):
     assert "1000 of 1000 samples" in out
     if name == "neurofuzzy":
         assert "identified dw/dT" in out
+
+
+def test_neurofuzzy_commissions_itself_like_the_core(exe, tmp_path):
+    """By default the loop commissions a neuro-fuzzy controller: its own excitation first (the log's
+    phase column), the phase in the report, and every torque equal to fc_sim's with the same settings."""
+    log = tmp_path / "c.csv"
+    proc = run(exe, "--controller", "neurofuzzy", "--seconds", 2.5, "--excite-time", 1.5, "--learn-time", 0.5,
+               "--cpr", CPR, "--log", log)
+    assert proc.returncode == 0, proc.stderr
+    d = read_log(log)
+    assert np.all(d["phase"][:1499] == int(fc.Phase.EXCITE))
+    ctrl = CONTROLLERS["neurofuzzy"].replace(commission=fc.Commission(enable=True, excite_time=1.5, learn_time=0.5),
+                                             plausibility=fc.Plausibility(enable=True))
+    sim = fc.Simulation(presets.paper_plant(), ctrl, fc.Sensor(kind="encoder", counts_per_rev=CPR), period=1 / RATE)
+    res = sim.run(fc.reference.step(2.5, 1 / RATE, 1.0))
+    np.testing.assert_array_equal(d["torque"], res.torque)
+    assert set(np.unique(d["phase"][1500:])) <= {int(fc.Phase.LEARN), int(fc.Phase.COMPENSATE),
+                                                 int(fc.Phase.FAILED)}
+    m = re.search(r"^commissioning: on, phase FC_PHASE_(\w+) \((FC_COMMISSION_\w+)\)", proc.stdout, re.M)
+    assert m, proc.stdout
+    assert m.group(1) == sim.phase.name and m.group(1) == fc.Phase(int(d["phase"][-1])).name
+    # with --params the loop starts compensating at once
+    params = tmp_path / "p.json"
+    sim.save_params(params)
+    proc = run(exe, "--controller", "neurofuzzy", "--seconds", 0.05, "--params", params)
+    assert "commissioning: on, phase FC_PHASE_COMPENSATE" in proc.stdout
 
 
 def test_sine_reference(exe, tmp_path):
@@ -239,7 +268,8 @@ def test_params_loaded_drive_the_loop_like_python(exe, tmp_path):
     path = tmp_path / "p.json"
     teacher.save_params(path)
     log = tmp_path / "p.csv"
-    proc = run(exe, "--controller", "neurofuzzy", "--seconds", 0.3, "--cpr", CPR, "--params", path, "--log", log)
+    proc = run(exe, "--controller", "neurofuzzy", "--seconds", 0.3, "--cpr", CPR, "--params", path, "--log", log,
+               *NO_COMMISSIONING["neurofuzzy"])
     assert proc.returncode == 0, proc.stderr
     sim = fc.Simulation(presets.paper_plant(), ctrl, fc.Sensor(kind="encoder", counts_per_rev=CPR), period=1 / RATE)
     sim.load_params(path)

@@ -120,6 +120,11 @@ def test_protocol_lets_a_self_commissioning_controller_identify_by_itself():
     case = protocol.run_case(_commissioning(), ns["NumpyMotor"](), kind="sine")
     c = case.commissioning
     assert c["phase"] == "COMPENSATE" and c["reason"] == "OK" and c["time"] == pytest.approx(30.0)
+    # the phases as recorded per sample: excitation, then learning on the reference, then compensation
+    assert c["learn_start"] == pytest.approx(10.0, abs=0.002) and c["compensate_start"] == pytest.approx(30.0, abs=0.002)
+    assert list(np.unique(case.learning.phase)) == [fc.Phase.EXCITE, fc.Phase.LEARN, fc.Phase.COMPENSATE]
+    assert np.count_nonzero(case.learning.phase == fc.Phase.COMPENSATE) <= 2  # phase after each sample: the end
+    assert np.all(case.result.phase == fc.Phase.COMPENSATE)
     assert case.pretrain is None and case.learning.t.size == 30000  # no Python pre-training: one run in C
     assert 0 < c["identified_gain"] < 1 / ns["NumpyMotor"]().B  # positive, below the static gain 1/B
     pi = protocol.run_case(fc.PIController(pi=presets.paper_pi()), ns["NumpyMotor"](), kind="sine")
@@ -136,6 +141,7 @@ class InvertedMotor(LinearMotor):
 def test_a_plant_that_cannot_be_identified_ends_in_pi_with_a_named_fault():
     loop = fc.PlantLoop(InvertedMotor(), _commissioning())
     res = loop.run(np.zeros(15000))
+    assert res.phase[0] == fc.Phase.EXCITE and res.phase[-1] == fc.Phase.FAILED and res.phase_start("LEARN") is None
     assert loop.phase == fc.Phase.FAILED and fc.Fault.IDENTIFICATION in loop.faults
     assert loop.commission_reason in (fc.CommissionReason.RUNAWAY, fc.CommissionReason.GAIN_SIGN)
     after = loop.run(fc.reference.sine(4.0, 0.001))

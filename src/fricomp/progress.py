@@ -147,6 +147,9 @@ def concatenate(parts: list[Result]) -> Result:
                  arrays=arrays, controller=first.controller, open_loop=first.open_loop)
     if first.true_jacobian is not None:
         res.true_jacobian = np.concatenate([p.true_jacobian for p in parts])
+    if first.phase is not None:
+        res.phase = np.concatenate([p.phase for p in parts])
+    res.unknown = first.unknown
     return res
 
 

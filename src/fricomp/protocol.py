@@ -101,7 +101,9 @@ class CaseResult:
     pretrain: Result | None = None
     params: dict | None = field(default=None, repr=False)
     commissioning: dict | None = None
-    """Of a self-commissioning controller: ``phase`` and ``reason`` (names), ``identified_gain``, ``time`` [s]."""
+    """Of a self-commissioning controller: ``phase`` and ``reason`` (names) at the end, ``identified_gain``, the
+    plant ``time`` given to it [s], and when it entered LEARN and COMPENSATE (``learn_start``,
+    ``compensate_start`` [s], None if never)."""
 
 
 class PretrainingError(RuntimeError):
@@ -136,7 +138,9 @@ def closed_loop(plant, controller: Controller, sensor: Sensor | None = None, per
 
 def commissions(controller: Controller) -> bool:
     """True when ``controller`` identifies and learns by itself in the C core (``commission.enable``)."""
-    return bool(getattr(getattr(controller, "commission", None), "enable", False))
+    from fricomp.system import _commissions
+
+    return _commissions(controller)
 
 
 def pretrained_simulation(controller: NeuroFuzzyController, plant, sensor: Sensor | None = None,
@@ -269,8 +273,10 @@ def run_case(controller: Controller, plant, sensor: Sensor | None = None, kind: 
     metrics = _score(res, kind)
     commissioning = None
     if self_commissioning:
+        done = learn.phase_start("COMPENSATE")
         commissioning = {"phase": sim.phase.name, "reason": sim.commission_reason.name,
-                         "identified_gain": sim.identified_gain, "time": phases[0].size * period}
+                         "identified_gain": sim.identified_gain, "time": phases[0].size * period,
+                         "learn_start": learn.phase_start("LEARN"), "compensate_start": done}
     return CaseResult(metrics, res, learn if keep_signals else None, pre if keep_signals else None, params,
                       commissioning)
 

@@ -26,6 +26,9 @@ class Result:
         The plant's dw(k+1)/dT(k), when requested.
     faults : ndarray of uint32
         Controller fault bits after each sample.
+    phase : ndarray of int32 or None
+        The controller's :class:`fricomp.Phase` after each sample, for a self-commissioning
+        controller (``commission.enable``); None otherwise.
     """
 
     def __init__(self, t, drive, load, faults, arrays, controller="", open_loop=False):
@@ -36,6 +39,7 @@ class Result:
         self.controller = controller
         self.open_loop = open_loop
         self.true_jacobian = None
+        self.phase = None
         self.unknown = ()  # signals the run could not observe (NaN by design, e.g. a user plant's friction)
         for k, v in arrays.items():
             setattr(self, k, v)
@@ -79,7 +83,22 @@ class Result:
         r = Result(self.t[sl], self.reference[sl], self.load[sl], self.faults[sl], arrays, self.controller,
                    self.open_loop)
         r.true_jacobian = None if self.true_jacobian is None else self.true_jacobian[sl]
+        r.phase = None if self.phase is None else self.phase[sl]
+        r.unknown = self.unknown
         return r
+
+    def phase_start(self, phase) -> float | None:
+        """Time of the first sample in ``phase`` (a :class:`fricomp.Phase` or its name) [s]; None if never.
+
+        E.g. ``res.phase_start("COMPENSATE")``: when self-commissioning was done.
+        """
+        if self.phase is None:
+            return None
+        from fricomp.system import Phase
+
+        value = Phase[phase] if isinstance(phase, str) else Phase(phase)
+        hit = np.flatnonzero(self.phase == value)
+        return float(self.t[hit[0]]) if hit.size else None
 
     def metrics(self, kind: str = "tracking", **kw) -> dict:
         """Metrics of this run (definitions in :mod:`fricomp.metrics`).

@@ -689,13 +689,17 @@ class _ControllerOps:
         return params.schema_for(self._controller_ptr())
 
 
+def _commissions(controller) -> bool:
+    return bool(getattr(getattr(controller, "commission", None), "enable", False))
+
+
 def _warn_unset_floor(controller) -> None:
     """``jacobian_floor_fraction`` is a protocol setting: say so when it would matter and nothing sets it."""
     if not isinstance(controller, NeuroFuzzyController) or controller.jacobian_floor_fraction is None:
         return
     if not controller.learn_nfn or np.isfinite(controller.jacobian_min):
         return
-    if getattr(getattr(controller, "commission", None), "enable", False):
+    if _commissions(controller):
         return  # the C core sets the floor when commissioning passes
     import warnings
 
@@ -861,6 +865,7 @@ class PlantLoop(_ControllerOps):
         step_c, step_p = lib.fc_controller_step, self._step
         get_t1, get_t2, get_faults = lib.fc_controller_t1, lib.fc_controller_t2, lib.fc_controller_faults
         get_nni, get_jac = lib.fc_controller_nni_output, lib.fc_controller_jacobian
+        phase = np.zeros(n, dtype=np.int32) if _commissions(self.controller) else None
         for k in range(n):
             measured[k] = m
             velocity[k] = float(self.plant.velocity) if has_v else m
@@ -871,6 +876,8 @@ class PlantLoop(_ControllerOps):
             if nf:
                 nni_output[k], jacobian[k] = get_nni(c), get_jac(c)
             faults[k] = get_faults(c)
+            if phase is not None:
+                phase[k] = lib.fc_controller_phase(c)
             m = float(step_p(u))
         self.measurement = m
         if not nf:
@@ -883,6 +890,7 @@ class PlantLoop(_ControllerOps):
         self.time += self.period * n
         res = Result(t=t, drive=drive, load=None, faults=faults, arrays=arrays, controller=self.controller.name)
         res.unknown = ("friction",)
+        res.phase = phase
         return res
 
 
@@ -955,12 +963,17 @@ class Simulation(_ControllerOps):
         for k, a in arrays.items():
             setattr(out, k, ffi.cast("fc_real_t *", ffi.from_buffer(a)))
         out.faults = ffi.cast("uint32_t *", ffi.from_buffer(faults))
+        phase = np.zeros(n, dtype=np.int32) if _commissions(self.controller) else None
+        if phase is not None:
+            out.phase = ffi.cast("int32_t *", ffi.from_buffer(phase))
         ld = ffi.cast("fc_real_t *", ffi.from_buffer(load_arr)) if load_arr is not None else ffi.NULL
         check(fn(self._sim, n, ffi.cast("fc_real_t *", ffi.from_buffer(drive)), ld, out), "simulation.run")
         t = self.time + self.period * np.arange(n)
         self.time += self.period * n
-        return Result(t=t, drive=drive, load=load_arr, faults=faults, arrays=arrays,
-                      controller=self.controller.name, open_loop=(fn is lib.fc_sim_open_loop))
+        res = Result(t=t, drive=drive, load=load_arr, faults=faults, arrays=arrays,
+                     controller=self.controller.name, open_loop=(fn is lib.fc_sim_open_loop))
+        res.phase = phase
+        return res
 
     def run(self, reference, load=None, *, true_jacobian: bool = False):
         """Run the closed loop over a reference, continuing from the current state.

@@ -613,6 +613,10 @@ int fc_rt_params_read(const char *path, fc_nfc_params_t *params, char *error, si
 static void pj_shortest(double x, char out[32])
 {
     int digits;
+    if (x == floor(x) && fabs(x) < 1e15) { /* 100, not 1e+02 */
+        snprintf(out, 32, "%.0f", x);
+        return;
+    }
     for (digits = 1; digits < 17; ++digits) {
         snprintf(out, 32, "%.*g", digits, x);
         if (strtod(out, NULL) == x)
@@ -661,16 +665,39 @@ int fc_rt_params_load(const char *path, fc_controller_t *ctrl, char *error, size
     return -1;
 }
 
-static void pj_write_row(FILE *f, const fc_real_t *x, int n)
+/* ---- writing ---- */
+
+typedef struct {
+    char *s;
+    size_t n, size;
+    int full;
+} pj_out_t;
+
+static void pj_put(pj_out_t *o, const char *fmt, ...)
+{
+    va_list ap;
+    int k;
+    if (o->full)
+        return;
+    va_start(ap, fmt);
+    k = vsnprintf(o->s + o->n, o->size - o->n, fmt, ap);
+    va_end(ap);
+    if (k < 0 || (size_t)k >= o->size - o->n)
+        o->full = 1;
+    else
+        o->n += (size_t)k;
+}
+
+static void pj_put_row(pj_out_t *o, const fc_real_t *x, int n)
 {
     char buf[32];
     int i;
-    fputc('[', f);
+    pj_put(o, "[");
     for (i = 0; i < n; ++i) {
         pj_shortest((double)x[i], buf);
-        fprintf(f, "%s%s", i ? ", " : "", buf);
+        pj_put(o, "%s%s", i ? ", " : "", buf);
     }
-    fputc(']', f);
+    pj_put(o, "]");
 }
 
 static int pj_finite_rows(const fc_real_t *x, int n)
@@ -682,23 +709,22 @@ static int pj_finite_rows(const fc_real_t *x, int n)
     return 1;
 }
 
-int fc_rt_params_write(const char *path, const fc_nfc_params_t *p, char *error, size_t error_size)
+long fc_rt_params_format(const fc_nfc_params_t *p, char *text, size_t size, char *error, size_t error_size)
 {
-    FILE *f;
-    char *tmp, bo[32];
-    int m, i, rules = 1, ok = 1, fd;
-    mode_t mask;
-    if (p->hidden < 1 || p->hidden > FC_NNI_MAX_HIDDEN) {
-        snprintf(error, error_size, "nni.hidden %d is not a count in 1..%d; nothing written", (int)p->hidden,
-                 FC_NNI_MAX_HIDDEN);
-        return -1;
-    }
+    pj_out_t o;
+    char bo[32];
+    int m, i, rules = 1, ok = 1;
+    pj_t j;
+    memset(&j, 0, sizeof j);
+    j.error = error;
+    j.error_size = error_size;
+    if (p->hidden < 1 || p->hidden > FC_NNI_MAX_HIDDEN)
+        return pj_fail(&j, "nni.hidden: must be within [1, %d], got %d; nothing written", FC_NNI_MAX_HIDDEN,
+                       (int)p->hidden);
     for (i = 0; i < FC_NFN_INPUTS; ++i) {
-        if (p->terms[i] < 1 || p->terms[i] > FC_NFN_MAX_TERMS) {
-            snprintf(error, error_size, "nfn.terms[%d] %d is not a count in 1..%d; nothing written", i,
-                     (int)p->terms[i], FC_NFN_MAX_TERMS);
-            return -1;
-        }
+        if (p->terms[i] < 1 || p->terms[i] > FC_NFN_MAX_TERMS)
+            return pj_fail(&j, "nfn.terms[%d]: must be within [1, %d], got %d; nothing written", i, FC_NFN_MAX_TERMS,
+                           (int)p->terms[i]);
         rules *= p->terms[i];
         ok = ok && pj_finite_rows(p->centre[i], p->terms[i]) && pj_finite_rows(p->width[i], p->terms[i]);
     }
@@ -706,61 +732,91 @@ int fc_rt_params_write(const char *path, const fc_nfc_params_t *p, char *error, 
         ok = ok && pj_finite_rows(p->nni_v[m], FC_NNI_INPUTS);
     ok = ok && pj_finite_rows(p->nni_b, p->hidden) && pj_finite_rows(p->nni_w, p->hidden) &&
          pj_finite_rows(&p->nni_bo, 1) && pj_finite_rows(p->weight, rules);
-    if (!ok) {
-        snprintf(error, error_size, "a parameter is not finite; nothing written");
-        return -1;
+    if (!ok)
+        return pj_fail(&j, "a parameter is not finite; nothing written");
+    o.s = text;
+    o.n = 0;
+    o.size = size;
+    o.full = size == 0;
+    pj_put(&o, "{\n \"format\": \"%s\",\n \"nni\": {\n  \"hidden\": %d,\n  \"use_bias\": %s,\n  \"v\": [", PJ_FORMAT,
+           (int)p->hidden, p->use_bias ? "true" : "false");
+    for (m = 0; m < p->hidden; ++m) {
+        pj_put(&o, m ? ", " : "");
+        pj_put_row(&o, p->nni_v[m], FC_NNI_INPUTS);
     }
+    pj_put(&o, "],\n  \"b\": ");
+    pj_put_row(&o, p->nni_b, p->hidden);
+    pj_put(&o, ",\n  \"w\": ");
+    pj_put_row(&o, p->nni_w, p->hidden);
+    pj_shortest((double)p->nni_bo, bo);
+    pj_put(&o, ",\n  \"bo\": %s\n },\n \"nfn\": {\n  \"terms\": [%d, %d, %d],\n  \"centres\": [", bo, (int)p->terms[0],
+           (int)p->terms[1], (int)p->terms[2]);
+    for (i = 0; i < FC_NFN_INPUTS; ++i) {
+        pj_put(&o, i ? ", " : "");
+        pj_put_row(&o, p->centre[i], p->terms[i]);
+    }
+    pj_put(&o, "],\n  \"widths\": [");
+    for (i = 0; i < FC_NFN_INPUTS; ++i) {
+        pj_put(&o, i ? ", " : "");
+        pj_put_row(&o, p->width[i], p->terms[i]);
+    }
+    pj_put(&o, "],\n  \"weights\": ");
+    pj_put_row(&o, p->weight, rules);
+    pj_put(&o, "\n }\n}\n");
+    if (o.full)
+        return pj_fail(&j, "longer than %lu bytes; nothing written", (unsigned long)size);
+    return (long)o.n;
+}
+
+int fc_rt_params_write(const char *path, const fc_nfc_params_t *p, char *error, size_t error_size)
+{
+    char *tmp, *text;
+    long n;
+    size_t done = 0;
+    int fd, ok;
+    mode_t mask;
+    pj_t j;
+    memset(&j, 0, sizeof j);
+    j.error = error;
+    j.error_size = error_size;
+    text = malloc(FC_RT_PARAMS_TEXT_MAX);
     tmp = malloc(strlen(path) + 8);
-    if (!tmp) {
-        snprintf(error, error_size, "out of memory");
+    if (!text || !tmp) {
+        free(text);
+        free(tmp);
+        return pj_fail(&j, "out of memory");
+    }
+    n = fc_rt_params_format(p, text, FC_RT_PARAMS_TEXT_MAX, error, error_size);
+    if (n < 0) {
+        free(text);
+        free(tmp);
         return -1;
     }
     sprintf(tmp, "%s.XXXXXX", path);
     fd = mkstemp(tmp);
-    f = fd >= 0 ? fdopen(fd, "w") : NULL;
-    if (!f) {
-        snprintf(error, error_size, "cannot create a file beside it: %s", strerror(errno));
-        if (fd >= 0) {
-            close(fd);
-            unlink(tmp);
-        }
+    if (fd < 0) {
+        pj_fail(&j, "cannot create a file beside it: %s", strerror(errno));
+        free(text);
         free(tmp);
         return -1;
     }
-    fprintf(f, "{\n \"format\": \"%s\",\n \"nni\": {\n  \"hidden\": %d,\n  \"use_bias\": %s,\n  \"v\": [", PJ_FORMAT,
-            (int)p->hidden, p->use_bias ? "true" : "false");
-    for (m = 0; m < p->hidden; ++m) {
-        fputs(m ? ", " : "", f);
-        pj_write_row(f, p->nni_v[m], FC_NNI_INPUTS);
+    while (done < (size_t)n) {
+        ssize_t k = write(fd, text + done, (size_t)n - done);
+        if (k < 0 && errno == EINTR)
+            continue;
+        if (k <= 0)
+            break;
+        done += (size_t)k;
     }
-    fputs("],\n  \"b\": ", f);
-    pj_write_row(f, p->nni_b, p->hidden);
-    fputs(",\n  \"w\": ", f);
-    pj_write_row(f, p->nni_w, p->hidden);
-    pj_shortest((double)p->nni_bo, bo);
-    fprintf(f, ",\n  \"bo\": %s\n },\n \"nfn\": {\n  \"terms\": [%d, %d, %d],\n  \"centres\": [", bo, (int)p->terms[0],
-            (int)p->terms[1], (int)p->terms[2]);
-    for (i = 0; i < FC_NFN_INPUTS; ++i) {
-        fputs(i ? ", " : "", f);
-        pj_write_row(f, p->centre[i], p->terms[i]);
-    }
-    fputs("],\n  \"widths\": [", f);
-    for (i = 0; i < FC_NFN_INPUTS; ++i) {
-        fputs(i ? ", " : "", f);
-        pj_write_row(f, p->width[i], p->terms[i]);
-    }
-    fputs("],\n  \"weights\": ", f);
-    pj_write_row(f, p->weight, rules);
-    fputs("\n }\n}\n", f);
     mask = umask(0); /* mkstemp makes 0600; the file gets the usual permissions, as Python's writer does */
     umask(mask);
-    ok = !ferror(f) && fflush(f) == 0 && fchmod(fd, 0666 & ~mask) == 0;
-    if (fclose(f) != 0 || !ok || rename(tmp, path) != 0) {
-        snprintf(error, error_size, "write failed: %s", strerror(errno));
+    ok = done == (size_t)n && fchmod(fd, 0666 & ~mask) == 0;
+    ok = close(fd) == 0 && ok && rename(tmp, path) == 0;
+    if (!ok) {
+        pj_fail(&j, "write failed: %s", strerror(errno));
         unlink(tmp);
-        free(tmp);
-        return -1;
     }
+    free(text);
     free(tmp);
-    return 0;
+    return ok ? 0 : -1;
 }

@@ -41,6 +41,16 @@ int fc_rt_params_read(const char *path, fc_nfc_params_t *params, char *error, si
  */
 int fc_rt_params_load(const char *path, fc_controller_t *ctrl, char *error, size_t error_size);
 
+/** Longest text fc_rt_params_format writes (the largest network, every number at full length). */
+#define FC_RT_PARAMS_TEXT_MAX 16384
+
+/**
+ * Formats `params` as the file's text (shortest decimals that read back exactly) into
+ * `text`, NUL-terminated. Refuses non-finite values and sizes beyond the capacities.
+ * @return the length, or -1 (reason in `error`)
+ */
+long fc_rt_params_format(const fc_nfc_params_t *params, char *text, size_t size, char *error, size_t error_size);
+
 /**
  * Writes `params` to `path` in the same format (shortest decimals that read back exactly),
  * atomically: a temporary file beside it, renamed onto it. Refuses non-finite values.

@@ -570,10 +570,9 @@ def build_controller(out, controller=None, *, period: float | None = None, param
     sets : mapping or list of "name=value", optional
         Start values of FMU parameters (:data:`CONTROLLER_VARIABLES`).
     """
-    import json
-
+    from fricomp import params as params_file
     from fricomp import presets
-    from fricomp.system import Controller, _dict_to_params
+    from fricomp.system import Controller
 
     if controller is None or isinstance(controller, str):
         controller = controller_preset(controller or "pi")
@@ -585,15 +584,11 @@ def build_controller(out, controller=None, *, period: float | None = None, param
     cfg = controller.c_config(period)
     p_bytes = None
     if params is not None:
-        if not isinstance(params, dict):
-            try:
-                params = json.loads(Path(params).read_text())
-            except (OSError, ValueError) as exc:
-                raise FmuError(f"params: cannot read {params}: {exc}") from None
-        try:
-            p = _dict_to_params(params)
-        except (KeyError, TypeError, ValueError, IndexError) as exc:
-            raise FmuError(f"params: not neuro-fuzzy parameters ({exc})") from None
+        try:  # the file format of fricomp.params (a file is named in the message)
+            params = params if isinstance(params, dict) else params_file.read(params)
+            p = params_file.to_c(params)
+        except params_file.ParamsError as exc:
+            raise FmuError(f"params: {exc}") from None
         p_bytes = bytes(ffi.buffer(p))
     data = _Data({"cfg": cfg}, {"use_trained_params": params is not None})
     done = _apply_sets(data, CONTROLLER_VARIABLES, sets)
@@ -606,6 +601,10 @@ def build_controller(out, controller=None, *, period: float | None = None, param
     def init():
         st = lib.fc_controller_init(c, cfg)
         if st == lib.FC_OK and p_bytes is not None and data.scalars["use_trained_params"]:
+            try:  # names the value the configured controller refuses (its sizes and limits)
+                params_file.check_against(c, params)
+            except params_file.ParamsError as exc:
+                raise FmuError(f"params: {exc}") from None
             st = lib.fc_controller_set_params(c, ffi.from_buffer("fc_nfc_params_t *", p_bytes))
         return st
 

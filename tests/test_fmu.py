@@ -291,3 +291,51 @@ def test_self_commissioning_phase_is_an_output(tmp_path):
     c.slave.doStep(0.0, TS)
     assert c.slave.getInteger([c.vr["phase"]])[0] == 0 and built_pi.exists()
     c.close()
+
+
+@pytest.mark.filterwarnings("ignore::DeprecationWarning")
+def test_fmi_cross_check_rules(tmp_path, built):
+    """The FMI cross-check's own checks (FMPy's fmpy.cross_check, used for the Modelica
+    Association's fmi-cross-check repository): the vendor-repository layout with an input
+    file and a reference result produced by fricomp itself, then the importer's result
+    validated against that reference."""
+    import csv
+
+    from fmpy.cross_check import validate_result
+    from fmpy.cross_check.validate_vendor_repo import read_csv, validate_test_fmu
+    from fmpy.util import read_ref_opt_file
+
+    paths, plant, sensor, _ = built
+    n = 500
+    t = np.arange(n) * TS
+    torque = 2.0 * np.sin(2 * np.pi * 2.0 * t)
+    ref = fc.Simulation(plant, fc.PIController(), sensor, TS).run_open_loop(torque)
+    reference_in = np.where(t < 0.25, 1.0, -0.5)
+    rt = fc.ControllerRuntime(fc.PIController(pi=presets.paper_pi()), TS)
+    ctrl_torque = [0.0] + [rt.step(r, 0.2) for r in reference_in[:-1]]
+    cases = {
+        "fricomp_plant": (paths["plant"], {"torque": torque, "load": np.zeros(n)}, {"velocity": ref.velocity}),
+        "fricomp_controller": (paths["pi"], {"reference": reference_in, "measured": np.full(n, 0.2)},
+                               {"torque": np.array(ctrl_torque)}),
+    }
+    for name, (path, inputs, outputs) in cases.items():
+        d = tmp_path / "fmus" / "2.0" / "cs" / "linux64" / "fricomp" / fc.__version__ / name
+        d.mkdir(parents=True)
+        (d / f"{name}.fmu").write_bytes(path.read_bytes())
+        (d / f"{name}_ref.opt").write_text(f"StartTime,0.0\nStopTime,{(n - 1) * TS!r}\nStepSize,{TS!r}\n"
+                                           "RelTol,1e-6\n")
+        for suffix, cols in (("_in.csv", inputs), ("_ref.csv", outputs)):
+            with open(d / f"{name}{suffix}", "w", newline="") as fh:
+                w = csv.writer(fh)
+                w.writerow(["time", *cols])
+                w.writerows(np.column_stack([t, *cols.values()]).tolist())
+        assert validate_test_fmu(str(d)) == [], name
+        opts = read_ref_opt_file(str(d / f"{name}_ref.opt"))
+        result = fmpy.simulate_fmu(str(d / f"{name}.fmu"), stop_time=opts["StopTime"], step_size=opts["StepSize"],
+                                   output_interval=opts["StepSize"], input=read_csv(str(d / f"{name}_in.csv")),
+                                   output=list(outputs))
+        reference = read_csv(str(d / f"{name}_ref.csv"))
+        assert validate_result(result, reference, opts["StartTime"], opts["StopTime"]) is None, name
+        wrong = reference.copy()
+        wrong[list(outputs)[0]] *= 1.2  # the check can fail
+        assert validate_result(result, wrong, opts["StartTime"], opts["StopTime"]) is not None, name

@@ -337,5 +337,5 @@ def test_fmi_cross_check_rules(tmp_path, built):
         reference = read_csv(str(d / f"{name}_ref.csv"))
         assert validate_result(result, reference, opts["StartTime"], opts["StopTime"]) is None, name
         wrong = reference.copy()
-        wrong[list(outputs)[0]] *= 1.2  # the check can fail
+        wrong[list(outputs)[0]] *= -1  # the check can fail (its band is wide: 10 % of the range)
         assert validate_result(result, wrong, opts["StartTime"], opts["StopTime"]) is not None, name

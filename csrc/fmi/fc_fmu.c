@@ -21,7 +21,7 @@
 #include <string.h>
 
 #include "fmi2Functions.h"
-#include "fricomp.h"
+#include "fricomp/fricomp.h" /* resolved beside this file in an FMU's sources/, by -I csrc in the build */
 
 /* ---- the model data: parameters, inputs, outputs and the core's state ---- */
 

@@ -57,7 +57,8 @@ from fricomp import friction as fr
 from fricomp import presets, protocol
 from fricomp._c import CoreError, ffi, lib
 from fricomp.metrics import STUCK_THRESHOLD
-from fricomp.system import Controller, NeuroFuzzyController, Plant, Sensor, _dict_to_params
+from fricomp import params as params_format
+from fricomp.system import Controller, NeuroFuzzyController, Plant, Sensor
 
 __all__ = ["OBSERVATION", "MODES", "ENV_ID", "TORQUE_ENV_ID", "EnvOptionError", "FrictionCompensationEnv",
            "FrictionCompensationVectorEnv", "evaluate", "evaluate_builtin", "builtin_controller", "BUILTINS"]
@@ -207,9 +208,9 @@ class _Episodes:
             if not isinstance(self.controller, NeuroFuzzyController):
                 raise EnvOptionError("controller_params: only a neuro-fuzzy controller has parameters to load")
             try:
-                self.params = _dict_to_params(controller_params)
-            except (KeyError, TypeError, ValueError, IndexError) as exc:
-                raise EnvOptionError(f"controller_params: not neuro-fuzzy parameters ({exc})") from None
+                self.params = params_format.to_c(controller_params)
+            except params_format.ParamsError as exc:
+                raise EnvOptionError(f"controller_params: {exc}") from None
         self.references = _reference_option(reference)
         if family not in FAMILIES:
             raise EnvOptionError(f"family: unknown {family!r} (None or 'montecarlo')")

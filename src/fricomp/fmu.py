@@ -506,7 +506,7 @@ def _build(out, kind: str, name: str, variables, data: _Data, blobs: dict, defin
         (tmp / "fc_fmu_model.h").write_text(header)
         (tmp / "fc_fmu_kind.h").write_text(kind_header)
         binary = tmp / f"{name}{ext}"
-        _compile(layer, [p for p in core if p.suffix == ".c"], [tmp, csrc / "fricomp", csrc / "fmi" / "fmi2"], binary)
+        _compile(layer, [p for p in core if p.suffix == ".c"], [tmp, csrc / "fricomp", csrc / "fmi" / "fmi2", csrc], binary)
         out.parent.mkdir(parents=True, exist_ok=True)
         fd, partial = tempfile.mkstemp(prefix=f".{out.name}.", suffix=".partial", dir=out.parent)
         os.close(fd)

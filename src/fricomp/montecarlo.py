@@ -421,7 +421,7 @@ def family_verdicts(rows, judge: str = "neurofuzzy") -> list[dict]:
         pi, nf = runs["pi"], {k: (float("nan") if v is None else v) for k, v in runs[judge].items()}
         st_pi, st_nf = pi["stuck_time_per_crossing"], nf["stuck_time_per_crossing"]
         cut = (1 - st_nf / st_pi) if st_pi > 0 else (1.0 if st_nf == 0 else -np.inf)
-        base = {c: runs[c]["stuck_time_per_crossing"] for c in FAMILY_BASELINES if c in runs}
+        base = {c: runs[c]["stuck_time_per_crossing"] for c in FAMILY_BASELINES if c in runs and c != judge}
         best = min(base, key=base.get) if base else None
         worse = [m for m, key in (("stuck", "stuck_time_per_crossing"), ("RMS", "rms_error"), ("max", "max_error"))
                  if nf[key] > (1 + WORSE_MARGIN) * pi[key]]

@@ -2,6 +2,7 @@
 #include "fc_math.h"
 
 #define FC_ARX_P0 FC_R(1000.0)   /* initial covariance of the fit (scaled units): a vague prior */
+#define FC_COMMISSION_SIGN_CHECK FC_R(0.5) /* [s] period of the early sign check during the excitation */
 
 fc_commission_config_t fc_commission_default_config(void)
 {
@@ -131,7 +132,7 @@ static void fc_commission_begin_excitation(fc_commission_t *m)
     m->y_past[0] = m->y_past[1] = 0;
     m->history = 0;
     m->skip = 0;
-    m->fit_n = m->stat_n = m->moving_n = m->runaway_n = m->jac_n = 0;
+    m->fit_n = m->stat_n = m->moving_n = m->runaway_n = m->runaway_total = m->jac_n = 0;
     m->res_sum2 = m->t_mean = m->t_m2 = m->w_mean = m->w_m2 = m->jac_sum = 0;
 }
 
@@ -202,7 +203,8 @@ static fc_real_t fc_rls_update(fc_commission_t *m, const fc_real_t phi[FC_ARX_PA
  * the gradient of the peak with respect to theta, carried along by the same
  * recursion (dh/da1 = h(i-1) + a1 dh(i-1)/da1 + a2 dh(i-2)/da1, ...). Scaled units. */
 static void fc_arx_response(const fc_commission_t *m, int32_t horizon, fc_real_t *peak, int32_t *peak_lag,
-                            fc_real_t *one_step, fc_real_t *sum, fc_real_t grad[FC_ARX_PARAMS])
+                            fc_real_t *one_step, fc_real_t *sum, fc_real_t grad[FC_ARX_PARAMS],
+                            fc_real_t sum_grad[FC_ARX_PARAMS])
 {
     const fc_real_t a1 = m->theta[0] + 1 + m->theta[1], a2 = -m->theta[1];
     fc_real_t h1 = 0, h2 = 0;                 /* h(i-1), h(i-2) */
@@ -213,7 +215,7 @@ static void fc_arx_response(const fc_commission_t *m, int32_t horizon, fc_real_t
     *sum = 0;
     *one_step = 0;
     for (j = 0; j < FC_ARX_PARAMS; ++j)
-        grad[j] = 0;
+        grad[j] = sum_grad[j] = 0;
     for (i = 1; i <= horizon; ++i) {
         fc_real_t h = a1 * h1 + a2 * h2 + (i <= FC_ARX_TORQUE_LAGS ? m->theta[1 + i] : 0);
         fc_real_t s[8];
@@ -224,6 +226,10 @@ static void fc_arx_response(const fc_commission_t *m, int32_t horizon, fc_real_t
         if (i == 1)
             *one_step = h;
         *sum += h;
+        sum_grad[0] += s[0];
+        sum_grad[1] += s[0] - s[1];
+        for (j = 2; j < 8; ++j)
+            sum_grad[j] += s[j];
         if (h > *peak) {
             *peak = h;
             *peak_lag = i;
@@ -242,30 +248,53 @@ static void fc_arx_response(const fc_commission_t *m, int32_t horizon, fc_real_t
     }
 }
 
+static int32_t fc_commission_horizon(const fc_commission_t *m)
+{
+    int64_t horizon = fc_samples(m->cfg.horizon_time, m->period);
+    return horizon > FC_COMMISSION_HORIZON_MAX ? FC_COMMISSION_HORIZON_MAX : (int32_t)horizon;
+}
+
+/* g' P g: the variance factor of a linearised function of theta with gradient g */
+static fc_real_t fc_quadratic(const fc_commission_t *m, const fc_real_t g[FC_ARX_PARAMS])
+{
+    fc_real_t q = 0;
+    int32_t i, j;
+    for (i = 0; i < FC_ARX_PARAMS; ++i)
+        for (j = 0; j < FC_ARX_PARAMS; ++j)
+            q += g[i] * m->p[i][j] * g[j];
+    return q > 0 ? q : 0;
+}
+
+/* The residual variance of the fit so far (scaled units); NAN before enough samples. */
+static fc_real_t fc_commission_residual_var(const fc_commission_t *m)
+{
+    return m->fit_n > FC_ARX_PARAMS ? m->res_sum2 / (fc_real_t)(m->fit_n - FC_ARX_PARAMS) : NAN;
+}
+
 static fc_commission_reason_t fc_commission_evaluate(fc_commission_t *m)
 {
     fc_identification_t *id = &m->ident;
     const fc_commission_config_t *c = &m->cfg;
-    fc_real_t peak, one, sum, grad[FC_ARX_PARAMS], var = 0, res_var, unit = m->y_scale / m->u_scale;
-    int32_t lag, i, j, horizon = (int32_t)fc_samples(c->horizon_time, m->period);
-    if (horizon > FC_COMMISSION_HORIZON_MAX)
-        horizon = FC_COMMISSION_HORIZON_MAX;
+    fc_real_t peak, one, sum, grad[FC_ARX_PARAMS], sum_grad[FC_ARX_PARAMS], var, res_var,
+        unit = m->y_scale / m->u_scale;
+    int32_t lag, horizon = fc_commission_horizon(m);
     id->horizon = horizon;
     id->torque_std = m->stat_n > 1 ? FC_SQRT(m->t_m2 / (fc_real_t)(m->stat_n - 1)) : 0;
     id->velocity_std = m->stat_n > 1 ? FC_SQRT(m->w_m2 / (fc_real_t)(m->stat_n - 1)) : 0;
     id->moving_fraction = m->stat_n > 0 ? (fc_real_t)m->moving_n / (fc_real_t)m->stat_n : 0;
     id->nni_jacobian = m->jac_n > 0 ? m->jac_sum / (fc_real_t)m->jac_n : NAN;
-    res_var = m->fit_n > FC_ARX_PARAMS ? m->res_sum2 / (fc_real_t)(m->fit_n - FC_ARX_PARAMS) : NAN;
+    res_var = fc_commission_residual_var(m);
     id->residual_std = FC_SQRT(res_var) * m->y_scale;
-    fc_arx_response(m, horizon, &peak, &lag, &one, &sum, grad);
-    for (i = 0; i < FC_ARX_PARAMS; ++i)
-        for (j = 0; j < FC_ARX_PARAMS; ++j)
-            var += grad[i] * m->p[i][j] * grad[j];
+    fc_arx_response(m, horizon, &peak, &lag, &one, &sum, grad, sum_grad);
+    var = fc_quadratic(m, grad);
     id->gain = peak * unit;
     id->peak_lag = lag;
     id->one_step_gain = one * unit;
     id->horizon_gain = sum * unit;
-    id->gain_std = FC_SQRT((var > 0 ? var : 0) * res_var) * unit;
+    id->gain_std = FC_SQRT(var * res_var) * unit;
+    /* most samples beyond the run-away speed (in bursts shorter than runaway_time) */
+    if (2 * m->stat_n < m->done)
+        return FC_COMMISSION_RUNAWAY;
     if (!(id->torque_std >= c->min_torque_std) || m->stat_n < 2)
         return FC_COMMISSION_NO_EXCITATION;
     if (!(id->moving_fraction >= c->min_moving_fraction))
@@ -306,7 +335,11 @@ int32_t fc_commission_record(fc_commission_t *m, fc_real_t measured, fc_real_t t
     int32_t i, usable;
     ++m->done;
     if (FC_FABS(measured) > runaway) {
-        if (++m->runaway_n >= fc_samples(c->runaway_time, m->period)) {
+        ++m->runaway_total;
+        /* beyond the run-away speed for runaway_time on end, or (in bursts) for a
+         * quarter of the time after the first second */
+        if (++m->runaway_n >= fc_samples(c->runaway_time, m->period) ||
+            (m->done >= fc_samples(1, m->period) && 4 * m->runaway_total > m->done)) {
             fc_commission_evaluate(m);
             fc_commission_finish(m, FC_COMMISSION_RUNAWAY);
             return 1;
@@ -345,8 +378,9 @@ int32_t fc_commission_record(fc_commission_t *m, fc_real_t measured, fc_real_t t
             phi[8] = fc_sgn(m->y_past[0]);
             phi[9] = 1;
             err = fc_rls_update(m, phi, y - m->y_past[0]);
-            /* residual of the second half, once the fit has settled */
-            if (m->done > m->excite_samples / 2) {
+            /* residual once the fit has settled: after 1 s, or the second half of a shorter excitation */
+            if (m->done > (m->excite_samples / 2 < fc_samples(1, m->period) ? m->excite_samples / 2
+                                                                             : fc_samples(1, m->period))) {
                 m->res_sum2 += err * err;
                 ++m->fit_n;
             }
@@ -366,6 +400,20 @@ int32_t fc_commission_record(fc_commission_t *m, fc_real_t measured, fc_real_t t
     if (m->done >= m->excite_samples) {
         fc_commission_finish(m, fc_commission_evaluate(m));
         return 1;
+    }
+    /* Every FC_COMMISSION_SIGN_CHECK s from then on: a response that is already
+     * negative beyond three standard errors (torque wired the wrong way round, but
+     * too weak or too damped to run away) stops the excitation at once. */
+    if (m->done >= fc_samples(FC_COMMISSION_SIGN_CHECK, m->period) &&
+        m->done % fc_samples(FC_COMMISSION_SIGN_CHECK, m->period) == 0) {
+        fc_real_t peak, one, sum, grad[FC_ARX_PARAMS], sum_grad[FC_ARX_PARAMS], res_var = fc_commission_residual_var(m);
+        int32_t lag;
+        fc_arx_response(m, fc_commission_horizon(m), &peak, &lag, &one, &sum, grad, sum_grad);
+        if (FC_ISFINITE(res_var) && sum + 3 * FC_SQRT(fc_quadratic(m, sum_grad) * res_var) < 0) {
+            fc_commission_evaluate(m);
+            fc_commission_finish(m, FC_COMMISSION_GAIN_SIGN);
+            return 1;
+        }
     }
     return 0;
 }

@@ -54,7 +54,9 @@ typedef enum {
     FC_COMMISSION_OK = 0,           /**< no check failed (yet) */
     FC_COMMISSION_NO_EXCITATION = 1,/**< torque standard deviation below min_torque_std */
     FC_COMMISSION_NOT_MOVING = 2,   /**< |w| > moving_velocity in less than min_moving_fraction of the samples */
-    FC_COMMISSION_RUNAWAY = 3,      /**< |w| > runaway_factor x excite_amplitude for runaway_time (e.g. inverted torque) */
+    FC_COMMISSION_RUNAWAY = 3,      /**< |w| > runaway_factor x (excite_amplitude + moving_velocity) for runaway_time
+                                         on end, or for a quarter of the excitation after its first second, or for
+                                         half of it at its end (e.g. inverted torque): the excitation stops at once */
     FC_COMMISSION_NONFINITE = 4,    /**< the fit or the NNI became non-finite */
     FC_COMMISSION_GAIN_SIGN = 5,    /**< the identified torque -> velocity gain is not positive */
     FC_COMMISSION_GAIN_RANGE = 6,   /**< the horizon gain is outside [gain_min, gain_max] */
@@ -80,7 +82,7 @@ typedef struct {
     fc_real_t min_torque_std;     /**< [N·m], >= 0; default 0.05 */
     fc_real_t moving_velocity;    /**< |w| above this counts as moving [rad/s], >= 0; default 0.05 */
     fc_real_t min_moving_fraction;/**< [0, 1]; default 0.3 */
-    fc_real_t runaway_factor;     /**< > 0; default 4 */
+    fc_real_t runaway_factor;     /**< run-away speed = this x (excite_amplitude + moving_velocity), > 0; default 4 */
     fc_real_t runaway_time;       /**< [s], > 0; default 0.1 */
 } fc_commission_config_t;
 
@@ -149,7 +151,7 @@ typedef struct {
     fc_real_t u_past[FC_ARX_TORQUE_LAGS];
     fc_real_t y_past[2];
     int32_t history, skip;
-    int64_t fit_n, stat_n, moving_n, runaway_n, jac_n;
+    int64_t fit_n, stat_n, moving_n, runaway_n, runaway_total, jac_n;
     fc_real_t res_sum2, t_mean, t_m2, w_mean, w_m2, jac_sum;
     fc_real_t u_scale, y_scale;
 } fc_commission_t;

@@ -14,8 +14,15 @@
 
 #include "check.h"
 
+#ifdef FC_USE_FLOAT
+#define VARIANT "float"
+#else
+#define VARIANT "double"
+#endif
+
 typedef struct {
     double j, b, fc, fs, ws, load, tau, limit, cpr, noise, sign;
+    double load_step, load_step_time, t, asym; /* a load step at load_step_time; negative-side friction x asym */
     int delay;
     int stuck_sensor;
     /* state */
@@ -39,8 +46,8 @@ static void plant_init(test_plant_t *p, double j, double b, double fc, double fs
 
 static double plant_friction(const test_plant_t *p, double w)
 {
-    double s = w > 0 ? 1 : -1;
-    return s * (p->fc + (p->fs - p->fc) * exp(-(w / p->ws) * (w / p->ws)));
+    double s = w > 0 ? 1 : -1, k = w < 0 && p->asym > 0 ? p->asym : 1;
+    return s * k * (p->fc + (p->fs - p->fc) * exp(-(w / p->ws) * (w / p->ws)));
 }
 
 /* one control period with command u */
@@ -55,18 +62,19 @@ static void plant_step(test_plant_t *p, double u, double ts)
         p->queue[i] = p->queue[i - 1];
     p->queue[0] = u;
     cmd = p->sign * p->queue[p->delay];
+    p->t += ts;
     for (i = 0; i < sub; ++i) {
-        double drive, wn;
+        double drive, wn, fs = p->fs * (p->asym > 0 && p->w <= 0 ? p->asym : 1);
         p->ta = p->tau > 0 ? p->ta + (cmd - p->ta) * (1 - exp(-h / p->tau)) : cmd;
-        drive = p->ta - p->load;
-        if (p->w == 0 && fabs(drive) <= p->fs) {
+        drive = p->ta - p->load - (p->load_step_time > 0 && p->t >= p->load_step_time ? p->load_step : 0);
+        if (p->w == 0 && fabs(drive) <= fs) {
             continue; /* stuck */
         }
         {
-            double f = p->w == 0 ? (drive > 0 ? p->fs : -p->fs) : plant_friction(p, p->w);
+            double f = p->w == 0 ? (drive > 0 ? p->fs : -fs) : plant_friction(p, p->w);
             wn = (p->j * p->w + h * (drive - f)) / (p->j + h * p->b);
         }
-        if (p->w != 0 && (wn > 0) != (p->w > 0) && fabs(drive) <= p->fs)
+        if (p->w != 0 && (wn > 0) != (p->w > 0) && fabs(drive) <= fs)
             wn = 0; /* crossed zero and the drive cannot break away: stick */
         p->theta += 0.5 * (p->w + wn) * h;
         p->w = wn;
@@ -252,6 +260,8 @@ static void test_restart_in_excitation(void)
     CHECK_NEAR(fc_controller_commission_time_left(&c), 30.0, 1e-3);
 }
 
+static long g_excited; /* samples the last commission() excited for */
+
 static int commission(test_plant_t *p, fc_controller_config_t cc, fc_commission_reason_t *reason)
 {
     static fc_controller_t c;
@@ -263,6 +273,7 @@ static int commission(test_plant_t *p, fc_controller_config_t cc, fc_commission_
         double u = (double)fc_controller_step(&c, 0, (fc_real_t)y, NULL);
         plant_step(p, u, TS);
     }
+    g_excited = k;
     *reason = fc_controller_commission_reason(&c);
     if (fc_controller_phase(&c) == FC_PHASE_FAILED) {
         /* a failed controller is a PI: T2 = 0 and the fault is set, for good */
@@ -290,12 +301,14 @@ static void test_unidentifiable(void)
     p.sign = -1;
     CHECK(commission(&p, cc, &r) == 0);
     CHECK(r == FC_COMMISSION_RUNAWAY);
+    CHECK(g_excited < 1000); /* stopped within the first second */
     /* inverted with a torque limit too small to run away: the fitted sign says it */
     plant_init(&p, PJ, PB, 0.03, 0.05);
     p.sign = -1;
     cc.pi.output_limit = (fc_real_t)1.0;
     CHECK(commission(&p, cc, &r) == 0);
     CHECK(r == FC_COMMISSION_GAIN_SIGN);
+    CHECK(g_excited <= 2000); /* the early sign check, not the end of the excitation */
     /* torque limit below breakaway: never moves */
     cc = nf_config();
     cc.pi.output_limit = (fc_real_t)0.4;
@@ -384,9 +397,99 @@ static void test_family(int survey)
     CHECK(passed == total);
 }
 
+/* The survey of docs/commissioning.md: n seeded random members of the issue-7 family
+ * (J x0.5-3, B x0.3-2, friction levels +-50 %, w_s x0.5-2, asymmetry +-30 %, lag 0-5 ms,
+ * delay 0-2, ideal sensor with noise or an encoder of 2^14-2^20 counts/rev with noise,
+ * a load step up to half the Coulomb level during the excitation), each also made
+ * unidentifiable in four ways; prints the pass/fail counts per kind and every miss. */
+static void survey_random(int n, double excite_time)
+{
+    fc_rng_t rng;
+    int i, v, ok[5] = {0}, right_reason[5] = {0};
+    static const char *kind[5] = {"identifiable", "torque inverted", "limit below breakaway", "sensor stuck at 0",
+                                  "no excitation"};
+    static const fc_commission_reason_t expect[5] = {FC_COMMISSION_OK, FC_COMMISSION_RUNAWAY,
+                                                     FC_COMMISSION_NOT_MOVING, FC_COMMISSION_NOT_MOVING,
+                                                     FC_COMMISSION_NO_EXCITATION};
+    double tmax = 0;
+    int slow = 0;
+    fc_rng_seed(&rng, 2026);
+    for (i = 0; i < n; ++i) {
+        double jf = 0.5 + 2.5 * (double)fc_rng_uniform(&rng), bf = 0.3 + 1.7 * (double)fc_rng_uniform(&rng);
+        double ff = 0.5 + (double)fc_rng_uniform(&rng), wsf = 0.5 + 1.5 * (double)fc_rng_uniform(&rng);
+        double asym = 0.7 + 0.6 * (double)fc_rng_uniform(&rng), tau = 0.005 * (double)fc_rng_uniform(&rng);
+        int delay = (int)(3 * (double)fc_rng_uniform(&rng)) % 3;
+        int enc = fc_rng_uniform(&rng) < 0.67;
+        double cpr = enc ? pow(2, 14 + floor(7 * (double)fc_rng_uniform(&rng))) : 0;
+        double noise = enc ? 0.001 * (double)fc_rng_uniform(&rng) : 0.005 * (double)fc_rng_uniform(&rng);
+        double step = 0.5 * 0.3 * ff * (double)fc_rng_uniform(&rng), step_time = 1 + 8 * (double)fc_rng_uniform(&rng);
+        for (v = 0; v < 5; ++v) {
+            static fc_controller_t c;
+            test_plant_t p;
+            fc_controller_config_t cc = nf_config();
+            fc_commission_reason_t r;
+            long k;
+            int passed;
+            plant_init(&p, PJ * jf, PB * bf, 0.3 * ff, 0.5 * ff);
+            p.ws = 0.05 * wsf;
+            p.asym = asym;
+            p.tau = tau;
+            p.delay = delay;
+            p.cpr = cpr;
+            p.noise = noise;
+            p.load_step = step;
+            p.load_step_time = step_time;
+            cc.neurofuzzy.commission.excite_time = (fc_real_t)excite_time;
+            if (v == 1)
+                p.sign = -1;
+            if (v == 2) {
+                cc.pi.output_limit = (fc_real_t)(0.9 * 0.5 * ff * (asym < 1 ? asym : 1));
+                p.limit = (double)cc.pi.output_limit;
+                p.load_step = 0;
+            }
+            if (v == 3)
+                p.stuck_sensor = 1;
+            if (v == 4)
+                cc.neurofuzzy.commission.excite_amplitude = cc.neurofuzzy.commission.excite_dither = 0;
+            fc_controller_init(&c, &cc);
+            for (k = 0; fc_controller_phase(&c) == FC_PHASE_EXCITE; ++k) {
+                double y = plant_measure(&p, TS);
+                double u = (double)fc_controller_step(&c, 0, (fc_real_t)y, NULL);
+                plant_step(&p, u, TS);
+            }
+            if (v == 1 && (double)k * TS > tmax)
+                tmax = (double)k * TS;
+            if (v == 1 && (double)k * TS > 2)
+                ++slow;
+            r = fc_controller_commission_reason(&c);
+            passed = v == 0 ? fc_controller_phase(&c) == FC_PHASE_LEARN : fc_controller_phase(&c) == FC_PHASE_FAILED;
+            ok[v] += passed;
+            right_reason[v] += r == expect[v];
+            if (!passed || r != expect[v])
+                printf("member %d (%s): J x%.2f B x%.2f F x%.2f ws x%.2f asym %.2f lag %.1f ms delay %d cpr %.0f "
+                       "noise %.4f load step %.3f: %s after %.3g s, %s, gain %.4g +- %.2g\n",
+                       i, kind[v], jf, bf, ff, wsf, asym, tau * 1e3, delay, cpr, noise, p.load_step,
+                       fc_phase_name(fc_controller_phase(&c)), (double)k * TS, fc_commission_reason_name(r),
+                       (double)fc_controller_identification(&c)->gain,
+                       (double)fc_controller_identification(&c)->gain_std);
+        }
+    }
+    printf("survey: %d random members, excitation %.3g s\n", n, excite_time);
+    for (v = 0; v < 5; ++v)
+        printf("  %-22s %s %d of %d (reason %s in %d)\n", kind[v], v == 0 ? "identified" : "refused   ", ok[v], n,
+               fc_commission_reason_name(expect[v]), right_reason[v]);
+    printf("  torque inverted: the excitation stopped after %.3g s at most (%d of %d after more than 2 s)\n", tmax,
+           slow, n);
+}
+
 int main(int argc, char **argv)
 {
     if (argc > 1 && strcmp(argv[1], "survey") == 0) {
+        /* survey [members [excitation s]] */
+        survey_random(argc > 2 ? atoi(argv[2]) : 200, argc > 3 ? atof(argv[3]) : 10.0);
+        return 0;
+    }
+    if (argc > 1 && strcmp(argv[1], "grid") == 0) {
         test_family(1);
         return 0;
     }
@@ -395,5 +498,5 @@ int main(int argc, char **argv)
     test_restart_in_excitation();
     test_unidentifiable();
     test_family(0);
-    return check_summary("test_commission");
+    return check_summary("test_commission (" VARIANT ")");
 }

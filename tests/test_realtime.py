@@ -474,14 +474,28 @@ def test_port_failures_before_the_loop(faults, device, stop):
         assert closed(proc)["last_torque"] == 0.0
 
 
-@pytest.mark.parametrize("rate", [50000, 1000000])
-def test_startup_check_refuses_a_rate_it_cannot_keep(faults, rate):
-    """Refused before the port opens (no close line: never opened), in one line with the measured figures."""
-    proc = run(faults, "--rate", rate, "--seconds", 1, "--controller", "neurofuzzy", strict=True)
+def test_startup_check_refuses_a_rate_it_cannot_keep(faults):
+    """1 MHz: no timer wakes within a 1 us period. Refused before the port opens (no close line: it was never
+    opened), in one line with the measured figures."""
+    proc = run(faults, "--rate", 1000000, "--seconds", 1, "--controller", "neurofuzzy", strict=True)
     assert proc.returncode == EXIT["startup-rate"], proc.stdout + proc.stderr
     lines = proc.stderr.strip().splitlines()
-    assert len(lines) == 1 and f"--rate {rate:g}: refused" in lines[0] and "stop startup-rate" in lines[0]
+    assert len(lines) == 1 and "--rate 1e+06: refused" in lines[0] and "stop startup-rate" in lines[0]
     assert "controller step" in lines[0] and proc.stdout == "" and "port_faults" not in proc.stderr
+
+
+def test_startup_check_at_50_khz_follows_its_measurement(faults):
+    """The issue's --rate 50000: refused on this project's machines (a wake-up takes about 20 us, the whole
+    period). A machine whose timer keeps it may run it: then its own figures must show that it can."""
+    proc = run(faults, "--rate", 50000, "--seconds", 0.02, "--controller", "neurofuzzy", strict=True)
+    if proc.returncode == EXIT["startup-rate"]:
+        assert "--rate 50000: refused" in proc.stderr and "port_faults" not in proc.stderr
+        return
+    m = re.search(r"controller step (\S+) us .*wake-up latency median (\S+) us, max \S+ us, (\d+) later than Ts",
+                  proc.stdout)
+    step, wake, late = float(m.group(1)), float(m.group(2)), int(m.group(3))
+    trial = int(re.search(r"trial (\d+) samples", proc.stdout).group(1))
+    assert step + wake <= 20 and late <= 0.05 * trial
 
 
 def test_startup_check_is_reported(exe):

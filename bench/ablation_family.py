@@ -87,50 +87,72 @@ CASES = {
     "heavy J3 + lag 5 ms, triangle": ("lag", lambda: _plant(3.0, 1.0, torque_lag=0.005), None, "triangle", 0.0),
 }
 
-SEMI = dict(rate_weight=0.015 * 0.044, rate_centre=0.01 * 0.044, rate_width=0.012 * 0.044)
-
-
-def _nfn_rates(scale, terms=presets.PAPER_NFN_TERMS, sign_width=None, **extra):
+def _default(rate=1.0, sign_width=None, terms=presets.PAPER_NFN_TERMS, sign_centres=None, input_scale=(1, 1, 1),
+             **changes):
+    """The default preset (self-commissioning) with its NFN rates scaled by ``rate`` and other changes."""
     from fricomp.system import NFN
-    if sign_width is not None:
-        widths = [[2.0 / (n - 1) if n > 1 else 1.0] * n for n in terms]
-        widths[2] = [sign_width] * terms[2]
-        extra["widths"] = widths
-    return NFN(terms=terms, **{k: v * scale for k, v in SEMI.items()}, **extra)
+
+    sign_width = presets.DEFAULT_SIGN_WIDTH if sign_width is None else sign_width
+    widths = [[2.0 / (n - 1) if n > 1 else 1.0] * n for n in terms]
+    widths[2] = [sign_width] * terms[2]
+    centres = None
+    if sign_centres is not None:
+        centres = [list(np.linspace(-1, 1, n)) if n > 1 else [0.0] for n in terms]
+        centres[2] = list(sign_centres)
+    nfn = NFN(terms=terms, widths=widths, centres=centres, input_scale=input_scale, rate_weight=presets.DEFAULT_RATE_WEIGHT * rate,
+              rate_centre=presets.DEFAULT_RATE_CENTRE * rate, rate_width=presets.DEFAULT_RATE_WIDTH * rate)
+    return lambda s: presets.neurofuzzy_controller(s, nfn=nfn, **changes)
 
 
-def _nf(law, scale, **nfn):
-    return lambda s: presets.paper_neurofuzzy_controller(s, jacobian_floor_fraction=None, law=law,
-                                                         nfn=_nfn_rates(scale, **nfn))
+# the paper's effective rate: eta times the Jacobian floor it runs at on the paper plant (0.8 x 0.055)
+_PAPER_EFFECTIVE = 0.015 * 0.044 / presets.DEFAULT_RATE_WEIGHT
+_NOMINAL_GAIN = 0.066  # the commissioning's identified gain on the paper plant [(rad/s)/(N·m)]
 
-
-# name: (controller factory seed -> NeuroFuzzyController, gain source)
+# name: seed -> controller. "paper" runs the protocol's external pre-training; the others commission
+# themselves in C (fc_commission.h) and differ from the default preset only as named.
 VARIANTS = {
     "paper": lambda s: presets.paper_neurofuzzy_controller(s),
+    "paper law, commissioned": lambda s: presets.paper_neurofuzzy_controller(
+        s, commission=presets.neurofuzzy_controller(s).commission),
+    "sign": _default(_PAPER_EFFECTIVE, law="sign"),
+    "sign x3": _default(3 * _PAPER_EFFECTIVE, law="sign"),
+    "normalised": _default(_PAPER_EFFECTIVE * _NOMINAL_GAIN, law="normalised"),
+    "normalised x3": _default(3 * _PAPER_EFFECTIVE * _NOMINAL_GAIN, law="normalised"),
+    "feedback-error": _default(law="feedback_error"),
     "default": lambda s: presets.neurofuzzy_controller(s),
-    "fixedJ": lambda s: presets.paper_neurofuzzy_controller(s, jacobian_floor_fraction=None, jacobian_min=0.044,
-                                                            jacobian_max=0.044),
-    "sign": lambda s: presets.paper_neurofuzzy_controller(s, jacobian_floor_fraction=None, law="sign",
-                                                          nfn=_nfn_rates(1.0)),
-    "sign x3": lambda s: presets.paper_neurofuzzy_controller(s, jacobian_floor_fraction=None, law="sign",
-                                                             nfn=_nfn_rates(3.0)),
-    "normalised": lambda s: presets.paper_neurofuzzy_controller(s, jacobian_floor_fraction=None, law="normalised",
-                                                                nfn=_nfn_rates(0.055)),
-    "fel": lambda s: presets.paper_neurofuzzy_controller(s, jacobian_floor_fraction=None, law="feedback_error",
-                                                         nfn=_nfn_rates(0.25)),
-    "fel x4": lambda s: presets.paper_neurofuzzy_controller(s, jacobian_floor_fraction=None,
-                                                            law="feedback_error", nfn=_nfn_rates(1.0)),
+    "default x0.5": _default(0.5),
+    "default x2": _default(2.0),
+    "default, sgn width 2 (paper layout)": _default(sign_width=2.0),
+    "default, NFN (1,1,2)": _default(terms=(1, 1, 2)),
+    "default, NLMS 0.5": _default(normalise=0.5),
+    "default, dead band 0.015": _default(sign_deadband=0.015),
+    "e scale 0.2": _default(input_scale=(0.2, 1, 1)),
+    "e scale 0.1": _default(input_scale=(0.1, 1, 1)),
+    "e scale 0.05": _default(input_scale=(0.05, 1, 1)),
+    "e scale 0.1, I scale 0.3": _default(input_scale=(0.1, 0.3, 1)),
+    "e scale 0.1, x2": _default(2.0, input_scale=(0.1, 1, 1)),
+    "low-speed rules v0.1 (3,3,4)": _default(terms=(3, 3, 4), sign_centres=(-2, -1, 1, 2), sign_width=0.5,
+                                             rest_sign_level=2.0, low_speed_velocity=0.1),
+    "low-speed rules v0.2 (3,3,4)": _default(terms=(3, 3, 4), sign_centres=(-2, -1, 1, 2), sign_width=0.5,
+                                             rest_sign_level=2.0, low_speed_velocity=0.2),
+    "low-speed rules v0.2 (3,3,4) w0.7": _default(terms=(3, 3, 4), sign_centres=(-2, -1, 1, 2), sign_width=0.7,
+                                                  rest_sign_level=2.0, low_speed_velocity=0.2),
+    "low-speed rules v0.3 (3,3,4)": _default(terms=(3, 3, 4), sign_centres=(-2, -1, 1, 2), sign_width=0.5,
+                                             rest_sign_level=2.0, low_speed_velocity=0.3),
+    "low-speed rules v0.2 (3,3,4) e0.1": _default(terms=(3, 3, 4), sign_centres=(-2, -1, 1, 2), sign_width=0.5,
+                                                  rest_sign_level=2.0, low_speed_velocity=0.2,
+                                                  input_scale=(0.1, 1, 1)),
+    "shared low-speed rules (3,3,4) w0.7 rest 1.5": _default(
+        terms=(3, 3, 4), sign_centres=(-2, -1, 1, 2), sign_width=0.7, rest_sign_level=1.5, low_speed_velocity=0.1),
+    "shared low-speed rules (3,3,4) w1 rest 2": _default(
+        terms=(3, 3, 4), sign_centres=(-2, -1, 1, 2), sign_width=1.0, rest_sign_level=2, low_speed_velocity=0.1),
+    "breakaway rules (3,3,4)": _default(terms=(3, 3, 4), sign_centres=(-2, -1, 1, 2), sign_width=0.5,
+                                        rest_sign_level=2.0),
+    "breakaway rules (3,3,4) x2": _default(2.0, terms=(3, 3, 4), sign_centres=(-2, -1, 1, 2), sign_width=0.5,
+                                           rest_sign_level=2.0),
+    "breakaway rules (3,1,4)": _default(terms=(3, 1, 4), sign_centres=(-2, -1, 1, 2), sign_width=0.5,
+                                        rest_sign_level=2.0),
 }
-
-for _x in (0.25, 1.0, 4.0):
-    VARIANTS[f"hybrid x{_x:g}"] = (lambda x: lambda s: presets.paper_neurofuzzy_controller(
-        s, jacobian_floor_fraction=None, law="hybrid", nfn=_nfn_rates(x)))(_x)
-
-for _law in ("sign", "fel", "hybrid"):
-    for _x in (0.25, 0.5, 1.0, 2.0, 3.0):
-        for _t in ((3, 3, 2), (3, 1, 2), (1, 1, 2)):
-            VARIANTS[f"{_law} x{_x:g} {''.join(map(str, _t))}n"] = _nf(
-                {"fel": "feedback_error"}.get(_law, _law), _x, terms=_t, sign_width=1.0)
 
 BASELINES = ("coulomb_ff", "lugre_observer", "friedland_park")
 
@@ -143,7 +165,18 @@ def _load(n, level):
     return out
 
 
+def _score(ctrl, plant, sensor, evaluation, load):
+    try:
+        case = protocol.run_case(ctrl, plant, sensor, "sine", evaluation=evaluation, load=load, keep_signals=False)
+    except protocol.PretrainingError:
+        return {"stuck": np.nan, "rms": np.nan, "max": np.nan, "bad": True}
+    m = case.metrics
+    return {"stuck": m["stuck_time_per_crossing"], "rms": m["rms_error"], "max": m["max_error"],
+            "bad": not np.all(np.isfinite(case.result.torque)) or bool(m["faults"] & 2)}
+
+
 def run_case(name, variants, seed):
+    """A hand-built case of CASES, every controller through protocol.run_case (None: no such plant feature)."""
     cls, make_plant, counts, refname, load = CASES[name]
     plant = make_plant()
     if plant is None:
@@ -152,35 +185,33 @@ def run_case(name, variants, seed):
               Sensor(kind="encoder", counts_per_rev=counts, noise_std=0.002, seed=seed))
     duration, gen = REFS[refname]
     evaluation = gen(duration)
-    n_learn = int(round(LEARN_TIME / PERIOD))
-    learning = np.resize(evaluation, n_learn)
+    load_arr = _load(evaluation.size, load)
     out = {"case": name, "class": cls, "seed": seed}
-
-    def score(res):
-        m = res.metrics("sine")
-        bad = not np.all(np.isfinite(res.torque)) or bool(m["faults"] & 2)
-        return {"stuck": m["stuck_time_per_crossing"], "rms": m["rms_error"], "max": m["max_error"], "bad": bad}
-
-    out["pi"] = score(Simulation(plant, PIController(pi=presets.paper_pi()), sensor, PERIOD)
-                      .run(evaluation, _load(evaluation.size, load)))
+    out["pi"] = _score(PIController(pi=presets.paper_pi()), plant, sensor, evaluation, load_arr)
     for b in BASELINES:
-        out[b] = score(Simulation(plant, make_controller(b, seed), sensor, PERIOD)
-                       .run(evaluation, _load(evaluation.size, load)))
+        out[b] = _score(make_controller(b, seed), plant, sensor, evaluation, load_arr)
     for v in variants:
-        ctrl = VARIANTS[v](seed)
-        try:
-            sim, pre = protocol.pretrained_simulation(ctrl, plant, sensor, PERIOD,
-                                                      excitation=protocol.pretrain_reference(PERIOD, seed))
-        except protocol.PretrainingError:
-            out[v] = {"stuck": np.nan, "rms": np.nan, "max": np.nan, "bad": True}
-            continue
-        if ctrl.law != "indirect":
-            params = sim.get_params()
-            sim = Simulation(plant, ctrl.replace(gain=protocol.identified_jacobian(pre)), sensor, PERIOD)
-            sim.set_params(params)
-        sim.run(learning, _load(learning.size, load))
-        sim.restart()
-        out[v] = score(sim.run(evaluation, _load(evaluation.size, load)))
+        out[v] = _score(VARIANTS[v](seed), plant, sensor, evaluation, load_arr)
+    return out
+
+
+def run_family_case(i, variants, seed=1):
+    """Case ``i`` of ``fricomp montecarlo --family drives --seed seed``, every controller through protocol.run_case."""
+    from fricomp import montecarlo as mc
+
+    p = mc.family_draw(seed, i)
+    plant, evaluation_load = mc.family_plant(p), mc.family_reference(p)
+    evaluation, load = evaluation_load
+    out = {"case": f"family {seed}/{i}", "class": mc._reference_class(p), "seed": p["controller_seed"], "params": p}
+
+    def score(ctrl):
+        return _score(ctrl, plant, mc.family_sensor(p), evaluation, load)
+
+    out["pi"] = score(PIController(pi=presets.paper_pi()))
+    for b in BASELINES:
+        out[b] = score(make_controller(b, p["controller_seed"]))
+    for v in variants:
+        out[v] = score(VARIANTS[v](p["controller_seed"]))
     return out
 
 
@@ -195,36 +226,44 @@ def verdict(row, v):
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--seeds", type=int, nargs="+", default=[1, 2])
-    ap.add_argument("--variants", nargs="+", default=["paper", "sign", "normalised", "fel"], choices=list(VARIANTS))
+    ap.add_argument("--variants", nargs="+", default=["paper", "default"], choices=list(VARIANTS))
     ap.add_argument("--cases", nargs="+", default=list(CASES), choices=list(CASES))
+    ap.add_argument("--family", type=int, default=0, metavar="N",
+                    help="instead: the first N cases of fricomp montecarlo --family drives --seed 1")
+    ap.add_argument("--only", type=int, nargs="+", metavar="I", help="with --family: only these case indices")
+    ap.add_argument("--quiet", action="store_true", help="only the summary (and the failing rows)")
     args = ap.parse_args(argv)
     rows = []
     head = "| case | seed | PI stuck [ms] | best fixed [ms] | " + " | ".join(
         f"{v} stuck/rms/max" for v in args.variants) + " |"
     print(head)
     print("|" + "---|" * (4 + len(args.variants)))
-    for name in args.cases:
-        for seed in args.seeds:
-            row = run_case(name, args.variants, seed)
-            if row is None:
-                continue
+    picked = args.only if args.only else range(args.family)
+    jobs = ([(run_family_case, i, None) for i in picked] if args.family or args.only else
+            [(run_case, name, seed) for name in args.cases for seed in args.seeds])
+    for fn, a, b in jobs:
+        row = fn(a, args.variants) if b is None else fn(a, args.variants, b)
+        if row is not None:
             rows.append(row)
             best = min(row[b]["stuck"] for b in BASELINES)
-            cells = []
+            cells, failing = [], False
             for v in args.variants:
                 r, vd = row[v], verdict(row, v)
                 flag = ("" if vd["cut80"] else "c") + ("" if vd["best"] else "b") + ("W" if vd["worse"] else "") + \
                        ("D" if vd["bad"] else "")
+                failing |= bool(flag)
                 cells.append(f"{1e3 * r['stuck']:.1f}/{r['rms']:.3f}/{r['max']:.2f} {flag}")
-            print(f"| {name} | {seed} | {1e3 * row['pi']['stuck']:.0f} | {1e3 * best:.0f} | " + " | ".join(cells)
-                  + " |", flush=True)
+            if failing or not args.quiet:
+                print(f"| {row['case']} {row['class']} | {row['seed']} | {1e3 * row['pi']['stuck']:.0f} | "
+                      f"{1e3 * best:.0f} | " + " | ".join(cells) + " |", flush=True)
     print()
-    print("| variant | cases | cut >= 80 % | <= best fixed | worse than PI > 5 % | diverged |")
-    print("|---|---|---|---|---|---|")
+    print("| variant | cases | cut >= 80 % | <= best fixed | worse than PI > 5 % | diverged | all targets |")
+    print("|---|---|---|---|---|---|---|")
     for v in args.variants:
         vs = [verdict(r, v) for r in rows]
+        ok = sum(x["cut80"] and x["best"] and not x["worse"] and not x["bad"] for x in vs)
         print(f"| {v} | {len(vs)} | {sum(x['cut80'] for x in vs)} | {sum(x['best'] for x in vs)} | "
-              f"{sum(x['worse'] for x in vs)} | {sum(x['bad'] for x in vs)} |")
+              f"{sum(x['worse'] for x in vs)} | {sum(x['bad'] for x in vs)} | {ok} |")
     return 0
 
 

@@ -244,8 +244,12 @@ def test_garbage_measurements_are_flagged_and_not_learned():
 
 
 def test_plausibility_off_learns_the_garbage():
-    # the same run without the checks: the failure issue 9 describes (not a requirement, the contrast)
-    nf, rec = fc.ControllerRuntime(commissioning(1, plausibility=fc.Plausibility(enable=False)), TS), []
+    # the same run without the checks: the failure issue 9 describes (not a requirement, the contrast), with
+    # the paper's learning law, whose error e_c = w_d - w-hat goes through the NNI the garbage ruins (the
+    # default's feedback-error law does not use the NNI's output and rides it out even without the checks)
+    paper = presets.paper_neurofuzzy_controller(1, commission=fc.Commission(enable=True),
+                                                plausibility=fc.Plausibility(enable=False))
+    nf, rec = fc.ControllerRuntime(paper, TS), []
     drive(nf, Motor(), 36000, garbage=(31000, 32000, 1e6), record=rec)
     err = np.array([x[0] - x[1] for x in rec[33000:36000]])
     assert float(np.sqrt(np.mean(err ** 2))) > 1.0

@@ -1,5 +1,6 @@
 """The neuro-fuzzy controller: causality of the learning law, safeguards, save/load,
 the step-by-step API, identification, and the targets of the paper preset."""
+import dataclasses
 import json
 
 import numpy as np
@@ -199,3 +200,49 @@ def test_learning_law_names_follow_the_core_enum():
 def test_paper_preset_keeps_the_paper_learning_law():
     c = presets.paper_neurofuzzy_controller(1)
     assert c.law == "indirect" and c.gain == 0.0 and c.normalise == 0.0
+
+
+# The default controller (presets.neurofuzzy_controller): commissions itself, then learns by feedback error.
+# Plants that are not the paper's, each with the protocol's evaluation: stuck time per crossing cut by >= 80 %
+# against PI and no more than the best fixed baseline (issue 7 sec. 2), never worse than PI by > 5 %.
+DEFAULT_CASES = {
+    "paper plant": ({}, "sine"),
+    "J x2.5, B x0.5": ({"inertia": 0.0143 * 2.5, "damping": 0.9385 * 0.5}, "sine"),
+    "J x0.5, B x0.3": ({"inertia": 0.0143 * 0.5, "damping": 0.9385 * 0.3}, "sine"),
+    "slow triangle": ({}, "triangle"),
+    "asymmetric friction": ({"friction": fc.friction.Asymmetric(
+        positive=fc.friction.Stribeck(0.39, 0.65, 0.05), negative=fc.friction.Stribeck(0.21, 0.35, 0.05))}, "sine"),
+}
+
+
+@pytest.mark.parametrize("name", list(DEFAULT_CASES))
+def test_default_controller_commissions_and_beats_pi_and_the_baselines(name):
+    from fricomp.bench import make_controller
+
+    kw, kind = DEFAULT_CASES[name]
+    base = presets.paper_plant()
+    plant = dataclasses.replace(base, **kw)
+    sensor = fc.Sensor(noise_std=0.0)
+    case = protocol.run_case(presets.neurofuzzy_controller(1), plant, sensor, kind)
+    assert case.commissioning["phase"] == "COMPENSATE" and case.commissioning["time"] <= 30.0
+    nf = case.metrics
+    pi = protocol.run_case(fc.PIController(pi=presets.paper_pi()), plant, sensor, kind).metrics
+    best = min(protocol.run_case(make_controller(b, 1), plant, sensor, kind).metrics["stuck_time_per_crossing"]
+               for b in ("coulomb_ff", "lugre_observer", "friedland_park"))
+    assert nf["stuck_time_per_crossing"] <= 0.2 * pi["stuck_time_per_crossing"]
+    assert nf["stuck_time_per_crossing"] <= best
+    for key in ("rms_error", "max_error"):
+        assert nf[key] <= 1.05 * pi[key]
+    assert nf["faults"] & lib.FC_FAULT_NONFINITE_STATE == 0
+
+
+def test_default_controller_learns_only_after_a_positive_gain_is_identified():
+    rt = fc.ControllerRuntime(presets.neurofuzzy_controller(1, commission=fc.Commission(enable=False)),
+                              period=presets.PERIOD)
+    before = weights(rt)
+    drive(rt, 3000)  # gain 0: not identified, the feedback-error law does not learn
+    np.testing.assert_array_equal(weights(rt), before)
+    rt = fc.ControllerRuntime(presets.neurofuzzy_controller(1, commission=fc.Commission(enable=False), gain=0.05),
+                              period=presets.PERIOD)
+    drive(rt, 3000)
+    assert np.any(weights(rt) != before)

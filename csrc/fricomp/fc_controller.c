@@ -23,6 +23,8 @@ fc_controller_config_t fc_controller_default_config(void)
     cfg.neurofuzzy.error_from_plant = 0;
     cfg.neurofuzzy.commission = fc_commission_default_config();
     cfg.neurofuzzy.plausibility = fc_plausibility_default_config();
+    cfg.neurofuzzy.rest_sign_level = 1;
+    cfg.neurofuzzy.low_speed_velocity = 0;
     cfg.neurofuzzy.law = FC_NFC_LAW_INDIRECT;
     cfg.neurofuzzy.gain = 0;
     cfg.neurofuzzy.normalise = 0;
@@ -34,9 +36,11 @@ static fc_status_t fc_nfc_init(fc_nfc_t *n, const fc_nfc_config_t *cfg)
 {
     fc_status_t st;
     if (isnan(cfg->jacobian_min) || isnan(cfg->jacobian_max) || !FC_ISFINITE(cfg->sign_deadband) ||
-        !FC_ISFINITE(cfg->gain) || !FC_ISFINITE(cfg->normalise))
+        !FC_ISFINITE(cfg->gain) || !FC_ISFINITE(cfg->normalise) || !FC_ISFINITE(cfg->rest_sign_level) ||
+        !FC_ISFINITE(cfg->low_speed_velocity))
         return FC_ERR_NONFINITE;
-    if (cfg->jacobian_min > cfg->jacobian_max || cfg->sign_deadband < 0 || cfg->normalise < 0)
+    if (cfg->jacobian_min > cfg->jacobian_max || cfg->sign_deadband < 0 || cfg->normalise < 0 ||
+        cfg->rest_sign_level <= 0 || cfg->low_speed_velocity < 0)
         return FC_ERR_LIMIT;
     st = fc_commission_validate(&cfg->commission);
     if (st != FC_OK)
@@ -196,10 +200,15 @@ static fc_real_t fc_nfc_compensate(fc_nfc_t *n, fc_real_t reference, fc_real_t m
     }
     in[0] = error;
     in[1] = integral;
-    if (moving)
+    if (moving) {
         in[2] = fc_sgn(measured);
+        if (n->cfg.low_speed_velocity > 0) {
+            fc_real_t slow = 1 - FC_FABS(measured) / n->cfg.low_speed_velocity;
+            in[2] *= 1 + (slow > 0 ? slow : 0);
+        }
+    }
     else
-        in[2] = n->cfg.sign_at_rest_from_error ? fc_sgn(error) : 0;
+        in[2] = n->cfg.sign_at_rest_from_error ? n->cfg.rest_sign_level * fc_sgn(error) : 0;
     return fc_nfn_forward(&n->nfn, in, &n->trace);
 }
 

@@ -52,6 +52,15 @@ typedef struct {
     /** 0: the third NFN input is sgn(w) (paper; 0 at rest). 1: sgn(w) while moving and
      *  sgn(e) at rest (|w| <= sign_deadband), the direction the shaft must break away in. */
     int32_t sign_at_rest_from_error;
+    /** With sign_at_rest_from_error, the third input at rest is rest_sign_level * sgn(e); finite, > 0;
+     *  1 = the moving rules' value. A level apart from 1 (e.g. 2 with terms at -2, -1, 1, 2) gives
+     *  breaking away its own rules, which learn the breakaway level apart from the kinetic one. */
+    fc_real_t rest_sign_level;
+    /** > 0: while moving, the third input is sgn(w) * (1 + max(0, 1 - |w|/low_speed_velocity)) [rad/s]:
+     *  +-1 at speed, rising to +-2 towards rest, so that rules at +-2 can learn the friction rise
+     *  at low speed (Stribeck) and breaking away, taught while moving slowly as well as at rest.
+     *  0 = sgn(w) (paper). >= 0, finite. */
+    fc_real_t low_speed_velocity;
     int32_t error_from_plant;     /**< 0: e_c = w_d - w-hat (paper eq. 9); 1: e_c = w_d - w */
     fc_commission_config_t commission;     /**< self-commissioning (fc_commission.h); off by default (paper) */
     fc_plausibility_config_t plausibility; /**< measurement plausibility (fc_commission.h); off by default (paper) */

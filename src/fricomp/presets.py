@@ -88,17 +88,51 @@ def paper_neurofuzzy_controller(seed: int = 1, **changes):
     return ctrl.replace(**changes) if changes else ctrl
 
 
-def neurofuzzy_controller(seed: int = 1, **changes):
-    """The default neuro-fuzzy controller for a plant that is not the paper's.
+# The default controller's learning law (docs/learning.md, "Learning that holds across
+# plants"): feedback-error learning, the PI output T1 teaching T2 while the shaft
+# moves and the PI's proportional part Kp*e while it is at rest (the integral part
+# then still holds the previous direction's friction). It needs only the sign of
+# the identified plant gain, so inertia, actuator lag and delay do not change its
+# learning rate. Rates: fractions of the paper's eta (c, m, sigma), measured with
+# bench/ablation_family.py; 1 N·m of T1 moves a fully active rule's weight by
+# DEFAULT_RATE_WEIGHT per sample (about 3 s to learn 0.3 N·m).
+DEFAULT_LAW = "hybrid"
+DEFAULT_RATE_WEIGHT = 3.3e-4
+DEFAULT_RATE_CENTRE = 2.2e-4
+DEFAULT_RATE_WIDTH = 2.64e-4
+# The two sgn(w) terms of the default NFN are narrow (width 1 at centres -1 and +1:
+# each reaches the other direction at exp(-4) = 2 %), so that what is learned
+# moving one way does not leak into the other direction's rules; with the paper
+# layout (width 2, 37 % overlap) the viscous part T1 holds while moving backwards
+# unlearns the forward breakaway, which matters on slow references.
+DEFAULT_SIGN_WIDTH = 1.0
 
-    For now the same configuration as :func:`paper_neurofuzzy_controller`; its
-    learning law is being made plant-invariant (issue 7, docs/learning.md).
+
+def neurofuzzy_controller(seed: int = 1, **changes):
+    """The default neuro-fuzzy controller: it commissions itself on any plant.
+
+    Untrained, it excites and identifies the plant by itself (``commission``,
+    fc_commission.h: 10 s of its own reference and dither), checks what it
+    identified, then learns for 20 s on the caller's reference and compensates
+    (30 s of plant time in all). The NFN learns by :data:`DEFAULT_LAW`, which
+    uses only the sign of the identified gain. Same PI, NNI and NFN grid (3, 3, 2)
+    as :func:`paper_neurofuzzy_controller`; sgn(e) as the direction input at rest.
 
     Parameters
     ----------
     seed : int
-        Seeds the NNI initial weights and the dither.
+        Seeds the NNI initial weights, the excitation and the dither.
     **changes
         Fields of :class:`fricomp.NeuroFuzzyController` to override.
     """
-    return paper_neurofuzzy_controller(seed, **changes)
+    from fricomp.system import NFN, NNI, Commission, NeuroFuzzyController
+
+    terms = PAPER_NFN_TERMS
+    widths = [[2.0 / (n - 1) if n > 1 else 1.0] * n for n in terms]
+    widths[2] = [DEFAULT_SIGN_WIDTH] * terms[2]
+    nfn = NFN(terms=terms, widths=widths, rate_weight=DEFAULT_RATE_WEIGHT, rate_centre=DEFAULT_RATE_CENTRE,
+              rate_width=DEFAULT_RATE_WIDTH)
+    ctrl = NeuroFuzzyController(pi=paper_pi(), nfn=nfn, nni=NNI(seed=seed), dither_seed=seed, law=DEFAULT_LAW,
+                                sign_at_rest_from_error=True, sign_deadband=SIGN_DEADBAND,
+                                commission=Commission(enable=True))
+    return ctrl.replace(**changes) if changes else ctrl

@@ -474,7 +474,13 @@ class NeuroFuzzyController(Controller):
         the shaft must break away in (extension; the paper's sgn(0) = 0 says nothing).
     error_from_plant : bool, default False
         Use w_d - w instead of the paper's w_d - w-hat as the NFN's error.
-    law : {"indirect", "sign", "normalised", "feedback_error"}, default "indirect"
+    rest_sign_level : float, default 1
+        With ``sign_at_rest_from_error``, the third input at rest is this × sgn(e) (> 0):
+        a level apart from the moving rules' ±1 gives breaking away rules of its own.
+    low_speed_velocity : float, default 0
+        > 0: while moving the third input is sgn(w)·(1 + max(0, 1 − |w|/this)) [rad/s], ±1 at
+        speed and ±2 towards rest, so rules at ±2 can learn the low-speed (Stribeck) rise.
+    law : {"indirect", "sign", "normalised", "feedback_error", "hybrid"}, default "indirect"
         The NFN's learning law (docs/learning.md): the paper's e_c·∂ŵ/∂T, e_c times the
         sign of ``gain``, e_c / ``gain``, or the PI output T1 as the teaching torque.
     gain : float, default 0
@@ -502,6 +508,8 @@ class NeuroFuzzyController(Controller):
     sign_deadband: float = 0.0
     sign_at_rest_from_error: bool = False
     error_from_plant: bool = False
+    rest_sign_level: float = 1.0
+    low_speed_velocity: float = 0.0
     law: str = "indirect"
     gain: float = 0.0
     normalise: float = 0.0
@@ -528,6 +536,8 @@ class NeuroFuzzyController(Controller):
         n.law = LEARNING_LAWS.index(self.law) if self.law in LEARNING_LAWS else -1
         n.gain = self.gain
         n.normalise = self.normalise
+        n.rest_sign_level = self.rest_sign_level
+        n.low_speed_velocity = self.low_speed_velocity
 
 
 def _c_constants(prefix: str) -> dict:

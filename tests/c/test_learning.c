@@ -53,6 +53,11 @@ static void test_validation(void)
     c = ok; c.neurofuzzy.gain = -1; CHECK_STATUS(status_of(c), FC_OK); /* a sign, checked by the law */
     c = ok; c.neurofuzzy.normalise = -1; CHECK_STATUS(status_of(c), FC_ERR_LIMIT);
     c = ok; c.neurofuzzy.normalise = NAN; CHECK_STATUS(status_of(c), FC_ERR_NONFINITE);
+    CHECK(d.neurofuzzy.rest_sign_level == 1 && d.neurofuzzy.low_speed_velocity == 0); /* paper inputs */
+    c = ok; c.neurofuzzy.rest_sign_level = 0; CHECK_STATUS(status_of(c), FC_ERR_LIMIT);
+    c = ok; c.neurofuzzy.rest_sign_level = INFINITY; CHECK_STATUS(status_of(c), FC_ERR_NONFINITE);
+    c = ok; c.neurofuzzy.low_speed_velocity = -1; CHECK_STATUS(status_of(c), FC_ERR_LIMIT);
+    c = ok; c.neurofuzzy.low_speed_velocity = NAN; CHECK_STATUS(status_of(c), FC_ERR_NONFINITE);
 }
 
 /* A first-order motor with Coulomb friction, enough to move the NFN through its rules. */
@@ -153,11 +158,28 @@ static void test_gain_reset_and_restart(void)
     CHECK(c.nfc.gain == cfg.neurofuzzy.gain); /* back to the configuration */
 }
 
+/* The third NFN input: rest_sign_level * sgn(e) at rest, sgn(w) (1 + max(0, 1 - |w|/v)) moving slowly. */
+static void test_direction_input(void)
+{
+    fc_controller_config_t cfg = nf_config(FC_NFC_LAW_HYBRID, 0.05);
+    fc_controller_t c;
+    cfg.neurofuzzy.rest_sign_level = 2;
+    cfg.neurofuzzy.low_speed_velocity = (fc_real_t)0.1;
+    CHECK_STATUS(fc_controller_init(&c, &cfg), FC_OK);
+    fc_controller_step(&c, (fc_real_t)-0.5, 0, NULL); /* at rest, e < 0 */
+    CHECK_NEAR(c.nfc.trace.x[2], -2.0, 1e-6);
+    fc_controller_step(&c, 0, (fc_real_t)0.05, NULL); /* moving slowly forwards: 1 + (1 - 0.5) */
+    CHECK_NEAR(c.nfc.trace.x[2], 1.5, 1e-6);
+    fc_controller_step(&c, 0, (fc_real_t)-0.3, NULL); /* at speed backwards */
+    CHECK_NEAR(c.nfc.trace.x[2], -1.0, 1e-6);
+}
+
 int main(void)
 {
     test_validation();
     test_weight_steps();
     test_gain_reset_and_restart();
+    test_direction_input();
     printf("variant: %s\n", VARIANT);
     return check_summary("test_learning (" VARIANT ")");
 }

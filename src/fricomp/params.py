@@ -91,6 +91,8 @@ def _show(value: Any) -> str:
 def _key(path) -> str:
     out = ""
     for p in path:
+        if not isinstance(p, int) and not (p.isascii() and p.isprintable()):
+            p = ascii(p)  # a key of the file shown safely: escapes, never a control character
         out += f"[{p}]" if isinstance(p, int) else (f".{p}" if out else str(p))
     return out
 

@@ -98,6 +98,22 @@ def test_builtin_compensators_score_as_in_fricomp_bench(name):
         assert m[key] == pytest.approx(ref[key], rel=1e-12, abs=1e-15), key
 
 
+def test_controller_from_a_prepared_simulation_scores_as_run_case():
+    """The paper's (pre-trained) neuro-fuzzy controller, prepared outside the environment."""
+    ctrl = presets.paper_neurofuzzy_controller(1)
+    plant, sensor = presets.paper_plant(), presets.paper_sensor(1)
+    sim, _ = protocol.pretrained_simulation(ctrl, plant, sensor, presets.PERIOD)
+    sim.run(protocol.learning_reference("step"))
+    sim.restart()
+    env = fg.FrictionCompensationEnv(controller_from=sim, sensor=sensor, reseed_sensor=False, reference="step")
+    m = fg.evaluate(env)
+    ref = protocol.run_case(ctrl, plant, sensor, "step").metrics
+    for key in ("rms_error", "overshoot", "steady_state_error", "faults"):
+        assert m[key] == pytest.approx(ref[key], rel=1e-12, abs=1e-15), key
+    with pytest.raises(fg.EnvOptionError, match="controller_from"):
+        fg.FrictionCompensationEnv(controller_from=ctrl)
+
+
 def test_an_agent_is_scored_like_the_builtins():
     env = fg.FrictionCompensationEnv(reference="step", sensor=presets.paper_sensor(1), reseed_sensor=False)
     pi = fg.evaluate(env)

@@ -191,8 +191,23 @@ class _Episodes:
     """Draws and builds episodes: reference, plant, sensor and the C config; shared by both env classes."""
 
     def __init__(self, plant, friction, sensor, controller, controller_params, reference, mode, period, family,
-                 family_friction, randomize, reseed_sensor, load):
+                 family_friction, randomize, reseed_sensor, load, controller_from=None):
         self.period = _number("period", period, 0, strict=True)
+        self.snapshot = None
+        if controller_from is not None:
+            from fricomp.system import Simulation
+
+            if not isinstance(controller_from, Simulation):
+                raise EnvOptionError(f"controller_from: expected a fricomp.Simulation, got "
+                                     f"{type(controller_from).__name__}")
+            if controller_from.period != self.period:
+                raise EnvOptionError(f"controller_from: its period {controller_from.period} s is not the "
+                                     f"environment's {self.period} s")
+            if controller_params is not None:
+                raise EnvOptionError("controller_from: give it or controller_params, not both")
+            controller = controller_from.controller
+            # the whole controller state (weights, phase, identification, floor), copied into every episode
+            self.snapshot = bytes(ffi.buffer(controller_from._controller_ptr()))
         if mode not in MODES:
             raise EnvOptionError(f"mode: unknown {mode!r} ({', '.join(MODES)})")
         self.mode = MODES[mode]
@@ -276,6 +291,8 @@ class _Episodes:
         if st != lib.FC_OK:
             err = CoreError("environment", st)
             raise EnvOptionError(f"plant/sensor/controller: rejected by the C core ({err.status})")
+        if self.snapshot is not None:
+            ffi.memmove(ffi.addressof(env_ptr.sim, "controller"), self.snapshot, len(self.snapshot))
         if self.params is not None:
             st = lib.fc_controller_set_params(ffi.addressof(env_ptr.sim, "controller"), self.params)
             if st != lib.FC_OK:
@@ -310,6 +327,10 @@ class FrictionCompensationEnv(gymnasium.Env):
         PI), ``coulomb_ff``, ``lugre_observer``, ``friedland_park``, ``neurofuzzy``.
     controller_params : dict, optional
         Learned neuro-fuzzy parameters loaded at every reset.
+    controller_from : fricomp.Simulation, optional
+        Start every episode's controller from this simulation's controller state as it is
+        now (learned weights, commissioning phase, identification, Jacobian floor); its
+        controller replaces ``controller``. For a controller prepared by any protocol.
     reference : str, sequence of str, or array, default "sine"
         Benchmark reference kind(s) (one drawn per episode) or a custom reference array.
     mode : {"add", "torque"}, default "add"
@@ -338,11 +359,11 @@ class FrictionCompensationEnv(gymnasium.Env):
     metadata = {"render_modes": []}
 
     def __init__(self, *, plant=None, friction=None, sensor="paper", controller="pi", controller_params=None,
-                 reference="sine", mode="add", period=presets.PERIOD, family=None, family_friction="stribeck",
-                 randomize=None, reseed_sensor=True, load=0.0, reward_scale=1.0, dead_zone_weight=0.0,
-                 action_weight=0.0):
+                 controller_from=None, reference="sine", mode="add", period=presets.PERIOD, family=None,
+                 family_friction="stribeck", randomize=None, reseed_sensor=True, load=0.0, reward_scale=1.0,
+                 dead_zone_weight=0.0, action_weight=0.0):
         self._episodes = _Episodes(plant, friction, sensor, controller, controller_params, reference, mode, period,
-                                   family, family_friction, randomize, reseed_sensor, load)
+                                   family, family_friction, randomize, reseed_sensor, load, controller_from)
         self.reward_scale = _number("reward_scale", reward_scale, 0)
         self.dead_zone_weight = _number("dead_zone_weight", dead_zone_weight, 0)
         self.action_weight = _number("action_weight", action_weight, 0)
@@ -543,12 +564,13 @@ def evaluate(env: FrictionCompensationEnv, policy=None, *, seed=None) -> dict:
 
 
 def builtin_controller(name: str, kind: str = "sine", *, plant=None, sensor="paper", seed: int = 1):
-    """A built-in compensator ready for an episode, as ``fricomp bench`` evaluates it.
+    """A built-in compensator ready for an evaluation episode, prepared as ``fricomp bench`` prepares it.
 
-    For the fixed controllers that is :func:`fricomp.bench.make_controller`; the
-    neuro-fuzzy one first goes through the protocol's NNI pre-training and learning
-    phase on ``kind`` (:func:`fricomp.protocol.run_case`), and the learned parameters
-    are returned with it. Returns ``(controller, params or None)``.
+    The fixed controllers are :func:`fricomp.bench.make_controller`'s. The neuro-fuzzy one
+    goes through the phases :func:`fricomp.protocol.run_case` runs before its scored run:
+    NNI pre-training and the learning phase on ``kind``, or, for a self-commissioning
+    controller, its own excitation and identification followed by the learning phase.
+    Returns ``(controller, simulation or None)``: pass the simulation as ``controller_from``.
     """
     from fricomp import bench
 
@@ -559,10 +581,19 @@ def builtin_controller(name: str, kind: str = "sine", *, plant=None, sensor="pap
         return ctrl, None
     plant = plant if plant is not None else presets.paper_plant()
     sensor = _sensor_option(sensor)
-    sim, _ = protocol.pretrained_simulation(ctrl, plant, sensor, presets.PERIOD,
-                                            excitation=protocol.pretrain_reference(presets.PERIOD, ctrl.nni.seed))
-    sim.run(protocol.learning_reference(kind, presets.PERIOD))
-    return sim.controller, sim.get_params()
+    period = presets.PERIOD
+    learning = protocol.learning_reference(kind, period)
+    if protocol.commissions(ctrl):
+        c = ctrl.commission
+        n_excite, n_learn = (int(round(x / period)) for x in (c.excite_time, c.learn_time))
+        sim = protocol.closed_loop(plant, ctrl, sensor, period)
+        sim.run(np.concatenate([np.zeros(n_excite), np.resize(learning, n_learn)]))
+    else:
+        sim, _ = protocol.pretrained_simulation(ctrl, plant, sensor, period,
+                                                excitation=protocol.pretrain_reference(period, ctrl.nni.seed))
+        sim.run(learning)
+    sim.restart()
+    return sim.controller, sim
 
 
 def evaluate_builtin(name: str, kind: str = "sine", *, seed: int = 1, **options) -> dict:
@@ -573,8 +604,8 @@ def evaluate_builtin(name: str, kind: str = "sine", *, seed: int = 1, **options)
     """
     sensor = options.pop("sensor", presets.paper_sensor(seed))
     plant = options.get("plant")
-    ctrl, params = builtin_controller(name, kind, plant=plant, sensor=sensor, seed=seed)
-    env = FrictionCompensationEnv(controller=ctrl, controller_params=params, sensor=sensor, reference=kind,
+    ctrl, sim = builtin_controller(name, kind, plant=plant, sensor=sensor, seed=seed)
+    env = FrictionCompensationEnv(controller=ctrl, controller_from=sim, sensor=sensor, reference=kind,
                                   reseed_sensor=False, **options)
     return evaluate(env, seed=seed)
 

@@ -8,7 +8,7 @@ PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.fricomp-installed
 CORE_SOURCES := $(wildcard csrc/fricomp/*.c csrc/fricomp/*.h) build_core.py setup.py pyproject.toml
 
-.PHONY: all install demo test ctest pytest rtsan bench fmu figures clean
+.PHONY: all install demo test ctest cmake-check pytest rtsan bench fmu figures clean
 
 all: test
 
@@ -24,12 +24,38 @@ install: $(STAMP)
 demo: install
 	$(VENV)/bin/fricomp run paper
 
-## Every test: the C core's own tests (double, float, ASan+UBSan), the Python suite, and
+## Every test: the C core's own tests (double, float, ASan+UBSan), the core as a CMake
+## package, the Python suite, and
 ## the real-time loop's tests again on its ASan+UBSan build
-test: install ctest pytest rtsan
+test: install ctest cmake-check pytest rtsan
 
 ctest:
 	$(MAKE) -C tests/c all
+
+## The C core as a CMake package (csrc/CMakeLists.txt): built, installed under build/cmake/
+## and consumed by tests/cmake/ twice, as the default (static, double, with the simulator:
+## the C tests against the installed library) and as a firmware build (shared, float, no
+## simulator: tests/cmake/controller_only.c). CMake comes from PyPI into the .venv.
+CMAKE       := $(VENV)/bin/cmake
+CMAKE_BUILD := build/cmake
+define cmake_case
+	$(CMAKE) -S csrc -B $(CMAKE_BUILD)/$(1) -DCMAKE_BUILD_TYPE=Release -DFRICOMP_WARNINGS_AS_ERRORS=ON $(2) \
+	  > $(CMAKE_BUILD)/$(1).log 2>&1 || { cat $(CMAKE_BUILD)/$(1).log; exit 1; }
+	$(CMAKE) --build $(CMAKE_BUILD)/$(1) -j2 >> $(CMAKE_BUILD)/$(1).log 2>&1 || { cat $(CMAKE_BUILD)/$(1).log; exit 1; }
+	$(CMAKE) --install $(CMAKE_BUILD)/$(1) --prefix $(CURDIR)/$(CMAKE_BUILD)/prefix-$(1) >> $(CMAKE_BUILD)/$(1).log 2>&1
+	$(CMAKE) -S tests/cmake -B $(CMAKE_BUILD)/consumer-$(1) -DCMAKE_PREFIX_PATH=$(CURDIR)/$(CMAKE_BUILD)/prefix-$(1) \
+	  >> $(CMAKE_BUILD)/$(1).log 2>&1 || { cat $(CMAKE_BUILD)/$(1).log; exit 1; }
+	$(CMAKE) --build $(CMAKE_BUILD)/consumer-$(1) -j2 >> $(CMAKE_BUILD)/$(1).log 2>&1 || { cat $(CMAKE_BUILD)/$(1).log; exit 1; }
+	$(VENV)/bin/ctest --test-dir $(CMAKE_BUILD)/consumer-$(1) --output-on-failure
+endef
+
+$(CMAKE): | $(STAMP)
+	$(PY) -m pip install --quiet "cmake>=3.20"
+
+cmake-check: $(CMAKE)
+	rm -rf $(CMAKE_BUILD) && mkdir -p $(CMAKE_BUILD)
+	$(call cmake_case,default,)
+	$(call cmake_case,firmware,-DBUILD_SHARED_LIBS=ON -DFRICOMP_USE_FLOAT=ON -DFRICOMP_SIMULATION=OFF)
 
 pytest: install
 	$(PY) -m pytest -q

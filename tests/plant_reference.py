@@ -220,3 +220,199 @@ def simulate_pi(m: RefModel, reference, ts: float, kp: float = 4.0, ki: float = 
         torque[k] = t
         advance(m, s, t, ts)
     return w, torque
+
+
+# --------------------------------------------------------------------------- actuator dynamics
+#
+# The actuator written out again from fc_plant.h, as ODEs integrated with the mechanics
+# (the C core uses the closed form of the lag; here it is a state like any other):
+#   lag         tau dT/dt = T_c - T                         shaft torque T
+#   current_pi  L di/dt = V - R i - K_e w,  V = sat(kp e + x, +-V_max), e = T_c/K_t - i,
+#               dx/dt = ki e unless V is saturated and e pushes further;  T = K_t i
+#   voltage     L di/dt = V_c - R i - K_e w;  T = K_t i
+# and a transport delay of n periods (a FIFO of commands, zeros at the start).
+# A stuck shaft breaks away at the instant (an event) T(t) - T_d reaches a breakaway level.
+
+
+@dataclass
+class RefActuator:
+    kind: str = "ideal"             # ideal | lag | current_pi | voltage
+    tau: float = 0.0                # lag [s]
+    inductance: float = 2e-3
+    resistance: float = 1.0
+    torque_constant: float = 0.5
+    emf_constant: float = 0.5
+    voltage_limit: float = 48.0
+    kp: float = 2 * math.pi * 500 * 2e-3
+    ki: float = 2 * math.pi * 500 * 1.0
+    delay: int = 0
+
+    @property
+    def states(self) -> int:
+        return {"ideal": 0, "lag": 1, "current_pi": 2, "voltage": 1}[self.kind]
+
+    def initial(self) -> list:
+        return [0.0] * self.states
+
+    def command_limit(self, torque_limit: float) -> float:
+        return self.voltage_limit if self.kind == "voltage" else torque_limit
+
+    def torque(self, xa, command: float) -> float:
+        if self.kind == "ideal":
+            return command
+        if self.kind == "lag":
+            return xa[0]
+        return self.torque_constant * xa[0]
+
+    def rate(self, xa, command: float, w: float) -> list:
+        if self.kind == "ideal":
+            return []
+        if self.kind == "lag":
+            return [(command - xa[0]) / self.tau]
+        i = xa[0]
+        if self.kind == "voltage":
+            v, dx = command, []
+        else:
+            e = command / self.torque_constant - i
+            vu = self.kp * e + xa[1]
+            v = min(max(vu, -self.voltage_limit), self.voltage_limit)
+            dx = [0.0 if (v != vu and vu * e > 0) else self.ki * e]
+        return [(v - self.resistance * i - self.emf_constant * w) / self.inductance] + dx
+
+
+@dataclass
+class RefActState:
+    theta: float = 0.0
+    w: float = 0.0
+    z: float = 0.0
+    stuck: bool = False
+    xa: list = field(default_factory=list)
+
+
+def _mech_rate(m: RefModel, y, u: float, direction: int):
+    """[theta', w', (z')] for state [theta, w, (z), ...] under net torque u."""
+    if m.dynamic:
+        zd = m.z_rate(y[2], y[1])
+        return [y[1], (u - B * y[1] - m.dynamic_friction(y[2], y[1])) / J, zd]
+    return [y[1], (u - B * y[1] - m.kinetic(y[1], direction)) / J]
+
+
+def advance_actuator(m: RefModel, a: RefActuator, s: RefActState, command: float, load: float, ts: float) -> None:
+    """One control period with the command held, the actuator integrated with the mechanics."""
+    nm = 3 if m.dynamic else 2
+
+    def full(direction):
+        def rhs(_t, y):
+            u = a.torque(y[nm:], command) - load
+            return _mech_rate(m, y, u, direction) + a.rate(y[nm:], command, y[1])
+        return rhs
+
+    def pack():
+        return [s.theta, s.w] + ([s.z] if m.dynamic else []) + list(s.xa)
+
+    if not m.stiction:
+        sol = solve_ivp(full(1), (0.0, ts), pack(), method="DOP853", rtol=RTOL, atol=ATOL)
+        y = sol.y[:, -1]
+        s.theta, s.w = float(y[0]), float(y[1])
+        if m.dynamic:
+            s.z = float(y[2])
+        s.xa = [float(v) for v in y[nm:]]
+        return
+    t = 0.0
+    for _ in range(16):
+        if s.stuck:
+            u = a.torque(s.xa, command) - load
+            if -m.breakaway(-1) <= u <= m.breakaway(1):
+                if a.kind == "ideal":
+                    return
+
+                def rest(_t, x):
+                    return a.rate(x, command, 0.0)
+
+                def over(_t, x):
+                    return a.torque(x, command) - load - m.breakaway(1)
+
+                def under(_t, x):
+                    return a.torque(x, command) - load + m.breakaway(-1)
+                over.terminal = under.terminal = True
+                over.direction, under.direction = 1, -1
+                sol = solve_ivp(rest, (t, ts), list(s.xa), method="DOP853", rtol=RTOL, atol=ATOL,
+                                events=(over, under))
+                if sol.status != 1:
+                    s.xa = [float(v) for v in sol.y[:, -1]]
+                    return  # held for the rest of the period
+                which = 0 if sol.t_events[0].size else 1
+                t = float(sol.t_events[which][0])
+                s.xa = [float(v) for v in sol.y_events[which][0]]
+                u = a.torque(s.xa, command) - load
+                direction = 1 if which == 0 else -1
+            else:
+                direction = 1 if u > 0 else -1
+            s.stuck = False
+            s.w = 0.0
+        else:
+            direction = 1 if s.w > 0 else -1
+
+        def stop(_t, y):
+            return y[1]
+        stop.terminal = True
+        stop.direction = -direction
+        sol = solve_ivp(full(direction), (t, ts), [s.theta, s.w] + list(s.xa), method="DOP853", rtol=RTOL,
+                        atol=ATOL, events=stop)
+        if sol.status == 1:
+            t = float(sol.t_events[0][0])
+            y = sol.y_events[0][0]
+            s.theta, s.w, s.xa = float(y[0]), 0.0, [float(v) for v in y[2:]]
+            s.stuck = True
+            if ts - t <= 0.0:
+                return
+        else:
+            y = sol.y[:, -1]
+            s.theta, s.w, s.xa = float(y[0]), float(y[1]), [float(v) for v in y[2:]]
+            return
+    raise RuntimeError("reference: too many stick/slip events in one period")
+
+
+def simulate_open_loop_actuator(m: RefModel, a: RefActuator, command, ts: float, torque_limit: float = 10.0,
+                                load=None):
+    """w(k), theta(k) at t = k ts under the command array, through the delay and the actuator."""
+    n = len(command)
+    w = np.empty(n)
+    th = np.empty(n)
+    s = RefActState(stuck=m.stiction, xa=a.initial())
+    fifo = [0.0] * a.delay
+    lim = a.command_limit(torque_limit)
+    for k in range(n):
+        w[k], th[k] = s.w, s.theta
+        c = float(np.clip(command[k], -lim, lim))
+        if a.delay:
+            fifo.append(c)
+            c = fifo.pop(0)
+        advance_actuator(m, a, s, c, 0.0 if load is None else float(load[k]), ts)
+    return w, th
+
+
+def simulate_pi_actuator(m: RefModel, a: RefActuator, reference, ts: float, kp: float = 4.0, ki: float = 2.0,
+                         limit: float = 10.0):
+    """simulate_pi's loop (eq. 7, anti-windup) around the delay and the actuator, ideal sensor."""
+    n = len(reference)
+    w = np.empty(n)
+    torque = np.empty(n)
+    s = RefActState(stuck=m.stiction, xa=a.initial())
+    fifo = [0.0] * a.delay
+    integral = 0.0
+    for k in range(n):
+        w[k] = s.w
+        e = reference[k] - s.w
+        cand = integral + ts * e
+        command = kp * e + ki * cand
+        t = min(max(command, -limit), limit)
+        if not (abs(command) > limit and e * command > 0):
+            integral = cand
+        torque[k] = t
+        c = t
+        if a.delay:
+            fifo.append(c)
+            c = fifo.pop(0)
+        advance_actuator(m, a, s, c, 0.0, ts)
+    return w, torque

@@ -213,10 +213,149 @@ def measure() -> list[tuple[str, float, float, float | None]]:
     return rows
 
 
+# --------------------------------------------------------------------------- actuator dynamics
+#
+# The same comparison through a torque lag, a transport delay and the armature circuit
+# (tests/plant_reference.py: the lag and the circuit are ODE states integrated by DOP853
+# with the mechanics, a stuck shaft breaks away at an event where T(t) - T_d reaches the
+# breakaway level; the C core uses the lag's closed form and bisection). Profile: the first
+# 1.2 s of TORQUE (stick-slip) and 0.3 s of its square wave through zero (the stiff
+# 20 µs lag: the first 0.6 s); closed loop: the first 2.5 s of the PI sine. Measured max
+# |w_C - w_ref| [rad/s] (double, substeps = 10; regenerate with
+# ``python tests/test_plant_accuracy.py``) in ACT_CASES' comments; tolerances about 5x.
+
+ACT_TORQUE = np.concatenate([TORQUE[:1200], TORQUE[3000:3300]])
+ACT_SINE = SINE_REFERENCE[:2500]
+ACT_SAMPLES = {"lag20us-stribeck": 600}
+ARM = dict(inductance=2e-3, resistance=1.0, torque_constant=0.5, emf_constant=0.5, voltage_limit=48.0)
+
+
+def _act(kind, tau=0.0, delay=0, **arm):
+    """(Plant keyword arguments, reference actuator) for one actuator."""
+    ref = R.RefActuator(kind=kind, tau=tau, delay=delay, **{**ARM, **arm})
+    kw = dict(torque_lag=tau, delay=delay)
+    if kind in ("current_pi", "voltage"):
+        kw["armature"] = fc.Armature(mode=kind, current_kp=ref.kp, current_ki=ref.ki, **{**ARM, **arm})
+    return kw, ref
+
+
+# name: (friction case, actuator, command scale, tolerance [rad/s])
+ACT_CASES = {
+    "lag2ms-none": ("none", _act("lag", 2e-3), 1.0, 1e-9),          # exact fast path
+    "lag2ms-coulomb": ("coulomb", _act("lag", 2e-3), 1.0, 1e-8),
+    "lag2ms-stribeck": ("stribeck", _act("lag", 2e-3), 1.0, 2e-7),
+    "lag5ms-asymmetric": ("asymmetric", _act("lag", 5e-3), 1.0, 3e-7),
+    "lag2ms-lugre": ("lugre", _act("lag", 2e-3), 1.0, 5e-6),
+    "lag2ms-tanh": ("tanh", _act("lag", 2e-3), 1.0, 1e-7),
+    "lag2ms-table": ("table", _act("lag", 2e-3), 1.0, 1e-5),
+    "lag20us-stribeck": ("stribeck", _act("lag", 2e-5), 1.0, 2e-7),  # tau < sub-step
+    "delay2-stribeck": ("stribeck", _act("ideal", 0.0, 2), 1.0, 2e-7),
+    "lag3ms-delay1-stribeck": ("stribeck", _act("lag", 3e-3, 1), 1.0, 2e-7),
+    "armature-pi-none": ("none", _act("current_pi"), 1.0, 2e-7),
+    "armature-pi-stribeck": ("stribeck", _act("current_pi"), 1.0, 1e-6),
+    "armature-pi-lugre": ("lugre", _act("current_pi"), 1.0, 5e-6),
+    "armature-voltage-stribeck": ("stribeck", _act("voltage", delay=1), 2.0, 1e-6),
+}
+ACT_CLOSED_LOOP = ("lag2ms-stribeck", "lag3ms-delay1-stribeck", "lag2ms-lugre", "armature-pi-stribeck",
+                   "delay2-stribeck")
+
+
+def _act_plant(name, substeps=SUBSTEPS):
+    friction_case, (kw, _), _, _ = ACT_CASES[name]
+    return fc.Plant(friction=CASES[friction_case][0], substeps=substeps, **kw)
+
+
+def _act_torque(name: str) -> np.ndarray:
+    return ACT_TORQUE[:ACT_SAMPLES.get(name, ACT_TORQUE.size)]
+
+
+@functools.lru_cache(maxsize=None)
+def reference_act_open_loop(name: str):
+    friction_case, (_, act), scale, _ = ACT_CASES[name]
+    return R.simulate_open_loop_actuator(CASES[friction_case][1], act, scale * _act_torque(name), TS)
+
+
+@functools.lru_cache(maxsize=None)
+def reference_act_closed_loop(name: str):
+    friction_case, (_, act), _, _ = ACT_CASES[name]
+    return R.simulate_pi_actuator(CASES[friction_case][1], act, ACT_SINE, TS)
+
+
+def core_act_open_loop(name: str):
+    scale = ACT_CASES[name][2]
+    return fc.Simulation(_act_plant(name), fc.PIController(), period=TS).run_open_loop(scale * _act_torque(name))
+
+
+def core_act_closed_loop(name: str):
+    return fc.Simulation(_act_plant(name), fc.PIController(), period=TS).run(ACT_SINE)
+
+
+@pytest.mark.parametrize("name", list(ACT_CASES), ids=list(ACT_CASES))
+def test_actuator_open_loop_matches_reference(name):
+    friction_case, _, _, tol = ACT_CASES[name]
+    w_ref, th_ref = reference_act_open_loop(name)
+    res = core_act_open_loop(name)
+    assert not res.diverged
+    err_w = np.max(np.abs(res.velocity - w_ref))
+    print(f"\n{name}: open loop max|dw| = {err_w:.2e} rad/s (tol {tol:g})")
+    np.testing.assert_allclose(res.velocity, w_ref, rtol=0, atol=tol)
+    np.testing.assert_allclose(res.position, th_ref, rtol=0, atol=tol)
+    if CASES[friction_case][1].stiction:
+        assert _stops(w_ref) >= 3  # still sticks and slips through the actuator
+        np.testing.assert_array_equal(res.velocity == 0, w_ref == 0)
+
+
+@pytest.mark.parametrize("name", ACT_CLOSED_LOOP, ids=ACT_CLOSED_LOOP)
+def test_actuator_closed_loop_pi_matches_reference(name):
+    friction_case, _, _, tol = ACT_CASES[name]
+    w_ref, torque_ref = reference_act_closed_loop(name)
+    res = core_act_closed_loop(name)
+    err_w = np.max(np.abs(res.velocity - w_ref))
+    print(f"\n{name}: closed loop max|dw| = {err_w:.2e} rad/s (tol {tol:g})")
+    np.testing.assert_allclose(res.velocity, w_ref, rtol=0, atol=tol)
+    np.testing.assert_allclose(res.torque, torque_ref, rtol=0, atol=5 * tol)
+    if CASES[friction_case][1].stiction:
+        assert np.sum(w_ref == 0) > 50
+        np.testing.assert_array_equal(res.velocity == 0, w_ref == 0)
+
+
+def test_delay_shifts_the_response_by_whole_periods():
+    """With the ideal actuator a delay of n periods is the undelayed run shifted by n samples."""
+    plant = fc.Plant(friction=CASES["stribeck"][0])
+    base = fc.Simulation(plant, fc.PIController(), period=TS).run_open_loop(TORQUE).velocity
+    for n in (1, 3, lib.FC_MAX_DELAY):
+        w = fc.Simulation(plant.replace(delay=n), fc.PIController(), period=TS).run_open_loop(TORQUE).velocity
+        assert np.all(w[:n + 1] == 0)
+        np.testing.assert_array_equal(w[n:], base[:-n])
+
+
+def test_zero_lag_and_delay_are_the_ideal_plant_bit_for_bit():
+    for name in ("stribeck", "lugre", "table"):
+        a = core_open_loop(name).velocity
+        b = fc.Simulation(fc.Plant(friction=CASES[name][0], torque_lag=0.0, delay=0,
+                                   substeps=SUBSTEPS), fc.PIController(), period=TS).run_open_loop(TORQUE).velocity
+        np.testing.assert_array_equal(a, b)
+
+
+def measure_actuator() -> list[tuple[str, float, float | None]]:
+    rows = []
+    for name in ACT_CASES:
+        ew = float(np.max(np.abs(core_act_open_loop(name).velocity - reference_act_open_loop(name)[0])))
+        ec = None
+        if name in ACT_CLOSED_LOOP:
+            ec = float(np.max(np.abs(core_act_closed_loop(name).velocity - reference_act_closed_loop(name)[0])))
+        rows.append((name, ew, ec))
+    return rows
+
+
 if __name__ == "__main__":
     print(f"{'model':11s} {'open dw':>10s} {'open dth':>10s} {'closed dw':>10s} {'tol':>8s}  stops")
     for name, ew, eth, ec in measure():
         stops = _stops(reference_open_loop(name)[0])
         closed = f"{ec:10.1e}" if ec is not None else f"{'--':>10s}"
         print(f"{name:11s} {ew:10.1e} {eth:10.1e} {closed} {CASES[name][2]:8.0e}  {stops}")
+    print(f"\n{'actuator case':26s} {'open dw':>10s} {'closed dw':>10s} {'tol':>8s}")
+    for name, ew, ec in measure_actuator():
+        closed = f"{ec:10.1e}" if ec is not None else f"{'--':>10s}"
+        print(f"{name:26s} {ew:10.1e} {closed} {ACT_CASES[name][3]:8.0e}")
     sys.exit(0)

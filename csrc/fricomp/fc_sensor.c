@@ -11,9 +11,18 @@ fc_sensor_config_t fc_sensor_default_config(void)
     return cfg;
 }
 
+/* A count beyond +-2^62 (2^30 revolutions at the largest counts_per_rev) is held
+ * there: a real counter would wrap, and converting it to int64 would be undefined. */
+#define FC_COUNT_LIMIT FC_R(4611686018427387904.0)
+
 static int64_t fc_encoder_count(const fc_sensor_t *s, fc_real_t position)
 {
-    return (int64_t)FC_FLOOR(position * s->cfg.counts_per_rev / FC_TWO_PI);
+    fc_real_t count = FC_FLOOR(position * s->cfg.counts_per_rev / FC_TWO_PI);
+    if (!(count < FC_COUNT_LIMIT))
+        count = FC_ISNAN_OR_NEG_INF(count) ? 0 : FC_COUNT_LIMIT;
+    else if (!(count > -FC_COUNT_LIMIT))
+        count = -FC_COUNT_LIMIT;
+    return (int64_t)count;
 }
 
 fc_status_t fc_sensor_init(fc_sensor_t *sensor, const fc_sensor_config_t *cfg, fc_real_t position)
@@ -23,7 +32,7 @@ fc_status_t fc_sensor_init(fc_sensor_t *sensor, const fc_sensor_config_t *cfg, f
     if (!FC_ISFINITE(cfg->counts_per_rev) || !FC_ISFINITE(cfg->noise_std))
         return FC_ERR_NONFINITE;
     if ((cfg->kind != FC_SENSOR_IDEAL && cfg->kind != FC_SENSOR_ENCODER) || cfg->counts_per_rev < 1 ||
-        cfg->noise_std < 0)
+        cfg->counts_per_rev > (fc_real_t)FC_MAX_COUNTS_PER_REV || cfg->noise_std < 0)
         return FC_ERR_SENSOR;
     sensor->cfg = *cfg;
     fc_sensor_reset(sensor, position);

@@ -21,7 +21,7 @@ typedef enum {
 
 typedef struct {
     fc_sensor_kind_t kind;
-    fc_real_t counts_per_rev;  /**< encoder counts per revolution after quadrature, >= 1 */
+    fc_real_t counts_per_rev;  /**< encoder counts per revolution after quadrature, 1..FC_MAX_COUNTS_PER_REV */
     fc_real_t noise_std;       /**< std of additive Gaussian velocity noise [rad/s], >= 0 */
     uint32_t seed;             /**< noise seed */
 } fc_sensor_config_t;

@@ -24,7 +24,11 @@ fc_status_t fc_sim_init(fc_sim_t *sim, const fc_sim_config_t *cfg)
     st = fc_controller_init(&sim->controller, &cfg->controller);
     if (st != FC_OK)
         return st;
+    st = fc_plant_check_period(&sim->plant, sim->controller.cfg.period);
+    if (st != FC_OK)
+        return st;
     sim->samples = 0;
+    sim->fault_sample = -1;
     return FC_OK;
 }
 
@@ -34,6 +38,7 @@ void fc_sim_restart(fc_sim_t *sim)
     fc_sensor_reset(&sim->sensor, sim->plant.position);
     fc_controller_restart(&sim->controller);
     sim->samples = 0;
+    sim->fault_sample = -1;
 }
 
 void fc_sim_reset(fc_sim_t *sim)
@@ -72,6 +77,8 @@ static fc_status_t fc_sim_loop(fc_sim_t *sim, int32_t n, const fc_real_t *refere
         if (out->true_jacobian)
             out->true_jacobian[k] = fc_sim_sensitivity(&sim->plant, t, td, dt);
         fc_plant_step(&sim->plant, t, td, dt);
+        if (sim->plant.faults && sim->fault_sample < 0)
+            sim->fault_sample = sim->samples;
         if (out->velocity) out->velocity[k] = w;
         if (out->measured) out->measured[k] = y;
         if (out->position) out->position[k] = th;

@@ -24,6 +24,7 @@ typedef struct {
     fc_sensor_t sensor;
     fc_controller_t controller;
     int64_t samples;                      /**< samples run since init/reset */
+    int64_t fault_sample;                 /**< first sample whose period faulted the plant (diverged), -1: none */
 } fc_sim_t;
 
 /** Output arrays of length n; any may be NULL. */
@@ -44,7 +45,8 @@ typedef struct {
 
 fc_sim_config_t fc_sim_default_config(void);
 
-/** @return FC_OK or the first error of the plant, sensor or controller. */
+/** @return FC_OK or the first error of the plant, sensor or controller, or
+ *          FC_ERR_STIFF when the plant cannot be integrated at the controller's period. */
 fc_status_t fc_sim_init(fc_sim_t *sim, const fc_sim_config_t *cfg);
 
 /** Plant, sensor and controller back to their initial state (learning lost). */
@@ -54,7 +56,9 @@ void fc_sim_reset(fc_sim_t *sim);
 void fc_sim_restart(fc_sim_t *sim);
 
 /**
- * Runs n samples, continuing from the current state.
+ * Runs n samples, continuing from the current state. A diverging plant
+ * (plant.faults != 0) does not stop the run: the plant holds its last finite
+ * state, and fault_sample records the sample at which it diverged.
  * @param reference w_d, n values (required)
  * @param load      T_d, n values, or NULL for none
  * @return FC_OK, FC_ERR_NULL or FC_ERR_SIZE (n < 0)

@@ -25,6 +25,8 @@ const char *fc_status_name(fc_status_t status)
     case FC_ERR_SIZE: return "FC_ERR_SIZE";
     case FC_ERR_RATE: return "FC_ERR_RATE";
     case FC_ERR_PARAMS: return "FC_ERR_PARAMS";
+    case FC_ERR_ACTUATOR: return "FC_ERR_ACTUATOR";
+    case FC_ERR_STIFF: return "FC_ERR_STIFF";
     }
     return "FC_ERR_UNKNOWN";
 }

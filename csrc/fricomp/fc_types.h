@@ -40,7 +40,9 @@ typedef enum {
     FC_ERR_CONTROLLER = -13,   /**< unknown controller kind */
     FC_ERR_SIZE = -14,         /**< a network size outside the compiled maximum */
     FC_ERR_RATE = -15,         /**< a learning rate negative */
-    FC_ERR_PARAMS = -16        /**< imported parameters invalid (fc_controller_check_params names the value) */
+    FC_ERR_PARAMS = -16,       /**< imported parameters invalid (fc_controller_check_params names the value) */
+    FC_ERR_ACTUATOR = -17,     /**< plant actuator invalid: torque lag < 0, delay outside [0, FC_MAX_DELAY], armature parameter out of range */
+    FC_ERR_STIFF = -18         /**< plant too stiff for FC_MAX_SUBSTEPS RK4 sub-steps at this period (fc_plant_check_period) */
 } fc_status_t;
 
 /** Sticky fault flags of a controller (bit mask, read with a getter). */
@@ -56,8 +58,28 @@ enum {
     FC_FAULT_SIGN_INCONSISTENT = 128        /**< the speed persistently opposed a large torque against the identified gain: not learned */
 };
 
+/** Sticky fault flags of a plant (bit mask, fc_plant_t.faults): the simulation diverged.
+ *  A faulted plant holds its last finite state until fc_plant_reset. */
+enum {
+    FC_PLANT_FAULT_NONE = 0,
+    FC_PLANT_FAULT_NONFINITE = 1,   /**< the state (velocity, current) became NaN or infinite */
+    FC_PLANT_FAULT_RUNAWAY = 2      /**< |w| exceeded FC_MAX_SPEED rad/s: a runaway, not a motor */
+};
+
+/** The plant state that diverged first (fc_plant_t.fault_signal). */
+enum {
+    FC_PLANT_SIGNAL_NONE = 0,
+    FC_PLANT_SIGNAL_VELOCITY = 1,
+    FC_PLANT_SIGNAL_POSITION = 2,
+    FC_PLANT_SIGNAL_BRISTLE = 3,    /**< LuGre/Dahl state z */
+    FC_PLANT_SIGNAL_CURRENT = 4     /**< armature current */
+};
+
 /* ---- compile-time capacities (raise them here for bigger networks) ---- */
 #define FC_MAX_SUBSTEPS 1000      /**< plant integration sub-steps per control period */
+#define FC_MAX_DELAY 8            /**< plant transport delay, control periods */
+#define FC_MAX_SPEED 100000       /**< |w| [rad/s] beyond which the plant is declared a runaway (~955 000 rpm) */
+#define FC_MAX_COUNTS_PER_REV 4294967296 /**< encoder counts/rev (2^32): the count of 2^31 revolutions still fits int64 */
 #define FC_TABLE_MAX 32           /**< points of a tabulated friction curve */
 #define FC_NNI_INPUTS 4           /**< [T(k-1), T(k-2), w(k-1), w(k-2)] */
 #define FC_NNI_MAX_HIDDEN 16      /**< hidden units of the identifier */

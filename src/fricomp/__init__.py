@@ -12,6 +12,7 @@ from fricomp.system import (
     NFN, NNI, PI, Controller, ControllerRuntime, Fault, NeuroFuzzyController, OracleController,
     PIController, Plant, PlantLoop, Sensor, Simulation,
 )
+from fricomp.system import Armature  # noqa: E402 (actuator option of Plant)
 
 from fricomp.baselines import CoulombFeedforward, FriedlandPark, LuGreObserver  # noqa: E402 (baselines)
 from fricomp.system import Commission, Plausibility  # noqa: E402 (self-commissioning, fc_commission.h)
@@ -30,3 +31,4 @@ except ImportError:  # pragma: no cover
     pass
 __all__ += ["CoulombFeedforward", "FriedlandPark", "LuGreObserver"]
 __all__ += ["Commission", "Plausibility"]
+__all__ += ["Armature"]

@@ -33,6 +33,7 @@ import numpy as np
 from fricomp import friction as fr
 from fricomp import presets, protocol
 from fricomp.baselines import CoulombFeedforward, FriedlandPark, LuGreObserver
+from fricomp._c import lib
 from fricomp.system import NeuroFuzzyController, OracleController, PIController
 
 __all__ = ["CONTROLLERS", "FRICTIONS", "METRICS", "make_controller", "make_friction", "assess", "bench_specs",
@@ -97,15 +98,18 @@ def assess(case: protocol.CaseResult, torque_limit: float, period: float) -> dic
 
     Returns ``saturated_time`` [s] (|T| at the limit, in total), ``nonfinite``
     (any NaN/Inf in a signal), ``compensator_off`` (the core switched T2 off after
-    a non-finite state) and ``failed`` (any of: non-finite, compensator off,
-    saturated for more than 1 s).
+    a non-finite state), ``plant_diverged`` (the plant's state ran away or became
+    non-finite: ``Result.diverged``) and ``failed`` (any of these, or saturated for
+    more than 1 s).
     """
     saturated = 0
     nonfinite = False
     off = False
+    diverged = False
     for res in (case.pretrain, case.learning, case.result):
         if res is None:
             continue
+        diverged = diverged or bool(getattr(res, "diverged", False))  # the plant's FC_PLANT_FAULT_*
         for name in ("velocity", "measured", "torque", "t1", "t2"):
             if not np.all(np.isfinite(getattr(res, name))):
                 nonfinite = True
@@ -114,7 +118,8 @@ def assess(case: protocol.CaseResult, torque_limit: float, period: float) -> dic
             off = True
     saturated_time = saturated * period
     return {"saturated_time": saturated_time, "nonfinite": nonfinite, "compensator_off": off,
-            "failed": bool(nonfinite or off or saturated_time > SATURATION_LIMIT_TIME)}
+            "plant_diverged": diverged,
+            "failed": bool(nonfinite or off or diverged or saturated_time > SATURATION_LIMIT_TIME)}
 
 
 def _clean(metrics: dict) -> dict:
@@ -132,14 +137,21 @@ def _clean(metrics: dict) -> dict:
 
 
 def bench_specs(controllers=CONTROLLERS, frictions=FRICTIONS, references=protocol.REFERENCE_KINDS,
-                seed: int = 1) -> list[dict]:
-    """One spec per controller × friction × reference (ids are readable and unique)."""
-    return [{"id": f"{c}/{f}/{r}/s{seed}", "controller": c, "friction": f, "reference": r, "seed": int(seed)}
-            for r in references for f in frictions for c in controllers]
+                seed: int = 1, torque_lag: float = 0.0, delay: int = 0) -> list[dict]:
+    """One spec per controller × friction × reference (ids are readable and unique).
+
+    ``torque_lag`` [s] and ``delay`` [periods] put the paper plant behind that actuator
+    (see :class:`fricomp.Plant`); the ids then end in ``/lag<s>``, ``/delay<n>``.
+    """
+    act = {k: v for k, v in (("torque_lag", float(torque_lag)), ("delay", int(delay))) if v}
+    tag = "".join(f"/{'lag' if k == 'torque_lag' else k}{v:g}" for k, v in act.items())
+    return [{"id": f"{c}/{f}/{r}/s{seed}{tag}", "controller": c, "friction": f, "reference": r, "seed": int(seed),
+             **act} for r in references for f in frictions for c in controllers]
 
 
 def _run_spec(spec: dict, keep_signals: bool = True) -> protocol.CaseResult:
-    plant = presets.paper_plant(make_friction(spec["friction"]))
+    plant = presets.paper_plant(make_friction(spec["friction"])).replace(
+        torque_lag=spec.get("torque_lag", 0.0), delay=spec.get("delay", 0))
     return protocol.run_case(make_controller(spec["controller"], spec["seed"]), plant,
                              presets.paper_sensor(seed=spec["seed"]), spec["reference"], keep_signals=keep_signals)
 
@@ -155,7 +167,7 @@ def bench_case(spec: dict) -> dict:
 
 def run_bench(out_dir, *, workers=None, scheduler=None, progress=True, controllers=CONTROLLERS,
               frictions=FRICTIONS, references=protocol.REFERENCE_KINDS, seed: int = 1, state_file=None,
-              plots: bool = True):
+              plots: bool = True, torque_lag: float = 0.0, delay: int = 0):
     """Run the bench sweep and write every output into ``out_dir`` (which must exist).
 
     ``state_file`` is the resumable results file (default ``out_dir/cases.jsonl``).
@@ -164,7 +176,7 @@ def run_bench(out_dir, *, workers=None, scheduler=None, progress=True, controlle
     from fricomp.sweep import run_sweep
 
     out_dir = Path(out_dir)
-    specs = bench_specs(controllers, frictions, references, seed)
+    specs = bench_specs(controllers, frictions, references, seed, torque_lag, delay)
     state = Path(state_file) if state_file is not None else out_dir / "cases.jsonl"
     outcome = run_sweep(specs, bench_case, state, workers=workers, scheduler=scheduler, progress=progress,
                         description="bench")
@@ -406,11 +418,18 @@ def run_cli_sweep(args, target: Path, body, what: str) -> int:
 
 
 def _cmd_bench(args) -> int:
+    from fricomp.cli import UsageError
+
+    if not (math.isfinite(args.torque_lag) and args.torque_lag >= 0):
+        raise UsageError(f"--torque-lag: must be a finite number >= 0 [s], got {args.torque_lag}")
+    if not 0 <= args.delay <= lib.FC_MAX_DELAY:
+        raise UsageError(f"--delay: must be in 0..{lib.FC_MAX_DELAY} periods, got {args.delay}")
     target = Path(args.out) / "bench"
 
     def body(tmp, state):
         _, outcome = run_bench(tmp, workers=args.workers, scheduler=args.scheduler, progress=not args.quiet,
-                               state_file=state, plots=not args.no_plots)
+                               state_file=state, plots=not args.no_plots, torque_lag=args.torque_lag,
+                               delay=args.delay)
         return outcome
 
     return run_cli_sweep(args, target, body, "bench")
@@ -426,4 +445,8 @@ def add_cli(subparsers, parents=()) -> None:
         "where it stopped (DIR/.bench.*.cases.jsonl).")
     add_common_sweep_arguments(p)
     p.add_argument("--no-plots", action="store_true", help="tables only")
+    p.add_argument("--torque-lag", type=float, default=0.0, metavar="SECONDS",
+                   help="plant variant: a first-order torque lag of SECONDS (default 0: the paper's ideal actuator)")
+    p.add_argument("--delay", type=int, default=0, metavar="N",
+                   help="plant variant: a transport delay of N control periods (default 0)")
     p.set_defaults(handler=_cmd_bench)

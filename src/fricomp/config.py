@@ -21,6 +21,15 @@ which are the paper's values, see ``configs/paper.toml``)::
     damping = 0.9385        # B [N·m·s/rad], >= 0
     torque_limit = 10.0     # [N·m], > 0; inf = no limit
     initial_velocity = 0.0  # [rad/s]
+    torque_lag = 0.0        # [s], >= 0: first-order torque (current-loop) lag; 0 = none
+    delay = 0               # [control periods], 0..8: computation/transport delay
+
+    [plant.armature]        # omitted table = no armature circuit (not with torque_lag > 0)
+    mode = "current_pi"     # current_pi (torque command -> current PI) | voltage (command in V)
+    inductance = 2e-3       # L [H], > 0;  resistance = 1.0: R [Ohm], >= 0
+    torque_constant = 0.5   # K_t [N·m/A], > 0;  emf_constant = 0.5: K_e [V·s/rad], >= 0
+    voltage_limit = 48.0    # [V], > 0; inf = no limit
+    current_kp = 6.283      # [V/A], >= 0;  current_ki = 3141.6: [V/(A·s)], >= 0
 
     [plant.friction]        # omitted table = no friction
     model = "stribeck"      # required: none coulomb stribeck asymmetric lugre dahl tanh table
@@ -29,7 +38,7 @@ which are the paper's values, see ``configs/paper.toml``)::
 
     [sensor]
     kind = "ideal"          # ideal | encoder
-    counts_per_rev = 4096   # >= 1
+    counts_per_rev = 4096   # 1..2^32
     noise_std = 0.0         # [rad/s], >= 0
     seed = 1
 
@@ -119,7 +128,7 @@ from fricomp import reference as ref
 from fricomp._c import CoreError, ffi, lib, status_name
 from fricomp.result import Result
 from fricomp.system import (
-    NFN, NNI, PI, SIGNALS, Commission, Controller, NeuroFuzzyController, OracleController, PIController,
+    NFN, NNI, PI, SIGNALS, Armature, Commission, Controller, NeuroFuzzyController, OracleController, PIController,
     Plausibility, Plant, Sensor, Simulation,
 )
 
@@ -499,6 +508,24 @@ def _friction(t: Optional[_Table]) -> fr.Friction:
     return model_obj
 
 
+def _armature(t: Optional[_Table]) -> Optional[Armature]:
+    if t is None:
+        return None
+    d = Armature()
+    arm = Armature(
+        mode=t.string("mode", d.mode, choices=tuple(Armature.MODES), what="armature mode"),
+        inductance=t.number("inductance", d.inductance, gt=0.0),
+        resistance=t.number("resistance", d.resistance, ge=0.0),
+        torque_constant=t.number("torque_constant", d.torque_constant, gt=0.0),
+        emf_constant=t.number("emf_constant", d.emf_constant, ge=0.0),
+        voltage_limit=t.number("voltage_limit", d.voltage_limit, gt=0.0, allow_inf=True),
+        current_kp=t.number("current_kp", d.current_kp, ge=0.0),
+        current_ki=t.number("current_ki", d.current_ki, ge=0.0),
+    )
+    t.finish()
+    return arm
+
+
 def _plant(t: Optional[_Table], substeps: int) -> Plant:
     d = Plant()
     if t is None:
@@ -510,7 +537,13 @@ def _plant(t: Optional[_Table], substeps: int) -> Plant:
         initial_velocity=t.number("initial_velocity", d.initial_velocity),
         substeps=substeps,
         friction=_friction(t.table("friction")),
+        torque_lag=t.number("torque_lag", d.torque_lag, ge=0.0),
+        delay=t.integer("delay", d.delay, ge=0, le=lib.FC_MAX_DELAY),
+        armature=_armature(t.table("armature")),
     )
+    if plant.armature is not None and plant.torque_lag > 0:
+        raise ConfigError(t.key("torque_lag"), "must be 0 with [plant.armature] (the circuit is the current loop)",
+                          plant.torque_lag)
     t.finish()
     return plant
 
@@ -525,6 +558,9 @@ def _sensor(t: Optional[_Table]) -> Sensor:
         noise_std=t.number("noise_std", d.noise_std, ge=0.0),
         seed=t.integer("seed", d.seed, ge=0, le=2**32 - 1),
     )
+    if sensor.counts_per_rev > lib.FC_MAX_COUNTS_PER_REV:  # the C core's bound (fc_types.h)
+        raise ConfigError(t.key("counts_per_rev"), f"must be <= {lib.FC_MAX_COUNTS_PER_REV} (2^32)",
+                          sensor.counts_per_rev)
     t.finish()
     return sensor
 
@@ -880,13 +916,20 @@ def _simulation(t: Optional[_Table]) -> tuple[float, Optional[float], int]:
     return period, duration, substeps
 
 
+def _plant_status(pcfg, period: float) -> int:
+    """fc_plant_init, then whether the plant can be integrated at this period (FC_ERR_STIFF)."""
+    p = ffi.new("fc_plant_t *")
+    status = lib.fc_plant_init(p, pcfg)
+    return status if status != lib.FC_OK else lib.fc_plant_check_period(p, period)
+
+
 def _core_check(plant: Plant, sensor: Sensor, controller: Controller, period: float) -> None:
     """Let the C core validate each part, so a core rejection still names the section."""
     fcfg = plant.friction.c_config()
     parts = [("plant.friction", lambda: lib.fc_friction_validate(fcfg))]
     pcfg = ffi.new("fc_plant_config_t *", lib.fc_plant_default_config())
     plant.fill(pcfg)
-    parts.append(("plant", lambda: lib.fc_plant_init(ffi.new("fc_plant_t *"), pcfg)))
+    parts.append(("plant", lambda: _plant_status(pcfg, period)))
     scfg = ffi.new("fc_sensor_config_t *", lib.fc_sensor_default_config())
     sensor.fill(scfg)
     parts.append(("sensor", lambda: lib.fc_sensor_init(ffi.new("fc_sensor_t *"), scfg, 0.0)))

@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import csv
 import io
+import math
 from pathlib import Path
 
 import numpy as np
@@ -35,6 +36,7 @@ from fricomp import friction as fr
 from fricomp import presets, protocol
 from fricomp.bench import (CONTROLLERS, LABELS, METRICS, _clean, add_common_sweep_arguments, assess,
                            make_controller, make_friction, run_cli_sweep)
+from fricomp._c import lib
 from fricomp.system import Plant, Sensor
 
 __all__ = ["SENSORS", "randomised_case", "montecarlo_specs", "montecarlo_case", "run_montecarlo", "add_cli",
@@ -54,8 +56,13 @@ def _scale_stribeck(s: fr.Stribeck, rng) -> fr.Stribeck:
     return fr.Stribeck(coulomb=fc, breakaway=fs, stribeck_velocity=ws, exponent=s.exponent, viscous=s.viscous)
 
 
-def randomised_case(friction: str, seed: int, case: int) -> dict:
-    """The drawn plant of case ``case``: ``{"plant": Plant, "noise_seed": int, "controller_seed": int, "params": dict}``."""
+def randomised_case(friction: str, seed: int, case: int, max_lag: float = 0.0, max_delay: int = 0) -> dict:
+    """The drawn plant of case ``case``: ``{"plant": Plant, "noise_seed": int, "controller_seed": int, "params": dict}``.
+
+    ``max_lag`` [s] > 0 adds a torque lag uniform in [0, max_lag], ``max_delay`` > 0 a delay
+    uniform in 0..max_delay periods; both are drawn after everything else, so the rest of
+    the case is the same as without them.
+    """
     rng = np.random.default_rng([int(seed), int(case)])
     nominal = presets.paper_plant()
     inertia = nominal.inertia * rng.uniform(0.7, 1.3)
@@ -84,8 +91,14 @@ def randomised_case(friction: str, seed: int, case: int) -> dict:
     else:  # pragma: no cover - make_friction knows only the models above
         raise ValueError(f"friction: cannot randomise {friction!r}")
     noise_seed, controller_seed = (int(x) for x in rng.integers(1, 2 ** 31 - 1, size=2))
+    actuator = {}
+    if max_lag > 0:
+        actuator["torque_lag"] = float(rng.uniform(0.0, max_lag))
+    if max_delay > 0:
+        actuator["delay"] = int(rng.integers(0, int(max_delay) + 1))
+    params.update(actuator)
     plant = Plant(inertia=inertia, damping=damping, torque_limit=nominal.torque_limit, substeps=nominal.substeps,
-                  friction=f)
+                  friction=f, **actuator)
     return {"plant": plant, "noise_seed": noise_seed, "controller_seed": controller_seed, "params": params}
 
 
@@ -98,16 +111,23 @@ def _sensor(kind: str, noise_seed: int) -> Sensor:
 
 
 def montecarlo_specs(cases: int = 200, seed: int = 1, controllers=CONTROLLERS, friction: str = "stribeck",
-                     reference: str = "sine", sensors=SENSORS) -> list[dict]:
+                     reference: str = "sine", sensors=SENSORS, max_lag: float = 0.0, max_delay: int = 0) -> list[dict]:
     """One spec per controller × sensor × case."""
-    return [{"id": f"mc/{c}/{friction}/{reference}/{s}/s{seed}/{i}", "controller": c, "friction": friction,
-             "reference": reference, "sensor": s, "seed": int(seed), "case": i}
+    act = {}
+    if max_lag > 0:
+        act["max_lag"] = float(max_lag)
+    if max_delay > 0:
+        act["max_delay"] = int(max_delay)
+    tag = "".join(f"/{k}{v:g}" for k, v in act.items())
+    return [{"id": f"mc/{c}/{friction}/{reference}/{s}/s{seed}{tag}/{i}", "controller": c, "friction": friction,
+             "reference": reference, "sensor": s, "seed": int(seed), "case": i, **act}
             for i in range(int(cases)) for s in sensors for c in controllers]
 
 
 def montecarlo_case(spec: dict) -> dict:
     """Run one Monte Carlo spec: metrics, divergence checks and the drawn parameters (JSON-ready)."""
-    draw = randomised_case(spec["friction"], spec["seed"], spec["case"])
+    draw = randomised_case(spec["friction"], spec["seed"], spec["case"], spec.get("max_lag", 0.0),
+                           spec.get("max_delay", 0))
     plant = draw["plant"]
     controller = make_controller(spec["controller"], draw["controller_seed"])
     case = protocol.run_case(controller, plant, _sensor(spec["sensor"], draw["noise_seed"]), spec["reference"],
@@ -121,13 +141,13 @@ def montecarlo_case(spec: dict) -> dict:
 
 def run_montecarlo(out_dir, *, cases: int = 200, seed: int = 1, controllers=CONTROLLERS, friction="stribeck",
                    reference="sine", sensors=SENSORS, workers=None, scheduler=None, progress=True, state_file=None,
-                   plots: bool = True, command: str = "fricomp montecarlo"):
+                   plots: bool = True, command: str = "fricomp montecarlo", max_lag: float = 0.0, max_delay: int = 0):
     """Run the Monte Carlo sweep and write its outputs into ``out_dir`` (which must exist)."""
     from fricomp.bench import _copy_records
     from fricomp.sweep import run_sweep
 
     out_dir = Path(out_dir)
-    specs = montecarlo_specs(cases, seed, controllers, friction, reference, sensors)
+    specs = montecarlo_specs(cases, seed, controllers, friction, reference, sensors, max_lag, max_delay)
     state = Path(state_file) if state_file is not None else out_dir / "cases.jsonl"
     outcome = run_sweep(specs, montecarlo_case, state, workers=workers, scheduler=scheduler, progress=progress,
                         description="montecarlo")
@@ -779,15 +799,22 @@ def _cmd_montecarlo(args) -> int:
         raise UsageError(f"--friction: unknown {args.friction!r} (known: {', '.join(FRICTIONS)})")
     if args.reference not in protocol.REFERENCE_KINDS:
         raise UsageError(f"--reference: unknown {args.reference!r} (known: {', '.join(protocol.REFERENCE_KINDS)})")
+    if not (math.isfinite(args.max_lag) and args.max_lag >= 0):
+        raise UsageError(f"--max-lag: must be a finite number >= 0 [s], got {args.max_lag}")
+    if not 0 <= args.max_delay <= lib.FC_MAX_DELAY:
+        raise UsageError(f"--max-delay: must be in 0..{lib.FC_MAX_DELAY} periods, got {args.max_delay}")
     target = Path(args.out) / "montecarlo"
     command = (f"fricomp montecarlo --cases {args.cases} --seed {args.seed} --friction {args.friction} "
                f"--reference {args.reference} --controllers {','.join(controllers)} --sensors {','.join(sensors)}")
+    command += f" --max-lag {args.max_lag:g}" if args.max_lag else ""
+    command += f" --max-delay {args.max_delay}" if args.max_delay else ""
 
     def body(tmp, state):
         _, outcome = run_montecarlo(tmp, cases=args.cases, seed=args.seed, controllers=controllers,
                                     friction=args.friction, reference=args.reference, sensors=sensors,
                                     workers=args.workers, scheduler=args.scheduler, progress=not args.quiet,
-                                    state_file=state, plots=not args.no_plots, command=command)
+                                    state_file=state, plots=not args.no_plots, command=command,
+                                    max_lag=args.max_lag, max_delay=args.max_delay)
         return outcome
 
     return run_cli_sweep(args, target, body, "montecarlo")
@@ -818,6 +845,10 @@ def add_cli(subparsers, parents=()) -> None:
                    help="friction family to randomise (default stribeck, the paper preset)")
     p.add_argument("--reference", default=None, metavar="KIND", help="sine (default), step or triangle")
     p.add_argument("--sensors", default=None, metavar="LIST", help="ideal,encoder (default both)")
+    p.add_argument("--max-lag", type=float, default=0.0, metavar="SECONDS",
+                   help="add a torque lag uniform in [0, SECONDS] to every plant (default 0: none)")
+    p.add_argument("--max-delay", type=int, default=0, metavar="N",
+                   help="add a transport delay uniform in 0..N control periods (default 0: none)")
     add_common_sweep_arguments(p)
     p.add_argument("--no-plots", action="store_true", help="tables only")
     p.set_defaults(handler=_cmd_montecarlo)

@@ -29,7 +29,23 @@ class Result:
     phase : ndarray of int32 or None
         The controller's :class:`fricomp.Phase` after each sample, for a self-commissioning
         controller (``commission.enable``); None otherwise.
+    plant_faults : int
+        The plant's sticky fault bits at the end of the run (``FC_PLANT_FAULT_NONFINITE``,
+        ``FC_PLANT_FAULT_RUNAWAY``); non-zero means the simulation diverged. From the
+        divergence on, the plant holds its last finite state, so every signal stays finite
+        but is meaningless.
+    divergence_signal : str or None
+        Which plant signal diverged first (``velocity``, ``position``, ``friction`` for
+        the bristle state of LuGre/Dahl, ``current``), None when the run did not diverge.
+    divergence_time : float or None
+        Time [s], on the axis of ``t``, of the start of the control period in which the
+        plant diverged (it may lie before ``t[0]`` when an earlier run of the same
+        simulation diverged), None when it did not.
     """
+
+    plant_faults = 0
+    divergence_signal = None
+    divergence_time = None
 
     def __init__(self, t, drive, load, faults, arrays, controller="", open_loop=False):
         self.t = t
@@ -65,6 +81,20 @@ class Result:
         return first
 
     @property
+    def diverged(self) -> bool:
+        """True when the plant diverged (non-finite or runaway state) in this run or before it."""
+        return self.plant_faults != 0
+
+    @property
+    def divergence_sample(self):
+        """Index into ``t`` of the sample whose period diverged (0 if before this run), or None."""
+        if self.divergence_time is None:
+            return None
+        if self.t.size == 0:
+            return 0
+        return int(max(0, round((self.divergence_time - self.t[0]) / self.period))) if self.period else 0
+
+    @property
     def period(self) -> float:
         return float(self.t[1] - self.t[0]) if self.t.size > 1 else 0.0
 
@@ -85,6 +115,8 @@ class Result:
         r.true_jacobian = None if self.true_jacobian is None else self.true_jacobian[sl]
         r.phase = None if self.phase is None else self.phase[sl]
         r.unknown = self.unknown
+        r.plant_faults, r.divergence_signal, r.divergence_time = (
+            self.plant_faults, self.divergence_signal, self.divergence_time)
         return r
 
     def phase_start(self, phase) -> float | None:

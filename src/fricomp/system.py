@@ -26,7 +26,7 @@ from fricomp._c import CoreError, check, ffi, lib
 from fricomp.friction import Friction, NoFriction
 
 __all__ = [
-    "Plant", "Sensor", "PI", "NNI", "NFN", "Commission", "Plausibility", "Controller", "PIController",
+    "Plant", "Armature", "Sensor", "PI", "NNI", "NFN", "Commission", "Plausibility", "Controller", "PIController",
     "NeuroFuzzyController", "OracleController", "Simulation", "ControllerRuntime", "PlantLoop", "CoreError", "Fault",
 ]
 
@@ -34,8 +34,67 @@ INF = float("inf")
 
 
 @dataclass(frozen=True)
+class Armature:
+    """The armature circuit of a DC motor, L di/dt = V - R i - K_e w, shaft torque T = K_t i.
+
+    Defaults are the C core's (``fc_plant_default_config``): a motor able to give the
+    paper plant its 10 N·m (20 A at K_t = 0.5) from a 48 V supply, and a current PI
+    tuned by pole-zero cancellation for a 500 Hz loop (kp = 2π·500·L, ki = 2π·500·R):
+    a 0.32 ms current-loop lag.
+
+    Parameters
+    ----------
+    mode : {"current_pi", "voltage"}, default "current_pi"
+        ``current_pi``: the plant's input is a torque command [N·m] (saturated to the
+        plant's ``torque_limit``), turned into the current reference T/K_t of a PI in the
+        drive with voltage limit. ``voltage``: the plant's input is the armature voltage
+        [V] itself, saturated to ±``voltage_limit`` (``torque_limit`` unused).
+    inductance : float, default 2e-3
+        L [H], > 0.
+    resistance : float, default 1
+        R [Ω], >= 0.
+    torque_constant : float, default 0.5
+        K_t [N·m/A], > 0.
+    emf_constant : float, default 0.5
+        K_e [V·s/rad], >= 0 (equal to K_t in SI units for a DC motor).
+    voltage_limit : float, default 48
+        V_max [V], > 0 (``inf`` for none).
+    current_kp : float, default 6.283
+        Drive current PI proportional gain [V/A], >= 0.
+    current_ki : float, default 3141.6
+        Drive current PI integral gain [V/(A·s)], >= 0.
+    """
+
+    mode: str = "current_pi"
+    inductance: float = 2e-3
+    resistance: float = 1.0
+    torque_constant: float = 0.5
+    emf_constant: float = 0.5
+    voltage_limit: float = 48.0
+    current_kp: float = 2 * np.pi * 500 * 2e-3
+    current_ki: float = 2 * np.pi * 500 * 1.0
+
+    MODES: ClassVar[dict] = {"current_pi": lib.FC_ARMATURE_CURRENT_PI, "voltage": lib.FC_ARMATURE_VOLTAGE}
+
+    def fill(self, cfg) -> None:
+        """Write into the C core's ``fc_armature_config_t``."""
+        cfg.mode = self.MODES.get(self.mode, 99)
+        cfg.inductance = self.inductance
+        cfg.resistance = self.resistance
+        cfg.torque_constant = self.torque_constant
+        cfg.emf_constant = self.emf_constant
+        cfg.voltage_limit = self.voltage_limit
+        cfg.current_kp = self.current_kp
+        cfg.current_ki = self.current_ki
+
+
+@dataclass(frozen=True)
 class Plant:
     """DC motor of eq. (1), J dw/dt = -B w + T - T_f - T_d; paper values from eq. (13).
+
+    The torque T reaches the shaft through an actuator: by default the paper's ideal
+    one (T = the saturated command, at once); optionally after a transport delay,
+    through a first-order lag, or through the armature circuit (``csrc/fricomp/fc_plant.h``).
 
     Parameters
     ----------
@@ -46,11 +105,19 @@ class Plant:
     torque_limit : float, default 10
         Actuator saturation [N·m], > 0 (``inf`` for none).
     substeps : int, default 10
-        RK4 sub-steps per control period.
+        RK4 sub-steps per control period (raised automatically where the plant is stiff).
     initial_velocity : float, default 0
         w(0) [rad/s].
     friction : Friction, default NoFriction()
         The friction model (see :mod:`fricomp.friction`).
+    torque_lag : float, default 0
+        Time constant τ [s] of a first-order torque (current-loop) lag,
+        τ dT/dt = T_c - T; >= 0, 0 = none. Not together with ``armature``.
+    delay : int, default 0
+        Computation/transport delay [control periods], 0..``lib.FC_MAX_DELAY``:
+        the command of sample k acts during period k + delay.
+    armature : Armature, optional
+        Simulate the armature circuit (see :class:`Armature`); None = no circuit.
     """
 
     inertia: float = 0.0143
@@ -59,6 +126,9 @@ class Plant:
     substeps: int = 10
     initial_velocity: float = 0.0
     friction: Friction = field(default_factory=NoFriction)
+    torque_lag: float = 0.0
+    delay: int = 0
+    armature: Optional[Armature] = None
 
     def fill(self, cfg) -> None:
         """Write these settings into the C core's ``fc_plant_config_t`` (used by :class:`Simulation`)."""
@@ -69,9 +139,56 @@ class Plant:
         cfg.initial_velocity = self.initial_velocity
         cfg.friction = lib.fc_friction_default_config()
         self.friction.fill(cfg.friction)
+        cfg.torque_lag = self.torque_lag
+        cfg.delay = int(self.delay)
+        cfg.armature = lib.fc_plant_default_config().armature
+        if self.armature is not None:
+            self.armature.fill(cfg.armature)
+
+    def replace(self, **changes) -> "Plant":
+        """A copy with the given fields changed (``dataclasses.replace``)."""
+        return dataclasses.replace(self, **changes)
+
+    def state_space(self):
+        """The linear part (friction and saturation left out) as a python-control ``StateSpace``.
+
+        Input: the torque command (the armature voltage in ``voltage`` mode); output: w.
+        States: w; plus the shaft torque T with a torque lag; plus the current i (and the
+        drive's PI state [V] in ``current_pi`` mode) with the armature. The delay is not a
+        finite-dimensional state: :meth:`discrete` includes it exactly.
+
+        Examples
+        --------
+        >>> import fricomp as fc
+        >>> fc.Plant(torque_lag=0.002).state_space().nstates
+        2
+        """
+        import control
+
+        J, B = self.inertia, self.damping
+        if self.armature is not None:
+            a = self.armature
+            L, R, Kt, Ke = a.inductance, a.resistance, a.torque_constant, a.emf_constant
+            if a.mode == "voltage":
+                # x = [w, i]: J w' = -B w + Kt i, L i' = V - R i - Ke w
+                A = [[-B / J, Kt / J], [-Ke / L, -R / L]]
+                return control.ss(A, [[0.0], [1.0 / L]], [[1.0, 0.0]], [[0.0]])
+            # x = [w, i, x_I], i_ref = T/Kt, V = kp (i_ref - i) + x_I, x_I' = ki (i_ref - i)
+            kp, ki = a.current_kp, a.current_ki
+            A = [[-B / J, Kt / J, 0.0], [-Ke / L, -(R + kp) / L, 1.0 / L], [0.0, -ki, 0.0]]
+            Bm = [[0.0], [kp / (Kt * L)], [ki / Kt]]
+            return control.ss(A, Bm, [[1.0, 0.0, 0.0]], [[0.0]])
+        if self.torque_lag > 0:
+            tau = self.torque_lag
+            # x = [w, T]: J w' = -B w + T, tau T' = T_c - T
+            return control.ss([[-B / J, 1.0 / J], [0.0, -1.0 / tau]], [[0.0], [1.0 / tau]], [[1.0, 0.0]], [[0.0]])
+        return control.ss([[-B / J]], [[1.0 / J]], [[1.0]], [[0.0]])
 
     def transfer_function(self):
-        """The linear part 1/(J s + B) as a python-control ``TransferFunction`` (torque -> velocity).
+        """The linear part as a python-control ``TransferFunction`` (command -> velocity).
+
+        1/(J s + B) for the ideal actuator, times 1/(τ s + 1) with a torque lag, the
+        armature's closed current loop with one; the delay is left out (see :meth:`discrete`).
 
         Examples
         --------
@@ -82,17 +199,19 @@ class Plant:
         """
         import control
 
-        return control.tf([1.0], [self.inertia, self.damping])
-
-    def state_space(self):
-        """The linear part as a python-control ``StateSpace`` (state w, input T, output w)."""
-        import control
-
-        return control.ss([[-self.damping / self.inertia]], [[1.0 / self.inertia]], [[1.0]], [[0.0]])
+        if self.armature is None and self.torque_lag == 0:
+            return control.tf([1.0], [self.inertia, self.damping])
+        return control.minreal(control.ss2tf(self.state_space()), verbose=False)
 
     def discrete(self, period: float):
-        """Zero-order-hold discretisation at ``period`` [s] (python-control ``TransferFunction``)."""
-        return self.transfer_function().sample(period, method="zoh")
+        """Zero-order-hold discretisation at ``period`` [s] (python-control ``TransferFunction``),
+        with the delay as z^-delay."""
+        import control
+
+        G = self.transfer_function().sample(period, method="zoh")
+        if self.delay:
+            G = G * control.tf([1.0], [1.0] + [0.0] * int(self.delay), period)
+        return G
 
 
 @dataclass(frozen=True)
@@ -903,6 +1022,10 @@ class PlantLoop(_ControllerOps):
         res.phase = phase
         return res
 
+PLANT_SIGNALS = {lib.FC_PLANT_SIGNAL_VELOCITY: "velocity", lib.FC_PLANT_SIGNAL_POSITION: "position",
+                 lib.FC_PLANT_SIGNAL_BRISTLE: "friction", lib.FC_PLANT_SIGNAL_CURRENT: "current"}
+"""The diverged plant state (``fc_plant_t.fault_signal``) by the name of the signal it shows in."""
+
 
 SIGNALS = ("velocity", "measured", "position", "torque", "t1", "t2", "friction",
            "nni_output", "jacobian", "true_jacobian")
@@ -983,7 +1106,16 @@ class Simulation(_ControllerOps):
         res = Result(t=t, drive=drive, load=load_arr, faults=faults, arrays=arrays,
                      controller=self.controller.name, open_loop=(fn is lib.fc_sim_open_loop))
         res.phase = phase
+        res.plant_faults = self.plant_faults
+        if res.plant_faults:
+            res.divergence_signal = PLANT_SIGNALS.get(int(self._sim.plant.fault_signal), "velocity")
+            res.divergence_time = float(self._sim.fault_sample) * self.period
         return res
+
+    @property
+    def plant_faults(self) -> int:
+        """The plant's sticky fault bits (``FC_PLANT_FAULT_*``: the simulation diverged); 0 = none."""
+        return int(self._sim.plant.faults)
 
     def run(self, reference, load=None, *, true_jacobian: bool = False):
         """Run the closed loop over a reference, continuing from the current state.

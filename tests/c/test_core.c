@@ -220,6 +220,190 @@ static void test_sensor_validation(void)
     c = ok; c.noise_std = -(fc_real_t)0.01; CHECK_STATUS(sensor_status(c), FC_ERR_SENSOR);
     c = ok; c.noise_std = NAN; CHECK_STATUS(sensor_status(c), FC_ERR_NONFINITE);
     c = ok; c.kind = (fc_sensor_kind_t)2; CHECK_STATUS(sensor_status(c), FC_ERR_SENSOR);
+    /* the encoder's upper bound: 2^32 counts/rev, beyond which counts overflow int64 */
+    c = ok; c.counts_per_rev = (fc_real_t)FC_MAX_COUNTS_PER_REV; CHECK_STATUS(sensor_status(c), FC_OK);
+    c = ok; c.counts_per_rev = (fc_real_t)FC_MAX_COUNTS_PER_REV * 2; CHECK_STATUS(sensor_status(c), FC_ERR_SENSOR);
+    c = ok; c.counts_per_rev = (fc_real_t)1e30; CHECK_STATUS(sensor_status(c), FC_ERR_SENSOR);
+    {   /* a position far beyond the counter's range saturates (no undefined conversion, UBSan checks) */
+        fc_sensor_t enc;
+        c = ok; c.counts_per_rev = (fc_real_t)FC_MAX_COUNTS_PER_REV;
+        CHECK_STATUS(fc_sensor_init(&enc, &c, (fc_real_t)1e30), FC_OK);
+        CHECK(fc_is_finite(fc_sensor_measure(&enc, (fc_real_t)-1e30, 0, (fc_real_t)1e-3)));
+        CHECK(fc_is_finite(fc_sensor_measure(&enc, NAN, 0, (fc_real_t)1e-3)));
+    }
+}
+
+/* ---------- actuator: validation, delay, lag, divergence, stiffness ---------- */
+
+static void test_actuator_validation(void)
+{
+    fc_plant_config_t ok = fc_plant_default_config(), c;
+    c = ok; c.torque_lag = (fc_real_t)-1e-6; CHECK_STATUS(plant_status(c), FC_ERR_ACTUATOR);
+    c = ok; c.torque_lag = NAN; CHECK_STATUS(plant_status(c), FC_ERR_NONFINITE);
+    c = ok; c.torque_lag = INFINITY; CHECK_STATUS(plant_status(c), FC_ERR_NONFINITE);
+    c = ok; c.torque_lag = (fc_real_t)1e-9; CHECK_STATUS(plant_status(c), FC_OK);
+    c = ok; c.delay = -1; CHECK_STATUS(plant_status(c), FC_ERR_ACTUATOR);
+    c = ok; c.delay = FC_MAX_DELAY + 1; CHECK_STATUS(plant_status(c), FC_ERR_ACTUATOR);
+    c = ok; c.delay = FC_MAX_DELAY; CHECK_STATUS(plant_status(c), FC_OK);
+    c = ok; c.armature.mode = (fc_armature_mode_t)3; CHECK_STATUS(plant_status(c), FC_ERR_ACTUATOR);
+    c = ok; c.armature.mode = FC_ARMATURE_CURRENT_PI; CHECK_STATUS(plant_status(c), FC_OK);
+    c.torque_lag = (fc_real_t)1e-3; CHECK_STATUS(plant_status(c), FC_ERR_ACTUATOR); /* lag or circuit */
+    c = ok; c.armature.mode = FC_ARMATURE_VOLTAGE; CHECK_STATUS(plant_status(c), FC_OK);
+    c.armature.inductance = 0; CHECK_STATUS(plant_status(c), FC_ERR_ACTUATOR);
+    c = ok; c.armature.mode = FC_ARMATURE_VOLTAGE; c.armature.torque_constant = 0;
+    CHECK_STATUS(plant_status(c), FC_ERR_ACTUATOR);
+    c = ok; c.armature.mode = FC_ARMATURE_VOLTAGE; c.armature.resistance = -1; CHECK_STATUS(plant_status(c), FC_ERR_ACTUATOR);
+    c = ok; c.armature.mode = FC_ARMATURE_VOLTAGE; c.armature.emf_constant = -1; CHECK_STATUS(plant_status(c), FC_ERR_ACTUATOR);
+    c = ok; c.armature.mode = FC_ARMATURE_CURRENT_PI; c.armature.current_kp = -1; CHECK_STATUS(plant_status(c), FC_ERR_ACTUATOR);
+    c = ok; c.armature.mode = FC_ARMATURE_CURRENT_PI; c.armature.current_ki = NAN; CHECK_STATUS(plant_status(c), FC_ERR_NONFINITE);
+    c = ok; c.armature.mode = FC_ARMATURE_CURRENT_PI; c.armature.voltage_limit = INFINITY; CHECK_STATUS(plant_status(c), FC_OK);
+    c.armature.voltage_limit = 0; CHECK_STATUS(plant_status(c), FC_ERR_ACTUATOR);
+    c.armature.voltage_limit = -INFINITY; CHECK_STATUS(plant_status(c), FC_ERR_NONFINITE);
+    /* an armature switched off is not checked: its fields only matter when it is on */
+    c = ok; c.armature.inductance = -1; CHECK_STATUS(plant_status(c), FC_OK);
+}
+
+static void test_delay(void)
+{
+    fc_plant_config_t cfg = fc_plant_default_config();
+    fc_plant_t a, b;
+    const fc_real_t dt = (fc_real_t)1e-3;
+    int k, n = 3, same = 1;
+    fc_real_t wa[200];
+    cfg.friction = stribeck(0.3, 0.5);
+    CHECK_STATUS(fc_plant_init(&a, &cfg), FC_OK);
+    cfg.delay = n;
+    CHECK_STATUS(fc_plant_init(&b, &cfg), FC_OK);
+    for (k = 0; k < 200; ++k) {
+        fc_real_t t = (fc_real_t)(0.9 * sin(0.05 * k));
+        wa[k] = a.velocity;
+        fc_plant_step(&a, t, 0, dt);
+        if (k >= n && b.velocity != wa[k - n])
+            same = 0;
+        if (k < n && (b.velocity != 0 || fc_plant_step(&b, t, 0, dt) != 0))
+            same = 0;
+        else if (k >= n)
+            fc_plant_step(&b, t, 0, dt);
+    }
+    CHECK(same);  /* the delayed plant is the same plant n samples later, bit for bit */
+    fc_plant_reset(&b);
+    CHECK(b.delay_line[0] == 0 && b.delay_head == 0);
+}
+
+static void test_torque_lag(void)
+{
+    fc_plant_config_t cfg = fc_plant_default_config();
+    fc_plant_t p;
+    const fc_real_t dt = (fc_real_t)1e-3, tau = (fc_real_t)3.3e-3, T = 1;
+    double J = cfg.inertia, B = cfg.damping, t = 0.05, winf, c, a, w;
+    int k;
+    /* frictionless: w(t) = T/B + A e^{-Bt/J} + C e^{-t/tau}, C = -T/(B - J/tau), A = -T/B - C */
+    cfg.torque_lag = tau;
+    CHECK_STATUS(fc_plant_init(&p, &cfg), FC_OK);
+    for (k = 0; k < 50; ++k)
+        fc_plant_step(&p, T, 0, dt);
+    winf = T / B;
+    c = -T / (B - J / tau);
+    a = -winf - c;
+    w = winf + a * exp(-B * t / J) + c * exp(-t / tau);
+    CHECK_NEAR(p.velocity, w, TOL_EXACT * 10);
+    CHECK_NEAR(p.shaft_torque, T * (1 - exp(-t / tau)), TOL_EXACT * 10);
+    /* with stiction: T(t) = 1 - e^{-t/tau} reaches F_s = 0.5 at tau ln 2 = 2.29 ms, inside period 3 */
+    cfg.friction = stribeck(0.3, 0.5);
+    CHECK_STATUS(fc_plant_init(&p, &cfg), FC_OK);
+    fc_plant_step(&p, T, 0, dt);
+    fc_plant_step(&p, T, 0, dt);
+    CHECK(p.stuck && p.velocity == 0 && p.shaft_torque < (fc_real_t)0.5);
+    CHECK_NEAR(p.friction_torque, p.shaft_torque, TOL_EXACT);  /* static friction balances the shaft torque */
+    fc_plant_step(&p, T, 0, dt);
+    CHECK(!p.stuck && p.velocity > 0);
+    /* and it has moved only for the ~0.71 ms after the breakaway: w < (T(3ms) - F_c) 0.71 ms / J */
+    CHECK(p.velocity < (fc_real_t)((1 - exp(-3.0e-3 / 3.3e-3) - 0.3) * 0.75e-3 / J));
+}
+
+static void test_divergence(void)
+{
+    fc_plant_config_t cfg = fc_plant_default_config();
+    fc_plant_t p;
+    fc_sim_config_t sc = fc_sim_default_config();
+    fc_sim_t sim;
+    fc_real_t torque[50], w[50];
+    fc_sim_outputs_t out;
+    int k, finite = 1;
+    /* no torque limit, no damping: 1e30 N·m takes w beyond FC_MAX_SPEED in one period */
+    cfg.torque_limit = INFINITY;
+    cfg.damping = 0;
+    CHECK_STATUS(fc_plant_init(&p, &cfg), FC_OK);
+    fc_plant_step(&p, 1, 0, (fc_real_t)1e-3);
+    CHECK(p.faults == 0);
+    fc_plant_step(&p, (fc_real_t)1e30, 0, (fc_real_t)1e-3);
+    CHECK(p.faults == FC_PLANT_FAULT_RUNAWAY && p.fault_signal == FC_PLANT_SIGNAL_VELOCITY);
+    CHECK(fc_is_finite(p.velocity) && p.velocity < 1); /* held at its last finite state */
+    fc_plant_step(&p, 1, 0, (fc_real_t)1e-3);
+    CHECK(p.faults == FC_PLANT_FAULT_RUNAWAY && p.velocity < 1); /* sticky, plant frozen */
+    fc_plant_reset(&p);
+    CHECK(p.faults == 0 && p.fault_signal == FC_PLANT_SIGNAL_NONE);
+    /* a non-finite state: T - T_d overflows */
+    CHECK_STATUS(fc_plant_init(&p, &cfg), FC_OK);
+#ifdef FC_USE_FLOAT
+    fc_plant_step(&p, (fc_real_t)-3e38, (fc_real_t)3e38, (fc_real_t)1e-3);
+#else
+    fc_plant_step(&p, -1.7e308, 1.7e308, 1e-3);
+#endif
+    CHECK(p.faults & FC_PLANT_FAULT_NONFINITE);
+    CHECK(p.velocity == 0);
+    /* the closed-loop simulation reports the sample */
+    sc.plant.torque_limit = INFINITY;
+    sc.plant.damping = 0;
+    sc.controller.pi.output_limit = INFINITY;
+    CHECK_STATUS(fc_sim_init(&sim, &sc), FC_OK);
+    for (k = 0; k < 50; ++k)
+        torque[k] = k == 20 ? (fc_real_t)1e30 : 1;
+    out = (fc_sim_outputs_t){0};
+    out.velocity = w;
+    CHECK_STATUS(fc_sim_open_loop(&sim, 50, torque, NULL, &out), FC_OK);
+    CHECK(sim.fault_sample == 20 && sim.plant.faults == FC_PLANT_FAULT_RUNAWAY);
+    for (k = 0; k < 50; ++k)
+        finite = finite && fc_is_finite(w[k]);
+    CHECK(finite && w[49] == w[21]);
+    fc_sim_restart(&sim);
+    CHECK(sim.fault_sample == -1 && sim.plant.faults == 0);
+}
+
+static void test_stiffness(void)
+{
+    fc_plant_config_t cfg = fc_plant_default_config();
+    fc_plant_t p;
+    fc_sim_config_t sc = fc_sim_default_config();
+    fc_sim_t sim;
+    int k;
+    cfg.friction = fc_friction_default_config();
+    cfg.friction.model = FC_FRICTION_LUGRE;
+    cfg.friction.positive.coulomb = (fc_real_t)0.3;
+    cfg.friction.positive.breakaway = (fc_real_t)0.5;
+    /* paper-like bristles: integrable with the configured 10 sub-steps */
+    CHECK_STATUS(fc_plant_init(&p, &cfg), FC_OK);
+    CHECK_STATUS(fc_plant_check_period(&p, (fc_real_t)1e-3), FC_OK);
+    CHECK_STATUS(fc_plant_check_period(&p, 0), FC_ERR_PERIOD);
+    CHECK_STATUS(fc_plant_check_period(&p, NAN), FC_ERR_PERIOD);
+    /* sigma0 = 1e5: sliding at ~1.8 rad/s the bristles relax at sigma0 |w| / F_c = 6e5 /s,
+     * which needs ~600 sub-steps per ms, taken automatically (10 would diverge) */
+    cfg.friction.stiffness = (fc_real_t)1e5;
+    CHECK_STATUS(fc_plant_init(&p, &cfg), FC_OK);
+    CHECK_STATUS(fc_plant_check_period(&p, (fc_real_t)1e-3), FC_OK);
+    for (k = 0; k < 300; ++k)
+        fc_plant_step(&p, (fc_real_t)(k < 150 ? 0.4 : 2.0), 0, (fc_real_t)1e-3);
+    CHECK(p.faults == 0 && fc_is_finite(p.velocity));
+    /* steady state (2 - F_c)/B, reached after 150 ms >> J/B = 15 ms */
+    CHECK_NEAR(p.velocity, (2 - 0.3) / cfg.damping, 1e-3);
+    /* sigma0 = 1e14: beyond FC_MAX_SUBSTEPS at 1 kHz, refused */
+    cfg.friction.stiffness = (fc_real_t)1e14;
+    CHECK_STATUS(fc_plant_init(&p, &cfg), FC_OK);
+    CHECK_STATUS(fc_plant_check_period(&p, (fc_real_t)1e-3), FC_ERR_STIFF);
+    sc.plant = cfg;
+    CHECK_STATUS(fc_sim_init(&sim, &sc), FC_ERR_STIFF);
+    CHECK(strcmp(fc_status_name(FC_ERR_STIFF), "FC_ERR_STIFF") == 0);
+    CHECK(strcmp(fc_status_name(FC_ERR_ACTUATOR), "FC_ERR_ACTUATOR") == 0);
 }
 
 static void test_pi_validation(void)
@@ -804,6 +988,11 @@ int main(void)
     test_plant_validation();
     test_friction_validation();
     test_sensor_validation();
+    test_actuator_validation();
+    test_delay();
+    test_torque_lag();
+    test_divergence();
+    test_stiffness();
     test_pi_validation();
     test_controller_validation();
     test_nni_validation();

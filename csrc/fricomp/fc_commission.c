@@ -3,6 +3,7 @@
 
 #define FC_ARX_P0 FC_R(1000.0)   /* initial covariance of the fit (scaled units): a vague prior */
 #define FC_COMMISSION_SIGN_CHECK FC_R(0.5) /* [s] period of the early sign check during the excitation */
+#define FC_COMMISSION_SAMPLES_MAX 1e15     /* 31 700 years at 1 MHz */
 
 fc_commission_config_t fc_commission_default_config(void)
 {
@@ -78,10 +79,15 @@ fc_status_t fc_plausibility_validate(const fc_plausibility_config_t *c)
     return FC_OK;
 }
 
+/* Samples in `seconds`, at least 1 and at most FC_COMMISSION_SAMPLES_MAX: the
+ * validators bound the times but not the period, and the conversion of a larger
+ * double to int64 is undefined (the cap also keeps every sum of counts in range). */
 static int64_t fc_samples(fc_real_t seconds, fc_real_t period)
 {
     double n = FC_FLOOR(seconds / period + FC_R(0.5));
-    return n < 1 ? 1 : (int64_t)n;
+    if (!(n >= 1))
+        return 1;
+    return n >= FC_COMMISSION_SAMPLES_MAX ? (int64_t)FC_COMMISSION_SAMPLES_MAX : (int64_t)n;
 }
 
 void fc_commission_init(fc_commission_t *m, const fc_commission_config_t *cfg, const fc_plausibility_config_t *pcfg,
@@ -95,6 +101,10 @@ void fc_commission_init(fc_commission_t *m, const fc_commission_config_t *cfg, c
     m->excite_samples = fc_samples(cfg->excite_time, period);
     m->learn_samples = cfg->learn_time > 0 ? fc_samples(cfg->learn_time, period) : 0;
     m->hold_samples = fc_samples(cfg->excite_hold, period);
+    m->second_samples = fc_samples(1, period);
+    m->runaway_samples = fc_samples(cfg->runaway_time, period);
+    m->sign_check_samples = fc_samples(FC_COMMISSION_SIGN_CHECK, period);
+    m->frozen_samples = fc_samples(pcfg->frozen_time, period);
     /* the fit runs in units where torque and velocity are O(1) (conditioning, float builds) */
     m->u_scale = FC_ISFINITE(torque_limit) ? torque_limit : FC_R(10.0);
     m->y_scale = cfg->excite_amplitude > FC_R(0.1) ? cfg->excite_amplitude : FC_R(0.1);
@@ -338,8 +348,7 @@ int32_t fc_commission_record(fc_commission_t *m, fc_real_t measured, fc_real_t t
         ++m->runaway_total;
         /* beyond the run-away speed for runaway_time on end, or (in bursts) for a
          * quarter of the time after the first second */
-        if (++m->runaway_n >= fc_samples(c->runaway_time, m->period) ||
-            (m->done >= fc_samples(1, m->period) && 4 * m->runaway_total > m->done)) {
+        if (++m->runaway_n >= m->runaway_samples || (m->done >= m->second_samples && 4 * m->runaway_total > m->done)) {
             fc_commission_evaluate(m);
             fc_commission_finish(m, FC_COMMISSION_RUNAWAY);
             return 1;
@@ -379,8 +388,7 @@ int32_t fc_commission_record(fc_commission_t *m, fc_real_t measured, fc_real_t t
             phi[9] = 1;
             err = fc_rls_update(m, phi, y - m->y_past[0]);
             /* residual once the fit has settled: after 1 s, or the second half of a shorter excitation */
-            if (m->done > (m->excite_samples / 2 < fc_samples(1, m->period) ? m->excite_samples / 2
-                                                                             : fc_samples(1, m->period))) {
+            if (m->done > (m->excite_samples / 2 < m->second_samples ? m->excite_samples / 2 : m->second_samples)) {
                 m->res_sum2 += err * err;
                 ++m->fit_n;
             }
@@ -404,8 +412,7 @@ int32_t fc_commission_record(fc_commission_t *m, fc_real_t measured, fc_real_t t
     /* Every FC_COMMISSION_SIGN_CHECK s from then on: a response that is already
      * negative beyond three standard errors (torque wired the wrong way round, but
      * too weak or too damped to run away) stops the excitation at once. */
-    if (m->done >= fc_samples(FC_COMMISSION_SIGN_CHECK, m->period) &&
-        m->done % fc_samples(FC_COMMISSION_SIGN_CHECK, m->period) == 0) {
+    if (m->done >= m->sign_check_samples && m->done % m->sign_check_samples == 0) {
         fc_real_t peak, one, sum, grad[FC_ARX_PARAMS], sum_grad[FC_ARX_PARAMS], res_var = fc_commission_residual_var(m);
         int32_t lag;
         fc_arx_response(m, fc_commission_horizon(m), &peak, &lag, &one, &sum, grad, sum_grad);
@@ -469,10 +476,11 @@ uint32_t fc_plausibility_check(fc_commission_t *m, fc_real_t w, fc_real_t last_t
     /* frozen: the identical non-zero reading while the command moved */
     if (w != 0 && w == p->frozen_value) {
         fc_real_t dev = FC_FABS(last_torque - p->frozen_torque0);
-        ++p->frozen_count;
+        if (p->frozen_count < m->frozen_samples)
+            ++p->frozen_count;
         if (dev > p->frozen_torque_dev)
             p->frozen_torque_dev = dev;
-        if ((fc_real_t)p->frozen_count * m->period >= c->frozen_time &&
+        if (p->frozen_count >= m->frozen_samples &&
             p->frozen_torque_dev >= c->frozen_torque_fraction * m->torque_limit)
             f |= FC_FAULT_FROZEN_MEASUREMENT;
     } else {

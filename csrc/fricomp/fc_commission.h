@@ -123,7 +123,7 @@ typedef struct {
     int32_t have_last;
     fc_real_t last_velocity;      /**< last plausible measurement [rad/s] */
     int32_t since_last;           /**< samples since it */
-    int32_t frozen_count;
+    int64_t frozen_count;         /**< identical readings in a row, saturating at frozen_samples */
     fc_real_t frozen_value, frozen_torque0, frozen_torque_dev;
     fc_real_t sign_avg;
     int32_t suspend;              /**< samples of learning still suspended */
@@ -145,6 +145,7 @@ typedef struct {
     uint32_t seed;
     fc_real_t level;
     int64_t hold_samples, block;
+    int64_t second_samples, runaway_samples, sign_check_samples, frozen_samples; /**< derived at init */
     /* fit and statistics of the excitation */
     fc_real_t theta[FC_ARX_PARAMS];
     fc_real_t p[FC_ARX_PARAMS][FC_ARX_PARAMS];

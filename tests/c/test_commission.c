@@ -154,6 +154,21 @@ static void test_config_validation(void)
     cc = nf_config();
     cc.neurofuzzy.plausibility.hold_samples = -1;
     CHECK_STATUS(fc_controller_init(&c, &cc), FC_ERR_LIMIT);
+    /* times over a tiny period: counts saturate instead of overflowing (a fuzz finding, UBSan) */
+    cc = nf_config();
+    cc.period = (fc_real_t)1e-30;
+    cc.neurofuzzy.commission.excite_time = (fc_real_t)1e6;
+    cc.neurofuzzy.commission.learn_time = (fc_real_t)1e6;
+    cc.neurofuzzy.plausibility.frozen_time = (fc_real_t)1e6;
+    CHECK_STATUS(fc_controller_init(&c, &cc), FC_OK);
+    {
+        int k;
+        for (k = 0; k < 100; ++k)
+            CHECK(isfinite((double)fc_controller_step(&c, 0, (fc_real_t)0.5, NULL)));
+        CHECK(fc_controller_phase(&c) == FC_PHASE_EXCITE);
+        CHECK(isfinite((double)fc_controller_commission_time_left(&c)));
+        CHECK(fc_controller_commission_progress(&c) >= 0 && fc_controller_commission_progress(&c) < 1);
+    }
     /* defaults: the paper path has neither */
     cc = fc_controller_default_config();
     CHECK(cc.neurofuzzy.commission.enable == 0);

@@ -4,7 +4,8 @@ The default controller, commissioning itself (fricomp.Commission(enable=True)) o
 motor written here in plain Python (paper J, B, Stribeck friction with stiction,
 0.002 rad/s noise), is stepped through ControllerRuntime on the 0.25 Hz sine for
 31 s; then the measurement reads 1e6 rad/s for 1 s; the RMS tracking error after
-it is compared with a PI's that saw the same readings, per window, for 5 seeds.
+it is compared with a PI's that saw the same readings, per window, for 3 seeds, for
+the default controller and for the paper's law (paper preset + commissioning).
 
     .venv/bin/python bench/commission_garbage.py
 """
@@ -56,18 +57,21 @@ def rms(err, a, b):
     return float(np.sqrt(np.mean(err[int(a / TS):int(b / TS)] ** 2)))
 
 
+LAWS = {"default": presets.neurofuzzy_controller, "paper law": presets.paper_neurofuzzy_controller}
+
+
 def main():
-    print("| seed | plausibility | " + " | ".join(f"RMS {a:g}-{b:g} s / PI's" for a, b in WINDOWS) + " | faults |")
-    print("|---|---|" + "---|" * len(WINDOWS) + "---|")
-    for seed in range(1, 6):
+    print("| seed | controller | plausibility | " + " | ".join(f"RMS {a:g}-{b:g} s / PI's" for a, b in WINDOWS)
+          + " | faults |")
+    print("|---|---|---|" + "---|" * len(WINDOWS) + "---|")
+    for seed in range(1, 4):
         pi_err, _ = run(fc.PIController(pi=presets.paper_pi()), seed)
-        for on in (True, False):
-            ctrl = presets.neurofuzzy_controller(seed).replace(commission=fc.Commission(enable=True),
-                                                               plausibility=fc.Plausibility(enable=on))
+        for (law, make), on in ((lw, on) for lw in LAWS.items() for on in (True, False)):
+            ctrl = make(seed).replace(commission=fc.Commission(enable=True), plausibility=fc.Plausibility(enable=on))
             err, rt = run(ctrl, seed)
             ratios = " | ".join(f"{rms(err, a, b) / rms(pi_err, a, b):.2f}" for a, b in WINDOWS)
             names = getattr(rt.faults, "name", None) or str(int(rt.faults))
-            print(f"| {seed} | {'on' if on else 'off'} | {ratios} | {names.replace('|', ', ')} |")
+            print(f"| {seed} | {law} | {'on' if on else 'off'} | {ratios} | {names.replace('|', ', ')} |")
 
 
 if __name__ == "__main__":

@@ -107,7 +107,8 @@ def commissioned():
 
 def test_default_config_has_no_machine():
     # the paper path: no commissioning, phase NONE, nothing identified
-    for ctrl in (presets.paper_neurofuzzy_controller(1), fc.NeuroFuzzyController(), fc.PIController()):
+    for ctrl in (presets.paper_neurofuzzy_controller(1, jacobian_floor_fraction=None), fc.NeuroFuzzyController(),
+                 fc.PIController()):
         rt = fc.ControllerRuntime(ctrl, TS)
         assert phase(rt) == lib.FC_PHASE_NONE
         assert math.isnan(lib.fc_controller_identified_gain(rt._controller_ptr()))
@@ -296,3 +297,19 @@ def test_family_members_identified(motor_kw):
     # the first non-zero sample of the response, (1 - a) / B with a = exp(-B Ts / J)
     J, B = motor_kw.get("J", 0.0143), motor_kw.get("B", 0.9385)
     assert ident.gain == pytest.approx((1 - math.exp(-B * TS / J)) / B, rel=0.25)
+
+
+def test_the_default_preset_commissions_itself_with_nothing_else_done():
+    """Issue 7: ControllerRuntime(presets.neurofuzzy_controller(seed)) stepped on a user's plant ends compensating."""
+    rt, motor, rec = fc.ControllerRuntime(presets.neurofuzzy_controller(5), TS), Motor(seed=5), []
+    assert phase(rt) == lib.FC_PHASE_EXCITE
+    drive(rt, motor, 34000, record=rec)
+    assert phase(rt) == lib.FC_PHASE_COMPENSATE and not rt.faults & lib.FC_FAULT_IDENTIFICATION
+    pi_rt, pi_rec = fc.ControllerRuntime(fc.PIController(pi=presets.paper_pi()), TS), []
+    drive(pi_rt, Motor(seed=5), 34000, record=pi_rec)
+
+    def stuck(rec):
+        r, w = np.array([x[0] for x in rec[30000:]]), np.array([x[1] for x in rec[30000:]])
+        return np.count_nonzero((np.abs(r) > 0.01) & (np.abs(w) <= 0.01))
+
+    assert stuck(rec) < 0.5 * stuck(pi_rec)

@@ -427,7 +427,9 @@ static void survey_random(int n, double excite_time)
                                                      FC_COMMISSION_NOT_MOVING, FC_COMMISSION_NOT_MOVING,
                                                      FC_COMMISSION_NO_EXCITATION};
     double tmax = 0;
-    int slow = 0;
+    int slow = 0, alarmed = 0;
+    long flagged = 0;
+    uint32_t flag_bits = 0;
     fc_rng_seed(&rng, 2026);
     for (i = 0; i < n; ++i) {
         double jf = 0.5 + 2.5 * (double)fc_rng_uniform(&rng), bf = 0.3 + 1.7 * (double)fc_rng_uniform(&rng);
@@ -480,6 +482,24 @@ static void survey_random(int n, double excite_time)
             passed = v == 0 ? fc_controller_phase(&c) == FC_PHASE_LEARN : fc_controller_phase(&c) == FC_PHASE_FAILED;
             ok[v] += passed;
             right_reason[v] += r == expect[v];
+            if (v == 0 && fc_controller_phase(&c) == FC_PHASE_LEARN) {
+                /* false alarms of the plausibility checks on a sound sensor: 20 s of the
+                 * 0.25 Hz sine and 20 s of a 0.05 Hz triangle, both +-1 rad/s */
+                long q;
+                for (q = 0; q < 40000; ++q) {
+                    double t = (double)q * TS, ph = t * 0.05 - floor(t * 0.05);
+                    double ref = q < 20000 ? sin(6.283185307179586 * 0.25 * t) : (ph < 0.5 ? 4 * ph - 1 : 3 - 4 * ph);
+                    double y = plant_measure(&p, TS);
+                    double u = (double)fc_controller_step(&c, (fc_real_t)ref, (fc_real_t)y, NULL);
+                    uint32_t fl = fc_controller_plausibility_flags(&c);
+                    plant_step(&p, u, TS);
+                    flagged += fl != 0;
+                    if (fl)
+                        flag_bits |= fl;
+                }
+                if (fc_controller_faults(&c) & ~(uint32_t)FC_FAULT_SATURATED)
+                    ++alarmed;
+            }
             if (!passed || r != expect[v])
                 printf("member %d (%s): J x%.2f B x%.2f F x%.2f ws x%.2f asym %.2f lag %.1f ms delay %d cpr %.0f "
                        "noise %.4f load step %.3f: %s after %.3g s, %s, gain %.4g +- %.2g\n",
@@ -495,6 +515,8 @@ static void survey_random(int n, double excite_time)
                fc_commission_reason_name(expect[v]), right_reason[v]);
     printf("  torque inverted: the excitation stopped after %.3g s at most (%d of %d after more than 2 s)\n", tmax,
            slow, n);
+    printf("  plausibility on the identified members, 40 s of sine + triangle each: %d of %d members flagged, "
+           "%ld of %ld samples (bits 0x%x)\n", alarmed, ok[0], flagged, 40000L * ok[0], (unsigned)flag_bits);
 }
 
 int main(int argc, char **argv)

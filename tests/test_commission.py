@@ -313,3 +313,52 @@ def test_the_default_preset_commissions_itself_with_nothing_else_done():
         return np.count_nonzero((np.abs(r) > 0.01) & (np.abs(w) <= 0.01))
 
     assert stuck(rec) < 0.5 * stuck(pi_rec)
+
+
+SCENARIO = """
+[controller]
+kind = "neurofuzzy"
+{tables}
+[reference]
+kind = "step"
+[simulation]
+duration = 0.5
+"""
+
+
+def test_scenario_tables_reach_the_controller():
+    from fricomp import config
+
+    sc = config.loads(SCENARIO.format(tables="[controller.commission]\nenable = true\nexcite_time = 2.5\n"
+                                             "[controller.plausibility]\nenable = true\nmax_velocity = inf\n"))
+    assert sc.controller.commission == fc.Commission(enable=True, excite_time=2.5)
+    assert sc.controller.plausibility == fc.Plausibility(enable=True)
+    rt = fc.ControllerRuntime(sc.controller, TS)
+    assert phase(rt) == lib.FC_PHASE_EXCITE
+    assert lib.fc_controller_commission_time_left(rt._controller_ptr()) == pytest.approx(22.5)
+
+
+@pytest.mark.parametrize("tables, key, value", [
+    ("[controller.commission]\nexcite_time = -1", "controller.commission.excite_time", "-1"),
+    ("[controller.commission]\ngain_max = 1e-4", "controller.commission.gain_max", "0.0001"),
+    ("[controller.commission]\nenable = 1", "controller.commission.enable", "1"),
+    ("[controller.commission]\nrunaway_factor = inf", "controller.commission.runaway_factor", "inf"),
+    ("[controller.commission]\nbogus = 2", "controller.commission.bogus", "2"),
+    ("[controller.plausibility]\nmax_acceleration = 0", "controller.plausibility.max_acceleration", "0"),
+    ("[controller.plausibility]\nhold_samples = 99999999999", "controller.plausibility.hold_samples", "99999999999"),
+    ("[controller.commission]\nenable = true\n[controller.pretrain]\nduration = 1", "controller.pretrain", ""),
+], ids=["negative-time", "gain-bounds", "enable-int", "inf", "unknown", "acceleration", "int32", "with-pretrain"])
+def test_scenario_errors_are_one_line_naming_key_and_value(tables, key, value):
+    from fricomp import config
+
+    with pytest.raises(config.ConfigError) as err:
+        config.loads(SCENARIO.format(tables=tables))
+    msg = str(err.value)
+    assert "\n" not in msg and msg.startswith(key + ":") and value in msg
+
+
+def test_pi_scenario_refuses_commission_table():
+    from fricomp import config
+
+    with pytest.raises(config.ConfigError, match=r"^controller\.commission: only for"):
+        config.loads(SCENARIO.replace('"neurofuzzy"', '"pi"').format(tables="[controller.commission]\nenable = true"))

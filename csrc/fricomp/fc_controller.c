@@ -28,6 +28,7 @@ fc_controller_config_t fc_controller_default_config(void)
     cfg.neurofuzzy.law = FC_NFC_LAW_INDIRECT;
     cfg.neurofuzzy.gain = 0;
     cfg.neurofuzzy.normalise = 0;
+    cfg.neurofuzzy.rest_gain = 0;
     cfg.baseline = fc_baseline_default_config();
     return cfg;
 }
@@ -37,10 +38,10 @@ static fc_status_t fc_nfc_init(fc_nfc_t *n, const fc_nfc_config_t *cfg)
     fc_status_t st;
     if (isnan(cfg->jacobian_min) || isnan(cfg->jacobian_max) || !FC_ISFINITE(cfg->sign_deadband) ||
         !FC_ISFINITE(cfg->gain) || !FC_ISFINITE(cfg->normalise) || !FC_ISFINITE(cfg->rest_sign_level) ||
-        !FC_ISFINITE(cfg->low_speed_velocity))
+        !FC_ISFINITE(cfg->low_speed_velocity) || !FC_ISFINITE(cfg->rest_gain))
         return FC_ERR_NONFINITE;
     if (cfg->jacobian_min > cfg->jacobian_max || cfg->sign_deadband < 0 || cfg->normalise < 0 ||
-        cfg->rest_sign_level <= 0 || cfg->low_speed_velocity < 0)
+        cfg->rest_sign_level <= 0 || cfg->low_speed_velocity < 0 || cfg->rest_gain < 0)
         return FC_ERR_LIMIT;
     st = fc_commission_validate(&cfg->commission);
     if (st != FC_OK)
@@ -303,7 +304,8 @@ fc_real_t fc_controller_step_extra(fc_controller_t *c, fc_real_t reference, fc_r
     t1 = fc_pi_output(&c->pi, e, integral);
     if (c->compensating) {
         if (nf) {
-            t2 = fc_nfc_compensate(&c->nfc, reference, measured, e, integral, t1, c->pi.cfg.kp * e,
+            t2 = fc_nfc_compensate(&c->nfc, reference, measured, e, integral, t1,
+                                   (c->nfc.cfg.rest_gain > 0 ? c->nfc.cfg.rest_gain : c->pi.cfg.kp) * e,
                                    allow & 1, (allow >> 1) & 1);
             if (!(allow & 4) && FC_ISFINITE(t2))
                 t2 = 0;

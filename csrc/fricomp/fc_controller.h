@@ -72,6 +72,8 @@ typedef struct {
     /** NLMS normalisation for the laws other than INDIRECT: g is divided by
      *  (normalise + s_o^2 sum_k phi_k^2) when > 0; 0 = none. >= 0. */
     fc_real_t normalise;
+    /** FC_NFC_LAW_HYBRID at rest: g = sgn(gain) * rest_gain * e [N·m/(rad/s)]; 0 = the PI's Kp. >= 0. */
+    fc_real_t rest_gain;
 } fc_nfc_config_t;
 
 typedef struct {

@@ -607,6 +607,8 @@ class NeuroFuzzyController(Controller):
         identified (they then do not learn).
     normalise : float, default 0
         NLMS: the step is divided by (normalise + s_o²·Σφ²) when > 0 (not for "indirect").
+    rest_gain : float, default 0
+        "hybrid" at rest teaches with rest_gain·e [N·m/(rad/s)]; 0 = the PI's Kp.
     jacobian_floor_fraction : float, optional
         Not a C setting: when given, :func:`fricomp.protocol.run_case` sets
         ``jacobian_min`` to this fraction of the Jacobian identified in pre-training.
@@ -632,6 +634,7 @@ class NeuroFuzzyController(Controller):
     law: str = "indirect"
     gain: float = 0.0
     normalise: float = 0.0
+    rest_gain: float = 0.0
     jacobian_floor_fraction: Optional[float] = None
     commission: Commission = field(default_factory=Commission)
     plausibility: Plausibility = field(default_factory=Plausibility)
@@ -655,6 +658,7 @@ class NeuroFuzzyController(Controller):
         n.law = LEARNING_LAWS.index(self.law) if self.law in LEARNING_LAWS else -1
         n.gain = self.gain
         n.normalise = self.normalise
+        n.rest_gain = self.rest_gain
         n.rest_sign_level = self.rest_sign_level
         n.low_speed_velocity = self.low_speed_velocity
 

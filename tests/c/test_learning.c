@@ -58,6 +58,9 @@ static void test_validation(void)
     c = ok; c.neurofuzzy.rest_sign_level = INFINITY; CHECK_STATUS(status_of(c), FC_ERR_NONFINITE);
     c = ok; c.neurofuzzy.low_speed_velocity = -1; CHECK_STATUS(status_of(c), FC_ERR_LIMIT);
     c = ok; c.neurofuzzy.low_speed_velocity = NAN; CHECK_STATUS(status_of(c), FC_ERR_NONFINITE);
+    CHECK(d.neurofuzzy.rest_gain == 0);
+    c = ok; c.neurofuzzy.rest_gain = -1; CHECK_STATUS(status_of(c), FC_ERR_LIMIT);
+    c = ok; c.neurofuzzy.rest_gain = NAN; CHECK_STATUS(status_of(c), FC_ERR_NONFINITE);
 }
 
 /* A first-order motor with Coulomb friction, enough to move the NFN through its rules. */
@@ -74,7 +77,7 @@ static double motor_step(motor_t *m, double torque)
 
 /* Runs n samples and checks every weight step from sample 3 on against the law's
  * g; `rest` forces the measurement to 0 (the shaft at rest) on every sample. */
-static void check_steps(int32_t law, double gain, double normalise, int rest, int n)
+static void check_steps_rest_gain(int32_t law, double gain, double normalise, int rest, int n, double rest_gain)
 {
     fc_controller_config_t cfg = nf_config(law, gain);
     fc_controller_t c;
@@ -82,6 +85,7 @@ static void check_steps(int32_t law, double gain, double normalise, int rest, in
     double w = 0, worst = 0, moved = 0;
     int k, j;
     cfg.neurofuzzy.normalise = (fc_real_t)normalise;
+    cfg.neurofuzzy.rest_gain = (fc_real_t)rest_gain;
     CHECK_STATUS(fc_controller_init(&c, &cfg), FC_OK);
     for (k = 0; k < n; ++k) {
         fc_real_t before[FC_NFN_MAX_RULES], phi[FC_NFN_MAX_RULES];
@@ -101,7 +105,7 @@ static void check_steps(int32_t law, double gain, double normalise, int rest, in
         else if (law == FC_NFC_LAW_FEEDBACK_ERROR || fabs(meas) > 0.005)
             g = c.t1;
         else
-            g = c.cfg.pi.kp * e; /* hybrid at rest: the PI's proportional part */
+            g = (rest_gain > 0 ? rest_gain : c.cfg.pi.kp) * e; /* hybrid at rest: the PI's proportional part */
         if (gain < 0)
             g = -g;
         if (gain == 0)
@@ -130,8 +134,14 @@ static void check_steps(int32_t law, double gain, double normalise, int rest, in
                rest, worst);
 }
 
+static void check_steps(int32_t law, double gain, double normalise, int rest, int n)
+{
+    check_steps_rest_gain(law, gain, normalise, rest, n, 0);
+}
+
 static void test_weight_steps(void)
 {
+    check_steps_rest_gain(FC_NFC_LAW_HYBRID, 0.05, 0, 1, 500, 12.0);
     check_steps(FC_NFC_LAW_SIGN, 0.05, 0, 0, 3000);
     check_steps(FC_NFC_LAW_SIGN, -0.05, 0, 0, 3000);
     check_steps(FC_NFC_LAW_NORMALISED, 0.05, 0, 0, 3000);

@@ -1,6 +1,16 @@
 #include "fc_plant.h"
 #include "fc_math.h"
 
+/* The rare paths are kept out of line so the paper's path in fc_plant_step stays as small as it was. */
+#if defined(__GNUC__)
+#define FC_NOINLINE __attribute__((noinline))
+#define FC_ALWAYS_INLINE __attribute__((always_inline)) inline
+#else
+#define FC_NOINLINE
+#define FC_ALWAYS_INLINE inline
+#endif
+
+
 /* Bisection iterations when locating a zero crossing of w inside one RK4 step:
  * enough to reach the precision of fc_real_t from any step size. */
 #ifdef FC_USE_FLOAT
@@ -112,7 +122,7 @@ static void fc_plant_cache(fc_plant_t *p, fc_real_t dt)
 
 /* One whole period by the exact solution of the linear ODE, if it stays in the
  * affine region; returns 0 (state untouched) otherwise. */
-static int fc_plant_exact_step(fc_plant_t *p, fc_real_t u, fc_real_t dt)
+static FC_ALWAYS_INLINE int fc_plant_exact_step(fc_plant_t *p, fc_real_t u, fc_real_t dt)
 {
     const fc_friction_config_t *f = &p->cfg.friction;
     const fc_real_t w0 = p->velocity;
@@ -303,6 +313,9 @@ fc_status_t fc_plant_init(fc_plant_t *plant, const fc_plant_config_t *cfg)
     plant->cfg = *cfg;
     plant->has_actuator = cfg->torque_lag > 0 || cfg->armature.mode != FC_ARMATURE_OFF;
     fc_plant_stiffness(plant);
+    plant->general = plant->has_actuator || plant->stiff_rate_per_speed > 0;
+    plant->command_limit = cfg->armature.mode == FC_ARMATURE_VOLTAGE ? cfg->armature.voltage_limit
+                                                                     : cfg->torque_limit;
     plant->linear_speed[0] = fc_linear_speed(&cfg->friction, 1);
     plant->linear_speed[1] = fc_linear_speed(&cfg->friction, -1);
     plant->cached_dt = -1;
@@ -400,7 +413,7 @@ static void fc_rk4(const fc_plant_t *p, const fc_plant_state_t *s, fc_real_t u, 
 }
 
 /* One sub-step of length h for a stiction model: stick/slip decided exactly at w = 0. */
-static void fc_substep_stiction(fc_plant_t *p, fc_plant_state_t *s, fc_real_t u, fc_real_t h)
+static FC_ALWAYS_INLINE void fc_substep_stiction(fc_plant_t *p, fc_plant_state_t *s, fc_real_t u, fc_real_t h)
 {
     const fc_friction_config_t *f = &p->cfg.friction;
     fc_real_t remaining = h;
@@ -448,7 +461,7 @@ static void fc_substep_stiction(fc_plant_t *p, fc_plant_state_t *s, fc_real_t u,
 }
 
 /* The paper's ideal actuator: u = T - T_d constant over the period. */
-static void fc_plant_advance_ideal(fc_plant_t *plant, fc_real_t u, fc_real_t dt, int32_t substeps)
+static FC_ALWAYS_INLINE void fc_plant_advance_ideal(fc_plant_t *plant, fc_real_t u, fc_real_t dt, int32_t substeps)
 {
     const fc_friction_config_t *f = &plant->cfg.friction;
     fc_real_t h = dt / (fc_real_t)substeps;
@@ -739,23 +752,39 @@ static void fc_plant_advance_actuator(fc_plant_t *p, fc_real_t applied, fc_real_
     }
 }
 
-fc_real_t fc_plant_step(fc_plant_t *plant, fc_real_t torque, fc_real_t load, fc_real_t dt)
+/* A step that left the state non-finite or beyond FC_MAX_SPEED: name it, and put
+ * the last finite state back (a diverged plant holds it until reset). */
+static FC_NOINLINE void fc_plant_diverged(fc_plant_t *plant, const fc_act_state_t *before, fc_real_t tf0, fc_real_t ts0,
+                              int32_t stuck0)
 {
-    const fc_real_t limit = plant->cfg.armature.mode == FC_ARMATURE_VOLTAGE ? plant->cfg.armature.voltage_limit
-                                                                             : plant->cfg.torque_limit;
-    fc_real_t applied = FC_ISFINITE(torque) ? fc_clamp(torque, -limit, limit) : 0;
-    fc_real_t td = FC_ISFINITE(load) ? load : 0;
+    int finite = FC_ISFINITE(plant->velocity) && FC_ISFINITE(plant->position) && FC_ISFINITE(plant->current) &&
+                 FC_ISFINITE(plant->bristle);
+    plant->fault_signal = !FC_ISFINITE(plant->velocity)   ? FC_PLANT_SIGNAL_VELOCITY
+                          : !FC_ISFINITE(plant->current)  ? FC_PLANT_SIGNAL_CURRENT
+                          : !FC_ISFINITE(plant->bristle)  ? FC_PLANT_SIGNAL_BRISTLE
+                          : !FC_ISFINITE(plant->position) ? FC_PLANT_SIGNAL_POSITION
+                                                          : FC_PLANT_SIGNAL_VELOCITY;
+    plant->faults |= finite ? FC_PLANT_FAULT_RUNAWAY : FC_PLANT_FAULT_NONFINITE;
+    plant->position = before->m.position;
+    plant->velocity = before->m.velocity;
+    plant->bristle = before->m.bristle;
+    plant->current = before->drive;
+    plant->current_integral = before->integral;
+    plant->friction_torque = tf0;
+    plant->shaft_torque = ts0;
+    plant->stuck = stuck0;
+}
+
+/* Everything but the paper's ideal actuator at a known period: new period, actuator
+ * dynamics, speed-dependent sub-steps, a diverged plant. */
+static FC_NOINLINE void fc_plant_step_general(fc_plant_t *plant, fc_real_t applied, fc_real_t td, fc_real_t dt)
+{
     int32_t substeps;
-    if (plant->cfg.delay > 0) {
-        /* FIFO of n commands: this one acts n calls from now */
-        fc_real_t oldest = plant->delay_line[plant->delay_head];
-        plant->delay_line[plant->delay_head] = applied;
-        plant->delay_head = plant->delay_head + 1 == plant->cfg.delay ? 0 : plant->delay_head + 1;
-        applied = oldest;
-    }
-    plant->applied_torque = applied;
+    fc_act_state_t before;
+    fc_real_t tf0 = plant->friction_torque, ts0 = plant->shaft_torque;
+    int32_t stuck0 = plant->stuck;
     if (plant->faults)
-        return applied;  /* diverged: held until reset */
+        return;  /* diverged: held until reset */
     if (dt != plant->cached_dt)
         fc_plant_cache(plant, dt);
     substeps = plant->cached_substeps;
@@ -769,37 +798,51 @@ fc_real_t fc_plant_step(fc_plant_t *plant, fc_real_t torque, fc_real_t load, fc_
         if (n > substeps)
             substeps = n;
     }
-    {
-        const fc_real_t w0 = plant->velocity, th0 = plant->position, z0 = plant->bristle;
-        const fc_real_t tf0 = plant->friction_torque, ts0 = plant->shaft_torque;
-        const fc_real_t i0 = plant->current, x0 = plant->current_integral;
+    before.m.position = plant->position;
+    before.m.velocity = plant->velocity;
+    before.m.bristle = plant->bristle;
+    before.drive = plant->current;
+    before.integral = plant->current_integral;
+    if (plant->has_actuator) {
+        fc_plant_advance_actuator(plant, applied, td, dt, substeps);
+    } else {
+        fc_plant_advance_ideal(plant, applied - td, dt, substeps);
+        plant->shaft_torque = applied;
+    }
+    if (!(FC_FABS(plant->velocity) <= (fc_real_t)FC_MAX_SPEED) || !FC_ISFINITE(plant->position) ||
+        !FC_ISFINITE(plant->current) || !FC_ISFINITE(plant->bristle))
+        fc_plant_diverged(plant, &before, tf0, ts0, stuck0);
+}
+
+fc_real_t fc_plant_step(fc_plant_t *plant, fc_real_t torque, fc_real_t load, fc_real_t dt)
+{
+    const fc_real_t limit = plant->command_limit;
+    fc_real_t applied = FC_ISFINITE(torque) ? fc_clamp(torque, -limit, limit) : 0;
+    fc_real_t td = FC_ISFINITE(load) ? load : 0;
+    if (plant->cfg.delay > 0) {
+        /* FIFO of n commands: this one acts n calls from now */
+        fc_real_t oldest = plant->delay_line[plant->delay_head];
+        plant->delay_line[plant->delay_head] = applied;
+        plant->delay_head = plant->delay_head + 1 == plant->cfg.delay ? 0 : plant->delay_head + 1;
+        applied = oldest;
+    }
+    plant->applied_torque = applied;
+    if (plant->general || plant->faults || dt != plant->cached_dt) {
+        fc_plant_step_general(plant, applied, td, dt);
+    } else {
+        /* the paper's plant: ideal actuator, sub-steps fixed for this period */
+        const fc_real_t w0 = plant->velocity, th0 = plant->position, tf0 = plant->friction_torque;
         const int32_t stuck0 = plant->stuck;
-        if (plant->has_actuator) {
-            fc_plant_advance_actuator(plant, applied, td, dt, substeps);
-        } else {
-            fc_plant_advance_ideal(plant, applied - td, dt, substeps);
-            plant->shaft_torque = applied;
-        }
-        if (!(FC_FABS(plant->velocity) <= (fc_real_t)FC_MAX_SPEED) || !FC_ISFINITE(plant->position) ||
-            !FC_ISFINITE(plant->current) || !FC_ISFINITE(plant->bristle)) {
-            int32_t signal = !FC_ISFINITE(plant->velocity)   ? FC_PLANT_SIGNAL_VELOCITY
-                             : !FC_ISFINITE(plant->current)  ? FC_PLANT_SIGNAL_CURRENT
-                             : !FC_ISFINITE(plant->bristle)  ? FC_PLANT_SIGNAL_BRISTLE
-                             : !FC_ISFINITE(plant->position) ? FC_PLANT_SIGNAL_POSITION
-                                                             : FC_PLANT_SIGNAL_VELOCITY;
-            plant->faults |= (FC_ISFINITE(plant->velocity) && FC_ISFINITE(plant->position) &&
-                              FC_ISFINITE(plant->current) && FC_ISFINITE(plant->bristle))
-                                 ? FC_PLANT_FAULT_RUNAWAY
-                                 : FC_PLANT_FAULT_NONFINITE;
-            plant->fault_signal = signal;
-            plant->velocity = w0;
-            plant->position = th0;
-            plant->bristle = z0;
-            plant->friction_torque = tf0;
-            plant->shaft_torque = ts0;
-            plant->current = i0;
-            plant->current_integral = x0;
-            plant->stuck = stuck0;
+        fc_plant_advance_ideal(plant, applied - td, dt, plant->cached_substeps);
+        plant->shaft_torque = applied;
+        if (!(FC_FABS(plant->velocity) <= (fc_real_t)FC_MAX_SPEED) || !FC_ISFINITE(plant->position)) {
+            fc_act_state_t before;
+            before.m.position = th0;
+            before.m.velocity = w0;
+            before.m.bristle = plant->bristle = 0;  /* memoryless models only on this path */
+            before.drive = before.integral = 0;
+            plant->current = plant->current_integral = 0;
+            fc_plant_diverged(plant, &before, tf0, applied, stuck0);
         }
     }
     return applied;

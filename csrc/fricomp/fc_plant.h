@@ -125,6 +125,8 @@ typedef struct {
     int32_t gaussian_stribeck; /**< 1: Stribeck/asymmetric with delta = 2 on both sides (inlined curve) */
     fc_real_t curve[2][4];     /**< per direction: F_c, F_s - F_c, 1/w_s, F_v of that curve */
     int32_t has_actuator;      /**< 1: torque lag or armature (the general integrator) */
+    int32_t general;           /**< 1: not the paper's fixed-sub-step ideal path (actuator, or LuGre/Dahl sub-steps by speed) */
+    fc_real_t command_limit;   /**< torque_limit, or voltage_limit in FC_ARMATURE_VOLTAGE */
     fc_real_t stiff_rate;      /**< speed-independent bound of the fastest mode [1/s] */
     fc_real_t stiff_rate_per_speed; /**< its growth with |w| (sliding bristles) [1/rad] */
     fc_real_t lag_decay;       /**< exp(-cached_dt/tau) */

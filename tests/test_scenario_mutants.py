@@ -67,7 +67,7 @@ HOSTILE = st.one_of(
     st.text(max_size=6),
     st.lists(st.floats(allow_nan=True, allow_infinity=True), max_size=4),
     st.lists(st.integers(min_value=-3, max_value=8), max_size=4),
-    st.just({}),
+    st.builds(dict),  # a fresh empty table each time (st.just({}) would share one)
 )
 SPECIAL_FILES = ["fifo", "/dev/zero", "/dev/null", "dir", "notutf8.csv", "nul.csv", "long.csv", "text.csv",
                  "empty.csv", "missing.csv", "twocols.csv", "good.csv"]

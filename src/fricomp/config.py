@@ -887,6 +887,8 @@ def _output(t: Optional[_Table]) -> Output:
     out = Output(csv=t.boolean("csv", True), plot=t.boolean("plot", True),
                  metrics=t.string("metrics", "auto", choices=METRIC_KINDS, what="metric set"))
     columns = t.array("columns", None)
+    if columns == []:
+        raise ConfigError(t.key("columns"), "must name at least one column (omit it for every column)", columns)
     if columns is not None:
         for i, c in enumerate(columns):
             if not isinstance(c, str) or c not in COLUMNS:

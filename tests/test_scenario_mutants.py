@@ -96,8 +96,8 @@ def mutants(draw):
         op = draw(st.sampled_from(["set", "set", "set", "delete", "add", "add", "file"]))
         if op == "file":
             data["reference"] = {"kind": "array", "file": draw(st.sampled_from(SPECIAL_FILES))}
-            if draw(st.booleans()):
-                data.setdefault("simulation", {}).pop("duration", None)
+            if draw(st.booleans()) and isinstance(data.get("simulation"), dict):
+                data["simulation"].pop("duration", None)
             continue
         if not paths:
             continue

@@ -184,7 +184,7 @@ def test_a_diverging_run_is_exit_3_with_one_line_and_nothing_written(tmp_path, n
                             "d.toml", "--out", "o"], cwd=tmp_path, capture_output=True, text=True, timeout=120)
     assert r.returncode == cli.EXIT_DIVERGED, r.stderr
     assert r.stderr.startswith("fricomp: error: d.toml: the simulation diverged: ") and r.stderr.count("\n") == 1
-    assert "is not finite from t = " in r.stderr
+    assert "is not finite from t = " in r.stderr or "ran away at t = " in r.stderr
     assert not (tmp_path / "o" / "simulate" / "d").exists()
     assert list((tmp_path / "o" / "simulate").glob(".*")) == [] if (tmp_path / "o" / "simulate").exists() else True
 

@@ -338,6 +338,9 @@ def _cmd_simulate(args) -> int:
     target = Path(args.out) / "simulate" / source.stem
     with output_directory(target) as tmp, _progress(args, source.stem) as bar:
         res = scenario.run(progress=bar)
+        if res.diverged:  # the core's plant fault: a non-finite or runaway state
+            raise DivergedError(f"{source.name}: the simulation diverged: the plant's {res.divergence_signal} "
+                                f"ran away at t = {res.divergence_time:.6g} s; nothing written")
         bad = res.first_nonfinite()
         if bad is not None:  # exit 0 means every number written is finite
             signal, k = bad

@@ -8,7 +8,7 @@ PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.fricomp-installed
 CORE_SOURCES := $(wildcard csrc/fricomp/*.c csrc/fricomp/*.h) build_core.py setup.py pyproject.toml
 
-.PHONY: all install demo test ctest cmake-check pytest rtsan bench fmu figures clean
+.PHONY: all install demo test docs ctest cmake-check pytest rtsan bench fmu figures clean
 
 all: test
 
@@ -56,6 +56,20 @@ cmake-check: $(CMAKE)
 	rm -rf $(CMAKE_BUILD) && mkdir -p $(CMAKE_BUILD)
 	$(call cmake_case,default,)
 	$(call cmake_case,firmware,-DBUILD_SHARED_LIBS=ON -DFRICOMP_USE_FLOAT=ON -DFRICOMP_SIMULATION=OFF)
+
+## The API reference into build/docs/index.html: the Python docstrings and the C headers
+## (docs/api/conf.py), warnings are errors. Installs the `docs` extra's requirements into the
+## .venv (read from pyproject.toml, without rebuilding the installed package).
+DOCS_STAMP := $(VENV)/.fricomp-docs
+$(DOCS_STAMP): pyproject.toml | $(STAMP)
+	$(PY) -c 'import tomllib; print("\n".join(tomllib.load(open("pyproject.toml", "rb"))["project"]["optional-dependencies"]["docs"]))' > $(VENV)/docs-requirements.txt
+	$(PY) -m pip install --quiet -r $(VENV)/docs-requirements.txt
+	@touch $@
+
+docs: install $(DOCS_STAMP)
+	rm -rf build/docs
+	$(PY) -m sphinx -b html -W --keep-going -q docs/api build/docs
+	@echo "API reference: build/docs/index.html"
 
 pytest: install
 	$(PY) -m pytest -q

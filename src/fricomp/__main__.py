@@ -3,4 +3,5 @@ import sys
 
 from fricomp.cli import main
 
-sys.exit(main())
+if __name__ == "__main__":  # not on import (the API reference's autosummary imports every module)
+    sys.exit(main())

@@ -76,6 +76,8 @@ def paper_neurofuzzy_controller(seed: int = 1, **changes):
     **changes
         Fields of :class:`fricomp.NeuroFuzzyController` to override.
 
+    Notes
+    -----
     This is the configuration behind Figs. 5, 6, 8 and the README's 20-seed table;
     it needs the NNI pre-training of :mod:`fricomp.protocol` (the Jacobian floor is
     set from it). :func:`neurofuzzy_controller` is the default for new plants.

@@ -130,6 +130,26 @@ def _on_c_docstring_before(app, lines, transform, options):
             lines[1:] = textwrap.dedent("\n".join(lines[1:])).split("\n")
     for i, line in enumerate(lines):
         lines[i] = _DOXYGEN_MATH.sub(lambda m: f":math:`{m.group(1)}`", line)
+    _blank_around_lists(lines)
+
+
+def _blank_around_lists(lines):
+    """A "- item" list right under a paragraph line (fine in a terminal, Doxygen and
+    Markdown) needs blank lines around it in reST."""
+    out, in_list = [], False
+    for line in lines:
+        bullet = line.lstrip().startswith("- ")
+        if bullet and not in_list and out and out[-1].strip():
+            out.append("")
+        elif in_list and line.strip() and not bullet and _indent(line) < 2:
+            out.append("")
+            in_list = False
+        if bullet:
+            in_list = True
+        elif not line.strip():
+            in_list = False
+        out.append(line)
+    lines[:] = out
 
 
 def _on_c_docstring_after(app, lines, transform, options):

@@ -339,3 +339,24 @@ def test_fmi_cross_check_rules(tmp_path, built):
         wrong = reference.copy()
         wrong[list(outputs)[0]] *= -1  # the check can fail (its band is wide: 10 % of the range)
         assert validate_result(result, wrong, opts["StartTime"], opts["StopTime"]) is not None, name
+
+
+def test_plant_fmu_with_actuator_lag_and_delay_matches_the_core(tmp_path):
+    plant = dataclasses_replace(presets.paper_plant(), torque_lag=0.003, delay=2)
+    path = fmu.build_plant(tmp_path / "lag.fmu", sets=["plant.torque_lag=0.003", "plant.delay=2"])
+    n = 300
+    torque = np.where(np.arange(n) < 150, 1.5, -1.0)
+    signal = np.array(list(zip(np.arange(n) * TS, torque, np.zeros(n))),
+                      dtype=[("time", float), ("torque", float), ("load", float)])
+    out = fmpy.simulate_fmu(str(path), stop_time=(n - 1) * TS, step_size=TS, output_interval=TS, input=signal,
+                            output=["velocity", "plant_faults"])
+    ref = fc.Simulation(plant, fc.PIController()).run_open_loop(torque)
+    np.testing.assert_allclose(out["velocity"][1:n], ref.velocity[1:n], rtol=0, atol=MATCH_TOL)
+    assert ref.velocity[2] == 0 and ref.velocity[4] > 0  # the delay is really there
+    assert not out["plant_faults"].any()
+
+
+def dataclasses_replace(obj, **changes):
+    import dataclasses
+
+    return dataclasses.replace(obj, **changes)

@@ -48,6 +48,7 @@ typedef struct {
     fc_real_t load;               /* input T_d [N·m] */
     fc_real_t velocity, position, friction, applied_torque, measured;  /* outputs */
     int32_t stuck;                /* output: 1 while stiction holds the shaft */
+    int32_t plant_faults;         /* output: FC_PLANT_FAULT_* bits (divergence) */
     fc_plant_t core;
     fc_sensor_t sensor;
 #endif
@@ -210,6 +211,7 @@ static void fmu_plant_outputs(fc_fmu_data_t *d, fc_real_t period)
     d->friction = d->core.friction_torque;
     d->applied_torque = d->core.applied_torque;
     d->stuck = d->core.stuck;
+    d->plant_faults = (int32_t)d->core.faults;
     d->measured = fc_sensor_measure(&d->sensor, d->core.position, d->core.velocity, period);
 }
 
@@ -219,6 +221,8 @@ static fc_status_t fmu_model_init(fc_fmu_data_t *d)
     if (!(d->integration_period > 0) || !isfinite((double)d->integration_period))
         return FC_ERR_PERIOD;
     st = fc_plant_init(&d->core, &d->cfg);
+    if (st == FC_OK) /* as fc_sim_init does with the control period: a stiff plant is refused */
+        st = fc_plant_check_period(&d->core, d->integration_period);
     if (st == FC_OK)
         st = fc_sensor_init(&d->sensor, &d->sensor_cfg, d->core.position);
     if (st == FC_OK)

@@ -170,6 +170,9 @@ PLANT_VARIABLES = (
     Variable("plant.initial_velocity", "cfg.initial_velocity", R, P, "rad/s", "w(0)"),
     Variable("plant.integration_period", "integration_period", R, P, "s",
              "longest plant step inside a communication step (a step of h runs ceil(h/this) equal pieces)", 0),
+    Variable("plant.torque_lag", "cfg.torque_lag", R, P, "s", "first-order torque (current-loop) lag tau, 0: none",
+             0),
+    Variable("plant.delay", "cfg.delay", "int", P, "", "transport delay in integration periods (pieces)", 0, 8),
     Variable("friction.model", f"{_F}.model", "enum", P, "", "0 none, 1 Coulomb, 2 Stribeck, 3 asymmetric Stribeck, "
              "4 LuGre, 5 Dahl, 6 tanh, 7 table", 0, 7),
     Variable("friction.coulomb", f"{_F}.positive.coulomb", R, P, "N.m", "F_c (w > 0 side for asymmetric)", 0),
@@ -201,6 +204,8 @@ PLANT_VARIABLES = (
     Variable("friction", "friction", R, O, "N.m", "friction torque T_f at the end of the step"),
     Variable("applied_torque", "applied_torque", R, O, "N.m", "torque applied after saturation"),
     Variable("stuck", "stuck", "int", O, "", "1 while stiction holds the shaft at rest"),
+    Variable("plant_faults", "plant_faults", "int", O, "", "sticky plant fault bits: 1 non-finite state, "
+             "2 runaway speed"),
 )
 
 _FMI_TYPE = {"real": "Real", "int": "Integer", "uint": "Integer", "enum": "Integer", "bool": "Boolean"}

@@ -27,18 +27,29 @@ def test_the_doc_has_the_plant_the_runtime_and_the_protocol_examples():
 
 
 @pytest.mark.skipif(not SELF_COMMISSIONING, reason="the default controller does not commission itself in this build")
-def test_the_runtime_alone_ends_up_compensating_on_the_numpy_plant():
+def _quoted_output(after: str) -> list[str]:
+    """The indented output lines the page quotes right after the text ``after``."""
+    text = DOC.read_text()
+    tail = text[text.index(after) + len(after):].split("\n\n")
+    block = next(b for b in tail if b.startswith("    "))
+    return [line[4:] for line in block.splitlines()]
+
+
+def test_the_runtime_alone_ends_up_compensating_on_the_numpy_plant(capsys):
     ns = _namespace()
     exec(compile(BLOCKS[1], str(DOC), "exec"), ns)
+    assert capsys.readouterr().out.splitlines() == _quoted_output("On this motor it prints")
     assert ns["rt"].phase == fc.Phase.COMPENSATE and not (ns["rt"].faults & fc.Fault.IDENTIFICATION)
     assert ns["rt"].identified_gain > 0
     assert ns["nf_stuck"] <= 0.2 * ns["pi_stuck"]  # the issue's cut of >= 80 %, with nothing else done
 
 
-def test_the_protocol_runs_on_the_numpy_plant():
+def test_the_protocol_runs_on_the_numpy_plant(capsys):
     ns = _namespace()
     ns.update(fc=fc, presets=presets)
     exec(compile(BLOCKS[2], str(DOC), "exec"), ns)
+    printed = capsys.readouterr().out.strip()
+    assert f"It prints `{printed}`." in DOC.read_text()  # the page quotes what it prints
     pi, nf = ns["pi"], ns["nf"]
     assert pi.metrics["stuck_time_per_crossing"] > 0.1  # the numpy plant sticks like a real one under PI
     assert nf.metrics["stuck_time_per_crossing"] < pi.metrics["stuck_time_per_crossing"]

@@ -452,7 +452,7 @@ def family_verdicts(rows, judge: str = "neurofuzzy") -> list[dict]:
              "nf_max": nf["max_error"], "worse_than_pi": worse, "diverged": bool(nf.get("failed")),
              "judge": judge, "baselines_diverged": [c for c in runs if c != judge and runs[c].get("failed")],
              "controllers": {c: {k: runs[c].get(k) for k in ("stuck_time_per_crossing", "rms_error", "max_error",
-                                                              "failed", "error", "phase", "learning_time")
+                                                              "failed", "error", "phase", "learning_time", "identified_gain")
                                  if k in runs[c]}
                              for c in runs}}
         v["cut_ok"] = bool(cut >= STUCK_CUT)
@@ -677,7 +677,7 @@ def write_family_outputs(out_dir, rows, command: str, judge: str = "neurofuzzy")
         return
     pkeys = list(verdicts[0]["params"])
     ctrls = [c for c in FAMILY_CONTROLLERS + FAMILY_OPTIONAL if c in verdicts[0]["controllers"]]
-    mkeys = ("stuck_time_per_crossing", "rms_error", "max_error", "failed")
+    mkeys = ("stuck_time_per_crossing", "rms_error", "max_error", "failed", "phase", "learning_time", "identified_gain")
     with open(out_dir / "cases.csv", "w", newline="", encoding="utf-8") as fh:
         w = csv.writer(fh)
         w.writerow(["case", "seed"] + pkeys + [f"{c}_{k}" for c in ctrls for k in mkeys] +

@@ -52,7 +52,8 @@ def test_drawn_plant_sensor_and_reference_follow_the_parameters():
     assert mc.family_sensor(dict(p, encoder_bits=0)).kind == "ideal"
     r, load = mc.family_reference(p)
     assert r.size == 10000  # 3 whole periods of 0.3 Hz, the first >= 8 s
-    assert load[0] == 0 and load[-1] == pytest.approx(0.5 * 0.36) and np.count_nonzero(load) == pytest.approx(5000, abs=2)
+    assert load[0] == 0 and load[-1] == pytest.approx(0.5 * 0.36)
+    assert np.count_nonzero(load) == pytest.approx(5000, abs=2)
 
 
 def _row(case, ctrl, stuck, rms=0.1, mx=0.2, failed=False, **extra):

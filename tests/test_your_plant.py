@@ -75,7 +75,8 @@ class LinearMotor:
         return self.velocity
 
 
-@pytest.mark.parametrize("controller", [fc.PIController(), presets.paper_neurofuzzy_controller(3, jacobian_floor_fraction=None)],
+@pytest.mark.parametrize("controller", [fc.PIController(),
+                                        presets.paper_neurofuzzy_controller(3, jacobian_floor_fraction=None)],
                          ids=["pi", "neurofuzzy"])
 def test_plant_loop_matches_the_c_simulation_on_the_same_plant(controller):
     r = fc.reference.sine(3.0, 0.001, 1.0, 0.5)
@@ -123,7 +124,8 @@ def test_compare_with_pi_on_a_user_plant():
 
 
 def _commissioning(seed=1):
-    return presets.paper_neurofuzzy_controller(seed, jacobian_floor_fraction=None, commission=fc.Commission(enable=True))
+    return presets.paper_neurofuzzy_controller(seed, jacobian_floor_fraction=None,
+                                               commission=fc.Commission(enable=True))
 
 
 def test_protocol_lets_a_self_commissioning_controller_identify_by_itself():
@@ -132,7 +134,8 @@ def test_protocol_lets_a_self_commissioning_controller_identify_by_itself():
     c = case.commissioning
     assert c["phase"] == "COMPENSATE" and c["reason"] == "OK" and c["time"] == pytest.approx(30.0)
     # the phases as recorded per sample: excitation, then learning on the reference, then compensation
-    assert c["learn_start"] == pytest.approx(10.0, abs=0.002) and c["compensate_start"] == pytest.approx(30.0, abs=0.002)
+    assert c["learn_start"] == pytest.approx(10.0, abs=0.002)
+    assert c["compensate_start"] == pytest.approx(30.0, abs=0.002)
     assert list(np.unique(case.learning.phase)) == [fc.Phase.EXCITE, fc.Phase.LEARN, fc.Phase.COMPENSATE]
     assert np.count_nonzero(case.learning.phase == fc.Phase.COMPENSATE) <= 2  # phase after each sample: the end
     assert np.all(case.result.phase == fc.Phase.COMPENSATE)

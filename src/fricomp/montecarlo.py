@@ -270,6 +270,8 @@ LAG_MAX = 0.005              # s, first-order actuator lag
 DELAY_MAX = 2                # control periods
 STUCK_CUT = 0.80             # the NF must cut PI's stuck time per crossing by this much ...
 WORSE_MARGIN = 0.05          # ... and never be worse than PI by more than this (stuck, RMS, max)
+RUN_KEYS = ("stuck_time_per_crossing", "rms_error", "max_error", "failed", "error", "phase", "learning_time",
+            "identified_gain")  # what a case keeps of each controller's run
 LEARNING_BUDGET = 30.0       # s of plant time for identification + learning (the issue's target)
 FAMILY_TARGETS = {"stuck_cut": 0.95, "beats_baselines": 0.90, "worse_than_pi": 0, "diverged": 0}
 """The issue's targets: fraction of cases with the cut, fraction no worse than the best baseline, counts."""
@@ -451,10 +453,7 @@ def family_verdicts(rows, judge: str = "neurofuzzy") -> list[dict]:
              "pi_rms": pi["rms_error"], "nf_rms": nf["rms_error"], "pi_max": pi["max_error"],
              "nf_max": nf["max_error"], "worse_than_pi": worse, "diverged": bool(nf.get("failed")),
              "judge": judge, "baselines_diverged": [c for c in runs if c != judge and runs[c].get("failed")],
-             "controllers": {c: {k: runs[c].get(k) for k in ("stuck_time_per_crossing", "rms_error", "max_error",
-                                                              "failed", "error", "phase", "learning_time", "identified_gain")
-                                 if k in runs[c]}
-                             for c in runs}}
+             "controllers": {c: {k: runs[c][k] for k in RUN_KEYS if k in runs[c]} for c in runs}}
         v["cut_ok"] = bool(cut >= STUCK_CUT)
         v["beats_baselines"] = bool(best is None or st_nf <= base[best])
         reasons = []
@@ -596,7 +595,8 @@ def family_markdown(rows, command: str, judge: str = "neurofuzzy") -> str:
         worse = sum(bool(v["worse_than_pi"]) for v in verdicts)
         div = sum(v["diverged"] for v in verdicts)
         t = FAMILY_TARGETS
-        p(f"### Targets ({FAMILY_LABELS[judge]}, per case)\n\n| criterion | target | measured | met |\n|---|---:|---:|:---:|\n")
+        p(f"### Targets ({FAMILY_LABELS[judge]}, per case)\n\n"
+          "| criterion | target | measured | met |\n|---|---:|---:|:---:|\n")
         p(f"| stuck time per crossing cut by ≥ {_pct(STUCK_CUT)} against PI | ≥ {_pct(t['stuck_cut'])} of cases | "
           f"{cut}/{n} ({100 * cut / n:.1f} %) | {'yes' if cut / n >= t['stuck_cut'] else '**no**'} |\n")
         p(f"| stuck time ≤ the best of {', '.join(FAMILY_LABELS[c] for c in FAMILY_BASELINES)} | "
@@ -636,7 +636,8 @@ def family_markdown(rows, command: str, judge: str = "neurofuzzy") -> str:
     p("\n")
     if verdicts:
         p("### Per family member class\n\nEach axis splits the same cases; stuck times are medians over the class "
-          "[ms].\n\n| axis | class | cases | cut ≥ " + _pct(STUCK_CUT) + " | ≤ best baseline | worse than PI | diverged | "
+          "[ms].\n\n| axis | class | cases | cut ≥ " + _pct(STUCK_CUT) + " | ≤ best baseline | worse than PI | "
+          "diverged | "
           "PI stuck | best baseline stuck | NF stuck |\n|---|---|---:|---:|---:|---:|---:|---:|---:|---:|\n")
         for axis, classify, labels in family_classes():
             groups = {label: [] for label in labels}
@@ -677,7 +678,7 @@ def write_family_outputs(out_dir, rows, command: str, judge: str = "neurofuzzy")
         return
     pkeys = list(verdicts[0]["params"])
     ctrls = [c for c in FAMILY_CONTROLLERS + FAMILY_OPTIONAL if c in verdicts[0]["controllers"]]
-    mkeys = ("stuck_time_per_crossing", "rms_error", "max_error", "failed", "phase", "learning_time", "identified_gain")
+    mkeys = tuple(k for k in RUN_KEYS if k != "error")
     with open(out_dir / "cases.csv", "w", newline="", encoding="utf-8") as fh:
         w = csv.writer(fh)
         w.writerow(["case", "seed"] + pkeys + [f"{c}_{k}" for c in ctrls for k in mkeys] +

@@ -186,7 +186,8 @@ fc_real_t fc_controller_step_extra(fc_controller_t *c, fc_real_t reference, fc_r
 void fc_controller_set_learning(fc_controller_t *c, int32_t learn_nfn, int32_t learn_nni);
 
 uint32_t fc_controller_faults(const fc_controller_t *c);
-/** Clears the fault bits; a compensator switched off by a non-finite state stays off until reset. */
+/** Clears the fault bits; a compensator switched off by a non-finite state stays off until reset, and a
+ *  failed commissioning stays FC_PHASE_FAILED (a PI) until fc_controller_recommission or reset. */
 void fc_controller_clear_faults(fc_controller_t *c);
 
 /** Why fc_controller_check_params refused a parameter set. */

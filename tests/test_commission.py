@@ -362,3 +362,10 @@ def test_pi_scenario_refuses_commission_table():
 
     with pytest.raises(config.ConfigError, match=r"^controller\.commission: only for"):
         config.loads(SCENARIO.replace('"neurofuzzy"', '"pi"').format(tables="[controller.commission]\nenable = true"))
+
+
+def test_the_default_preset_checks_plausibility_and_the_paper_preset_does_not():
+    assert presets.neurofuzzy_controller(1).plausibility.enable is True
+    assert presets.neurofuzzy_controller(1).commission.enable is True
+    assert presets.paper_neurofuzzy_controller(1).plausibility.enable is False
+    assert presets.paper_neurofuzzy_controller(1).commission.enable is False

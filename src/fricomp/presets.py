@@ -116,8 +116,9 @@ def neurofuzzy_controller(seed: int = 1, **changes):
     Untrained, it excites and identifies the plant by itself (``commission``,
     fc_commission.h: 10 s of its own reference and dither), checks what it
     identified, then learns for 20 s on the caller's reference and compensates
-    (30 s of plant time in all). The NFN learns by :data:`DEFAULT_LAW`, which
-    uses only the sign of the identified gain. Same PI, NNI and NFN grid (3, 3, 2)
+    (30 s of plant time in all); a measurement the physics cannot explain is
+    flagged and not learned from (``plausibility``, docs/commissioning.md). The
+    NFN learns by :data:`DEFAULT_LAW`, which uses only the sign of the identified gain. Same PI, NNI and NFN grid (3, 3, 2)
     as :func:`paper_neurofuzzy_controller`; sgn(e) as the direction input at rest.
 
     Parameters
@@ -127,7 +128,7 @@ def neurofuzzy_controller(seed: int = 1, **changes):
     **changes
         Fields of :class:`fricomp.NeuroFuzzyController` to override.
     """
-    from fricomp.system import NFN, NNI, Commission, NeuroFuzzyController
+    from fricomp.system import NFN, NNI, Commission, NeuroFuzzyController, Plausibility
 
     terms = PAPER_NFN_TERMS
     widths = [[2.0 / (n - 1) if n > 1 else 1.0] * n for n in terms]
@@ -136,5 +137,5 @@ def neurofuzzy_controller(seed: int = 1, **changes):
               rate_width=DEFAULT_RATE_WIDTH)
     ctrl = NeuroFuzzyController(pi=paper_pi(), nfn=nfn, nni=NNI(seed=seed), dither_seed=seed, law=DEFAULT_LAW,
                                 sign_at_rest_from_error=True, sign_deadband=SIGN_DEADBAND,
-                                commission=Commission(enable=True))
+                                commission=Commission(enable=True), plausibility=Plausibility(enable=True))
     return ctrl.replace(**changes) if changes else ctrl

@@ -8,7 +8,7 @@ PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.fricomp-installed
 CORE_SOURCES := $(wildcard csrc/fricomp/*.c csrc/fricomp/*.h) build_core.py setup.py pyproject.toml
 
-.PHONY: all install demo test docs ctest cmake-check pytest rtsan bench fmu figures clean
+.PHONY: all install demo test docs ctest cmake-check pytest rtsan bench fmu figures clean fuzz fuzz-smoke target-test
 
 all: test
 
@@ -25,9 +25,9 @@ demo: install
 	$(VENV)/bin/fricomp run paper
 
 ## Every test: the C core's own tests (double, float, ASan+UBSan), the core as a CMake
-## package, the Python suite, and
-## the real-time loop's tests again on its ASan+UBSan build
-test: install ctest cmake-check pytest rtsan
+## package, a fuzz smoke, the firmware build on an emulated Cortex-M4F, the Python suite,
+## and the real-time loop's tests again on its ASan+UBSan build
+test: install ctest cmake-check fuzz-smoke target-test pytest rtsan
 
 ctest:
 	$(MAKE) -C tests/c all
@@ -71,6 +71,22 @@ docs: install $(DOCS_STAMP)
 	$(PY) -m sphinx -b html -W --keep-going -q docs/api build/docs
 	@echo "API reference: build/docs/index.html"
 
+## libFuzzer harnesses (tests/fuzz): a time-boxed smoke run of each when clang has
+## libFuzzer, otherwise their committed corpus replayed under ASan + UBSan with $(CC)
+fuzz-smoke:
+	@if $(MAKE) -s -C tests/fuzz check-tools 2>/dev/null; then $(MAKE) -s -C tests/fuzz smoke; else \
+	  echo "fuzz-smoke: SKIPPED, clang with libFuzzer not found (Debian: apt-get install clang libclang-rt-14-dev); replaying the corpus instead"; \
+	  $(MAKE) -s -C tests/fuzz replay; fi
+
+## Long fuzzing runs: make fuzz FUZZ_SECONDS=3600 [FUZZ_RUNS=N FUZZ_TARGETS=core FUZZ_JOBS=2]
+fuzz:
+	$(MAKE) -C tests/fuzz fuzz
+
+## The core cross-compiled for a Cortex-M4F and run on QEMU against the host float build
+target-test:
+	@if $(MAKE) -s -C firmware check-tools 2>/dev/null; then $(MAKE) -s -C firmware test; else \
+	  echo "target-test: SKIPPED, arm-none-eabi-gcc/newlib/qemu-system-arm not found (Debian: apt-get install gcc-arm-none-eabi libnewlib-arm-none-eabi qemu-system-arm)"; fi
+
 pytest: install
 	$(PY) -m pytest -q
 
@@ -95,3 +111,5 @@ figures: demo
 clean:
 	rm -rf build out src/fricomp/_core*.so src/*.egg-info
 	$(MAKE) -C tests/c clean
+	$(MAKE) -C tests/fuzz clean
+	$(MAKE) -C firmware clean

@@ -11,9 +11,10 @@ fc_sensor_config_t fc_sensor_default_config(void)
     return cfg;
 }
 
-/* A count beyond +-2^62 (2^30 revolutions at the largest counts_per_rev) is held
- * there: a real counter would wrap, and converting it to int64 would be undefined. */
-#define FC_COUNT_LIMIT FC_R(4611686018427387904.0)
+/* A count beyond +-2^61 (2^29 revolutions at the largest counts_per_rev) is held
+ * there: a real counter would wrap, and converting it to int64 would be undefined;
+ * 2^61, not 2^62, so that the difference of two held counts fits an int64 as well. */
+#define FC_COUNT_LIMIT FC_R(2305843009213693952.0)
 
 static int64_t fc_encoder_count(const fc_sensor_t *s, fc_real_t position)
 {

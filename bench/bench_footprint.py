@@ -14,10 +14,12 @@ the host compiler and, when ``arm-none-eabi-gcc`` is installed, for a Cortex-M4F
 - ``sizeof`` of fc_controller_t, fc_controller_config_t, fc_nfc_params_t and
   fc_sim_t: the RAM of one instance (a tiny C program prints them on the host;
   for ARM they are read from the symbol sizes of a compiled object);
-- on ARM, a linked firmware (newlib-nano, --gc-sections) that calls
-  fc_controller_init once and fc_controller_step from a timer interrupt
-  handler, minus the same firmware without fricomp: the flash the controller
-  really costs, libm included.
+- on ARM the figures come from the firmware build that the Cortex-M4F test runs on
+  QEMU (firmware/Makefile, its flags and objects): the linked firmware of the
+  controller alone (firmware/controller_only.c: init once, one step per period,
+  --gc-sections), split by its link map into the core's objects, libm and the rest
+  (start-up, newlib, semihosting); and, when qemu-system-arm is installed, the stack
+  high-water marks measured on the target by stack painting (`make -C firmware test`).
 
 The core's state lives in the structs (no heap), so RAM = sizeof(fc_controller_t)
 + the stack of one fc_controller_step; .bss/.data of the core objects are 0.
@@ -53,34 +55,6 @@ SIZEOF_C = "#include <stdio.h>\n#include \"fricomp.h\"\nint main(void)\n{\n" + "
     f'    printf("{s} %lu\\n", (unsigned long)sizeof({s}));\n' for s in STRUCTS) + "    return 0;\n}\n"
 # for a cross target that cannot run: one array per struct, sized by sizeof, read back with nm -S
 SIZEOF_NM_C = "#include \"fricomp.h\"\n" + "".join(f"char sizeof_{s}[sizeof({s})];\n" for s in STRUCTS)
-
-FIRMWARE_C = r"""
-#include "fricomp.h"
-/* a minimal firmware: init once, step from a timer interrupt at 1 kHz */
-volatile float g_reference, g_measured, g_torque;
-#ifdef WITH_FRICOMP
-static fc_controller_t ctrl;
-void SysTick_Handler(void)
-{
-    g_torque = (float)fc_controller_step(&ctrl, g_reference, g_measured, 0);
-}
-#else
-void SysTick_Handler(void) { g_torque = g_reference - g_measured; }
-#endif
-int main(void)
-{
-#ifdef WITH_FRICOMP
-    fc_controller_config_t cfg = fc_controller_default_config();
-    cfg.kind = FC_CONTROLLER_NEUROFUZZY;
-    cfg.period = 0.001f;
-    if (fc_controller_init(&ctrl, &cfg) != FC_OK)
-        return 1;
-#endif
-    for (;;)
-        SysTick_Handler();
-}
-"""
-
 
 def sh(cmd, **kw):
     return subprocess.run(cmd, check=True, capture_output=True, text=True, **kw)
@@ -140,18 +114,6 @@ def nm_sizeof(cc, nm, flags, tmp):
     return res
 
 
-def arm_firmware(cc, size_tool, flags, tmp, with_fricomp):
-    src = os.path.join(tmp, "firmware.c")
-    elf = os.path.join(tmp, f"firmware_{int(with_fricomp)}.elf")
-    with open(src, "w") as fh:
-        fh.write(FIRMWARE_C)
-    defs = ["-DWITH_FRICOMP"] if with_fricomp else []
-    srcs = sorted(glob.glob(os.path.join(CORE, "*.c"))) if with_fricomp else []
-    sh([cc, *COMMON, *flags, *defs, "--specs=nano.specs", "--specs=nosys.specs", "-Wl,--gc-sections",
-        "-o", elf, src, *srcs, "-lm"])
-    return berkeley(size_tool, [elf])[elf]
-
-
 def table(sizes, objs):
     rows = []
     total = [0, 0, 0]
@@ -165,9 +127,16 @@ def group_sum(sizes, objs, names):
     return tuple(sum(sizes[objs[n]][i] for n in names if n in objs) for i in range(3))
 
 
-def report_target(label, cc, size_tool, nm, flags, run_sizeof, firmware):
+def report_target(label, cc, size_tool, nm, flags, run_sizeof, objdir=None):
+    """Sizes of the core objects: compiled here into a temporary folder, or the ones in
+    `objdir` (the firmware build's, with their .su files)."""
     with tempfile.TemporaryDirectory() as tmp:
-        objs = compile_core(cc, flags, tmp)
+        if objdir:
+            objs = {os.path.splitext(os.path.basename(o))[0]: o for o in sorted(glob.glob(os.path.join(objdir, "*.o")))}
+            su_dir = objdir
+        else:
+            objs = compile_core(cc, flags, tmp)
+            su_dir = tmp
         sizes = berkeley(size_tool, list(objs.values()))
         print(f"\n## {label}: {os.path.basename(cc)} {' '.join(flags)} -Os")
         print(f"  {'object':<16}{'.text':>8}{'.data':>8}{'.bss':>8}")
@@ -181,20 +150,91 @@ def report_target(label, cc, size_tool, nm, flags, run_sizeof, firmware):
             print(f"  {gl:<22}{t:>8}{d:>8}{b:>8}   flash {t + d} B, static RAM {d + b} B")
         sz = host_sizeof(cc, flags, tmp, objs) if run_sizeof else nm_sizeof(cc, nm, flags, tmp)
         print("  sizeof [B]: " + ", ".join(f"{k} {v}" for k, v in sz.items()))
-        frames = stack_frames(tmp)
+        frames = stack_frames(su_dir)
         step = {f: frames[f] for f in STEP_PATH if f in frames}
         print(f"  stack of one neuro-fuzzy step <= {sum(step.values())} B (sum of the frames of "
               f"{', '.join(f'{k} {v}' for k, v in step.items())}; libm not counted)")
         print("  stack of the setup calls [B]: " + ", ".join(f"{f} {frames[f]}" for f in SETUP if f in frames))
-        if firmware:
-            base = arm_firmware(cc, size_tool, flags, tmp, False)
-            full = arm_firmware(cc, size_tool, flags, tmp, True)
-            diff = tuple(f - b for f, b in zip(full, base))
-            print(f"  linked firmware (newlib-nano, --gc-sections): text/data/bss {full[0]}/{full[1]}/{full[2]} B; "
-                  f"without fricomp {base[0]}/{base[1]}/{base[2]} B")
-            print(f"  => the neuro-fuzzy controller costs {diff[0] + diff[1]} B of flash (text {diff[0]} + data "
-                  f"{diff[1]}, libm included) and {diff[1] + diff[2]} B of static RAM (= sizeof(fc_controller_t) "
-                  f"{sz['fc_controller_t']} + libm/newlib state), plus the stack of one step")
+
+
+FIRMWARE = os.path.join(ROOT, "firmware")
+# an input section of a GNU ld map: name, then (on the same or the next line) address, size, file
+MAP_SECTION = re.compile(r"^ (\.\S+|COMMON)(?:[ \t]*\n[ \t]+|[ \t]+)0x([0-9a-f]+)[ \t]+0x([0-9a-f]+)[ \t]+(\S+)$", re.M)
+
+
+def map_sizes(path):
+    """{owner: [flash, ram]} of the sections kept in a link, from its map file. Owners: each
+    core object by name, "libm" (with its members), "other" (start-up, newlib, semihosting)."""
+    with open(path) as fh:
+        text = fh.read()
+    text = text[text.index("Linker script and memory map"):]
+    res, libm = {}, set()
+    for name, _addr, size, owner in MAP_SECTION.findall(text):
+        size = int(size, 16)
+        if not size:
+            continue
+        if "/core/" in owner and owner.endswith(".o"):
+            key = os.path.splitext(os.path.basename(owner))[0]
+        elif "libm.a(" in owner:
+            key = "libm"
+            libm.add(owner.split("(")[1].rstrip(")").replace("lib_a-", "").replace(".o", ""))
+        else:
+            key = "other"
+        flash_ram = res.setdefault(key, [0, 0])
+        if name.startswith((".text", ".rodata", ".ARM", ".isr_vector")):
+            flash_ram[0] += size
+        elif name.startswith(".data"):
+            flash_ram[0] += size
+            flash_ram[1] += size
+        elif name.startswith(".bss") or name == "COMMON":
+            flash_ram[1] += size
+    return res, sorted(libm)
+
+
+def report_firmware(arm_cc, size_tool, nm):
+    """The Cortex-M4F figures from firmware/'s build (and its QEMU run, if qemu is there)."""
+    have_qemu = shutil.which("qemu-system-arm") is not None
+    goals = ["build/controller_only.elf", "build/libm/closed_loop.elf"]
+    if have_qemu:
+        goals = ["test"]
+    subprocess.run(["make", "-s", "-C", FIRMWARE, *goals], check=True, stdout=subprocess.DEVNULL)
+    flags = sh(["make", "-s", "-C", FIRMWARE, "print-flags"]).stdout.split()
+    report_target("Cortex-M4F, float: the firmware build (firmware/Makefile)", arm_cc, size_tool, nm,
+                  [f for f in flags if f != "-Os" and not f.startswith("-I")], False, objdir=os.path.join(FIRMWARE, "build", "libm", "core"))
+    sizes, libm = map_sizes(os.path.join(FIRMWARE, "build", "controller_only.map"))
+    ctrl = [sum(sizes.get(n, [0, 0])[i] for n in CONTROLLER) for i in (0, 1)]
+    oracle = [sum(sizes.get(n, [0, 0])[i] for n in ORACLE_DEPS) for i in (0, 1)]
+    rest = [sum(v[i] for k, v in sizes.items() if k not in CONTROLLER + ORACLE_DEPS + ["libm", "other"])
+            for i in (0, 1)]
+    lm, other = sizes.get("libm", [0, 0]), sizes.get("other", [0, 0])
+    print("  linked firmware/build/controller_only.elf (one neuro-fuzzy controller: init, then one step per "
+          "period; --gc-sections), from its link map:")
+    print(f"    controller objects (*)      flash {ctrl[0]:>6} B, static RAM {ctrl[1]} B")
+    print(f"    fc_plant + fc_friction (o)  flash {oracle[0]:>6} B, static RAM {oracle[1]} B "
+          "(kept: fc_controller_step names the oracle)")
+    if rest[0] or rest[1]:
+        print(f"    other core objects          flash {rest[0]:>6} B, static RAM {rest[1]} B")
+    print(f"    libm ({', '.join(libm)})  flash {lm[0]} B, static RAM {lm[1]} B")
+    print(f"    => the core costs {ctrl[0] + oracle[0] + rest[0]} B of flash, {ctrl[0] + oracle[0] + rest[0] + lm[0]} B "
+          f"with libm; its RAM is the controller instance (controller_only.c: static fc_controller_t) "
+          f"plus the stack. Start-up, newlib and semihosting of the test: flash {other[0]} B, RAM {other[1]} B "
+          "(not the core's)")
+    if not have_qemu:
+        print("  stack measured on the target: skipped (qemu-system-arm not found)")
+        return
+    measured = {}
+    for out in (os.path.join(FIRMWARE, "build", "controller_only.out"),
+                os.path.join(FIRMWARE, "build", "libm", "target.out")):
+        with open(out) as fh:
+            for line in fh:
+                f = line.split()
+                if f and f[0] in ("stack", "sizeof"):
+                    measured[f"{f[0]} {f[1]}"] = int(f[2])
+    print("  measured on the target (QEMU mps2-an386, stack painting; bytes below the caller, libm included): "
+          + ", ".join(f"{k.split(' ', 1)[1]} {v}" for k, v in measured.items() if k.startswith("stack")))
+    if "sizeof fc_controller_t" in measured:
+        print(f"  RAM of one controller on the target: sizeof(fc_controller_t) {measured['sizeof fc_controller_t']} B "
+              f"+ stack of a step {measured.get('stack fc_controller_step(neurofuzzy,alone)', '?')} B")
 
 
 def main() -> int:
@@ -209,7 +249,7 @@ def main() -> int:
     print("# fricomp core footprint (-Os; * = needed by the neuro-fuzzy controller, "
           "o = referenced by it only for the ORACLE kind)")
     for label, flags in (("host, float", ["-DFC_USE_FLOAT"]), ("host, double", [])):
-        report_target(label, args.cc, size_tool, shutil.which("nm"), flags, True, False)
+        report_target(label, args.cc, size_tool, shutil.which("nm"), flags, True)
     arm_cc = shutil.which("arm-none-eabi-gcc")
     if args.no_arm:
         print("\n## Cortex-M4F: skipped (--no-arm)")
@@ -218,9 +258,9 @@ def main() -> int:
               "(Debian: apt-get install gcc-arm-none-eabi libnewlib-arm-none-eabi)")
     else:
         arm_size, arm_nm = shutil.which("arm-none-eabi-size"), shutil.which("arm-none-eabi-nm")
-        report_target("Cortex-M4F, float", arm_cc, arm_size, arm_nm, [*ARM, "-DFC_USE_FLOAT"], False, True)
+        report_firmware(arm_cc, arm_size, arm_nm)
         report_target("Cortex-M4F, double (software double: for comparison only)", arm_cc, arm_size, arm_nm, ARM,
-                      False, True)
+                      False)
     return 0
 
 

@@ -75,7 +75,16 @@ $$(BUILD)/$(1)/host.out: $$(BUILD)/$(1)/closed_loop_host
 endef
 $(foreach v,$(VARIANTS),$(eval $(call variant_rules,$(v))))
 
-test: $(foreach v,$(VARIANTS),$(BUILD)/$(v)/target.out $(BUILD)/$(v)/host.out)
+# the controller alone, as a firmware links it (target only; bench/bench_footprint.py)
+$(BUILD)/controller_only.elf: $(BUILD)/libm/controller_only.o $(BUILD)/libm/startup_m4.o $(filter $(BUILD)/libm/core/%,$(libm_OBJ)) mps2_an386.ld
+	$(ARM_CC) $(ARCH) $(TARGET_LDFLAGS) -Wl,-Map=$(BUILD)/controller_only.map -o $@ \
+	  $(BUILD)/libm/controller_only.o $(BUILD)/libm/startup_m4.o $(filter $(BUILD)/libm/core/%,$(libm_OBJ)) -lm
+$(BUILD)/controller_only.out: $(BUILD)/controller_only.elf
+	timeout $(QEMU_TIMEOUT) $(QEMU_RUN) $< > $@.tmp; st=$$?; \
+	  if [ $$st -ne 0 ]; then tail -5 $@.tmp; echo "target-test: QEMU run of $< exited $$st"; exit 1; fi
+	mv $@.tmp $@
+
+test: $(foreach v,$(VARIANTS),$(BUILD)/$(v)/target.out $(BUILD)/$(v)/host.out) $(BUILD)/controller_only.out
 	python3 compare.py $(BUILD)
 
 sizes: $(BUILD)/libm/closed_loop.elf

@@ -14,7 +14,8 @@ What must match, and why:
   required to match: its first torque that differs differs in the last bits, and the learning
   loop with stick-slip amplifies that into a different trajectory (both valid runs).
 - both: every run ended with "result ok" (finite torques within the limit, and the
-  controller replayed alone gave the closed loop's torques bit for bit).
+  controller replayed alone gave the closed loop's torques bit for bit); so did
+  controller_only.c, the controller as a firmware links it.
 """
 from __future__ import annotations
 
@@ -105,7 +106,10 @@ def main(build):
         if worst > 1:
             bad.append(f"libm: expf differs by {worst} ulp (> 1)")
 
-    stack = out["libm"]["target"][2]
+    alone = parse(os.path.join(build, "controller_only.out"))
+    if alone[3] != "ok":
+        bad.append(f"controller_only: result {alone[3]!r}")
+    stack = dict(alone[2], **out["libm"]["target"][2])
     if stack:
         print("target-test stack high-water on the target (libm build, painted; bytes below the caller, "
               "libm included): " + ", ".join(f"{k} {v}" for k, v in stack.items()))

@@ -50,7 +50,8 @@ def seed(mode, samples, kind, model, edits=(), ref=signal(1, small(10), 5), load
 def main():
     os.makedirs(OUT, exist_ok=True)
     for f in os.listdir(OUT):
-        os.remove(os.path.join(OUT, f))
+        if not f.startswith("regress-"):  # reproducers of fixed findings stay
+            os.remove(os.path.join(OUT, f))
     seeds = {}
     # indices into FIELDS[] of core_fuzz.c: 6 = friction.positive.coulomb, 7 = .breakaway,
     # 23 = sensor.kind (an int: decode_int tag 1 gives 1 = FC_SENSOR_ENCODER)

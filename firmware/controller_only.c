@@ -1,0 +1,71 @@
+/*
+ * The firmware of docs/firmware.md reduced to its core: one static neuro-fuzzy
+ * controller, init once, then one fc_controller_step per period, as a timer interrupt
+ * would call it. The motor is a crude model in this file (J dw/dt = T - B w - F_c sgn(w),
+ * explicit Euler), so the link holds only what a controller firmware links.
+ * bench/bench_footprint.py reads the flash and RAM of the core from this program's link
+ * map, and the stack high-water mark of the steps from its output under QEMU.
+ */
+#include <stdint.h>
+#include <stdio.h>
+
+#include "fc_controller.h"
+
+#define STEPS 4000
+
+static fc_controller_t ctrl; /* static: no heap, sizeof(fc_controller_t) of RAM */
+
+extern uint32_t _stack_bottom[];
+#define PAINT 0xC0FFEE5Au
+
+static __attribute__((noinline)) uintptr_t paint_stack(void)
+{
+    uintptr_t sp;
+    volatile uint32_t *p = _stack_bottom;
+    __asm__ volatile("mov %0, sp" : "=r"(sp));
+    while ((uintptr_t)p < sp - 32)
+        *p++ = PAINT;
+    return sp;
+}
+
+static uint32_t stack_used(uintptr_t ref)
+{
+    const volatile uint32_t *p = _stack_bottom;
+    while (*p == PAINT)
+        ++p;
+    return (uint32_t)(ref - (uintptr_t)p);
+}
+
+int main(void)
+{
+    fc_controller_config_t cfg = fc_controller_default_config();
+    float w = 0, worst = 0;
+    uintptr_t ref;
+    uint32_t used;
+    int k;
+    cfg.kind = FC_CONTROLLER_NEUROFUZZY;
+    cfg.period = 0.001f;
+    cfg.neurofuzzy.jacobian_min = 20;
+    if (fc_controller_init(&ctrl, &cfg) != FC_OK) {
+        printf("result FAIL fc_controller_init\n");
+        return 1;
+    }
+    ref = paint_stack();
+    for (k = 0; k < STEPS; ++k) {
+        float wd = (k / 1000) % 2 ? -1.0f : 1.0f;
+        float t = fc_controller_step(&ctrl, wd, w, 0);
+        float f = w > 0 ? 0.3f : (w < 0 ? -0.3f : 0.0f);
+        w += (t - 0.9385f * w - f) * (0.001f / 0.0143f);
+        if (t > worst || -t > worst)
+            worst = t > 0 ? t : -t;
+    }
+    used = stack_used(ref);
+    printf("stack fc_controller_step(neurofuzzy,alone) %lu\n", (unsigned long)used);
+    printf("sizeof fc_controller_t %lu\n", (unsigned long)sizeof(fc_controller_t));
+    if (!(worst <= cfg.pi.output_limit)) {
+        printf("result FAIL torque beyond the limit\n");
+        return 1;
+    }
+    printf("result ok\n");
+    return 0;
+}

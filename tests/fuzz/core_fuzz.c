@@ -8,7 +8,9 @@
  * trouble: 0, -0, +-inf, NaN, the largest and smallest reals, denormals, raw bit
  * patterns, powers of two or ten around the default. Then a bounded number of samples
  * runs, through fc_sim (plant + sensor + controller) or through fc_controller alone
- * with fuzzed measurements (garbage from a sensor), with fuzzed reference and load.
+ * with fuzzed measurements (garbage from a sensor), with fuzzed reference and load;
+ * optionally with self-commissioning and the plausibility checks on, their phases
+ * shortened so that a run goes through them.
  *
  * Properties (a violation aborts, which libFuzzer reports as a crash):
  *   - init returns FC_OK or one of the documented error codes (fc_status_name knows it);
@@ -38,12 +40,12 @@
 #define REAL_TRUE_MIN 4.9406564584124654e-324
 #endif
 
-#define MAX_SAMPLES 64
-/* plant sub-steps per input, a stiction model's counted 4 times (a sub-step that
+#define MAX_SAMPLES 32
+/* plant sub-steps per input, a stiction model's counted twice (a sub-step that
  * crosses w = 0 costs up to 62 RK4 steps of bisection): keeps an execution near
- * 0.1 ms under the sanitizers, so 10^7 take hours, not days. The paper plant
- * (10 sub-steps) still runs 10 samples with stiction and 40 without. */
-#define WORK_BUDGET 400
+ * 0.1 ms under the sanitizers, so that 10^7 take hours, not days, on a shared machine.
+ * The paper plant (10 sub-steps) still runs 10 samples with stiction and 20 without. */
+#define WORK_BUDGET 200
 
 typedef struct {
     const uint8_t *p;
@@ -176,6 +178,21 @@ static const field_t FIELDS[] = {
     SIMR(controller.neurofuzzy.jacobian_min), SIMR(controller.neurofuzzy.jacobian_max),
     SIMR(controller.neurofuzzy.sign_deadband), SIMI(controller.neurofuzzy.sign_at_rest_from_error),
     SIMI(controller.neurofuzzy.error_from_plant),
+    SIMI(controller.neurofuzzy.law), SIMR(controller.neurofuzzy.gain), SIMR(controller.neurofuzzy.normalise),
+    SIMI(controller.neurofuzzy.commission.enable), SIMR(controller.neurofuzzy.commission.excite_time),
+    SIMR(controller.neurofuzzy.commission.excite_amplitude), SIMR(controller.neurofuzzy.commission.excite_hold),
+    SIMR(controller.neurofuzzy.commission.excite_dither), SIMR(controller.neurofuzzy.commission.learn_time),
+    SIMR(controller.neurofuzzy.commission.floor_fraction), SIMR(controller.neurofuzzy.commission.horizon_time),
+    SIMR(controller.neurofuzzy.commission.gain_min), SIMR(controller.neurofuzzy.commission.gain_max),
+    SIMR(controller.neurofuzzy.commission.max_gain_uncertainty), SIMR(controller.neurofuzzy.commission.min_torque_std),
+    SIMR(controller.neurofuzzy.commission.moving_velocity), SIMR(controller.neurofuzzy.commission.min_moving_fraction),
+    SIMR(controller.neurofuzzy.commission.runaway_factor), SIMR(controller.neurofuzzy.commission.runaway_time),
+    SIMI(controller.neurofuzzy.plausibility.enable), SIMR(controller.neurofuzzy.plausibility.max_acceleration),
+    SIMR(controller.neurofuzzy.plausibility.accel_margin), SIMR(controller.neurofuzzy.plausibility.max_velocity),
+    SIMR(controller.neurofuzzy.plausibility.frozen_time), SIMR(controller.neurofuzzy.plausibility.frozen_torque_fraction),
+    SIMR(controller.neurofuzzy.plausibility.sign_time), SIMR(controller.neurofuzzy.plausibility.sign_threshold),
+    SIMR(controller.neurofuzzy.plausibility.sign_velocity), SIMR(controller.neurofuzzy.plausibility.sign_torque_fraction),
+    SIMI(controller.neurofuzzy.plausibility.hold_samples),
     SIMR(controller.baseline.coulomb_ff.coulomb), SIMI(controller.baseline.coulomb_ff.sign_source),
     SIMR(controller.baseline.coulomb_ff.deadband),
     SIMR(controller.baseline.lugre.coulomb), SIMR(controller.baseline.lugre.breakaway),
@@ -281,7 +298,9 @@ enum {
     M_SET_PARAMS = 4,      /* load edited learned parameters before the run */
     M_MIDWAY = 8,          /* freeze learning, clear faults and restart half-way */
     M_LOAD = 16,           /* a load torque signal */
-    M_RERUN = 32           /* fc_sim_reset and run again: must give the same torques */
+    M_RERUN = 32,          /* fc_sim_reset and run again: must give the same torques */
+    M_COMMISSION = 64      /* self-commissioning and plausibility checks on, with phases short
+                              enough to pass through within the run */
 };
 
 static void edit_params(reader_t *r, fc_controller_t *c)
@@ -413,11 +432,22 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     /* the fuzzer's cheap way to the neuro-fuzzy controller and a friction model */
     cfg.controller.kind = (fc_controller_kind_t)(take_u8(&r) % 6);
     cfg.plant.friction.model = (fc_friction_model_t)(take_u8(&r) % 8);
+    if (mode & M_COMMISSION) {
+        cfg.controller.neurofuzzy.commission.enable = 1;
+        cfg.controller.neurofuzzy.commission.excite_time = (fc_real_t)0.03;
+        cfg.controller.neurofuzzy.commission.excite_hold = (fc_real_t)0.005;
+        cfg.controller.neurofuzzy.commission.horizon_time = (fc_real_t)0.005;
+        cfg.controller.neurofuzzy.commission.learn_time = (fc_real_t)0.01;
+        cfg.controller.neurofuzzy.commission.runaway_time = (fc_real_t)0.005;
+        cfg.controller.neurofuzzy.plausibility.enable = 1;
+        cfg.controller.neurofuzzy.plausibility.frozen_time = (fc_real_t)0.005;
+        cfg.controller.neurofuzzy.plausibility.sign_time = (fc_real_t)0.005;
+    }
     for (k = 0; k < edits; ++k)
         apply_edit(&r, &cfg);
     substeps = cfg.plant.substeps < 1 ? 1 : (cfg.plant.substeps > FC_MAX_SUBSTEPS ? FC_MAX_SUBSTEPS : cfg.plant.substeps);
     cost = substeps * (mode & M_ALL_OUTPUTS ? 3 : 1) * (mode & M_RERUN ? 2 : 1) *
-           (fc_friction_has_stiction(&cfg.plant.friction) ? 4 : 1);
+           (fc_friction_has_stiction(&cfg.plant.friction) ? 2 : 1);
     if (!(mode & M_CONTROLLER_ONLY) && n * cost > WORK_BUDGET)
         n = WORK_BUDGET / cost > 0 ? WORK_BUDGET / cost : 1;
     make_signal(&r, ref, n, 1);

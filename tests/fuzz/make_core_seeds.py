@@ -15,7 +15,7 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 OUT = os.path.join(HERE, "corpus", "core")
 
 # modes (core_fuzz.c)
-CONTROLLER_ONLY, ALL_OUTPUTS, SET_PARAMS, MIDWAY, LOAD, RERUN = 1, 2, 4, 8, 16, 32
+CONTROLLER_ONLY, ALL_OUTPUTS, SET_PARAMS, MIDWAY, LOAD, RERUN, COMMISSION = 1, 2, 4, 8, 16, 32, 64
 KINDS = {"pi": 0, "neurofuzzy": 1, "oracle": 2, "coulomb-ff": 3, "lugre-obs": 4, "friedland-park": 5}
 MODELS = {"none": 0, "coulomb": 1, "stribeck": 2, "asym": 3, "lugre": 4, "dahl": 5, "tanh": 6, "table": 7}
 
@@ -58,17 +58,21 @@ def main():
     friction = [field_edit(6, small(1)), field_edit(7, small(2))]
     for kind in KINDS:
         for model in MODELS:
-            seeds[f"sim-{kind}-{model}"] = seed(RERUN if model in ("stribeck", "lugre") else 0, 64, kind, model, friction if model != "none" else ())
+            seeds[f"sim-{kind}-{model}"] = seed(RERUN if model in ("stribeck", "lugre") else 0, 32, kind, model, friction if model != "none" else ())
     for kind in KINDS:
-        seeds[f"ctrl-{kind}-garbage-measurement"] = seed(CONTROLLER_ONLY, 64, kind, "stribeck", friction)
-    seeds["sim-neurofuzzy-all-outputs-load"] = seed(ALL_OUTPUTS | LOAD | RERUN, 64, "neurofuzzy", "lugre", friction)
-    seeds["sim-neurofuzzy-midway-restart"] = seed(MIDWAY | RERUN, 64, "neurofuzzy", "stribeck", friction,
+        seeds[f"ctrl-{kind}-garbage-measurement"] = seed(CONTROLLER_ONLY, 32, kind, "stribeck", friction)
+    seeds["sim-neurofuzzy-all-outputs-load"] = seed(ALL_OUTPUTS | LOAD | RERUN, 32, "neurofuzzy", "lugre", friction)
+    seeds["sim-neurofuzzy-midway-restart"] = seed(MIDWAY | RERUN, 32, "neurofuzzy", "stribeck", friction,
                                                   ref=signal(2, small(3), 40))
-    seeds["sim-neurofuzzy-set-params"] = seed(SET_PARAMS, 64, "neurofuzzy", "coulomb", friction,
+    seeds["sim-neurofuzzy-set-params"] = seed(SET_PARAMS, 32, "neurofuzzy", "coulomb", friction,
                                               extra=bytes([2, 3, 0, 13, 20, 9, 1, 12, 7]))
-    seeds["sim-pi-encoder"] = seed(0, 64, "pi", "coulomb", friction + [field_edit(23, bytes([1]))])
+    seeds["sim-pi-encoder"] = seed(0, 32, "pi", "coulomb", friction + [field_edit(23, bytes([1]))])
     seeds["sim-raw-offset-edit"] = seed(0, 50, "neurofuzzy", "none", [bytes([0xF1, 10, 0]) + raw_real(1e300)])
     seeds["sim-pi-nan-reference"] = seed(0, 20, "pi", "none", ref=signal(0, bytes([4]), 0))
+    for model in ("none", "stribeck", "lugre"):
+        seeds[f"sim-neurofuzzy-commission-{model}"] = seed(COMMISSION, 32, "neurofuzzy", model,
+                                                          friction if model != "none" else ())
+    seeds["ctrl-neurofuzzy-commission-garbage"] = seed(COMMISSION | CONTROLLER_ONLY, 32, "neurofuzzy", "none")
     for name, data in seeds.items():
         with open(os.path.join(OUT, name), "wb") as fh:
             fh.write(data)

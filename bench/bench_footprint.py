@@ -6,7 +6,7 @@ the host compiler and, when ``arm-none-eabi-gcc`` is installed, for a Cortex-M4F
 (``-mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16``). Reports:
 
 - ``.text/.data/.bss`` of every object (``size``), and the sums for
-  * the neuro-fuzzy controller alone: fc_controller, fc_pi, fc_nni, fc_nfn,
+  * the neuro-fuzzy controller alone: fc_controller, fc_commission, fc_pi, fc_nni, fc_nfn,
     fc_baselines, fc_rng, fc_types (what a firmware compiles);
   * fc_plant + fc_friction, which fc_controller.o references only for the
     simulator's ORACLE kind (a linker with --gc-sections drops most of it);
@@ -39,7 +39,7 @@ import tempfile
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 CORE = os.path.join(ROOT, "csrc", "fricomp")
-CONTROLLER = ["fc_controller", "fc_pi", "fc_nni", "fc_nfn", "fc_baselines", "fc_rng", "fc_types"]
+CONTROLLER = ["fc_controller", "fc_commission", "fc_pi", "fc_nni", "fc_nfn", "fc_baselines", "fc_rng", "fc_types"]
 ORACLE_DEPS = ["fc_plant", "fc_friction"]
 STRUCTS = ["fc_controller_t", "fc_controller_config_t", "fc_nfc_params_t", "fc_sim_t"]
 COMMON = ["-std=c99", "-Os", "-Wall", "-Wextra", "-Werror", "-ffunction-sections", "-fdata-sections", f"-I{CORE}"]

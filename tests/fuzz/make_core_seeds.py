@@ -54,7 +54,7 @@ def main():
             os.remove(os.path.join(OUT, f))
     seeds = {}
     # indices into FIELDS[] of core_fuzz.c: 6 = friction.positive.coulomb, 7 = .breakaway,
-    # 23 = sensor.kind (an int: decode_int tag 1 gives 1 = FC_SENSOR_ENCODER)
+    # 33 = sensor.kind (an int: decode_int tag 1 gives 1 = FC_SENSOR_ENCODER), 25 = plant.armature.mode
     friction = [field_edit(6, small(1)), field_edit(7, small(2))]
     for kind in KINDS:
         for model in MODELS:
@@ -66,7 +66,11 @@ def main():
                                                   ref=signal(2, small(3), 40))
     seeds["sim-neurofuzzy-set-params"] = seed(SET_PARAMS, 32, "neurofuzzy", "coulomb", friction,
                                               extra=bytes([2, 3, 0, 13, 20, 9, 1, 12, 7]))
-    seeds["sim-pi-encoder"] = seed(0, 32, "pi", "coulomb", friction + [field_edit(23, bytes([1]))])
+    seeds["sim-pi-encoder"] = seed(0, 32, "pi", "coulomb", friction + [field_edit(33, bytes([1]))])
+    seeds["sim-pi-armature-current-pi"] = seed(0, 32, "pi", "coulomb", friction + [field_edit(25, bytes([1]))])
+    seeds["sim-neurofuzzy-armature-voltage"] = seed(0, 32, "neurofuzzy", "none", [field_edit(25, bytes([5, 2]))])
+    seeds["sim-pi-lag-delay"] = seed(0, 32, "pi", "stribeck", friction + [field_edit(23, bytes([13, (-12) & 0xFF])),
+                                                                        field_edit(24, bytes([5, 3]))])
     seeds["sim-raw-offset-edit"] = seed(0, 50, "neurofuzzy", "none", [bytes([0xF1, 10, 0]) + raw_real(1e300)])
     seeds["sim-pi-nan-reference"] = seed(0, 20, "pi", "none", ref=signal(0, bytes([4]), 0))
     for model in ("none", "stribeck", "lugre"):

@@ -82,7 +82,9 @@ def test_a_runaway_is_reported_with_signal_and_time():
     res = sim.run(np.full(500, 1e6))     # 1e9 N·m on 14 g·m² with no damping: beyond FC_MAX_SPEED at once
     assert res.diverged and res.plant_faults == lib.FC_PLANT_FAULT_RUNAWAY
     assert res.divergence_signal == "velocity"
-    assert res.divergence_time == pytest.approx(0.1) and res.divergence_sample == 0
+    # the first period of this run diverged: the state at t = 0.101 s is the held one
+    assert res.divergence_time == pytest.approx(0.101) and res.divergence_sample == 1
+    assert res.first_nonfinite() == ("velocity", 1)
     for name in ("velocity", "position", "torque", "friction"):
         assert np.all(np.isfinite(getattr(res, name))), name
     assert np.all(res.velocity[1:] == res.velocity[1])  # held at its last finite state
@@ -121,7 +123,9 @@ def test_toml_keys():
     ("[plant.armature]\nfoo = 1", "plant.armature.foo: unknown key"),
     ("[plant]\ntorque_lag = 0.001\n[plant.armature]", "plant.torque_lag: must be 0 with [plant.armature]"),
     ("[sensor]\nkind = \"encoder\"\ncounts_per_rev = 1e300", "sensor.counts_per_rev: must be <= 4294967296"),
-    ('[plant.friction]\nmodel = "lugre"\ncoulomb = 0.3\nbreakaway = 0.5\nstiffness = 1e14', "FC_ERR_STIFF"),
+    ('[plant.friction]\nmodel = "lugre"\ncoulomb = 0.3\nbreakaway = 0.5\nstiffness = 1e14',
+     "plant.friction.stiffness: too stiff for the plant integrator at period 0.001 s even with "
+     f"{lib.FC_MAX_SUBSTEPS} RK4 sub-steps (FC_ERR_STIFF), got 100000000000000.0"),
 ])
 def test_toml_rejections_are_one_line(text, message):
     with pytest.raises(config.ConfigError) as err:

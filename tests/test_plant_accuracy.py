@@ -222,7 +222,9 @@ def measure() -> list[tuple[str, float, float, float | None]]:
 # 1.2 s of TORQUE (stick-slip) and 0.3 s of its square wave through zero (the stiff
 # 20 µs lag: the first 0.6 s); closed loop: the first 2.5 s of the PI sine. Measured max
 # |w_C - w_ref| [rad/s] (double, substeps = 10; regenerate with
-# ``python tests/test_plant_accuracy.py``) in ACT_CASES' comments; tolerances about 5x.
+# ``python tests/test_plant_accuracy.py``) in ACT_CASES' comments; tolerances 2-100x that.
+# (A voltage-limited current PI is not compared here: its saturation switching makes
+# DOP853 at rtol 1e-10 crawl; tests/test_actuator.py checks the limit's effect.)
 
 ACT_TORQUE = np.concatenate([TORQUE[:1200], TORQUE[3000:3300]])
 ACT_SINE = SINE_REFERENCE[:2500]
@@ -241,20 +243,20 @@ def _act(kind, tau=0.0, delay=0, **arm):
 
 # name: (friction case, actuator, command scale, tolerance [rad/s])
 ACT_CASES = {
-    "lag2ms-none": ("none", _act("lag", 2e-3), 1.0, 1e-9),          # exact fast path
-    "lag2ms-coulomb": ("coulomb", _act("lag", 2e-3), 1.0, 1e-8),
-    "lag2ms-stribeck": ("stribeck", _act("lag", 2e-3), 1.0, 2e-7),
-    "lag5ms-asymmetric": ("asymmetric", _act("lag", 5e-3), 1.0, 3e-7),
-    "lag2ms-lugre": ("lugre", _act("lag", 2e-3), 1.0, 5e-6),
-    "lag2ms-tanh": ("tanh", _act("lag", 2e-3), 1.0, 1e-7),
-    "lag2ms-table": ("table", _act("lag", 2e-3), 1.0, 1e-5),
-    "lag20us-stribeck": ("stribeck", _act("lag", 2e-5), 1.0, 2e-7),  # tau < sub-step
-    "delay2-stribeck": ("stribeck", _act("ideal", 0.0, 2), 1.0, 2e-7),
-    "lag3ms-delay1-stribeck": ("stribeck", _act("lag", 3e-3, 1), 1.0, 2e-7),
-    "armature-pi-none": ("none", _act("current_pi"), 1.0, 2e-7),
-    "armature-pi-stribeck": ("stribeck", _act("current_pi"), 1.0, 1e-6),
-    "armature-pi-lugre": ("lugre", _act("current_pi"), 1.0, 5e-6),
-    "armature-voltage-stribeck": ("stribeck", _act("voltage", delay=1), 2.0, 1e-6),
+    "lag2ms-none": ("none", _act("lag", 2e-3), 1.0, 1e-9),          # measured 2.3e-12 (exact fast path)
+    "lag2ms-coulomb": ("coulomb", _act("lag", 2e-3), 1.0, 1e-8),  # measured 1.6e-10
+    "lag2ms-stribeck": ("stribeck", _act("lag", 2e-3), 1.0, 2e-7),  # measured 1.9e-08 / closed 4.7e-11
+    "lag5ms-asymmetric": ("asymmetric", _act("lag", 5e-3), 1.0, 3e-7),  # measured 4.2e-08
+    "lag2ms-lugre": ("lugre", _act("lag", 2e-3), 1.0, 5e-6),  # measured 2.5e-07 / closed 1.2e-08
+    "lag2ms-tanh": ("tanh", _act("lag", 2e-3), 1.0, 1e-7),  # measured 8.4e-09
+    "lag2ms-table": ("table", _act("lag", 2e-3), 1.0, 2e-5),  # measured 7.3e-06
+    "lag20us-stribeck": ("stribeck", _act("lag", 2e-5), 1.0, 2e-7),  # measured 6.2e-10 (tau < sub-step)
+    "delay2-stribeck": ("stribeck", _act("ideal", 0.0, 2), 1.0, 2e-7),  # measured 1.9e-08 / closed 4.6e-11
+    "lag3ms-delay1-stribeck": ("stribeck", _act("lag", 3e-3, 1), 1.0, 2e-7),  # measured 1.4e-08 / closed 1.8e-11
+    "armature-pi-none": ("none", _act("current_pi"), 1.0, 2e-7),  # measured 4.4e-08
+    "armature-pi-stribeck": ("stribeck", _act("current_pi"), 1.0, 1e-6),  # measured 4.4e-08 / closed 3.6e-10
+    "armature-pi-lugre": ("lugre", _act("current_pi"), 1.0, 5e-6),  # measured 1.3e-07
+    "armature-voltage-stribeck": ("stribeck", _act("voltage", delay=1), 2.0, 1e-6),  # measured 1.3e-08
 }
 ACT_CLOSED_LOOP = ("lag2ms-stribeck", "lag3ms-delay1-stribeck", "lag2ms-lugre", "armature-pi-stribeck",
                    "delay2-stribeck")

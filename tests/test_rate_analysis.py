@@ -77,11 +77,15 @@ def test_core_at_1ms_follows_the_discrete_model():
 
 
 def test_core_at_10ms_diverges_at_the_predicted_rate():
-    """Without limits the error grows by |fast pole| = 1.5385 per sample."""
+    """Without limits the error grows by |fast pole| = 1.5385 per sample, until the core
+    stops the plant as a runaway (|w| > FC_MAX_SPEED)."""
+    from fricomp._c import lib
+
     res = closed_loop(0.010, 120, limit=math.inf)
-    error = np.abs(1.0 - res.velocity)
-    assert error[-1] > 1e15
-    growth = error[-20:] / error[-21:-1]
+    assert res.diverged and res.divergence_signal == "velocity"
+    error = np.abs(1.0 - res.velocity[:res.divergence_sample])
+    assert lib.FC_MAX_SPEED / 2 < error[-1] <= lib.FC_MAX_SPEED + 1
+    growth = error[-8:] / error[-9:-1]
     np.testing.assert_allclose(growth, analysis.loop_at(0.010).max_pole, rtol=1e-3)
 
 

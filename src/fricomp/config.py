@@ -918,11 +918,21 @@ def _simulation(t: Optional[_Table]) -> tuple[float, Optional[float], int]:
     return period, duration, substeps
 
 
-def _plant_status(pcfg, period: float) -> int:
+def _plant_status(plant: Plant, pcfg, period: float) -> int:
     """fc_plant_init, then whether the plant can be integrated at this period (FC_ERR_STIFF)."""
     p = ffi.new("fc_plant_t *")
     status = lib.fc_plant_init(p, pcfg)
-    return status if status != lib.FC_OK else lib.fc_plant_check_period(p, period)
+    if status == lib.FC_OK and lib.fc_plant_check_period(p, period) == lib.FC_ERR_STIFF:
+        # name the setting that makes it stiff: the bristles, the circuit, or else the period itself
+        if hasattr(plant.friction, "stiffness"):
+            key, value = "plant.friction.stiffness", plant.friction.stiffness
+        elif plant.armature is not None:
+            key, value = "plant.armature.inductance", plant.armature.inductance
+        else:
+            key, value = "simulation.period", period
+        raise ConfigError(key, f"too stiff for the plant integrator at period {period:g} s even with "
+                          f"{lib.FC_MAX_SUBSTEPS} RK4 sub-steps (FC_ERR_STIFF)", value)
+    return status
 
 
 def _core_check(plant: Plant, sensor: Sensor, controller: Controller, period: float) -> None:
@@ -931,7 +941,7 @@ def _core_check(plant: Plant, sensor: Sensor, controller: Controller, period: fl
     parts = [("plant.friction", lambda: lib.fc_friction_validate(fcfg))]
     pcfg = ffi.new("fc_plant_config_t *", lib.fc_plant_default_config())
     plant.fill(pcfg)
-    parts.append(("plant", lambda: _plant_status(pcfg, period)))
+    parts.append(("plant", lambda: _plant_status(plant, pcfg, period)))
     scfg = ffi.new("fc_sensor_config_t *", lib.fc_sensor_default_config())
     sensor.fill(scfg)
     parts.append(("sensor", lambda: lib.fc_sensor_init(ffi.new("fc_sensor_t *"), scfg, 0.0)))

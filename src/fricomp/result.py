@@ -38,9 +38,10 @@ class Result:
         Which plant signal diverged first (``velocity``, ``position``, ``friction`` for
         the bristle state of LuGre/Dahl, ``current``), None when the run did not diverge.
     divergence_time : float or None
-        Time [s], on the axis of ``t``, of the start of the control period in which the
-        plant diverged (it may lie before ``t[0]`` when an earlier run of the same
-        simulation diverged), None when it did not.
+        Time [s], on the axis of ``t``, of the first sample whose plant state is not
+        the true one: the end of the control period in which the plant diverged (it
+        may lie before ``t[0]`` when an earlier run of the same simulation diverged),
+        None when it did not.
     """
 
     plant_faults = 0
@@ -63,6 +64,10 @@ class Result:
     def first_nonfinite(self):
         """The first signal and sample where the run stopped being finite, as ``(name, k)``, or None.
 
+        A plant that diverged (``diverged``: its state ran away beyond the core's
+        FC_MAX_SPEED or became non-finite, and the core then held it) counts from
+        ``divergence_sample`` on, as ``divergence_signal``.
+
         Examples
         --------
         >>> import fricomp as fc
@@ -78,6 +83,11 @@ class Result:
             bad = np.flatnonzero(~np.isfinite(values))
             if bad.size and (first is None or bad[0] < first[1]):
                 first = (name, int(bad[0]))
+        if self.diverged:
+            # the core stopped a diverging plant (it holds its last finite state from there on)
+            k = min(self.divergence_sample, max(self.t.size - 1, 0))
+            if first is None or k < first[1]:
+                first = (self.divergence_signal, k)
         return first
 
     @property
@@ -87,7 +97,8 @@ class Result:
 
     @property
     def divergence_sample(self):
-        """Index into ``t`` of the sample whose period diverged (0 if before this run), or None."""
+        """Index into ``t`` of the first sample at ``divergence_time`` or later (0 if before this run; may
+        equal ``t.size`` when the last period diverged), or None."""
         if self.divergence_time is None:
             return None
         if self.t.size == 0:

@@ -1113,7 +1113,7 @@ class Simulation(_ControllerOps):
         res.plant_faults = self.plant_faults
         if res.plant_faults:
             res.divergence_signal = PLANT_SIGNALS.get(int(self._sim.plant.fault_signal), "velocity")
-            res.divergence_time = float(self._sim.fault_sample) * self.period
+            res.divergence_time = float(self._sim.fault_sample + 1) * self.period
         return res
 
     @property

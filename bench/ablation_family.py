@@ -88,7 +88,15 @@ CASES = {
 }
 
 def _default(rate=1.0, sign_width=None, terms=presets.PAPER_NFN_TERMS, sign_centres=None, input_scale=(1, 1, 1),
-             **changes):
+             weight_limit=100.0, **changes):
+    """The default preset (self-commissioning) with a (3, 3, 2) NFN of unit scales (the first default, before
+    the grid (1, 1, 2) of scales 3 was chosen), rates scaled by ``rate``, and the other changes named."""
+    changes.setdefault("rest_gain", 0.0)
+    changes.setdefault("rest_samples", 0)
+    return _variant(rate, sign_width, terms, sign_centres, input_scale, weight_limit, **changes)
+
+
+def _variant(rate, sign_width, terms, sign_centres, input_scale, weight_limit, **changes):
     """The default preset (self-commissioning) with its NFN rates scaled by ``rate`` and other changes."""
     from fricomp.system import NFN
 
@@ -99,7 +107,8 @@ def _default(rate=1.0, sign_width=None, terms=presets.PAPER_NFN_TERMS, sign_cent
     if sign_centres is not None:
         centres = [list(np.linspace(-1, 1, n)) if n > 1 else [0.0] for n in terms]
         centres[2] = list(sign_centres)
-    nfn = NFN(terms=terms, widths=widths, centres=centres, input_scale=input_scale, rate_weight=presets.DEFAULT_RATE_WEIGHT * rate,
+    nfn = NFN(terms=terms, widths=widths, centres=centres, input_scale=input_scale, weight_limit=weight_limit,
+              rate_weight=presets.DEFAULT_RATE_WEIGHT * rate,
               rate_centre=presets.DEFAULT_RATE_CENTRE * rate, rate_width=presets.DEFAULT_RATE_WIDTH * rate)
     return lambda s: presets.neurofuzzy_controller(s, nfn=nfn, **changes)
 
@@ -114,22 +123,37 @@ VARIANTS = {
     "paper": lambda s: presets.paper_neurofuzzy_controller(s),
     "paper law, commissioned": lambda s: presets.paper_neurofuzzy_controller(
         s, commission=presets.neurofuzzy_controller(s).commission),
-    "sign": _default(_PAPER_EFFECTIVE, law="sign"),
-    "sign x3": _default(3 * _PAPER_EFFECTIVE, law="sign"),
-    "normalised": _default(_PAPER_EFFECTIVE * _NOMINAL_GAIN, law="normalised"),
-    "normalised x3": _default(3 * _PAPER_EFFECTIVE * _NOMINAL_GAIN, law="normalised"),
-    "feedback-error": _default(law="feedback_error"),
+    "(b) sign": _default(_PAPER_EFFECTIVE, law="sign"),
+    "(b) sign x3": _default(3 * _PAPER_EFFECTIVE, law="sign"),
+    "(b) normalised": _default(_PAPER_EFFECTIVE * _NOMINAL_GAIN, law="normalised"),
+    "(b) normalised x3": _default(3 * _PAPER_EFFECTIVE * _NOMINAL_GAIN, law="normalised"),
+    "(c) feedback-error (3,3,2)": _default(law="feedback_error"),
     "default": lambda s: presets.neurofuzzy_controller(s),
-    "default x0.5": _default(0.5),
-    "default x2": _default(2.0),
-    "default, sgn width 2 (paper layout)": _default(sign_width=2.0),
-    "default, NFN (1,1,2)": _default(terms=(1, 1, 2)),
-    "default, NLMS 0.5": _default(normalise=0.5),
-    "default, dead band 0.015": _default(sign_deadband=0.015),
-    "rest gain 3 Kp": _default(rest_gain=12.0),
-    "rest gain 10 Kp": _default(rest_gain=40.0),
+    "default, rest teaching Kp e": lambda s: presets.neurofuzzy_controller(s, rest_gain=0.0),
+    "default, feedback-error (T1 at rest too)": lambda s: presets.neurofuzzy_controller(s, law="feedback_error"),
+    "(d) hybrid (3,3,2)": _default(),
+    "(d) hybrid (3,3,2) x0.5": _default(0.5),
+    "(d) hybrid (3,3,2) x2": _default(2.0),
+    "(d) hybrid (3,3,2), sgn width 2 (paper layout)": _default(sign_width=2.0),
+    "(d) hybrid (1,1,2), unit scales": _default(terms=(1, 1, 2)),
+    "(d) hybrid (3,3,2), NLMS 0.5": _default(normalise=0.5),
+    "(d) hybrid (3,3,2), dead band 0.015": _default(sign_deadband=0.015),
+    "(d) hybrid (3,3,2), rest gain 3 Kp": _default(rest_gain=12.0),
+    "(d) hybrid (3,3,2), rest gain 10 Kp": _default(rest_gain=40.0),
+    "rest gain 3 Kp after 20 ms": _default(rest_gain=12.0, rest_samples=20),
+    "rest gain 10 Kp after 20 ms": _default(rest_gain=40.0, rest_samples=20),
+    "rest gain 10 Kp after 50 ms": _default(rest_gain=40.0, rest_samples=50),
+    "default, NFN (1,1,2) x0.5": _default(0.5, terms=(1, 1, 2)),
+    "(d) hybrid (1,1,2), e/I scale 3": _default(terms=(1, 1, 2), input_scale=(3, 3, 1)),
+    "default, NFN (1,3,2)": _default(terms=(1, 3, 2)),
+    "(1,1,2) e/I 3, rest 10 Kp after 20 ms": _default(terms=(1, 1, 2), input_scale=(3, 3, 1), rest_gain=40.0,
+                                                      rest_samples=20),
+    "(1,1,2) e/I 3, rest 10 Kp after 20 ms, |w| <= 2": _default(
+        terms=(1, 1, 2), input_scale=(3, 3, 1), rest_gain=40.0, rest_samples=20, weight_limit=2.0),
+    "(1,1,2) e/I 3, x2": _default(2.0, terms=(1, 1, 2), input_scale=(3, 3, 1)),
+    "(1,1,2) e/I 3, x0.5": _default(0.5, terms=(1, 1, 2), input_scale=(3, 3, 1)),
     "e scale 0.2": _default(input_scale=(0.2, 1, 1)),
-    "e scale 0.1": _default(input_scale=(0.1, 1, 1)),
+    "(d) hybrid (3,3,2), e scale 0.1": _default(input_scale=(0.1, 1, 1)),
     "e scale 0.05": _default(input_scale=(0.05, 1, 1)),
     "e scale 0.1, I scale 0.3": _default(input_scale=(0.1, 0.3, 1)),
     "e scale 0.1, x2": _default(2.0, input_scale=(0.1, 1, 1)),
@@ -228,7 +252,8 @@ def verdict(row, v):
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--seeds", type=int, nargs="+", default=[1, 2])
-    ap.add_argument("--variants", nargs="+", default=["paper", "default"], choices=list(VARIANTS))
+    ap.add_argument("--variants", nargs="+", default=["paper", "default"], choices=list(VARIANTS), metavar="NAME",
+                    help="of: " + "; ".join(VARIANTS))
     ap.add_argument("--cases", nargs="+", default=list(CASES), choices=list(CASES))
     ap.add_argument("--family", type=int, default=0, metavar="N",
                     help="instead: the first N cases of fricomp montecarlo --family drives --seed 1")

@@ -29,6 +29,7 @@ fc_controller_config_t fc_controller_default_config(void)
     cfg.neurofuzzy.gain = 0;
     cfg.neurofuzzy.normalise = 0;
     cfg.neurofuzzy.rest_gain = 0;
+    cfg.neurofuzzy.rest_samples = 0;
     cfg.baseline = fc_baseline_default_config();
     return cfg;
 }
@@ -41,7 +42,8 @@ static fc_status_t fc_nfc_init(fc_nfc_t *n, const fc_nfc_config_t *cfg)
         !FC_ISFINITE(cfg->low_speed_velocity) || !FC_ISFINITE(cfg->rest_gain))
         return FC_ERR_NONFINITE;
     if (cfg->jacobian_min > cfg->jacobian_max || cfg->sign_deadband < 0 || cfg->normalise < 0 ||
-        cfg->rest_sign_level <= 0 || cfg->low_speed_velocity < 0 || cfg->rest_gain < 0)
+        cfg->rest_sign_level <= 0 || cfg->low_speed_velocity < 0 || cfg->rest_gain < 0 ||
+        cfg->rest_samples < 0)
         return FC_ERR_LIMIT;
     st = fc_commission_validate(&cfg->commission);
     if (st != FC_OK)
@@ -68,6 +70,8 @@ static void fc_nfc_restart(fc_nfc_t *n)
     n->velocity_past[0] = n->velocity_past[1] = 0;
     n->nni_output = 0;
     n->jacobian = 0;
+    n->rest_count = 0;
+    n->saturated = 0;
     n->trace.output = 0;
 }
 
@@ -141,22 +145,26 @@ void fc_controller_reset(fc_controller_t *c)
  * gain (its sign, or its size to turn e_c into a torque), optionally NLMS-normalised
  * by the activations that produced T(k-1). */
 static fc_real_t fc_nfc_teaching(const fc_nfc_t *n, fc_real_t ec, fc_real_t jac, fc_real_t t1, fc_real_t t1p,
-                                 int32_t moving)
+                                 fc_real_t e, int32_t moving)
 {
     fc_real_t g, energy = 0;
     int32_t k;
     if (n->cfg.law == FC_NFC_LAW_INDIRECT)
         return ec * fc_clamp(jac, n->cfg.jacobian_min, n->cfg.jacobian_max);
-    if (n->gain == 0)
-        return 0;
+    if (n->gain == 0 || n->saturated)
+        return 0; /* not identified; or the last command saturated: T1 is then not the torque missing */
     if (n->cfg.law == FC_NFC_LAW_SIGN)
         g = n->gain > 0 ? ec : -ec;
     else if (n->cfg.law == FC_NFC_LAW_NORMALISED)
         g = ec / n->gain;
     else if (n->cfg.law == FC_NFC_LAW_FEEDBACK_ERROR || moving)
         g = n->gain > 0 ? t1 : -t1;
-    else
+    else {
+        /* at rest: the PI's proportional part, or rest_gain * e once stuck for rest_samples */
+        if (n->cfg.rest_gain > 0 && n->rest_count > n->cfg.rest_samples)
+            t1p = n->cfg.rest_gain * e;
         g = n->gain > 0 ? t1p : -t1p;
+    }
     if (n->cfg.normalise > 0) {
         const fc_real_t so = n->nfn.cfg.output_scale;
         for (k = 0; k < n->nfn.rules; ++k)
@@ -175,6 +183,10 @@ static fc_real_t fc_nfc_compensate(fc_nfc_t *n, fc_real_t reference, fc_real_t m
 {
     const int32_t moving = FC_FABS(measured) > n->cfg.sign_deadband;
     fc_real_t in[FC_NFN_INPUTS];
+    if (moving)
+        n->rest_count = 0;
+    else if (n->rest_count < INT32_MAX)
+        ++n->rest_count;
     if (n->history >= 2) {
         fc_real_t x[FC_NNI_INPUTS];
         fc_real_t estimate, jac;
@@ -194,7 +206,7 @@ static fc_real_t fc_nfc_compensate(fc_nfc_t *n, fc_real_t reference, fc_real_t m
         if (learn_nfn) {
             /* e_c(k) = w_d(k) - w-hat(k)   (eq. 9) */
             fc_real_t ec = reference - (n->cfg.error_from_plant ? measured : estimate);
-            fc_nfn_learn(&n->nfn, &n->trace, fc_nfc_teaching(n, ec, jac, t1, t1p, moving));
+            fc_nfn_learn(&n->nfn, &n->trace, fc_nfc_teaching(n, ec, jac, t1, t1p, error, moving));
         }
         n->nni_output = estimate;
         n->jacobian = jac;
@@ -304,8 +316,7 @@ fc_real_t fc_controller_step_extra(fc_controller_t *c, fc_real_t reference, fc_r
     t1 = fc_pi_output(&c->pi, e, integral);
     if (c->compensating) {
         if (nf) {
-            t2 = fc_nfc_compensate(&c->nfc, reference, measured, e, integral, t1,
-                                   (c->nfc.cfg.rest_gain > 0 ? c->nfc.cfg.rest_gain : c->pi.cfg.kp) * e,
+            t2 = fc_nfc_compensate(&c->nfc, reference, measured, e, integral, t1, c->pi.cfg.kp * e,
                                    allow & 1, (allow >> 1) & 1);
             if (!(allow & 4) && FC_ISFINITE(t2))
                 t2 = 0;
@@ -330,6 +341,8 @@ fc_real_t fc_controller_step_extra(fc_controller_t *c, fc_real_t reference, fc_r
     torque = fc_pi_saturate(&c->pi, command);
     if (torque != command)
         c->faults |= FC_FAULT_SATURATED;
+    if (nf)
+        c->nfc.saturated = torque != command;
     fc_pi_commit(&c->pi, e, integral, command);
     if (nf) {
         fc_nfc_record(&c->nfc, torque, measured);

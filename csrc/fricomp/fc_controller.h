@@ -72,8 +72,11 @@ typedef struct {
     /** NLMS normalisation for the laws other than INDIRECT: g is divided by
      *  (normalise + s_o^2 sum_k phi_k^2) when > 0; 0 = none. >= 0. */
     fc_real_t normalise;
-    /** FC_NFC_LAW_HYBRID at rest: g = sgn(gain) * rest_gain * e [N·m/(rad/s)]; 0 = the PI's Kp. >= 0. */
+    /** FC_NFC_LAW_HYBRID at rest: g = sgn(gain) * rest_gain * e [N·m/(rad/s)] once the shaft has been at
+     *  rest for more than rest_samples samples (a coarse encoder reads 0 between counts while the shaft
+     *  creeps); before that, and with 0, the PI's Kp. >= 0. */
     fc_real_t rest_gain;
+    int32_t rest_samples;         /**< see rest_gain; >= 0 */
 } fc_nfc_config_t;
 
 typedef struct {
@@ -99,6 +102,8 @@ typedef struct {
     fc_real_t jacobian;           /**< dw-hat(k)/dT(k-1) of the NNI [(rad/s)/(N·m)] */
     fc_commission_t comm;         /**< phase, identification and plausibility state */
     fc_real_t gain;               /**< identified plant gain the learning law uses (cfg.gain at reset; kept by restart) */
+    int32_t rest_count;           /**< consecutive samples at rest (|w| <= sign_deadband), saturating */
+    int32_t saturated;            /**< 1 when the last command hit the limit: the laws other than INDIRECT skip that sample */
 } fc_nfc_t;
 
 typedef struct {

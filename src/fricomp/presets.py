@@ -92,22 +92,33 @@ def paper_neurofuzzy_controller(seed: int = 1, **changes):
 
 # The default controller's learning law (docs/learning.md, "Learning that holds across
 # plants"): feedback-error learning, the PI output T1 teaching T2 while the shaft
-# moves and the PI's proportional part Kp*e while it is at rest (the integral part
-# then still holds the previous direction's friction). It needs only the sign of
-# the identified plant gain, so inertia, actuator lag and delay do not change its
-# learning rate. Rates: fractions of the paper's eta (c, m, sigma), measured with
-# bench/ablation_family.py; 1 N·m of T1 moves a fully active rule's weight by
-# DEFAULT_RATE_WEIGHT per sample (about 3 s to learn 0.3 N·m).
+# moves and the error at rest (the PI's integral part then still holds the previous
+# direction's friction). It needs only the sign of the identified plant gain, so
+# inertia, actuator lag and delay do not change its learning rate. Rates per N·m of
+# teaching torque (a fully active rule's weight moves by DEFAULT_RATE_WEIGHT per
+# sample and N·m: about 3 s to learn 0.3 N·m), measured with bench/ablation_family.py.
 DEFAULT_LAW = "hybrid"
 DEFAULT_RATE_WEIGHT = 3.3e-4
 DEFAULT_RATE_CENTRE = 2.2e-4
 DEFAULT_RATE_WIDTH = 2.64e-4
-# The two sgn(w) terms of the default NFN are narrow (width 1 at centres -1 and +1:
-# each reaches the other direction at exp(-4) = 2 %), so that what is learned
-# moving one way does not leak into the other direction's rules; with the paper
-# layout (width 2, 37 % overlap) the viscous part T1 holds while moving backwards
-# unlearns the forward breakaway, which matters on slow references.
+# The default NFN: one wide term on e and on I (scales 3 rad/s and 3 rad) and two
+# narrow terms on the direction (width 1 at -1 and +1: each reaches the other
+# direction at exp(-4) = 2 %). T2 is then a learned level per direction, barely
+# shaped by e and I. Terms on e and I let feedback-error learning copy the PI's own
+# gain into T2, which drove marginal loops (a few ms of lag plus a delay on a light
+# plant) into oscillation; wide sgn terms let what is learned moving one way unlearn
+# the other direction's breakaway on slow references.
+DEFAULT_NFN_TERMS = (1, 1, 2)
+DEFAULT_INPUT_SCALE = (3.0, 3.0, 1.0)
 DEFAULT_SIGN_WIDTH = 1.0
+# |w_k| <= this [N·m with s_o = 1]: several times any friction of the family, far below
+# the torque limit; it bounds what an oscillating loop can teach.
+DEFAULT_WEIGHT_LIMIT = 2.0
+# Stuck for more than DEFAULT_REST_SAMPLES periods (20 ms: longer than a coarse
+# encoder reads 0 while the shaft creeps), the error teaches with 10 x Kp: breaking
+# away is learned in a few reversals instead of many.
+DEFAULT_REST_GAIN_FACTOR = 10.0
+DEFAULT_REST_SAMPLES = 20
 
 
 def neurofuzzy_controller(seed: int = 1, **changes):
@@ -118,8 +129,10 @@ def neurofuzzy_controller(seed: int = 1, **changes):
     identified, then learns for 20 s on the caller's reference and compensates
     (30 s of plant time in all); a measurement the physics cannot explain is
     flagged and not learned from (``plausibility``, docs/commissioning.md). The
-    NFN learns by :data:`DEFAULT_LAW`, which uses only the sign of the identified gain. Same PI, NNI and NFN grid (3, 3, 2)
-    as :func:`paper_neurofuzzy_controller`; sgn(e) as the direction input at rest.
+    NFN learns by :data:`DEFAULT_LAW`, which uses only the sign of the identified
+    gain. Same PI and NNI as :func:`paper_neurofuzzy_controller`; the NFN grid is
+    :data:`DEFAULT_NFN_TERMS` (a learned level per direction), with sgn(e) as the
+    direction input at rest.
 
     Parameters
     ----------
@@ -130,12 +143,14 @@ def neurofuzzy_controller(seed: int = 1, **changes):
     """
     from fricomp.system import NFN, NNI, Commission, NeuroFuzzyController, Plausibility
 
-    terms = PAPER_NFN_TERMS
+    terms = DEFAULT_NFN_TERMS
     widths = [[2.0 / (n - 1) if n > 1 else 1.0] * n for n in terms]
     widths[2] = [DEFAULT_SIGN_WIDTH] * terms[2]
-    nfn = NFN(terms=terms, widths=widths, rate_weight=DEFAULT_RATE_WEIGHT, rate_centre=DEFAULT_RATE_CENTRE,
-              rate_width=DEFAULT_RATE_WIDTH)
-    ctrl = NeuroFuzzyController(pi=paper_pi(), nfn=nfn, nni=NNI(seed=seed), dither_seed=seed, law=DEFAULT_LAW,
+    nfn = NFN(terms=terms, input_scale=DEFAULT_INPUT_SCALE, widths=widths, weight_limit=DEFAULT_WEIGHT_LIMIT,
+              rate_weight=DEFAULT_RATE_WEIGHT, rate_centre=DEFAULT_RATE_CENTRE, rate_width=DEFAULT_RATE_WIDTH)
+    pi = paper_pi()
+    ctrl = NeuroFuzzyController(pi=pi, nfn=nfn, nni=NNI(seed=seed), dither_seed=seed, law=DEFAULT_LAW,
+                                rest_gain=DEFAULT_REST_GAIN_FACTOR * pi.kp, rest_samples=DEFAULT_REST_SAMPLES,
                                 sign_at_rest_from_error=True, sign_deadband=SIGN_DEADBAND,
                                 commission=Commission(enable=True), plausibility=Plausibility(enable=True))
     return ctrl.replace(**changes) if changes else ctrl

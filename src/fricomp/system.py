@@ -608,7 +608,9 @@ class NeuroFuzzyController(Controller):
     normalise : float, default 0
         NLMS: the step is divided by (normalise + s_o²·Σφ²) when > 0 (not for "indirect").
     rest_gain : float, default 0
-        "hybrid" at rest teaches with rest_gain·e [N·m/(rad/s)]; 0 = the PI's Kp.
+        "hybrid" at rest teaches with rest_gain·e [N·m/(rad/s)] once at rest for more than
+        ``rest_samples`` samples (before that, and with 0, the PI's Kp).
+    rest_samples : int, default 0
     jacobian_floor_fraction : float, optional
         Not a C setting: when given, :func:`fricomp.protocol.run_case` sets
         ``jacobian_min`` to this fraction of the Jacobian identified in pre-training.
@@ -635,6 +637,7 @@ class NeuroFuzzyController(Controller):
     gain: float = 0.0
     normalise: float = 0.0
     rest_gain: float = 0.0
+    rest_samples: int = 0
     jacobian_floor_fraction: Optional[float] = None
     commission: Commission = field(default_factory=Commission)
     plausibility: Plausibility = field(default_factory=Plausibility)
@@ -659,6 +662,7 @@ class NeuroFuzzyController(Controller):
         n.gain = self.gain
         n.normalise = self.normalise
         n.rest_gain = self.rest_gain
+        n.rest_samples = int(self.rest_samples)
         n.rest_sign_level = self.rest_sign_level
         n.low_speed_velocity = self.low_speed_velocity
 

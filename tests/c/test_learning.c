@@ -92,6 +92,7 @@ static void check_steps_rest_gain(int32_t law, double gain, double normalise, in
         double ref = sin(2 * 3.14159265358979 * 0.5 * k * 1e-3), meas = rest ? 0.0 : w, e, g, energy = 0;
         const int rules = c.nfc.nfn.rules;
         const double so = c.nfc.nfn.cfg.output_scale, eta = c.nfc.nfn.cfg.rate_weight;
+        const int saturated = c.nfc.saturated; /* T(k-1) hit the limit: sample k teaches nothing */
         memcpy(before, c.nfc.nfn.weight, sizeof before);
         memcpy(phi, c.nfc.trace.phi, sizeof phi); /* the activations that produced T(k-1) */
         w = motor_step(&m, fc_controller_step(&c, (fc_real_t)ref, (fc_real_t)meas, NULL));
@@ -108,7 +109,7 @@ static void check_steps_rest_gain(int32_t law, double gain, double normalise, in
             g = (rest_gain > 0 ? rest_gain : c.cfg.pi.kp) * e; /* hybrid at rest: the PI's proportional part */
         if (gain < 0)
             g = -g;
-        if (gain == 0)
+        if (gain == 0 || saturated)
             g = 0;
         for (j = 0; j < rules; ++j)
             energy += phi[j] * phi[j];
@@ -184,12 +185,31 @@ static void test_direction_input(void)
     CHECK_NEAR(c.nfc.trace.x[2], -1.0, 1e-6);
 }
 
+/* A saturated command says nothing about the torque missing: the new laws skip the sample after it. */
+static void test_no_learning_after_saturation(void)
+{
+    fc_controller_config_t cfg = nf_config(FC_NFC_LAW_HYBRID, 0.05);
+    fc_controller_t c;
+    fc_real_t before[FC_NFN_MAX_RULES];
+    int k, moved = 0;
+    cfg.pi.output_limit = (fc_real_t)0.01; /* every command of a 1 rad/s error saturates */
+    CHECK_STATUS(fc_controller_init(&c, &cfg), FC_OK);
+    memcpy(before, c.nfc.nfn.weight, sizeof before);
+    for (k = 0; k < 200; ++k)
+        fc_controller_step(&c, 1, (fc_real_t)(k % 2 ? 0.2 : 0.0), NULL);
+    for (k = 0; k < c.nfc.nfn.rules; ++k)
+        moved |= c.nfc.nfn.weight[k] != before[k];
+    CHECK(c.nfc.saturated == 1);
+    CHECK(moved == 0);
+}
+
 int main(void)
 {
     test_validation();
     test_weight_steps();
     test_gain_reset_and_restart();
     test_direction_input();
+    test_no_learning_after_saturation();
     printf("variant: %s\n", VARIANT);
     return check_summary("test_learning (" VARIANT ")");
 }

@@ -8,7 +8,7 @@ PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.fricomp-installed
 CORE_SOURCES := $(wildcard csrc/fricomp/*.c csrc/fricomp/*.h) build_core.py setup.py pyproject.toml
 
-.PHONY: all install demo test docs ctest cmake-check pytest rtsan bench fmu figures clean fuzz fuzz-smoke target-test
+.PHONY: all install demo test docs layers ctest cmake-check pytest rtsan bench fmu figures clean fuzz fuzz-smoke target-test
 
 all: test
 
@@ -24,13 +24,18 @@ install: $(STAMP)
 demo: install
 	$(VENV)/bin/fricomp run paper
 
-## Every test: the C core's own tests (double, float, ASan+UBSan), the core as a CMake
-## package, a fuzz smoke, the firmware build on an emulated Cortex-M4F, the Python suite,
-## and the real-time loop's tests again on its ASan+UBSan build
-test: install ctest cmake-check fuzz-smoke target-test pytest rtsan
+## Every test: the import layers, the C core's own tests (double, float, ASan+UBSan), the
+## core as a CMake package, a fuzz smoke, the firmware build on an emulated Cortex-M4F, the
+## Python suite, and the real-time loop's tests again on its ASan+UBSan build
+test: install layers ctest cmake-check fuzz-smoke target-test pytest rtsan
 
 ctest:
 	$(MAKE) -C tests/c all
+
+## The package's import layers ([tool.importlinter] in pyproject.toml): a cycle or an
+## upward import fails
+layers: install
+	$(VENV)/bin/lint-imports --no-cache
 
 ## The C core as a CMake package (csrc/CMakeLists.txt): built, installed under build/cmake/
 ## and consumed by tests/cmake/ twice, as the default (static, double, with the simulator:

@@ -8,7 +8,7 @@ import pytest
 import fricomp
 
 MODULES_WITH_EXAMPLES = ["fricomp.system", "fricomp.friction", "fricomp.reference", "fricomp.metrics",
-                         "fricomp.analysis"]
+                         "fricomp.analysis", "fricomp._io"]
 
 
 @pytest.mark.parametrize("module", MODULES_WITH_EXAMPLES)

@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from fricomp import bench, cli, config, montecarlo
+from fricomp import _io, bench, cli, config, montecarlo
 from fricomp.cli import main
 from fricomp.config import ConfigError
 from fricomp.sweep import run_sweep
@@ -281,7 +281,7 @@ def test_pool_workers_end_when_the_main_process_is_killed(tmp_path):
     alive = workers
     while alive and time.monotonic() < deadline:
         time.sleep(0.1)
-        alive = [p for p in workers if cli._pid_alive(p) and not _is_zombie(p)]
+        alive = [p for p in workers if _io._pid_alive(p) and not _is_zombie(p)]
     assert alive == [], "pool workers outlived the killed main process"
 
 

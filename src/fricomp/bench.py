@@ -34,6 +34,9 @@ from fricomp import friction as fr
 from fricomp import presets, protocol
 from fricomp.baselines import CoulombFeedforward, FriedlandPark, LuGreObserver
 from fricomp._c import lib
+from fricomp.errors import UsageError
+from fricomp.sweep import add_common_sweep_arguments, copy_records, run_cli_sweep, run_sweep
+from fricomp.sweep import sweep_state_file  # noqa: F401 (bench.sweep_state_file, as before it moved to sweep)
 from fricomp.system import NeuroFuzzyController, OracleController, PIController
 
 __all__ = ["CONTROLLERS", "FRICTIONS", "METRICS", "make_controller", "make_friction", "assess", "bench_specs",
@@ -122,7 +125,8 @@ def assess(case: protocol.CaseResult, torque_limit: float, period: float) -> dic
             "failed": bool(nonfinite or off or diverged or saturated_time > SATURATION_LIMIT_TIME)}
 
 
-def _clean(metrics: dict) -> dict:
+def json_metrics(metrics: dict) -> dict:
+    """The metrics as JSON-ready Python numbers (lists of floats, bools, ints, floats)."""
     out = {}
     for k, v in metrics.items():
         if isinstance(v, (list, tuple)):
@@ -160,7 +164,7 @@ def bench_case(spec: dict) -> dict:
     """Run one bench spec and return its metrics and divergence checks (JSON-ready)."""
     case = _run_spec(spec)
     plant = presets.paper_plant()
-    out = _clean(case.metrics)
+    out = json_metrics(case.metrics)
     out.update(assess(case, min(plant.torque_limit, presets.paper_pi().output_limit), presets.PERIOD))
     return out
 
@@ -173,8 +177,6 @@ def run_bench(out_dir, *, workers=None, scheduler=None, progress=True, controlle
     ``state_file`` is the resumable results file (default ``out_dir/cases.jsonl``).
     Returns the list of ``(spec, result)``.
     """
-    from fricomp.sweep import run_sweep
-
     out_dir = Path(out_dir)
     specs = bench_specs(controllers, frictions, references, seed, torque_lag, delay)
     state = Path(state_file) if state_file is not None else out_dir / "cases.jsonl"
@@ -183,21 +185,8 @@ def run_bench(out_dir, *, workers=None, scheduler=None, progress=True, controlle
     rows = list(zip(specs, outcome.results))
     write_outputs(out_dir, rows, plots=plots)
     if state != out_dir / "cases.jsonl":
-        _copy_records(state, out_dir / "cases.jsonl", {s["id"] for s in specs})
+        copy_records(state, out_dir / "cases.jsonl", {s["id"] for s in specs})
     return rows, outcome
-
-
-def _copy_records(src, dst, ids) -> None:
-    """Only this sweep's records, once each, in the order they finished."""
-    import json
-
-    seen = set()
-    with open(src, encoding="utf-8") as fin, open(dst, "w", encoding="utf-8") as fout:
-        for line in fin:
-            rec = json.loads(line)
-            if rec["id"] in ids and rec["id"] not in seen:
-                seen.add(rec["id"])
-                fout.write(line)
 
 
 # --------------------------------------------------------------------------- outputs
@@ -344,82 +333,7 @@ def write_outputs(out_dir, rows, plots: bool = True, command: str = "fricomp ben
 # --------------------------------------------------------------------------- CLI
 
 
-def add_common_sweep_arguments(p) -> None:
-    p.add_argument("--workers", type=int, default=None, metavar="N",
-                   help="local processes (default: every core; 1 = in this process)")
-    p.add_argument("--scheduler", default=None, metavar="ADDR",
-                   help="run on a Dask distributed scheduler, e.g. tcp://host:8786")
-    p.add_argument("--fresh", action="store_true",
-                   help="ignore the results of an interrupted run instead of resuming it")
-
-
-def check_sweep_arguments(args, error) -> None:
-    if args.workers is not None and args.workers < 1:
-        raise error(f"--workers: must be >= 1, got {args.workers}")
-    if args.scheduler is not None:
-        try:
-            import dask.distributed  # noqa: F401
-        except ImportError:
-            raise error("--scheduler: needs dask[distributed] (pip install 'fricomp[dask]')") from None
-
-
-def sweep_state_file(target: Path, fresh: bool = False) -> Path:
-    """The resumable results file of the run into ``target``: ``.<name>.<code>.cases.jsonl`` beside it.
-
-    ``<code>`` is :func:`fricomp.sweep.code_fingerprint`, so an interrupted run is
-    resumed only by the same code. ``fresh`` removes every earlier state file of ``target``.
-    """
-    from fricomp.sweep import code_fingerprint
-
-    if fresh:
-        _remove_state_files(target)
-    return target.parent / f".{target.name}.{code_fingerprint()}.cases.jsonl"
-
-
-def _remove_state_files(target: Path) -> None:
-    for old in target.parent.glob(f".{target.name}.*.cases.jsonl"):
-        old.unlink(missing_ok=True)
-
-
-def run_cli_sweep(args, target: Path, body, what: str) -> int:
-    """The shared CLI flow: state file beside the target, temp dir renamed into place, one-line errors."""
-    from fricomp.cli import UsageError, output_directory
-    from fricomp.sweep import StateFileError
-
-    check_sweep_arguments(args, UsageError)
-    created = []  # parents made here for the state file, removed again if nothing was computed
-    parent = target.parent
-    while not parent.exists():
-        created.append(parent)
-        parent = parent.parent
-    target.parent.mkdir(parents=True, exist_ok=True)
-    state = sweep_state_file(target, args.fresh)
-    try:
-        with output_directory(target) as tmp:
-            try:
-                outcome = body(tmp, state)  # writes tmp/cases.jsonl from the state file
-            except StateFileError as exc:
-                raise UsageError(f"{exc.path}: line {exc.lineno} is not a sweep record, so the interrupted "
-                                 f"run cannot be resumed; run again with --fresh to start over") from None
-    except BaseException as exc:
-        if not state.exists():
-            for d in created:  # deepest first
-                try:
-                    d.rmdir()
-                except OSError:
-                    break
-        if isinstance(exc, OSError) and args.scheduler is not None and not isinstance(exc, FileNotFoundError):
-            raise UsageError(f"--scheduler {args.scheduler}: {exc}") from None
-        raise
-    _remove_state_files(target)  # this one, and any left by other code
-    if not args.quiet:
-        print(f"wrote {target} ({outcome.computed} cases computed, {outcome.reused} resumed from an earlier run)")
-    return 0
-
-
 def _cmd_bench(args) -> int:
-    from fricomp.cli import UsageError
-
     if not (math.isfinite(args.torque_lag) and args.torque_lag >= 0):
         raise UsageError(f"--torque-lag: must be a finite number >= 0 [s], got {args.torque_lag}")
     if not 0 <= args.delay <= lib.FC_MAX_DELAY:

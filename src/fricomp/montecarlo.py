@@ -34,9 +34,11 @@ import numpy as np
 
 from fricomp import friction as fr
 from fricomp import presets, protocol
-from fricomp.bench import (CONTROLLERS, LABELS, METRICS, _clean, add_common_sweep_arguments, assess,
-                           make_controller, make_friction, run_cli_sweep)
+from fricomp.bench import (CONTROLLERS, FRICTIONS, LABELS, METRICS, assess, json_metrics, make_controller,
+                           make_friction)
 from fricomp._c import lib
+from fricomp.errors import UsageError
+from fricomp.sweep import add_common_sweep_arguments, copy_records, run_cli_sweep, run_sweep
 from fricomp.system import Plant, Sensor
 
 __all__ = ["SENSORS", "randomised_case", "montecarlo_specs", "montecarlo_case", "run_montecarlo", "add_cli",
@@ -132,7 +134,7 @@ def montecarlo_case(spec: dict) -> dict:
     controller = make_controller(spec["controller"], draw["controller_seed"])
     case = protocol.run_case(controller, plant, _sensor(spec["sensor"], draw["noise_seed"]), spec["reference"],
                              keep_signals=True)
-    out = _clean({k: v for k, v in case.metrics.items() if k != "stuck_times"})
+    out = json_metrics({k: v for k, v in case.metrics.items() if k != "stuck_times"})
     limit = min(plant.torque_limit, controller.pi.output_limit)
     out.update(assess(case, limit, presets.PERIOD))
     out.update({f"param_{k}": float(v) for k, v in draw["params"].items()})
@@ -143,9 +145,6 @@ def run_montecarlo(out_dir, *, cases: int = 200, seed: int = 1, controllers=CONT
                    reference="sine", sensors=SENSORS, workers=None, scheduler=None, progress=True, state_file=None,
                    plots: bool = True, command: str = "fricomp montecarlo", max_lag: float = 0.0, max_delay: int = 0):
     """Run the Monte Carlo sweep and write its outputs into ``out_dir`` (which must exist)."""
-    from fricomp.bench import _copy_records
-    from fricomp.sweep import run_sweep
-
     out_dir = Path(out_dir)
     specs = montecarlo_specs(cases, seed, controllers, friction, reference, sensors, max_lag, max_delay)
     state = Path(state_file) if state_file is not None else out_dir / "cases.jsonl"
@@ -154,7 +153,7 @@ def run_montecarlo(out_dir, *, cases: int = 200, seed: int = 1, controllers=CONT
     rows = list(zip(specs, outcome.results))
     write_outputs(out_dir, rows, plots=plots, command=command)
     if state != out_dir / "cases.jsonl":
-        _copy_records(state, out_dir / "cases.jsonl", {s["id"] for s in specs})
+        copy_records(state, out_dir / "cases.jsonl", {s["id"] for s in specs})
     return rows, outcome
 
 
@@ -410,7 +409,7 @@ def family_case(spec: dict) -> dict:
         # None, not NaN: JSON has no NaN, and NaN != NaN would make identical sweeps compare unequal
         return {"rms_error": None, "max_error": None, "stuck_time_per_crossing": None, "crossings": 0,
                 "failed": False, "error": str(exc)}
-    out = _clean({k: v for k, v in case.metrics.items() if k != "stuck_times"})
+    out = json_metrics({k: v for k, v in case.metrics.items() if k != "stuck_times"})
     out["crossings"] = len(case.metrics.get("stuck_times", []))
     # plant time spent identifying and learning before the scored run
     out["learning_time"] = sum(r.t.size for r in (case.pretrain, case.learning) if r is not None) * presets.PERIOD
@@ -712,9 +711,6 @@ def run_family(out_dir, *, family: str = "drives", cases: int = 200, seed: int =
                workers=None, scheduler=None, progress=True, state_file=None, command: str | None = None,
                judge: str = "neurofuzzy"):
     """Run the family sweep and write its outputs into ``out_dir`` (which must exist)."""
-    from fricomp.bench import _copy_records
-    from fricomp.sweep import run_sweep
-
     out_dir = Path(out_dir)
     command = command or f"fricomp montecarlo --family {family} --cases {cases} --seed {seed}"
     specs = family_specs(cases, seed, controllers, family)
@@ -724,7 +720,7 @@ def run_family(out_dir, *, family: str = "drives", cases: int = 200, seed: int =
     rows = list(zip(specs, outcome.results))
     write_family_outputs(out_dir, rows, command, judge)
     if state != out_dir / "cases.jsonl":
-        _copy_records(state, out_dir / "cases.jsonl", {s["id"] for s in specs})
+        copy_records(state, out_dir / "cases.jsonl", {s["id"] for s in specs})
     return rows, outcome
 
 
@@ -732,8 +728,6 @@ def run_family(out_dir, *, family: str = "drives", cases: int = 200, seed: int =
 
 
 def _cmd_family(args) -> int:
-    from fricomp.cli import UsageError
-
     if args.family not in FAMILIES:
         raise UsageError(f"--family: unknown {args.family!r} (known: {', '.join(FAMILIES)})")
     given = [f"--{k}" for k in ("friction", "reference", "sensors") if getattr(args, k) is not None]
@@ -775,9 +769,6 @@ def _cmd_family(args) -> int:
 
 
 def _cmd_montecarlo(args) -> int:
-    from fricomp.bench import FRICTIONS
-    from fricomp.cli import UsageError
-
     if args.cases < 1:
         raise UsageError(f"--cases: must be >= 1, got {args.cases}")
     if args.family is not None:

@@ -40,10 +40,15 @@ import hashlib
 import json
 import os
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Callable, Iterable
 
+from fricomp._io import output_directory
+from fricomp.errors import UsageError
+
 __all__ = ["run_sweep", "SweepOutcome", "read_results", "spec_id", "default_workers", "code_fingerprint",
-           "StateFileError"]
+           "StateFileError", "copy_records", "add_common_sweep_arguments", "check_sweep_arguments",
+           "sweep_state_file", "run_cli_sweep"]
 
 DASK_CONNECT_TIMEOUT = "10s"  # how long to try reaching a scheduler given by address
 
@@ -302,3 +307,87 @@ def run_sweep(specs: Iterable[dict], fn: Callable[[dict], dict], path, *, worker
     finally:
         writer.close()
     return SweepOutcome([results[i] for i in ids], computed=len(todo), reused=reused)
+
+
+def copy_records(src, dst, ids) -> None:
+    """Copy from the results file ``src`` to ``dst`` only the records whose id is in ``ids``, once each,
+    in the order they finished."""
+    seen = set()
+    with open(src, encoding="utf-8") as fin, open(dst, "w", encoding="utf-8") as fout:
+        for line in fin:
+            rec = json.loads(line)
+            if rec["id"] in ids and rec["id"] not in seen:
+                seen.add(rec["id"])
+                fout.write(line)
+
+
+# --------------------------------------------------------------------------- the sweeps' CLI flow
+# shared by ``fricomp bench`` and ``fricomp montecarlo`` (their add_cli and _cmd_* functions)
+
+
+def add_common_sweep_arguments(p) -> None:
+    p.add_argument("--workers", type=int, default=None, metavar="N",
+                   help="local processes (default: every core; 1 = in this process)")
+    p.add_argument("--scheduler", default=None, metavar="ADDR",
+                   help="run on a Dask distributed scheduler, e.g. tcp://host:8786")
+    p.add_argument("--fresh", action="store_true",
+                   help="ignore the results of an interrupted run instead of resuming it")
+
+
+def check_sweep_arguments(args, error) -> None:
+    if args.workers is not None and args.workers < 1:
+        raise error(f"--workers: must be >= 1, got {args.workers}")
+    if args.scheduler is not None:
+        try:
+            import dask.distributed  # noqa: F401
+        except ImportError:
+            raise error("--scheduler: needs dask[distributed] (pip install 'fricomp[dask]')") from None
+
+
+def sweep_state_file(target: Path, fresh: bool = False) -> Path:
+    """The resumable results file of the run into ``target``: ``.<name>.<code>.cases.jsonl`` beside it.
+
+    ``<code>`` is :func:`fricomp.sweep.code_fingerprint`, so an interrupted run is
+    resumed only by the same code. ``fresh`` removes every earlier state file of ``target``.
+    """
+    if fresh:
+        _remove_state_files(target)
+    return target.parent / f".{target.name}.{code_fingerprint()}.cases.jsonl"
+
+
+def _remove_state_files(target: Path) -> None:
+    for old in target.parent.glob(f".{target.name}.*.cases.jsonl"):
+        old.unlink(missing_ok=True)
+
+
+def run_cli_sweep(args, target: Path, body, what: str) -> int:
+    """The shared CLI flow: state file beside the target, temp dir renamed into place, one-line errors."""
+    check_sweep_arguments(args, UsageError)
+    created = []  # parents made here for the state file, removed again if nothing was computed
+    parent = target.parent
+    while not parent.exists():
+        created.append(parent)
+        parent = parent.parent
+    target.parent.mkdir(parents=True, exist_ok=True)
+    state = sweep_state_file(target, args.fresh)
+    try:
+        with output_directory(target) as tmp:
+            try:
+                outcome = body(tmp, state)  # writes tmp/cases.jsonl from the state file
+            except StateFileError as exc:
+                raise UsageError(f"{exc.path}: line {exc.lineno} is not a sweep record, so the interrupted "
+                                 f"run cannot be resumed; run again with --fresh to start over") from None
+    except BaseException as exc:
+        if not state.exists():
+            for d in created:  # deepest first
+                try:
+                    d.rmdir()
+                except OSError:
+                    break
+        if isinstance(exc, OSError) and args.scheduler is not None and not isinstance(exc, FileNotFoundError):
+            raise UsageError(f"--scheduler {args.scheduler}: {exc}") from None
+        raise
+    _remove_state_files(target)  # this one, and any left by other code
+    if not args.quiet:
+        print(f"wrote {target} ({outcome.computed} cases computed, {outcome.reused} resumed from an earlier run)")
+    return 0

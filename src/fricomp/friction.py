@@ -188,7 +188,11 @@ class LuGre(Friction):
     coulomb, breakaway, stribeck_velocity, exponent, viscous
         As for :class:`Stribeck`; ``coulomb`` must be > 0.
     stiffness : float
-        sigma0 [N·m/rad], > 0.
+        sigma0 [N·m/rad], > 0. Stiff bristles are integrated with more RK4 sub-steps,
+        chosen per period from sqrt(sigma0/J) near rest and sigma0 |w| / F_c while
+        sliding (see "Stiffness" in ``csrc/fricomp/fc_plant.h``); a stiffness that would
+        need more than the core's maximum at the control period is refused
+        (``FC_ERR_STIFF``).
     damping : float
         sigma1 [N·m·s/rad], >= 0.
     """
@@ -219,7 +223,11 @@ class Dahl(Friction):
     coulomb : float
         F_c [N·m], > 0.
     stiffness : float
-        sigma0 [N·m/rad], > 0.
+        sigma0 [N·m/rad], > 0. Stiff bristles are integrated with more RK4 sub-steps,
+        chosen per period from sqrt(sigma0/J) near rest and sigma0 |w| / F_c while
+        sliding (see "Stiffness" in ``csrc/fricomp/fc_plant.h``); a stiffness that would
+        need more than the core's maximum at the control period is refused
+        (``FC_ERR_STIFF``).
     exponent : float, default 1
         alpha [-], >= 1.
     viscous : float, default 0

@@ -317,3 +317,18 @@ def test_chunked_run_equals_one_run():
     assert bar.n == bar.total == 3000
     for k in ("t", "velocity", "torque", "t2", "jacobian", "faults"):
         np.testing.assert_array_equal(getattr(parts, k), getattr(whole, k), err_msg=k)
+
+
+def test_neurofuzzy_learning_law_keys():
+    s = config.from_dict(build(("controller", {
+        "kind": "neurofuzzy", "law": "hybrid", "gain": 0.05, "normalise": 0.5, "rest_gain": 40.0,
+        "rest_samples": 20, "rest_sign_level": 2.0, "low_speed_velocity": 0.1})))
+    c = s.controller
+    assert (c.law, c.gain, c.normalise, c.rest_gain, c.rest_samples, c.rest_sign_level, c.low_speed_velocity) == (
+        "hybrid", 0.05, 0.5, 40.0, 20, 2.0, 0.1)
+    with pytest.raises(config.ConfigError, match="controller.law"):
+        config.from_dict(build(("controller", {"kind": "neurofuzzy", "law": "newton"})))
+    with pytest.raises(config.ConfigError, match="controller.rest_gain"):
+        config.from_dict(build(("controller", {"kind": "neurofuzzy", "rest_gain": -1.0})))
+    with pytest.raises(config.ConfigError, match="controller.law"):
+        config.from_dict(build(("controller", {"kind": "pi", "law": "hybrid"})))

@@ -47,7 +47,9 @@ which are the paper's values, see ``configs/paper.toml``)::
     dither = 0.0            # [N·m], >= 0
     dither_seed = 1
     # neurofuzzy only: learn_nfn, learn_nni, jacobian_min (-inf = none),
-    # jacobian_max (inf = none), sign_deadband, sign_at_rest_from_error, error_from_plant
+    # jacobian_max (inf = none), sign_deadband, sign_at_rest_from_error, error_from_plant,
+    # law (indirect | sign | normalised | feedback_error | hybrid), gain, normalise, rest_gain,
+    # rest_samples, rest_sign_level, low_speed_velocity (fricomp.NeuroFuzzyController, docs/learning.md)
     [controller.pi]         # kp, ki (>= 0), output_limit (> 0, inf = none), anti_windup
     [controller.nfn]        # neurofuzzy only: the fields of fricomp.system.NFN
     [controller.nni]        # neurofuzzy only: the fields of fricomp.system.NNI
@@ -128,8 +130,8 @@ from fricomp import reference as ref
 from fricomp._c import CoreError, ffi, lib, status_name
 from fricomp.result import Result
 from fricomp.system import (
-    NFN, NNI, PI, SIGNALS, Armature, Commission, Controller, NeuroFuzzyController, OracleController, PIController,
-    Plausibility, Plant, Sensor, Simulation,
+    LEARNING_LAWS, NFN, NNI, PI, SIGNALS, Armature, Commission, Controller, NeuroFuzzyController, OracleController,
+    PIController, Plausibility, Plant, Sensor, Simulation,
 )
 
 __all__ = ["ConfigError", "Scenario", "Output", "load", "loads", "from_dict", "resolve", "shipped_configs",
@@ -636,7 +638,8 @@ def _nfn(t: Optional[_Table]) -> NFN:
 
 
 _NEUROFUZZY_KEYS = ("learn_nfn", "learn_nni", "jacobian_min", "jacobian_max", "sign_deadband",
-                    "sign_at_rest_from_error", "error_from_plant", "nfn", "nni", "pretrain", "commission",
+                    "sign_at_rest_from_error", "error_from_plant", "law", "gain", "normalise", "rest_gain",
+                    "rest_samples", "rest_sign_level", "low_speed_velocity", "nfn", "nni", "pretrain", "commission",
                     "plausibility")
 
 
@@ -716,6 +719,12 @@ def _controller(t: Optional[_Table]) -> tuple[Controller, Optional[Pretrain]]:
         sign_deadband=t.number("sign_deadband", d.sign_deadband, ge=0.0),
         sign_at_rest_from_error=t.boolean("sign_at_rest_from_error", d.sign_at_rest_from_error),
         error_from_plant=t.boolean("error_from_plant", d.error_from_plant),
+        law=t.string("law", d.law, choices=LEARNING_LAWS, what="learning law"),
+        gain=t.number("gain", d.gain), normalise=t.number("normalise", d.normalise, ge=0.0),
+        rest_gain=t.number("rest_gain", d.rest_gain, ge=0.0),
+        rest_samples=t.integer("rest_samples", d.rest_samples, ge=0, le=2**31 - 1),
+        rest_sign_level=t.number("rest_sign_level", d.rest_sign_level, gt=0.0),
+        low_speed_velocity=t.number("low_speed_velocity", d.low_speed_velocity, ge=0.0),
     )
     commission = _core_table(t.table("commission"), Commission, "fc_commission_config_t",
                              lib.fc_commission_default_config, lib.fc_commission_validate)

@@ -92,6 +92,10 @@ static fc_real_t fc_side_viscous(const fc_friction_config_t *f, int side)
 static int32_t fc_stiff_substeps(fc_real_t lambda, fc_real_t dt)
 {
     fc_real_t n = FC_CEIL(lambda * dt / FC_STIFF_STEP);
+    /* both ends clamped before the conversion: a negative or NaN product (a dt <= 0 given
+     * to fc_plant_step) must not reach an out-of-range float -> int cast (UB) */
+    if (!(n >= FC_R(1.0)))
+        return 1;
     return !(n < (fc_real_t)FC_MAX_SUBSTEPS) ? FC_MAX_SUBSTEPS : (int32_t)n;
 }
 

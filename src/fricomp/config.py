@@ -146,9 +146,10 @@ DEFAULT_MEMORY_BUDGET = 2 * 2**30
 is checked against it before anything is allocated; ``fricomp simulate
 --memory-budget GIB`` raises it."""
 # What one simulated sample costs while a run is held: every signal of
-# fricomp.system.SIGNALS plus t, reference and load as float64 and the fault bits,
-# twice over while fricomp.progress.run_chunked joins its chunks.
-BYTES_PER_SAMPLE = 2 * ((len(SIGNALS) + 3) * 8 + 4)
+# fricomp.system.SIGNALS plus t, reference and load as float64, the fault bits and
+# the commissioning phase (4 bytes each), twice over while
+# fricomp.progress.run_chunked joins its chunks.
+BYTES_PER_SAMPLE = 2 * ((len(SIGNALS) + 3) * 8 + 4 + 4)
 REFERENCE_FILE_MAX = 256 * 2**20
 """Largest reference CSV read [bytes]; its value count is also held to the memory budget."""
 

@@ -449,6 +449,24 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     for (k = 0; k < edits; ++k)
         apply_edit(&r, &cfg);
     substeps = cfg.plant.substeps < 1 ? 1 : (cfg.plant.substeps > FC_MAX_SUBSTEPS ? FC_MAX_SUBSTEPS : cfg.plant.substeps);
+    {
+        /* the plant raises its own sub-steps for stiff bristles and fast lags (and more
+         * while sliding): budget from what it will really take, or one stiff input runs
+         * for seconds (a libFuzzer timeout, not a finding) */
+        static fc_plant_t probe;
+        if (fc_plant_init(&probe, &cfg.plant) == FC_OK && cfg.controller.period > 0) {
+            double dt = (double)cfg.controller.period;
+            double need = (double)probe.stiff_rate * dt;
+            if (probe.stiff_rate_per_speed > 0 || !(need < (double)FC_MAX_SUBSTEPS))
+                need = FC_MAX_SUBSTEPS;
+            if (cfg.plant.torque_lag > 0) {
+                double lag = 4.0 * dt / (double)cfg.plant.torque_lag;
+                need = lag > need ? (lag < FC_MAX_SUBSTEPS ? lag : FC_MAX_SUBSTEPS) : need;
+            }
+            if (need > substeps)
+                substeps = (int)need + 1 > FC_MAX_SUBSTEPS ? FC_MAX_SUBSTEPS : (int)need + 1;
+        }
+    }
     cost = substeps * (mode & M_ALL_OUTPUTS ? 3 : 1) * (mode & M_RERUN ? 2 : 1) *
            (fc_friction_has_stiction(&cfg.plant.friction) ? 2 : 1);
     if (!(mode & M_CONTROLLER_ONLY) && n * cost > WORK_BUDGET)

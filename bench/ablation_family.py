@@ -16,6 +16,7 @@ then per variant the counts against the issue's targets:
 
     nice .venv/bin/python bench/ablation_family.py [--seeds 1 2] [--variants paper sign ...] [--cases ...]
 """
+
 from __future__ import annotations
 
 import argparse
@@ -36,9 +37,13 @@ LEARN_TIME = protocol.LEARNING_TIME
 
 def _plant(inertia=1.0, damping=1.0, friction=None, **extra):
     nominal = presets.paper_plant()
-    kw = dict(inertia=nominal.inertia * inertia, damping=nominal.damping * damping,
-              torque_limit=nominal.torque_limit, substeps=nominal.substeps,
-              friction=presets.paper_friction() if friction is None else friction)
+    kw = dict(
+        inertia=nominal.inertia * inertia,
+        damping=nominal.damping * damping,
+        torque_limit=nominal.torque_limit,
+        substeps=nominal.substeps,
+        friction=presets.paper_friction() if friction is None else friction,
+    )
     supported = inspect.signature(Plant).parameters
     for k, v in extra.items():
         if k not in supported:
@@ -54,8 +59,10 @@ def _stribeck(level=1.0, ws=1.0):
 
 def _asym(ratio):
     p = presets.paper_friction()
-    return fr.Asymmetric(positive=fr.Stribeck(p.coulomb * (1 + ratio), p.breakaway * (1 + ratio), p.stribeck_velocity),
-                         negative=fr.Stribeck(p.coulomb * (1 - ratio), p.breakaway * (1 - ratio), p.stribeck_velocity))
+    return fr.Asymmetric(
+        positive=fr.Stribeck(p.coulomb * (1 + ratio), p.breakaway * (1 + ratio), p.stribeck_velocity),
+        negative=fr.Stribeck(p.coulomb * (1 - ratio), p.breakaway * (1 - ratio), p.stribeck_velocity),
+    )
 
 
 REFS = {  # name: (evaluation duration [s], generator)
@@ -78,8 +85,8 @@ CASES = {
     "triangle heavy J2.5 B0.5": ("reference", lambda: _plant(2.5, 0.5), None, "triangle", 0.0),
     "sine 0.05 Hz": ("reference", lambda: _plant(), None, "sine0.05", 0.0),
     "sine 0.5 Hz": ("reference", lambda: _plant(), None, "sine0.5", 0.0),
-    "encoder 2^14 + load 0.15": ("encoder", lambda: _plant(), 2 ** 14, "sine", 0.15),
-    "encoder 2^20 + load 0.15": ("encoder", lambda: _plant(), 2 ** 20, "sine", 0.15),
+    "encoder 2^14 + load 0.15": ("encoder", lambda: _plant(), 2**14, "sine", 0.15),
+    "encoder 2^20 + load 0.15": ("encoder", lambda: _plant(), 2**20, "sine", 0.15),
     "lag 2 ms": ("lag", lambda: _plant(torque_lag=0.002), None, "sine", 0.0),
     "lag 5 ms": ("lag", lambda: _plant(torque_lag=0.005), None, "sine", 0.0),
     "delay 1": ("lag", lambda: _plant(delay=1), None, "sine", 0.0),
@@ -87,8 +94,16 @@ CASES = {
     "heavy J3 + lag 5 ms, triangle": ("lag", lambda: _plant(3.0, 1.0, torque_lag=0.005), None, "triangle", 0.0),
 }
 
-def _default(rate=1.0, sign_width=None, terms=presets.PAPER_NFN_TERMS, sign_centres=None, input_scale=(1, 1, 1),
-             weight_limit=100.0, **changes):
+
+def _default(
+    rate=1.0,
+    sign_width=None,
+    terms=presets.PAPER_NFN_TERMS,
+    sign_centres=None,
+    input_scale=(1, 1, 1),
+    weight_limit=100.0,
+    **changes,
+):
     """The default preset (self-commissioning) with a (3, 3, 2) NFN of unit scales (the first default, before
     the grid (1, 1, 2) of scales 3 was chosen), rates scaled by ``rate``, and the other changes named."""
     changes.setdefault("rest_gain", 0.0)
@@ -107,9 +122,16 @@ def _variant(rate, sign_width, terms, sign_centres, input_scale, weight_limit, *
     if sign_centres is not None:
         centres = [list(np.linspace(-1, 1, n)) if n > 1 else [0.0] for n in terms]
         centres[2] = list(sign_centres)
-    nfn = NFN(terms=terms, widths=widths, centres=centres, input_scale=input_scale, weight_limit=weight_limit,
-              rate_weight=presets.DEFAULT_RATE_WEIGHT * rate,
-              rate_centre=presets.DEFAULT_RATE_CENTRE * rate, rate_width=presets.DEFAULT_RATE_WIDTH * rate)
+    nfn = NFN(
+        terms=terms,
+        widths=widths,
+        centres=centres,
+        input_scale=input_scale,
+        weight_limit=weight_limit,
+        rate_weight=presets.DEFAULT_RATE_WEIGHT * rate,
+        rate_centre=presets.DEFAULT_RATE_CENTRE * rate,
+        rate_width=presets.DEFAULT_RATE_WIDTH * rate,
+    )
     return lambda s: presets.neurofuzzy_controller(s, nfn=nfn, **changes)
 
 
@@ -122,7 +144,8 @@ _NOMINAL_GAIN = 0.066  # the commissioning's identified gain on the paper plant 
 VARIANTS = {
     "paper": lambda s: presets.paper_neurofuzzy_controller(s),
     "paper law, commissioned": lambda s: presets.paper_neurofuzzy_controller(
-        s, commission=presets.neurofuzzy_controller(s).commission),
+        s, commission=presets.neurofuzzy_controller(s).commission
+    ),
     "(b) sign": _default(_PAPER_EFFECTIVE, law="sign"),
     "(b) sign x3": _default(3 * _PAPER_EFFECTIVE, law="sign"),
     "(b) normalised": _default(_PAPER_EFFECTIVE * _NOMINAL_GAIN, law="normalised"),
@@ -146,10 +169,12 @@ VARIANTS = {
     "default, NFN (1,1,2) x0.5": _default(0.5, terms=(1, 1, 2)),
     "(d) hybrid (1,1,2), e/I scale 3": _default(terms=(1, 1, 2), input_scale=(3, 3, 1)),
     "default, NFN (1,3,2)": _default(terms=(1, 3, 2)),
-    "(1,1,2) e/I 3, rest 10 Kp after 20 ms": _default(terms=(1, 1, 2), input_scale=(3, 3, 1), rest_gain=40.0,
-                                                      rest_samples=20),
+    "(1,1,2) e/I 3, rest 10 Kp after 20 ms": _default(
+        terms=(1, 1, 2), input_scale=(3, 3, 1), rest_gain=40.0, rest_samples=20
+    ),
     "(1,1,2) e/I 3, rest 10 Kp after 20 ms, |w| <= 2": _default(
-        terms=(1, 1, 2), input_scale=(3, 3, 1), rest_gain=40.0, rest_samples=20, weight_limit=2.0),
+        terms=(1, 1, 2), input_scale=(3, 3, 1), rest_gain=40.0, rest_samples=20, weight_limit=2.0
+    ),
     "(1,1,2) e/I 3, x2": _default(2.0, terms=(1, 1, 2), input_scale=(3, 3, 1)),
     "(1,1,2) e/I 3, x0.5": _default(0.5, terms=(1, 1, 2), input_scale=(3, 3, 1)),
     "e scale 0.2": _default(input_scale=(0.2, 1, 1)),
@@ -157,27 +182,41 @@ VARIANTS = {
     "e scale 0.05": _default(input_scale=(0.05, 1, 1)),
     "e scale 0.1, I scale 0.3": _default(input_scale=(0.1, 0.3, 1)),
     "e scale 0.1, x2": _default(2.0, input_scale=(0.1, 1, 1)),
-    "low-speed rules v0.1 (3,3,4)": _default(terms=(3, 3, 4), sign_centres=(-2, -1, 1, 2), sign_width=0.5,
-                                             rest_sign_level=2.0, low_speed_velocity=0.1),
-    "low-speed rules v0.2 (3,3,4)": _default(terms=(3, 3, 4), sign_centres=(-2, -1, 1, 2), sign_width=0.5,
-                                             rest_sign_level=2.0, low_speed_velocity=0.2),
-    "low-speed rules v0.2 (3,3,4) w0.7": _default(terms=(3, 3, 4), sign_centres=(-2, -1, 1, 2), sign_width=0.7,
-                                                  rest_sign_level=2.0, low_speed_velocity=0.2),
-    "low-speed rules v0.3 (3,3,4)": _default(terms=(3, 3, 4), sign_centres=(-2, -1, 1, 2), sign_width=0.5,
-                                             rest_sign_level=2.0, low_speed_velocity=0.3),
-    "low-speed rules v0.2 (3,3,4) e0.1": _default(terms=(3, 3, 4), sign_centres=(-2, -1, 1, 2), sign_width=0.5,
-                                                  rest_sign_level=2.0, low_speed_velocity=0.2,
-                                                  input_scale=(0.1, 1, 1)),
+    "low-speed rules v0.1 (3,3,4)": _default(
+        terms=(3, 3, 4), sign_centres=(-2, -1, 1, 2), sign_width=0.5, rest_sign_level=2.0, low_speed_velocity=0.1
+    ),
+    "low-speed rules v0.2 (3,3,4)": _default(
+        terms=(3, 3, 4), sign_centres=(-2, -1, 1, 2), sign_width=0.5, rest_sign_level=2.0, low_speed_velocity=0.2
+    ),
+    "low-speed rules v0.2 (3,3,4) w0.7": _default(
+        terms=(3, 3, 4), sign_centres=(-2, -1, 1, 2), sign_width=0.7, rest_sign_level=2.0, low_speed_velocity=0.2
+    ),
+    "low-speed rules v0.3 (3,3,4)": _default(
+        terms=(3, 3, 4), sign_centres=(-2, -1, 1, 2), sign_width=0.5, rest_sign_level=2.0, low_speed_velocity=0.3
+    ),
+    "low-speed rules v0.2 (3,3,4) e0.1": _default(
+        terms=(3, 3, 4),
+        sign_centres=(-2, -1, 1, 2),
+        sign_width=0.5,
+        rest_sign_level=2.0,
+        low_speed_velocity=0.2,
+        input_scale=(0.1, 1, 1),
+    ),
     "shared low-speed rules (3,3,4) w0.7 rest 1.5": _default(
-        terms=(3, 3, 4), sign_centres=(-2, -1, 1, 2), sign_width=0.7, rest_sign_level=1.5, low_speed_velocity=0.1),
+        terms=(3, 3, 4), sign_centres=(-2, -1, 1, 2), sign_width=0.7, rest_sign_level=1.5, low_speed_velocity=0.1
+    ),
     "shared low-speed rules (3,3,4) w1 rest 2": _default(
-        terms=(3, 3, 4), sign_centres=(-2, -1, 1, 2), sign_width=1.0, rest_sign_level=2, low_speed_velocity=0.1),
-    "breakaway rules (3,3,4)": _default(terms=(3, 3, 4), sign_centres=(-2, -1, 1, 2), sign_width=0.5,
-                                        rest_sign_level=2.0),
-    "breakaway rules (3,3,4) x2": _default(2.0, terms=(3, 3, 4), sign_centres=(-2, -1, 1, 2), sign_width=0.5,
-                                           rest_sign_level=2.0),
-    "breakaway rules (3,1,4)": _default(terms=(3, 1, 4), sign_centres=(-2, -1, 1, 2), sign_width=0.5,
-                                        rest_sign_level=2.0),
+        terms=(3, 3, 4), sign_centres=(-2, -1, 1, 2), sign_width=1.0, rest_sign_level=2, low_speed_velocity=0.1
+    ),
+    "breakaway rules (3,3,4)": _default(
+        terms=(3, 3, 4), sign_centres=(-2, -1, 1, 2), sign_width=0.5, rest_sign_level=2.0
+    ),
+    "breakaway rules (3,3,4) x2": _default(
+        2.0, terms=(3, 3, 4), sign_centres=(-2, -1, 1, 2), sign_width=0.5, rest_sign_level=2.0
+    ),
+    "breakaway rules (3,1,4)": _default(
+        terms=(3, 1, 4), sign_centres=(-2, -1, 1, 2), sign_width=0.5, rest_sign_level=2.0
+    ),
 }
 
 BASELINES = ("coulomb_ff", "lugre_observer", "friedland_park")
@@ -187,7 +226,7 @@ def _load(n, level):
     if level == 0:
         return None
     out = np.zeros(n)
-    out[n // 2:] = level
+    out[n // 2 :] = level
     return out
 
 
@@ -197,8 +236,12 @@ def _score(ctrl, plant, sensor, evaluation, load):
     except protocol.PretrainingError:
         return {"stuck": np.nan, "rms": np.nan, "max": np.nan, "bad": True}
     m = case.metrics
-    return {"stuck": m["stuck_time_per_crossing"], "rms": m["rms_error"], "max": m["max_error"],
-            "bad": not np.all(np.isfinite(case.result.torque)) or bool(m["faults"] & 2)}
+    return {
+        "stuck": m["stuck_time_per_crossing"],
+        "rms": m["rms_error"],
+        "max": m["max_error"],
+        "bad": not np.all(np.isfinite(case.result.torque)) or bool(m["faults"] & 2),
+    }
 
 
 def run_case(name, variants, seed):
@@ -207,8 +250,11 @@ def run_case(name, variants, seed):
     plant = make_plant()
     if plant is None:
         return None
-    sensor = (Sensor(noise_std=0.0, seed=seed) if counts is None else
-              Sensor(kind="encoder", counts_per_rev=counts, noise_std=0.002, seed=seed))
+    sensor = (
+        Sensor(noise_std=0.0, seed=seed)
+        if counts is None
+        else Sensor(kind="encoder", counts_per_rev=counts, noise_std=0.002, seed=seed)
+    )
     duration, gen = REFS[refname]
     evaluation = gen(duration)
     load_arr = _load(evaluation.size, load)
@@ -252,22 +298,39 @@ def verdict(row, v):
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--seeds", type=int, nargs="+", default=[1, 2])
-    ap.add_argument("--variants", nargs="+", default=["paper", "default"], choices=list(VARIANTS), metavar="NAME",
-                    help="of: " + "; ".join(VARIANTS))
+    ap.add_argument(
+        "--variants",
+        nargs="+",
+        default=["paper", "default"],
+        choices=list(VARIANTS),
+        metavar="NAME",
+        help="of: " + "; ".join(VARIANTS),
+    )
     ap.add_argument("--cases", nargs="+", default=list(CASES), choices=list(CASES))
-    ap.add_argument("--family", type=int, default=0, metavar="N",
-                    help="instead: the first N cases of fricomp montecarlo --family drives --seed 1")
+    ap.add_argument(
+        "--family",
+        type=int,
+        default=0,
+        metavar="N",
+        help="instead: the first N cases of fricomp montecarlo --family drives --seed 1",
+    )
     ap.add_argument("--only", type=int, nargs="+", metavar="I", help="with --family: only these case indices")
     ap.add_argument("--quiet", action="store_true", help="only the summary (and the failing rows)")
     args = ap.parse_args(argv)
     rows = []
-    head = "| case | seed | PI stuck [ms] | best fixed [ms] | " + " | ".join(
-        f"{v} stuck/rms/max" for v in args.variants) + " |"
+    head = (
+        "| case | seed | PI stuck [ms] | best fixed [ms] | "
+        + " | ".join(f"{v} stuck/rms/max" for v in args.variants)
+        + " |"
+    )
     print(head)
     print("|" + "---|" * (4 + len(args.variants)))
     picked = args.only if args.only else range(args.family)
-    jobs = ([(run_family_case, i, None) for i in picked] if args.family or args.only else
-            [(run_case, name, seed) for name in args.cases for seed in args.seeds])
+    jobs = (
+        [(run_family_case, i, None) for i in picked]
+        if args.family or args.only
+        else [(run_case, name, seed) for name in args.cases for seed in args.seeds]
+    )
     for fn, a, b in jobs:
         row = fn(a, args.variants) if b is None else fn(a, args.variants, b)
         if row is not None:
@@ -276,21 +339,30 @@ def main(argv=None):
             cells, failing = [], False
             for v in args.variants:
                 r, vd = row[v], verdict(row, v)
-                flag = ("" if vd["cut80"] else "c") + ("" if vd["best"] else "b") + ("W" if vd["worse"] else "") + \
-                       ("D" if vd["bad"] else "")
+                flag = (
+                    ("" if vd["cut80"] else "c")
+                    + ("" if vd["best"] else "b")
+                    + ("W" if vd["worse"] else "")
+                    + ("D" if vd["bad"] else "")
+                )
                 failing |= bool(flag)
                 cells.append(f"{1e3 * r['stuck']:.1f}/{r['rms']:.3f}/{r['max']:.2f} {flag}")
             if failing or not args.quiet:
-                print(f"| {row['case']} {row['class']} | {row['seed']} | {1e3 * row['pi']['stuck']:.0f} | "
-                      f"{1e3 * best:.0f} | " + " | ".join(cells) + " |", flush=True)
+                print(
+                    f"| {row['case']} {row['class']} | {row['seed']} | {1e3 * row['pi']['stuck']:.0f} | "
+                    f"{1e3 * best:.0f} | " + " | ".join(cells) + " |",
+                    flush=True,
+                )
     print()
     print("| variant | cases | cut >= 80 % | <= best fixed | worse than PI > 5 % | diverged | all targets |")
     print("|---|---|---|---|---|---|---|")
     for v in args.variants:
         vs = [verdict(r, v) for r in rows]
         ok = sum(x["cut80"] and x["best"] and not x["worse"] and not x["bad"] for x in vs)
-        print(f"| {v} | {len(vs)} | {sum(x['cut80'] for x in vs)} | {sum(x['best'] for x in vs)} | "
-              f"{sum(x['worse'] for x in vs)} | {sum(x['bad'] for x in vs)} | {ok} |")
+        print(
+            f"| {v} | {len(vs)} | {sum(x['cut80'] for x in vs)} | {sum(x['best'] for x in vs)} | "
+            f"{sum(x['worse'] for x in vs)} | {sum(x['bad'] for x in vs)} | {ok} |"
+        )
     return 0
 
 

@@ -10,6 +10,7 @@ variant's stuck time [ms], RMS and max error [rad/s]. About 1 min.
 
     nice .venv/bin/python bench/ablation_lag.py [variant ...]   (names of bench/ablation_family.py)
 """
+
 import os
 import sys
 
@@ -45,14 +46,21 @@ class Motor:
             if w == 0.0 and abs(self.torque) <= self.Fs:
                 continue  # static friction holds the shaft
             d = np.sign(w) if w != 0.0 else np.sign(self.torque)
-            f = d * (self.Fc + (self.Fs - self.Fc) * np.exp(-(w / self.ws) ** 2))
+            f = d * (self.Fc + (self.Fs - self.Fc) * np.exp(-((w / self.ws) ** 2)))
             new = w + h * (self.torque - self.B * w - f) / self.J
             self.velocity = 0.0 if w != 0.0 and np.sign(new) != np.sign(w) else new  # sticks at the crossing
         return self.velocity + 0.002 * self.rng.standard_normal()
 
 
-PLANTS = [dict(lag=0.002), dict(lag=0.005), dict(delay=1), dict(delay=2), dict(lag=0.005, delay=2),
-          dict(lag=0.005, delay=2, J=0.0143 * 3), dict(lag=0.005, delay=2, J=0.0143 * 0.5, B=0.9385 * 0.3)]
+PLANTS = [
+    dict(lag=0.002),
+    dict(lag=0.005),
+    dict(delay=1),
+    dict(delay=2),
+    dict(lag=0.005, delay=2),
+    dict(lag=0.005, delay=2, J=0.0143 * 3),
+    dict(lag=0.005, delay=2, J=0.0143 * 0.5, B=0.9385 * 0.3),
+]
 BASELINES = ("coulomb_ff", "lugre_observer", "friedland_park")
 
 
@@ -72,8 +80,10 @@ def row_for(cfg, names):
     best = min(row[b][0] for b in BASELINES)
     pi = row["pi"]
     cells = " | ".join(f"{n} {1e3 * row[n][0]:.1f} ms {row[n][1]:.3f} {row[n][2]:.2f}" for n in names)
-    print(f"{cfg} PI {1e3 * pi[0]:.0f} ms rms {pi[1]:.3f} max {pi[2]:.2f} | best fixed {1e3 * best:.0f} ms | {cells}",
-          flush=True)
+    print(
+        f"{cfg} PI {1e3 * pi[0]:.0f} ms rms {pi[1]:.3f} max {pi[2]:.2f} | best fixed {1e3 * best:.0f} ms | {cells}",
+        flush=True,
+    )
 
 
 def main(names):

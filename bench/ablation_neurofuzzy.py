@@ -6,6 +6,7 @@ worst stuck-time and RMS cuts. Rows marked "paper" are closer to the paper.
 
     .venv/bin/python bench/ablation_neurofuzzy.py [--seeds 20]
 """
+
 import argparse
 
 from fricomp import presets, protocol
@@ -19,10 +20,14 @@ VARIANTS = [
     ("NNI frozen after pre-training (not online)", {"learn_nni": False}),
     ("no floor, dither 0.05 N·m kept on during control", {"dither": 0.05, "jacobian_floor_fraction": None}),
     ("no floor, NNI online rate 0.0015 (paper / 10)", {"jacobian_floor_fraction": None, "nni_rate": 0.0015}),
-    ("paper: sgn(w) = 0 at rest (no dead band), sensor noise 0.002", {"sign_at_rest_from_error": False,
-                                                                    "sign_deadband": 0.0}),
-    ("paper: sgn(w) = 0 at rest, noise-free sensor", {"sign_at_rest_from_error": False, "sign_deadband": 0.0,
-                                                      "noise": 0.0}),
+    (
+        "paper: sgn(w) = 0 at rest (no dead band), sensor noise 0.002",
+        {"sign_at_rest_from_error": False, "sign_deadband": 0.0},
+    ),
+    (
+        "paper: sgn(w) = 0 at rest, noise-free sensor",
+        {"sign_at_rest_from_error": False, "sign_deadband": 0.0, "noise": 0.0},
+    ),
     ("project preset, noise-free sensor", {"noise": 0.0}),
     ("e_c = w_d - w (plant) instead of w_d - w-hat", {"error_from_plant": True}),
     ("NFN (3,3,1): no sgn(w) input", {"terms": (3, 3, 1)}),
@@ -60,8 +65,10 @@ def main():
         ok = [r for r in rows if "error" not in r]
         worst = lambda k: min(r[k] for r in ok) * 100 if ok else float("nan")  # noqa: E731
         sse = max(r["nf_step"]["steady_state_error"] for r in ok) if ok else float("nan")
-        print(f"| {label} | {sum(r['passed'] for r in rows)}/{len(rows)} | {worst('stuck_cut'):.0f} % "
-              f"| {worst('rms_cut'):.0f} % | {sse:.2f} |")
+        print(
+            f"| {label} | {sum(r['passed'] for r in rows)}/{len(rows)} | {worst('stuck_cut'):.0f} % "
+            f"| {worst('rms_cut'):.0f} % | {sse:.2f} |"
+        )
 
 
 if __name__ == "__main__":

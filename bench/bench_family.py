@@ -7,6 +7,7 @@ results file; the two results are checked to be identical.
 
     .venv/bin/python bench/bench_family.py [--cases 200] [--workers 1,2]
 """
+
 from __future__ import annotations
 
 import argparse
@@ -26,9 +27,11 @@ def main() -> int:
     ap.add_argument("--workers", default="1,2", help="comma-separated process counts to time")
     args = ap.parse_args()
     specs = montecarlo.family_specs(args.cases, args.seed)
-    print(f"drives family: {args.cases} cases x {len(montecarlo.FAMILY_CONTROLLERS)} controllers = {len(specs)} "
-          f"runs, {default_workers()} cores available, {platform.processor() or platform.machine()}, "
-          f"load average {os.getloadavg()[0]:.1f}")
+    print(
+        f"drives family: {args.cases} cases x {len(montecarlo.FAMILY_CONTROLLERS)} controllers = {len(specs)} "
+        f"runs, {default_workers()} cores available, {platform.processor() or platform.machine()}, "
+        f"load average {os.getloadavg()[0]:.1f}"
+    )
     ref = None
     for w in (int(x) for x in args.workers.split(",")):
         with tempfile.TemporaryDirectory() as d:

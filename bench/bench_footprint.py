@@ -26,6 +26,7 @@ The core's state lives in the structs (no heap), so RAM = sizeof(fc_controller_t
 
     .venv/bin/python bench/bench_footprint.py [--cc cc] [--no-arm]
 """
+
 from __future__ import annotations
 
 import argparse
@@ -44,17 +45,37 @@ ORACLE_DEPS = ["fc_plant", "fc_friction"]
 STRUCTS = ["fc_controller_t", "fc_controller_config_t", "fc_nfc_params_t", "fc_sim_t"]
 COMMON = ["-std=c99", "-Os", "-Wall", "-Wextra", "-Werror", "-ffunction-sections", "-fdata-sections", f"-I{CORE}"]
 # functions one fc_controller_step of the neuro-fuzzy kind can run (their frames summed: a bound, not every one nests)
-STEP_PATH = ["fc_controller_step", "fc_nni_forward", "fc_nni_jacobian", "fc_nni_learn", "fc_nfn_learn",
-             "fc_nfn_gradient", "fc_nfn_forward", "fc_pi_candidate", "fc_pi_output", "fc_pi_commit",
-             "fc_pi_saturate", "fc_rng_uniform"]
-SETUP = ["fc_controller_default_config", "fc_controller_init", "fc_controller_check_params", "fc_controller_set_params",
-         "fc_controller_get_params"]
+STEP_PATH = [
+    "fc_controller_step",
+    "fc_nni_forward",
+    "fc_nni_jacobian",
+    "fc_nni_learn",
+    "fc_nfn_learn",
+    "fc_nfn_gradient",
+    "fc_nfn_forward",
+    "fc_pi_candidate",
+    "fc_pi_output",
+    "fc_pi_commit",
+    "fc_pi_saturate",
+    "fc_rng_uniform",
+]
+SETUP = [
+    "fc_controller_default_config",
+    "fc_controller_init",
+    "fc_controller_check_params",
+    "fc_controller_set_params",
+    "fc_controller_get_params",
+]
 ARM = ["-mcpu=cortex-m4", "-mthumb", "-mfloat-abi=hard", "-mfpu=fpv4-sp-d16"]
 
-SIZEOF_C = "#include <stdio.h>\n#include \"fricomp.h\"\nint main(void)\n{\n" + "".join(
-    f'    printf("{s} %lu\\n", (unsigned long)sizeof({s}));\n' for s in STRUCTS) + "    return 0;\n}\n"
+SIZEOF_C = (
+    '#include <stdio.h>\n#include "fricomp.h"\nint main(void)\n{\n'
+    + "".join(f'    printf("{s} %lu\\n", (unsigned long)sizeof({s}));\n' for s in STRUCTS)
+    + "    return 0;\n}\n"
+)
 # for a cross target that cannot run: one array per struct, sized by sizeof, read back with nm -S
-SIZEOF_NM_C = "#include \"fricomp.h\"\n" + "".join(f"char sizeof_{s}[sizeof({s})];\n" for s in STRUCTS)
+SIZEOF_NM_C = '#include "fricomp.h"\n' + "".join(f"char sizeof_{s}[sizeof({s})];\n" for s in STRUCTS)
+
 
 def sh(cmd, **kw):
     return subprocess.run(cmd, check=True, capture_output=True, text=True, **kw)
@@ -143,8 +164,7 @@ def report_target(label, cc, size_tool, nm, flags, run_sizeof, objdir=None):
         for name, text, data, bss in table(sizes, objs):
             mark = "*" if name in CONTROLLER else ("o" if name in ORACLE_DEPS else " ")
             print(f"  {mark}{name:<15}{text:>8}{data:>8}{bss:>8}")
-        groups = (("controller alone (*)", CONTROLLER), ("oracle deps (o)", ORACLE_DEPS),
-                  ("whole core", list(objs)))
+        groups = (("controller alone (*)", CONTROLLER), ("oracle deps (o)", ORACLE_DEPS), ("whole core", list(objs)))
         for gl, names in groups:
             t, d, b = group_sum(sizes, objs, names)
             print(f"  {gl:<22}{t:>8}{d:>8}{b:>8}   flash {t + d} B, static RAM {d + b} B")
@@ -152,8 +172,10 @@ def report_target(label, cc, size_tool, nm, flags, run_sizeof, objdir=None):
         print("  sizeof [B]: " + ", ".join(f"{k} {v}" for k, v in sz.items()))
         frames = stack_frames(su_dir)
         step = {f: frames[f] for f in STEP_PATH if f in frames}
-        print(f"  stack of one neuro-fuzzy step <= {sum(step.values())} B (sum of the frames of "
-              f"{', '.join(f'{k} {v}' for k, v in step.items())}; libm not counted)")
+        print(
+            f"  stack of one neuro-fuzzy step <= {sum(step.values())} B (sum of the frames of "
+            f"{', '.join(f'{k} {v}' for k, v in step.items())}; libm not counted)"
+        )
         print("  stack of the setup calls [B]: " + ", ".join(f"{f} {frames[f]}" for f in SETUP if f in frames))
 
 
@@ -167,7 +189,7 @@ def map_sizes(path):
     core object by name, "libm" (with its members), "other" (start-up, newlib, semihosting)."""
     with open(path) as fh:
         text = fh.read()
-    text = text[text.index("Linker script and memory map"):]
+    text = text[text.index("Linker script and memory map") :]
     res, libm = {}, set()
     for name, _addr, size, owner in MAP_SECTION.findall(text):
         size = int(size, 16)
@@ -199,42 +221,62 @@ def report_firmware(arm_cc, size_tool, nm):
         goals = ["test"]
     subprocess.run(["make", "-s", "-C", FIRMWARE, *goals], check=True, stdout=subprocess.DEVNULL)
     flags = sh(["make", "-s", "-C", FIRMWARE, "print-flags"]).stdout.split()
-    report_target("Cortex-M4F, float: the firmware build (firmware/Makefile)", arm_cc, size_tool, nm,
-                  [f for f in flags if f != "-Os" and not f.startswith("-I")], False, objdir=os.path.join(FIRMWARE, "build", "libm", "core"))
+    report_target(
+        "Cortex-M4F, float: the firmware build (firmware/Makefile)",
+        arm_cc,
+        size_tool,
+        nm,
+        [f for f in flags if f != "-Os" and not f.startswith("-I")],
+        False,
+        objdir=os.path.join(FIRMWARE, "build", "libm", "core"),
+    )
     sizes, libm = map_sizes(os.path.join(FIRMWARE, "build", "controller_only.map"))
     ctrl = [sum(sizes.get(n, [0, 0])[i] for n in CONTROLLER) for i in (0, 1)]
     oracle = [sum(sizes.get(n, [0, 0])[i] for n in ORACLE_DEPS) for i in (0, 1)]
-    rest = [sum(v[i] for k, v in sizes.items() if k not in CONTROLLER + ORACLE_DEPS + ["libm", "other"])
-            for i in (0, 1)]
+    rest = [
+        sum(v[i] for k, v in sizes.items() if k not in CONTROLLER + ORACLE_DEPS + ["libm", "other"]) for i in (0, 1)
+    ]
     lm, other = sizes.get("libm", [0, 0]), sizes.get("other", [0, 0])
-    print("  linked firmware/build/controller_only.elf (one neuro-fuzzy controller: init, then one step per "
-          "period; --gc-sections), from its link map:")
+    print(
+        "  linked firmware/build/controller_only.elf (one neuro-fuzzy controller: init, then one step per "
+        "period; --gc-sections), from its link map:"
+    )
     print(f"    controller objects (*)      flash {ctrl[0]:>6} B, static RAM {ctrl[1]} B")
-    print(f"    fc_plant + fc_friction (o)  flash {oracle[0]:>6} B, static RAM {oracle[1]} B "
-          "(kept: fc_controller_step names the oracle)")
+    print(
+        f"    fc_plant + fc_friction (o)  flash {oracle[0]:>6} B, static RAM {oracle[1]} B "
+        "(kept: fc_controller_step names the oracle)"
+    )
     if rest[0] or rest[1]:
         print(f"    other core objects          flash {rest[0]:>6} B, static RAM {rest[1]} B")
     print(f"    libm ({', '.join(libm)})  flash {lm[0]} B, static RAM {lm[1]} B")
-    print(f"    => the core costs {ctrl[0] + oracle[0] + rest[0]} B of flash, {ctrl[0] + oracle[0] + rest[0] + lm[0]} B "
-          f"with libm; its RAM is the controller instance (controller_only.c: static fc_controller_t) "
-          f"plus the stack. Start-up, newlib and semihosting of the test: flash {other[0]} B, RAM {other[1]} B "
-          "(not the core's)")
+    print(
+        f"    => the core costs {ctrl[0] + oracle[0] + rest[0]} B of flash, {ctrl[0] + oracle[0] + rest[0] + lm[0]} B "
+        f"with libm; its RAM is the controller instance (controller_only.c: static fc_controller_t) "
+        f"plus the stack. Start-up, newlib and semihosting of the test: flash {other[0]} B, RAM {other[1]} B "
+        "(not the core's)"
+    )
     if not have_qemu:
         print("  stack measured on the target: skipped (qemu-system-arm not found)")
         return
     measured = {}
-    for out in (os.path.join(FIRMWARE, "build", "controller_only.out"),
-                os.path.join(FIRMWARE, "build", "libm", "target.out")):
+    for out in (
+        os.path.join(FIRMWARE, "build", "controller_only.out"),
+        os.path.join(FIRMWARE, "build", "libm", "target.out"),
+    ):
         with open(out) as fh:
             for line in fh:
                 f = line.split()
                 if f and f[0] in ("stack", "sizeof"):
                     measured[f"{f[0]} {f[1]}"] = int(f[2])
-    print("  measured on the target (QEMU mps2-an386, stack painting; bytes below the caller, libm included): "
-          + ", ".join(f"{k.split(' ', 1)[1]} {v}" for k, v in measured.items() if k.startswith("stack")))
+    print(
+        "  measured on the target (QEMU mps2-an386, stack painting; bytes below the caller, libm included): "
+        + ", ".join(f"{k.split(' ', 1)[1]} {v}" for k, v in measured.items() if k.startswith("stack"))
+    )
     if "sizeof fc_controller_t" in measured:
-        print(f"  RAM of one controller on the target: sizeof(fc_controller_t) {measured['sizeof fc_controller_t']} B "
-              f"+ stack of a step {measured.get('stack fc_controller_step(neurofuzzy,alone)', '?')} B")
+        print(
+            f"  RAM of one controller on the target: sizeof(fc_controller_t) {measured['sizeof fc_controller_t']} B "
+            f"+ stack of a step {measured.get('stack fc_controller_step(neurofuzzy,alone)', '?')} B"
+        )
 
 
 def main() -> int:
@@ -246,21 +288,24 @@ def main() -> int:
     if not size_tool:
         print("bench_footprint: `size` (binutils) not found", file=sys.stderr)
         return 1
-    print("# fricomp core footprint (-Os; * = needed by the neuro-fuzzy controller, "
-          "o = referenced by it only for the ORACLE kind)")
+    print(
+        "# fricomp core footprint (-Os; * = needed by the neuro-fuzzy controller, "
+        "o = referenced by it only for the ORACLE kind)"
+    )
     for label, flags in (("host, float", ["-DFC_USE_FLOAT"]), ("host, double", [])):
         report_target(label, args.cc, size_tool, shutil.which("nm"), flags, True)
     arm_cc = shutil.which("arm-none-eabi-gcc")
     if args.no_arm:
         print("\n## Cortex-M4F: skipped (--no-arm)")
     elif not arm_cc:
-        print("\n## Cortex-M4F: arm-none-eabi-gcc not found, skipped "
-              "(Debian: apt-get install gcc-arm-none-eabi libnewlib-arm-none-eabi)")
+        print(
+            "\n## Cortex-M4F: arm-none-eabi-gcc not found, skipped "
+            "(Debian: apt-get install gcc-arm-none-eabi libnewlib-arm-none-eabi)"
+        )
     else:
         arm_size, arm_nm = shutil.which("arm-none-eabi-size"), shutil.which("arm-none-eabi-nm")
         report_firmware(arm_cc, arm_size, arm_nm)
-        report_target("Cortex-M4F, double (software double: for comparison only)", arm_cc, arm_size, arm_nm, ARM,
-                      False)
+        report_target("Cortex-M4F, double (software double: for comparison only)", arm_cc, arm_size, arm_nm, ARM, False)
     return 0
 
 

@@ -14,6 +14,7 @@ Compared:
 Every figure is a median of ``--repeats`` runs of ``--steps`` steps with a fixed action
 (no agent cost). Usage: ``python bench/bench_gym.py [--steps N] [--repeats R]``.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -39,7 +40,7 @@ class PythonFrictionEnv:
         return np.array([self.reference[0], 0.0, self.reference[0], 0.0, 0.0, 0.0], np.float32)
 
     def _dw(self, w, t):
-        f = (self.FC + (self.FS - self.FC) * math.exp(-(w / self.WS) ** 2)) * math.tanh(w / self.EPS)
+        f = (self.FC + (self.FS - self.FC) * math.exp(-((w / self.WS) ** 2))) * math.tanh(w / self.EPS)
         return (t - self.B * w - f) / self.J
 
     def step(self, action):
@@ -60,7 +61,7 @@ class PythonFrictionEnv:
         truncated = self.k >= len(self.reference)
         rn = self.reference[min(self.k, len(self.reference) - 1)]
         obs = np.array([rn, w, rn - w, self.integral, w, t], np.float32)
-        return obs, -(rn - w) ** 2, False, truncated, {"velocity": w}
+        return obs, -((rn - w) ** 2), False, truncated, {"velocity": w}
 
 
 def _rate(make, steps: int, repeats: int, batch: int = 1) -> float:
@@ -93,18 +94,27 @@ def main(argv=None) -> int:
         def make():
             env = fg.FrictionCompensationEnv(reference="sine", **kw)
             return env, a1, lambda: env.reset(seed=1)
+
         return make
 
-    rows.append(("fricomp FrictionCompensation-v0 (T2 added to the PI)",
-                 _rate(fricomp_env(), args.steps, args.repeats)))
-    rows.append(("fricomp FrictionTorque-v0 (whole torque)", _rate(fricomp_env(mode="torque"), args.steps,
-                                                                    args.repeats)))
+    rows.append(
+        ("fricomp FrictionCompensation-v0 (T2 added to the PI)", _rate(fricomp_env(), args.steps, args.repeats))
+    )
+    rows.append(
+        ("fricomp FrictionTorque-v0 (whole torque)", _rate(fricomp_env(mode="torque"), args.steps, args.repeats))
+    )
     for n in (16, 256):
+
         def make_vec(n=n):
             venv = fg.FrictionCompensationVectorEnv(n, reference="sine")
             return venv, np.zeros((n, 1), np.float32), lambda: venv.reset(seed=1)
-        rows.append((f"fricomp vector env, {n} plants per C call", _rate(make_vec, max(1, args.steps // n * 4),
-                                                                         args.repeats, batch=n)))
+
+        rows.append(
+            (
+                f"fricomp vector env, {n} plants per C call",
+                _rate(make_vec, max(1, args.steps // n * 4), args.repeats, batch=n),
+            )
+        )
     ref = protocol.evaluation_reference("sine")
 
     def make_py():
@@ -125,14 +135,20 @@ def main(argv=None) -> int:
             warnings.simplefilter("ignore")
             from importlib.metadata import version
 
-            rows.append((f"gym-electric-motor {version('gym-electric-motor')} Cont-SC-PermExDc-v0 "
-                         "(its default 0.1 ms step)", _rate(make_gem, max(1, args.steps // 20), args.repeats)))
+            rows.append(
+                (
+                    f"gym-electric-motor {version('gym-electric-motor')} Cont-SC-PermExDc-v0 (its default 0.1 ms step)",
+                    _rate(make_gem, max(1, args.steps // 20), args.repeats),
+                )
+            )
     except ImportError as exc:
         rows.append((f"gym-electric-motor not installed ({exc})", float("nan")))
 
     base = rows[0][1]
-    print(f"# env steps per second ({platform.processor() or platform.machine()}, Python "
-          f"{platform.python_version()}; median of {args.repeats}; `python bench/bench_gym.py`)")
+    print(
+        f"# env steps per second ({platform.processor() or platform.machine()}, Python "
+        f"{platform.python_version()}; median of {args.repeats}; `python bench/bench_gym.py`)"
+    )
     print("| environment | steps/s | vs fricomp single env |")
     print("| --- | ---: | ---: |")
     for name, rate in rows:

@@ -8,6 +8,7 @@ range over seeds) and the pass count against the issue's targets.
 
     .venv/bin/python bench/bench_neurofuzzy.py [--seeds 20]
 """
+
 import argparse
 import time
 
@@ -25,17 +26,27 @@ def table(rows) -> str:
         return f"{fmt.format(np.median(a))} ({fmt.format(a.min())} – {fmt.format(a.max())})"
 
     lines = ["| metric | PI | neuro-fuzzy | reduction | target |", "|---|---|---|---|---|"]
-    lines.append(f"| sine: stuck time per zero crossing [ms] | {cell(col(('pi_sine', 'stuck_time_per_crossing'), 1e3), '{:.0f}')}"
-                 f" | {cell(col(('nf_sine', 'stuck_time_per_crossing'), 1e3), '{:.1f}')}"
-                 f" | {cell(col(('stuck_cut',), 100), '{:.0f}')} % | >= 70 % |")
-    lines.append(f"| sine: RMS tracking error [rad/s] | {cell(col(('pi_sine', 'rms_error')), '{:.3f}')}"
-                 f" | {cell(col(('nf_sine', 'rms_error')), '{:.3f}')} | {cell(col(('rms_cut',), 100), '{:.0f}')} % | >= 30 % |")
-    lines.append(f"| step: steady-state error [%] | {cell(col(('pi_step', 'steady_state_error')), '{:.2f}')}"
-                 f" | {cell(col(('nf_step', 'steady_state_error')), '{:.3f}')} | | <= 1 % |")
-    lines.append(f"| step: overshoot [%] | {cell(col(('pi_step', 'overshoot')), '{:.2f}')}"
-                 f" | {cell(col(('nf_step', 'overshoot')), '{:.2f}')} | | <= PI + 5 pp |")
-    lines.append(f"| step: rise time 10–90 % [s] | {cell(col(('pi_step', 'rise_time')), '{:.2f}')}"
-                 f" | {cell(col(('nf_step', 'rise_time')), '{:.3f}')} | | |")
+    lines.append(
+        f"| sine: stuck time per zero crossing [ms] | {cell(col(('pi_sine', 'stuck_time_per_crossing'), 1e3), '{:.0f}')}"
+        f" | {cell(col(('nf_sine', 'stuck_time_per_crossing'), 1e3), '{:.1f}')}"
+        f" | {cell(col(('stuck_cut',), 100), '{:.0f}')} % | >= 70 % |"
+    )
+    lines.append(
+        f"| sine: RMS tracking error [rad/s] | {cell(col(('pi_sine', 'rms_error')), '{:.3f}')}"
+        f" | {cell(col(('nf_sine', 'rms_error')), '{:.3f}')} | {cell(col(('rms_cut',), 100), '{:.0f}')} % | >= 30 % |"
+    )
+    lines.append(
+        f"| step: steady-state error [%] | {cell(col(('pi_step', 'steady_state_error')), '{:.2f}')}"
+        f" | {cell(col(('nf_step', 'steady_state_error')), '{:.3f}')} | | <= 1 % |"
+    )
+    lines.append(
+        f"| step: overshoot [%] | {cell(col(('pi_step', 'overshoot')), '{:.2f}')}"
+        f" | {cell(col(('nf_step', 'overshoot')), '{:.2f}')} | | <= PI + 5 pp |"
+    )
+    lines.append(
+        f"| step: rise time 10–90 % [s] | {cell(col(('pi_step', 'rise_time')), '{:.2f}')}"
+        f" | {cell(col(('nf_step', 'rise_time')), '{:.3f}')} | | |"
+    )
     return "\n".join(lines)
 
 
@@ -48,8 +59,10 @@ def main():
     wall = time.perf_counter() - t0
     print(f"Paper preset, {args.seeds} seeds: median (min – max)\n")
     print(table(rows))
-    print(f"\n{sum(r['passed'] for r in rows)}/{args.seeds} seeds meet every target; "
-          f"{wall:.1f} s wall for {4 * args.seeds} runs.")
+    print(
+        f"\n{sum(r['passed'] for r in rows)}/{args.seeds} seeds meet every target; "
+        f"{wall:.1f} s wall for {4 * args.seeds} runs."
+    )
 
 
 if __name__ == "__main__":

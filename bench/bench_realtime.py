@@ -23,6 +23,7 @@ kernel does not.
 
     .venv/bin/python bench/bench_realtime.py [--seconds 10] [--controller neurofuzzy]
 """
+
 from __future__ import annotations
 
 import argparse
@@ -47,8 +48,12 @@ def parse_report(text: str) -> dict:
             out[name] = tuple(float(x) for x in m.groups())
     m = re.search(r"deadline misses: (\d+) of (\d+)", text)
     out["misses"], out["samples"] = (int(m.group(1)), int(m.group(2))) if m else (None, None)
-    m = re.search(r"^start-up check: controller step ([\d.]+) us .*wake-up latency median ([\d.]+) us, "
-                  r"max ([\d.]+) us", text, re.M)
+    m = re.search(
+        r"^start-up check: controller step ([\d.]+) us .*wake-up latency median ([\d.]+) us, "
+        r"max ([\d.]+) us",
+        text,
+        re.M,
+    )
     if m:
         out["step"], out["wake_median"], out["wake_max"] = (float(x) for x in m.groups())
     for key in ("scheduling", "memory", "controller faults"):
@@ -58,8 +63,22 @@ def parse_report(text: str) -> dict:
 
 
 def run(rate: float, seconds: float, controller: str) -> dict:
-    proc = subprocess.run([EXE, "--rate", str(rate), "--seconds", str(seconds), "--controller", controller,
-                           "--reference", "sine", *NO_POLICY], capture_output=True, text=True)
+    proc = subprocess.run(
+        [
+            EXE,
+            "--rate",
+            str(rate),
+            "--seconds",
+            str(seconds),
+            "--controller",
+            controller,
+            "--reference",
+            "sine",
+            *NO_POLICY,
+        ],
+        capture_output=True,
+        text=True,
+    )
     if proc.returncode != 0:
         raise SystemExit(f"fricomp_rt failed at {rate} Hz (exit {proc.returncode}): {proc.stderr.strip()}")
     return parse_report(proc.stdout)
@@ -71,39 +90,59 @@ def main() -> int:
     ap.add_argument("--controller", choices=("pi", "neurofuzzy"), default="neurofuzzy")
     args = ap.parse_args()
     subprocess.run(["make", "-C", os.path.join(ROOT, "rt"), "--quiet"], check=True)
-    rt_kernel = "PREEMPT_RT" if "PREEMPT_RT" in platform.version() or os.path.exists("/sys/kernel/realtime") \
+    rt_kernel = (
+        "PREEMPT_RT"
+        if "PREEMPT_RT" in platform.version() or os.path.exists("/sys/kernel/realtime")
         else "not PREEMPT_RT"
+    )
     print(f"machine: {platform.machine()}, {os.cpu_count()} CPUs, Linux {platform.release()} ({rt_kernel})")
     print(f"loop: {args.controller} controller, sine reference, simulated motor, {args.seconds:g} s per rate")
     for rate in RATES:
         r = run(rate, args.seconds, args.controller)
         ts_us = 1e6 / rate
-        print(f"\n{rate:g} Hz (Ts = {ts_us:g} us): {r['samples']} samples; scheduling {r['scheduling']}; "
-              f"memory {r['memory']}")
+        print(
+            f"\n{rate:g} Hz (Ts = {ts_us:g} us): {r['samples']} samples; scheduling {r['scheduling']}; "
+            f"memory {r['memory']}"
+        )
         print(f"  {'[us]':<22}{'median':>11}{'p99':>11}{'max':>11}")
         for key, label in (("period", "period"), ("compute", "compute"), ("latency", "wake-up latency")):
             if key in r:
                 print(f"  {label:<22}" + "".join(f"{v:11.2f}" for v in r[key]))
         if "period" in r:
             med, p99, mx = r["period"]
-            print(f"  {'jitter |period - Ts|':<22}{abs(med - ts_us):11.2f}{abs(p99 - ts_us):11.2f}{mx - ts_us:11.2f}"
-                  "   (from the period quantiles; max = longest period - Ts)")
+            print(
+                f"  {'jitter |period - Ts|':<22}{abs(med - ts_us):11.2f}{abs(p99 - ts_us):11.2f}{mx - ts_us:11.2f}"
+                "   (from the period quantiles; max = longest period - Ts)"
+            )
         print(f"  deadline misses: {r['misses']} of {r['samples']}; controller faults: {r['controller faults']}")
         if "step" in r:
-            print(f"  start-up check: controller step {r['step']:.3f} us (median of batch means), "
-                  f"wake-up latency median {r['wake_median']:.1f} us, max {r['wake_max']:.1f} us")
+            print(
+                f"  start-up check: controller step {r['step']:.3f} us (median of batch means), "
+                f"wake-up latency median {r['wake_median']:.1f} us, max {r['wake_max']:.1f} us"
+            )
     print(f"\nstart-up check over rates ({args.controller}, default deadline policy):")
     for rate in LADDER:
-        proc = subprocess.run([EXE, "--rate", str(rate), "--seconds", "0.01", "--controller", args.controller],
-                              capture_output=True, text=True)
+        proc = subprocess.run(
+            [EXE, "--rate", str(rate), "--seconds", "0.01", "--controller", args.controller],
+            capture_output=True,
+            text=True,
+        )
         if proc.returncode == 3:
             why = re.search(r"the timer woke ([\d.e+]+) us late \(median.*?step takes ([\d.e+]+) us", proc.stderr)
-            print(f"  {rate:>7g} Hz: refused" + (f" (wake-up {why.group(1)} us median, step {why.group(2)} us)"
-                                                 if why else f": {proc.stderr.strip()}"))
+            print(
+                f"  {rate:>7g} Hz: refused"
+                + (
+                    f" (wake-up {why.group(1)} us median, step {why.group(2)} us)"
+                    if why
+                    else f": {proc.stderr.strip()}"
+                )
+            )
         else:
             r = parse_report(proc.stdout)
-            print(f"  {rate:>7g} Hz: kept (wake-up {r.get('wake_median', float('nan')):.1f} us median; "
-                  f"the 10 ms run then exited {proc.returncode})")
+            print(
+                f"  {rate:>7g} Hz: kept (wake-up {r.get('wake_median', float('nan')):.1f} us median; "
+                f"the 10 ms run then exited {proc.returncode})"
+            )
     return 0
 
 

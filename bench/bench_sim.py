@@ -14,6 +14,7 @@ learning online (the configuration's defaults), if it builds.
 
     .venv/bin/python bench/bench_sim.py [--repeats 7] [--seconds 20]
 """
+
 from __future__ import annotations
 
 import argparse
@@ -87,8 +88,10 @@ def measure(controller: fc.Controller, seconds: float, repeats: int, scenario: s
 def report(name: str, rates: list[float]) -> str:
     median = statistics.median(rates)
     per_sample_us = 1e6 * PERIOD / median
-    return (f"{name:40s} {median:10.0f} x real time  ({per_sample_us:5.2f} µs per 1 ms sample; "
-            f"range {min(rates):.0f}-{max(rates):.0f}, {len(rates)} repeats)")
+    return (
+        f"{name:40s} {median:10.0f} x real time  ({per_sample_us:5.2f} µs per 1 ms sample; "
+        f"range {min(rates):.0f}-{max(rates):.0f}, {len(rates)} repeats)"
+    )
 
 
 def main(argv=None) -> int:
@@ -96,9 +99,11 @@ def main(argv=None) -> int:
     parser.add_argument("--repeats", type=int, default=7, help="runs per controller (median reported), >= 5")
     parser.add_argument("--seconds", type=float, default=20.0, help="simulated seconds per run")
     args = parser.parse_args(argv)
-    print(f"bench_sim: {args.seconds:g} s simulated per run, 1 kHz, Stribeck, 10 sub-steps; "
-          f"{pin_to_one_core()}; {platform.python_implementation()} {platform.python_version()}, "
-          f"{platform.machine()}, fc_real_t of {fc._c.lib.fc_real_size()} bytes")
+    print(
+        f"bench_sim: {args.seconds:g} s simulated per run, 1 kHz, Stribeck, 10 sub-steps; "
+        f"{pin_to_one_core()}; {platform.python_implementation()} {platform.python_version()}, "
+        f"{platform.machine()}, fc_real_t of {fc._c.lib.fc_real_size()} bytes"
+    )
     for scenario in SCENARIOS:
         print(report(f"{scenario}, PI", measure(fc.PIController(), args.seconds, args.repeats, scenario)))
         try:

@@ -5,6 +5,7 @@ firmware/PC build (-O2) and runs it, in double and in float.
 
     python bench/bench_step.py
 """
+
 import glob
 import os
 import subprocess
@@ -20,8 +21,19 @@ def build_and_run(extra_flags, repeats=15):
     cc = (os.environ.get("CC") or sysconfig.get_config_var("CC") or "cc").split()[0]
     with tempfile.TemporaryDirectory() as tmp:
         exe = os.path.join(tmp, "bench_step")
-        cmd = [cc, "-std=c99", "-O2", *extra_flags, "-I", CSRC, os.path.join(HERE, "bench_step.c"),
-               *sorted(glob.glob(os.path.join(CSRC, "*.c"))), "-lm", "-o", exe]
+        cmd = [
+            cc,
+            "-std=c99",
+            "-O2",
+            *extra_flags,
+            "-I",
+            CSRC,
+            os.path.join(HERE, "bench_step.c"),
+            *sorted(glob.glob(os.path.join(CSRC, "*.c"))),
+            "-lm",
+            "-o",
+            exe,
+        ]
         subprocess.run(cmd, check=True)
         return subprocess.run([exe, str(repeats)], check=True, capture_output=True, text=True).stdout
 

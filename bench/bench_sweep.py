@@ -11,6 +11,7 @@ and the two results are checked to be identical.
 
     .venv/bin/python bench/bench_sweep.py [--cases 20] [--repeats 5] [--dask]
 """
+
 from __future__ import annotations
 
 import argparse
@@ -34,8 +35,14 @@ def core_stamp() -> float:
 def timed(specs, workers=None, scheduler=None):
     with tempfile.TemporaryDirectory() as d:
         start = time.perf_counter()
-        out = run_sweep(specs, montecarlo.montecarlo_case, os.path.join(d, "cases.jsonl"), workers=workers,
-                        scheduler=scheduler, progress=False)
+        out = run_sweep(
+            specs,
+            montecarlo.montecarlo_case,
+            os.path.join(d, "cases.jsonl"),
+            workers=workers,
+            scheduler=scheduler,
+            progress=False,
+        )
         return time.perf_counter() - start, out.results
 
 
@@ -48,8 +55,10 @@ def main() -> int:
     stamp = core_stamp()  # the core this process loaded at import
     specs = montecarlo.montecarlo_specs(cases=args.cases, seed=1)
     cores = default_workers()
-    print(f"Monte Carlo sweep: {len(specs)} cases ({args.cases} plants x 6 controllers x 2 sensors), "
-          f"{args.repeats} repeats, {cores} cores available, {platform.processor() or platform.machine()}")
+    print(
+        f"Monte Carlo sweep: {len(specs)} cases ({args.cases} plants x 6 controllers x 2 sensors), "
+        f"{args.repeats} repeats, {cores} cores available, {platform.processor() or platform.machine()}"
+    )
     if cores < 2:
         print("only one core available: no speed-up to measure")
         return 0
@@ -68,27 +77,35 @@ def main() -> int:
     print(f"1 core : median {m1:.2f} s  ({len(specs) / m1:.0f} cases/s)  runs: " + ", ".join(f"{t:.2f}" for t in one))
     print(f"2 cores: median {m2:.2f} s  ({len(specs) / m2:.0f} cases/s)  runs: " + ", ".join(f"{t:.2f}" for t in two))
     speedup = m1 / m2
-    print(f"speed-up 2 cores / 1 core: {speedup:.2f}x (target >= 1.8x: {'met' if speedup >= 1.8 else 'NOT met'}); "
-          "results identical")
+    print(
+        f"speed-up 2 cores / 1 core: {speedup:.2f}x (target >= 1.8x: {'met' if speedup >= 1.8 else 'NOT met'}); "
+        "results identical"
+    )
     if args.dask:
         from dask.distributed import Client, LocalCluster
 
-        with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster, \
-                Client(cluster) as client:
+        with (
+            LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster,
+            Client(cluster) as client,
+        ):
             timed(specs[:12], scheduler=client)
             times = []
             for _ in range(args.repeats):
                 t, r = timed(specs, scheduler=client)
                 if r != ref:
                     if core_stamp() != stamp:
-                        print("the C core was rebuilt while this ran (make install elsewhere): Dask workers "
-                              "loaded the new one, so the comparison is void; run again")
+                        print(
+                            "the C core was rebuilt while this ran (make install elsewhere): Dask workers "
+                            "loaded the new one, so the comparison is void; run again"
+                        )
                         return 0
                     print("MISMATCH: the Dask results differ from the local results")
                     return 1
                 times.append(t)
         md = statistics.median(times)
-        print(f"dask LocalCluster, 2 workers: median {md:.2f} s, speed-up over 1 core {m1 / md:.2f}x; results identical")
+        print(
+            f"dask LocalCluster, 2 workers: median {md:.2f} s, speed-up over 1 core {m1 / md:.2f}x; results identical"
+        )
     return 0
 
 

@@ -9,6 +9,7 @@ the default controller and for the paper's law (paper preset + commissioning).
 
     .venv/bin/python bench/commission_garbage.py
 """
+
 import math
 
 import numpy as np
@@ -17,7 +18,7 @@ import fricomp as fc
 from fricomp import presets
 
 TS = 0.001
-GARBAGE = (31000, 32000)          # samples: t = 31 s .. 32 s
+GARBAGE = (31000, 32000)  # samples: t = 31 s .. 32 s
 WINDOWS = ((32.0, 33.0), (33.0, 36.0), (36.0, 40.0))
 
 
@@ -35,7 +36,11 @@ class Motor:
         for _ in range(10):
             if self.w == 0.0 and abs(u) <= Fs:
                 continue
-            f = math.copysign(Fs, u) if self.w == 0.0 else math.copysign(Fc + (Fs - Fc) * math.exp(-(self.w / ws) ** 2), self.w)
+            f = (
+                math.copysign(Fs, u)
+                if self.w == 0.0
+                else math.copysign(Fc + (Fs - Fc) * math.exp(-((self.w / ws) ** 2)), self.w)
+            )
             wn = (J * self.w + h * (u - f)) / (J + h * B)
             if self.w != 0.0 and (wn > 0) != (self.w > 0) and abs(u) <= Fs:
                 wn = 0.0
@@ -54,15 +59,18 @@ def run(controller, seed, n=40000):
 
 
 def rms(err, a, b):
-    return float(np.sqrt(np.mean(err[int(a / TS):int(b / TS)] ** 2)))
+    return float(np.sqrt(np.mean(err[int(a / TS) : int(b / TS)] ** 2)))
 
 
 LAWS = {"default": presets.neurofuzzy_controller, "paper law": presets.paper_neurofuzzy_controller}
 
 
 def main():
-    print("| seed | controller | plausibility | " + " | ".join(f"RMS {a:g}-{b:g} s / PI's" for a, b in WINDOWS)
-          + " | faults |")
+    print(
+        "| seed | controller | plausibility | "
+        + " | ".join(f"RMS {a:g}-{b:g} s / PI's" for a, b in WINDOWS)
+        + " | faults |"
+    )
     print("|---|---|---|" + "---|" * len(WINDOWS) + "---|")
     for seed in range(1, 4):
         pi_err, _ = run(fc.PIController(pi=presets.paper_pi()), seed)

@@ -6,6 +6,7 @@ last 20 % is compared with the plant's true sensitivity (1 - a)/B = 0.0677 at 1 
 
     .venv/bin/python bench/identification.py
 """
+
 import numpy as np
 
 from fricomp import presets, protocol
@@ -26,8 +27,10 @@ def main():
     print("|---|---|---|---|---|---|")
     for duration, dither in SETTINGS:
         j = np.array([identified(duration, dither, s) for s in range(1, 21)])
-        print(f"| {duration:.0f} s | {dither:.1f} | {j.min():.4f} | {np.median(j):.4f} | {j.max():.4f} "
-              f"| {int((j <= 0).sum())} |")
+        print(
+            f"| {duration:.0f} s | {dither:.1f} | {j.min():.4f} | {np.median(j):.4f} | {j.max():.4f} "
+            f"| {int((j <= 0).sum())} |"
+        )
     print("\ntrue dw(k)/dT(k-1) while moving: 0.0677 (rad/s)/(N·m)")
 
 

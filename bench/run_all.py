@@ -5,6 +5,7 @@ end, which ones failed. The exit status is non-zero if any failed.
 
     .venv/bin/python bench/run_all.py
 """
+
 from __future__ import annotations
 
 import glob
@@ -24,12 +25,16 @@ def main() -> int:
         print(f"=== {name}", flush=True)
         start = time.perf_counter()
         rc = subprocess.run([sys.executable, path], cwd=os.path.dirname(HERE)).returncode
-        print(f"=== {name}: {'ok' if rc == 0 else f'FAILED (exit {rc})'} in {time.perf_counter() - start:.1f} s\n",
-              flush=True)
+        print(
+            f"=== {name}: {'ok' if rc == 0 else f'FAILED (exit {rc})'} in {time.perf_counter() - start:.1f} s\n",
+            flush=True,
+        )
         if rc != 0:
             failed.append(name)
-    print(f"{len(scripts) - len(failed)} of {len(scripts)} benchmarks ran"
-          + (f"; failed: {', '.join(failed)}" if failed else ""))
+    print(
+        f"{len(scripts) - len(failed)} of {len(scripts)} benchmarks ran"
+        + (f"; failed: {', '.join(failed)}" if failed else "")
+    )
     return 1 if failed else 0
 
 

@@ -14,8 +14,6 @@
 #include <stdint.h>
 #include <string.h>
 
-
-
 float fc_ref_expf(float xf)
 {
     double x = xf, r, p;

@@ -41,9 +41,9 @@
 
 /** What the loop tells the port when it opens it. */
 typedef struct {
-    double period;          /**< control period Ts [s] the loop will run at, > 0 */
-    double counts_per_rev;  /**< encoder counts per revolution (after quadrature) the loop assumes, >= 1 */
-    const char *device;     /**< the --device string, meaning defined by the port (NULL when not given) */
+    double period;         /**< control period Ts [s] the loop will run at, > 0 */
+    double counts_per_rev; /**< encoder counts per revolution (after quadrature) the loop assumes, >= 1 */
+    const char *device;    /**< the --device string, meaning defined by the port (NULL when not given) */
 } fc_port_config_t;
 
 /**

@@ -47,17 +47,18 @@
 #ifndef RT_CLANG_ASAN
 #define RT_CLANG_ASAN 0
 #endif
-#define RT_LOG_MAX 300000           /* logged samples at most: 5 min at 1 kHz */
-#define RT_HIST_BINS 200000         /* timing histogram bins (see rt_hist_t) */
-#define RT_RATE_MAX 1e6             /* Hz: a bound on the option only; the start-up check decides */
-#define RT_TRIAL_TIME 0.05          /* s, the start-up timing trial */
-#define RT_TRIAL_PERIOD_MAX 1000000 /* ns: the trial's period at most (the latency it measures does not
-                                     * depend on the period, so a slow rate need not wait long) */
-#define RT_TRIAL_MAX 50000          /* trial samples at most (RT_TRIAL_TIME at 1 MHz) */
-#define RT_TRIAL_ATTEMPTS 3         /* a rate is refused only if every attempt failed: load spikes pass */
-#define RT_STEP_LOAD_MAX 0.5        /* the controller step may take this fraction of Ts at most */
-#define RT_SPEED_WINDOW 0.005       /* s, averaging of the over-speed velocity */
-#define RT_LEVEL_HOLD 0.5           /* s, hold time of the "levels" excitation */
+#define RT_LOG_MAX 300000   /* logged samples at most: 5 min at 1 kHz */
+#define RT_HIST_BINS 200000 /* timing histogram bins (see rt_hist_t) */
+#define RT_RATE_MAX 1e6     /* Hz: a bound on the option only; the start-up check decides */
+#define RT_TRIAL_TIME 0.05  /* s, the start-up timing trial */
+/* ns: the trial's period at most (the latency it measures does not depend on the period,
+ * so a slow rate need not wait long) */
+#define RT_TRIAL_PERIOD_MAX 1000000
+#define RT_TRIAL_MAX 50000    /* trial samples at most (RT_TRIAL_TIME at 1 MHz) */
+#define RT_TRIAL_ATTEMPTS 3   /* a rate is refused only if every attempt failed: load spikes pass */
+#define RT_STEP_LOAD_MAX 0.5  /* the controller step may take this fraction of Ts at most */
+#define RT_SPEED_WINDOW 0.005 /* s, averaging of the over-speed velocity */
+#define RT_LEVEL_HOLD 0.5     /* s, hold time of the "levels" excitation */
 /* the plant the stability warning is about: the paper's motor, eq. (13) */
 #define RT_PAPER_J 0.0143
 #define RT_PAPER_B 0.9385
@@ -295,7 +296,8 @@ static void rt_parse(int argc, char **argv, rt_options_t *o)
         } else if (strcmp(a, "--max-misses") == 0)
             o->max_misses = rt_count(a, v);
         else if (strcmp(a, "--max-read-failures") == 0)
-            o->max_read_failures = rt_count(a, v); else if (strcmp(a, "--max-miss-ratio") == 0)
+            o->max_read_failures = rt_count(a, v);
+        else if (strcmp(a, "--max-miss-ratio") == 0)
             o->max_miss_ratio = rt_number(a, v, 0, 1, "a fraction 0..1, 1 = no limit");
         else if (strcmp(a, "--max-read-failure-ratio") == 0)
             o->max_read_failure_ratio = rt_number(a, v, 0, 1, "a fraction 0..1, 1 = no limit");
@@ -483,8 +485,8 @@ static void rt_warn_stability(const rt_options_t *o, double ts)
         snprintf(tail, sizeof tail, "unstable too");
     else {
         elimit = rt_stable_limit(1e-6, 1.0, o->kp, o->ki, 1);
-        snprintf(tail, sizeof tail, "stable only for Ts < %.2f ms, above %.0f Hz: %s", elimit * 1e3,
-                 ceil(1 / elimit), re < 1 ? "stable here, but lightly damped (it rings)" : "unstable here too");
+        snprintf(tail, sizeof tail, "stable only for Ts < %.2f ms, above %.0f Hz: %s", elimit * 1e3, ceil(1 / elimit),
+                 re < 1 ? "stable here, but lightly damped (it rings)" : "unstable here too");
     }
     fprintf(stderr,
             "%s: warning: --rate %g: Kp = %g, Ki = %g is unstable at Ts = %g ms on the paper's motor "
@@ -524,8 +526,9 @@ static void rt_print_faults(uint32_t f)
         return;
     }
     printf("controller faults: 0x%x%s%s%s%s%s%s%s%s\n", (unsigned)f,
-           f & FC_FAULT_NONFINITE_INPUT ? " NONFINITE_INPUT" : "", f & FC_FAULT_NONFINITE_STATE ? " NONFINITE_STATE" : "",
-           f & FC_FAULT_SATURATED ? " SATURATED" : "", f & FC_FAULT_IDENTIFICATION ? " IDENTIFICATION" : "",
+           f & FC_FAULT_NONFINITE_INPUT ? " NONFINITE_INPUT" : "",
+           f & FC_FAULT_NONFINITE_STATE ? " NONFINITE_STATE" : "", f & FC_FAULT_SATURATED ? " SATURATED" : "",
+           f & FC_FAULT_IDENTIFICATION ? " IDENTIFICATION" : "",
            f & FC_FAULT_IMPLAUSIBLE_ACCELERATION ? " IMPLAUSIBLE_ACCELERATION" : "",
            f & FC_FAULT_IMPLAUSIBLE_VELOCITY ? " IMPLAUSIBLE_VELOCITY" : "",
            f & FC_FAULT_FROZEN_MEASUREMENT ? " FROZEN_MEASUREMENT" : "",
@@ -553,13 +556,13 @@ static int rt_write_log(const char *path, int64_t n, double ts)
 
 /* What the start-up check measured, for the refusal line and the report. */
 typedef struct {
-    double step_median_ns, step_max_ns;  /* controller step, per call: median and max of batch means */
-    int64_t trial_period_ns, trial_n;    /* the timing trial: its sleep and samples */
-    int64_t trial_late;                  /* wake-ups later than the run's Ts */
+    double step_median_ns, step_max_ns; /* controller step, per call: median and max of batch means */
+    int64_t trial_period_ns, trial_n;   /* the timing trial: its sleep and samples */
+    int64_t trial_late;                 /* wake-ups later than the run's Ts */
     double latency_median_ns, latency_max_ns;
-    int attempts;                        /* trials made (a pass ends them) */
-    int refused;                         /* 0 kept; 1 step too slow; 2 step + wake-up longer than Ts;
-                                          * 3 more late wake-ups than --max-miss-ratio allows */
+    int attempts; /* trials made (a pass ends them) */
+    int refused;  /* 0 kept; 1 step too slow; 2 step + wake-up longer than Ts;
+                   * 3 more late wake-ups than --max-miss-ratio allows */
 } rt_startup_t;
 
 #define RT_STEP_BATCHES 21
@@ -594,8 +597,7 @@ static void rt_scratch_step(int64_t i, double amplitude)
  * loop does, measures how late it woke, and runs the scratch step: each wake-up is
  * measured on its own, so one stall of the machine is one late sample, not a burst,
  * and its median says what the timer can do. */
-static void rt_startup_check(const fc_controller_t *ctrl, const rt_options_t *o, int64_t period_ns,
-                             rt_startup_t *r)
+static void rt_startup_check(const fc_controller_t *ctrl, const rt_options_t *o, int64_t period_ns, rt_startup_t *r)
 {
     double batch[RT_STEP_BATCHES];
     int b, attempt;
@@ -654,19 +656,23 @@ static void rt_startup_refusal(const rt_options_t *o, const rt_startup_t *r, dou
 {
     char why[400];
     if (r->refused == 1)
-        snprintf(why, sizeof why, "the controller step takes %.3g us (median), more than %.0f %% of the period "
-                 "Ts = %.3g us, and the port's read and write need the rest", r->step_median_ns * 1e-3,
-                 RT_STEP_LOAD_MAX * 100, ts * 1e6);
+        snprintf(why, sizeof why,
+                 "the controller step takes %.3g us (median), more than %.0f %% of the period "
+                 "Ts = %.3g us, and the port's read and write need the rest",
+                 r->step_median_ns * 1e-3, RT_STEP_LOAD_MAX * 100, ts * 1e6);
     else
-        snprintf(why, sizeof why, "in a %.0f ms trial (%d attempts) the timer woke %.3g us late (median; max %.3g us)"
+        snprintf(why, sizeof why,
+                 "in a %.0f ms trial (%d attempts) the timer woke %.3g us late (median; max %.3g us)"
                  " and the controller step takes %.3g us: %s (%lld of %lld wake-ups later than Ts = %.3g us)",
                  RT_TRIAL_TIME * 1e3, r->attempts, r->latency_median_ns * 1e-3, r->latency_max_ns * 1e-3,
                  r->step_median_ns * 1e-3,
                  r->refused == 2 ? "together more than the period"
                                  : "more late wake-ups than --max-miss-ratio allows, the run would be stopped",
                  (long long)r->trial_late, (long long)r->trial_n, ts * 1e6);
-    fprintf(stderr, "%s: --rate %g: refused, this machine cannot keep it: %s. The port was not opened "
-                    "(exit %d, stop startup-rate).\n", rt_prog, o->rate, why, RT_EXIT_STARTUP);
+    fprintf(stderr,
+            "%s: --rate %g: refused, this machine cannot keep it: %s. The port was not opened "
+            "(exit %d, stop startup-rate).\n",
+            rt_prog, o->rate, why, RT_EXIT_STARTUP);
 }
 
 /* ------------------------------------------------------------------ the stop */
@@ -688,13 +694,18 @@ static void rt_end(rt_end_t *e, const char *name, int exit_code, const char *det
 static int rt_exit_of(rt_stop_t r)
 {
     switch (r) {
-    case RT_STOP_OVERSPEED: return RT_EXIT_OVERSPEED;
+    case RT_STOP_OVERSPEED:
+        return RT_EXIT_OVERSPEED;
     case RT_STOP_DEADLINE_MISSES:
-    case RT_STOP_DEADLINE_MISS_RATIO: return RT_EXIT_DEADLINE;
+    case RT_STOP_DEADLINE_MISS_RATIO:
+        return RT_EXIT_DEADLINE;
     case RT_STOP_READ_FAILURES:
-    case RT_STOP_READ_FAILURE_RATIO: return RT_EXIT_ENCODER;
-    case RT_STOP_STALL: return RT_EXIT_STALL;
-    case RT_STOP_NONE: break;
+    case RT_STOP_READ_FAILURE_RATIO:
+        return RT_EXIT_ENCODER;
+    case RT_STOP_STALL:
+        return RT_EXIT_STALL;
+    case RT_STOP_NONE:
+        break;
     }
     return RT_EXIT_DONE;
 }
@@ -731,8 +742,10 @@ int main(int argc, char **argv)
         n = 1;
     logging = o.log_path != NULL;
     if (logging && n > RT_LOG_MAX) {
-        fprintf(stderr, "%s: --seconds: %g s at %g Hz is %lld samples, more than the log holds (%d); shorten the "
-                        "run or drop --log\n", rt_prog, o.seconds, o.rate, (long long)n, RT_LOG_MAX);
+        fprintf(stderr,
+                "%s: --seconds: %g s at %g Hz is %lld samples, more than the log holds (%d); shorten the "
+                "run or drop --log\n",
+                rt_prog, o.seconds, o.rate, (long long)n, RT_LOG_MAX);
         return RT_EXIT_USAGE;
     }
 
@@ -803,8 +816,10 @@ int main(int argc, char **argv)
     /* before the port opens: can this machine keep the rate at all? */
     rt_startup_check(&ctrl, &o, period_ns, &check);
     if (rt_stop) {
-        fprintf(stderr, "%s: stopped by %s during the start-up check; the port was not opened (exit %d, stop "
-                        "signal)\n", rt_prog, rt_stop == SIGINT ? "SIGINT" : "SIGTERM", 128 + (int)rt_stop);
+        fprintf(stderr,
+                "%s: stopped by %s during the start-up check; the port was not opened (exit %d, stop "
+                "signal)\n",
+                rt_prog, rt_stop == SIGINT ? "SIGINT" : "SIGTERM", 128 + (int)rt_stop);
         return 128 + (int)rt_stop;
     }
     if (check.refused) {

@@ -41,7 +41,8 @@ int main(int argc, char **argv)
     if (argc == 4 && strcmp(argv[1], "--write") == 0) {
         fc_nfc_params_t p;
         char err[512];
-        if (fc_rt_params_read(argv[3], &p, err, sizeof err) != 0 || fc_rt_params_write(argv[2], &p, err, sizeof err) != 0)
+        if (fc_rt_params_read(argv[3], &p, err, sizeof err) != 0 ||
+            fc_rt_params_write(argv[2], &p, err, sizeof err) != 0)
             return fprintf(stderr, "params_check: %s\n", err), 1;
         return 0;
     }

@@ -117,9 +117,18 @@ static int pj_bytes(pj_t *j)
 
 /* ---- 2. JSON ---- */
 
-static size_t pj_begin(const jsmntok_t *t) { return (size_t)t->start - (t->type == JSMN_STRING); }
-static size_t pj_end(const jsmntok_t *t) { return (size_t)t->end + (t->type == JSMN_STRING); }
-static int pj_space(char c) { return c == ' ' || c == '\t' || c == '\n' || c == '\r'; }
+static size_t pj_begin(const jsmntok_t *t)
+{
+    return (size_t)t->start - (t->type == JSMN_STRING);
+}
+static size_t pj_end(const jsmntok_t *t)
+{
+    return (size_t)t->end + (t->type == JSMN_STRING);
+}
+static int pj_space(char c)
+{
+    return c == ' ' || c == '\t' || c == '\n' || c == '\r';
+}
 
 /* s[from, to) holds only white space, and exactly one `sep` if sep != 0. */
 static int pj_gap(pj_t *j, size_t from, size_t to, char sep)
@@ -142,8 +151,14 @@ static int pj_gap(pj_t *j, size_t from, size_t to, char sep)
     return 0;
 }
 
-static int pj_hex(char c) { return (c >= '0' && c <= '9') || (c >= 'a' && c <= 'f') || (c >= 'A' && c <= 'F'); }
-static int pj_digit(char c) { return c >= '0' && c <= '9'; }
+static int pj_hex(char c)
+{
+    return (c >= '0' && c <= '9') || (c >= 'a' && c <= 'f') || (c >= 'A' && c <= 'F');
+}
+static int pj_digit(char c)
+{
+    return c >= '0' && c <= '9';
+}
 
 /* The escapes of a string token are valid and no raw control character is in it. */
 static int pj_string(pj_t *j, const jsmntok_t *t)
@@ -423,8 +438,8 @@ static int pj_count(pj_t *j, int i, const char *key, int lo, int hi, int32_t *ou
     if (pj_to_double(j, &j->t[i], &x))
         return -1;
     if (x != floor(x))
-        return pj_fail(j, "%s: must be an integer, got %.*s", key, j->t[i].end - j->t[i].start > 24 ? 24 :
-                       j->t[i].end - j->t[i].start, j->s + j->t[i].start);
+        return pj_fail(j, "%s: must be an integer, got %.*s", key,
+                       j->t[i].end - j->t[i].start > 24 ? 24 : j->t[i].end - j->t[i].start, j->s + j->t[i].start);
     if (x < lo || x > hi)
         return pj_fail(j, "%s: must be within [%d, %d], got %.17g", key, lo, hi, x);
     *out = (int32_t)x; /* in range, so exact */
@@ -481,7 +496,8 @@ static int pj_nni(pj_t *j, int obj, fc_nfc_params_t *p, int *rows)
             return -1;
     }
     if (pj_row(j, at[3], "nni.b", 1, FC_NNI_MAX_HIDDEN, &rows[1], p->nni_b) ||
-        pj_row(j, at[4], "nni.w", 1, FC_NNI_MAX_HIDDEN, &rows[2], p->nni_w) || pj_number(j, at[5], "nni.bo", &p->nni_bo))
+        pj_row(j, at[4], "nni.w", 1, FC_NNI_MAX_HIDDEN, &rows[2], p->nni_w) ||
+        pj_number(j, at[5], "nni.bo", &p->nni_bo))
         return -1;
     for (n = 0; n < 3; ++n)
         if (rows[n] != p->hidden)
@@ -496,7 +512,8 @@ static int pj_nfn(pj_t *j, int obj, fc_nfc_params_t *p)
     char key[PJ_KEY];
     if (j->t[obj].type != JSMN_OBJECT)
         return pj_got(j, obj, "nfn", "an object");
-    if (pj_members(j, obj, "nfn", names, 4, at) || pj_array(j, at[0], "nfn.terms", FC_NFN_INPUTS, FC_NFN_INPUTS, &n, &e))
+    if (pj_members(j, obj, "nfn", names, 4, at) ||
+        pj_array(j, at[0], "nfn.terms", FC_NFN_INPUTS, FC_NFN_INPUTS, &n, &e))
         return -1;
     for (i = 0; i < FC_NFN_INPUTS; ++i, e = pj_skip(j, e)) {
         snprintf(key, sizeof key, "nfn.terms[%d]", i);

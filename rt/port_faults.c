@@ -67,14 +67,14 @@ typedef enum { SCHED_NEVER, SCHED_EVERY, SCHED_RATIO, SCHED_AT } faults_kind_t;
 
 typedef struct {
     faults_kind_t kind;
-    int64_t a, b;   /* every: N; at: K, M (M < 0: for ever) */
+    int64_t a, b; /* every: N; at: K, M (M < 0: for ever) */
     double ratio;
     fc_rng_t rng;
 } faults_sched_t;
 
 enum { F_READ, F_FREEZE, F_GLITCH, F_DELAY, F_WRITE, F_BEAT, F_COUNT };
-static const char *const faults_keys[F_COUNT] = {"read_fail", "freeze", "glitch", "delay", "write_fail",
-                                                 "heartbeat_fail"};
+static const char *const faults_keys[F_COUNT] = {"read_fail", "freeze",     "glitch",
+                                                 "delay",     "write_fail", "heartbeat_fail"};
 
 static faults_sched_t faults_sched[F_COUNT];
 static int64_t faults_glitch = 100000, faults_delay_us = 2000, faults_seed = 1;
@@ -86,10 +86,14 @@ static int64_t n_read, n_write, n_beat, n_read_failed, n_frozen, n_glitched, n_d
 static int faults_hit(faults_sched_t *s, int64_t i)
 {
     switch (s->kind) {
-    case SCHED_NEVER: return 0;
-    case SCHED_EVERY: return (i + 1) % s->a == 0;
-    case SCHED_RATIO: return (double)fc_rng_uniform(&s->rng) < s->ratio;
-    case SCHED_AT: return i >= s->a && (s->b < 0 || i < s->a + s->b);
+    case SCHED_NEVER:
+        return 0;
+    case SCHED_EVERY:
+        return (i + 1) % s->a == 0;
+    case SCHED_RATIO:
+        return (double)fc_rng_uniform(&s->rng) < s->ratio;
+    case SCHED_AT:
+        return i >= s->a && (s->b < 0 || i < s->a + s->b);
     }
     return 0;
 }
@@ -277,8 +281,9 @@ int fc_port_heartbeat(uint32_t beat)
 void fc_port_close(void)
 {
     sim_port_close();
-    fprintf(stderr, "port_faults: closed: reads %lld (failed %lld, frozen %lld, glitched %lld, delayed %lld), "
-                    "writes %lld (failed %lld), heartbeats %lld (failed %lld), last torque %.17g N*m\n",
+    fprintf(stderr,
+            "port_faults: closed: reads %lld (failed %lld, frozen %lld, glitched %lld, delayed %lld), "
+            "writes %lld (failed %lld), heartbeats %lld (failed %lld), last torque %.17g N*m\n",
             (long long)n_read, (long long)n_read_failed, (long long)n_frozen, (long long)n_glitched,
             (long long)n_delayed, (long long)n_write, (long long)n_write_failed, (long long)n_beat,
             (long long)n_beat_failed, faults_last_torque);

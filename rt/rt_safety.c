@@ -116,8 +116,8 @@ rt_stop_t rt_safety_sample(rt_safety_t *s, int late, int read_ok, int64_t count,
             ref_count = s->good_count[jref % RT_SAFETY_SPEED_MAX];
             ref_k = s->good_k[jref % RT_SAFETY_SPEED_MAX];
         }
-        s->speed = fabs((double)(count - ref_count)) * RT_TWO_PI /
-                   (c->counts_per_rev * c->period * (double)(s->k - ref_k));
+        s->speed =
+            fabs((double)(count - ref_count)) * RT_TWO_PI / (c->counts_per_rev * c->period * (double)(s->k - ref_k));
         if (s->speed > s->peak_speed)
             s->peak_speed = s->speed;
         s->last_good_count = count;
@@ -156,13 +156,20 @@ rt_stop_t rt_safety_sample(rt_safety_t *s, int late, int read_ok, int64_t count,
 const char *rt_stop_name(rt_stop_t r)
 {
     switch (r) {
-    case RT_STOP_NONE: return "none";
-    case RT_STOP_DEADLINE_MISSES: return "deadline-misses";
-    case RT_STOP_DEADLINE_MISS_RATIO: return "deadline-miss-ratio";
-    case RT_STOP_READ_FAILURES: return "read-failures";
-    case RT_STOP_READ_FAILURE_RATIO: return "read-failure-ratio";
-    case RT_STOP_OVERSPEED: return "over-speed";
-    case RT_STOP_STALL: return "stall";
+    case RT_STOP_NONE:
+        return "none";
+    case RT_STOP_DEADLINE_MISSES:
+        return "deadline-misses";
+    case RT_STOP_DEADLINE_MISS_RATIO:
+        return "deadline-miss-ratio";
+    case RT_STOP_READ_FAILURES:
+        return "read-failures";
+    case RT_STOP_READ_FAILURE_RATIO:
+        return "read-failure-ratio";
+    case RT_STOP_OVERSPEED:
+        return "over-speed";
+    case RT_STOP_STALL:
+        return "stall";
     }
     return "unknown";
 }
@@ -173,30 +180,37 @@ void rt_safety_describe(const rt_safety_t *s, rt_stop_t r, char *buf, size_t siz
     double t = (double)s->trip_k * c->period, window_s = (double)c->window * c->period;
     switch (r) {
     case RT_STOP_DEADLINE_MISSES:
-        snprintf(buf, size, "%.0f samples in a row started more than one period late (--max-misses %lld), at t = %.6g s",
+        snprintf(buf, size,
+                 "%.0f samples in a row started more than one period late (--max-misses %lld), at t = %.6g s",
                  s->trip_value, (long long)c->max_misses, t);
         break;
     case RT_STOP_DEADLINE_MISS_RATIO:
-        snprintf(buf, size, "%.0f of the last %lld samples (%.6g s) started more than one period late, above "
-                 "--max-miss-ratio %g, at t = %.6g s", s->trip_value, (long long)c->window, window_s, c->max_miss_ratio, t);
+        snprintf(buf, size,
+                 "%.0f of the last %lld samples (%.6g s) started more than one period late, above "
+                 "--max-miss-ratio %g, at t = %.6g s",
+                 s->trip_value, (long long)c->window, window_s, c->max_miss_ratio, t);
         break;
     case RT_STOP_READ_FAILURES:
         snprintf(buf, size, "the encoder failed to read %.0f times in a row (--max-read-failures %lld), at t = %.6g s",
                  s->trip_value, (long long)c->max_read_failures, t);
         break;
     case RT_STOP_READ_FAILURE_RATIO:
-        snprintf(buf, size, "the encoder failed to read %.0f times in the last %lld samples (%.6g s), above "
-                 "--max-read-failure-ratio %g, at t = %.6g s", s->trip_value, (long long)c->window, window_s,
-                 c->max_read_failure_ratio, t);
+        snprintf(buf, size,
+                 "the encoder failed to read %.0f times in the last %lld samples (%.6g s), above "
+                 "--max-read-failure-ratio %g, at t = %.6g s",
+                 s->trip_value, (long long)c->window, window_s, c->max_read_failure_ratio, t);
         break;
     case RT_STOP_OVERSPEED:
-        snprintf(buf, size, "|w| = %.6g rad/s (the encoder over the last %.6g s) above --max-velocity %g rad/s, at "
-                 "t = %.6g s", s->trip_value, (double)s->speed_n * c->period, c->max_velocity, t);
+        snprintf(buf, size,
+                 "|w| = %.6g rad/s (the encoder over the last %.6g s) above --max-velocity %g rad/s, at "
+                 "t = %.6g s",
+                 s->trip_value, (double)s->speed_n * c->period, c->max_velocity, t);
         break;
     case RT_STOP_STALL:
-        snprintf(buf, size, "the torque sat at the limit %g N*m for %.6g s while the encoder did not move (a frozen "
-                 "encoder or a blocked shaft; --stall-time %g s), at t = %.6g s", c->torque_limit, s->trip_value,
-                 c->stall_time, t);
+        snprintf(buf, size,
+                 "the torque sat at the limit %g N*m for %.6g s while the encoder did not move (a frozen "
+                 "encoder or a blocked shaft; --stall-time %g s), at t = %.6g s",
+                 c->torque_limit, s->trip_value, c->stall_time, t);
         break;
     default:
         snprintf(buf, size, "no stop");

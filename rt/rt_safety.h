@@ -31,12 +31,12 @@
 /** Why the supervisor stops a run (RT_STOP_NONE: it does not). */
 typedef enum {
     RT_STOP_NONE = 0,
-    RT_STOP_DEADLINE_MISSES,      /**< max_misses late starts in a row */
-    RT_STOP_DEADLINE_MISS_RATIO,  /**< too many late starts in the window */
-    RT_STOP_READ_FAILURES,        /**< max_read_failures failed reads in a row */
-    RT_STOP_READ_FAILURE_RATIO,   /**< too many failed reads in the window */
-    RT_STOP_OVERSPEED,            /**< |w| above max_velocity */
-    RT_STOP_STALL                 /**< torque at the limit, encoder not moving */
+    RT_STOP_DEADLINE_MISSES,     /**< max_misses late starts in a row */
+    RT_STOP_DEADLINE_MISS_RATIO, /**< too many late starts in the window */
+    RT_STOP_READ_FAILURES,       /**< max_read_failures failed reads in a row */
+    RT_STOP_READ_FAILURE_RATIO,  /**< too many failed reads in the window */
+    RT_STOP_OVERSPEED,           /**< |w| above max_velocity */
+    RT_STOP_STALL                /**< torque at the limit, encoder not moving */
 } rt_stop_t;
 
 typedef struct {
@@ -58,17 +58,17 @@ typedef struct {
 typedef struct {
     rt_safety_config_t cfg;
     int64_t speed_n, stall_n, miss_limit, fail_limit;
-    int64_t k;                                /* samples seen */
+    int64_t k; /* samples seen */
     int64_t miss_streak, fail_streak, misses_in_window, fails_in_window;
-    uint8_t flags[RT_SAFETY_WINDOW_MAX];      /* bit 0 late, bit 1 read failed, of sample k mod window */
-    int64_t good_count[RT_SAFETY_SPEED_MAX];  /* last good count as of sample j (j mod RT_SAFETY_SPEED_MAX) */
-    int64_t good_k[RT_SAFETY_SPEED_MAX];      /* ... and the sample it was read at */
+    uint8_t flags[RT_SAFETY_WINDOW_MAX];     /* bit 0 late, bit 1 read failed, of sample k mod window */
+    int64_t good_count[RT_SAFETY_SPEED_MAX]; /* last good count as of sample j (j mod RT_SAFETY_SPEED_MAX) */
+    int64_t good_k[RT_SAFETY_SPEED_MAX];     /* ... and the sample it was read at */
     int64_t initial_count, last_good_count, last_good_k;
     int64_t stall_samples, stall_count;
-    double speed;                             /* the last windowed |w| [rad/s] */
-    double peak_speed;                        /* max of it over the run */
-    int64_t trip_k;                           /* sample of the stop, -1 if none */
-    double trip_value;                        /* the figure that tripped */
+    double speed;      /* the last windowed |w| [rad/s] */
+    double peak_speed; /* max of it over the run */
+    int64_t trip_k;    /* sample of the stop, -1 if none */
+    double trip_value; /* the figure that tripped */
 } rt_safety_t;
 
 /**

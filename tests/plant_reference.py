@@ -12,6 +12,7 @@ branch (and breakaway level) of that side.
 
 Run ``python tests/test_plant_accuracy.py`` to print the measured error table.
 """
+
 from __future__ import annotations
 
 import math
@@ -20,8 +21,8 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.integrate import solve_ivp
 
-J = 0.0143     # inertia of eq. (13) [kg·m²]
-B = 0.9385     # viscous damping of eq. (13) [N·m·s/rad]
+J = 0.0143  # inertia of eq. (13) [kg·m²]
+B = 0.9385  # viscous damping of eq. (13) [N·m·s/rad]
 RTOL = 1e-10
 ATOL = 1e-12
 
@@ -43,7 +44,8 @@ class Side:
     def stribeck(self, speed: float) -> float:
         """g(|w|) = F_c + (F_s - F_c) exp(-|w/w_s|^delta)."""
         return self.coulomb + (self.breakaway - self.coulomb) * math.exp(
-            -abs(speed / self.stribeck_velocity) ** self.exponent)
+            -(abs(speed / self.stribeck_velocity) ** self.exponent)
+        )
 
 
 @dataclass
@@ -57,10 +59,10 @@ class RefModel:
     kind: str
     positive: Side = field(default_factory=Side)
     negative: Side | None = None
-    stiffness: float = 100.0        # sigma0 [N·m/rad]
-    damping: float = 0.3            # sigma1 [N·m·s/rad]
-    dahl_exponent: float = 1.0      # alpha
-    tanh_velocity: float = 0.05     # epsilon [rad/s]
+    stiffness: float = 100.0  # sigma0 [N·m/rad]
+    damping: float = 0.3  # sigma1 [N·m·s/rad]
+    dahl_exponent: float = 1.0  # alpha
+    tanh_velocity: float = 0.05  # epsilon [rad/s]
     table_velocity: tuple = ()
     table_torque: tuple = ()
 
@@ -130,13 +132,17 @@ class RefState:
 
 def _advance_smooth(m: RefModel, s: RefState, u: float, ts: float) -> None:
     if m.dynamic:
+
         def rhs(_t, y):
             zd = m.z_rate(y[2], y[1])
             return [y[1], (u - B * y[1] - m.dynamic_friction(y[2], y[1])) / J, zd]
+
         y0 = [s.theta, s.w, s.z]
     else:
+
         def rhs(_t, y):
             return [y[1], (u - B * y[1] - m.kinetic(y[1], 1)) / J]
+
         y0 = [s.theta, s.w]
     sol = solve_ivp(rhs, (0.0, ts), y0, method="DOP853", rtol=RTOL, atol=ATOL)
     s.theta, s.w = float(sol.y[0, -1]), float(sol.y[1, -1])
@@ -161,6 +167,7 @@ def _advance_stiction(m: RefModel, s: RefState, u: float, ts: float) -> None:
 
         def stop(_t, y):
             return y[1]
+
         stop.terminal = True
         stop.direction = -direction  # only w reaching 0 from the side of motion
         sol = solve_ivp(rhs, (t, ts), [s.theta, s.w], method="DOP853", rtol=RTOL, atol=ATOL, events=stop)
@@ -197,8 +204,9 @@ def simulate_open_loop(m: RefModel, torque, ts: float, w0: float = 0.0, torque_l
     return w, th
 
 
-def simulate_pi(m: RefModel, reference, ts: float, kp: float = 4.0, ki: float = 2.0, limit: float = 10.0,
-                anti_windup: bool = True):
+def simulate_pi(
+    m: RefModel, reference, ts: float, kp: float = 4.0, ki: float = 2.0, limit: float = 10.0, anti_windup: bool = True
+):
     """Closed loop with the PI of eq. (7), written out again, and an ideal sensor.
 
     e = w_d - w, I_cand = I + Ts e (backward Euler), T = sat(Kp e + Ki I_cand);
@@ -236,8 +244,8 @@ def simulate_pi(m: RefModel, reference, ts: float, kp: float = 4.0, ki: float = 
 
 @dataclass
 class RefActuator:
-    kind: str = "ideal"             # ideal | lag | current_pi | voltage
-    tau: float = 0.0                # lag [s]
+    kind: str = "ideal"  # ideal | lag | current_pi | voltage
+    tau: float = 0.0  # lag [s]
     inductance: float = 2e-3
     resistance: float = 1.0
     torque_constant: float = 0.5
@@ -305,6 +313,7 @@ def advance_actuator(m: RefModel, a: RefActuator, s: RefActState, command: float
         def rhs(_t, y):
             u = a.torque(y[nm:], command) - load
             return _mech_rate(m, y, u, direction) + a.rate(y[nm:], command, y[1])
+
         return rhs
 
     def pack():
@@ -334,10 +343,10 @@ def advance_actuator(m: RefModel, a: RefActuator, s: RefActState, command: float
 
                 def under(_t, x):
                     return a.torque(x, command) - load + m.breakaway(-1)
+
                 over.terminal = under.terminal = True
                 over.direction, under.direction = 1, -1
-                sol = solve_ivp(rest, (t, ts), list(s.xa), method="DOP853", rtol=RTOL, atol=ATOL,
-                                events=(over, under))
+                sol = solve_ivp(rest, (t, ts), list(s.xa), method="DOP853", rtol=RTOL, atol=ATOL, events=(over, under))
                 if sol.status != 1:
                     s.xa = [float(v) for v in sol.y[:, -1]]
                     return  # held for the rest of the period
@@ -355,10 +364,12 @@ def advance_actuator(m: RefModel, a: RefActuator, s: RefActState, command: float
 
         def stop(_t, y):
             return y[1]
+
         stop.terminal = True
         stop.direction = -direction
-        sol = solve_ivp(full(direction), (t, ts), [s.theta, s.w] + list(s.xa), method="DOP853", rtol=RTOL,
-                        atol=ATOL, events=stop)
+        sol = solve_ivp(
+            full(direction), (t, ts), [s.theta, s.w] + list(s.xa), method="DOP853", rtol=RTOL, atol=ATOL, events=stop
+        )
         if sol.status == 1:
             t = float(sol.t_events[0][0])
             y = sol.y_events[0][0]
@@ -373,8 +384,7 @@ def advance_actuator(m: RefModel, a: RefActuator, s: RefActState, command: float
     raise RuntimeError("reference: too many stick/slip events in one period")
 
 
-def simulate_open_loop_actuator(m: RefModel, a: RefActuator, command, ts: float, torque_limit: float = 10.0,
-                                load=None):
+def simulate_open_loop_actuator(m: RefModel, a: RefActuator, command, ts: float, torque_limit: float = 10.0, load=None):
     """w(k), theta(k) at t = k ts under the command array, through the delay and the actuator."""
     n = len(command)
     w = np.empty(n)
@@ -392,8 +402,9 @@ def simulate_open_loop_actuator(m: RefModel, a: RefActuator, command, ts: float,
     return w, th
 
 
-def simulate_pi_actuator(m: RefModel, a: RefActuator, reference, ts: float, kp: float = 4.0, ki: float = 2.0,
-                         limit: float = 10.0):
+def simulate_pi_actuator(
+    m: RefModel, a: RefActuator, reference, ts: float, kp: float = 4.0, ki: float = 2.0, limit: float = 10.0
+):
     """simulate_pi's loop (eq. 7, anti-windup) around the delay and the actuator, ideal sensor."""
     n = len(reference)
     w = np.empty(n)

@@ -5,6 +5,7 @@ tests/test_plant_accuracy.py; here: the linear models of Plant.transfer_function
 discrete against the simulated plant, the divergence facts on Result, the TOML keys,
 the Monte Carlo and bench options, and the limits the C core owns.
 """
+
 from __future__ import annotations
 
 import math
@@ -23,12 +24,16 @@ def _open_loop_step(plant: fc.Plant, n: int = 300, level: float = 1.0) -> np.nda
     return fc.Simulation(plant, fc.PIController(), period=TS).run_open_loop(np.full(n, level)).velocity
 
 
-@pytest.mark.parametrize("plant, tol", [
-    (fc.Plant(torque_lag=0.004), 1e-12),                       # exact fast path: round-off
-    (fc.Plant(torque_lag=0.004, delay=3), 1e-12),
-    (fc.Plant(armature=fc.Armature()), 1e-7),                 # RK4 on the circuit
-    (fc.Plant(armature=fc.Armature(mode="voltage"), delay=1), 1e-7),
-], ids=["lag", "lag+delay", "armature-current-pi", "armature-voltage+delay"])
+@pytest.mark.parametrize(
+    "plant, tol",
+    [
+        (fc.Plant(torque_lag=0.004), 1e-12),  # exact fast path: round-off
+        (fc.Plant(torque_lag=0.004, delay=3), 1e-12),
+        (fc.Plant(armature=fc.Armature()), 1e-7),  # RK4 on the circuit
+        (fc.Plant(armature=fc.Armature(mode="voltage"), delay=1), 1e-7),
+    ],
+    ids=["lag", "lag+delay", "armature-current-pi", "armature-voltage+delay"],
+)
 def test_discrete_model_matches_the_simulated_linear_plant(plant, tol):
     """Without friction and below the limits the plant is linear: its ZOH model
     (``Plant.discrete``, delay as z^-n) must give the simulated step response."""
@@ -58,10 +63,15 @@ def test_transfer_function_dc_gain_and_order():
 def test_armature_defaults_are_the_cores():
     c = lib.fc_plant_default_config().armature
     a = fc.Armature()
-    for name, field in (("inductance", "inductance"), ("resistance", "resistance"),
-                        ("torque_constant", "torque_constant"), ("emf_constant", "emf_constant"),
-                        ("voltage_limit", "voltage_limit"), ("current_kp", "current_kp"),
-                        ("current_ki", "current_ki")):
+    for name, field in (
+        ("inductance", "inductance"),
+        ("resistance", "resistance"),
+        ("torque_constant", "torque_constant"),
+        ("emf_constant", "emf_constant"),
+        ("voltage_limit", "voltage_limit"),
+        ("current_kp", "current_kp"),
+        ("current_ki", "current_ki"),
+    ):
         assert getattr(a, name) == pytest.approx(getattr(c, field), rel=1e-12), name
 
 
@@ -79,7 +89,7 @@ def test_a_runaway_is_reported_with_signal_and_time():
     sim = fc.Simulation(plant, ctrl, period=TS)
     ok = sim.run(np.zeros(100))
     assert not ok.diverged and ok.divergence_time is None and ok.divergence_sample is None
-    res = sim.run(np.full(500, 1e6))     # 1e9 N·m on 14 g·m² with no damping: beyond FC_MAX_SPEED at once
+    res = sim.run(np.full(500, 1e6))  # 1e9 N·m on 14 g·m² with no damping: beyond FC_MAX_SPEED at once
     assert res.diverged and res.plant_faults == lib.FC_PLANT_FAULT_RUNAWAY
     assert res.divergence_signal == "velocity"
     # the first period of this run diverged: the state at t = 0.101 s is the held one
@@ -105,28 +115,33 @@ def _scenario(plant_toml: str):
 
 
 def test_toml_keys():
-    s = _scenario('[plant]\ntorque_lag = 0.002\ndelay = 2')
+    s = _scenario("[plant]\ntorque_lag = 0.002\ndelay = 2")
     assert s.plant.torque_lag == 0.002 and s.plant.delay == 2 and s.plant.armature is None
     s = _scenario('[plant.armature]\nmode = "voltage"\nvoltage_limit = inf\ninductance = 1e-3')
     assert s.plant.armature == fc.Armature(mode="voltage", voltage_limit=math.inf, inductance=1e-3)
     assert not s.simulation().run(s.reference).diverged
 
 
-@pytest.mark.parametrize("text, message", [
-    ("[plant]\ntorque_lag = -0.001", "plant.torque_lag: must be >= 0, got -0.001"),
-    ("[plant]\ntorque_lag = nan", "plant.torque_lag: must be finite, got nan"),
-    ("[plant]\ndelay = 9", f"plant.delay: must be <= {lib.FC_MAX_DELAY}, got 9"),
-    ("[plant]\ndelay = 1.0", "plant.delay: must be an integer, not a float, got 1.0"),
-    ('[plant.armature]\nmode = "pwm"', "plant.armature.mode: unknown armature mode"),
-    ("[plant.armature]\ntorque_constant = 0.0", "plant.armature.torque_constant: must be > 0, got 0.0"),
-    ("[plant.armature]\ncurrent_ki = -1.0", "plant.armature.current_ki: must be >= 0, got -1.0"),
-    ("[plant.armature]\nfoo = 1", "plant.armature.foo: unknown key"),
-    ("[plant]\ntorque_lag = 0.001\n[plant.armature]", "plant.torque_lag: must be 0 with [plant.armature]"),
-    ("[sensor]\nkind = \"encoder\"\ncounts_per_rev = 1e300", "sensor.counts_per_rev: must be <= 4294967296"),
-    ('[plant.friction]\nmodel = "lugre"\ncoulomb = 0.3\nbreakaway = 0.5\nstiffness = 1e14',
-     "plant.friction.stiffness: too stiff for the plant integrator at period 0.001 s even with "
-     f"{lib.FC_MAX_SUBSTEPS} RK4 sub-steps (FC_ERR_STIFF), got 100000000000000.0"),
-])
+@pytest.mark.parametrize(
+    "text, message",
+    [
+        ("[plant]\ntorque_lag = -0.001", "plant.torque_lag: must be >= 0, got -0.001"),
+        ("[plant]\ntorque_lag = nan", "plant.torque_lag: must be finite, got nan"),
+        ("[plant]\ndelay = 9", f"plant.delay: must be <= {lib.FC_MAX_DELAY}, got 9"),
+        ("[plant]\ndelay = 1.0", "plant.delay: must be an integer, not a float, got 1.0"),
+        ('[plant.armature]\nmode = "pwm"', "plant.armature.mode: unknown armature mode"),
+        ("[plant.armature]\ntorque_constant = 0.0", "plant.armature.torque_constant: must be > 0, got 0.0"),
+        ("[plant.armature]\ncurrent_ki = -1.0", "plant.armature.current_ki: must be >= 0, got -1.0"),
+        ("[plant.armature]\nfoo = 1", "plant.armature.foo: unknown key"),
+        ("[plant]\ntorque_lag = 0.001\n[plant.armature]", "plant.torque_lag: must be 0 with [plant.armature]"),
+        ('[sensor]\nkind = "encoder"\ncounts_per_rev = 1e300', "sensor.counts_per_rev: must be <= 4294967296"),
+        (
+            '[plant.friction]\nmodel = "lugre"\ncoulomb = 0.3\nbreakaway = 0.5\nstiffness = 1e14',
+            "plant.friction.stiffness: too stiff for the plant integrator at period 0.001 s even with "
+            f"{lib.FC_MAX_SUBSTEPS} RK4 sub-steps (FC_ERR_STIFF), got 100000000000000.0",
+        ),
+    ],
+)
 def test_toml_rejections_are_one_line(text, message):
     with pytest.raises(config.ConfigError) as err:
         _scenario(text)
@@ -134,10 +149,10 @@ def test_toml_rejections_are_one_line(text, message):
 
 
 def test_encoder_bound_comes_from_the_core():
-    assert lib.FC_MAX_COUNTS_PER_REV == 2 ** 32
-    fc.Simulation(fc.Plant(), fc.PIController(), fc.Sensor(kind="encoder", counts_per_rev=2.0 ** 32))
+    assert lib.FC_MAX_COUNTS_PER_REV == 2**32
+    fc.Simulation(fc.Plant(), fc.PIController(), fc.Sensor(kind="encoder", counts_per_rev=2.0**32))
     with pytest.raises(CoreError, match="FC_ERR_SENSOR"):
-        fc.Simulation(fc.Plant(), fc.PIController(), fc.Sensor(kind="encoder", counts_per_rev=2.0 ** 33))
+        fc.Simulation(fc.Plant(), fc.PIController(), fc.Sensor(kind="encoder", counts_per_rev=2.0**33))
 
 
 def test_montecarlo_actuator_draws():

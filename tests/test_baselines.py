@@ -1,4 +1,5 @@
 """The baseline compensators: each improves on the PI where it should, bad configs are refused."""
+
 import math
 
 import numpy as np
@@ -53,12 +54,14 @@ def test_lugre_observer_without_injection_matches_oracle():
 
 @pytest.mark.parametrize("level", [0.15, 0.3, 0.45])
 def test_friedland_park_estimate_converges_to_coulomb_level(level):
-    sim = fc.Simulation(presets.paper_plant(fc.friction.Coulomb(coulomb=level)), FriedlandPark(),
-                        presets.paper_sensor())
+    sim = fc.Simulation(
+        presets.paper_plant(fc.friction.Coulomb(coulomb=level)), FriedlandPark(), presets.paper_sensor()
+    )
     res = sim.run(fc.reference.sine(8.0, sim.period, 1.0, 0.25))
     assert estimate(sim) == pytest.approx(level, rel=0.05)
-    pi = fc.Simulation(presets.paper_plant(fc.friction.Coulomb(coulomb=level)), fc.PIController(),
-                       presets.paper_sensor()).run(fc.reference.sine(8.0, sim.period, 1.0, 0.25))
+    pi = fc.Simulation(
+        presets.paper_plant(fc.friction.Coulomb(coulomb=level)), fc.PIController(), presets.paper_sensor()
+    ).run(fc.reference.sine(8.0, sim.period, 1.0, 0.25))
     assert res.metrics()["rms_error"] < pi.metrics()["rms_error"]
 
 

@@ -1,4 +1,5 @@
 """The fricomp command line, run as a user would (a subprocess), plus its atomic-output machinery."""
+
 from __future__ import annotations
 
 import csv
@@ -20,8 +21,14 @@ REQUIRED = {"t", "reference", "velocity", "torque"}
 
 def fricomp(*args, cwd):
     env = dict(os.environ, COLUMNS="200")
-    return subprocess.run([sys.executable, "-m", "fricomp.cli", *map(str, args)], cwd=cwd, env=env,
-                          capture_output=True, text=True, timeout=120)
+    return subprocess.run(
+        [sys.executable, "-m", "fricomp.cli", *map(str, args)],
+        cwd=cwd,
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
 
 
 def toml_value(v) -> str:
@@ -100,14 +107,18 @@ def test_bad_config_leaves_previous_output_intact(tmp_path):
     assert sorted(p.name for p in (tmp_path / "out" / "simulate").iterdir()) == ["bad"]
 
 
-@pytest.mark.parametrize("args, text", [
-    (["bogus"], "invalid choice"),
-    (["run"], "required"),
-    (["run", "paper-fig99"], "paper-fig99"),
-    (["simulate", "no-such.toml"], "no-such.toml"),
-    (["simulate", "paper", "--speed", "2"], "--speed"),
-    ([], "required"),
-], ids=["unknown-command", "missing-name", "unknown-experiment", "missing-file", "unknown-option", "nothing"])
+@pytest.mark.parametrize(
+    "args, text",
+    [
+        (["bogus"], "invalid choice"),
+        (["run"], "required"),
+        (["run", "paper-fig99"], "paper-fig99"),
+        (["simulate", "no-such.toml"], "no-such.toml"),
+        (["simulate", "paper", "--speed", "2"], "--speed"),
+        ([], "required"),
+    ],
+    ids=["unknown-command", "missing-name", "unknown-experiment", "missing-file", "unknown-option", "nothing"],
+)
 def test_usage_errors(args, text, tmp_path):
     r = fricomp(*args, cwd=tmp_path)
     assert r.returncode == 2
@@ -127,7 +138,12 @@ def test_run_paper_fig5(tmp_path):
     assert r.returncode == 0, r.stderr
     out = tmp_path / "tmp" / "paper" / "fig5"
     assert sorted(p.name for p in out.iterdir()) == [
-        "fig5.png", "friction.csv", "metrics.json", "pi_friction.csv", "pi_no_friction.csv"]
+        "fig5.png",
+        "friction.csv",
+        "metrics.json",
+        "pi_friction.csv",
+        "pi_no_friction.csv",
+    ]
     assert (out / "fig5.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     for name in ("pi_no_friction", "pi_friction"):
         header, rows = read_csv(out / f"{name}.csv")
@@ -135,8 +151,8 @@ def test_run_paper_fig5(tmp_path):
     header, rows = read_csv(out / "friction.csv")
     assert header == ["velocity", "torque"]
     curve = {float(v): float(t) for v, t in rows}
-    assert max(curve.values()) == pytest.approx(0.5, abs=1e-3)       # breakaway just above w = 0
-    assert curve[max(curve)] == pytest.approx(0.3, abs=1e-9)         # Coulomb level at 1 rad/s
+    assert max(curve.values()) == pytest.approx(0.5, abs=1e-3)  # breakaway just above w = 0
+    assert curve[max(curve)] == pytest.approx(0.3, abs=1e-9)  # Coulomb level at 1 rad/s
     m = json.loads((out / "metrics.json").read_text())
     clean, rough = m["pi_no_friction"], m["pi_friction"]
     # the paper's claim: friction degrades the PI's step response
@@ -144,8 +160,14 @@ def test_run_paper_fig5(tmp_path):
     assert rough["rise_time"] > clean["rise_time"] + 0.3
     assert rough["settling_time"] > clean["settling_time"]
     assert m["degradation"]["velocity_at_1s"]["friction"] < m["degradation"]["velocity_at_1s"]["no_friction"]
-    assert m["friction"] == {"model": "stribeck", "coulomb": 0.3, "breakaway": 0.5, "stribeck_velocity": 0.05,
-                             "exponent": 2.0, "viscous": 0.0}
+    assert m["friction"] == {
+        "model": "stribeck",
+        "coulomb": 0.3,
+        "breakaway": 0.5,
+        "stribeck_velocity": 0.05,
+        "exponent": 2.0,
+        "viscous": 0.0,
+    }
 
 
 def test_simulate_shipped_config(tmp_path):
@@ -234,8 +256,17 @@ def test_paper_runs_every_registered_figure(tmp_path, monkeypatch):
     assert json.loads((tmp_path / "paper" / "metrics.json").read_text())["fig8"] == {"ok": 1}
 
 
-@pytest.mark.parametrize("module", ["fricomp.config", "fricomp.cli", "fricomp.progress", "fricomp.experiments",
-                                    "fricomp.experiments.common", "fricomp.experiments.paper_fig5"])
+@pytest.mark.parametrize(
+    "module",
+    [
+        "fricomp.config",
+        "fricomp.cli",
+        "fricomp.progress",
+        "fricomp.experiments",
+        "fricomp.experiments.common",
+        "fricomp.experiments.paper_fig5",
+    ],
+)
 def test_docstring_examples(module):
     import doctest
     import importlib

@@ -5,6 +5,7 @@ is stepped on it sample by sample, as a user would on their own simulator or mot
 Phases, reasons and fault bits are read through the C getters and compared with the
 C constants (lib.FC_*), never with numbers written here.
 """
+
 from __future__ import annotations
 
 import math
@@ -24,11 +25,23 @@ class Motor:
     |drive| <= F_s at w = 0), semi-implicit Euler with 5 sub-steps; an optional delay of
     whole periods; the measurement is w plus Gaussian noise, or a constant when stuck."""
 
-    def __init__(self, J=0.0143, B=0.9385, Fc=0.3, Fs=0.5, ws=0.05, sign=1.0, delay=0, noise=0.002, seed=1,
-                 stuck_at=None, limit=10.0):
+    def __init__(
+        self,
+        J=0.0143,
+        B=0.9385,
+        Fc=0.3,
+        Fs=0.5,
+        ws=0.05,
+        sign=1.0,
+        delay=0,
+        noise=0.002,
+        seed=1,
+        stuck_at=None,
+        limit=10.0,
+    ):
         self.J, self.B, self.Fc, self.Fs, self.ws, self.sign, self.limit = J, B, Fc, Fs, ws, sign, limit
         self.noise, self.stuck_at = noise, stuck_at
-        self.queue = [0.0] * delay   # commands of the last `delay` periods, newest first
+        self.queue = [0.0] * delay  # commands of the last `delay` periods, newest first
         self.w = 0.0
         self.rng = np.random.default_rng(seed)
 
@@ -47,7 +60,7 @@ class Motor:
             if self.w == 0.0:
                 f = math.copysign(self.Fs, drive)
             else:
-                f = math.copysign(self.Fc + (self.Fs - self.Fc) * math.exp(-(self.w / self.ws) ** 2), self.w)
+                f = math.copysign(self.Fc + (self.Fs - self.Fc) * math.exp(-((self.w / self.ws) ** 2)), self.w)
             wn = (self.J * self.w + h * (drive - f)) / (self.J + h * self.B)
             if self.w != 0.0 and (wn > 0) != (self.w > 0) and abs(drive) <= self.Fs:
                 wn = 0.0
@@ -107,8 +120,11 @@ def commissioned():
 
 def test_default_config_has_no_machine():
     # the paper path: no commissioning, phase NONE, nothing identified
-    for ctrl in (presets.paper_neurofuzzy_controller(1, jacobian_floor_fraction=None), fc.NeuroFuzzyController(),
-                 fc.PIController()):
+    for ctrl in (
+        presets.paper_neurofuzzy_controller(1, jacobian_floor_fraction=None),
+        fc.NeuroFuzzyController(),
+        fc.PIController(),
+    ):
         rt = fc.ControllerRuntime(ctrl, TS)
         assert phase(rt) == lib.FC_PHASE_NONE
         assert math.isnan(lib.fc_controller_identified_gain(rt._controller_ptr()))
@@ -119,6 +135,7 @@ def test_dataclasses_match_the_c_structs():
     import dataclasses
 
     from fricomp.system import _c_fields
+
     assert tuple(f.name for f in dataclasses.fields(fc.Commission)) == _c_fields("fc_commission_config_t")
     assert tuple(f.name for f in dataclasses.fields(fc.Plausibility)) == _c_fields("fc_plausibility_config_t")
     c = lib.fc_commission_default_config()
@@ -132,7 +149,7 @@ def test_phases_in_order_at_the_documented_times(commissioned):
     assert {p for k, p, _ in seen if k < 10000} == {lib.FC_PHASE_EXCITE}
     assert {p for k, p, _ in seen if 10000 <= k < 30000} == {lib.FC_PHASE_LEARN}
     assert phases[-1] == lib.FC_PHASE_COMPENSATE
-    assert t2_while_exciting == 0.0   # no compensation with a model not yet checked
+    assert t2_while_exciting == 0.0  # no compensation with a model not yet checked
     left = [t for k, _, t in seen]
     assert left[0] == pytest.approx(29.9, abs=1e-6) and left[-1] == 0.0
     assert all(a >= b for a, b in zip(left, left[1:]))
@@ -189,8 +206,8 @@ def test_recommission_and_reset_start_over():
     assert phase(rt) == lib.FC_PHASE_EXCITE
     assert lib.fc_controller_commission_time_left(rt._controller_ptr()) == pytest.approx(30.0)
     assert math.isnan(lib.fc_controller_identified_gain(rt._controller_ptr()))
-    assert rt.get_params() == params          # the weights are the starting point, kept
-    rt.reset()                                 # back to the configuration: untrained, commissioning again
+    assert rt.get_params() == params  # the weights are the starting point, kept
+    rt.reset()  # back to the configuration: untrained, commissioning again
     assert phase(rt) == lib.FC_PHASE_EXCITE and rt.faults == 0
     assert rt.get_params() != params
 
@@ -199,8 +216,11 @@ UNIDENTIFIABLE = {
     "torque sign inverted": (dict(sign=-1.0), {}, "FC_COMMISSION_RUNAWAY"),
     "torque limit below breakaway": (dict(limit=0.4), dict(pi=fc.PI(output_limit=0.4)), "FC_COMMISSION_NOT_MOVING"),
     "sensor stuck at 0": (dict(stuck_at=0.0), {}, "FC_COMMISSION_NOT_MOVING"),
-    "zero excitation": ({}, dict(commission=fc.Commission(enable=True, excite_amplitude=0.0, excite_dither=0.0)),
-                        "FC_COMMISSION_NO_EXCITATION"),
+    "zero excitation": (
+        {},
+        dict(commission=fc.Commission(enable=True, excite_amplitude=0.0, excite_dither=0.0)),
+        "FC_COMMISSION_NO_EXCITATION",
+    ),
 }
 
 
@@ -227,7 +247,7 @@ def test_garbage_measurements_are_flagged_and_not_learned():
     """Issue 9 item 4: 1 s of 1e6 rad/s readings after commissioning; within a few
     seconds the tracking error is back within 1.2 x PI's (on the same readings)."""
     k0, k1, n = 31000, 32000, 36000
-    window = slice(33000, 36000)   # 1 s after the garbage ends, 3 s long
+    window = slice(33000, 36000)  # 1 s after the garbage ends, 3 s long
 
     def rms(rec):
         r, w = np.array([x[0] for x in rec]), np.array([x[1] for x in rec])
@@ -238,22 +258,23 @@ def test_garbage_measurements_are_flagged_and_not_learned():
     pi, pi_rec = fc.ControllerRuntime(fc.PIController(pi=presets.paper_pi()), TS), []
     drive(pi, Motor(), n, garbage=(k0, k1, 1e6), record=pi_rec)
     assert rms(nf_rec) <= 1.2 * rms(pi_rec)
-    assert nf.faults & lib.FC_FAULT_IMPLAUSIBLE_ACCELERATION     # the flag says why
+    assert nf.faults & lib.FC_FAULT_IMPLAUSIBLE_ACCELERATION  # the flag says why
     assert phase(nf) == lib.FC_PHASE_COMPENSATE
-    assert all(x[2] == 0.0 for x in nf_rec[k0:k1])               # no compensation on garbage
-    assert lib.fc_controller_plausibility_flags(nf._controller_ptr()) == 0   # the last sample was plausible
+    assert all(x[2] == 0.0 for x in nf_rec[k0:k1])  # no compensation on garbage
+    assert lib.fc_controller_plausibility_flags(nf._controller_ptr()) == 0  # the last sample was plausible
 
 
 def test_plausibility_off_learns_the_garbage():
     # the same run without the checks: the failure issue 9 describes (not a requirement, the contrast), with
     # the paper's learning law, whose error e_c = w_d - w-hat goes through the NNI the garbage ruins (the
     # default's feedback-error law does not use the NNI's output and rides it out even without the checks)
-    paper = presets.paper_neurofuzzy_controller(1, commission=fc.Commission(enable=True),
-                                                plausibility=fc.Plausibility(enable=False))
+    paper = presets.paper_neurofuzzy_controller(
+        1, commission=fc.Commission(enable=True), plausibility=fc.Plausibility(enable=False)
+    )
     nf, rec = fc.ControllerRuntime(paper, TS), []
     drive(nf, Motor(), 36000, garbage=(31000, 32000, 1e6), record=rec)
     err = np.array([x[0] - x[1] for x in rec[33000:36000]])
-    assert float(np.sqrt(np.mean(err ** 2))) > 1.0
+    assert float(np.sqrt(np.mean(err**2))) > 1.0
     assert nf.faults & lib.FC_FAULT_IMPLAUSIBLE_ACCELERATION == 0
 
 
@@ -329,8 +350,12 @@ duration = 0.5
 def test_scenario_tables_reach_the_controller():
     from fricomp import config
 
-    sc = config.loads(SCENARIO.format(tables="[controller.commission]\nenable = true\nexcite_time = 2.5\n"
-                                             "[controller.plausibility]\nenable = true\nmax_velocity = inf\n"))
+    sc = config.loads(
+        SCENARIO.format(
+            tables="[controller.commission]\nenable = true\nexcite_time = 2.5\n"
+            "[controller.plausibility]\nenable = true\nmax_velocity = inf\n"
+        )
+    )
     assert sc.controller.commission == fc.Commission(enable=True, excite_time=2.5)
     assert sc.controller.plausibility == fc.Plausibility(enable=True)
     rt = fc.ControllerRuntime(sc.controller, TS)
@@ -338,16 +363,24 @@ def test_scenario_tables_reach_the_controller():
     assert lib.fc_controller_commission_time_left(rt._controller_ptr()) == pytest.approx(22.5)
 
 
-@pytest.mark.parametrize("tables, key, value", [
-    ("[controller.commission]\nexcite_time = -1", "controller.commission.excite_time", "-1"),
-    ("[controller.commission]\ngain_max = 1e-4", "controller.commission.gain_max", "0.0001"),
-    ("[controller.commission]\nenable = 1", "controller.commission.enable", "1"),
-    ("[controller.commission]\nrunaway_factor = inf", "controller.commission.runaway_factor", "inf"),
-    ("[controller.commission]\nbogus = 2", "controller.commission.bogus", "2"),
-    ("[controller.plausibility]\nmax_acceleration = 0", "controller.plausibility.max_acceleration", "0"),
-    ("[controller.plausibility]\nhold_samples = 99999999999", "controller.plausibility.hold_samples", "99999999999"),
-    ("[controller.commission]\nenable = true\n[controller.pretrain]\nduration = 1", "controller.pretrain", ""),
-], ids=["negative-time", "gain-bounds", "enable-int", "inf", "unknown", "acceleration", "int32", "with-pretrain"])
+@pytest.mark.parametrize(
+    "tables, key, value",
+    [
+        ("[controller.commission]\nexcite_time = -1", "controller.commission.excite_time", "-1"),
+        ("[controller.commission]\ngain_max = 1e-4", "controller.commission.gain_max", "0.0001"),
+        ("[controller.commission]\nenable = 1", "controller.commission.enable", "1"),
+        ("[controller.commission]\nrunaway_factor = inf", "controller.commission.runaway_factor", "inf"),
+        ("[controller.commission]\nbogus = 2", "controller.commission.bogus", "2"),
+        ("[controller.plausibility]\nmax_acceleration = 0", "controller.plausibility.max_acceleration", "0"),
+        (
+            "[controller.plausibility]\nhold_samples = 99999999999",
+            "controller.plausibility.hold_samples",
+            "99999999999",
+        ),
+        ("[controller.commission]\nenable = true\n[controller.pretrain]\nduration = 1", "controller.pretrain", ""),
+    ],
+    ids=["negative-time", "gain-bounds", "enable-int", "inf", "unknown", "acceleration", "int32", "with-pretrain"],
+)
 def test_scenario_errors_are_one_line_naming_key_and_value(tables, key, value):
     from fricomp import config
 

@@ -1,4 +1,5 @@
 """Scenario files: every rejected input names its key; good files build the right objects."""
+
 from __future__ import annotations
 
 import copy
@@ -16,8 +17,12 @@ from fricomp.progress import Progress, run_chunked
 NAN, INF = math.nan, math.inf
 
 BASE = {
-    "plant": {"inertia": 0.0143, "damping": 0.9385, "torque_limit": 10.0,
-              "friction": {"model": "stribeck", "coulomb": 0.3, "breakaway": 0.5, "stribeck_velocity": 0.05}},
+    "plant": {
+        "inertia": 0.0143,
+        "damping": 0.9385,
+        "torque_limit": 10.0,
+        "friction": {"model": "stribeck", "coulomb": 0.3, "breakaway": 0.5, "stribeck_velocity": 0.05},
+    },
     "sensor": {"kind": "ideal"},
     "controller": {"kind": "pi", "pi": {"kp": 4.0, "ki": 2.0}},
     "reference": {"kind": "step", "amplitude": 1.0},
@@ -53,8 +58,11 @@ BAD = [
     ("unknown-nni", [("controller", NEUROFUZZY), ("controller.nni.hiden", 5)], "controller.nni.hiden"),
     ("unknown-simulation", [("simulation.dt", 0.001)], "simulation.dt"),
     ("unknown-reference-param", [("reference.frequency", 1.0)], "reference.frequency"),
-    ("unknown-asymmetric-side", [("plant.friction", {"model": "asymmetric", "positive": {"coulom": 0.1}})],
-     "plant.friction.positive.coulom"),
+    (
+        "unknown-asymmetric-side",
+        [("plant.friction", {"model": "asymmetric", "positive": {"coulom": 0.1}})],
+        "plant.friction.positive.coulom",
+    ),
     ("unknown-section", [("plot", {"dpi": 100})], "plot"),
     # wrong types
     ("string-as-number", [("plant.inertia", "0.0143")], "plant.inertia"),
@@ -65,8 +73,11 @@ BAD = [
     ("number-as-table", [("plant", 3)], "plant"),
     ("number-as-string", [("reference.kind", 1)], "reference.kind"),
     ("scalar-as-array", [("controller", NEUROFUZZY), ("controller.nfn.terms", 3)], "controller.nfn.terms"),
-    ("bool-in-array", [("controller", NEUROFUZZY), ("controller.nfn.input_scale", [1.0, True, 1.0])],
-     "controller.nfn.input_scale[1]"),
+    (
+        "bool-in-array",
+        [("controller", NEUROFUZZY), ("controller.nfn.input_scale", [1.0, True, 1.0])],
+        "controller.nfn.input_scale[1]",
+    ),
     # missing required values
     ("missing-reference-kind", [("reference.kind", DELETE)], "reference.kind"),
     ("missing-reference", [("reference", DELETE)], "reference"),
@@ -95,8 +106,11 @@ BAD = [
     ("nan-amplitude", [("reference.amplitude", NAN)], "reference.amplitude"),
     ("nan-kp", [("controller.pi.kp", NAN)], "controller.pi.kp"),
     ("nan-coulomb", [("plant.friction.coulomb", NAN)], "plant.friction.coulomb"),
-    ("nan-in-array", [("controller", NEUROFUZZY), ("controller.nfn.input_scale", [1.0, NAN, 1.0])],
-     "controller.nfn.input_scale[1]"),
+    (
+        "nan-in-array",
+        [("controller", NEUROFUZZY), ("controller.nfn.input_scale", [1.0, NAN, 1.0])],
+        "controller.nfn.input_scale[1]",
+    ),
     ("nan-load", [("load", {"torque": NAN})], "load.torque"),
     ("nan-in-values", [("reference", {"kind": "array", "values": [0.0, 1.0, NAN]})], "reference.values[2]"),
     ("inf-damping", [("plant.damping", INF)], "plant.damping"),
@@ -105,8 +119,7 @@ BAD = [
     ("inf-frequency", [("reference", {"kind": "sine", "frequency": INF})], "reference.frequency"),
     ("inf-kp", [("controller.pi.kp", INF)], "controller.pi.kp"),
     ("inf-noise", [("sensor.noise_std", INF)], "sensor.noise_std"),
-    ("inf-jacobian-min", [("controller", NEUROFUZZY), ("controller.jacobian_min", INF)],
-     "controller.jacobian_min"),
+    ("inf-jacobian-min", [("controller", NEUROFUZZY), ("controller.jacobian_min", INF)], "controller.jacobian_min"),
     # unknown names
     ("unknown-friction-model", [("plant.friction.model", "stribek")], "plant.friction.model"),
     ("unknown-controller-kind", [("controller.kind", "pid")], "controller.kind"),
@@ -117,37 +130,59 @@ BAD = [
     # ranges and consistency
     ("breakaway-below-coulomb", [("plant.friction.breakaway", 0.2)], "plant.friction.breakaway"),
     ("lugre-zero-coulomb", [("plant.friction", {"model": "lugre", "coulomb": 0.0})], "plant.friction.coulomb"),
-    ("table-not-increasing", [("plant.friction", {"model": "table", "velocity": [0.0, 0.2, 0.1],
-                                                  "torque": [0.5, 0.3, 0.3]})], "plant.friction.velocity"),
-    ("table-length-mismatch", [("plant.friction", {"model": "table", "velocity": [0.0, 0.2],
-                                                   "torque": [0.5]})], "plant.friction.torque"),
+    (
+        "table-not-increasing",
+        [("plant.friction", {"model": "table", "velocity": [0.0, 0.2, 0.1], "torque": [0.5, 0.3, 0.3]})],
+        "plant.friction.velocity",
+    ),
+    (
+        "table-length-mismatch",
+        [("plant.friction", {"model": "table", "velocity": [0.0, 0.2], "torque": [0.5]})],
+        "plant.friction.torque",
+    ),
     ("negative-gain", [("controller.pi.ki", -2.0)], "controller.pi.ki"),
     ("nfn-for-pi", [("controller.nfn", {"terms": [3, 3, 2]})], "controller.nfn"),
-    ("neurofuzzy-key-for-oracle", [("controller.kind", "oracle"), ("controller.learn_nfn", False)],
-     "controller.learn_nfn"),
+    (
+        "neurofuzzy-key-for-oracle",
+        [("controller.kind", "oracle"), ("controller.learn_nfn", False)],
+        "controller.learn_nfn",
+    ),
     ("nfn-terms-length", [("controller", NEUROFUZZY), ("controller.nfn.terms", [3, 3])], "controller.nfn.terms"),
-    ("nfn-terms-too-many", [("controller", NEUROFUZZY), ("controller.nfn.terms", [6, 3, 2])],
-     "controller.nfn.terms[0]"),
-    ("nfn-weights-count", [("controller", NEUROFUZZY), ("controller.nfn.weights", [0.0] * 17)],
-     "controller.nfn.weights"),
-    ("nfn-centres-shape", [("controller", NEUROFUZZY), ("controller.nfn.centres", [[0.0], [0.0], [0.0]])],
-     "controller.nfn.centres[0]"),
-    ("jacobian-order", [("controller", NEUROFUZZY), ("controller.jacobian_min", 1.0),
-                        ("controller.jacobian_max", 0.5)], "controller.jacobian_max"),
+    (
+        "nfn-terms-too-many",
+        [("controller", NEUROFUZZY), ("controller.nfn.terms", [6, 3, 2])],
+        "controller.nfn.terms[0]",
+    ),
+    (
+        "nfn-weights-count",
+        [("controller", NEUROFUZZY), ("controller.nfn.weights", [0.0] * 17)],
+        "controller.nfn.weights",
+    ),
+    (
+        "nfn-centres-shape",
+        [("controller", NEUROFUZZY), ("controller.nfn.centres", [[0.0], [0.0], [0.0]])],
+        "controller.nfn.centres[0]",
+    ),
+    (
+        "jacobian-order",
+        [("controller", NEUROFUZZY), ("controller.jacobian_min", 1.0), ("controller.jacobian_max", 0.5)],
+        "controller.jacobian_max",
+    ),
     ("negative-seed", [("sensor.seed", -1)], "sensor.seed"),
     ("load-stop-before-start", [("load", {"torque": 0.1, "start": 1.0, "stop": 0.5})], "load.stop"),
     ("negative-step-start", [("reference.start", -1.0)], "reference.start"),
-    ("array-values-and-file", [("reference", {"kind": "array", "values": [1.0], "file": "r.csv"})],
-     "reference.values"),
+    ("array-values-and-file", [("reference", {"kind": "array", "values": [1.0], "file": "r.csv"})], "reference.values"),
     ("array-empty", [("reference", {"kind": "array", "values": []})], "reference.values"),
-    ("array-duration-mismatch", [("reference", {"kind": "array", "values": [1.0] * 10})],
-     "simulation.duration"),
+    ("array-duration-mismatch", [("reference", {"kind": "array", "values": [1.0] * 10})], "simulation.duration"),
     ("array-file-missing", [("reference", {"kind": "array", "file": "no-such-file.csv"})], "reference.file"),
     ("step-to-zero", [("reference.amplitude", 0.0)], "reference"),
     ("neurofuzzy-column-for-pi", [("output", {"columns": ["t", "jacobian"]})], "output.columns[1]"),
     # the core's own check, where Python's would pass (default widths below the floor)
-    ("core-rejects", [("controller", NEUROFUZZY), ("controller.nfn.terms", [5, 3, 2]),
-                      ("controller.nfn.width_floor", 0.9)], "controller"),
+    (
+        "core-rejects",
+        [("controller", NEUROFUZZY), ("controller.nfn.terms", [5, 3, 2]), ("controller.nfn.width_floor", 0.9)],
+        "controller",
+    ),
 ]
 
 
@@ -161,14 +196,18 @@ def test_bad_config_names_the_key(changes, key, tmp_path):
     assert "\n" not in message
 
 
-@pytest.mark.parametrize("changes, shown", [
-    ([("plant.inertia", -1.0)], "got -1.0"),
-    ([("plant.inertia", NAN)], "got nan"),
-    ([("plant.damping", INF)], "got inf"),
-    ([("plant.damping", True)], "got true"),
-    ([("plant.friction.model", "stribek")], 'got "stribek"'),
-    ([("plant.inertai", 0.01)], "got 0.01"),
-], ids=["negative", "nan", "inf", "bool", "string", "unknown-key"])
+@pytest.mark.parametrize(
+    "changes, shown",
+    [
+        ([("plant.inertia", -1.0)], "got -1.0"),
+        ([("plant.inertia", NAN)], "got nan"),
+        ([("plant.damping", INF)], "got inf"),
+        ([("plant.damping", True)], "got true"),
+        ([("plant.friction.model", "stribek")], 'got "stribek"'),
+        ([("plant.inertai", 0.01)], "got 0.01"),
+    ],
+    ids=["negative", "nan", "inf", "bool", "string", "unknown-key"],
+)
 def test_message_shows_the_offending_value(changes, shown):
     with pytest.raises(ConfigError, match=shown):
         config.from_dict(build(*changes))
@@ -180,12 +219,16 @@ def test_message_format():
     assert str(info.value) == "plant.inertia: must be > 0, got -1.0"
 
 
-@pytest.mark.parametrize("text, key", [
-    ("[plant]\ninertia = nan\n", "plant.inertia"),
-    ("[plant]\ndamping = -inf\n", "plant.damping"),
-    ("[plant]\ninertia = true\n", "plant.inertia"),
-    ("[plant.friction]\nmodel = \"coulomb\"\ncoulomb = +inf\n", "plant.friction.coulomb"),
-], ids=["nan", "neg-inf", "bool", "pos-inf"])
+@pytest.mark.parametrize(
+    "text, key",
+    [
+        ("[plant]\ninertia = nan\n", "plant.inertia"),
+        ("[plant]\ndamping = -inf\n", "plant.damping"),
+        ("[plant]\ninertia = true\n", "plant.inertia"),
+        ('[plant.friction]\nmodel = "coulomb"\ncoulomb = +inf\n', "plant.friction.coulomb"),
+    ],
+    ids=["nan", "neg-inf", "bool", "pos-inf"],
+)
 def test_toml_literals_rejected(text, key):
     tail = '[reference]\nkind = "step"\n[simulation]\nduration = 1.0\n'
     with pytest.raises(ConfigError, match=f"^{key}:"):
@@ -223,27 +266,49 @@ def test_defaults_when_tables_are_omitted():
     assert s.period == 0.001 and s.samples == 2000 and s.metrics_kind == "sine"
 
 
-@pytest.mark.parametrize("table, expected", [
-    ({"model": "none"}, NoFriction()),
-    ({"model": "coulomb", "coulomb": 0.2, "viscous": 0.01}, Coulomb(0.2, 0.01)),
-    ({"model": "stribeck", "coulomb": 0.25, "breakaway": 0.4, "stribeck_velocity": 0.1, "exponent": 1},
-     Stribeck(0.25, 0.4, 0.1, 1.0)),
-    ({"model": "lugre", "stiffness": 50}, LuGre(stiffness=50.0)),
-    ({"model": "asymmetric", "negative": {"coulomb": 0.1, "breakaway": 0.2}},
-     Asymmetric(negative=Stribeck(0.1, 0.2))),
-    ({"model": "table", "velocity": [0, 0.1, 1], "torque": [0.5, 0.3, 0.3]},
-     Table((0.0, 0.1, 1.0), (0.5, 0.3, 0.3))),
-], ids=["none", "coulomb", "stribeck", "lugre", "asymmetric", "table"])
+@pytest.mark.parametrize(
+    "table, expected",
+    [
+        ({"model": "none"}, NoFriction()),
+        ({"model": "coulomb", "coulomb": 0.2, "viscous": 0.01}, Coulomb(0.2, 0.01)),
+        (
+            {"model": "stribeck", "coulomb": 0.25, "breakaway": 0.4, "stribeck_velocity": 0.1, "exponent": 1},
+            Stribeck(0.25, 0.4, 0.1, 1.0),
+        ),
+        ({"model": "lugre", "stiffness": 50}, LuGre(stiffness=50.0)),
+        (
+            {"model": "asymmetric", "negative": {"coulomb": 0.1, "breakaway": 0.2}},
+            Asymmetric(negative=Stribeck(0.1, 0.2)),
+        ),
+        (
+            {"model": "table", "velocity": [0, 0.1, 1], "torque": [0.5, 0.3, 0.3]},
+            Table((0.0, 0.1, 1.0), (0.5, 0.3, 0.3)),
+        ),
+    ],
+    ids=["none", "coulomb", "stribeck", "lugre", "asymmetric", "table"],
+)
 def test_friction_models(table, expected):
     assert config.from_dict(build(("plant.friction", table))).plant.friction == expected
 
 
 def test_neurofuzzy_controller():
-    s = config.from_dict(build(("controller", {
-        "kind": "neurofuzzy", "dither": 0.1, "jacobian_min": -INF, "jacobian_max": INF, "learn_nni": False,
-        "pi": {"kp": 3, "output_limit": INF},
-        "nfn": {"terms": [2, 2, 2], "centres": [[-1, 1], [-1, 1], [-1, 1]], "weights": [0.0] * 8},
-        "nni": {"hidden": 7, "seed": 3, "use_bias": True}})))
+    s = config.from_dict(
+        build(
+            (
+                "controller",
+                {
+                    "kind": "neurofuzzy",
+                    "dither": 0.1,
+                    "jacobian_min": -INF,
+                    "jacobian_max": INF,
+                    "learn_nni": False,
+                    "pi": {"kp": 3, "output_limit": INF},
+                    "nfn": {"terms": [2, 2, 2], "centres": [[-1, 1], [-1, 1], [-1, 1]], "weights": [0.0] * 8},
+                    "nni": {"hidden": 7, "seed": 3, "use_bias": True},
+                },
+            )
+        )
+    )
     c = s.controller
     assert isinstance(c, fc.NeuroFuzzyController)
     assert c.pi == fc.PI(kp=3.0, output_limit=INF) and c.dither == 0.1 and not c.learn_nni
@@ -253,43 +318,62 @@ def test_neurofuzzy_controller():
 
 
 def test_oracle_and_sensor_and_rate():
-    s = config.from_dict(build(("controller", {"kind": "oracle"}), ("simulation.period", DELETE),
-                               ("simulation.rate_hz", 2000),
-                               ("sensor", {"kind": "encoder", "counts_per_rev": 1024, "noise_std": 0.01, "seed": 9})))
+    s = config.from_dict(
+        build(
+            ("controller", {"kind": "oracle"}),
+            ("simulation.period", DELETE),
+            ("simulation.rate_hz", 2000),
+            ("sensor", {"kind": "encoder", "counts_per_rev": 1024, "noise_std": 0.01, "seed": 9}),
+        )
+    )
     assert isinstance(s.controller, fc.OracleController)
     assert s.period == 0.0005 and s.samples == 1000
     assert s.sensor == fc.Sensor("encoder", 1024.0, 0.01, 9)
 
 
-@pytest.mark.parametrize("kind, params, function", [
-    ("sine", {"amplitude": 0.5, "frequency": 1.0, "phase": 0.1}, lambda d, p: fc.reference.sine(d, p, 0.5, 1.0, 0.1)),
-    ("sine_step", {"step_time": 0.2}, lambda d, p: fc.reference.sine_step(d, p, step_time=0.2)),
-    ("square", {"frequency": 2.0}, lambda d, p: fc.reference.square(d, p, frequency=2.0)),
-    ("triangle", {}, lambda d, p: fc.reference.triangle(d, p)),
-    ("ramp", {"slope": 2.0, "start": 0.1}, lambda d, p: fc.reference.ramp(d, p, 2.0, 0.1)),
-    ("step", {"amplitude": -1.0, "start": 0.1}, lambda d, p: fc.reference.step(d, p, -1.0, 0.1)),
-], ids=["sine", "sine_step", "square", "triangle", "ramp", "step"])
+@pytest.mark.parametrize(
+    "kind, params, function",
+    [
+        (
+            "sine",
+            {"amplitude": 0.5, "frequency": 1.0, "phase": 0.1},
+            lambda d, p: fc.reference.sine(d, p, 0.5, 1.0, 0.1),
+        ),
+        ("sine_step", {"step_time": 0.2}, lambda d, p: fc.reference.sine_step(d, p, step_time=0.2)),
+        ("square", {"frequency": 2.0}, lambda d, p: fc.reference.square(d, p, frequency=2.0)),
+        ("triangle", {}, lambda d, p: fc.reference.triangle(d, p)),
+        ("ramp", {"slope": 2.0, "start": 0.1}, lambda d, p: fc.reference.ramp(d, p, 2.0, 0.1)),
+        ("step", {"amplitude": -1.0, "start": 0.1}, lambda d, p: fc.reference.step(d, p, -1.0, 0.1)),
+    ],
+    ids=["sine", "sine_step", "square", "triangle", "ramp", "step"],
+)
 def test_reference_kinds(kind, params, function):
     s = config.from_dict(build(("reference", {"kind": kind, **params})))
     np.testing.assert_array_equal(s.reference, function(0.5, 0.001))
 
 
 def test_array_reference_from_values_and_csv(tmp_path):
-    s = config.from_dict(build(("reference", {"kind": "array", "values": [0.0, 1.0, 1.0]}),
-                               ("simulation.duration", DELETE)))
+    s = config.from_dict(
+        build(("reference", {"kind": "array", "values": [0.0, 1.0, 1.0]}), ("simulation.duration", DELETE))
+    )
     np.testing.assert_array_equal(s.reference, [0.0, 1.0, 1.0])
     (tmp_path / "ref.csv").write_text("t,w\n0,0.0\n0.001,0.5\n0.002,1.0\n")
-    s = config.from_dict(build(("reference", {"kind": "array", "file": "ref.csv", "column": "w"}),
-                               ("simulation.duration", 0.003)), base_dir=tmp_path)
+    s = config.from_dict(
+        build(("reference", {"kind": "array", "file": "ref.csv", "column": "w"}), ("simulation.duration", 0.003)),
+        base_dir=tmp_path,
+    )
     np.testing.assert_array_equal(s.reference, [0.0, 0.5, 1.0])
     (tmp_path / "one.csv").write_text("0.0\n0.25\n")
-    s = config.from_dict(build(("reference", {"kind": "array", "file": "one.csv"}),
-                               ("simulation.duration", DELETE)), base_dir=tmp_path)
+    s = config.from_dict(
+        build(("reference", {"kind": "array", "file": "one.csv"}), ("simulation.duration", DELETE)), base_dir=tmp_path
+    )
     np.testing.assert_array_equal(s.reference, [0.0, 0.25])
     (tmp_path / "bad.csv").write_text("w\n0.0\nfast\n")
     with pytest.raises(ConfigError, match=r"^reference\.file: line 3"):
-        config.from_dict(build(("reference", {"kind": "array", "file": "bad.csv", "column": "w"}),
-                               ("simulation.duration", DELETE)), base_dir=tmp_path)
+        config.from_dict(
+            build(("reference", {"kind": "array", "file": "bad.csv", "column": "w"}), ("simulation.duration", DELETE)),
+            base_dir=tmp_path,
+        )
 
 
 def test_load_window():
@@ -320,12 +404,33 @@ def test_chunked_run_equals_one_run():
 
 
 def test_neurofuzzy_learning_law_keys():
-    s = config.from_dict(build(("controller", {
-        "kind": "neurofuzzy", "law": "hybrid", "gain": 0.05, "normalise": 0.5, "rest_gain": 40.0,
-        "rest_samples": 20, "rest_sign_level": 2.0, "low_speed_velocity": 0.1})))
+    s = config.from_dict(
+        build(
+            (
+                "controller",
+                {
+                    "kind": "neurofuzzy",
+                    "law": "hybrid",
+                    "gain": 0.05,
+                    "normalise": 0.5,
+                    "rest_gain": 40.0,
+                    "rest_samples": 20,
+                    "rest_sign_level": 2.0,
+                    "low_speed_velocity": 0.1,
+                },
+            )
+        )
+    )
     c = s.controller
     assert (c.law, c.gain, c.normalise, c.rest_gain, c.rest_samples, c.rest_sign_level, c.low_speed_velocity) == (
-        "hybrid", 0.05, 0.5, 40.0, 20, 2.0, 0.1)
+        "hybrid",
+        0.05,
+        0.5,
+        40.0,
+        20,
+        2.0,
+        0.1,
+    )
     with pytest.raises(config.ConfigError, match="controller.law"):
         config.from_dict(build(("controller", {"kind": "neurofuzzy", "law": "newton"})))
     with pytest.raises(config.ConfigError, match="controller.rest_gain"):

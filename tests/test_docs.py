@@ -1,4 +1,5 @@
 """The documented API: every docstring example runs, every public name is documented."""
+
 import doctest
 import importlib
 import inspect
@@ -7,8 +8,14 @@ import pytest
 
 import fricomp
 
-MODULES_WITH_EXAMPLES = ["fricomp.system", "fricomp.friction", "fricomp.reference", "fricomp.metrics",
-                         "fricomp.analysis", "fricomp._io"]
+MODULES_WITH_EXAMPLES = [
+    "fricomp.system",
+    "fricomp.friction",
+    "fricomp.reference",
+    "fricomp.metrics",
+    "fricomp.analysis",
+    "fricomp._io",
+]
 
 
 @pytest.mark.parametrize("module", MODULES_WITH_EXAMPLES)

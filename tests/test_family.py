@@ -1,4 +1,5 @@
 """The drives family of `fricomp montecarlo --family drives` (issue 7): the draw, the criteria, the outputs."""
+
 import csv
 import json
 
@@ -14,12 +15,29 @@ def test_draw_is_seeded_and_spans_every_axis_and_class():
     assert mc.family_draw(3, 11) == mc.family_draw(3, 11)
     assert mc.family_draw(3, 11) != mc.family_draw(3, 12) != mc.family_draw(4, 11)
     draws = [mc.family_draw(1, i) for i in range(400)]
-    col = {k: np.array([d[k] for d in draws]) for k in ("inertia_factor", "damping_factor", "coulomb_factor",
-                                                         "breakaway_factor", "stribeck_velocity_factor",
-                                                         "asymmetry", "load_factor", "encoder_bits", "delay",
-                                                         "torque_lag")}
-    for key, lo, hi in (("inertia_factor", 0.5, 3.0), ("damping_factor", 0.3, 2.0), ("coulomb_factor", 0.5, 1.5),
-                        ("stribeck_velocity_factor", 0.5, 2.0), ("asymmetry", -0.3, 0.3), ("load_factor", -0.5, 0.5)):
+    col = {
+        k: np.array([d[k] for d in draws])
+        for k in (
+            "inertia_factor",
+            "damping_factor",
+            "coulomb_factor",
+            "breakaway_factor",
+            "stribeck_velocity_factor",
+            "asymmetry",
+            "load_factor",
+            "encoder_bits",
+            "delay",
+            "torque_lag",
+        )
+    }
+    for key, lo, hi in (
+        ("inertia_factor", 0.5, 3.0),
+        ("damping_factor", 0.3, 2.0),
+        ("coulomb_factor", 0.5, 1.5),
+        ("stribeck_velocity_factor", 0.5, 2.0),
+        ("asymmetry", -0.3, 0.3),
+        ("load_factor", -0.5, 0.5),
+    ):
         x = col[key]
         assert lo <= x.min() and x.max() <= hi, key
         assert x.min() < lo + 0.1 * (hi - lo) and x.max() > hi - 0.1 * (hi - lo), key  # the whole range is used
@@ -38,9 +56,20 @@ def test_draw_is_seeded_and_spans_every_axis_and_class():
 
 
 def test_drawn_plant_sensor_and_reference_follow_the_parameters():
-    p = dict(mc.family_draw(1, 0), inertia_factor=2.0, damping_factor=0.5, coulomb_factor=1.2,
-             breakaway_factor=0.4, asymmetry=-0.2, encoder_bits=16, noise_std=0.001, reference="sine",
-             frequency=0.3, load_factor=0.5, load_time_fraction=0.5)
+    p = dict(
+        mc.family_draw(1, 0),
+        inertia_factor=2.0,
+        damping_factor=0.5,
+        coulomb_factor=1.2,
+        breakaway_factor=0.4,
+        asymmetry=-0.2,
+        encoder_bits=16,
+        noise_std=0.001,
+        reference="sine",
+        frequency=0.3,
+        load_factor=0.5,
+        load_time_fraction=0.5,
+    )
     plant = mc.family_plant(p)
     nominal = presets.paper_plant()
     assert plant.inertia == pytest.approx(2 * nominal.inertia) and plant.damping == pytest.approx(0.5 * nominal.damping)
@@ -48,7 +77,7 @@ def test_drawn_plant_sensor_and_reference_follow_the_parameters():
     assert f.positive.coulomb == pytest.approx(0.36) and f.positive.breakaway == pytest.approx(0.36)  # F_s >= F_c
     assert f.negative.coulomb == pytest.approx(0.36 * 0.8)
     s = mc.family_sensor(p)
-    assert s.kind == "encoder" and s.counts_per_rev == 2 ** 16 and s.noise_std == 0.001
+    assert s.kind == "encoder" and s.counts_per_rev == 2**16 and s.noise_std == 0.001
     assert mc.family_sensor(dict(p, encoder_bits=0)).kind == "ideal"
     r, load = mc.family_reference(p)
     assert r.size == 10000  # 3 whole periods of 0.3 Hz, the first >= 8 s
@@ -63,12 +92,15 @@ def _row(case, ctrl, stuck, rms=0.1, mx=0.2, failed=False, **extra):
 
 def test_verdicts_apply_the_issue_criteria():
     rows = []
-    for case, (pi, nf, bases, nf_rms, nf_max, div) in enumerate([
-            (0.100, 0.010, (0.05, 0.02, 0.03), 0.104, 0.2, False),   # passes (RMS 4 % worse is allowed)
-            (0.100, 0.010, (0.05, 0.02, 0.03), 0.106, 0.2, False),   # RMS 6 % worse than PI
-            (0.100, 0.025, (0.05, 0.02, 0.03), 0.05, 0.1, False),    # cut 75 %, and > the LuGre observer
-            (0.100, 0.019, (0.05, 0.02, 0.03), 0.05, 0.1, True),     # diverged
-            (0.0, 0.0, (0.0, 0.0, 0.0), 0.05, 0.25, False)]):        # no stuck at all; max error 25 % worse
+    for case, (pi, nf, bases, nf_rms, nf_max, div) in enumerate(
+        [
+            (0.100, 0.010, (0.05, 0.02, 0.03), 0.104, 0.2, False),  # passes (RMS 4 % worse is allowed)
+            (0.100, 0.010, (0.05, 0.02, 0.03), 0.106, 0.2, False),  # RMS 6 % worse than PI
+            (0.100, 0.025, (0.05, 0.02, 0.03), 0.05, 0.1, False),  # cut 75 %, and > the LuGre observer
+            (0.100, 0.019, (0.05, 0.02, 0.03), 0.05, 0.1, True),  # diverged
+            (0.0, 0.0, (0.0, 0.0, 0.0), 0.05, 0.25, False),
+        ]
+    ):  # no stuck at all; max error 25 % worse
         rows.append(_row(case, "pi", pi))
         rows.append(_row(case, "neurofuzzy", nf, nf_rms, nf_max, div))
         for name, b in zip(("coulomb_ff", "lugre_observer", "friedland_park"), bases):
@@ -87,10 +119,26 @@ def test_verdicts_apply_the_issue_criteria():
 
 def test_family_cli_writes_summary_csv_and_the_doc_block(tmp_path, capsys):
     doc = tmp_path / "bench.md"
-    doc.write_text("intro\n" + mc.DOC_BEGIN.format(family="drives") + "\nold\n" + mc.DOC_END.format(family="drives")
-                   + "\noutro\n")
-    argv = ["montecarlo", "--family", "drives", "--cases", "3", "--seed", "2", "--controllers",
-            "pi,coulomb_ff,neurofuzzy", "--out", str(tmp_path), "--workers", "1", "--doc", str(doc)]
+    doc.write_text(
+        "intro\n" + mc.DOC_BEGIN.format(family="drives") + "\nold\n" + mc.DOC_END.format(family="drives") + "\noutro\n"
+    )
+    argv = [
+        "montecarlo",
+        "--family",
+        "drives",
+        "--cases",
+        "3",
+        "--seed",
+        "2",
+        "--controllers",
+        "pi,coulomb_ff,neurofuzzy",
+        "--out",
+        str(tmp_path),
+        "--workers",
+        "1",
+        "--doc",
+        str(doc),
+    ]
     assert main(argv) == 0
     out = tmp_path / "family-drives"
     summary = (out / "summary.md").read_text()
@@ -111,16 +159,21 @@ def test_family_cli_writes_summary_csv_and_the_doc_block(tmp_path, capsys):
     assert "updated" in capsys.readouterr().out
 
 
-@pytest.mark.parametrize("argv,message", [
-    (["--family", "cars"], "--family: unknown 'cars'"),
-    (["--family", "drives", "--friction", "coulomb"], "--friction: not with --family"),
-    (["--family", "drives", "--controllers", "pi,magic"], "--controllers: unknown magic"),
-    (["--doc", "x.md"], "--doc: only with --family"),
-    (["--judge", "neurofuzzy"], "--judge: only with --family"),
-    (["--family", "drives", "--controllers", "pi,coulomb_ff", "--judge", "neurofuzzy"],
-     "--judge: 'neurofuzzy' is not among the controllers run"),
-    (["--family", "drives", "--doc", "missing.md"], "--doc: missing.md has no generated block"),
-])
+@pytest.mark.parametrize(
+    "argv,message",
+    [
+        (["--family", "cars"], "--family: unknown 'cars'"),
+        (["--family", "drives", "--friction", "coulomb"], "--friction: not with --family"),
+        (["--family", "drives", "--controllers", "pi,magic"], "--controllers: unknown magic"),
+        (["--doc", "x.md"], "--doc: only with --family"),
+        (["--judge", "neurofuzzy"], "--judge: only with --family"),
+        (
+            ["--family", "drives", "--controllers", "pi,coulomb_ff", "--judge", "neurofuzzy"],
+            "--judge: 'neurofuzzy' is not among the controllers run",
+        ),
+        (["--family", "drives", "--doc", "missing.md"], "--doc: missing.md has no generated block"),
+    ],
+)
 def test_family_cli_errors_are_one_line(argv, message, tmp_path, capsys, monkeypatch):
     monkeypatch.chdir(tmp_path)
     assert main(["montecarlo"] + argv + ["--cases", "1"]) == 2
@@ -130,13 +183,18 @@ def test_family_cli_errors_are_one_line(argv, message, tmp_path, capsys, monkeyp
 
 
 def test_the_criteria_can_judge_another_configuration():
-    rows = [_row(0, "pi", 0.1), _row(0, "neurofuzzy", 0.05), _row(0, "neurofuzzy_commissioning", 0.01),
-            _row(0, "coulomb_ff", 0.03)]
+    rows = [
+        _row(0, "pi", 0.1),
+        _row(0, "neurofuzzy", 0.05),
+        _row(0, "neurofuzzy_commissioning", 0.01),
+        _row(0, "coulomb_ff", 0.03),
+    ]
     assert mc.family_verdicts(rows)[0]["failed"]
     v = mc.family_verdicts(rows, judge="neurofuzzy_commissioning")[0]
     assert not v["failed"] and v["nf_stuck"] == 0.01 and v["judge"] == "neurofuzzy_commissioning"
     assert "### Targets (neuro-fuzzy (paper config, commissioning in C), per case)" in mc.family_markdown(
-        rows, "x", judge="neurofuzzy_commissioning")
+        rows, "x", judge="neurofuzzy_commissioning"
+    )
 
 
 def test_family_cli_resumes_an_interrupted_run(tmp_path, capsys):
@@ -146,8 +204,21 @@ def test_family_cli_resumes_an_interrupted_run(tmp_path, capsys):
     specs = mc.family_specs(cases=2, seed=1, controllers=("pi", "coulomb_ff"))
     state = bench.sweep_state_file(tmp_path / "family-drives")
     run_sweep(specs[:3], mc.family_case, state, workers=1, progress=False)  # killed after 3 of 4
-    argv = ["montecarlo", "--family", "drives", "--cases", "2", "--controllers", "pi,coulomb_ff", "--out",
-            str(tmp_path), "--workers", "1", "--judge", "coulomb_ff"]
+    argv = [
+        "montecarlo",
+        "--family",
+        "drives",
+        "--cases",
+        "2",
+        "--controllers",
+        "pi,coulomb_ff",
+        "--out",
+        str(tmp_path),
+        "--workers",
+        "1",
+        "--judge",
+        "coulomb_ff",
+    ]
     assert main(argv) == 0
     assert "1 cases computed, 3 resumed" in capsys.readouterr().out
     assert not state.exists() and (tmp_path / "family-drives" / "summary.md").exists()

@@ -1,5 +1,6 @@
 """The FMUs checked with a real importer (FMPy): validation, simulation, a closed loop of the
 two FMUs against fricomp.Simulation, FMU state, and bad parameters."""
+
 import numpy as np
 import pytest
 
@@ -7,8 +8,16 @@ fmpy = pytest.importorskip("fmpy")
 
 from fmpy import extract, read_model_description  # noqa: E402
 from fmpy.fmi1 import FMICallException  # noqa: E402
-from fmpy.fmi2 import (FMU2Slave, calloc, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,  # noqa: E402
-                       fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, fmi2CallbackFreeMemoryTYPE as _free_t, free)
+from fmpy.fmi2 import (
+    FMU2Slave,
+    calloc,
+    fmi2CallbackAllocateMemoryTYPE,
+    fmi2CallbackFreeMemoryTYPE,  # noqa: E402
+    fmi2CallbackFunctions,
+    fmi2CallbackLoggerTYPE,
+    fmi2CallbackFreeMemoryTYPE as _free_t,
+    free,
+)
 from fmpy.validation import validate_fmu  # noqa: E402
 
 import fricomp as fc  # noqa: E402
@@ -33,8 +42,12 @@ class Instance:
         self.callbacks.logger = self._logger
         self.callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
         self.callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
-        self.slave = FMU2Slave(guid=guid or self.md.guid, unzipDirectory=extract(str(path)),
-                               modelIdentifier=self.md.coSimulation.modelIdentifier, instanceName=name)
+        self.slave = FMU2Slave(
+            guid=guid or self.md.guid,
+            unzipDirectory=extract(str(path)),
+            modelIdentifier=self.md.coSimulation.modelIdentifier,
+            instanceName=name,
+        )
         self.slave.instantiate(callbacks=self.callbacks)
 
     def _log(self, env, name, status, category, message):
@@ -93,8 +106,9 @@ def built(tmp_path_factory):
         "plant": fmu.build_plant(d / "plant.fmu", plant, sensor),
         "pi": fmu.build_controller(d / "pi.fmu", "pi"),
         "nf": fmu.build_controller(d / "nf.fmu", sim.controller, params=sim.get_params()),
-        "lugre_encoder": fmu.build_plant(d / "lugre.fmu", "lugre",
-                                         sets=["sensor.kind=1", "sensor.counts_per_rev=4096"]),
+        "lugre_encoder": fmu.build_plant(
+            d / "lugre.fmu", "lugre", sets=["sensor.kind=1", "sensor.counts_per_rev=4096"]
+        ),
     }
     return paths, plant, sensor, sim
 
@@ -122,17 +136,30 @@ def test_fmpy_simulates_the_plant_as_the_core_does(built):
     paths, plant, sensor, _ = built
     n = 600
     torque = np.where(np.arange(n) < 300, 2.0, -0.4)
-    signal = np.array(list(zip(np.arange(n) * TS, torque, np.zeros(n))),
-                      dtype=[("time", float), ("torque", float), ("load", float)])
-    out = fmpy.simulate_fmu(str(paths["plant"]), stop_time=(n - 1) * TS, step_size=TS, output_interval=TS,
-                            input=signal, output=["velocity", "measured", "friction"])
+    signal = np.array(
+        list(zip(np.arange(n) * TS, torque, np.zeros(n))), dtype=[("time", float), ("torque", float), ("load", float)]
+    )
+    out = fmpy.simulate_fmu(
+        str(paths["plant"]),
+        stop_time=(n - 1) * TS,
+        step_size=TS,
+        output_interval=TS,
+        input=signal,
+        output=["velocity", "measured", "friction"],
+    )
     ref = fc.Simulation(plant, fc.PIController(), sensor, TS).run_open_loop(torque)
     # fmpy records the outputs after each step: row k+1 is the state after torque[k]
     np.testing.assert_allclose(out["velocity"][1:n], ref.velocity[1:n], rtol=0, atol=MATCH_TOL)
     assert out["velocity"][299] > 1.5  # (2 - F_c) / B = 1.81 rad/s after 20 time constants
     # any communication step works: 2.5 ms steps (3 pieces of 0.83 ms) stay close to the 1 ms run
-    coarse = fmpy.simulate_fmu(str(paths["plant"]), stop_time=0.25, step_size=0.0025, output_interval=0.0025,
-                               input=signal[:260], output=["velocity"])
+    coarse = fmpy.simulate_fmu(
+        str(paths["plant"]),
+        stop_time=0.25,
+        step_size=0.0025,
+        output_interval=0.0025,
+        input=signal[:260],
+        output=["velocity"],
+    )
     i = np.arange(2, coarse.size, 2)  # every 5 ms, where both runs have a sample
     np.testing.assert_allclose(coarse["velocity"][i], ref.velocity[(i * 5) // 2], atol=2e-3)
 
@@ -141,10 +168,18 @@ def test_fmpy_simulates_the_controller_as_the_runtime_does(built):
     paths = built[0]
     n = 50
     t = np.arange(n) * TS
-    signal = np.array(list(zip(t, np.ones(n), np.linspace(0, 0.5, n))),
-                      dtype=[("time", float), ("reference", float), ("measured", float)])
-    out = fmpy.simulate_fmu(str(paths["pi"]), stop_time=(n - 1) * TS, step_size=TS, output_interval=TS,
-                            input=signal, output=["torque", "t1"])
+    signal = np.array(
+        list(zip(t, np.ones(n), np.linspace(0, 0.5, n))),
+        dtype=[("time", float), ("reference", float), ("measured", float)],
+    )
+    out = fmpy.simulate_fmu(
+        str(paths["pi"]),
+        stop_time=(n - 1) * TS,
+        step_size=TS,
+        output_interval=TS,
+        input=signal,
+        output=["torque", "t1"],
+    )
     rt = fc.ControllerRuntime(fc.PIController(pi=presets.paper_pi()), TS)
     expected = [rt.step(1.0, m) for m in signal["measured"][: n - 1]]
     np.testing.assert_allclose(out["torque"][1:], expected, atol=MATCH_TOL)
@@ -253,11 +288,13 @@ def test_cli_builds_both_fmus_and_rejects_bad_options_in_one_line(tmp_path, caps
     assert validate_fmu(str(tmp_path / "fricomp_plant.fmu")) == []
     capsys.readouterr()
     bad = tmp_path / "bad.fmu"
-    for argv, word in ((["plant", "--set", "plant.inertia=-1"], "plant.inertia"),
-                       (["plant", "--set", "plant.inertia=nan"], "plant.inertia"),
-                       (["controller", "--set", "controller.kind=2"], "oracle"),
-                       (["controller", "--preset", "nope"], "preset"),
-                       (["plant", "--set", "sensor.noise=1"], "sensor.noise")):
+    for argv, word in (
+        (["plant", "--set", "plant.inertia=-1"], "plant.inertia"),
+        (["plant", "--set", "plant.inertia=nan"], "plant.inertia"),
+        (["controller", "--set", "controller.kind=2"], "oracle"),
+        (["controller", "--preset", "nope"], "preset"),
+        (["plant", "--set", "sensor.noise=1"], "sensor.noise"),
+    ):
         assert main(["fmu", *argv, "--out", str(bad)]) == 2
         err = capsys.readouterr().err
         assert err.count("\n") == 1 and word in err and "Traceback" not in err, err
@@ -315,15 +352,17 @@ def test_fmi_cross_check_rules(tmp_path, built):
     ctrl_torque = [0.0] + [rt.step(r, 0.2) for r in reference_in[:-1]]
     cases = {
         "fricomp_plant": (paths["plant"], {"torque": torque, "load": np.zeros(n)}, {"velocity": ref.velocity}),
-        "fricomp_controller": (paths["pi"], {"reference": reference_in, "measured": np.full(n, 0.2)},
-                               {"torque": np.array(ctrl_torque)}),
+        "fricomp_controller": (
+            paths["pi"],
+            {"reference": reference_in, "measured": np.full(n, 0.2)},
+            {"torque": np.array(ctrl_torque)},
+        ),
     }
     for name, (path, inputs, outputs) in cases.items():
         d = tmp_path / "fmus" / "2.0" / "cs" / "linux64" / "fricomp" / fc.__version__ / name
         d.mkdir(parents=True)
         (d / f"{name}.fmu").write_bytes(path.read_bytes())
-        (d / f"{name}_ref.opt").write_text(f"StartTime,0.0\nStopTime,{(n - 1) * TS!r}\nStepSize,{TS!r}\n"
-                                           "RelTol,1e-6\n")
+        (d / f"{name}_ref.opt").write_text(f"StartTime,0.0\nStopTime,{(n - 1) * TS!r}\nStepSize,{TS!r}\nRelTol,1e-6\n")
         for suffix, cols in (("_in.csv", inputs), ("_ref.csv", outputs)):
             with open(d / f"{name}{suffix}", "w", newline="") as fh:
                 w = csv.writer(fh)
@@ -331,9 +370,14 @@ def test_fmi_cross_check_rules(tmp_path, built):
                 w.writerows(np.column_stack([t, *cols.values()]).tolist())
         assert validate_test_fmu(str(d)) == [], name
         opts = read_ref_opt_file(str(d / f"{name}_ref.opt"))
-        result = fmpy.simulate_fmu(str(d / f"{name}.fmu"), stop_time=opts["StopTime"], step_size=opts["StepSize"],
-                                   output_interval=opts["StepSize"], input=read_csv(str(d / f"{name}_in.csv")),
-                                   output=list(outputs))
+        result = fmpy.simulate_fmu(
+            str(d / f"{name}.fmu"),
+            stop_time=opts["StopTime"],
+            step_size=opts["StepSize"],
+            output_interval=opts["StepSize"],
+            input=read_csv(str(d / f"{name}_in.csv")),
+            output=list(outputs),
+        )
         reference = read_csv(str(d / f"{name}_ref.csv"))
         assert validate_result(result, reference, opts["StartTime"], opts["StopTime"]) is None, name
         wrong = reference.copy()
@@ -346,10 +390,17 @@ def test_plant_fmu_with_actuator_lag_and_delay_matches_the_core(tmp_path):
     path = fmu.build_plant(tmp_path / "lag.fmu", sets=["plant.torque_lag=0.003", "plant.delay=2"])
     n = 300
     torque = np.where(np.arange(n) < 150, 1.5, -1.0)
-    signal = np.array(list(zip(np.arange(n) * TS, torque, np.zeros(n))),
-                      dtype=[("time", float), ("torque", float), ("load", float)])
-    out = fmpy.simulate_fmu(str(path), stop_time=(n - 1) * TS, step_size=TS, output_interval=TS, input=signal,
-                            output=["velocity", "plant_faults"])
+    signal = np.array(
+        list(zip(np.arange(n) * TS, torque, np.zeros(n))), dtype=[("time", float), ("torque", float), ("load", float)]
+    )
+    out = fmpy.simulate_fmu(
+        str(path),
+        stop_time=(n - 1) * TS,
+        step_size=TS,
+        output_interval=TS,
+        input=signal,
+        output=["velocity", "plant_faults"],
+    )
     ref = fc.Simulation(plant, fc.PIController()).run_open_loop(torque)
     np.testing.assert_allclose(out["velocity"][1:n], ref.velocity[1:n], rtol=0, atol=MATCH_TOL)
     assert ref.velocity[2] == 0 and ref.velocity[4] > 0  # the delay is really there

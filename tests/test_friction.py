@@ -5,6 +5,7 @@ levels, the table's interpolation, and the to_dict/from_dict round trip.
 The curves are evaluated by the C core (``fc_friction_steady``); the tolerance 1e-12
 N·m is a few ulps of the torques involved (double build).
 """
+
 from __future__ import annotations
 
 import json
@@ -26,32 +27,49 @@ def sgn(w):
 
 def stribeck_magnitude(speed, fc, fs, ws, delta):
     """g(|w|) = F_c + (F_s - F_c) exp(-|w/w_s|^delta)."""
-    return fc + (fs - fc) * np.exp(-np.abs(speed / ws) ** delta)
+    return fc + (fs - fc) * np.exp(-(np.abs(speed / ws) ** delta))
 
 
 CURVES = [
     ("none", F.NoFriction(), lambda w: 0.0 * w),
-    ("coulomb", F.Coulomb(coulomb=0.3, viscous=0.1),
-     lambda w: 0.3 * sgn(w) + 0.1 * w),
-    ("stribeck", F.Stribeck(coulomb=0.3, breakaway=0.5, stribeck_velocity=0.05, exponent=2.0, viscous=0.05),
-     lambda w: sgn(w) * stribeck_magnitude(w, 0.3, 0.5, 0.05, 2.0) + 0.05 * w),
-    ("stribeck-delta1.5", F.Stribeck(coulomb=0.2, breakaway=0.6, stribeck_velocity=0.08, exponent=1.5),
-     lambda w: sgn(w) * stribeck_magnitude(w, 0.2, 0.6, 0.08, 1.5)),
-    ("asymmetric", F.Asymmetric(positive=F.Stribeck(0.3, 0.5, 0.05, 2.0, 0.01),
-                                negative=F.Stribeck(0.2, 0.35, 0.08, 1.0, 0.02)),
-     lambda w: np.where(w > 0, stribeck_magnitude(w, 0.3, 0.5, 0.05, 2.0) + 0.01 * w,
-                        -stribeck_magnitude(w, 0.2, 0.35, 0.08, 1.0) + 0.02 * w)),
+    ("coulomb", F.Coulomb(coulomb=0.3, viscous=0.1), lambda w: 0.3 * sgn(w) + 0.1 * w),
+    (
+        "stribeck",
+        F.Stribeck(coulomb=0.3, breakaway=0.5, stribeck_velocity=0.05, exponent=2.0, viscous=0.05),
+        lambda w: sgn(w) * stribeck_magnitude(w, 0.3, 0.5, 0.05, 2.0) + 0.05 * w,
+    ),
+    (
+        "stribeck-delta1.5",
+        F.Stribeck(coulomb=0.2, breakaway=0.6, stribeck_velocity=0.08, exponent=1.5),
+        lambda w: sgn(w) * stribeck_magnitude(w, 0.2, 0.6, 0.08, 1.5),
+    ),
+    (
+        "asymmetric",
+        F.Asymmetric(positive=F.Stribeck(0.3, 0.5, 0.05, 2.0, 0.01), negative=F.Stribeck(0.2, 0.35, 0.08, 1.0, 0.02)),
+        lambda w: np.where(
+            w > 0,
+            stribeck_magnitude(w, 0.3, 0.5, 0.05, 2.0) + 0.01 * w,
+            -stribeck_magnitude(w, 0.2, 0.35, 0.08, 1.0) + 0.02 * w,
+        ),
+    ),
     # LuGre at constant w: dz/dt = 0 gives z = sgn(w) g(w) / sigma0, so sigma1 drops out
-    ("lugre", F.LuGre(coulomb=0.3, breakaway=0.5, stribeck_velocity=0.05, stiffness=200.0, damping=0.7,
-                      viscous=0.04),
-     lambda w: sgn(w) * stribeck_magnitude(w, 0.3, 0.5, 0.05, 2.0) + 0.04 * w),
+    (
+        "lugre",
+        F.LuGre(coulomb=0.3, breakaway=0.5, stribeck_velocity=0.05, stiffness=200.0, damping=0.7, viscous=0.04),
+        lambda w: sgn(w) * stribeck_magnitude(w, 0.3, 0.5, 0.05, 2.0) + 0.04 * w,
+    ),
     # Dahl at constant w: F -> sgn(w) F_c
-    ("dahl", F.Dahl(coulomb=0.3, stiffness=100.0, exponent=2.0, viscous=0.03),
-     lambda w: 0.3 * sgn(w) + 0.03 * w),
-    ("tanh", F.TanhCoulomb(coulomb=0.3, velocity_scale=0.02, viscous=0.05),
-     lambda w: 0.3 * np.tanh(w / 0.02) + 0.05 * w),
-    ("table", F.Table(velocity=(0.0, 0.05, 0.2, 1.0), torque=(0.5, 0.35, 0.3, 0.32), viscous=0.02),
-     lambda w: sgn(w) * np.interp(np.abs(w), (0.0, 0.05, 0.2, 1.0), (0.5, 0.35, 0.3, 0.32)) + 0.02 * w),
+    ("dahl", F.Dahl(coulomb=0.3, stiffness=100.0, exponent=2.0, viscous=0.03), lambda w: 0.3 * sgn(w) + 0.03 * w),
+    (
+        "tanh",
+        F.TanhCoulomb(coulomb=0.3, velocity_scale=0.02, viscous=0.05),
+        lambda w: 0.3 * np.tanh(w / 0.02) + 0.05 * w,
+    ),
+    (
+        "table",
+        F.Table(velocity=(0.0, 0.05, 0.2, 1.0), torque=(0.5, 0.35, 0.3, 0.32), viscous=0.02),
+        lambda w: sgn(w) * np.interp(np.abs(w), (0.0, 0.05, 0.2, 1.0), (0.5, 0.35, 0.3, 0.32)) + 0.02 * w,
+    ),
 ]
 
 
@@ -83,8 +101,9 @@ BREAKAWAY = [
 ]
 
 
-@pytest.mark.parametrize("model, stiction, positive, negative", [b[1:] for b in BREAKAWAY],
-                         ids=[b[0] for b in BREAKAWAY])
+@pytest.mark.parametrize(
+    "model, stiction, positive, negative", [b[1:] for b in BREAKAWAY], ids=[b[0] for b in BREAKAWAY]
+)
 def test_breakaway_levels(model, stiction, positive, negative):
     assert model.has_stiction is stiction
     assert model.breakaway_level(+1) == pytest.approx(positive, abs=TOL)
@@ -131,8 +150,9 @@ ROUND_TRIP = [
     F.Coulomb(coulomb=0.25, viscous=0.01),
     F.Stribeck(coulomb=0.2, breakaway=0.45, stribeck_velocity=0.03, exponent=1.5, viscous=0.02),
     F.Asymmetric(positive=F.Stribeck(0.3, 0.5, 0.05, 2.0, 0.0), negative=F.Stribeck(0.1, 0.2, 0.07, 1.0, 0.03)),
-    F.LuGre(coulomb=0.3, breakaway=0.5, stribeck_velocity=0.04, stiffness=150.0, damping=0.2, exponent=2.0,
-            viscous=0.01),
+    F.LuGre(
+        coulomb=0.3, breakaway=0.5, stribeck_velocity=0.04, stiffness=150.0, damping=0.2, exponent=2.0, viscous=0.01
+    ),
     F.Dahl(coulomb=0.35, stiffness=80.0, exponent=1.5, viscous=0.02),
     F.TanhCoulomb(coulomb=0.3, velocity_scale=0.01, viscous=0.0),
     F.Table(velocity=(0.0, 0.05, 0.2, 1.0), torque=(0.5, 0.35, 0.3, 0.3), viscous=0.05),

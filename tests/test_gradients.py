@@ -5,6 +5,7 @@ fc_nni_learn, fc_nni_jacobian); here they are compared with central differences
 of the C forward passes. Tolerance: relative 1e-6 (double; step 1e-6 gives a
 truncation error ~1e-12 and a rounding error ~1e-10 on O(1) values).
 """
+
 import numpy as np
 import pytest
 
@@ -165,10 +166,11 @@ def test_nni_learn_step_is_gradient_descent(use_bias, ts, vs, x):
     y = lib.fc_nni_forward(nni, x)
     before = {p: nni_get(nni, p) for p in params}
     delta, rate = 1e-3, 0.015
-    lib.fc_nni_learn(nni, y + vs * delta, rate)   # scaled error e~ = delta
+    lib.fc_nni_learn(nni, y + vs * delta, rate)  # scaled error e~ = delta
     for p in params:
-        np.testing.assert_allclose((nni_get(nni, p) - before[p]) / (rate * delta), grads[p], rtol=1e-5, atol=1e-8,
-                                   err_msg=str(p))
+        np.testing.assert_allclose(
+            (nni_get(nni, p) - before[p]) / (rate * delta), grads[p], rtol=1e-5, atol=1e-8, err_msg=str(p)
+        )
 
 
 @pytest.mark.parametrize("use_bias,ts,vs", [(0, 1.0, 1.0), (1, 2.0, 0.5)], ids=["paper-form", "bias+scaled"])

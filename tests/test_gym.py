@@ -1,5 +1,6 @@
 """The Gymnasium environments: the checker, seeding, equality with fricomp.Simulation and with
 `fricomp bench`'s metrics, the vector environment, options, and the documented example."""
+
 import doctest
 import pathlib
 import re
@@ -40,12 +41,9 @@ def test_passes_the_gymnasium_checker(env_id):
 
 def test_seeding_is_reproducible_and_seeds_differ():
     actions = np.random.default_rng(5).uniform(-1, 1, 300)
-    a = rollout(fg.FrictionCompensationEnv(reference=("sine", "step"), randomize={"inertia": (0.8, 1.2)}),
-                actions, 7)
-    b = rollout(fg.FrictionCompensationEnv(reference=("sine", "step"), randomize={"inertia": (0.8, 1.2)}),
-                actions, 7)
-    c = rollout(fg.FrictionCompensationEnv(reference=("sine", "step"), randomize={"inertia": (0.8, 1.2)}),
-                actions, 8)
+    a = rollout(fg.FrictionCompensationEnv(reference=("sine", "step"), randomize={"inertia": (0.8, 1.2)}), actions, 7)
+    b = rollout(fg.FrictionCompensationEnv(reference=("sine", "step"), randomize={"inertia": (0.8, 1.2)}), actions, 7)
+    c = rollout(fg.FrictionCompensationEnv(reference=("sine", "step"), randomize={"inertia": (0.8, 1.2)}), actions, 8)
     assert all(np.array_equal(x, y) for x, y in zip(a, b))
     assert not all(np.array_equal(x, y) for x, y in zip(a[1:], c[1:]))
 
@@ -92,8 +90,9 @@ def test_reward_is_the_documented_one():
 @pytest.mark.parametrize("name", ["pi", "coulomb_ff", "lugre_observer", "neurofuzzy"])
 def test_builtin_compensators_score_as_in_fricomp_bench(name):
     m = fg.evaluate_builtin(name, "sine")
-    ref = protocol.run_case(bench.make_controller(name, 1), presets.paper_plant(), presets.paper_sensor(1),
-                            "sine").metrics
+    ref = protocol.run_case(
+        bench.make_controller(name, 1), presets.paper_plant(), presets.paper_sensor(1), "sine"
+    ).metrics
     for key in ("rms_error", "max_error", "iae", "stuck_time_per_crossing", "faults"):
         assert m[key] == pytest.approx(ref[key], rel=1e-12, abs=1e-15), key
 
@@ -124,8 +123,9 @@ def test_an_agent_is_scored_like_the_builtins():
 
 def test_vector_env_steps_every_plant_in_one_call_and_autoresets():
     ref = protocol.evaluation_reference("sine")[:60]
-    venv = gymnasium.make_vec(fg.ENV_ID, num_envs=3, vectorization_mode="vector_entry_point", reference=ref,
-                              reseed_sensor=False)
+    venv = gymnasium.make_vec(
+        fg.ENV_ID, num_envs=3, vectorization_mode="vector_entry_point", reference=ref, reseed_sensor=False
+    )
     single = fg.FrictionCompensationEnv(reference=ref, reseed_sensor=False)
     obs, _ = venv.reset(seed=1)
     s_obs, _ = single.reset(seed=1)
@@ -152,14 +152,25 @@ def test_montecarlo_family_draws_a_plant_per_episode():
     assert a["friction_scale"] == 0.5 and a["plant"].friction.coulomb == pytest.approx(0.5 * a["coulomb"])
 
 
-@pytest.mark.parametrize("options, word", [
-    ({"mode": "speed"}, "mode"), ({"reference": "square"}, "reference"), ({"friction": "glue"}, "friction"),
-    ({"sensor": "camera"}, "sensor"), ({"controller": "oracle"}, "controller"), ({"period": 0}, "period"),
-    ({"period": float("nan")}, "period"), ({"randomize": {"mass": (1, 2)}}, "randomize"),
-    ({"randomize": {"inertia": (2, 1)}}, "randomize.inertia"), ({"family": "wide"}, "family"),
-    ({"dead_zone_weight": -1}, "dead_zone_weight"), ({"plant": fc.Plant(inertia=-1.0)}, "C core"),
-    ({"controller_params": {"nni": {}}}, "controller_params"), ({"load": "heavy"}, "load"),
-])
+@pytest.mark.parametrize(
+    "options, word",
+    [
+        ({"mode": "speed"}, "mode"),
+        ({"reference": "square"}, "reference"),
+        ({"friction": "glue"}, "friction"),
+        ({"sensor": "camera"}, "sensor"),
+        ({"controller": "oracle"}, "controller"),
+        ({"period": 0}, "period"),
+        ({"period": float("nan")}, "period"),
+        ({"randomize": {"mass": (1, 2)}}, "randomize"),
+        ({"randomize": {"inertia": (2, 1)}}, "randomize.inertia"),
+        ({"family": "wide"}, "family"),
+        ({"dead_zone_weight": -1}, "dead_zone_weight"),
+        ({"plant": fc.Plant(inertia=-1.0)}, "C core"),
+        ({"controller_params": {"nni": {}}}, "controller_params"),
+        ({"load": "heavy"}, "load"),
+    ],
+)
 def test_bad_options_fail_at_construction_in_one_line(options, word):
     with pytest.raises(fg.EnvOptionError) as err:
         fg.FrictionCompensationEnv(**options)

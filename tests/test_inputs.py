@@ -3,6 +3,7 @@
 Every case ends as a one-line error that names the key (and the file and line)
 or as a finite run; nothing may hang, fill the memory or write a NaN.
 """
+
 from __future__ import annotations
 
 import os
@@ -138,8 +139,9 @@ def test_pretraining_shorter_than_a_period_is_refused(excitation):
 
 def test_pretraining_at_a_slow_period_runs(tmp_path, capsys):
     """A period of 1 s used to divide by zero in the excitation (0.5 s levels): now one sample a level."""
-    data = _scenario(controller={"kind": "neurofuzzy", "pretrain": {"duration": 3.0}},
-                     simulation={"duration": 5.0, "period": 1.0})
+    data = _scenario(
+        controller={"kind": "neurofuzzy", "pretrain": {"duration": 3.0}}, simulation={"duration": 5.0, "period": 1.0}
+    )
     s = config.from_dict(data)
     res = s.run()
     assert res.t.size == 5
@@ -171,7 +173,7 @@ def test_substeps_limit_is_the_cores():
 DIVERGING = {
     "huge-amplitude": '[reference]\nkind = "sine"\namplitude = 1e308\n[simulation]\nduration = 1.0\n',
     "huge-load": '[reference]\nkind = "step"\n[load]\ntorque = 1e308\n[simulation]\nduration = 1.0\n'
-                 '[plant]\ntorque_limit = inf\n',
+    "[plant]\ntorque_limit = inf\n",
 }
 
 
@@ -180,8 +182,13 @@ def test_a_diverging_run_is_exit_3_with_one_line_and_nothing_written(tmp_path, n
     (tmp_path / "d.toml").write_text(DIVERGING[name])
     with warnings.catch_warnings():
         warnings.simplefilter("error")  # no numpy RuntimeWarning may precede the one line
-        r = subprocess.run([sys.executable, "-W", "error::RuntimeWarning", "-m", "fricomp.cli", "simulate",
-                            "d.toml", "--out", "o"], cwd=tmp_path, capture_output=True, text=True, timeout=120)
+        r = subprocess.run(
+            [sys.executable, "-W", "error::RuntimeWarning", "-m", "fricomp.cli", "simulate", "d.toml", "--out", "o"],
+            cwd=tmp_path,
+            capture_output=True,
+            text=True,
+            timeout=120,
+        )
     assert r.returncode == cli.EXIT_DIVERGED, r.stderr
     assert r.stderr.startswith("fricomp: error: d.toml: the simulation diverged: ") and r.stderr.count("\n") == 1
     assert "is not finite from t = " in r.stderr or "ran away at t = " in r.stderr
@@ -209,8 +216,7 @@ def test_a_corrupt_state_file_is_one_line_that_says_how_to_start_fresh(tmp_path,
     run_sweep(specs, montecarlo.montecarlo_case, state, workers=1, progress=False)
     with open(state, "a") as fh:
         fh.write("{not json\n" + state.read_text().splitlines()[0] + "\n")
-    args = ["montecarlo", "--cases", "1", "--controllers", "pi", "--out", str(tmp_path), "--no-plots",
-            "--workers", "1"]
+    args = ["montecarlo", "--cases", "1", "--controllers", "pi", "--out", str(tmp_path), "--no-plots", "--workers", "1"]
     assert main(args) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "Traceback" not in err
@@ -257,19 +263,22 @@ def test_pool_workers_end_when_the_main_process_is_killed(tmp_path):
         import os, time
         from fricomp.sweep import run_sweep
         import tests_helper_sleep as h
-        run_sweep([{{"id": str(i)}} for i in range(8)], h.sleepy, {str(tmp_path / 'c.jsonl')!r},
+        run_sweep([{{"id": str(i)}} for i in range(8)], h.sleepy, {str(tmp_path / "c.jsonl")!r},
                   workers=2, progress=False)
     """)
-    (tmp_path / "tests_helper_sleep.py").write_text(textwrap.dedent(f"""
+    (tmp_path / "tests_helper_sleep.py").write_text(
+        textwrap.dedent(f"""
         import os, time
         def sleepy(spec):
             with open({str(pids)!r}, "a") as fh:
                 fh.write(f"{{os.getpid()}}\\n")
             time.sleep(60)
             return {{}}
-    """))
-    main_proc = subprocess.Popen([sys.executable, "-c", script], cwd=tmp_path,
-                                 env=dict(os.environ, PYTHONPATH=str(tmp_path)))
+    """)
+    )
+    main_proc = subprocess.Popen(
+        [sys.executable, "-c", script], cwd=tmp_path, env=dict(os.environ, PYTHONPATH=str(tmp_path))
+    )
     deadline = time.monotonic() + 60
     while time.monotonic() < deadline and (not pids.exists() or len(pids.read_text().split()) < 2):
         time.sleep(0.1)
@@ -329,7 +338,12 @@ def test_metrics_of_huge_but_finite_errors_stay_finite_or_stop_the_cli(tmp_path)
     assert m["rms_error"] == pytest.approx(1.3e154) and np.isfinite(m["ise"])
     assert metrics.tracking(np.ones(3), np.zeros(3), 0.1)["iae"] == 3 * 0.1  # plain formulas below 1e150
     (tmp_path / "h.toml").write_text('[reference]\nkind = "step"\namplitude = 1e160\n[simulation]\nduration = 5.0\n')
-    r = subprocess.run([sys.executable, "-W", "error::RuntimeWarning", "-m", "fricomp.cli", "simulate", "h.toml",
-                        "--out", "o"], cwd=tmp_path, capture_output=True, text=True, timeout=120)
+    r = subprocess.run(
+        [sys.executable, "-W", "error::RuntimeWarning", "-m", "fricomp.cli", "simulate", "h.toml", "--out", "o"],
+        cwd=tmp_path,
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     assert r.returncode == cli.EXIT_DIVERGED, r.stderr
     assert "metric ise is infinite" in r.stderr and r.stderr.count("\n") == 1

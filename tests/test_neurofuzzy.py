@@ -1,5 +1,6 @@
 """The neuro-fuzzy controller: causality of the learning law, safeguards, save/load,
 the step-by-step API, identification, and the targets of the paper preset."""
+
 import dataclasses
 import json
 
@@ -29,8 +30,7 @@ def drive(rt, n, seed=0):
 
 def test_update_pairs_error_with_the_activations_that_produced_the_torque():
     """At sample k the NFN weights move by eta_c * e_c(k) * J(k) * s_o * phi(k-1), not phi(k)."""
-    rt = runtime(nfn=fc.NFN(terms=(3, 3, 2), rate_centre=0.0, rate_width=0.0, output_scale=1.0),
-                 learn_nni=False)
+    rt = runtime(nfn=fc.NFN(terms=(3, 3, 2), rate_centre=0.0, rate_width=0.0, output_scale=1.0), learn_nni=False)
     drive(rt, 50)
     c = rt._c
     phi_prev = np.array([c.nfc.trace.phi[k] for k in range(c.nfc.nfn.rules)])
@@ -51,8 +51,15 @@ def weights(rt):
 
 
 def test_sigma_floor_and_weight_projection_hold_under_aggressive_learning():
-    nfn = fc.NFN(terms=(3, 3, 2), rate_weight=500.0, rate_centre=500.0, rate_width=500.0, width_floor=0.2,
-                 weight_limit=0.7, centre_limit=1.5)
+    nfn = fc.NFN(
+        terms=(3, 3, 2),
+        rate_weight=500.0,
+        rate_centre=500.0,
+        rate_width=500.0,
+        width_floor=0.2,
+        weight_limit=0.7,
+        centre_limit=1.5,
+    )
     rt = runtime(nfn=nfn)
     torques = drive(rt, 3000)
     n = rt._c.nfc.nfn
@@ -163,8 +170,13 @@ def test_step_api_matches_the_whole_run_simulation():
 @pytest.mark.parametrize("seed", range(1, 6))
 def test_pretrained_identifier_has_the_plants_sign_and_size(seed):
     """The reading notes' failure mode: a wrong-signed dw/dT(k-1). With the dither it is right."""
-    case = protocol.run_case(presets.paper_neurofuzzy_controller(seed), presets.paper_plant(), presets.paper_sensor(seed),
-                             "sine", true_jacobian=True)
+    case = protocol.run_case(
+        presets.paper_neurofuzzy_controller(seed),
+        presets.paper_plant(),
+        presets.paper_sensor(seed),
+        "sine",
+        true_jacobian=True,
+    )
     identified = protocol.identified_jacobian(case.pretrain)
     true = np.median(case.pretrain.true_jacobian[case.pretrain.true_jacobian > 0])
     assert true == pytest.approx(0.0677, rel=0.01)  # (1 - a)/B of the ZOH motor at 1 kHz
@@ -176,22 +188,32 @@ def test_paper_preset_targets_hold_for_twenty_seeds():
     sine: stuck time per crossing -70 % or better, RMS error -30 % or better;
     step: steady-state error <= 1 %, overshoot <= PI's + 5 percentage points."""
     rows = protocol.compare_with_pi(presets.paper_neurofuzzy_controller, range(1, 21))
-    failures = [(r["seed"], r["stuck_cut"], r["rms_cut"], r["nf_step"]["steady_state_error"], r["extra_overshoot"])
-                for r in rows if not r["passed"]]
+    failures = [
+        (r["seed"], r["stuck_cut"], r["rms_cut"], r["nf_step"]["steady_state_error"], r["extra_overshoot"])
+        for r in rows
+        if not r["passed"]
+    ]
     assert len(rows) == 20 and not failures, failures
 
 
 def test_without_the_jacobian_floor_some_seeds_fail():
     """The paper's exact law (no floor) misses the targets for some seeds: the floor is doing real work."""
-    rows = protocol.compare_with_pi(lambda s: presets.paper_neurofuzzy_controller(s, jacobian_floor_fraction=None),
-                                    range(1, 21))
+    rows = protocol.compare_with_pi(
+        lambda s: presets.paper_neurofuzzy_controller(s, jacobian_floor_fraction=None), range(1, 21)
+    )
     assert sum(r["passed"] for r in rows) < 20
 
 
 def test_learning_law_names_follow_the_core_enum():
     from fricomp.system import LEARNING_LAWS
-    core = [lib.FC_NFC_LAW_INDIRECT, lib.FC_NFC_LAW_SIGN, lib.FC_NFC_LAW_NORMALISED, lib.FC_NFC_LAW_FEEDBACK_ERROR,
-            lib.FC_NFC_LAW_HYBRID]
+
+    core = [
+        lib.FC_NFC_LAW_INDIRECT,
+        lib.FC_NFC_LAW_SIGN,
+        lib.FC_NFC_LAW_NORMALISED,
+        lib.FC_NFC_LAW_FEEDBACK_ERROR,
+        lib.FC_NFC_LAW_HYBRID,
+    ]
     assert core == list(range(len(LEARNING_LAWS)))
     with pytest.raises(fc.CoreError):
         fc.ControllerRuntime(presets.paper_neurofuzzy_controller(1, law="newton"), period=presets.PERIOD)
@@ -210,8 +232,14 @@ DEFAULT_CASES = {
     "J x2.5, B x0.5": ({"inertia": 0.0143 * 2.5, "damping": 0.9385 * 0.5}, "sine"),
     "J x0.5, B x0.3": ({"inertia": 0.0143 * 0.5, "damping": 0.9385 * 0.3}, "sine"),
     "slow triangle": ({}, "triangle"),
-    "asymmetric friction": ({"friction": fc.friction.Asymmetric(
-        positive=fc.friction.Stribeck(0.39, 0.65, 0.05), negative=fc.friction.Stribeck(0.21, 0.35, 0.05))}, "sine"),
+    "asymmetric friction": (
+        {
+            "friction": fc.friction.Asymmetric(
+                positive=fc.friction.Stribeck(0.39, 0.65, 0.05), negative=fc.friction.Stribeck(0.21, 0.35, 0.05)
+            )
+        },
+        "sine",
+    ),
 }
 
 
@@ -227,8 +255,10 @@ def test_default_controller_commissions_and_beats_pi_and_the_baselines(name):
     assert case.commissioning["phase"] == "COMPENSATE" and case.commissioning["time"] <= 30.0
     nf = case.metrics
     pi = protocol.run_case(fc.PIController(pi=presets.paper_pi()), plant, sensor, kind).metrics
-    best = min(protocol.run_case(make_controller(b, 1), plant, sensor, kind).metrics["stuck_time_per_crossing"]
-               for b in ("coulomb_ff", "lugre_observer", "friedland_park"))
+    best = min(
+        protocol.run_case(make_controller(b, 1), plant, sensor, kind).metrics["stuck_time_per_crossing"]
+        for b in ("coulomb_ff", "lugre_observer", "friedland_park")
+    )
     assert nf["stuck_time_per_crossing"] <= 0.2 * pi["stuck_time_per_crossing"]
     assert nf["stuck_time_per_crossing"] <= best
     for key in ("rms_error", "max_error"):
@@ -237,12 +267,14 @@ def test_default_controller_commissions_and_beats_pi_and_the_baselines(name):
 
 
 def test_default_controller_learns_only_after_a_positive_gain_is_identified():
-    rt = fc.ControllerRuntime(presets.neurofuzzy_controller(1, commission=fc.Commission(enable=False)),
-                              period=presets.PERIOD)
+    rt = fc.ControllerRuntime(
+        presets.neurofuzzy_controller(1, commission=fc.Commission(enable=False)), period=presets.PERIOD
+    )
     before = weights(rt)
     drive(rt, 3000)  # gain 0: not identified, the feedback-error law does not learn
     np.testing.assert_array_equal(weights(rt), before)
-    rt = fc.ControllerRuntime(presets.neurofuzzy_controller(1, commission=fc.Commission(enable=False), gain=0.05),
-                              period=presets.PERIOD)
+    rt = fc.ControllerRuntime(
+        presets.neurofuzzy_controller(1, commission=fc.Commission(enable=False), gain=0.05), period=presets.PERIOD
+    )
     drive(rt, 3000)
     assert np.any(weights(rt) != before)

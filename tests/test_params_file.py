@@ -13,6 +13,7 @@ non-UTF-8 bytes, nesting, size limits). Every variant is read by
 
 and all must agree on every file; every refusal must be a single line.
 """
+
 from __future__ import annotations
 
 import json
@@ -35,14 +36,16 @@ CHECK = ROOT / "rt" / "build" / "params_check"
 COUNT = 3000
 SEED = 20261214
 
-pytestmark = pytest.mark.skipif(shutil.which("make") is None or shutil.which("cc") is None,
-                                reason="needs make and a C compiler")
+pytestmark = pytest.mark.skipif(
+    shutil.which("make") is None or shutil.which("cc") is None, reason="needs make and a C compiler"
+)
 
 
 @pytest.fixture(scope="module")
 def checker():
-    subprocess.run(["make", "-C", str(ROOT / "rt"), "--quiet", "params-check"], check=True, capture_output=True,
-                   text=True)
+    subprocess.run(
+        ["make", "-C", str(ROOT / "rt"), "--quiet", "params-check"], check=True, capture_output=True, text=True
+    )
     assert CHECK.exists()
     return CHECK
 
@@ -51,8 +54,9 @@ def c_verdicts(checker, paths, load=False) -> list[tuple[bool, str]]:
     """(accepted, reason) of the C reader for each file, one process for all of them."""
     args = [str(checker)] + (["--load"] if load else []) + ["-"]
     env = dict(os.environ, ASAN_OPTIONS="detect_leaks=0", UBSAN_OPTIONS="print_stacktrace=1")
-    proc = subprocess.run(args, input="".join(f"{p}\n" for p in paths), capture_output=True, text=True, env=env,
-                          timeout=300)
+    proc = subprocess.run(
+        args, input="".join(f"{p}\n" for p in paths), capture_output=True, text=True, env=env, timeout=300
+    )
     assert proc.returncode == 0 and proc.stderr == "", proc.stderr[-3000:]
     lines = proc.stdout.split("\n")[:-1]
     assert len(lines) == len(paths)
@@ -86,21 +90,30 @@ def py_load_verdict(read_verdict, path, ctrl) -> tuple[bool, str]:
 
 # ---- valid files to start from ----
 
+
 def random_params(rng: random.Random, hidden: int, use_bias: bool, terms: list[int], limits=(100.0, 3.0, 0.05)):
     wl, cl, floor = limits
     rules = terms[0] * terms[1] * terms[2]
+
     def real(lo, hi):
         return rng.uniform(lo, hi)
+
     return {
         "format": params.FORMAT,
-        "nni": {"hidden": hidden, "use_bias": use_bias,
-                "v": [[real(-3, 3) for _ in range(4)] for _ in range(hidden)],
-                "b": [real(-1, 1) if use_bias else 0.0 for _ in range(hidden)],
-                "w": [real(-2, 2) for _ in range(hidden)], "bo": real(-1, 1) if use_bias else 0.0},
-        "nfn": {"terms": terms,
-                "centres": [[real(-cl, cl) for _ in range(t)] for t in terms],
-                "widths": [[real(floor, 2) for _ in range(t)] for t in terms],
-                "weights": [real(-wl, wl) for _ in range(rules)]},
+        "nni": {
+            "hidden": hidden,
+            "use_bias": use_bias,
+            "v": [[real(-3, 3) for _ in range(4)] for _ in range(hidden)],
+            "b": [real(-1, 1) if use_bias else 0.0 for _ in range(hidden)],
+            "w": [real(-2, 2) for _ in range(hidden)],
+            "bo": real(-1, 1) if use_bias else 0.0,
+        },
+        "nfn": {
+            "terms": terms,
+            "centres": [[real(-cl, cl) for _ in range(t)] for t in terms],
+            "widths": [[real(floor, 2) for _ in range(t)] for t in terms],
+            "weights": [real(-wl, wl) for _ in range(rules)],
+        },
     }
 
 
@@ -134,6 +147,7 @@ def serialize(rng: random.Random, d) -> str:
 
 # ---- the mutator ----
 
+
 def _containers(node, path=()):
     yield path, node
     items = node.items() if isinstance(node, dict) else enumerate(node) if isinstance(node, list) else ()
@@ -157,9 +171,43 @@ def _at(node, path):
     return node
 
 
-ODD_VALUES = [None, True, False, "1e3", "5", "", "nan", [], {}, [1.0], {"x": 1}, 0, -0.0, 1e300, -1e308, 1e-320,
-              5e-324, 2.5, 5.9, 5.0, 100.0, 100.00000000000001, -100.0, 3.0, 3.0000000000000004, 0.05,
-              0.049999999999999996, 16, 17, 0, -1, 6, 1e15, 2 ** 53 + 1, 10 ** 30]
+ODD_VALUES = [
+    None,
+    True,
+    False,
+    "1e3",
+    "5",
+    "",
+    "nan",
+    [],
+    {},
+    [1.0],
+    {"x": 1},
+    0,
+    -0.0,
+    1e300,
+    -1e308,
+    1e-320,
+    5e-324,
+    2.5,
+    5.9,
+    5.0,
+    100.0,
+    100.00000000000001,
+    -100.0,
+    3.0,
+    3.0000000000000004,
+    0.05,
+    0.049999999999999996,
+    16,
+    17,
+    0,
+    -1,
+    6,
+    1e15,
+    2**53 + 1,
+    10**30,
+]
 
 
 def mutate_structure(rng: random.Random, d) -> object:
@@ -206,8 +254,9 @@ def mutate_structure(rng: random.Random, d) -> object:
         target = d["nfn"][field]
         if field == "weights":
             k = rng.randrange(len(target))
-            target[k] = rng.choice([limit, -limit, math.nextafter(limit, math.inf), -math.nextafter(limit, math.inf),
-                                    1e300])
+            target[k] = rng.choice(
+                [limit, -limit, math.nextafter(limit, math.inf), -math.nextafter(limit, math.inf), 1e300]
+            )
         else:
             row = rng.randrange(len(target))
             if target[row]:
@@ -217,29 +266,140 @@ def mutate_structure(rng: random.Random, d) -> object:
     return d
 
 
-NUMBER_TOKENS = ["NaN", "Infinity", "-Infinity", "nan", "inf", "1e999", "-1e400", "1" + "0" * 400, "1e-400",
-                 "4.9e-324", "0." + "0" * 300 + "1", "0.1" + "0" * 200 + "1", "01", "1.", ".5", "+1", "1e", "1e+",
-                 "0x10", "1_000", "- 1", "-", "--1", "1.5e3", "1E3", "1e-3", "-0", "-0.0", "5.0", "5e0", "50e-1",
-                 "2.5", "0.5e1", "true", "false", "null", "True", "nul", "tru", "truex", '"1"', "[]", "{}", "1 2",
-                 "1,", "1]", "\"\\u0031\""]
-STRING_TOKENS = ['"fricomp-neurofuzzy-params/1"', '"fricomp\\u002dneurofuzzy-params/1"',
-                 '"fricomp-neurofuzzy-params\\/1"', '"\\u0066ricomp-neurofuzzy-params/1"',
-                 '"fricomp-neurofuzzy-params/2"', '"fricomp-neurofuzzy-params/1 "', '"FRICOMP-NEUROFUZZY-PARAMS/1"',
-                 '"fricomp-neurofuzzy-params/1\\u0000"', '"fricomp\\x2dneurofuzzy-params/1"',
-                 '"fricomp\\u002Dneurofuzzy-params/1"', '"fricomp-neurofuzzy-params/1\\ud800"', '"\\u12"',
-                 '"\\U0041"', '"\u00e9"', '"\t"', "'fricomp-neurofuzzy-params/1'", '"fricomp-neurofuzzy-params/1']
+NUMBER_TOKENS = [
+    "NaN",
+    "Infinity",
+    "-Infinity",
+    "nan",
+    "inf",
+    "1e999",
+    "-1e400",
+    "1" + "0" * 400,
+    "1e-400",
+    "4.9e-324",
+    "0." + "0" * 300 + "1",
+    "0.1" + "0" * 200 + "1",
+    "01",
+    "1.",
+    ".5",
+    "+1",
+    "1e",
+    "1e+",
+    "0x10",
+    "1_000",
+    "- 1",
+    "-",
+    "--1",
+    "1.5e3",
+    "1E3",
+    "1e-3",
+    "-0",
+    "-0.0",
+    "5.0",
+    "5e0",
+    "50e-1",
+    "2.5",
+    "0.5e1",
+    "true",
+    "false",
+    "null",
+    "True",
+    "nul",
+    "tru",
+    "truex",
+    '"1"',
+    "[]",
+    "{}",
+    "1 2",
+    "1,",
+    "1]",
+    '"\\u0031"',
+]
+STRING_TOKENS = [
+    '"fricomp-neurofuzzy-params/1"',
+    '"fricomp\\u002dneurofuzzy-params/1"',
+    '"fricomp-neurofuzzy-params\\/1"',
+    '"\\u0066ricomp-neurofuzzy-params/1"',
+    '"fricomp-neurofuzzy-params/2"',
+    '"fricomp-neurofuzzy-params/1 "',
+    '"FRICOMP-NEUROFUZZY-PARAMS/1"',
+    '"fricomp-neurofuzzy-params/1\\u0000"',
+    '"fricomp\\x2dneurofuzzy-params/1"',
+    '"fricomp\\u002Dneurofuzzy-params/1"',
+    '"fricomp-neurofuzzy-params/1\\ud800"',
+    '"\\u12"',
+    '"\\U0041"',
+    '"\u00e9"',
+    '"\t"',
+    "'fricomp-neurofuzzy-params/1'",
+    '"fricomp-neurofuzzy-params/1',
+]
 KEY_FORMS = {  # valid spellings of a key (escapes) and invalid ones
-    '"nni"': ['"\\u006e\\u006e\\u0069"', '"n\\u006ei"', '"\\u006E\\u006Ei"', '"nni\\u0000"', '"nn\\i"', '"NNI"',
-              '"nni" ', "nni", "'nni'", '"n\tni"', '"nni\\n"'],
+    '"nni"': [
+        '"\\u006e\\u006e\\u0069"',
+        '"n\\u006ei"',
+        '"\\u006E\\u006Ei"',
+        '"nni\\u0000"',
+        '"nn\\i"',
+        '"NNI"',
+        '"nni" ',
+        "nni",
+        "'nni'",
+        '"n\tni"',
+        '"nni\\n"',
+    ],
     '"weights"': ['"weight\\u0073"', '"w\\u0065ights"', '"weights\\/"', '"weights"' * 2, '"weights\\"'],
     '"hidden"': ['"hidde\\u006e"', '"hidden\\u0020"', '"hid\\u0000den"'],
     '"format"': ['"\\u0066ormat"', '"format\\b"'],
 }
-SNIPPETS = [",", ":", "[", "]", "{", "}", '"', "\\", "//c\n", "/*c*/", ",,", "\x00", "\x0b", "\x0c", "\xa0",
-            "\u2028", "\ufeff", "\x7f", " ", "\t", "\r\n", "x", "\u00e9", "\U0001f600"]
-BAD_BYTES = [b"\xff", b"\xfe", b"\xc0\x80", b"\xc1\xbf", b"\xed\xa0\x80", b"\xed\xbf\xbf", b"\xf4\x90\x80\x80",
-             b"\xf5\x80\x80\x80", b"\xe2\x82", b"\xf0\x9f\x98", b"\x80", b"\xc3", b"\xe0\x80\xaf", b"\xf0\x80\x80\xaf",
-             b"\xef\xbb\xbf", b"\xc3\xa9", b"\xe2\x80\xa8", b"\xf0\x9f\x98\x80", b"\xf4\x8f\xbf\xbf", b"\xee\x80\x80"]
+SNIPPETS = [
+    ",",
+    ":",
+    "[",
+    "]",
+    "{",
+    "}",
+    '"',
+    "\\",
+    "//c\n",
+    "/*c*/",
+    ",,",
+    "\x00",
+    "\x0b",
+    "\x0c",
+    "\xa0",
+    "\u2028",
+    "\ufeff",
+    "\x7f",
+    " ",
+    "\t",
+    "\r\n",
+    "x",
+    "\u00e9",
+    "\U0001f600",
+]
+BAD_BYTES = [
+    b"\xff",
+    b"\xfe",
+    b"\xc0\x80",
+    b"\xc1\xbf",
+    b"\xed\xa0\x80",
+    b"\xed\xbf\xbf",
+    b"\xf4\x90\x80\x80",
+    b"\xf5\x80\x80\x80",
+    b"\xe2\x82",
+    b"\xf0\x9f\x98",
+    b"\x80",
+    b"\xc3",
+    b"\xe0\x80\xaf",
+    b"\xf0\x80\x80\xaf",
+    b"\xef\xbb\xbf",
+    b"\xc3\xa9",
+    b"\xe2\x80\xa8",
+    b"\xf0\x9f\x98\x80",
+    b"\xf4\x8f\xbf\xbf",
+    b"\xee\x80\x80",
+]
 
 
 def _number_spans(text: str):
@@ -256,23 +416,24 @@ def mutate_text(rng: random.Random, text: str) -> bytes:
         text = text[:a] + rng.choice(NUMBER_TOKENS) + text[b:]
     elif op == 1:  # the format string
         i = text.find('"fricomp-neurofuzzy-params/1"')
-        text = text[:i] + rng.choice(STRING_TOKENS) + text[i + len('"fricomp-neurofuzzy-params/1"'):]
+        text = text[:i] + rng.choice(STRING_TOKENS) + text[i + len('"fricomp-neurofuzzy-params/1"') :]
     elif op == 2:  # a key spelled otherwise
         key = rng.choice([k for k in KEY_FORMS if k in text])
         text = text.replace(key, rng.choice(KEY_FORMS[key]), 1)
     elif op == 3:  # truncated
-        text = text[:rng.randrange(len(text))]
+        text = text[: rng.randrange(len(text))]
     elif op == 4:  # a repeated key: a member's text copied after itself
         import re
 
         members = list(re.finditer(r'"(\w+)"\s*:\s*(-?[\d.eE+-]+|true|false|"[^"]*")', text))
         if members:
             m = rng.choice(members)
-            text = text[:m.end()] + ", " + m.group(0) + text[m.end():]
+            text = text[: m.end()] + ", " + m.group(0) + text[m.end() :]
     elif op == 5:  # a snippet inserted or a character deleted
         i = rng.randrange(len(text))
-        text = text[:i] + (rng.choice(SNIPPETS) if rng.random() < 0.7 else "") + text[i + 1 if rng.random() < 0.5
-                                                                                           else i:]
+        text = (
+            text[:i] + (rng.choice(SNIPPETS) if rng.random() < 0.7 else "") + text[i + 1 if rng.random() < 0.5 else i :]
+        )
     elif op == 6:  # bytes that are not UTF-8 (and some that are)
         data = text.encode()
         i = rng.randrange(len(data) + 1)
@@ -283,8 +444,11 @@ def mutate_text(rng: random.Random, text: str) -> bytes:
         depth = rng.choice([1, 2, 3, 8, 100, 3000])
         text = text[:a] + "[" * depth + text[a:b] + "]" * depth + text[b:]
     elif op == 8:  # text around the object
-        text = rng.choice(["", "\ufeff", " ", "[", "{}", "// x\n"]) + text + rng.choice(["", "{}", ",", "x", " \n",
-                                                                                          "\x00", "]"])
+        text = (
+            rng.choice(["", "\ufeff", " ", "[", "{}", "// x\n"])
+            + text
+            + rng.choice(["", "{}", ",", "x", " \n", "\x00", "]"])
+        )
     elif op == 9:  # size limits: padded to exactly the limit or one byte beyond
         data = text.encode()
         pad = params.MAX_BYTES - len(data) + rng.choice([0, 1, -1, 1000])
@@ -298,7 +462,7 @@ def mutate_text(rng: random.Random, text: str) -> bytes:
     else:  # separators: a comma or colon dropped or doubled
         seps = [i for i, c in enumerate(text) if c in ",:"]
         i = rng.choice(seps)
-        text = text[:i] + rng.choice(["", ",,", "::", ";", ", ,"]) + text[i + 1:]
+        text = text[:i] + rng.choice(["", ",,", "::", ";", ", ,"]) + text[i + 1 :]
     return text.encode("utf-8", "surrogatepass")
 
 
@@ -322,6 +486,7 @@ def mutants(count: int, seed: int):
 
 
 # ---- the tests ----
+
 
 def test_python_and_c_readers_accept_exactly_the_same_files(checker, tmp_path, capsys):
     paths = []
@@ -354,9 +519,11 @@ def test_python_and_c_readers_accept_exactly_the_same_files(checker, tmp_path, c
                     assert validator.is_valid(params.read(p)) == ok, p.name
     assert 0 < counts["load"] < counts["file"] < len(paths)
     with capsys.disabled():
-        print(f"\n  params files: {len(paths)} mutants; file level {counts['file']} accepted, "
-              f"{len(paths) - counts['file']} refused; loading into the default controller {counts['load']} "
-              f"accepted, {len(paths) - counts['load']} refused; Python and C agree on all")
+        print(
+            f"\n  params files: {len(paths)} mutants; file level {counts['file']} accepted, "
+            f"{len(paths) - counts['file']} refused; loading into the default controller {counts['load']} "
+            f"accepted, {len(paths) - counts['load']} refused; Python and C agree on all"
+        )
 
 
 def test_valid_spellings_are_accepted_by_both(checker, tmp_path):
@@ -365,12 +532,14 @@ def test_valid_spellings_are_accepted_by_both(checker, tmp_path):
     d = params.from_c(_get(ctrl))
     text = json.dumps(d, indent=2)
     variants = {
-        "escapes": text.replace('"nni"', '"\\u006e\\u006Ei"').replace('"format"', '"\\u0066ormat"')
-                       .replace("params/1", "params\\/1"),
+        "escapes": text.replace('"nni"', '"\\u006e\\u006Ei"')
+        .replace('"format"', '"\\u0066ormat"')
+        .replace("params/1", "params\\/1"),
         "counts-as-reals": text.replace('"hidden": 5', '"hidden": 5.0').replace('"terms": [\n   3', '"terms": [3e0'),
         "compact": json.dumps(d, separators=(",", ":")),
-        "reordered": json.dumps({"nfn": d["nfn"], "nni": dict(reversed(list(d["nni"].items()))),
-                                 "format": d["format"]}),
+        "reordered": json.dumps(
+            {"nfn": d["nfn"], "nni": dict(reversed(list(d["nni"].items()))), "format": d["format"]}
+        ),
         "whitespace": "\r\n\t " + json.dumps(d, indent="\t") + "\t\r\n",
         "tiny": text.replace('"bo": 0.0', '"bo": 1e-400'),
         "long-number": text.replace('"bo": 0.0', '"bo": 0.' + "0" * 300),
@@ -383,25 +552,40 @@ def test_valid_spellings_are_accepted_by_both(checker, tmp_path):
     assert all(ok for ok, _ in c_verdicts(checker, paths, load=True)), c_verdicts(checker, paths, load=True)
 
 
-@pytest.mark.parametrize("change, where", [
-    (lambda t: t.replace('"hidden": 5', '"hidden": 5.9'), "nni.hidden: must be an integer, got 5.9"),
-    (lambda t: t.replace('"hidden": 5', '"hidden": "5"'), "nni.hidden: must be an integer, got"),
-    (lambda t: t.replace('"terms": [', '"terms": [true, '), "nfn.terms: must have 3 values, got 4"),
-    (lambda t: t.replace('"bo": 0.0', '"bo": "1e3"'), "nni.bo: must be a number"),
-    (lambda t: t.replace('"bo": 0.0', '"bo": NaN'), "not JSON: NaN is not JSON"),
-    (lambda t: t.replace('"bo": 0.0', '"bo": 1e999'), "beyond the double range"),
-    (lambda t: t.replace('"bo": 0.0', '"bo": 0.0, "extra": 1'), "nni.extra: not a field of the format"),
-    (lambda t: t.replace('"bo": 0.0', '"bo": 0.0, "bo": 0.0'), "twice"),
-    (lambda t: t.replace("params/1", "params/2"), "format: must be \"fricomp-neurofuzzy-params/1\""),
-    (lambda t: '"x"', "must be an object"),
-    (lambda t: "", "JSON"),
-], ids=["hidden-5.9", "hidden-string", "terms-4", "string-number", "nan", "huge", "extra-key", "repeated-key",
-        "format", "string", "empty"])
+@pytest.mark.parametrize(
+    "change, where",
+    [
+        (lambda t: t.replace('"hidden": 5', '"hidden": 5.9'), "nni.hidden: must be an integer, got 5.9"),
+        (lambda t: t.replace('"hidden": 5', '"hidden": "5"'), "nni.hidden: must be an integer, got"),
+        (lambda t: t.replace('"terms": [', '"terms": [true, '), "nfn.terms: must have 3 values, got 4"),
+        (lambda t: t.replace('"bo": 0.0', '"bo": "1e3"'), "nni.bo: must be a number"),
+        (lambda t: t.replace('"bo": 0.0', '"bo": NaN'), "not JSON: NaN is not JSON"),
+        (lambda t: t.replace('"bo": 0.0', '"bo": 1e999'), "beyond the double range"),
+        (lambda t: t.replace('"bo": 0.0', '"bo": 0.0, "extra": 1'), "nni.extra: not a field of the format"),
+        (lambda t: t.replace('"bo": 0.0', '"bo": 0.0, "bo": 0.0'), "twice"),
+        (lambda t: t.replace("params/1", "params/2"), 'format: must be "fricomp-neurofuzzy-params/1"'),
+        (lambda t: '"x"', "must be an object"),
+        (lambda t: "", "JSON"),
+    ],
+    ids=[
+        "hidden-5.9",
+        "hidden-string",
+        "terms-4",
+        "string-number",
+        "nan",
+        "huge",
+        "extra-key",
+        "repeated-key",
+        "format",
+        "string",
+        "empty",
+    ],
+)
 def test_refusals_name_the_path(checker, tmp_path, change, where):
     path = tmp_path / "bad.json"
     path.write_text(change(json.dumps(params.from_c(_get(default_controller())), indent=1)))
     ok, why = py_verdict(path)
-    (c_ok, c_why), = c_verdicts(checker, [path])
+    ((c_ok, c_why),) = c_verdicts(checker, [path])
     assert not ok and not c_ok
     assert where in why and str(path) in why
     assert where.split(":")[0] in c_why  # the same path (C words the reason its own way)
@@ -414,8 +598,11 @@ def test_huge_values_and_limits_are_refused_on_load(tmp_path):
     path = tmp_path / "w.json"
     path.write_text(json.dumps(d))
     before = rt.get_params()
-    with pytest.raises(fc.ParamsError, match=r"w\.json: nfn\.weights\[2\]: must be within \[-100\.0, 100\.0\], "
-                                             r"the controller's projection limit, got 1e\+300$"):
+    with pytest.raises(
+        fc.ParamsError,
+        match=r"w\.json: nfn\.weights\[2\]: must be within \[-100\.0, 100\.0\], "
+        r"the controller's projection limit, got 1e\+300$",
+    ):
         rt.load_params(path)
     assert rt.get_params() == before
 

@@ -36,6 +36,7 @@ shaft is stuck (w exactly 0) must be identical in both, which checks every
 stick/slip decision. Position errors are recorded too and asserted with the same
 numbers (they are 10-100x smaller).
 """
+
 from __future__ import annotations
 
 import functools
@@ -51,8 +52,7 @@ from fricomp._c import lib
 import plant_reference as R
 
 if lib.fc_real_size() != 8:  # pragma: no cover - the package is built in double
-    pytest.skip("tolerances are for the double build; the float build is tested in tests/c",
-                allow_module_level=True)
+    pytest.skip("tolerances are for the double build; the float build is tested in tests/c", allow_module_level=True)
 
 TS = 1e-3
 SUBSTEPS = 10
@@ -75,23 +75,43 @@ TABLE_V, TABLE_T = (0.0, 0.05, 0.2, 1.0), (0.5, 0.35, 0.3, 0.3)
 # (C model, the same numbers for the reference, velocity tolerance [rad/s])
 CASES = {
     "none": (F.NoFriction(), R.RefModel("none"), 1e-9),
-    "coulomb": (F.Coulomb(coulomb=0.3, viscous=0.1),
-                R.RefModel("coulomb", R.Side(coulomb=0.3, viscous=0.1)), 1e-9),
-    "stribeck": (F.Stribeck(coulomb=0.3, breakaway=0.5, stribeck_velocity=0.05, exponent=2.0, viscous=0.05),
-                 R.RefModel("stribeck", R.Side(0.3, 0.5, 0.05, 2.0, 0.05)), 2e-7),
-    "asymmetric": (F.Asymmetric(positive=F.Stribeck(0.3, 0.5, 0.05), negative=F.Stribeck(**ASYM_NEG)),
-                   R.RefModel("asymmetric", R.Side(0.3, 0.5, 0.05), R.Side(**ASYM_NEG)), 3e-7),
-    "lugre": (F.LuGre(coulomb=0.3, breakaway=0.5, stribeck_velocity=0.05, stiffness=100.0, damping=0.3),
-              R.RefModel("lugre", R.Side(0.3, 0.5, 0.05), stiffness=100.0, damping=0.3), 5e-6),
-    "dahl": (F.Dahl(coulomb=0.3, stiffness=100.0, exponent=1.0),
-             R.RefModel("dahl", R.Side(coulomb=0.3), stiffness=100.0, dahl_exponent=1.0), 5e-6),
+    "coulomb": (F.Coulomb(coulomb=0.3, viscous=0.1), R.RefModel("coulomb", R.Side(coulomb=0.3, viscous=0.1)), 1e-9),
+    "stribeck": (
+        F.Stribeck(coulomb=0.3, breakaway=0.5, stribeck_velocity=0.05, exponent=2.0, viscous=0.05),
+        R.RefModel("stribeck", R.Side(0.3, 0.5, 0.05, 2.0, 0.05)),
+        2e-7,
+    ),
+    "asymmetric": (
+        F.Asymmetric(positive=F.Stribeck(0.3, 0.5, 0.05), negative=F.Stribeck(**ASYM_NEG)),
+        R.RefModel("asymmetric", R.Side(0.3, 0.5, 0.05), R.Side(**ASYM_NEG)),
+        3e-7,
+    ),
+    "lugre": (
+        F.LuGre(coulomb=0.3, breakaway=0.5, stribeck_velocity=0.05, stiffness=100.0, damping=0.3),
+        R.RefModel("lugre", R.Side(0.3, 0.5, 0.05), stiffness=100.0, damping=0.3),
+        5e-6,
+    ),
+    "dahl": (
+        F.Dahl(coulomb=0.3, stiffness=100.0, exponent=1.0),
+        R.RefModel("dahl", R.Side(coulomb=0.3), stiffness=100.0, dahl_exponent=1.0),
+        5e-6,
+    ),
     # alpha = 2 takes the core's pow() branch of the Dahl shape function
-    "dahl-alpha2": (F.Dahl(coulomb=0.3, stiffness=100.0, exponent=2.0),
-                    R.RefModel("dahl", R.Side(coulomb=0.3), stiffness=100.0, dahl_exponent=2.0), 1e-5),
-    "tanh": (F.TanhCoulomb(coulomb=0.3, velocity_scale=0.05),
-             R.RefModel("tanh", R.Side(coulomb=0.3), tanh_velocity=0.05), 1e-7),
-    "table": (F.Table(velocity=TABLE_V, torque=TABLE_T),
-              R.RefModel("table", table_velocity=TABLE_V, table_torque=TABLE_T), 1e-5),
+    "dahl-alpha2": (
+        F.Dahl(coulomb=0.3, stiffness=100.0, exponent=2.0),
+        R.RefModel("dahl", R.Side(coulomb=0.3), stiffness=100.0, dahl_exponent=2.0),
+        1e-5,
+    ),
+    "tanh": (
+        F.TanhCoulomb(coulomb=0.3, velocity_scale=0.05),
+        R.RefModel("tanh", R.Side(coulomb=0.3), tanh_velocity=0.05),
+        1e-7,
+    ),
+    "table": (
+        F.Table(velocity=TABLE_V, torque=TABLE_T),
+        R.RefModel("table", table_velocity=TABLE_V, table_torque=TABLE_T),
+        1e-5,
+    ),
 }
 CLOSED_LOOP = ("coulomb", "stribeck", "asymmetric", "table", "lugre")
 
@@ -159,10 +179,11 @@ def test_coasting_from_initial_velocity_sticks_like_reference(w0):
     friction, model, tol = CASES["stribeck"]
     torque = np.concatenate([np.zeros(300), TORQUE[:1000]])
     w_ref, th_ref = R.simulate_open_loop(model, torque, TS, w0=w0)
-    res = fc.Simulation(fc.Plant(friction=friction, initial_velocity=w0), fc.PIController(),
-                        period=TS).run_open_loop(torque)
+    res = fc.Simulation(fc.Plant(friction=friction, initial_velocity=w0), fc.PIController(), period=TS).run_open_loop(
+        torque
+    )
     assert res.velocity[0] == w0 and np.all(w_ref[30:300] == 0)
-    np.testing.assert_allclose(res.velocity, w_ref, rtol=0, atol=tol)   # measured 6.7e-10
+    np.testing.assert_allclose(res.velocity, w_ref, rtol=0, atol=tol)  # measured 6.7e-10
     np.testing.assert_allclose(res.position, th_ref, rtol=0, atol=tol)
     np.testing.assert_array_equal(res.velocity == 0, w_ref == 0)
 
@@ -208,8 +229,9 @@ def measure() -> list[tuple[str, float, float, float | None]]:
         closed = None
         if name in CLOSED_LOOP:
             closed = float(np.max(np.abs(core_closed_loop(name).velocity - reference_closed_loop(name)[0])))
-        rows.append((name, float(np.max(np.abs(res.velocity - w_ref))),
-                     float(np.max(np.abs(res.position - th_ref))), closed))
+        rows.append(
+            (name, float(np.max(np.abs(res.velocity - w_ref))), float(np.max(np.abs(res.position - th_ref))), closed)
+        )
     return rows
 
 
@@ -243,7 +265,7 @@ def _act(kind, tau=0.0, delay=0, **arm):
 
 # name: (friction case, actuator, command scale, tolerance [rad/s])
 ACT_CASES = {
-    "lag2ms-none": ("none", _act("lag", 2e-3), 1.0, 1e-9),          # measured 2.3e-12 (exact fast path)
+    "lag2ms-none": ("none", _act("lag", 2e-3), 1.0, 1e-9),  # measured 2.3e-12 (exact fast path)
     "lag2ms-coulomb": ("coulomb", _act("lag", 2e-3), 1.0, 1e-8),  # measured 1.6e-10
     "lag2ms-stribeck": ("stribeck", _act("lag", 2e-3), 1.0, 2e-7),  # measured 1.9e-08 / closed 4.7e-11
     "lag5ms-asymmetric": ("asymmetric", _act("lag", 5e-3), 1.0, 3e-7),  # measured 4.2e-08
@@ -258,8 +280,13 @@ ACT_CASES = {
     "armature-pi-lugre": ("lugre", _act("current_pi"), 1.0, 5e-6),  # measured 1.3e-07
     "armature-voltage-stribeck": ("stribeck", _act("voltage", delay=1), 2.0, 1e-6),  # measured 1.3e-08
 }
-ACT_CLOSED_LOOP = ("lag2ms-stribeck", "lag3ms-delay1-stribeck", "lag2ms-lugre", "armature-pi-stribeck",
-                   "delay2-stribeck")
+ACT_CLOSED_LOOP = (
+    "lag2ms-stribeck",
+    "lag3ms-delay1-stribeck",
+    "lag2ms-lugre",
+    "armature-pi-stribeck",
+    "delay2-stribeck",
+)
 
 
 def _act_plant(name, substeps=SUBSTEPS):
@@ -268,7 +295,7 @@ def _act_plant(name, substeps=SUBSTEPS):
 
 
 def _act_torque(name: str) -> np.ndarray:
-    return ACT_TORQUE[:ACT_SAMPLES.get(name, ACT_TORQUE.size)]
+    return ACT_TORQUE[: ACT_SAMPLES.get(name, ACT_TORQUE.size)]
 
 
 @functools.lru_cache(maxsize=None)
@@ -327,15 +354,22 @@ def test_delay_shifts_the_response_by_whole_periods():
     base = fc.Simulation(plant, fc.PIController(), period=TS).run_open_loop(TORQUE).velocity
     for n in (1, 3, lib.FC_MAX_DELAY):
         w = fc.Simulation(plant.replace(delay=n), fc.PIController(), period=TS).run_open_loop(TORQUE).velocity
-        assert np.all(w[:n + 1] == 0)
+        assert np.all(w[: n + 1] == 0)
         np.testing.assert_array_equal(w[n:], base[:-n])
 
 
 def test_zero_lag_and_delay_are_the_ideal_plant_bit_for_bit():
     for name in ("stribeck", "lugre", "table"):
         a = core_open_loop(name).velocity
-        b = fc.Simulation(fc.Plant(friction=CASES[name][0], torque_lag=0.0, delay=0,
-                                   substeps=SUBSTEPS), fc.PIController(), period=TS).run_open_loop(TORQUE).velocity
+        b = (
+            fc.Simulation(
+                fc.Plant(friction=CASES[name][0], torque_lag=0.0, delay=0, substeps=SUBSTEPS),
+                fc.PIController(),
+                period=TS,
+            )
+            .run_open_loop(TORQUE)
+            .velocity
+        )
         np.testing.assert_array_equal(a, b)
 
 

@@ -1,6 +1,7 @@
 """The control-rate analysis (fricomp.analysis, docs/control-rate.md), checked two ways:
 against the characteristic polynomial written out here, and against the C core's
 closed-loop simulation (PI, no friction, ideal sensor)."""
+
 from __future__ import annotations
 
 import math
@@ -31,14 +32,17 @@ def test_stability_boundary_between_5_and_9_ms():
     assert analysis.p_only_boundary() == pytest.approx(boundary, abs=1e-4)
 
 
-@pytest.mark.parametrize("ts, stable", [(0.0001, True), (0.001, True), (0.005, True), (0.007, True),
-                                        (0.0075, False), (0.010, False), (0.020, False)],
-                         ids=["0.1ms", "1ms", "5ms", "7ms", "7.5ms", "10ms", "20ms"])
+@pytest.mark.parametrize(
+    "ts, stable",
+    [(0.0001, True), (0.001, True), (0.005, True), (0.007, True), (0.0075, False), (0.010, False), (0.020, False)],
+    ids=["0.1ms", "1ms", "5ms", "7ms", "7.5ms", "10ms", "20ms"],
+)
 def test_poles_against_hand_written_polynomial(ts, stable):
     r = analysis.loop_at(ts)
     assert r.stable is stable
-    np.testing.assert_allclose(np.sort_complex(np.array(r.poles)), np.sort_complex(characteristic_roots(ts)),
-                               rtol=0, atol=1e-9)
+    np.testing.assert_allclose(
+        np.sort_complex(np.array(r.poles)), np.sort_complex(characteristic_roots(ts)), rtol=0, atol=1e-9
+    )
 
 
 def test_paper_rate_is_unstable_and_preset_rate_has_margin():
@@ -46,14 +50,14 @@ def test_paper_rate_is_unstable_and_preset_rate_has_margin():
     assert at_100hz.p_only_pole == pytest.approx(-1.532, abs=1e-3)  # a - Kp b
     assert at_100hz.max_pole == pytest.approx(1.5385, abs=1e-3)
     assert at_100hz.gain_margin < 1
-    assert at_1khz.gain_margin > 5         # about 17 dB
-    assert at_1khz.phase_margin > 60        # about 95 degrees
+    assert at_1khz.gain_margin > 5  # about 17 dB
+    assert at_1khz.phase_margin > 60  # about 95 degrees
 
 
 def test_continuous_loop_has_a_slow_pole():
     slow, fast = sorted(analysis.continuous_poles().real, reverse=True)
-    assert slow == pytest.approx(-KI / (B + KP), rel=0.01)   # -0.405 rad/s: I acts in seconds
-    assert fast == pytest.approx(-(B + KP) / J, rel=0.01)    # -345 rad/s
+    assert slow == pytest.approx(-KI / (B + KP), rel=0.01)  # -0.405 rad/s: I acts in seconds
+    assert fast == pytest.approx(-(B + KP) / J, rel=0.01)  # -345 rad/s
 
 
 def closed_loop(period: float, n: int, limit: float = 10.0):
@@ -83,7 +87,7 @@ def test_core_at_10ms_diverges_at_the_predicted_rate():
 
     res = closed_loop(0.010, 120, limit=math.inf)
     assert res.diverged and res.divergence_signal == "velocity"
-    error = np.abs(1.0 - res.velocity[:res.divergence_sample])
+    error = np.abs(1.0 - res.velocity[: res.divergence_sample])
     assert lib.FC_MAX_SPEED / 2 < error[-1] <= lib.FC_MAX_SPEED + 1
     growth = error[-8:] / error[-9:-1]
     np.testing.assert_allclose(growth, analysis.loop_at(0.010).max_pole, rtol=1e-3)
@@ -121,7 +125,7 @@ def test_core_with_a_fine_encoder_agrees(period, bounded):
     """The C core's loop with a 2^30 counts/rev encoder: bounded at 10 ms, diverging at 13 ms."""
     plant = fc.Plant(friction=fc.friction.NoFriction(), torque_limit=float("inf"))
     ctrl = fc.PIController(pi=fc.PI(output_limit=float("inf")))
-    sim = fc.Simulation(plant, ctrl, fc.Sensor(kind="encoder", counts_per_rev=2.0 ** 30), period=period)
+    sim = fc.Simulation(plant, ctrl, fc.Sensor(kind="encoder", counts_per_rev=2.0**30), period=period)
     res = sim.run(fc.reference.step(8.0, period, 1.0))
     tail = np.abs(res.velocity[-100:] - 1.0).max()
     assert (tail < 0.05) if bounded else (tail > 10.0)

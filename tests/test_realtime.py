@@ -17,6 +17,7 @@ the core's offline closed loop with an encoder sensor, sample for sample; the
 log is compared against ``fricomp.Simulation`` as an independent path through
 the same core (the loop's own plumbing: counts, differentiation, order of calls).
 """
+
 from __future__ import annotations
 
 import json
@@ -42,11 +43,12 @@ EXE = RT / BUILD / "fricomp_rt"
 FAULTS = RT / BUILD / "fricomp_rt_faults"
 # the control tests must not depend on the machine's load: deadline-miss policy off
 NO_DEADLINE_POLICY = ("--max-misses", 0, "--max-miss-ratio", 1)
-CPR = 2 ** 20
+CPR = 2**20
 RATE = 1000.0
 
-pytestmark = pytest.mark.skipif(shutil.which("make") is None or shutil.which("cc") is None,
-                                reason="needs make and a C compiler")
+pytestmark = pytest.mark.skipif(
+    shutil.which("make") is None or shutil.which("cc") is None, reason="needs make and a C compiler"
+)
 
 
 @pytest.fixture(scope="module")
@@ -74,8 +76,9 @@ SAN_ENV = {**os.environ, "ASAN_OPTIONS": "detect_leaks=0:abort_on_error=0", "UBS
 def run(exe, *args, timeout=20, strict=False):
     """The binary with args; the deadline-miss policy is off unless strict."""
     head = [] if strict else list(NO_DEADLINE_POLICY)
-    proc = subprocess.run([str(exe), *map(str, head + list(args))], capture_output=True, text=True,
-                          timeout=timeout, env=SAN_ENV)
+    proc = subprocess.run(
+        [str(exe), *map(str, head + list(args))], capture_output=True, text=True, timeout=timeout, env=SAN_ENV
+    )
     assert "runtime error" not in proc.stderr and "Sanitizer" not in proc.stderr, proc.stderr
     return proc
 
@@ -85,8 +88,9 @@ def read_log(path):
 
 
 def offline(controller, seconds, amplitude=1.0):
-    sim = fc.Simulation(presets.paper_plant(), controller, fc.Sensor(kind="encoder", counts_per_rev=CPR),
-                        period=1 / RATE)
+    sim = fc.Simulation(
+        presets.paper_plant(), controller, fc.Sensor(kind="encoder", counts_per_rev=CPR), period=1 / RATE
+    )
     return sim.run(fc.reference.step(seconds, 1 / RATE, amplitude))
 
 
@@ -102,8 +106,24 @@ NO_COMMISSIONING = {"pi": (), "neurofuzzy": ("--commission", "off", "--plausibil
 @pytest.fixture(scope="module", params=sorted(CONTROLLERS), ids=sorted(CONTROLLERS))
 def step_run(request, exe, tmp_path_factory):
     log = tmp_path_factory.mktemp("rt") / f"{request.param}.csv"
-    proc = run(exe, "--rate", RATE, "--seconds", 1, "--controller", request.param, "--reference", "step",
-               "--amplitude", 1.0, "--cpr", CPR, "--log", log, *NO_COMMISSIONING[request.param])
+    proc = run(
+        exe,
+        "--rate",
+        RATE,
+        "--seconds",
+        1,
+        "--controller",
+        request.param,
+        "--reference",
+        "step",
+        "--amplitude",
+        1.0,
+        "--cpr",
+        CPR,
+        "--log",
+        log,
+        *NO_COMMISSIONING[request.param],
+    )
     return request.param, proc, read_log(log)
 
 
@@ -111,8 +131,17 @@ def test_step_exits_0_and_logs_every_sample(step_run):
     name, proc, log = step_run
     assert proc.returncode == 0, proc.stderr
     assert log.size == 1000
-    assert list(log.dtype.names) == ["t", "reference", "velocity", "torque", "t1", "t2", "latency_us", "compute_us",
-                                     "phase"]
+    assert list(log.dtype.names) == [
+        "t",
+        "reference",
+        "velocity",
+        "torque",
+        "t1",
+        "t2",
+        "latency_us",
+        "compute_us",
+        "phase",
+    ]
     np.testing.assert_allclose(log["t"], np.arange(1000) / RATE, atol=1e-9)
 
 
@@ -137,8 +166,16 @@ def test_step_equals_the_offline_simulation(step_run):
 def test_the_timing_report_is_printed(step_run):
     name, proc, log = step_run
     out = proc.stdout
-    for line in ("timing [us]", "period ", "compute ", "latency ", "deadline misses: ", "controller faults: ",
-                 "scheduling: ", "memory: "):
+    for line in (
+        "timing [us]",
+        "period ",
+        "compute ",
+        "latency ",
+        "deadline misses: ",
+        "controller faults: ",
+        "scheduling: ",
+        "memory: ",
+    ):
         assert line in out, f"{line!r} missing from the report:\n{out}"
     assert "1000 of 1000 samples" in out
     if name == "neurofuzzy":
@@ -149,18 +186,32 @@ def test_neurofuzzy_commissions_itself_like_the_core(exe, tmp_path):
     """By default the loop commissions a neuro-fuzzy controller: its own excitation first (the log's
     phase column), the phase in the report, and every torque equal to fc_sim's with the same settings."""
     log = tmp_path / "c.csv"
-    proc = run(exe, "--controller", "neurofuzzy", "--seconds", 2.5, "--excite-time", 1.5, "--learn-time", 0.5,
-               "--cpr", CPR, "--log", log)
+    proc = run(
+        exe,
+        "--controller",
+        "neurofuzzy",
+        "--seconds",
+        2.5,
+        "--excite-time",
+        1.5,
+        "--learn-time",
+        0.5,
+        "--cpr",
+        CPR,
+        "--log",
+        log,
+    )
     assert proc.returncode == 0, proc.stderr
     d = read_log(log)
     assert np.all(d["phase"][:1499] == int(fc.Phase.EXCITE))
-    ctrl = CONTROLLERS["neurofuzzy"].replace(commission=fc.Commission(enable=True, excite_time=1.5, learn_time=0.5),
-                                             plausibility=fc.Plausibility(enable=True))
+    ctrl = CONTROLLERS["neurofuzzy"].replace(
+        commission=fc.Commission(enable=True, excite_time=1.5, learn_time=0.5),
+        plausibility=fc.Plausibility(enable=True),
+    )
     sim = fc.Simulation(presets.paper_plant(), ctrl, fc.Sensor(kind="encoder", counts_per_rev=CPR), period=1 / RATE)
     res = sim.run(fc.reference.step(2.5, 1 / RATE, 1.0))
     np.testing.assert_array_equal(d["torque"], res.torque)
-    assert set(np.unique(d["phase"][1500:])) <= {int(fc.Phase.LEARN), int(fc.Phase.COMPENSATE),
-                                                 int(fc.Phase.FAILED)}
+    assert set(np.unique(d["phase"][1500:])) <= {int(fc.Phase.LEARN), int(fc.Phase.COMPENSATE), int(fc.Phase.FAILED)}
     m = re.search(r"^commissioning: on, phase FC_PHASE_(\w+) \((FC_COMMISSION_\w+)\)", proc.stdout, re.M)
     assert m, proc.stdout
     assert m.group(1) == sim.phase.name and m.group(1) == fc.Phase(int(d["phase"][-1])).name
@@ -191,8 +242,17 @@ def test_rate_100_warns_and_still_runs(exe, tmp_path):
     assert proc.returncode == 0, proc.stderr
     warning = proc.stderr.strip()
     assert len(warning.splitlines()) == 1
-    for part in ("warning", "--rate 100", "Kp = 4", "unstable", "1.539", "7.27 ms", "docs/control-rate.md",
-                 "11.65 ms", "Running anyway"):
+    for part in (
+        "warning",
+        "--rate 100",
+        "Kp = 4",
+        "unstable",
+        "1.539",
+        "7.27 ms",
+        "docs/control-rate.md",
+        "11.65 ms",
+        "Running anyway",
+    ):
         assert part in warning, part
     d = read_log(log)
     assert d.size == 100 and np.all(np.isfinite(d["velocity"]))
@@ -210,29 +270,33 @@ def read_log_of(exe, tmp_path, rate):
     return read_log(log)
 
 
-@pytest.mark.parametrize("args, option", [
-    (["--rate", "abc"], "--rate"),
-    (["--rate", "0"], "--rate"),
-    (["--seconds", "-1"], "--seconds"),
-    (["--controller", "lqr"], "--controller"),
-    (["--reference", "square"], "--reference"),
-    (["--cpr", "1.5"], "--cpr"),
-    (["--frequency", "nan"], "--frequency"),
-    (["--torque-limit", "0"], "--torque-limit"),
-    (["--bogus", "1"], "--bogus"),
-    (["--rate"], "--rate"),
-    (["--params", "x.json"], "--params"),  # needs --controller neurofuzzy
-    (["--rate", "2e6"], "--rate"),
-    (["--max-velocity", "0"], "--max-velocity"),
-    (["--max-misses", "1.5"], "--max-misses"),
-    (["--max-misses", "-1"], "--max-misses"),
-    (["--max-miss-ratio", "1.5"], "--max-miss-ratio"),
-    (["--max-read-failures", "x"], "--max-read-failures"),
-    (["--max-read-failure-ratio", "-0.1"], "--max-read-failure-ratio"),
-    (["--safety-window", "0"], "--safety-window"),
-    (["--safety-window", "2000"], "--safety-window"),  # 2e6 samples at 1 kHz: more than the window holds
-    (["--stall-time", "-1"], "--stall-time"),
-], ids=lambda v: " ".join(v) if isinstance(v, list) else None)
+@pytest.mark.parametrize(
+    "args, option",
+    [
+        (["--rate", "abc"], "--rate"),
+        (["--rate", "0"], "--rate"),
+        (["--seconds", "-1"], "--seconds"),
+        (["--controller", "lqr"], "--controller"),
+        (["--reference", "square"], "--reference"),
+        (["--cpr", "1.5"], "--cpr"),
+        (["--frequency", "nan"], "--frequency"),
+        (["--torque-limit", "0"], "--torque-limit"),
+        (["--bogus", "1"], "--bogus"),
+        (["--rate"], "--rate"),
+        (["--params", "x.json"], "--params"),  # needs --controller neurofuzzy
+        (["--rate", "2e6"], "--rate"),
+        (["--max-velocity", "0"], "--max-velocity"),
+        (["--max-misses", "1.5"], "--max-misses"),
+        (["--max-misses", "-1"], "--max-misses"),
+        (["--max-miss-ratio", "1.5"], "--max-miss-ratio"),
+        (["--max-read-failures", "x"], "--max-read-failures"),
+        (["--max-read-failure-ratio", "-0.1"], "--max-read-failure-ratio"),
+        (["--safety-window", "0"], "--safety-window"),
+        (["--safety-window", "2000"], "--safety-window"),  # 2e6 samples at 1 kHz: more than the window holds
+        (["--stall-time", "-1"], "--stall-time"),
+    ],
+    ids=lambda v: " ".join(v) if isinstance(v, list) else None,
+)
 def test_bad_option_is_one_line_and_exit_2(exe, args, option):
     proc = run(exe, *args)
     assert proc.returncode == 2
@@ -251,8 +315,19 @@ def test_params_round_trip_with_python(exe, tmp_path):
     trained = tmp_path / "trained.json"
     sim.save_params(trained)
     out = tmp_path / "out.json"
-    proc = run(exe, "--controller", "neurofuzzy", "--seconds", 0.01, "--learn", "none", "--params", trained,
-               "--save-params", out)
+    proc = run(
+        exe,
+        "--controller",
+        "neurofuzzy",
+        "--seconds",
+        0.01,
+        "--learn",
+        "none",
+        "--params",
+        trained,
+        "--save-params",
+        out,
+    )
     assert proc.returncode == 0, proc.stderr
     assert json.loads(out.read_text()) == json.loads(trained.read_text())  # frozen: the same numbers
     rt = fc.ControllerRuntime(CONTROLLERS["neurofuzzy"], period=1 / RATE)
@@ -268,8 +343,20 @@ def test_params_loaded_drive_the_loop_like_python(exe, tmp_path):
     path = tmp_path / "p.json"
     teacher.save_params(path)
     log = tmp_path / "p.csv"
-    proc = run(exe, "--controller", "neurofuzzy", "--seconds", 0.3, "--cpr", CPR, "--params", path, "--log", log,
-               *NO_COMMISSIONING["neurofuzzy"])
+    proc = run(
+        exe,
+        "--controller",
+        "neurofuzzy",
+        "--seconds",
+        0.3,
+        "--cpr",
+        CPR,
+        "--params",
+        path,
+        "--log",
+        log,
+        *NO_COMMISSIONING["neurofuzzy"],
+    )
     assert proc.returncode == 0, proc.stderr
     sim = fc.Simulation(presets.paper_plant(), ctrl, fc.Sensor(kind="encoder", counts_per_rev=CPR), period=1 / RATE)
     sim.load_params(path)
@@ -277,13 +364,17 @@ def test_params_loaded_drive_the_loop_like_python(exe, tmp_path):
     np.testing.assert_array_equal(read_log(log)["torque"], res.torque)
 
 
-@pytest.mark.parametrize("mutate, message", [
-    (lambda d: d.update(format="other/1"), "format"),
-    (lambda d: d["nni"].update(hidden=4), "nni"),
-    (lambda d: d["nfn"]["weights"].pop(), "nfn.weights"),
-    (lambda d: d["nfn"].update(terms=[3, 3, 3]), "nfn"),
-    (lambda d: d["nni"]["w"].__setitem__(0, "x"), "nni.w[0]"),
-], ids=["format", "hidden", "weights-short", "terms", "not-a-number"])
+@pytest.mark.parametrize(
+    "mutate, message",
+    [
+        (lambda d: d.update(format="other/1"), "format"),
+        (lambda d: d["nni"].update(hidden=4), "nni"),
+        (lambda d: d["nfn"]["weights"].pop(), "nfn.weights"),
+        (lambda d: d["nfn"].update(terms=[3, 3, 3]), "nfn"),
+        (lambda d: d["nni"]["w"].__setitem__(0, "x"), "nni.w[0]"),
+    ],
+    ids=["format", "hidden", "weights-short", "terms", "not-a-number"],
+)
 def test_bad_params_file_is_refused(exe, tmp_path, mutate, message):
     rt = fc.ControllerRuntime(CONTROLLERS["neurofuzzy"], period=1 / RATE)
     d = rt.get_params()
@@ -311,20 +402,41 @@ def test_nan_in_params_file_is_refused(exe, tmp_path):
 # the schedule makes that exact, the tripping sample commanded 0 N*m (log), and the
 # port saw 0 N*m last and was closed (its close line).
 
-EXIT = {"completed": 0, "port": 1, "usage": 2, "startup-rate": 3, "over-speed": 4, "deadline": 5, "encoder": 6,
-        "stall": 7, "output": 8}
-CLOSED = re.compile(r"^port_faults: closed: reads (\d+) \(failed (\d+), frozen (\d+), glitched (\d+), "
-                    r"delayed (\d+)\), writes (\d+) \(failed (\d+)\), heartbeats (\d+) \(failed (\d+)\), "
-                    r"last torque (\S+) N\*m$", re.M)
+EXIT = {
+    "completed": 0,
+    "port": 1,
+    "usage": 2,
+    "startup-rate": 3,
+    "over-speed": 4,
+    "deadline": 5,
+    "encoder": 6,
+    "stall": 7,
+    "output": 8,
+}
+CLOSED = re.compile(
+    r"^port_faults: closed: reads (\d+) \(failed (\d+), frozen (\d+), glitched (\d+), "
+    r"delayed (\d+)\), writes (\d+) \(failed (\d+)\), heartbeats (\d+) \(failed (\d+)\), "
+    r"last torque (\S+) N\*m$",
+    re.M,
+)
 
 
 def closed(proc):
     m = CLOSED.search(proc.stderr)
     assert m, f"the port was not closed:\n{proc.stderr}"
     g = m.groups()
-    return dict(reads=int(g[0]), read_failed=int(g[1]), frozen=int(g[2]), glitched=int(g[3]), delayed=int(g[4]),
-                writes=int(g[5]), write_failed=int(g[6]), beats=int(g[7]), beat_failed=int(g[8]),
-                last_torque=float(g[9]))
+    return dict(
+        reads=int(g[0]),
+        read_failed=int(g[1]),
+        frozen=int(g[2]),
+        glitched=int(g[3]),
+        delayed=int(g[4]),
+        writes=int(g[5]),
+        write_failed=int(g[6]),
+        beats=int(g[7]),
+        beat_failed=int(g[8]),
+        last_torque=float(g[9]),
+    )
 
 
 def stop_of(proc):
@@ -366,8 +478,9 @@ def test_port_without_heartbeat_is_reported(exe):
 
 def test_overspeed_trip_on_a_run_away_shaft(faults, tmp_path):
     """A swapped motor lead: the PI's torque accelerates the shaft away from the reference."""
-    proc, d, port, detail = stopped(faults, tmp_path, "faults:torque_sign=-1", reason="over-speed",
-                                    code=EXIT["over-speed"])
+    proc, d, port, detail = stopped(
+        faults, tmp_path, "faults:torque_sign=-1", reason="over-speed", code=EXIT["over-speed"]
+    )
     assert "--max-velocity 4 rad/s" in detail  # the default: 2 |amplitude| + 2
     assert d.size < 200 and d["velocity"][-2] < 0  # it ran the wrong way, and was caught within 0.2 s
     assert float(re.search(r"\|w\| = (\S+) rad/s", detail).group(1)) > 4
@@ -393,9 +506,18 @@ def test_no_trip_below_the_limit(faults, tmp_path):
 def test_deadline_misses_in_a_row(faults, tmp_path):
     """The first read takes 30 ms at 1 kHz: samples 1..28 start more than a period late, the 20th in a row stops
     (t = 0.020 s unless the machine itself stalls too; the ratio is off, so only this rule can trip)."""
-    proc, d, port, detail = stopped(faults, tmp_path, "faults:delay=at:1+1,delay_us=30000", "--max-misses", 20,
-                                    "--max-miss-ratio", 1, reason="deadline-misses", code=EXIT["deadline"],
-                                    strict=True)
+    proc, d, port, detail = stopped(
+        faults,
+        tmp_path,
+        "faults:delay=at:1+1,delay_us=30000",
+        "--max-misses",
+        20,
+        "--max-miss-ratio",
+        1,
+        reason="deadline-misses",
+        code=EXIT["deadline"],
+        strict=True,
+    )
     assert port["delayed"] == 1 and "20 samples in a row" in detail and d.size < 60
     assert np.all(d["latency_us"][1:] > 1000)
 
@@ -403,70 +525,106 @@ def test_deadline_misses_in_a_row(faults, tmp_path):
 def test_deadline_miss_ratio(faults, tmp_path):
     """Every 20th read takes 2.5 ms: one or two late starts in 20; 0.02 over 0.2 s trips at the 5th (the rule of
     misses in a row is off, so only the ratio can trip)."""
-    proc, d, port, detail = stopped(faults, tmp_path, "faults:delay=every:20,delay_us=2500", "--max-misses", 0,
-                                    "--max-miss-ratio", 0.02, "--safety-window", 0.2,
-                                    reason="deadline-miss-ratio", code=EXIT["deadline"], strict=True)
+    proc, d, port, detail = stopped(
+        faults,
+        tmp_path,
+        "faults:delay=every:20,delay_us=2500",
+        "--max-misses",
+        0,
+        "--max-miss-ratio",
+        0.02,
+        "--safety-window",
+        0.2,
+        reason="deadline-miss-ratio",
+        code=EXIT["deadline"],
+        strict=True,
+    )
     assert "of the last 200 samples" in detail and d.size < 200
 
 
 def test_read_failures_in_a_row(faults, tmp_path):
     """Reads 100..102 fail (samples 99..101): the third in a row stops at t = 0.101 s."""
-    proc, d, port, detail = stopped(faults, tmp_path, "faults:read_fail=at:100+3", reason="read-failures",
-                                    code=EXIT["encoder"])
+    proc, d, port, detail = stopped(
+        faults, tmp_path, "faults:read_fail=at:100+3", reason="read-failures", code=EXIT["encoder"]
+    )
     assert trip_time(detail) == pytest.approx(0.101) and port["read_failed"] == 3 and d.size == 102
     assert np.all(np.isnan(d["velocity"][-3:])) and np.all(d["torque"][-3:] == 0)
 
 
 def test_intermittent_read_failures_stop_on_the_ratio(faults, tmp_path):
     """A read failing every other sample (never 2 in a row): 11 failures in the 1 s window trip the 1 % ratio."""
-    proc, d, port, detail = stopped(faults, tmp_path, "faults:read_fail=every:2", reason="read-failure-ratio",
-                                    code=EXIT["encoder"])
+    proc, d, port, detail = stopped(
+        faults, tmp_path, "faults:read_fail=every:2", reason="read-failure-ratio", code=EXIT["encoder"]
+    )
     assert trip_time(detail) == pytest.approx(0.020) and port["read_failed"] == 11
 
 
 def test_random_read_failures_stop_on_the_ratio(faults, tmp_path):
-    stopped(faults, tmp_path, "faults:read_fail=ratio:0.05,seed=3", "--max-read-failures", 0,
-            reason="read-failure-ratio", code=EXIT["encoder"])
+    stopped(
+        faults,
+        tmp_path,
+        "faults:read_fail=ratio:0.05,seed=3",
+        "--max-read-failures",
+        0,
+        reason="read-failure-ratio",
+        code=EXIT["encoder"],
+    )
 
 
 def test_rare_read_failures_do_not_stop(faults, tmp_path):
     """0.5 % of the reads failing (below the 1 % default): the run completes, each a 0 N*m sample."""
-    proc, d, port, _ = stopped(faults, tmp_path, "faults:read_fail=every:200", seconds=0.6, reason="completed",
-                               code=0)
+    proc, d, port, _ = stopped(faults, tmp_path, "faults:read_fail=every:200", seconds=0.6, reason="completed", code=0)
     assert port["read_failed"] == 3 and "encoder read failures: 3" in proc.stdout
 
 
 def test_stall_frozen_encoder(faults, tmp_path):
     """The count frozen from the start, the torque at the limit (error 5 rad/s): stall after 0.1 s."""
-    proc, d, port, detail = stopped(faults, tmp_path, "faults:freeze=at:1", "--amplitude", 5, "--stall-time", 0.1,
-                                    reason="stall", code=EXIT["stall"])
+    proc, d, port, detail = stopped(
+        faults,
+        tmp_path,
+        "faults:freeze=at:1",
+        "--amplitude",
+        5,
+        "--stall-time",
+        0.1,
+        reason="stall",
+        code=EXIT["stall"],
+    )
     assert trip_time(detail) == pytest.approx(0.100) and np.all(d["velocity"] == 0)
 
 
 def test_saturated_but_moving_is_no_stall(faults, tmp_path):
     """A 20 rad/s step, beyond the motor's 10.6 rad/s at 10 N*m: the torque sits at the limit all along, but the
     shaft moves, so no stall."""
-    proc, d, port, _ = stopped(faults, tmp_path, "faults", "--amplitude", 20, "--stall-time", 0.1, seconds=0.3,
-                               reason="completed", code=0)
+    proc, d, port, _ = stopped(
+        faults, tmp_path, "faults", "--amplitude", 20, "--stall-time", 0.1, seconds=0.3, reason="completed", code=0
+    )
     assert np.count_nonzero(np.abs(d["torque"]) == 10) == 300
 
 
 def test_torque_write_failure(faults, tmp_path):
     """Write 30 and every later one fails: stop at sample 30; the final 0 N*m fails too and the report says so."""
-    proc, d, port, detail = stopped(faults, tmp_path, "faults:write_fail=at:30", reason="write-failed",
-                                    code=EXIT["port"])
+    proc, d, port, detail = stopped(
+        faults, tmp_path, "faults:write_fail=at:30", reason="write-failed", code=EXIT["port"]
+    )
     assert trip_time(detail) == pytest.approx(0.030) and "FAILED" in proc.stdout and port["write_failed"] == 2
 
 
 def test_heartbeat_failure(faults, tmp_path):
-    proc, d, port, detail = stopped(faults, tmp_path, "faults:heartbeat_fail=at:40", reason="heartbeat-failed",
-                                    code=EXIT["port"])
+    proc, d, port, detail = stopped(
+        faults, tmp_path, "faults:heartbeat_fail=at:40", reason="heartbeat-failed", code=EXIT["port"]
+    )
     assert trip_time(detail) == pytest.approx(0.040) and port["beats"] == 41
 
 
-@pytest.mark.parametrize("device, stop", [("faults:open_fail=1", "port-open"),
-                                          ("faults:read_fail=at:0+1", "port-no-reading"),
-                                          ("faults:freeze=sometimes", "port-open")])
+@pytest.mark.parametrize(
+    "device, stop",
+    [
+        ("faults:open_fail=1", "port-open"),
+        ("faults:read_fail=at:0+1", "port-no-reading"),
+        ("faults:freeze=sometimes", "port-open"),
+    ],
+)
 def test_port_failures_before_the_loop(faults, device, stop):
     proc = run(faults, "--seconds", 0.1, "--device", device)
     assert proc.returncode == EXIT["port"] and f"stop {stop}" in proc.stderr
@@ -491,8 +649,9 @@ def test_startup_check_at_50_khz_follows_its_measurement(faults):
     if proc.returncode == EXIT["startup-rate"]:
         assert "--rate 50000: refused" in proc.stderr and "port_faults" not in proc.stderr
         return
-    m = re.search(r"controller step (\S+) us .*wake-up latency median (\S+) us, max \S+ us, (\d+) later than Ts",
-                  proc.stdout)
+    m = re.search(
+        r"controller step (\S+) us .*wake-up latency median (\S+) us, max \S+ us, (\d+) later than Ts", proc.stdout
+    )
     step, wake, late = float(m.group(1)), float(m.group(2)), int(m.group(3))
     trial = int(re.search(r"trial (\d+) samples", proc.stdout).group(1))
     assert step + wake <= 20 and late <= 0.05 * trial
@@ -506,9 +665,13 @@ def test_startup_check_is_reported(exe):
 
 @pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGINT])
 def test_signal_stops_with_128_plus_n(faults, sig):
-    proc = subprocess.Popen([str(faults), *map(str, NO_DEADLINE_POLICY),
-                             "--seconds", "10", "--device", "faults"], stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True, env=SAN_ENV)
+    proc = subprocess.Popen(
+        [str(faults), *map(str, NO_DEADLINE_POLICY), "--seconds", "10", "--device", "faults"],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        env=SAN_ENV,
+    )
     time.sleep(0.4)
     proc.send_signal(sig)
     out, err = proc.communicate(timeout=10)
@@ -534,8 +697,17 @@ def test_overspeed_window_grows_on_a_coarse_encoder(exe):
 def test_the_tripping_sample_is_not_learned(faults, tmp_path):
     """A glitch trips at sample 199: the networks saved are those of a clean run of exactly 199 samples."""
     tripped, clean = tmp_path / "tripped.json", tmp_path / "clean.json"
-    proc = run(faults, "--controller", "neurofuzzy", "--seconds", 1, "--device", "faults:glitch=at:200+1",
-               "--save-params", tripped)
+    proc = run(
+        faults,
+        "--controller",
+        "neurofuzzy",
+        "--seconds",
+        1,
+        "--device",
+        "faults:glitch=at:200+1",
+        "--save-params",
+        tripped,
+    )
     assert proc.returncode == EXIT["over-speed"] and "at t = 0.199 s" in proc.stdout
     assert run(faults, "--controller", "neurofuzzy", "--seconds", 0.199, "--save-params", clean).returncode == 0
     assert json.loads(tripped.read_text()) == json.loads(clean.read_text())

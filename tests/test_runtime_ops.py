@@ -1,4 +1,5 @@
 """ControllerRuntime / Simulation expose the controller's state through the C getters; faults are named flags."""
+
 import math
 
 import numpy as np
@@ -10,7 +11,7 @@ from fricomp._c import lib
 
 
 def test_fault_flags_are_the_c_constants():
-    names = {n[len("FC_FAULT_"):]: getattr(lib, n) for n in dir(lib) if n.startswith("FC_FAULT_")}
+    names = {n[len("FC_FAULT_") :]: getattr(lib, n) for n in dir(lib) if n.startswith("FC_FAULT_")}
     assert {f.name: f.value for f in fc.Fault} == {k: v for k, v in names.items() if v}
     assert fc.Fault.SATURATED | fc.Fault.NONFINITE_INPUT == lib.FC_FAULT_SATURATED | lib.FC_FAULT_NONFINITE_INPUT
 
@@ -34,8 +35,7 @@ def test_runtime_state_matches_the_simulation_signals():
     for k in range(r.size):  # the same controller fed the simulation's measurements
         torque = rt.step(r[k], res.measured[k])
         assert torque == res.torque[k] and rt.torque == torque
-        assert (rt.t1, rt.t2, rt.nni_output, rt.jacobian) == (res.t1[k], res.t2[k], res.nni_output[k],
-                                                               res.jacobian[k])
+        assert (rt.t1, rt.t2, rt.nni_output, rt.jacobian) == (res.t1[k], res.t2[k], res.nni_output[k], res.jacobian[k])
     assert rt.phase == fc.Phase.NONE and rt.commission_reason == fc.CommissionReason.OK
     assert rt.jacobian_floor == ctrl.jacobian_min  # the paper path: what was configured
     assert math.isnan(rt.identified_gain) and rt.identification["valid"] is False
@@ -60,5 +60,5 @@ def test_an_unset_jacobian_floor_is_said_not_silently_ignored(recwarn):
         fc.ControllerRuntime(presets.paper_neurofuzzy_controller(1))
     recwarn.clear()
     fc.ControllerRuntime(presets.paper_neurofuzzy_controller(1, jacobian_min=0.05))  # a floor is set
-    fc.ControllerRuntime(presets.paper_neurofuzzy_controller(1, learn_nfn=False))   # the floor does not matter
+    fc.ControllerRuntime(presets.paper_neurofuzzy_controller(1, learn_nfn=False))  # the floor does not matter
     assert not [w for w in recwarn if "jacobian_floor_fraction" in str(w.message)]

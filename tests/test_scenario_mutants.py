@@ -16,6 +16,7 @@ itself is what refuses the long ones.
 ``FRICOMP_MUTANTS=2000`` runs 2000 mutants instead of the CI's few dozen, and
 ``FRICOMP_MUTANTS_REPORT=path.json`` writes the outcome counts there.
 """
+
 from __future__ import annotations
 
 import collections
@@ -44,24 +45,131 @@ SHIPPED = {name: tomllib.loads(path.read_text(encoding="utf-8")) for name, path 
 OUTCOMES: collections.Counter = collections.Counter()
 
 # every key name the schema knows, so added keys are often meaningful, not only unknown
-KNOWN_KEYS = sorted({
-    "inertia", "damping", "torque_limit", "initial_velocity", "model", "coulomb", "breakaway",
-    "stribeck_velocity", "stiffness", "exponent", "viscous", "velocity_scale", "velocity", "torque", "kind",
-    "counts_per_rev", "noise_std", "seed", "dither", "dither_seed", "learn_nfn", "learn_nni", "jacobian_min",
-    "jacobian_max", "sign_deadband", "sign_at_rest_from_error", "error_from_plant", "duration", "excitation",
-    "amplitude", "jacobian_floor_fraction", "frequency", "start", "stop", "step_time", "values", "file",
-    "column", "period", "rate_hz", "substeps", "csv", "plot", "metrics", "columns", "kp", "ki",
-    "output_limit", "anti_windup", "terms", "hidden", "rate", "use_bias", "offset", "slope", "positive",
-    "negative", "torque_lag", "delay", "no_such_key",
-})
-WORDS = ["pi", "neurofuzzy", "oracle", "none", "coulomb", "stribeck", "asymmetric", "lugre", "dahl", "tanh",
-         "table", "step", "sine", "sine_step", "square", "triangle", "ramp", "array", "ideal", "encoder",
-         "levels", "chirp", "auto", "tracking", "", "ref.csv", "t", "velocity"]
+KNOWN_KEYS = sorted(
+    {
+        "inertia",
+        "damping",
+        "torque_limit",
+        "initial_velocity",
+        "model",
+        "coulomb",
+        "breakaway",
+        "stribeck_velocity",
+        "stiffness",
+        "exponent",
+        "viscous",
+        "velocity_scale",
+        "velocity",
+        "torque",
+        "kind",
+        "counts_per_rev",
+        "noise_std",
+        "seed",
+        "dither",
+        "dither_seed",
+        "learn_nfn",
+        "learn_nni",
+        "jacobian_min",
+        "jacobian_max",
+        "sign_deadband",
+        "sign_at_rest_from_error",
+        "error_from_plant",
+        "duration",
+        "excitation",
+        "amplitude",
+        "jacobian_floor_fraction",
+        "frequency",
+        "start",
+        "stop",
+        "step_time",
+        "values",
+        "file",
+        "column",
+        "period",
+        "rate_hz",
+        "substeps",
+        "csv",
+        "plot",
+        "metrics",
+        "columns",
+        "kp",
+        "ki",
+        "output_limit",
+        "anti_windup",
+        "terms",
+        "hidden",
+        "rate",
+        "use_bias",
+        "offset",
+        "slope",
+        "positive",
+        "negative",
+        "torque_lag",
+        "delay",
+        "no_such_key",
+    }
+)
+WORDS = [
+    "pi",
+    "neurofuzzy",
+    "oracle",
+    "none",
+    "coulomb",
+    "stribeck",
+    "asymmetric",
+    "lugre",
+    "dahl",
+    "tanh",
+    "table",
+    "step",
+    "sine",
+    "sine_step",
+    "square",
+    "triangle",
+    "ramp",
+    "array",
+    "ideal",
+    "encoder",
+    "levels",
+    "chirp",
+    "auto",
+    "tracking",
+    "",
+    "ref.csv",
+    "t",
+    "velocity",
+]
 HOSTILE = st.one_of(
     st.floats(allow_nan=True, allow_infinity=True),
-    st.sampled_from([0, -1, 1, 2, 3, 1000, 2**31, 2**63 - 1, -2**63, 0.0, -0.0, 1e308, -1e308, 5e-324, 1e-9,
-                     1e300, 0.3, 0.5, 1.0, 1e6, -1e6, 1e-3, 0.05, 30.0]),
-    st.integers(min_value=-2**63, max_value=2**63 - 1),
+    st.sampled_from(
+        [
+            0,
+            -1,
+            1,
+            2,
+            3,
+            1000,
+            2**31,
+            2**63 - 1,
+            -(2**63),
+            0.0,
+            -0.0,
+            1e308,
+            -1e308,
+            5e-324,
+            1e-9,
+            1e300,
+            0.3,
+            0.5,
+            1.0,
+            1e6,
+            -1e6,
+            1e-3,
+            0.05,
+            30.0,
+        ]
+    ),
+    st.integers(min_value=-(2**63), max_value=2**63 - 1),
     st.booleans(),
     st.sampled_from(WORDS),
     st.text(max_size=6),
@@ -69,8 +177,20 @@ HOSTILE = st.one_of(
     st.lists(st.integers(min_value=-3, max_value=8), max_size=4),
     st.builds(dict),  # a fresh empty table each time (st.just({}) would share one)
 )
-SPECIAL_FILES = ["fifo", "/dev/zero", "/dev/null", "dir", "notutf8.csv", "nul.csv", "long.csv", "text.csv",
-                 "empty.csv", "missing.csv", "twocols.csv", "good.csv"]
+SPECIAL_FILES = [
+    "fifo",
+    "/dev/zero",
+    "/dev/null",
+    "dir",
+    "notutf8.csv",
+    "nul.csv",
+    "long.csv",
+    "text.csv",
+    "empty.csv",
+    "missing.csv",
+    "twocols.csv",
+    "good.csv",
+]
 
 
 def _paths(d: dict, prefix=()):
@@ -152,9 +272,13 @@ def workdir(tmp_path_factory):
         Path(report).write_text(json.dumps(dict(OUTCOMES), indent=1, sort_keys=True) + "\n")
 
 
-@settings(max_examples=EXAMPLES, deadline=None, derandomize=True, database=None,
-          suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow,
-                                 HealthCheck.data_too_large])
+@settings(
+    max_examples=EXAMPLES,
+    deadline=None,
+    derandomize=True,
+    database=None,
+    suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow, HealthCheck.data_too_large],
+)
 @given(mutant=mutants())
 def test_a_mutated_scenario_ends_as_one_clean_line_or_a_finite_run(workdir, mutant):
     name, data = mutant

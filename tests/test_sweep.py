@@ -1,4 +1,5 @@
 """Sweeps: identical numbers on every backend, incremental results, resume after a kill."""
+
 import json
 import os
 import signal
@@ -36,8 +37,9 @@ def test_dask_local_cluster_gives_identical_numbers(serial, tmp_path):
     distributed = pytest.importorskip("dask.distributed")
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cl:
         with distributed.Client(cl) as client:
-            out = run_sweep(_specs(), montecarlo.montecarlo_case, tmp_path / "d.jsonl", scheduler=client,
-                            progress=False)
+            out = run_sweep(
+                _specs(), montecarlo.montecarlo_case, tmp_path / "d.jsonl", scheduler=client, progress=False
+            )
     assert out.results == serial
     # and what went to disk reads back to the same numbers
     done = read_results(tmp_path / "d.jsonl")
@@ -110,8 +112,7 @@ def test_divergence_is_detected():
     case = protocol.run_case(fc.PIController(), plant, None, "step")
     a = bench.assess(case, 10.0, presets.PERIOD)
     assert a["failed"] and a["saturated_time"] > 1.0 and not a["nonfinite"]
-    ok = bench.assess(protocol.run_case(fc.PIController(), presets.paper_plant(), None, "step"), 10.0,
-                      presets.PERIOD)
+    ok = bench.assess(protocol.run_case(fc.PIController(), presets.paper_plant(), None, "step"), 10.0, presets.PERIOD)
     assert not ok["failed"] and ok["saturated_time"] < 1.0
 
 
@@ -129,8 +130,14 @@ def test_randomised_case_is_seeded_and_within_ranges():
 
 
 def test_bench_small_writes_tables_and_plots(tmp_path):
-    rows, out = bench.run_bench(tmp_path, workers=1, progress=False, controllers=("pi", "coulomb_ff"),
-                                frictions=("coulomb", "stribeck"), references=("sine", "step"))
+    rows, out = bench.run_bench(
+        tmp_path,
+        workers=1,
+        progress=False,
+        controllers=("pi", "coulomb_ff"),
+        frictions=("coulomb", "stribeck"),
+        references=("sine", "step"),
+    )
     assert out.computed == 8
     table = (tmp_path / "table.md").read_text()
     assert "Paper preset" in table and "| Coulomb FF |" in table
@@ -145,8 +152,18 @@ def test_montecarlo_cli_writes_and_resumes(tmp_path, capsys):
     specs = montecarlo.montecarlo_specs(cases=2, seed=1, controllers=("pi", "coulomb_ff"))
     state = bench.sweep_state_file(tmp_path / "montecarlo")
     run_sweep(specs[:3], montecarlo.montecarlo_case, state, workers=1, progress=False)
-    args = ["montecarlo", "--cases", "2", "--controllers", "pi,coulomb_ff", "--out", str(tmp_path),
-            "--workers", "1", "--no-plots"]
+    args = [
+        "montecarlo",
+        "--cases",
+        "2",
+        "--controllers",
+        "pi,coulomb_ff",
+        "--out",
+        str(tmp_path),
+        "--workers",
+        "1",
+        "--no-plots",
+    ]
     assert main(args) == 0
     assert "5 cases computed, 3 resumed" in capsys.readouterr().out
     summary = (tmp_path / "montecarlo" / "summary.md").read_text()
@@ -167,13 +184,16 @@ def test_state_file_of_other_code_is_not_resumed(tmp_path, capsys):
     assert not stale.exists()
 
 
-@pytest.mark.parametrize("argv,message", [
-    (["bench", "--workers", "0"], "--workers: must be >= 1"),
-    (["montecarlo", "--cases", "0"], "--cases: must be >= 1"),
-    (["montecarlo", "--controllers", "pi,magic"], "--controllers: unknown magic"),
-    (["montecarlo", "--friction", "glue"], "--friction: unknown 'glue'"),
-    (["montecarlo", "--sensors", "eye"], "--sensors: unknown eye"),
-])
+@pytest.mark.parametrize(
+    "argv,message",
+    [
+        (["bench", "--workers", "0"], "--workers: must be >= 1"),
+        (["montecarlo", "--cases", "0"], "--cases: must be >= 1"),
+        (["montecarlo", "--controllers", "pi,magic"], "--controllers: unknown magic"),
+        (["montecarlo", "--friction", "glue"], "--friction: unknown 'glue'"),
+        (["montecarlo", "--sensors", "eye"], "--sensors: unknown eye"),
+    ],
+)
 def test_cli_errors_are_one_line_and_leave_no_output(tmp_path, capsys, argv, message):
     assert main(argv + ["--out", str(tmp_path / "o")]) == 2
     err = capsys.readouterr().err

@@ -1,4 +1,5 @@
 """Any plant: docs/your-plant.md runs as written, and PlantLoop steps the controller exactly as the C loop does."""
+
 import pathlib
 import re
 
@@ -30,7 +31,7 @@ def test_the_doc_has_the_plant_the_runtime_and_the_protocol_examples():
 def _quoted_output(after: str) -> list[str]:
     """The indented output lines the page quotes right after the text ``after``."""
     text = DOC.read_text()
-    tail = text[text.index(after) + len(after):].split("\n\n")
+    tail = text[text.index(after) + len(after) :].split("\n\n")
     block = next(b for b in tail if b.startswith("    "))
     return [line[4:] for line in block.splitlines()]
 
@@ -75,9 +76,11 @@ class LinearMotor:
         return self.velocity
 
 
-@pytest.mark.parametrize("controller", [fc.PIController(),
-                                        presets.paper_neurofuzzy_controller(3, jacobian_floor_fraction=None)],
-                         ids=["pi", "neurofuzzy"])
+@pytest.mark.parametrize(
+    "controller",
+    [fc.PIController(), presets.paper_neurofuzzy_controller(3, jacobian_floor_fraction=None)],
+    ids=["pi", "neurofuzzy"],
+)
 def test_plant_loop_matches_the_c_simulation_on_the_same_plant(controller):
     r = fc.reference.sine(3.0, 0.001, 1.0, 0.5)
     sim = fc.Simulation(fc.Plant(substeps=50), controller).run(r)
@@ -124,8 +127,9 @@ def test_compare_with_pi_on_a_user_plant():
 
 
 def _commissioning(seed=1):
-    return presets.paper_neurofuzzy_controller(seed, jacobian_floor_fraction=None,
-                                               commission=fc.Commission(enable=True))
+    return presets.paper_neurofuzzy_controller(
+        seed, jacobian_floor_fraction=None, commission=fc.Commission(enable=True)
+    )
 
 
 def test_protocol_lets_a_self_commissioning_controller_identify_by_itself():

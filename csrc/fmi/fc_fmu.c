@@ -30,15 +30,15 @@
 typedef struct {
 #if defined(FC_FMU_CONTROLLER)
     fc_controller_config_t cfg;
-    int32_t use_trained_params;   /* load the parameters baked in at build time */
-    fc_real_t reference;          /* input w_d [rad/s] */
-    fc_real_t measured;           /* input w [rad/s] */
-    fc_real_t feedforward;        /* input added to T1 + T2 before saturation [N·m] */
-    int32_t learning;             /* input: online learning allowed */
-    fc_real_t torque, t1, t2, nni_output, jacobian;  /* outputs */
-    int32_t faults;               /* output: FC_FAULT_* bits */
-    int32_t phase;                /* output: fc_phase_t (self-commissioning; 0 when off) */
-    int32_t commission_reason;    /* output: fc_commission_reason_t */
+    int32_t use_trained_params;                     /* load the parameters baked in at build time */
+    fc_real_t reference;                            /* input w_d [rad/s] */
+    fc_real_t measured;                             /* input w [rad/s] */
+    fc_real_t feedforward;                          /* input added to T1 + T2 before saturation [N·m] */
+    int32_t learning;                               /* input: online learning allowed */
+    fc_real_t torque, t1, t2, nni_output, jacobian; /* outputs */
+    int32_t faults;                                 /* output: FC_FAULT_* bits */
+    int32_t phase;                                  /* output: fc_phase_t (self-commissioning; 0 when off) */
+    int32_t commission_reason;                      /* output: fc_commission_reason_t */
     fc_controller_t core;
 #else
     fc_plant_config_t cfg;
@@ -46,9 +46,9 @@ typedef struct {
     fc_real_t integration_period; /* longest fc_plant_step inside one communication step [s] */
     fc_real_t torque;             /* input T [N·m] */
     fc_real_t load;               /* input T_d [N·m] */
-    fc_real_t velocity, position, friction, applied_torque, measured;  /* outputs */
-    int32_t stuck;                /* output: 1 while stiction holds the shaft */
-    int32_t plant_faults;         /* output: FC_PLANT_FAULT_* bits (divergence) */
+    fc_real_t velocity, position, friction, applied_torque, measured; /* outputs */
+    int32_t stuck;                                                    /* output: 1 while stiction holds the shaft */
+    int32_t plant_faults;                                             /* output: FC_PLANT_FAULT_* bits (divergence) */
     fc_plant_t core;
     fc_sensor_t sensor;
 #endif
@@ -84,7 +84,7 @@ typedef struct {
     char name[128];
     int logging;
     fmu_state_t s;
-    fc_fmu_data_t start;          /* the start values, to name a rejected parameter */
+    fc_fmu_data_t start; /* the start values, to name a rejected parameter */
 } fmu_t;
 
 #define FMU_STATE_MAGIC 0x66634d55u /* "fcMU" */
@@ -130,7 +130,10 @@ static const fmu_var_t *fmu_find(fmi2ValueReference vr)
     return vr < n && FMU_VARS[vr].vr == vr ? &FMU_VARS[vr] : 0;
 }
 
-static void *fmu_field(fc_fmu_data_t *d, const fmu_var_t *v) { return (char *)d + v->offset; }
+static void *fmu_field(fc_fmu_data_t *d, const fmu_var_t *v)
+{
+    return (char *)d + v->offset;
+}
 
 static void fmu_defaults(fc_fmu_data_t *d)
 {
@@ -189,8 +192,10 @@ static fmi2Status fmu_model_step(fmu_t *m, fmi2Real h)
     fc_fmu_data_t *d = &m->s.d;
     fc_real_t period = d->cfg.period;
     if (!(fabs(h - period) <= 1e-9 * period))
-        return fmu_fail(m, "fmi2DoStep: communicationStepSize = %.17g s refused: this controller runs at its "
-                        "fixed period %.17g s (parameter period)", h, (double)period);
+        return fmu_fail(m,
+                        "fmi2DoStep: communicationStepSize = %.17g s refused: this controller runs at its "
+                        "fixed period %.17g s (parameter period)",
+                        h, (double)period);
     fc_controller_set_learning(&d->core, d->learning && d->cfg.neurofuzzy.learn_nfn,
                                d->learning && d->cfg.neurofuzzy.learn_nni);
     d->torque = fc_controller_step_extra(&d->core, d->reference, d->measured, 0, d->feedforward);
@@ -238,8 +243,10 @@ static fmi2Status fmu_model_step(fmu_t *m, fmi2Real h)
     if (!(h > 0) || !isfinite(h))
         return fmu_fail(m, "fmi2DoStep: communicationStepSize = %.17g s must be > 0", h);
     if (!(pieces <= 1e9))
-        return fmu_fail(m, "fmi2DoStep: communicationStepSize = %.17g s is more than 1e9 integration periods "
-                        "of %.17g s", h, (double)d->integration_period);
+        return fmu_fail(m,
+                        "fmi2DoStep: communicationStepSize = %.17g s is more than 1e9 integration periods "
+                        "of %.17g s",
+                        h, (double)d->integration_period);
     n = pieces < 1 ? 1 : (int64_t)pieces;
     for (k = 0; k < n; ++k)
         fc_plant_step(&d->core, d->torque, d->load, (fc_real_t)(h / (double)n));
@@ -287,8 +294,14 @@ static void fmu_describe(const fmu_t *m, const fmu_var_t *v, char *buf, size_t s
 
 /* ---- FMI functions ---- */
 
-const char *fmi2GetTypesPlatform(void) { return fmi2TypesPlatform; }
-const char *fmi2GetVersion(void) { return fmi2Version; }
+const char *fmi2GetTypesPlatform(void)
+{
+    return fmi2TypesPlatform;
+}
+const char *fmi2GetVersion(void)
+{
+    return fmi2Version;
+}
 
 fmi2Status fmi2SetDebugLogging(fmi2Component c, fmi2Boolean loggingOn, size_t n, const fmi2String categories[])
 {
@@ -362,8 +375,8 @@ void fmi2FreeInstance(fmi2Component c)
         m->cb.freeMemory(m);
 }
 
-fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean toleranceDefined, fmi2Real tolerance,
-                               fmi2Real startTime, fmi2Boolean stopTimeDefined, fmi2Real stopTime)
+fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean toleranceDefined, fmi2Real tolerance, fmi2Real startTime,
+                               fmi2Boolean stopTimeDefined, fmi2Real stopTime)
 {
     fmu_t *m = (fmu_t *)c;
     (void)toleranceDefined;
@@ -438,16 +451,15 @@ fmi2Status fmi2Reset(fmi2Component c)
 
 /* ---- get/set ---- */
 
-static fmi2Status fmu_lookup(fmu_t *m, const char *fn, fmi2ValueReference vr, fmu_type_t want,
-                             const fmu_var_t **out)
+static fmi2Status fmu_lookup(fmu_t *m, const char *fn, fmi2ValueReference vr, fmu_type_t want, const fmu_var_t **out)
 {
     const fmu_var_t *v = fmu_find(vr);
     int ok;
     if (!v)
         return fmu_fail(m, "%s: unknown value reference %u", fn, (unsigned)vr);
-    ok = want == FMU_REAL ? v->type == FMU_REAL
-       : want == FMU_BOOL ? v->type == FMU_BOOL
-       : (v->type == FMU_INT32 || v->type == FMU_UINT32 || v->type == FMU_ENUM);
+    ok = want == FMU_REAL   ? v->type == FMU_REAL
+         : want == FMU_BOOL ? v->type == FMU_BOOL
+                            : (v->type == FMU_INT32 || v->type == FMU_UINT32 || v->type == FMU_ENUM);
     if (!ok)
         return fmu_fail(m, "%s: %s is a %s variable", fn, v->name, fmu_type_name(v->type));
     *out = v;
@@ -664,10 +676,15 @@ fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte bytes[], size
 }
 
 fmi2Status fmi2GetDirectionalDerivative(fmi2Component c, const fmi2ValueReference vUnknown_ref[], size_t nUnknown,
-                                        const fmi2ValueReference vKnown_ref[], size_t nKnown,
-                                        const fmi2Real dvKnown[], fmi2Real dvUnknown[])
+                                        const fmi2ValueReference vKnown_ref[], size_t nKnown, const fmi2Real dvKnown[],
+                                        fmi2Real dvUnknown[])
 {
-    (void)vUnknown_ref; (void)nUnknown; (void)vKnown_ref; (void)nKnown; (void)dvKnown; (void)dvUnknown;
+    (void)vUnknown_ref;
+    (void)nUnknown;
+    (void)vKnown_ref;
+    (void)nKnown;
+    (void)dvKnown;
+    (void)dvUnknown;
     return fmu_fail((fmu_t *)c, "fmi2GetDirectionalDerivative: not provided by this FMU");
 }
 
@@ -676,14 +693,20 @@ fmi2Status fmi2GetDirectionalDerivative(fmi2Component c, const fmi2ValueReferenc
 fmi2Status fmi2SetRealInputDerivatives(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
                                        const fmi2Integer order[], const fmi2Real value[])
 {
-    (void)vr; (void)nvr; (void)order; (void)value;
+    (void)vr;
+    (void)nvr;
+    (void)order;
+    (void)value;
     return fmu_fail((fmu_t *)c, "fmi2SetRealInputDerivatives: not provided by this FMU (inputs are held)");
 }
 
 fmi2Status fmi2GetRealOutputDerivatives(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
                                         const fmi2Integer order[], fmi2Real value[])
 {
-    (void)vr; (void)nvr; (void)order; (void)value;
+    (void)vr;
+    (void)nvr;
+    (void)order;
+    (void)value;
     return fmu_fail((fmu_t *)c, "fmi2GetRealOutputDerivatives: not provided by this FMU");
 }
 
@@ -732,7 +755,8 @@ fmi2Status fmi2GetRealStatus(fmi2Component c, const fmi2StatusKind s, fmi2Real *
 
 fmi2Status fmi2GetIntegerStatus(fmi2Component c, const fmi2StatusKind s, fmi2Integer *value)
 {
-    (void)s; (void)value;
+    (void)s;
+    (void)value;
     return fmu_fail((fmu_t *)c, "fmi2GetIntegerStatus: not provided by this FMU");
 }
 
@@ -749,6 +773,7 @@ fmi2Status fmi2GetBooleanStatus(fmi2Component c, const fmi2StatusKind s, fmi2Boo
 
 fmi2Status fmi2GetStringStatus(fmi2Component c, const fmi2StatusKind s, fmi2String *value)
 {
-    (void)s; (void)value;
+    (void)s;
+    (void)value;
     return fmu_fail((fmu_t *)c, "fmi2GetStringStatus: not provided by this FMU");
 }

@@ -52,8 +52,8 @@ static fc_status_t fc_lugre_observer_validate(const fc_lugre_observer_config_t *
         !FC_ISFINITE(c->viscous) || !FC_ISFINITE(c->gain))
         return FC_ERR_NONFINITE;
     /* g(v) >= F_c > 0 keeps sigma0 |v| / g(v) finite */
-    if (!(c->coulomb > 0) || c->breakaway < c->coulomb || !(c->stribeck_velocity > 0) ||
-        !(c->stribeck_exponent > 0) || !(c->stiffness > 0) || c->damping < 0 || c->viscous < 0)
+    if (!(c->coulomb > 0) || c->breakaway < c->coulomb || !(c->stribeck_velocity > 0) || !(c->stribeck_exponent > 0) ||
+        !(c->stiffness > 0) || c->damping < 0 || c->viscous < 0)
         return FC_ERR_FRICTION_PARAM;
     if (c->gain < 0)
         return FC_ERR_GAIN;
@@ -62,9 +62,9 @@ static fc_status_t fc_lugre_observer_validate(const fc_lugre_observer_config_t *
 
 static fc_status_t fc_friedland_park_validate(const fc_friedland_park_config_t *c)
 {
-    if (!FC_ISFINITE(c->gain) || !FC_ISFINITE(c->exponent) || !FC_ISFINITE(c->inertia) ||
-        !FC_ISFINITE(c->damping) || !FC_ISFINITE(c->initial_estimate) || isnan(c->estimate_limit) ||
-        !FC_ISFINITE(c->velocity_floor) || !FC_ISFINITE(c->deadband))
+    if (!FC_ISFINITE(c->gain) || !FC_ISFINITE(c->exponent) || !FC_ISFINITE(c->inertia) || !FC_ISFINITE(c->damping) ||
+        !FC_ISFINITE(c->initial_estimate) || isnan(c->estimate_limit) || !FC_ISFINITE(c->velocity_floor) ||
+        !FC_ISFINITE(c->deadband))
         return FC_ERR_NONFINITE;
     if (!(c->gain > 0) || !(c->exponent > 0))
         return FC_ERR_GAIN;
@@ -72,8 +72,8 @@ static fc_status_t fc_friedland_park_validate(const fc_friedland_park_config_t *
         return FC_ERR_INERTIA;
     if (c->damping < 0)
         return FC_ERR_DAMPING;
-    if (!(c->estimate_limit > 0) || !(c->velocity_floor > 0) || c->deadband < 0 ||
-        c->initial_estimate < 0 || c->initial_estimate > c->estimate_limit)
+    if (!(c->estimate_limit > 0) || !(c->velocity_floor > 0) || c->deadband < 0 || c->initial_estimate < 0 ||
+        c->initial_estimate > c->estimate_limit)
         return FC_ERR_LIMIT;
     return FC_OK;
 }
@@ -127,7 +127,7 @@ void fc_baseline_restart(fc_baseline_t *b)
     if (b->kind == FC_BASELINE_FRIEDLAND_PARK) {
         b->z = b->estimate; /* the learned â is kept; w = 0 at rest */
     } else {
-        b->z = 0;           /* the LuGre bristles start relaxed with the plant */
+        b->z = 0; /* the LuGre bristles start relaxed with the plant */
         b->estimate = 0;
     }
 }
@@ -152,10 +152,10 @@ static fc_real_t fc_lugre_observer_step(fc_baseline_t *b, fc_real_t reference, f
     fc_real_t e = measured - reference; /* e = w - w_d */
     fc_real_t av = FC_FABS(v);
     /* g(v) = F_c + (F_s - F_c) exp(-|v/w_s|^delta) >= F_c > 0 */
-    fc_real_t g = c->coulomb + (c->breakaway - c->coulomb) * FC_EXP(-FC_POW(av / c->stribeck_velocity,
-                                                                           c->stribeck_exponent));
-    fc_real_t lambda = c->stiffness * av / g;    /* >= 0 [1/s] */
-    fc_real_t drive = v - c->gain * e;           /* [rad/s] */
+    fc_real_t g =
+        c->coulomb + (c->breakaway - c->coulomb) * FC_EXP(-FC_POW(av / c->stribeck_velocity, c->stribeck_exponent));
+    fc_real_t lambda = c->stiffness * av / g; /* >= 0 [1/s] */
+    fc_real_t drive = v - c->gain * e;        /* [rad/s] */
     /* dẑ/dt = v - sigma0 |v| ẑ / g(v) - k e */
     fc_real_t zdot = drive - lambda * b->z;
     /* F̂ = sigma0 ẑ + sigma1 dẑ/dt + sigma2 v */
@@ -192,7 +192,7 @@ static fc_real_t fc_friedland_park_step(fc_baseline_t *b, fc_real_t measured)
             fc_real_t aw = FC_FABS(w);
             fc_real_t base = c->exponent < 1 && aw < c->velocity_floor ? c->velocity_floor : aw;
             fc_real_t rate = c->gain * c->exponent * FC_POW(base, c->exponent - 1) / c->inertia;
-            fc_real_t step = fc_clamp(rate * b->period, 0, 1); /* no Euler overshoot */
+            fc_real_t step = fc_clamp(rate * b->period, 0, 1);                          /* no Euler overshoot */
             fc_real_t innovation = (b->torque_past - c->damping * w) * s - b->estimate; /* [N·m] */
             b->z += step * innovation;
         }

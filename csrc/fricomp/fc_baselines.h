@@ -57,40 +57,40 @@
 #include "fc_types.h"
 
 typedef enum {
-    FC_VELOCITY_REFERENCE = 0,  /**< w_d, the reference */
-    FC_VELOCITY_MEASURED = 1    /**< w, the measured velocity */
+    FC_VELOCITY_REFERENCE = 0, /**< w_d, the reference */
+    FC_VELOCITY_MEASURED = 1   /**< w, the measured velocity */
 } fc_velocity_source_t;
 
 /** (c) Fixed Coulomb feedforward. */
 typedef struct {
-    fc_real_t coulomb;               /**< F̂_c [N·m], >= 0 */
-    fc_velocity_source_t sign_source;/**< whose sign: FC_VELOCITY_REFERENCE (default) or FC_VELOCITY_MEASURED */
-    fc_real_t deadband;              /**< T2 = 0 while |v_s| <= this [rad/s], >= 0 */
+    fc_real_t coulomb;                /**< F̂_c [N·m], >= 0 */
+    fc_velocity_source_t sign_source; /**< whose sign: FC_VELOCITY_REFERENCE (default) or FC_VELOCITY_MEASURED */
+    fc_real_t deadband;               /**< T2 = 0 while |v_s| <= this [rad/s], >= 0 */
 } fc_coulomb_ff_config_t;
 
 /** (d) LuGre observer: nominal friction parameters and the observer gain. */
 typedef struct {
-    fc_real_t coulomb;               /**< F_c [N·m], > 0 */
-    fc_real_t breakaway;             /**< F_s [N·m], >= F_c */
-    fc_real_t stribeck_velocity;     /**< w_s [rad/s], > 0 */
-    fc_real_t stribeck_exponent;     /**< delta [-], > 0 */
-    fc_real_t stiffness;             /**< sigma_0 [N·m/rad], > 0 */
-    fc_real_t damping;               /**< sigma_1 [N·m·s/rad], >= 0 */
-    fc_real_t viscous;               /**< sigma_2 [N·m·s/rad], >= 0 */
-    fc_real_t gain;                  /**< k [-], >= 0: weight of e = w - w_d in dẑ/dt */
+    fc_real_t coulomb;                    /**< F_c [N·m], > 0 */
+    fc_real_t breakaway;                  /**< F_s [N·m], >= F_c */
+    fc_real_t stribeck_velocity;          /**< w_s [rad/s], > 0 */
+    fc_real_t stribeck_exponent;          /**< delta [-], > 0 */
+    fc_real_t stiffness;                  /**< sigma_0 [N·m/rad], > 0 */
+    fc_real_t damping;                    /**< sigma_1 [N·m·s/rad], >= 0 */
+    fc_real_t viscous;                    /**< sigma_2 [N·m·s/rad], >= 0 */
+    fc_real_t gain;                       /**< k [-], >= 0: weight of e = w - w_d in dẑ/dt */
     fc_velocity_source_t velocity_source; /**< v: FC_VELOCITY_MEASURED (default, the paper) or FC_VELOCITY_REFERENCE */
 } fc_lugre_observer_config_t;
 
 /** (e) Friedland-Park adaptive Coulomb compensation. */
 typedef struct {
-    fc_real_t gain;                  /**< k [N·m/(rad/s)^mu], > 0 */
-    fc_real_t exponent;              /**< mu [-], > 0 (Friedland & Park use mu > 1; 2 is common) */
-    fc_real_t inertia;               /**< nominal J [kg·m²], > 0 */
-    fc_real_t damping;               /**< nominal B [N·m·s/rad], >= 0 */
-    fc_real_t initial_estimate;      /**< â(0) [N·m], in [0, estimate_limit] */
-    fc_real_t estimate_limit;        /**< 0 <= â <= this [N·m], > 0 (INFINITY = none) */
-    fc_real_t velocity_floor;        /**< |w| floor in |w|^(mu-1) when mu < 1 [rad/s], > 0 */
-    fc_real_t deadband;              /**< T2 = 0 while |w| <= this [rad/s], >= 0 */
+    fc_real_t gain;             /**< k [N·m/(rad/s)^mu], > 0 */
+    fc_real_t exponent;         /**< mu [-], > 0 (Friedland & Park use mu > 1; 2 is common) */
+    fc_real_t inertia;          /**< nominal J [kg·m²], > 0 */
+    fc_real_t damping;          /**< nominal B [N·m·s/rad], >= 0 */
+    fc_real_t initial_estimate; /**< â(0) [N·m], in [0, estimate_limit] */
+    fc_real_t estimate_limit;   /**< 0 <= â <= this [N·m], > 0 (INFINITY = none) */
+    fc_real_t velocity_floor;   /**< |w| floor in |w|^(mu-1) when mu < 1 [rad/s], > 0 */
+    fc_real_t deadband;         /**< T2 = 0 while |w| <= this [rad/s], >= 0 */
 } fc_friedland_park_config_t;
 
 /** Settings of all three baselines; the controller kind selects the one used. */
@@ -111,12 +111,12 @@ typedef enum {
 typedef struct {
     fc_baseline_kind_t kind;
     fc_baseline_config_t cfg;
-    fc_real_t period;                /**< Ts [s] */
-    fc_real_t z;                     /**< LuGre: ẑ [rad]; Friedland-Park: z [N·m] */
-    fc_real_t estimate;              /**< LuGre: F̂ [N·m]; Friedland-Park: â [N·m] */
-    int32_t history;                 /**< 1 once a previous sample (w, u, â) is recorded */
-    fc_real_t velocity_past;         /**< w(k-1) [rad/s] */
-    fc_real_t torque_past;           /**< u(k-1) applied [N·m] */
+    fc_real_t period;        /**< Ts [s] */
+    fc_real_t z;             /**< LuGre: ẑ [rad]; Friedland-Park: z [N·m] */
+    fc_real_t estimate;      /**< LuGre: F̂ [N·m]; Friedland-Park: â [N·m] */
+    int32_t history;         /**< 1 once a previous sample (w, u, â) is recorded */
+    fc_real_t velocity_past; /**< w(k-1) [rad/s] */
+    fc_real_t torque_past;   /**< u(k-1) applied [N·m] */
 } fc_baseline_t;
 
 /** Defaults: F̂_c = 0.3 from the reference sign; LuGre at the paper preset's friction with k = 1;

@@ -1,7 +1,7 @@
 #include "fc_commission.h"
 #include "fc_math.h"
 
-#define FC_ARX_P0 FC_R(1000.0)   /* initial covariance of the fit (scaled units): a vague prior */
+#define FC_ARX_P0 FC_R(1000.0)             /* initial covariance of the fit (scaled units): a vague prior */
 #define FC_COMMISSION_SIGN_CHECK FC_R(0.5) /* [s] period of the early sign check during the excitation */
 #define FC_COMMISSION_SAMPLES_MAX 1e15     /* 31 700 years at 1 MHz */
 
@@ -49,17 +49,15 @@ fc_status_t fc_commission_validate(const fc_commission_config_t *c)
     if (!FC_ISFINITE(c->excite_time) || !FC_ISFINITE(c->excite_amplitude) || !FC_ISFINITE(c->excite_hold) ||
         !FC_ISFINITE(c->excite_dither) || !FC_ISFINITE(c->learn_time) || !FC_ISFINITE(c->floor_fraction) ||
         !FC_ISFINITE(c->horizon_time) || !FC_ISFINITE(c->gain_min) || !FC_ISFINITE(c->gain_max) ||
-        !FC_ISFINITE(c->max_gain_uncertainty) || !FC_ISFINITE(c->min_torque_std) ||
-        !FC_ISFINITE(c->moving_velocity) || !FC_ISFINITE(c->min_moving_fraction) ||
-        !FC_ISFINITE(c->runaway_factor) || !FC_ISFINITE(c->runaway_time))
+        !FC_ISFINITE(c->max_gain_uncertainty) || !FC_ISFINITE(c->min_torque_std) || !FC_ISFINITE(c->moving_velocity) ||
+        !FC_ISFINITE(c->min_moving_fraction) || !FC_ISFINITE(c->runaway_factor) || !FC_ISFINITE(c->runaway_time))
         return FC_ERR_NONFINITE;
     /* upper bounds keep the sample counts within int64 at any period and the times meaningful */
     if (c->excite_time <= 0 || c->excite_time > FC_R(1e6) || c->excite_amplitude < 0 || c->excite_hold <= 0 ||
         c->excite_dither < 0 || c->learn_time < 0 || c->learn_time > FC_R(1e6) || c->floor_fraction < 0 ||
         c->horizon_time <= 0 || c->gain_min <= 0 || c->gain_max <= c->gain_min || c->max_gain_uncertainty <= 0 ||
-        c->min_torque_std < 0 || c->moving_velocity < 0 || c->min_moving_fraction < 0 ||
-        c->min_moving_fraction > 1 || c->runaway_factor <= 0 || c->runaway_time <= 0 ||
-        (c->enable != 0 && c->enable != 1))
+        c->min_torque_std < 0 || c->moving_velocity < 0 || c->min_moving_fraction < 0 || c->min_moving_fraction > 1 ||
+        c->runaway_factor <= 0 || c->runaway_time <= 0 || (c->enable != 0 && c->enable != 1))
         return FC_ERR_LIMIT;
     return FC_OK;
 }
@@ -71,10 +69,9 @@ fc_status_t fc_plausibility_validate(const fc_plausibility_config_t *c)
         !FC_ISFINITE(c->sign_threshold) || !FC_ISFINITE(c->sign_velocity) || !FC_ISFINITE(c->sign_torque_fraction))
         return FC_ERR_NONFINITE;
     if (c->max_acceleration <= 0 || c->max_velocity <= 0 || c->accel_margin < 1 || c->frozen_time <= 0 ||
-        c->frozen_time > FC_R(1e6) || c->frozen_torque_fraction <= 0 || c->sign_time <= 0 ||
-        c->sign_threshold <= -1 || c->sign_threshold >= 1 || c->sign_velocity < 0 || c->sign_torque_fraction < 0 ||
-        c->sign_torque_fraction >= 1 || c->hold_samples < 0 || c->hold_samples > 1000000 ||
-        (c->enable != 0 && c->enable != 1))
+        c->frozen_time > FC_R(1e6) || c->frozen_torque_fraction <= 0 || c->sign_time <= 0 || c->sign_threshold <= -1 ||
+        c->sign_threshold >= 1 || c->sign_velocity < 0 || c->sign_torque_fraction < 0 || c->sign_torque_fraction >= 1 ||
+        c->hold_samples < 0 || c->hold_samples > 1000000 || (c->enable != 0 && c->enable != 1))
         return FC_ERR_LIMIT;
     return FC_OK;
 }
@@ -217,8 +214,8 @@ static void fc_arx_response(const fc_commission_t *m, int32_t horizon, fc_real_t
                             fc_real_t sum_grad[FC_ARX_PARAMS])
 {
     const fc_real_t a1 = m->theta[0] + 1 + m->theta[1], a2 = -m->theta[1];
-    fc_real_t h1 = 0, h2 = 0;                 /* h(i-1), h(i-2) */
-    fc_real_t s1[8] = {0}, s2[8] = {0};       /* d h / d (a1, a2, b1..b6) at i-1, i-2 */
+    fc_real_t h1 = 0, h2 = 0;           /* h(i-1), h(i-2) */
+    fc_real_t s1[8] = {0}, s2[8] = {0}; /* d h / d (a1, a2, b1..b6) at i-1, i-2 */
     int32_t i, j;
     *peak = -INFINITY;
     *peak_lag = 0;
@@ -480,8 +477,7 @@ uint32_t fc_plausibility_check(fc_commission_t *m, fc_real_t w, fc_real_t last_t
             ++p->frozen_count;
         if (dev > p->frozen_torque_dev)
             p->frozen_torque_dev = dev;
-        if (p->frozen_count >= m->frozen_samples &&
-            p->frozen_torque_dev >= c->frozen_torque_fraction * m->torque_limit)
+        if (p->frozen_count >= m->frozen_samples && p->frozen_torque_dev >= c->frozen_torque_fraction * m->torque_limit)
             f |= FC_FAULT_FROZEN_MEASUREMENT;
     } else {
         p->frozen_value = w;
@@ -506,7 +502,10 @@ uint32_t fc_plausibility_check(fc_commission_t *m, fc_real_t w, fc_real_t last_t
     return f;
 }
 
-int32_t fc_commission_suspended(const fc_commission_t *m) { return m->plaus.suspend > 0; }
+int32_t fc_commission_suspended(const fc_commission_t *m)
+{
+    return m->plaus.suspend > 0;
+}
 
 fc_real_t fc_commission_progress(const fc_commission_t *m)
 {
@@ -528,11 +527,16 @@ fc_real_t fc_commission_time_left(const fc_commission_t *m)
 const char *fc_phase_name(fc_phase_t phase)
 {
     switch (phase) {
-    case FC_PHASE_NONE: return "FC_PHASE_NONE";
-    case FC_PHASE_EXCITE: return "FC_PHASE_EXCITE";
-    case FC_PHASE_LEARN: return "FC_PHASE_LEARN";
-    case FC_PHASE_COMPENSATE: return "FC_PHASE_COMPENSATE";
-    case FC_PHASE_FAILED: return "FC_PHASE_FAILED";
+    case FC_PHASE_NONE:
+        return "FC_PHASE_NONE";
+    case FC_PHASE_EXCITE:
+        return "FC_PHASE_EXCITE";
+    case FC_PHASE_LEARN:
+        return "FC_PHASE_LEARN";
+    case FC_PHASE_COMPENSATE:
+        return "FC_PHASE_COMPENSATE";
+    case FC_PHASE_FAILED:
+        return "FC_PHASE_FAILED";
     }
     return "FC_PHASE_UNKNOWN";
 }
@@ -540,14 +544,22 @@ const char *fc_phase_name(fc_phase_t phase)
 const char *fc_commission_reason_name(fc_commission_reason_t reason)
 {
     switch (reason) {
-    case FC_COMMISSION_OK: return "FC_COMMISSION_OK";
-    case FC_COMMISSION_NO_EXCITATION: return "FC_COMMISSION_NO_EXCITATION";
-    case FC_COMMISSION_NOT_MOVING: return "FC_COMMISSION_NOT_MOVING";
-    case FC_COMMISSION_RUNAWAY: return "FC_COMMISSION_RUNAWAY";
-    case FC_COMMISSION_NONFINITE: return "FC_COMMISSION_NONFINITE";
-    case FC_COMMISSION_GAIN_SIGN: return "FC_COMMISSION_GAIN_SIGN";
-    case FC_COMMISSION_GAIN_RANGE: return "FC_COMMISSION_GAIN_RANGE";
-    case FC_COMMISSION_GAIN_UNCERTAIN: return "FC_COMMISSION_GAIN_UNCERTAIN";
+    case FC_COMMISSION_OK:
+        return "FC_COMMISSION_OK";
+    case FC_COMMISSION_NO_EXCITATION:
+        return "FC_COMMISSION_NO_EXCITATION";
+    case FC_COMMISSION_NOT_MOVING:
+        return "FC_COMMISSION_NOT_MOVING";
+    case FC_COMMISSION_RUNAWAY:
+        return "FC_COMMISSION_RUNAWAY";
+    case FC_COMMISSION_NONFINITE:
+        return "FC_COMMISSION_NONFINITE";
+    case FC_COMMISSION_GAIN_SIGN:
+        return "FC_COMMISSION_GAIN_SIGN";
+    case FC_COMMISSION_GAIN_RANGE:
+        return "FC_COMMISSION_GAIN_RANGE";
+    case FC_COMMISSION_GAIN_UNCERTAIN:
+        return "FC_COMMISSION_GAIN_UNCERTAIN";
     }
     return "FC_COMMISSION_UNKNOWN";
 }

@@ -51,83 +51,86 @@ typedef enum {
 
 /** Which identification check failed (fc_controller_commission_reason). */
 typedef enum {
-    FC_COMMISSION_OK = 0,           /**< no check failed (yet) */
-    FC_COMMISSION_NO_EXCITATION = 1,/**< torque standard deviation below min_torque_std */
-    FC_COMMISSION_NOT_MOVING = 2,   /**< |w| > moving_velocity in less than min_moving_fraction of the samples */
-    FC_COMMISSION_RUNAWAY = 3,      /**< |w| > runaway_factor x (excite_amplitude + moving_velocity) for runaway_time
-                                         on end, or for a quarter of the excitation after its first second, or for
-                                         half of it at its end (e.g. inverted torque): the excitation stops at once */
-    FC_COMMISSION_NONFINITE = 4,    /**< the fit or the NNI became non-finite */
-    FC_COMMISSION_GAIN_SIGN = 5,    /**< the identified torque -> velocity gain is not positive */
-    FC_COMMISSION_GAIN_RANGE = 6,   /**< the horizon gain is outside [gain_min, gain_max] */
-    FC_COMMISSION_GAIN_UNCERTAIN = 7/**< the gain's standard error exceeds max_gain_uncertainty x gain */
+    FC_COMMISSION_OK = 0,            /**< no check failed (yet) */
+    FC_COMMISSION_NO_EXCITATION = 1, /**< torque standard deviation below min_torque_std */
+    FC_COMMISSION_NOT_MOVING = 2,    /**< |w| > moving_velocity in less than min_moving_fraction of the samples */
+    FC_COMMISSION_RUNAWAY = 3,       /**< |w| > runaway_factor x (excite_amplitude + moving_velocity) for runaway_time
+                                          on end, or for a quarter of the excitation after its first second, or for
+                                          half of it at its end (e.g. inverted torque): the excitation stops at once */
+    FC_COMMISSION_NONFINITE = 4,     /**< the fit or the NNI became non-finite */
+    FC_COMMISSION_GAIN_SIGN = 5,     /**< the identified torque -> velocity gain is not positive */
+    FC_COMMISSION_GAIN_RANGE = 6,    /**< the horizon gain is outside [gain_min, gain_max] */
+    FC_COMMISSION_GAIN_UNCERTAIN = 7 /**< the gain's standard error exceeds max_gain_uncertainty x gain */
 } fc_commission_reason_t;
 
-#define FC_ARX_TORQUE_LAGS 6  /**< b_1..b_6 */
-#define FC_ARX_PARAMS 10      /**< c_1, c_2, b_1..b_6, f, d */
+#define FC_ARX_TORQUE_LAGS 6           /**< b_1..b_6 */
+#define FC_ARX_PARAMS 10               /**< c_1, c_2, b_1..b_6, f, d */
 #define FC_COMMISSION_HORIZON_MAX 1000 /**< samples of impulse response examined at most */
 
 typedef struct {
-    int32_t enable;               /**< 1 = an untrained controller commissions itself; 0 (default) = paper path */
-    fc_real_t excite_time;        /**< excitation + identification [s], > 0; default 10 */
-    fc_real_t excite_amplitude;   /**< levels of the own reference in +-this [rad/s], >= 0; default 1.5 */
-    fc_real_t excite_hold;        /**< hold time of each level [s], > 0; default 0.5 */
-    fc_real_t excite_dither;      /**< uniform torque dither +-this during the excitation [N·m], >= 0; default 1 */
-    fc_real_t learn_time;         /**< LEARN phase before COMPENSATE [s], >= 0; default 20 */
-    fc_real_t floor_fraction;     /**< > 0: jacobian_min := this x identified gain on entering LEARN; 0 = keep; default 0.8 */
-    fc_real_t horizon_time;       /**< horizon of the step-response gain [s], > 0; default 0.02 */
-    fc_real_t gain_min;           /**< accepted horizon gain [(rad/s)/(N·m)], > 0; default 1e-3 */
-    fc_real_t gain_max;           /**< > gain_min; default 1e3 */
+    int32_t enable;             /**< 1 = an untrained controller commissions itself; 0 (default) = paper path */
+    fc_real_t excite_time;      /**< excitation + identification [s], > 0; default 10 */
+    fc_real_t excite_amplitude; /**< levels of the own reference in +-this [rad/s], >= 0; default 1.5 */
+    fc_real_t excite_hold;      /**< hold time of each level [s], > 0; default 0.5 */
+    fc_real_t excite_dither;    /**< uniform torque dither +-this during the excitation [N·m], >= 0; default 1 */
+    fc_real_t learn_time;       /**< LEARN phase before COMPENSATE [s], >= 0; default 20 */
+    fc_real_t
+        floor_fraction;     /**< > 0: jacobian_min := this x identified gain on entering LEARN; 0 = keep; default 0.8 */
+    fc_real_t horizon_time; /**< horizon of the step-response gain [s], > 0; default 0.02 */
+    fc_real_t gain_min;     /**< accepted horizon gain [(rad/s)/(N·m)], > 0; default 1e-3 */
+    fc_real_t gain_max;     /**< > gain_min; default 1e3 */
     fc_real_t max_gain_uncertainty; /**< standard error / gain at most, > 0; default 0.5 */
-    fc_real_t min_torque_std;     /**< [N·m], >= 0; default 0.05 */
-    fc_real_t moving_velocity;    /**< |w| above this counts as moving [rad/s], >= 0; default 0.05 */
-    fc_real_t min_moving_fraction;/**< [0, 1]; default 0.3 */
-    fc_real_t runaway_factor;     /**< run-away speed = this x (excite_amplitude + moving_velocity), > 0; default 4 */
-    fc_real_t runaway_time;       /**< [s], > 0; default 0.1 */
+    fc_real_t min_torque_std;       /**< [N·m], >= 0; default 0.05 */
+    fc_real_t moving_velocity;      /**< |w| above this counts as moving [rad/s], >= 0; default 0.05 */
+    fc_real_t min_moving_fraction;  /**< [0, 1]; default 0.3 */
+    fc_real_t runaway_factor;       /**< run-away speed = this x (excite_amplitude + moving_velocity), > 0; default 4 */
+    fc_real_t runaway_time;         /**< [s], > 0; default 0.1 */
 } fc_commission_config_t;
 
 typedef struct {
-    int32_t enable;               /**< 1 = check every measurement; 0 (default) = paper path */
-    fc_real_t max_acceleration;   /**< |dw/dt| bound [rad/s^2], > 0; INFINITY (default) = derived from commissioning:
-                                       accel_margin x 2 T_limit x gain per sample + 10 x the fit's residual std */
-    fc_real_t accel_margin;       /**< >= 1; default 4 */
-    fc_real_t max_velocity;       /**< |w| bound [rad/s], > 0; INFINITY (default) = none */
-    fc_real_t frozen_time;        /**< identical non-zero readings for this long [s] are frozen, > 0; default 0.05 */
-    fc_real_t frozen_torque_fraction; /**< ... if the command moved by this x torque limit meanwhile, > 0; default 0.2 */
-    fc_real_t sign_time;          /**< time constant of the sign-consistency average [s], > 0; default 0.2 */
-    fc_real_t sign_threshold;     /**< average of sgn(w) sgn(T) below this is inconsistent, in (-1, 1); default -0.5 */
-    fc_real_t sign_velocity;      /**< only samples with |w| above this [rad/s] count, >= 0; default 0.2 */
+    int32_t enable;             /**< 1 = check every measurement; 0 (default) = paper path */
+    fc_real_t max_acceleration; /**< |dw/dt| bound [rad/s^2], > 0; INFINITY (default) = derived from commissioning:
+                                     accel_margin x 2 T_limit x gain per sample + 10 x the fit's residual std */
+    fc_real_t accel_margin;     /**< >= 1; default 4 */
+    fc_real_t max_velocity;     /**< |w| bound [rad/s], > 0; INFINITY (default) = none */
+    fc_real_t frozen_time;      /**< identical non-zero readings for this long [s] are frozen, > 0; default 0.05 */
+    fc_real_t
+        frozen_torque_fraction; /**< ... if the command moved by this x torque limit meanwhile, > 0; default 0.2 */
+    fc_real_t sign_time;        /**< time constant of the sign-consistency average [s], > 0; default 0.2 */
+    fc_real_t sign_threshold;   /**< average of sgn(w) sgn(T) below this is inconsistent, in (-1, 1); default -0.5 */
+    fc_real_t sign_velocity;    /**< only samples with |w| above this [rad/s] count, >= 0; default 0.2 */
     fc_real_t sign_torque_fraction; /**< ... and |T| above this x torque limit, in [0, 1); default 0.1 */
-    int32_t hold_samples;         /**< learning stays suspended this many samples after a flagged one, >= 0; default 3 */
+    int32_t hold_samples; /**< learning stays suspended this many samples after a flagged one, >= 0; default 3 */
 } fc_plausibility_config_t;
 
 /** What commissioning identified (all NAN/0 until it ran). */
 typedef struct {
-    int32_t valid;                /**< 1 once the checks passed */
-    fc_real_t gain;               /**< peak of h(i) = dw(k+i)/dT(k), i = 1..horizon [(rad/s)/(N·m)]: the hand-off to the learning law */
-    int32_t peak_lag;             /**< i at the peak (1 = no delay) */
-    fc_real_t gain_std;           /**< standard error of gain (from the fit's covariance) */
-    fc_real_t one_step_gain;      /**< h(1) */
-    fc_real_t horizon_gain;       /**< sum of h(i) over the horizon: the step response after horizon_time */
-    int32_t horizon;              /**< samples */
-    fc_real_t nni_jacobian;       /**< mean NNI dw-hat/dT(k-1) over the last 20 % of the excitation */
-    fc_real_t torque_std;         /**< [N·m] over the excitation */
-    fc_real_t velocity_std;       /**< [rad/s] */
-    fc_real_t moving_fraction;    /**< [-] */
-    fc_real_t residual_std;       /**< one-step residual of the fit [rad/s] */
-    fc_real_t max_velocity_step;  /**< derived plausibility bound per sample [rad/s]; INFINITY if none */
+    int32_t valid; /**< 1 once the checks passed */
+    fc_real_t
+        gain; /**< peak of h(i) = dw(k+i)/dT(k), i = 1..horizon [(rad/s)/(N·m)]: the hand-off to the learning law */
+    int32_t peak_lag;            /**< i at the peak (1 = no delay) */
+    fc_real_t gain_std;          /**< standard error of gain (from the fit's covariance) */
+    fc_real_t one_step_gain;     /**< h(1) */
+    fc_real_t horizon_gain;      /**< sum of h(i) over the horizon: the step response after horizon_time */
+    int32_t horizon;             /**< samples */
+    fc_real_t nni_jacobian;      /**< mean NNI dw-hat/dT(k-1) over the last 20 % of the excitation */
+    fc_real_t torque_std;        /**< [N·m] over the excitation */
+    fc_real_t velocity_std;      /**< [rad/s] */
+    fc_real_t moving_fraction;   /**< [-] */
+    fc_real_t residual_std;      /**< one-step residual of the fit [rad/s] */
+    fc_real_t max_velocity_step; /**< derived plausibility bound per sample [rad/s]; INFINITY if none */
 } fc_identification_t;
 
 /** Plausibility state (private by convention). */
 typedef struct {
     int32_t have_last;
-    fc_real_t last_velocity;      /**< last plausible measurement [rad/s] */
-    int32_t since_last;           /**< samples since it */
-    int64_t frozen_count;         /**< identical readings in a row, saturating at frozen_samples */
+    fc_real_t last_velocity; /**< last plausible measurement [rad/s] */
+    int32_t since_last;      /**< samples since it */
+    int64_t frozen_count;    /**< identical readings in a row, saturating at frozen_samples */
     fc_real_t frozen_value, frozen_torque0, frozen_torque_dev;
     fc_real_t sign_avg;
-    int32_t suspend;              /**< samples of learning still suspended */
-    uint32_t flags;               /**< FC_FAULT_* plausibility bits raised by the last sample */
+    int32_t suspend; /**< samples of learning still suspended */
+    uint32_t flags;  /**< FC_FAULT_* plausibility bits raised by the last sample */
 } fc_plausibility_t;
 
 /** Commissioning state (private by convention; read it with the fc_controller_* getters). */
@@ -139,8 +142,8 @@ typedef struct {
     fc_identification_t ident;
     fc_plausibility_t plaus;
     fc_real_t period, torque_limit;
-    int64_t excite_samples, learn_samples, done;   /**< done: samples of the current run of the machine */
-    int64_t run_start;            /**< first sample of the current excitation (restart begins it again) */
+    int64_t excite_samples, learn_samples, done; /**< done: samples of the current run of the machine */
+    int64_t run_start; /**< first sample of the current excitation (restart begins it again) */
     fc_rng_t level_rng;
     uint32_t seed;
     fc_real_t level;

@@ -1,8 +1,9 @@
 #include "fc_controller.h"
 #include "fc_math.h"
 
-#define FC_CONTROLLER_IS_BASELINE(kind) \
-    ((kind) == FC_CONTROLLER_COULOMB_FF || (kind) == FC_CONTROLLER_LUGRE_OBSERVER || (kind) == FC_CONTROLLER_FRIEDLAND_PARK)
+#define FC_CONTROLLER_IS_BASELINE(kind)                                                                                \
+    ((kind) == FC_CONTROLLER_COULOMB_FF || (kind) == FC_CONTROLLER_LUGRE_OBSERVER ||                                   \
+     (kind) == FC_CONTROLLER_FRIEDLAND_PARK)
 
 fc_controller_config_t fc_controller_default_config(void)
 {
@@ -42,8 +43,7 @@ static fc_status_t fc_nfc_init(fc_nfc_t *n, const fc_nfc_config_t *cfg)
         !FC_ISFINITE(cfg->low_speed_velocity) || !FC_ISFINITE(cfg->rest_gain))
         return FC_ERR_NONFINITE;
     if (cfg->jacobian_min > cfg->jacobian_max || cfg->sign_deadband < 0 || cfg->normalise < 0 ||
-        cfg->rest_sign_level <= 0 || cfg->low_speed_velocity < 0 || cfg->rest_gain < 0 ||
-        cfg->rest_samples < 0)
+        cfg->rest_sign_level <= 0 || cfg->low_speed_velocity < 0 || cfg->rest_gain < 0 || cfg->rest_samples < 0)
         return FC_ERR_LIMIT;
     st = fc_commission_validate(&cfg->commission);
     if (st != FC_OK)
@@ -100,8 +100,8 @@ fc_status_t fc_controller_init(fc_controller_t *c, const fc_controller_config_t 
                            cfg->pi.output_limit, cfg->dither_seed);
     }
     if (FC_CONTROLLER_IS_BASELINE(cfg->kind)) {
-        st = fc_baseline_init(&c->baseline, (fc_baseline_kind_t)(cfg->kind - FC_CONTROLLER_COULOMB_FF),
-                              &cfg->baseline, cfg->period);
+        st = fc_baseline_init(&c->baseline, (fc_baseline_kind_t)(cfg->kind - FC_CONTROLLER_COULOMB_FF), &cfg->baseline,
+                              cfg->period);
         if (st != FC_OK)
             return st;
     }
@@ -129,8 +129,8 @@ void fc_controller_reset(fc_controller_t *c)
         fc_nni_reset(&c->nfc.nni);
         fc_nfn_reset(&c->nfc.nfn);
         c->nfc.cfg.jacobian_min = c->cfg.neurofuzzy.jacobian_min;
-        fc_commission_init(&c->nfc.comm, &c->cfg.neurofuzzy.commission, &c->cfg.neurofuzzy.plausibility,
-                           c->cfg.period, c->cfg.pi.output_limit, c->cfg.dither_seed);
+        fc_commission_init(&c->nfc.comm, &c->cfg.neurofuzzy.commission, &c->cfg.neurofuzzy.plausibility, c->cfg.period,
+                           c->cfg.pi.output_limit, c->cfg.dither_seed);
         c->nfc.gain = c->nfc.cfg.gain;
     }
     if (FC_CONTROLLER_IS_BASELINE(c->cfg.kind))
@@ -219,8 +219,7 @@ static fc_real_t fc_nfc_compensate(fc_nfc_t *n, fc_real_t reference, fc_real_t m
             fc_real_t slow = 1 - FC_FABS(measured) / n->cfg.low_speed_velocity;
             in[2] *= 1 + (slow > 0 ? slow : 0);
         }
-    }
-    else
+    } else
         in[2] = n->cfg.sign_at_rest_from_error ? n->cfg.rest_sign_level * fc_sgn(error) : 0;
     return fc_nfn_forward(&n->nfn, in, &n->trace);
 }
@@ -256,13 +255,13 @@ static int32_t fc_nfc_permits(fc_controller_t *c, fc_real_t measured)
     uint32_t flags = fc_plausibility_check(m, measured, c->torque);
     c->faults |= flags;
     if (m->phase == FC_PHASE_EXCITE)
-        allow = 2;              /* identification: the NNI learns, the NFN waits, no T2 */
+        allow = 2; /* identification: the NNI learns, the NFN waits, no T2 */
     else if (m->phase == FC_PHASE_FAILED)
-        allow = 0;              /* an untrusted model is neither learned nor used */
+        allow = 0; /* an untrusted model is neither learned nor used */
     else if (m->phase == FC_PHASE_LEARN)
         allow |= 1 | 2;
     if (fc_commission_suspended(m))
-        allow = 0;              /* implausible: nothing learned from it, no T2 on it */
+        allow = 0; /* implausible: nothing learned from it, no T2 on it */
     return allow;
 }
 
@@ -292,8 +291,8 @@ fc_real_t fc_controller_step(fc_controller_t *c, fc_real_t reference, fc_real_t 
     return fc_controller_step_extra(c, reference, measured, truth, 0);
 }
 
-fc_real_t fc_controller_step_extra(fc_controller_t *c, fc_real_t reference, fc_real_t measured,
-                                   const fc_plant_t *truth, fc_real_t extra)
+fc_real_t fc_controller_step_extra(fc_controller_t *c, fc_real_t reference, fc_real_t measured, const fc_plant_t *truth,
+                                   fc_real_t extra)
 {
     fc_real_t e, integral, t1, t2 = 0, command, torque, dither = c->cfg.dither;
     int32_t nf = c->cfg.kind == FC_CONTROLLER_NEUROFUZZY, allow = 0;
@@ -316,12 +315,11 @@ fc_real_t fc_controller_step_extra(fc_controller_t *c, fc_real_t reference, fc_r
     t1 = fc_pi_output(&c->pi, e, integral);
     if (c->compensating) {
         if (nf) {
-            t2 = fc_nfc_compensate(&c->nfc, reference, measured, e, integral, t1, c->pi.cfg.kp * e,
-                                   allow & 1, (allow >> 1) & 1);
+            t2 = fc_nfc_compensate(&c->nfc, reference, measured, e, integral, t1, c->pi.cfg.kp * e, allow & 1,
+                                   (allow >> 1) & 1);
             if (!(allow & 4) && FC_ISFINITE(t2))
                 t2 = 0;
-        }
-        else if (c->cfg.kind == FC_CONTROLLER_ORACLE && truth)
+        } else if (c->cfg.kind == FC_CONTROLLER_ORACLE && truth)
             t2 = fc_oracle(truth, t1);
         else if (FC_CONTROLLER_IS_BASELINE(c->cfg.kind))
             t2 = fc_baseline_step(&c->baseline, reference, measured);
@@ -363,7 +361,10 @@ void fc_controller_set_learning(fc_controller_t *c, int32_t learn_nfn, int32_t l
     c->nfc.cfg.learn_nni = learn_nni ? 1 : 0;
 }
 
-uint32_t fc_controller_faults(const fc_controller_t *c) { return c->faults; }
+uint32_t fc_controller_faults(const fc_controller_t *c)
+{
+    return c->faults;
+}
 
 fc_status_t fc_controller_recommission(fc_controller_t *c)
 {
@@ -381,7 +382,10 @@ fc_status_t fc_controller_recommission(fc_controller_t *c)
 
 #define FC_NF(c) ((c)->cfg.kind == FC_CONTROLLER_NEUROFUZZY)
 
-fc_phase_t fc_controller_phase(const fc_controller_t *c) { return FC_NF(c) ? c->nfc.comm.phase : FC_PHASE_NONE; }
+fc_phase_t fc_controller_phase(const fc_controller_t *c)
+{
+    return FC_NF(c) ? c->nfc.comm.phase : FC_PHASE_NONE;
+}
 
 fc_commission_reason_t fc_controller_commission_reason(const fc_controller_t *c)
 {
@@ -408,24 +412,45 @@ fc_real_t fc_controller_identified_gain(const fc_controller_t *c)
     return FC_NF(c) && c->nfc.comm.ident.valid ? c->nfc.comm.ident.gain : NAN;
 }
 
-uint32_t fc_controller_plausibility_flags(const fc_controller_t *c) { return FC_NF(c) ? c->nfc.comm.plaus.flags : 0; }
+uint32_t fc_controller_plausibility_flags(const fc_controller_t *c)
+{
+    return FC_NF(c) ? c->nfc.comm.plaus.flags : 0;
+}
 
-fc_real_t fc_controller_nni_output(const fc_controller_t *c) { return FC_NF(c) ? c->nfc.nni_output : 0; }
+fc_real_t fc_controller_nni_output(const fc_controller_t *c)
+{
+    return FC_NF(c) ? c->nfc.nni_output : 0;
+}
 
-fc_real_t fc_controller_jacobian(const fc_controller_t *c) { return FC_NF(c) ? c->nfc.jacobian : 0; }
+fc_real_t fc_controller_jacobian(const fc_controller_t *c)
+{
+    return FC_NF(c) ? c->nfc.jacobian : 0;
+}
 
 fc_real_t fc_controller_jacobian_floor(const fc_controller_t *c)
 {
     return FC_NF(c) ? c->nfc.cfg.jacobian_min : -INFINITY;
 }
 
-fc_real_t fc_controller_t1(const fc_controller_t *c) { return c->t1; }
+fc_real_t fc_controller_t1(const fc_controller_t *c)
+{
+    return c->t1;
+}
 
-fc_real_t fc_controller_t2(const fc_controller_t *c) { return c->t2; }
+fc_real_t fc_controller_t2(const fc_controller_t *c)
+{
+    return c->t2;
+}
 
-fc_real_t fc_controller_torque(const fc_controller_t *c) { return c->torque; }
+fc_real_t fc_controller_torque(const fc_controller_t *c)
+{
+    return c->torque;
+}
 
-void fc_controller_clear_faults(fc_controller_t *c) { c->faults = FC_FAULT_NONE; }
+void fc_controller_clear_faults(fc_controller_t *c)
+{
+    c->faults = FC_FAULT_NONE;
+}
 
 fc_status_t fc_controller_get_params(const fc_controller_t *c, fc_nfc_params_t *p)
 {
@@ -486,8 +511,8 @@ static int fc_params_refuse(fc_params_fault_t *f, fc_params_fault_kind_t kind, c
     return 1;
 }
 
-static int fc_params_value(fc_params_fault_t *f, const char *field, int32_t i0, int32_t i1, fc_real_t x,
-                           fc_real_t low, fc_real_t high)
+static int fc_params_value(fc_params_fault_t *f, const char *field, int32_t i0, int32_t i1, fc_real_t x, fc_real_t low,
+                           fc_real_t high)
 {
     if (!FC_ISFINITE(x))
         return fc_params_refuse(f, FC_PARAMS_NONFINITE, field, i0, i1, x, low, high);

@@ -21,10 +21,10 @@
 #include "fc_commission.h"
 
 typedef enum {
-    FC_CONTROLLER_PI = 0,          /**< T2 = 0 */
-    FC_CONTROLLER_NEUROFUZZY = 1,  /**< T2 from the NFN trained through the NNI (the paper) */
-    FC_CONTROLLER_ORACLE = 2,      /**< T2 = the simulator's true friction (upper bound) */
-    FC_CONTROLLER_COULOMB_FF = 3,  /**< T2 = fixed Coulomb feedforward (fc_baselines.h (c)) */
+    FC_CONTROLLER_PI = 0,             /**< T2 = 0 */
+    FC_CONTROLLER_NEUROFUZZY = 1,     /**< T2 from the NFN trained through the NNI (the paper) */
+    FC_CONTROLLER_ORACLE = 2,         /**< T2 = the simulator's true friction (upper bound) */
+    FC_CONTROLLER_COULOMB_FF = 3,     /**< T2 = fixed Coulomb feedforward (fc_baselines.h (c)) */
     FC_CONTROLLER_LUGRE_OBSERVER = 4, /**< T2 = LuGre observer estimate (fc_baselines.h (d)) */
     FC_CONTROLLER_FRIEDLAND_PARK = 5  /**< T2 = Friedland-Park adaptive Coulomb (fc_baselines.h (e)) */
 } fc_controller_kind_t;
@@ -44,11 +44,11 @@ typedef enum {
 typedef struct {
     fc_nfn_config_t nfn;
     fc_nni_config_t nni;
-    int32_t learn_nfn;            /**< 1 = NFN learns online */
-    int32_t learn_nni;            /**< 1 = NNI learns online (series-parallel) */
-    fc_real_t jacobian_min;       /**< lower clamp of dw-hat/dT in the NFN update [(rad/s)/(N·m)]; -INFINITY = none (paper) */
-    fc_real_t jacobian_max;       /**< upper clamp; INFINITY = none (paper) */
-    fc_real_t sign_deadband;      /**< sgn(w) = 0 while |w| <= this [rad/s], >= 0; 0 = paper */
+    int32_t learn_nfn;      /**< 1 = NFN learns online */
+    int32_t learn_nni;      /**< 1 = NNI learns online (series-parallel) */
+    fc_real_t jacobian_min; /**< lower clamp of dw-hat/dT in the NFN update [(rad/s)/(N·m)]; -INFINITY = none (paper) */
+    fc_real_t jacobian_max; /**< upper clamp; INFINITY = none (paper) */
+    fc_real_t sign_deadband; /**< sgn(w) = 0 while |w| <= this [rad/s], >= 0; 0 = paper */
     /** 0: the third NFN input is sgn(w) (paper; 0 at rest). 1: sgn(w) while moving and
      *  sgn(e) at rest (|w| <= sign_deadband), the direction the shaft must break away in. */
     int32_t sign_at_rest_from_error;
@@ -61,10 +61,10 @@ typedef struct {
      *  at low speed (Stribeck) and breaking away, taught while moving slowly as well as at rest.
      *  0 = sgn(w) (paper). >= 0, finite. */
     fc_real_t low_speed_velocity;
-    int32_t error_from_plant;     /**< 0: e_c = w_d - w-hat (paper eq. 9); 1: e_c = w_d - w */
+    int32_t error_from_plant;              /**< 0: e_c = w_d - w-hat (paper eq. 9); 1: e_c = w_d - w */
     fc_commission_config_t commission;     /**< self-commissioning (fc_commission.h); off by default (paper) */
     fc_plausibility_config_t plausibility; /**< measurement plausibility (fc_commission.h); off by default (paper) */
-    int32_t law;                  /**< fc_nfc_law_t; FC_NFC_LAW_INDIRECT = paper */
+    int32_t law;                           /**< fc_nfc_law_t; FC_NFC_LAW_INDIRECT = paper */
     /** Identified plant gain [(rad/s)/(N·m)], finite; 0 = not identified: the laws other than
      *  FC_NFC_LAW_INDIRECT then leave the NFN untouched. Copied into fc_nfc_t.gain at reset;
      *  commissioning may overwrite the state's copy. */
@@ -76,17 +76,17 @@ typedef struct {
      *  rest for more than rest_samples samples (a coarse encoder reads 0 between counts while the shaft
      *  creeps); before that, and with 0, the PI's Kp. >= 0. */
     fc_real_t rest_gain;
-    int32_t rest_samples;         /**< see rest_gain; >= 0 */
+    int32_t rest_samples; /**< see rest_gain; >= 0 */
 } fc_nfc_config_t;
 
 typedef struct {
     fc_controller_kind_t kind;
-    fc_real_t period;             /**< control period Ts [s], > 0 */
+    fc_real_t period; /**< control period Ts [s], > 0 */
     fc_pi_config_t pi;
-    fc_real_t dither;             /**< amplitude of uniform dither in +-dither [N·m], >= 0 */
+    fc_real_t dither; /**< amplitude of uniform dither in +-dither [N·m], >= 0 */
     uint32_t dither_seed;
-    fc_nfc_config_t neurofuzzy;   /**< used by FC_CONTROLLER_NEUROFUZZY */
-    fc_baseline_config_t baseline;/**< used by FC_CONTROLLER_COULOMB_FF, _LUGRE_OBSERVER, _FRIEDLAND_PARK */
+    fc_nfc_config_t neurofuzzy;    /**< used by FC_CONTROLLER_NEUROFUZZY */
+    fc_baseline_config_t baseline; /**< used by FC_CONTROLLER_COULOMB_FF, _LUGRE_OBSERVER, _FRIEDLAND_PARK */
 } fc_controller_config_t;
 
 /** Neuro-fuzzy compensator state. */
@@ -94,16 +94,16 @@ typedef struct {
     fc_nfc_config_t cfg;
     fc_nni_t nni;
     fc_nfn_t nfn;
-    fc_nfn_trace_t trace;         /**< activations that produced the last torque */
-    int32_t history;              /**< samples of (T, w) history available, 0..2 */
-    fc_real_t torque_past[2];     /**< T(k-1), T(k-2) applied [N·m] */
-    fc_real_t velocity_past[2];   /**< w(k-1), w(k-2) measured [rad/s] */
-    fc_real_t nni_output;         /**< w-hat(k) [rad/s] */
-    fc_real_t jacobian;           /**< dw-hat(k)/dT(k-1) of the NNI [(rad/s)/(N·m)] */
-    fc_commission_t comm;         /**< phase, identification and plausibility state */
-    fc_real_t gain;               /**< identified plant gain the learning law uses (cfg.gain at reset; kept by restart) */
-    int32_t rest_count;           /**< consecutive samples at rest (|w| <= sign_deadband), saturating */
-    int32_t saturated;            /**< 1 when the last command hit the limit: the laws other than INDIRECT skip that sample */
+    fc_nfn_trace_t trace;       /**< activations that produced the last torque */
+    int32_t history;            /**< samples of (T, w) history available, 0..2 */
+    fc_real_t torque_past[2];   /**< T(k-1), T(k-2) applied [N·m] */
+    fc_real_t velocity_past[2]; /**< w(k-1), w(k-2) measured [rad/s] */
+    fc_real_t nni_output;       /**< w-hat(k) [rad/s] */
+    fc_real_t jacobian;         /**< dw-hat(k)/dT(k-1) of the NNI [(rad/s)/(N·m)] */
+    fc_commission_t comm;       /**< phase, identification and plausibility state */
+    fc_real_t gain;             /**< identified plant gain the learning law uses (cfg.gain at reset; kept by restart) */
+    int32_t rest_count;         /**< consecutive samples at rest (|w| <= sign_deadband), saturating */
+    int32_t saturated; /**< 1 when the last command hit the limit: the laws other than INDIRECT skip that sample */
 } fc_nfc_t;
 
 typedef struct {
@@ -111,12 +111,12 @@ typedef struct {
     fc_pi_t pi;
     fc_rng_t dither_rng;
     fc_nfc_t nfc;
-    fc_baseline_t baseline;       /**< state of the baseline kinds 3-5 */
-    uint32_t faults;              /**< sticky FC_FAULT_* bits */
-    int32_t compensating;         /**< 0 once a non-finite state switched T2 off */
-    fc_real_t t1;                 /**< last PI part [N·m] */
-    fc_real_t t2;                 /**< last compensation [N·m] */
-    fc_real_t torque;             /**< last command [N·m] */
+    fc_baseline_t baseline; /**< state of the baseline kinds 3-5 */
+    uint32_t faults;        /**< sticky FC_FAULT_* bits */
+    int32_t compensating;   /**< 0 once a non-finite state switched T2 off */
+    fc_real_t t1;           /**< last PI part [N·m] */
+    fc_real_t t2;           /**< last compensation [N·m] */
+    fc_real_t torque;       /**< last command [N·m] */
 } fc_controller_t;
 
 /** Learned parameters of the neuro-fuzzy compensator, for save/load and deployment. */
@@ -174,8 +174,7 @@ fc_status_t fc_controller_recommission(fc_controller_t *c);
  * @param truth      the simulated plant, needed by FC_CONTROLLER_ORACLE only (NULL otherwise)
  * @return the torque command T(k) [N·m], always finite and within the limit
  */
-fc_real_t fc_controller_step(fc_controller_t *c, fc_real_t reference, fc_real_t measured,
-                             const fc_plant_t *truth);
+fc_real_t fc_controller_step(fc_controller_t *c, fc_real_t reference, fc_real_t measured, const fc_plant_t *truth);
 
 /**
  * As fc_controller_step, with an external torque `extra` [N·m] added to T1 + T2
@@ -184,8 +183,8 @@ fc_real_t fc_controller_step(fc_controller_t *c, fc_real_t reference, fc_real_t 
  * non-finite `extra` is ignored and sets FC_FAULT_NONFINITE_INPUT; c->t2 stays
  * the built-in compensator's part.
  */
-fc_real_t fc_controller_step_extra(fc_controller_t *c, fc_real_t reference, fc_real_t measured,
-                                   const fc_plant_t *truth, fc_real_t extra);
+fc_real_t fc_controller_step_extra(fc_controller_t *c, fc_real_t reference, fc_real_t measured, const fc_plant_t *truth,
+                                   fc_real_t extra);
 
 /** Switches online learning on or off (freeze/unfreeze) without touching the parameters. */
 void fc_controller_set_learning(fc_controller_t *c, int32_t learn_nfn, int32_t learn_nni);
@@ -198,27 +197,29 @@ void fc_controller_clear_faults(fc_controller_t *c);
 /** Why fc_controller_check_params refused a parameter set. */
 typedef enum {
     FC_PARAMS_OK = 0,
-    FC_PARAMS_MISMATCH = 1,  /**< a size (or use_bias) differs from the configuration; `low` = `high` = the configured one */
+    FC_PARAMS_MISMATCH =
+        1, /**< a size (or use_bias) differs from the configuration; `low` = `high` = the configured one */
     FC_PARAMS_NONFINITE = 2, /**< NaN or infinite (in a float build also a double beyond the float range) */
-    FC_PARAMS_RANGE = 3      /**< outside [low, high]: the projection of the learning law (NFN), 0 for biases without use_bias */
+    FC_PARAMS_RANGE =
+        3 /**< outside [low, high]: the projection of the learning law (NFN), 0 for biases without use_bias */
 } fc_params_fault_kind_t;
 
 /** The first value fc_controller_check_params refused, named as in the parameter file. */
 typedef struct {
     fc_params_fault_kind_t kind;
-    const char *field;        /**< "nni.hidden", "nni.use_bias", "nni.v", "nni.b", "nni.w", "nni.bo", "nfn.terms",
-                                   "nfn.centres", "nfn.widths" or "nfn.weights"; NULL when accepted */
-    int32_t index[2];         /**< the element: index[0] into the field, index[1] into its row; -1 = not used */
-    fc_real_t value;          /**< the refused value */
-    fc_real_t low, high;      /**< the accepted closed range (high may be INFINITY) */
+    const char *field;   /**< "nni.hidden", "nni.use_bias", "nni.v", "nni.b", "nni.w", "nni.bo", "nfn.terms",
+                              "nfn.centres", "nfn.widths" or "nfn.weights"; NULL when accepted */
+    int32_t index[2];    /**< the element: index[0] into the field, index[1] into its row; -1 = not used */
+    fc_real_t value;     /**< the refused value */
+    fc_real_t low, high; /**< the accepted closed range (high may be INFINITY) */
 } fc_params_fault_t;
 
 /** The sizes and value ranges that fc_controller_set_params accepts for this controller. */
 typedef struct {
     int32_t hidden, use_bias, terms[FC_NFN_INPUTS];
-    fc_real_t weight_limit;   /**< |nfn.weights[k]| <= weight_limit */
-    fc_real_t centre_limit;   /**< |nfn.centres[i][j]| <= centre_limit */
-    fc_real_t width_floor;    /**< nfn.widths[i][j] >= width_floor */
+    fc_real_t weight_limit; /**< |nfn.weights[k]| <= weight_limit */
+    fc_real_t centre_limit; /**< |nfn.centres[i][j]| <= centre_limit */
+    fc_real_t width_floor;  /**< nfn.widths[i][j] >= width_floor */
 } fc_nfc_params_shape_t;
 
 /* ---- getters (use these rather than the struct members) ---- */

@@ -5,8 +5,8 @@ static void fc_env_measure(fc_env_t *env)
 {
     fc_sim_t *sim = &env->sim;
     env->measured_past = env->measured;
-    env->measured = fc_sensor_measure(&sim->sensor, sim->plant.position, sim->plant.velocity,
-                                      sim->controller.cfg.period);
+    env->measured =
+        fc_sensor_measure(&sim->sensor, sim->plant.position, sim->plant.velocity, sim->controller.cfg.period);
 }
 
 fc_status_t fc_env_init(fc_env_t *env, const fc_sim_config_t *cfg, int32_t mode)

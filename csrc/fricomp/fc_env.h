@@ -18,29 +18,29 @@
 #include "fc_sim.h"
 
 typedef enum {
-    FC_ENV_ADD_TO_CONTROLLER = 0,  /**< T = sat(T1 + T2 + a) */
-    FC_ENV_WHOLE_TORQUE = 1        /**< T = a (saturated by the plant) */
+    FC_ENV_ADD_TO_CONTROLLER = 0, /**< T = sat(T1 + T2 + a) */
+    FC_ENV_WHOLE_TORQUE = 1       /**< T = a (saturated by the plant) */
 } fc_env_mode_t;
 
 typedef struct {
     fc_sim_t sim;
-    int32_t mode;                 /**< fc_env_mode_t */
-    fc_real_t measured;           /**< y(k): the measurement of the coming sample [rad/s] */
-    fc_real_t measured_past;      /**< y(k-1) [rad/s] */
-    fc_real_t error_integral;     /**< sum of Ts (w_d - y) over the past samples [rad] */
-    fc_real_t torque_past;        /**< T(k-1) applied [N·m] */
+    int32_t mode;             /**< fc_env_mode_t */
+    fc_real_t measured;       /**< y(k): the measurement of the coming sample [rad/s] */
+    fc_real_t measured_past;  /**< y(k-1) [rad/s] */
+    fc_real_t error_integral; /**< sum of Ts (w_d - y) over the past samples [rad] */
+    fc_real_t torque_past;    /**< T(k-1) applied [N·m] */
 } fc_env_t;
 
 /** What one sample produced; velocities and position at t = (k+1) Ts. */
 typedef struct {
-    fc_real_t velocity;   /**< true w(k+1) [rad/s] (for the reward; not an observation) */
-    fc_real_t measured;   /**< y(k+1) [rad/s] */
-    fc_real_t position;   /**< theta(k+1) [rad] */
-    fc_real_t torque;     /**< T(k) applied [N·m] */
-    fc_real_t t1;         /**< PI part of T(k) (0 in FC_ENV_WHOLE_TORQUE) [N·m] */
-    fc_real_t t2;         /**< built-in compensator's part (0 in FC_ENV_WHOLE_TORQUE) [N·m] */
-    fc_real_t friction;   /**< friction torque at the end of the period [N·m] */
-    uint32_t faults;      /**< controller fault bits */
+    fc_real_t velocity; /**< true w(k+1) [rad/s] (for the reward; not an observation) */
+    fc_real_t measured; /**< y(k+1) [rad/s] */
+    fc_real_t position; /**< theta(k+1) [rad] */
+    fc_real_t torque;   /**< T(k) applied [N·m] */
+    fc_real_t t1;       /**< PI part of T(k) (0 in FC_ENV_WHOLE_TORQUE) [N·m] */
+    fc_real_t t2;       /**< built-in compensator's part (0 in FC_ENV_WHOLE_TORQUE) [N·m] */
+    fc_real_t friction; /**< friction torque at the end of the period [N·m] */
+    uint32_t faults;    /**< controller fault bits */
 } fc_env_sample_t;
 
 /** fc_sim_init, then the first measurement y(0). @return as fc_sim_init, or FC_ERR_CONTROLLER for a bad mode. */

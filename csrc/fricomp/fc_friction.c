@@ -31,8 +31,7 @@ static fc_status_t fc_side_validate(const fc_friction_side_t *s, int needs_strib
         return FC_ERR_NONFINITE;
     if (s->coulomb < 0 || s->viscous < 0)
         return FC_ERR_FRICTION_PARAM;
-    if (needs_stribeck &&
-        (s->breakaway < s->coulomb || s->stribeck_velocity <= 0 || s->stribeck_exponent <= 0))
+    if (needs_stribeck && (s->breakaway < s->coulomb || s->stribeck_velocity <= 0 || s->stribeck_exponent <= 0))
         return FC_ERR_FRICTION_PARAM;
     return FC_OK;
 }
@@ -142,11 +141,15 @@ fc_real_t fc_friction_breakaway(const fc_friction_config_t *cfg, int direction)
 {
     const fc_friction_side_t *s = fc_side(cfg, direction);
     switch (cfg->model) {
-    case FC_FRICTION_COULOMB: return s->coulomb;
+    case FC_FRICTION_COULOMB:
+        return s->coulomb;
     case FC_FRICTION_STRIBECK:
-    case FC_FRICTION_ASYMMETRIC: return s->breakaway;
-    case FC_FRICTION_TABLE: return cfg->table_torque[0];
-    default: return 0;
+    case FC_FRICTION_ASYMMETRIC:
+        return s->breakaway;
+    case FC_FRICTION_TABLE:
+        return cfg->table_torque[0];
+    default:
+        return 0;
     }
 }
 

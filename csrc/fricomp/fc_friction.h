@@ -20,7 +20,7 @@
 #include "fc_types.h"
 
 typedef enum {
-    FC_FRICTION_NONE = 0,       /**< T_f = 0 */
+    FC_FRICTION_NONE = 0, /**< T_f = 0 */
     /** Viscous + Coulomb: @f$T_f = F_c\,\mathrm{sgn}(w) + F_v w@f$, stiction at F_c. */
     FC_FRICTION_COULOMB = 1,
     /** Stribeck with breakaway: @f$T_f = \mathrm{sgn}(w)\,[F_c + (F_s - F_c)\,e^{-|w/w_s|^\delta}] + F_v w@f$,
@@ -45,22 +45,22 @@ typedef enum {
 
 /** Parameters of one direction of motion. */
 typedef struct {
-    fc_real_t coulomb;            /**< F_c [N·m], >= 0 */
-    fc_real_t breakaway;          /**< F_s [N·m], >= F_c (Stribeck, asymmetric, LuGre) */
-    fc_real_t stribeck_velocity;  /**< w_s [rad/s], > 0 */
-    fc_real_t stribeck_exponent;  /**< delta [-], > 0; 2 gives the Gaussian Stribeck curve */
-    fc_real_t viscous;            /**< F_v [N·m·s/rad], >= 0, added to the plant's B */
+    fc_real_t coulomb;           /**< F_c [N·m], >= 0 */
+    fc_real_t breakaway;         /**< F_s [N·m], >= F_c (Stribeck, asymmetric, LuGre) */
+    fc_real_t stribeck_velocity; /**< w_s [rad/s], > 0 */
+    fc_real_t stribeck_exponent; /**< delta [-], > 0; 2 gives the Gaussian Stribeck curve */
+    fc_real_t viscous;           /**< F_v [N·m·s/rad], >= 0, added to the plant's B */
 } fc_friction_side_t;
 
 typedef struct {
     fc_friction_model_t model;
-    fc_friction_side_t positive;  /**< used by every model (for w > 0 by ASYMMETRIC) */
-    fc_friction_side_t negative;  /**< used by ASYMMETRIC only, for w < 0 */
-    fc_real_t stiffness;          /**< sigma_0 [N·m/rad], > 0 (LuGre, Dahl) */
-    fc_real_t damping;            /**< sigma_1 [N·m·s/rad], >= 0 (LuGre micro-damping) */
-    fc_real_t dahl_exponent;      /**< alpha [-], >= 1 (Dahl shape; 1 is the classic Dahl) */
-    fc_real_t tanh_velocity;      /**< epsilon [rad/s], > 0 (TANH) */
-    int32_t table_size;           /**< points in the table, 2..FC_TABLE_MAX (TABLE) */
+    fc_friction_side_t positive;            /**< used by every model (for w > 0 by ASYMMETRIC) */
+    fc_friction_side_t negative;            /**< used by ASYMMETRIC only, for w < 0 */
+    fc_real_t stiffness;                    /**< sigma_0 [N·m/rad], > 0 (LuGre, Dahl) */
+    fc_real_t damping;                      /**< sigma_1 [N·m·s/rad], >= 0 (LuGre micro-damping) */
+    fc_real_t dahl_exponent;                /**< alpha [-], >= 1 (Dahl shape; 1 is the classic Dahl) */
+    fc_real_t tanh_velocity;                /**< epsilon [rad/s], > 0 (TANH) */
+    int32_t table_size;                     /**< points in the table, 2..FC_TABLE_MAX (TABLE) */
     fc_real_t table_velocity[FC_TABLE_MAX]; /**< [rad/s], first 0, strictly increasing */
     fc_real_t table_torque[FC_TABLE_MAX];   /**< friction magnitude [N·m], >= 0 */
 } fc_friction_config_t;

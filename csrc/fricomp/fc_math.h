@@ -27,6 +27,12 @@
 /* NaN, or -inf: what a limit documented as "INFINITY = none" must not be */
 #define FC_ISNAN_OR_NEG_INF(x) (isnan(x) || (isinf(x) && (x) < 0))
 
-static inline fc_real_t fc_sgn(fc_real_t x) { return (x > 0) ? FC_R(1.0) : ((x < 0) ? FC_R(-1.0) : FC_R(0.0)); }
-static inline fc_real_t fc_clamp(fc_real_t x, fc_real_t lo, fc_real_t hi) { return x < lo ? lo : (x > hi ? hi : x); }
+static inline fc_real_t fc_sgn(fc_real_t x)
+{
+    return (x > 0) ? FC_R(1.0) : ((x < 0) ? FC_R(-1.0) : FC_R(0.0));
+}
+static inline fc_real_t fc_clamp(fc_real_t x, fc_real_t lo, fc_real_t hi)
+{
+    return x < lo ? lo : (x > hi ? hi : x);
+}
 #endif

@@ -8,9 +8,9 @@
  * factor >= exp(-cutoff), every product of three is normal or exactly 0, and
  * nothing of a size the network could use is lost. */
 #ifdef FC_USE_FLOAT
-#define FC_MU_CUTOFF FC_R(27.0)   /* exp(-27) = 1.9e-12; its cube is above FLT_MIN */
+#define FC_MU_CUTOFF FC_R(27.0) /* exp(-27) = 1.9e-12; its cube is above FLT_MIN */
 #else
-#define FC_MU_CUTOFF FC_R(230.0)  /* exp(-230) = 1.3e-100; its cube is above DBL_MIN */
+#define FC_MU_CUTOFF FC_R(230.0) /* exp(-230) = 1.3e-100; its cube is above DBL_MIN */
 #endif
 
 fc_nfn_config_t fc_nfn_default_config(int32_t terms0, int32_t terms1, int32_t terms2)

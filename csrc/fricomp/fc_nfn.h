@@ -24,36 +24,37 @@
 #include "fc_types.h"
 
 typedef struct {
-    int32_t terms[FC_NFN_INPUTS];   /**< terms per input, 1..FC_NFN_MAX_TERMS */
-    fc_real_t input_scale[FC_NFN_INPUTS]; /**< s_i, > 0 (units of e, I, sgn) */
-    fc_real_t output_scale;         /**< s_o [N·m], > 0 */
+    int32_t terms[FC_NFN_INPUTS];                      /**< terms per input, 1..FC_NFN_MAX_TERMS */
+    fc_real_t input_scale[FC_NFN_INPUTS];              /**< s_i, > 0 (units of e, I, sgn) */
+    fc_real_t output_scale;                            /**< s_o [N·m], > 0 */
     fc_real_t centre[FC_NFN_INPUTS][FC_NFN_MAX_TERMS]; /**< initial m_ij (scaled units) */
     fc_real_t width[FC_NFN_INPUTS][FC_NFN_MAX_TERMS];  /**< initial sigma_ij (scaled units), > width_floor */
     fc_real_t weight[FC_NFN_MAX_RULES];                /**< initial w_k [-] */
-    fc_real_t rate_weight;          /**< eta_c, >= 0; paper 0.015 */
-    fc_real_t rate_centre;          /**< eta_m, >= 0; paper 0.01 */
-    fc_real_t rate_width;           /**< eta_sigma, >= 0; paper 0.012 */
-    fc_real_t width_floor;          /**< sigma floor, > 0 */
-    fc_real_t weight_limit;         /**< projection |w_k| <= limit, > 0 */
-    fc_real_t centre_limit;         /**< projection |m_ij| <= limit (scaled units), > 0 */
+    fc_real_t rate_weight;                             /**< eta_c, >= 0; paper 0.015 */
+    fc_real_t rate_centre;                             /**< eta_m, >= 0; paper 0.01 */
+    fc_real_t rate_width;                              /**< eta_sigma, >= 0; paper 0.012 */
+    fc_real_t width_floor;                             /**< sigma floor, > 0 */
+    fc_real_t weight_limit;                            /**< projection |w_k| <= limit, > 0 */
+    fc_real_t centre_limit;                            /**< projection |m_ij| <= limit (scaled units), > 0 */
 } fc_nfn_config_t;
 
 typedef struct {
     fc_nfn_config_t cfg;
-    int32_t rules;                  /**< product of terms */
+    int32_t rules; /**< product of terms */
     fc_real_t centre[FC_NFN_INPUTS][FC_NFN_MAX_TERMS];
     fc_real_t width[FC_NFN_INPUTS][FC_NFN_MAX_TERMS];
     fc_real_t weight[FC_NFN_MAX_RULES];
-    fc_real_t inv_input_scale[FC_NFN_INPUTS];      /**< 1/s_i (derived at init) */
+    fc_real_t inv_input_scale[FC_NFN_INPUTS]; /**< 1/s_i (derived at init) */
 } fc_nfn_t;
 
 /** Activations of one forward pass, kept so the update can be paired with it. */
 typedef struct {
-    fc_real_t x[FC_NFN_INPUTS];                        /**< scaled inputs */
-    fc_real_t mu[FC_NFN_INPUTS][FC_NFN_MAX_TERMS];     /**< memberships */
-    fc_real_t inv_width[FC_NFN_INPUTS][FC_NFN_MAX_TERMS]; /**< 1/sigma_ij of that pass (saves the update its divisions) */
-    fc_real_t phi[FC_NFN_MAX_RULES];                   /**< rule activations */
-    fc_real_t output;                                  /**< T2 [N·m] */
+    fc_real_t x[FC_NFN_INPUTS];                    /**< scaled inputs */
+    fc_real_t mu[FC_NFN_INPUTS][FC_NFN_MAX_TERMS]; /**< memberships */
+    fc_real_t inv_width[FC_NFN_INPUTS]
+                       [FC_NFN_MAX_TERMS]; /**< 1/sigma_ij of that pass (saves the update its divisions) */
+    fc_real_t phi[FC_NFN_MAX_RULES];       /**< rule activations */
+    fc_real_t output;                      /**< T2 [N·m] */
 } fc_nfn_trace_t;
 
 /**
@@ -75,8 +76,7 @@ fc_real_t fc_nfn_forward(const fc_nfn_t *nfn, const fc_real_t inputs[FC_NFN_INPU
  * Gradient of T2 with respect to every parameter at `trace`, into caller arrays
  * laid out like the parameters (d_weight[rules], d_centre/d_width[3][MAX_TERMS]).
  */
-void fc_nfn_gradient(const fc_nfn_t *nfn, const fc_nfn_trace_t *trace,
-                     fc_real_t d_weight[FC_NFN_MAX_RULES],
+void fc_nfn_gradient(const fc_nfn_t *nfn, const fc_nfn_trace_t *trace, fc_real_t d_weight[FC_NFN_MAX_RULES],
                      fc_real_t d_centre[FC_NFN_INPUTS][FC_NFN_MAX_TERMS],
                      fc_real_t d_width[FC_NFN_INPUTS][FC_NFN_MAX_TERMS]);
 

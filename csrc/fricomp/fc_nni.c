@@ -77,8 +77,8 @@ fc_real_t fc_nni_forward(fc_nni_t *nni, const fc_real_t inputs[FC_NNI_INPUTS])
     nni->x[3] = inputs[3] * nni->inv_scale[3];
     for (m = 0; m < nni->cfg.hidden; ++m) {
         /* h_m = tanh(sum_l v_lm x_l + b_m)   (eq. 3) */
-        fc_real_t net = nni->b[m] + nni->v[m][0] * nni->x[0] + nni->v[m][1] * nni->x[1] +
-                        nni->v[m][2] * nni->x[2] + nni->v[m][3] * nni->x[3];
+        fc_real_t net = nni->b[m] + nni->v[m][0] * nni->x[0] + nni->v[m][1] * nni->x[1] + nni->v[m][2] * nni->x[2] +
+                        nni->v[m][3] * nni->x[3];
         nni->h[m] = fc_fast_tanh(net);
         y += nni->w[m] * nni->h[m];
     }
@@ -96,7 +96,10 @@ fc_real_t fc_nni_input_jacobian(const fc_nni_t *nni, int32_t input)
     return j * nni->cfg.velocity_scale * nni->inv_scale[input];
 }
 
-fc_real_t fc_nni_jacobian(const fc_nni_t *nni) { return fc_nni_input_jacobian(nni, 0); }
+fc_real_t fc_nni_jacobian(const fc_nni_t *nni)
+{
+    return fc_nni_input_jacobian(nni, 0);
+}
 
 void fc_nni_learn(fc_nni_t *nni, fc_real_t target, fc_real_t rate)
 {

@@ -37,10 +37,10 @@ typedef struct {
     fc_real_t w[FC_NNI_MAX_HIDDEN];                /**< hidden-to-output weights w_m */
     fc_real_t bo;                                  /**< output bias (0 unless use_bias) */
     /* cache of the last forward pass */
-    fc_real_t x[FC_NNI_INPUTS];                    /**< scaled inputs */
-    fc_real_t h[FC_NNI_MAX_HIDDEN];                /**< tanh activations */
-    fc_real_t output;                              /**< w-hat [rad/s] */
-    fc_real_t inv_scale[FC_NNI_INPUTS];            /**< 1/s_T, 1/s_T, 1/s_w, 1/s_w (derived at init) */
+    fc_real_t x[FC_NNI_INPUTS];         /**< scaled inputs */
+    fc_real_t h[FC_NNI_MAX_HIDDEN];     /**< tanh activations */
+    fc_real_t output;                   /**< w-hat [rad/s] */
+    fc_real_t inv_scale[FC_NNI_INPUTS]; /**< 1/s_T, 1/s_T, 1/s_w, 1/s_w (derived at init) */
 } fc_nni_t;
 
 /** Paper form: 5 hidden, eta = 0.015, no bias, unit scales, init +-0.5, seed 1. */

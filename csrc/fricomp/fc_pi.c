@@ -26,7 +26,10 @@ fc_status_t fc_pi_init(fc_pi_t *pi, const fc_pi_config_t *cfg)
     return FC_OK;
 }
 
-void fc_pi_reset(fc_pi_t *pi) { pi->integral = 0; }
+void fc_pi_reset(fc_pi_t *pi)
+{
+    pi->integral = 0;
+}
 
 fc_real_t fc_pi_candidate(const fc_pi_t *pi, fc_real_t error, fc_real_t period)
 {

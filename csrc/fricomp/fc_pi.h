@@ -14,15 +14,15 @@
 #include "fc_types.h"
 
 typedef struct {
-    fc_real_t kp;            /**< K_p [N·m/(rad/s)], >= 0; paper 4 */
-    fc_real_t ki;            /**< K_i [N·m/rad], >= 0; paper 2 */
-    fc_real_t output_limit;  /**< |T| limit of the whole command [N·m], > 0 */
-    int32_t anti_windup;     /**< 1 = conditional integration (default), 0 = none */
+    fc_real_t kp;           /**< K_p [N·m/(rad/s)], >= 0; paper 4 */
+    fc_real_t ki;           /**< K_i [N·m/rad], >= 0; paper 2 */
+    fc_real_t output_limit; /**< |T| limit of the whole command [N·m], > 0 */
+    int32_t anti_windup;    /**< 1 = conditional integration (default), 0 = none */
 } fc_pi_config_t;
 
 typedef struct {
     fc_pi_config_t cfg;
-    fc_real_t integral;      /**< I [rad] */
+    fc_real_t integral; /**< I [rad] */
 } fc_pi_t;
 
 /** Paper gains K_p = 4, K_i = 2, limit 10 N·m, anti-windup on. */

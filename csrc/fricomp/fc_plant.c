@@ -10,7 +10,6 @@
 #define FC_ALWAYS_INLINE inline
 #endif
 
-
 /* Bisection iterations when locating a zero crossing of w inside one RK4 step:
  * enough to reach the precision of fc_real_t from any step size. */
 #ifdef FC_USE_FLOAT
@@ -64,9 +63,12 @@ static fc_real_t fc_linear_force(const fc_friction_config_t *f, int direction)
 {
     const fc_friction_side_t *s = (f->model == FC_FRICTION_ASYMMETRIC && direction < 0) ? &f->negative : &f->positive;
     switch (f->model) {
-    case FC_FRICTION_NONE: return 0;
-    case FC_FRICTION_TABLE: return f->table_torque[f->table_size - 1];
-    default: return s->coulomb;
+    case FC_FRICTION_NONE:
+        return 0;
+    case FC_FRICTION_TABLE:
+        return f->table_torque[f->table_size - 1];
+    default:
+        return s->coulomb;
     }
 }
 
@@ -149,7 +151,7 @@ static FC_ALWAYS_INLINE int fc_plant_exact_step(fc_plant_t *p, fc_real_t u, fc_r
         theta1 = p->position + w0 * dt + FC_R(0.5) * acc * dt * dt;
     }
     if (f->model != FC_FRICTION_NONE && (fc_real_t)direction * w1 <= limit)
-        return 0;  /* leaves the affine region (or reverses): integrate it properly */
+        return 0; /* leaves the affine region (or reverses): integrate it properly */
     p->velocity = w1;
     p->position = theta1;
     p->friction_torque = force + fc_side_viscous(f, side) * w1;
@@ -176,7 +178,7 @@ static int fc_plant_exact_lag(fc_plant_t *p, fc_real_t net, fc_real_t d0, fc_rea
         const fc_real_t k = FC_R(1.0) / p->inv_k[side], jb = p->cfg.inertia / tau;
         fc_real_t winf, c, a;
         if (FC_FABS(k - jb) < FC_R(1e-2) * (k + jb))
-            return 0;  /* k/J close to 1/tau: A and C nearly cancel, let RK4 do it */
+            return 0; /* k/J close to 1/tau: A and C nearly cancel, let RK4 do it */
         winf = drive * p->inv_k[side];
         c = d0 / (k - jb);
         a = w0 - winf - c;
@@ -221,8 +223,8 @@ fc_plant_config_t fc_plant_default_config(void)
     cfg.armature.torque_constant = FC_R(0.5);
     cfg.armature.emf_constant = FC_R(0.5);
     cfg.armature.voltage_limit = 48;
-    cfg.armature.current_kp = FC_R(6.283185307179586);    /* 2 pi 500 Hz x L */
-    cfg.armature.current_ki = FC_R(3141.592653589793);    /* 2 pi 500 Hz x R */
+    cfg.armature.current_kp = FC_R(6.283185307179586); /* 2 pi 500 Hz x L */
+    cfg.armature.current_ki = FC_R(3141.592653589793); /* 2 pi 500 Hz x R */
     return cfg;
 }
 
@@ -318,8 +320,7 @@ fc_status_t fc_plant_init(fc_plant_t *plant, const fc_plant_config_t *cfg)
     plant->has_actuator = cfg->torque_lag > 0 || cfg->armature.mode != FC_ARMATURE_OFF;
     fc_plant_stiffness(plant);
     plant->general = plant->has_actuator || plant->stiff_rate_per_speed > 0;
-    plant->command_limit = cfg->armature.mode == FC_ARMATURE_VOLTAGE ? cfg->armature.voltage_limit
-                                                                     : cfg->torque_limit;
+    plant->command_limit = cfg->armature.mode == FC_ARMATURE_VOLTAGE ? cfg->armature.voltage_limit : cfg->torque_limit;
     plant->linear_speed[0] = fc_linear_speed(&cfg->friction, 1);
     plant->linear_speed[1] = fc_linear_speed(&cfg->friction, -1);
     plant->cached_dt = -1;
@@ -439,7 +440,7 @@ static FC_ALWAYS_INLINE void fc_substep_stiction(fc_plant_t *p, fc_plant_state_t
         }
         fc_rk4(p, s, u, direction, remaining, &next);
         if (next.velocity * (fc_real_t)direction > 0) {
-            *s = next;  /* moving: fc_plant_step logs the friction once, at the end of the period */
+            *s = next; /* moving: fc_plant_step logs the friction once, at the end of the period */
             return;
         }
         /* w reaches 0 inside the step: bisect for the crossing time on the RK4 flow. */
@@ -484,7 +485,7 @@ static FC_ALWAYS_INLINE void fc_plant_advance_ideal(fc_plant_t *plant, fc_real_t
     if (fc_friction_has_stiction(f)) {
         for (i = 0; i < substeps; ++i)
             fc_substep_stiction(plant, &s, u, h);
-        if (!plant->stuck)  /* (a stuck shaft's static friction was set when it stuck) */
+        if (!plant->stuck) /* (a stuck shaft's static friction was set when it stuck) */
             plant->friction_torque = fc_friction_kinetic(f, s.velocity, s.velocity > 0 ? 1 : -1);
     } else {
         for (i = 0; i < substeps; ++i)
@@ -539,8 +540,8 @@ static void fc_lag_factors(const fc_plant_t *p, fc_real_t h, fc_real_t *eh2, fc_
 }
 
 /* Armature derivatives; direction 0 = shaft held at rest (w = 0, mechanics frozen). */
-static void fc_armature_rate(const fc_plant_t *p, const fc_act_input_t *in, const fc_act_state_t *s,
-                             int direction, fc_act_state_t *ds)
+static void fc_armature_rate(const fc_plant_t *p, const fc_act_input_t *in, const fc_act_state_t *s, int direction,
+                             fc_act_state_t *ds)
 {
     const fc_armature_config_t *a = &p->cfg.armature;
     fc_real_t w = direction ? s->m.velocity : 0, i = s->drive, v;
@@ -643,7 +644,7 @@ static void fc_substep_act(fc_plant_t *p, const fc_act_input_t *in, fc_act_state
                     p->friction_torque = fc_act_net(p, in, s);
                     return;
                 }
-                {   /* the torque leaves the band inside the step: bisect for the instant */
+                { /* the torque leaves the band inside the step: bisect for the instant */
                     fc_real_t lo = 0, hi = remaining;
                     int i;
                     for (i = 0; i < FC_CROSSING_ITERATIONS; ++i) {
@@ -676,7 +677,7 @@ static void fc_substep_act(fc_plant_t *p, const fc_act_input_t *in, fc_act_state
             *s = next;
             return;
         }
-        {   /* w reaches 0 inside the step: bisect for the crossing time on the RK4 flow */
+        { /* w reaches 0 inside the step: bisect for the crossing time on the RK4 flow */
             fc_real_t lo = 0, hi = remaining;
             int i;
             for (i = 0; i < FC_CROSSING_ITERATIONS; ++i) {
@@ -692,14 +693,13 @@ static void fc_substep_act(fc_plant_t *p, const fc_act_input_t *in, fc_act_state
             s->m.velocity = 0;
             remaining -= hi;
             p->stuck = 1;
-            p->friction_torque = fc_clamp(fc_act_net(p, in, s), -fc_friction_breakaway(f, -1),
-                                          fc_friction_breakaway(f, 1));
+            p->friction_torque =
+                fc_clamp(fc_act_net(p, in, s), -fc_friction_breakaway(f, -1), fc_friction_breakaway(f, 1));
         }
     }
 }
 
-static void fc_plant_advance_actuator(fc_plant_t *p, fc_real_t applied, fc_real_t load, fc_real_t dt,
-                                      int32_t substeps)
+static void fc_plant_advance_actuator(fc_plant_t *p, fc_real_t applied, fc_real_t load, fc_real_t dt, int32_t substeps)
 {
     const fc_friction_config_t *f = &p->cfg.friction;
     const int lag = p->cfg.armature.mode == FC_ARMATURE_OFF;
@@ -759,7 +759,7 @@ static void fc_plant_advance_actuator(fc_plant_t *p, fc_real_t applied, fc_real_
 /* A step that left the state non-finite or beyond FC_MAX_SPEED: name it, and put
  * the last finite state back (a diverged plant holds it until reset). */
 static FC_NOINLINE void fc_plant_diverged(fc_plant_t *plant, const fc_act_state_t *before, fc_real_t tf0, fc_real_t ts0,
-                              int32_t stuck0)
+                                          int32_t stuck0)
 {
     int finite = FC_ISFINITE(plant->velocity) && FC_ISFINITE(plant->position) && FC_ISFINITE(plant->current) &&
                  FC_ISFINITE(plant->bristle);
@@ -788,15 +788,16 @@ static FC_NOINLINE void fc_plant_step_general(fc_plant_t *plant, fc_real_t appli
     fc_real_t tf0 = plant->friction_torque, ts0 = plant->shaft_torque;
     int32_t stuck0 = plant->stuck;
     if (plant->faults)
-        return;  /* diverged: held until reset */
+        return; /* diverged: held until reset */
     if (dt != plant->cached_dt)
         fc_plant_cache(plant, dt);
     substeps = plant->cached_substeps;
     if (plant->stiff_rate_per_speed > 0) {
         /* sliding bristles relax at sigma0 |w| / F_c: bound |w| over the period by its largest change */
         fc_real_t speed = FC_FABS(plant->velocity) +
-                          dt * (FC_FABS(applied) + FC_FABS(plant->shaft_torque) + FC_FABS(td) +
-                                plant->cfg.friction.positive.breakaway + plant->cfg.friction.positive.coulomb) *
+                          dt *
+                              (FC_FABS(applied) + FC_FABS(plant->shaft_torque) + FC_FABS(td) +
+                               plant->cfg.friction.positive.breakaway + plant->cfg.friction.positive.coulomb) *
                               plant->inv_inertia;
         int32_t n = fc_stiff_substeps(plant->stiff_rate + plant->stiff_rate_per_speed * speed, dt);
         if (n > substeps)
@@ -843,7 +844,7 @@ fc_real_t fc_plant_step(fc_plant_t *plant, fc_real_t torque, fc_real_t load, fc_
             fc_act_state_t before;
             before.m.position = th0;
             before.m.velocity = w0;
-            before.m.bristle = plant->bristle = 0;  /* memoryless models only on this path */
+            before.m.bristle = plant->bristle = 0; /* memoryless models only on this path */
             before.drive = before.integral = 0;
             plant->current = plant->current_integral = 0;
             fc_plant_diverged(plant, &before, tf0, applied, stuck0);

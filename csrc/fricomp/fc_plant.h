@@ -68,52 +68,52 @@
 
 /** How the command reaches the shaft when the armature circuit is simulated. */
 typedef enum {
-    FC_ARMATURE_OFF = 0,         /**< no circuit: ideal actuator or torque lag */
-    FC_ARMATURE_CURRENT_PI = 1,  /**< torque command -> i_ref = T/K_t -> current PI with voltage limit */
-    FC_ARMATURE_VOLTAGE = 2      /**< the command is the armature voltage [V] */
+    FC_ARMATURE_OFF = 0,        /**< no circuit: ideal actuator or torque lag */
+    FC_ARMATURE_CURRENT_PI = 1, /**< torque command -> i_ref = T/K_t -> current PI with voltage limit */
+    FC_ARMATURE_VOLTAGE = 2     /**< the command is the armature voltage [V] */
 } fc_armature_mode_t;
 
 /** Armature circuit L di/dt = V - R i - K_e w, T = K_t i (SI units). */
 typedef struct {
     fc_armature_mode_t mode;
-    fc_real_t inductance;        /**< L [H], > 0 */
-    fc_real_t resistance;        /**< R [Ohm], >= 0 */
-    fc_real_t torque_constant;   /**< K_t [N·m/A], > 0 */
-    fc_real_t emf_constant;      /**< K_e [V·s/rad], >= 0 (= K_t in SI for a DC motor) */
-    fc_real_t voltage_limit;     /**< V_max [V], > 0 (INFINITY = none) */
-    fc_real_t current_kp;        /**< drive current PI proportional gain [V/A], >= 0 (CURRENT_PI) */
-    fc_real_t current_ki;        /**< drive current PI integral gain [V/(A·s)], >= 0 (CURRENT_PI) */
+    fc_real_t inductance;      /**< L [H], > 0 */
+    fc_real_t resistance;      /**< R [Ohm], >= 0 */
+    fc_real_t torque_constant; /**< K_t [N·m/A], > 0 */
+    fc_real_t emf_constant;    /**< K_e [V·s/rad], >= 0 (= K_t in SI for a DC motor) */
+    fc_real_t voltage_limit;   /**< V_max [V], > 0 (INFINITY = none) */
+    fc_real_t current_kp;      /**< drive current PI proportional gain [V/A], >= 0 (CURRENT_PI) */
+    fc_real_t current_ki;      /**< drive current PI integral gain [V/(A·s)], >= 0 (CURRENT_PI) */
 } fc_armature_config_t;
 
 typedef struct {
-    fc_real_t inertia;         /**< J [kg·m²], > 0; paper eq. (13): 0.0143 */
-    fc_real_t damping;         /**< B [N·m·s/rad], >= 0; paper eq. (13): 0.9385 */
-    fc_real_t torque_limit;    /**< actuator saturation T_max [N·m], > 0 (INFINITY = none) */
-    int32_t substeps;          /**< RK4 steps per control period, 1..FC_MAX_SUBSTEPS */
-    fc_real_t initial_velocity;/**< w(0) [rad/s] */
+    fc_real_t inertia;          /**< J [kg·m²], > 0; paper eq. (13): 0.0143 */
+    fc_real_t damping;          /**< B [N·m·s/rad], >= 0; paper eq. (13): 0.9385 */
+    fc_real_t torque_limit;     /**< actuator saturation T_max [N·m], > 0 (INFINITY = none) */
+    int32_t substeps;           /**< RK4 steps per control period, 1..FC_MAX_SUBSTEPS */
+    fc_real_t initial_velocity; /**< w(0) [rad/s] */
     fc_friction_config_t friction;
-    fc_real_t torque_lag;      /**< tau [s] of a first-order torque (current-loop) lag, >= 0; 0 = none */
-    int32_t delay;             /**< transport delay [control periods], 0..FC_MAX_DELAY */
+    fc_real_t torque_lag;          /**< tau [s] of a first-order torque (current-loop) lag, >= 0; 0 = none */
+    int32_t delay;                 /**< transport delay [control periods], 0..FC_MAX_DELAY */
     fc_armature_config_t armature; /**< mode FC_ARMATURE_OFF = no circuit (excludes torque_lag > 0) */
 } fc_plant_config_t;
 
 /** Plant state. Fields are read-only for users; change them through the API. */
 typedef struct {
     fc_plant_config_t cfg;
-    fc_real_t velocity;        /**< w [rad/s] */
-    fc_real_t position;        /**< theta [rad] */
-    fc_real_t bristle;         /**< z [rad] of LuGre/Dahl */
-    int32_t stuck;             /**< 1 while a stiction model holds the shaft at rest */
-    fc_real_t friction_torque; /**< T_f at the end of the last step [N·m] */
-    fc_real_t applied_torque;  /**< the saturated command that reached the actuator in the last step, after
-                                    the delay [N·m] ([V] in FC_ARMATURE_VOLTAGE) */
-    fc_real_t shaft_torque;    /**< T on the shaft at the end of the last step [N·m] (= applied_torque
-                                    for the ideal actuator) */
-    fc_real_t current;         /**< armature current i [A] */
-    fc_real_t current_integral;/**< the drive's current-PI integral state [V] */
-    uint32_t faults;           /**< FC_PLANT_FAULT_* bits, sticky until reset */
-    int32_t fault_signal;      /**< FC_PLANT_SIGNAL_* of the state that diverged */
-    int32_t delay_head;        /**< next slot of delay_line */
+    fc_real_t velocity;                 /**< w [rad/s] */
+    fc_real_t position;                 /**< theta [rad] */
+    fc_real_t bristle;                  /**< z [rad] of LuGre/Dahl */
+    int32_t stuck;                      /**< 1 while a stiction model holds the shaft at rest */
+    fc_real_t friction_torque;          /**< T_f at the end of the last step [N·m] */
+    fc_real_t applied_torque;           /**< the saturated command that reached the actuator in the last step, after
+                                             the delay [N·m] ([V] in FC_ARMATURE_VOLTAGE) */
+    fc_real_t shaft_torque;             /**< T on the shaft at the end of the last step [N·m] (= applied_torque
+                                             for the ideal actuator) */
+    fc_real_t current;                  /**< armature current i [A] */
+    fc_real_t current_integral;         /**< the drive's current-PI integral state [V] */
+    uint32_t faults;                    /**< FC_PLANT_FAULT_* bits, sticky until reset */
+    int32_t fault_signal;               /**< FC_PLANT_SIGNAL_* of the state that diverged */
+    int32_t delay_head;                 /**< next slot of delay_line */
     fc_real_t delay_line[FC_MAX_DELAY]; /**< commands in flight, oldest at delay_head */
     /* fast-path data, derived from cfg at init */
     fc_real_t linear_speed[2]; /**< |w| from which friction is affine, for w > 0 [0] and w < 0 [1]; < 0: never */
@@ -125,13 +125,13 @@ typedef struct {
     int32_t gaussian_stribeck; /**< 1: Stribeck/asymmetric with delta = 2 on both sides (inlined curve) */
     fc_real_t curve[2][4];     /**< per direction: F_c, F_s - F_c, 1/w_s, F_v of that curve */
     int32_t has_actuator;      /**< 1: torque lag or armature (the general integrator) */
-    int32_t general;           /**< 1: not the paper's fixed-sub-step ideal path (actuator, or LuGre/Dahl sub-steps by speed) */
-    fc_real_t command_limit;   /**< torque_limit, or voltage_limit in FC_ARMATURE_VOLTAGE */
-    fc_real_t stiff_rate;      /**< speed-independent bound of the fastest mode [1/s] */
-    fc_real_t stiff_rate_per_speed; /**< its growth with |w| (sliding bristles) [1/rad] */
-    fc_real_t lag_decay;       /**< exp(-cached_dt/tau) */
+    int32_t general; /**< 1: not the paper's fixed-sub-step ideal path (actuator, or LuGre/Dahl sub-steps by speed) */
+    fc_real_t command_limit;          /**< torque_limit, or voltage_limit in FC_ARMATURE_VOLTAGE */
+    fc_real_t stiff_rate;             /**< speed-independent bound of the fastest mode [1/s] */
+    fc_real_t stiff_rate_per_speed;   /**< its growth with |w| (sliding bristles) [1/rad] */
+    fc_real_t lag_decay;              /**< exp(-cached_dt/tau) */
     fc_real_t lag_h, lag_eh2, lag_eh; /**< a sub-step h and exp(-h/2tau), exp(-h/tau) */
-    int32_t cached_substeps;   /**< RK4 sub-steps for cached_dt (speed-independent part) */
+    int32_t cached_substeps;          /**< RK4 sub-steps for cached_dt (speed-independent part) */
 } fc_plant_t;
 
 /** Paper preset: J = 0.0143, B = 0.9385, T_max = 10 N·m, 10 sub-steps, no friction,

@@ -11,7 +11,7 @@
 
 typedef struct {
     uint64_t state;
-    int32_t has_spare;   /**< Box-Muller produces normals in pairs */
+    int32_t has_spare; /**< Box-Muller produces normals in pairs */
     fc_real_t spare;
 } fc_rng_t;
 

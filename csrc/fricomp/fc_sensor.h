@@ -15,15 +15,15 @@
 #include "fc_rng.h"
 
 typedef enum {
-    FC_SENSOR_IDEAL = 0,    /**< the true velocity */
-    FC_SENSOR_ENCODER = 1   /**< differentiated quantised position */
+    FC_SENSOR_IDEAL = 0,  /**< the true velocity */
+    FC_SENSOR_ENCODER = 1 /**< differentiated quantised position */
 } fc_sensor_kind_t;
 
 typedef struct {
     fc_sensor_kind_t kind;
-    fc_real_t counts_per_rev;  /**< encoder counts per revolution after quadrature, 1..FC_MAX_COUNTS_PER_REV */
-    fc_real_t noise_std;       /**< std of additive Gaussian velocity noise [rad/s], >= 0 */
-    uint32_t seed;             /**< noise seed */
+    fc_real_t counts_per_rev; /**< encoder counts per revolution after quadrature, 1..FC_MAX_COUNTS_PER_REV */
+    fc_real_t noise_std;      /**< std of additive Gaussian velocity noise [rad/s], >= 0 */
+    uint32_t seed;            /**< noise seed */
 } fc_sensor_config_t;
 
 typedef struct {

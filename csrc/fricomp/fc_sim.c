@@ -79,28 +79,45 @@ static fc_status_t fc_sim_loop(fc_sim_t *sim, int32_t n, const fc_real_t *refere
         fc_plant_step(&sim->plant, t, td, dt);
         if (sim->plant.faults && sim->fault_sample < 0)
             sim->fault_sample = sim->samples;
-        if (out->velocity) out->velocity[k] = w;
-        if (out->measured) out->measured[k] = y;
-        if (out->position) out->position[k] = th;
-        if (out->torque) out->torque[k] = torque_in ? sim->plant.applied_torque : t;
-        if (out->friction) out->friction[k] = sim->plant.friction_torque;
+        if (out->velocity)
+            out->velocity[k] = w;
+        if (out->measured)
+            out->measured[k] = y;
+        if (out->position)
+            out->position[k] = th;
+        if (out->torque)
+            out->torque[k] = torque_in ? sim->plant.applied_torque : t;
+        if (out->friction)
+            out->friction[k] = sim->plant.friction_torque;
         if (!torque_in) {
             const fc_controller_t *c = &sim->controller;
             int nf = c->cfg.kind == FC_CONTROLLER_NEUROFUZZY;
-            if (out->t1) out->t1[k] = c->t1;
-            if (out->t2) out->t2[k] = c->t2;
-            if (out->nni_output) out->nni_output[k] = nf ? c->nfc.nni_output : 0;
-            if (out->jacobian) out->jacobian[k] = nf ? c->nfc.jacobian : 0;
-            if (out->faults) out->faults[k] = c->faults;
-            if (out->phase) out->phase[k] = (int32_t)fc_controller_phase(c);
+            if (out->t1)
+                out->t1[k] = c->t1;
+            if (out->t2)
+                out->t2[k] = c->t2;
+            if (out->nni_output)
+                out->nni_output[k] = nf ? c->nfc.nni_output : 0;
+            if (out->jacobian)
+                out->jacobian[k] = nf ? c->nfc.jacobian : 0;
+            if (out->faults)
+                out->faults[k] = c->faults;
+            if (out->phase)
+                out->phase[k] = (int32_t)fc_controller_phase(c);
         } else {
             /* open loop: no controller, its signals are defined as 0 */
-            if (out->t1) out->t1[k] = 0;
-            if (out->t2) out->t2[k] = 0;
-            if (out->nni_output) out->nni_output[k] = 0;
-            if (out->jacobian) out->jacobian[k] = 0;
-            if (out->faults) out->faults[k] = 0;
-            if (out->phase) out->phase[k] = FC_PHASE_NONE;
+            if (out->t1)
+                out->t1[k] = 0;
+            if (out->t2)
+                out->t2[k] = 0;
+            if (out->nni_output)
+                out->nni_output[k] = 0;
+            if (out->jacobian)
+                out->jacobian[k] = 0;
+            if (out->faults)
+                out->faults[k] = 0;
+            if (out->phase)
+                out->phase[k] = FC_PHASE_NONE;
         }
         ++sim->samples;
     }

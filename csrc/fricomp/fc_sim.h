@@ -16,31 +16,31 @@
 typedef struct {
     fc_plant_config_t plant;
     fc_sensor_config_t sensor;
-    fc_controller_config_t controller;   /**< its period is the sample period */
+    fc_controller_config_t controller; /**< its period is the sample period */
 } fc_sim_config_t;
 
 typedef struct {
     fc_plant_t plant;
     fc_sensor_t sensor;
     fc_controller_t controller;
-    int64_t samples;                      /**< samples run since init/reset */
-    int64_t fault_sample;                 /**< first sample whose period faulted the plant (diverged), -1: none */
+    int64_t samples;      /**< samples run since init/reset */
+    int64_t fault_sample; /**< first sample whose period faulted the plant (diverged), -1: none */
 } fc_sim_t;
 
 /** Output arrays of length n; any may be NULL. */
 typedef struct {
-    fc_real_t *velocity;       /**< true w(k) [rad/s] */
-    fc_real_t *measured;       /**< sensor output [rad/s] */
-    fc_real_t *position;       /**< theta(k) [rad] */
-    fc_real_t *torque;         /**< T(k) commanded [N·m] */
-    fc_real_t *t1;             /**< PI part [N·m] */
-    fc_real_t *t2;             /**< compensation [N·m] */
-    fc_real_t *friction;       /**< friction torque over the period, at its end [N·m] */
-    fc_real_t *nni_output;     /**< w-hat(k) [rad/s] (neuro-fuzzy only) */
-    fc_real_t *jacobian;       /**< NNI dw-hat(k)/dT(k-1) (neuro-fuzzy only) */
-    fc_real_t *true_jacobian;  /**< plant dw(k)/dT(k-1) by a central difference on a copy of the plant */
-    uint32_t *faults;          /**< controller fault bits after sample k */
-    int32_t *phase;            /**< controller phase (fc_phase_t) after sample k */
+    fc_real_t *velocity;      /**< true w(k) [rad/s] */
+    fc_real_t *measured;      /**< sensor output [rad/s] */
+    fc_real_t *position;      /**< theta(k) [rad] */
+    fc_real_t *torque;        /**< T(k) commanded [N·m] */
+    fc_real_t *t1;            /**< PI part [N·m] */
+    fc_real_t *t2;            /**< compensation [N·m] */
+    fc_real_t *friction;      /**< friction torque over the period, at its end [N·m] */
+    fc_real_t *nni_output;    /**< w-hat(k) [rad/s] (neuro-fuzzy only) */
+    fc_real_t *jacobian;      /**< NNI dw-hat(k)/dT(k-1) (neuro-fuzzy only) */
+    fc_real_t *true_jacobian; /**< plant dw(k)/dT(k-1) by a central difference on a copy of the plant */
+    uint32_t *faults;         /**< controller fault bits after sample k */
+    int32_t *phase;           /**< controller phase (fc_phase_t) after sample k */
 } fc_sim_outputs_t;
 
 fc_sim_config_t fc_sim_default_config(void);
@@ -63,15 +63,15 @@ void fc_sim_restart(fc_sim_t *sim);
  * @param load      T_d, n values, or NULL for none
  * @return FC_OK, FC_ERR_NULL or FC_ERR_SIZE (n < 0)
  */
-fc_status_t fc_sim_run(fc_sim_t *sim, int32_t n, const fc_real_t *reference,
-                       const fc_real_t *load, const fc_sim_outputs_t *out);
+fc_status_t fc_sim_run(fc_sim_t *sim, int32_t n, const fc_real_t *reference, const fc_real_t *load,
+                       const fc_sim_outputs_t *out);
 
 /**
  * Open-loop run: the torque array drives the plant (saturated), for
  * identification data and plant-accuracy tests. Outputs as above; the controller
  * signals (t1, t2, nni_output, jacobian, faults) are written as 0.
  */
-fc_status_t fc_sim_open_loop(fc_sim_t *sim, int32_t n, const fc_real_t *torque,
-                             const fc_real_t *load, const fc_sim_outputs_t *out);
+fc_status_t fc_sim_open_loop(fc_sim_t *sim, int32_t n, const fc_real_t *torque, const fc_real_t *load,
+                             const fc_sim_outputs_t *out);
 
 #endif

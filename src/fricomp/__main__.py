@@ -1,4 +1,5 @@
 """``python -m fricomp``: the same as the ``fricomp`` command."""
+
 import sys
 
 from fricomp.cli import main

@@ -1,4 +1,5 @@
 """Access to the compiled C core and its status codes (internal)."""
+
 from __future__ import annotations
 
 try:

@@ -1,4 +1,5 @@
 """Atomic file and directory writes: an output is complete or absent, never half-written (internal)."""
+
 from __future__ import annotations
 
 import os
@@ -77,7 +78,7 @@ def _clean_stale(target: Path) -> None:
         kind = d.suffix
         if kind not in (".partial", ".old") or not d.is_dir() or d.is_symlink():
             continue
-        pid = d.name[len(stem):].split(".", 1)[0]
+        pid = d.name[len(stem) :].split(".", 1)[0]
         if not pid.isdigit() or _pid_alive(int(pid)):
             continue
         if kind == ".old" and not (target.exists() or target.is_symlink()):
@@ -131,8 +132,7 @@ def output_directory(target):
         for d in reversed(missing):
             d.mkdir()
         _clean_stale(target)
-        tmp = Path(tempfile.mkdtemp(prefix=f".{target.name}.{os.getpid()}.", suffix=".partial",
-                                    dir=target.parent))
+        tmp = Path(tempfile.mkdtemp(prefix=f".{target.name}.{os.getpid()}.", suffix=".partial", dir=target.parent))
     except BaseException:
         _remove_empty(missing)
         raise

@@ -21,6 +21,7 @@ Examples
 >>> 0.005 < largest_stable_period() < 0.009
 True
 """
+
 from __future__ import annotations
 
 import argparse
@@ -29,27 +30,35 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["LoopAnalysis", "loop_at", "sweep", "largest_stable_period", "continuous_poles",
-           "encoder_loop_radius", "largest_stable_period_encoder", "main"]
+__all__ = [
+    "LoopAnalysis",
+    "loop_at",
+    "sweep",
+    "largest_stable_period",
+    "continuous_poles",
+    "encoder_loop_radius",
+    "largest_stable_period_encoder",
+    "main",
+]
 
-J = 0.0143      # [kg·m²], eq. (13)
-B = 0.9385      # [N·m·s/rad], eq. (13)
-KP = 4.0        # [N·m/(rad/s)], the paper's gain
-KI = 2.0        # [N·m/rad], with I the time integral of e
+J = 0.0143  # [kg·m²], eq. (13)
+B = 0.9385  # [N·m·s/rad], eq. (13)
+KP = 4.0  # [N·m/(rad/s)], the paper's gain
+KI = 2.0  # [N·m/rad], with I the time integral of e
 
 
 @dataclass(frozen=True)
 class LoopAnalysis:
     """The sampled PI loop at one control period (all from python-control)."""
 
-    period: float            # Ts [s]
-    a: float                 # plant pole exp(-B Ts / J)
-    b: float                 # plant input gain (1 - a) / B [(rad/s)/(N·m)]
-    poles: tuple             # closed-loop poles (complex)
-    max_pole: float          # spectral radius; < 1 is stable
-    p_only_pole: float       # closed-loop pole a - Kp b with Ki = 0
-    gain_margin: float       # [-], inf if the phase never crosses -180°
-    phase_margin: float      # [deg]
+    period: float  # Ts [s]
+    a: float  # plant pole exp(-B Ts / J)
+    b: float  # plant input gain (1 - a) / B [(rad/s)/(N·m)]
+    poles: tuple  # closed-loop poles (complex)
+    max_pole: float  # spectral radius; < 1 is stable
+    p_only_pole: float  # closed-loop pole a - Kp b with Ki = 0
+    gain_margin: float  # [-], inf if the phase never crosses -180°
+    phase_margin: float  # [deg]
     stable: bool
 
 
@@ -88,8 +97,7 @@ def _margins(loop, period: float) -> tuple[float, float]:
     return gm, pm
 
 
-def loop_at(period: float, kp: float = KP, ki: float = KI, inertia: float = J,
-            damping: float = B) -> LoopAnalysis:
+def loop_at(period: float, kp: float = KP, ki: float = KI, inertia: float = J, damping: float = B) -> LoopAnalysis:
     """Closed-loop poles and margins of the PI loop sampled at ``period`` [s]."""
     import control
 
@@ -101,8 +109,17 @@ def loop_at(period: float, kp: float = KP, ki: float = KI, inertia: float = J,
     a = math.exp(-damping * period / inertia)
     b = (1.0 - a) / damping
     radius = max(abs(p) for p in poles)
-    return LoopAnalysis(period=period, a=a, b=b, poles=poles, max_pole=radius, p_only_pole=a - kp * b,
-                        gain_margin=gm, phase_margin=pm, stable=radius < 1.0)
+    return LoopAnalysis(
+        period=period,
+        a=a,
+        b=b,
+        poles=poles,
+        max_pole=radius,
+        p_only_pole=a - kp * b,
+        gain_margin=gm,
+        phase_margin=pm,
+        stable=radius < 1.0,
+    )
 
 
 def sweep(periods, **kw) -> list[LoopAnalysis]:
@@ -110,8 +127,15 @@ def sweep(periods, **kw) -> list[LoopAnalysis]:
     return [loop_at(float(p), **kw) for p in periods]
 
 
-def largest_stable_period(kp: float = KP, ki: float = KI, inertia: float = J, damping: float = B,
-                          lo: float = 1e-4, hi: float = 0.02, tol: float = 1e-7) -> float:
+def largest_stable_period(
+    kp: float = KP,
+    ki: float = KI,
+    inertia: float = J,
+    damping: float = B,
+    lo: float = 1e-4,
+    hi: float = 0.02,
+    tol: float = 1e-7,
+) -> float:
     """The control period [s] at which the spectral radius reaches 1 (bisection).
 
     The radius grows monotonically with Ts over [lo, hi] for these gains (the
@@ -128,8 +152,7 @@ def largest_stable_period(kp: float = KP, ki: float = KI, inertia: float = J, da
     return 0.5 * (lo + hi)
 
 
-def encoder_loop_radius(period: float, kp: float = KP, ki: float = KI, inertia: float = J,
-                        damping: float = B) -> float:
+def encoder_loop_radius(period: float, kp: float = KP, ki: float = KI, inertia: float = J, damping: float = B) -> float:
     """Spectral radius of the loop when the velocity is a differentiated encoder.
 
     The paper's measurement, y(k) = (theta(k) - theta(k-1))/Ts, is the *mean*
@@ -149,10 +172,8 @@ def encoder_loop_radius(period: float, kp: float = KP, ki: float = KI, inertia: 
     b = (1 - a) / damping
     tau = inertia / damping
     cw, ct = tau * (1 - a), (period - tau * (1 - a)) / damping
-    g = kp + ki * period   # T = Kp e + Ki (I + Ts e), e = -y at zero reference
-    m = np.array([[a, b * ki, -b * g],
-                  [0.0, 1.0, -period],
-                  [cw / period, ct * ki / period, -ct * g / period]])
+    g = kp + ki * period  # T = Kp e + Ki (I + Ts e), e = -y at zero reference
+    m = np.array([[a, b * ki, -b * g], [0.0, 1.0, -period], [cw / period, ct * ki / period, -ct * g / period]])
     return float(np.max(np.abs(np.linalg.eigvals(m))))
 
 
@@ -181,15 +202,19 @@ TABLE_PERIODS_MS = (0.1, 0.2, 0.5, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 7.5, 8.0, 
 
 def table(periods_ms=TABLE_PERIODS_MS) -> str:
     """A Markdown table of the sweep."""
-    rows = ["| Ts [ms] | a | b | slow pole | fast pole | a - Kp·b (P only) | gain margin [dB] "
-            "| phase margin [°] | stable |",
-            "|---:|---:|---:|---:|---:|---:|---:|---:|:---:|"]
+    rows = [
+        "| Ts [ms] | a | b | slow pole | fast pole | a - Kp·b (P only) | gain margin [dB] "
+        "| phase margin [°] | stable |",
+        "|---:|---:|---:|---:|---:|---:|---:|---:|:---:|",
+    ]
     for r in sweep(np.asarray(periods_ms) * 1e-3):
         gm = "inf" if not np.isfinite(r.gain_margin) else f"{20 * math.log10(r.gain_margin):+.1f}"
         pm = "none" if not np.isfinite(r.phase_margin) else f"{r.phase_margin:.1f}"
         slow, fast = r.poles[0], r.poles[-1]
-        rows.append(f"| {r.period * 1e3:g} | {r.a:.4f} | {r.b:.4f} | {slow.real:.5f} | {fast.real:+.4f} "
-                    f"| {r.p_only_pole:+.4f} | {gm} | {pm} | {'yes' if r.stable else '**no**'} |")
+        rows.append(
+            f"| {r.period * 1e3:g} | {r.a:.4f} | {r.b:.4f} | {slow.real:.5f} | {fast.real:+.4f} "
+            f"| {r.p_only_pole:+.4f} | {gm} | {pm} | {'yes' if r.stable else '**no**'} |"
+        )
     return "\n".join(rows)
 
 
@@ -214,8 +239,9 @@ def plot(path: str) -> None:
     ax1.set_ylabel("closed-loop pole (real)")
     ax1.set_ylim(-3.0, 1.3)
     ax1.legend(loc="lower left", fontsize=8)
-    ax1.set_title(f"PI Kp = {KP:g}, Ki = {KI:g} on 1/({J} s + {B}), ZOH: stable for Ts < {boundary * 1e3:.2f} ms",
-                  fontsize=9)
+    ax1.set_title(
+        f"PI Kp = {KP:g}, Ki = {KI:g} on 1/({J} s + {B}), ZOH: stable for Ts < {boundary * 1e3:.2f} ms", fontsize=9
+    )
     ax2.semilogx(periods * 1e3, gm_db, color="C3")
     ax2.axhline(0.0, color="k", lw=0.8)
     ax2.set_ylabel("gain margin [dB]")
@@ -240,11 +266,15 @@ def main(argv=None) -> int:
     slow, fast = continuous_poles()[::-1]
     print()
     print(f"largest stable Ts (PI): {boundary * 1e3:.3f} ms;  P only (a - Kp b = -1): {p_only_boundary() * 1e3:.3f} ms")
-    print(f"at 10 ms: closed-loop poles {', '.join(f'{p:.3f}' for p in loop_at(0.010).poles)}; "
-          f"P only a - Kp b = {loop_at(0.010).p_only_pole:.3f}")
+    print(
+        f"at 10 ms: closed-loop poles {', '.join(f'{p:.3f}' for p in loop_at(0.010).poles)}; "
+        f"P only a - Kp b = {loop_at(0.010).p_only_pole:.3f}"
+    )
     print(f"at 1 ms: closed-loop poles {', '.join(f'{p:.4f}' for p in loop_at(0.001).poles)}")
-    print(f"continuous time: poles {slow.real:.4f} and {fast.real:.2f} rad/s "
-          f"(Ki/(B + Kp) = {KI / (B + KP):.4f}, (B + Kp)/J = {(B + KP) / J:.1f})")
+    print(
+        f"continuous time: poles {slow.real:.4f} and {fast.real:.2f} rad/s "
+        f"(Ki/(B + Kp) = {KI / (B + KP):.4f}, (B + Kp)/J = {(B + KP) / J:.1f})"
+    )
     if args.plot:
         plot(args.plot)
         print(f"plot written to {args.plot}")

@@ -17,6 +17,7 @@ Examples
 >>> ff["stuck_time_per_crossing"] < 0.5 * pi["stuck_time_per_crossing"]
 True
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass, field

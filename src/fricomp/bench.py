@@ -21,6 +21,7 @@ every case), ``cases.jsonl`` (the raw sweep records), ``zero_crossings_<ref>.png
 ``bar_<metric>.png`` (one bar chart per metric). The sweep runs on all local
 cores or on Dask (:mod:`fricomp.sweep`) and resumes after a kill.
 """
+
 from __future__ import annotations
 
 import csv
@@ -39,12 +40,29 @@ from fricomp.sweep import add_common_sweep_arguments, copy_records, run_cli_swee
 from fricomp.sweep import sweep_state_file  # noqa: F401 (bench.sweep_state_file, as before it moved to sweep)
 from fricomp.system import NeuroFuzzyController, OracleController, PIController
 
-__all__ = ["CONTROLLERS", "FRICTIONS", "METRICS", "make_controller", "make_friction", "assess", "bench_specs",
-           "bench_case", "run_bench", "write_outputs", "add_cli"]
+__all__ = [
+    "CONTROLLERS",
+    "FRICTIONS",
+    "METRICS",
+    "make_controller",
+    "make_friction",
+    "assess",
+    "bench_specs",
+    "bench_case",
+    "run_bench",
+    "write_outputs",
+    "add_cli",
+]
 
 CONTROLLERS = ("pi", "oracle", "coulomb_ff", "lugre_observer", "friedland_park", "neurofuzzy")
-LABELS = {"pi": "PI", "oracle": "oracle (bound)", "coulomb_ff": "Coulomb FF", "lugre_observer": "LuGre observer",
-          "friedland_park": "Friedland–Park", "neurofuzzy": "neuro-fuzzy"}
+LABELS = {
+    "pi": "PI",
+    "oracle": "oracle (bound)",
+    "coulomb_ff": "Coulomb FF",
+    "lugre_observer": "LuGre observer",
+    "friedland_park": "Friedland–Park",
+    "neurofuzzy": "neuro-fuzzy",
+}
 FRICTIONS = ("coulomb", "stribeck", "lugre", "dahl", "asymmetric")
 METRICS = {  # name: (label, unit, references it applies to)
     "rms_error": ("RMS error", "rad/s", ("sine", "step", "triangle")),
@@ -70,8 +88,12 @@ def make_controller(name: str, seed: int = 1):
         return CoulombFeedforward(pi=pi, coulomb=presets.paper_friction().coulomb)
     if name == "lugre_observer":
         p = presets.paper_friction()
-        return LuGreObserver(pi=pi, model=fr.LuGre(coulomb=p.coulomb, breakaway=p.breakaway,
-                                                   stribeck_velocity=p.stribeck_velocity, exponent=p.exponent))
+        return LuGreObserver(
+            pi=pi,
+            model=fr.LuGre(
+                coulomb=p.coulomb, breakaway=p.breakaway, stribeck_velocity=p.stribeck_velocity, exponent=p.exponent
+            ),
+        )
     if name == "friedland_park":
         plant = presets.paper_plant()
         return FriedlandPark(pi=pi, inertia=plant.inertia, damping=plant.damping)
@@ -120,9 +142,13 @@ def assess(case: protocol.CaseResult, torque_limit: float, period: float) -> dic
         if res.faults.size and (int(np.bitwise_or.reduce(res.faults)) & 2):  # FC_FAULT_NONFINITE_STATE
             off = True
     saturated_time = saturated * period
-    return {"saturated_time": saturated_time, "nonfinite": nonfinite, "compensator_off": off,
-            "plant_diverged": diverged,
-            "failed": bool(nonfinite or off or diverged or saturated_time > SATURATION_LIMIT_TIME)}
+    return {
+        "saturated_time": saturated_time,
+        "nonfinite": nonfinite,
+        "compensator_off": off,
+        "plant_diverged": diverged,
+        "failed": bool(nonfinite or off or diverged or saturated_time > SATURATION_LIMIT_TIME),
+    }
 
 
 def json_metrics(metrics: dict) -> dict:
@@ -140,8 +166,14 @@ def json_metrics(metrics: dict) -> dict:
     return out
 
 
-def bench_specs(controllers=CONTROLLERS, frictions=FRICTIONS, references=protocol.REFERENCE_KINDS,
-                seed: int = 1, torque_lag: float = 0.0, delay: int = 0) -> list[dict]:
+def bench_specs(
+    controllers=CONTROLLERS,
+    frictions=FRICTIONS,
+    references=protocol.REFERENCE_KINDS,
+    seed: int = 1,
+    torque_lag: float = 0.0,
+    delay: int = 0,
+) -> list[dict]:
     """One spec per controller × friction × reference (ids are readable and unique).
 
     ``torque_lag`` [s] and ``delay`` [periods] put the paper plant behind that actuator
@@ -149,15 +181,25 @@ def bench_specs(controllers=CONTROLLERS, frictions=FRICTIONS, references=protoco
     """
     act = {k: v for k, v in (("torque_lag", float(torque_lag)), ("delay", int(delay))) if v}
     tag = "".join(f"/{'lag' if k == 'torque_lag' else k}{v:g}" for k, v in act.items())
-    return [{"id": f"{c}/{f}/{r}/s{seed}{tag}", "controller": c, "friction": f, "reference": r, "seed": int(seed),
-             **act} for r in references for f in frictions for c in controllers]
+    return [
+        {"id": f"{c}/{f}/{r}/s{seed}{tag}", "controller": c, "friction": f, "reference": r, "seed": int(seed), **act}
+        for r in references
+        for f in frictions
+        for c in controllers
+    ]
 
 
 def _run_spec(spec: dict, keep_signals: bool = True) -> protocol.CaseResult:
     plant = presets.paper_plant(make_friction(spec["friction"])).replace(
-        torque_lag=spec.get("torque_lag", 0.0), delay=spec.get("delay", 0))
-    return protocol.run_case(make_controller(spec["controller"], spec["seed"]), plant,
-                             presets.paper_sensor(seed=spec["seed"]), spec["reference"], keep_signals=keep_signals)
+        torque_lag=spec.get("torque_lag", 0.0), delay=spec.get("delay", 0)
+    )
+    return protocol.run_case(
+        make_controller(spec["controller"], spec["seed"]),
+        plant,
+        presets.paper_sensor(seed=spec["seed"]),
+        spec["reference"],
+        keep_signals=keep_signals,
+    )
 
 
 def bench_case(spec: dict) -> dict:
@@ -169,9 +211,21 @@ def bench_case(spec: dict) -> dict:
     return out
 
 
-def run_bench(out_dir, *, workers=None, scheduler=None, progress=True, controllers=CONTROLLERS,
-              frictions=FRICTIONS, references=protocol.REFERENCE_KINDS, seed: int = 1, state_file=None,
-              plots: bool = True, torque_lag: float = 0.0, delay: int = 0):
+def run_bench(
+    out_dir,
+    *,
+    workers=None,
+    scheduler=None,
+    progress=True,
+    controllers=CONTROLLERS,
+    frictions=FRICTIONS,
+    references=protocol.REFERENCE_KINDS,
+    seed: int = 1,
+    state_file=None,
+    plots: bool = True,
+    torque_lag: float = 0.0,
+    delay: int = 0,
+):
     """Run the bench sweep and write every output into ``out_dir`` (which must exist).
 
     ``state_file`` is the resumable results file (default ``out_dir/cases.jsonl``).
@@ -180,8 +234,9 @@ def run_bench(out_dir, *, workers=None, scheduler=None, progress=True, controlle
     out_dir = Path(out_dir)
     specs = bench_specs(controllers, frictions, references, seed, torque_lag, delay)
     state = Path(state_file) if state_file is not None else out_dir / "cases.jsonl"
-    outcome = run_sweep(specs, bench_case, state, workers=workers, scheduler=scheduler, progress=progress,
-                        description="bench")
+    outcome = run_sweep(
+        specs, bench_case, state, workers=workers, scheduler=scheduler, progress=progress, description="bench"
+    )
     rows = list(zip(specs, outcome.results))
     write_outputs(out_dir, rows, plots=plots)
     if state != out_dir / "cases.jsonl":
@@ -191,9 +246,24 @@ def run_bench(out_dir, *, workers=None, scheduler=None, progress=True, controlle
 
 # --------------------------------------------------------------------------- outputs
 
-CSV_COLUMNS = ["controller", "friction", "reference", "rms_error", "max_error", "iae", "ise",
-               "stuck_time_per_crossing", "rise_time", "overshoot", "settling_time", "steady_state_error",
-               "saturated_time", "nonfinite", "compensator_off", "failed"]
+CSV_COLUMNS = [
+    "controller",
+    "friction",
+    "reference",
+    "rms_error",
+    "max_error",
+    "iae",
+    "ise",
+    "stuck_time_per_crossing",
+    "rise_time",
+    "overshoot",
+    "settling_time",
+    "steady_state_error",
+    "saturated_time",
+    "nonfinite",
+    "compensator_off",
+    "failed",
+]
 
 
 def _fmt(v) -> str:
@@ -214,8 +284,9 @@ def write_csv(path, rows) -> None:
         w = csv.writer(fh)
         w.writerow(CSV_COLUMNS)
         for spec, res in rows:
-            w.writerow([spec["controller"], spec["friction"], spec["reference"]] +
-                       [res.get(k, "") for k in CSV_COLUMNS[3:]])
+            w.writerow(
+                [spec["controller"], spec["friction"], spec["reference"]] + [res.get(k, "") for k in CSV_COLUMNS[3:]]
+            )
 
 
 def markdown_table(rows, command: str = "fricomp bench") -> str:
@@ -226,12 +297,21 @@ def markdown_table(rows, command: str = "fricomp bench") -> str:
     refs = [r for r in protocol.REFERENCE_KINDS if any(k[2] == r for k in by)]
     buf = io.StringIO()
     p = buf.write
-    p(f"Produced by `{command}`. Paper plant (J = 0.0143, B = 0.9385), PI Kp = 4, Ki = 2 for every "
-      "controller, 1 kHz, ideal velocity + 0.002 rad/s noise. Metrics on the true velocity (fricomp.metrics).\n\n")
+    p(
+        f"Produced by `{command}`. Paper plant (J = 0.0143, B = 0.9385), PI Kp = 4, Ki = 2 for every "
+        "controller, 1 kHz, ideal velocity + 0.002 rad/s noise. Metrics on the true velocity (fricomp.metrics).\n\n"
+    )
     if "stribeck" in fricts:
-        cols = [("sine", "rms_error"), ("sine", "max_error"), ("sine", "stuck_time_per_crossing"),
-                ("triangle", "rms_error"), ("triangle", "stuck_time_per_crossing"),
-                ("step", "rms_error"), ("step", "settling_time"), ("step", "overshoot")]
+        cols = [
+            ("sine", "rms_error"),
+            ("sine", "max_error"),
+            ("sine", "stuck_time_per_crossing"),
+            ("triangle", "rms_error"),
+            ("triangle", "stuck_time_per_crossing"),
+            ("step", "rms_error"),
+            ("step", "settling_time"),
+            ("step", "overshoot"),
+        ]
         cols = [c for c in cols if c[0] in refs]
         p("### Paper preset (Stribeck friction with stiction)\n\n")
         p("| controller | " + " | ".join(f"{r} {METRICS[m][0]} [{METRICS[m][1]}]" for r, m in cols) + " |\n")
@@ -241,8 +321,10 @@ def markdown_table(rows, command: str = "fricomp bench") -> str:
             p(f"| {LABELS[c]} | " + " | ".join(_fmt(v) for v in vals) + " |\n")
         p("\n")
     failures = [(s, r) for s, r in rows if r.get("failed")]
-    p(f"Divergences (non-finite signal, compensator switched off, or saturated > 1 s): {len(failures)} of "
-      f"{len(rows)} cases" + ("." if not failures else ": " + ", ".join(s["id"] for s, _ in failures)) + "\n\n")
+    p(
+        f"Divergences (non-finite signal, compensator switched off, or saturated > 1 s): {len(failures)} of "
+        f"{len(rows)} cases" + ("." if not failures else ": " + ", ".join(s["id"] for s, _ in failures)) + "\n\n"
+    )
     for ref in refs:
         for m, (label, unit, applies) in METRICS.items():
             if ref not in applies:
@@ -341,9 +423,16 @@ def _cmd_bench(args) -> int:
     target = Path(args.out) / "bench"
 
     def body(tmp, state):
-        _, outcome = run_bench(tmp, workers=args.workers, scheduler=args.scheduler, progress=not args.quiet,
-                               state_file=state, plots=not args.no_plots, torque_lag=args.torque_lag,
-                               delay=args.delay)
+        _, outcome = run_bench(
+            tmp,
+            workers=args.workers,
+            scheduler=args.scheduler,
+            progress=not args.quiet,
+            state_file=state,
+            plots=not args.no_plots,
+            torque_lag=args.torque_lag,
+            delay=args.delay,
+        )
         return outcome
 
     return run_cli_sweep(args, target, body, "bench")
@@ -352,15 +441,28 @@ def _cmd_bench(args) -> int:
 def add_cli(subparsers, parents=()) -> None:
     """Register ``fricomp bench`` on the CLI's subparsers."""
     p = subparsers.add_parser(
-        "bench", parents=list(parents), help="compare every controller on every friction model and reference",
+        "bench",
+        parents=list(parents),
+        help="compare every controller on every friction model and reference",
         description="Run every controller (PI, oracle, Coulomb FF, LuGre observer, Friedland-Park, neuro-fuzzy) "
         "on every friction model (Coulomb, Stribeck, LuGre, Dahl, asymmetric) and reference (sine, step, "
         "triangle) into DIR/bench/: table.md, results.csv, cases.jsonl and plots. An interrupted run resumes "
-        "where it stopped (DIR/.bench.*.cases.jsonl).")
+        "where it stopped (DIR/.bench.*.cases.jsonl).",
+    )
     add_common_sweep_arguments(p)
     p.add_argument("--no-plots", action="store_true", help="tables only")
-    p.add_argument("--torque-lag", type=float, default=0.0, metavar="SECONDS",
-                   help="plant variant: a first-order torque lag of SECONDS (default 0: the paper's ideal actuator)")
-    p.add_argument("--delay", type=int, default=0, metavar="N",
-                   help="plant variant: a transport delay of N control periods (default 0)")
+    p.add_argument(
+        "--torque-lag",
+        type=float,
+        default=0.0,
+        metavar="SECONDS",
+        help="plant variant: a first-order torque lag of SECONDS (default 0: the paper's ideal actuator)",
+    )
+    p.add_argument(
+        "--delay",
+        type=int,
+        default=0,
+        metavar="N",
+        help="plant variant: a transport delay of N control periods (default 0)",
+    )
     p.set_defaults(handler=_cmd_bench)

@@ -24,6 +24,7 @@ experiments (fricomp run NAME):
   paper ...
 0
 """
+
 from __future__ import annotations
 
 import argparse
@@ -58,61 +59,109 @@ class _Parser(argparse.ArgumentParser):
 def _build_parser() -> argparse.ArgumentParser:
     common = _Parser(add_help=False)
     # SUPPRESS: given after the subcommand it overrides the value before it, absent it leaves it alone
-    common.add_argument("--out", metavar="DIR", default=argparse.SUPPRESS,
-                        help="output root directory (default: out)")
-    common.add_argument("--quiet", "-q", action="store_true", default=argparse.SUPPRESS,
-                        help="no progress bar and no summary on stdout")
+    common.add_argument("--out", metavar="DIR", default=argparse.SUPPRESS, help="output root directory (default: out)")
+    common.add_argument(
+        "--quiet", "-q", action="store_true", default=argparse.SUPPRESS, help="no progress bar and no summary on stdout"
+    )
 
-    parser = _Parser(prog="fricomp", description="Friction compensation of DC motor drives: run the paper's "
-                     "experiments or simulate a TOML scenario.", epilog="Outputs go to DIR/paper/..., "
-                     "DIR/simulate/<config>/. Exit status 2 on a user error, 3 when a simulation diverged.")
+    parser = _Parser(
+        prog="fricomp",
+        description="Friction compensation of DC motor drives: run the paper's "
+        "experiments or simulate a TOML scenario.",
+        epilog="Outputs go to DIR/paper/..., "
+        "DIR/simulate/<config>/. Exit status 2 on a user error, 3 when a simulation diverged.",
+    )
     parser.add_argument("--version", action="version", version=f"%(prog)s {_version()}")
     parser.add_argument("--out", metavar="DIR", default="out", help="output root directory (default: out)")
-    parser.add_argument("--quiet", "-q", action="store_true", default=False,
-                        help="no progress bar and no summary on stdout")
+    parser.add_argument(
+        "--quiet", "-q", action="store_true", default=False, help="no progress bar and no summary on stdout"
+    )
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
 
-    p = sub.add_parser("run", parents=[common], help="run a registered experiment (see 'fricomp list')",
-                       description="Run a registered experiment into DIR/<its output>, e.g. "
-                       "'paper-fig5' into DIR/paper/fig5/, 'paper' (every figure) into DIR/paper/.")
+    p = sub.add_parser(
+        "run",
+        parents=[common],
+        help="run a registered experiment (see 'fricomp list')",
+        description="Run a registered experiment into DIR/<its output>, e.g. "
+        "'paper-fig5' into DIR/paper/fig5/, 'paper' (every figure) into DIR/paper/.",
+    )
     p.add_argument("name", metavar="NAME", help="experiment name, e.g. paper-fig5 or paper")
     p.set_defaults(handler=_cmd_run)
 
-    p = sub.add_parser("simulate", parents=[common], help="simulate a TOML scenario",
-                       description="Simulate a TOML scenario (a path, or the name of a shipped config such "
-                       "as 'paper') into DIR/simulate/<config name>/: <controller>.csv, metrics.json, "
-                       "response.png and a copy of the config. The schema is in fricomp.config's docstring.")
+    p = sub.add_parser(
+        "simulate",
+        parents=[common],
+        help="simulate a TOML scenario",
+        description="Simulate a TOML scenario (a path, or the name of a shipped config such "
+        "as 'paper') into DIR/simulate/<config name>/: <controller>.csv, metrics.json, "
+        "response.png and a copy of the config. The schema is in fricomp.config's docstring.",
+    )
     p.add_argument("config", metavar="CONFIG", help="scenario file (.toml) or shipped config name")
-    p.add_argument("--memory-budget", metavar="GIB", type=_gibibytes, default=None,
-                   help="memory the run may hold, checked before it starts (default: "
-                   f"{_default_budget_gib():g} GiB)")
+    p.add_argument(
+        "--memory-budget",
+        metavar="GIB",
+        type=_gibibytes,
+        default=None,
+        help=f"memory the run may hold, checked before it starts (default: {_default_budget_gib():g} GiB)",
+    )
     p.set_defaults(handler=_cmd_simulate)
 
-    p = sub.add_parser("list", parents=[common], help="list experiments and shipped configs",
-                       description="List the registered experiments and the shipped example configs.")
+    p = sub.add_parser(
+        "list",
+        parents=[common],
+        help="list experiments and shipped configs",
+        description="List the registered experiments and the shipped example configs.",
+    )
     p.set_defaults(handler=_cmd_list)
 
-    p = sub.add_parser("fmu", parents=[common], help="build an FMI 2.0 co-simulation FMU of the controller or plant",
-                       description="Build an FMI 2.0 co-simulation FMU (modelDescription.xml, the binary for this "
-                       "platform compiled from the C core, its sources) for Simulink, OpenModelica, FMPy... "
-                       "--out FILE.fmu names the file; a directory gets fricomp_<model>.fmu. See docs/fmi.md.")
+    p = sub.add_parser(
+        "fmu",
+        parents=[common],
+        help="build an FMI 2.0 co-simulation FMU of the controller or plant",
+        description="Build an FMI 2.0 co-simulation FMU (modelDescription.xml, the binary for this "
+        "platform compiled from the C core, its sources) for Simulink, OpenModelica, FMPy... "
+        "--out FILE.fmu names the file; a directory gets fricomp_<model>.fmu. See docs/fmi.md.",
+    )
     p.add_argument("model", metavar="MODEL", choices=("controller", "plant"), help="controller or plant")
-    p.add_argument("--preset", metavar="NAME", default=None,
-                   help="controller: pi (default), paper_neurofuzzy, neurofuzzy, coulomb_ff, lugre_observer, "
-                   "friedland_park; plant: the paper plant with friction none, coulomb, stribeck (default), lugre, "
-                   "dahl or asymmetric")
-    p.add_argument("--set", metavar="NAME=VALUE", action="append", default=[], dest="sets",
-                   help="start value of an FMU parameter (repeatable), e.g. --set pi.kp=3 or --set plant.inertia=0.02")
-    p.add_argument("--period", type=float, default=None, metavar="S",
-                   help="controller: control period = the fixed step (default 0.001); plant: integration period")
-    p.add_argument("--params", metavar="FILE", default=None,
-                   help="controller: trained neuro-fuzzy parameters (JSON of save_params) to bake in")
-    p.add_argument("--pretrain", action="store_true",
-                   help="controller: pre-train the NNI on the paper plant (fricomp.protocol) and bake in the "
-                   "parameters and the Jacobian floor it sets")
+    p.add_argument(
+        "--preset",
+        metavar="NAME",
+        default=None,
+        help="controller: pi (default), paper_neurofuzzy, neurofuzzy, coulomb_ff, lugre_observer, "
+        "friedland_park; plant: the paper plant with friction none, coulomb, stribeck (default), lugre, "
+        "dahl or asymmetric",
+    )
+    p.add_argument(
+        "--set",
+        metavar="NAME=VALUE",
+        action="append",
+        default=[],
+        dest="sets",
+        help="start value of an FMU parameter (repeatable), e.g. --set pi.kp=3 or --set plant.inertia=0.02",
+    )
+    p.add_argument(
+        "--period",
+        type=float,
+        default=None,
+        metavar="S",
+        help="controller: control period = the fixed step (default 0.001); plant: integration period",
+    )
+    p.add_argument(
+        "--params",
+        metavar="FILE",
+        default=None,
+        help="controller: trained neuro-fuzzy parameters (JSON of save_params) to bake in",
+    )
+    p.add_argument(
+        "--pretrain",
+        action="store_true",
+        help="controller: pre-train the NNI on the paper plant (fricomp.protocol) and bake in the "
+        "parameters and the Jacobian floor it sets",
+    )
     p.set_defaults(handler=_cmd_fmu)
 
     from fricomp import bench, montecarlo  # the sweeps: fricomp bench, fricomp montecarlo
+
     for sweep in (bench, montecarlo):
         sweep.add_cli(sub, parents=[common])
     return parser
@@ -225,27 +274,40 @@ def _cmd_simulate(args) -> int:
     with output_directory(target) as tmp, _progress(args, source.stem) as bar:
         res = scenario.run(progress=bar)
         if res.diverged:  # the core's plant fault: a non-finite or runaway state
-            raise DivergedError(f"{source.name}: the simulation diverged: the plant's {res.divergence_signal} "
-                                f"ran away at t = {res.divergence_time:.6g} s; nothing written")
+            raise DivergedError(
+                f"{source.name}: the simulation diverged: the plant's {res.divergence_signal} "
+                f"ran away at t = {res.divergence_time:.6g} s; nothing written"
+            )
         bad = res.first_nonfinite()
         if bad is not None:  # exit 0 means every number written is finite
             signal, k = bad
-            raise DivergedError(f"{source.name}: the simulation diverged: {signal} is not finite from "
-                                f"t = {res.t[k]:.6g} s (sample {k}); nothing written")
+            raise DivergedError(
+                f"{source.name}: the simulation diverged: {signal} is not finite from "
+                f"t = {res.t[k]:.6g} s (sample {k}); nothing written"
+            )
         name = scenario.controller.name
         if scenario.output.csv:
             common.write_csv(res, tmp / f"{name}.csv", columns=scenario.output.columns)
         metrics = scenario.metrics(res)
         overflow = [k for k, v in metrics.items() if isinstance(v, float) and math.isinf(v)]
         if overflow:
-            raise DivergedError(f"{source.name}: the run left the range of floating point: metric "
-                                f"{overflow[0]} is infinite (max error {metrics.get('max_error', math.nan):.3g} "
-                                f"rad/s); nothing written")
-        common.write_json(tmp / "metrics.json", {
-            "config": source.name, "controller": name, "metrics_kind": scenario.metrics_kind,
-            "period": scenario.period, "duration": scenario.duration, "samples": scenario.samples,
-            "metrics": metrics,
-        })
+            raise DivergedError(
+                f"{source.name}: the run left the range of floating point: metric "
+                f"{overflow[0]} is infinite (max error {metrics.get('max_error', math.nan):.3g} "
+                f"rad/s); nothing written"
+            )
+        common.write_json(
+            tmp / "metrics.json",
+            {
+                "config": source.name,
+                "controller": name,
+                "metrics_kind": scenario.metrics_kind,
+                "period": scenario.period,
+                "duration": scenario.duration,
+                "samples": scenario.samples,
+                "metrics": metrics,
+            },
+        )
         if scenario.output.plot:
             _plot_scenario(scenario, res, f"{source.stem}: {scenario.description or name}", tmp / "response.png")
         shutil.copyfile(source, tmp / source.name)
@@ -270,8 +332,9 @@ def _cmd_fmu(args) -> int:
                     raise UsageError(f"fmu: --pretrain needs a neuro-fuzzy preset, not {args.preset or 'pi'!r}")
                 if params is not None:
                     raise UsageError("fmu: give --params or --pretrain, not both")
-                sim, _ = protocol.pretrained_simulation(controller, presets.paper_plant(), presets.paper_sensor(),
-                                                        args.period or presets.PERIOD)
+                sim, _ = protocol.pretrained_simulation(
+                    controller, presets.paper_plant(), presets.paper_sensor(), args.period or presets.PERIOD
+                )
                 controller, params = sim.controller, sim.get_params()
             fmu.build_controller(out, controller, period=args.period, params=params, sets=args.sets)
         else:

@@ -107,6 +107,7 @@ Examples
 ...     print(err)
 plant.inertia: must be > 0, got -1.0
 """
+
 from __future__ import annotations
 
 import array
@@ -130,17 +131,43 @@ from fricomp import reference as ref
 from fricomp._c import CoreError, ffi, lib, status_name
 from fricomp.result import Result
 from fricomp.system import (
-    LEARNING_LAWS, NFN, NNI, PI, SIGNALS, Armature, Commission, Controller, NeuroFuzzyController, OracleController,
-    PIController, Plausibility, Plant, Sensor, Simulation,
+    LEARNING_LAWS,
+    NFN,
+    NNI,
+    PI,
+    SIGNALS,
+    Armature,
+    Commission,
+    Controller,
+    NeuroFuzzyController,
+    OracleController,
+    PIController,
+    Plausibility,
+    Plant,
+    Sensor,
+    Simulation,
 )
 
-__all__ = ["ConfigError", "Scenario", "Output", "load", "loads", "from_dict", "resolve", "shipped_configs",
-           "CONFIG_DIR", "core_error_message", "DEFAULT_MEMORY_BUDGET", "BYTES_PER_SAMPLE", "REFERENCE_FILE_MAX"]
+__all__ = [
+    "ConfigError",
+    "Scenario",
+    "Output",
+    "load",
+    "loads",
+    "from_dict",
+    "resolve",
+    "shipped_configs",
+    "CONFIG_DIR",
+    "core_error_message",
+    "DEFAULT_MEMORY_BUDGET",
+    "BYTES_PER_SAMPLE",
+    "REFERENCE_FILE_MAX",
+]
 
 CONFIG_DIR = Path(__file__).with_name("configs")
 """Directory of the shipped example scenarios (package data)."""
 
-DEFAULT_PERIOD = 0.001   # s; the project's 1 kHz (docs/control-rate.md)
+DEFAULT_PERIOD = 0.001  # s; the project's 1 kHz (docs/control-rate.md)
 DEFAULT_MEMORY_BUDGET = 2 * 2**30
 """Bytes a scenario may hold in memory (2 GiB): every duration, rate and sample count
 is checked against it before anything is allocated; ``fricomp simulate
@@ -154,12 +181,13 @@ REFERENCE_FILE_MAX = 256 * 2**20
 """Largest reference CSV read [bytes]; its value count is also held to the memory budget."""
 
 CONTROLLERS: dict[str, type[Controller]] = {
-    "pi": PIController, "neurofuzzy": NeuroFuzzyController, "oracle": OracleController,
+    "pi": PIController,
+    "neurofuzzy": NeuroFuzzyController,
+    "oracle": OracleController,
 }
 REFERENCE_KINDS = ("step", "sine", "sine_step", "square", "triangle", "ramp", "array")
 METRIC_KINDS = ("auto", "tracking", "step", "sine")
-COLUMNS = ("t", "reference", "velocity", "measured", "torque", "t1", "t2", "friction", "load",
-           "nni_output", "jacobian")
+COLUMNS = ("t", "reference", "velocity", "measured", "torque", "t1", "t2", "friction", "load", "nni_output", "jacobian")
 
 _MISSING = object()
 
@@ -237,13 +265,22 @@ class _Table:
             raise ConfigError(self.key(name), "missing required value")
         return default
 
-    def number(self, name: str, default: Any = _MISSING, *, gt: float | None = None, ge: float | None = None,
-               allow_inf: bool = False, allow_neg_inf: bool = False) -> float:
+    def number(
+        self,
+        name: str,
+        default: Any = _MISSING,
+        *,
+        gt: float | None = None,
+        ge: float | None = None,
+        allow_inf: bool = False,
+        allow_neg_inf: bool = False,
+    ) -> float:
         """A float; ints are accepted, booleans, NaN and infinities (unless allowed) are not."""
         if not self.has(name):
             return self.raw(name, default)
-        return _check_number(self.key(name), self.raw(name), gt=gt, ge=ge, allow_inf=allow_inf,
-                             allow_neg_inf=allow_neg_inf)
+        return _check_number(
+            self.key(name), self.raw(name), gt=gt, ge=ge, allow_inf=allow_inf, allow_neg_inf=allow_neg_inf
+        )
 
     def integer(self, name: str, default: Any = _MISSING, *, ge: int | None = None, le: int | None = None) -> int:
         if not self.has(name):
@@ -261,8 +298,9 @@ class _Table:
         if not isinstance(value, str):
             raise ConfigError(self.key(name), f"must be a string, not {_type_name(value)}", value)
         if choices is not None and value not in choices:
-            raise ConfigError(self.key(name), f"unknown {what or 'value'} (expected one of: {', '.join(choices)})",
-                              value)
+            raise ConfigError(
+                self.key(name), f"unknown {what or 'value'} (expected one of: {', '.join(choices)})", value
+            )
         return value
 
     def array(self, name: str, default: Any = _MISSING, *, length: int | None = None) -> Any:
@@ -308,8 +346,15 @@ class _Table:
             raise ConfigError(self.key(unknown[0]), "unknown key" + hint, self.data[unknown[0]])
 
 
-def _check_number(key: str, value: Any, *, gt: float | None = None, ge: float | None = None,
-                  allow_inf: bool = False, allow_neg_inf: bool = False) -> float:
+def _check_number(
+    key: str,
+    value: Any,
+    *,
+    gt: float | None = None,
+    ge: float | None = None,
+    allow_inf: bool = False,
+    allow_neg_inf: bool = False,
+) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise ConfigError(key, f"must be a number, not {_type_name(value)}", value)
     x = float(value)
@@ -343,8 +388,12 @@ def _check_budget(key: str, samples: float, value: Any, budget: int) -> None:
     """Refuse, before any allocation, a run whose signals would not fit in ``budget`` bytes."""
     need = samples * BYTES_PER_SAMPLE
     if need > budget:
-        raise ConfigError(key, f"needs about {_gib(need)} for {samples:.4g} samples, above the memory budget of "
-                          f"{_gib(budget)} (raise it with --memory-budget)", value)
+        raise ConfigError(
+            key,
+            f"needs about {_gib(need)} for {samples:.4g} samples, above the memory budget of "
+            f"{_gib(budget)} (raise it with --memory-budget)",
+            value,
+        )
 
 
 # --------------------------------------------------------------------------- the scenario
@@ -407,8 +456,9 @@ class Scenario:
         """The metric set of :meth:`fricomp.Result.metrics` this scenario is scored with."""
         if self.output.metrics != "auto":
             return self.output.metrics
-        return {"step": "step", "sine": "sine", "sine_step": "sine", "square": "sine",
-                "triangle": "sine"}.get(self.reference_kind, "tracking")
+        return {"step": "step", "sine": "sine", "sine_step": "sine", "square": "sine", "triangle": "sine"}.get(
+            self.reference_kind, "tracking"
+        )
 
     def simulation(self) -> Simulation:
         """A fresh closed loop of this scenario's plant, controller and sensor.
@@ -420,12 +470,22 @@ class Scenario:
             return Simulation(self.plant, self.controller, self.sensor, period=self.period)
         from fricomp import protocol
 
-        excitation = protocol.pretrain_reference(self.period, self.controller.nni.seed,
-                                                 duration=self.pretrain.duration, kind=self.pretrain.excitation,
-                                                 amplitude=self.pretrain.amplitude)
+        excitation = protocol.pretrain_reference(
+            self.period,
+            self.controller.nni.seed,
+            duration=self.pretrain.duration,
+            kind=self.pretrain.excitation,
+            amplitude=self.pretrain.amplitude,
+        )
         try:
-            sim, _ = protocol.pretrained_simulation(self.controller, self.plant, self.sensor, self.period,
-                                                    excitation=excitation, dither=self.pretrain.dither)
+            sim, _ = protocol.pretrained_simulation(
+                self.controller,
+                self.plant,
+                self.sensor,
+                self.period,
+                excitation=excitation,
+                dither=self.pretrain.dither,
+            )
         except protocol.PretrainingError as exc:
             raise ConfigError("controller.pretrain", str(exc)) from None
         return sim
@@ -483,8 +543,7 @@ def _friction_params(t: _Table, cls: type) -> dict:
         if velocity[0] != 0.0 or any(b <= a for a, b in zip(velocity, velocity[1:])):
             raise ConfigError(t.key("velocity"), "must start at 0 and increase strictly", list(velocity))
         if len(torque) != len(velocity):
-            raise ConfigError(t.key("torque"), f"must have as many points as velocity ({len(velocity)})",
-                              list(torque))
+            raise ConfigError(t.key("torque"), f"must have as many points as velocity ({len(velocity)})", list(torque))
         p["velocity"], p["torque"] = velocity, torque
     return p
 
@@ -545,8 +604,9 @@ def _plant(t: Optional[_Table], substeps: int) -> Plant:
         armature=_armature(t.table("armature")),
     )
     if plant.armature is not None and plant.torque_lag > 0:
-        raise ConfigError(t.key("torque_lag"), "must be 0 with [plant.armature] (the circuit is the current loop)",
-                          plant.torque_lag)
+        raise ConfigError(
+            t.key("torque_lag"), "must be 0 with [plant.armature] (the circuit is the current loop)", plant.torque_lag
+        )
     t.finish()
     return plant
 
@@ -562,8 +622,9 @@ def _sensor(t: Optional[_Table]) -> Sensor:
         seed=t.integer("seed", d.seed, ge=0, le=2**32 - 1),
     )
     if sensor.counts_per_rev > lib.FC_MAX_COUNTS_PER_REV:  # the C core's bound (fc_types.h)
-        raise ConfigError(t.key("counts_per_rev"), f"must be <= {lib.FC_MAX_COUNTS_PER_REV} (2^32)",
-                          sensor.counts_per_rev)
+        raise ConfigError(
+            t.key("counts_per_rev"), f"must be <= {lib.FC_MAX_COUNTS_PER_REV} (2^32)", sensor.counts_per_rev
+        )
     t.finish()
     return sensor
 
@@ -572,9 +633,12 @@ def _pi(t: Optional[_Table]) -> PI:
     d = PI()
     if t is None:
         return d
-    pi = PI(kp=t.number("kp", d.kp, ge=0.0), ki=t.number("ki", d.ki, ge=0.0),
-            output_limit=t.number("output_limit", d.output_limit, gt=0.0, allow_inf=True),
-            anti_windup=t.boolean("anti_windup", d.anti_windup))
+    pi = PI(
+        kp=t.number("kp", d.kp, ge=0.0),
+        ki=t.number("ki", d.ki, ge=0.0),
+        output_limit=t.number("output_limit", d.output_limit, gt=0.0, allow_inf=True),
+        anti_windup=t.boolean("anti_windup", d.anti_windup),
+    )
     t.finish()
     return pi
 
@@ -638,10 +702,27 @@ def _nfn(t: Optional[_Table]) -> NFN:
     return nfn
 
 
-_NEUROFUZZY_KEYS = ("learn_nfn", "learn_nni", "jacobian_min", "jacobian_max", "sign_deadband",
-                    "sign_at_rest_from_error", "error_from_plant", "law", "gain", "normalise", "rest_gain",
-                    "rest_samples", "rest_sign_level", "low_speed_velocity", "nfn", "nni", "pretrain", "commission",
-                    "plausibility")
+_NEUROFUZZY_KEYS = (
+    "learn_nfn",
+    "learn_nni",
+    "jacobian_min",
+    "jacobian_max",
+    "sign_deadband",
+    "sign_at_rest_from_error",
+    "error_from_plant",
+    "law",
+    "gain",
+    "normalise",
+    "rest_gain",
+    "rest_samples",
+    "rest_sign_level",
+    "low_speed_velocity",
+    "nfn",
+    "nni",
+    "pretrain",
+    "commission",
+    "plausibility",
+)
 
 
 def _core_table(t: Optional[_Table], cls, ctype: str, default_fn, validate_fn):
@@ -660,14 +741,17 @@ def _core_table(t: Optional[_Table], cls, ctype: str, default_fn, validate_fn):
         if isinstance(default, bool):
             value = t.boolean(f.name, default)
         elif isinstance(default, int):
-            value = t.integer(f.name, default, ge=-2**31, le=2**31 - 1)  # int32_t in C
+            value = t.integer(f.name, default, ge=-(2**31), le=2**31 - 1)  # int32_t in C
         else:
             value = t.number(f.name, default, allow_inf=math.isinf(default))
         setattr(cfg, f.name, int(value) if isinstance(value, bool) else value)
         st = validate_fn(cfg)
         if st != lib.FC_OK:
-            raise ConfigError(t.key(f.name), f"out of range (the C core refuses it: {status_name(st)}; "
-                              f"see {ctype} in csrc/fricomp/fc_commission.h)", value)
+            raise ConfigError(
+                t.key(f.name),
+                f"out of range (the C core refuses it: {status_name(st)}; see {ctype} in csrc/fricomp/fc_commission.h)",
+                value,
+            )
         values[f.name] = value
     t.finish()
     return cls(**values)
@@ -688,11 +772,12 @@ def _pretrain(t: Optional[_Table]) -> tuple[Optional[Pretrain], Optional[float]]
 
     if t is None:
         return None, None
-    p = Pretrain(duration=t.number("duration", Pretrain.duration, gt=0.0),
-                 dither=t.number("dither", Pretrain.dither, ge=0.0),
-                 excitation=t.string("excitation", Pretrain.excitation, choices=EXCITATIONS,
-                                     what="excitation kind"),
-                 amplitude=t.number("amplitude", Pretrain.amplitude, gt=0.0))
+    p = Pretrain(
+        duration=t.number("duration", Pretrain.duration, gt=0.0),
+        dither=t.number("dither", Pretrain.dither, ge=0.0),
+        excitation=t.string("excitation", Pretrain.excitation, choices=EXCITATIONS, what="excitation kind"),
+        amplitude=t.number("amplitude", Pretrain.amplitude, gt=0.0),
+    )
     fraction = t.number("jacobian_floor_fraction", 0.8, ge=0.0)
     t.finish()
     return p, (fraction if fraction > 0 else None)
@@ -702,8 +787,11 @@ def _controller(t: Optional[_Table]) -> tuple[Controller, Optional[Pretrain]]:
     if t is None:
         return PIController(), None
     kind = t.string("kind", choices=tuple(CONTROLLERS), what="controller kind")
-    common = dict(pi=_pi(t.table("pi")), dither=t.number("dither", 0.0, ge=0.0),
-                  dither_seed=t.integer("dither_seed", 1, ge=0, le=2**32 - 1))
+    common = dict(
+        pi=_pi(t.table("pi")),
+        dither=t.number("dither", 0.0, ge=0.0),
+        dither_seed=t.integer("dither_seed", 1, ge=0, le=2**32 - 1),
+    )
     if kind != "neurofuzzy":
         t.forbid(_NEUROFUZZY_KEYS, f'only for controller.kind = "neurofuzzy", not "{kind}"')
         t.finish()
@@ -714,27 +802,45 @@ def _controller(t: Optional[_Table]) -> tuple[Controller, Optional[Pretrain]]:
     if jmin > jmax:
         raise ConfigError(t.key("jacobian_max"), f"must be >= jacobian_min ({jmin:g})", jmax)
     c = NeuroFuzzyController(
-        **common, nfn=_nfn(t.table("nfn")), nni=_nni(t.table("nni")),
-        learn_nfn=t.boolean("learn_nfn", d.learn_nfn), learn_nni=t.boolean("learn_nni", d.learn_nni),
-        jacobian_min=jmin, jacobian_max=jmax,
+        **common,
+        nfn=_nfn(t.table("nfn")),
+        nni=_nni(t.table("nni")),
+        learn_nfn=t.boolean("learn_nfn", d.learn_nfn),
+        learn_nni=t.boolean("learn_nni", d.learn_nni),
+        jacobian_min=jmin,
+        jacobian_max=jmax,
         sign_deadband=t.number("sign_deadband", d.sign_deadband, ge=0.0),
         sign_at_rest_from_error=t.boolean("sign_at_rest_from_error", d.sign_at_rest_from_error),
         error_from_plant=t.boolean("error_from_plant", d.error_from_plant),
         law=t.string("law", d.law, choices=LEARNING_LAWS, what="learning law"),
-        gain=t.number("gain", d.gain), normalise=t.number("normalise", d.normalise, ge=0.0),
+        gain=t.number("gain", d.gain),
+        normalise=t.number("normalise", d.normalise, ge=0.0),
         rest_gain=t.number("rest_gain", d.rest_gain, ge=0.0),
         rest_samples=t.integer("rest_samples", d.rest_samples, ge=0, le=2**31 - 1),
         rest_sign_level=t.number("rest_sign_level", d.rest_sign_level, gt=0.0),
         low_speed_velocity=t.number("low_speed_velocity", d.low_speed_velocity, ge=0.0),
     )
-    commission = _core_table(t.table("commission"), Commission, "fc_commission_config_t",
-                             lib.fc_commission_default_config, lib.fc_commission_validate)
-    plausibility = _core_table(t.table("plausibility"), Plausibility, "fc_plausibility_config_t",
-                               lib.fc_plausibility_default_config, lib.fc_plausibility_validate)
+    commission = _core_table(
+        t.table("commission"),
+        Commission,
+        "fc_commission_config_t",
+        lib.fc_commission_default_config,
+        lib.fc_commission_validate,
+    )
+    plausibility = _core_table(
+        t.table("plausibility"),
+        Plausibility,
+        "fc_plausibility_config_t",
+        lib.fc_plausibility_default_config,
+        lib.fc_plausibility_validate,
+    )
     pretrain, fraction = _pretrain(t.table("pretrain"))
     if commission.enable and pretrain is not None:
-        raise ConfigError(t.key("pretrain"), "not with controller.commission.enable = true (the controller "
-                          "identifies the plant itself)", t.data["pretrain"])
+        raise ConfigError(
+            t.key("pretrain"),
+            "not with controller.commission.enable = true (the controller identifies the plant itself)",
+            t.data["pretrain"],
+        )
     t.finish()
     return c.replace(jacobian_floor_fraction=fraction, commission=commission, plausibility=plausibility), pretrain
 
@@ -750,15 +856,20 @@ _NON_NEGATIVE = {"start", "step_time"}
 _POSITIVE = {"frequency"}
 
 
-def _reference(t: _Table, period: float, duration: Optional[float], base_dir: Optional[Path],
-               duration_key: str, max_samples: int) -> tuple[np.ndarray, str]:
+def _reference(
+    t: _Table, period: float, duration: Optional[float], base_dir: Optional[Path], duration_key: str, max_samples: int
+) -> tuple[np.ndarray, str]:
     kind = t.string("kind", choices=REFERENCE_KINDS, what="reference kind")
     if kind == "array":
         values = _reference_array(t, base_dir, max_samples)
         t.finish()
         if duration is not None and abs(duration / period - values.size) > 0.5:
-            raise ConfigError(duration_key, f"does not match the {values.size} reference values at period "
-                              f"{period:g} s ({values.size * period:g} s)", duration)
+            raise ConfigError(
+                duration_key,
+                f"does not match the {values.size} reference values at period "
+                f"{period:g} s ({values.size * period:g} s)",
+                duration,
+            )
         return values, kind
     params = {}
     for name, default in _reference_parameters(kind).items():
@@ -768,8 +879,9 @@ def _reference(t: _Table, period: float, duration: Optional[float], base_dir: Op
             else:
                 t.raw(name, None)
         else:
-            params[name] = t.number(name, float(default), ge=0.0 if name in _NON_NEGATIVE else None,
-                                    gt=0.0 if name in _POSITIVE else None)
+            params[name] = t.number(
+                name, float(default), ge=0.0 if name in _NON_NEGATIVE else None, gt=0.0 if name in _POSITIVE else None
+            )
     t.finish()
     if duration is None:
         raise ConfigError(duration_key, "missing required value")
@@ -827,8 +939,7 @@ def _read_text_file(path: Path, key: str, shown: str, limit: int) -> str:
         raise ConfigError(key, f"line {line} of {shown}: not UTF-8 text (byte 0x{data[exc.start]:02x})") from None
 
 
-def _read_reference_csv(path: Path, column, file_key: str, column_key: str, shown: str,
-                        max_samples: int) -> np.ndarray:
+def _read_reference_csv(path: Path, column, file_key: str, column_key: str, shown: str, max_samples: int) -> np.ndarray:
     text = _read_text_file(path, file_key, shown, REFERENCE_FILE_MAX)
     reader = csv.reader(io.StringIO(text, newline=""))
     header = None
@@ -850,8 +961,11 @@ def _read_reference_csv(path: Path, column, file_key: str, column_key: str, show
             try:
                 x = float(row[index])
             except (ValueError, IndexError):
-                raise ConfigError(file_key, f"line {line} of {shown}: not a number in column {index}",
-                                  row[index] if index < len(row) else "") from None
+                raise ConfigError(
+                    file_key,
+                    f"line {line} of {shown}: not a number in column {index}",
+                    row[index] if index < len(row) else "",
+                ) from None
             if not math.isfinite(x):
                 raise ConfigError(file_key, f"line {line} of {shown}: must be finite", x)
             if len(values) >= max_samples:
@@ -872,8 +986,11 @@ def _reference_column(column, header, width: int, column_key: str, shown: str) -
         return 0
     if isinstance(column, str):
         if header is None or column not in header:
-            raise ConfigError(column_key, f"no such column in {shown}" + (f" ({', '.join(header)})" if header else
-                                                                        " (it has no header)"), column)
+            raise ConfigError(
+                column_key,
+                f"no such column in {shown}" + (f" ({', '.join(header)})" if header else " (it has no header)"),
+                column,
+            )
         return header.index(column)
     return column
 
@@ -894,16 +1011,20 @@ def _load(t: Optional[_Table], period: float, samples: int) -> Optional[np.ndarr
 def _output(t: Optional[_Table]) -> Output:
     if t is None:
         return Output()
-    out = Output(csv=t.boolean("csv", True), plot=t.boolean("plot", True),
-                 metrics=t.string("metrics", "auto", choices=METRIC_KINDS, what="metric set"))
+    out = Output(
+        csv=t.boolean("csv", True),
+        plot=t.boolean("plot", True),
+        metrics=t.string("metrics", "auto", choices=METRIC_KINDS, what="metric set"),
+    )
     columns = t.array("columns", None)
     if columns == []:
         raise ConfigError(t.key("columns"), "must name at least one column (omit it for every column)", columns)
     if columns is not None:
         for i, c in enumerate(columns):
             if not isinstance(c, str) or c not in COLUMNS:
-                raise ConfigError(f"{t.key('columns')}[{i}]", f"unknown column (expected one of: "
-                                  f"{', '.join(COLUMNS)})", c)
+                raise ConfigError(
+                    f"{t.key('columns')}[{i}]", f"unknown column (expected one of: {', '.join(COLUMNS)})", c
+                )
         out = dataclasses.replace(out, columns=tuple(columns))
     t.finish()
     return out
@@ -940,8 +1061,12 @@ def _plant_status(plant: Plant, pcfg, period: float) -> int:
             key, value = "plant.armature.inductance", plant.armature.inductance
         else:
             key, value = "simulation.period", period
-        raise ConfigError(key, f"too stiff for the plant integrator at period {period:g} s even with "
-                          f"{lib.FC_MAX_SUBSTEPS} RK4 sub-steps (FC_ERR_STIFF)", value)
+        raise ConfigError(
+            key,
+            f"too stiff for the plant integrator at period {period:g} s even with "
+            f"{lib.FC_MAX_SUBSTEPS} RK4 sub-steps (FC_ERR_STIFF)",
+            value,
+        )
     return status
 
 
@@ -971,8 +1096,9 @@ def core_error_message(err: CoreError) -> str:
 # --------------------------------------------------------------------------- entry points
 
 
-def from_dict(data: dict, base_dir: Optional[Path] = None, source: Optional[Path] = None, *,
-              memory_budget: Optional[int] = None) -> Scenario:
+def from_dict(
+    data: dict, base_dir: Optional[Path] = None, source: Optional[Path] = None, *, memory_budget: Optional[int] = None
+) -> Scenario:
     """Validate a parsed TOML document and build the scenario.
 
     Parameters
@@ -1008,8 +1134,9 @@ def from_dict(data: dict, base_dir: Optional[Path] = None, source: Optional[Path
     pre_samples = 0.0
     if pretrain is not None:
         if pretrain.duration < period:
-            raise ConfigError("controller.pretrain.duration", f"must be at least one period ({period:g} s)",
-                              pretrain.duration)
+            raise ConfigError(
+                "controller.pretrain.duration", f"must be at least one period ({period:g} s)", pretrain.duration
+            )
         pre_samples = pretrain.duration / period
         _check_budget("controller.pretrain.duration", pre_samples, pretrain.duration, budget)
     if duration is not None:
@@ -1025,20 +1152,35 @@ def from_dict(data: dict, base_dir: Optional[Path] = None, source: Optional[Path
     if output.columns is not None and controller.name != "neurofuzzy":
         for i, c in enumerate(output.columns):
             if c in ("nni_output", "jacobian"):
-                raise ConfigError(f"output.columns[{i}]", f'only for controller.kind = "neurofuzzy", '
-                                  f'not "{controller.name}"', c)
+                raise ConfigError(
+                    f"output.columns[{i}]", f'only for controller.kind = "neurofuzzy", not "{controller.name}"', c
+                )
     _core_check(plant, sensor, controller, period)
-    scenario = Scenario(plant=plant, sensor=sensor, controller=controller, period=period, reference=reference,
-                        load=load, reference_kind=kind, output=output, description=description, source=source,
-                        pretrain=pretrain)
+    scenario = Scenario(
+        plant=plant,
+        sensor=sensor,
+        controller=controller,
+        period=period,
+        reference=reference,
+        load=load,
+        reference_kind=kind,
+        output=output,
+        description=description,
+        source=source,
+        pretrain=pretrain,
+    )
     if scenario.metrics_kind == "step" and reference[-1] == 0.0:
-        raise ConfigError("output.metrics" if output.metrics == "step" else "reference",
-                          "step metrics need a non-zero final reference value", float(reference[-1]))
+        raise ConfigError(
+            "output.metrics" if output.metrics == "step" else "reference",
+            "step metrics need a non-zero final reference value",
+            float(reference[-1]),
+        )
     return scenario
 
 
-def loads(text: str, base_dir: Optional[Path] = None, source: Optional[Path] = None, *,
-          memory_budget: Optional[int] = None) -> Scenario:
+def loads(
+    text: str, base_dir: Optional[Path] = None, source: Optional[Path] = None, *, memory_budget: Optional[int] = None
+) -> Scenario:
     """Parse TOML text into a :class:`Scenario` (see the module docstring for the schema)."""
     try:
         data = tomllib.loads(text)
@@ -1076,8 +1218,7 @@ def resolve(name_or_path) -> Path:
         return shipped[stem]
     if path.exists():
         raise ConfigError("config", "not a file", str(name_or_path))
-    raise ConfigError("config", f"no such file or shipped config (shipped: {', '.join(shipped)})",
-                      str(name_or_path))
+    raise ConfigError("config", f"no such file or shipped config (shipped: {', '.join(shipped)})", str(name_or_path))
 
 
 def load(name_or_path, *, memory_budget: Optional[int] = None) -> Scenario:

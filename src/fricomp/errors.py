@@ -5,6 +5,7 @@ arguments, a study's options, an output path) and reported by ``fricomp.cli.main
 as one line with exit status 2; it lives here so that the modules below the CLI can
 raise it without importing the CLI.
 """
+
 from __future__ import annotations
 
 __all__ = ["UsageError"]

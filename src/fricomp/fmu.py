@@ -22,6 +22,7 @@ Examples
 >>> fmu.build_plant(path).name
 'plant.fmu'
 """
+
 from __future__ import annotations
 
 import math
@@ -39,8 +40,18 @@ from xml.sax.saxutils import escape, quoteattr
 
 from fricomp._c import CoreError, ffi, lib
 
-__all__ = ["Variable", "CONTROLLER_VARIABLES", "PLANT_VARIABLES", "FmuError", "build_controller", "build_plant",
-           "CONTROLLER_PRESETS", "controller_preset", "PLANT_FRICTIONS", "csrc_directory"]
+__all__ = [
+    "Variable",
+    "CONTROLLER_VARIABLES",
+    "PLANT_VARIABLES",
+    "FmuError",
+    "build_controller",
+    "build_plant",
+    "CONTROLLER_PRESETS",
+    "controller_preset",
+    "PLANT_FRICTIONS",
+    "csrc_directory",
+]
 
 REPO = Path(__file__).resolve().parents[2]
 
@@ -55,8 +66,8 @@ class Variable:
 
     name: str
     path: str
-    type: str            # "real", "int", "uint", "enum", "bool"
-    causality: str       # "parameter", "input", "output"
+    type: str  # "real", "int", "uint", "enum", "bool"
+    causality: str  # "parameter", "input", "output"
     unit: str = ""
     description: str = ""
     min: float | None = None
@@ -69,9 +80,14 @@ R = "real"
 
 # Units in FMI's notation, with their SI base-unit exponents.
 UNITS = {
-    "rad/s": {"s": -1, "rad": 1}, "rad": {"rad": 1}, "s": {"s": 1}, "N.m": {"kg": 1, "m": 2, "s": -2},
-    "N.m.s/rad": {"kg": 1, "m": 2, "s": -1, "rad": -1}, "N.m/rad": {"kg": 1, "m": 2, "s": -2, "rad": -1},
-    "kg.m2": {"kg": 1, "m": 2}, "rad/(N.m.s)": {"kg": -1, "m": -2, "s": 1, "rad": 1},
+    "rad/s": {"s": -1, "rad": 1},
+    "rad": {"rad": 1},
+    "s": {"s": 1},
+    "N.m": {"kg": 1, "m": 2, "s": -2},
+    "N.m.s/rad": {"kg": 1, "m": 2, "s": -1, "rad": -1},
+    "N.m/rad": {"kg": 1, "m": 2, "s": -2, "rad": -1},
+    "kg.m2": {"kg": 1, "m": 2},
+    "rad/(N.m.s)": {"kg": -1, "m": -2, "s": 1, "rad": 1},
     "N.m/(rad/s)": {"kg": 1, "m": 2, "s": -1, "rad": -1},
 }
 
@@ -80,8 +96,17 @@ _BL = "cfg.baseline"
 
 CONTROLLER_VARIABLES = (
     Variable("period", "cfg.period", R, P, "s", "control period Ts: the FMU's fixed communication step size", 0),
-    Variable("controller.kind", "cfg.kind", "enum", P, "", "0 PI, 1 neuro-fuzzy, 3 Coulomb feed-forward, "
-             "4 LuGre observer, 5 Friedland-Park (2, the oracle, needs the true plant and is refused)", 0, 5),
+    Variable(
+        "controller.kind",
+        "cfg.kind",
+        "enum",
+        P,
+        "",
+        "0 PI, 1 neuro-fuzzy, 3 Coulomb feed-forward, "
+        "4 LuGre observer, 5 Friedland-Park (2, the oracle, needs the true plant and is refused)",
+        0,
+        5,
+    ),
     Variable("pi.kp", "cfg.pi.kp", R, P, "N.m/(rad/s)", "proportional gain Kp of T1 = Kp e + Ki integral(e)", 0),
     Variable("pi.ki", "cfg.pi.ki", R, P, "N.m/rad", "integral gain Ki", 0),
     Variable("pi.output_limit", "cfg.pi.output_limit", R, P, "N.m", "limit of the whole command |T|", 0),
@@ -90,42 +115,105 @@ CONTROLLER_VARIABLES = (
     Variable("dither_seed", "cfg.dither_seed", "uint", P, "", "dither seed", 0),
     Variable("neurofuzzy.learn_nfn", f"{_NFC}.learn_nfn", "bool", P, "", "the NFN learns online"),
     Variable("neurofuzzy.learn_nni", f"{_NFC}.learn_nni", "bool", P, "", "the NNI learns online"),
-    Variable("neurofuzzy.jacobian_min", f"{_NFC}.jacobian_min", R, P, "rad/(N.m.s)",
-             "lower clamp of the NNI Jacobian in the NFN update (-inf: none)"),
-    Variable("neurofuzzy.jacobian_max", f"{_NFC}.jacobian_max", R, P, "rad/(N.m.s)",
-             "upper clamp of the NNI Jacobian in the NFN update (inf: none)"),
+    Variable(
+        "neurofuzzy.jacobian_min",
+        f"{_NFC}.jacobian_min",
+        R,
+        P,
+        "rad/(N.m.s)",
+        "lower clamp of the NNI Jacobian in the NFN update (-inf: none)",
+    ),
+    Variable(
+        "neurofuzzy.jacobian_max",
+        f"{_NFC}.jacobian_max",
+        R,
+        P,
+        "rad/(N.m.s)",
+        "upper clamp of the NNI Jacobian in the NFN update (inf: none)",
+    ),
     Variable("neurofuzzy.sign_deadband", f"{_NFC}.sign_deadband", R, P, "rad/s", "sgn(w) = 0 while |w| <= this", 0),
-    Variable("neurofuzzy.sign_at_rest_from_error", f"{_NFC}.sign_at_rest_from_error", "bool", P, "",
-             "at rest the NFN's direction input is sgn(e)"),
-    Variable("neurofuzzy.error_from_plant", f"{_NFC}.error_from_plant", "bool", P, "",
-             "NFN error w_d - w instead of the paper's w_d - w_hat"),
+    Variable(
+        "neurofuzzy.sign_at_rest_from_error",
+        f"{_NFC}.sign_at_rest_from_error",
+        "bool",
+        P,
+        "",
+        "at rest the NFN's direction input is sgn(e)",
+    ),
+    Variable(
+        "neurofuzzy.error_from_plant",
+        f"{_NFC}.error_from_plant",
+        "bool",
+        P,
+        "",
+        "NFN error w_d - w instead of the paper's w_d - w_hat",
+    ),
     Variable("neurofuzzy.nfn.rate_weight", f"{_NFC}.nfn.rate_weight", R, P, "", "NFN learning rate eta_c", 0),
     Variable("neurofuzzy.nfn.rate_centre", f"{_NFC}.nfn.rate_centre", R, P, "", "NFN learning rate eta_m", 0),
     Variable("neurofuzzy.nfn.rate_width", f"{_NFC}.nfn.rate_width", R, P, "", "NFN learning rate eta_sigma", 0),
-    Variable("neurofuzzy.nfn.output_scale", f"{_NFC}.nfn.output_scale", R, P, "N.m", "T2 = output_scale sum(w phi)",
-             0),
+    Variable("neurofuzzy.nfn.output_scale", f"{_NFC}.nfn.output_scale", R, P, "N.m", "T2 = output_scale sum(w phi)", 0),
     Variable("neurofuzzy.nfn.width_floor", f"{_NFC}.nfn.width_floor", R, P, "", "floor of the membership widths", 0),
     Variable("neurofuzzy.nfn.weight_limit", f"{_NFC}.nfn.weight_limit", R, P, "", "projection |w_k| <= limit", 0),
     Variable("neurofuzzy.nfn.centre_limit", f"{_NFC}.nfn.centre_limit", R, P, "", "projection |m_ij| <= limit", 0),
     Variable("neurofuzzy.nni.rate", f"{_NFC}.nni.rate", R, P, "", "NNI learning rate eta", 0),
     Variable("neurofuzzy.nni.init_range", f"{_NFC}.nni.init_range", R, P, "", "initial NNI weights in +-range", 0),
     Variable("neurofuzzy.nni.seed", f"{_NFC}.nni.seed", "uint", P, "", "NNI weight-initialisation seed", 0),
-    Variable("commission.enable", f"{_NFC}.commission.enable", "bool", P, "",
-             "an untrained neuro-fuzzy controller commissions itself (excite, identify, check, learn, compensate)"),
-    Variable("commission.excite_time", f"{_NFC}.commission.excite_time", R, P, "s", "excitation + identification",
-             0),
-    Variable("commission.excite_amplitude", f"{_NFC}.commission.excite_amplitude", R, P, "rad/s",
-             "levels of the excitation's own reference in +-this", 0),
-    Variable("commission.excite_dither", f"{_NFC}.commission.excite_dither", R, P, "N.m",
-             "torque dither during the excitation", 0),
-    Variable("commission.learn_time", f"{_NFC}.commission.learn_time", R, P, "s", "learning phase before compensating",
-             0),
-    Variable("commission.floor_fraction", f"{_NFC}.commission.floor_fraction", R, P, "",
-             "Jacobian floor = this x identified gain on entering the learning phase (0: keep)", 0),
-    Variable("plausibility.enable", f"{_NFC}.plausibility.enable", "bool", P, "",
-             "check every measurement; implausible samples are not learned from"),
-    Variable("plausibility.max_velocity", f"{_NFC}.plausibility.max_velocity", R, P, "rad/s",
-             "plausible |w| bound (inf: none)", 0),
+    Variable(
+        "commission.enable",
+        f"{_NFC}.commission.enable",
+        "bool",
+        P,
+        "",
+        "an untrained neuro-fuzzy controller commissions itself (excite, identify, check, learn, compensate)",
+    ),
+    Variable("commission.excite_time", f"{_NFC}.commission.excite_time", R, P, "s", "excitation + identification", 0),
+    Variable(
+        "commission.excite_amplitude",
+        f"{_NFC}.commission.excite_amplitude",
+        R,
+        P,
+        "rad/s",
+        "levels of the excitation's own reference in +-this",
+        0,
+    ),
+    Variable(
+        "commission.excite_dither",
+        f"{_NFC}.commission.excite_dither",
+        R,
+        P,
+        "N.m",
+        "torque dither during the excitation",
+        0,
+    ),
+    Variable(
+        "commission.learn_time", f"{_NFC}.commission.learn_time", R, P, "s", "learning phase before compensating", 0
+    ),
+    Variable(
+        "commission.floor_fraction",
+        f"{_NFC}.commission.floor_fraction",
+        R,
+        P,
+        "",
+        "Jacobian floor = this x identified gain on entering the learning phase (0: keep)",
+        0,
+    ),
+    Variable(
+        "plausibility.enable",
+        f"{_NFC}.plausibility.enable",
+        "bool",
+        P,
+        "",
+        "check every measurement; implausible samples are not learned from",
+    ),
+    Variable(
+        "plausibility.max_velocity",
+        f"{_NFC}.plausibility.max_velocity",
+        R,
+        P,
+        "rad/s",
+        "plausible |w| bound (inf: none)",
+        0,
+    ),
     Variable("coulomb_ff.coulomb", f"{_BL}.coulomb_ff.coulomb", R, P, "N.m", "Coulomb feed-forward level F_c", 0),
     Variable("coulomb_ff.deadband", f"{_BL}.coulomb_ff.deadband", R, P, "rad/s", "T2 = 0 while |v| <= this", 0),
     Variable("lugre.coulomb", f"{_BL}.lugre.coulomb", R, P, "N.m", "LuGre observer F_c", 0),
@@ -139,26 +227,60 @@ CONTROLLER_VARIABLES = (
     Variable("friedland_park.exponent", f"{_BL}.friedland_park.exponent", R, P, "", "Friedland-Park exponent mu", 0),
     Variable("friedland_park.inertia", f"{_BL}.friedland_park.inertia", R, P, "kg.m2", "nominal J", 0),
     Variable("friedland_park.damping", f"{_BL}.friedland_park.damping", R, P, "N.m.s/rad", "nominal B", 0),
-    Variable("use_trained_params", "use_trained_params", "bool", P, "",
-             "load the neuro-fuzzy parameters baked in at build time (false when none were given)"),
+    Variable(
+        "use_trained_params",
+        "use_trained_params",
+        "bool",
+        P,
+        "",
+        "load the neuro-fuzzy parameters baked in at build time (false when none were given)",
+    ),
     Variable("reference", "reference", R, I, "rad/s", "velocity reference w_d", start=0.0),
     Variable("measured", "measured", R, I, "rad/s", "measured velocity w", start=0.0),
-    Variable("feedforward", "feedforward", R, I, "N.m", "external torque added to T1 + T2 before saturation",
-             start=0.0),
-    Variable("learning", "learning", "bool", I, "", "online learning allowed (and-ed with the learn_* parameters)",
-             start=True),
+    Variable(
+        "feedforward", "feedforward", R, I, "N.m", "external torque added to T1 + T2 before saturation", start=0.0
+    ),
+    Variable(
+        "learning",
+        "learning",
+        "bool",
+        I,
+        "",
+        "online learning allowed (and-ed with the learn_* parameters)",
+        start=True,
+    ),
     Variable("torque", "torque", R, O, "N.m", "torque command T = sat(T1 + T2 + feedforward)"),
     Variable("t1", "t1", R, O, "N.m", "PI part T1"),
     Variable("t2", "t2", R, O, "N.m", "compensation torque T2"),
     Variable("nni_output", "nni_output", R, O, "rad/s", "NNI velocity estimate w_hat (neuro-fuzzy only)"),
     Variable("jacobian", "jacobian", R, O, "rad/(N.m.s)", "NNI Jacobian dw_hat/dT (neuro-fuzzy only)"),
-    Variable("faults", "faults", "int", O, "", "sticky fault bits: 1 non-finite input, 2 non-finite state "
-             "(compensator off), 4 saturated, 8 identification failed, 16 implausible acceleration, 32 implausible "
-             "velocity, 64 frozen measurement, 128 sign inconsistent"),
-    Variable("phase", "phase", "int", O, "", "self-commissioning phase: 0 none (off), 1 excite, 2 learn, "
-             "3 compensate, 4 failed (PI only)"),
-    Variable("commission_reason", "commission_reason", "int", O, "", "why commissioning failed: 0 ok, 1 no "
-             "excitation, 2 not moving, 3 runaway, 4 non-finite, 5 gain sign, 6 gain range, 7 gain uncertain"),
+    Variable(
+        "faults",
+        "faults",
+        "int",
+        O,
+        "",
+        "sticky fault bits: 1 non-finite input, 2 non-finite state "
+        "(compensator off), 4 saturated, 8 identification failed, 16 implausible acceleration, 32 implausible "
+        "velocity, 64 frozen measurement, 128 sign inconsistent",
+    ),
+    Variable(
+        "phase",
+        "phase",
+        "int",
+        O,
+        "",
+        "self-commissioning phase: 0 none (off), 1 excite, 2 learn, 3 compensate, 4 failed (PI only)",
+    ),
+    Variable(
+        "commission_reason",
+        "commission_reason",
+        "int",
+        O,
+        "",
+        "why commissioning failed: 0 ok, 1 no "
+        "excitation, 2 not moving, 3 runaway, 4 non-finite, 5 gain sign, 6 gain range, 7 gain uncertain",
+    ),
 )
 
 _F = "cfg.friction"
@@ -168,13 +290,27 @@ PLANT_VARIABLES = (
     Variable("plant.torque_limit", "cfg.torque_limit", R, P, "N.m", "actuator saturation T_max (inf: none)", 0),
     Variable("plant.substeps", "cfg.substeps", "int", P, "", "RK4 sub-steps per integration period", 1, 1000),
     Variable("plant.initial_velocity", "cfg.initial_velocity", R, P, "rad/s", "w(0)"),
-    Variable("plant.integration_period", "integration_period", R, P, "s",
-             "longest plant step inside a communication step (a step of h runs ceil(h/this) equal pieces)", 0),
-    Variable("plant.torque_lag", "cfg.torque_lag", R, P, "s", "first-order torque (current-loop) lag tau, 0: none",
-             0),
+    Variable(
+        "plant.integration_period",
+        "integration_period",
+        R,
+        P,
+        "s",
+        "longest plant step inside a communication step (a step of h runs ceil(h/this) equal pieces)",
+        0,
+    ),
+    Variable("plant.torque_lag", "cfg.torque_lag", R, P, "s", "first-order torque (current-loop) lag tau, 0: none", 0),
     Variable("plant.delay", "cfg.delay", "int", P, "", "transport delay in integration periods (pieces)", 0, 8),
-    Variable("friction.model", f"{_F}.model", "enum", P, "", "0 none, 1 Coulomb, 2 Stribeck, 3 asymmetric Stribeck, "
-             "4 LuGre, 5 Dahl, 6 tanh, 7 table", 0, 7),
+    Variable(
+        "friction.model",
+        f"{_F}.model",
+        "enum",
+        P,
+        "",
+        "0 none, 1 Coulomb, 2 Stribeck, 3 asymmetric Stribeck, 4 LuGre, 5 Dahl, 6 tanh, 7 table",
+        0,
+        7,
+    ),
     Variable("friction.coulomb", f"{_F}.positive.coulomb", R, P, "N.m", "F_c (w > 0 side for asymmetric)", 0),
     Variable("friction.breakaway", f"{_F}.positive.breakaway", R, P, "N.m", "F_s", 0),
     Variable("friction.stribeck_velocity", f"{_F}.positive.stribeck_velocity", R, P, "rad/s", "w_s", 0),
@@ -182,12 +318,25 @@ PLANT_VARIABLES = (
     Variable("friction.viscous", f"{_F}.positive.viscous", R, P, "N.m.s/rad", "F_v, added to B", 0),
     Variable("friction.negative.coulomb", f"{_F}.negative.coulomb", R, P, "N.m", "asymmetric: F_c for w < 0", 0),
     Variable("friction.negative.breakaway", f"{_F}.negative.breakaway", R, P, "N.m", "asymmetric: F_s for w < 0", 0),
-    Variable("friction.negative.stribeck_velocity", f"{_F}.negative.stribeck_velocity", R, P, "rad/s",
-             "asymmetric: w_s for w < 0", 0),
-    Variable("friction.negative.stribeck_exponent", f"{_F}.negative.stribeck_exponent", R, P, "",
-             "asymmetric: delta for w < 0", 0),
-    Variable("friction.negative.viscous", f"{_F}.negative.viscous", R, P, "N.m.s/rad", "asymmetric: F_v for w < 0",
-             0),
+    Variable(
+        "friction.negative.stribeck_velocity",
+        f"{_F}.negative.stribeck_velocity",
+        R,
+        P,
+        "rad/s",
+        "asymmetric: w_s for w < 0",
+        0,
+    ),
+    Variable(
+        "friction.negative.stribeck_exponent",
+        f"{_F}.negative.stribeck_exponent",
+        R,
+        P,
+        "",
+        "asymmetric: delta for w < 0",
+        0,
+    ),
+    Variable("friction.negative.viscous", f"{_F}.negative.viscous", R, P, "N.m.s/rad", "asymmetric: F_v for w < 0", 0),
     Variable("friction.stiffness", f"{_F}.stiffness", R, P, "N.m/rad", "LuGre/Dahl sigma_0", 0),
     Variable("friction.damping", f"{_F}.damping", R, P, "N.m.s/rad", "LuGre sigma_1", 0),
     Variable("friction.dahl_exponent", f"{_F}.dahl_exponent", R, P, "", "Dahl alpha", 1),
@@ -204,8 +353,9 @@ PLANT_VARIABLES = (
     Variable("friction", "friction", R, O, "N.m", "friction torque T_f at the end of the step"),
     Variable("applied_torque", "applied_torque", R, O, "N.m", "torque applied after saturation"),
     Variable("stuck", "stuck", "int", O, "", "1 while stiction holds the shaft at rest"),
-    Variable("plant_faults", "plant_faults", "int", O, "", "sticky plant fault bits: 1 non-finite state, "
-             "2 runaway speed"),
+    Variable(
+        "plant_faults", "plant_faults", "int", O, "", "sticky plant fault bits: 1 non-finite state, 2 runaway speed"
+    ),
 )
 
 _FMI_TYPE = {"real": "Real", "int": "Integer", "uint": "Integer", "enum": "Integer", "bool": "Boolean"}
@@ -277,9 +427,9 @@ def _parse_value(var: Variable, text: str):
         v = int(t)
     except ValueError:
         raise FmuError(f"set: {var.name} = {text!r} is not an integer") from None
-    if var.type == "uint" and not 0 <= v < 2 ** 32:
+    if var.type == "uint" and not 0 <= v < 2**32:
         raise FmuError(f"set: {var.name} = {text!r} must be in 0..4294967295")
-    if var.type != "uint" and not -2 ** 31 <= v < 2 ** 31:
+    if var.type != "uint" and not -(2**31) <= v < 2**31:
         raise FmuError(f"set: {var.name} = {text!r} does not fit a 32-bit integer")
     return v
 
@@ -348,31 +498,37 @@ def _start_attr(var: Variable, value) -> str:
     return str(int(value))
 
 
-def _model_description(name: str, variables, data: _Data, guid: str, description: str, *, fixed_step: float | None,
-                       sources) -> str:
+def _model_description(
+    name: str, variables, data: _Data, guid: str, description: str, *, fixed_step: float | None, sources
+) -> str:
     units = sorted({v.unit for v in variables if v.unit})
-    lines = ['<?xml version="1.0" encoding="UTF-8"?>',
-             f'<fmiModelDescription fmiVersion="2.0" modelName="{name}" guid="{guid}"',
-             f'  description={quoteattr(description)}',
-             f'  generationTool="fricomp {_version()}" variableNamingConvention="structured"',
-             f'  numberOfEventIndicators="0">',
-             f'  <CoSimulation modelIdentifier="{name}" needsExecutionTool="false"',
-             f'    canHandleVariableCommunicationStepSize="{"false" if fixed_step else "true"}"',
-             '    canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false"',
-             '    canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="false"',
-             '    canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false">',
-             '    <SourceFiles>']
+    lines = [
+        '<?xml version="1.0" encoding="UTF-8"?>',
+        f'<fmiModelDescription fmiVersion="2.0" modelName="{name}" guid="{guid}"',
+        f"  description={quoteattr(description)}",
+        f'  generationTool="fricomp {_version()}" variableNamingConvention="structured"',
+        f'  numberOfEventIndicators="0">',
+        f'  <CoSimulation modelIdentifier="{name}" needsExecutionTool="false"',
+        f'    canHandleVariableCommunicationStepSize="{"false" if fixed_step else "true"}"',
+        '    canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false"',
+        '    canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="false"',
+        '    canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false">',
+        "    <SourceFiles>",
+    ]
     lines += [f'      <File name="{s}"/>' for s in sources]
-    lines += ['    </SourceFiles>', '  </CoSimulation>', '  <UnitDefinitions>']
+    lines += ["    </SourceFiles>", "  </CoSimulation>", "  <UnitDefinitions>"]
     for u in units:
         base = " ".join(f'{k}="{e}"' for k, e in UNITS[u].items())
-        lines.append(f'    <Unit name={quoteattr(u)}><BaseUnit {base}/></Unit>')
-    lines += ['  </UnitDefinitions>', '  <LogCategories>',
-              '    <Category name="logStatusError" description="errors, each naming the variable at fault"/>',
-              '  </LogCategories>']
+        lines.append(f"    <Unit name={quoteattr(u)}><BaseUnit {base}/></Unit>")
+    lines += [
+        "  </UnitDefinitions>",
+        "  <LogCategories>",
+        '    <Category name="logStatusError" description="errors, each naming the variable at fault"/>',
+        "  </LogCategories>",
+    ]
     step = fixed_step if fixed_step else 0.001
     lines.append(f'  <DefaultExperiment startTime="0" stopTime="1" stepSize="{_fmt_real(step)}"/>')
-    lines.append('  <ModelVariables>')
+    lines.append("  <ModelVariables>")
     outputs = []
     for vr, var in enumerate(variables):
         fmi_type = _FMI_TYPE[var.type]
@@ -390,21 +546,23 @@ def _model_description(name: str, variables, data: _Data, guid: str, description
             start = f' start="{_start_attr(var, data.get(var))}"'
         extra = ""
         if var.unit and fmi_type == "Real":
-            extra += f' unit={quoteattr(var.unit)}'
+            extra += f" unit={quoteattr(var.unit)}"
         if fmi_type != "Boolean":
             if var.min is not None:
                 extra += f' min="{_fmt_real(var.min) if fmi_type == "Real" else int(var.min)}"'
             if var.max is not None:
                 extra += f' max="{_fmt_real(var.max) if fmi_type == "Real" else int(var.max)}"'
-        lines.append(f'    <ScalarVariable name="{var.name}" valueReference="{vr}" '
-                     f'description={quoteattr(var.description)} {attrs}>')
-        lines.append(f'      <{fmi_type}{start}{extra}/>')
-        lines.append('    </ScalarVariable>')
-    lines += ['  </ModelVariables>', '  <ModelStructure>', '    <Outputs>']
+        lines.append(
+            f'    <ScalarVariable name="{var.name}" valueReference="{vr}" '
+            f"description={quoteattr(var.description)} {attrs}>"
+        )
+        lines.append(f"      <{fmi_type}{start}{extra}/>")
+        lines.append("    </ScalarVariable>")
+    lines += ["  </ModelVariables>", "  <ModelStructure>", "    <Outputs>"]
     lines += [f'      <Unknown index="{i}"/>' for i in outputs]
-    lines += ['    </Outputs>', '    <InitialUnknowns>']
+    lines += ["    </Outputs>", "    <InitialUnknowns>"]
     lines += [f'      <Unknown index="{i}"/>' for i in outputs]
-    lines += ['    </InitialUnknowns>', '  </ModelStructure>', '</fmiModelDescription>', '']
+    lines += ["    </InitialUnknowns>", "  </ModelStructure>", "</fmiModelDescription>", ""]
     return "\n".join(lines)
 
 
@@ -414,16 +572,17 @@ def _c_bytes(name: str, buf: bytes) -> str:
 
 
 def _model_header(kind: str, variables, guid: str, blobs: dict, defines: dict) -> str:
-    out = [f"/* generated by fricomp.fmu for the {kind} FMU: do not edit */",
-           f'#define FMU_GUID "{guid}"']
+    out = [f"/* generated by fricomp.fmu for the {kind} FMU: do not edit */", f'#define FMU_GUID "{guid}"']
     out += [f"#define {k} {v}" for k, v in defines.items()]
     for name, (ctype, buf) in blobs.items():
         out.append(_c_bytes(name, buf))
         out.append(f"typedef char {name.lower()}_size_check[(sizeof({ctype}) == {len(buf)}) ? 1 : -1];")
     out.append("static const fmu_var_t FMU_VARS[] = {")
     for vr, v in enumerate(variables):
-        out.append(f'    {{{vr}u, {_C_TYPE[v.type]}, offsetof(fc_fmu_data_t, {v.path}), '
-                   f'{_C_CAUSALITY[v.causality]}, "{v.name}"}},')
+        out.append(
+            f"    {{{vr}u, {_C_TYPE[v.type]}, offsetof(fc_fmu_data_t, {v.path}), "
+            f'{_C_CAUSALITY[v.causality]}, "{v.name}"}},'
+        )
     out.append("};")
     return "\n".join(out) + "\n"
 
@@ -435,7 +594,7 @@ def _version() -> str:
 
 
 def _platform() -> tuple[str, str]:
-    bits = "64" if sys.maxsize > 2 ** 32 else "32"
+    bits = "64" if sys.maxsize > 2**32 else "32"
     if sys.platform.startswith("linux"):
         return f"linux{bits}", ".so"
     if sys.platform == "darwin":
@@ -470,8 +629,9 @@ def _core_objects(core_sources, include_dir: Path) -> list:
     import shutil
 
     cc = _compiler()
-    key = hashlib.sha256("\0".join(cc + _CFLAGS).encode()
-                         + b"".join(p.read_bytes() for p in sorted((include_dir).glob("*.[ch]")))).hexdigest()
+    key = hashlib.sha256(
+        "\0".join(cc + _CFLAGS).encode() + b"".join(p.read_bytes() for p in sorted((include_dir).glob("*.[ch]")))
+    ).hexdigest()
     objs = _object_cache.get(key)
     if objs and all(o.is_file() for o in objs):
         return objs
@@ -489,8 +649,17 @@ def _compile(layer: Path, core_sources, include_dirs, output: Path) -> None:
     _run_cc(cmd + [str(layer)] + [str(o) for o in objs] + ["-o", str(output), "-lm"])
 
 
-def _build(out, kind: str, name: str, variables, data: _Data, blobs: dict, defines: dict, description: str,
-           fixed_step: float | None) -> Path:
+def _build(
+    out,
+    kind: str,
+    name: str,
+    variables,
+    data: _Data,
+    blobs: dict,
+    defines: dict,
+    description: str,
+    fixed_step: float | None,
+) -> Path:
     out = Path(out)
     csrc = csrc_directory()
     core = sorted((csrc / "fricomp").glob("*.[ch]"))
@@ -498,8 +667,9 @@ def _build(out, kind: str, name: str, variables, data: _Data, blobs: dict, defin
     layer = csrc / "fmi" / "fc_fmu.c"
     source_names = [f"fricomp/{p.name}" for p in core if p.suffix == ".c"] + ["fc_fmu.c"]
     # the GUID identifies this exact build: the description (without it) and the baked bytes
-    draft = _model_description(name, variables, data, "{guid}", description, fixed_step=fixed_step,
-                               sources=source_names)
+    draft = _model_description(
+        name, variables, data, "{guid}", description, fixed_step=fixed_step, sources=source_names
+    )
     digest = draft + "".join(buf.hex() for _, buf in blobs.values()) + str(defines)
     guid = "{" + str(uuid.uuid5(uuid.NAMESPACE_URL, "fricomp:" + digest)) + "}"
     xml = draft.replace('guid="{guid}"', f'guid="{guid}"')
@@ -511,7 +681,9 @@ def _build(out, kind: str, name: str, variables, data: _Data, blobs: dict, defin
         (tmp / "fc_fmu_model.h").write_text(header)
         (tmp / "fc_fmu_kind.h").write_text(kind_header)
         binary = tmp / f"{name}{ext}"
-        _compile(layer, [p for p in core if p.suffix == ".c"], [tmp, csrc / "fricomp", csrc / "fmi" / "fmi2", csrc], binary)
+        _compile(
+            layer, [p for p in core if p.suffix == ".c"], [tmp, csrc / "fricomp", csrc / "fmi" / "fmi2", csrc], binary
+        )
         out.parent.mkdir(parents=True, exist_ok=True)
         fd, partial = tempfile.mkstemp(prefix=f".{out.name}.", suffix=".partial", dir=out.parent)
         os.close(fd)
@@ -539,12 +711,16 @@ def _documentation(name, variables, data: _Data, description: str) -> str:
     rows = []
     for v in variables:
         start = data.get(v) if v.causality == P else (v.start if v.causality == I else "")
-        rows.append(f"<tr><td>{escape(v.name)}</td><td>{v.causality}</td><td>{_FMI_TYPE[v.type]}</td>"
-                    f"<td>{escape(v.unit)}</td><td>{escape(str(start))}</td><td>{escape(v.description)}</td></tr>")
-    return (f"<html><head><meta charset='utf-8'><title>{name}</title></head><body><h1>{name}</h1>"
-            f"<p>{escape(description)}</p><p>Built by fricomp {_version()} from its C core; see docs/fmi.md.</p>"
-            "<table border='1'><tr><th>name</th><th>causality</th><th>type</th><th>unit</th><th>start</th>"
-            f"<th>description</th></tr>{''.join(rows)}</table></body></html>\n")
+        rows.append(
+            f"<tr><td>{escape(v.name)}</td><td>{v.causality}</td><td>{_FMI_TYPE[v.type]}</td>"
+            f"<td>{escape(v.unit)}</td><td>{escape(str(start))}</td><td>{escape(v.description)}</td></tr>"
+        )
+    return (
+        f"<html><head><meta charset='utf-8'><title>{name}</title></head><body><h1>{name}</h1>"
+        f"<p>{escape(description)}</p><p>Built by fricomp {_version()} from its C core; see docs/fmi.md.</p>"
+        "<table border='1'><tr><th>name</th><th>causality</th><th>type</th><th>unit</th><th>start</th>"
+        f"<th>description</th></tr>{''.join(rows)}</table></body></html>\n"
+    )
 
 
 def _check_core(what: str, init, done) -> None:
@@ -557,8 +733,9 @@ def _check_core(what: str, init, done) -> None:
     raise FmuError(f"{what}: rejected by the C core ({err.status})" + (f" with {names}" if names else ""))
 
 
-def build_controller(out, controller=None, *, period: float | None = None, params=None, sets=None,
-                     description: str | None = None) -> Path:
+def build_controller(
+    out, controller=None, *, period: float | None = None, params=None, sets=None, description: str | None = None
+) -> Path:
     """Build the controller FMU into ``out`` (a ``.fmu`` path).
 
     Parameters
@@ -618,14 +795,26 @@ def build_controller(out, controller=None, *, period: float | None = None, param
     if p_bytes is not None:
         blobs["FMU_PARAMS_BYTES"] = ("fc_nfc_params_t", p_bytes)
     defines = {"FMU_HAS_PARAMS": 1 if p_bytes is not None else 0}
-    text = description or (f"fricomp {controller.name} velocity controller (PI + friction compensation) at "
-                           f"Ts = {period:g} s, from fricomp's C core")
-    return _build(out, "controller", "fricomp_controller", CONTROLLER_VARIABLES, data, blobs, defines, text,
-                  fixed_step=float(cfg.period))
+    text = description or (
+        f"fricomp {controller.name} velocity controller (PI + friction compensation) at "
+        f"Ts = {period:g} s, from fricomp's C core"
+    )
+    return _build(
+        out,
+        "controller",
+        "fricomp_controller",
+        CONTROLLER_VARIABLES,
+        data,
+        blobs,
+        defines,
+        text,
+        fixed_step=float(cfg.period),
+    )
 
 
-def build_plant(out, plant=None, sensor=None, *, integration_period: float | None = None, sets=None,
-                description: str | None = None) -> Path:
+def build_plant(
+    out, plant=None, sensor=None, *, integration_period: float | None = None, sets=None, description: str | None = None
+) -> Path:
     """Build the plant FMU into ``out`` (a ``.fmu`` path).
 
     Parameters
@@ -671,9 +860,13 @@ def build_plant(out, plant=None, sensor=None, *, integration_period: float | Non
         return lib.fc_sensor_init(se, scfg, 0.0) if st == lib.FC_OK else st
 
     _check_core("plant", init, done)
-    blobs = {"FMU_CONFIG_BYTES": ("fc_plant_config_t", bytes(ffi.buffer(cfg))),
-             "FMU_SENSOR_BYTES": ("fc_sensor_config_t", bytes(ffi.buffer(scfg)))}
+    blobs = {
+        "FMU_CONFIG_BYTES": ("fc_plant_config_t", bytes(ffi.buffer(cfg))),
+        "FMU_SENSOR_BYTES": ("fc_sensor_config_t", bytes(ffi.buffer(scfg))),
+    }
     defines = {"FMU_INTEGRATION_PERIOD": _fmt_real(ip)}
-    text = description or (f"fricomp DC motor J dw/dt = -B w + T - T_f - T_d with {plant.friction.name or 'no'} "
-                           "friction and a velocity sensor, from fricomp's C core")
+    text = description or (
+        f"fricomp DC motor J dw/dt = -B w + T - T_f - T_d with {plant.friction.name or 'no'} "
+        "friction and a velocity sensor, from fricomp's C core"
+    )
     return _build(out, "plant", "fricomp_plant", PLANT_VARIABLES, data, blobs, defines, text, fixed_step=None)

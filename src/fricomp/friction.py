@@ -13,6 +13,7 @@ Examples
 >>> round(f.steady(-1e-9), 6)        # just below zero velocity: breakaway level
 -0.5
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass, field, fields
@@ -23,8 +24,17 @@ import numpy as np
 from fricomp._c import ffi, lib
 
 __all__ = [
-    "Friction", "NoFriction", "Coulomb", "Stribeck", "Asymmetric", "LuGre", "Dahl",
-    "TanhCoulomb", "Table", "MODELS", "from_dict",
+    "Friction",
+    "NoFriction",
+    "Coulomb",
+    "Stribeck",
+    "Asymmetric",
+    "LuGre",
+    "Dahl",
+    "TanhCoulomb",
+    "Table",
+    "MODELS",
+    "from_dict",
 ]
 
 

@@ -44,6 +44,7 @@ Examples
 >>> bool(obs[1] > 0)                            # the PI's 4 N·m broke the stiction
 True
 """
+
 from __future__ import annotations
 
 import dataclasses
@@ -60,8 +61,19 @@ from fricomp.metrics import STUCK_THRESHOLD
 from fricomp import params as params_format
 from fricomp.system import Controller, NeuroFuzzyController, Plant, Sensor
 
-__all__ = ["OBSERVATION", "MODES", "ENV_ID", "TORQUE_ENV_ID", "EnvOptionError", "FrictionCompensationEnv",
-           "FrictionCompensationVectorEnv", "evaluate", "evaluate_builtin", "builtin_controller", "BUILTINS"]
+__all__ = [
+    "OBSERVATION",
+    "MODES",
+    "ENV_ID",
+    "TORQUE_ENV_ID",
+    "EnvOptionError",
+    "FrictionCompensationEnv",
+    "FrictionCompensationVectorEnv",
+    "evaluate",
+    "evaluate_builtin",
+    "builtin_controller",
+    "BUILTINS",
+]
 
 OBSERVATION = ("reference", "measured", "error", "error_integral", "previous_measured", "previous_torque")
 MODES = {"add": lib.FC_ENV_ADD_TO_CONTROLLER, "torque": lib.FC_ENV_WHOLE_TORQUE}
@@ -102,8 +114,9 @@ def _friction_option(friction):
     try:
         return bench.make_friction(friction)
     except ValueError:
-        raise EnvOptionError(f"friction: unknown {friction!r} (none, {', '.join(bench.FRICTIONS)}, "
-                             "or a fricomp.friction model)") from None
+        raise EnvOptionError(
+            f"friction: unknown {friction!r} (none, {', '.join(bench.FRICTIONS)}, or a fricomp.friction model)"
+        ) from None
 
 
 def _sensor_option(sensor) -> Sensor:
@@ -116,8 +129,9 @@ def _sensor_option(sensor) -> Sensor:
     if sensor == "paper":
         return presets.paper_sensor()
     if sensor == "encoder":
-        return Sensor(kind="encoder", counts_per_rev=float(montecarlo.ENCODER_COUNTS),
-                      noise_std=montecarlo.ENCODER_NOISE)
+        return Sensor(
+            kind="encoder", counts_per_rev=float(montecarlo.ENCODER_COUNTS), noise_std=montecarlo.ENCODER_NOISE
+        )
     raise EnvOptionError(f"sensor: unknown {sensor!r} ({', '.join(SENSORS)}, or a fricomp.Sensor)")
 
 
@@ -190,19 +204,36 @@ def _scale_friction(f: fr.Friction, s: float) -> fr.Friction:
 class _Episodes:
     """Draws and builds episodes: reference, plant, sensor and the C config; shared by both env classes."""
 
-    def __init__(self, plant, friction, sensor, controller, controller_params, reference, mode, period, family,
-                 family_friction, randomize, reseed_sensor, load, controller_from=None):
+    def __init__(
+        self,
+        plant,
+        friction,
+        sensor,
+        controller,
+        controller_params,
+        reference,
+        mode,
+        period,
+        family,
+        family_friction,
+        randomize,
+        reseed_sensor,
+        load,
+        controller_from=None,
+    ):
         self.period = _number("period", period, 0, strict=True)
         self.snapshot = None
         if controller_from is not None:
             from fricomp.system import Simulation
 
             if not isinstance(controller_from, Simulation):
-                raise EnvOptionError(f"controller_from: expected a fricomp.Simulation, got "
-                                     f"{type(controller_from).__name__}")
+                raise EnvOptionError(
+                    f"controller_from: expected a fricomp.Simulation, got {type(controller_from).__name__}"
+                )
             if controller_from.period != self.period:
-                raise EnvOptionError(f"controller_from: its period {controller_from.period} s is not the "
-                                     f"environment's {self.period} s")
+                raise EnvOptionError(
+                    f"controller_from: its period {controller_from.period} s is not the environment's {self.period} s"
+                )
             if controller_params is not None:
                 raise EnvOptionError("controller_from: give it or controller_params, not both")
             controller = controller_from.controller
@@ -265,14 +296,16 @@ class _Episodes:
 
         plant, drawn = self.plant, {}
         if self.family == "montecarlo":
-            case = montecarlo.randomised_case(self.family_friction, int(rng.integers(2 ** 31 - 1)), 0)
+            case = montecarlo.randomised_case(self.family_friction, int(rng.integers(2**31 - 1)), 0)
             plant, drawn = case["plant"], dict(case["params"])
         scale = {k: float(rng.uniform(*r)) for k, r in self.randomize.items()}
         if scale:
             plant = dataclasses.replace(
-                plant, inertia=plant.inertia * scale.get("inertia", 1.0),
+                plant,
+                inertia=plant.inertia * scale.get("inertia", 1.0),
                 damping=plant.damping * scale.get("damping", 1.0),
-                friction=_scale_friction(plant.friction, scale.get("friction", 1.0)))
+                friction=_scale_friction(plant.friction, scale.get("friction", 1.0)),
+            )
             drawn.update({f"{k}_scale": v for k, v in scale.items()})
         return plant, drawn
 
@@ -282,7 +315,7 @@ class _Episodes:
         plant, drawn = self.draw_plant(rng)
         sensor = self.sensor
         if self.reseed_sensor:
-            sensor = dataclasses.replace(sensor, seed=int(rng.integers(1, 2 ** 31 - 1)))
+            sensor = dataclasses.replace(sensor, seed=int(rng.integers(1, 2**31 - 1)))
         cfg = ffi.new("fc_sim_config_t *", lib.fc_sim_default_config())
         plant.fill(cfg.plant)
         sensor.fill(cfg.sensor)
@@ -358,12 +391,43 @@ class FrictionCompensationEnv(gymnasium.Env):
 
     metadata = {"render_modes": []}
 
-    def __init__(self, *, plant=None, friction=None, sensor="paper", controller="pi", controller_params=None,
-                 controller_from=None, reference="sine", mode="add", period=presets.PERIOD, family=None,
-                 family_friction="stribeck", randomize=None, reseed_sensor=True, load=0.0, reward_scale=1.0,
-                 dead_zone_weight=0.0, action_weight=0.0):
-        self._episodes = _Episodes(plant, friction, sensor, controller, controller_params, reference, mode, period,
-                                   family, family_friction, randomize, reseed_sensor, load, controller_from)
+    def __init__(
+        self,
+        *,
+        plant=None,
+        friction=None,
+        sensor="paper",
+        controller="pi",
+        controller_params=None,
+        controller_from=None,
+        reference="sine",
+        mode="add",
+        period=presets.PERIOD,
+        family=None,
+        family_friction="stribeck",
+        randomize=None,
+        reseed_sensor=True,
+        load=0.0,
+        reward_scale=1.0,
+        dead_zone_weight=0.0,
+        action_weight=0.0,
+    ):
+        self._episodes = _Episodes(
+            plant,
+            friction,
+            sensor,
+            controller,
+            controller_params,
+            reference,
+            mode,
+            period,
+            family,
+            family_friction,
+            randomize,
+            reseed_sensor,
+            load,
+            controller_from,
+        )
         self.reward_scale = _number("reward_scale", reward_scale, 0)
         self.dead_zone_weight = _number("dead_zone_weight", dead_zone_weight, 0)
         self.action_weight = _number("action_weight", action_weight, 0)
@@ -440,17 +504,27 @@ class FrictionCompensationVectorEnv(gymnasium.vector.VectorEnv):
         n = self.num_envs
         self._envs = ffi.new("fc_env_t[]", n)
         self._out = ffi.new("fc_env_sample_t[]", n)
-        out_dtype = np.dtype({"names": ["velocity", "measured", "torque", "t2", "friction"],
-                              "formats": [np.float64] * 5,
-                              "offsets": [ffi.offsetof("fc_env_sample_t", k) for k in
-                                          ("velocity", "measured", "torque", "t2", "friction")],
-                              "itemsize": ffi.sizeof("fc_env_sample_t")})
+        out_dtype = np.dtype(
+            {
+                "names": ["velocity", "measured", "torque", "t2", "friction"],
+                "formats": [np.float64] * 5,
+                "offsets": [
+                    ffi.offsetof("fc_env_sample_t", k) for k in ("velocity", "measured", "torque", "t2", "friction")
+                ],
+                "itemsize": ffi.sizeof("fc_env_sample_t"),
+            }
+        )
         self._samples = np.frombuffer(ffi.buffer(self._out), dtype=out_dtype)
         env_size = ffi.sizeof("fc_env_t")
 
         def field(name):
-            return np.ndarray((n,), np.float64, buffer=ffi.buffer(self._envs), offset=ffi.offsetof("fc_env_t", name),
-                              strides=(env_size,))
+            return np.ndarray(
+                (n,),
+                np.float64,
+                buffer=ffi.buffer(self._envs),
+                offset=ffi.offsetof("fc_env_t", name),
+                strides=(env_size,),
+            )
 
         self._measured, self._measured_past = field("measured"), field("measured_past")
         self._integral, self._torque_past = field("error_integral"), field("torque_past")
@@ -468,11 +542,11 @@ class FrictionCompensationVectorEnv(gymnasium.vector.VectorEnv):
         kind, ref, _ = self._episodes.build(self._rngs[i], self._envs + i)
         if ref.size > self._refs.shape[1]:
             grown = np.empty((self.num_envs, ref.size))
-            grown[:, :self._refs.shape[1]] = self._refs
-            grown[:, self._refs.shape[1]:] = self._refs[:, -1:]
+            grown[:, : self._refs.shape[1]] = self._refs
+            grown[:, self._refs.shape[1] :] = self._refs[:, -1:]
             self._refs = grown
-        self._refs[i, :ref.size] = ref
-        self._refs[i, ref.size:] = ref[-1]
+        self._refs[i, : ref.size] = ref
+        self._refs[i, ref.size :] = ref[-1]
         self._lengths[i] = ref.size
         self._k[i] = 0
         self.kinds[i] = kind
@@ -481,7 +555,8 @@ class FrictionCompensationVectorEnv(gymnasium.vector.VectorEnv):
         r = self._refs[np.arange(self.num_envs), np.minimum(self._k, self._lengths - 1)]
         y = self._measured
         return np.stack((r, y, r - y, self._integral, self._measured_past, self._torque_past), axis=1).astype(
-            np.float32)
+            np.float32
+        )
 
     def reset(self, *, seed=None, options=None):
         if seed is not None:
@@ -497,15 +572,21 @@ class FrictionCompensationVectorEnv(gymnasium.vector.VectorEnv):
         np.copyto(self._action, np.asarray(actions, dtype=np.float64).reshape(n))
         idx = np.arange(n)
         np.copyto(self._ref_now, self._refs[idx, np.minimum(self._k, self._lengths - 1)])
-        lib.fc_env_step_many(self._envs, n, ffi.cast("fc_real_t *", ffi.from_buffer(self._ref_now)),
-                             ffi.cast("fc_real_t *", ffi.from_buffer(self._action)),
-                             ffi.cast("fc_real_t *", ffi.from_buffer(self._loads)), self._out)
+        lib.fc_env_step_many(
+            self._envs,
+            n,
+            ffi.cast("fc_real_t *", ffi.from_buffer(self._ref_now)),
+            ffi.cast("fc_real_t *", ffi.from_buffer(self._action)),
+            ffi.cast("fc_real_t *", ffi.from_buffer(self._loads)),
+            self._out,
+        )
         self._k += 1
         k_next = np.minimum(self._k, self._lengths - 1)
         r_next = self._refs[idx, k_next]
         s = self._single
-        reward = _reward_terms(r_next, self._samples["velocity"], self._action, s.reward_scale, s.dead_zone_weight,
-                               s.action_weight)
+        reward = _reward_terms(
+            r_next, self._samples["velocity"], self._action, s.reward_scale, s.dead_zone_weight, s.action_weight
+        )
         truncated = self._k >= self._lengths
         terminated = np.zeros(n, dtype=bool)
         if self._autoreset.any():
@@ -556,9 +637,17 @@ def evaluate(env: FrictionCompensationEnv, policy=None, *, seed=None) -> dict:
             velocity[k + 1] = info["velocity"]
         torque[k], t2[k], faults[k] = info["torque"], info["t2"], info["faults"]
     t = env.period * np.arange(n)
-    arrays = {"velocity": velocity, "measured": np.full(n, np.nan), "position": np.full(n, np.nan),
-              "torque": torque, "t1": torque - t2, "t2": t2, "friction": np.full(n, np.nan),
-              "nni_output": np.zeros(n), "jacobian": np.zeros(n)}
+    arrays = {
+        "velocity": velocity,
+        "measured": np.full(n, np.nan),
+        "position": np.full(n, np.nan),
+        "torque": torque,
+        "t1": torque - t2,
+        "t2": t2,
+        "friction": np.full(n, np.nan),
+        "nni_output": np.zeros(n),
+        "jacobian": np.zeros(n),
+    }
     res = Result(t=t, drive=ref, load=None, faults=faults, arrays=arrays, controller="agent")
     return protocol._score(res, kind)
 
@@ -589,8 +678,9 @@ def builtin_controller(name: str, kind: str = "sine", *, plant=None, sensor="pap
         sim = protocol.closed_loop(plant, ctrl, sensor, period)
         sim.run(np.concatenate([np.zeros(n_excite), np.resize(learning, n_learn)]))
     else:
-        sim, _ = protocol.pretrained_simulation(ctrl, plant, sensor, period,
-                                                excitation=protocol.pretrain_reference(period, ctrl.nni.seed))
+        sim, _ = protocol.pretrained_simulation(
+            ctrl, plant, sensor, period, excitation=protocol.pretrain_reference(period, ctrl.nni.seed)
+        )
         sim.run(learning)
     sim.restart()
     return sim.controller, sim
@@ -605,16 +695,21 @@ def evaluate_builtin(name: str, kind: str = "sine", *, seed: int = 1, **options)
     sensor = options.pop("sensor", presets.paper_sensor(seed))
     plant = options.get("plant")
     ctrl, sim = builtin_controller(name, kind, plant=plant, sensor=sensor, seed=seed)
-    env = FrictionCompensationEnv(controller=ctrl, controller_from=sim, sensor=sensor, reference=kind,
-                                  reseed_sensor=False, **options)
+    env = FrictionCompensationEnv(
+        controller=ctrl, controller_from=sim, sensor=sensor, reference=kind, reseed_sensor=False, **options
+    )
     return evaluate(env, seed=seed)
 
 
 def _register() -> None:
     for env_id, kwargs in ((ENV_ID, {}), (TORQUE_ENV_ID, {"mode": "torque"})):
         if env_id not in gymnasium.registry:
-            gymnasium.register(id=env_id, entry_point="fricomp.gym:FrictionCompensationEnv",
-                               vector_entry_point="fricomp.gym:FrictionCompensationVectorEnv", kwargs=kwargs)
+            gymnasium.register(
+                id=env_id,
+                entry_point="fricomp.gym:FrictionCompensationEnv",
+                vector_entry_point="fricomp.gym:FrictionCompensationVectorEnv",
+                kwargs=kwargs,
+            )
 
 
 _register()

@@ -15,6 +15,7 @@ Definitions (e = w_d - w, sums over the samples of the evaluated window, Ts the 
   default). The window of a crossing reaches half-way to its neighbours.
   Reported as the mean over crossings (``stuck_time_per_crossing`` [s]) and the list.
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -22,7 +23,7 @@ import numpy as np
 __all__ = ["tracking", "step_response", "stuck_times", "STUCK_THRESHOLD", "SETTLING_BAND"]
 
 STUCK_THRESHOLD = 0.01  # rad/s
-SETTLING_BAND = 0.02    # fraction of the step size
+SETTLING_BAND = 0.02  # fraction of the step size
 
 
 def tracking(reference, velocity, period: float) -> dict:
@@ -35,12 +36,12 @@ def tracking(reference, velocity, period: float) -> dict:
     scale = peak if 1e150 < peak < np.inf else 1.0
     with np.errstate(over="ignore", invalid="ignore"):
         unit = e / scale
-        mean_square = float(np.mean(unit ** 2)) if e.size else float("nan")
+        mean_square = float(np.mean(unit**2)) if e.size else float("nan")
         return {
             "rms_error": scale * float(np.sqrt(mean_square)),
             "max_error": peak,
             "iae": float(np.sum(np.abs(unit)) * period) * scale,
-            "ise": float(np.float64(np.sum(unit ** 2) * period) * scale * scale),
+            "ise": float(np.float64(np.sum(unit**2) * period) * scale * scale),
         }
 
 
@@ -110,4 +111,4 @@ def stuck_times(t, reference, velocity, threshold: float = STUCK_THRESHOLD) -> l
     first = max(0, crossings[0] - (mids[0] - crossings[0])) if mids else 0
     last = min(t.size, crossings[-1] + (crossings[-1] - mids[-1])) if mids else t.size
     bounds = [first] + mids + [last]
-    return [float(np.count_nonzero(stuck[bounds[i]:bounds[i + 1]]) * period) for i in range(len(crossings))]
+    return [float(np.count_nonzero(stuck[bounds[i] : bounds[i + 1]]) * period) for i in range(len(crossings))]

@@ -23,6 +23,7 @@ Outputs (``DIR/montecarlo/``): ``cases.csv`` (every case, with its drawn
 parameters), ``summary.md`` (failure counts, medians and quartiles),
 ``boxplot_<metric>.png``, ``cases.jsonl``.
 """
+
 from __future__ import annotations
 
 import csv
@@ -34,21 +35,38 @@ import numpy as np
 
 from fricomp import friction as fr
 from fricomp import presets, protocol
-from fricomp.bench import (CONTROLLERS, FRICTIONS, LABELS, METRICS, assess, json_metrics, make_controller,
-                           make_friction)
+from fricomp.bench import CONTROLLERS, FRICTIONS, LABELS, METRICS, assess, json_metrics, make_controller, make_friction
 from fricomp._c import lib
 from fricomp.errors import UsageError
 from fricomp.sweep import add_common_sweep_arguments, copy_records, run_cli_sweep, run_sweep
 from fricomp.system import Plant, Sensor
 
-__all__ = ["SENSORS", "randomised_case", "montecarlo_specs", "montecarlo_case", "run_montecarlo", "add_cli",
-           "ENCODER_COUNTS", "FAMILIES", "FAMILY_CONTROLLERS", "FAMILY_TARGETS", "family_draw", "family_plant",
-           "family_sensor", "family_reference", "family_specs", "family_case", "family_verdicts", "family_markdown",
-           "run_family", "update_doc"]
+__all__ = [
+    "SENSORS",
+    "randomised_case",
+    "montecarlo_specs",
+    "montecarlo_case",
+    "run_montecarlo",
+    "add_cli",
+    "ENCODER_COUNTS",
+    "FAMILIES",
+    "FAMILY_CONTROLLERS",
+    "FAMILY_TARGETS",
+    "family_draw",
+    "family_plant",
+    "family_sensor",
+    "family_reference",
+    "family_specs",
+    "family_case",
+    "family_verdicts",
+    "family_markdown",
+    "run_family",
+    "update_doc",
+]
 
 SENSORS = ("ideal", "encoder")
-ENCODER_COUNTS = 2 ** 17   # counts/rev: a 17-bit servo encoder
-ENCODER_NOISE = 0.002      # rad/s
+ENCODER_COUNTS = 2**17  # counts/rev: a 17-bit servo encoder
+ENCODER_NOISE = 0.002  # rad/s
 
 
 def _scale_stribeck(s: fr.Stribeck, rng) -> fr.Stribeck:
@@ -73,34 +91,57 @@ def randomised_case(friction: str, seed: int, case: int, max_lag: float = 0.0, m
     params = {"inertia": inertia, "damping": damping}
     if isinstance(base, fr.Asymmetric):
         f = fr.Asymmetric(positive=_scale_stribeck(base.positive, rng), negative=_scale_stribeck(base.negative, rng))
-        params.update(coulomb=f.positive.coulomb, breakaway=f.positive.breakaway,
-                      stribeck_velocity=f.positive.stribeck_velocity, coulomb_negative=f.negative.coulomb,
-                      breakaway_negative=f.negative.breakaway)
+        params.update(
+            coulomb=f.positive.coulomb,
+            breakaway=f.positive.breakaway,
+            stribeck_velocity=f.positive.stribeck_velocity,
+            coulomb_negative=f.negative.coulomb,
+            breakaway_negative=f.negative.breakaway,
+        )
     elif isinstance(base, (fr.Stribeck, fr.LuGre)):
         s = _scale_stribeck(fr.Stribeck(base.coulomb, base.breakaway, base.stribeck_velocity, base.exponent), rng)
-        f = (fr.Stribeck(s.coulomb, s.breakaway, s.stribeck_velocity, s.exponent, base.viscous)
-             if isinstance(base, fr.Stribeck) else
-             fr.LuGre(coulomb=s.coulomb, breakaway=s.breakaway, stribeck_velocity=s.stribeck_velocity,
-                      stiffness=base.stiffness, damping=base.damping, exponent=base.exponent, viscous=base.viscous))
+        f = (
+            fr.Stribeck(s.coulomb, s.breakaway, s.stribeck_velocity, s.exponent, base.viscous)
+            if isinstance(base, fr.Stribeck)
+            else fr.LuGre(
+                coulomb=s.coulomb,
+                breakaway=s.breakaway,
+                stribeck_velocity=s.stribeck_velocity,
+                stiffness=base.stiffness,
+                damping=base.damping,
+                exponent=base.exponent,
+                viscous=base.viscous,
+            )
+        )
         params.update(coulomb=s.coulomb, breakaway=s.breakaway, stribeck_velocity=s.stribeck_velocity)
     elif isinstance(base, fr.Coulomb):
         f = fr.Coulomb(coulomb=base.coulomb * rng.uniform(0.5, 1.5), viscous=base.viscous)
         params.update(coulomb=f.coulomb)
     elif isinstance(base, fr.Dahl):
-        f = fr.Dahl(coulomb=base.coulomb * rng.uniform(0.5, 1.5), stiffness=base.stiffness, exponent=base.exponent,
-                    viscous=base.viscous)
+        f = fr.Dahl(
+            coulomb=base.coulomb * rng.uniform(0.5, 1.5),
+            stiffness=base.stiffness,
+            exponent=base.exponent,
+            viscous=base.viscous,
+        )
         params.update(coulomb=f.coulomb)
     else:  # pragma: no cover - make_friction knows only the models above
         raise ValueError(f"friction: cannot randomise {friction!r}")
-    noise_seed, controller_seed = (int(x) for x in rng.integers(1, 2 ** 31 - 1, size=2))
+    noise_seed, controller_seed = (int(x) for x in rng.integers(1, 2**31 - 1, size=2))
     actuator = {}
     if max_lag > 0:
         actuator["torque_lag"] = float(rng.uniform(0.0, max_lag))
     if max_delay > 0:
         actuator["delay"] = int(rng.integers(0, int(max_delay) + 1))
     params.update(actuator)
-    plant = Plant(inertia=inertia, damping=damping, torque_limit=nominal.torque_limit, substeps=nominal.substeps,
-                  friction=f, **actuator)
+    plant = Plant(
+        inertia=inertia,
+        damping=damping,
+        torque_limit=nominal.torque_limit,
+        substeps=nominal.substeps,
+        friction=f,
+        **actuator,
+    )
     return {"plant": plant, "noise_seed": noise_seed, "controller_seed": controller_seed, "params": params}
 
 
@@ -112,8 +153,16 @@ def _sensor(kind: str, noise_seed: int) -> Sensor:
     raise ValueError(f"sensor: unknown {kind!r} ({', '.join(SENSORS)})")
 
 
-def montecarlo_specs(cases: int = 200, seed: int = 1, controllers=CONTROLLERS, friction: str = "stribeck",
-                     reference: str = "sine", sensors=SENSORS, max_lag: float = 0.0, max_delay: int = 0) -> list[dict]:
+def montecarlo_specs(
+    cases: int = 200,
+    seed: int = 1,
+    controllers=CONTROLLERS,
+    friction: str = "stribeck",
+    reference: str = "sine",
+    sensors=SENSORS,
+    max_lag: float = 0.0,
+    max_delay: int = 0,
+) -> list[dict]:
     """One spec per controller × sensor × case."""
     act = {}
     if max_lag > 0:
@@ -121,19 +170,33 @@ def montecarlo_specs(cases: int = 200, seed: int = 1, controllers=CONTROLLERS, f
     if max_delay > 0:
         act["max_delay"] = int(max_delay)
     tag = "".join(f"/{k}{v:g}" for k, v in act.items())
-    return [{"id": f"mc/{c}/{friction}/{reference}/{s}/s{seed}{tag}/{i}", "controller": c, "friction": friction,
-             "reference": reference, "sensor": s, "seed": int(seed), "case": i, **act}
-            for i in range(int(cases)) for s in sensors for c in controllers]
+    return [
+        {
+            "id": f"mc/{c}/{friction}/{reference}/{s}/s{seed}{tag}/{i}",
+            "controller": c,
+            "friction": friction,
+            "reference": reference,
+            "sensor": s,
+            "seed": int(seed),
+            "case": i,
+            **act,
+        }
+        for i in range(int(cases))
+        for s in sensors
+        for c in controllers
+    ]
 
 
 def montecarlo_case(spec: dict) -> dict:
     """Run one Monte Carlo spec: metrics, divergence checks and the drawn parameters (JSON-ready)."""
-    draw = randomised_case(spec["friction"], spec["seed"], spec["case"], spec.get("max_lag", 0.0),
-                           spec.get("max_delay", 0))
+    draw = randomised_case(
+        spec["friction"], spec["seed"], spec["case"], spec.get("max_lag", 0.0), spec.get("max_delay", 0)
+    )
     plant = draw["plant"]
     controller = make_controller(spec["controller"], draw["controller_seed"])
-    case = protocol.run_case(controller, plant, _sensor(spec["sensor"], draw["noise_seed"]), spec["reference"],
-                             keep_signals=True)
+    case = protocol.run_case(
+        controller, plant, _sensor(spec["sensor"], draw["noise_seed"]), spec["reference"], keep_signals=True
+    )
     out = json_metrics({k: v for k, v in case.metrics.items() if k != "stuck_times"})
     limit = min(plant.torque_limit, controller.pi.output_limit)
     out.update(assess(case, limit, presets.PERIOD))
@@ -141,15 +204,31 @@ def montecarlo_case(spec: dict) -> dict:
     return out
 
 
-def run_montecarlo(out_dir, *, cases: int = 200, seed: int = 1, controllers=CONTROLLERS, friction="stribeck",
-                   reference="sine", sensors=SENSORS, workers=None, scheduler=None, progress=True, state_file=None,
-                   plots: bool = True, command: str = "fricomp montecarlo", max_lag: float = 0.0, max_delay: int = 0):
+def run_montecarlo(
+    out_dir,
+    *,
+    cases: int = 200,
+    seed: int = 1,
+    controllers=CONTROLLERS,
+    friction="stribeck",
+    reference="sine",
+    sensors=SENSORS,
+    workers=None,
+    scheduler=None,
+    progress=True,
+    state_file=None,
+    plots: bool = True,
+    command: str = "fricomp montecarlo",
+    max_lag: float = 0.0,
+    max_delay: int = 0,
+):
     """Run the Monte Carlo sweep and write its outputs into ``out_dir`` (which must exist)."""
     out_dir = Path(out_dir)
     specs = montecarlo_specs(cases, seed, controllers, friction, reference, sensors, max_lag, max_delay)
     state = Path(state_file) if state_file is not None else out_dir / "cases.jsonl"
-    outcome = run_sweep(specs, montecarlo_case, state, workers=workers, scheduler=scheduler, progress=progress,
-                        description="montecarlo")
+    outcome = run_sweep(
+        specs, montecarlo_case, state, workers=workers, scheduler=scheduler, progress=progress, description="montecarlo"
+    )
     rows = list(zip(specs, outcome.results))
     write_outputs(out_dir, rows, plots=plots, command=command)
     if state != out_dir / "cases.jsonl":
@@ -178,9 +257,11 @@ def summary_markdown(rows, command: str) -> str:
     sensors = [x for x in SENSORS if any(s["sensor"] == x for s, _ in rows)]
     n_cases = len({s["case"] for s, _ in rows})
     spec0 = rows[0][0] if rows else {}
-    p(f"Produced by `{command}`: {n_cases} randomised plants (seed {spec0.get('seed')}, "
-      f"{spec0.get('friction')} friction, {spec0.get('reference')} reference); J, B ±30 %, friction levels ±50 %, "
-      "w_s ×0.5–2; sensors: ideal, and a 2^17 counts/rev encoder + 0.002 rad/s noise.\n\n")
+    p(
+        f"Produced by `{command}`: {n_cases} randomised plants (seed {spec0.get('seed')}, "
+        f"{spec0.get('friction')} friction, {spec0.get('reference')} reference); J, B ±30 %, friction levels ±50 %, "
+        "w_s ×0.5–2; sensors: ideal, and a 2^17 counts/rev encoder + 0.002 rad/s noise.\n\n"
+    )
     counts = failure_counts(rows)
     p("### Failures (divergence: non-finite signal, compensator switched off, or saturated > 1 s)\n\n")
     p("| controller | " + " | ".join(sensors) + " |\n|---|" + "---:|" * len(sensors) + "\n")
@@ -196,8 +277,9 @@ def summary_markdown(rows, command: str) -> str:
             for x in sensors:
                 v = np.array([r.get(m, np.nan) for s, r in rows if s["controller"] == c and s["sensor"] == x], float)
                 v = v[np.isfinite(v)]
-                cells.append("–" if v.size == 0 else "{:.3g} ({:.3g}–{:.3g})".format(
-                    np.median(v), *np.percentile(v, [25, 75])))
+                cells.append(
+                    "–" if v.size == 0 else "{:.3g} ({:.3g}–{:.3g})".format(np.median(v), *np.percentile(v, [25, 75]))
+                )
             p(f"| {LABELS[c]} | " + " | ".join(cells) + " |\n")
         p("\n")
     return buf.getvalue()
@@ -214,8 +296,10 @@ def write_outputs(out_dir, rows, plots: bool = True, command: str = "fricomp mon
         w = csv.writer(fh)
         w.writerow(["controller", "sensor", "case", "seed", "friction", "reference"] + keys)
         for s, r in rows:
-            w.writerow([s["controller"], s["sensor"], s["case"], s["seed"], s["friction"], s["reference"]] +
-                       [r.get(k, "") for k in keys])
+            w.writerow(
+                [s["controller"], s["sensor"], s["case"], s["seed"], s["friction"], s["reference"]]
+                + [r.get(k, "") for k in keys]
+            )
     (out_dir / "summary.md").write_text(summary_markdown(rows, command), encoding="utf-8")
     if plots:
         plot_boxplots(out_dir, rows)
@@ -236,8 +320,7 @@ def plot_boxplots(out_dir, rows) -> None:
                 v = np.array([r.get(m, np.nan) for s, r in rows if s["controller"] == c and s["sensor"] == x], float)
                 data.append(v[np.isfinite(v)])
             ax.boxplot(data, showfliers=True)
-            ax.set_xticks(np.arange(1, len(ctrls) + 1), [LABELS[c] for c in ctrls], rotation=30, ha="right",
-                          fontsize=8)
+            ax.set_xticks(np.arange(1, len(ctrls) + 1), [LABELS[c] for c in ctrls], rotation=30, ha="right", fontsize=8)
             ax.set_title(f"{label}, {x} sensor", fontsize=9)
             ax.grid(True, axis="y", alpha=0.3)
         axes[0, 0].set_ylabel(f"{label} [{unit}]")
@@ -258,20 +341,31 @@ FAMILY_STREAM = 7  # the issue number: keeps the family's draw apart from the pl
 FAMILY_CONTROLLERS = ("pi", "coulomb_ff", "lugre_observer", "friedland_park", "neurofuzzy")
 FAMILY_OPTIONAL = ("neurofuzzy_paper", "neurofuzzy_commissioning", "oracle")
 FAMILY_BASELINES = ("coulomb_ff", "lugre_observer", "friedland_park")
-FAMILY_LABELS = dict(LABELS, neurofuzzy_paper="neuro-fuzzy (paper config)",
-                     neurofuzzy_commissioning="neuro-fuzzy (paper config, commissioning in C)")
+FAMILY_LABELS = dict(
+    LABELS,
+    neurofuzzy_paper="neuro-fuzzy (paper config)",
+    neurofuzzy_commissioning="neuro-fuzzy (paper config, commissioning in C)",
+)
 FAMILY_REFERENCES = ("fig8", "sine", "triangle")
-IDEAL_FRACTION = 0.25        # of the cases measure the velocity exactly; the others through an encoder
-ENCODER_BITS = (14, 20)      # counts/rev 2^14 .. 2^20
-ENCODER_NOISE_MAX = 0.003    # rad/s, uniform 0 .. this on top of the encoder
-LOAD_MAX = 0.5               # load step up to this fraction of F_c (either sign)
-LAG_MAX = 0.005              # s, first-order actuator lag
-DELAY_MAX = 2                # control periods
-STUCK_CUT = 0.80             # the NF must cut PI's stuck time per crossing by this much ...
-WORSE_MARGIN = 0.05          # ... and never be worse than PI by more than this (stuck, RMS, max)
-RUN_KEYS = ("stuck_time_per_crossing", "rms_error", "max_error", "failed", "error", "phase", "learning_time",
-            "identified_gain")  # what a case keeps of each controller's run
-LEARNING_BUDGET = 30.0       # s of plant time for identification + learning (the issue's target)
+IDEAL_FRACTION = 0.25  # of the cases measure the velocity exactly; the others through an encoder
+ENCODER_BITS = (14, 20)  # counts/rev 2^14 .. 2^20
+ENCODER_NOISE_MAX = 0.003  # rad/s, uniform 0 .. this on top of the encoder
+LOAD_MAX = 0.5  # load step up to this fraction of F_c (either sign)
+LAG_MAX = 0.005  # s, first-order actuator lag
+DELAY_MAX = 2  # control periods
+STUCK_CUT = 0.80  # the NF must cut PI's stuck time per crossing by this much ...
+WORSE_MARGIN = 0.05  # ... and never be worse than PI by more than this (stuck, RMS, max)
+RUN_KEYS = (
+    "stuck_time_per_crossing",
+    "rms_error",
+    "max_error",
+    "failed",
+    "error",
+    "phase",
+    "learning_time",
+    "identified_gain",
+)  # what a case keeps of each controller's run
+LEARNING_BUDGET = 30.0  # s of plant time for identification + learning (the issue's target)
 FAMILY_TARGETS = {"stuck_cut": 0.95, "beats_baselines": 0.90, "worse_than_pi": 0, "diverged": 0}
 """The issue's targets: fraction of cases with the cut, fraction no worse than the best baseline, counts."""
 
@@ -318,7 +412,7 @@ def family_draw(seed: int, case: int, family: str = "drives") -> dict:
     freq = _loguniform(rng, 0.05, 0.5)
     p["reference"] = kind
     p["frequency"] = {"fig8": presets.SINE_FREQUENCY, "sine": freq, "triangle": 0.05}[kind]
-    p["noise_seed"], p["controller_seed"] = (int(x) for x in rng.integers(1, 2 ** 31 - 1, size=2))
+    p["noise_seed"], p["controller_seed"] = (int(x) for x in rng.integers(1, 2**31 - 1, size=2))
     available = actuator_axes_available()
     for axis in ("torque_lag", "delay"):
         if not available[axis]:
@@ -334,23 +428,31 @@ def family_plant(p: dict) -> Plant:
     fs = max(base.breakaway * p["breakaway_factor"], fc)
     ws = base.stribeck_velocity * p["stribeck_velocity_factor"]
     a = 1.0 + p["asymmetry"]
-    friction = fr.Asymmetric(positive=fr.Stribeck(fc, fs, ws, base.exponent),
-                             negative=fr.Stribeck(fc * a, fs * a, ws, base.exponent))
+    friction = fr.Asymmetric(
+        positive=fr.Stribeck(fc, fs, ws, base.exponent), negative=fr.Stribeck(fc * a, fs * a, ws, base.exponent)
+    )
     extra = {}
     fields = _plant_fields()
     if "torque_lag" in fields:
         extra["torque_lag"] = p["torque_lag"]
     if "delay" in fields:
         extra["delay"] = int(p["delay"])
-    return Plant(inertia=nominal.inertia * p["inertia_factor"], damping=nominal.damping * p["damping_factor"],
-                 torque_limit=nominal.torque_limit, substeps=nominal.substeps, friction=friction, **extra)
+    return Plant(
+        inertia=nominal.inertia * p["inertia_factor"],
+        damping=nominal.damping * p["damping_factor"],
+        torque_limit=nominal.torque_limit,
+        substeps=nominal.substeps,
+        friction=friction,
+        **extra,
+    )
 
 
 def family_sensor(p: dict) -> Sensor:
     if p["encoder_bits"] == 0:
         return Sensor()
-    return Sensor(kind="encoder", counts_per_rev=float(2 ** p["encoder_bits"]), noise_std=p["noise_std"],
-                  seed=p["noise_seed"])
+    return Sensor(
+        kind="encoder", counts_per_rev=float(2 ** p["encoder_bits"]), noise_std=p["noise_std"], seed=p["noise_seed"]
+    )
 
 
 def family_reference(p: dict, period: float = presets.PERIOD) -> tuple[np.ndarray, np.ndarray]:
@@ -385,15 +487,19 @@ def _family_controller(name: str, seed: int):
     if name == "neurofuzzy_commissioning":  # ablation: the paper's learning law, identified by the C machine
         from fricomp.system import Commission
 
-        return presets.paper_neurofuzzy_controller(seed, jacobian_floor_fraction=None,
-                                                   commission=Commission(enable=True))
+        return presets.paper_neurofuzzy_controller(
+            seed, jacobian_floor_fraction=None, commission=Commission(enable=True)
+        )
     return make_controller(name, seed)
 
 
 def family_specs(cases: int = 200, seed: int = 1, controllers=FAMILY_CONTROLLERS, family: str = "drives") -> list:
     """One spec per case × controller (a case is a pure function of family, seed and index)."""
-    return [{"id": f"family/{family}/{c}/s{seed}/{i}", "family": family, "controller": c, "seed": int(seed),
-             "case": i} for i in range(int(cases)) for c in controllers]
+    return [
+        {"id": f"family/{family}/{c}/s{seed}/{i}", "family": family, "controller": c, "seed": int(seed), "case": i}
+        for i in range(int(cases))
+        for c in controllers
+    ]
 
 
 def family_case(spec: dict) -> dict:
@@ -403,12 +509,19 @@ def family_case(spec: dict) -> dict:
     controller = _family_controller(spec["controller"], p["controller_seed"])
     evaluation, load = family_reference(p)
     try:
-        case = protocol.run_case(controller, plant, family_sensor(p), "sine", evaluation=evaluation, load=load,
-                                 keep_signals=True)
+        case = protocol.run_case(
+            controller, plant, family_sensor(p), "sine", evaluation=evaluation, load=load, keep_signals=True
+        )
     except protocol.PretrainingError as exc:  # the controller refused to compensate: a failed case, not a crash
         # None, not NaN: JSON has no NaN, and NaN != NaN would make identical sweeps compare unequal
-        return {"rms_error": None, "max_error": None, "stuck_time_per_crossing": None, "crossings": 0,
-                "failed": False, "error": str(exc)}
+        return {
+            "rms_error": None,
+            "max_error": None,
+            "stuck_time_per_crossing": None,
+            "crossings": 0,
+            "failed": False,
+            "error": str(exc),
+        }
     out = json_metrics({k: v for k, v in case.metrics.items() if k != "stuck_times"})
     out["crossings"] = len(case.metrics.get("stuck_times", []))
     # plant time spent identifying and learning before the scored run
@@ -444,15 +557,31 @@ def family_verdicts(rows, judge: str = "neurofuzzy") -> list[dict]:
         cut = (1 - st_nf / st_pi) if st_pi > 0 else (1.0 if st_nf == 0 else -np.inf)
         base = {c: runs[c]["stuck_time_per_crossing"] for c in FAMILY_BASELINES if c in runs and c != judge}
         best = min(base, key=base.get) if base else None
-        worse = [m for m, key in (("stuck", "stuck_time_per_crossing"), ("RMS", "rms_error"), ("max", "max_error"))
-                 if nf[key] > (1 + WORSE_MARGIN) * pi[key]]
-        v = {"family": family, "seed": seed, "case": i, "params": family_draw(seed, i, family),
-             "pi_stuck": st_pi, "nf_stuck": st_nf, "stuck_cut": float(cut),
-             "best_baseline": best, "best_baseline_stuck": base[best] if best else float("nan"),
-             "pi_rms": pi["rms_error"], "nf_rms": nf["rms_error"], "pi_max": pi["max_error"],
-             "nf_max": nf["max_error"], "worse_than_pi": worse, "diverged": bool(nf.get("failed")),
-             "judge": judge, "baselines_diverged": [c for c in runs if c != judge and runs[c].get("failed")],
-             "controllers": {c: {k: runs[c][k] for k in RUN_KEYS if k in runs[c]} for c in runs}}
+        worse = [
+            m
+            for m, key in (("stuck", "stuck_time_per_crossing"), ("RMS", "rms_error"), ("max", "max_error"))
+            if nf[key] > (1 + WORSE_MARGIN) * pi[key]
+        ]
+        v = {
+            "family": family,
+            "seed": seed,
+            "case": i,
+            "params": family_draw(seed, i, family),
+            "pi_stuck": st_pi,
+            "nf_stuck": st_nf,
+            "stuck_cut": float(cut),
+            "best_baseline": best,
+            "best_baseline_stuck": base[best] if best else float("nan"),
+            "pi_rms": pi["rms_error"],
+            "nf_rms": nf["rms_error"],
+            "pi_max": pi["max_error"],
+            "nf_max": nf["max_error"],
+            "worse_than_pi": worse,
+            "diverged": bool(nf.get("failed")),
+            "judge": judge,
+            "baselines_diverged": [c for c in runs if c != judge and runs[c].get("failed")],
+            "controllers": {c: {k: runs[c][k] for k in RUN_KEYS if k in runs[c]} for c in runs},
+        }
         v["cut_ok"] = bool(cut >= STUCK_CUT)
         v["beats_baselines"] = bool(best is None or st_nf <= base[best])
         reasons = []
@@ -532,12 +661,18 @@ def family_classes():
         _factor_axis("Stribeck velocity w_s", "stribeck_velocity_factor", [0.5, 1.0, 2.0]),
         ("asymmetry, F(−)/F(+) − 1 either way", lambda p: asym(abs(p["asymmetry"])), asym_labels),
         ("actuator lag τ", lambda p: lag(p["torque_lag"]), lag_labels),
-        ("delay", lambda p: f"{p['delay']} period{'s' if p['delay'] != 1 else ''}",
-         [f"{d} period{'s' if d != 1 else ''}" for d in range(DELAY_MAX + 1)]),
+        (
+            "delay",
+            lambda p: f"{p['delay']} period{'s' if p['delay'] != 1 else ''}",
+            [f"{d} period{'s' if d != 1 else ''}" for d in range(DELAY_MAX + 1)],
+        ),
         ("sensor (counts/rev)", sensor, ["ideal", "2^14–2^15", "2^16–2^17", "2^18–2^20"]),
         ("load step T_d, either sign", lambda p: load(abs(p["load_factor"])), load_labels),
-        ("reference", _reference_class, ["Fig. 8 sine (0.25 Hz)", "sine 0.05–0.15 Hz", "sine 0.15–0.5 Hz",
-                                         "triangle 0.05 Hz"]),
+        (
+            "reference",
+            _reference_class,
+            ["Fig. 8 sine (0.25 Hz)", "sine 0.05–0.15 Hz", "sine 0.15–0.5 Hz", "triangle 0.05 Hz"],
+        ),
     ]
 
 
@@ -545,10 +680,12 @@ def describe_case(p: dict) -> str:
     """A one-line account of drawn parameters, for the failure list."""
     sensor = "ideal" if p["encoder_bits"] == 0 else f"2^{p['encoder_bits']} + {1000 * p['noise_std']:.1f} mrad/s"
     ref = {"fig8": "Fig. 8 sine", "triangle": "triangle 0.05 Hz"}.get(p["reference"], f"sine {p['frequency']:.3g} Hz")
-    return (f"J×{p['inertia_factor']:.2f} B×{p['damping_factor']:.2f} F_c×{p['coulomb_factor']:.2f} "
-            f"F_s×{p['breakaway_factor']:.2f} w_s×{p['stribeck_velocity_factor']:.2f} "
-            f"asym {100 * p['asymmetry']:+.0f} % τ {1000 * p['torque_lag']:.1f} ms delay {p['delay']} "
-            f"{sensor}, load {p['load_factor']:+.2f} F_c, {ref}")
+    return (
+        f"J×{p['inertia_factor']:.2f} B×{p['damping_factor']:.2f} F_c×{p['coulomb_factor']:.2f} "
+        f"F_s×{p['breakaway_factor']:.2f} w_s×{p['stribeck_velocity_factor']:.2f} "
+        f"asym {100 * p['asymmetry']:+.0f} % τ {1000 * p['torque_lag']:.1f} ms delay {p['delay']} "
+        f"{sensor}, load {p['load_factor']:+.2f} F_c, {ref}"
+    )
 
 
 def _nanmedian(x) -> float:
@@ -576,13 +713,15 @@ def family_markdown(rows, command: str, judge: str = "neurofuzzy") -> str:
     spec0 = rows[0][0] if rows else {}
     ctrls = [c for c in FAMILY_CONTROLLERS + FAMILY_OPTIONAL if any(s["controller"] == c for s, _ in rows)]
     avail = actuator_axes_available()
-    p(f"Produced by `{command}`: {n} drawn drives (family `{spec0.get('family')}`, seed {spec0.get('seed')}); "
-      "J ×0.5–3 and B ×0.3–2 (log-uniform), F_c and F_s ×0.5–1.5 (F_s ≥ F_c), w_s ×0.5–2, the negative "
-      "direction's levels ±30 % of the positive's, first-order actuator lag 0–5 ms, delay 0–2 periods, "
-      f"an ideal sensor in {_pct(IDEAL_FRACTION)} of the cases and otherwise an encoder of 2^14–2^20 counts/rev "
-      f"differentiated over the period plus 0–{1000 * ENCODER_NOISE_MAX:g} mrad/s noise, a load step of up to "
-      "±F_c/2 during the scored run; references: the Fig. 8 sine, a sine of 0.05–0.5 Hz (log-uniform), the "
-      "0.05 Hz triangle (a third each). Every controller at its nominal (paper preset) parameters.\n\n")
+    p(
+        f"Produced by `{command}`: {n} drawn drives (family `{spec0.get('family')}`, seed {spec0.get('seed')}); "
+        "J ×0.5–3 and B ×0.3–2 (log-uniform), F_c and F_s ×0.5–1.5 (F_s ≥ F_c), w_s ×0.5–2, the negative "
+        "direction's levels ±30 % of the positive's, first-order actuator lag 0–5 ms, delay 0–2 periods, "
+        f"an ideal sensor in {_pct(IDEAL_FRACTION)} of the cases and otherwise an encoder of 2^14–2^20 counts/rev "
+        f"differentiated over the period plus 0–{1000 * ENCODER_NOISE_MAX:g} mrad/s noise, a load step of up to "
+        "±F_c/2 during the scored run; references: the Fig. 8 sine, a sine of 0.05–0.5 Hz (log-uniform), the "
+        "0.05 Hz triangle (a third each). Every controller at its nominal (paper preset) parameters.\n\n"
+    )
     missing = [a for a, ok in avail.items() if not ok]
     if missing:
         p(f"**Not in this build**: `Plant` has no {' / '.join(missing)}; those axes ran at 0.\n\n")
@@ -594,35 +733,54 @@ def family_markdown(rows, command: str, judge: str = "neurofuzzy") -> str:
         worse = sum(bool(v["worse_than_pi"]) for v in verdicts)
         div = sum(v["diverged"] for v in verdicts)
         t = FAMILY_TARGETS
-        p(f"### Targets ({FAMILY_LABELS[judge]}, per case)\n\n"
-          "| criterion | target | measured | met |\n|---|---:|---:|:---:|\n")
-        p(f"| stuck time per crossing cut by ≥ {_pct(STUCK_CUT)} against PI | ≥ {_pct(t['stuck_cut'])} of cases | "
-          f"{cut}/{n} ({100 * cut / n:.1f} %) | {'yes' if cut / n >= t['stuck_cut'] else '**no**'} |\n")
-        p(f"| stuck time ≤ the best of {', '.join(FAMILY_LABELS[c] for c in FAMILY_BASELINES)} | "
-          f"≥ {_pct(t['beats_baselines'])} of cases | {beat}/{n} ({100 * beat / n:.1f} %) | "
-          f"{'yes' if beat / n >= t['beats_baselines'] else '**no**'} |\n")
-        p(f"| worse than PI by > {_pct(WORSE_MARGIN)} on stuck time, RMS or max error | 0 cases | {worse} | "
-          f"{'yes' if worse == 0 else '**no**'} |\n")
+        p(
+            f"### Targets ({FAMILY_LABELS[judge]}, per case)\n\n"
+            "| criterion | target | measured | met |\n|---|---:|---:|:---:|\n"
+        )
+        p(
+            f"| stuck time per crossing cut by ≥ {_pct(STUCK_CUT)} against PI | ≥ {_pct(t['stuck_cut'])} of cases | "
+            f"{cut}/{n} ({100 * cut / n:.1f} %) | {'yes' if cut / n >= t['stuck_cut'] else '**no**'} |\n"
+        )
+        p(
+            f"| stuck time ≤ the best of {', '.join(FAMILY_LABELS[c] for c in FAMILY_BASELINES)} | "
+            f"≥ {_pct(t['beats_baselines'])} of cases | {beat}/{n} ({100 * beat / n:.1f} %) | "
+            f"{'yes' if beat / n >= t['beats_baselines'] else '**no**'} |\n"
+        )
+        p(
+            f"| worse than PI by > {_pct(WORSE_MARGIN)} on stuck time, RMS or max error | 0 cases | {worse} | "
+            f"{'yes' if worse == 0 else '**no**'} |\n"
+        )
         p(f"| diverged | 0 cases | {div} | {'yes' if div == 0 else '**no**'} |\n")
         lt = [v["controllers"][judge].get("learning_time") for v in verdicts]
         lt = [x for x in lt if x is not None]
         if lt:
-            p(f"| identification + learning, plant time before the scored run | ≤ {LEARNING_BUDGET:g} s | "
-              f"{min(lt):g}–{max(lt):g} s | {'yes' if max(lt) <= LEARNING_BUDGET + 1e-9 else '**no**'} |\n")
+            p(
+                f"| identification + learning, plant time before the scored run | ≤ {LEARNING_BUDGET:g} s | "
+                f"{min(lt):g}–{max(lt):g} s | {'yes' if max(lt) <= LEARNING_BUDGET + 1e-9 else '**no**'} |\n"
+            )
         p("\n")
         phases = [v["controllers"][judge].get("phase") for v in verdicts]
         if any(phases):
-            p("Commissioning of the neuro-fuzzy controller ended in: " + ", ".join(
-                f"{name} {phases.count(name)}" for name in sorted({x for x in phases if x})) + ".\n\n")
+            p(
+                "Commissioning of the neuro-fuzzy controller ended in: "
+                + ", ".join(f"{name} {phases.count(name)}" for name in sorted({x for x in phases if x}))
+                + ".\n\n"
+            )
         refused = sum(1 for v in verdicts if v["controllers"][judge].get("error"))
         if refused:
-            p(f"In {refused} of those cases the neuro-fuzzy controller refused to compensate (identification "
-              "failed its check); they count as failing the first two criteria.\n\n")
+            p(
+                f"In {refused} of those cases the neuro-fuzzy controller refused to compensate (identification "
+                "failed its check); they count as failing the first two criteria.\n\n"
+            )
         bdiv = sorted({c for v in verdicts for c in v["baselines_diverged"]})
-        p(f"Failing cases (any criterion): {sum(v['failed'] for v in verdicts)}/{n}. Other controllers that "
-          f"diverged somewhere: {', '.join(bdiv) if bdiv else 'none'}.\n\n")
-    p("### Per controller: median (25 %–75 %) over the cases\n\n| controller | stuck / crossing [ms] | RMS [rad/s] | "
-      "max error [rad/s] | diverged |\n|---|---:|---:|---:|---:|\n")
+        p(
+            f"Failing cases (any criterion): {sum(v['failed'] for v in verdicts)}/{n}. Other controllers that "
+            f"diverged somewhere: {', '.join(bdiv) if bdiv else 'none'}.\n\n"
+        )
+    p(
+        "### Per controller: median (25 %–75 %) over the cases\n\n| controller | stuck / crossing [ms] | RMS [rad/s] | "
+        "max error [rad/s] | diverged |\n|---|---:|---:|---:|---:|\n"
+    )
     for c in ctrls:
         rs = [r for s, r in rows if s["controller"] == c]
         cells = []
@@ -634,10 +792,12 @@ def family_markdown(rows, command: str, judge: str = "neurofuzzy") -> str:
         p(f"| {FAMILY_LABELS[c]} | " + " | ".join(cells) + f" | {sum(bool(r.get('failed')) for r in rs)}/{len(rs)} |\n")
     p("\n")
     if verdicts:
-        p("### Per family member class\n\nEach axis splits the same cases; stuck times are medians over the class "
-          "[ms].\n\n| axis | class | cases | cut ≥ " + _pct(STUCK_CUT) + " | ≤ best baseline | worse than PI | "
-          "diverged | "
-          "PI stuck | best baseline stuck | NF stuck |\n|---|---|---:|---:|---:|---:|---:|---:|---:|---:|\n")
+        p(
+            "### Per family member class\n\nEach axis splits the same cases; stuck times are medians over the class "
+            "[ms].\n\n| axis | class | cases | cut ≥ " + _pct(STUCK_CUT) + " | ≤ best baseline | worse than PI | "
+            "diverged | "
+            "PI stuck | best baseline stuck | NF stuck |\n|---|---|---:|---:|---:|---:|---:|---:|---:|---:|\n"
+        )
         for axis, classify, labels in family_classes():
             groups = {label: [] for label in labels}
             for v in verdicts:
@@ -646,22 +806,32 @@ def family_markdown(rows, command: str, judge: str = "neurofuzzy") -> str:
                 if not vs:
                     continue
                 med = [_nanmedian([v[k] for v in vs]) for k in ("pi_stuck", "best_baseline_stuck", "nf_stuck")]
-                p(f"| {axis} | {label} | {len(vs)} | {_share(vs, 'cut_ok')} | {_share(vs, 'beats_baselines')} | "
-                  f"{sum(bool(v['worse_than_pi']) for v in vs)} | {sum(v['diverged'] for v in vs)} | "
-                  + " | ".join(_ms(x) for x in med) + " |\n")
+                p(
+                    f"| {axis} | {label} | {len(vs)} | {_share(vs, 'cut_ok')} | {_share(vs, 'beats_baselines')} | "
+                    f"{sum(bool(v['worse_than_pi']) for v in vs)} | {sum(v['diverged'] for v in vs)} | "
+                    + " | ".join(_ms(x) for x in med)
+                    + " |\n"
+                )
         p("\n")
         failed = [v for v in verdicts if v["failed"]]
         p(f"### Failing cases ({len(failed)} of {n}), every one\n\n")
         if failed:
-            p("Stuck times per crossing [ms]; NF/PI: the neuro-fuzzy RMS and max error over PI's.\n\n"
-              "| case | drawn drive | PI stuck | best baseline stuck | NF stuck | cut | NF/PI RMS | NF/PI max | "
-              "failed on |\n|---:|---|---:|---:|---:|---:|---:|---:|---|\n")
+            p(
+                "Stuck times per crossing [ms]; NF/PI: the neuro-fuzzy RMS and max error over PI's.\n\n"
+                "| case | drawn drive | PI stuck | best baseline stuck | NF stuck | cut | NF/PI RMS | NF/PI max | "
+                "failed on |\n|---:|---|---:|---:|---:|---:|---:|---:|---|\n"
+            )
             for v in failed:
-                best = f"{_ms(v['best_baseline_stuck'])} ({FAMILY_LABELS[v['best_baseline']]})" if v["best_baseline"] \
+                best = (
+                    f"{_ms(v['best_baseline_stuck'])} ({FAMILY_LABELS[v['best_baseline']]})"
+                    if v["best_baseline"]
                     else "–"
-                p(f"| {v['case']} | {describe_case(v['params'])} | {_ms(v['pi_stuck'])} | {best} | "
-                  f"{_ms(v['nf_stuck'])} | {_pct(v['stuck_cut'])} | {_ratio(v['nf_rms'], v['pi_rms'])} | "
-                  f"{_ratio(v['nf_max'], v['pi_max'])} | {'; '.join(v['reasons'])} |\n")
+                )
+                p(
+                    f"| {v['case']} | {describe_case(v['params'])} | {_ms(v['pi_stuck'])} | {best} | "
+                    f"{_ms(v['nf_stuck'])} | {_pct(v['stuck_cut'])} | {_ratio(v['nf_rms'], v['pi_rms'])} | "
+                    f"{_ratio(v['nf_max'], v['pi_max'])} | {'; '.join(v['reasons'])} |\n"
+                )
         else:
             p("None.\n")
         p("\n")
@@ -680,14 +850,37 @@ def write_family_outputs(out_dir, rows, command: str, judge: str = "neurofuzzy")
     mkeys = tuple(k for k in RUN_KEYS if k != "error")
     with open(out_dir / "cases.csv", "w", newline="", encoding="utf-8") as fh:
         w = csv.writer(fh)
-        w.writerow(["case", "seed"] + pkeys + [f"{c}_{k}" for c in ctrls for k in mkeys] +
-                   ["stuck_cut", "best_baseline", "cut_ok", "beats_baselines", "worse_than_pi", "diverged", "failed",
-                    "reasons"])
+        w.writerow(
+            ["case", "seed"]
+            + pkeys
+            + [f"{c}_{k}" for c in ctrls for k in mkeys]
+            + [
+                "stuck_cut",
+                "best_baseline",
+                "cut_ok",
+                "beats_baselines",
+                "worse_than_pi",
+                "diverged",
+                "failed",
+                "reasons",
+            ]
+        )
         for v in verdicts:
-            w.writerow([v["case"], v["seed"]] + [v["params"][k] for k in pkeys] +
-                       [v["controllers"].get(c, {}).get(k, "") for c in ctrls for k in mkeys] +
-                       [v["stuck_cut"], v["best_baseline"] or "", v["cut_ok"], v["beats_baselines"],
-                        ";".join(v["worse_than_pi"]), v["diverged"], v["failed"], "; ".join(v["reasons"])])
+            w.writerow(
+                [v["case"], v["seed"]]
+                + [v["params"][k] for k in pkeys]
+                + [v["controllers"].get(c, {}).get(k, "") for c in ctrls for k in mkeys]
+                + [
+                    v["stuck_cut"],
+                    v["best_baseline"] or "",
+                    v["cut_ok"],
+                    v["beats_baselines"],
+                    ";".join(v["worse_than_pi"]),
+                    v["diverged"],
+                    v["failed"],
+                    "; ".join(v["reasons"]),
+                ]
+            )
 
 
 DOC_BEGIN = "<!-- fricomp montecarlo --family {family}: begin (generated, do not edit by hand) -->"
@@ -704,19 +897,37 @@ def update_doc(path, family: str, markdown: str) -> None:
     i, j = text.find(begin), text.find(end)
     if i < 0 or j < i:
         raise ValueError(f"{path}: no generated block for family {family!r} (the lines {begin!r} ... {end!r})")
-    atomic_write_text(path, text[:i + len(begin)] + "\n\n" + markdown.rstrip() + "\n\n" + text[j:])
+    atomic_write_text(path, text[: i + len(begin)] + "\n\n" + markdown.rstrip() + "\n\n" + text[j:])
 
 
-def run_family(out_dir, *, family: str = "drives", cases: int = 200, seed: int = 1, controllers=FAMILY_CONTROLLERS,
-               workers=None, scheduler=None, progress=True, state_file=None, command: str | None = None,
-               judge: str = "neurofuzzy"):
+def run_family(
+    out_dir,
+    *,
+    family: str = "drives",
+    cases: int = 200,
+    seed: int = 1,
+    controllers=FAMILY_CONTROLLERS,
+    workers=None,
+    scheduler=None,
+    progress=True,
+    state_file=None,
+    command: str | None = None,
+    judge: str = "neurofuzzy",
+):
     """Run the family sweep and write its outputs into ``out_dir`` (which must exist)."""
     out_dir = Path(out_dir)
     command = command or f"fricomp montecarlo --family {family} --cases {cases} --seed {seed}"
     specs = family_specs(cases, seed, controllers, family)
     state = Path(state_file) if state_file is not None else out_dir / "cases.jsonl"
-    outcome = run_sweep(specs, family_case, state, workers=workers, scheduler=scheduler, progress=progress,
-                        description=f"family {family}")
+    outcome = run_sweep(
+        specs,
+        family_case,
+        state,
+        workers=workers,
+        scheduler=scheduler,
+        progress=progress,
+        description=f"family {family}",
+    )
     rows = list(zip(specs, outcome.results))
     write_family_outputs(out_dir, rows, command, judge)
     if state != out_dir / "cases.jsonl":
@@ -755,9 +966,19 @@ def _cmd_family(args) -> int:
         command += f" --judge {judge}"
 
     def body(tmp, state):
-        _, outcome = run_family(tmp, family=args.family, cases=args.cases, seed=args.seed, controllers=controllers,
-                                workers=args.workers, scheduler=args.scheduler, progress=not args.quiet,
-                                state_file=state, command=command, judge=judge)
+        _, outcome = run_family(
+            tmp,
+            family=args.family,
+            cases=args.cases,
+            seed=args.seed,
+            controllers=controllers,
+            workers=args.workers,
+            scheduler=args.scheduler,
+            progress=not args.quiet,
+            state_file=state,
+            command=command,
+            judge=judge,
+        )
         return outcome
 
     rc = run_cli_sweep(args, target, body, f"family-{args.family}")
@@ -796,17 +1017,31 @@ def _cmd_montecarlo(args) -> int:
     if not 0 <= args.max_delay <= lib.FC_MAX_DELAY:
         raise UsageError(f"--max-delay: must be in 0..{lib.FC_MAX_DELAY} periods, got {args.max_delay}")
     target = Path(args.out) / "montecarlo"
-    command = (f"fricomp montecarlo --cases {args.cases} --seed {args.seed} --friction {args.friction} "
-               f"--reference {args.reference} --controllers {','.join(controllers)} --sensors {','.join(sensors)}")
+    command = (
+        f"fricomp montecarlo --cases {args.cases} --seed {args.seed} --friction {args.friction} "
+        f"--reference {args.reference} --controllers {','.join(controllers)} --sensors {','.join(sensors)}"
+    )
     command += f" --max-lag {args.max_lag:g}" if args.max_lag else ""
     command += f" --max-delay {args.max_delay}" if args.max_delay else ""
 
     def body(tmp, state):
-        _, outcome = run_montecarlo(tmp, cases=args.cases, seed=args.seed, controllers=controllers,
-                                    friction=args.friction, reference=args.reference, sensors=sensors,
-                                    workers=args.workers, scheduler=args.scheduler, progress=not args.quiet,
-                                    state_file=state, plots=not args.no_plots, command=command,
-                                    max_lag=args.max_lag, max_delay=args.max_delay)
+        _, outcome = run_montecarlo(
+            tmp,
+            cases=args.cases,
+            seed=args.seed,
+            controllers=controllers,
+            friction=args.friction,
+            reference=args.reference,
+            sensors=sensors,
+            workers=args.workers,
+            scheduler=args.scheduler,
+            progress=not args.quiet,
+            state_file=state,
+            plots=not args.no_plots,
+            command=command,
+            max_lag=args.max_lag,
+            max_delay=args.max_delay,
+        )
         return outcome
 
     return run_cli_sweep(args, target, body, "montecarlo")
@@ -815,32 +1050,65 @@ def _cmd_montecarlo(args) -> int:
 def add_cli(subparsers, parents=()) -> None:
     """Register ``fricomp montecarlo`` on the CLI's subparsers."""
     p = subparsers.add_parser(
-        "montecarlo", parents=list(parents), help="robustness over randomised plants and frictions",
+        "montecarlo",
+        parents=list(parents),
+        help="robustness over randomised plants and frictions",
         description="Run N randomised, seeded plants (J, B ±30 %, friction levels ±50 %, Stribeck velocity "
         "×0.5-2) per controller, with an ideal sensor and with an encoder + noise, into DIR/montecarlo/: "
         "summary.md (failure counts, medians), cases.csv, boxplots. An interrupted run resumes where it stopped "
-        "(DIR/.montecarlo.*.cases.jsonl).")
+        "(DIR/.montecarlo.*.cases.jsonl).",
+    )
     p.add_argument("--cases", type=int, default=200, metavar="N", help="randomised plants (default 200)")
     p.add_argument("--seed", type=int, default=1, metavar="S", help="seed of the draw (default 1)")
-    p.add_argument("--family", default=None, metavar="NAME",
-                   help="a family of drawn drives instead: 'drives' (J x0.5-3, B x0.3-2, friction +-50 %%, "
-                   "asymmetry, actuator lag, delay, encoders, load steps, sines and a triangle) into "
-                   "DIR/family-NAME/: summary.md with the targets, the per-class table and every failing case")
-    p.add_argument("--doc", default=None, metavar="FILE",
-                   help="with --family: also replace the family's generated block in FILE (docs/benchmark.md)")
-    p.add_argument("--judge", default=None, metavar="NAME",
-                   help="with --family: the controller the criteria are applied to (default neurofuzzy)")
-    p.add_argument("--controllers", default=None, metavar="LIST",
-                   help=f"comma-separated (default: all: {','.join(CONTROLLERS)}; with --family: "
-                   f"{','.join(FAMILY_CONTROLLERS)}, optional {','.join(FAMILY_OPTIONAL)})")
-    p.add_argument("--friction", default=None, metavar="MODEL",
-                   help="friction family to randomise (default stribeck, the paper preset)")
+    p.add_argument(
+        "--family",
+        default=None,
+        metavar="NAME",
+        help="a family of drawn drives instead: 'drives' (J x0.5-3, B x0.3-2, friction +-50 %%, "
+        "asymmetry, actuator lag, delay, encoders, load steps, sines and a triangle) into "
+        "DIR/family-NAME/: summary.md with the targets, the per-class table and every failing case",
+    )
+    p.add_argument(
+        "--doc",
+        default=None,
+        metavar="FILE",
+        help="with --family: also replace the family's generated block in FILE (docs/benchmark.md)",
+    )
+    p.add_argument(
+        "--judge",
+        default=None,
+        metavar="NAME",
+        help="with --family: the controller the criteria are applied to (default neurofuzzy)",
+    )
+    p.add_argument(
+        "--controllers",
+        default=None,
+        metavar="LIST",
+        help=f"comma-separated (default: all: {','.join(CONTROLLERS)}; with --family: "
+        f"{','.join(FAMILY_CONTROLLERS)}, optional {','.join(FAMILY_OPTIONAL)})",
+    )
+    p.add_argument(
+        "--friction",
+        default=None,
+        metavar="MODEL",
+        help="friction family to randomise (default stribeck, the paper preset)",
+    )
     p.add_argument("--reference", default=None, metavar="KIND", help="sine (default), step or triangle")
     p.add_argument("--sensors", default=None, metavar="LIST", help="ideal,encoder (default both)")
-    p.add_argument("--max-lag", type=float, default=0.0, metavar="SECONDS",
-                   help="add a torque lag uniform in [0, SECONDS] to every plant (default 0: none)")
-    p.add_argument("--max-delay", type=int, default=0, metavar="N",
-                   help="add a transport delay uniform in 0..N control periods (default 0: none)")
+    p.add_argument(
+        "--max-lag",
+        type=float,
+        default=0.0,
+        metavar="SECONDS",
+        help="add a torque lag uniform in [0, SECONDS] to every plant (default 0: none)",
+    )
+    p.add_argument(
+        "--max-delay",
+        type=int,
+        default=0,
+        metavar="N",
+        help="add a transport delay uniform in 0..N control periods (default 0: none)",
+    )
     add_common_sweep_arguments(p)
     p.add_argument("--no-plots", action="store_true", help="tables only")
     p.set_defaults(handler=_cmd_montecarlo)

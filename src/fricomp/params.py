@@ -11,6 +11,7 @@ one controller. ``rt/params_json.c`` accepts exactly the same files
 Every refusal is a :class:`ParamsError`, one line ``key: problem, got value`` that names
 the JSON path of the value (``nfn.weights[3]``), prefixed by the file when one was read.
 """
+
 from __future__ import annotations
 
 import copy
@@ -24,8 +25,21 @@ from typing import Any
 
 from fricomp._c import ffi, lib, real_dtype
 
-__all__ = ["FORMAT", "MAX_BYTES", "ParamsError", "schema", "schema_for", "parse", "read", "validate", "dumps",
-           "write", "from_c", "to_c", "check_against"]
+__all__ = [
+    "FORMAT",
+    "MAX_BYTES",
+    "ParamsError",
+    "schema",
+    "schema_for",
+    "parse",
+    "read",
+    "validate",
+    "dumps",
+    "write",
+    "from_c",
+    "to_c",
+    "check_against",
+]
 
 
 _MISSING = object()
@@ -99,6 +113,7 @@ def _key(path) -> str:
 
 # ---- JSON text -> Python values (RFC 8259 only) ----
 
+
 class _Refused(Exception):
     def __init__(self, message: str):
         super().__init__(message)
@@ -133,8 +148,9 @@ def parse(data: bytes) -> dict:
     except UnicodeDecodeError as exc:
         raise ParamsError("", f"not UTF-8 text (byte {exc.start})") from None
     try:
-        value = json.loads(text, parse_float=_number, parse_int=_number, parse_constant=_constant,
-                           object_pairs_hook=_object)
+        value = json.loads(
+            text, parse_float=_number, parse_int=_number, parse_constant=_constant, object_pairs_hook=_object
+        )
     except json.JSONDecodeError as exc:
         raise ParamsError("", f"not JSON: {exc.msg} at line {exc.lineno} column {exc.colno}") from None
     except _Refused as exc:
@@ -179,8 +195,14 @@ def _read(path) -> dict:
 
 # ---- the format ----
 
-_TYPES = {"number": "a number", "integer": "an integer", "boolean": "true or false", "array": "an array",
-          "object": "an object", "string": "a string"}
+_TYPES = {
+    "number": "a number",
+    "integer": "an integer",
+    "boolean": "true or false",
+    "array": "an array",
+    "object": "an object",
+    "string": "a string",
+}
 
 
 def _schema_error(err) -> ParamsError:
@@ -246,17 +268,25 @@ def validate(value) -> dict:
                 raise ParamsError(f"nfn.{name}[{i}]", f"must have {terms[i]} values (nfn.terms[{i}]), got {len(row)}")
     rules = terms[0] * terms[1] * terms[2]
     if len(nfn["weights"]) != rules:
-        raise ParamsError("nfn.weights", f"must have {rules} values (the product of nfn.terms), got "
-                          f"{len(nfn['weights'])}")
+        raise ParamsError(
+            "nfn.weights", f"must have {rules} values (the product of nfn.terms), got {len(nfn['weights'])}"
+        )
     return {
         "format": FORMAT,
-        "nni": {"hidden": hidden, "use_bias": nni["use_bias"],
-                "v": [[float(x) for x in row] for row in nni["v"]],
-                "b": [float(x) for x in nni["b"]], "w": [float(x) for x in nni["w"]], "bo": float(nni["bo"])},
-        "nfn": {"terms": terms,
-                "centres": [[float(x) for x in row] for row in nfn["centres"]],
-                "widths": [[float(x) for x in row] for row in nfn["widths"]],
-                "weights": [float(x) for x in nfn["weights"]]},
+        "nni": {
+            "hidden": hidden,
+            "use_bias": nni["use_bias"],
+            "v": [[float(x) for x in row] for row in nni["v"]],
+            "b": [float(x) for x in nni["b"]],
+            "w": [float(x) for x in nni["w"]],
+            "bo": float(nni["bo"]),
+        },
+        "nfn": {
+            "terms": terms,
+            "centres": [[float(x) for x in row] for row in nfn["centres"]],
+            "widths": [[float(x) for x in row] for row in nfn["widths"]],
+            "weights": [float(x) for x in nfn["weights"]],
+        },
     }
 
 
@@ -294,6 +324,7 @@ def _values(d: dict):
 
 
 # ---- C struct <-> dict, and the controller's own check ----
+
 
 def from_c(p) -> dict:
     """The dict of an ``fc_nfc_params_t``."""
@@ -409,18 +440,31 @@ def schema_for(controller_ptr) -> dict:
         return {"type": "array", "minItems": n, "maxItems": n, "items": item}
 
     def per_input(item: dict) -> dict:
-        return {"type": "array", "prefixItems": [rows(t, item) for t in terms], "minItems": len(terms),
-                "maxItems": len(terms)}
+        return {
+            "type": "array",
+            "prefixItems": [rows(t, item) for t in terms],
+            "minItems": len(terms),
+            "maxItems": len(terms),
+        }
 
     out = copy.deepcopy(schema())
     out["$id"] = out["$id"] + ":controller"
     nni, nfn = out["properties"]["nni"]["properties"], out["properties"]["nfn"]["properties"]
-    nni.update(hidden={"const": h}, use_bias={"const": bool(s.use_bias)}, v=rows(h, rows(lib.FC_NNI_INPUTS, real)),
-               b=rows(h, bias), w=rows(h, real), bo=bias)
-    nfn.update(terms={"const": terms},
-               centres=per_input({"type": "number", "minimum": -float(s.centre_limit),
-                                  "maximum": float(s.centre_limit)}),
-               widths=per_input({"type": "number", "minimum": float(s.width_floor)}),
-               weights=rows(terms[0] * terms[1] * terms[2], {"type": "number", "minimum": -float(s.weight_limit),
-                                                             "maximum": float(s.weight_limit)}))
+    nni.update(
+        hidden={"const": h},
+        use_bias={"const": bool(s.use_bias)},
+        v=rows(h, rows(lib.FC_NNI_INPUTS, real)),
+        b=rows(h, bias),
+        w=rows(h, real),
+        bo=bias,
+    )
+    nfn.update(
+        terms={"const": terms},
+        centres=per_input({"type": "number", "minimum": -float(s.centre_limit), "maximum": float(s.centre_limit)}),
+        widths=per_input({"type": "number", "minimum": float(s.width_floor)}),
+        weights=rows(
+            terms[0] * terms[1] * terms[2],
+            {"type": "number", "minimum": -float(s.weight_limit), "maximum": float(s.weight_limit)},
+        ),
+    )
     return out

@@ -3,6 +3,7 @@
 The library leaves the backend to its user (matplotlib falls back to Agg where
 there is no display); the ``fricomp`` command line picks Agg for itself.
 """
+
 from __future__ import annotations
 
 import matplotlib.pyplot as plt

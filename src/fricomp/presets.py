@@ -5,19 +5,29 @@ amplitudes or frequencies, and its 100 Hz rate is unstable with Kp = 4 under a
 zero-order hold (docs/control-rate.md). The values below are the project's
 documented choices (docs/paper-preset.md).
 """
+
 from __future__ import annotations
 
 from fricomp.friction import Stribeck
 from fricomp.system import PI, Plant, Sensor
 
-__all__ = ["PERIOD", "paper_friction", "paper_plant", "paper_pi", "paper_sensor",
-           "STEP_AMPLITUDE", "SINE_AMPLITUDE", "SINE_FREQUENCY", "paper_neurofuzzy_controller",
-           "neurofuzzy_controller"]
+__all__ = [
+    "PERIOD",
+    "paper_friction",
+    "paper_plant",
+    "paper_pi",
+    "paper_sensor",
+    "STEP_AMPLITUDE",
+    "SINE_AMPLITUDE",
+    "SINE_FREQUENCY",
+    "paper_neurofuzzy_controller",
+    "neurofuzzy_controller",
+]
 
-PERIOD = 0.001           # s: 1 kHz control (the paper's 100 Hz is unstable with Kp = 4)
-STEP_AMPLITUDE = 1.0     # rad/s
-SINE_AMPLITUDE = 1.0     # rad/s
-SINE_FREQUENCY = 0.25    # Hz
+PERIOD = 0.001  # s: 1 kHz control (the paper's 100 Hz is unstable with Kp = 4)
+STEP_AMPLITUDE = 1.0  # rad/s
+SINE_AMPLITUDE = 1.0  # rad/s
+SINE_FREQUENCY = 0.25  # Hz
 
 
 def paper_friction() -> Stribeck:
@@ -27,8 +37,13 @@ def paper_friction() -> Stribeck:
 
 def paper_plant(friction=None) -> Plant:
     """J = 0.0143 kg·m², B = 0.9385 N·m·s/rad (eq. 13), T_max = 10 N·m, 10 RK4 sub-steps."""
-    return Plant(inertia=0.0143, damping=0.9385, torque_limit=10.0, substeps=10,
-                 friction=paper_friction() if friction is None else friction)
+    return Plant(
+        inertia=0.0143,
+        damping=0.9385,
+        torque_limit=10.0,
+        substeps=10,
+        friction=paper_friction() if friction is None else friction,
+    )
 
 
 def paper_pi() -> PI:
@@ -84,9 +99,15 @@ def paper_neurofuzzy_controller(seed: int = 1, **changes):
     """
     from fricomp.system import NFN, NNI, NeuroFuzzyController
 
-    ctrl = NeuroFuzzyController(pi=paper_pi(), nfn=NFN(terms=PAPER_NFN_TERMS), nni=NNI(seed=seed),
-                                dither_seed=seed, jacobian_floor_fraction=JACOBIAN_FLOOR_FRACTION,
-                                sign_at_rest_from_error=True, sign_deadband=SIGN_DEADBAND)
+    ctrl = NeuroFuzzyController(
+        pi=paper_pi(),
+        nfn=NFN(terms=PAPER_NFN_TERMS),
+        nni=NNI(seed=seed),
+        dither_seed=seed,
+        jacobian_floor_fraction=JACOBIAN_FLOOR_FRACTION,
+        sign_at_rest_from_error=True,
+        sign_deadband=SIGN_DEADBAND,
+    )
     return ctrl.replace(**changes) if changes else ctrl
 
 
@@ -146,11 +167,27 @@ def neurofuzzy_controller(seed: int = 1, **changes):
     terms = DEFAULT_NFN_TERMS
     widths = [[2.0 / (n - 1) if n > 1 else 1.0] * n for n in terms]
     widths[2] = [DEFAULT_SIGN_WIDTH] * terms[2]
-    nfn = NFN(terms=terms, input_scale=DEFAULT_INPUT_SCALE, widths=widths, weight_limit=DEFAULT_WEIGHT_LIMIT,
-              rate_weight=DEFAULT_RATE_WEIGHT, rate_centre=DEFAULT_RATE_CENTRE, rate_width=DEFAULT_RATE_WIDTH)
+    nfn = NFN(
+        terms=terms,
+        input_scale=DEFAULT_INPUT_SCALE,
+        widths=widths,
+        weight_limit=DEFAULT_WEIGHT_LIMIT,
+        rate_weight=DEFAULT_RATE_WEIGHT,
+        rate_centre=DEFAULT_RATE_CENTRE,
+        rate_width=DEFAULT_RATE_WIDTH,
+    )
     pi = paper_pi()
-    ctrl = NeuroFuzzyController(pi=pi, nfn=nfn, nni=NNI(seed=seed), dither_seed=seed, law=DEFAULT_LAW,
-                                rest_gain=DEFAULT_REST_GAIN_FACTOR * pi.kp, rest_samples=DEFAULT_REST_SAMPLES,
-                                sign_at_rest_from_error=True, sign_deadband=SIGN_DEADBAND,
-                                commission=Commission(enable=True), plausibility=Plausibility(enable=True))
+    ctrl = NeuroFuzzyController(
+        pi=pi,
+        nfn=nfn,
+        nni=NNI(seed=seed),
+        dither_seed=seed,
+        law=DEFAULT_LAW,
+        rest_gain=DEFAULT_REST_GAIN_FACTOR * pi.kp,
+        rest_samples=DEFAULT_REST_SAMPLES,
+        sign_at_rest_from_error=True,
+        sign_deadband=SIGN_DEADBAND,
+        commission=Commission(enable=True),
+        plausibility=Plausibility(enable=True),
+    )
     return ctrl.replace(**changes) if changes else ctrl

@@ -16,6 +16,7 @@ Examples
 >>> bar.n, bar.total, res.t.size
 (2000, 2000, 2000)
 """
+
 from __future__ import annotations
 
 import sys
@@ -58,8 +59,16 @@ class Progress:
             from tqdm import tqdm
 
             # k/M scaling suits sample counts; case counts stay integers ("25/90", not "25.0/90.0")
-            self._bar = tqdm(total=0, desc=description or None, unit=unit, unit_scale=(unit == "sample"),
-                             delay=delay, file=sys.stderr, dynamic_ncols=True, leave=False)
+            self._bar = tqdm(
+                total=0,
+                desc=description or None,
+                unit=unit,
+                unit_scale=(unit == "sample"),
+                delay=delay,
+                file=sys.stderr,
+                dynamic_ncols=True,
+                leave=False,
+            )
 
     @property
     def total(self) -> int:
@@ -143,8 +152,15 @@ def concatenate(parts: list[Result]) -> Result:
     # recomputed rather than concatenated: k·Ts exactly, as one uninterrupted run would give
     t = first.t[0] + first.period * np.arange(n)
     load = np.concatenate([p.load for p in parts])
-    res = Result(t=t, drive=drive, load=load, faults=np.concatenate([p.faults for p in parts]),
-                 arrays=arrays, controller=first.controller, open_loop=first.open_loop)
+    res = Result(
+        t=t,
+        drive=drive,
+        load=load,
+        faults=np.concatenate([p.faults for p in parts]),
+        arrays=arrays,
+        controller=first.controller,
+        open_loop=first.open_loop,
+    )
     if first.true_jacobian is not None:
         res.true_jacobian = np.concatenate([p.true_jacobian for p in parts])
     if first.phase is not None:
@@ -153,8 +169,9 @@ def concatenate(parts: list[Result]) -> Result:
     return res
 
 
-def run_chunked(simulation, reference, load=None, progress: Progress | None = None, chunk: int | None = None,
-                **run_kw) -> Result:
+def run_chunked(
+    simulation, reference, load=None, progress: Progress | None = None, chunk: int | None = None, **run_kw
+) -> Result:
     """``simulation.run`` in chunks of ``chunk`` samples, advancing ``progress``.
 
     The result is the same as one call (``Simulation.run`` continues its state);

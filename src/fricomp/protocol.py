@@ -13,6 +13,7 @@ the same kind of reference (LEARNING_TIME simulated seconds at most), and is the
 evaluated from rest with learning still on, as in the paper. Every sample is
 computed in C; a plant of yours is stepped from Python.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass, field
@@ -23,14 +24,29 @@ from fricomp import presets, reference as ref
 from fricomp.result import Result
 from fricomp.system import Controller, NeuroFuzzyController, Plant, PlantLoop, Sensor, Simulation
 
-__all__ = ["REFERENCE_KINDS", "LEARNING_TIME", "PRETRAIN_TIME", "PRETRAIN_DITHER", "evaluation_reference",
-           "learning_reference", "CaseResult", "run_case", "pretrain_reference", "pretrained_simulation",
-           "identified_jacobian", "PretrainingError", "compare_with_pi", "TARGETS", "closed_loop", "commissions"]
+__all__ = [
+    "REFERENCE_KINDS",
+    "LEARNING_TIME",
+    "PRETRAIN_TIME",
+    "PRETRAIN_DITHER",
+    "evaluation_reference",
+    "learning_reference",
+    "CaseResult",
+    "run_case",
+    "pretrain_reference",
+    "pretrained_simulation",
+    "identified_jacobian",
+    "PretrainingError",
+    "compare_with_pi",
+    "TARGETS",
+    "closed_loop",
+    "commissions",
+]
 
 REFERENCE_KINDS = ("sine", "step", "triangle")
 FIG8_KIND = "sine_step"  # the paper's Fig. 8: a sine, then a step
-LEARNING_TIME = 20.0   # s, simulated: NFN online learning before evaluation
-PRETRAIN_TIME = 10.0   # s, NNI pre-training on excitation data (with LEARNING_TIME: 30 s in all)
+LEARNING_TIME = 20.0  # s, simulated: NFN online learning before evaluation
+PRETRAIN_TIME = 10.0  # s, NNI pre-training on excitation data (with LEARNING_TIME: 30 s in all)
 PRETRAIN_DITHER = 1.0  # N·m, uniform torque dither during pre-training
 
 
@@ -63,8 +79,14 @@ def learning_reference(kind: str, period: float = presets.PERIOD) -> np.ndarray:
 EXCITATIONS = ("levels", "chirp")
 
 
-def pretrain_reference(period: float = presets.PERIOD, seed: int = 1, *, duration: float | None = None,
-                       kind: str = "levels", amplitude: float = 1.5) -> np.ndarray:
+def pretrain_reference(
+    period: float = presets.PERIOD,
+    seed: int = 1,
+    *,
+    duration: float | None = None,
+    kind: str = "levels",
+    amplitude: float = 1.5,
+) -> np.ndarray:
     """Excitation reference for NNI pre-training (the torque dither is added by the controller).
 
     Parameters
@@ -112,7 +134,7 @@ class PretrainingError(RuntimeError):
 
 def identified_jacobian(pre: Result) -> float:
     """Median NNI Jacobian over the last 20 % of pre-training [(rad/s)/(N·m)]."""
-    tail = pre.jacobian[int(0.8 * pre.jacobian.size):]
+    tail = pre.jacobian[int(0.8 * pre.jacobian.size) :]
     return float(np.median(tail))
 
 
@@ -143,9 +165,16 @@ def commissions(controller: Controller) -> bool:
     return _commissions(controller)
 
 
-def pretrained_simulation(controller: NeuroFuzzyController, plant, sensor: Sensor | None = None,
-                          period: float = presets.PERIOD, *, excitation=None, dither: float = PRETRAIN_DITHER,
-                          true_jacobian: bool = False):
+def pretrained_simulation(
+    controller: NeuroFuzzyController,
+    plant,
+    sensor: Sensor | None = None,
+    period: float = presets.PERIOD,
+    *,
+    excitation=None,
+    dither: float = PRETRAIN_DITHER,
+    true_jacobian: bool = False,
+):
     """Pre-train the NNI, then return a closed loop that starts from those weights.
 
     Pre-training runs the controller with the NFN frozen and a seeded uniform torque
@@ -183,15 +212,31 @@ def _score(res: Result, kind: str) -> dict:
         # dead zone on the sine part, step metrics on the step part
         m = res.metrics("sine")
         step = res.window(8.0).metrics("step", step_time=8.0)
-        m.update({f"step_{k}": v for k, v in step.items() if k in ("rise_time", "overshoot", "settling_time",
-                                                                    "steady_state_error")})
+        m.update(
+            {
+                f"step_{k}": v
+                for k, v in step.items()
+                if k in ("rise_time", "overshoot", "settling_time", "steady_state_error")
+            }
+        )
         return m
     return res.metrics("step" if kind == "step" else "sine" if kind in ("sine", "triangle") else "tracking")
 
 
-def run_case(controller: Controller, plant, sensor: Sensor | None = None, kind: str = "sine", *,
-             period: float = presets.PERIOD, keep_signals: bool = True, true_jacobian: bool = False,
-             progress=None, evaluation=None, learning=None, load=None) -> CaseResult:
+def run_case(
+    controller: Controller,
+    plant,
+    sensor: Sensor | None = None,
+    kind: str = "sine",
+    *,
+    period: float = presets.PERIOD,
+    keep_signals: bool = True,
+    true_jacobian: bool = False,
+    progress=None,
+    evaluation=None,
+    learning=None,
+    load=None,
+) -> CaseResult:
     """Run one case of the protocol and score it.
 
     Parameters
@@ -229,8 +274,9 @@ def run_case(controller: Controller, plant, sensor: Sensor | None = None, kind: 
         learning = learning_reference(kind, period) if learning is None else ref.from_array(learning)
     else:
         evaluation = ref.from_array(evaluation)
-        learning = (np.resize(evaluation, int(round(LEARNING_TIME / period))) if learning is None
-                    else ref.from_array(learning))
+        learning = (
+            np.resize(evaluation, int(round(LEARNING_TIME / period))) if learning is None else ref.from_array(learning)
+        )
     pre = learn = None
     params = None
     learns = isinstance(controller, NeuroFuzzyController)
@@ -258,8 +304,9 @@ def run_case(controller: Controller, plant, sensor: Sensor | None = None, kind: 
         advance(phases[0].size)
         sim.restart()
     elif learns:
-        sim, pre = pretrained_simulation(controller, plant, sensor, period, excitation=phases[0],
-                                         true_jacobian=true_jacobian)
+        sim, pre = pretrained_simulation(
+            controller, plant, sensor, period, excitation=phases[0], true_jacobian=true_jacobian
+        )
         advance(phases[0].size)
         learn = sim.run(phases[1], true_jacobian=true_jacobian)
         advance(phases[1].size)
@@ -274,19 +321,24 @@ def run_case(controller: Controller, plant, sensor: Sensor | None = None, kind: 
     commissioning = None
     if self_commissioning:
         done = learn.phase_start("COMPENSATE")
-        commissioning = {"phase": sim.phase.name, "reason": sim.commission_reason.name,
-                         "identified_gain": sim.identified_gain, "time": phases[0].size * period,
-                         "learn_start": learn.phase_start("LEARN"), "compensate_start": done}
-    return CaseResult(metrics, res, learn if keep_signals else None, pre if keep_signals else None, params,
-                      commissioning)
+        commissioning = {
+            "phase": sim.phase.name,
+            "reason": sim.commission_reason.name,
+            "identified_gain": sim.identified_gain,
+            "time": phases[0].size * period,
+            "learn_start": learn.phase_start("LEARN"),
+            "compensate_start": done,
+        }
+    return CaseResult(
+        metrics, res, learn if keep_signals else None, pre if keep_signals else None, params, commissioning
+    )
 
 
 TARGETS = {"stuck_cut": 0.70, "rms_cut": 0.30, "steady_state_error": 1.0, "extra_overshoot": 5.0}
 """The paper preset's acceptance targets against PI with the same gains (issue 3)."""
 
 
-def compare_with_pi(make_controller, seeds=range(1, 21), plant=None,
-                    noise_std: float | None = None) -> list[dict]:
+def compare_with_pi(make_controller, seeds=range(1, 21), plant=None, noise_std: float | None = None) -> list[dict]:
     """Score a controller against PI on the sine and the step, one row per seed.
 
     Parameters
@@ -336,9 +388,13 @@ def compare_with_pi(make_controller, seeds=range(1, 21), plant=None,
         row["stuck_cut"] = 1 - s_nf["stuck_time_per_crossing"] / s_pi["stuck_time_per_crossing"]
         row["rms_cut"] = 1 - s_nf["rms_error"] / s_pi["rms_error"]
         row["extra_overshoot"] = t_nf["overshoot"] - t_pi["overshoot"]
-        row["passed"] = bool(row["stuck_cut"] >= TARGETS["stuck_cut"] and row["rms_cut"] >= TARGETS["rms_cut"]
-                             and t_nf["steady_state_error"] <= TARGETS["steady_state_error"]
-                             and row["extra_overshoot"] <= TARGETS["extra_overshoot"]
-                             and s_nf["faults"] == 0 and t_nf["faults"] == 0)
+        row["passed"] = bool(
+            row["stuck_cut"] >= TARGETS["stuck_cut"]
+            and row["rms_cut"] >= TARGETS["rms_cut"]
+            and t_nf["steady_state_error"] <= TARGETS["steady_state_error"]
+            and row["extra_overshoot"] <= TARGETS["extra_overshoot"]
+            and s_nf["faults"] == 0
+            and t_nf["faults"] == 0
+        )
         rows.append(row)
     return rows

@@ -10,6 +10,7 @@ Examples
 >>> r.shape, round(float(r.max()), 3)
 ((4000,), 1.0)
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -26,22 +27,35 @@ def times(duration: float, period: float) -> np.ndarray:
     return np.arange(int(round(duration / period))) * period
 
 
-def step(duration: float, period: float, amplitude: float = 1.0, start: float = 0.0,
-         initial: float = 0.0) -> np.ndarray:
+def step(
+    duration: float, period: float, amplitude: float = 1.0, start: float = 0.0, initial: float = 0.0
+) -> np.ndarray:
     """``initial`` before ``start`` [s], ``amplitude`` from then on."""
     t = times(duration, period)
     return np.where(t >= start - 1e-12, amplitude, initial).astype(float)
 
 
-def sine(duration: float, period: float, amplitude: float = 1.0, frequency: float = 0.25,
-         phase: float = 0.0, offset: float = 0.0) -> np.ndarray:
+def sine(
+    duration: float,
+    period: float,
+    amplitude: float = 1.0,
+    frequency: float = 0.25,
+    phase: float = 0.0,
+    offset: float = 0.0,
+) -> np.ndarray:
     """offset + amplitude·sin(2π f t + phase)."""
     t = times(duration, period)
     return offset + amplitude * np.sin(2 * np.pi * frequency * t + phase)
 
 
-def sine_step(duration: float, period: float, amplitude: float = 1.0, frequency: float = 0.25,
-              step_time: float | None = None, step_amplitude: float | None = None) -> np.ndarray:
+def sine_step(
+    duration: float,
+    period: float,
+    amplitude: float = 1.0,
+    frequency: float = 0.25,
+    step_time: float | None = None,
+    step_amplitude: float | None = None,
+) -> np.ndarray:
     """The sinusoidal-then-step reference of the paper's Fig. 8.
 
     A sine of ``amplitude`` and ``frequency`` until ``step_time`` (default: half

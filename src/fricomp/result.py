@@ -1,4 +1,5 @@
 """The result of a simulation run: signal arrays, metrics, plots and CSV export."""
+
 from __future__ import annotations
 
 import csv
@@ -75,8 +76,18 @@ class Result:
         True
         """
         first = None
-        for name in ("velocity", "measured", "position", "torque", "t1", "t2", "friction", "nni_output",
-                     "jacobian", "true_jacobian"):
+        for name in (
+            "velocity",
+            "measured",
+            "position",
+            "torque",
+            "t1",
+            "t2",
+            "friction",
+            "nni_output",
+            "jacobian",
+            "true_jacobian",
+        ):
             values = getattr(self, name, None)
             if values is None or name in self.unknown:
                 continue
@@ -119,15 +130,21 @@ class Result:
         lo = 0 if start is None else int(np.searchsorted(self.t, start - 1e-12))
         hi = self.t.size if stop is None else int(np.searchsorted(self.t, stop - 1e-12))
         sl = slice(lo, hi)
-        arrays = {k: getattr(self, k)[sl] for k in
-                  ("velocity", "measured", "position", "torque", "t1", "t2", "friction", "nni_output", "jacobian")}
-        r = Result(self.t[sl], self.reference[sl], self.load[sl], self.faults[sl], arrays, self.controller,
-                   self.open_loop)
+        arrays = {
+            k: getattr(self, k)[sl]
+            for k in ("velocity", "measured", "position", "torque", "t1", "t2", "friction", "nni_output", "jacobian")
+        }
+        r = Result(
+            self.t[sl], self.reference[sl], self.load[sl], self.faults[sl], arrays, self.controller, self.open_loop
+        )
         r.true_jacobian = None if self.true_jacobian is None else self.true_jacobian[sl]
         r.phase = None if self.phase is None else self.phase[sl]
         r.unknown = self.unknown
         r.plant_faults, r.divergence_signal, r.divergence_time = (
-            self.plant_faults, self.divergence_signal, self.divergence_time)
+            self.plant_faults,
+            self.divergence_signal,
+            self.divergence_time,
+        )
         return r
 
     def phase_start(self, phase) -> float | None:
@@ -166,9 +183,17 @@ class Result:
 
     def columns(self) -> dict:
         """The signals by CSV column name (``nni_output``, ``jacobian`` for neuro-fuzzy runs only)."""
-        cols = {"t": self.t, "reference": self.reference, "velocity": self.velocity, "measured": self.measured,
-                "torque": self.torque, "t1": self.t1, "t2": self.t2, "friction": self.friction,
-                "load": self.load}
+        cols = {
+            "t": self.t,
+            "reference": self.reference,
+            "velocity": self.velocity,
+            "measured": self.measured,
+            "torque": self.torque,
+            "t1": self.t1,
+            "t2": self.t2,
+            "friction": self.friction,
+            "load": self.load,
+        }
         if self.controller == "neurofuzzy":
             cols["nni_output"] = self.nni_output
             cols["jacobian"] = self.jacobian

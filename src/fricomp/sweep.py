@@ -33,6 +33,7 @@ Examples
 >>> run_sweep(specs, _square, path, workers=1, progress=False).computed   # all on disk already
 0
 """
+
 from __future__ import annotations
 
 import concurrent.futures as cf
@@ -46,9 +47,20 @@ from typing import Callable, Iterable
 from fricomp._io import output_directory
 from fricomp.errors import UsageError
 
-__all__ = ["run_sweep", "SweepOutcome", "read_results", "spec_id", "default_workers", "code_fingerprint",
-           "StateFileError", "copy_records", "add_common_sweep_arguments", "check_sweep_arguments",
-           "sweep_state_file", "run_cli_sweep"]
+__all__ = [
+    "run_sweep",
+    "SweepOutcome",
+    "read_results",
+    "spec_id",
+    "default_workers",
+    "code_fingerprint",
+    "StateFileError",
+    "copy_records",
+    "add_common_sweep_arguments",
+    "check_sweep_arguments",
+    "sweep_state_file",
+    "run_cli_sweep",
+]
 
 DASK_CONNECT_TIMEOUT = "10s"  # how long to try reaching a scheduler given by address
 
@@ -93,8 +105,9 @@ class StateFileError(ValueError):
     def __init__(self, path, lineno: int):
         self.path = str(path)
         self.lineno = lineno
-        super().__init__(f"{path}: line {lineno} is not a sweep record; "
-                         "not resuming from a file this code did not write")
+        super().__init__(
+            f"{path}: line {lineno} is not a sweep record; not resuming from a file this code did not write"
+        )
 
 
 def _square(spec: dict) -> dict:  # for the docstring example and tests
@@ -145,7 +158,7 @@ def read_results(path) -> dict:
         except ValueError:
             ok = False
         if not ok:
-            if data.find(b"\n", nl + 1) < 0 and not data[nl + 1:].strip():
+            if data.find(b"\n", nl + 1) < 0 and not data[nl + 1 :].strip():
                 break  # a damaged last line: drop it like a torn one
             raise StateFileError(path, data.count(b"\n", 0, pos) + 1)
         done.setdefault(rec["id"], rec)
@@ -243,10 +256,12 @@ def _iter_dask(fn, todo, scheduler):
         # tasks of a few cases each: a Dask task costs about a millisecond of scheduling, a case ~10-100 ms
         nworkers = max(1, len(client.scheduler_info().get("workers", {})))
         size = max(1, min(8, len(todo) // (4 * nworkers)))
-        chunks = [todo[i:i + size] for i in range(0, len(todo), size)]
+        chunks = [todo[i : i + size] for i in range(0, len(todo), size)]
         # explicit keys: pure=False would do, but these name the cases in the dashboard
-        futures = [client.submit(_run_chunk, fn, chunk, key=f"fricomp-{chunk[0]['id']}-{len(chunk)}", pure=False)
-                   for chunk in chunks]
+        futures = [
+            client.submit(_run_chunk, fn, chunk, key=f"fricomp-{chunk[0]['id']}-{len(chunk)}", pure=False)
+            for chunk in chunks
+        ]
         by_key = {f.key: c for f, c in zip(futures, chunks)}
         for fut in as_completed(futures):
             for spec, res in zip(by_key[fut.key], fut.result()):
@@ -257,8 +272,16 @@ def _iter_dask(fn, todo, scheduler):
             client.close()
 
 
-def run_sweep(specs: Iterable[dict], fn: Callable[[dict], dict], path, *, workers: int | None = None,
-              scheduler=None, progress: bool = True, description: str = "sweep") -> SweepOutcome:
+def run_sweep(
+    specs: Iterable[dict],
+    fn: Callable[[dict], dict],
+    path,
+    *,
+    workers: int | None = None,
+    scheduler=None,
+    progress: bool = True,
+    description: str = "sweep",
+) -> SweepOutcome:
     """Run every spec not yet in the results file ``path`` and return all results.
 
     Parameters
@@ -326,12 +349,19 @@ def copy_records(src, dst, ids) -> None:
 
 
 def add_common_sweep_arguments(p) -> None:
-    p.add_argument("--workers", type=int, default=None, metavar="N",
-                   help="local processes (default: every core; 1 = in this process)")
-    p.add_argument("--scheduler", default=None, metavar="ADDR",
-                   help="run on a Dask distributed scheduler, e.g. tcp://host:8786")
-    p.add_argument("--fresh", action="store_true",
-                   help="ignore the results of an interrupted run instead of resuming it")
+    p.add_argument(
+        "--workers",
+        type=int,
+        default=None,
+        metavar="N",
+        help="local processes (default: every core; 1 = in this process)",
+    )
+    p.add_argument(
+        "--scheduler", default=None, metavar="ADDR", help="run on a Dask distributed scheduler, e.g. tcp://host:8786"
+    )
+    p.add_argument(
+        "--fresh", action="store_true", help="ignore the results of an interrupted run instead of resuming it"
+    )
 
 
 def check_sweep_arguments(args, error) -> None:
@@ -375,8 +405,10 @@ def run_cli_sweep(args, target: Path, body, what: str) -> int:
             try:
                 outcome = body(tmp, state)  # writes tmp/cases.jsonl from the state file
             except StateFileError as exc:
-                raise UsageError(f"{exc.path}: line {exc.lineno} is not a sweep record, so the interrupted "
-                                 f"run cannot be resumed; run again with --fresh to start over") from None
+                raise UsageError(
+                    f"{exc.path}: line {exc.lineno} is not a sweep record, so the interrupted "
+                    f"run cannot be resumed; run again with --fresh to start over"
+                ) from None
     except BaseException as exc:
         if not state.exists():
             for d in created:  # deepest first

@@ -12,6 +12,7 @@ Examples
 >>> bool(0.7 < res.velocity[-1] < 1.0)
 True
 """
+
 from __future__ import annotations
 
 import dataclasses
@@ -26,8 +27,23 @@ from fricomp._c import CoreError, check, ffi, lib
 from fricomp.friction import Friction, NoFriction
 
 __all__ = [
-    "Plant", "Armature", "Sensor", "PI", "NNI", "NFN", "Commission", "Plausibility", "Controller", "PIController",
-    "NeuroFuzzyController", "OracleController", "Simulation", "ControllerRuntime", "PlantLoop", "CoreError", "Fault",
+    "Plant",
+    "Armature",
+    "Sensor",
+    "PI",
+    "NNI",
+    "NFN",
+    "Commission",
+    "Plausibility",
+    "Controller",
+    "PIController",
+    "NeuroFuzzyController",
+    "OracleController",
+    "Simulation",
+    "ControllerRuntime",
+    "PlantLoop",
+    "CoreError",
+    "Fault",
 ]
 
 INF = float("inf")
@@ -669,7 +685,7 @@ class NeuroFuzzyController(Controller):
 
 def _c_constants(prefix: str) -> dict:
     """``{NAME: value}`` of the C core's constants ``<prefix>NAME`` as cffi exports them (the C owns the values)."""
-    return {n[len(prefix):]: int(getattr(lib, n)) for n in dir(lib) if n.startswith(prefix)}
+    return {n[len(prefix) :]: int(getattr(lib, n)) for n in dir(lib) if n.startswith(prefix)}
 
 
 def _c_enum(type_name: str, prefix: str) -> dict:
@@ -678,7 +694,7 @@ def _c_enum(type_name: str, prefix: str) -> dict:
         elements = ffi.typeof(type_name).relements
     except ffi.error:
         return {}
-    return {k[len(prefix):]: int(v) for k, v in sorted(elements.items(), key=lambda kv: kv[1])}
+    return {k[len(prefix) :]: int(v) for k, v in sorted(elements.items(), key=lambda kv: kv[1])}
 
 
 Fault = enum.IntFlag("Fault", {k: v for k, v in _c_constants("FC_FAULT_").items() if v}, module=__name__)
@@ -713,9 +729,21 @@ def _core(name: str):
     return fn
 
 
-_IDENTIFICATION_FIELDS = ("valid", "gain", "peak_lag", "gain_std", "one_step_gain", "horizon_gain", "horizon",
-                          "nni_jacobian", "torque_std", "velocity_std", "moving_fraction", "residual_std",
-                          "max_velocity_step")
+_IDENTIFICATION_FIELDS = (
+    "valid",
+    "gain",
+    "peak_lag",
+    "gain_std",
+    "one_step_gain",
+    "horizon_gain",
+    "horizon",
+    "nni_jacobian",
+    "torque_std",
+    "velocity_std",
+    "moving_fraction",
+    "residual_std",
+    "max_velocity_step",
+)
 
 
 class _ControllerOps:
@@ -805,8 +833,10 @@ class _ControllerOps:
         """Load parameters from :meth:`get_params`; a refused set raises :class:`fricomp.params.ParamsError`
         naming the value (sizes must match the configuration, values within its projection limits)
         and changes nothing."""
-        check(lib.fc_controller_set_params(self._controller_ptr(), params.check_against(self._controller_ptr(), values)),
-              "controller.params")
+        check(
+            lib.fc_controller_set_params(self._controller_ptr(), params.check_against(self._controller_ptr(), values)),
+            "controller.params",
+        )
 
     def save_params(self, path) -> None:
         """Write the learned parameters to a JSON file, atomically (floats round-trip exactly)."""
@@ -840,9 +870,12 @@ def _warn_unset_floor(controller) -> None:
         return  # the C core sets the floor when commissioning passes
     import warnings
 
-    warnings.warn("jacobian_floor_fraction is applied by fricomp.protocol's pre-training only: this controller runs "
-                  "without a Jacobian floor; pre-train it (protocol.pretrained_simulation), set jacobian_min, or "
-                  "let it commission itself in C", stacklevel=3)
+    warnings.warn(
+        "jacobian_floor_fraction is applied by fricomp.protocol's pre-training only: this controller runs "
+        "without a Jacobian floor; pre-train it (protocol.pretrained_simulation), set jacobian_min, or "
+        "let it commission itself in C",
+        stacklevel=3,
+    )
 
 
 class ControllerRuntime(_ControllerOps):
@@ -1030,13 +1063,28 @@ class PlantLoop(_ControllerOps):
         res.phase = phase
         return res
 
-PLANT_SIGNALS = {lib.FC_PLANT_SIGNAL_VELOCITY: "velocity", lib.FC_PLANT_SIGNAL_POSITION: "position",
-                 lib.FC_PLANT_SIGNAL_BRISTLE: "friction", lib.FC_PLANT_SIGNAL_CURRENT: "current"}
+
+PLANT_SIGNALS = {
+    lib.FC_PLANT_SIGNAL_VELOCITY: "velocity",
+    lib.FC_PLANT_SIGNAL_POSITION: "position",
+    lib.FC_PLANT_SIGNAL_BRISTLE: "friction",
+    lib.FC_PLANT_SIGNAL_CURRENT: "current",
+}
 """The diverged plant state (``fc_plant_t.fault_signal``) by the name of the signal it shows in."""
 
 
-SIGNALS = ("velocity", "measured", "position", "torque", "t1", "t2", "friction",
-           "nni_output", "jacobian", "true_jacobian")
+SIGNALS = (
+    "velocity",
+    "measured",
+    "position",
+    "torque",
+    "t1",
+    "t2",
+    "friction",
+    "nni_output",
+    "jacobian",
+    "true_jacobian",
+)
 
 
 class Simulation(_ControllerOps):
@@ -1056,8 +1104,7 @@ class Simulation(_ControllerOps):
         When the C core rejects the configuration; the message names the status.
     """
 
-    def __init__(self, plant: Plant, controller: Controller, sensor: Sensor | None = None,
-                 period: float = 0.001):
+    def __init__(self, plant: Plant, controller: Controller, sensor: Sensor | None = None, period: float = 0.001):
         self.plant = plant
         self.controller = controller
         self.sensor = sensor if sensor is not None else Sensor()
@@ -1111,8 +1158,15 @@ class Simulation(_ControllerOps):
         check(fn(self._sim, n, ffi.cast("fc_real_t *", ffi.from_buffer(drive)), ld, out), "simulation.run")
         t = self.time + self.period * np.arange(n)
         self.time += self.period * n
-        res = Result(t=t, drive=drive, load=load_arr, faults=faults, arrays=arrays,
-                     controller=self.controller.name, open_loop=(fn is lib.fc_sim_open_loop))
+        res = Result(
+            t=t,
+            drive=drive,
+            load=load_arr,
+            faults=faults,
+            arrays=arrays,
+            controller=self.controller.name,
+            open_loop=(fn is lib.fc_sim_open_loop),
+        )
         res.phase = phase
         res.plant_faults = self.plant_faults
         if res.plant_faults:

@@ -47,56 +47,80 @@ static void test_validation(void)
     CHECK_STATUS(fc_baseline_init(&g_b, FC_BASELINE_COULOMB_FF, &d, (fc_real_t)NAN), FC_ERR_NONFINITE);
 
     /* (c) */
-    c = d; c.coulomb_ff.coulomb = -0.1f;
+    c = d;
+    c.coulomb_ff.coulomb = -0.1f;
     CHECK_STATUS(init_kind(FC_BASELINE_COULOMB_FF, &c), FC_ERR_LIMIT);
-    c = d; c.coulomb_ff.coulomb = (fc_real_t)INFINITY;
+    c = d;
+    c.coulomb_ff.coulomb = (fc_real_t)INFINITY;
     CHECK_STATUS(init_kind(FC_BASELINE_COULOMB_FF, &c), FC_ERR_NONFINITE);
-    c = d; c.coulomb_ff.deadband = -1;
+    c = d;
+    c.coulomb_ff.deadband = -1;
     CHECK_STATUS(init_kind(FC_BASELINE_COULOMB_FF, &c), FC_ERR_LIMIT);
-    c = d; c.coulomb_ff.sign_source = (fc_velocity_source_t)5;
+    c = d;
+    c.coulomb_ff.sign_source = (fc_velocity_source_t)5;
     CHECK_STATUS(init_kind(FC_BASELINE_COULOMB_FF, &c), FC_ERR_CONTROLLER);
     /* settings of the other baselines are not looked at */
-    c = d; c.lugre.coulomb = -1; c.friedland_park.inertia = 0;
+    c = d;
+    c.lugre.coulomb = -1;
+    c.friedland_park.inertia = 0;
     CHECK_STATUS(init_kind(FC_BASELINE_COULOMB_FF, &c), FC_OK);
 
     /* (d) */
-    c = d; c.lugre.coulomb = 0;
+    c = d;
+    c.lugre.coulomb = 0;
     CHECK_STATUS(init_kind(FC_BASELINE_LUGRE_OBSERVER, &c), FC_ERR_FRICTION_PARAM);
-    c = d; c.lugre.breakaway = 0.1f;
+    c = d;
+    c.lugre.breakaway = 0.1f;
     CHECK_STATUS(init_kind(FC_BASELINE_LUGRE_OBSERVER, &c), FC_ERR_FRICTION_PARAM);
-    c = d; c.lugre.stiffness = 0;
+    c = d;
+    c.lugre.stiffness = 0;
     CHECK_STATUS(init_kind(FC_BASELINE_LUGRE_OBSERVER, &c), FC_ERR_FRICTION_PARAM);
-    c = d; c.lugre.stribeck_velocity = 0;
+    c = d;
+    c.lugre.stribeck_velocity = 0;
     CHECK_STATUS(init_kind(FC_BASELINE_LUGRE_OBSERVER, &c), FC_ERR_FRICTION_PARAM);
-    c = d; c.lugre.damping = -1;
+    c = d;
+    c.lugre.damping = -1;
     CHECK_STATUS(init_kind(FC_BASELINE_LUGRE_OBSERVER, &c), FC_ERR_FRICTION_PARAM);
-    c = d; c.lugre.gain = -1;
+    c = d;
+    c.lugre.gain = -1;
     CHECK_STATUS(init_kind(FC_BASELINE_LUGRE_OBSERVER, &c), FC_ERR_GAIN);
-    c = d; c.lugre.stiffness = (fc_real_t)NAN;
+    c = d;
+    c.lugre.stiffness = (fc_real_t)NAN;
     CHECK_STATUS(init_kind(FC_BASELINE_LUGRE_OBSERVER, &c), FC_ERR_NONFINITE);
-    c = d; c.lugre.velocity_source = (fc_velocity_source_t)-1;
+    c = d;
+    c.lugre.velocity_source = (fc_velocity_source_t)-1;
     CHECK_STATUS(init_kind(FC_BASELINE_LUGRE_OBSERVER, &c), FC_ERR_CONTROLLER);
 
     /* (e) */
-    c = d; c.friedland_park.gain = 0;
+    c = d;
+    c.friedland_park.gain = 0;
     CHECK_STATUS(init_kind(FC_BASELINE_FRIEDLAND_PARK, &c), FC_ERR_GAIN);
-    c = d; c.friedland_park.exponent = 0;
+    c = d;
+    c.friedland_park.exponent = 0;
     CHECK_STATUS(init_kind(FC_BASELINE_FRIEDLAND_PARK, &c), FC_ERR_GAIN);
-    c = d; c.friedland_park.inertia = 0;
+    c = d;
+    c.friedland_park.inertia = 0;
     CHECK_STATUS(init_kind(FC_BASELINE_FRIEDLAND_PARK, &c), FC_ERR_INERTIA);
-    c = d; c.friedland_park.damping = -0.5f;
+    c = d;
+    c.friedland_park.damping = -0.5f;
     CHECK_STATUS(init_kind(FC_BASELINE_FRIEDLAND_PARK, &c), FC_ERR_DAMPING);
-    c = d; c.friedland_park.estimate_limit = 0;
+    c = d;
+    c.friedland_park.estimate_limit = 0;
     CHECK_STATUS(init_kind(FC_BASELINE_FRIEDLAND_PARK, &c), FC_ERR_LIMIT);
-    c = d; c.friedland_park.estimate_limit = (fc_real_t)INFINITY;
+    c = d;
+    c.friedland_park.estimate_limit = (fc_real_t)INFINITY;
     CHECK_STATUS(init_kind(FC_BASELINE_FRIEDLAND_PARK, &c), FC_OK);
-    c = d; c.friedland_park.initial_estimate = 11;
+    c = d;
+    c.friedland_park.initial_estimate = 11;
     CHECK_STATUS(init_kind(FC_BASELINE_FRIEDLAND_PARK, &c), FC_ERR_LIMIT);
-    c = d; c.friedland_park.initial_estimate = -0.1f;
+    c = d;
+    c.friedland_park.initial_estimate = -0.1f;
     CHECK_STATUS(init_kind(FC_BASELINE_FRIEDLAND_PARK, &c), FC_ERR_LIMIT);
-    c = d; c.friedland_park.velocity_floor = 0;
+    c = d;
+    c.friedland_park.velocity_floor = 0;
     CHECK_STATUS(init_kind(FC_BASELINE_FRIEDLAND_PARK, &c), FC_ERR_LIMIT);
-    c = d; c.friedland_park.gain = (fc_real_t)INFINITY;
+    c = d;
+    c.friedland_park.gain = (fc_real_t)INFINITY;
     CHECK_STATUS(init_kind(FC_BASELINE_FRIEDLAND_PARK, &c), FC_ERR_NONFINITE);
 }
 
@@ -211,7 +235,7 @@ static void test_friedland_park_sample(void)
     fc_real_t t2;
     d.friedland_park.initial_estimate = (fc_real_t)0.1;
     CHECK_STATUS(init_kind(FC_BASELINE_FRIEDLAND_PARK, &d), FC_OK);
-    t2 = fc_baseline_step(&g_b, 1, (fc_real_t)0.5);     /* â = z - k|w|^mu = 0.1 - 0.05 * 0.25 */
+    t2 = fc_baseline_step(&g_b, 1, (fc_real_t)0.5); /* â = z - k|w|^mu = 0.1 - 0.05 * 0.25 */
     CHECK_NEAR(t2, 0.1 - 0.0125, TOL_EXACT);
     fc_baseline_record(&g_b, 2, (fc_real_t)0.5);
     t2 = fc_baseline_step(&g_b, 1, (fc_real_t)0.6);
@@ -227,9 +251,11 @@ static void test_friedland_park_sample(void)
 /* random and extreme inputs through the controller: the torque is always finite and limited */
 static void test_finite_torque(void)
 {
-    static const double values[] = {0, 1e-300, -1e-300, 1, -1, 1e3, -1e3, 1e30, -1e30, 1e300, -1e300, NAN, INFINITY, -INFINITY};
+    static const double values[] = {0,    1e-300, -1e-300, 1,      -1,  1e3,      -1e3,
+                                    1e30, -1e30,  1e300,   -1e300, NAN, INFINITY, -INFINITY};
     const int nv = (int)(sizeof values / sizeof values[0]);
-    fc_controller_kind_t kinds[3] = {FC_CONTROLLER_COULOMB_FF, FC_CONTROLLER_LUGRE_OBSERVER, FC_CONTROLLER_FRIEDLAND_PARK};
+    fc_controller_kind_t kinds[3] = {FC_CONTROLLER_COULOMB_FF, FC_CONTROLLER_LUGRE_OBSERVER,
+                                     FC_CONTROLLER_FRIEDLAND_PARK};
     int kk, i, j, bad = 0;
     for (kk = 0; kk < 3; ++kk) {
         fc_controller_t c;

@@ -352,8 +352,8 @@ static void test_unidentifiable(void)
 }
 
 /* One member of the issue-7 family; returns commission()'s code and the identification. */
-static int family_member(double jf, double bf, double ff, double tau, int delay, double cpr, double noise,
-                         double load, fc_identification_t *out, fc_commission_reason_t *reason)
+static int family_member(double jf, double bf, double ff, double tau, int delay, double cpr, double noise, double load,
+                         fc_identification_t *out, fc_commission_reason_t *reason)
 {
     static fc_controller_t c;
     test_plant_t p;
@@ -403,10 +403,9 @@ static void test_family(int survey)
                                 printf("J x%.1f B x%.1f F x%.1f tau %.0f ms delay %d cpr %.0f: %s gain %.4g (+-%.2g) "
                                        "lag %d horizon %.4g nni %.4g torque_std %.3g moving %.2f res %.3g\n",
                                        J_F[i], B_F[j], F_F[f], TAU[t] * 1e3, DELAY[d], CPR[s],
-                                       ok ? "ok" : fc_commission_reason_name(r), (double)id.gain,
-                                       (double)id.gain_std, (int)id.peak_lag, (double)id.horizon_gain,
-                                       (double)id.nni_jacobian, (double)id.torque_std, (double)id.moving_fraction,
-                                       (double)id.residual_std);
+                                       ok ? "ok" : fc_commission_reason_name(r), (double)id.gain, (double)id.gain_std,
+                                       (int)id.peak_lag, (double)id.horizon_gain, (double)id.nni_jacobian,
+                                       (double)id.torque_std, (double)id.moving_fraction, (double)id.residual_std);
                         }
     printf("family: %d of %d identified\n", passed, total);
     CHECK(passed == total);
@@ -423,9 +422,8 @@ static void survey_random(int n, double excite_time)
     int i, v, ok[5] = {0}, right_reason[5] = {0};
     static const char *kind[5] = {"identifiable", "torque inverted", "limit below breakaway", "sensor stuck at 0",
                                   "no excitation"};
-    static const fc_commission_reason_t expect[5] = {FC_COMMISSION_OK, FC_COMMISSION_RUNAWAY,
-                                                     FC_COMMISSION_NOT_MOVING, FC_COMMISSION_NOT_MOVING,
-                                                     FC_COMMISSION_NO_EXCITATION};
+    static const fc_commission_reason_t expect[5] = {FC_COMMISSION_OK, FC_COMMISSION_RUNAWAY, FC_COMMISSION_NOT_MOVING,
+                                                     FC_COMMISSION_NOT_MOVING, FC_COMMISSION_NO_EXCITATION};
     double tmax = 0;
     int slow = 0, alarmed = 0;
     long flagged = 0;
@@ -516,7 +514,8 @@ static void survey_random(int n, double excite_time)
     printf("  torque inverted: the excitation stopped after %.3g s at most (%d of %d after more than 2 s)\n", tmax,
            slow, n);
     printf("  plausibility on the identified members, 40 s of sine + triangle each: %d of %d members flagged, "
-           "%ld of %ld samples (bits 0x%x)\n", alarmed, ok[0], flagged, 40000L * ok[0], (unsigned)flag_bits);
+           "%ld of %ld samples (bits 0x%x)\n",
+           alarmed, ok[0], flagged, 40000L * ok[0], (unsigned)flag_bits);
 }
 
 int main(int argc, char **argv)

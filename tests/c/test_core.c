@@ -91,6 +91,8 @@ static fc_status_t controller_status(fc_controller_config_t cfg)
 
 /* ---------- validation ---------- */
 
+/* one invalid value per line reads as a table */
+/* clang-format off */
 static void test_plant_validation(void)
 {
     fc_plant_config_t ok = fc_plant_default_config(), c;
@@ -123,7 +125,10 @@ static void test_plant_validation(void)
     c = ok; c.friction.model = (fc_friction_model_t)99; CHECK_STATUS(plant_status(c), FC_ERR_FRICTION_MODEL);
     c = ok; c.friction = stribeck(0.5, 0.3); CHECK_STATUS(plant_status(c), FC_ERR_FRICTION_PARAM);
 }
+/* clang-format on */
 
+/* one invalid value per line reads as a table */
+/* clang-format off */
 static void test_friction_validation(void)
 {
     fc_friction_config_t ok = stribeck(0.3, 0.5), f;
@@ -203,7 +208,10 @@ static void test_friction_validation(void)
         f = t; f.positive.viscous = NAN; CHECK_STATUS(friction_status(f), FC_ERR_NONFINITE);
     }
 }
+/* clang-format on */
 
+/* one invalid value per line reads as a table */
+/* clang-format off */
 static void test_sensor_validation(void)
 {
     fc_sensor_config_t ok = fc_sensor_default_config(), c;
@@ -232,9 +240,12 @@ static void test_sensor_validation(void)
         CHECK(fc_is_finite(fc_sensor_measure(&enc, NAN, 0, (fc_real_t)1e-3)));
     }
 }
+/* clang-format on */
 
 /* ---------- actuator: validation, delay, lag, divergence, stiffness ---------- */
 
+/* one invalid value per line reads as a table */
+/* clang-format off */
 static void test_actuator_validation(void)
 {
     fc_plant_config_t ok = fc_plant_default_config(), c;
@@ -262,6 +273,7 @@ static void test_actuator_validation(void)
     /* an armature switched off is not checked: its fields only matter when it is on */
     c = ok; c.armature.inductance = -1; CHECK_STATUS(plant_status(c), FC_OK);
 }
+/* clang-format on */
 
 static void test_delay(void)
 {
@@ -285,7 +297,7 @@ static void test_delay(void)
         else if (k >= n)
             fc_plant_step(&b, t, 0, dt);
     }
-    CHECK(same);  /* the delayed plant is the same plant n samples later, bit for bit */
+    CHECK(same); /* the delayed plant is the same plant n samples later, bit for bit */
     fc_plant_reset(&b);
     CHECK(b.delay_line[0] == 0 && b.delay_head == 0);
 }
@@ -314,7 +326,7 @@ static void test_torque_lag(void)
     fc_plant_step(&p, T, 0, dt);
     fc_plant_step(&p, T, 0, dt);
     CHECK(p.stuck && p.velocity == 0 && p.shaft_torque < (fc_real_t)0.5);
-    CHECK_NEAR(p.friction_torque, p.shaft_torque, TOL_EXACT);  /* static friction balances the shaft torque */
+    CHECK_NEAR(p.friction_torque, p.shaft_torque, TOL_EXACT); /* static friction balances the shaft torque */
     fc_plant_step(&p, T, 0, dt);
     CHECK(!p.stuck && p.velocity > 0);
     /* and it has moved only for the ~0.71 ms after the breakaway: w < (T(3ms) - F_c) 0.71 ms / J */
@@ -406,6 +418,8 @@ static void test_stiffness(void)
     CHECK(strcmp(fc_status_name(FC_ERR_ACTUATOR), "FC_ERR_ACTUATOR") == 0);
 }
 
+/* one invalid value per line reads as a table */
+/* clang-format off */
 static void test_pi_validation(void)
 {
     fc_pi_config_t ok = fc_pi_default_config(), c;
@@ -424,7 +438,10 @@ static void test_pi_validation(void)
     c = ok; c.output_limit = -INFINITY; CHECK_STATUS(pi_status(c), FC_ERR_NONFINITE);
     c = ok; c.output_limit = INFINITY; CHECK_STATUS(pi_status(c), FC_OK);
 }
+/* clang-format on */
 
+/* one invalid value per line reads as a table */
+/* clang-format off */
 static void test_controller_validation(void)
 {
     fc_controller_config_t ok = fc_controller_default_config(), c;
@@ -451,7 +468,10 @@ static void test_controller_validation(void)
     c = ok; c.kind = FC_CONTROLLER_NEUROFUZZY; c.neurofuzzy.jacobian_max = NAN;
     CHECK_STATUS(controller_status(c), FC_ERR_NONFINITE);
 }
+/* clang-format on */
 
+/* one invalid value per line reads as a table */
+/* clang-format off */
 static void test_nni_validation(void)
 {
     fc_nni_config_t ok = fc_nni_default_config(), c;
@@ -470,7 +490,10 @@ static void test_nni_validation(void)
     c = ok; c.init_range = -(fc_real_t)0.1; CHECK_STATUS(nni_status(c), FC_ERR_LIMIT);
     c = ok; c.init_range = NAN; CHECK_STATUS(nni_status(c), FC_ERR_NONFINITE);
 }
+/* clang-format on */
 
+/* one invalid value per line reads as a table */
+/* clang-format off */
 static void test_nfn_validation(void)
 {
     fc_nfn_config_t ok = fc_nfn_default_config(3, 3, 2), c;
@@ -498,6 +521,7 @@ static void test_nfn_validation(void)
     c = ok; c.weight[17] = NAN; CHECK_STATUS(nfn_status(c), FC_ERR_NONFINITE);
     c = ok; c.weight[18] = NAN; CHECK_STATUS(nfn_status(c), FC_OK); /* rule 18 does not exist for 3x3x2 */
 }
+/* clang-format on */
 
 static void test_status_names(void)
 {
@@ -562,7 +586,7 @@ static void test_stiction(void)
     fc_plant_step(&p, (fc_real_t)-0.51, 0, TS);
     CHECK(p.velocity < 0 && !p.stuck);
     p = make_plant(f);
-    fc_plant_step(&p, (fc_real_t)1.0, (fc_real_t)0.45, TS);  /* u = 0.55 */
+    fc_plant_step(&p, (fc_real_t)1.0, (fc_real_t)0.45, TS); /* u = 0.55 */
     CHECK(p.velocity > 0);
 
     /* moving at Coulomb level, then released below F_c: it stops and stays stopped at w = 0 exactly */
@@ -628,8 +652,12 @@ static void test_stiction(void)
         fc_friction_config_t t = fc_friction_default_config();
         t.model = FC_FRICTION_TABLE;
         t.table_size = 3;
-        t.table_velocity[0] = 0; t.table_velocity[1] = (fc_real_t)0.1; t.table_velocity[2] = 1;
-        t.table_torque[0] = (fc_real_t)0.5; t.table_torque[1] = (fc_real_t)0.3; t.table_torque[2] = (fc_real_t)0.4;
+        t.table_velocity[0] = 0;
+        t.table_velocity[1] = (fc_real_t)0.1;
+        t.table_velocity[2] = 1;
+        t.table_torque[0] = (fc_real_t)0.5;
+        t.table_torque[1] = (fc_real_t)0.3;
+        t.table_torque[2] = (fc_real_t)0.4;
         CHECK_NEAR(fc_friction_breakaway(&t, -1), 0.5, TOL_EXACT);
         /* linear interpolation, constant beyond the last point, odd in w */
         CHECK_NEAR(fc_friction_kinetic(&t, (fc_real_t)0.05, 1), 0.4, TOL_INT);
@@ -649,7 +677,7 @@ static void test_stiction(void)
         p = make_plant(l);
         CHECK(p.stuck == 0);
         fc_plant_step(&p, (fc_real_t)0.1, 0, TS);
-        CHECK(p.velocity > 0);  /* pre-sliding: the bristles deflect */
+        CHECK(p.velocity > 0); /* pre-sliding: the bristles deflect */
         CHECK_NEAR(fc_friction_breakaway(&l, 1), 0, 0);
     }
 }
@@ -781,8 +809,8 @@ static void test_noise(void)
         sum += (double)ya - 1;
         sumsq += ((double)ya - 1) * ((double)ya - 1);
     }
-    CHECK(same);     /* same seed, same stream */
-    CHECK(differs);  /* other seed, other stream */
+    CHECK(same);    /* same seed, same stream */
+    CHECK(differs); /* other seed, other stream */
     /* mean within 4 standard errors (0.1/sqrt(n) = 7e-4), std within 3 % */
     CHECK_NEAR(sum / n, 0, 4 * 0.1 / sqrt((double)n));
     CHECK_NEAR(sqrt(sumsq / n), 0.1, 0.003);
@@ -856,7 +884,7 @@ static void test_controller_pi(void)
     int k;
     CHECK_STATUS(fc_controller_init(&c, &cfg), FC_OK);
     t = fc_controller_step(&c, 1, 0, NULL);
-    CHECK_NEAR(t, 4.002, TOL_EXACT);           /* Kp e + Ki Ts e */
+    CHECK_NEAR(t, 4.002, TOL_EXACT); /* Kp e + Ki Ts e */
     CHECK_NEAR(c.pi.integral, 0.001, TOL_EXACT);
     t = fc_controller_step(&c, 1, (fc_real_t)0.5, NULL);
     CHECK_NEAR(t, 4 * 0.5 + 2 * (0.001 + 0.0005), TOL_EXACT);
@@ -864,7 +892,7 @@ static void test_controller_pi(void)
     /* saturation with anti-windup: the integral does not grow while pinned */
     fc_controller_reset(&c);
     for (k = 0; k < 1000; ++k) {
-        t = fc_controller_step(&c, 10, 0, NULL);  /* Kp e = 40 > 10 */
+        t = fc_controller_step(&c, 10, 0, NULL); /* Kp e = 40 > 10 */
         if (t != 10)
             break;
     }
@@ -921,7 +949,8 @@ static void test_controller_nonfinite(void)
         CHECK(fc_controller_faults(&c) & FC_FAULT_NONFINITE_INPUT);
         /* and it still works on ordinary inputs afterwards */
         for (i = 0; i < 100; ++i) {
-            fc_real_t t = fc_controller_step(&c, (fc_real_t)sin(0.01 * i), 0, kinds[kk] == FC_CONTROLLER_ORACLE ? &p : NULL);
+            fc_real_t t =
+                fc_controller_step(&c, (fc_real_t)sin(0.01 * i), 0, kinds[kk] == FC_CONTROLLER_ORACLE ? &p : NULL);
             if (!finite_and_limited(t, cfg.pi.output_limit))
                 ok = 0;
         }
@@ -973,7 +1002,7 @@ static void test_sim_open_loop_matches_plant(void)
     out.velocity = vel;
     CHECK_STATUS(fc_sim_open_loop(&sim, 200, torque, NULL, &out), FC_OK);
     for (k = 0; k < 200; ++k) {
-        if (vel[k] != p.velocity)  /* output k is the state at t = k Ts, before the step */
+        if (vel[k] != p.velocity) /* output k is the state at t = k Ts, before the step */
             same = 0;
         fc_plant_step(&p, torque[k], 0, TS);
     }

@@ -46,21 +46,47 @@ static void test_validation(void)
     CHECK(d.neurofuzzy.law == FC_NFC_LAW_INDIRECT); /* the paper's law is the default */
     CHECK(d.neurofuzzy.gain == 0 && d.neurofuzzy.normalise == 0);
     CHECK_STATUS(status_of(ok), FC_OK);
-    c = ok; c.neurofuzzy.law = -1; CHECK_STATUS(status_of(c), FC_ERR_CONTROLLER);
-    c = ok; c.neurofuzzy.law = FC_NFC_LAW_HYBRID + 1; CHECK_STATUS(status_of(c), FC_ERR_CONTROLLER);
-    c = ok; c.neurofuzzy.gain = NAN; CHECK_STATUS(status_of(c), FC_ERR_NONFINITE);
-    c = ok; c.neurofuzzy.gain = INFINITY; CHECK_STATUS(status_of(c), FC_ERR_NONFINITE);
-    c = ok; c.neurofuzzy.gain = -1; CHECK_STATUS(status_of(c), FC_OK); /* a sign, checked by the law */
-    c = ok; c.neurofuzzy.normalise = -1; CHECK_STATUS(status_of(c), FC_ERR_LIMIT);
-    c = ok; c.neurofuzzy.normalise = NAN; CHECK_STATUS(status_of(c), FC_ERR_NONFINITE);
+    c = ok;
+    c.neurofuzzy.law = -1;
+    CHECK_STATUS(status_of(c), FC_ERR_CONTROLLER);
+    c = ok;
+    c.neurofuzzy.law = FC_NFC_LAW_HYBRID + 1;
+    CHECK_STATUS(status_of(c), FC_ERR_CONTROLLER);
+    c = ok;
+    c.neurofuzzy.gain = NAN;
+    CHECK_STATUS(status_of(c), FC_ERR_NONFINITE);
+    c = ok;
+    c.neurofuzzy.gain = INFINITY;
+    CHECK_STATUS(status_of(c), FC_ERR_NONFINITE);
+    c = ok;
+    c.neurofuzzy.gain = -1;
+    CHECK_STATUS(status_of(c), FC_OK); /* a sign, checked by the law */
+    c = ok;
+    c.neurofuzzy.normalise = -1;
+    CHECK_STATUS(status_of(c), FC_ERR_LIMIT);
+    c = ok;
+    c.neurofuzzy.normalise = NAN;
+    CHECK_STATUS(status_of(c), FC_ERR_NONFINITE);
     CHECK(d.neurofuzzy.rest_sign_level == 1 && d.neurofuzzy.low_speed_velocity == 0); /* paper inputs */
-    c = ok; c.neurofuzzy.rest_sign_level = 0; CHECK_STATUS(status_of(c), FC_ERR_LIMIT);
-    c = ok; c.neurofuzzy.rest_sign_level = INFINITY; CHECK_STATUS(status_of(c), FC_ERR_NONFINITE);
-    c = ok; c.neurofuzzy.low_speed_velocity = -1; CHECK_STATUS(status_of(c), FC_ERR_LIMIT);
-    c = ok; c.neurofuzzy.low_speed_velocity = NAN; CHECK_STATUS(status_of(c), FC_ERR_NONFINITE);
+    c = ok;
+    c.neurofuzzy.rest_sign_level = 0;
+    CHECK_STATUS(status_of(c), FC_ERR_LIMIT);
+    c = ok;
+    c.neurofuzzy.rest_sign_level = INFINITY;
+    CHECK_STATUS(status_of(c), FC_ERR_NONFINITE);
+    c = ok;
+    c.neurofuzzy.low_speed_velocity = -1;
+    CHECK_STATUS(status_of(c), FC_ERR_LIMIT);
+    c = ok;
+    c.neurofuzzy.low_speed_velocity = NAN;
+    CHECK_STATUS(status_of(c), FC_ERR_NONFINITE);
     CHECK(d.neurofuzzy.rest_gain == 0);
-    c = ok; c.neurofuzzy.rest_gain = -1; CHECK_STATUS(status_of(c), FC_ERR_LIMIT);
-    c = ok; c.neurofuzzy.rest_gain = NAN; CHECK_STATUS(status_of(c), FC_ERR_NONFINITE);
+    c = ok;
+    c.neurofuzzy.rest_gain = -1;
+    CHECK_STATUS(status_of(c), FC_ERR_LIMIT);
+    c = ok;
+    c.neurofuzzy.rest_gain = NAN;
+    CHECK_STATUS(status_of(c), FC_ERR_NONFINITE);
 }
 
 /* A first-order motor with Coulomb friction, enough to move the NFN through its rules. */

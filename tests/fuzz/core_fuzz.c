@@ -89,27 +89,39 @@ static fc_real_t decode_real(reader_t *r, fc_real_t cur)
     int8_t b;
     fc_real_t raw;
     switch (tag % 16) {
-    case 0: return 0;
-    case 1: return (fc_real_t)-0.0;
-    case 2: return (fc_real_t)INFINITY;
-    case 3: return (fc_real_t)-INFINITY;
-    case 4: return (fc_real_t)NAN;
-    case 5: return (fc_real_t)REAL_MAX;
-    case 6: return (fc_real_t)-REAL_MAX;
-    case 7: return (fc_real_t)(tag & 16 ? -REAL_TRUE_MIN : REAL_TRUE_MIN);
-    case 8: return (fc_real_t)(tag & 16 ? -REAL_MIN : REAL_MIN);
+    case 0:
+        return 0;
+    case 1:
+        return (fc_real_t)-0.0;
+    case 2:
+        return (fc_real_t)INFINITY;
+    case 3:
+        return (fc_real_t)-INFINITY;
+    case 4:
+        return (fc_real_t)NAN;
+    case 5:
+        return (fc_real_t)REAL_MAX;
+    case 6:
+        return (fc_real_t)-REAL_MAX;
+    case 7:
+        return (fc_real_t)(tag & 16 ? -REAL_TRUE_MIN : REAL_TRUE_MIN);
+    case 8:
+        return (fc_real_t)(tag & 16 ? -REAL_MIN : REAL_MIN);
     case 9:
         take_bytes(r, &raw, sizeof raw);
         return raw;
     case 10:
         b = (int8_t)take_u8(r);
         return to_real(ldexp((double)cur, b));
-    case 11: return -cur;
-    case 12: return (fc_real_t)(int8_t)take_u8(r);
+    case 11:
+        return -cur;
+    case 12:
+        return (fc_real_t)(int8_t)take_u8(r);
     case 13:
         b = (int8_t)take_u8(r);
         return to_real((tag & 16 ? -1.0 : 1.0) * pow(10.0, b / 4.0));
-    case 14: return tag & 16 ? (fc_real_t)nextafter((double)cur, INFINITY) : (fc_real_t)nextafter((double)cur, -INFINITY);
+    case 14:
+        return tag & 16 ? (fc_real_t)nextafter((double)cur, INFINITY) : (fc_real_t)nextafter((double)cur, -INFINITY);
     default:
         b = (int8_t)take_u8(r);
         return to_real((double)cur * (1.0 + b / 32.0));
@@ -121,12 +133,18 @@ static int32_t decode_int(reader_t *r, int32_t cur)
     uint8_t tag = take_u8(r);
     int32_t raw;
     switch (tag % 8) {
-    case 0: return 0;
-    case 1: return 1;
-    case 2: return -1;
-    case 3: return INT32_MAX;
-    case 4: return INT32_MIN;
-    case 5: return (int8_t)take_u8(r);
+    case 0:
+        return 0;
+    case 1:
+        return 1;
+    case 2:
+        return -1;
+    case 3:
+        return INT32_MAX;
+    case 4:
+        return INT32_MIN;
+    case 5:
+        return (int8_t)take_u8(r);
     case 6:
         take_bytes(r, &raw, sizeof raw);
         return raw;
@@ -145,6 +163,8 @@ typedef struct {
     int count; /* array elements (1 for a scalar) */
 } field_t;
 
+/* the field table, several fields a line */
+/* clang-format off */
 #define SIMR(m) { offsetof(fc_sim_config_t, m), F_REAL, 1 }
 #define SIMI(m) { offsetof(fc_sim_config_t, m), F_INT, 1 }
 #define SIMRA(m, n) { offsetof(fc_sim_config_t, m), F_REAL, n }
@@ -210,6 +230,7 @@ static const field_t FIELDS[] = {
     SIMR(controller.baseline.friedland_park.velocity_floor), SIMR(controller.baseline.friedland_park.deadband),
 };
 #define NFIELDS (sizeof FIELDS / sizeof FIELDS[0])
+/* clang-format on */
 
 /* enum fields are stored as int-sized objects by every compiler the project uses */
 typedef char enum_is_int32[sizeof(fc_controller_kind_t) == sizeof(int32_t) ? 1 : -1];
@@ -265,11 +286,21 @@ static void make_signal(reader_t *r, fc_real_t *x, int n, fc_real_t scale)
     int at = take_u8(r), k;
     for (k = 0; k < n; ++k) {
         switch (shape % 5) {
-        case 0: x[k] = amp; break;                                   /* constant */
-        case 1: x[k] = k >= at ? amp : 0; break;                     /* step at sample `at` */
-        case 2: x[k] = ((k / (at + 1)) & 1) ? -amp : amp; break;     /* square wave */
-        case 3: x[k] = decode_real(r, amp); break;                   /* sample by sample */
-        default: x[k] = 0; break;
+        case 0:
+            x[k] = amp;
+            break; /* constant */
+        case 1:
+            x[k] = k >= at ? amp : 0;
+            break; /* step at sample `at` */
+        case 2:
+            x[k] = ((k / (at + 1)) & 1) ? -amp : amp;
+            break; /* square wave */
+        case 3:
+            x[k] = decode_real(r, amp);
+            break; /* sample by sample */
+        default:
+            x[k] = 0;
+            break;
         }
     }
 }
@@ -337,7 +368,7 @@ static void edit_params(reader_t *r, fc_controller_t *c)
     }
 }
 
-static fc_sim_t g_sim;            /* 5-10 KB each: static, not on the fuzzer's stack */
+static fc_sim_t g_sim; /* 5-10 KB each: static, not on the fuzzer's stack */
 static fc_controller_t g_ctrl;
 static fc_plant_t g_truth;
 
@@ -448,7 +479,8 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     }
     for (k = 0; k < edits; ++k)
         apply_edit(&r, &cfg);
-    substeps = cfg.plant.substeps < 1 ? 1 : (cfg.plant.substeps > FC_MAX_SUBSTEPS ? FC_MAX_SUBSTEPS : cfg.plant.substeps);
+    substeps =
+        cfg.plant.substeps < 1 ? 1 : (cfg.plant.substeps > FC_MAX_SUBSTEPS ? FC_MAX_SUBSTEPS : cfg.plant.substeps);
     {
         /* the plant raises its own sub-steps for stiff bristles and fast lags (and more
          * while sliding): budget from what it will really take, or one stiff input runs

@@ -8,6 +8,7 @@ runs that pass init rather than from random bytes that init rejects.
 
     python3 tests/fuzz/make_core_seeds.py
 """
+
 import os
 import struct
 
@@ -58,24 +59,30 @@ def main():
     friction = [field_edit(6, small(1)), field_edit(7, small(2))]
     for kind in KINDS:
         for model in MODELS:
-            seeds[f"sim-{kind}-{model}"] = seed(RERUN if model in ("stribeck", "lugre") else 0, 32, kind, model, friction if model != "none" else ())
+            seeds[f"sim-{kind}-{model}"] = seed(
+                RERUN if model in ("stribeck", "lugre") else 0, 32, kind, model, friction if model != "none" else ()
+            )
     for kind in KINDS:
         seeds[f"ctrl-{kind}-garbage-measurement"] = seed(CONTROLLER_ONLY, 32, kind, "stribeck", friction)
     seeds["sim-neurofuzzy-all-outputs-load"] = seed(ALL_OUTPUTS | LOAD | RERUN, 32, "neurofuzzy", "lugre", friction)
-    seeds["sim-neurofuzzy-midway-restart"] = seed(MIDWAY | RERUN, 32, "neurofuzzy", "stribeck", friction,
-                                                  ref=signal(2, small(3), 40))
-    seeds["sim-neurofuzzy-set-params"] = seed(SET_PARAMS, 32, "neurofuzzy", "coulomb", friction,
-                                              extra=bytes([2, 3, 0, 13, 20, 9, 1, 12, 7]))
+    seeds["sim-neurofuzzy-midway-restart"] = seed(
+        MIDWAY | RERUN, 32, "neurofuzzy", "stribeck", friction, ref=signal(2, small(3), 40)
+    )
+    seeds["sim-neurofuzzy-set-params"] = seed(
+        SET_PARAMS, 32, "neurofuzzy", "coulomb", friction, extra=bytes([2, 3, 0, 13, 20, 9, 1, 12, 7])
+    )
     seeds["sim-pi-encoder"] = seed(0, 32, "pi", "coulomb", friction + [field_edit(33, bytes([1]))])
     seeds["sim-pi-armature-current-pi"] = seed(0, 32, "pi", "coulomb", friction + [field_edit(25, bytes([1]))])
     seeds["sim-neurofuzzy-armature-voltage"] = seed(0, 32, "neurofuzzy", "none", [field_edit(25, bytes([5, 2]))])
-    seeds["sim-pi-lag-delay"] = seed(0, 32, "pi", "stribeck", friction + [field_edit(23, bytes([13, (-12) & 0xFF])),
-                                                                        field_edit(24, bytes([5, 3]))])
+    seeds["sim-pi-lag-delay"] = seed(
+        0, 32, "pi", "stribeck", friction + [field_edit(23, bytes([13, (-12) & 0xFF])), field_edit(24, bytes([5, 3]))]
+    )
     seeds["sim-raw-offset-edit"] = seed(0, 50, "neurofuzzy", "none", [bytes([0xF1, 10, 0]) + raw_real(1e300)])
     seeds["sim-pi-nan-reference"] = seed(0, 20, "pi", "none", ref=signal(0, bytes([4]), 0))
     for model in ("none", "stribeck", "lugre"):
-        seeds[f"sim-neurofuzzy-commission-{model}"] = seed(COMMISSION, 32, "neurofuzzy", model,
-                                                          friction if model != "none" else ())
+        seeds[f"sim-neurofuzzy-commission-{model}"] = seed(
+            COMMISSION, 32, "neurofuzzy", model, friction if model != "none" else ()
+        )
     seeds["ctrl-neurofuzzy-commission-garbage"] = seed(COMMISSION | CONTROLLER_ONLY, 32, "neurofuzzy", "none")
     for name, data in seeds.items():
         with open(os.path.join(OUT, name), "wb") as fh:

@@ -4,6 +4,7 @@ Valid files of several sizes (the default controller's, with biases, the largest
 with short numbers), the spellings the reader must accept (escapes, exponents, counts
 written as reals, white space) and a few near misses; all below the harness's 4096 bytes.
 """
+
 import json
 import random
 from pathlib import Path
@@ -15,14 +16,25 @@ FORMAT = "fricomp-neurofuzzy-params/1"
 def params(rng, hidden, use_bias, terms, digits):
     def r(lo, hi):
         return round(rng.uniform(lo, hi), digits)
+
     rules = terms[0] * terms[1] * terms[2]
-    return {"format": FORMAT,
-            "nni": {"hidden": hidden, "use_bias": use_bias, "v": [[r(-3, 3) for _ in range(4)] for _ in range(hidden)],
-                    "b": [r(-1, 1) if use_bias else 0.0 for _ in range(hidden)],
-                    "w": [r(-2, 2) for _ in range(hidden)], "bo": r(-1, 1) if use_bias else 0.0},
-            "nfn": {"terms": terms, "centres": [[r(-3, 3) for _ in range(t)] for t in terms],
-                    "widths": [[r(0.05, 2) for _ in range(t)] for t in terms],
-                    "weights": [r(-100, 100) for _ in range(rules)]}}
+    return {
+        "format": FORMAT,
+        "nni": {
+            "hidden": hidden,
+            "use_bias": use_bias,
+            "v": [[r(-3, 3) for _ in range(4)] for _ in range(hidden)],
+            "b": [r(-1, 1) if use_bias else 0.0 for _ in range(hidden)],
+            "w": [r(-2, 2) for _ in range(hidden)],
+            "bo": r(-1, 1) if use_bias else 0.0,
+        },
+        "nfn": {
+            "terms": terms,
+            "centres": [[r(-3, 3) for _ in range(t)] for t in terms],
+            "widths": [[r(0.05, 2) for _ in range(t)] for t in terms],
+            "weights": [r(-100, 100) for _ in range(rules)],
+        },
+    }
 
 
 def main():
@@ -36,13 +48,16 @@ def main():
         "valid-bias-small.json": json.dumps(params(rng, 2, True, [2, 1, 3], 6), **compact),
         "valid-minimal.json": json.dumps(params(rng, 1, True, [1, 1, 1], 3), **compact),
         "valid-largest-short-numbers.json": json.dumps(params(rng, 16, False, [5, 5, 5], 1), **compact),
-        "valid-escapes.json": json.dumps(default, **compact).replace('"nni"', '"\\u006e\\u006Ei"')
-                                                           .replace("params/1", "params\\/1"),
-        "valid-exponents.json": json.dumps(default, **compact).replace('"hidden":5', '"hidden":5e0')
-                                                             .replace('"bo":0.0', '"bo":-0E-400'),
+        "valid-escapes.json": json.dumps(default, **compact)
+        .replace('"nni"', '"\\u006e\\u006Ei"')
+        .replace("params/1", "params\\/1"),
+        "valid-exponents.json": json.dumps(default, **compact)
+        .replace('"hidden":5', '"hidden":5e0')
+        .replace('"bo":0.0', '"bo":-0E-400'),
         "near-hidden-5.9.json": json.dumps(default, **compact).replace('"hidden":5', '"hidden":5.9'),
-        "near-weight-beyond-limit.json": json.dumps({**default, "nfn": {**default["nfn"], "weights": [100.0000001]
-                                                                        + default["nfn"]["weights"][1:]}}, **compact),
+        "near-weight-beyond-limit.json": json.dumps(
+            {**default, "nfn": {**default["nfn"], "weights": [100.0000001] + default["nfn"]["weights"][1:]}}, **compact
+        ),
         "near-repeated-key.json": json.dumps(default, **compact).replace('"bo":0.0', '"bo":0.0,"bo":0.0'),
         "near-nan.json": json.dumps(default, **compact).replace('"bo":0.0', '"bo":NaN'),
         "near-truncated.json": json.dumps(default, **compact)[:700],

@@ -16,10 +16,10 @@
 
 #include "params_json.h"
 
-#define FAIL(what)                                                                                 \
-    do {                                                                                           \
-        fprintf(stderr, "params_fuzz: %s\n", what);                                                \
-        abort();                                                                                   \
+#define FAIL(what)                                                                                                     \
+    do {                                                                                                               \
+        fprintf(stderr, "params_fuzz: %s\n", what);                                                                    \
+        abort();                                                                                                       \
     } while (0)
 
 static char g_text[FC_RT_PARAMS_TEXT_MAX];

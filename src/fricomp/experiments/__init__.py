@@ -31,6 +31,7 @@ Examples
 >>> "paper" in EXPERIMENTS
 True
 """
+
 from __future__ import annotations
 
 import importlib
@@ -81,5 +82,11 @@ _register("paper_fig5")
 _register("paper_fig6")
 _register("paper_fig8")
 
-register(Experiment(name="paper", description="All of the paper's figures (every registered paper-fig*) into paper/",
-                    output="paper", run=_run_paper))
+register(
+    Experiment(
+        name="paper",
+        description="All of the paper's figures (every registered paper-fig*) into paper/",
+        output="paper",
+        run=_run_paper,
+    )
+)

@@ -1,4 +1,5 @@
 """Shared by paper-fig6 and paper-fig8: run PI and neuro-fuzzy on one protocol case and write the outputs."""
+
 from __future__ import annotations
 
 from pathlib import Path
@@ -16,8 +17,9 @@ def run_pair(kind: str, progress, seed: int = 1):
     """PI and the neuro-fuzzy controller (same PI gains) on the paper preset for reference `kind`."""
     plant, sensor = presets.paper_plant(), presets.paper_sensor(seed)
     pi = protocol.run_case(PIController(pi=presets.paper_pi()), plant, sensor, kind, progress=progress)
-    nf = protocol.run_case(presets.paper_neurofuzzy_controller(seed), plant, sensor, kind, true_jacobian=True,
-                           progress=progress)
+    nf = protocol.run_case(
+        presets.paper_neurofuzzy_controller(seed), plant, sensor, kind, true_jacobian=True, progress=progress
+    )
     return pi, nf
 
 
@@ -34,8 +36,9 @@ def learning_curve(case, window: float, seed: int = 1) -> dict:
     learn = case.learning
     n = int(round(window / learn.period))
     rms = _window_rms(learn.error, n)
-    pi_run = Simulation(presets.paper_plant(), PIController(pi=presets.paper_pi()), presets.paper_sensor(seed),
-                        learn.period).run(learn.reference)
+    pi_run = Simulation(
+        presets.paper_plant(), PIController(pi=presets.paper_pi()), presets.paper_sensor(seed), learn.period
+    ).run(learn.reference)
     pi_rms = _window_rms(pi_run.error, n)
     blocks = rms.size
     pre = case.pretrain
@@ -43,9 +46,13 @@ def learning_curve(case, window: float, seed: int = 1) -> dict:
     nni_err = (pre.measured - pre.nni_output)[2:]
     pb = nni_err.size // m
     nni_rms = np.sqrt(np.mean(nni_err[: pb * m].reshape(pb, m) ** 2, axis=1))
-    return {"window_end": ((np.arange(blocks) + 1) * window).tolist(), "rms_error": rms.tolist(),
-            "pi_rms_error": pi_rms.tolist(),
-            "nni_window_end": (np.arange(pb) + 1).tolist(), "nni_rms_error": nni_rms.tolist()}
+    return {
+        "window_end": ((np.arange(blocks) + 1) * window).tolist(),
+        "rms_error": rms.tolist(),
+        "pi_rms_error": pi_rms.tolist(),
+        "nni_window_end": (np.arange(pb) + 1).tolist(),
+        "nni_rms_error": nni_rms.tolist(),
+    }
 
 
 def jacobian_figure(case, path: Path) -> dict:
@@ -81,13 +88,33 @@ def jacobian_figure(case, path: Path) -> dict:
 
 
 def write_pair(out_dir: Path, pi, nf) -> None:
-    common.write_csv(pi.result, out_dir / "pi.csv", columns=["t", "reference", "velocity", "measured", "torque",
-                                                               "t1", "t2", "friction"])
-    common.write_csv(nf.result, out_dir / "nf.csv", columns=["t", "reference", "velocity", "measured", "torque",
-                                                               "t1", "t2", "friction", "nni_output", "jacobian",
-                                                               "true_jacobian"])
-    common.write_csv(nf.learning, out_dir / "nf_learning.csv",
-                     columns=["t", "reference", "velocity", "torque", "t1", "t2", "nni_output", "jacobian"])
+    common.write_csv(
+        pi.result,
+        out_dir / "pi.csv",
+        columns=["t", "reference", "velocity", "measured", "torque", "t1", "t2", "friction"],
+    )
+    common.write_csv(
+        nf.result,
+        out_dir / "nf.csv",
+        columns=[
+            "t",
+            "reference",
+            "velocity",
+            "measured",
+            "torque",
+            "t1",
+            "t2",
+            "friction",
+            "nni_output",
+            "jacobian",
+            "true_jacobian",
+        ],
+    )
+    common.write_csv(
+        nf.learning,
+        out_dir / "nf_learning.csv",
+        columns=["t", "reference", "velocity", "torque", "t1", "t2", "nni_output", "jacobian"],
+    )
     common.write_json(out_dir / "nf_params.json", nf.params)
 
 
@@ -105,6 +132,10 @@ def plot_learning_curve(ax, curve: dict, title: str) -> None:
 
 def protocol_summary(learning_reference: str) -> dict:
     """The protocol settings written into metrics.json."""
-    return {"pretrain_s": protocol.PRETRAIN_TIME, "pretrain_dither_Nm": protocol.PRETRAIN_DITHER,
-            "learning_s": protocol.LEARNING_TIME, "learning_reference": learning_reference,
-            "jacobian_floor_fraction": presets.JACOBIAN_FLOOR_FRACTION}
+    return {
+        "pretrain_s": protocol.PRETRAIN_TIME,
+        "pretrain_dither_Nm": protocol.PRETRAIN_DITHER,
+        "learning_s": protocol.LEARNING_TIME,
+        "learning_reference": learning_reference,
+        "jacobian_floor_fraction": presets.JACOBIAN_FLOOR_FRACTION,
+    }

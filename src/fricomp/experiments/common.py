@@ -14,6 +14,7 @@ Examples
 >>> round(common.step_metrics(res)["overshoot"], 3)
 0.0
 """
+
 from __future__ import annotations
 
 import json
@@ -32,13 +33,29 @@ from fricomp.progress import Progress, run_chunked
 from fricomp.result import Result
 from fricomp.system import Controller, PIController, Plant, Sensor, Simulation
 
-__all__ = ["Experiment", "PERIOD", "STEP_AMPLITUDE", "paper_plant", "paper_friction", "paper_pi",
-           "paper_controller", "paper_step", "simulate", "step_metrics", "write_csv", "write_columns",
-           "write_json", "save_figure", "plots", "jsonable", "REQUIRED_COLUMNS"]
+__all__ = [
+    "Experiment",
+    "PERIOD",
+    "STEP_AMPLITUDE",
+    "paper_plant",
+    "paper_friction",
+    "paper_pi",
+    "paper_controller",
+    "paper_step",
+    "simulate",
+    "step_metrics",
+    "write_csv",
+    "write_columns",
+    "write_json",
+    "save_figure",
+    "plots",
+    "jsonable",
+    "REQUIRED_COLUMNS",
+]
 
-PERIOD = presets.PERIOD                 # s (1 kHz)
+PERIOD = presets.PERIOD  # s (1 kHz)
 STEP_AMPLITUDE = presets.STEP_AMPLITUDE  # rad/s
-STEP_DURATION = 10.0                    # s, as configs/paper.toml
+STEP_DURATION = 10.0  # s, as configs/paper.toml
 REQUIRED_COLUMNS = ("t", "reference", "velocity", "torque")
 
 
@@ -94,14 +111,23 @@ def paper_controller() -> Controller:
     return PIController(pi=paper_pi())
 
 
-def paper_step(duration: float = STEP_DURATION, amplitude: float = STEP_AMPLITUDE,
-               period: float = PERIOD) -> np.ndarray:
+def paper_step(
+    duration: float = STEP_DURATION, amplitude: float = STEP_AMPLITUDE, period: float = PERIOD
+) -> np.ndarray:
     """The step reference of Figs. 5-7: ``amplitude`` rad/s from t = 0."""
     return ref.step(duration=duration, period=period, amplitude=amplitude)
 
 
-def simulate(plant: Plant, controller: Controller, reference, *, period: float = PERIOD,
-             sensor: Optional[Sensor] = None, load=None, progress: Optional[Progress] = None) -> Result:
+def simulate(
+    plant: Plant,
+    controller: Controller,
+    reference,
+    *,
+    period: float = PERIOD,
+    sensor: Optional[Sensor] = None,
+    load=None,
+    progress: Optional[Progress] = None,
+) -> Result:
     """One closed-loop run from rest, in chunks that advance ``progress``."""
     sim = Simulation(plant, controller, sensor, period=period)
     return run_chunked(sim, reference, load, progress=progress)

@@ -19,6 +19,7 @@ Examples
 >>> m["pi_friction"]["iae"] > m["pi_no_friction"]["iae"]
 True
 """
+
 from __future__ import annotations
 
 from pathlib import Path
@@ -31,7 +32,7 @@ from fricomp.progress import Progress
 
 __all__ = ["run", "friction_curve", "EXPERIMENT", "CURVE_RANGE"]
 
-CURVE_RANGE = 1.0   # rad/s: the curve of panel (b) spans ±CURVE_RANGE
+CURVE_RANGE = 1.0  # rad/s: the curve of panel (b) spans ±CURVE_RANGE
 CURVE_POINTS = 801  # per sign; dense near zero where the Stribeck dip is
 
 
@@ -60,8 +61,13 @@ def _plot(no_friction, with_friction, friction, velocity, torque, path: Path) ->
     ax_a.plot(no_friction.t, no_friction.reference, "k--", lw=1, label="reference $\\omega_d$")
     ax_a.plot(no_friction.t, no_friction.velocity, color="C0", lw=1.5, label="PI, without friction")
     ax_a.plot(with_friction.t, with_friction.velocity, color="C3", lw=1.5, label="PI, with Stribeck friction")
-    ax_a.set(xlabel="time [s]", ylabel="velocity $\\omega$ [rad/s]", xlim=(0, no_friction.t.size * no_friction.period),
-             ylim=(0, 1.1), title="(a) PI step response, Kp = 4, Ki = 2")
+    ax_a.set(
+        xlabel="time [s]",
+        ylabel="velocity $\\omega$ [rad/s]",
+        xlim=(0, no_friction.t.size * no_friction.period),
+        ylim=(0, 1.1),
+        title="(a) PI step response, Kp = 4, Ki = 2",
+    )
     ax_a.grid(True, alpha=0.3)
     ax_a.legend(loc="lower right", fontsize=8)
     # The proportional jump takes ~10 ms; the inset shows it, the main axes the slow integral part.
@@ -81,18 +87,37 @@ def _plot(no_friction, with_friction, friction, velocity, torque, path: Path) ->
     for level, name in ((fs, "$F_s$"), (fc, "$F_c$")):
         for sign in (1, -1):
             ax_b.axhline(sign * level, color="0.5", ls=":", lw=0.9)
-        ax_b.annotate(f"{name} = {level:g} N·m", (CURVE_RANGE, level), xytext=(-4, 3),
-                      textcoords="offset points", ha="right", fontsize=8)
-    ax_b.annotate("stiction at rest:\n$|T - T_d| \\leq F_s$", (0, -fs * 0.6), xytext=(0.12, -0.2),
-                  fontsize=8, arrowprops={"arrowstyle": "->", "lw": 0.8})
-    ax_b.annotate(f"Stribeck dip, $\\omega_s$ = {friction.stribeck_velocity:g} rad/s",
-                  (friction.stribeck_velocity, float(friction.steady(friction.stribeck_velocity))),
-                  xytext=(0.2, 0.42), fontsize=8, arrowprops={"arrowstyle": "->", "lw": 0.8})
+        ax_b.annotate(
+            f"{name} = {level:g} N·m",
+            (CURVE_RANGE, level),
+            xytext=(-4, 3),
+            textcoords="offset points",
+            ha="right",
+            fontsize=8,
+        )
+    ax_b.annotate(
+        "stiction at rest:\n$|T - T_d| \\leq F_s$",
+        (0, -fs * 0.6),
+        xytext=(0.12, -0.2),
+        fontsize=8,
+        arrowprops={"arrowstyle": "->", "lw": 0.8},
+    )
+    ax_b.annotate(
+        f"Stribeck dip, $\\omega_s$ = {friction.stribeck_velocity:g} rad/s",
+        (friction.stribeck_velocity, float(friction.steady(friction.stribeck_velocity))),
+        xytext=(0.2, 0.42),
+        fontsize=8,
+        arrowprops={"arrowstyle": "->", "lw": 0.8},
+    )
     ax_b.axhline(0, color="k", lw=0.6)
     ax_b.axvline(0, color="k", lw=0.6)
-    ax_b.set(xlabel="velocity $\\omega$ [rad/s]", ylabel="friction torque $T_f$ [N·m]",
-             xlim=(-CURVE_RANGE, CURVE_RANGE), ylim=(-1.35 * fs, 1.35 * fs),
-             title="(b) nonlinear friction $T_f(\\omega)$ (Stribeck)")
+    ax_b.set(
+        xlabel="velocity $\\omega$ [rad/s]",
+        ylabel="friction torque $T_f$ [N·m]",
+        xlim=(-CURVE_RANGE, CURVE_RANGE),
+        ylim=(-1.35 * fs, 1.35 * fs),
+        title="(b) nonlinear friction $T_f(\\omega)$ (Stribeck)",
+    )
     ax_b.grid(True, alpha=0.3)
     fig.tight_layout()
     common.save_figure(fig, path)
@@ -126,18 +151,30 @@ def run(out_dir: Path, progress: Progress) -> dict:
         "iae_ratio": b["iae"] / a["iae"],
         "rise_time_increase": b["rise_time"] - a["rise_time"],
         "settling_time_increase": b["settling_time"] - a["settling_time"],
-        "velocity_at_1s": {"no_friction": float(np.interp(1.0, runs["pi_no_friction"].t,
-                                                          runs["pi_no_friction"].velocity)),
-                           "friction": float(np.interp(1.0, runs["pi_friction"].t, runs["pi_friction"].velocity))},
+        "velocity_at_1s": {
+            "no_friction": float(np.interp(1.0, runs["pi_no_friction"].t, runs["pi_no_friction"].velocity)),
+            "friction": float(np.interp(1.0, runs["pi_friction"].t, runs["pi_friction"].velocity)),
+        },
     }
     metrics["friction"] = friction.to_dict()
     plant = common.paper_plant()
-    metrics["preset"] = {"inertia": plant.inertia, "damping": plant.damping, "torque_limit": plant.torque_limit,
-                         "kp": controller.pi.kp, "ki": controller.pi.ki, "period": common.PERIOD,
-                         "step_amplitude": common.STEP_AMPLITUDE, "duration": reference.size * common.PERIOD}
+    metrics["preset"] = {
+        "inertia": plant.inertia,
+        "damping": plant.damping,
+        "torque_limit": plant.torque_limit,
+        "kp": controller.pi.kp,
+        "ki": controller.pi.ki,
+        "period": common.PERIOD,
+        "step_amplitude": common.STEP_AMPLITUDE,
+        "duration": reference.size * common.PERIOD,
+    }
     common.write_json(out_dir / "metrics.json", metrics)
     return metrics
 
 
-EXPERIMENT = Experiment(name="paper-fig5", output="paper/fig5", run=run,
-                        description="Fig. 5: PI step response with/without Stribeck friction, and the friction curve")
+EXPERIMENT = Experiment(
+    name="paper-fig5",
+    output="paper/fig5",
+    run=run,
+    description="Fig. 5: PI step response with/without Stribeck friction, and the friction curve",
+)

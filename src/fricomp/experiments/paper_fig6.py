@@ -7,13 +7,20 @@ step from rest, learning still on. Writes fig6.png (responses, torques, learning
 curve), jacobian.png (the NNI's dw/dT against the simulator's true sensitivity),
 pi.csv, nf.csv, nf_learning.csv, nf_params.json and metrics.json.
 """
+
 from __future__ import annotations
 
 from pathlib import Path
 
 from fricomp.experiments import common
-from fricomp.experiments._nf import (jacobian_figure, learning_curve, plot_learning_curve, protocol_summary,
-                                     run_pair, write_pair)
+from fricomp.experiments._nf import (
+    jacobian_figure,
+    learning_curve,
+    plot_learning_curve,
+    protocol_summary,
+    run_pair,
+    write_pair,
+)
 
 KIND = "step"
 
@@ -59,5 +66,9 @@ def run(out_dir: Path, progress) -> dict:
     return metrics
 
 
-EXPERIMENT = common.Experiment(name="paper-fig6", description="Fig. 6: step response with friction, PI vs neuro-fuzzy, with the learning curve",
-                               output="paper/fig6", run=run)
+EXPERIMENT = common.Experiment(
+    name="paper-fig6",
+    description="Fig. 6: step response with friction, PI vs neuro-fuzzy, with the learning curve",
+    output="paper/fig6",
+    run=run,
+)

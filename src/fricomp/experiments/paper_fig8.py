@@ -7,6 +7,7 @@ from rest. The PI shows a dead zone where the reference crosses zero (the motor
 sticks until the torque exceeds breakaway); the figure zooms on one crossing and
 metrics.json gives the stuck time at every crossing (fricomp.metrics.stuck_times).
 """
+
 from __future__ import annotations
 
 from pathlib import Path
@@ -16,8 +17,14 @@ import numpy as np
 from fricomp import metrics as fm
 from fricomp import protocol
 from fricomp.experiments import common
-from fricomp.experiments._nf import (jacobian_figure, learning_curve, plot_learning_curve, protocol_summary,
-                                     run_pair, write_pair)
+from fricomp.experiments._nf import (
+    jacobian_figure,
+    learning_curve,
+    plot_learning_curve,
+    protocol_summary,
+    run_pair,
+    write_pair,
+)
 
 KIND = protocol.FIG8_KIND
 
@@ -82,5 +89,9 @@ def run(out_dir: Path, progress) -> dict:
     return metrics
 
 
-EXPERIMENT = common.Experiment(name="paper-fig8", description="Fig. 8: sine-then-step reference, the PI dead zone at zero velocity and its reduction",
-                               output="paper/fig8", run=run)
+EXPERIMENT = common.Experiment(
+    name="paper-fig8",
+    description="Fig. 8: sine-then-step reference, the PI dead zone at zero velocity and its reduction",
+    output="paper/fig8",
+    run=run,
+)

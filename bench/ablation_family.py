@@ -29,7 +29,9 @@ from fricomp import friction as fr
 from fricomp import presets, protocol
 from fricomp import reference as ref
 from fricomp.bench import make_controller
-from fricomp.system import PIController, Plant, Sensor, Simulation
+from fricomp.controllers import PIController
+from fricomp.plant import Plant, Sensor
+from fricomp.runtime import Simulation
 
 PERIOD = presets.PERIOD
 LEARN_TIME = protocol.LEARNING_TIME
@@ -113,7 +115,7 @@ def _default(
 
 def _variant(rate, sign_width, terms, sign_centres, input_scale, weight_limit, **changes):
     """The default preset (self-commissioning) with its NFN rates scaled by ``rate`` and other changes."""
-    from fricomp.system import NFN
+    from fricomp.controllers import NFN
 
     sign_width = presets.DEFAULT_SIGN_WIDTH if sign_width is None else sign_width
     widths = [[2.0 / (n - 1) if n > 1 else 1.0] * n for n in terms]

@@ -20,7 +20,7 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import ablation_family as af  # noqa: E402
 from fricomp import presets, protocol  # noqa: E402
 from fricomp.bench import make_controller  # noqa: E402
-from fricomp.system import PIController  # noqa: E402
+from fricomp.controllers import PIController  # noqa: E402
 
 
 class Motor:

@@ -10,7 +10,7 @@ worst stuck-time and RMS cuts. Rows marked "paper" are closer to the paper.
 import argparse
 
 from fricomp import presets, protocol
-from fricomp.system import NFN, NNI
+from fricomp.controllers import NFN, NNI
 
 VARIANTS = [
     ("project preset: NFN (3,3,2), Jacobian floor 0.8 x pre-trained, sgn(e) at rest", {}),

@@ -10,7 +10,7 @@ last 20 % is compared with the plant's true sensitivity (1 - a)/B = 0.0677 at 1 
 import numpy as np
 
 from fricomp import presets, protocol
-from fricomp.system import Simulation
+from fricomp.runtime import Simulation
 
 SETTINGS = [(10.0, 0.0), (10.0, 0.5), (10.0, 1.0), (30.0, 1.0)]
 

@@ -10,6 +10,8 @@ import fricomp
 
 MODULES_WITH_EXAMPLES = [
     "fricomp.system",
+    "fricomp.runtime",
+    "fricomp.plant",
     "fricomp.friction",
     "fricomp.reference",
     "fricomp.metrics",

@@ -7,27 +7,23 @@ this Python API, experiments, metrics, plots, TOML configurations and the CLI.
 
 from fricomp import friction, metrics, params, reference
 from fricomp._c import CoreError
-from fricomp.params import ParamsError
-from fricomp.result import Result
-from fricomp.system import (
+from fricomp.baselines import CoulombFeedforward, FriedlandPark, LuGreObserver
+from fricomp.codes import CommissionReason, Fault, Phase
+from fricomp.controllers import (
     NFN,
     NNI,
     PI,
+    Commission,
     Controller,
-    ControllerRuntime,
-    Fault,
     NeuroFuzzyController,
     OracleController,
     PIController,
-    Plant,
-    PlantLoop,
-    Sensor,
-    Simulation,
+    Plausibility,
 )
-from fricomp.system import Armature  # noqa: E402 (actuator option of Plant)
-
-from fricomp.baselines import CoulombFeedforward, FriedlandPark, LuGreObserver  # noqa: E402 (baselines)
-from fricomp.system import Commission, Plausibility  # noqa: E402 (self-commissioning, fc_commission.h)
+from fricomp.params import ParamsError
+from fricomp.plant import Armature, Plant, Sensor
+from fricomp.result import Result
+from fricomp.runtime import ControllerRuntime, PlantLoop, Simulation
 
 __version__ = "0.1.0"
 
@@ -54,12 +50,7 @@ __all__ = [
     "Fault",
     "__version__",
 ]
-try:
-    from fricomp.system import CommissionReason, Phase  # a core with self-commissioning (fc_commission.h)
-
-    __all__ += ["Phase", "CommissionReason"]
-except ImportError:  # pragma: no cover
-    pass
+__all__ += ["Phase", "CommissionReason"]
 __all__ += ["CoulombFeedforward", "FriedlandPark", "LuGreObserver"]
 __all__ += ["Commission", "Plausibility"]
 __all__ += ["Armature"]

@@ -25,7 +25,7 @@ from typing import ClassVar
 
 from fricomp._c import lib
 from fricomp.friction import LuGre
-from fricomp.system import Controller
+from fricomp.controllers import Controller
 
 __all__ = ["CoulombFeedforward", "LuGreObserver", "FriedlandPark", "BASELINES", "estimate"]
 
@@ -51,7 +51,7 @@ class CoulombFeedforward(Controller):
     deadband : float, default 0
         T2 = 0 while |v_s| <= deadband [rad/s].
     pi, dither, dither_seed
-        As for every :class:`fricomp.system.Controller`.
+        As for every :class:`fricomp.controllers.Controller`.
     """
 
     name: ClassVar[str] = "coulomb_ff"
@@ -84,7 +84,7 @@ class LuGreObserver(Controller):
     velocity_source : {"measured", "reference"}, default "measured"
         The velocity v the observer runs on.
     pi, dither, dither_seed
-        As for every :class:`fricomp.system.Controller`.
+        As for every :class:`fricomp.controllers.Controller`.
     """
 
     name: ClassVar[str] = "lugre_observer"
@@ -134,7 +134,7 @@ class FriedlandPark(Controller):
     deadband : float, default 0
         T2 = 0 while |w| <= deadband [rad/s].
     pi, dither, dither_seed
-        As for every :class:`fricomp.system.Controller`.
+        As for every :class:`fricomp.controllers.Controller`.
 
     Examples
     --------

@@ -38,7 +38,7 @@ from fricomp._c import lib
 from fricomp.errors import UsageError
 from fricomp.sweep import add_common_sweep_arguments, copy_records, run_cli_sweep, run_sweep
 from fricomp.sweep import sweep_state_file  # noqa: F401 (bench.sweep_state_file, as before it moved to sweep)
-from fricomp.system import NeuroFuzzyController, OracleController, PIController
+from fricomp.controllers import NeuroFuzzyController, OracleController, PIController
 
 __all__ = [
     "CONTROLLERS",

@@ -326,7 +326,7 @@ def _cmd_fmu(args) -> int:
             controller, params = fmu.controller_preset(args.preset or "pi"), args.params
             if args.pretrain:
                 from fricomp import presets, protocol
-                from fricomp.system import NeuroFuzzyController
+                from fricomp.controllers import NeuroFuzzyController
 
                 if not isinstance(controller, NeuroFuzzyController):
                     raise UsageError(f"fmu: --pretrain needs a neuro-fuzzy preset, not {args.preset or 'pi'!r}")

@@ -130,23 +130,20 @@ from fricomp import friction as fr
 from fricomp import reference as ref
 from fricomp._c import CoreError, ffi, lib, status_name
 from fricomp.result import Result
-from fricomp.system import (
+from fricomp.controllers import (
     LEARNING_LAWS,
     NFN,
     NNI,
     PI,
-    SIGNALS,
-    Armature,
     Commission,
     Controller,
     NeuroFuzzyController,
     OracleController,
     PIController,
     Plausibility,
-    Plant,
-    Sensor,
-    Simulation,
 )
+from fricomp.plant import Armature, Plant, Sensor
+from fricomp.runtime import SIGNALS, Simulation
 
 __all__ = [
     "ConfigError",

@@ -754,7 +754,7 @@ def build_controller(
     """
     from fricomp import params as params_file
     from fricomp import presets
-    from fricomp.system import Controller
+    from fricomp.controllers import Controller
 
     if controller is None or isinstance(controller, str):
         controller = controller_preset(controller or "pi")
@@ -832,7 +832,7 @@ def build_plant(
     """
     from fricomp import bench, presets
     from fricomp.friction import NoFriction
-    from fricomp.system import Plant, Sensor
+    from fricomp.plant import Plant, Sensor
 
     if plant is None or isinstance(plant, str):
         name = plant or "stribeck"

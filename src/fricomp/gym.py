@@ -59,7 +59,8 @@ from fricomp import presets, protocol
 from fricomp._c import CoreError, ffi, lib
 from fricomp.metrics import STUCK_THRESHOLD
 from fricomp import params as params_format
-from fricomp.system import Controller, NeuroFuzzyController, Plant, Sensor
+from fricomp.controllers import Controller, NeuroFuzzyController
+from fricomp.plant import Plant, Sensor
 
 __all__ = [
     "OBSERVATION",
@@ -224,7 +225,7 @@ class _Episodes:
         self.period = _number("period", period, 0, strict=True)
         self.snapshot = None
         if controller_from is not None:
-            from fricomp.system import Simulation
+            from fricomp.runtime import Simulation
 
             if not isinstance(controller_from, Simulation):
                 raise EnvOptionError(

@@ -39,7 +39,7 @@ from fricomp.bench import CONTROLLERS, FRICTIONS, LABELS, METRICS, assess, json_
 from fricomp._c import lib
 from fricomp.errors import UsageError
 from fricomp.sweep import add_common_sweep_arguments, copy_records, run_cli_sweep, run_sweep
-from fricomp.system import Plant, Sensor
+from fricomp.plant import Plant, Sensor
 
 __all__ = [
     "SENSORS",
@@ -485,7 +485,7 @@ def _family_controller(name: str, seed: int):
     if name == "neurofuzzy_paper":
         return presets.paper_neurofuzzy_controller(seed)
     if name == "neurofuzzy_commissioning":  # ablation: the paper's learning law, identified by the C machine
-        from fricomp.system import Commission
+        from fricomp.controllers import Commission
 
         return presets.paper_neurofuzzy_controller(
             seed, jacobian_floor_fraction=None, commission=Commission(enable=True)

@@ -9,7 +9,8 @@ documented choices (docs/paper-preset.md).
 from __future__ import annotations
 
 from fricomp.friction import Stribeck
-from fricomp.system import PI, Plant, Sensor
+from fricomp.controllers import PI
+from fricomp.plant import Plant, Sensor
 
 __all__ = [
     "PERIOD",
@@ -97,7 +98,7 @@ def paper_neurofuzzy_controller(seed: int = 1, **changes):
     it needs the NNI pre-training of :mod:`fricomp.protocol` (the Jacobian floor is
     set from it). :func:`neurofuzzy_controller` is the default for new plants.
     """
-    from fricomp.system import NFN, NNI, NeuroFuzzyController
+    from fricomp.controllers import NFN, NNI, NeuroFuzzyController
 
     ctrl = NeuroFuzzyController(
         pi=paper_pi(),
@@ -162,7 +163,7 @@ def neurofuzzy_controller(seed: int = 1, **changes):
     **changes
         Fields of :class:`fricomp.NeuroFuzzyController` to override.
     """
-    from fricomp.system import NFN, NNI, Commission, NeuroFuzzyController, Plausibility
+    from fricomp.controllers import NFN, NNI, Commission, NeuroFuzzyController, Plausibility
 
     terms = DEFAULT_NFN_TERMS
     widths = [[2.0 / (n - 1) if n > 1 else 1.0] * n for n in terms]

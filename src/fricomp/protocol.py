@@ -22,7 +22,9 @@ import numpy as np
 
 from fricomp import presets, reference as ref
 from fricomp.result import Result
-from fricomp.system import Controller, NeuroFuzzyController, Plant, PlantLoop, Sensor, Simulation
+from fricomp.controllers import Controller, NeuroFuzzyController
+from fricomp.plant import Plant, Sensor
+from fricomp.runtime import PlantLoop, Simulation
 
 __all__ = [
     "REFERENCE_KINDS",
@@ -160,7 +162,7 @@ def closed_loop(plant, controller: Controller, sensor: Sensor | None = None, per
 
 def commissions(controller: Controller) -> bool:
     """True when ``controller`` identifies and learns by itself in the C core (``commission.enable``)."""
-    from fricomp.system import _commissions
+    from fricomp.runtime import _commissions
 
     return _commissions(controller)
 
@@ -360,7 +362,7 @@ def compare_with_pi(make_controller, seeds=range(1, 21), plant=None, noise_std: 
         ``stuck_cut`` and ``rms_cut`` (fractions), ``extra_overshoot`` (percentage
         points) and ``passed`` against :data:`TARGETS`.
     """
-    from fricomp.system import PIController
+    from fricomp.controllers import PIController
 
     plant = plant if plant is not None else presets.paper_plant()
     pi = PIController(pi=presets.paper_pi())

@@ -154,7 +154,7 @@ class Result:
         """
         if self.phase is None:
             return None
-        from fricomp.system import Phase
+        from fricomp.codes import Phase
 
         value = Phase[phase] if isinstance(phase, str) else Phase(phase)
         hit = np.flatnonzero(self.phase == value)

@@ -8,7 +8,8 @@ import numpy as np
 
 from fricomp import presets, protocol
 from fricomp.experiments import common
-from fricomp.system import PIController, Simulation
+from fricomp.controllers import PIController
+from fricomp.runtime import Simulation
 
 __all__ = ["run_pair", "write_pair", "jacobian_figure", "learning_curve", "plot_learning_curve", "protocol_summary"]
 

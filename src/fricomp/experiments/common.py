@@ -31,7 +31,9 @@ from fricomp import reference as ref
 from fricomp.friction import Friction, NoFriction
 from fricomp.progress import Progress, run_chunked
 from fricomp.result import Result
-from fricomp.system import Controller, PIController, Plant, Sensor, Simulation
+from fricomp.controllers import Controller, PIController
+from fricomp.plant import Plant, Sensor
+from fricomp.runtime import Simulation
 
 __all__ = [
     "Experiment",

@@ -1,0 +1,442 @@
+"""The controller configurations: the PI, the neuro-fuzzy networks, self-commissioning and the controller kinds.
+
+Plain frozen dataclasses; :meth:`Controller.c_config` copies one into the C core's
+``fc_controller_config_t``, which the runtimes (:mod:`fricomp.runtime`) hand to the core.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from typing import ClassVar
+
+import numpy as np
+
+from fricomp._c import ffi, lib
+from fricomp.marshal import fill_fields
+
+__all__ = [
+    "PI",
+    "NNI",
+    "NFN",
+    "Commission",
+    "Plausibility",
+    "Controller",
+    "PIController",
+    "OracleController",
+    "NeuroFuzzyController",
+    "LEARNING_LAWS",
+]
+
+INF = float("inf")
+
+
+@dataclass(frozen=True)
+class PI:
+    """The linear controller T1 = Kp e + Ki ∫e (paper: Kp = 4, Ki = 2).
+
+    ∫e is the time integral [rad] (backward Euler, I += Ts e), so Ki is in N·m/rad.
+
+    Parameters
+    ----------
+    kp : float, default 4
+    ki : float, default 2
+    output_limit : float, default 10
+        Limit of the whole command |T| [N·m].
+    anti_windup : bool, default True
+        Conditional integration while saturated.
+    """
+
+    kp: float = 4.0
+    ki: float = 2.0
+    output_limit: float = 10.0
+    anti_windup: bool = True
+
+    def fill(self, cfg) -> None:
+        """Write these settings into the C core's ``fc_pi_config_t`` (used by :class:`Simulation`)."""
+        cfg.kp = self.kp
+        cfg.ki = self.ki
+        cfg.output_limit = self.output_limit
+        cfg.anti_windup = 1 if self.anti_windup else 0
+
+
+@dataclass(frozen=True)
+class NNI:
+    """Neural-network identifier of eqs. (3)-(6).
+
+    The paper's form is ``torque_scale = velocity_scale = 1`` and ``use_bias = False``.
+
+    Parameters
+    ----------
+    hidden : int, default 5
+    rate : float, default 0.015
+        eta, per sample.
+    use_bias : bool, default False
+    torque_scale, velocity_scale : float, default 1
+        Inputs are divided by these (extension; 1 = the paper's raw signals).
+    init_range : float, default 0.5
+        Initial weights uniform in ±init_range.
+    seed : int, default 1
+    """
+
+    hidden: int = 5
+    rate: float = 0.015
+    use_bias: bool = False
+    torque_scale: float = 1.0
+    velocity_scale: float = 1.0
+    init_range: float = 0.5
+    seed: int = 1
+
+    def fill(self, cfg) -> None:
+        """Write these settings into the C core's ``fc_nni_config_t`` (used by :class:`Simulation`)."""
+        cfg.hidden = int(self.hidden)
+        cfg.rate = self.rate
+        cfg.use_bias = 1 if self.use_bias else 0
+        cfg.torque_scale = self.torque_scale
+        cfg.velocity_scale = self.velocity_scale
+        cfg.init_range = self.init_range
+        cfg.seed = int(self.seed) & 0xFFFFFFFF
+
+
+@dataclass(frozen=True)
+class NFN:
+    """Neuro-fuzzy network of eq. (8) with inputs [e, ∫e, sgn(w)].
+
+    Parameters
+    ----------
+    terms : tuple of 3 int, default (3, 3, 2)
+        Gaussian terms per input; the rule layer is their full grid.
+    input_scale : tuple of 3 float, default (1, 1, 1)
+        Inputs are divided by these before the memberships.
+    output_scale : float, default 1
+        T2 = output_scale · Σ w_k φ_k [N·m].
+    centres, widths : sequence of 3 sequences, optional
+        Initial m_ij, σ_ij (scaled units); default evenly on [-1, 1], width = spacing.
+    weights : sequence of float, optional
+        Initial w_k; default 0.
+    rate_weight, rate_centre, rate_width : float
+        η_c = 0.015, η_m = 0.01, η_σ = 0.012 (paper).
+    width_floor : float, default 0.05
+    weight_limit : float, default 100
+    centre_limit : float, default 3
+    """
+
+    terms: Sequence[int] = (3, 3, 2)
+    input_scale: Sequence[float] = (1.0, 1.0, 1.0)
+    output_scale: float = 1.0
+    centres: Sequence[Sequence[float]] | None = None
+    widths: Sequence[Sequence[float]] | None = None
+    weights: Sequence[float] | None = None
+    rate_weight: float = 0.015
+    rate_centre: float = 0.01
+    rate_width: float = 0.012
+    width_floor: float = 0.05
+    weight_limit: float = 100.0
+    centre_limit: float = 3.0
+
+    @property
+    def rules(self) -> int:
+        """Rule nodes: the product of the terms."""
+        return int(np.prod(self.terms))
+
+    def c_default(self):
+        """The core's default layout (fc_nfn_default_config) for these terms."""
+        terms = [int(t) for t in self.terms]
+        ok = len(terms) == lib.FC_NFN_INPUTS and all(1 <= t <= lib.FC_NFN_MAX_TERMS for t in terms)
+        return lib.fc_nfn_default_config(*(terms if ok else (1, 1, 1)))
+
+    def fill(self, cfg) -> None:
+        """Write into a ``fc_nfn_config_t`` that holds :meth:`c_default`."""
+        terms = [int(t) for t in self.terms]
+        if len(terms) != lib.FC_NFN_INPUTS or any(not 1 <= t <= lib.FC_NFN_MAX_TERMS for t in terms):
+            cfg.terms[0] = 0  # rejected by the core as FC_ERR_SIZE
+            return
+        for i in range(3):
+            cfg.input_scale[i] = self.input_scale[i]
+            for j in range(terms[i]):
+                if self.centres is not None:
+                    cfg.centre[i][j] = self.centres[i][j]
+                if self.widths is not None:
+                    cfg.width[i][j] = self.widths[i][j]
+        if self.weights is not None:
+            for k, w in enumerate(self.weights[: lib.FC_NFN_MAX_RULES]):
+                cfg.weight[k] = w
+        cfg.output_scale = self.output_scale
+        cfg.rate_weight = self.rate_weight
+        cfg.rate_centre = self.rate_centre
+        cfg.rate_width = self.rate_width
+        cfg.width_floor = self.width_floor
+        cfg.weight_limit = self.weight_limit
+        cfg.centre_limit = self.centre_limit
+
+
+_COMMISSION_DEFAULT = lib.fc_commission_default_config()
+_PLAUSIBILITY_DEFAULT = lib.fc_plausibility_default_config()
+
+
+@dataclass(frozen=True)
+class Commission:
+    """Self-commissioning of a neuro-fuzzy controller (``fc_commission_config_t``, csrc/fricomp/fc_commission.h).
+
+    With ``enable`` the untrained controller first excites the plant itself for
+    ``excite_time`` (its own reference: seeded velocity levels in ±``excite_amplitude``
+    held ``excite_hold``, plus a ±``excite_dither`` torque dither; the caller's
+    reference is ignored meanwhile), identifies the torque -> velocity gain (NNI and a
+    least-squares ARX fit), checks it (torque excitation, time moving, run-away, sign,
+    range, uncertainty), then learns on the caller's reference for ``learn_time`` and
+    compensates. A failed check leaves a PI with ``FC_FAULT_IDENTIFICATION``. Every
+    default below is read from the C core's ``fc_commission_default_config()``; see the
+    header for each field's unit and range. The default ``enable = False`` is the paper's
+    path (pre-training by :mod:`fricomp.protocol` instead).
+
+    Parameters
+    ----------
+    enable : bool, default False
+    excite_time : float, default 10
+        [s]
+    excite_amplitude : float, default 1.5
+        [rad/s]
+    excite_hold : float, default 0.5
+        [s]
+    excite_dither : float, default 1
+        [N·m]
+    learn_time : float, default 20
+        [s]; excitation + learning: 30 s of plant time.
+    floor_fraction : float, default 0.8
+        The NFN update's Jacobian floor becomes this × the identified gain (0 = keep ``jacobian_min``).
+    horizon_time : float, default 0.02
+        [s] horizon of the step-response gain checked against ``gain_min``/``gain_max``.
+    gain_min, gain_max : float, default 1e-3, 1e3
+        [(rad/s)/(N·m)]
+    max_gain_uncertainty : float, default 0.5
+        Standard error / gain at most.
+    min_torque_std : float, default 0.05
+        [N·m]
+    moving_velocity : float, default 0.05
+        [rad/s]
+    min_moving_fraction : float, default 0.3
+    runaway_factor : float, default 4
+        The excitation stops (reason RUNAWAY) when |w| > runaway_factor × (excite_amplitude +
+        moving_velocity) for ``runaway_time``.
+    runaway_time : float, default 0.1
+        [s]
+    """
+
+    enable: bool = bool(_COMMISSION_DEFAULT.enable)
+    excite_time: float = float(_COMMISSION_DEFAULT.excite_time)
+    excite_amplitude: float = float(_COMMISSION_DEFAULT.excite_amplitude)
+    excite_hold: float = float(_COMMISSION_DEFAULT.excite_hold)
+    excite_dither: float = float(_COMMISSION_DEFAULT.excite_dither)
+    learn_time: float = float(_COMMISSION_DEFAULT.learn_time)
+    floor_fraction: float = float(_COMMISSION_DEFAULT.floor_fraction)
+    horizon_time: float = float(_COMMISSION_DEFAULT.horizon_time)
+    gain_min: float = float(_COMMISSION_DEFAULT.gain_min)
+    gain_max: float = float(_COMMISSION_DEFAULT.gain_max)
+    max_gain_uncertainty: float = float(_COMMISSION_DEFAULT.max_gain_uncertainty)
+    min_torque_std: float = float(_COMMISSION_DEFAULT.min_torque_std)
+    moving_velocity: float = float(_COMMISSION_DEFAULT.moving_velocity)
+    min_moving_fraction: float = float(_COMMISSION_DEFAULT.min_moving_fraction)
+    runaway_factor: float = float(_COMMISSION_DEFAULT.runaway_factor)
+    runaway_time: float = float(_COMMISSION_DEFAULT.runaway_time)
+
+    def fill(self, cfg) -> None:
+        """Write into a ``fc_commission_config_t``."""
+        fill_fields(self, cfg)
+
+
+@dataclass(frozen=True)
+class Plausibility:
+    """Plausibility checks of the measurement (``fc_plausibility_config_t``, csrc/fricomp/fc_commission.h).
+
+    With ``enable`` a measurement that implies an acceleration beyond what the torque
+    limit can produce through the identified gain (``FC_FAULT_IMPLAUSIBLE_ACCELERATION``),
+    a speed beyond ``max_velocity`` (``FC_FAULT_IMPLAUSIBLE_VELOCITY``), a reading frozen
+    at a non-zero value while the command moved (``FC_FAULT_FROZEN_MEASUREMENT``) or a
+    speed persistently opposite to a large torque (``FC_FAULT_SIGN_INCONSISTENT``)
+    raises that fault; the sample and ``hold_samples`` after it are not learned from
+    and get T2 = 0. Defaults are read from ``fc_plausibility_default_config()``.
+
+    Parameters
+    ----------
+    enable : bool, default False
+    max_acceleration : float, default inf
+        [rad/s²]; inf = derived from commissioning (``accel_margin`` × 2 T_limit × gain per
+        sample + 10 × the fit's residual), no bound without it.
+    accel_margin : float, default 4
+    max_velocity : float, default inf
+        [rad/s]; inf = none.
+    frozen_time : float, default 0.05
+        [s]
+    frozen_torque_fraction : float, default 0.2
+        Of the torque limit: how far the command must move while the reading is frozen.
+    sign_time : float, default 0.2
+        [s] time constant of the running average of sgn(w)·sgn(T).
+    sign_threshold : float, default -0.5
+    sign_velocity : float, default 0.2
+        [rad/s]
+    sign_torque_fraction : float, default 0.1
+    hold_samples : int, default 3
+    """
+
+    enable: bool = bool(_PLAUSIBILITY_DEFAULT.enable)
+    max_acceleration: float = float(_PLAUSIBILITY_DEFAULT.max_acceleration)
+    accel_margin: float = float(_PLAUSIBILITY_DEFAULT.accel_margin)
+    max_velocity: float = float(_PLAUSIBILITY_DEFAULT.max_velocity)
+    frozen_time: float = float(_PLAUSIBILITY_DEFAULT.frozen_time)
+    frozen_torque_fraction: float = float(_PLAUSIBILITY_DEFAULT.frozen_torque_fraction)
+    sign_time: float = float(_PLAUSIBILITY_DEFAULT.sign_time)
+    sign_threshold: float = float(_PLAUSIBILITY_DEFAULT.sign_threshold)
+    sign_velocity: float = float(_PLAUSIBILITY_DEFAULT.sign_velocity)
+    sign_torque_fraction: float = float(_PLAUSIBILITY_DEFAULT.sign_torque_fraction)
+    hold_samples: int = int(_PLAUSIBILITY_DEFAULT.hold_samples)
+
+    def fill(self, cfg) -> None:
+        """Write into a ``fc_plausibility_config_t``."""
+        fill_fields(self, cfg)
+
+
+@dataclass(frozen=True)
+class Controller:
+    """Base of every controller: the same PI plus a compensation torque T2.
+
+    ``dither`` adds seeded uniform noise in ±dither [N·m] to the command
+    (identification excitation).
+    """
+
+    name: ClassVar[str] = ""
+    kind_id: ClassVar[int] = -1
+    pi: PI = field(default_factory=PI)
+    dither: float = 0.0
+    dither_seed: int = 1
+
+    def fill(self, cfg) -> None:
+        """Write these settings into the C core's ``fc_controller_config_t`` (used by :class:`Simulation`)."""
+        cfg.kind = self.kind_id
+        self.pi.fill(cfg.pi)
+        cfg.dither = self.dither
+        cfg.dither_seed = int(self.dither_seed) & 0xFFFFFFFF
+
+    def c_config(self, period: float):
+        """A new C ``fc_controller_config_t`` holding this controller at control period ``period`` [s]."""
+        cfg = ffi.new("fc_controller_config_t *", lib.fc_controller_default_config())
+        cfg.period = period
+        self.fill(cfg)
+        return cfg
+
+    def replace(self, **changes):
+        """A copy with the given fields changed (``dataclasses.replace``)."""
+        return dataclasses.replace(self, **changes)
+
+
+@dataclass(frozen=True)
+class PIController(Controller):
+    """PI alone (baseline (a))."""
+
+    name: ClassVar[str] = "pi"
+    kind_id: ClassVar[int] = lib.FC_CONTROLLER_PI
+
+
+@dataclass(frozen=True)
+class OracleController(Controller):
+    """PI plus exact cancellation of the simulator's true friction: an upper bound, not a controller."""
+
+    name: ClassVar[str] = "oracle"
+    kind_id: ClassVar[int] = lib.FC_CONTROLLER_ORACLE
+
+
+LEARNING_LAWS = ("indirect", "sign", "normalised", "feedback_error", "hybrid")
+"""Names of the NFN learning laws, in the order of the core's fc_nfc_law_t."""
+
+
+@dataclass(frozen=True)
+class NeuroFuzzyController(Controller):
+    """PI plus the NFN trained online through the NNI (the paper's controller).
+
+    Parameters
+    ----------
+    nfn : NFN
+    nni : NNI
+    learn_nfn, learn_nni : bool, default True
+        Online learning of each network.
+    jacobian_min, jacobian_max : float, default -inf, inf
+        Clamp of the NNI Jacobian used by the NFN update (extension; none in the paper).
+    sign_deadband : float, default 0
+        sgn(w) = 0 while |w| <= this [rad/s].
+    sign_at_rest_from_error : bool, default False
+        At rest (|w| <= sign_deadband) feed the NFN sgn(e) instead of 0: the direction
+        the shaft must break away in (extension; the paper's sgn(0) = 0 says nothing).
+    error_from_plant : bool, default False
+        Use w_d - w instead of the paper's w_d - w-hat as the NFN's error.
+    rest_sign_level : float, default 1
+        With ``sign_at_rest_from_error``, the third input at rest is this × sgn(e) (> 0):
+        a level apart from the moving rules' ±1 gives breaking away rules of its own.
+    low_speed_velocity : float, default 0
+        > 0: while moving the third input is sgn(w)·(1 + max(0, 1 − |w|/this)) [rad/s], ±1 at
+        speed and ±2 towards rest, so rules at ±2 can learn the low-speed (Stribeck) rise.
+    law : {"indirect", "sign", "normalised", "feedback_error", "hybrid"}, default "indirect"
+        The NFN's learning law (docs/learning.md): the paper's e_c·∂ŵ/∂T, e_c times the
+        sign of ``gain``, e_c / ``gain``, or the PI output T1 as the teaching torque.
+    gain : float, default 0
+        Identified plant gain [(rad/s)/(N·m)] for the laws other than "indirect"; 0 = not
+        identified (they then do not learn).
+    normalise : float, default 0
+        NLMS: the step is divided by (normalise + s_o²·Σφ²) when > 0 (not for "indirect").
+    rest_gain : float, default 0
+        "hybrid" at rest teaches with rest_gain·e [N·m/(rad/s)] once at rest for more than
+        ``rest_samples`` samples (before that, and with 0, the PI's Kp).
+    rest_samples : int, default 0
+    jacobian_floor_fraction : float, optional
+        Not a C setting: when given, :func:`fricomp.protocol.run_case` sets
+        ``jacobian_min`` to this fraction of the Jacobian identified in pre-training.
+    commission : Commission, default Commission() (off)
+        Self-commissioning in the C core (:class:`Commission`).
+    plausibility : Plausibility, default Plausibility() (off)
+        Measurement plausibility checks in the C core (:class:`Plausibility`).
+    """
+
+    name: ClassVar[str] = "neurofuzzy"
+    kind_id: ClassVar[int] = lib.FC_CONTROLLER_NEUROFUZZY
+    nfn: NFN = field(default_factory=NFN)
+    nni: NNI = field(default_factory=NNI)
+    learn_nfn: bool = True
+    learn_nni: bool = True
+    jacobian_min: float = -INF
+    jacobian_max: float = INF
+    sign_deadband: float = 0.0
+    sign_at_rest_from_error: bool = False
+    error_from_plant: bool = False
+    rest_sign_level: float = 1.0
+    low_speed_velocity: float = 0.0
+    law: str = "indirect"
+    gain: float = 0.0
+    normalise: float = 0.0
+    rest_gain: float = 0.0
+    rest_samples: int = 0
+    jacobian_floor_fraction: float | None = None
+    commission: Commission = field(default_factory=Commission)
+    plausibility: Plausibility = field(default_factory=Plausibility)
+
+    def fill(self, cfg) -> None:
+        super().fill(cfg)
+        n = cfg.neurofuzzy
+        n.nfn = self.nfn.c_default()
+        self.nfn.fill(n.nfn)
+        self.nni.fill(n.nni)
+        n.learn_nfn = 1 if self.learn_nfn else 0
+        n.learn_nni = 1 if self.learn_nni else 0
+        n.jacobian_min = self.jacobian_min
+        n.jacobian_max = self.jacobian_max
+        n.sign_deadband = self.sign_deadband
+        n.sign_at_rest_from_error = 1 if self.sign_at_rest_from_error else 0
+        n.error_from_plant = 1 if self.error_from_plant else 0
+        self.commission.fill(n.commission)
+        self.plausibility.fill(n.plausibility)
+        # an unknown name is passed as -1, which the core rejects (FC_ERR_CONTROLLER)
+        n.law = LEARNING_LAWS.index(self.law) if self.law in LEARNING_LAWS else -1
+        n.gain = self.gain
+        n.normalise = self.normalise
+        n.rest_gain = self.rest_gain
+        n.rest_samples = int(self.rest_samples)
+        n.rest_sign_level = self.rest_sign_level
+        n.low_speed_velocity = self.low_speed_velocity

@@ -8,7 +8,7 @@ PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.fricomp-installed
 CORE_SOURCES := $(wildcard csrc/fricomp/*.c csrc/fricomp/*.h) build_core.py setup.py pyproject.toml
 
-.PHONY: all install demo test docs layers ctest cmake-check pytest rtsan bench fmu figures clean fuzz fuzz-smoke target-test
+.PHONY: all install demo test docs lint layers ctest cmake-check pytest rtsan bench fmu figures clean fuzz fuzz-smoke target-test
 
 all: test
 
@@ -65,16 +65,43 @@ cmake-check: $(CMAKE)
 ## The API reference into build/docs/index.html: the Python docstrings and the C headers
 ## (docs/api/conf.py), warnings are errors. Installs the `docs` extra's requirements into the
 ## .venv (read from pyproject.toml, without rebuilding the installed package).
+# $(call install_extra,NAME): pip-install the requirements of pyproject.toml's extra NAME
+define install_extra
+	$(PY) -c 'import tomllib; print("\n".join(tomllib.load(open("pyproject.toml", "rb"))["project"]["optional-dependencies"]["$(1)"]))' > $(VENV)/$(1)-requirements.txt
+	$(PY) -m pip install --quiet -r $(VENV)/$(1)-requirements.txt
+endef
+
 DOCS_STAMP := $(VENV)/.fricomp-docs
 $(DOCS_STAMP): pyproject.toml | $(STAMP)
-	$(PY) -c 'import tomllib; print("\n".join(tomllib.load(open("pyproject.toml", "rb"))["project"]["optional-dependencies"]["docs"]))' > $(VENV)/docs-requirements.txt
-	$(PY) -m pip install --quiet -r $(VENV)/docs-requirements.txt
+	$(call install_extra,docs)
 	@touch $@
 
 docs: install $(DOCS_STAMP)
 	rm -rf build/docs
 	$(PY) -m sphinx -b html -W --keep-going -q docs/api build/docs
 	@echo "API reference: build/docs/index.html"
+
+## Lint, format, types and layers, in seconds: ruff (lint and format) on src/ tests/ bench/, mypy
+## on the package, clang-format on every C file outside the vendored csrc/fmi/fmi2 and
+## rt/third_party, and the import layers. The `lint` extra's pinned tools go into the .venv.
+## To fix what it reports: .venv/bin/ruff check --fix, .venv/bin/ruff format,
+## .venv/bin/clang-format -i <file>.
+LINT_STAMP := $(VENV)/.fricomp-lint
+$(LINT_STAMP): pyproject.toml | $(STAMP)
+	$(call install_extra,lint)
+	@touch $@
+
+PY_LINT_DIRS := src tests bench
+# the C files git tracks or would add (not ignored ones, such as generated sources), that exist
+C_LINT_FILES = $(wildcard $(filter-out csrc/fmi/fmi2/% rt/third_party/%,\
+	$(shell git ls-files --cached --others --exclude-standard -- 'csrc/*.[ch]' 'rt/*.[ch]' 'tests/*.[ch]' 'firmware/*.[ch]' 'bench/*.[ch]')))
+
+lint: install $(LINT_STAMP) layers
+	$(VENV)/bin/ruff check --quiet --output-format concise $(PY_LINT_DIRS)
+	$(VENV)/bin/ruff format --check --quiet $(PY_LINT_DIRS)
+	$(VENV)/bin/mypy
+	$(VENV)/bin/clang-format --dry-run -Werror $(C_LINT_FILES)
+	@echo "lint: ruff, ruff format, mypy, clang-format ($(words $(C_LINT_FILES)) C files) and layers clean"
 
 ## libFuzzer harnesses (tests/fuzz): a time-boxed smoke run of each when clang has
 ## libFuzzer, otherwise their committed corpus replayed under ASan + UBSan with $(CC)

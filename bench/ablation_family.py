@@ -31,7 +31,6 @@ from fricomp import reference as ref
 from fricomp.bench import make_controller
 from fricomp.controllers import PIController
 from fricomp.plant import Plant, Sensor
-from fricomp.runtime import Simulation
 
 PERIOD = presets.PERIOD
 LEARN_TIME = protocol.LEARNING_TIME

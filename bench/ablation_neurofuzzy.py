@@ -63,7 +63,10 @@ def main():
         noise = change.get("noise", presets.paper_sensor().noise_std)
         rows = protocol.compare_with_pi(maker(change), range(1, args.seeds + 1), noise_std=noise)
         ok = [r for r in rows if "error" not in r]
-        worst = lambda k: min(r[k] for r in ok) * 100 if ok else float("nan")  # noqa: E731
+
+        def worst(k, ok=ok):
+            return min(r[k] for r in ok) * 100 if ok else float("nan")
+
         sse = max(r["nf_step"]["steady_state_error"] for r in ok) if ok else float("nan")
         print(
             f"| {label} | {sum(r['passed'] for r in rows)}/{len(rows)} | {worst('stuck_cut'):.0f} % "

@@ -137,7 +137,6 @@ def nm_sizeof(cc, nm, flags, tmp):
 
 def table(sizes, objs):
     rows = []
-    total = [0, 0, 0]
     for name in sorted(objs):
         t = sizes[objs[name]]
         rows.append((name, *t))

@@ -27,7 +27,8 @@ def table(rows) -> str:
 
     lines = ["| metric | PI | neuro-fuzzy | reduction | target |", "|---|---|---|---|---|"]
     lines.append(
-        f"| sine: stuck time per zero crossing [ms] | {cell(col(('pi_sine', 'stuck_time_per_crossing'), 1e3), '{:.0f}')}"
+        "| sine: stuck time per zero crossing [ms]"
+        f" | {cell(col(('pi_sine', 'stuck_time_per_crossing'), 1e3), '{:.0f}')}"
         f" | {cell(col(('nf_sine', 'stuck_time_per_crossing'), 1e3), '{:.1f}')}"
         f" | {cell(col(('stuck_cut',), 100), '{:.0f}')} % | >= 70 % |"
     )

@@ -291,7 +291,7 @@ def test_frozen_and_sign_flags():
     rt.clear_faults()
     motor = Motor()
     params = rt.get_params()
-    for k in range(1000):
+    for _ in range(1000):
         u = rt.step(1.0, -motor.measure())
         motor.step(u)
     assert rt.faults & lib.FC_FAULT_SIGN_INCONSISTENT

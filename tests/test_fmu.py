@@ -15,7 +15,6 @@ from fmpy.fmi2 import (
     fmi2CallbackFreeMemoryTYPE,  # noqa: E402
     fmi2CallbackFunctions,
     fmi2CallbackLoggerTYPE,
-    fmi2CallbackFreeMemoryTYPE as _free_t,
     free,
 )
 from fmpy.validation import validate_fmu  # noqa: E402

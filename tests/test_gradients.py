@@ -79,8 +79,8 @@ def test_nfn_gradient_matches_finite_differences(terms, x):
     nfn, rules = make_nfn(terms)
     _, tr = t2(nfn, x)
     dw = ffi.new("fc_real_t[]", lib.FC_NFN_MAX_RULES)
-    dm = ffi.new("fc_real_t[3][%d]" % lib.FC_NFN_MAX_TERMS)
-    ds = ffi.new("fc_real_t[3][%d]" % lib.FC_NFN_MAX_TERMS)
+    dm = ffi.new(f"fc_real_t[3][{lib.FC_NFN_MAX_TERMS}]")
+    ds = ffi.new(f"fc_real_t[3][{lib.FC_NFN_MAX_TERMS}]")
     lib.fc_nfn_gradient(nfn, tr, dw, dm, ds)
     analytic = {"weight": lambda p: dw[p[1]], "centre": lambda p: dm[p[1]][p[2]], "width": lambda p: ds[p[1]][p[2]]}
     for label, path in nfn_params(nfn, rules):
@@ -124,7 +124,7 @@ NNI_X = [(0.5, 0.4, 0.3, 0.2), (-1.2, 0.8, -0.9, 1.1), (2.0, 2.1, 1.5, 1.4)]
 
 def nni_params(nni):
     h = nni.cfg.hidden
-    out = [("w", m) for m in range(h)] + [("v", m, l) for m in range(h) for l in range(4)]
+    out = [("w", m) for m in range(h)] + [("v", m, i) for m in range(h) for i in range(4)]
     if nni.cfg.use_bias:
         out += [("b", m) for m in range(h)] + [("bo",)]
     return out
@@ -177,11 +177,11 @@ def test_nni_learn_step_is_gradient_descent(use_bias, ts, vs, x):
 @pytest.mark.parametrize("x", NNI_X, ids=lambda x: "x=" + ",".join(map(str, x)))
 def test_nni_input_jacobians(use_bias, ts, vs, x):
     nni = make_nni(use_bias, ts, vs)
-    for l in range(4):
+    for i in range(4):
         xp, xm = list(x), list(x)
-        xp[l] += STEP
-        xm[l] -= STEP
+        xp[i] += STEP
+        xm[i] -= STEP
         num = (lib.fc_nni_forward(nni, xp) - lib.fc_nni_forward(nni, xm)) / (2 * STEP)
         lib.fc_nni_forward(nni, x)
-        np.testing.assert_allclose(lib.fc_nni_input_jacobian(nni, l), num, rtol=RTOL, atol=ATOL, err_msg=f"input {l}")
+        np.testing.assert_allclose(lib.fc_nni_input_jacobian(nni, i), num, rtol=RTOL, atol=ATOL, err_msg=f"input {i}")
     np.testing.assert_allclose(lib.fc_nni_jacobian(nni), lib.fc_nni_input_jacobian(nni, 0))

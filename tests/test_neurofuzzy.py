@@ -9,7 +9,7 @@ import pytest
 
 import fricomp as fc
 from fricomp import presets, protocol
-from fricomp._c import ffi, lib
+from fricomp._c import lib
 
 
 def runtime(**changes):

@@ -505,7 +505,7 @@ def test_python_and_c_readers_accept_exactly_the_same_files(checker, tmp_path, c
             py = read = [py_verdict(p) for p in paths]
         disagree = [(p.name, a, b) for p, a, b in zip(paths, py, c) if a[0] != b[0]]
         assert not disagree, f"{len(disagree)} files judged differently, e.g. {disagree[:5]}"
-        for (ok_py, why_py), (ok_c, why_c) in zip(py, c):
+        for (ok_py, why_py), (_, why_c) in zip(py, c):
             if not ok_py:  # a clean one-line refusal from both
                 assert why_py and "\n" not in why_py and "Traceback" not in why_py
                 assert why_c and "\n" not in why_c and "\r" not in why_c

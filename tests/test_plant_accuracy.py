@@ -46,10 +46,9 @@ import numpy as np
 import pytest
 
 import fricomp as fc
+import plant_reference as R
 from fricomp import friction as F
 from fricomp._c import lib
-
-import plant_reference as R
 
 if lib.fc_real_size() != 8:  # pragma: no cover - the package is built in double
     pytest.skip("tolerances are for the double build; the float build is tested in tests/c", allow_module_level=True)
@@ -116,12 +115,12 @@ CASES = {
 CLOSED_LOOP = ("coulomb", "stribeck", "asymmetric", "table", "lugre")
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def reference_open_loop(name: str):
     return R.simulate_open_loop(CASES[name][1], TORQUE, TS)
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def reference_closed_loop(name: str):
     return R.simulate_pi(CASES[name][1], SINE_REFERENCE, TS)
 
@@ -298,13 +297,13 @@ def _act_torque(name: str) -> np.ndarray:
     return ACT_TORQUE[: ACT_SAMPLES.get(name, ACT_TORQUE.size)]
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def reference_act_open_loop(name: str):
     friction_case, (_, act), scale, _ = ACT_CASES[name]
     return R.simulate_open_loop_actuator(CASES[friction_case][1], act, scale * _act_torque(name), TS)
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def reference_act_closed_loop(name: str):
     friction_case, (_, act), _, _ = ACT_CASES[name]
     return R.simulate_pi_actuator(CASES[friction_case][1], act, ACT_SINE, TS)

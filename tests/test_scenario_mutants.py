@@ -35,7 +35,8 @@ import pytest
 
 hypothesis = pytest.importorskip("hypothesis")
 tomli_w = pytest.importorskip("tomli_w")
-from hypothesis import HealthCheck, given, settings, strategies as st  # noqa: E402
+from hypothesis import HealthCheck, given, settings  # noqa: E402
+from hypothesis import strategies as st
 
 from fricomp import cli, config  # noqa: E402
 

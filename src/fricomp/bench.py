@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import csv
 import io
+import itertools
 import math
 from pathlib import Path
 
@@ -33,12 +34,17 @@ import numpy as np
 
 from fricomp import friction as fr
 from fricomp import presets, protocol
-from fricomp.baselines import CoulombFeedforward, FriedlandPark, LuGreObserver
 from fricomp._c import lib
-from fricomp.errors import UsageError
-from fricomp.sweep import add_common_sweep_arguments, copy_records, run_cli_sweep, run_sweep
-from fricomp.sweep import sweep_state_file  # noqa: F401 (bench.sweep_state_file, as before it moved to sweep)
+from fricomp.baselines import CoulombFeedforward, FriedlandPark, LuGreObserver
 from fricomp.controllers import NeuroFuzzyController, OracleController, PIController
+from fricomp.errors import UsageError
+from fricomp.sweep import (
+    add_common_sweep_arguments,
+    copy_records,
+    run_cli_sweep,
+    run_sweep,
+    sweep_state_file,  # noqa: F401 (bench.sweep_state_file, as before it moved to sweep)
+)
 
 __all__ = [
     "CONTROLLERS",
@@ -78,7 +84,10 @@ SATURATION_LIMIT_TIME = 1.0  # s: saturated longer than this in total is a diver
 
 
 def make_controller(name: str, seed: int = 1):
-    """The bench's controller ``name`` (see :data:`CONTROLLERS`) with the paper PI; ``seed`` seeds the neuro-fuzzy one."""
+    """The bench's controller ``name`` (see :data:`CONTROLLERS`) with the paper PI.
+
+    ``seed`` seeds the neuro-fuzzy one.
+    """
     pi = presets.paper_pi()
     if name == "pi":
         return PIController(pi=pi)
@@ -153,7 +162,7 @@ def assess(case: protocol.CaseResult, torque_limit: float, period: float) -> dic
 
 def json_metrics(metrics: dict) -> dict:
     """The metrics as JSON-ready Python numbers (lists of floats, bools, ints, floats)."""
-    out = {}
+    out: dict[str, list[float] | bool | int | float] = {}
     for k, v in metrics.items():
         if isinstance(v, (list, tuple)):
             out[k] = [float(x) for x in v]
@@ -237,7 +246,7 @@ def run_bench(
     outcome = run_sweep(
         specs, bench_case, state, workers=workers, scheduler=scheduler, progress=progress, description="bench"
     )
-    rows = list(zip(specs, outcome.results))
+    rows = list(zip(specs, outcome.results, strict=True))
     write_outputs(out_dir, rows, plots=plots)
     if state != out_dir / "cases.jsonl":
         copy_records(state, out_dir / "cases.jsonl", {s["id"] for s in specs})
@@ -342,7 +351,7 @@ def _zoom_window(t, reference):
     """A window around the second zero crossing of the reference (first if only one)."""
     s = np.sign(reference)
     nz = np.flatnonzero(s != 0)
-    cross = [int(b) for a, b in zip(nz[:-1], nz[1:]) if s[a] != s[b]]
+    cross = [int(b) for a, b in itertools.pairwise(nz) if s[a] != s[b]]
     if not cross:
         return t[0], t[-1]
     i = cross[1] if len(cross) > 1 else cross[0]
@@ -361,7 +370,7 @@ def plot_outputs(out_dir, rows) -> None:
     # time responses, rerun locally (each case is a pure function of its spec)
     for ref in refs:
         fig, axes = plt.subplots(len(fricts), 1, figsize=(8, 2.3 * len(fricts)), squeeze=False)
-        for ax, f in zip(axes[:, 0], fricts):
+        for ax, f in zip(axes[:, 0], fricts, strict=True):
             first = True
             for c in ctrls:
                 if (c, f, ref) not in by:
@@ -390,7 +399,7 @@ def plot_outputs(out_dir, rows) -> None:
             continue
         fig, axes = plt.subplots(1, len(mrefs), figsize=(5.5 * len(mrefs), 3.6), squeeze=False)
         width = 0.8 / max(1, len(ctrls))
-        for ax, ref in zip(axes[0], mrefs):
+        for ax, ref in zip(axes[0], mrefs, strict=True):
             x = np.arange(len(fricts))
             for j, c in enumerate(ctrls):
                 vals = [by.get((c, f, ref), (None, {}))[1].get(m, np.nan) for f in fricts]

@@ -270,6 +270,7 @@ def _cmd_simulate(args) -> int:
     # every check happens here, before anything is created
     scenario = config.load(args.config, memory_budget=args.memory_budget)
     source = scenario.source
+    assert source is not None  # config.load records the file it read
     target = Path(args.out) / "simulate" / source.stem
     with output_directory(target) as tmp, _progress(args, source.stem) as bar:
         res = scenario.run(progress=bar)

@@ -16,8 +16,9 @@ Examples
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, field, fields
-from typing import ClassVar, Sequence
+from typing import ClassVar
 
 import numpy as np
 

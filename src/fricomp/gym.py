@@ -49,17 +49,18 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from typing import TypeVar
 
 import gymnasium
 import numpy as np
 from gymnasium import spaces
 
 from fricomp import friction as fr
+from fricomp import params as params_format
 from fricomp import presets, protocol
 from fricomp._c import CoreError, ffi, lib
-from fricomp.metrics import STUCK_THRESHOLD
-from fricomp import params as params_format
 from fricomp.controllers import Controller, NeuroFuzzyController
+from fricomp.metrics import STUCK_THRESHOLD
 from fricomp.plant import Plant, Sensor
 
 __all__ = [
@@ -189,7 +190,10 @@ def _randomize_option(randomize) -> dict:
     return out
 
 
-def _scale_friction(f: fr.Friction, s: float) -> fr.Friction:
+_F = TypeVar("_F", bound=fr.Friction)
+
+
+def _scale_friction(f: _F, s: float) -> _F:
     """Every friction torque level of ``f`` times ``s`` (velocities and shapes unchanged)."""
     if isinstance(f, fr.Asymmetric):
         return dataclasses.replace(f, positive=_scale_friction(f.positive, s), negative=_scale_friction(f.negative, s))

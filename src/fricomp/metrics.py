@@ -18,6 +18,8 @@ Definitions (e = w_d - w, sums over the samples of the evaluated window, Ts the 
 
 from __future__ import annotations
 
+import itertools
+
 import numpy as np
 
 __all__ = ["tracking", "step_response", "stuck_times", "STUCK_THRESHOLD", "SETTLING_BAND"]
@@ -101,13 +103,13 @@ def stuck_times(t, reference, velocity, threshold: float = STUCK_THRESHOLD) -> l
     nz = np.flatnonzero(sr != 0)
     if nz.size < 2:
         return []
-    crossings = [int(b) for a, b in zip(nz[:-1], nz[1:]) if sr[a] != sr[b]]
+    crossings = [int(b) for a, b in itertools.pairwise(nz) if sr[a] != sr[b]]
     if not crossings:
         return []
     stuck = (np.abs(r) > threshold) & (np.abs(y) <= threshold)
     # each crossing's window reaches half-way to its neighbours; the outer ones as far
     # out as the inner half-gap, so a start from rest is not counted as a crossing
-    mids = [(a + b) // 2 for a, b in zip(crossings[:-1], crossings[1:])]
+    mids = [(a + b) // 2 for a, b in itertools.pairwise(crossings)]
     first = max(0, crossings[0] - (mids[0] - crossings[0])) if mids else 0
     last = min(t.size, crossings[-1] + (crossings[-1] - mids[-1])) if mids else t.size
     bounds = [first] + mids + [last]

@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import csv
 import io
+import itertools
 import math
 from pathlib import Path
 
@@ -35,8 +36,8 @@ import numpy as np
 
 from fricomp import friction as fr
 from fricomp import presets, protocol
-from fricomp.bench import CONTROLLERS, FRICTIONS, LABELS, METRICS, assess, json_metrics, make_controller, make_friction
 from fricomp._c import lib
+from fricomp.bench import CONTROLLERS, FRICTIONS, LABELS, METRICS, assess, json_metrics, make_controller, make_friction
 from fricomp.errors import UsageError
 from fricomp.sweep import add_common_sweep_arguments, copy_records, run_cli_sweep, run_sweep
 from fricomp.plant import Plant, Sensor
@@ -77,7 +78,9 @@ def _scale_stribeck(s: fr.Stribeck, rng) -> fr.Stribeck:
 
 
 def randomised_case(friction: str, seed: int, case: int, max_lag: float = 0.0, max_delay: int = 0) -> dict:
-    """The drawn plant of case ``case``: ``{"plant": Plant, "noise_seed": int, "controller_seed": int, "params": dict}``.
+    """The drawn plant of case ``case``.
+
+    Returns ``{"plant": Plant, "noise_seed": int, "controller_seed": int, "params": dict}``.
 
     ``max_lag`` [s] > 0 adds a torque lag uniform in [0, max_lag], ``max_delay`` > 0 a delay
     uniform in 0..max_delay periods; both are drawn after everything else, so the rest of
@@ -89,6 +92,7 @@ def randomised_case(friction: str, seed: int, case: int, max_lag: float = 0.0, m
     damping = nominal.damping * rng.uniform(0.7, 1.3)
     base = make_friction(friction)
     params = {"inertia": inertia, "damping": damping}
+    f: fr.Friction
     if isinstance(base, fr.Asymmetric):
         f = fr.Asymmetric(positive=_scale_stribeck(base.positive, rng), negative=_scale_stribeck(base.negative, rng))
         params.update(
@@ -128,19 +132,20 @@ def randomised_case(friction: str, seed: int, case: int, max_lag: float = 0.0, m
     else:  # pragma: no cover - make_friction knows only the models above
         raise ValueError(f"friction: cannot randomise {friction!r}")
     noise_seed, controller_seed = (int(x) for x in rng.integers(1, 2**31 - 1, size=2))
-    actuator = {}
+    torque_lag, delay = 0.0, 0
     if max_lag > 0:
-        actuator["torque_lag"] = float(rng.uniform(0.0, max_lag))
+        torque_lag = params["torque_lag"] = float(rng.uniform(0.0, max_lag))
     if max_delay > 0:
-        actuator["delay"] = int(rng.integers(0, int(max_delay) + 1))
-    params.update(actuator)
+        delay = int(rng.integers(0, int(max_delay) + 1))
+        params["delay"] = delay
     plant = Plant(
         inertia=inertia,
         damping=damping,
         torque_limit=nominal.torque_limit,
         substeps=nominal.substeps,
         friction=f,
-        **actuator,
+        torque_lag=torque_lag,
+        delay=delay,
     )
     return {"plant": plant, "noise_seed": noise_seed, "controller_seed": controller_seed, "params": params}
 
@@ -229,7 +234,7 @@ def run_montecarlo(
     outcome = run_sweep(
         specs, montecarlo_case, state, workers=workers, scheduler=scheduler, progress=progress, description="montecarlo"
     )
-    rows = list(zip(specs, outcome.results))
+    rows = list(zip(specs, outcome.results, strict=True))
     write_outputs(out_dir, rows, plots=plots, command=command)
     if state != out_dir / "cases.jsonl":
         copy_records(state, out_dir / "cases.jsonl", {s["id"] for s in specs})
@@ -314,7 +319,7 @@ def plot_boxplots(out_dir, rows) -> None:
     for m in _metric_names(rows):
         label, unit, _ = METRICS[m]
         fig, axes = plt.subplots(1, len(sensors), figsize=(5.5 * len(sensors), 3.8), squeeze=False, sharey=True)
-        for ax, x in zip(axes[0], sensors):
+        for ax, x in zip(axes[0], sensors, strict=True):
             data = []
             for c in ctrls:
                 v = np.array([r.get(m, np.nan) for s, r in rows if s["controller"] == c and s["sensor"] == x], float)
@@ -391,7 +396,7 @@ def family_draw(seed: int, case: int, family: str = "drives") -> dict:
     if family not in FAMILIES:
         raise ValueError(f"family: unknown {family!r} ({', '.join(FAMILIES)})")
     rng = np.random.default_rng([int(seed), int(case), FAMILY_STREAM])
-    p = {
+    p: dict[str, float | str] = {
         "inertia_factor": _loguniform(rng, 0.5, 3.0),
         "damping_factor": _loguniform(rng, 0.3, 2.0),
         "coulomb_factor": float(rng.uniform(0.5, 1.5)),
@@ -556,7 +561,7 @@ def family_verdicts(rows, judge: str = "neurofuzzy") -> list[dict]:
         st_pi, st_nf = pi["stuck_time_per_crossing"], nf["stuck_time_per_crossing"]
         cut = (1 - st_nf / st_pi) if st_pi > 0 else (1.0 if st_nf == 0 else -np.inf)
         base = {c: runs[c]["stuck_time_per_crossing"] for c in FAMILY_BASELINES if c in runs and c != judge}
-        best = min(base, key=base.get) if base else None
+        best = min(base, key=lambda c: base[c]) if base else None
         worse = [
             m
             for m, key in (("stuck", "stuck_time_per_crossing"), ("RMS", "rms_error"), ("max", "max_error"))
@@ -587,7 +592,7 @@ def family_verdicts(rows, judge: str = "neurofuzzy") -> list[dict]:
         reasons = []
         if not v["cut_ok"]:
             reasons.append(f"cut {_pct(cut)} < {_pct(STUCK_CUT)}")
-        if not v["beats_baselines"]:
+        if best is not None and not v["beats_baselines"]:
             reasons.append(f"stuck > {FAMILY_LABELS[best]}")
         if worse:
             reasons.append("worse than PI: " + ", ".join(worse))
@@ -628,10 +633,10 @@ def _reference_class(p):
 
 def _bins(edges, fmt):
     """A classifier value -> label over consecutive [lo, hi) bins (the last closed)."""
-    labels = [fmt(lo, hi) for lo, hi in zip(edges[:-1], edges[1:])]
+    labels = [fmt(lo, hi) for lo, hi in itertools.pairwise(edges)]
 
     def classify(x):
-        for (lo, hi), label in zip(zip(edges[:-1], edges[1:]), labels):
+        for hi, label in zip(edges[1:], labels, strict=True):
             if x < hi:
                 return label
         return labels[-1]
@@ -799,7 +804,7 @@ def family_markdown(rows, command: str, judge: str = "neurofuzzy") -> str:
             "PI stuck | best baseline stuck | NF stuck |\n|---|---|---:|---:|---:|---:|---:|---:|---:|---:|\n"
         )
         for axis, classify, labels in family_classes():
-            groups = {label: [] for label in labels}
+            groups: dict[str, list[dict]] = {label: [] for label in labels}
             for v in verdicts:
                 groups.setdefault(classify(v["params"]), []).append(v)
             for label, vs in groups.items():
@@ -928,7 +933,7 @@ def run_family(
         progress=progress,
         description=f"family {family}",
     )
-    rows = list(zip(specs, outcome.results))
+    rows = list(zip(specs, outcome.results, strict=True))
     write_family_outputs(out_dir, rows, command, judge)
     if state != out_dir / "cases.jsonl":
         copy_records(state, out_dir / "cases.jsonl", {s["id"] for s in specs})

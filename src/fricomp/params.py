@@ -69,7 +69,7 @@ class ParamsError(ValueError):
             text += f", got {_show(value)}"
         super().__init__(" ".join((f"{file}: {text}" if file is not None else text).split()))
 
-    def in_file(self, file) -> "ParamsError":
+    def in_file(self, file) -> ParamsError:
         """The same error, prefixed with the file it came from."""
         return ParamsError(self.key, self.problem, self.value if self._has_value else _MISSING, file=file)
 

@@ -20,10 +20,14 @@ Examples
 from __future__ import annotations
 
 import sys
+from typing import TYPE_CHECKING, NoReturn
 
 import numpy as np
 
 from fricomp.result import Result
+
+if TYPE_CHECKING:
+    from tqdm import tqdm
 
 __all__ = ["Progress", "run_chunked", "concatenate", "CHUNK"]
 
@@ -51,7 +55,8 @@ class Progress:
     def __init__(self, description: str = "", enabled: bool = False, delay: float = 2.0, unit: str = "sample"):
         self.n = 0
         self._total = 0
-        self._bar = None
+        # tqdm[NoReturn]: a bar without an iterable, advanced by update()
+        self._bar: _PlainLines | tqdm[NoReturn] | None = None
         if enabled and not _is_terminal(sys.stderr):
             # a log file gets a plain line now and then, not a flood of carriage-return redraws
             self._bar = _PlainLines(description, unit, delay)
@@ -97,7 +102,7 @@ class Progress:
             self._bar.close()
             self._bar = None
 
-    def __enter__(self) -> "Progress":
+    def __enter__(self) -> Progress:
         return self
 
     def __exit__(self, *exc) -> None:

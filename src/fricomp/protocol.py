@@ -20,7 +20,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from fricomp import presets, reference as ref
+from fricomp import presets
+from fricomp import reference as ref
 from fricomp.result import Result
 from fricomp.controllers import Controller, NeuroFuzzyController
 from fricomp.plant import Plant, Sensor
@@ -281,16 +282,16 @@ def run_case(
         )
     pre = learn = None
     params = None
-    learns = isinstance(controller, NeuroFuzzyController)
-    self_commissioning = learns and commissions(controller)
-    if self_commissioning:
+    nf = controller if isinstance(controller, NeuroFuzzyController) else None
+    self_commissioning = nf is not None and commissions(nf)
+    if nf is not None and self_commissioning:
         # the controller excites and identifies by itself (ignoring the reference meanwhile), then learns on
         # the reference for learn_time: one run of excite_time + learn_time, no pre-training here
-        c = controller.commission
+        c = nf.commission
         n_excite, n_learn = (int(round(x / period)) for x in (c.excite_time, c.learn_time))
         phases = [np.concatenate([np.zeros(n_excite), np.resize(learning, n_learn)])]
-    elif learns:
-        phases = [pretrain_reference(period, controller.nni.seed), learning]
+    elif nf is not None:
+        phases = [pretrain_reference(period, nf.nni.seed), learning]
     else:
         phases = []
     if progress is not None:
@@ -305,10 +306,8 @@ def run_case(
         learn = sim.run(phases[0], true_jacobian=true_jacobian)
         advance(phases[0].size)
         sim.restart()
-    elif learns:
-        sim, pre = pretrained_simulation(
-            controller, plant, sensor, period, excitation=phases[0], true_jacobian=true_jacobian
-        )
+    elif nf is not None:
+        sim, pre = pretrained_simulation(nf, plant, sensor, period, excitation=phases[0], true_jacobian=true_jacobian)
         advance(phases[0].size)
         learn = sim.run(phases[1], true_jacobian=true_jacobian)
         advance(phases[1].size)
@@ -322,6 +321,7 @@ def run_case(
     metrics = _score(res, kind)
     commissioning = None
     if self_commissioning:
+        assert learn is not None  # the self-commissioning run above
         done = learn.phase_start("COMPENSATE")
         commissioning = {
             "phase": sim.phase.name,

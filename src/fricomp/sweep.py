@@ -40,9 +40,9 @@ import concurrent.futures as cf
 import hashlib
 import json
 import os
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Callable, Iterable
 
 from fricomp._io import output_directory
 from fricomp.errors import UsageError
@@ -262,10 +262,9 @@ def _iter_dask(fn, todo, scheduler):
             client.submit(_run_chunk, fn, chunk, key=f"fricomp-{chunk[0]['id']}-{len(chunk)}", pure=False)
             for chunk in chunks
         ]
-        by_key = {f.key: c for f, c in zip(futures, chunks)}
+        by_key = {f.key: c for f, c in zip(futures, chunks, strict=True)}
         for fut in as_completed(futures):
-            for spec, res in zip(by_key[fut.key], fut.result()):
-                yield spec, res
+            yield from zip(by_key[fut.key], fut.result(), strict=True)
             fut.release()
     finally:
         if own:

@@ -62,7 +62,7 @@ def jacobian_figure(case, path: Path) -> dict:
     segs = [("pre-training", case.pretrain), ("learning", case.learning), ("evaluation", case.result)]
     fig, ax = plt.subplots(figsize=(9, 3.6))
     t0 = 0.0
-    stats = {}
+    stats: dict[str, dict[str, float] | float] = {}
     for name, r in segs:
         t = t0 + r.t
         ax.plot(t, r.true_jacobian, color="0.6", lw=0.6, label="plant (true)" if name == "pre-training" else None)

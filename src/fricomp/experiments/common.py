@@ -19,15 +19,15 @@ from __future__ import annotations
 
 import json
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Callable, Optional
 
 import numpy as np
 
 from fricomp import plots, presets
-from fricomp._io import atomic_write_text
 from fricomp import reference as ref
+from fricomp._io import atomic_write_text
 from fricomp.friction import Friction, NoFriction
 from fricomp.progress import Progress, run_chunked
 from fricomp.result import Result
@@ -126,9 +126,9 @@ def simulate(
     reference,
     *,
     period: float = PERIOD,
-    sensor: Optional[Sensor] = None,
+    sensor: Sensor | None = None,
     load=None,
-    progress: Optional[Progress] = None,
+    progress: Progress | None = None,
 ) -> Result:
     """One closed-loop run from rest, in chunks that advance ``progress``."""
     sim = Simulation(plant, controller, sensor, period=period)

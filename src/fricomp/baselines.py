@@ -24,8 +24,8 @@ from dataclasses import dataclass, field
 from typing import ClassVar
 
 from fricomp._c import lib
-from fricomp.friction import LuGre
 from fricomp.controllers import Controller
+from fricomp.friction import LuGre
 
 __all__ = ["CoulombFeedforward", "LuGreObserver", "FriedlandPark", "BASELINES", "estimate"]
 

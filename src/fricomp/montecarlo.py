@@ -39,8 +39,8 @@ from fricomp import presets, protocol
 from fricomp._c import lib
 from fricomp.bench import CONTROLLERS, FRICTIONS, LABELS, METRICS, assess, json_metrics, make_controller, make_friction
 from fricomp.errors import UsageError
-from fricomp.sweep import add_common_sweep_arguments, copy_records, run_cli_sweep, run_sweep
 from fricomp.plant import Plant, Sensor
+from fricomp.sweep import add_common_sweep_arguments, copy_records, run_cli_sweep, run_sweep
 
 __all__ = [
     "SENSORS",

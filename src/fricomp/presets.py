@@ -8,8 +8,8 @@ documented choices (docs/paper-preset.md).
 
 from __future__ import annotations
 
-from fricomp.friction import Stribeck
 from fricomp.controllers import PI
+from fricomp.friction import Stribeck
 from fricomp.plant import Plant, Sensor
 
 __all__ = [

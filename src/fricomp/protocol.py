@@ -22,9 +22,9 @@ import numpy as np
 
 from fricomp import presets
 from fricomp import reference as ref
-from fricomp.result import Result
 from fricomp.controllers import Controller, NeuroFuzzyController
 from fricomp.plant import Plant, Sensor
+from fricomp.result import Result
 from fricomp.runtime import PlantLoop, Simulation
 
 __all__ = [

@@ -7,8 +7,8 @@ from pathlib import Path
 import numpy as np
 
 from fricomp import presets, protocol
-from fricomp.experiments import common
 from fricomp.controllers import PIController
+from fricomp.experiments import common
 from fricomp.runtime import Simulation
 
 __all__ = ["run_pair", "write_pair", "jacobian_figure", "learning_curve", "plot_learning_curve", "protocol_summary"]

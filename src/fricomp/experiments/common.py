@@ -28,11 +28,11 @@ import numpy as np
 from fricomp import plots, presets
 from fricomp import reference as ref
 from fricomp._io import atomic_write_text
+from fricomp.controllers import Controller, PIController
 from fricomp.friction import Friction, NoFriction
+from fricomp.plant import Plant, Sensor
 from fricomp.progress import Progress, run_chunked
 from fricomp.result import Result
-from fricomp.controllers import Controller, PIController
-from fricomp.plant import Plant, Sensor
 from fricomp.runtime import Simulation
 
 __all__ = [

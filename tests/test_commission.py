@@ -402,3 +402,40 @@ def test_the_default_preset_checks_plausibility_and_the_paper_preset_does_not():
     assert presets.neurofuzzy_controller(1).commission.enable is True
     assert presets.paper_neurofuzzy_controller(1).plausibility.enable is False
     assert presets.paper_neurofuzzy_controller(1).commission.enable is False
+
+
+def _struct_items(cdata, prefix=""):
+    """(path, value) of every scalar in a C struct, arrays included, in declaration order."""
+    from fricomp._c import ffi
+
+    if not isinstance(cdata, ffi.CData):
+        yield prefix, cdata
+        return
+    t = ffi.typeof(cdata)
+    if t.kind == "struct":
+        for name, _ in t.fields:
+            yield from _struct_items(getattr(cdata, name), f"{prefix}.{name}")
+    elif t.kind == "array":
+        for i in range(t.length):
+            yield from _struct_items(cdata[i], f"{prefix}[{i}]")
+    else:
+        yield prefix, cdata
+
+
+@pytest.mark.parametrize("seed", [1, 2, 123456789])
+def test_default_preset_is_the_c_recommended_config(seed):
+    """presets.neurofuzzy_controller writes exactly fc_controller_recommended_config into the core: one fact,
+    which rt/ and firmware use too; the core's default config stays the paper's."""
+    from fricomp._c import ffi
+
+    rec = ffi.new("fc_controller_config_t *", lib.fc_controller_recommended_config(seed))
+    mine = presets.neurofuzzy_controller(seed).c_config(float(rec.period))
+    got, want = dict(_struct_items(mine[0])), dict(_struct_items(rec[0]))
+    assert got.keys() == want.keys()
+    differ = {
+        k: (got[k], want[k]) for k in want if not (got[k] == want[k] or (got[k] != got[k] and want[k] != want[k]))
+    }
+    assert differ == {}
+    paper = lib.fc_controller_default_config()
+    assert paper.kind == lib.FC_CONTROLLER_PI and paper.neurofuzzy.law == lib.FC_NFC_LAW_INDIRECT
+    assert paper.neurofuzzy.commission.enable == 0 and tuple(paper.neurofuzzy.nfn.terms) == presets.PAPER_NFN_TERMS

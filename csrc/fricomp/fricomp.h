@@ -14,6 +14,7 @@
 #include "fc_nfn.h"
 #include "fc_baselines.h"
 #include "fc_controller.h"
+#include "fc_recommended.h"
 #include "fc_sim.h"
 #include "fc_env.h"
 #endif

@@ -8,7 +8,11 @@ documented choices (docs/paper-preset.md).
 
 from __future__ import annotations
 
-from fricomp.controllers import PI
+import dataclasses
+
+import numpy as np
+
+from fricomp.controllers import LEARNING_LAWS, PI
 from fricomp.friction import Stribeck
 from fricomp.plant import Plant, Sensor
 
@@ -112,49 +116,113 @@ def paper_neurofuzzy_controller(seed: int = 1, **changes):
     return ctrl.replace(**changes) if changes else ctrl
 
 
-# The default controller's learning law (docs/learning.md, "Learning that holds across
-# plants"): feedback-error learning, the PI output T1 teaching T2 while the shaft
-# moves and the error at rest (the PI's integral part then still holds the previous
-# direction's friction). It needs only the sign of the identified plant gain, so
-# inertia, actuator lag and delay do not change its learning rate. Rates per N·m of
-# teaching torque (a fully active rule's weight moves by DEFAULT_RATE_WEIGHT per
-# sample and N·m: about 3 s to learn 0.3 N·m), measured with bench/ablation_family.py.
-DEFAULT_LAW = "hybrid"
-DEFAULT_RATE_WEIGHT = 3.3e-4
-DEFAULT_RATE_CENTRE = 2.2e-4
-DEFAULT_RATE_WIDTH = 2.64e-4
-# The default NFN: one wide term on e and on I (scales 3 rad/s and 3 rad) and two
-# narrow terms on the direction (width 1 at -1 and +1: each reaches the other
-# direction at exp(-4) = 2 %). T2 is then a learned level per direction, barely
-# shaped by e and I. Terms on e and I let feedback-error learning copy the PI's own
-# gain into T2, which drove marginal loops (a few ms of lag plus a delay on a light
-# plant) into oscillation; wide sgn terms let what is learned moving one way unlearn
-# the other direction's breakaway on slow references.
-DEFAULT_NFN_TERMS = (1, 1, 2)
-DEFAULT_INPUT_SCALE = (3.0, 3.0, 1.0)
-DEFAULT_SIGN_WIDTH = 1.0
-# |w_k| <= this [N·m with s_o = 1]: several times any friction of the family, far below
-# the torque limit; it bounds what an oscillating loop can teach.
-DEFAULT_WEIGHT_LIMIT = 2.0
-# Stuck for more than DEFAULT_REST_SAMPLES periods (20 ms: longer than a coarse
-# encoder reads 0 while the shaft creeps), the error teaches with 10 x Kp: breaking
-# away is learned in a few reversals instead of many.
-DEFAULT_REST_GAIN_FACTOR = 10.0
-DEFAULT_REST_SAMPLES = 20
+# The default controller (docs/learning.md, "Learning that holds across plants") is the C
+# core's fc_controller_recommended_config() (csrc/fricomp/fc_recommended.h), so rt/ and
+# firmware get the same controller with nothing else to do; every value is read from it
+# below, and each choice is measured with bench/ablation_family.py. In short:
+# self-commissioning and plausibility on; the hybrid feedback-error law (the PI output
+# T1 teaching T2 while the shaft moves, the error at rest, where the PI's integral part
+# still holds the previous direction's friction), which needs only the sign of the
+# identified gain, so inertia, actuator lag and delay do not change its learning rate;
+# an NFN (1, 1, 2): one wide term on e and on I and two narrow direction terms (T2 is a
+# learned level per direction); weights bounded (what an oscillating loop can teach);
+# stronger teaching after 20 ms stuck.
+
+
+def _recommended(seed: int):
+    from fricomp._c import lib
+
+    return lib.fc_controller_recommended_config(int(seed) & 0xFFFFFFFF)
+
+
+_REC = _recommended(1).neurofuzzy
+DEFAULT_LAW = LEARNING_LAWS[int(_REC.law)]
+DEFAULT_RATE_WEIGHT = float(_REC.nfn.rate_weight)
+DEFAULT_RATE_CENTRE = float(_REC.nfn.rate_centre)
+DEFAULT_RATE_WIDTH = float(_REC.nfn.rate_width)
+DEFAULT_NFN_TERMS = tuple(int(t) for t in _REC.nfn.terms)
+DEFAULT_INPUT_SCALE = tuple(float(x) for x in _REC.nfn.input_scale)
+DEFAULT_SIGN_WIDTH = float(_REC.nfn.width[2][0])
+DEFAULT_WEIGHT_LIMIT = float(_REC.nfn.weight_limit)
+DEFAULT_REST_SAMPLES = int(_REC.rest_samples)
+DEFAULT_REST_GAIN_FACTOR = float(_REC.rest_gain) / float(_recommended(1).pi.kp)
+del _REC
+
+
+def _from_c(cfg):
+    """A :class:`fricomp.NeuroFuzzyController` holding the C ``fc_controller_config_t`` ``cfg``."""
+    from fricomp.controllers import NFN, NNI, Commission, NeuroFuzzyController, Plausibility
+
+    n, f = cfg.neurofuzzy, cfg.neurofuzzy.nfn
+    terms = tuple(int(t) for t in f.terms)
+    default = NFN(terms=terms).c_default()
+    centres = [[float(f.centre[i][j]) for j in range(terms[i])] for i in range(3)]
+    nfn = NFN(
+        terms=terms,
+        input_scale=tuple(float(x) for x in f.input_scale),
+        output_scale=float(f.output_scale),
+        # centres as the core's default layout stay implicit (None), as before this preset read the C
+        centres=None
+        if all(centres[i][j] == default.centre[i][j] for i in range(3) for j in range(terms[i]))
+        else centres,
+        widths=[[float(f.width[i][j]) for j in range(terms[i])] for i in range(3)],
+        weights=None
+        if all(f.weight[k] == 0 for k in range(int(np.prod(terms))))
+        else [float(f.weight[k]) for k in range(int(np.prod(terms)))],
+        rate_weight=float(f.rate_weight),
+        rate_centre=float(f.rate_centre),
+        rate_width=float(f.rate_width),
+        width_floor=float(f.width_floor),
+        weight_limit=float(f.weight_limit),
+        centre_limit=float(f.centre_limit),
+    )
+    nni = NNI(
+        **{k: getattr(n.nni, k) for k in ("hidden", "rate", "torque_scale", "velocity_scale", "init_range", "seed")},
+        use_bias=bool(n.nni.use_bias),
+    )
+
+    def fields(cls, c):
+        return {f.name: type(f.default)(getattr(c, f.name)) for f in dataclasses.fields(cls)}
+
+    return NeuroFuzzyController(
+        pi=PI(kp=cfg.pi.kp, ki=cfg.pi.ki, output_limit=cfg.pi.output_limit, anti_windup=bool(cfg.pi.anti_windup)),
+        dither=float(cfg.dither),
+        dither_seed=int(cfg.dither_seed),
+        nfn=nfn,
+        nni=nni,
+        learn_nfn=bool(n.learn_nfn),
+        learn_nni=bool(n.learn_nni),
+        jacobian_min=float(n.jacobian_min),
+        jacobian_max=float(n.jacobian_max),
+        sign_deadband=float(n.sign_deadband),
+        sign_at_rest_from_error=bool(n.sign_at_rest_from_error),
+        error_from_plant=bool(n.error_from_plant),
+        rest_sign_level=float(n.rest_sign_level),
+        low_speed_velocity=float(n.low_speed_velocity),
+        law=LEARNING_LAWS[int(n.law)],
+        gain=float(n.gain),
+        normalise=float(n.normalise),
+        rest_gain=float(n.rest_gain),
+        rest_samples=int(n.rest_samples),
+        commission=Commission(**fields(Commission, n.commission)),
+        plausibility=Plausibility(**fields(Plausibility, n.plausibility)),
+    )
 
 
 def neurofuzzy_controller(seed: int = 1, **changes):
     """The default neuro-fuzzy controller: it commissions itself on any plant.
 
-    Untrained, it excites and identifies the plant by itself (``commission``,
-    fc_commission.h: 10 s of its own reference and dither), checks what it
-    identified, then learns for 20 s on the caller's reference and compensates
-    (30 s of plant time in all); a measurement the physics cannot explain is
-    flagged and not learned from (``plausibility``, docs/commissioning.md). The
-    NFN learns by :data:`DEFAULT_LAW`, which uses only the sign of the identified
-    gain. Same PI and NNI as :func:`paper_neurofuzzy_controller`; the NFN grid is
-    :data:`DEFAULT_NFN_TERMS` (a learned level per direction), with sgn(e) as the
-    direction input at rest.
+    It is the C core's ``fc_controller_recommended_config(seed)``
+    (csrc/fricomp/fc_recommended.h), the controller ``rt/fricomp_rt`` and firmware
+    get too. Untrained, it excites and identifies the plant by itself
+    (``commission``, fc_commission.h: 10 s of its own reference and dither), checks
+    what it identified, then learns for 20 s on the caller's reference and
+    compensates (30 s of plant time in all); a measurement the physics cannot
+    explain is flagged and not learned from (``plausibility``,
+    docs/commissioning.md). The NFN learns by :data:`DEFAULT_LAW`, which uses only
+    the sign of the identified gain. Same PI and NNI as
+    :func:`paper_neurofuzzy_controller`; the NFN grid is :data:`DEFAULT_NFN_TERMS`
+    (a learned level per direction), with sgn(e) as the direction input at rest.
 
     Parameters
     ----------
@@ -163,32 +231,5 @@ def neurofuzzy_controller(seed: int = 1, **changes):
     **changes
         Fields of :class:`fricomp.NeuroFuzzyController` to override.
     """
-    from fricomp.controllers import NFN, NNI, Commission, NeuroFuzzyController, Plausibility
-
-    terms = DEFAULT_NFN_TERMS
-    widths = [[2.0 / (n - 1) if n > 1 else 1.0] * n for n in terms]
-    widths[2] = [DEFAULT_SIGN_WIDTH] * terms[2]
-    nfn = NFN(
-        terms=terms,
-        input_scale=DEFAULT_INPUT_SCALE,
-        widths=widths,
-        weight_limit=DEFAULT_WEIGHT_LIMIT,
-        rate_weight=DEFAULT_RATE_WEIGHT,
-        rate_centre=DEFAULT_RATE_CENTRE,
-        rate_width=DEFAULT_RATE_WIDTH,
-    )
-    pi = paper_pi()
-    ctrl = NeuroFuzzyController(
-        pi=pi,
-        nfn=nfn,
-        nni=NNI(seed=seed),
-        dither_seed=seed,
-        law=DEFAULT_LAW,
-        rest_gain=DEFAULT_REST_GAIN_FACTOR * pi.kp,
-        rest_samples=DEFAULT_REST_SAMPLES,
-        sign_at_rest_from_error=True,
-        sign_deadband=SIGN_DEADBAND,
-        commission=Commission(enable=True),
-        plausibility=Plausibility(enable=True),
-    )
+    ctrl = _from_c(_recommended(seed))
     return ctrl.replace(**changes) if changes else ctrl

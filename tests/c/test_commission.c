@@ -518,6 +518,63 @@ static void survey_random(int n, double excite_time)
            alarmed, ok[0], flagged, 40000L * ok[0], (unsigned)flag_bits);
 }
 
+/* stuck samples (|r| > 0.01 and |w| <= 0.01) of n samples of the 0.25 Hz sine on p */
+static long run_stuck(fc_controller_t *c, test_plant_t *p, long n)
+{
+    long k, stuck = 0;
+    for (k = 0; k < n; ++k) {
+        double y = plant_measure(p, TS);
+        double r = sin(6.283185307179586 * 0.25 * (double)k * TS);
+        double u = (double)fc_controller_step(c, (fc_real_t)r, (fc_real_t)y, NULL);
+        if (fabs(r) > 0.01 && fabs(p->w) <= 0.01)
+            ++stuck;
+        plant_step(p, u, TS);
+    }
+    return stuck;
+}
+
+/* fc_controller_recommended_config: stepped with nothing else done on a plant that is
+ * not the paper's (heavier, a current-loop lag, a delay, an encoder), it commissions
+ * itself in 30 s and then sticks far less than the PI; the default config stays the paper's. */
+static void test_recommended(void)
+{
+    fc_controller_t c;
+    fc_controller_config_t rec = fc_controller_recommended_config(3), def = fc_controller_default_config();
+    test_plant_t p;
+    long pi_stuck, nf_stuck;
+    CHECK(def.kind == FC_CONTROLLER_PI && def.neurofuzzy.law == FC_NFC_LAW_INDIRECT &&
+          def.neurofuzzy.commission.enable == 0 && def.neurofuzzy.nfn.terms[0] == 3);
+    CHECK(rec.kind == FC_CONTROLLER_NEUROFUZZY && rec.neurofuzzy.law == FC_NFC_LAW_HYBRID);
+    CHECK(rec.neurofuzzy.commission.enable == 1 && rec.neurofuzzy.plausibility.enable == 1);
+    CHECK(rec.dither_seed == 3 && rec.neurofuzzy.nni.seed == 3);
+    CHECK(rec.neurofuzzy.nfn.terms[0] == 1 && rec.neurofuzzy.nfn.terms[1] == 1 && rec.neurofuzzy.nfn.terms[2] == 2);
+    plant_init(&p, 2 * PJ, 0.7 * PB, 0.3, 0.5);
+    p.tau = 0.002;
+    p.delay = 1;
+    p.cpr = 65536;
+    p.noise = 0.001;
+    CHECK_STATUS(fc_controller_init(&c, &def), FC_OK);
+    pi_stuck = run_stuck(&c, &p, 8000);
+    plant_init(&p, 2 * PJ, 0.7 * PB, 0.3, 0.5);
+    p.tau = 0.002;
+    p.delay = 1;
+    p.cpr = 65536;
+    p.noise = 0.001;
+    CHECK_STATUS(fc_controller_init(&c, &rec), FC_OK);
+    CHECK(fc_controller_phase(&c) == FC_PHASE_EXCITE);
+    CHECK_NEAR(fc_controller_commission_time_left(&c), 30.0, 1e-3);
+    run_stuck(&c, &p, 10000);
+    CHECK(fc_controller_phase(&c) == FC_PHASE_LEARN);
+    run_stuck(&c, &p, 20000);
+    CHECK(fc_controller_phase(&c) == FC_PHASE_COMPENSATE);
+    nf_stuck = run_stuck(&c, &p, 8000);
+    printf("  recommended config, J x2 B x0.7 lag 2 ms delay 1 2^16: stuck %ld ms (PI %ld ms) over 8 s\n", nf_stuck,
+           pi_stuck);
+    CHECK(pi_stuck > 200);
+    CHECK(nf_stuck < pi_stuck / 5);
+    CHECK((fc_controller_faults(&c) & ~(uint32_t)FC_FAULT_SATURATED) == 0);
+}
+
 int main(int argc, char **argv)
 {
     if (argc > 1 && strcmp(argv[1], "survey") == 0) {
@@ -534,5 +591,6 @@ int main(int argc, char **argv)
     test_restart_in_excitation();
     test_unidentifiable();
     test_family(0);
+    test_recommended();
     return check_summary("test_commission (" VARIANT ")");
 }

@@ -1,0 +1,41 @@
+#include "fc_recommended.h"
+#include "fc_math.h"
+
+fc_controller_config_t fc_controller_recommended_config(uint32_t seed)
+{
+    fc_controller_config_t cfg = fc_controller_default_config();
+    fc_nfc_config_t *n = &cfg.neurofuzzy;
+    fc_nfn_config_t *nfn = &n->nfn;
+    int32_t j;
+    cfg.kind = FC_CONTROLLER_NEUROFUZZY;
+    cfg.dither_seed = seed;
+    n->nni.seed = seed;
+    /* a learned level per direction, barely shaped by e and I: terms on e and I let
+     * feedback-error learning copy the PI's own gain into T2, which drove marginal
+     * loops (a light plant with a few ms of lag and a delay) into oscillation */
+    *nfn = fc_nfn_default_config(FC_RECOMMENDED_NFN_TERMS_E, FC_RECOMMENDED_NFN_TERMS_I, FC_RECOMMENDED_NFN_TERMS_SGN);
+    nfn->input_scale[0] = 3;
+    nfn->input_scale[1] = 3;
+    /* narrow direction terms (2 % overlap): what one direction learns moving does not
+     * unlearn the other direction's breakaway on slow references */
+    for (j = 0; j < FC_RECOMMENDED_NFN_TERMS_SGN; ++j)
+        nfn->width[2][j] = 1;
+    /* several times any friction of the family, far below the torque limit: it bounds
+     * what an oscillating loop can teach */
+    nfn->weight_limit = 2;
+    /* per N·m of teaching torque: about 3 s to learn 0.3 N·m */
+    nfn->rate_weight = FC_R(3.3e-4);
+    nfn->rate_centre = FC_R(2.2e-4);
+    nfn->rate_width = FC_R(2.64e-4);
+    n->law = FC_NFC_LAW_HYBRID;
+    /* stuck for more than 20 ms (longer than a coarse encoder reads 0 while the shaft
+     * creeps), the error teaches with 10 x Kp */
+    n->rest_gain = FC_RECOMMENDED_REST_GAIN_FACTOR * cfg.pi.kp;
+    n->rest_samples = 20;
+    /* the Karnopp direction at rest: sgn(e) within 0.005 rad/s (2.5 sigma of the preset's noise) */
+    n->sign_at_rest_from_error = 1;
+    n->sign_deadband = FC_R(0.005);
+    n->commission.enable = 1;
+    n->plausibility.enable = 1;
+    return cfg;
+}

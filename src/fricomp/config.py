@@ -10,6 +10,12 @@ the offending value::
 
     plant.inertia: must be > 0, got -1.0
 
+The shape (strict types, unknown keys, nesting, defaults) is a pydantic v2 schema
+built from the package's dataclasses, whose first ``ValidationError`` is turned
+into that line; what spans keys (``breakaway >= coulomb``), reads a file or
+depends on the memory budget is checked after it, and every part is finally
+handed to the C core's own validators.
+
 Schema (every key optional unless marked *required*; omitted values take the
 defaults of the dataclasses in :mod:`fricomp.system` and :mod:`fricomp.friction`,
 which are the paper's values, see ``configs/paper.toml``)::
@@ -122,14 +128,23 @@ import stat
 import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Optional
+from typing import Annotated, Any, Literal, Union
 
 import numpy as np
+from pydantic import (
+    AfterValidator,
+    BaseModel,
+    BeforeValidator,
+    ConfigDict,
+    Field,
+    ValidationError,
+    create_model,
+    model_validator,
+)
 
 from fricomp import friction as fr
 from fricomp import reference as ref
 from fricomp._c import CoreError, ffi, lib, status_name
-from fricomp.result import Result
 from fricomp.controllers import (
     LEARNING_LAWS,
     NFN,
@@ -143,6 +158,8 @@ from fricomp.controllers import (
     Plausibility,
 )
 from fricomp.plant import Armature, Plant, Sensor
+from fricomp.protocol import EXCITATIONS
+from fricomp.result import Result
 from fricomp.runtime import SIGNALS, Simulation
 
 __all__ = [
@@ -234,147 +251,8 @@ def _type_name(value: Any) -> str:
         return "an integer"
     if isinstance(value, float):
         return "a float"
-    return {str: "a string", dict: "a table", list: "an array"}.get(type(value), type(value).__name__)
-
-
-class _Table:
-    """One TOML table being read: every key taken is checked; ``finish`` rejects the rest."""
-
-    def __init__(self, data: Any, path: str):
-        if not isinstance(data, dict):
-            raise ConfigError(path, "must be a table", data)
-        self.data = data
-        self.path = path
-        self.taken: set[str] = set()
-
-    def key(self, name: str) -> str:
-        return f"{self.path}.{name}" if self.path else name
-
-    def has(self, name: str) -> bool:
-        return name in self.data
-
-    def raw(self, name: str, default: Any = _MISSING) -> Any:
-        """The value as parsed, or ``default`` when absent (required when no default)."""
-        self.taken.add(name)
-        if name in self.data:
-            return self.data[name]
-        if default is _MISSING:
-            raise ConfigError(self.key(name), "missing required value")
-        return default
-
-    def number(
-        self,
-        name: str,
-        default: Any = _MISSING,
-        *,
-        gt: float | None = None,
-        ge: float | None = None,
-        allow_inf: bool = False,
-        allow_neg_inf: bool = False,
-    ) -> float:
-        """A float; ints are accepted, booleans, NaN and infinities (unless allowed) are not."""
-        if not self.has(name):
-            return self.raw(name, default)
-        return _check_number(
-            self.key(name), self.raw(name), gt=gt, ge=ge, allow_inf=allow_inf, allow_neg_inf=allow_neg_inf
-        )
-
-    def integer(self, name: str, default: Any = _MISSING, *, ge: int | None = None, le: int | None = None) -> int:
-        if not self.has(name):
-            return self.raw(name, default)
-        return _check_integer(self.key(name), self.raw(name), ge=ge, le=le)
-
-    def boolean(self, name: str, default: Any = _MISSING) -> bool:
-        value = self.raw(name, default)
-        if not isinstance(value, bool):
-            raise ConfigError(self.key(name), f"must be true or false, not {_type_name(value)}", value)
-        return value
-
-    def string(self, name: str, default: Any = _MISSING, choices: tuple | None = None, what: str = "") -> str:
-        value = self.raw(name, default)
-        if not isinstance(value, str):
-            raise ConfigError(self.key(name), f"must be a string, not {_type_name(value)}", value)
-        if choices is not None and value not in choices:
-            raise ConfigError(
-                self.key(name), f"unknown {what or 'value'} (expected one of: {', '.join(choices)})", value
-            )
-        return value
-
-    def array(self, name: str, default: Any = _MISSING, *, length: int | None = None) -> Any:
-        if not self.has(name):
-            return self.raw(name, default)
-        value = self.raw(name)
-        if not isinstance(value, list):
-            raise ConfigError(self.key(name), f"must be an array, not {_type_name(value)}", value)
-        if length is not None and len(value) != length:
-            raise ConfigError(self.key(name), f"must have {length} elements, has {len(value)}", value)
-        return value
-
-    def numbers(self, name: str, default: Any = _MISSING, *, length: int | None = None, **limits) -> Any:
-        if not self.has(name):
-            return self.raw(name, default)
-        value = self.array(name, length=length)
-        return tuple(_check_number(f"{self.key(name)}[{i}]", v, **limits) for i, v in enumerate(value))
-
-    def integers(self, name: str, default: Any = _MISSING, *, length: int | None = None, **limits) -> Any:
-        if not self.has(name):
-            return self.raw(name, default)
-        value = self.array(name, length=length)
-        return tuple(_check_integer(f"{self.key(name)}[{i}]", v, **limits) for i, v in enumerate(value))
-
-    def table(self, name: str) -> Optional["_Table"]:
-        """The sub-table ``name``, or None when absent."""
-        if name not in self.data:
-            self.taken.add(name)
-            return None
-        return _Table(self.raw(name), self.key(name))
-
-    def forbid(self, names, reason: str) -> None:
-        """Reject any of ``names`` that is present (keys that do not apply to the chosen kind)."""
-        for name in names:
-            if name in self.data:
-                raise ConfigError(self.key(name), reason, self.data[name])
-
-    def finish(self) -> None:
-        unknown = [k for k in self.data if k not in self.taken]
-        if unknown:
-            known = sorted(self.taken)
-            hint = f" (expected one of: {', '.join(known)})" if known else " (this table takes no keys)"
-            raise ConfigError(self.key(unknown[0]), "unknown key" + hint, self.data[unknown[0]])
-
-
-def _check_number(
-    key: str,
-    value: Any,
-    *,
-    gt: float | None = None,
-    ge: float | None = None,
-    allow_inf: bool = False,
-    allow_neg_inf: bool = False,
-) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise ConfigError(key, f"must be a number, not {_type_name(value)}", value)
-    x = float(value)
-    if math.isnan(x):
-        raise ConfigError(key, "must be finite", x)
-    if math.isinf(x) and not ((allow_inf and x > 0) or (allow_neg_inf and x < 0)):
-        allowed = "inf" if allow_inf else "-inf" if allow_neg_inf else ""
-        raise ConfigError(key, "must be finite" + (f" (or {allowed}, meaning no limit)" if allowed else ""), x)
-    if gt is not None and not x > gt:
-        raise ConfigError(key, f"must be > {gt:g}", value)
-    if ge is not None and not x >= ge:
-        raise ConfigError(key, f"must be >= {ge:g}", value)
-    return x
-
-
-def _check_integer(key: str, value: Any, *, ge: int | None = None, le: int | None = None) -> int:
-    if isinstance(value, bool) or not isinstance(value, int):
-        raise ConfigError(key, f"must be an integer, not {_type_name(value)}", value)
-    if ge is not None and value < ge:
-        raise ConfigError(key, f"must be >= {ge}", value)
-    if le is not None and value > le:
-        raise ConfigError(key, f"must be <= {le}", value)
-    return value
+    names: dict[type, str] = {str: "a string", dict: "a table", list: "an array"}
+    return names.get(type(value), type(value).__name__)
 
 
 def _gib(nbytes: float) -> str:
@@ -403,7 +281,7 @@ class Output:
     csv: bool = True
     plot: bool = True
     metrics: str = "auto"
-    columns: Optional[tuple] = None
+    columns: tuple | None = None
 
 
 @dataclass(frozen=True)
@@ -433,12 +311,12 @@ class Scenario:
     controller: Controller
     period: float
     reference: np.ndarray = field(repr=False, compare=False)
-    load: Optional[np.ndarray] = field(repr=False, compare=False)
+    load: np.ndarray | None = field(repr=False, compare=False)
     reference_kind: str = "step"
     output: Output = field(default_factory=Output)
     description: str = ""
-    source: Optional[Path] = None
-    pretrain: Optional["Pretrain"] = None
+    source: Path | None = None
+    pretrain: Pretrain | None = None
 
     @property
     def samples(self) -> int:
@@ -467,6 +345,7 @@ class Scenario:
             return Simulation(self.plant, self.controller, self.sensor, period=self.period)
         from fricomp import protocol
 
+        assert isinstance(self.controller, NeuroFuzzyController)  # pretraining is only read for one
         excitation = protocol.pretrain_reference(
             self.period,
             self.controller.nni.seed,
@@ -506,254 +385,6 @@ class Scenario:
         return result.metrics(self.metrics_kind)
 
 
-# --------------------------------------------------------------------------- sections
-
-
-def _friction_params(t: _Table, cls: type) -> dict:
-    """Reads the parameters of one friction model; the limits are those of fc_friction.h."""
-    d = {f.name: f.default for f in dataclasses.fields(cls)}
-    p: dict[str, Any] = {}
-    if "coulomb" in d:
-        positive = cls in (fr.LuGre, fr.Dahl)  # these divide by F_c
-        p["coulomb"] = t.number("coulomb", d["coulomb"], **({"gt": 0.0} if positive else {"ge": 0.0}))
-    if "breakaway" in d:
-        p["breakaway"] = t.number("breakaway", d["breakaway"], ge=0.0)
-        if p["breakaway"] < p["coulomb"]:
-            raise ConfigError(t.key("breakaway"), f"must be >= coulomb ({p['coulomb']:g})", p["breakaway"])
-    if "stribeck_velocity" in d:
-        p["stribeck_velocity"] = t.number("stribeck_velocity", d["stribeck_velocity"], gt=0.0)
-    if "stiffness" in d:
-        p["stiffness"] = t.number("stiffness", d["stiffness"], gt=0.0)
-    if "damping" in d:
-        p["damping"] = t.number("damping", d["damping"], ge=0.0)
-    if "exponent" in d:
-        p["exponent"] = t.number("exponent", d["exponent"], **({"ge": 1.0} if cls is fr.Dahl else {"gt": 0.0}))
-    if "velocity_scale" in d:
-        p["velocity_scale"] = t.number("velocity_scale", d["velocity_scale"], gt=0.0)
-    if "viscous" in d:
-        p["viscous"] = t.number("viscous", d["viscous"], ge=0.0)
-    if cls is fr.Table:
-        velocity = t.numbers("velocity", d["velocity"], ge=0.0)
-        torque = t.numbers("torque", d["torque"], ge=0.0)
-        if not 2 <= len(velocity) <= lib.FC_TABLE_MAX:
-            raise ConfigError(t.key("velocity"), f"must have 2..{lib.FC_TABLE_MAX} points", list(velocity))
-        if velocity[0] != 0.0 or any(b <= a for a, b in zip(velocity, velocity[1:])):
-            raise ConfigError(t.key("velocity"), "must start at 0 and increase strictly", list(velocity))
-        if len(torque) != len(velocity):
-            raise ConfigError(t.key("torque"), f"must have as many points as velocity ({len(velocity)})", list(torque))
-        p["velocity"], p["torque"] = velocity, torque
-    return p
-
-
-def _friction(t: Optional[_Table]) -> fr.Friction:
-    if t is None:
-        return fr.NoFriction()
-    model = t.string("model", choices=tuple(fr.MODELS), what="friction model")
-    cls = fr.MODELS[model]
-    if cls is fr.Asymmetric:
-        sides = {}
-        defaults = {f.name: f.default_factory() for f in dataclasses.fields(fr.Asymmetric)}
-        for side in ("positive", "negative"):
-            sub = t.table(side)
-            if sub is None:
-                sides[side] = defaults[side]
-            else:
-                sides[side] = fr.Stribeck(**_friction_params(sub, fr.Stribeck))
-                sub.finish()
-        model_obj = fr.Asymmetric(**sides)
-    else:
-        model_obj = cls(**_friction_params(t, cls))
-    t.finish()
-    return model_obj
-
-
-def _armature(t: Optional[_Table]) -> Optional[Armature]:
-    if t is None:
-        return None
-    d = Armature()
-    arm = Armature(
-        mode=t.string("mode", d.mode, choices=tuple(Armature.MODES), what="armature mode"),
-        inductance=t.number("inductance", d.inductance, gt=0.0),
-        resistance=t.number("resistance", d.resistance, ge=0.0),
-        torque_constant=t.number("torque_constant", d.torque_constant, gt=0.0),
-        emf_constant=t.number("emf_constant", d.emf_constant, ge=0.0),
-        voltage_limit=t.number("voltage_limit", d.voltage_limit, gt=0.0, allow_inf=True),
-        current_kp=t.number("current_kp", d.current_kp, ge=0.0),
-        current_ki=t.number("current_ki", d.current_ki, ge=0.0),
-    )
-    t.finish()
-    return arm
-
-
-def _plant(t: Optional[_Table], substeps: int) -> Plant:
-    d = Plant()
-    if t is None:
-        return dataclasses.replace(d, substeps=substeps)
-    plant = Plant(
-        inertia=t.number("inertia", d.inertia, gt=0.0),
-        damping=t.number("damping", d.damping, ge=0.0),
-        torque_limit=t.number("torque_limit", d.torque_limit, gt=0.0, allow_inf=True),
-        initial_velocity=t.number("initial_velocity", d.initial_velocity),
-        substeps=substeps,
-        friction=_friction(t.table("friction")),
-        torque_lag=t.number("torque_lag", d.torque_lag, ge=0.0),
-        delay=t.integer("delay", d.delay, ge=0, le=lib.FC_MAX_DELAY),
-        armature=_armature(t.table("armature")),
-    )
-    if plant.armature is not None and plant.torque_lag > 0:
-        raise ConfigError(
-            t.key("torque_lag"), "must be 0 with [plant.armature] (the circuit is the current loop)", plant.torque_lag
-        )
-    t.finish()
-    return plant
-
-
-def _sensor(t: Optional[_Table]) -> Sensor:
-    d = Sensor()
-    if t is None:
-        return d
-    sensor = Sensor(
-        kind=t.string("kind", d.kind, choices=tuple(Sensor.KINDS), what="sensor kind"),
-        counts_per_rev=t.number("counts_per_rev", d.counts_per_rev, ge=1.0),
-        noise_std=t.number("noise_std", d.noise_std, ge=0.0),
-        seed=t.integer("seed", d.seed, ge=0, le=2**32 - 1),
-    )
-    if sensor.counts_per_rev > lib.FC_MAX_COUNTS_PER_REV:  # the C core's bound (fc_types.h)
-        raise ConfigError(
-            t.key("counts_per_rev"), f"must be <= {lib.FC_MAX_COUNTS_PER_REV} (2^32)", sensor.counts_per_rev
-        )
-    t.finish()
-    return sensor
-
-
-def _pi(t: Optional[_Table]) -> PI:
-    d = PI()
-    if t is None:
-        return d
-    pi = PI(
-        kp=t.number("kp", d.kp, ge=0.0),
-        ki=t.number("ki", d.ki, ge=0.0),
-        output_limit=t.number("output_limit", d.output_limit, gt=0.0, allow_inf=True),
-        anti_windup=t.boolean("anti_windup", d.anti_windup),
-    )
-    t.finish()
-    return pi
-
-
-def _nni(t: Optional[_Table]) -> NNI:
-    d = NNI()
-    if t is None:
-        return d
-    nni = NNI(
-        hidden=t.integer("hidden", d.hidden, ge=1, le=lib.FC_NNI_MAX_HIDDEN),
-        rate=t.number("rate", d.rate, ge=0.0),
-        use_bias=t.boolean("use_bias", d.use_bias),
-        torque_scale=t.number("torque_scale", d.torque_scale, gt=0.0),
-        velocity_scale=t.number("velocity_scale", d.velocity_scale, gt=0.0),
-        init_range=t.number("init_range", d.init_range, ge=0.0),
-        seed=t.integer("seed", d.seed, ge=0, le=2**32 - 1),
-    )
-    t.finish()
-    return nni
-
-
-def _nfn(t: Optional[_Table]) -> NFN:
-    d = NFN()
-    if t is None:
-        return d
-    n_in = lib.FC_NFN_INPUTS
-    terms = t.integers("terms", tuple(d.terms), length=n_in, ge=1, le=lib.FC_NFN_MAX_TERMS)
-    width_floor = t.number("width_floor", d.width_floor, gt=0.0)
-
-    def per_term(name: str, **limits):
-        rows = t.array(name, None, length=n_in)
-        if rows is None:
-            return None
-        out = []
-        for i, row in enumerate(rows):
-            key = f"{t.key(name)}[{i}]"
-            if not isinstance(row, list) or len(row) != terms[i]:
-                raise ConfigError(key, f"must be an array of {terms[i]} numbers (terms[{i}])", row)
-            out.append(tuple(_check_number(f"{key}[{j}]", v, **limits) for j, v in enumerate(row)))
-        return tuple(out)
-
-    rules = int(np.prod(terms))
-    weights = t.numbers("weights", None)
-    if weights is not None and len(weights) != rules:
-        raise ConfigError(t.key("weights"), f"must have one value per rule ({rules})", list(weights))
-    nfn = NFN(
-        terms=terms,
-        input_scale=t.numbers("input_scale", tuple(d.input_scale), length=n_in, gt=0.0),
-        output_scale=t.number("output_scale", d.output_scale, gt=0.0),
-        centres=per_term("centres"),
-        widths=per_term("widths", gt=width_floor),
-        weights=weights,
-        rate_weight=t.number("rate_weight", d.rate_weight, ge=0.0),
-        rate_centre=t.number("rate_centre", d.rate_centre, ge=0.0),
-        rate_width=t.number("rate_width", d.rate_width, ge=0.0),
-        width_floor=width_floor,
-        weight_limit=t.number("weight_limit", d.weight_limit, gt=0.0),
-        centre_limit=t.number("centre_limit", d.centre_limit, gt=0.0),
-    )
-    t.finish()
-    return nfn
-
-
-_NEUROFUZZY_KEYS = (
-    "learn_nfn",
-    "learn_nni",
-    "jacobian_min",
-    "jacobian_max",
-    "sign_deadband",
-    "sign_at_rest_from_error",
-    "error_from_plant",
-    "law",
-    "gain",
-    "normalise",
-    "rest_gain",
-    "rest_samples",
-    "rest_sign_level",
-    "low_speed_velocity",
-    "nfn",
-    "nni",
-    "pretrain",
-    "commission",
-    "plausibility",
-)
-
-
-def _core_table(t: Optional[_Table], cls, ctype: str, default_fn, validate_fn):
-    """A table of the fields of ``cls`` (Commission, Plausibility), each range checked by the C core.
-
-    The fields are applied one at a time onto the core's defaults and the core's
-    validator runs after each, so the first value it refuses is the one named.
-    """
-    if t is None:
-        return cls()
-    d = cls()
-    cfg = ffi.new(f"{ctype} *", default_fn())
-    values = {}
-    for f in dataclasses.fields(cls):
-        default = getattr(d, f.name)
-        if isinstance(default, bool):
-            value = t.boolean(f.name, default)
-        elif isinstance(default, int):
-            value = t.integer(f.name, default, ge=-(2**31), le=2**31 - 1)  # int32_t in C
-        else:
-            value = t.number(f.name, default, allow_inf=math.isinf(default))
-        setattr(cfg, f.name, int(value) if isinstance(value, bool) else value)
-        st = validate_fn(cfg)
-        if st != lib.FC_OK:
-            raise ConfigError(
-                t.key(f.name),
-                f"out of range (the C core refuses it: {status_name(st)}; see {ctype} in csrc/fricomp/fc_commission.h)",
-                value,
-            )
-        values[f.name] = value
-    t.finish()
-    return cls(**values)
-
-
 @dataclass(frozen=True)
 class Pretrain:
     """NNI pre-training before a neuro-fuzzy run (fricomp.protocol.pretrained_simulation)."""
@@ -764,88 +395,287 @@ class Pretrain:
     amplitude: float = 1.5
 
 
-def _pretrain(t: Optional[_Table]) -> tuple[Optional[Pretrain], Optional[float]]:
-    from fricomp.protocol import EXCITATIONS
-
-    if t is None:
-        return None, None
-    p = Pretrain(
-        duration=t.number("duration", Pretrain.duration, gt=0.0),
-        dither=t.number("dither", Pretrain.dither, ge=0.0),
-        excitation=t.string("excitation", Pretrain.excitation, choices=EXCITATIONS, what="excitation kind"),
-        amplitude=t.number("amplitude", Pretrain.amplitude, gt=0.0),
-    )
-    fraction = t.number("jacobian_floor_fraction", 0.8, ge=0.0)
-    t.finish()
-    return p, (fraction if fraction > 0 else None)
+# --------------------------------------------------------------------------- the schema
+# pydantic checks the shape: strict types (no "1.0" for a number, no true for a
+# number, no 2.5 for an integer), unknown keys, nesting and defaults, which are read
+# from the dataclasses of fricomp.system and fricomp.friction. What spans several keys,
+# or needs a file, the memory budget or the C core, the builders below check.
 
 
-def _controller(t: Optional[_Table]) -> tuple[Controller, Optional[Pretrain]]:
-    if t is None:
-        return PIController(), None
-    kind = t.string("kind", choices=tuple(CONTROLLERS), what="controller kind")
-    common = dict(
-        pi=_pi(t.table("pi")),
-        dither=t.number("dither", 0.0, ge=0.0),
-        dither_seed=t.integer("dither_seed", 1, ge=0, le=2**32 - 1),
-    )
-    if kind != "neurofuzzy":
-        t.forbid(_NEUROFUZZY_KEYS, f'only for controller.kind = "neurofuzzy", not "{kind}"')
-        t.finish()
-        return CONTROLLERS[kind](**common), None
-    d = NeuroFuzzyController()
-    jmin = t.number("jacobian_min", d.jacobian_min, allow_neg_inf=True)
-    jmax = t.number("jacobian_max", d.jacobian_max, allow_inf=True)
-    if jmin > jmax:
-        raise ConfigError(t.key("jacobian_max"), f"must be >= jacobian_min ({jmin:g})", jmax)
-    c = NeuroFuzzyController(
-        **common,
-        nfn=_nfn(t.table("nfn")),
-        nni=_nni(t.table("nni")),
-        learn_nfn=t.boolean("learn_nfn", d.learn_nfn),
-        learn_nni=t.boolean("learn_nni", d.learn_nni),
-        jacobian_min=jmin,
-        jacobian_max=jmax,
-        sign_deadband=t.number("sign_deadband", d.sign_deadband, ge=0.0),
-        sign_at_rest_from_error=t.boolean("sign_at_rest_from_error", d.sign_at_rest_from_error),
-        error_from_plant=t.boolean("error_from_plant", d.error_from_plant),
-        law=t.string("law", d.law, choices=LEARNING_LAWS, what="learning law"),
-        gain=t.number("gain", d.gain),
-        normalise=t.number("normalise", d.normalise, ge=0.0),
-        rest_gain=t.number("rest_gain", d.rest_gain, ge=0.0),
-        rest_samples=t.integer("rest_samples", d.rest_samples, ge=0, le=2**31 - 1),
-        rest_sign_level=t.number("rest_sign_level", d.rest_sign_level, gt=0.0),
-        low_speed_velocity=t.number("low_speed_velocity", d.low_speed_velocity, ge=0.0),
-    )
-    commission = _core_table(
-        t.table("commission"),
-        Commission,
-        "fc_commission_config_t",
-        lib.fc_commission_default_config,
-        lib.fc_commission_validate,
-    )
-    plausibility = _core_table(
-        t.table("plausibility"),
-        Plausibility,
-        "fc_plausibility_config_t",
-        lib.fc_plausibility_default_config,
-        lib.fc_plausibility_validate,
-    )
-    pretrain, fraction = _pretrain(t.table("pretrain"))
-    if commission.enable and pretrain is not None:
-        raise ConfigError(
-            t.key("pretrain"),
-            "not with controller.commission.enable = true (the controller identifies the plant itself)",
-            t.data["pretrain"],
-        )
-    t.finish()
-    return c.replace(jacobian_floor_fraction=fraction, commission=commission, plausibility=plausibility), pretrain
+class _Bad(ValueError):
+    """Raised inside a validator; ``sub`` extends the key path pydantic reports."""
+
+    def __init__(self, sub: str, problem: str, value: Any = _MISSING):
+        super().__init__(problem)
+        self.sub, self.problem, self.value = sub, problem, value
 
 
-def _reference_parameters(kind: str) -> dict:
-    """Parameter names and defaults of ``fricomp.reference.<kind>``, from its signature."""
-    sig = inspect.signature(getattr(ref, kind))
-    return {n: p.default for n, p in sig.parameters.items() if n not in ("duration", "period")}
+_ONLY_FOR: dict[type, dict[str, str]] = {}  # keys a table refuses with a reason of its own
+
+
+class _Table(BaseModel):
+    """A TOML table: strict types, and an unknown key is named with the keys the table takes."""
+
+    model_config = ConfigDict(strict=True, extra="forbid", frozen=True, defer_build=True)  # built on first use
+
+    @model_validator(mode="before")
+    @classmethod
+    def _known_keys(cls, data: Any) -> Any:
+        if isinstance(data, dict):
+            only = _ONLY_FOR.get(cls, {})
+            for key, value in data.items():
+                if key in only:
+                    raise _Bad(key, only[key], value)
+                if key not in cls.model_fields:
+                    known = ", ".join(sorted(cls.model_fields))
+                    raise _Bad(key, f"unknown key (expected one of: {known})" if known else "unknown key", value)
+        return data
+
+
+def _finite_or(inf: bool, neg_inf: bool):
+    def check(value: Any) -> Any:
+        if isinstance(value, float) and not math.isfinite(value):
+            if math.isnan(value):
+                raise _Bad("", "must be finite", value)
+            if not (inf if value > 0 else neg_inf):
+                raise _Bad("", f"must be finite (or {'inf' if inf else '-inf'}, meaning no limit)", value)
+        return value
+
+    return check
+
+
+def _num(
+    *,
+    gt: float | None = None,
+    ge: float | None = None,
+    le: float | None = None,
+    inf: bool = False,
+    neg_inf: bool = False,
+) -> Any:
+    """A float (an integer is taken); finite unless ``inf``/``neg_inf`` is allowed ("no limit")."""
+    meta: list[Any] = [Field(gt=gt, ge=ge, le=le, allow_inf_nan=inf or neg_inf)]
+    if inf or neg_inf:
+        meta.append(BeforeValidator(_finite_or(inf, neg_inf)))
+    return Annotated[(float, *meta)]
+
+
+def _int(ge: int | None = None, le: int | None = None) -> Any:
+    return Annotated[int, Field(ge=ge, le=le)]
+
+
+def _choice_check(what: str, names: Any) -> Any:
+    names = tuple(names)
+
+    def check(value: str) -> str:
+        if value not in names:
+            raise _Bad("", f"unknown {what} (expected one of: {', '.join(names)})", value)
+        return value
+
+    return check
+
+
+def _choice(what: str, names: Any) -> Any:
+    return Annotated[str, AfterValidator(_choice_check(what, names))]
+
+
+REAL = Annotated[float, Field(allow_inf_nan=False)]
+POS = Annotated[float, Field(gt=0.0, allow_inf_nan=False)]
+NONNEG = Annotated[float, Field(ge=0.0, allow_inf_nan=False)]
+POS_INF = Annotated[float, Field(gt=0.0), BeforeValidator(_finite_or(True, False))]  # inf = no limit
+SEED = Annotated[int, Field(ge=0, le=2**32 - 1)]  # uint32_t in the C core
+INT32 = Annotated[int, Field(ge=-(2**31), le=2**31 - 1)]
+TERMS = Annotated[int, Field(ge=1, le=lib.FC_NFN_MAX_TERMS)]
+COLUMN = Annotated[str, AfterValidator(_choice_check("column", COLUMNS))]
+
+
+def _table(name: str, defaults: Any = None, *, tag: tuple[str, str] | None = None, **fields: Any) -> Any:
+    """A table model of ``fields`` (key=type, or key=(type, default)).
+
+    A plain type takes its default from the dataclass ``defaults``; where that default
+    is None or a factory the key is optional and the dataclass fills it in. ``tag`` is
+    the (key, value) that selects this table in a union (``kind = "pi"``).
+    """
+    known = {f.name: f.default for f in dataclasses.fields(defaults)} if defaults is not None else {}
+    spec: dict[str, Any] = {tag[0]: (Literal[tag[1]], ...)} if tag else {}
+    for key, tp in fields.items():
+        default = known.get(key)
+        if isinstance(tp, tuple):
+            spec[key] = tp
+        elif default is None or default is dataclasses.MISSING:
+            spec[key] = (tp | None, None)
+        else:
+            spec[key] = (tp, default)
+    return create_model(name, __base__=_Table, **spec)
+
+
+def _union(key: str, models: dict[str, Any]) -> Any:
+    _UNIONS[key] = tuple(models)
+    return Annotated[Union[tuple(models.values())], Field(discriminator=_TAGS[key])] | None  # noqa: UP007
+
+
+_TAGS = {"plant.friction": "model", "controller": "kind", "reference": "kind"}
+_UNIONS: dict[str, tuple[str, ...]] = {}  # where a table is chosen by its tag: pydantic's error paths name the tag
+
+
+def _friction_fields(cls: type, side: Any = None) -> dict[str, Any]:
+    """The parameters of one friction model; the ranges are those of fc_friction.h."""
+    positive = cls in (fr.LuGre, fr.Dahl)  # these divide by F_c
+    types = {
+        "coulomb": POS if positive else NONNEG,
+        "breakaway": NONNEG,
+        "stribeck_velocity": POS,
+        "stiffness": POS,
+        "damping": NONNEG,
+        "exponent": _num(ge=1.0) if cls is fr.Dahl else POS,
+        "velocity_scale": POS,
+        "viscous": NONNEG,
+        "velocity": list[NONNEG],
+        "torque": list[NONNEG],
+        "positive": side,
+        "negative": side,
+    }
+    return {f.name: types[f.name] for f in dataclasses.fields(cls)}
+
+
+_SIDE = _table("friction_side", fr.Stribeck, **_friction_fields(fr.Stribeck))  # of fr.Asymmetric
+_FRICTION = _union(
+    "plant.friction",
+    {n: _table(f"friction_{n}", c, tag=("model", n), **_friction_fields(c, _SIDE)) for n, c in fr.MODELS.items()},
+)
+_ARMATURE = _table(
+    "armature",
+    Armature,
+    mode=_choice("armature mode", Armature.MODES),
+    inductance=POS,
+    resistance=NONNEG,
+    torque_constant=POS,
+    emf_constant=NONNEG,
+    voltage_limit=POS_INF,
+    current_kp=NONNEG,
+    current_ki=NONNEG,
+)
+_PLANT = _table(
+    "plant",
+    Plant,
+    inertia=POS,
+    damping=NONNEG,
+    torque_limit=POS_INF,
+    initial_velocity=REAL,
+    friction=(_FRICTION, None),
+    torque_lag=NONNEG,
+    delay=_int(0, lib.FC_MAX_DELAY),
+    armature=_ARMATURE,
+)
+_SENSOR = _table(
+    "sensor",
+    Sensor,
+    kind=_choice("sensor kind", Sensor.KINDS),
+    counts_per_rev=_num(ge=1.0, le=lib.FC_MAX_COUNTS_PER_REV),  # the C core's bound (fc_types.h)
+    noise_std=NONNEG,
+    seed=SEED,
+)
+_PI = _table("pi", PI, kp=NONNEG, ki=NONNEG, output_limit=POS_INF, anti_windup=bool)
+_NNI = _table(
+    "nni",
+    NNI,
+    hidden=_int(1, lib.FC_NNI_MAX_HIDDEN),
+    rate=NONNEG,
+    use_bias=bool,
+    torque_scale=POS,
+    velocity_scale=POS,
+    init_range=NONNEG,
+    seed=SEED,
+)
+_INPUTS = Field(min_length=lib.FC_NFN_INPUTS, max_length=lib.FC_NFN_INPUTS)
+_NFN = _table(
+    "nfn",
+    NFN,
+    terms=Annotated[list[TERMS], _INPUTS],
+    input_scale=Annotated[list[POS], _INPUTS],
+    output_scale=POS,
+    centres=Annotated[list[list[REAL]], _INPUTS],
+    widths=Annotated[list[list[REAL]], _INPUTS],
+    weights=list[REAL],
+    rate_weight=NONNEG,
+    rate_centre=NONNEG,
+    rate_width=NONNEG,
+    width_floor=POS,
+    weight_limit=POS,
+    centre_limit=POS,
+)
+
+
+def _core_fields(cls: type) -> dict[str, Any]:
+    """Commission, Plausibility: types from the defaults; the C core checks the ranges (see _core_table)."""
+    types: dict[str, Any] = {}
+    for f in dataclasses.fields(cls):
+        default: Any = f.default
+        if isinstance(default, bool):
+            types[f.name] = bool
+        elif isinstance(default, int):
+            types[f.name] = INT32
+        else:
+            types[f.name] = _num(inf=math.isinf(default))
+    return types
+
+
+_PRETRAIN = _table(
+    "pretrain",
+    Pretrain,
+    duration=POS,
+    dither=NONNEG,
+    excitation=_choice("excitation kind", EXCITATIONS),
+    amplitude=POS,
+    jacobian_floor_fraction=(NONNEG, 0.8),
+)
+_COMMON = dict(pi=_PI, dither=NONNEG, dither_seed=SEED)
+_NEUROFUZZY = _table(
+    "neurofuzzy",
+    NeuroFuzzyController,
+    tag=("kind", "neurofuzzy"),
+    **_COMMON,
+    learn_nfn=bool,
+    learn_nni=bool,
+    jacobian_min=_num(neg_inf=True),
+    jacobian_max=_num(inf=True),
+    sign_deadband=NONNEG,
+    sign_at_rest_from_error=bool,
+    error_from_plant=bool,
+    law=_choice("learning law", LEARNING_LAWS),
+    gain=REAL,
+    normalise=NONNEG,
+    rest_gain=NONNEG,
+    rest_samples=_int(0, 2**31 - 1),
+    rest_sign_level=POS,
+    low_speed_velocity=NONNEG,
+    nfn=_NFN,
+    nni=_NNI,
+    pretrain=(_PRETRAIN | None, None),
+    commission=_table("commission", Commission, **_core_fields(Commission)),
+    plausibility=_table("plausibility", Plausibility, **_core_fields(Plausibility)),
+)
+_CONTROLLERS: dict[str, Any] = {}
+for _kind, _cls in CONTROLLERS.items():
+    if _cls is NeuroFuzzyController:
+        _CONTROLLERS[_kind] = _NEUROFUZZY
+        continue
+    _CONTROLLERS[_kind] = _table(f"controller_{_kind}", _cls, tag=("kind", _kind), **_COMMON)
+    _ONLY_FOR[_CONTROLLERS[_kind]] = {
+        k: f'only for controller.kind = "neurofuzzy", not "{_kind}"'
+        for k in _NEUROFUZZY.model_fields
+        if k not in _COMMON and k != "kind"
+    }
+
+
+def _reference_parameters(kind: str) -> dict[str, Any]:
+    """The parameters of ``fricomp.reference.<kind>`` with their types, from its signature."""
+    fields: dict[str, Any] = {}
+    for name, p in inspect.signature(getattr(ref, kind)).parameters.items():
+        if name in ("duration", "period"):
+            continue
+        tp = _num(ge=0.0 if name in _NON_NEGATIVE else None, gt=0.0 if name in _POSITIVE else None)
+        fields[name] = (tp | None, None) if p.default is None else (tp, float(p.default))
+    return fields
 
 
 # reference parameters that are times or rates (a sign error there is a typo, not a design)
@@ -853,57 +683,276 @@ _NON_NEGATIVE = {"start", "step_time"}
 _POSITIVE = {"frequency"}
 
 
-def _reference(
-    t: _Table, period: float, duration: Optional[float], base_dir: Optional[Path], duration_key: str, max_samples: int
-) -> tuple[np.ndarray, str]:
-    kind = t.string("kind", choices=REFERENCE_KINDS, what="reference kind")
-    if kind == "array":
-        values = _reference_array(t, base_dir, max_samples)
-        t.finish()
-        if duration is not None and abs(duration / period - values.size) > 0.5:
+def _column(value: Any) -> Any:
+    if value is not None and (isinstance(value, bool) or not isinstance(value, (str, int))):
+        raise _Bad("", "must be a header name or a 0-based index", value)
+    return value
+
+
+_REFERENCES = {k: _table(f"reference_{k}", tag=("kind", k), **_reference_parameters(k)) for k in REFERENCE_KINDS[:-1]}
+_REFERENCES["array"] = _table(
+    "reference_array",
+    tag=("kind", "array"),
+    values=(list[REAL] | None, None),
+    file=(str | None, None),
+    column=(Annotated[Any, BeforeValidator(_column)], None),
+)
+_SIMULATION = _table(
+    "simulation",
+    period=(POS, DEFAULT_PERIOD),
+    rate_hz=(POS | None, None),
+    duration=(POS | None, None),
+    substeps=(_int(1, lib.FC_MAX_SUBSTEPS), Plant.substeps),
+)
+_LOAD = _table("load", torque=(REAL, 0.0), start=(NONNEG, 0.0), stop=(_num(inf=True), math.inf))
+_OUTPUT = _table(
+    "output",
+    Output,
+    csv=bool,
+    plot=bool,
+    metrics=_choice("metric set", METRIC_KINDS),
+    columns=list[COLUMN],
+)
+_SCENARIO = _table(
+    "scenario",
+    description=(str, ""),
+    simulation=(_SIMULATION | None, None),  # in the order from_dict builds the sections
+    plant=(_PLANT | None, None),
+    sensor=(_SENSOR | None, None),
+    controller=(_union("controller", _CONTROLLERS), None),
+    reference=(_union("reference", _REFERENCES), None),
+    load=(_LOAD | None, None),
+    output=(_OUTPUT | None, None),
+)
+
+
+def _type_problem(kind: str, value: Any) -> str:
+    return f"must be {kind}, not {_type_name(value)}"
+
+
+def _number(x: Any) -> str:
+    return str(int(x)) if float(x).is_integer() and abs(x) < 2**53 else f"{x:g}"
+
+
+def _join(key: str, sub: str) -> str:
+    return key + sub if not key or not sub or sub.startswith("[") else f"{key}.{sub}"
+
+
+def _config_error(exc: ValidationError) -> ConfigError:
+    """pydantic's first error as the one-line ``key: problem, got value``."""
+    err = exc.errors(include_url=False)[0]
+    key, tagged = "", set()
+    for item in err["loc"]:
+        if key in _UNIONS and key not in tagged:  # the tag pydantic puts in a union member's path
+            tagged.add(key)
+            continue
+        key = _join(key, f"[{item}]" if isinstance(item, int) else str(item))
+    kind, value, ctx = err["type"], err["input"], err.get("ctx", {})
+    if isinstance(ctx.get("error"), _Bad):
+        bad = ctx["error"]
+        return ConfigError(_join(key, bad.sub), bad.problem, bad.value)
+    if kind in ("union_tag_not_found", "union_tag_invalid"):
+        tag = _TAGS[key]
+        if kind == "union_tag_not_found":
+            return ConfigError(f"{key}.{tag}", "missing required value")
+        what = {"plant.friction": "friction model"}.get(key, key + " kind")
+        value = value[tag]
+        if not isinstance(value, str):
+            return ConfigError(f"{key}.{tag}", _type_problem("a string", value), value)
+        return ConfigError(f"{key}.{tag}", f"unknown {what} (expected one of: {', '.join(_UNIONS[key])})", value)
+    problems = {
+        "missing": "missing required value",
+        "float_type": _type_problem("a number", value),
+        "int_type": _type_problem("an integer", value),
+        "bool_type": _type_problem("true or false", value),
+        "string_type": _type_problem("a string", value),
+        "list_type": _type_problem("an array", value),
+        "model_type": "must be a table",
+        "model_attributes_type": "must be a table",
+        "finite_number": "must be finite",
+        "greater_than": f"must be > {_number(ctx.get('gt', 0))}",
+        "greater_than_equal": f"must be >= {_number(ctx.get('ge', 0))}",
+        "less_than_equal": f"must be <= {_number(ctx.get('le', 0))}",
+        "too_short": f"must have {ctx.get('min_length')} elements, has {ctx.get('actual_length')}",
+        "too_long": f"must have {ctx.get('max_length')} elements, has {ctx.get('actual_length')}",
+    }
+    if kind == "missing":
+        return ConfigError(key, problems[kind])
+    return ConfigError(key, problems.get(kind, err["msg"]), value)
+
+
+# --------------------------------------------------------------------------- the builders
+# from the validated tables to the package's objects, with the checks that span keys
+
+
+def _values(table: Any, *skip: str) -> dict[str, Any]:
+    """A table's values as the dataclass takes them: arrays as tuples, unset optionals left out."""
+
+    def tup(v: Any) -> Any:
+        return tuple(tup(x) for x in v) if isinstance(v, list) else v
+
+    return {k: tup(v) for k, v in table if v is not None and k not in skip}
+
+
+def _friction_params(t: Any, key: str, cls: type) -> dict[str, Any]:
+    p = _values(t, "model")
+    if "breakaway" in p and p["breakaway"] < p["coulomb"]:
+        raise ConfigError(f"{key}.breakaway", f"must be >= coulomb ({p['coulomb']:g})", p["breakaway"])
+    if cls is fr.Table:
+        velocity, torque = p["velocity"], p["torque"]
+        if not 2 <= len(velocity) <= lib.FC_TABLE_MAX:
+            raise ConfigError(f"{key}.velocity", f"must have 2..{lib.FC_TABLE_MAX} points", list(velocity))
+        if velocity[0] != 0.0 or any(b <= a for a, b in zip(velocity, velocity[1:], strict=False)):
+            raise ConfigError(f"{key}.velocity", "must start at 0 and increase strictly", list(velocity))
+        if len(torque) != len(velocity):
+            raise ConfigError(f"{key}.torque", f"must have as many points as velocity ({len(velocity)})", list(torque))
+    return p
+
+
+def _friction(t: Any) -> fr.Friction:
+    if t is None:
+        return fr.NoFriction()
+    cls = fr.MODELS[t.model]
+    if cls is fr.Asymmetric:
+        sides = {}
+        for side in ("positive", "negative"):
+            if getattr(t, side) is not None:
+                sides[side] = fr.Stribeck(**_friction_params(getattr(t, side), f"plant.friction.{side}", fr.Stribeck))
+        return fr.Asymmetric(**sides)
+    return cls(**_friction_params(t, "plant.friction", cls))
+
+
+def _plant(t: Any, substeps: int) -> Plant:
+    if t is None:
+        return Plant(substeps=substeps)
+    arm = None if t.armature is None else Armature(**_values(t.armature))
+    if arm is not None and t.torque_lag > 0:
+        raise ConfigError(
+            "plant.torque_lag", "must be 0 with [plant.armature] (the circuit is the current loop)", t.torque_lag
+        )
+    return Plant(**_values(t, "friction", "armature"), substeps=substeps, friction=_friction(t.friction), armature=arm)
+
+
+def _sensor(t: Any) -> Sensor:
+    if t is None:
+        return Sensor()
+    return Sensor(**_values(t))
+
+
+def _nfn(t: Any) -> NFN:
+    if t is None:
+        return NFN()
+    p = _values(t)
+    terms, key = p["terms"], "controller.nfn"
+    for name in ("centres", "widths"):
+        for i, row in enumerate(p.get(name, ())):
+            if len(row) != terms[i]:
+                raise ConfigError(f"{key}.{name}[{i}]", f"must be an array of {terms[i]} numbers (terms[{i}])", row)
+    for i, row in enumerate(p.get("widths", ())):
+        for j, w in enumerate(row):
+            if not w > p["width_floor"]:
+                raise ConfigError(f"{key}.widths[{i}][{j}]", f"must be > {p['width_floor']:g}", w)
+    rules = int(np.prod(terms))
+    if "weights" in p and len(p["weights"]) != rules:
+        raise ConfigError(f"{key}.weights", f"must have one value per rule ({rules})", list(p["weights"]))
+    return NFN(**p)
+
+
+def _core_table(t: Any, key: str, cls: type, ctype: str, default_fn: Any, validate_fn: Any) -> Any:
+    """A table of the fields of ``cls`` (Commission, Plausibility), each range checked by the C core.
+
+    The fields are applied one at a time onto the core's defaults and the core's
+    validator runs after each, so the first value it refuses is the one named.
+    """
+    if t is None:
+        return cls()
+    cfg = ffi.new(f"{ctype} *", default_fn())
+    values = _values(t)
+    for name, value in values.items():
+        setattr(cfg, name, int(value) if isinstance(value, bool) else value)
+        st = validate_fn(cfg)
+        if st != lib.FC_OK:
             raise ConfigError(
-                duration_key,
-                f"does not match the {values.size} reference values at period "
-                f"{period:g} s ({values.size * period:g} s)",
-                duration,
+                f"{key}.{name}",
+                f"out of range (the C core refuses it: {status_name(st)}; see {ctype} in csrc/fricomp/fc_commission.h)",
+                value,
             )
-        return values, kind
-    params = {}
-    for name, default in _reference_parameters(kind).items():
-        if default is None:  # optional, computed by the function when absent
-            if t.has(name):
-                params[name] = t.number(name, ge=0.0 if name in _NON_NEGATIVE else None)
-            else:
-                t.raw(name, None)
-        else:
-            params[name] = t.number(
-                name, float(default), ge=0.0 if name in _NON_NEGATIVE else None, gt=0.0 if name in _POSITIVE else None
-            )
-    t.finish()
-    if duration is None:
-        raise ConfigError(duration_key, "missing required value")
-    return getattr(ref, kind)(duration=duration, period=period, **params), kind
+    return cls(**values)
 
 
-def _reference_array(t: _Table, base_dir: Optional[Path], max_samples: int) -> np.ndarray:
-    if t.has("values") == t.has("file"):
-        raise ConfigError(t.key("values"), 'give exactly one of "values" or "file" for kind = "array"')
-    if t.has("values"):
-        t.forbid(("column",), 'only with "file"')
-        values = np.array(t.numbers("values"), dtype=float)
+def _controller(t: Any) -> tuple[Controller, Pretrain | None]:
+    if t is None:
+        return PIController(), None
+    pi = PI() if t.pi is None else PI(**_values(t.pi))
+    if t.kind != "neurofuzzy":
+        return CONTROLLERS[t.kind](**_values(t, "kind", "pi"), pi=pi), None
+    if t.jacobian_min > t.jacobian_max:
+        raise ConfigError("controller.jacobian_max", f"must be >= jacobian_min ({t.jacobian_min:g})", t.jacobian_max)
+    commission = _core_table(
+        t.commission,
+        "controller.commission",
+        Commission,
+        "fc_commission_config_t",
+        lib.fc_commission_default_config,
+        lib.fc_commission_validate,
+    )
+    plausibility = _core_table(
+        t.plausibility,
+        "controller.plausibility",
+        Plausibility,
+        "fc_plausibility_config_t",
+        lib.fc_plausibility_default_config,
+        lib.fc_plausibility_validate,
+    )
+    pretrain, fraction = None, None
+    if t.pretrain is not None:
+        if commission.enable:
+            raise ConfigError(
+                "controller.pretrain",
+                "not with controller.commission.enable = true (the controller identifies the plant itself)",
+                dict(t.pretrain),
+            )
+        pretrain = Pretrain(**_values(t.pretrain, "jacobian_floor_fraction"))
+        fraction = t.pretrain.jacobian_floor_fraction or None
+    c = NeuroFuzzyController(
+        **_values(t, "kind", "pi", "nfn", "nni", "pretrain", "commission", "plausibility"),
+        pi=pi,
+        nfn=_nfn(t.nfn),
+        nni=NNI() if t.nni is None else NNI(**_values(t.nni)),
+        commission=commission,
+        plausibility=plausibility,
+        jacobian_floor_fraction=fraction,
+    )
+    return c, pretrain
+
+
+def _reference(t: Any, period: float, duration: float | None, base_dir: Path | None, max_samples: int) -> np.ndarray:
+    if t.kind != "array":
+        if duration is None:
+            raise ConfigError("simulation.duration", "missing required value")
+        return getattr(ref, t.kind)(duration=duration, period=period, **_values(t, "kind"))
+    if (t.values is None) == (t.file is None):
+        raise ConfigError("reference.values", 'give exactly one of "values" or "file" for kind = "array"')
+    if t.values is not None:
+        if t.column is not None:
+            raise ConfigError("reference.column", 'only with "file"', t.column)
+        values = np.array(t.values, dtype=float)
         if values.size == 0:
-            raise ConfigError(t.key("values"), "must not be empty", [])
+            raise ConfigError("reference.values", "must not be empty", [])
         if values.size > max_samples:
-            _check_budget(t.key("values"), values.size, f"{values.size} values", max_samples * BYTES_PER_SAMPLE)
-        return values
-    name = t.string("file")
-    column = t.raw("column", None)
-    if column is not None and (isinstance(column, bool) or not isinstance(column, (str, int))):
-        raise ConfigError(t.key("column"), "must be a header name or a 0-based index", column)
-    path = Path(name).expanduser()
-    if not path.is_absolute() and base_dir is not None:
-        path = base_dir / path
-    return _read_reference_csv(path, column, t.key("file"), t.key("column"), name, max_samples)
+            _check_budget("reference.values", values.size, f"{values.size} values", max_samples * BYTES_PER_SAMPLE)
+    else:
+        path = Path(t.file).expanduser()
+        if not path.is_absolute() and base_dir is not None:
+            path = base_dir / path
+        values = _read_reference_csv(path, t.column, "reference.file", "reference.column", t.file, max_samples)
+    if duration is not None and abs(duration / period - values.size) > 0.5:
+        raise ConfigError(
+            "simulation.duration",
+            f"does not match the {values.size} reference values at period {period:g} s ({values.size * period:g} s)",
+            duration,
+        )
+    return values
 
 
 def _read_text_file(path: Path, key: str, shown: str, limit: int) -> str:
@@ -992,58 +1041,7 @@ def _reference_column(column, header, width: int, column_key: str, shown: str) -
     return column
 
 
-def _load(t: Optional[_Table], period: float, samples: int) -> Optional[np.ndarray]:
-    if t is None:
-        return None
-    torque = t.number("torque", 0.0)
-    start = t.number("start", 0.0, ge=0.0)
-    stop = t.number("stop", math.inf, allow_inf=True)
-    if not stop > start:
-        raise ConfigError(t.key("stop"), f"must be > start ({start:g})", stop)
-    t.finish()
-    time = np.arange(samples) * period
-    return np.where((time >= start - 1e-12) & (time < stop - 1e-12), torque, 0.0)
-
-
-def _output(t: Optional[_Table]) -> Output:
-    if t is None:
-        return Output()
-    out = Output(
-        csv=t.boolean("csv", True),
-        plot=t.boolean("plot", True),
-        metrics=t.string("metrics", "auto", choices=METRIC_KINDS, what="metric set"),
-    )
-    columns = t.array("columns", None)
-    if columns == []:
-        raise ConfigError(t.key("columns"), "must name at least one column (omit it for every column)", columns)
-    if columns is not None:
-        for i, c in enumerate(columns):
-            if not isinstance(c, str) or c not in COLUMNS:
-                raise ConfigError(
-                    f"{t.key('columns')}[{i}]", f"unknown column (expected one of: {', '.join(COLUMNS)})", c
-                )
-        out = dataclasses.replace(out, columns=tuple(columns))
-    t.finish()
-    return out
-
-
-def _simulation(t: Optional[_Table]) -> tuple[float, Optional[float], int]:
-    if t is None:
-        return DEFAULT_PERIOD, None, Plant().substeps
-    if t.has("period") and t.has("rate_hz"):
-        raise ConfigError(t.key("rate_hz"), "give period or rate_hz, not both", t.data["rate_hz"])
-    if t.has("rate_hz"):
-        t.taken.add("period")
-        period = 1.0 / t.number("rate_hz", gt=0.0)
-    else:
-        t.taken.add("rate_hz")
-        period = t.number("period", DEFAULT_PERIOD, gt=0.0)
-    duration = t.number("duration", None, gt=0.0)
-    substeps = t.integer("substeps", Plant().substeps, ge=1, le=lib.FC_MAX_SUBSTEPS)
-    t.finish()
-    if duration is not None and duration < period:
-        raise ConfigError(t.key("duration"), f"must be at least one period ({period:g} s)", duration)
-    return period, duration, substeps
+# --------------------------------------------------------------------------- the C core
 
 
 def _plant_status(plant: Plant, pcfg, period: float) -> int:
@@ -1094,7 +1092,7 @@ def core_error_message(err: CoreError) -> str:
 
 
 def from_dict(
-    data: dict, base_dir: Optional[Path] = None, source: Optional[Path] = None, *, memory_budget: Optional[int] = None
+    data: dict, base_dir: Path | None = None, source: Path | None = None, *, memory_budget: int | None = None
 ) -> Scenario:
     """Validate a parsed TOML document and build the scenario.
 
@@ -1121,12 +1119,22 @@ def from_dict(
     >>> s.period, s.samples, s.controller.name
     (0.01, 3, 'pi')
     """
-    top = _Table(data, "")
-    description = top.string("description", "")
-    period, duration, substeps = _simulation(top.table("simulation"))
-    plant = _plant(top.table("plant"), substeps)
-    sensor = _sensor(top.table("sensor"))
-    controller, pretrain = _controller(top.table("controller"))
+    try:
+        top = _SCENARIO.model_validate(data)
+    except ValidationError as exc:
+        raise _config_error(exc) from None
+    period, duration, substeps = DEFAULT_PERIOD, None, Plant.substeps
+    if top.simulation is not None:
+        sim = top.simulation
+        if sim.rate_hz is not None and "period" in sim.model_fields_set:
+            raise ConfigError("simulation.rate_hz", "give period or rate_hz, not both", sim.rate_hz)
+        period = sim.period if sim.rate_hz is None else 1.0 / sim.rate_hz
+        duration, substeps = sim.duration, sim.substeps
+        if duration is not None and duration < period:
+            raise ConfigError("simulation.duration", f"must be at least one period ({period:g} s)", duration)
+    plant = _plant(top.plant, substeps)
+    sensor = Sensor() if top.sensor is None else Sensor(**_values(top.sensor))
+    controller, pretrain = _controller(top.controller)
     budget = DEFAULT_MEMORY_BUDGET if memory_budget is None else memory_budget
     pre_samples = 0.0
     if pretrain is not None:
@@ -1138,20 +1146,26 @@ def from_dict(
         _check_budget("controller.pretrain.duration", pre_samples, pretrain.duration, budget)
     if duration is not None:
         _check_budget("simulation.duration", duration / period + pre_samples, duration, budget)
-    rt = top.table("reference")
-    if rt is None:
+    if top.reference is None:
         raise ConfigError("reference", "missing required table")
     max_samples = int(budget // BYTES_PER_SAMPLE - pre_samples)
-    reference, kind = _reference(rt, period, duration, base_dir, "simulation.duration", max_samples)
-    load = _load(top.table("load"), period, reference.size)
-    output = _output(top.table("output"))
-    top.finish()
-    if output.columns is not None and controller.name != "neurofuzzy":
-        for i, c in enumerate(output.columns):
-            if c in ("nni_output", "jacobian"):
-                raise ConfigError(
-                    f"output.columns[{i}]", f'only for controller.kind = "neurofuzzy", not "{controller.name}"', c
-                )
+    reference = _reference(top.reference, period, duration, base_dir, max_samples)
+    kind = top.reference.kind
+    load = None
+    if top.load is not None:
+        if not top.load.stop > top.load.start:
+            raise ConfigError("load.stop", f"must be > start ({top.load.start:g})", top.load.stop)
+        time = np.arange(reference.size) * period
+        window = (time >= top.load.start - 1e-12) & (time < top.load.stop - 1e-12)
+        load = np.where(window, top.load.torque, 0.0)
+    output = Output() if top.output is None else Output(**_values(top.output))
+    if output.columns == ():
+        raise ConfigError("output.columns", "must name at least one column (omit it for every column)", [])
+    for i, c in enumerate(output.columns or ()):
+        if c in ("nni_output", "jacobian") and controller.name != "neurofuzzy":
+            raise ConfigError(
+                f"output.columns[{i}]", f'only for controller.kind = "neurofuzzy", not "{controller.name}"', c
+            )
     _core_check(plant, sensor, controller, period)
     scenario = Scenario(
         plant=plant,
@@ -1162,7 +1176,7 @@ def from_dict(
         load=load,
         reference_kind=kind,
         output=output,
-        description=description,
+        description=top.description,
         source=source,
         pretrain=pretrain,
     )
@@ -1176,7 +1190,7 @@ def from_dict(
 
 
 def loads(
-    text: str, base_dir: Optional[Path] = None, source: Optional[Path] = None, *, memory_budget: Optional[int] = None
+    text: str, base_dir: Path | None = None, source: Path | None = None, *, memory_budget: int | None = None
 ) -> Scenario:
     """Parse TOML text into a :class:`Scenario` (see the module docstring for the schema)."""
     try:
@@ -1218,7 +1232,7 @@ def resolve(name_or_path) -> Path:
     raise ConfigError("config", f"no such file or shipped config (shipped: {', '.join(shipped)})", str(name_or_path))
 
 
-def load(name_or_path, *, memory_budget: Optional[int] = None) -> Scenario:
+def load(name_or_path, *, memory_budget: int | None = None) -> Scenario:
     """Read and validate a scenario file (a path, or a shipped name such as ``"paper"``).
 
     Raises

@@ -437,3 +437,104 @@ def test_neurofuzzy_learning_law_keys():
         config.from_dict(build(("controller", {"kind": "neurofuzzy", "rest_gain": -1.0})))
     with pytest.raises(config.ConfigError, match="controller.law"):
         config.from_dict(build(("controller", {"kind": "pi", "law": "hybrid"})))
+
+
+# --------------------------------------------------------------------------- the schema (pydantic) and its messages
+
+
+@pytest.mark.parametrize(
+    "changes, message",
+    [
+        (
+            [("plant.inertai", 0.01)],
+            "plant.inertai: unknown key (expected one of: armature, damping, delay, friction, inertia, "
+            "initial_velocity, torque_lag, torque_limit), got 0.01",
+        ),
+        (
+            [("controller", NEUROFUZZY), ("controller.nfn.terms", [3, 3])],
+            "controller.nfn.terms: must have 3 elements, has 2, got [3, 3]",
+        ),
+        ([("reference.kind", 1)], "reference.kind: must be a string, not an integer, got 1"),
+        (
+            [("reference.kind", "chirp")],
+            "reference.kind: unknown reference kind (expected one of: step, sine, sine_step, square, triangle, "
+            'ramp, array), got "chirp"',
+        ),
+        ([("reference", DELETE)], "reference: missing required table"),
+        ([("plant.friction.model", DELETE)], "plant.friction.model: missing required value"),
+        ([("plant.friction", 3)], "plant.friction: must be a table, got 3"),
+        ([("controller.pi", [])], "controller.pi: must be a table, got []"),
+        (
+            [("controller.nni", {"hidden": 5})],
+            'controller.nni: only for controller.kind = "neurofuzzy", not "pi", got a table {hidden}',
+        ),
+        ([("simulation.substeps", 2.5)], "simulation.substeps: must be an integer, not a float, got 2.5"),
+        ([("sensor.seed", 2**32)], "sensor.seed: must be <= 4294967295, got 4294967296"),
+        ([("plant.torque_limit", -INF)], "plant.torque_limit: must be finite (or inf, meaning no limit), got -inf"),
+        ([("plant.torque_limit", NAN)], "plant.torque_limit: must be finite, got nan"),
+        ([("controller.pi.output_limit", 0)], "controller.pi.output_limit: must be > 0, got 0"),
+        ([("output", {"columns": ["t", 3]})], "output.columns[1]: must be a string, not an integer, got 3"),
+        ([("description", ["a"])], 'description: must be a string, not an array, got ["a"]'),
+    ],
+)
+def test_schema_messages(changes, message):
+    with pytest.raises(ConfigError) as info:
+        config.from_dict(build(*changes))
+    assert str(info.value) == message
+
+
+def test_empty_tables_take_the_dataclass_defaults():
+    s = config.from_dict(
+        {
+            "plant": {"armature": {}},
+            "sensor": {},
+            "controller": {
+                "kind": "neurofuzzy",
+                "pi": {},
+                "nfn": {},
+                "nni": {},
+                "commission": {},
+                "plausibility": {},
+            },
+            "reference": {"kind": "step"},
+            "simulation": {"duration": 0.1},
+            "load": {},
+            "output": {},
+        }
+    )
+    assert s.plant == fc.Plant(armature=fc.Armature()) and s.sensor == fc.Sensor()
+    assert s.controller == fc.NeuroFuzzyController() and s.pretrain is None
+    assert s.output == config.Output() and not s.load.any()
+    for name, cls in fc.friction.MODELS.items():
+        assert config.from_dict(build(("plant.friction", {"model": name}))).plant.friction == cls()
+
+
+HOSTILE = [None, True, 0, -1, 2**63, 0.5, -0.0, NAN, INF, -INF, "1.0", "", [], [1.0], [[1.0]], {}, {"x": 1}]
+
+
+def _leaves(node, path=()):
+    for key, value in node.items():
+        yield path + (key,)
+        if isinstance(value, dict):
+            yield from _leaves(value, path + (key,))
+
+
+@pytest.mark.parametrize("name", sorted(config.shipped_configs()))
+def test_every_rejection_is_ours_not_pydantics(name, tmp_path):
+    """Every key of a shipped config set to each hostile value: a ConfigError in our words, or a scenario."""
+    import tomllib
+
+    base = tomllib.loads(config.shipped_configs()[name].read_text())
+    for path in _leaves(base):
+        for value in HOSTILE:
+            data = copy.deepcopy(base)
+            node = data
+            for key in path[:-1]:
+                node = node[key]
+            node[path[-1]] = copy.deepcopy(value)
+            try:
+                config.from_dict(data, base_dir=tmp_path, memory_budget=2**24)
+            except ConfigError as err:
+                text = str(err)
+                assert "\n" not in text and "Input should" not in text and "pydantic" not in text, text
+                assert text.startswith(err.key + ":") and err.key.split(".")[0].split("[")[0] in data, text

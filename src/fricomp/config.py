@@ -398,7 +398,7 @@ class Pretrain:
 # --------------------------------------------------------------------------- the schema
 # pydantic checks the shape: strict types (no "1.0" for a number, no true for a
 # number, no 2.5 for an integer), unknown keys, nesting and defaults, which are read
-# from the dataclasses of fricomp.system and fricomp.friction. What spans several keys,
+# from the dataclasses of fricomp.plant, fricomp.controllers and fricomp.friction. What spans several keys,
 # or needs a file, the memory budget or the C core, the builders below check.
 
 

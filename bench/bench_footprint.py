@@ -8,8 +8,9 @@ the host compiler and, when ``arm-none-eabi-gcc`` is installed, for a Cortex-M4F
 - ``.text/.data/.bss`` of every object (``size``), and the sums for
   * the neuro-fuzzy controller alone: fc_controller, fc_commission, fc_pi, fc_nni, fc_nfn,
     fc_baselines, fc_rng, fc_types (what a firmware compiles);
-  * fc_plant + fc_friction, which fc_controller.o references only for the
-    simulator's ORACLE kind (a linker with --gc-sections drops most of it);
+  * fc_plant + fc_friction, the simulator's plant and friction models, which the
+    controller does not reference (its ORACLE kind takes the true friction as a
+    feed-forward input from the simulation loop): 0 B in a controller's link;
   * the whole core (with the simulator, plant and sensor models);
 - ``sizeof`` of fc_controller_t, fc_controller_config_t, fc_nfc_params_t and
   fc_sim_t: the RAM of one instance (a tiny C program prints them on the host;
@@ -47,6 +48,7 @@ COMMON = ["-std=c99", "-Os", "-Wall", "-Wextra", "-Werror", "-ffunction-sections
 # functions one fc_controller_step of the neuro-fuzzy kind can run (their frames summed: a bound, not every one nests)
 STEP_PATH = [
     "fc_controller_step",
+    "fc_controller_step_inputs",
     "fc_nni_forward",
     "fc_nni_jacobian",
     "fc_nni_learn",
@@ -243,7 +245,7 @@ def report_firmware(arm_cc, size_tool, nm):
     print(f"    controller objects (*)      flash {ctrl[0]:>6} B, static RAM {ctrl[1]} B")
     print(
         f"    fc_plant + fc_friction (o)  flash {oracle[0]:>6} B, static RAM {oracle[1]} B "
-        "(kept: fc_controller_step names the oracle)"
+        "(the controller does not reference the plant; firmware/Makefile's test fails on such a symbol)"
     )
     if rest[0] or rest[1]:
         print(f"    other core objects          flash {rest[0]:>6} B, static RAM {rest[1]} B")
@@ -289,7 +291,7 @@ def main() -> int:
         return 1
     print(
         "# fricomp core footprint (-Os; * = needed by the neuro-fuzzy controller, "
-        "o = referenced by it only for the ORACLE kind)"
+        "o = the plant and friction models, which it does not reference)"
     )
     for label, flags in (("host, float", ["-DFC_USE_FLOAT"]), ("host, double", [])):
         report_target(label, args.cc, size_tool, shutil.which("nm"), flags, True)

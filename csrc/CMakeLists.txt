@@ -26,15 +26,11 @@ project(fricomp VERSION ${FRICOMP_VERSION} LANGUAGES C
 
 option(BUILD_SHARED_LIBS "Build fricomp as a shared library (default: static)" OFF)
 option(FRICOMP_USE_FLOAT "Single precision: every fc_real_t is a float (-DFC_USE_FLOAT)" OFF)
-# The closed-loop simulator (fc_sim), the step-by-step environment (fc_env) and the
-# encoder model (fc_sensor): a firmware build leaves them out.
-#
-# Not yet optional: the plant and friction models (fc_plant, fc_friction). The
-# controller's oracle kind reads the simulated plant's true friction, so fc_controller
-# still includes fc_plant.h and links its code. They become optional once the oracle
-# leaves fc_controller and is computed by the simulation loop (issue 8, item 3);
-# then move fc_plant/fc_friction into _fricomp_simulation below.
-option(FRICOMP_SIMULATION "Include the closed-loop simulator, the environment and the sensor model" ON)
+# The closed-loop simulator (fc_sim), the step-by-step environment (fc_env), the
+# encoder model (fc_sensor) and the plant and friction models (fc_plant, fc_friction):
+# a firmware build leaves them out. The controller does not reference them (its oracle
+# kind takes the true friction as a feed-forward input from the simulation loop).
+option(FRICOMP_SIMULATION "Include the closed-loop simulator, the environment, the sensor, plant and friction models" ON)
 option(FRICOMP_WARNINGS_AS_ERRORS "Treat compiler warnings as errors (on in the project's own checks)" OFF)
 
 include(GNUInstallDirs)
@@ -44,7 +40,7 @@ set(_src "${CMAKE_CURRENT_LIST_DIR}/fricomp")
 file(GLOB _fricomp_sources CONFIGURE_DEPENDS "${_src}/*.c")
 file(GLOB _fricomp_headers CONFIGURE_DEPENDS "${_src}/*.h")
 list(REMOVE_ITEM _fricomp_headers "${_src}/fc_math.h")  # internal: math.h at fc_real_t precision
-set(_fricomp_simulation fc_sim fc_env fc_sensor)
+set(_fricomp_simulation fc_sim fc_env fc_sensor fc_plant fc_friction)
 if(NOT FRICOMP_SIMULATION)
     foreach(_part IN LISTS _fricomp_simulation)
         list(REMOVE_ITEM _fricomp_sources "${_src}/${_part}.c")

@@ -11,6 +11,7 @@
 
 ARM_CC   ?= arm-none-eabi-gcc
 ARM_SIZE ?= arm-none-eabi-size
+ARM_NM   ?= arm-none-eabi-nm
 QEMU     ?= qemu-system-arm
 CC       ?= cc
 CORE     := ../csrc/fricomp
@@ -84,7 +85,18 @@ $(BUILD)/controller_only.out: $(BUILD)/controller_only.elf
 	  if [ $$st -ne 0 ]; then tail -5 $@.tmp; echo "target-test: QEMU run of $< exited $$st"; exit 1; fi
 	mv $@.tmp $@
 
-test: $(foreach v,$(VARIANTS),$(BUILD)/$(v)/target.out $(BUILD)/$(v)/host.out) $(BUILD)/controller_only.out
+# The controller does not know the plant (issue 8): its firmware link holds no code of the
+# simulator's models. Fails on any fc_plant/fc_friction/fc_sim/fc_env/fc_sensor symbol in it.
+SIM_SYMBOLS := ' fc_(plant|friction|sim|env|sensor)_'
+$(BUILD)/controller_only.symbols: $(BUILD)/controller_only.elf
+	@$(ARM_NM) $< > $@.tmp
+	@if grep -E $(SIM_SYMBOLS) $@.tmp; then \
+	  echo "target-test: the controller-only firmware links the simulator's code above"; rm -f $@.tmp; exit 1; fi
+	@mv $@.tmp $@
+	@echo "target-test: controller-only firmware: no fc_plant/fc_friction/fc_sim/fc_env/fc_sensor symbol in the link"
+
+test: $(foreach v,$(VARIANTS),$(BUILD)/$(v)/target.out $(BUILD)/$(v)/host.out) $(BUILD)/controller_only.out \
+      $(BUILD)/controller_only.symbols
 	python3 compare.py $(BUILD)
 
 sizes: $(BUILD)/libm/closed_loop.elf

@@ -192,7 +192,7 @@ static int replay_controller(void)
     {
         STACK_BEGIN();
         for (k = 0; k < SAMPLES; ++k)
-            if (fc_controller_step(&g_ctrl, g_ref[k], g_measured[k], NULL) != g_torque[k] && bad < 0)
+            if (fc_controller_step(&g_ctrl, g_ref[k], g_measured[k]) != g_torque[k] && bad < 0)
                 bad = k;
         STACK_END("fc_controller_step(neurofuzzy)");
     }

@@ -53,7 +53,7 @@ int main(void)
     ref = paint_stack();
     for (k = 0; k < STEPS; ++k) {
         float wd = (k / 1000) % 2 ? -1.0f : 1.0f;
-        float t = fc_controller_step(&ctrl, wd, w, 0);
+        float t = fc_controller_step(&ctrl, wd, w);
         float f = w > 0 ? 0.3f : (w < 0 ? -0.3f : 0.0f);
         w += (t - 0.9385f * w - f) * (0.001f / 0.0143f);
         if (t > worst || -t > worst)

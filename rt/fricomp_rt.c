@@ -588,7 +588,7 @@ static int rt_cmp_i32(const void *a, const void *b)
 static void rt_scratch_step(int64_t i, double amplitude)
 {
     double r = (amplitude != 0 ? amplitude : 1) * ((i & 64) ? 1 : -1);
-    (void)fc_controller_step(&rt_scratch, (fc_real_t)r, (fc_real_t)(0.5 * r), NULL);
+    (void)fc_controller_step(&rt_scratch, (fc_real_t)r, (fc_real_t)(0.5 * r));
 }
 
 /* Measures the controller step time and the timer's wake-up latency on this machine
@@ -894,9 +894,8 @@ int main(int argc, char **argv)
         reference = rt_reference_at(&o, (double)k * ts, &level_rng, &level, &level_block);
         /* a sample that trips is not handed to the controller: what tripped it (a glitch,
          * a run-away) must not be learned, and --save-params saves the networks before it */
-        torque = why == RT_STOP_NONE
-                     ? (double)fc_controller_step(&ctrl, (fc_real_t)reference, (fc_real_t)velocity, NULL)
-                     : 0.0;
+        torque =
+            why == RT_STOP_NONE ? (double)fc_controller_step(&ctrl, (fc_real_t)reference, (fc_real_t)velocity) : 0.0;
         if (fc_port_write_torque(torque) != 0)
             port_stop = "write-failed";
         else if (have_heartbeat && fc_port_heartbeat((uint32_t)beats) != 0)

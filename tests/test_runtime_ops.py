@@ -61,3 +61,53 @@ def test_an_unset_jacobian_floor_is_said_not_silently_ignored(recwarn):
     fc.ControllerRuntime(presets.paper_neurofuzzy_controller(1, jacobian_min=0.05))  # a floor is set
     fc.ControllerRuntime(presets.paper_neurofuzzy_controller(1, learn_nfn=False))  # the floor does not matter
     assert not [w for w in recwarn if "jacobian_floor_fraction" in str(w.message)]
+
+
+def test_the_oracle_takes_its_t2_from_the_loop_not_from_the_controller():
+    """The controller does not know the plant: the simulation passes the true friction as a
+    feed-forward, a runtime fed the same feed-forward reproduces every torque bit for bit."""
+    r = fc.reference.triangle(2.0, 0.001)
+    res = fc.Simulation(fc.Plant(friction=fc.friction.Stribeck()), fc.OracleController()).run(r)
+    assert np.any(res.t2 != 0)
+    rt = fc.ControllerRuntime(fc.OracleController())
+    for k in range(r.size):
+        t1 = rt.pi_preview(r[k], res.measured[k])
+        assert rt.step(r[k], res.measured[k], feedforward=res.t2[k]) == res.torque[k]
+        assert rt.t1 == t1 == res.t1[k] and rt.t2 == res.t2[k]
+    assert rt.faults & ~fc.Fault.SATURATED == 0
+
+
+def test_an_oracle_without_a_feedforward_is_refused_not_a_pi():
+    rt = fc.ControllerRuntime(fc.OracleController())
+    with pytest.raises(ValueError, match="feedforward: the oracle"):
+        rt.step(1.0, 0.0)
+    assert lib.fc_controller_step(rt._controller_ptr(), 1.0, 0.0) == 0.0  # the C core refuses too
+    assert fc.Fault.NO_FEEDFORWARD in rt.faults
+    with pytest.raises(ValueError, match="feedforward: only the oracle"):
+        fc.ControllerRuntime(fc.PIController()).step(1.0, 0.0, feedforward=0.5)
+
+
+class _FrictionlessMotor:
+    """J dw/dt = -B w + T, explicit Euler; no friction, so exact cancellation adds nothing."""
+
+    def __init__(self):
+        self.velocity, self.seen = 0.0, []
+
+    def step(self, torque):
+        self.velocity += 0.001 * (torque - 0.9385 * self.velocity) / 0.0143
+        return self.velocity
+
+    def oracle_feedforward(self, pi_torque):
+        self.seen.append(pi_torque)
+        return 0.0
+
+
+def test_plant_loop_asks_the_plant_for_the_oracle_feedforward():
+    r = fc.reference.sine(1.0, 0.001)
+    motor = _FrictionlessMotor()
+    oracle = fc.PlantLoop(motor, fc.OracleController()).run(r)
+    pi = fc.PlantLoop(_FrictionlessMotor(), fc.PIController()).run(r)
+    np.testing.assert_array_equal(oracle.torque, pi.torque)  # true friction 0: the oracle is the PI
+    np.testing.assert_array_equal(np.array(motor.seen), oracle.t1)  # it saw the PI part of each sample
+    with pytest.raises(TypeError, match="controller: the oracle needs the plant's true friction"):
+        fc.PlantLoop(lambda torque: 0.0, fc.OracleController())

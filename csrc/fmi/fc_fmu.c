@@ -169,7 +169,7 @@ static fc_status_t fmu_model_init(fc_fmu_data_t *d)
 {
     fc_status_t st;
     if (d->cfg.kind == FC_CONTROLLER_ORACLE)
-        return FC_ERR_CONTROLLER; /* needs the true plant, which a controller FMU does not have */
+        return FC_ERR_CONTROLLER; /* its T2 is the true friction, which a controller FMU cannot know */
     st = fc_controller_init(&d->core, &d->cfg);
 #if !FMU_HAS_PARAMS
     if (st == FC_OK && d->use_trained_params)
@@ -198,7 +198,7 @@ static fmi2Status fmu_model_step(fmu_t *m, fmi2Real h)
                         h, (double)period);
     fc_controller_set_learning(&d->core, d->learning && d->cfg.neurofuzzy.learn_nfn,
                                d->learning && d->cfg.neurofuzzy.learn_nni);
-    d->torque = fc_controller_step_extra(&d->core, d->reference, d->measured, 0, d->feedforward);
+    d->torque = fc_controller_step_extra(&d->core, d->reference, d->measured, d->feedforward);
     d->t1 = d->core.t1;
     d->t2 = d->core.t2;
     d->nni_output = d->cfg.kind == FC_CONTROLLER_NEUROFUZZY ? d->core.nfc.nni_output : 0;

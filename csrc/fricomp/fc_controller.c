@@ -234,19 +234,6 @@ static void fc_nfc_record(fc_nfc_t *n, fc_real_t torque, fc_real_t measured)
         ++n->history;
 }
 
-/* Oracle: the plant's true friction at its true state. At rest a stiction model's
- * friction is set-valued; the oracle then adds the breakaway level in the
- * direction the PI pushes, which is what exact cancellation means there. */
-static fc_real_t fc_oracle(const fc_plant_t *p, fc_real_t t1)
-{
-    const fc_friction_config_t *f = &p->cfg.friction;
-    if (fc_friction_has_stiction(f) && p->velocity == 0) {
-        int d = t1 > 0 ? 1 : (t1 < 0 ? -1 : 0);
-        return d == 0 ? 0 : (fc_real_t)d * fc_friction_breakaway(f, d);
-    }
-    return fc_plant_friction_now(p, t1);
-}
-
 /* What the phase allows this sample: bit 0 NFN learns, bit 1 NNI learns, bit 2 T2 applied. */
 static int32_t fc_nfc_permits(fc_controller_t *c, fc_real_t measured)
 {
@@ -286,19 +273,50 @@ static void fc_nfc_commission_after(fc_controller_t *c, fc_real_t measured, fc_r
         fc_commission_tick(m);
 }
 
-fc_real_t fc_controller_step(fc_controller_t *c, fc_real_t reference, fc_real_t measured, const fc_plant_t *truth)
+static fc_real_t fc_controller_step_inputs(fc_controller_t *c, fc_real_t reference, fc_real_t measured,
+                                           int32_t has_feedforward, fc_real_t feedforward, fc_real_t extra);
+
+fc_real_t fc_controller_step(fc_controller_t *c, fc_real_t reference, fc_real_t measured)
 {
-    return fc_controller_step_extra(c, reference, measured, truth, 0);
+    return fc_controller_step_inputs(c, reference, measured, 0, 0, 0);
 }
 
-fc_real_t fc_controller_step_extra(fc_controller_t *c, fc_real_t reference, fc_real_t measured, const fc_plant_t *truth,
-                                   fc_real_t extra)
+fc_real_t fc_controller_step_extra(fc_controller_t *c, fc_real_t reference, fc_real_t measured, fc_real_t extra)
+{
+    return fc_controller_step_inputs(c, reference, measured, 0, 0, extra);
+}
+
+fc_real_t fc_controller_step_ff(fc_controller_t *c, fc_real_t reference, fc_real_t measured, fc_real_t feedforward,
+                                fc_real_t extra)
+{
+    return fc_controller_step_inputs(c, reference, measured, 1, feedforward, extra);
+}
+
+fc_real_t fc_controller_pi_preview(const fc_controller_t *c, fc_real_t reference, fc_real_t measured)
+{
+    fc_real_t e = reference - measured;
+    return fc_pi_output(&c->pi, e, fc_pi_candidate(&c->pi, e, c->cfg.period));
+}
+
+int32_t fc_controller_needs_feedforward(const fc_controller_t *c)
+{
+    return c->cfg.kind == FC_CONTROLLER_ORACLE;
+}
+
+static fc_real_t fc_controller_step_inputs(fc_controller_t *c, fc_real_t reference, fc_real_t measured,
+                                           int32_t has_feedforward, fc_real_t feedforward, fc_real_t extra)
 {
     fc_real_t e, integral, t1, t2 = 0, command, torque, dither = c->cfg.dither;
     int32_t nf = c->cfg.kind == FC_CONTROLLER_NEUROFUZZY, allow = 0;
     if (!FC_ISFINITE(reference) || !FC_ISFINITE(measured)) {
         /* nothing sensible can be computed: command zero torque and say so */
         c->faults |= FC_FAULT_NONFINITE_INPUT;
+        c->t1 = c->t2 = c->torque = 0;
+        return 0;
+    }
+    if (c->cfg.kind == FC_CONTROLLER_ORACLE && !has_feedforward) {
+        /* the oracle without its T2 would be a PI under another name: refuse, say so */
+        c->faults |= FC_FAULT_NO_FEEDFORWARD;
         c->t1 = c->t2 = c->torque = 0;
         return 0;
     }
@@ -319,9 +337,12 @@ fc_real_t fc_controller_step_extra(fc_controller_t *c, fc_real_t reference, fc_r
                                    (allow >> 1) & 1);
             if (!(allow & 4) && FC_ISFINITE(t2))
                 t2 = 0;
-        } else if (c->cfg.kind == FC_CONTROLLER_ORACLE && truth)
-            t2 = fc_oracle(truth, t1);
-        else if (FC_CONTROLLER_IS_BASELINE(c->cfg.kind))
+        } else if (c->cfg.kind == FC_CONTROLLER_ORACLE) {
+            if (FC_ISFINITE(feedforward))
+                t2 = feedforward;
+            else
+                c->faults |= FC_FAULT_NONFINITE_INPUT; /* the caller's input, not our state: T2 = 0 this sample */
+        } else if (FC_CONTROLLER_IS_BASELINE(c->cfg.kind))
             t2 = fc_baseline_step(&c->baseline, reference, measured);
         if (!FC_ISFINITE(t2)) {
             c->faults |= FC_FAULT_NONFINITE_STATE;

@@ -16,14 +16,14 @@
 #include "fc_pi.h"
 #include "fc_nni.h"
 #include "fc_nfn.h"
-#include "fc_plant.h"
 #include "fc_baselines.h"
 #include "fc_commission.h"
 
 typedef enum {
     FC_CONTROLLER_PI = 0,             /**< T2 = 0 */
     FC_CONTROLLER_NEUROFUZZY = 1,     /**< T2 from the NFN trained through the NNI (the paper) */
-    FC_CONTROLLER_ORACLE = 2,         /**< T2 = the simulator's true friction (upper bound) */
+    FC_CONTROLLER_ORACLE = 2,         /**< T2 = the feed-forward input, which a simulation sets to the true friction
+                                           (fc_plant_oracle_friction): an upper bound, see fc_controller_step_ff */
     FC_CONTROLLER_COULOMB_FF = 3,     /**< T2 = fixed Coulomb feedforward (fc_baselines.h (c)) */
     FC_CONTROLLER_LUGRE_OBSERVER = 4, /**< T2 = LuGre observer estimate (fc_baselines.h (d)) */
     FC_CONTROLLER_FRIEDLAND_PARK = 5  /**< T2 = Friedland-Park adaptive Coulomb (fc_baselines.h (e)) */
@@ -168,23 +168,47 @@ void fc_controller_restart(fc_controller_t *c);
 fc_status_t fc_controller_recommission(fc_controller_t *c);
 
 /**
- * One control period.
+ * One control period, no external torque.
+ * FC_CONTROLLER_ORACLE is refused here: its T2 is the plant's true friction, which only a
+ * simulation knows (fc_controller_step_ff). It commands 0 N·m (T1 = T2 = 0, state untouched)
+ * and sets the sticky FC_FAULT_NO_FEEDFORWARD instead of running as a plain PI.
  * @param reference  w_d(k) [rad/s]
  * @param measured   measured w(k) [rad/s]
- * @param truth      the simulated plant, needed by FC_CONTROLLER_ORACLE only (NULL otherwise)
  * @return the torque command T(k) [N·m], always finite and within the limit
  */
-fc_real_t fc_controller_step(fc_controller_t *c, fc_real_t reference, fc_real_t measured, const fc_plant_t *truth);
+fc_real_t fc_controller_step(fc_controller_t *c, fc_real_t reference, fc_real_t measured);
 
 /**
  * As fc_controller_step, with an external torque `extra` [N·m] added to T1 + T2
  * before saturation (so anti-windup and the learning histories see the command
  * actually applied): for an outer compensator such as a learning agent. A
- * non-finite `extra` is ignored and sets FC_FAULT_NONFINITE_INPUT; c->t2 stays
- * the built-in compensator's part.
+ * non-finite `extra` is ignored and sets FC_FAULT_NONFINITE_INPUT; the T2 getter stays
+ * the built-in compensator's part. FC_CONTROLLER_ORACLE is refused as by fc_controller_step.
  */
-fc_real_t fc_controller_step_extra(fc_controller_t *c, fc_real_t reference, fc_real_t measured, const fc_plant_t *truth,
-                                   fc_real_t extra);
+fc_real_t fc_controller_step_extra(fc_controller_t *c, fc_real_t reference, fc_real_t measured, fc_real_t extra);
+
+/**
+ * As fc_controller_step_extra, with the feed-forward torque `feedforward` [N·m] that is the
+ * T2 of FC_CONTROLLER_ORACLE: the controller does not know the plant, the simulation loop
+ * computes the true friction at the true state and passes it (fc_sim.c, fc_env.c:
+ * fc_plant_oracle_friction of fc_controller_pi_preview). Every other kind computes its own
+ * T2 and does not read `feedforward`. A non-finite feedforward gives T2 = 0 for that
+ * sample and sets FC_FAULT_NONFINITE_INPUT (an input, not the controller's state).
+ */
+fc_real_t fc_controller_step_ff(fc_controller_t *c, fc_real_t reference, fc_real_t measured, fc_real_t feedforward,
+                                fc_real_t extra);
+
+/**
+ * The PI part T1 that the next step with (reference, measured) computes, without changing
+ * anything: what a feed-forward source that depends on the direction the PI pushes (the
+ * oracle at rest under stiction) reads before fc_controller_step_ff. Exact for every kind
+ * but a neuro-fuzzy controller in phase EXCITE (which replaces the reference with its own);
+ * NaN or infinite when an input is.
+ */
+fc_real_t fc_controller_pi_preview(const fc_controller_t *c, fc_real_t reference, fc_real_t measured);
+
+/** 1 for the kinds whose T2 comes from the caller (FC_CONTROLLER_ORACLE): step them with fc_controller_step_ff. */
+int32_t fc_controller_needs_feedforward(const fc_controller_t *c);
 
 /** Switches online learning on or off (freeze/unfreeze) without touching the parameters. */
 void fc_controller_set_learning(fc_controller_t *c, int32_t learn_nfn, int32_t learn_nni);

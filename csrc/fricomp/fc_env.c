@@ -37,7 +37,8 @@ void fc_env_step(fc_env_t *env, fc_real_t reference, fc_real_t action, fc_real_t
         t = FC_ISFINITE(action) ? action : 0;
         out->t1 = out->t2 = 0;
     } else {
-        t = fc_controller_step_extra(c, reference, env->measured, &sim->plant, action);
+        t = fc_controller_step_ff(c, reference, env->measured, fc_sim_feedforward(sim, reference, env->measured),
+                                  action);
         out->t1 = c->t1;
         out->t2 = c->t2;
     }

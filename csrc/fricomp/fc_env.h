@@ -7,7 +7,8 @@
  * (here at the end of the previous step, so the caller can show it to an agent
  * before it acts), the command T(k) is computed and the plant is integrated over
  * [k Ts, (k+1) Ts). With FC_ENV_ADD_TO_CONTROLLER the external torque a(k) is added
- * to the controller's T1 + T2 before its saturation (fc_controller_step_extra); with
+ * to the controller's T1 + T2 before its saturation (fc_controller_step_ff, with the oracle's
+ * feed-forward from fc_sim_feedforward); with
  * FC_ENV_WHOLE_TORQUE a(k) is the whole command (the plant saturates it) and the
  * controller is not stepped. Run with a(k) = 0 in the first mode, the samples are
  * those of fc_sim_run.

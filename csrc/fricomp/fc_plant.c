@@ -862,3 +862,13 @@ fc_real_t fc_plant_friction_now(const fc_plant_t *plant, fc_real_t net_torque)
         return fc_clamp(net_torque, -fc_friction_breakaway(f, -1), fc_friction_breakaway(f, 1));
     return fc_friction_kinetic(f, plant->velocity, plant->velocity < 0 ? -1 : 1);
 }
+
+fc_real_t fc_plant_oracle_friction(const fc_plant_t *plant, fc_real_t pi_torque)
+{
+    const fc_friction_config_t *f = &plant->cfg.friction;
+    if (fc_friction_has_stiction(f) && plant->velocity == 0) {
+        int d = pi_torque > 0 ? 1 : (pi_torque < 0 ? -1 : 0);
+        return d == 0 ? 0 : (fc_real_t)d * fc_friction_breakaway(f, d);
+    }
+    return fc_plant_friction_now(plant, pi_torque);
+}

@@ -174,4 +174,13 @@ fc_real_t fc_plant_step(fc_plant_t *plant, fc_real_t torque, fc_real_t load, fc_
  */
 fc_real_t fc_plant_friction_now(const fc_plant_t *plant, fc_real_t net_torque);
 
+/**
+ * The compensation an exact friction canceller adds right now (the T2 of the oracle
+ * controller, which the simulation loop passes to fc_controller_step_ff): the friction at
+ * the plant's true state, fc_plant_friction_now(plant, pi_torque). At rest under a model
+ * with stiction the friction is set-valued; exact cancellation then means the breakaway
+ * level in the direction the PI part `pi_torque` pushes (0 when it is 0).
+ */
+fc_real_t fc_plant_oracle_friction(const fc_plant_t *plant, fc_real_t pi_torque);
+
 #endif /* FC_PLANT_H */

@@ -47,6 +47,14 @@ void fc_sim_reset(fc_sim_t *sim)
     fc_controller_reset(&sim->controller);
 }
 
+fc_real_t fc_sim_feedforward(const fc_sim_t *sim, fc_real_t reference, fc_real_t measured)
+{
+    const fc_controller_t *c = &sim->controller;
+    if (!fc_controller_needs_feedforward(c))
+        return 0;
+    return fc_plant_oracle_friction(&sim->plant, fc_controller_pi_preview(c, reference, measured));
+}
+
 /* dw(k+1)/dT(k) of the true plant: central difference on two copies of its state.
  * At rest under stiction it is 0 until the perturbed torque breaks away, which is
  * the physical truth the NNI's smooth estimate is compared with. */
@@ -73,7 +81,9 @@ static fc_status_t fc_sim_loop(fc_sim_t *sim, int32_t n, const fc_real_t *refere
         fc_real_t td = load ? load[k] : 0;
         fc_real_t w = sim->plant.velocity, th = sim->plant.position;
         fc_real_t y = fc_sensor_measure(&sim->sensor, th, w, dt);
-        fc_real_t t = torque_in ? torque_in[k] : fc_controller_step(&sim->controller, reference[k], y, &sim->plant);
+        fc_real_t t = torque_in ? torque_in[k]
+                                : fc_controller_step_ff(&sim->controller, reference[k], y,
+                                                        fc_sim_feedforward(sim, reference[k], y), 0);
         if (out->true_jacobian)
             out->true_jacobian[k] = fc_sim_sensitivity(&sim->plant, t, td, dt);
         fc_plant_step(&sim->plant, t, td, dt);

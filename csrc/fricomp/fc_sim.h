@@ -11,6 +11,7 @@
 #define FC_SIM_H
 
 #include "fc_controller.h"
+#include "fc_plant.h"
 #include "fc_sensor.h"
 
 typedef struct {
@@ -65,6 +66,14 @@ void fc_sim_restart(fc_sim_t *sim);
  */
 fc_status_t fc_sim_run(fc_sim_t *sim, int32_t n, const fc_real_t *reference, const fc_real_t *load,
                        const fc_sim_outputs_t *out);
+
+/**
+ * The feed-forward torque the controller takes this sample (fc_controller_step_ff): for
+ * FC_CONTROLLER_ORACLE the plant's true friction at its true state in the direction the PI
+ * part of (reference, measured) pushes (fc_plant_oracle_friction); 0 for every other kind.
+ * The controller does not know the plant; this loop does.
+ */
+fc_real_t fc_sim_feedforward(const fc_sim_t *sim, fc_real_t reference, fc_real_t measured);
 
 /**
  * Open-loop run: the torque array drives the plant (saturated), for

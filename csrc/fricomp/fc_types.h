@@ -60,7 +60,9 @@ enum {
     FC_FAULT_FROZEN_MEASUREMENT =
         64, /**< the reading stayed at one non-zero value while the torque moved: not learned */
     FC_FAULT_SIGN_INCONSISTENT =
-        128 /**< the speed persistently opposed a large torque against the identified gain: not learned */
+        128, /**< the speed persistently opposed a large torque against the identified gain: not learned */
+    FC_FAULT_NO_FEEDFORWARD =
+        256 /**< an FC_CONTROLLER_ORACLE was stepped without its feed-forward T2: refused, 0 N·m commanded */
 };
 
 /** Sticky fault flags of a plant (bit mask, fc_plant_t.faults): the simulation diverged.

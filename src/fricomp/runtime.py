@@ -20,7 +20,7 @@ import numpy as np
 from fricomp import params
 from fricomp._c import check, ffi, lib
 from fricomp.codes import CommissionReason, Fault, Phase
-from fricomp.controllers import Controller, NeuroFuzzyController
+from fricomp.controllers import Controller, NeuroFuzzyController, OracleController
 from fricomp.plant import Plant, Sensor
 from fricomp.result import Result
 
@@ -210,9 +210,31 @@ class ControllerRuntime(_ControllerOps):
     def _controller_ptr(self):
         return self._c
 
-    def step(self, reference: float, measured: float) -> float:
-        """One control period: returns the torque command T(k) [N·m]."""
-        return float(lib.fc_controller_step(self._c, reference, measured, ffi.NULL))
+    def step(self, reference: float, measured: float, feedforward: float | None = None) -> float:
+        """One control period: returns the torque command T(k) [N·m].
+
+        ``feedforward`` [N·m] is the T2 of an :class:`OracleController` (the controller does
+        not know the plant: the loop passes the true friction, see :meth:`pi_preview`) and
+        is required for it; the other kinds compute their own T2 and do not take one.
+        """
+        if feedforward is None:
+            if lib.fc_controller_needs_feedforward(self._c):
+                raise ValueError(
+                    "feedforward: the oracle controller's T2 is the plant's true friction, which only the loop "
+                    "knows; pass step(..., feedforward=friction) or use fricomp.Simulation"
+                )
+            return float(lib.fc_controller_step(self._c, reference, measured))
+        if not lib.fc_controller_needs_feedforward(self._c):
+            raise ValueError(f"feedforward: only the oracle controller takes one, not {self.controller.name!r}")
+        return float(lib.fc_controller_step_ff(self._c, reference, measured, feedforward, 0.0))
+
+    def pi_preview(self, reference: float, measured: float) -> float:
+        """The PI part T1 [N·m] the next :meth:`step` with these inputs computes, state untouched.
+
+        Its sign is the direction the PI pushes, which the oracle's feed-forward needs at
+        rest under stiction (the breakaway level that way).
+        """
+        return float(lib.fc_controller_pi_preview(self._c, reference, measured))
 
     @property
     def t1(self) -> float:
@@ -253,6 +275,11 @@ class PlantLoop(_ControllerOps):
       the measurement);
     * or a callable ``torque -> measurement`` (the same as ``step``).
 
+    An :class:`OracleController` needs the plant's true friction, which only the plant
+    knows: the plant then provides ``oracle_feedforward(pi_torque) -> torque``, the torque
+    an exact friction canceller adds now [N·m] (at rest under stiction, the breakaway
+    level in the direction of the sign of ``pi_torque``, the PI part of this sample).
+
     Parameters
     ----------
     plant : object or callable
@@ -282,8 +309,15 @@ class PlantLoop(_ControllerOps):
             if not callable(plant):
                 raise TypeError(f"plant: needs a step(torque) method or to be callable, got {type(plant).__name__}")
             step = plant
+        oracle = getattr(plant, "oracle_feedforward", None)
+        if isinstance(controller, OracleController) and not callable(oracle):
+            raise TypeError(
+                "controller: the oracle needs the plant's true friction; give the plant an "
+                "oracle_feedforward(pi_torque) method, or use fricomp.Simulation"
+            )
         self.plant = plant
         self._step = step
+        self._oracle = oracle if isinstance(controller, OracleController) else None
         self.controller = controller
         self.period = float(period)
         self.runtime = ControllerRuntime(controller, self.period)
@@ -335,7 +369,7 @@ class PlantLoop(_ControllerOps):
         torque, t1, t2 = arrays["torque"], arrays["t1"], arrays["t2"]
         nni_output, jacobian = arrays["nni_output"], arrays["jacobian"]
         m = self.measurement
-        step_c, step_p = lib.fc_controller_step, self._step
+        step_c, step_p, step_ff, oracle = lib.fc_controller_step, self._step, lib.fc_controller_step_ff, self._oracle
         get_t1, get_t2, get_faults = lib.fc_controller_t1, lib.fc_controller_t2, lib.fc_controller_faults
         get_nni, get_jac = lib.fc_controller_nni_output, lib.fc_controller_jacobian
         phase = np.zeros(n, dtype=np.int32) if _commissions(self.controller) else None
@@ -344,7 +378,10 @@ class PlantLoop(_ControllerOps):
             velocity[k] = float(self.plant.velocity) if has_v else m
             if has_x:
                 position[k] = float(self.plant.position)
-            u = float(step_c(c, drive[k], m, ffi.NULL))
+            if oracle is None:
+                u = float(step_c(c, drive[k], m))
+            else:
+                u = float(step_ff(c, drive[k], m, float(oracle(lib.fc_controller_pi_preview(c, drive[k], m))), 0.0))
             torque[k], t1[k], t2[k] = u, get_t1(c), get_t2(c)
             if nf:
                 nni_output[k], jacobian[k] = get_nni(c), get_jac(c)

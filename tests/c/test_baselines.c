@@ -151,19 +151,19 @@ static void test_coulomb_ff(void)
     cfg.baseline.coulomb_ff.deadband = (fc_real_t)0.01;
     CHECK_STATUS(fc_controller_init(&c, &cfg), FC_OK);
     /* reference sign (default): breaks away although the shaft is at rest */
-    t = fc_controller_step(&c, (fc_real_t)0.5, 0, NULL);
+    t = fc_controller_step(&c, (fc_real_t)0.5, 0);
     CHECK_NEAR(c.t2, 0.25, TOL_EXACT);
     CHECK_NEAR(t, c.t1 + 0.25, TOL_EXACT);
-    fc_controller_step(&c, (fc_real_t)-0.5, (fc_real_t)0.3, NULL);
+    fc_controller_step(&c, (fc_real_t)-0.5, (fc_real_t)0.3);
     CHECK_NEAR(c.t2, -0.25, TOL_EXACT);
-    fc_controller_step(&c, (fc_real_t)0.005, (fc_real_t)0.3, NULL); /* inside the dead band */
+    fc_controller_step(&c, (fc_real_t)0.005, (fc_real_t)0.3); /* inside the dead band */
     CHECK_NEAR(c.t2, 0, 0);
     /* measured sign */
     cfg.baseline.coulomb_ff.sign_source = FC_VELOCITY_MEASURED;
     CHECK_STATUS(fc_controller_init(&c, &cfg), FC_OK);
-    fc_controller_step(&c, (fc_real_t)0.5, 0, NULL);
+    fc_controller_step(&c, (fc_real_t)0.5, 0);
     CHECK_NEAR(c.t2, 0, 0);
-    fc_controller_step(&c, (fc_real_t)0.5, (fc_real_t)-0.2, NULL);
+    fc_controller_step(&c, (fc_real_t)0.5, (fc_real_t)-0.2);
     CHECK_NEAR(c.t2, -0.25, TOL_EXACT);
 }
 
@@ -266,7 +266,7 @@ static void test_finite_torque(void)
         CHECK_STATUS(fc_controller_init(&c, &cfg), FC_OK);
         for (i = 0; i < nv; ++i)
             for (j = 0; j < nv; ++j) {
-                fc_real_t t = fc_controller_step(&c, (fc_real_t)values[i], (fc_real_t)values[(j * 7 + i) % nv], NULL);
+                fc_real_t t = fc_controller_step(&c, (fc_real_t)values[i], (fc_real_t)values[(j * 7 + i) % nv]);
                 if (!isfinite(t) || fabs((double)t) > 10)
                     ++bad;
             }

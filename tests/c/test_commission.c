@@ -115,7 +115,7 @@ static void run(fc_controller_t *c, test_plant_t *p, long n, double amplitude, d
     for (k = 0; k < n; ++k) {
         double y = plant_measure(p, ts);
         double r = amplitude * sin(6.283185307179586 * 0.25 * (double)k * ts);
-        double u = (double)fc_controller_step(c, (fc_real_t)r, (fc_real_t)y, NULL);
+        double u = (double)fc_controller_step(c, (fc_real_t)r, (fc_real_t)y);
         plant_step(p, u, ts);
     }
 }
@@ -164,7 +164,7 @@ static void test_config_validation(void)
     {
         int k;
         for (k = 0; k < 100; ++k)
-            CHECK(isfinite((double)fc_controller_step(&c, 0, (fc_real_t)0.5, NULL)));
+            CHECK(isfinite((double)fc_controller_step(&c, 0, (fc_real_t)0.5)));
         CHECK(fc_controller_phase(&c) == FC_PHASE_EXCITE);
         CHECK(isfinite((double)fc_controller_commission_time_left(&c)));
         CHECK(fc_controller_commission_progress(&c) >= 0 && fc_controller_commission_progress(&c) < 1);
@@ -205,7 +205,7 @@ static void test_phases_paper_plant(void)
     for (k = 0; k < excite - 1; ++k) {
         double y = plant_measure(&p, TS);
         /* a reference the controller must ignore while it excites */
-        double u = (double)fc_controller_step(&c, (fc_real_t)100.0, (fc_real_t)y, NULL);
+        double u = (double)fc_controller_step(&c, (fc_real_t)100.0, (fc_real_t)y);
         if (fc_controller_t2(&c) != 0)
             saw_t2_excite = 1;
         plant_step(&p, u, TS);
@@ -285,7 +285,7 @@ static int commission(test_plant_t *p, fc_controller_config_t cc, fc_commission_
         return -1;
     for (k = 0; k < 10000 && fc_controller_phase(&c) == FC_PHASE_EXCITE; ++k) {
         double y = plant_measure(p, TS);
-        double u = (double)fc_controller_step(&c, 0, (fc_real_t)y, NULL);
+        double u = (double)fc_controller_step(&c, 0, (fc_real_t)y);
         plant_step(p, u, TS);
     }
     g_excited = k;
@@ -295,7 +295,7 @@ static int commission(test_plant_t *p, fc_controller_config_t cc, fc_commission_
         int ok = (fc_controller_faults(&c) & FC_FAULT_IDENTIFICATION) != 0;
         for (k = 0; k < 2000; ++k) {
             double y = plant_measure(p, TS);
-            double u = (double)fc_controller_step(&c, (fc_real_t)sin((double)k * 0.00157), (fc_real_t)y, NULL);
+            double u = (double)fc_controller_step(&c, (fc_real_t)sin((double)k * 0.00157), (fc_real_t)y);
             if (fc_controller_t2(&c) != 0 || fc_controller_phase(&c) != FC_PHASE_FAILED)
                 ok = 0;
             plant_step(p, u, TS);
@@ -368,7 +368,7 @@ static int family_member(double jf, double bf, double ff, double tau, int delay,
     fc_controller_init(&c, &cc);
     for (k = 0; k < 10000; ++k) {
         double y = plant_measure(&p, TS);
-        double u = (double)fc_controller_step(&c, 0, (fc_real_t)y, NULL);
+        double u = (double)fc_controller_step(&c, 0, (fc_real_t)y);
         plant_step(&p, u, TS);
     }
     *out = *fc_controller_identification(&c);
@@ -469,7 +469,7 @@ static void survey_random(int n, double excite_time)
             fc_controller_init(&c, &cc);
             for (k = 0; fc_controller_phase(&c) == FC_PHASE_EXCITE; ++k) {
                 double y = plant_measure(&p, TS);
-                double u = (double)fc_controller_step(&c, 0, (fc_real_t)y, NULL);
+                double u = (double)fc_controller_step(&c, 0, (fc_real_t)y);
                 plant_step(&p, u, TS);
             }
             if (v == 1 && (double)k * TS > tmax)
@@ -488,7 +488,7 @@ static void survey_random(int n, double excite_time)
                     double t = (double)q * TS, ph = t * 0.05 - floor(t * 0.05);
                     double ref = q < 20000 ? sin(6.283185307179586 * 0.25 * t) : (ph < 0.5 ? 4 * ph - 1 : 3 - 4 * ph);
                     double y = plant_measure(&p, TS);
-                    double u = (double)fc_controller_step(&c, (fc_real_t)ref, (fc_real_t)y, NULL);
+                    double u = (double)fc_controller_step(&c, (fc_real_t)ref, (fc_real_t)y);
                     uint32_t fl = fc_controller_plausibility_flags(&c);
                     plant_step(&p, u, TS);
                     flagged += fl != 0;

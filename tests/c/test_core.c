@@ -883,16 +883,16 @@ static void test_controller_pi(void)
     fc_real_t t;
     int k;
     CHECK_STATUS(fc_controller_init(&c, &cfg), FC_OK);
-    t = fc_controller_step(&c, 1, 0, NULL);
+    t = fc_controller_step(&c, 1, 0);
     CHECK_NEAR(t, 4.002, TOL_EXACT); /* Kp e + Ki Ts e */
     CHECK_NEAR(c.pi.integral, 0.001, TOL_EXACT);
-    t = fc_controller_step(&c, 1, (fc_real_t)0.5, NULL);
+    t = fc_controller_step(&c, 1, (fc_real_t)0.5);
     CHECK_NEAR(t, 4 * 0.5 + 2 * (0.001 + 0.0005), TOL_EXACT);
 
     /* saturation with anti-windup: the integral does not grow while pinned */
     fc_controller_reset(&c);
     for (k = 0; k < 1000; ++k) {
-        t = fc_controller_step(&c, 10, 0, NULL); /* Kp e = 40 > 10 */
+        t = fc_controller_step(&c, 10, 0); /* Kp e = 40 > 10 */
         if (t != 10)
             break;
     }
@@ -906,7 +906,7 @@ static void test_controller_pi(void)
     cfg.pi.anti_windup = 0;
     CHECK_STATUS(fc_controller_init(&c, &cfg), FC_OK);
     for (k = 0; k < 1000; ++k)
-        fc_controller_step(&c, 10, 0, NULL);
+        fc_controller_step(&c, 10, 0);
 #ifdef FC_USE_FLOAT
     CHECK_NEAR(c.pi.integral, 10.0, 1e-3);
 #else
@@ -917,6 +917,80 @@ static void test_controller_pi(void)
 static int finite_and_limited(fc_real_t t, fc_real_t limit)
 {
     return isfinite(t) && t <= limit && t >= -limit;
+}
+
+/* One step of any kind; the oracle gets its feed-forward from the plant, as fc_sim does. */
+static fc_real_t oracle_step(fc_controller_t *c, fc_real_t reference, fc_real_t measured, const fc_plant_t *p)
+{
+    if (!fc_controller_needs_feedforward(c))
+        return fc_controller_step(c, reference, measured);
+    return fc_controller_step_ff(c, reference, measured,
+                                 fc_plant_oracle_friction(p, fc_controller_pi_preview(c, reference, measured)), 0);
+}
+
+/* The controller does not know the plant: the oracle's T2 is its feed-forward input, and
+ * without one it is refused (0 N·m and a fault), never a PI under another name. */
+static void test_controller_feedforward(void)
+{
+    fc_controller_config_t cfg = fc_controller_default_config();
+    fc_controller_t c, pi;
+    fc_real_t t, t1;
+    int k;
+    cfg.kind = FC_CONTROLLER_ORACLE;
+    CHECK_STATUS(fc_controller_init(&c, &cfg), FC_OK);
+    CHECK(fc_controller_needs_feedforward(&c) == 1);
+    CHECK(fc_controller_step(&c, 1, 0) == 0);
+    CHECK(fc_controller_faults(&c) == FC_FAULT_NO_FEEDFORWARD);
+    CHECK(fc_controller_t1(&c) == 0 && fc_controller_t2(&c) == 0 && c.pi.integral == 0);
+    CHECK(fc_controller_step_extra(&c, 1, 0, (fc_real_t)0.5) == 0);
+    CHECK(fc_controller_faults(&c) == FC_FAULT_NO_FEEDFORWARD);
+    fc_controller_clear_faults(&c);
+    /* with it: T2 is the feed-forward, T1 the PI part the preview announced */
+    t1 = fc_controller_pi_preview(&c, 1, 0);
+    CHECK_NEAR(t1, 4.002, TOL_EXACT);
+    CHECK(c.pi.integral == 0); /* the preview changes nothing */
+    t = fc_controller_step_ff(&c, 1, 0, (fc_real_t)0.25, (fc_real_t)0.5);
+    CHECK(fc_controller_t1(&c) == t1);
+    CHECK(fc_controller_t2(&c) == (fc_real_t)0.25);
+    CHECK(t == t1 + (fc_real_t)0.25 + (fc_real_t)0.5);
+    CHECK(fc_controller_faults(&c) == 0);
+    /* a non-finite feed-forward is a bad input: T2 = 0 that sample, the next one is used again */
+    t = fc_controller_step_ff(&c, 1, 0, NAN, 0);
+    CHECK(isfinite(t) && fc_controller_t2(&c) == 0);
+    CHECK(fc_controller_faults(&c) == FC_FAULT_NONFINITE_INPUT);
+    fc_controller_step_ff(&c, 1, 0, (fc_real_t)-0.125, 0);
+    CHECK(fc_controller_t2(&c) == (fc_real_t)-0.125);
+    /* the other kinds compute their own T2 and never read it */
+    cfg.kind = FC_CONTROLLER_PI;
+    CHECK_STATUS(fc_controller_init(&c, &cfg), FC_OK);
+    CHECK_STATUS(fc_controller_init(&pi, &cfg), FC_OK);
+    CHECK(fc_controller_needs_feedforward(&c) == 0);
+    for (k = 0; k < 50; ++k) {
+        fc_real_t r = (fc_real_t)sin(0.1 * k), y = (fc_real_t)(0.3 * cos(0.07 * k));
+        CHECK(fc_controller_step_ff(&c, r, y, (fc_real_t)3.0, 0) == fc_controller_step(&pi, r, y));
+    }
+    CHECK(fc_controller_faults(&c) == 0);
+}
+
+/* The oracle's torque from the plant: friction at the true state; at rest under stiction the
+ * breakaway level in the direction the PI pushes (the set-valued friction's exact cancellation). */
+static void test_plant_oracle_friction(void)
+{
+    fc_plant_t p = make_plant(stribeck(0.3, 0.5));
+    fc_friction_config_t lugre = stribeck(0.3, 0.5);
+    CHECK(p.velocity == 0);
+    CHECK_NEAR(fc_plant_oracle_friction(&p, 2), 0.5, TOL_EXACT);
+    CHECK_NEAR(fc_plant_oracle_friction(&p, (fc_real_t)-0.01), -0.5, TOL_EXACT);
+    CHECK(fc_plant_oracle_friction(&p, 0) == 0);
+    p.velocity = (fc_real_t)2.0; /* sliding: the kinetic value, whatever the PI does */
+    p.stuck = 0;
+    CHECK_NEAR(fc_plant_oracle_friction(&p, -3), (double)fc_friction_kinetic(&p.cfg.friction, 2, 1), TOL_EXACT);
+    CHECK(fc_plant_oracle_friction(&p, -3) == fc_plant_friction_now(&p, -3));
+    lugre.model = FC_FRICTION_LUGRE;
+    p = make_plant(lugre); /* dynamic: the bristle state's friction, also at rest */
+    p.bristle = (fc_real_t)1e-4;
+    CHECK(fc_plant_oracle_friction(&p, 1) == fc_plant_friction_now(&p, 1));
+    CHECK(fc_plant_oracle_friction(&p, 1) != 0 && fc_plant_oracle_friction(&p, 1) == fc_plant_oracle_friction(&p, -1));
 }
 
 static void test_controller_nonfinite(void)
@@ -938,8 +1012,7 @@ static void test_controller_nonfinite(void)
         /* every pair of awkward reference/measurement values, in sequence so the state sees them all */
         for (i = 0; i < nbad; ++i)
             for (j = 0; j < nbad; ++j) {
-                fc_real_t t = fc_controller_step(&c, (fc_real_t)bad[i], (fc_real_t)bad[j],
-                                                 kinds[kk] == FC_CONTROLLER_ORACLE ? &p : NULL);
+                fc_real_t t = oracle_step(&c, (fc_real_t)bad[i], (fc_real_t)bad[j], &p);
                 if (!finite_and_limited(t, cfg.pi.output_limit))
                     ok = 0;
                 if (!isfinite(c.t1) && !isfinite(t))
@@ -949,8 +1022,7 @@ static void test_controller_nonfinite(void)
         CHECK(fc_controller_faults(&c) & FC_FAULT_NONFINITE_INPUT);
         /* and it still works on ordinary inputs afterwards */
         for (i = 0; i < 100; ++i) {
-            fc_real_t t =
-                fc_controller_step(&c, (fc_real_t)sin(0.01 * i), 0, kinds[kk] == FC_CONTROLLER_ORACLE ? &p : NULL);
+            fc_real_t t = oracle_step(&c, (fc_real_t)sin(0.01 * i), 0, &p);
             if (!finite_and_limited(t, cfg.pi.output_limit))
                 ok = 0;
         }
@@ -965,20 +1037,20 @@ static void test_controller_nonfinite(void)
         const fc_real_t huge = (fc_real_t)(sizeof(fc_real_t) == 4 ? 3e38 : 1e308);
         cfg.pi.kp = 0;
         CHECK_STATUS(fc_controller_init(&c, &cfg), FC_OK);
-        CHECK(finite_and_limited(fc_controller_step(&c, huge, -huge, NULL), cfg.pi.output_limit));
+        CHECK(finite_and_limited(fc_controller_step(&c, huge, -huge), cfg.pi.output_limit));
         CHECK(isfinite(c.pi.integral));
-        CHECK_NEAR(fc_controller_step(&c, 1, 0, NULL), 2 * (double)c.pi.integral, TOL_EXACT);
-        CHECK(fc_controller_step(&c, 1, 0, NULL) > 0);
+        CHECK_NEAR(fc_controller_step(&c, 1, 0), 2 * (double)c.pi.integral, TOL_EXACT);
+        CHECK(fc_controller_step(&c, 1, 0) > 0);
     }
     /* a NaN measurement alone: zero torque, fault raised, integral untouched */
     {
         fc_controller_config_t cfg = fc_controller_default_config();
         fc_controller_t c;
         CHECK_STATUS(fc_controller_init(&c, &cfg), FC_OK);
-        fc_controller_step(&c, 1, 0, NULL);
-        CHECK(fc_controller_step(&c, 1, NAN, NULL) == 0);
-        CHECK(fc_controller_step(&c, NAN, 0, NULL) == 0);
-        CHECK(fc_controller_step(&c, -INFINITY, 0, NULL) == 0);
+        fc_controller_step(&c, 1, 0);
+        CHECK(fc_controller_step(&c, 1, NAN) == 0);
+        CHECK(fc_controller_step(&c, NAN, 0) == 0);
+        CHECK(fc_controller_step(&c, -INFINITY, 0) == 0);
         CHECK_NEAR(c.pi.integral, 0.001, TOL_EXACT);
         CHECK(fc_controller_faults(&c) & FC_FAULT_NONFINITE_INPUT);
     }
@@ -1034,6 +1106,8 @@ int main(void)
     test_pi();
     test_controller_pi();
     test_controller_nonfinite();
+    test_controller_feedforward();
+    test_plant_oracle_friction();
     test_sim_open_loop_matches_plant();
     printf("variant: %s (sizeof(fc_real_t) = %d)\n", VARIANT, fc_real_size());
     return check_summary("test_core (" VARIANT ")");

@@ -121,7 +121,7 @@ static void check_steps_rest_gain(int32_t law, double gain, double normalise, in
         const int saturated = c.nfc.saturated; /* T(k-1) hit the limit: sample k teaches nothing */
         memcpy(before, c.nfc.nfn.weight, sizeof before);
         memcpy(phi, c.nfc.trace.phi, sizeof phi); /* the activations that produced T(k-1) */
-        w = motor_step(&m, fc_controller_step(&c, (fc_real_t)ref, (fc_real_t)meas, NULL));
+        w = motor_step(&m, fc_controller_step(&c, (fc_real_t)ref, (fc_real_t)meas));
         if (k < 2)
             continue; /* the NNI's history is not full yet: no update */
         e = ref - meas;
@@ -203,11 +203,11 @@ static void test_direction_input(void)
     cfg.neurofuzzy.rest_sign_level = 2;
     cfg.neurofuzzy.low_speed_velocity = (fc_real_t)0.1;
     CHECK_STATUS(fc_controller_init(&c, &cfg), FC_OK);
-    fc_controller_step(&c, (fc_real_t)-0.5, 0, NULL); /* at rest, e < 0 */
+    fc_controller_step(&c, (fc_real_t)-0.5, 0); /* at rest, e < 0 */
     CHECK_NEAR(c.nfc.trace.x[2], -2.0, 1e-6);
-    fc_controller_step(&c, 0, (fc_real_t)0.05, NULL); /* moving slowly forwards: 1 + (1 - 0.5) */
+    fc_controller_step(&c, 0, (fc_real_t)0.05); /* moving slowly forwards: 1 + (1 - 0.5) */
     CHECK_NEAR(c.nfc.trace.x[2], 1.5, 1e-6);
-    fc_controller_step(&c, 0, (fc_real_t)-0.3, NULL); /* at speed backwards */
+    fc_controller_step(&c, 0, (fc_real_t)-0.3); /* at speed backwards */
     CHECK_NEAR(c.nfc.trace.x[2], -1.0, 1e-6);
 }
 
@@ -222,7 +222,7 @@ static void test_no_learning_after_saturation(void)
     CHECK_STATUS(fc_controller_init(&c, &cfg), FC_OK);
     memcpy(before, c.nfc.nfn.weight, sizeof before);
     for (k = 0; k < 200; ++k)
-        fc_controller_step(&c, 1, (fc_real_t)(k % 2 ? 0.2 : 0.0), NULL);
+        fc_controller_step(&c, 1, (fc_real_t)(k % 2 ? 0.2 : 0.0));
     for (k = 0; k < c.nfc.nfn.rules; ++k)
         moved |= c.nfc.nfn.weight[k] != before[k];
     CHECK(c.nfc.saturated == 1);

@@ -3,7 +3,8 @@
 # csrc/. Built and run by `make cmake-check` (top-level Makefile) for two installs:
 #   - the default (static, double, with the simulator): the C tests of tests/c, built
 #     against the library instead of the sources;
-#   - a firmware-like one (shared, float, no simulator): controller_only.c.
+#   - a firmware-like one (shared, float, no simulator, plant or friction model): controller_only.c,
+#     whose link fails if the controller still references their code.
 cmake_minimum_required(VERSION 3.16)
 project(fricomp_consumer LANGUAGES C)
 
@@ -40,9 +41,11 @@ endif()
 
 # a build without the simulator installs none of its headers
 get_target_property(_inc fricomp::fricomp INTERFACE_INCLUDE_DIRECTORIES)
-if(NOT FRICOMP_SIMULATION AND EXISTS "${_inc}/fc_sim.h")
-    message(FATAL_ERROR "FRICOMP_SIMULATION=OFF but ${_inc}/fc_sim.h is installed")
-endif()
+foreach(_sim_header fc_sim.h fc_env.h fc_sensor.h fc_plant.h fc_friction.h)
+    if(NOT FRICOMP_SIMULATION AND EXISTS "${_inc}/${_sim_header}")
+        message(FATAL_ERROR "FRICOMP_SIMULATION=OFF but ${_inc}/${_sim_header} is installed")
+    endif()
+endforeach()
 if(NOT EXISTS "${_inc}/fc_controller.h")
     message(FATAL_ERROR "fc_controller.h is not installed in ${_inc}")
 endif()

@@ -11,14 +11,14 @@
 #include "fc_controller.h"
 
 static int passed, failed;
-#define CHECK(cond)                                                             \
-    do {                                                                        \
-        if (cond) {                                                             \
-            ++passed;                                                           \
-        } else {                                                                \
-            ++failed;                                                           \
-            printf("FAIL %s:%d: %s\n", __FILE__, __LINE__, #cond);               \
-        }                                                                       \
+#define CHECK(cond)                                                                                                    \
+    do {                                                                                                               \
+        if (cond) {                                                                                                    \
+            ++passed;                                                                                                  \
+        } else {                                                                                                       \
+            ++failed;                                                                                                  \
+            printf("FAIL %s:%d: %s\n", __FILE__, __LINE__, #cond);                                                     \
+        }                                                                                                              \
     } while (0)
 
 int main(void)
@@ -38,10 +38,11 @@ int main(void)
     CHECK(fc_controller_init(&ctrl, &cfg) == FC_OK);
 
     for (k = 0; k < 10000; ++k) { /* 10 s at the default 1 kHz: a few integral time constants (Kp + B) / Ki */
-        double torque = (double)fc_controller_step(&ctrl, (fc_real_t)reference, (fc_real_t)w, NULL);
+        double torque = (double)fc_controller_step(&ctrl, (fc_real_t)reference, (fc_real_t)w);
         double h = (double)cfg.period / 10.0;
         all_finite = all_finite && isfinite(torque);
-        if (fabs(torque) > max_abs_torque) max_abs_torque = fabs(torque);
+        if (fabs(torque) > max_abs_torque)
+            max_abs_torque = fabs(torque);
         for (i = 0; i < 10; ++i) {
             double friction = w > 0 ? Tc : (w < 0 ? -Tc : 0.0);
             w += h * (torque - B * w - friction) / J;
@@ -51,7 +52,6 @@ int main(void)
     CHECK(max_abs_torque <= (double)cfg.pi.output_limit * (1.0 + 1e-6));
     CHECK(fabs(w - reference) < 0.01 * reference);
 
-    printf("controller_only (%s): %d passed, %d failed\n",
-           sizeof(fc_real_t) == 4 ? "float" : "double", passed, failed);
+    printf("controller_only (%s): %d passed, %d failed\n", sizeof(fc_real_t) == 4 ? "float" : "double", passed, failed);
     return failed ? 1 : 0;
 }

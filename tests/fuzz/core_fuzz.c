@@ -439,7 +439,7 @@ static void run_controller(reader_t *r, const fc_sim_config_t *cfg, int mode, in
     if (st != FC_OK)
         return;
     if (fc_plant_init(&g_truth, &cfg->plant) == FC_OK)
-        truth = &g_truth; /* the oracle reads the friction of a plant at rest */
+        truth = &g_truth; /* the oracle's feed-forward: the friction of a plant at rest */
     if (mode & M_SET_PARAMS)
         edit_params(r, &g_ctrl);
     make_signal(r, meas, n, 1);
@@ -448,7 +448,13 @@ static void run_controller(reader_t *r, const fc_sim_config_t *cfg, int mode, in
             fc_controller_set_learning(&g_ctrl, 1, 0);
             fc_controller_restart(&g_ctrl);
         }
-        check_torque(fc_controller_step(&g_ctrl, ref[k], meas[k], truth), cfg->controller.pi.output_limit, k);
+        /* without a plant the oracle is refused (0 N·m), also a path to exercise */
+        fc_real_t t = truth
+                          ? fc_controller_step_ff(
+                                &g_ctrl, ref[k], meas[k],
+                                fc_plant_oracle_friction(truth, fc_controller_pi_preview(&g_ctrl, ref[k], meas[k])), 0)
+                          : fc_controller_step(&g_ctrl, ref[k], meas[k]);
+        check_torque(t, cfg->controller.pi.output_limit, k);
     }
 }
 

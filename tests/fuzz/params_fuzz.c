@@ -89,7 +89,7 @@ static void check_load(const fc_nfc_params_t *p)
     if (set != FC_OK)
         return;
     for (k = 0; k < 8; ++k) {
-        fc_real_t t = fc_controller_step(&ctrl, (fc_real_t)(k % 3) - 1, (fc_real_t)0.1 * (fc_real_t)k, NULL);
+        fc_real_t t = fc_controller_step(&ctrl, (fc_real_t)(k % 3) - 1, (fc_real_t)0.1 * (fc_real_t)k);
         if (!fc_is_finite(t) || t > cfg.pi.output_limit || t < -cfg.pi.output_limit)
             FAIL("a loaded controller gave a torque that is not finite or beyond the limit");
     }

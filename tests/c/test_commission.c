@@ -525,7 +525,7 @@ static long run_stuck(fc_controller_t *c, test_plant_t *p, long n)
     for (k = 0; k < n; ++k) {
         double y = plant_measure(p, TS);
         double r = sin(6.283185307179586 * 0.25 * (double)k * TS);
-        double u = (double)fc_controller_step(c, (fc_real_t)r, (fc_real_t)y, NULL);
+        double u = (double)fc_controller_step(c, (fc_real_t)r, (fc_real_t)y);
         if (fabs(r) > 0.01 && fabs(p->w) <= 0.01)
             ++stuck;
         plant_step(p, u, TS);

@@ -8,10 +8,12 @@
  * port_sim.c). It is bound at link time: `make -C rt PORT=port_mydaq.c` builds
  * the loop around it. The loop calls nothing else, never touches hardware
  * directly and never passes the port a clock: time is the loop's business, the
- * physical I/O is the port's.
+ * physical I/O is the port's (a port may only offer the loop a time base of its
+ * own, fc_port_clock below).
  *
  * Call sequence, from one thread:
  *
+ *     fc_port_clock(&cfg, &clock)                 once, if the port defines it
  *     fc_port_open(&cfg)                          once, before the loop
  *     repeat every period Ts:
  *         fc_port_read_count(&count)              start of sample k
@@ -88,5 +90,25 @@ void fc_port_close(void);
  *         reason heartbeat-failed, exit status 1).
  */
 int fc_port_heartbeat(uint32_t beat);
+
+/** A time base: what the loop schedules, measures and sleeps on. */
+typedef struct {
+    int64_t (*now)(void);           /**< monotonic time [ns] */
+    void (*sleep_until)(int64_t t); /**< returns once now() >= t [ns] */
+} fc_port_clock_t;
+
+/**
+ * OPTIONAL. Gives the loop the port's own time base instead of CLOCK_MONOTONIC,
+ * for every deadline, latency, timing figure and the start-up check: a bus with
+ * a clock of its own, or a simulated clock that makes a test of the deadline
+ * rules independent of the machine's load (port_faults.c's `clock=sim`, in which
+ * only the port's injected delays take time).
+ *
+ * Called once, before the start-up check and fc_port_open, with the same cfg.
+ * Weak like fc_port_heartbeat: a port without it leaves it out.
+ * @return 1 when *clock was filled (both members non-NULL), 0 to leave the loop
+ *         on CLOCK_MONOTONIC.
+ */
+int fc_port_clock(const fc_port_config_t *cfg, fc_port_clock_t *clock);
 
 #endif /* FC_PORT_H */

@@ -336,9 +336,13 @@ static void rt_parse(int argc, char **argv, rt_options_t *o)
 
 /* ------------------------------------------------------------------ time */
 
+static fc_port_clock_t rt_port_clock; /* the port's time base (fc_port_clock), when it gave one */
+
 static int64_t rt_now(void)
 {
     struct timespec ts;
+    if (rt_port_clock.now)
+        return rt_port_clock.now();
     clock_gettime(CLOCK_MONOTONIC, &ts);
     return (int64_t)ts.tv_sec * 1000000000 + ts.tv_nsec;
 }
@@ -356,6 +360,10 @@ static void rt_on_signal(int sig)
 static void rt_sleep_until(int64_t t)
 {
     struct timespec ts;
+    if (rt_port_clock.sleep_until) {
+        rt_port_clock.sleep_until(t);
+        return;
+    }
     if (rt_now() >= t)
         return;
     ts.tv_sec = (time_t)(t / 1000000000);
@@ -713,6 +721,7 @@ static int rt_exit_of(rt_stop_t r)
 /* The heartbeat is optional: a port that defines no fc_port_heartbeat links, and
  * the weak reference is then NULL (GCC and Clang; see fc_port.h). */
 #pragma weak fc_port_heartbeat
+#pragma weak fc_port_clock
 
 int main(int argc, char **argv)
 {
@@ -813,6 +822,13 @@ int main(int argc, char **argv)
     sigaction(SIGINT, &sa, NULL);
     sigaction(SIGTERM, &sa, NULL);
 
+    pc.period = ts;
+    pc.counts_per_rev = o.cpr;
+    pc.device = o.device;
+    if (fc_port_clock == NULL || fc_port_clock(&pc, &rt_port_clock) != 1 || !rt_port_clock.now ||
+        !rt_port_clock.sleep_until)
+        memset(&rt_port_clock, 0, sizeof rt_port_clock); /* CLOCK_MONOTONIC (half a clock is none) */
+
     /* before the port opens: can this machine keep the rate at all? */
     rt_startup_check(&ctrl, &o, period_ns, &check);
     if (rt_stop) {
@@ -827,9 +843,6 @@ int main(int argc, char **argv)
         return RT_EXIT_STARTUP;
     }
 
-    pc.period = ts;
-    pc.counts_per_rev = o.cpr;
-    pc.device = o.device;
     if (fc_port_open(&pc) != 0) {
         fprintf(stderr, "%s: the port did not open (exit %d, stop port-open)\n", rt_prog, RT_EXIT_PORT);
         fc_port_close();
@@ -962,6 +975,8 @@ int main(int argc, char **argv)
            o.max_velocity, (double)safety.speed_n * ts * 1e3, (long long)o.max_misses, o.max_miss_ratio,
            (long long)o.max_read_failures, o.max_read_failure_ratio, o.safety_window, (long long)sc.window,
            o.stall_time);
+    if (rt_port_clock.now)
+        printf("clock: the port's (fc_port_clock), not CLOCK_MONOTONIC\n");
     if (have_heartbeat)
         printf("heartbeat: %lld beats (fc_port_heartbeat)\n", (long long)beats);
     else

@@ -23,6 +23,10 @@
  *   friction=0         the linear plant alone (port_sim's sim:nofriction)
  *   open_fail=1        fc_port_open fails
  *   seed=N             of the ratio schedules (default 1)
+ *   clock=sim          the loop runs on this port's simulated clock (fc_port_clock), not
+ *                      CLOCK_MONOTONIC: time advances only by the loop's sleeps to its
+ *                      deadlines and by the delays above, so a deadline is missed exactly
+ *                      when a delay makes it late, whatever the machine's load (default real)
  *
  * A schedule S says which calls of that function are hit, by their index from 0
  * (the loop's first read, before its first sample, is read 0; sample k makes read
@@ -62,6 +66,7 @@ int fc_port_read_count(int64_t *count);
 int fc_port_write_torque(double torque);
 void fc_port_close(void);
 int fc_port_heartbeat(uint32_t beat);
+int fc_port_clock(const fc_port_config_t *cfg, fc_port_clock_t *clock);
 
 typedef enum { SCHED_NEVER, SCHED_EVERY, SCHED_RATIO, SCHED_AT } faults_kind_t;
 
@@ -79,7 +84,9 @@ static const char *const faults_keys[F_COUNT] = {"read_fail", "freeze",     "gli
 static faults_sched_t faults_sched[F_COUNT];
 static int64_t faults_glitch = 100000, faults_delay_us = 2000, faults_seed = 1;
 static double faults_sign = 1, faults_last_torque = 0;
-static int faults_open_fail = 0, faults_in_freeze = 0;
+static int faults_open_fail = 0, faults_in_freeze = 0, faults_friction = 1, faults_sim_clock = 0;
+static int faults_parsed = 0, faults_parse_status = 0; /* the --device string is parsed once */
+static int64_t faults_now_ns = 0;                      /* the simulated clock (clock=sim) */
 static int64_t faults_hold = 0, faults_last_count = 0;
 static int64_t n_read, n_write, n_beat, n_read_failed, n_frozen, n_glitched, n_delayed, n_write_failed, n_beat_failed;
 
@@ -190,6 +197,10 @@ static int faults_parse(const char *device, int *friction)
             if (strcmp(v, "1") != 0 && strcmp(v, "-1") != 0)
                 return faults_bad(v, "torque_sign: 1 or -1");
             faults_sign = atof(v);
+        } else if (strcmp(item, "clock") == 0) {
+            if (strcmp(v, "real") != 0 && strcmp(v, "sim") != 0)
+                return faults_bad(v, "clock: real or sim");
+            faults_sim_clock = v[0] == 's';
         } else if (strcmp(item, "friction") == 0 || strcmp(item, "open_fail") == 0) {
             if (strcmp(v, "0") != 0 && strcmp(v, "1") != 0)
                 return faults_bad(v, "0 or 1");
@@ -199,7 +210,7 @@ static int faults_parse(const char *device, int *friction)
                 faults_open_fail = v[0] == '1';
         } else {
             return faults_bad(item, "unknown key (read_fail, freeze, glitch, delay, write_fail, heartbeat_fail, "
-                                    "glitch_counts, delay_us, torque_sign, friction, open_fail, seed)");
+                                    "glitch_counts, delay_us, torque_sign, friction, open_fail, seed, clock)");
         }
     }
     for (i = 0; i < F_COUNT; ++i)
@@ -207,18 +218,47 @@ static int faults_parse(const char *device, int *friction)
     return 0;
 }
 
+/* Parses --device on the first call (fc_port_clock or fc_port_open), so a bad one is reported once. */
+static int faults_setup(const fc_port_config_t *cfg)
+{
+    if (!faults_parsed) {
+        faults_parsed = 1;
+        faults_parse_status = faults_parse(cfg->device, &faults_friction);
+    }
+    return faults_parse_status;
+}
+
+static int64_t faults_clock_now(void)
+{
+    return faults_now_ns;
+}
+
+static void faults_clock_sleep_until(int64_t t)
+{
+    if (t > faults_now_ns)
+        faults_now_ns = t;
+}
+
+int fc_port_clock(const fc_port_config_t *cfg, fc_port_clock_t *clock)
+{
+    if (!cfg || !clock || faults_setup(cfg) != 0 || !faults_sim_clock)
+        return 0; /* a bad --device fails at fc_port_open */
+    clock->now = faults_clock_now;
+    clock->sleep_until = faults_clock_sleep_until;
+    return 1;
+}
+
 int fc_port_open(const fc_port_config_t *cfg)
 {
     fc_port_config_t base;
-    int friction;
-    if (!cfg || faults_parse(cfg->device, &friction) != 0)
+    if (!cfg || faults_setup(cfg) != 0)
         return -1;
     if (faults_open_fail) {
         fprintf(stderr, "port_faults: open fails on purpose (open_fail=1)\n");
         return -1;
     }
     base = *cfg;
-    base.device = friction ? "sim" : "sim:nofriction";
+    base.device = faults_friction ? "sim" : "sim:nofriction";
     return sim_port_open(&base);
 }
 
@@ -229,8 +269,11 @@ int fc_port_read_count(int64_t *count)
         struct timespec d;
         d.tv_sec = (time_t)(faults_delay_us / 1000000);
         d.tv_nsec = (long)(faults_delay_us % 1000000) * 1000;
-        while (nanosleep(&d, &d) != 0 && errno == EINTR) {
-        }
+        if (faults_sim_clock)
+            faults_now_ns += faults_delay_us * 1000;
+        else
+            while (nanosleep(&d, &d) != 0 && errno == EINTR) {
+            }
         ++n_delayed;
     }
     if (faults_hit(&faults_sched[F_READ], i)) {

@@ -505,11 +505,12 @@ def test_no_trip_below_the_limit(faults, tmp_path):
 
 def test_deadline_misses_in_a_row(faults, tmp_path):
     """The first read takes 30 ms at 1 kHz: samples 1..28 start more than a period late, the 20th in a row stops
-    (t = 0.020 s unless the machine itself stalls too; the ratio is off, so only this rule can trip)."""
+    at t = 0.020 s (the ratio is off, so only this rule can trip). On the port's simulated clock (clock=sim) only
+    the injected delay takes time, so the machine's own stalls cannot add or move a miss."""
     proc, d, port, detail = stopped(
         faults,
         tmp_path,
-        "faults:delay=at:1+1,delay_us=30000",
+        "faults:delay=at:1+1,delay_us=30000,clock=sim",
         "--max-misses",
         20,
         "--max-miss-ratio",
@@ -518,17 +519,22 @@ def test_deadline_misses_in_a_row(faults, tmp_path):
         code=EXIT["deadline"],
         strict=True,
     )
-    assert port["delayed"] == 1 and "20 samples in a row" in detail and d.size < 60
-    assert np.all(d["latency_us"][1:] > 1000)
+    assert port["delayed"] == 1 and "20 samples in a row" in detail
+    assert trip_time(detail) == pytest.approx(0.020) and d.size == 21
+    # sample k starts 30 - k ms late: exactly the 30 ms read delay, nothing of the machine's load
+    np.testing.assert_allclose(d["latency_us"][1:], 1000 * (30 - np.arange(1, 21)), atol=1e-9)
+    assert "clock: the port's (fc_port_clock)" in proc.stdout
 
 
 def test_deadline_miss_ratio(faults, tmp_path):
-    """Every 20th read takes 2.5 ms: one or two late starts in 20; 0.02 over 0.2 s trips at the 5th (the rule of
-    misses in a row is off, so only the ratio can trip)."""
+    """Every 20th read takes 2.5 ms: the next sample starts 1.5 ms late (a miss), the one after 0.5 ms (not one);
+    0.02 over 0.2 s trips at the 5th miss, sample 99 (the rule of misses in a row is off, so only the ratio can
+    trip). On the port's simulated clock (clock=sim) only the injected delays take time: the machine's load can
+    neither refuse the start (the start-up check) nor add a miss."""
     proc, d, port, detail = stopped(
         faults,
         tmp_path,
-        "faults:delay=every:20,delay_us=2500",
+        "faults:delay=every:20,delay_us=2500,clock=sim",
         "--max-misses",
         0,
         "--max-miss-ratio",
@@ -539,7 +545,27 @@ def test_deadline_miss_ratio(faults, tmp_path):
         code=EXIT["deadline"],
         strict=True,
     )
-    assert "of the last 200 samples" in detail and d.size < 200
+    assert "5 of the last 200 samples" in detail and trip_time(detail) == pytest.approx(0.099)
+    assert d.size == 100 and port["delayed"] == 5
+    late = np.flatnonzero(d["latency_us"] > 1000)
+    np.testing.assert_array_equal(late, [19, 39, 59, 79, 99])
+    np.testing.assert_allclose(d["latency_us"][late], 1500, atol=1e-9)
+    assert "deadline misses: 5 of 100 samples" in proc.stdout
+
+
+def test_deadline_miss_ratio_on_the_real_clock(faults, tmp_path):
+    """The same delays slept for real (no clock=sim): the ratio trips, at the 5th miss at the latest (the machine's
+    own stalls can only add misses); a start-up refusal on a loaded machine is reported, not failed on."""
+    log = tmp_path / "real.csv"
+    args = ["--max-misses", 0, "--max-miss-ratio", 0.02, "--safety-window", 0.2]
+    proc = run(
+        faults, "--seconds", 1, "--device", "faults:delay=every:20,delay_us=2500", "--log", log, *args, strict=True
+    )
+    if proc.returncode == EXIT["startup-rate"]:
+        pytest.skip("this machine is too loaded to keep 1 kHz right now: " + proc.stderr.strip())
+    name, detail = stop_of(proc)
+    assert (name, proc.returncode) == ("deadline-miss-ratio", EXIT["deadline"]), proc.stdout + proc.stderr
+    assert trip_time(detail) <= 0.099 + 1e-9 and read_log(log).size <= 100
 
 
 def test_read_failures_in_a_row(faults, tmp_path):
@@ -623,6 +649,7 @@ def test_heartbeat_failure(faults, tmp_path):
         ("faults:open_fail=1", "port-open"),
         ("faults:read_fail=at:0+1", "port-no-reading"),
         ("faults:freeze=sometimes", "port-open"),
+        ("faults:clock=maybe", "port-open"),
     ],
 )
 def test_port_failures_before_the_loop(faults, device, stop):

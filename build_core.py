@@ -21,10 +21,13 @@ def _preprocessed_header() -> str:
     cc = shlex.split(os.environ.get("CC") or sysconfig.get_config_var("CC") or "cc")[:1]
     out = subprocess.run(cc + ["-E", "-P", "-DFC_CDEF", os.path.join(CSRC, "fricomp.h")],
                          check=True, capture_output=True, text=True).stdout
-    # integer capacities, so Python can size arrays from the same numbers
-    with open(os.path.join(CSRC, "fc_types.h")) as fh:
-        defines = re.findall(r"^#define (FC_[A-Z_]+) (\d+)\b", fh.read(), flags=re.M)
-    return out + "\n" + "\n".join(f"#define {k} {v}" for k, v in defines) + "\n"
+    # integer capacities and limits of every public header (FC_MAX_DELAY, FC_COMMISSION_TIME_MAX,
+    # ...), so Python sizes arrays and states bounds from the same numbers as the C core
+    defines = {}
+    for header in sorted(glob.glob(os.path.join(CSRC, "fc_*.h"))):
+        with open(header) as fh:
+            defines.update(re.findall(r"^#define (FC_[A-Z0-9_]+) (\d+)\b", fh.read(), flags=re.M))
+    return out + "\n" + "\n".join(f"#define {k} {v}" for k, v in sorted(defines.items())) + "\n"
 
 
 ffibuilder = FFI()

@@ -32,50 +32,117 @@ static int fc_source_ok(fc_velocity_source_t s)
     return s == FC_VELOCITY_REFERENCE || s == FC_VELOCITY_MEASURED;
 }
 
-static fc_status_t fc_coulomb_ff_validate(const fc_coulomb_ff_config_t *c)
+#define F(name, rule) FC_FIELD(FC_PATH_BASELINE, name, rule)
+#define FIN(name) F(name, FC_FINITE_RULE)
+
+static fc_status_t fc_coulomb_ff_validate(const fc_coulomb_ff_config_t *c, const char **field)
 {
     if (!fc_source_ok(c->sign_source))
-        return FC_ERR_CONTROLLER;
-    if (!FC_ISFINITE(c->coulomb) || !FC_ISFINITE(c->deadband))
-        return FC_ERR_NONFINITE;
-    if (c->coulomb < 0 || c->deadband < 0)
-        return FC_ERR_LIMIT;
+        return fc_reject(field, F("coulomb_ff.sign_source", "unknown velocity source"), FC_ERR_CONTROLLER);
+    if (!FC_ISFINITE(c->coulomb))
+        return fc_reject(field, FIN("coulomb_ff.coulomb"), FC_ERR_NONFINITE);
+    if (!FC_ISFINITE(c->deadband))
+        return fc_reject(field, FIN("coulomb_ff.deadband"), FC_ERR_NONFINITE);
+    if (c->coulomb < 0)
+        return fc_reject(field, F("coulomb_ff.coulomb", "must be >= 0"), FC_ERR_LIMIT);
+    if (c->deadband < 0)
+        return fc_reject(field, F("coulomb_ff.deadband", "must be >= 0"), FC_ERR_LIMIT);
     return FC_OK;
 }
 
-static fc_status_t fc_lugre_observer_validate(const fc_lugre_observer_config_t *c)
+static fc_status_t fc_lugre_observer_validate(const fc_lugre_observer_config_t *c, const char **field)
 {
     if (!fc_source_ok(c->velocity_source))
-        return FC_ERR_CONTROLLER;
-    if (!FC_ISFINITE(c->coulomb) || !FC_ISFINITE(c->breakaway) || !FC_ISFINITE(c->stribeck_velocity) ||
-        !FC_ISFINITE(c->stribeck_exponent) || !FC_ISFINITE(c->stiffness) || !FC_ISFINITE(c->damping) ||
-        !FC_ISFINITE(c->viscous) || !FC_ISFINITE(c->gain))
-        return FC_ERR_NONFINITE;
+        return fc_reject(field, F("lugre.velocity_source", "unknown velocity source"), FC_ERR_CONTROLLER);
+    if (!FC_ISFINITE(c->coulomb))
+        return fc_reject(field, FIN("lugre.coulomb"), FC_ERR_NONFINITE);
+    if (!FC_ISFINITE(c->breakaway))
+        return fc_reject(field, FIN("lugre.breakaway"), FC_ERR_NONFINITE);
+    if (!FC_ISFINITE(c->stribeck_velocity))
+        return fc_reject(field, FIN("lugre.stribeck_velocity"), FC_ERR_NONFINITE);
+    if (!FC_ISFINITE(c->stribeck_exponent))
+        return fc_reject(field, FIN("lugre.stribeck_exponent"), FC_ERR_NONFINITE);
+    if (!FC_ISFINITE(c->stiffness))
+        return fc_reject(field, FIN("lugre.stiffness"), FC_ERR_NONFINITE);
+    if (!FC_ISFINITE(c->damping))
+        return fc_reject(field, FIN("lugre.damping"), FC_ERR_NONFINITE);
+    if (!FC_ISFINITE(c->viscous))
+        return fc_reject(field, FIN("lugre.viscous"), FC_ERR_NONFINITE);
+    if (!FC_ISFINITE(c->gain))
+        return fc_reject(field, FIN("lugre.gain"), FC_ERR_NONFINITE);
     /* g(v) >= F_c > 0 keeps sigma0 |v| / g(v) finite */
-    if (!(c->coulomb > 0) || c->breakaway < c->coulomb || !(c->stribeck_velocity > 0) || !(c->stribeck_exponent > 0) ||
-        !(c->stiffness > 0) || c->damping < 0 || c->viscous < 0)
-        return FC_ERR_FRICTION_PARAM;
+    if (!(c->coulomb > 0))
+        return fc_reject(field, F("lugre.coulomb", "must be > 0"), FC_ERR_FRICTION_PARAM);
+    if (c->breakaway < c->coulomb)
+        return fc_reject(field, F("lugre.breakaway", "must be >= coulomb"), FC_ERR_FRICTION_PARAM);
+    if (!(c->stribeck_velocity > 0))
+        return fc_reject(field, F("lugre.stribeck_velocity", "must be > 0"), FC_ERR_FRICTION_PARAM);
+    if (!(c->stribeck_exponent > 0))
+        return fc_reject(field, F("lugre.stribeck_exponent", "must be > 0"), FC_ERR_FRICTION_PARAM);
+    if (!(c->stiffness > 0))
+        return fc_reject(field, F("lugre.stiffness", "must be > 0"), FC_ERR_FRICTION_PARAM);
+    if (c->damping < 0)
+        return fc_reject(field, F("lugre.damping", "must be >= 0"), FC_ERR_FRICTION_PARAM);
+    if (c->viscous < 0)
+        return fc_reject(field, F("lugre.viscous", "must be >= 0"), FC_ERR_FRICTION_PARAM);
     if (c->gain < 0)
-        return FC_ERR_GAIN;
+        return fc_reject(field, F("lugre.gain", "must be >= 0"), FC_ERR_GAIN);
     return FC_OK;
 }
 
-static fc_status_t fc_friedland_park_validate(const fc_friedland_park_config_t *c)
+static fc_status_t fc_friedland_park_validate(const fc_friedland_park_config_t *c, const char **field)
 {
-    if (!FC_ISFINITE(c->gain) || !FC_ISFINITE(c->exponent) || !FC_ISFINITE(c->inertia) || !FC_ISFINITE(c->damping) ||
-        !FC_ISFINITE(c->initial_estimate) || isnan(c->estimate_limit) || !FC_ISFINITE(c->velocity_floor) ||
-        !FC_ISFINITE(c->deadband))
-        return FC_ERR_NONFINITE;
-    if (!(c->gain > 0) || !(c->exponent > 0))
-        return FC_ERR_GAIN;
+    if (!FC_ISFINITE(c->gain))
+        return fc_reject(field, FIN("friedland_park.gain"), FC_ERR_NONFINITE);
+    if (!FC_ISFINITE(c->exponent))
+        return fc_reject(field, FIN("friedland_park.exponent"), FC_ERR_NONFINITE);
+    if (!FC_ISFINITE(c->inertia))
+        return fc_reject(field, FIN("friedland_park.inertia"), FC_ERR_NONFINITE);
+    if (!FC_ISFINITE(c->damping))
+        return fc_reject(field, FIN("friedland_park.damping"), FC_ERR_NONFINITE);
+    if (!FC_ISFINITE(c->initial_estimate))
+        return fc_reject(field, FIN("friedland_park.initial_estimate"), FC_ERR_NONFINITE);
+    if (isnan(c->estimate_limit))
+        return fc_reject(field, F("friedland_park.estimate_limit", "must be a number > 0 (inf = none)"),
+                         FC_ERR_NONFINITE);
+    if (!FC_ISFINITE(c->velocity_floor))
+        return fc_reject(field, FIN("friedland_park.velocity_floor"), FC_ERR_NONFINITE);
+    if (!FC_ISFINITE(c->deadband))
+        return fc_reject(field, FIN("friedland_park.deadband"), FC_ERR_NONFINITE);
+    if (!(c->gain > 0))
+        return fc_reject(field, F("friedland_park.gain", "must be > 0"), FC_ERR_GAIN);
+    if (!(c->exponent > 0))
+        return fc_reject(field, F("friedland_park.exponent", "must be > 0"), FC_ERR_GAIN);
     if (!(c->inertia > 0))
-        return FC_ERR_INERTIA;
+        return fc_reject(field, F("friedland_park.inertia", "must be > 0"), FC_ERR_INERTIA);
     if (c->damping < 0)
-        return FC_ERR_DAMPING;
-    if (!(c->estimate_limit > 0) || !(c->velocity_floor > 0) || c->deadband < 0 || c->initial_estimate < 0 ||
-        c->initial_estimate > c->estimate_limit)
-        return FC_ERR_LIMIT;
+        return fc_reject(field, F("friedland_park.damping", "must be >= 0"), FC_ERR_DAMPING);
+    if (!(c->estimate_limit > 0))
+        return fc_reject(field, F("friedland_park.estimate_limit", "must be > 0"), FC_ERR_LIMIT);
+    if (!(c->velocity_floor > 0))
+        return fc_reject(field, F("friedland_park.velocity_floor", "must be > 0"), FC_ERR_LIMIT);
+    if (c->deadband < 0)
+        return fc_reject(field, F("friedland_park.deadband", "must be >= 0"), FC_ERR_LIMIT);
+    if (c->initial_estimate < 0)
+        return fc_reject(field, F("friedland_park.initial_estimate", "must be >= 0"), FC_ERR_LIMIT);
+    if (c->initial_estimate > c->estimate_limit)
+        return fc_reject(field, F("friedland_park.initial_estimate", "must be <= estimate_limit"), FC_ERR_LIMIT);
     return FC_OK;
+}
+
+fc_status_t fc_baseline_validate(fc_baseline_kind_t kind, const fc_baseline_config_t *cfg, const char **field)
+{
+    if (field)
+        *field = 0;
+    if (!cfg)
+        return FC_ERR_NULL;
+    if (kind == FC_BASELINE_COULOMB_FF)
+        return fc_coulomb_ff_validate(&cfg->coulomb_ff, field);
+    if (kind == FC_BASELINE_LUGRE_OBSERVER)
+        return fc_lugre_observer_validate(&cfg->lugre, field);
+    if (kind == FC_BASELINE_FRIEDLAND_PARK)
+        return fc_friedland_park_validate(&cfg->friedland_park, field);
+    return FC_ERR_CONTROLLER;
 }
 
 fc_status_t fc_baseline_init(fc_baseline_t *b, fc_baseline_kind_t kind, const fc_baseline_config_t *cfg,
@@ -88,14 +155,7 @@ fc_status_t fc_baseline_init(fc_baseline_t *b, fc_baseline_kind_t kind, const fc
         return FC_ERR_NONFINITE;
     if (period <= 0)
         return FC_ERR_PERIOD;
-    if (kind == FC_BASELINE_COULOMB_FF)
-        st = fc_coulomb_ff_validate(&cfg->coulomb_ff);
-    else if (kind == FC_BASELINE_LUGRE_OBSERVER)
-        st = fc_lugre_observer_validate(&cfg->lugre);
-    else if (kind == FC_BASELINE_FRIEDLAND_PARK)
-        st = fc_friedland_park_validate(&cfg->friedland_park);
-    else
-        return FC_ERR_CONTROLLER;
+    st = fc_baseline_validate(kind, cfg, 0);
     if (st != FC_OK)
         return st;
     b->kind = kind;

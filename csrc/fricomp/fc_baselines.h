@@ -124,7 +124,17 @@ typedef struct {
 fc_baseline_config_t fc_baseline_default_config(void);
 
 /**
- * Validates the settings of baseline `kind` (the other two are ignored), copies them and resets.
+ * Checks the settings of baseline `kind` (the other two are ignored); on an error names the
+ * member in *field, e.g. "lugre.stiffness" (fc_types.h, "validator reports"; field may be NULL;
+ * NULL for an unknown kind).
+ * @return FC_OK, FC_ERR_NULL, FC_ERR_CONTROLLER (unknown kind or velocity source),
+ *         FC_ERR_NONFINITE, FC_ERR_FRICTION_PARAM (LuGre parameters), FC_ERR_GAIN,
+ *         FC_ERR_INERTIA, FC_ERR_DAMPING or FC_ERR_LIMIT.
+ */
+fc_status_t fc_baseline_validate(fc_baseline_kind_t kind, const fc_baseline_config_t *cfg, const char **field);
+
+/**
+ * Checks the period (FC_ERR_NONFINITE, FC_ERR_PERIOD), then fc_baseline_validate; copies the settings and resets.
  * @return FC_OK, FC_ERR_NULL, FC_ERR_CONTROLLER (unknown kind or velocity source),
  *         FC_ERR_NONFINITE, FC_ERR_PERIOD, FC_ERR_FRICTION_PARAM (LuGre parameters),
  *         FC_ERR_GAIN (negative or zero gain, mu <= 0), FC_ERR_INERTIA, FC_ERR_DAMPING or FC_ERR_LIMIT.

@@ -44,37 +44,149 @@ fc_plausibility_config_t fc_plausibility_default_config(void)
     return c;
 }
 
-fc_status_t fc_commission_validate(const fc_commission_config_t *c)
+#define F(name, rule) FC_FIELD(FC_PATH_COMMISSION, name, rule)
+#define FIN(name) F(name, FC_FINITE_RULE)
+
+/* Each check in the order that decides the status of a configuration with several faults. */
+fc_status_t fc_commission_validate(const fc_commission_config_t *c, const char **field)
 {
-    if (!FC_ISFINITE(c->excite_time) || !FC_ISFINITE(c->excite_amplitude) || !FC_ISFINITE(c->excite_hold) ||
-        !FC_ISFINITE(c->excite_dither) || !FC_ISFINITE(c->learn_time) || !FC_ISFINITE(c->floor_fraction) ||
-        !FC_ISFINITE(c->horizon_time) || !FC_ISFINITE(c->gain_min) || !FC_ISFINITE(c->gain_max) ||
-        !FC_ISFINITE(c->max_gain_uncertainty) || !FC_ISFINITE(c->min_torque_std) || !FC_ISFINITE(c->moving_velocity) ||
-        !FC_ISFINITE(c->min_moving_fraction) || !FC_ISFINITE(c->runaway_factor) || !FC_ISFINITE(c->runaway_time))
-        return FC_ERR_NONFINITE;
+    if (field)
+        *field = 0;
+    if (!c)
+        return FC_ERR_NULL;
+    if (!FC_ISFINITE(c->excite_time))
+        return fc_reject(field, FIN("excite_time"), FC_ERR_NONFINITE);
+    if (!FC_ISFINITE(c->excite_amplitude))
+        return fc_reject(field, FIN("excite_amplitude"), FC_ERR_NONFINITE);
+    if (!FC_ISFINITE(c->excite_hold))
+        return fc_reject(field, FIN("excite_hold"), FC_ERR_NONFINITE);
+    if (!FC_ISFINITE(c->excite_dither))
+        return fc_reject(field, FIN("excite_dither"), FC_ERR_NONFINITE);
+    if (!FC_ISFINITE(c->learn_time))
+        return fc_reject(field, FIN("learn_time"), FC_ERR_NONFINITE);
+    if (!FC_ISFINITE(c->floor_fraction))
+        return fc_reject(field, FIN("floor_fraction"), FC_ERR_NONFINITE);
+    if (!FC_ISFINITE(c->horizon_time))
+        return fc_reject(field, FIN("horizon_time"), FC_ERR_NONFINITE);
+    if (!FC_ISFINITE(c->gain_min))
+        return fc_reject(field, FIN("gain_min"), FC_ERR_NONFINITE);
+    if (!FC_ISFINITE(c->gain_max))
+        return fc_reject(field, FIN("gain_max"), FC_ERR_NONFINITE);
+    if (!FC_ISFINITE(c->max_gain_uncertainty))
+        return fc_reject(field, FIN("max_gain_uncertainty"), FC_ERR_NONFINITE);
+    if (!FC_ISFINITE(c->min_torque_std))
+        return fc_reject(field, FIN("min_torque_std"), FC_ERR_NONFINITE);
+    if (!FC_ISFINITE(c->moving_velocity))
+        return fc_reject(field, FIN("moving_velocity"), FC_ERR_NONFINITE);
+    if (!FC_ISFINITE(c->min_moving_fraction))
+        return fc_reject(field, FIN("min_moving_fraction"), FC_ERR_NONFINITE);
+    if (!FC_ISFINITE(c->runaway_factor))
+        return fc_reject(field, FIN("runaway_factor"), FC_ERR_NONFINITE);
+    if (!FC_ISFINITE(c->runaway_time))
+        return fc_reject(field, FIN("runaway_time"), FC_ERR_NONFINITE);
     /* upper bounds keep the sample counts within int64 at any period and the times meaningful */
-    if (c->excite_time <= 0 || c->excite_time > FC_R(1e6) || c->excite_amplitude < 0 || c->excite_hold <= 0 ||
-        c->excite_dither < 0 || c->learn_time < 0 || c->learn_time > FC_R(1e6) || c->floor_fraction < 0 ||
-        c->horizon_time <= 0 || c->gain_min <= 0 || c->gain_max <= c->gain_min || c->max_gain_uncertainty <= 0 ||
-        c->min_torque_std < 0 || c->moving_velocity < 0 || c->min_moving_fraction < 0 || c->min_moving_fraction > 1 ||
-        c->runaway_factor <= 0 || c->runaway_time <= 0 || (c->enable != 0 && c->enable != 1))
-        return FC_ERR_LIMIT;
+    if (c->excite_time <= 0)
+        return fc_reject(field, F("excite_time", "must be > 0"), FC_ERR_LIMIT);
+    if (c->excite_time > (fc_real_t)FC_COMMISSION_TIME_MAX)
+        return fc_reject(field, F("excite_time", "must be <= " FC_STR(FC_COMMISSION_TIME_MAX)), FC_ERR_LIMIT);
+    if (c->excite_amplitude < 0)
+        return fc_reject(field, F("excite_amplitude", "must be >= 0"), FC_ERR_LIMIT);
+    if (c->excite_hold <= 0)
+        return fc_reject(field, F("excite_hold", "must be > 0"), FC_ERR_LIMIT);
+    if (c->excite_dither < 0)
+        return fc_reject(field, F("excite_dither", "must be >= 0"), FC_ERR_LIMIT);
+    if (c->learn_time < 0)
+        return fc_reject(field, F("learn_time", "must be >= 0"), FC_ERR_LIMIT);
+    if (c->learn_time > (fc_real_t)FC_COMMISSION_TIME_MAX)
+        return fc_reject(field, F("learn_time", "must be <= " FC_STR(FC_COMMISSION_TIME_MAX)), FC_ERR_LIMIT);
+    if (c->floor_fraction < 0)
+        return fc_reject(field, F("floor_fraction", "must be >= 0"), FC_ERR_LIMIT);
+    if (c->horizon_time <= 0)
+        return fc_reject(field, F("horizon_time", "must be > 0"), FC_ERR_LIMIT);
+    if (c->gain_min <= 0)
+        return fc_reject(field, F("gain_min", "must be > 0"), FC_ERR_LIMIT);
+    if (c->gain_max <= c->gain_min)
+        return fc_reject(field, F("gain_max", "must be > gain_min"), FC_ERR_LIMIT);
+    if (c->max_gain_uncertainty <= 0)
+        return fc_reject(field, F("max_gain_uncertainty", "must be > 0"), FC_ERR_LIMIT);
+    if (c->min_torque_std < 0)
+        return fc_reject(field, F("min_torque_std", "must be >= 0"), FC_ERR_LIMIT);
+    if (c->moving_velocity < 0)
+        return fc_reject(field, F("moving_velocity", "must be >= 0"), FC_ERR_LIMIT);
+    if (c->min_moving_fraction < 0)
+        return fc_reject(field, F("min_moving_fraction", "must be >= 0"), FC_ERR_LIMIT);
+    if (c->min_moving_fraction > 1)
+        return fc_reject(field, F("min_moving_fraction", "must be <= 1"), FC_ERR_LIMIT);
+    if (c->runaway_factor <= 0)
+        return fc_reject(field, F("runaway_factor", "must be > 0"), FC_ERR_LIMIT);
+    if (c->runaway_time <= 0)
+        return fc_reject(field, F("runaway_time", "must be > 0"), FC_ERR_LIMIT);
+    if (c->enable != 0 && c->enable != 1)
+        return fc_reject(field, F("enable", "must be 0 or 1"), FC_ERR_LIMIT);
     return FC_OK;
 }
 
-fc_status_t fc_plausibility_validate(const fc_plausibility_config_t *c)
+#undef F
+#define F(name, rule) FC_FIELD(FC_PATH_PLAUSIBILITY, name, rule)
+
+fc_status_t fc_plausibility_validate(const fc_plausibility_config_t *c, const char **field)
 {
-    if (isnan(c->max_acceleration) || isnan(c->max_velocity) || !FC_ISFINITE(c->accel_margin) ||
-        !FC_ISFINITE(c->frozen_time) || !FC_ISFINITE(c->frozen_torque_fraction) || !FC_ISFINITE(c->sign_time) ||
-        !FC_ISFINITE(c->sign_threshold) || !FC_ISFINITE(c->sign_velocity) || !FC_ISFINITE(c->sign_torque_fraction))
-        return FC_ERR_NONFINITE;
-    if (c->max_acceleration <= 0 || c->max_velocity <= 0 || c->accel_margin < 1 || c->frozen_time <= 0 ||
-        c->frozen_time > FC_R(1e6) || c->frozen_torque_fraction <= 0 || c->sign_time <= 0 || c->sign_threshold <= -1 ||
-        c->sign_threshold >= 1 || c->sign_velocity < 0 || c->sign_torque_fraction < 0 || c->sign_torque_fraction >= 1 ||
-        c->hold_samples < 0 || c->hold_samples > 1000000 || (c->enable != 0 && c->enable != 1))
-        return FC_ERR_LIMIT;
+    if (field)
+        *field = 0;
+    if (!c)
+        return FC_ERR_NULL;
+    if (isnan(c->max_acceleration))
+        return fc_reject(field, F("max_acceleration", "must be a number > 0 (inf = none)"), FC_ERR_NONFINITE);
+    if (isnan(c->max_velocity))
+        return fc_reject(field, F("max_velocity", "must be a number > 0 (inf = none)"), FC_ERR_NONFINITE);
+    if (!FC_ISFINITE(c->accel_margin))
+        return fc_reject(field, FIN("accel_margin"), FC_ERR_NONFINITE);
+    if (!FC_ISFINITE(c->frozen_time))
+        return fc_reject(field, FIN("frozen_time"), FC_ERR_NONFINITE);
+    if (!FC_ISFINITE(c->frozen_torque_fraction))
+        return fc_reject(field, FIN("frozen_torque_fraction"), FC_ERR_NONFINITE);
+    if (!FC_ISFINITE(c->sign_time))
+        return fc_reject(field, FIN("sign_time"), FC_ERR_NONFINITE);
+    if (!FC_ISFINITE(c->sign_threshold))
+        return fc_reject(field, FIN("sign_threshold"), FC_ERR_NONFINITE);
+    if (!FC_ISFINITE(c->sign_velocity))
+        return fc_reject(field, FIN("sign_velocity"), FC_ERR_NONFINITE);
+    if (!FC_ISFINITE(c->sign_torque_fraction))
+        return fc_reject(field, FIN("sign_torque_fraction"), FC_ERR_NONFINITE);
+    if (c->max_acceleration <= 0)
+        return fc_reject(field, F("max_acceleration", "must be > 0"), FC_ERR_LIMIT);
+    if (c->max_velocity <= 0)
+        return fc_reject(field, F("max_velocity", "must be > 0"), FC_ERR_LIMIT);
+    if (c->accel_margin < 1)
+        return fc_reject(field, F("accel_margin", "must be >= 1"), FC_ERR_LIMIT);
+    if (c->frozen_time <= 0)
+        return fc_reject(field, F("frozen_time", "must be > 0"), FC_ERR_LIMIT);
+    if (c->frozen_time > (fc_real_t)FC_COMMISSION_TIME_MAX)
+        return fc_reject(field, F("frozen_time", "must be <= " FC_STR(FC_COMMISSION_TIME_MAX)), FC_ERR_LIMIT);
+    if (c->frozen_torque_fraction <= 0)
+        return fc_reject(field, F("frozen_torque_fraction", "must be > 0"), FC_ERR_LIMIT);
+    if (c->sign_time <= 0)
+        return fc_reject(field, F("sign_time", "must be > 0"), FC_ERR_LIMIT);
+    if (c->sign_threshold <= -1)
+        return fc_reject(field, F("sign_threshold", "must be > -1"), FC_ERR_LIMIT);
+    if (c->sign_threshold >= 1)
+        return fc_reject(field, F("sign_threshold", "must be < 1"), FC_ERR_LIMIT);
+    if (c->sign_velocity < 0)
+        return fc_reject(field, F("sign_velocity", "must be >= 0"), FC_ERR_LIMIT);
+    if (c->sign_torque_fraction < 0)
+        return fc_reject(field, F("sign_torque_fraction", "must be >= 0"), FC_ERR_LIMIT);
+    if (c->sign_torque_fraction >= 1)
+        return fc_reject(field, F("sign_torque_fraction", "must be < 1"), FC_ERR_LIMIT);
+    if (c->hold_samples < 0)
+        return fc_reject(field, F("hold_samples", "must be >= 0"), FC_ERR_LIMIT);
+    if (c->hold_samples > FC_PLAUSIBILITY_HOLD_MAX)
+        return fc_reject(field, F("hold_samples", "must be <= " FC_STR(FC_PLAUSIBILITY_HOLD_MAX)), FC_ERR_LIMIT);
+    if (c->enable != 0 && c->enable != 1)
+        return fc_reject(field, F("enable", "must be 0 or 1"), FC_ERR_LIMIT);
     return FC_OK;
 }
+#undef F
+#undef FIN
 
 /* Samples in `seconds`, at least 1 and at most FC_COMMISSION_SAMPLES_MAX: the
  * validators bound the times but not the period, and the conversion of a larger

@@ -63,9 +63,11 @@ typedef enum {
     FC_COMMISSION_GAIN_UNCERTAIN = 7 /**< the gain's standard error exceeds max_gain_uncertainty x gain */
 } fc_commission_reason_t;
 
-#define FC_ARX_TORQUE_LAGS 6           /**< b_1..b_6 */
-#define FC_ARX_PARAMS 10               /**< c_1, c_2, b_1..b_6, f, d */
-#define FC_COMMISSION_HORIZON_MAX 1000 /**< samples of impulse response examined at most */
+#define FC_ARX_TORQUE_LAGS 6             /**< b_1..b_6 */
+#define FC_ARX_PARAMS 10                 /**< c_1, c_2, b_1..b_6, f, d */
+#define FC_COMMISSION_HORIZON_MAX 1000   /**< samples of impulse response examined at most */
+#define FC_COMMISSION_TIME_MAX 1000000   /**< [s] bound of excite_time, learn_time and frozen_time */
+#define FC_PLAUSIBILITY_HOLD_MAX 1000000 /**< bound of hold_samples */
 
 typedef struct {
     int32_t enable;             /**< 1 = an untrained controller commissions itself; 0 (default) = paper path */
@@ -165,10 +167,12 @@ fc_commission_config_t fc_commission_default_config(void);
 /** Defaults as documented per field (enable = 0). */
 fc_plausibility_config_t fc_plausibility_default_config(void);
 
-/** @return FC_OK, FC_ERR_NONFINITE or FC_ERR_LIMIT. */
-fc_status_t fc_commission_validate(const fc_commission_config_t *cfg);
-/** @return FC_OK, FC_ERR_NONFINITE or FC_ERR_LIMIT. */
-fc_status_t fc_plausibility_validate(const fc_plausibility_config_t *cfg);
+/** Checks `cfg`; on an error names the member in *field (fc_types.h, "validator reports"; field may be NULL).
+ *  @return FC_OK, FC_ERR_NULL, FC_ERR_NONFINITE or FC_ERR_LIMIT. */
+fc_status_t fc_commission_validate(const fc_commission_config_t *cfg, const char **field);
+/** Checks `cfg`; on an error names the member in *field (fc_types.h, "validator reports"; field may be NULL).
+ *  @return FC_OK, FC_ERR_NULL, FC_ERR_NONFINITE or FC_ERR_LIMIT. */
+fc_status_t fc_plausibility_validate(const fc_plausibility_config_t *cfg, const char **field);
 
 /** Copies the (validated) configurations; phase EXCITE if enabled, else NONE. */
 void fc_commission_init(fc_commission_t *m, const fc_commission_config_t *cfg, const fc_plausibility_config_t *pcfg,

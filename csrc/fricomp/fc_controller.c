@@ -35,24 +35,105 @@ fc_controller_config_t fc_controller_default_config(void)
     return cfg;
 }
 
+#define F(name, rule) FC_FIELD(FC_PATH_NFC, name, rule)
+#define FIN(name) F(name, FC_FINITE_RULE)
+
+static fc_status_t fc_nfc_validate(const fc_nfc_config_t *cfg, const char **field)
+{
+    fc_status_t st;
+    const char *f = 0;
+    if (isnan(cfg->jacobian_min))
+        return fc_reject(field, F("jacobian_min", "must not be NaN"), FC_ERR_NONFINITE);
+    if (isnan(cfg->jacobian_max))
+        return fc_reject(field, F("jacobian_max", "must not be NaN"), FC_ERR_NONFINITE);
+    if (!FC_ISFINITE(cfg->sign_deadband))
+        return fc_reject(field, FIN("sign_deadband"), FC_ERR_NONFINITE);
+    if (!FC_ISFINITE(cfg->gain))
+        return fc_reject(field, FIN("gain"), FC_ERR_NONFINITE);
+    if (!FC_ISFINITE(cfg->normalise))
+        return fc_reject(field, FIN("normalise"), FC_ERR_NONFINITE);
+    if (!FC_ISFINITE(cfg->rest_sign_level))
+        return fc_reject(field, FIN("rest_sign_level"), FC_ERR_NONFINITE);
+    if (!FC_ISFINITE(cfg->low_speed_velocity))
+        return fc_reject(field, FIN("low_speed_velocity"), FC_ERR_NONFINITE);
+    if (!FC_ISFINITE(cfg->rest_gain))
+        return fc_reject(field, FIN("rest_gain"), FC_ERR_NONFINITE);
+    if (cfg->jacobian_min > cfg->jacobian_max)
+        return fc_reject(field, F("jacobian_min", "must be <= jacobian_max"), FC_ERR_LIMIT);
+    if (cfg->sign_deadband < 0)
+        return fc_reject(field, F("sign_deadband", "must be >= 0"), FC_ERR_LIMIT);
+    if (cfg->normalise < 0)
+        return fc_reject(field, F("normalise", "must be >= 0"), FC_ERR_LIMIT);
+    if (cfg->rest_sign_level <= 0)
+        return fc_reject(field, F("rest_sign_level", "must be > 0"), FC_ERR_LIMIT);
+    if (cfg->low_speed_velocity < 0)
+        return fc_reject(field, F("low_speed_velocity", "must be >= 0"), FC_ERR_LIMIT);
+    if (cfg->rest_gain < 0)
+        return fc_reject(field, F("rest_gain", "must be >= 0"), FC_ERR_LIMIT);
+    if (cfg->rest_samples < 0)
+        return fc_reject(field, F("rest_samples", "must be >= 0"), FC_ERR_LIMIT);
+    st = fc_commission_validate(&cfg->commission, &f);
+    if (st != FC_OK)
+        return fc_reject(field, FC_WIDEN(f, FC_PATH_COMMISSION, FC_PATH_NFC), st);
+    st = fc_plausibility_validate(&cfg->plausibility, &f);
+    if (st != FC_OK)
+        return fc_reject(field, FC_WIDEN(f, FC_PATH_PLAUSIBILITY, FC_PATH_NFC), st);
+    if (cfg->law < FC_NFC_LAW_INDIRECT || cfg->law > FC_NFC_LAW_HYBRID)
+        return fc_reject(field, F("law", "unknown learning law"), FC_ERR_CONTROLLER);
+    st = fc_nfn_validate(&cfg->nfn, &f);
+    if (st != FC_OK)
+        return fc_reject(field, FC_WIDEN(f, FC_PATH_NFN, FC_PATH_NFC), st);
+    st = fc_nni_validate(&cfg->nni, &f);
+    if (st != FC_OK)
+        return fc_reject(field, FC_WIDEN(f, FC_PATH_NNI, FC_PATH_NFC), st);
+    return FC_OK;
+}
+
+#undef F
+#define F(name, rule) FC_FIELD(FC_PATH_CONTROLLER, name, rule)
+
+fc_status_t fc_controller_validate(const fc_controller_config_t *cfg, const char **field)
+{
+    fc_status_t st;
+    const char *f = 0;
+    if (field)
+        *field = 0;
+    if (!cfg)
+        return FC_ERR_NULL;
+    if (cfg->kind != FC_CONTROLLER_PI && cfg->kind != FC_CONTROLLER_NEUROFUZZY && cfg->kind != FC_CONTROLLER_ORACLE &&
+        !FC_CONTROLLER_IS_BASELINE(cfg->kind))
+        return fc_reject(field, F("kind", "unknown controller kind"), FC_ERR_CONTROLLER);
+    if (!FC_ISFINITE(cfg->period))
+        return fc_reject(field, FIN("period"), FC_ERR_NONFINITE);
+    if (!FC_ISFINITE(cfg->dither))
+        return fc_reject(field, FIN("dither"), FC_ERR_NONFINITE);
+    if (cfg->period <= 0)
+        return fc_reject(field, F("period", "must be > 0"), FC_ERR_PERIOD);
+    if (cfg->dither < 0)
+        return fc_reject(field, F("dither", "must be >= 0"), FC_ERR_LIMIT);
+    st = fc_pi_validate(&cfg->pi, &f);
+    if (st != FC_OK)
+        return fc_reject(field, FC_WIDEN(f, FC_PATH_PI, FC_PATH_CONTROLLER), st);
+    if (cfg->kind == FC_CONTROLLER_NEUROFUZZY) {
+        st = fc_nfc_validate(&cfg->neurofuzzy, &f);
+        if (st != FC_OK)
+            return fc_reject(field, FC_WIDEN(f, FC_PATH_NFC, FC_PATH_CONTROLLER), st);
+    }
+    if (FC_CONTROLLER_IS_BASELINE(cfg->kind)) {
+        st = fc_baseline_validate((fc_baseline_kind_t)(cfg->kind - FC_CONTROLLER_COULOMB_FF), &cfg->baseline, &f);
+        if (st != FC_OK)
+            return fc_reject(field, FC_WIDEN(f, FC_PATH_BASELINE, FC_PATH_CONTROLLER), st);
+    }
+    return FC_OK;
+}
+
+#undef F
+#undef FIN
+
+/* Initialises a validated configuration (fc_nfc_validate). */
 static fc_status_t fc_nfc_init(fc_nfc_t *n, const fc_nfc_config_t *cfg)
 {
     fc_status_t st;
-    if (isnan(cfg->jacobian_min) || isnan(cfg->jacobian_max) || !FC_ISFINITE(cfg->sign_deadband) ||
-        !FC_ISFINITE(cfg->gain) || !FC_ISFINITE(cfg->normalise) || !FC_ISFINITE(cfg->rest_sign_level) ||
-        !FC_ISFINITE(cfg->low_speed_velocity) || !FC_ISFINITE(cfg->rest_gain))
-        return FC_ERR_NONFINITE;
-    if (cfg->jacobian_min > cfg->jacobian_max || cfg->sign_deadband < 0 || cfg->normalise < 0 ||
-        cfg->rest_sign_level <= 0 || cfg->low_speed_velocity < 0 || cfg->rest_gain < 0 || cfg->rest_samples < 0)
-        return FC_ERR_LIMIT;
-    st = fc_commission_validate(&cfg->commission);
-    if (st != FC_OK)
-        return st;
-    st = fc_plausibility_validate(&cfg->plausibility);
-    if (st != FC_OK)
-        return st;
-    if (cfg->law < FC_NFC_LAW_INDIRECT || cfg->law > FC_NFC_LAW_HYBRID)
-        return FC_ERR_CONTROLLER;
     st = fc_nfn_init(&n->nfn, &cfg->nfn);
     if (st != FC_OK)
         return st;
@@ -80,15 +161,9 @@ fc_status_t fc_controller_init(fc_controller_t *c, const fc_controller_config_t 
     fc_status_t st;
     if (!c || !cfg)
         return FC_ERR_NULL;
-    if (cfg->kind != FC_CONTROLLER_PI && cfg->kind != FC_CONTROLLER_NEUROFUZZY && cfg->kind != FC_CONTROLLER_ORACLE &&
-        !FC_CONTROLLER_IS_BASELINE(cfg->kind))
-        return FC_ERR_CONTROLLER;
-    if (!FC_ISFINITE(cfg->period) || !FC_ISFINITE(cfg->dither))
-        return FC_ERR_NONFINITE;
-    if (cfg->period <= 0)
-        return FC_ERR_PERIOD;
-    if (cfg->dither < 0)
-        return FC_ERR_LIMIT;
+    st = fc_controller_validate(cfg, 0);
+    if (st != FC_OK)
+        return st;
     st = fc_pi_init(&c->pi, &cfg->pi);
     if (st != FC_OK)
         return st;

@@ -137,7 +137,16 @@ typedef struct {
 fc_controller_config_t fc_controller_default_config(void);
 
 /**
- * Validates and copies `cfg` and initialises every part.
+ * Checks `cfg` and the parts its kind uses; on an error names the member in *field, e.g.
+ * "neurofuzzy.nfn.terms" or "baseline.lugre.stiffness" (fc_types.h, "validator reports";
+ * field may be NULL).
+ * @return FC_OK, FC_ERR_NULL, FC_ERR_NONFINITE, FC_ERR_PERIOD, FC_ERR_CONTROLLER,
+ *         FC_ERR_LIMIT, FC_ERR_GAIN, FC_ERR_SIZE, FC_ERR_RATE or a baseline's error.
+ */
+fc_status_t fc_controller_validate(const fc_controller_config_t *cfg, const char **field);
+
+/**
+ * fc_controller_validate, then copies `cfg` and initialises every part.
  * @return FC_OK, FC_ERR_NULL, FC_ERR_NONFINITE, FC_ERR_PERIOD, FC_ERR_CONTROLLER,
  *         FC_ERR_LIMIT, FC_ERR_GAIN, FC_ERR_SIZE or FC_ERR_RATE.
  */

@@ -9,6 +9,17 @@ static void fc_env_measure(fc_env_t *env)
         fc_sensor_measure(&sim->sensor, sim->plant.position, sim->plant.velocity, sim->controller.cfg.period);
 }
 
+fc_status_t fc_env_validate(const fc_sim_config_t *cfg, int32_t mode, const char **field)
+{
+    if (field)
+        *field = 0;
+    if (!cfg)
+        return FC_ERR_NULL;
+    if (mode != FC_ENV_ADD_TO_CONTROLLER && mode != FC_ENV_WHOLE_TORQUE)
+        return FC_ERR_CONTROLLER;
+    return fc_sim_validate(cfg, field);
+}
+
 fc_status_t fc_env_init(fc_env_t *env, const fc_sim_config_t *cfg, int32_t mode)
 {
     fc_status_t st;

@@ -24,78 +24,123 @@ fc_friction_config_t fc_friction_default_config(void)
     return cfg;
 }
 
-static fc_status_t fc_side_validate(const fc_friction_side_t *s, int needs_stribeck)
+#define F(name, rule) FC_FIELD(FC_PATH_FRICTION, name, rule)
+#define FIN(name) F(name, FC_FINITE_RULE)
+#define SIDE(negative, name, rule) ((negative) ? F("negative." name, rule) : F("positive." name, rule))
+
+static fc_status_t fc_side_validate(const fc_friction_side_t *s, int negative, int needs_stribeck, const char **field)
 {
-    if (!FC_ISFINITE(s->coulomb) || !FC_ISFINITE(s->breakaway) || !FC_ISFINITE(s->stribeck_velocity) ||
-        !FC_ISFINITE(s->stribeck_exponent) || !FC_ISFINITE(s->viscous))
-        return FC_ERR_NONFINITE;
-    if (s->coulomb < 0 || s->viscous < 0)
-        return FC_ERR_FRICTION_PARAM;
-    if (needs_stribeck && (s->breakaway < s->coulomb || s->stribeck_velocity <= 0 || s->stribeck_exponent <= 0))
-        return FC_ERR_FRICTION_PARAM;
+    if (!FC_ISFINITE(s->coulomb))
+        return fc_reject(field, SIDE(negative, "coulomb", FC_FINITE_RULE), FC_ERR_NONFINITE);
+    if (!FC_ISFINITE(s->breakaway))
+        return fc_reject(field, SIDE(negative, "breakaway", FC_FINITE_RULE), FC_ERR_NONFINITE);
+    if (!FC_ISFINITE(s->stribeck_velocity))
+        return fc_reject(field, SIDE(negative, "stribeck_velocity", FC_FINITE_RULE), FC_ERR_NONFINITE);
+    if (!FC_ISFINITE(s->stribeck_exponent))
+        return fc_reject(field, SIDE(negative, "stribeck_exponent", FC_FINITE_RULE), FC_ERR_NONFINITE);
+    if (!FC_ISFINITE(s->viscous))
+        return fc_reject(field, SIDE(negative, "viscous", FC_FINITE_RULE), FC_ERR_NONFINITE);
+    if (s->coulomb < 0)
+        return fc_reject(field, SIDE(negative, "coulomb", "must be >= 0"), FC_ERR_FRICTION_PARAM);
+    if (s->viscous < 0)
+        return fc_reject(field, SIDE(negative, "viscous", "must be >= 0"), FC_ERR_FRICTION_PARAM);
+    if (!needs_stribeck)
+        return FC_OK;
+    if (s->breakaway < s->coulomb)
+        return fc_reject(field, SIDE(negative, "breakaway", "must be >= coulomb"), FC_ERR_FRICTION_PARAM);
+    if (s->stribeck_velocity <= 0)
+        return fc_reject(field, SIDE(negative, "stribeck_velocity", "must be > 0"), FC_ERR_FRICTION_PARAM);
+    if (s->stribeck_exponent <= 0)
+        return fc_reject(field, SIDE(negative, "stribeck_exponent", "must be > 0"), FC_ERR_FRICTION_PARAM);
     return FC_OK;
 }
 
-fc_status_t fc_friction_validate(const fc_friction_config_t *cfg)
+static fc_status_t fc_table_validate(const fc_friction_config_t *cfg, const char **field)
+{
+    int32_t i;
+    if (!FC_ISFINITE(cfg->positive.viscous))
+        return fc_reject(field, FIN("positive.viscous"), FC_ERR_NONFINITE);
+    if (cfg->positive.viscous < 0)
+        return fc_reject(field, F("positive.viscous", "must be >= 0"), FC_ERR_FRICTION_PARAM);
+    if (cfg->table_size < 2)
+        return fc_reject(field, F("table_size", "must be >= 2"), FC_ERR_TABLE);
+    if (cfg->table_size > FC_TABLE_MAX)
+        return fc_reject(field, F("table_size", "must be <= " FC_STR(FC_TABLE_MAX)), FC_ERR_TABLE);
+    for (i = 0; i < cfg->table_size; ++i) {
+        if (!FC_ISFINITE(cfg->table_velocity[i]))
+            return fc_reject(field, FIN("table_velocity"), FC_ERR_NONFINITE);
+        if (!FC_ISFINITE(cfg->table_torque[i]))
+            return fc_reject(field, FIN("table_torque"), FC_ERR_NONFINITE);
+        if (cfg->table_torque[i] < 0)
+            return fc_reject(field, F("table_torque", "must be >= 0"), FC_ERR_TABLE);
+        if (i > 0 && cfg->table_velocity[i] <= cfg->table_velocity[i - 1])
+            return fc_reject(field, F("table_velocity", "must be strictly increasing"), FC_ERR_TABLE);
+    }
+    return cfg->table_velocity[0] == 0 ? FC_OK : fc_reject(field, F("table_velocity", "must start at 0"), FC_ERR_TABLE);
+}
+
+fc_status_t fc_friction_validate(const fc_friction_config_t *cfg, const char **field)
 {
     fc_status_t st;
-    int32_t i;
+    if (field)
+        *field = 0;
     if (!cfg)
         return FC_ERR_NULL;
     switch (cfg->model) {
     case FC_FRICTION_NONE:
         return FC_OK;
     case FC_FRICTION_COULOMB:
-        return fc_side_validate(&cfg->positive, 0);
+        return fc_side_validate(&cfg->positive, 0, 0, field);
     case FC_FRICTION_STRIBECK:
-        return fc_side_validate(&cfg->positive, 1);
+        return fc_side_validate(&cfg->positive, 0, 1, field);
     case FC_FRICTION_ASYMMETRIC:
-        st = fc_side_validate(&cfg->positive, 1);
-        return st != FC_OK ? st : fc_side_validate(&cfg->negative, 1);
+        st = fc_side_validate(&cfg->positive, 0, 1, field);
+        return st != FC_OK ? st : fc_side_validate(&cfg->negative, 1, 1, field);
     case FC_FRICTION_LUGRE:
-        st = fc_side_validate(&cfg->positive, 1);
+        st = fc_side_validate(&cfg->positive, 0, 1, field);
         if (st != FC_OK)
             return st;
-        if (!FC_ISFINITE(cfg->stiffness) || !FC_ISFINITE(cfg->damping))
-            return FC_ERR_NONFINITE;
+        if (!FC_ISFINITE(cfg->stiffness))
+            return fc_reject(field, FIN("stiffness"), FC_ERR_NONFINITE);
+        if (!FC_ISFINITE(cfg->damping))
+            return fc_reject(field, FIN("damping"), FC_ERR_NONFINITE);
+        if (cfg->stiffness <= 0)
+            return fc_reject(field, F("stiffness", "must be > 0"), FC_ERR_FRICTION_PARAM);
+        if (cfg->damping < 0)
+            return fc_reject(field, F("damping", "must be >= 0"), FC_ERR_FRICTION_PARAM);
         /* g(w) >= F_c must stay > 0 for the bristle equation to be defined */
-        if (cfg->stiffness <= 0 || cfg->damping < 0 || cfg->positive.coulomb <= 0)
-            return FC_ERR_FRICTION_PARAM;
+        if (cfg->positive.coulomb <= 0)
+            return fc_reject(field, F("positive.coulomb", "must be > 0 (the bristle model divides by it)"),
+                             FC_ERR_FRICTION_PARAM);
         return FC_OK;
     case FC_FRICTION_DAHL:
-        st = fc_side_validate(&cfg->positive, 0);
+        st = fc_side_validate(&cfg->positive, 0, 0, field);
         if (st != FC_OK)
             return st;
-        if (!FC_ISFINITE(cfg->stiffness) || !FC_ISFINITE(cfg->dahl_exponent))
-            return FC_ERR_NONFINITE;
-        if (cfg->stiffness <= 0 || cfg->dahl_exponent < 1 || cfg->positive.coulomb <= 0)
-            return FC_ERR_FRICTION_PARAM;
+        if (!FC_ISFINITE(cfg->stiffness))
+            return fc_reject(field, FIN("stiffness"), FC_ERR_NONFINITE);
+        if (!FC_ISFINITE(cfg->dahl_exponent))
+            return fc_reject(field, FIN("dahl_exponent"), FC_ERR_NONFINITE);
+        if (cfg->stiffness <= 0)
+            return fc_reject(field, F("stiffness", "must be > 0"), FC_ERR_FRICTION_PARAM);
+        if (cfg->dahl_exponent < 1)
+            return fc_reject(field, F("dahl_exponent", "must be >= 1"), FC_ERR_FRICTION_PARAM);
+        if (cfg->positive.coulomb <= 0)
+            return fc_reject(field, F("positive.coulomb", "must be > 0 (the bristle model divides by it)"),
+                             FC_ERR_FRICTION_PARAM);
         return FC_OK;
     case FC_FRICTION_TANH:
-        st = fc_side_validate(&cfg->positive, 0);
+        st = fc_side_validate(&cfg->positive, 0, 0, field);
         if (st != FC_OK)
             return st;
         if (!FC_ISFINITE(cfg->tanh_velocity))
-            return FC_ERR_NONFINITE;
-        return cfg->tanh_velocity > 0 ? FC_OK : FC_ERR_FRICTION_PARAM;
+            return fc_reject(field, FIN("tanh_velocity"), FC_ERR_NONFINITE);
+        return cfg->tanh_velocity > 0 ? FC_OK
+                                      : fc_reject(field, F("tanh_velocity", "must be > 0"), FC_ERR_FRICTION_PARAM);
     case FC_FRICTION_TABLE:
-        if (!FC_ISFINITE(cfg->positive.viscous))
-            return FC_ERR_NONFINITE;
-        if (cfg->positive.viscous < 0)
-            return FC_ERR_FRICTION_PARAM;
-        if (cfg->table_size < 2 || cfg->table_size > FC_TABLE_MAX)
-            return FC_ERR_TABLE;
-        for (i = 0; i < cfg->table_size; ++i) {
-            if (!FC_ISFINITE(cfg->table_velocity[i]) || !FC_ISFINITE(cfg->table_torque[i]))
-                return FC_ERR_NONFINITE;
-            if (cfg->table_torque[i] < 0)
-                return FC_ERR_TABLE;
-            if (i > 0 && cfg->table_velocity[i] <= cfg->table_velocity[i - 1])
-                return FC_ERR_TABLE;
-        }
-        return cfg->table_velocity[0] == 0 ? FC_OK : FC_ERR_TABLE;
+        return fc_table_validate(cfg, field);
     }
-    return FC_ERR_FRICTION_MODEL;
+    return fc_reject(field, F("model", "unknown friction model"), FC_ERR_FRICTION_MODEL);
 }
 
 int fc_friction_is_dynamic(const fc_friction_config_t *cfg)

@@ -69,11 +69,13 @@ typedef struct {
 fc_friction_config_t fc_friction_default_config(void);
 
 /**
- * Checks a friction configuration.
+ * Checks a friction configuration (only the members its model uses); on an error names
+ * the member in *field, e.g. "negative.breakaway" (fc_types.h, "validator reports";
+ * field may be NULL).
  * @return FC_OK, FC_ERR_NULL, FC_ERR_NONFINITE, FC_ERR_FRICTION_MODEL,
  *         FC_ERR_FRICTION_PARAM or FC_ERR_TABLE.
  */
-fc_status_t fc_friction_validate(const fc_friction_config_t *cfg);
+fc_status_t fc_friction_validate(const fc_friction_config_t *cfg, const char **field);
 
 /** 1 for models whose state z evolves (LuGre, Dahl), else 0. */
 int fc_friction_is_dynamic(const fc_friction_config_t *cfg);

@@ -27,6 +27,25 @@
 /* NaN, or -inf: what a limit documented as "INFINITY = none" must not be */
 #define FC_ISNAN_OR_NEG_INF(x) (isnan(x) || (isinf(x) && (x) < 0))
 
+/* Validator reports (see "validator reports" in fc_types.h). FC_FIELD(FC_PATH_X, "name", "must be > 0")
+ * is the member's name: the tail, past the prefix, of its one path literal, which carries after the
+ * name's NUL the requirement the member failed (fc_field_rule), written next to the check it states.
+ * FC_WIDEN turns the report of the validator of a nested struct (prefix `inner`) into one seen from
+ * the enclosing struct (prefix `outer`, a prefix of `inner`): the same literal, a longer tail. */
+#define FC_FIELD(prefix, name, rule) ((prefix name "\0" rule) + (sizeof(prefix) - 1))
+#define FC_WIDEN(field, inner, outer) ((field) - (sizeof(inner) - sizeof(outer)))
+#define FC_STR_(x) #x
+#define FC_STR(x) FC_STR_(x) /* "8" for FC_MAX_DELAY: a bound's value in a rule */
+#define FC_FINITE_RULE "must be finite"
+
+/* Sets *field (if field is not NULL) and returns status: `return fc_reject(field, F("kp", ...), FC_ERR_GAIN);` */
+static inline fc_status_t fc_reject(const char **field, const char *name, fc_status_t status)
+{
+    if (field)
+        *field = name;
+    return status;
+}
+
 static inline fc_real_t fc_sgn(fc_real_t x)
 {
     return (x > 0) ? FC_R(1.0) : ((x < 0) ? FC_R(-1.0) : FC_R(0.0));

@@ -47,42 +47,99 @@ fc_nfn_config_t fc_nfn_default_config(int32_t terms0, int32_t terms1, int32_t te
     return cfg;
 }
 
-fc_status_t fc_nfn_init(fc_nfn_t *nfn, const fc_nfn_config_t *cfg)
+#define F(name, rule) FC_FIELD(FC_PATH_NFN, name, rule)
+#define FIN(name) F(name, FC_FINITE_RULE)
+
+/* The checks run in the order that decides the status of a configuration with several faults;
+ * a member compared with an invalid bound names the bound. */
+fc_status_t fc_nfn_validate(const fc_nfn_config_t *cfg, const char **field)
 {
     int32_t i, j, rules = 1;
-    if (!nfn || !cfg)
+    if (field)
+        *field = 0;
+    if (!cfg)
         return FC_ERR_NULL;
     for (i = 0; i < FC_NFN_INPUTS; ++i) {
-        if (cfg->terms[i] < 1 || cfg->terms[i] > FC_NFN_MAX_TERMS)
-            return FC_ERR_SIZE;
+        if (cfg->terms[i] < 1)
+            return fc_reject(field, F("terms", "must be >= 1"), FC_ERR_SIZE);
+        if (cfg->terms[i] > FC_NFN_MAX_TERMS)
+            return fc_reject(field, F("terms", "must be <= " FC_STR(FC_NFN_MAX_TERMS)), FC_ERR_SIZE);
         rules *= cfg->terms[i];
     }
-    if (!FC_ISFINITE(cfg->output_scale) || !FC_ISFINITE(cfg->rate_weight) || !FC_ISFINITE(cfg->rate_centre) ||
-        !FC_ISFINITE(cfg->rate_width) || !FC_ISFINITE(cfg->width_floor) || !FC_ISFINITE(cfg->weight_limit) ||
-        !FC_ISFINITE(cfg->centre_limit))
-        return FC_ERR_NONFINITE;
+    if (!FC_ISFINITE(cfg->output_scale))
+        return fc_reject(field, FIN("output_scale"), FC_ERR_NONFINITE);
+    if (!FC_ISFINITE(cfg->rate_weight))
+        return fc_reject(field, FIN("rate_weight"), FC_ERR_NONFINITE);
+    if (!FC_ISFINITE(cfg->rate_centre))
+        return fc_reject(field, FIN("rate_centre"), FC_ERR_NONFINITE);
+    if (!FC_ISFINITE(cfg->rate_width))
+        return fc_reject(field, FIN("rate_width"), FC_ERR_NONFINITE);
+    if (!FC_ISFINITE(cfg->width_floor))
+        return fc_reject(field, FIN("width_floor"), FC_ERR_NONFINITE);
+    if (!FC_ISFINITE(cfg->weight_limit))
+        return fc_reject(field, FIN("weight_limit"), FC_ERR_NONFINITE);
+    if (!FC_ISFINITE(cfg->centre_limit))
+        return fc_reject(field, FIN("centre_limit"), FC_ERR_NONFINITE);
     for (i = 0; i < FC_NFN_INPUTS; ++i) {
         if (!FC_ISFINITE(cfg->input_scale[i]))
-            return FC_ERR_NONFINITE;
+            return fc_reject(field, FIN("input_scale"), FC_ERR_NONFINITE);
         if (cfg->input_scale[i] <= 0)
-            return FC_ERR_LIMIT;
+            return fc_reject(field, F("input_scale", "must be > 0"), FC_ERR_LIMIT);
         for (j = 0; j < cfg->terms[i]; ++j) {
-            if (!FC_ISFINITE(cfg->centre[i][j]) || !FC_ISFINITE(cfg->width[i][j]))
-                return FC_ERR_NONFINITE;
-            if (cfg->width[i][j] < cfg->width_floor || FC_FABS(cfg->centre[i][j]) > cfg->centre_limit)
-                return FC_ERR_LIMIT;
+            if (!FC_ISFINITE(cfg->centre[i][j]))
+                return fc_reject(field, FIN("centre"), FC_ERR_NONFINITE);
+            if (!FC_ISFINITE(cfg->width[i][j]))
+                return fc_reject(field, FIN("width"), FC_ERR_NONFINITE);
+            /* width == floor is valid: the learning projection clamps the widths to the floor */
+            if (cfg->width[i][j] < cfg->width_floor)
+                return fc_reject(field,
+                                 cfg->width_floor > 0 ? F("width", "must be >= width_floor")
+                                                      : F("width_floor", "must be > 0"),
+                                 FC_ERR_LIMIT);
+            if (FC_FABS(cfg->centre[i][j]) > cfg->centre_limit)
+                return fc_reject(field,
+                                 cfg->centre_limit > 0 ? F("centre", "must be within +-centre_limit")
+                                                       : F("centre_limit", "must be > 0"),
+                                 FC_ERR_LIMIT);
         }
     }
     for (j = 0; j < rules; ++j) {
         if (!FC_ISFINITE(cfg->weight[j]))
-            return FC_ERR_NONFINITE;
+            return fc_reject(field, FIN("weight"), FC_ERR_NONFINITE);
         if (FC_FABS(cfg->weight[j]) > cfg->weight_limit)
-            return FC_ERR_LIMIT;
+            return fc_reject(field,
+                             cfg->weight_limit > 0 ? F("weight", "must be within +-weight_limit")
+                                                   : F("weight_limit", "must be > 0"),
+                             FC_ERR_LIMIT);
     }
-    if (cfg->rate_weight < 0 || cfg->rate_centre < 0 || cfg->rate_width < 0)
-        return FC_ERR_RATE;
-    if (cfg->output_scale <= 0 || cfg->width_floor <= 0 || cfg->weight_limit <= 0 || cfg->centre_limit <= 0)
-        return FC_ERR_LIMIT;
+    if (cfg->rate_weight < 0)
+        return fc_reject(field, F("rate_weight", "must be >= 0"), FC_ERR_RATE);
+    if (cfg->rate_centre < 0)
+        return fc_reject(field, F("rate_centre", "must be >= 0"), FC_ERR_RATE);
+    if (cfg->rate_width < 0)
+        return fc_reject(field, F("rate_width", "must be >= 0"), FC_ERR_RATE);
+    if (cfg->output_scale <= 0)
+        return fc_reject(field, F("output_scale", "must be > 0"), FC_ERR_LIMIT);
+    if (cfg->width_floor <= 0)
+        return fc_reject(field, F("width_floor", "must be > 0"), FC_ERR_LIMIT);
+    if (cfg->weight_limit <= 0)
+        return fc_reject(field, F("weight_limit", "must be > 0"), FC_ERR_LIMIT);
+    if (cfg->centre_limit <= 0)
+        return fc_reject(field, F("centre_limit", "must be > 0"), FC_ERR_LIMIT);
+    return FC_OK;
+}
+
+fc_status_t fc_nfn_init(fc_nfn_t *nfn, const fc_nfn_config_t *cfg)
+{
+    int32_t i, rules = 1;
+    fc_status_t st;
+    if (!nfn || !cfg)
+        return FC_ERR_NULL;
+    st = fc_nfn_validate(cfg, 0);
+    if (st != FC_OK)
+        return st;
+    for (i = 0; i < FC_NFN_INPUTS; ++i)
+        rules *= cfg->terms[i];
     nfn->cfg = *cfg;
     nfn->rules = rules;
     for (i = 0; i < FC_NFN_INPUTS; ++i)

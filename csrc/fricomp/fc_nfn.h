@@ -28,7 +28,7 @@ typedef struct {
     fc_real_t input_scale[FC_NFN_INPUTS];              /**< s_i, > 0 (units of e, I, sgn) */
     fc_real_t output_scale;                            /**< s_o [N·m], > 0 */
     fc_real_t centre[FC_NFN_INPUTS][FC_NFN_MAX_TERMS]; /**< initial m_ij (scaled units) */
-    fc_real_t width[FC_NFN_INPUTS][FC_NFN_MAX_TERMS];  /**< initial sigma_ij (scaled units), > width_floor */
+    fc_real_t width[FC_NFN_INPUTS][FC_NFN_MAX_TERMS];  /**< initial sigma_ij (scaled units), >= width_floor */
     fc_real_t weight[FC_NFN_MAX_RULES];                /**< initial w_k [-] */
     fc_real_t rate_weight;                             /**< eta_c, >= 0; paper 0.015 */
     fc_real_t rate_centre;                             /**< eta_m, >= 0; paper 0.01 */
@@ -64,7 +64,11 @@ typedef struct {
  */
 fc_nfn_config_t fc_nfn_default_config(int32_t terms0, int32_t terms1, int32_t terms2);
 
-/** @return FC_OK, FC_ERR_NULL, FC_ERR_NONFINITE, FC_ERR_SIZE, FC_ERR_RATE or FC_ERR_LIMIT. */
+/** Checks `cfg`; on an error names the member in *field (fc_types.h, "validator reports"; field may be NULL).
+ *  @return FC_OK, FC_ERR_NULL, FC_ERR_NONFINITE, FC_ERR_SIZE, FC_ERR_RATE or FC_ERR_LIMIT. */
+fc_status_t fc_nfn_validate(const fc_nfn_config_t *cfg, const char **field);
+
+/** fc_nfn_validate, then copies `cfg` and resets the parameters to it. @return as fc_nfn_validate. */
 fc_status_t fc_nfn_init(fc_nfn_t *nfn, const fc_nfn_config_t *cfg);
 /** Back to the configured initial centres, widths and weights. */
 void fc_nfn_reset(fc_nfn_t *nfn);

@@ -23,19 +23,46 @@ fc_nni_config_t fc_nni_default_config(void)
     return cfg;
 }
 
+#define F(name, rule) FC_FIELD(FC_PATH_NNI, name, rule)
+#define FIN(name) F(name, FC_FINITE_RULE)
+
+fc_status_t fc_nni_validate(const fc_nni_config_t *cfg, const char **field)
+{
+    if (field)
+        *field = 0;
+    if (!cfg)
+        return FC_ERR_NULL;
+    if (!FC_ISFINITE(cfg->rate))
+        return fc_reject(field, FIN("rate"), FC_ERR_NONFINITE);
+    if (!FC_ISFINITE(cfg->torque_scale))
+        return fc_reject(field, FIN("torque_scale"), FC_ERR_NONFINITE);
+    if (!FC_ISFINITE(cfg->velocity_scale))
+        return fc_reject(field, FIN("velocity_scale"), FC_ERR_NONFINITE);
+    if (!FC_ISFINITE(cfg->init_range))
+        return fc_reject(field, FIN("init_range"), FC_ERR_NONFINITE);
+    if (cfg->hidden < 1)
+        return fc_reject(field, F("hidden", "must be >= 1"), FC_ERR_SIZE);
+    if (cfg->hidden > FC_NNI_MAX_HIDDEN)
+        return fc_reject(field, F("hidden", "must be <= " FC_STR(FC_NNI_MAX_HIDDEN)), FC_ERR_SIZE);
+    if (cfg->rate < 0)
+        return fc_reject(field, F("rate", "must be >= 0"), FC_ERR_RATE);
+    if (cfg->torque_scale <= 0)
+        return fc_reject(field, F("torque_scale", "must be > 0"), FC_ERR_LIMIT);
+    if (cfg->velocity_scale <= 0)
+        return fc_reject(field, F("velocity_scale", "must be > 0"), FC_ERR_LIMIT);
+    if (cfg->init_range < 0)
+        return fc_reject(field, F("init_range", "must be >= 0"), FC_ERR_LIMIT);
+    return FC_OK;
+}
+
 fc_status_t fc_nni_init(fc_nni_t *nni, const fc_nni_config_t *cfg)
 {
+    fc_status_t st;
     if (!nni || !cfg)
         return FC_ERR_NULL;
-    if (!FC_ISFINITE(cfg->rate) || !FC_ISFINITE(cfg->torque_scale) || !FC_ISFINITE(cfg->velocity_scale) ||
-        !FC_ISFINITE(cfg->init_range))
-        return FC_ERR_NONFINITE;
-    if (cfg->hidden < 1 || cfg->hidden > FC_NNI_MAX_HIDDEN)
-        return FC_ERR_SIZE;
-    if (cfg->rate < 0)
-        return FC_ERR_RATE;
-    if (cfg->torque_scale <= 0 || cfg->velocity_scale <= 0 || cfg->init_range < 0)
-        return FC_ERR_LIMIT;
+    st = fc_nni_validate(cfg, 0);
+    if (st != FC_OK)
+        return st;
     nni->cfg = *cfg;
     /* the step multiplies by these instead of dividing by the scales */
     nni->inv_scale[0] = nni->inv_scale[1] = FC_R(1.0) / cfg->torque_scale;

@@ -46,8 +46,12 @@ typedef struct {
 /** Paper form: 5 hidden, eta = 0.015, no bias, unit scales, init +-0.5, seed 1. */
 fc_nni_config_t fc_nni_default_config(void);
 
-/** Validates, copies and initialises the weights from the seed.
+/** Checks `cfg`; on an error names the member in *field (fc_types.h, "validator reports"; field may be NULL).
  *  @return FC_OK, FC_ERR_NULL, FC_ERR_NONFINITE, FC_ERR_SIZE, FC_ERR_RATE or FC_ERR_LIMIT. */
+fc_status_t fc_nni_validate(const fc_nni_config_t *cfg, const char **field);
+
+/** fc_nni_validate, then copies `cfg` and initialises the weights from the seed.
+ *  @return as fc_nni_validate. */
 fc_status_t fc_nni_init(fc_nni_t *nni, const fc_nni_config_t *cfg);
 
 /** Re-draws the initial weights from the seed. */

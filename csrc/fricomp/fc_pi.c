@@ -11,16 +11,38 @@ fc_pi_config_t fc_pi_default_config(void)
     return cfg;
 }
 
+#define F(name, rule) FC_FIELD(FC_PATH_PI, name, rule)
+#define FIN(name) F(name, FC_FINITE_RULE)
+
+fc_status_t fc_pi_validate(const fc_pi_config_t *cfg, const char **field)
+{
+    if (field)
+        *field = 0;
+    if (!cfg)
+        return FC_ERR_NULL;
+    if (!FC_ISFINITE(cfg->kp))
+        return fc_reject(field, FIN("kp"), FC_ERR_NONFINITE);
+    if (!FC_ISFINITE(cfg->ki))
+        return fc_reject(field, FIN("ki"), FC_ERR_NONFINITE);
+    if (FC_ISNAN_OR_NEG_INF(cfg->output_limit))
+        return fc_reject(field, F("output_limit", "must be a number > 0 (inf = none)"), FC_ERR_NONFINITE);
+    if (cfg->kp < 0)
+        return fc_reject(field, F("kp", "must be >= 0"), FC_ERR_GAIN);
+    if (cfg->ki < 0)
+        return fc_reject(field, F("ki", "must be >= 0"), FC_ERR_GAIN);
+    if (!(cfg->output_limit > 0))
+        return fc_reject(field, F("output_limit", "must be > 0"), FC_ERR_LIMIT);
+    return FC_OK;
+}
+
 fc_status_t fc_pi_init(fc_pi_t *pi, const fc_pi_config_t *cfg)
 {
+    fc_status_t st;
     if (!pi || !cfg)
         return FC_ERR_NULL;
-    if (!FC_ISFINITE(cfg->kp) || !FC_ISFINITE(cfg->ki) || FC_ISNAN_OR_NEG_INF(cfg->output_limit))
-        return FC_ERR_NONFINITE;
-    if (cfg->kp < 0 || cfg->ki < 0)
-        return FC_ERR_GAIN;
-    if (!(cfg->output_limit > 0))
-        return FC_ERR_LIMIT;
+    st = fc_pi_validate(cfg, 0);
+    if (st != FC_OK)
+        return st;
     pi->cfg = *cfg;
     fc_pi_reset(pi);
     return FC_OK;

@@ -228,58 +228,115 @@ fc_plant_config_t fc_plant_default_config(void)
     return cfg;
 }
 
-static fc_status_t fc_actuator_validate(const fc_plant_config_t *cfg)
+#define F(name, rule) FC_FIELD(FC_PATH_PLANT, name, rule)
+#define FIN(name) F(name, FC_FINITE_RULE)
+
+static fc_status_t fc_actuator_validate(const fc_plant_config_t *cfg, const char **field)
 {
     const fc_armature_config_t *a = &cfg->armature;
     if (!FC_ISFINITE(cfg->torque_lag))
-        return FC_ERR_NONFINITE;
-    if (cfg->torque_lag < 0 || cfg->delay < 0 || cfg->delay > FC_MAX_DELAY)
-        return FC_ERR_ACTUATOR;
+        return fc_reject(field, FIN("torque_lag"), FC_ERR_NONFINITE);
+    if (cfg->torque_lag < 0)
+        return fc_reject(field, F("torque_lag", "must be >= 0"), FC_ERR_ACTUATOR);
+    if (cfg->delay < 0)
+        return fc_reject(field, F("delay", "must be >= 0"), FC_ERR_ACTUATOR);
+    if (cfg->delay > FC_MAX_DELAY)
+        return fc_reject(field, F("delay", "must be <= " FC_STR(FC_MAX_DELAY)), FC_ERR_ACTUATOR);
     if (a->mode == FC_ARMATURE_OFF)
         return FC_OK;
     if (a->mode != FC_ARMATURE_CURRENT_PI && a->mode != FC_ARMATURE_VOLTAGE)
-        return FC_ERR_ACTUATOR;
-    if (!FC_ISFINITE(a->inductance) || !FC_ISFINITE(a->resistance) || !FC_ISFINITE(a->torque_constant) ||
-        !FC_ISFINITE(a->emf_constant) || !FC_ISFINITE(a->current_kp) || !FC_ISFINITE(a->current_ki) ||
-        FC_ISNAN_OR_NEG_INF(a->voltage_limit))
-        return FC_ERR_NONFINITE;
+        return fc_reject(field, F("armature.mode", "unknown armature mode"), FC_ERR_ACTUATOR);
+    if (!FC_ISFINITE(a->inductance))
+        return fc_reject(field, FIN("armature.inductance"), FC_ERR_NONFINITE);
+    if (!FC_ISFINITE(a->resistance))
+        return fc_reject(field, FIN("armature.resistance"), FC_ERR_NONFINITE);
+    if (!FC_ISFINITE(a->torque_constant))
+        return fc_reject(field, FIN("armature.torque_constant"), FC_ERR_NONFINITE);
+    if (!FC_ISFINITE(a->emf_constant))
+        return fc_reject(field, FIN("armature.emf_constant"), FC_ERR_NONFINITE);
+    if (!FC_ISFINITE(a->current_kp))
+        return fc_reject(field, FIN("armature.current_kp"), FC_ERR_NONFINITE);
+    if (!FC_ISFINITE(a->current_ki))
+        return fc_reject(field, FIN("armature.current_ki"), FC_ERR_NONFINITE);
+    if (FC_ISNAN_OR_NEG_INF(a->voltage_limit))
+        return fc_reject(field, F("armature.voltage_limit", "must be a number > 0 (inf = none)"), FC_ERR_NONFINITE);
     /* the lag is the current loop the circuit replaces: one or the other */
-    if (cfg->torque_lag > 0 || !(a->inductance > 0) || a->resistance < 0 || !(a->torque_constant > 0) ||
-        a->emf_constant < 0 || !(a->voltage_limit > 0) || a->current_kp < 0 || a->current_ki < 0)
-        return FC_ERR_ACTUATOR;
+    if (cfg->torque_lag > 0)
+        return fc_reject(field, F("torque_lag", "must be 0 with the armature circuit"), FC_ERR_ACTUATOR);
+    if (!(a->inductance > 0))
+        return fc_reject(field, F("armature.inductance", "must be > 0"), FC_ERR_ACTUATOR);
+    if (a->resistance < 0)
+        return fc_reject(field, F("armature.resistance", "must be >= 0"), FC_ERR_ACTUATOR);
+    if (!(a->torque_constant > 0))
+        return fc_reject(field, F("armature.torque_constant", "must be > 0"), FC_ERR_ACTUATOR);
+    if (a->emf_constant < 0)
+        return fc_reject(field, F("armature.emf_constant", "must be >= 0"), FC_ERR_ACTUATOR);
+    if (!(a->voltage_limit > 0))
+        return fc_reject(field, F("armature.voltage_limit", "must be > 0"), FC_ERR_ACTUATOR);
+    if (a->current_kp < 0)
+        return fc_reject(field, F("armature.current_kp", "must be >= 0"), FC_ERR_ACTUATOR);
+    if (a->current_ki < 0)
+        return fc_reject(field, F("armature.current_ki", "must be >= 0"), FC_ERR_ACTUATOR);
     return FC_OK;
 }
 
-/* Bounds of the fastest mode (see "Stiffness" in fc_plant.h). */
-static void fc_plant_stiffness(fc_plant_t *p)
+#define FC_STIFF_RULE(what)                                                                                            \
+    what " for the plant integrator at this period even with " FC_STR(FC_MAX_SUBSTEPS) " RK4 sub-steps"
+
+/* Bounds of the fastest mode (see "Stiffness" in fc_plant.h): the speed-independent rate [1/s], its
+ * growth with |w| into *per_speed, and in *member the report naming the member whose term dominates
+ * it (NULL when that is the damping B + F_v (+ sigma_1) over J: then the period is what to change). */
+static fc_real_t fc_plant_stiff_rate(const fc_plant_config_t *c, fc_real_t *per_speed, const char **member)
 {
-    const fc_plant_config_t *c = &p->cfg;
     const fc_friction_config_t *f = &c->friction;
     fc_real_t viscous = f->model == FC_FRICTION_NONE ? 0 : f->positive.viscous;
-    fc_real_t damping, lambda, per_speed = 0;
+    fc_real_t damping, lambda, term, largest;
+    *per_speed = 0;
     if (f->model == FC_FRICTION_ASYMMETRIC && f->negative.viscous > viscous)
         viscous = f->negative.viscous;
     damping = c->damping + viscous + (f->model == FC_FRICTION_LUGRE ? f->damping : 0);
-    lambda = damping / c->inertia;
+    lambda = largest = damping / c->inertia;
+    *member = 0;
     if (fc_friction_is_dynamic(f)) {
         fc_real_t alpha = f->model == FC_FRICTION_DAHL ? f->dahl_exponent : FC_R(1.0);
-        lambda += FC_SQRT(f->stiffness / c->inertia);
+        term = FC_SQRT(f->stiffness / c->inertia);
+        lambda += term;
+        if (term >= largest) {
+            largest = term;
+            *member = F("friction.stiffness", FC_STIFF_RULE("too stiff"));
+        }
         /* d(dz/dt)/dz while sliding: sigma0 |w| / g (LuGre, g >= F_c); Dahl alpha 2^(alpha-1) sigma0 |w| / F_c */
-        per_speed = alpha * FC_POW(FC_R(2.0), alpha - 1) * f->stiffness / f->positive.coulomb;
+        *per_speed = alpha * FC_POW(FC_R(2.0), alpha - 1) * f->stiffness / f->positive.coulomb;
     }
-    if (f->model == FC_FRICTION_TANH)
-        lambda += f->positive.coulomb / (f->tanh_velocity * c->inertia);
+    if (f->model == FC_FRICTION_TANH) {
+        term = f->positive.coulomb / (f->tanh_velocity * c->inertia);
+        lambda += term;
+        if (term >= largest) {
+            largest = term;
+            *member = F("friction.tanh_velocity", FC_STIFF_RULE("too small"));
+        }
+    }
     if (c->armature.mode != FC_ARMATURE_OFF) {
         const fc_armature_config_t *a = &c->armature;
         fc_real_t kp = a->mode == FC_ARMATURE_CURRENT_PI ? a->current_kp : 0;
         fc_real_t ki = a->mode == FC_ARMATURE_CURRENT_PI ? a->current_ki : 0;
         /* x4: the electrical transient follows every command change, so the sub-step is
          * set for accuracy (lambda h <= 1/4), not only for stability, as for the lag */
-        lambda += FC_R(4.0) * ((a->resistance + kp) / a->inductance + FC_SQRT(ki / a->inductance) +
-                               FC_SQRT(a->torque_constant * a->emf_constant / (a->inductance * c->inertia)));
+        term = FC_R(4.0) * ((a->resistance + kp) / a->inductance + FC_SQRT(ki / a->inductance) +
+                            FC_SQRT(a->torque_constant * a->emf_constant / (a->inductance * c->inertia)));
+        lambda += term;
+        if (term >= largest) {
+            largest = term;
+            *member = F("armature.inductance", FC_STIFF_RULE("too small"));
+        }
     }
-    p->stiff_rate = lambda;
-    p->stiff_rate_per_speed = per_speed;
+    return lambda;
+}
+
+static void fc_plant_stiffness(fc_plant_t *p)
+{
+    const char *member;
+    p->stiff_rate = fc_plant_stiff_rate(&p->cfg, &p->stiff_rate_per_speed, &member);
 }
 
 fc_status_t fc_plant_check_period(const fc_plant_t *plant, fc_real_t dt)
@@ -293,29 +350,61 @@ fc_status_t fc_plant_check_period(const fc_plant_t *plant, fc_real_t dt)
     return FC_OK;
 }
 
+fc_status_t fc_plant_validate(const fc_plant_config_t *cfg, const char **field)
+{
+    fc_status_t st;
+    const char *f = 0;
+    if (field)
+        *field = 0;
+    if (!cfg)
+        return FC_ERR_NULL;
+    if (!FC_ISFINITE(cfg->inertia))
+        return fc_reject(field, FIN("inertia"), FC_ERR_NONFINITE);
+    if (!FC_ISFINITE(cfg->damping))
+        return fc_reject(field, FIN("damping"), FC_ERR_NONFINITE);
+    if (!FC_ISFINITE(cfg->initial_velocity))
+        return fc_reject(field, FIN("initial_velocity"), FC_ERR_NONFINITE);
+    if (FC_ISNAN_OR_NEG_INF(cfg->torque_limit))
+        return fc_reject(field, F("torque_limit", "must be a number > 0 (inf = none)"), FC_ERR_NONFINITE);
+    if (cfg->inertia <= 0)
+        return fc_reject(field, F("inertia", "must be > 0"), FC_ERR_INERTIA);
+    if (cfg->damping < 0)
+        return fc_reject(field, F("damping", "must be >= 0"), FC_ERR_DAMPING);
+    if (!(cfg->torque_limit > 0))
+        return fc_reject(field, F("torque_limit", "must be > 0"), FC_ERR_LIMIT);
+    if (cfg->substeps < 1)
+        return fc_reject(field, F("substeps", "must be >= 1"), FC_ERR_SUBSTEPS);
+    if (cfg->substeps > FC_MAX_SUBSTEPS)
+        return fc_reject(field, F("substeps", "must be <= " FC_STR(FC_MAX_SUBSTEPS)), FC_ERR_SUBSTEPS);
+    st = fc_friction_validate(&cfg->friction, &f);
+    if (st != FC_OK)
+        return fc_reject(field, FC_WIDEN(f, FC_PATH_FRICTION, FC_PATH_PLANT), st);
+    return fc_actuator_validate(cfg, field);
+}
+
+fc_status_t fc_plant_validate_period(const fc_plant_config_t *cfg, fc_real_t dt, const char **field)
+{
+    fc_real_t per_speed;
+    const char *member;
+    fc_status_t st = fc_plant_validate(cfg, field);
+    if (st != FC_OK)
+        return st;
+    if (!FC_ISFINITE(dt) || !(dt > 0))
+        return FC_ERR_PERIOD;
+    /* the test of fc_plant_check_period, on the rate fc_plant_init derives */
+    if (!(fc_plant_stiff_rate(cfg, &per_speed, &member) * dt / (fc_real_t)FC_MAX_SUBSTEPS <= FC_STIFF_STEP))
+        return fc_reject(field, member, FC_ERR_STIFF);
+    return FC_OK;
+}
+
 fc_status_t fc_plant_init(fc_plant_t *plant, const fc_plant_config_t *cfg)
 {
+    fc_status_t st;
     if (!plant || !cfg)
         return FC_ERR_NULL;
-    if (!FC_ISFINITE(cfg->inertia) || !FC_ISFINITE(cfg->damping) || !FC_ISFINITE(cfg->initial_velocity) ||
-        FC_ISNAN_OR_NEG_INF(cfg->torque_limit))
-        return FC_ERR_NONFINITE;
-    if (cfg->inertia <= 0)
-        return FC_ERR_INERTIA;
-    if (cfg->damping < 0)
-        return FC_ERR_DAMPING;
-    if (!(cfg->torque_limit > 0))
-        return FC_ERR_LIMIT;
-    if (cfg->substeps < 1 || cfg->substeps > FC_MAX_SUBSTEPS)
-        return FC_ERR_SUBSTEPS;
-    {
-        fc_status_t st = fc_friction_validate(&cfg->friction);
-        if (st != FC_OK)
-            return st;
-        st = fc_actuator_validate(cfg);
-        if (st != FC_OK)
-            return st;
-    }
+    st = fc_plant_validate(cfg, 0);
+    if (st != FC_OK)
+        return st;
     plant->cfg = *cfg;
     plant->has_actuator = cfg->torque_lag > 0 || cfg->armature.mode != FC_ARMATURE_OFF;
     fc_plant_stiffness(plant);

@@ -142,9 +142,24 @@ typedef struct {
 fc_plant_config_t fc_plant_default_config(void);
 
 /**
- * Validates `cfg`, copies it and puts the plant at rest at w(0).
+ * Checks `cfg` (the friction and the actuator included); on an error names the member in
+ * *field, e.g. "friction.positive.coulomb" (fc_types.h, "validator reports"; field may be NULL).
  * @return FC_OK, FC_ERR_NULL, FC_ERR_NONFINITE, FC_ERR_INERTIA, FC_ERR_DAMPING,
  *         FC_ERR_LIMIT, FC_ERR_SUBSTEPS, FC_ERR_ACTUATOR or a friction error.
+ */
+fc_status_t fc_plant_validate(const fc_plant_config_t *cfg, const char **field);
+
+/**
+ * fc_plant_validate, then the test of fc_plant_check_period at control period `dt` [s] without
+ * a plant: FC_ERR_PERIOD (dt not finite and > 0; *field NULL) or FC_ERR_STIFF, *field naming the
+ * member whose term dominates the stiffness bound ("friction.stiffness", "friction.tanh_velocity",
+ * "armature.inductance"), or NULL when it is the damping over the inertia: then dt is too long.
+ */
+fc_status_t fc_plant_validate_period(const fc_plant_config_t *cfg, fc_real_t dt, const char **field);
+
+/**
+ * fc_plant_validate, then copies `cfg` and puts the plant at rest at w(0).
+ * @return as fc_plant_validate.
  */
 fc_status_t fc_plant_init(fc_plant_t *plant, const fc_plant_config_t *cfg);
 

@@ -26,15 +26,38 @@ static int64_t fc_encoder_count(const fc_sensor_t *s, fc_real_t position)
     return (int64_t)count;
 }
 
+#define F(name, rule) FC_FIELD(FC_PATH_SENSOR, name, rule)
+#define FIN(name) F(name, FC_FINITE_RULE)
+
+fc_status_t fc_sensor_validate(const fc_sensor_config_t *cfg, const char **field)
+{
+    if (field)
+        *field = 0;
+    if (!cfg)
+        return FC_ERR_NULL;
+    if (!FC_ISFINITE(cfg->counts_per_rev))
+        return fc_reject(field, FIN("counts_per_rev"), FC_ERR_NONFINITE);
+    if (!FC_ISFINITE(cfg->noise_std))
+        return fc_reject(field, FIN("noise_std"), FC_ERR_NONFINITE);
+    if (cfg->kind != FC_SENSOR_IDEAL && cfg->kind != FC_SENSOR_ENCODER)
+        return fc_reject(field, F("kind", "unknown sensor kind"), FC_ERR_SENSOR);
+    if (cfg->counts_per_rev < 1)
+        return fc_reject(field, F("counts_per_rev", "must be >= 1"), FC_ERR_SENSOR);
+    if (cfg->counts_per_rev > (fc_real_t)FC_MAX_COUNTS_PER_REV)
+        return fc_reject(field, F("counts_per_rev", "must be <= " FC_STR(FC_MAX_COUNTS_PER_REV)), FC_ERR_SENSOR);
+    if (cfg->noise_std < 0)
+        return fc_reject(field, F("noise_std", "must be >= 0"), FC_ERR_SENSOR);
+    return FC_OK;
+}
+
 fc_status_t fc_sensor_init(fc_sensor_t *sensor, const fc_sensor_config_t *cfg, fc_real_t position)
 {
+    fc_status_t st;
     if (!sensor || !cfg)
         return FC_ERR_NULL;
-    if (!FC_ISFINITE(cfg->counts_per_rev) || !FC_ISFINITE(cfg->noise_std))
-        return FC_ERR_NONFINITE;
-    if ((cfg->kind != FC_SENSOR_IDEAL && cfg->kind != FC_SENSOR_ENCODER) || cfg->counts_per_rev < 1 ||
-        cfg->counts_per_rev > (fc_real_t)FC_MAX_COUNTS_PER_REV || cfg->noise_std < 0)
-        return FC_ERR_SENSOR;
+    st = fc_sensor_validate(cfg, 0);
+    if (st != FC_OK)
+        return st;
     sensor->cfg = *cfg;
     fc_sensor_reset(sensor, position);
     return FC_OK;

@@ -10,6 +10,34 @@ fc_sim_config_t fc_sim_default_config(void)
     return cfg;
 }
 
+fc_status_t fc_sim_validate(const fc_sim_config_t *cfg, const char **field)
+{
+    fc_status_t st;
+    const char *f = 0;
+    if (field)
+        *field = 0;
+    if (!cfg)
+        return FC_ERR_NULL;
+    st = fc_plant_validate(&cfg->plant, &f);
+    if (st != FC_OK)
+        return fc_reject(field, FC_WIDEN(f, FC_PATH_PLANT, FC_PATH_SIM), st);
+    st = fc_sensor_validate(&cfg->sensor, &f);
+    if (st != FC_OK)
+        return fc_reject(field, FC_WIDEN(f, FC_PATH_SENSOR, FC_PATH_SIM), st);
+    st = fc_controller_validate(&cfg->controller, &f);
+    if (st != FC_OK)
+        return fc_reject(field, FC_WIDEN(f, FC_PATH_CONTROLLER, FC_PATH_SIM), st);
+    st = fc_plant_validate_period(&cfg->plant, cfg->controller.period, &f);
+    if (st != FC_OK)
+        return fc_reject(
+            field,
+            f ? FC_WIDEN(f, FC_PATH_PLANT, FC_PATH_SIM)
+              : FC_FIELD(FC_PATH_SIM, "controller.period",
+                         "too long for the plant integrator with " FC_STR(FC_MAX_SUBSTEPS) " RK4 sub-steps"),
+            st);
+    return FC_OK;
+}
+
 fc_status_t fc_sim_init(fc_sim_t *sim, const fc_sim_config_t *cfg)
 {
     fc_status_t st;

@@ -46,6 +46,15 @@ typedef struct {
 
 fc_sim_config_t fc_sim_default_config(void);
 
+/**
+ * Checks `cfg` as fc_sim_init would; on an error names the member by its path in *field, e.g.
+ * "controller.neurofuzzy.nfn.terms" or, for FC_ERR_STIFF, the member whose term dominates the
+ * stiffness bound ("plant.friction.stiffness") or "controller.period" (fc_types.h, "validator
+ * reports"; field may be NULL).
+ * @return as fc_sim_init.
+ */
+fc_status_t fc_sim_validate(const fc_sim_config_t *cfg, const char **field);
+
 /** @return FC_OK or the first error of the plant, sensor or controller, or
  *          FC_ERR_STIFF when the plant cannot be integrated at the controller's period. */
 fc_status_t fc_sim_init(fc_sim_t *sim, const fc_sim_config_t *cfg);

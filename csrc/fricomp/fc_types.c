@@ -6,6 +6,16 @@ int fc_is_finite(fc_real_t x)
     return isfinite(x) ? 1 : 0;
 }
 
+const char *fc_field_rule(const char *field)
+{
+    /* the rule follows the name's NUL in the same literal (FC_FIELD in fc_math.h) */
+    if (!field)
+        return 0;
+    while (*field)
+        ++field;
+    return field + 1;
+}
+
 int fc_real_size(void)
 {
     return (int)sizeof(fc_real_t);

@@ -95,11 +95,37 @@ enum {
 #define FC_NFN_MAX_TERMS 5   /**< membership terms per input */
 #define FC_NFN_MAX_RULES 125 /**< FC_NFN_MAX_TERMS ^ FC_NFN_INPUTS */
 
+/* ---- validator reports ----
+ * Every configuration struct has a validator, fc_<x>_validate(cfg, &field), called by its *_init.
+ * On an error, field (if not NULL) is set to a string literal naming the rejected member as in
+ * that struct ("positive.breakaway", "nfn.terms"; NULL for FC_ERR_NULL and FC_OK). Arrays are
+ * named without an index. Each name is written once, as the member's path in fc_sim_config_t;
+ * these prefixes say where each struct sits there, and the validator of a struct reports the
+ * tail of that literal past its own prefix (so fc_sim_validate reports
+ * "controller.neurofuzzy.nfn.terms" and fc_nfn_validate "terms", the same bytes).
+ * fc_field_rule(field) gives the requirement the member failed, e.g. "must be > 0". */
+#define FC_PATH_SIM ""
+#define FC_PATH_PLANT "plant."
+#define FC_PATH_FRICTION "plant.friction."
+#define FC_PATH_ARMATURE "plant.armature."
+#define FC_PATH_SENSOR "sensor."
+#define FC_PATH_CONTROLLER "controller."
+#define FC_PATH_PI "controller.pi."
+#define FC_PATH_NFC "controller.neurofuzzy."
+#define FC_PATH_NFN "controller.neurofuzzy.nfn."
+#define FC_PATH_NNI "controller.neurofuzzy.nni."
+#define FC_PATH_COMMISSION "controller.neurofuzzy.commission."
+#define FC_PATH_PLAUSIBILITY "controller.neurofuzzy.plausibility."
+#define FC_PATH_BASELINE "controller.baseline."
+
 /** Returns 1 when x is neither NaN nor infinite (C99 isfinite without <math.h> in headers). */
 int fc_is_finite(fc_real_t x);
 
 /** Returns the status code's name, e.g. "FC_ERR_INERTIA". */
 const char *fc_status_name(fc_status_t status);
+
+/** The requirement a validator's reported field failed ("must be > 0"); NULL for a NULL field. */
+const char *fc_field_rule(const char *field);
 
 /** sizeof(fc_real_t): 4 in a float build, 8 in a double build. */
 int fc_real_size(void);

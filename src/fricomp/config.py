@@ -870,7 +870,7 @@ def _core_table(t: Any, key: str, cls: type, ctype: str, default_fn: Any, valida
     values = _values(t)
     for name, value in values.items():
         setattr(cfg, name, int(value) if isinstance(value, bool) else value)
-        st = validate_fn(cfg)
+        st = validate_fn(cfg, ffi.NULL)
         if st != lib.FC_OK:
             raise ConfigError(
                 f"{key}.{name}",
@@ -1068,7 +1068,7 @@ def _plant_status(plant: Plant, pcfg, period: float) -> int:
 def _core_check(plant: Plant, sensor: Sensor, controller: Controller, period: float) -> None:
     """Let the C core validate each part, so a core rejection still names the section."""
     fcfg = plant.friction.c_config()
-    parts = [("plant.friction", lambda: lib.fc_friction_validate(fcfg))]
+    parts = [("plant.friction", lambda: lib.fc_friction_validate(fcfg, ffi.NULL))]
     pcfg = ffi.new("fc_plant_config_t *", lib.fc_plant_default_config())
     plant.fill(pcfg)
     parts.append(("plant", lambda: _plant_status(plant, pcfg, period)))

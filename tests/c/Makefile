@@ -14,7 +14,7 @@ WARN    := -std=c99 -Wall -Wextra -Werror -pedantic
 CFLAGS_COMMON := $(WARN) -O2 -g -I$(SRC_DIR)
 SAN     := -fsanitize=address,undefined,float-cast-overflow -fno-sanitize-recover=all -fno-omit-frame-pointer
 
-TESTS    := test_core test_baselines test_params test_commission test_learning
+TESTS    := test_core test_baselines test_params test_commission test_learning test_validate
 VARIANTS := double float asan
 FLAGS_double :=
 FLAGS_float  := -DFC_USE_FLOAT

@@ -56,7 +56,7 @@ static fc_status_t plant_status(fc_plant_config_t cfg)
 
 static fc_status_t friction_status(fc_friction_config_t f)
 {
-    return fc_friction_validate(&f);
+    return fc_friction_validate(&f, NULL);
 }
 
 static fc_status_t sensor_status(fc_sensor_config_t cfg)
@@ -134,7 +134,7 @@ static void test_friction_validation(void)
     fc_friction_config_t ok = stribeck(0.3, 0.5), f;
     int i;
     CHECK_STATUS(friction_status(ok), FC_OK);
-    CHECK_STATUS(fc_friction_validate(NULL), FC_ERR_NULL);
+    CHECK_STATUS(fc_friction_validate(NULL, NULL), FC_ERR_NULL);
     f = fc_friction_default_config(); CHECK_STATUS(friction_status(f), FC_OK);
     f = ok; f.model = (fc_friction_model_t)8; CHECK_STATUS(friction_status(f), FC_ERR_FRICTION_MODEL);
     f = ok; f.model = (fc_friction_model_t)-1; CHECK_STATUS(friction_status(f), FC_ERR_FRICTION_MODEL);

@@ -14,6 +14,8 @@
  *
  * Properties (a violation aborts, which libFuzzer reports as a crash):
  *   - init returns FC_OK or one of the documented error codes (fc_status_name knows it);
+ *   - the validator (fc_sim_validate, fc_controller_validate) returns the status of init and,
+ *     on an error, names a field with a requirement (fc_field_rule);
  *   - every torque command is finite and |T| <= the configured output_limit;
  *   - fc_sim_reset gives back exactly the first run (same torques, bit for bit; mode M_RERUN);
  *   - no undefined behaviour, no out-of-bounds access (ASan + UBSan, float-cast-overflow).
@@ -317,6 +319,14 @@ static void check_status(fc_status_t st)
         fail("init returned an undocumented status", -1, (double)st);
 }
 
+static void check_validator(fc_status_t init_status, fc_status_t st, const char *field)
+{
+    if (st != init_status)
+        fail("the validator and init returned different statuses", -1, (double)st);
+    if (st == FC_OK ? field != NULL : (field == NULL || !*field || !*fc_field_rule(field)))
+        fail("the validator's field report is wrong", -1, (double)st);
+}
+
 static void check_torque(fc_real_t t, fc_real_t limit, int k)
 {
     if (!isfinite(t))
@@ -380,7 +390,9 @@ static void run_sim(reader_t *r, const fc_sim_config_t *cfg, int mode, int n, co
     fc_sim_outputs_t out;
     int pass, k, half = n / 2, params_loaded = 0;
     fc_status_t st = fc_sim_init(&g_sim, cfg);
+    const char *field = "unset";
     check_status(st);
+    check_validator(st, fc_sim_validate(cfg, &field), field);
     if (st != FC_OK)
         return;
     if (mode & M_SET_PARAMS) {
@@ -435,7 +447,9 @@ static void run_controller(reader_t *r, const fc_sim_config_t *cfg, int mode, in
     const fc_plant_t *truth = NULL;
     int k;
     fc_status_t st = fc_controller_init(&g_ctrl, &cfg->controller);
+    const char *field = "unset";
     check_status(st);
+    check_validator(st, fc_controller_validate(&cfg->controller, &field), field);
     if (st != FC_OK)
         return;
     if (fc_plant_init(&g_truth, &cfg->plant) == FC_OK)

@@ -319,6 +319,8 @@ static void check_status(fc_status_t st)
         fail("init returned an undocumented status", -1, (double)st);
 }
 
+/* st and field: what the validator returned and reported (called before, not as an argument:
+ * the order in which arguments are evaluated is unspecified) */
 static void check_validator(fc_status_t init_status, fc_status_t st, const char *field)
 {
     if (st != init_status)
@@ -391,8 +393,10 @@ static void run_sim(reader_t *r, const fc_sim_config_t *cfg, int mode, int n, co
     int pass, k, half = n / 2, params_loaded = 0;
     fc_status_t st = fc_sim_init(&g_sim, cfg);
     const char *field = "unset";
+    fc_status_t vst;
     check_status(st);
-    check_validator(st, fc_sim_validate(cfg, &field), field);
+    vst = fc_sim_validate(cfg, &field);
+    check_validator(st, vst, field);
     if (st != FC_OK)
         return;
     if (mode & M_SET_PARAMS) {
@@ -448,8 +452,10 @@ static void run_controller(reader_t *r, const fc_sim_config_t *cfg, int mode, in
     int k;
     fc_status_t st = fc_controller_init(&g_ctrl, &cfg->controller);
     const char *field = "unset";
+    fc_status_t vst;
     check_status(st);
-    check_validator(st, fc_controller_validate(&cfg->controller, &field), field);
+    vst = fc_controller_validate(&cfg->controller, &field);
+    check_validator(st, vst, field);
     if (st != FC_OK)
         return;
     if (fc_plant_init(&g_truth, &cfg->plant) == FC_OK)

@@ -77,11 +77,9 @@ BAD = [
     (CoulombFeedforward(coulomb=-0.1), "FC_ERR_LIMIT"),
     (CoulombFeedforward(coulomb=math.nan), "FC_ERR_NONFINITE"),
     (CoulombFeedforward(deadband=-1.0), "FC_ERR_LIMIT"),
-    (CoulombFeedforward(sign_source="sideways"), "FC_ERR_CONTROLLER"),
     (LuGreObserver(model=fc.friction.LuGre(coulomb=0.0)), "FC_ERR_FRICTION_PARAM"),
     (LuGreObserver(model=fc.friction.LuGre(stiffness=-1.0)), "FC_ERR_FRICTION_PARAM"),
     (LuGreObserver(gain=-1.0), "FC_ERR_GAIN"),
-    (LuGreObserver(velocity_source="psychic"), "FC_ERR_CONTROLLER"),
     (FriedlandPark(gain=0.0), "FC_ERR_GAIN"),
     (FriedlandPark(exponent=-1.0), "FC_ERR_GAIN"),
     (FriedlandPark(inertia=0.0), "FC_ERR_INERTIA"),
@@ -98,6 +96,34 @@ def test_bad_configs_are_rejected_by_the_core(controller, status):
         fc.Simulation(presets.paper_plant(), controller)
     with pytest.raises(fc.CoreError, match=status):
         fc.ControllerRuntime(controller, 0.001)
+
+
+@pytest.mark.parametrize(
+    "controller, message",
+    [
+        (
+            CoulombFeedforward(sign_source="sideways"),
+            "controller.sign_source: unknown sign source (reference, measured), got 'sideways'",
+        ),
+        (
+            LuGreObserver(velocity_source="psychic"),
+            "controller.velocity_source: unknown velocity source (reference, measured), got 'psychic'",
+        ),
+        (
+            LuGreObserver(model=fc.friction.LuGre(coulomb="0.3")),
+            "controller.model.coulomb: must be a number, got '0.3'",
+        ),
+        (FriedlandPark(dither_seed=2.5), "controller.dither_seed: must be an integer, got 2.5"),
+    ],
+)
+def test_wrong_names_and_types_name_the_field(controller, message):
+    for make in (
+        lambda: fc.Simulation(presets.paper_plant(), controller),
+        lambda: fc.ControllerRuntime(controller, 0.001),
+    ):
+        with pytest.raises(fc.CoreError) as err:  # a FieldError, which is a CoreError
+            make()
+        assert str(err.value) == message
 
 
 @pytest.mark.parametrize("controller", [CoulombFeedforward(), LuGreObserver(), FriedlandPark()], ids=lambda c: c.name)

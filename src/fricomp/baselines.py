@@ -26,15 +26,12 @@ from typing import ClassVar
 from fricomp._c import lib
 from fricomp.controllers import Controller
 from fricomp.friction import LuGre
+from fricomp.marshal import Member, Struct, c_choices, named
 
 __all__ = ["CoulombFeedforward", "LuGreObserver", "FriedlandPark", "BASELINES", "estimate"]
 
-_SOURCES = {"reference": lib.FC_VELOCITY_REFERENCE, "measured": lib.FC_VELOCITY_MEASURED}
-
-
-def _source(value: str) -> int:
-    # an unknown name is passed as an invalid enum value, which the core rejects (FC_ERR_CONTROLLER)
-    return _SOURCES.get(value, 99)
+# which velocity a baseline runs on: fc_velocity_source_t, {"reference": ..., "measured": ...}
+_SOURCES = c_choices("fc_velocity_source_t", "FC_VELOCITY_")
 
 
 @dataclass(frozen=True)
@@ -60,12 +57,11 @@ class CoulombFeedforward(Controller):
     sign_source: str = "reference"
     deadband: float = 0.0
 
-    def fill(self, cfg) -> None:
-        super().fill(cfg)
-        c = cfg.baseline.coulomb_ff
-        c.coulomb = self.coulomb
-        c.sign_source = _source(self.sign_source)
-        c.deadband = self.deadband
+    C_TABLE: ClassVar[Struct] = Controller.C_TABLE.extend(
+        Member("coulomb", "baseline.coulomb_ff.coulomb"),
+        Member("sign_source", "baseline.coulomb_ff.sign_source", choices=_SOURCES, what="sign source"),
+        Member("deadband", "baseline.coulomb_ff.deadband"),
+    )
 
 
 @dataclass(frozen=True)
@@ -93,19 +89,14 @@ class LuGreObserver(Controller):
     gain: float = 1.0
     velocity_source: str = "measured"
 
-    def fill(self, cfg) -> None:
-        super().fill(cfg)
-        o = cfg.baseline.lugre
-        m = self.model
-        o.coulomb = m.coulomb
-        o.breakaway = m.breakaway
-        o.stribeck_velocity = m.stribeck_velocity
-        o.stribeck_exponent = m.exponent
-        o.stiffness = m.stiffness
-        o.damping = m.damping
-        o.viscous = m.viscous
-        o.gain = self.gain
-        o.velocity_source = _source(self.velocity_source)
+    C_TABLE: ClassVar[Struct] = Controller.C_TABLE.extend(
+        # the nominal LuGre model's parameters, by the observer's member names
+        *(Member(f"model.{n}", f"baseline.lugre.{n}") for n in ("coulomb", "breakaway", "stribeck_velocity")),
+        Member("model.exponent", "baseline.lugre.stribeck_exponent"),
+        *(Member(f"model.{n}", f"baseline.lugre.{n}") for n in ("stiffness", "damping", "viscous")),
+        Member("gain", "baseline.lugre.gain"),
+        Member("velocity_source", "baseline.lugre.velocity_source", choices=_SOURCES, what="velocity source"),
+    )
 
 
 @dataclass(frozen=True)
@@ -156,17 +147,10 @@ class FriedlandPark(Controller):
     velocity_floor: float = 1e-3
     deadband: float = 0.0
 
-    def fill(self, cfg) -> None:
-        super().fill(cfg)
-        f = cfg.baseline.friedland_park
-        f.gain = self.gain
-        f.exponent = self.exponent
-        f.inertia = self.inertia
-        f.damping = self.damping
-        f.initial_estimate = self.initial_estimate
-        f.estimate_limit = self.estimate_limit
-        f.velocity_floor = self.velocity_floor
-        f.deadband = self.deadband
+    C_TABLE: ClassVar[Struct] = Controller.C_TABLE.extend(
+        *named("gain", "exponent", "inertia", "damping", prefix="baseline.friedland_park."),
+        *named("initial_estimate", "estimate_limit", "velocity_floor", "deadband", prefix="baseline.friedland_park."),
+    )
 
 
 BASELINES = {cls.name: cls for cls in (CoulombFeedforward, LuGreObserver, FriedlandPark)}

@@ -143,6 +143,7 @@ from pydantic import (
 )
 
 from fricomp import friction as fr
+from fricomp import marshal
 from fricomp import reference as ref
 from fricomp._c import CoreError, ffi, lib, status_name
 from fricomp.controllers import (
@@ -1070,10 +1071,10 @@ def _core_check(plant: Plant, sensor: Sensor, controller: Controller, period: fl
     fcfg = plant.friction.c_config()
     parts = [("plant.friction", lambda: lib.fc_friction_validate(fcfg, ffi.NULL))]
     pcfg = ffi.new("fc_plant_config_t *", lib.fc_plant_default_config())
-    plant.fill(pcfg)
+    marshal.fill(plant, pcfg, "plant")
     parts.append(("plant", lambda: _plant_status(plant, pcfg, period)))
     scfg = ffi.new("fc_sensor_config_t *", lib.fc_sensor_default_config())
-    sensor.fill(scfg)
+    marshal.fill(sensor, scfg, "sensor")
     parts.append(("sensor", lambda: lib.fc_sensor_init(ffi.new("fc_sensor_t *"), scfg, 0.0)))
     ccfg = controller.c_config(period)
     parts.append(("controller", lambda: lib.fc_controller_init(ffi.new("fc_controller_t *"), ccfg)))

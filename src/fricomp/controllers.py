@@ -13,8 +13,8 @@ from typing import ClassVar
 
 import numpy as np
 
-from fricomp._c import ffi, lib
-from fricomp.marshal import fill_fields
+from fricomp._c import lib
+from fricomp.marshal import Member, Struct, c_choices, named, new, same_named
 
 __all__ = [
     "PI",
@@ -53,12 +53,7 @@ class PI:
     output_limit: float = 10.0
     anti_windup: bool = True
 
-    def fill(self, cfg) -> None:
-        """Write these settings into the C core's ``fc_pi_config_t`` (used by :class:`Simulation`)."""
-        cfg.kp = self.kp
-        cfg.ki = self.ki
-        cfg.output_limit = self.output_limit
-        cfg.anti_windup = 1 if self.anti_windup else 0
+    C_TABLE: ClassVar[Struct] = Struct("fc_pi_config_t", same_named("fc_pi_config_t", booleans=("anti_windup",)))
 
 
 @dataclass(frozen=True)
@@ -88,15 +83,7 @@ class NNI:
     init_range: float = 0.5
     seed: int = 1
 
-    def fill(self, cfg) -> None:
-        """Write these settings into the C core's ``fc_nni_config_t`` (used by :class:`Simulation`)."""
-        cfg.hidden = int(self.hidden)
-        cfg.rate = self.rate
-        cfg.use_bias = 1 if self.use_bias else 0
-        cfg.torque_scale = self.torque_scale
-        cfg.velocity_scale = self.velocity_scale
-        cfg.init_range = self.init_range
-        cfg.seed = int(self.seed) & 0xFFFFFFFF
+    C_TABLE: ClassVar[Struct] = Struct("fc_nni_config_t", same_named("fc_nni_config_t", booleans=("use_bias",)))
 
 
 @dataclass(frozen=True)
@@ -141,34 +128,26 @@ class NFN:
         return int(np.prod(self.terms))
 
     def c_default(self):
-        """The core's default layout (fc_nfn_default_config) for these terms."""
-        terms = [int(t) for t in self.terms]
-        ok = len(terms) == lib.FC_NFN_INPUTS and all(1 <= t <= lib.FC_NFN_MAX_TERMS for t in terms)
+        """The core's default layout (``fc_nfn_default_config``) for these terms, over which the fields are written."""
+        terms = self.terms
+        ok = isinstance(terms, (tuple, list)) and len(terms) == lib.FC_NFN_INPUTS
+        ok = ok and all(isinstance(t, (int, np.integer)) and -(2**31) <= t < 2**31 for t in terms)
+        # a wrong type or shape is refused while the fields are written, a wrong count by the C core
         return lib.fc_nfn_default_config(*(terms if ok else (1, 1, 1)))
 
-    def fill(self, cfg) -> None:
-        """Write into a ``fc_nfn_config_t`` that holds :meth:`c_default`."""
-        terms = [int(t) for t in self.terms]
-        if len(terms) != lib.FC_NFN_INPUTS or any(not 1 <= t <= lib.FC_NFN_MAX_TERMS for t in terms):
-            cfg.terms[0] = 0  # rejected by the core as FC_ERR_SIZE
-            return
-        for i in range(3):
-            cfg.input_scale[i] = self.input_scale[i]
-            for j in range(terms[i]):
-                if self.centres is not None:
-                    cfg.centre[i][j] = self.centres[i][j]
-                if self.widths is not None:
-                    cfg.width[i][j] = self.widths[i][j]
-        if self.weights is not None:
-            for k, w in enumerate(self.weights[: lib.FC_NFN_MAX_RULES]):
-                cfg.weight[k] = w
-        cfg.output_scale = self.output_scale
-        cfg.rate_weight = self.rate_weight
-        cfg.rate_centre = self.rate_centre
-        cfg.rate_width = self.rate_width
-        cfg.width_floor = self.width_floor
-        cfg.weight_limit = self.weight_limit
-        cfg.centre_limit = self.centre_limit
+    C_TABLE: ClassVar[Struct] = Struct(
+        "fc_nfn_config_t",
+        (
+            Member("terms", shape=(lib.FC_NFN_INPUTS,)),
+            Member("input_scale", shape=(lib.FC_NFN_INPUTS,)),
+            Member("output_scale"),
+            Member("centres", "centre", shape=lambda n: (lib.FC_NFN_INPUTS, n.terms)),
+            Member("widths", "width", shape=lambda n: (lib.FC_NFN_INPUTS, n.terms)),
+            Member("weights", "weight", shape=lambda n: (n.rules,)),
+            *named("rate_weight", "rate_centre", "rate_width", "width_floor", "weight_limit", "centre_limit"),
+        ),
+        default=lambda n: n.c_default(),
+    )
 
 
 _COMMISSION_DEFAULT = lib.fc_commission_default_config()
@@ -240,9 +219,7 @@ class Commission:
     runaway_factor: float = float(_COMMISSION_DEFAULT.runaway_factor)
     runaway_time: float = float(_COMMISSION_DEFAULT.runaway_time)
 
-    def fill(self, cfg) -> None:
-        """Write into a ``fc_commission_config_t``."""
-        fill_fields(self, cfg)
+    C_TABLE: ClassVar[Struct] = Struct("fc_commission_config_t", same_named("fc_commission_config_t", ("enable",)))
 
 
 @dataclass(frozen=True)
@@ -291,9 +268,7 @@ class Plausibility:
     sign_torque_fraction: float = float(_PLAUSIBILITY_DEFAULT.sign_torque_fraction)
     hold_samples: int = int(_PLAUSIBILITY_DEFAULT.hold_samples)
 
-    def fill(self, cfg) -> None:
-        """Write into a ``fc_plausibility_config_t``."""
-        fill_fields(self, cfg)
+    C_TABLE: ClassVar[Struct] = Struct("fc_plausibility_config_t", same_named("fc_plausibility_config_t", ("enable",)))
 
 
 @dataclass(frozen=True)
@@ -310,18 +285,16 @@ class Controller:
     dither: float = 0.0
     dither_seed: int = 1
 
-    def fill(self, cfg) -> None:
-        """Write these settings into the C core's ``fc_controller_config_t`` (used by :class:`Simulation`)."""
-        cfg.kind = self.kind_id
-        self.pi.fill(cfg.pi)
-        cfg.dither = self.dither
-        cfg.dither_seed = int(self.dither_seed) & 0xFFFFFFFF
+    C_TABLE: ClassVar[Struct] = Struct(
+        "fc_controller_config_t",
+        (Member("kind_id", "kind"), Member("pi"), *named("dither", "dither_seed")),
+        default=lambda _: lib.fc_controller_default_config(),
+    )
 
     def c_config(self, period: float):
         """A new C ``fc_controller_config_t`` holding this controller at control period ``period`` [s]."""
-        cfg = ffi.new("fc_controller_config_t *", lib.fc_controller_default_config())
-        cfg.period = period
-        self.fill(cfg)
+        cfg = new(self, "controller")
+        cfg.period = float(period)
         return cfg
 
     def replace(self, **changes):
@@ -345,8 +318,10 @@ class OracleController(Controller):
     kind_id: ClassVar[int] = lib.FC_CONTROLLER_ORACLE
 
 
-LEARNING_LAWS = ("indirect", "sign", "normalised", "feedback_error", "hybrid")
-"""Names of the NFN learning laws, in the order of the core's fc_nfc_law_t."""
+_LAWS = c_choices("fc_nfc_law_t", "FC_NFC_LAW_")
+LEARNING_LAWS = tuple(_LAWS)
+"""Names of the NFN learning laws, in the order of the core's fc_nfc_law_t (read from it)."""
+_BOOLS = ("sign_at_rest_from_error", "error_from_plant")
 
 
 @dataclass(frozen=True)
@@ -417,26 +392,15 @@ class NeuroFuzzyController(Controller):
     commission: Commission = field(default_factory=Commission)
     plausibility: Plausibility = field(default_factory=Plausibility)
 
-    def fill(self, cfg) -> None:
-        super().fill(cfg)
-        n = cfg.neurofuzzy
-        n.nfn = self.nfn.c_default()
-        self.nfn.fill(n.nfn)
-        self.nni.fill(n.nni)
-        n.learn_nfn = 1 if self.learn_nfn else 0
-        n.learn_nni = 1 if self.learn_nni else 0
-        n.jacobian_min = self.jacobian_min
-        n.jacobian_max = self.jacobian_max
-        n.sign_deadband = self.sign_deadband
-        n.sign_at_rest_from_error = 1 if self.sign_at_rest_from_error else 0
-        n.error_from_plant = 1 if self.error_from_plant else 0
-        self.commission.fill(n.commission)
-        self.plausibility.fill(n.plausibility)
-        # an unknown name is passed as -1, which the core rejects (FC_ERR_CONTROLLER)
-        n.law = LEARNING_LAWS.index(self.law) if self.law in LEARNING_LAWS else -1
-        n.gain = self.gain
-        n.normalise = self.normalise
-        n.rest_gain = self.rest_gain
-        n.rest_samples = int(self.rest_samples)
-        n.rest_sign_level = self.rest_sign_level
-        n.low_speed_velocity = self.low_speed_velocity
+    C_TABLE: ClassVar[Struct] = Controller.C_TABLE.extend(
+        Member("nfn", "neurofuzzy.nfn"),
+        Member("nni", "neurofuzzy.nni"),
+        *named("learn_nfn", "learn_nni", prefix="neurofuzzy.", booleans=("learn_nfn", "learn_nni")),
+        *named("jacobian_min", "jacobian_max", "sign_deadband", prefix="neurofuzzy."),
+        *named("sign_at_rest_from_error", "error_from_plant", prefix="neurofuzzy.", booleans=_BOOLS),
+        Member("commission", "neurofuzzy.commission"),
+        Member("plausibility", "neurofuzzy.plausibility"),
+        Member("law", "neurofuzzy.law", choices=_LAWS, what="learning law"),
+        *named("gain", "normalise", "rest_gain", "rest_samples", "rest_sign_level", prefix="neurofuzzy."),
+        Member("low_speed_velocity", "neurofuzzy.low_speed_velocity"),
+    )

@@ -38,6 +38,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from xml.sax.saxutils import escape, quoteattr
 
+from fricomp import marshal
 from fricomp._c import CoreError, ffi, lib
 
 __all__ = [
@@ -844,9 +845,9 @@ def build_plant(
         raise FmuError(f"plant: expected a fricomp Plant or a friction name, got {type(plant).__name__}")
     sensor = sensor if sensor is not None else Sensor()
     cfg = ffi.new("fc_plant_config_t *", lib.fc_plant_default_config())
-    plant.fill(cfg)
+    marshal.fill(plant, cfg, "plant")
     scfg = ffi.new("fc_sensor_config_t *", lib.fc_sensor_default_config())
-    sensor.fill(scfg)
+    marshal.fill(sensor, scfg, "sensor")
     ip = presets.PERIOD if integration_period is None else float(integration_period)
     data = _Data({"cfg": cfg, "sensor_cfg": scfg}, {"integration_period": ip})
     done = _apply_sets(data, PLANT_VARIABLES, sets)

@@ -22,7 +22,8 @@ from typing import ClassVar
 
 import numpy as np
 
-from fricomp._c import ffi, lib
+from fricomp._c import lib
+from fricomp.marshal import Member, Struct, named, new
 
 __all__ = [
     "Friction",
@@ -39,12 +40,19 @@ __all__ = [
 ]
 
 
-def _side(dst, coulomb=0.0, breakaway=0.0, stribeck_velocity=0.05, exponent=2.0, viscous=0.0):
-    dst.coulomb = coulomb
-    dst.breakaway = breakaway
-    dst.stribeck_velocity = stribeck_velocity
-    dst.stribeck_exponent = exponent
-    dst.viscous = viscous
+def _side(prefix: str = "") -> tuple[Member, ...]:
+    """The rows of one side of Stribeck parameters (``fc_friction_side_t``), under ``prefix``."""
+    return (
+        *named("coulomb", "breakaway", "stribeck_velocity", prefix=prefix),
+        Member("exponent", prefix + "stribeck_exponent"),
+        Member("viscous", prefix + "viscous"),
+    )
+
+
+_SIDE = Struct("fc_friction_side_t", _side())
+# a model with one Coulomb level: it is also its breakaway level (stiction at F_c)
+_LEVEL = Member("coulomb", ("positive.coulomb", "positive.breakaway"))
+_VISCOUS = Member("viscous", "positive.viscous")
 
 
 @dataclass(frozen=True)
@@ -54,15 +62,13 @@ class Friction:
     name: ClassVar[str] = ""
     model_id: ClassVar[int] = 0
 
-    def fill(self, cfg) -> None:
-        """Write this model into a C ``fc_friction_config_t``."""
-        cfg.model = self.model_id
+    C_TABLE: ClassVar[Struct] = Struct(
+        "fc_friction_config_t", (Member("model_id", "model"),), default=lambda _: lib.fc_friction_default_config()
+    )
 
     def c_config(self):
         """A new C ``fc_friction_config_t`` holding this model."""
-        cfg = ffi.new("fc_friction_config_t *", lib.fc_friction_default_config())
-        self.fill(cfg)
-        return cfg
+        return new(self, "friction")
 
     def steady(self, velocity):
         """Steady-state friction torque [N·m] at constant velocity (C ``fc_friction_steady``).
@@ -129,9 +135,7 @@ class Coulomb(Friction):
     coulomb: float = 0.3
     viscous: float = 0.0
 
-    def fill(self, cfg) -> None:
-        super().fill(cfg)
-        _side(cfg.positive, coulomb=self.coulomb, breakaway=self.coulomb, viscous=self.viscous)
+    C_TABLE: ClassVar[Struct] = Friction.C_TABLE.extend(_LEVEL, _VISCOUS)
 
 
 @dataclass(frozen=True)
@@ -164,12 +168,7 @@ class Stribeck(Friction):
     exponent: float = 2.0
     viscous: float = 0.0
 
-    def fill(self, cfg) -> None:
-        super().fill(cfg)
-        self.fill_side(cfg.positive)
-
-    def fill_side(self, side) -> None:
-        _side(side, self.coulomb, self.breakaway, self.stribeck_velocity, self.exponent, self.viscous)
+    C_TABLE: ClassVar[Struct] = Friction.C_TABLE.extend(*_side("positive."))
 
 
 @dataclass(frozen=True)
@@ -181,10 +180,9 @@ class Asymmetric(Friction):
     positive: Stribeck = field(default_factory=lambda: Stribeck(0.3, 0.5, 0.05))
     negative: Stribeck = field(default_factory=lambda: Stribeck(0.2, 0.35, 0.05))
 
-    def fill(self, cfg) -> None:
-        super().fill(cfg)
-        self.positive.fill_side(cfg.positive)
-        self.negative.fill_side(cfg.negative)
+    C_TABLE: ClassVar[Struct] = Friction.C_TABLE.extend(
+        Member("positive", table=_SIDE), Member("negative", table=_SIDE)
+    )
 
 
 @dataclass(frozen=True)
@@ -218,11 +216,7 @@ class LuGre(Friction):
     exponent: float = 2.0
     viscous: float = 0.0
 
-    def fill(self, cfg) -> None:
-        super().fill(cfg)
-        _side(cfg.positive, self.coulomb, self.breakaway, self.stribeck_velocity, self.exponent, self.viscous)
-        cfg.stiffness = self.stiffness
-        cfg.damping = self.damping
+    C_TABLE: ClassVar[Struct] = Friction.C_TABLE.extend(*_side("positive."), *named("stiffness", "damping"))
 
 
 @dataclass(frozen=True)
@@ -252,11 +246,9 @@ class Dahl(Friction):
     exponent: float = 1.0
     viscous: float = 0.0
 
-    def fill(self, cfg) -> None:
-        super().fill(cfg)
-        _side(cfg.positive, coulomb=self.coulomb, breakaway=self.coulomb, viscous=self.viscous)
-        cfg.stiffness = self.stiffness
-        cfg.dahl_exponent = self.exponent
+    C_TABLE: ClassVar[Struct] = Friction.C_TABLE.extend(
+        _LEVEL, Member("stiffness"), Member("exponent", "dahl_exponent"), _VISCOUS
+    )
 
 
 @dataclass(frozen=True)
@@ -273,10 +265,7 @@ class TanhCoulomb(Friction):
     velocity_scale: float = 0.05
     viscous: float = 0.0
 
-    def fill(self, cfg) -> None:
-        super().fill(cfg)
-        _side(cfg.positive, coulomb=self.coulomb, breakaway=self.coulomb, viscous=self.viscous)
-        cfg.tanh_velocity = self.velocity_scale
+    C_TABLE: ClassVar[Struct] = Friction.C_TABLE.extend(_LEVEL, Member("velocity_scale", "tanh_velocity"), _VISCOUS)
 
 
 @dataclass(frozen=True)
@@ -301,17 +290,12 @@ class Table(Friction):
         object.__setattr__(self, "velocity", tuple(float(v) for v in self.velocity))
         object.__setattr__(self, "torque", tuple(float(v) for v in self.torque))
 
-    def fill(self, cfg) -> None:
-        super().fill(cfg)
-        n = len(self.velocity)
-        if n != len(self.torque) or n > lib.FC_TABLE_MAX:
-            cfg.table_size = -1  # rejected by the core as FC_ERR_TABLE
-            return
-        cfg.table_size = n
-        for i in range(n):
-            cfg.table_velocity[i] = self.velocity[i]
-            cfg.table_torque[i] = self.torque[i]
-        cfg.positive.viscous = self.viscous
+    C_TABLE: ClassVar[Struct] = Friction.C_TABLE.extend(
+        Member("velocity", "table_size", length=True),
+        Member("velocity", "table_velocity", shape=(None,)),
+        Member("torque", "table_torque", shape=lambda t: (len(t.velocity),)),
+        _VISCOUS,
+    )
 
 
 MODELS: dict[str, type[Friction]] = {

@@ -56,8 +56,8 @@ import numpy as np
 from gymnasium import spaces
 
 from fricomp import friction as fr
+from fricomp import marshal, presets, protocol
 from fricomp import params as params_format
-from fricomp import presets, protocol
 from fricomp._c import CoreError, ffi, lib
 from fricomp.controllers import Controller, NeuroFuzzyController
 from fricomp.metrics import STUCK_THRESHOLD
@@ -322,8 +322,8 @@ class _Episodes:
         if self.reseed_sensor:
             sensor = dataclasses.replace(sensor, seed=int(rng.integers(1, 2**31 - 1)))
         cfg = ffi.new("fc_sim_config_t *", lib.fc_sim_default_config())
-        plant.fill(cfg.plant)
-        sensor.fill(cfg.sensor)
+        marshal.fill(plant, cfg.plant, "plant")
+        marshal.fill(sensor, cfg.sensor, "sensor")
         cfg.controller = self.controller.c_config(self.period)[0]
         st = lib.fc_env_init(env_ptr, cfg, self.mode)
         if st != lib.FC_OK:

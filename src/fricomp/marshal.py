@@ -1,26 +1,363 @@
 """Marshalling of the Python configuration objects into the C core's structs (internal).
 
-The layer just above the binding (:mod:`fricomp._c`): it knows the C structs' fields and
-constants, and nothing of the model objects built on it.
+The layer just above the binding (:mod:`fricomp._c`). Each configuration class carries
+one table, a :class:`Struct`: for every Python field the C member(s) it fills, and for
+enums, booleans and arrays what the Python value must look like. One routine,
+:func:`fill`, writes any object through its table; the numeric type of a member (real
+or integer, and the integer's range) is the C member's own, read from the compiled
+core's headers. Python checks only type and shape here: a wrong one raises
+:class:`FieldError` naming the field and value, never a silent truncation or a sentinel
+for the C to reject. Value limits are the C core's (its validators name the failing
+member); :func:`raise_for` turns such a C member path back into the Python field.
 """
 
 from __future__ import annotations
 
-from fricomp._c import ffi, lib
+import numbers
+import operator
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any
 
-__all__ = ["c_fields", "fill_fields", "c_constants", "c_enum"]
+import numpy as np
+
+from fricomp._c import CoreError, ffi, lib, status_name
+
+__all__ = [
+    "FieldError",
+    "Member",
+    "Struct",
+    "fill",
+    "new",
+    "raise_for",
+    "named",
+    "same_named",
+    "c_fields",
+    "c_constants",
+    "c_enum",
+]
+
+
+def _show(value: Any) -> str:
+    """A value for a one-line message: numpy scalars as plain numbers, long reprs cut."""
+    if isinstance(value, np.generic):
+        value = value.item()
+    elif isinstance(value, np.ndarray):
+        value = value.tolist()
+    text = " ".join(repr(value).split())
+    return text if len(text) <= 80 else text[:77] + "..."
+
+
+class FieldError(CoreError):
+    """A configuration field is refused: ``str(err)`` is one line, ``field: problem, got value``.
+
+    A :class:`fricomp.CoreError`, so code that catches the core's rejections catches it too.
+
+    Attributes
+    ----------
+    field : str
+        The Python attribute path from the object the caller built, e.g. ``plant.substeps``,
+        ``controller.nfn.widths[1]``.
+    problem : str
+        What is wrong, e.g. ``must be an integer`` or ``rejected by the C core (FC_ERR_LIMIT)``.
+    value : object
+        The offending value.
+    status : str or None
+        The C core's status name when the C core refused the value, None for a type or shape error.
+    """
+
+    def __init__(self, field: str, problem: str, value: Any, status: str | None = None):
+        self.field = field
+        self.problem = problem
+        self.value = value
+        self.status = status  # type: ignore[assignment]
+        ValueError.__init__(self, " ".join(f"{field}: {problem}, got {_show(value)}".split()))
+
+
+# ----------------------------------------------------------------------------- tables
+
+BOOL = "bool"
+
+
+@dataclass(frozen=True)
+class Member:
+    """One Python field of a table and the C member(s) it fills.
+
+    Parameters
+    ----------
+    attr : str
+        The Python attribute, dotted for one of a nested object (``model.coulomb``).
+    c : str or tuple of str, optional
+        The C member path(s), dotted (default: ``attr``). Several when one Python value
+        fills more than one member (a Coulomb level is also its breakaway level).
+    kind : {None, "bool"}
+        ``bool``: True/False into an integer member. None: the C member's own type decides
+        (real, integer, nested struct, array).
+    choices : mapping, optional
+        For an enum member: Python name -> C value; ``what`` names the set in messages.
+    shape : tuple or callable, optional
+        For an array member: the lengths per level, each an int, None (any length that the
+        C array holds), or a sequence of ints (the lengths of the rows, a ragged level);
+        a callable gets the object and returns that tuple.
+    length : bool, default False
+        The member holds ``len()`` of the Python value (the size of an array filled by another row).
+    table : Struct, optional
+        For a nested struct whose value is not filled through its own class's table.
+    default : callable, optional
+        For a nested struct: ``default(value)`` gives the C struct the value is written
+        over, also when the value is None (without it: the value's table's default, if any,
+        else the struct the member already holds).
+    """
+
+    attr: str
+    c: str | tuple[str, ...] | None = None
+    kind: str | None = None
+    choices: Mapping[str, int] | None = None
+    what: str = ""
+    shape: tuple | Callable[[Any], tuple] | None = None
+    length: bool = False
+    table: Struct | None = None
+    default: Callable[[Any], Any] | None = None
+
+    @property
+    def members(self) -> tuple[str, ...]:
+        if self.c is None:
+            return (self.attr,)
+        return (self.c,) if isinstance(self.c, str) else tuple(self.c)
+
+
+@dataclass(frozen=True)
+class Struct:
+    """The table of one C struct: its type name and the :class:`Member` rows that fill it."""
+
+    ctype: str
+    members: tuple[Member, ...]
+    default: Callable[[Any], Any] | None = None
+
+    def __post_init__(self):
+        # every C member named must exist: a renamed C field fails at import, not at run time
+        t = ffi.typeof(self.ctype)
+        for m in self.members:
+            for path in m.members:
+                _member_type(t, path)
+
+    def extend(self, *members: Member, ctype: str | None = None, default=None) -> Struct:
+        """This table with more rows (a subclass's fields)."""
+        return Struct(ctype or self.ctype, self.members + members, default or self.default)
+
+
+def named(*names: str, prefix: str = "", booleans: Sequence[str] = ()) -> tuple[Member, ...]:
+    """Rows for Python fields named as their C members (under ``prefix``); ``booleans`` among them are bools."""
+    return tuple(Member(n, prefix + n, kind=BOOL if n in booleans else None) for n in names)
+
+
+def same_named(ctype: str, booleans: Sequence[str] = ()) -> tuple[Member, ...]:
+    """Rows for a struct whose Python fields are named as all its C members."""
+    return named(*c_fields(ctype), booleans=booleans)
+
+
+def _member_type(ctype, path: str):
+    t = ctype
+    for part in path.split("."):
+        t = dict(t.fields)[part].type
+    return t
+
+
+# ----------------------------------------------------------------------------- fill
+
+
+def table_of(obj) -> Struct:
+    table = getattr(type(obj), "C_TABLE", None)
+    if table is None:
+        raise TypeError(f"{type(obj).__name__} has no C table")
+    return table
+
+
+def new(obj, path: str, table: Struct | None = None):
+    """A new C struct (``ffi.new``) filled from ``obj``; ``path`` names ``obj`` in messages."""
+    table = table or table_of(obj)
+    cfg = ffi.new(table.ctype + " *", table.default(obj)) if table.default else ffi.new(table.ctype + " *")
+    fill(obj, cfg, path, table)
+    return cfg
+
+
+def fill(obj, cfg, path: str, table: Struct | None = None) -> None:
+    """Write ``obj`` into the C struct ``cfg`` through its table (a :class:`FieldError` for a wrong type or shape)."""
+    table = table or table_of(obj)
+    ctype = ffi.typeof(cfg)
+    if ctype.kind == "pointer":
+        ctype = ctype.item
+    for m in table.members:
+        value = _get(obj, m.attr)
+        where = f"{path}.{m.attr}" if path else m.attr
+        if m.length:
+            if isinstance(value, (str, bytes)) or not isinstance(value, (Sequence, np.ndarray)):
+                raise FieldError(where, "must be a sequence", value)
+            value = len(value)
+        for member in m.members:
+            t = _member_type(ctype, member)
+            parent, name = _parent(cfg, member)
+            if t.kind == "struct":
+                sub = m.table or (table_of(value) if value is not None else None)
+                if m.default is not None:
+                    setattr(parent, name, m.default(value))
+                elif sub is not None and sub.default is not None:
+                    setattr(parent, name, sub.default(value))
+                if value is not None:
+                    fill(value, getattr(parent, name), where, sub)
+            elif t.kind == "array":
+                if value is not None:
+                    _fill_array(getattr(parent, name), value, _shape(m.shape, obj), where)
+            else:
+                _set(parent, name, _convert(value, m, t, where), value, where, t)
+
+
+def _get(obj, attr: str):
+    for part in attr.split("."):
+        obj = getattr(obj, part)
+    return obj
+
+
+def _parent(cfg, member: str):
+    *head, name = member.split(".")
+    for part in head:
+        cfg = getattr(cfg, part)
+    return cfg, name
+
+
+def _shape(shape, obj) -> tuple:
+    return shape(obj) if callable(shape) else tuple(shape or (None,))
+
+
+def _is_integer(value) -> bool:
+    return isinstance(value, (numbers.Integral, np.integer)) and not isinstance(value, (bool, np.bool_))
+
+
+def _convert(value, m: Member, t, where: str):
+    if m.kind == BOOL:
+        if isinstance(value, (bool, np.bool_)) or (_is_integer(value) and value in (0, 1)):
+            return 1 if value else 0
+        raise FieldError(where, "must be True or False", value)
+    if m.choices is not None:
+        if isinstance(value, str) and value in m.choices:
+            return m.choices[value]
+        raise FieldError(where, f"unknown {m.what or 'name'} ({', '.join(m.choices)})", value)
+    return _scalar(value, t.cname, where)
+
+
+def _scalar(value, cname: str, where: str):
+    """``value`` as the C type ``cname`` wants it: a float for a real, an int for an integer (never truncated)."""
+    if cname in ("double", "float"):
+        if isinstance(value, (numbers.Real, np.floating, np.integer)) and not isinstance(value, (bool, np.bool_)):
+            try:
+                return float(value)
+            except OverflowError:
+                pass
+        raise FieldError(where, "must be a number", value)
+    if _is_integer(value):
+        return operator.index(value)
+    raise FieldError(where, "must be an integer", value)
+
+
+def _set(parent, name, converted, value, where: str, t) -> None:
+    try:
+        if isinstance(name, int):
+            parent[name] = converted
+        else:
+            setattr(parent, name, converted)
+    except OverflowError:
+        raise FieldError(where, f"out of the range of the C core's {t.cname}", value) from None
+
+
+def _fill_array(dst, value, shape: tuple, where: str) -> None:
+    """Write a (possibly ragged) sequence into a C array, checking each level's length.
+
+    ``shape[0]`` is this level's length (None: any); a sequence at ``shape[1]`` gives the
+    length of each row. A length the C array cannot hold is left to the C core: the size
+    field that implies it (``terms``, ``table_size``) is what its validator refuses, by name.
+    """
+    if isinstance(value, (str, bytes)) or not isinstance(value, (Sequence, np.ndarray)):
+        raise FieldError(where, "must be a sequence", value)
+    n, rest = shape[0], shape[1:]
+    if n is not None and not (_is_integer(n) and 0 <= n <= len(dst)):
+        return  # an invalid or oversized length: the C core refuses its size field
+    if n is not None and len(value) != n:
+        raise FieldError(where, f"must have {n} values", value)
+    if len(value) > len(dst):
+        return  # more than the C array holds: refused by the C core through its size field
+    item = ffi.typeof(dst).item
+    for i, v in enumerate(value):
+        if rest:
+            row = rest[0][i] if isinstance(rest[0], Sequence) else rest[0]
+            _fill_array(dst[i], v, (row, *rest[1:]), f"{where}[{i}]")
+        else:
+            _set(dst, i, _scalar(v, item.cname, f"{where}[{i}]"), v, f"{where}[{i}]", item)
+
+
+# ----------------------------------------------------------------------------- C rejections
+
+
+def raise_for(status: int, c_field: str | None, obj, path: str, cfg=None, what: str | None = None) -> None:
+    """Raise for a C rejection of ``obj``'s struct; ``c_field`` is the C member path the core named.
+
+    The Python field is found through the tables (the reverse of :func:`fill`): a
+    :class:`FieldError` ``<path>.<python field>: rejected by the C core (FC_ERR_X), got <value>``.
+    A member no table fills (``period``) is named by its C path, its value read from ``cfg``.
+    Without a member name: the plain :class:`fricomp.CoreError` ``<what>: rejected by the C core``.
+    """
+    if status == lib.FC_OK:
+        return
+    name = status_name(status)
+    problem = f"rejected by the C core ({name})"
+    if not c_field:
+        raise CoreError(what or path, status)
+    found = _python_field(obj, c_field, path)
+    if found is not None:
+        raise FieldError(found[0], problem, found[1], name)
+    value: Any = "?"
+    if cfg is not None:
+        try:
+            parent, member = _parent(cfg, c_field)
+            value = getattr(parent, member)
+            value = float(value) if isinstance(value, float) else value
+        except (AttributeError, TypeError):
+            pass
+    raise FieldError(f"{path}.{c_field}" if path else c_field, problem, value, name)
+
+
+def _python_field(obj, c_field: str, path: str):
+    """``(python path, value)`` of the table row of ``obj`` that fills C member ``c_field``, or None."""
+    try:
+        table = table_of(obj)
+    except TypeError:
+        return None
+    return _search(obj, table, c_field, path)
+
+
+def _search(obj, table: Struct, c_field: str, path: str):
+    for m in table.members:
+        where = f"{path}.{m.attr}" if path else m.attr
+        for member in m.members:
+            if c_field == member:
+                return where, _get(obj, m.attr)
+            if c_field.startswith(member + "."):
+                value = _get(obj, m.attr)
+                if value is None:
+                    return where, None
+                sub = m.table or getattr(type(value), "C_TABLE", None)
+                if sub is None:
+                    return where, value
+                return _search(value, sub, c_field[len(member) + 1 :], where)
+    return None
+
+
+# ----------------------------------------------------------------------------- C constants
 
 
 def c_fields(ctype) -> tuple:
     """The field names of a C struct (a type name or a ctype), in declaration order (from the core's headers)."""
     t = ffi.typeof(ctype) if isinstance(ctype, str) else ctype
     return tuple(name for name, _ in t.fields)
-
-
-def fill_fields(obj, cfg) -> None:
-    for name in c_fields(ffi.typeof(cfg)):
-        value = getattr(obj, name)
-        setattr(cfg, name, int(value) if isinstance(value, bool) else value)
 
 
 def c_constants(prefix: str) -> dict:
@@ -35,3 +372,8 @@ def c_enum(type_name: str, prefix: str) -> dict:
     except ffi.error:
         return {}
     return {k[len(prefix) :]: int(v) for k, v in sorted(elements.items(), key=lambda kv: kv[1])}
+
+
+def c_choices(type_name: str, prefix: str) -> dict:
+    """A C enum as Python choices: ``{lower-case name: value}`` in the order of the values."""
+    return {k.lower(): v for k, v in c_enum(type_name, prefix).items()}

@@ -14,6 +14,7 @@ import numpy as np
 
 from fricomp._c import lib
 from fricomp.friction import Friction, NoFriction
+from fricomp.marshal import Member, Struct, named
 
 __all__ = ["Armature", "Plant", "Sensor"]
 
@@ -60,17 +61,14 @@ class Armature:
     current_ki: float = 2 * np.pi * 500 * 1.0
 
     MODES: ClassVar[dict] = {"current_pi": lib.FC_ARMATURE_CURRENT_PI, "voltage": lib.FC_ARMATURE_VOLTAGE}
-
-    def fill(self, cfg) -> None:
-        """Write into the C core's ``fc_armature_config_t``."""
-        cfg.mode = self.MODES.get(self.mode, 99)
-        cfg.inductance = self.inductance
-        cfg.resistance = self.resistance
-        cfg.torque_constant = self.torque_constant
-        cfg.emf_constant = self.emf_constant
-        cfg.voltage_limit = self.voltage_limit
-        cfg.current_kp = self.current_kp
-        cfg.current_ki = self.current_ki
+    C_TABLE: ClassVar[Struct] = Struct(
+        "fc_armature_config_t",
+        (
+            Member("mode", choices=MODES, what="armature mode"),
+            *named("inductance", "resistance", "torque_constant", "emf_constant", "voltage_limit"),
+            *named("current_kp", "current_ki"),
+        ),
+    )
 
 
 @dataclass(frozen=True)
@@ -115,20 +113,16 @@ class Plant:
     delay: int = 0
     armature: Armature | None = None
 
-    def fill(self, cfg) -> None:
-        """Write these settings into the C core's ``fc_plant_config_t`` (used by :class:`Simulation`)."""
-        cfg.inertia = self.inertia
-        cfg.damping = self.damping
-        cfg.torque_limit = self.torque_limit
-        cfg.substeps = int(self.substeps)
-        cfg.initial_velocity = self.initial_velocity
-        cfg.friction = lib.fc_friction_default_config()
-        self.friction.fill(cfg.friction)
-        cfg.torque_lag = self.torque_lag
-        cfg.delay = int(self.delay)
-        cfg.armature = lib.fc_plant_default_config().armature
-        if self.armature is not None:
-            self.armature.fill(cfg.armature)
+    C_TABLE: ClassVar[Struct] = Struct(
+        "fc_plant_config_t",
+        (
+            *named("inertia", "damping", "torque_limit", "substeps", "initial_velocity"),
+            Member("friction"),
+            *named("torque_lag", "delay"),
+            # without an armature the C default's circuit, unused, as fc_plant_default_config() leaves it
+            Member("armature", default=lambda _: lib.fc_plant_default_config().armature),
+        ),
+    )
 
     def replace(self, **changes) -> Plant:
         """A copy with the given fields changed (``dataclasses.replace``)."""
@@ -221,10 +215,7 @@ class Sensor:
     seed: int = 1
 
     KINDS: ClassVar[dict] = {"ideal": lib.FC_SENSOR_IDEAL, "encoder": lib.FC_SENSOR_ENCODER}
-
-    def fill(self, cfg) -> None:
-        """Write these settings into the C core's ``fc_sensor_config_t`` (used by :class:`Simulation`)."""
-        cfg.kind = self.KINDS.get(self.kind, 99)
-        cfg.counts_per_rev = self.counts_per_rev
-        cfg.noise_std = self.noise_std
-        cfg.seed = int(self.seed) & 0xFFFFFFFF
+    C_TABLE: ClassVar[Struct] = Struct(
+        "fc_sensor_config_t",
+        (Member("kind", choices=KINDS, what="sensor kind"), *named("counts_per_rev", "noise_std", "seed")),
+    )

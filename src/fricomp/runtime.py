@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from fricomp import params
+from fricomp import marshal, params
 from fricomp._c import check, ffi, lib
 from fricomp.codes import CommissionReason, Fault, Phase
 from fricomp.controllers import Controller, NeuroFuzzyController, OracleController
@@ -450,8 +450,8 @@ class Simulation(_ControllerOps):
         self.sensor = sensor if sensor is not None else Sensor()
         self.period = float(period)
         cfg = ffi.new("fc_sim_config_t *", lib.fc_sim_default_config())
-        plant.fill(cfg.plant)
-        self.sensor.fill(cfg.sensor)
+        marshal.fill(plant, cfg.plant, "plant")
+        marshal.fill(self.sensor, cfg.sensor, "sensor")
         cfg.controller = controller.c_config(self.period)[0]
         self._cfg = cfg
         self._sim = ffi.new("fc_sim_t *")

@@ -287,8 +287,11 @@ class Table(Friction):
     viscous: float = 0.0
 
     def __post_init__(self):
-        object.__setattr__(self, "velocity", tuple(float(v) for v in self.velocity))
-        object.__setattr__(self, "torque", tuple(float(v) for v in self.torque))
+        # tuples of floats (hashable, exact in to_dict); anything else is refused by name when marshalled
+        for name in ("velocity", "torque"):
+            values = getattr(self, name)
+            if isinstance(values, (list, tuple, np.ndarray)):
+                object.__setattr__(self, name, tuple(_as_float(v) for v in values))
 
     C_TABLE: ClassVar[Struct] = Friction.C_TABLE.extend(
         Member("velocity", "table_size", length=True),
@@ -296,6 +299,11 @@ class Table(Friction):
         Member("torque", "table_torque", shape=lambda t: (len(t.velocity),)),
         _VISCOUS,
     )
+
+
+def _as_float(value):
+    real = isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(value, (bool, np.bool_))
+    return float(value) if real else value
 
 
 MODELS: dict[str, type[Friction]] = {

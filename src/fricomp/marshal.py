@@ -29,6 +29,7 @@ __all__ = [
     "Struct",
     "fill",
     "new",
+    "validate",
     "raise_for",
     "named",
     "same_named",
@@ -297,41 +298,69 @@ def _fill_array(dst, value, shape: tuple, where: str) -> None:
 # ----------------------------------------------------------------------------- C rejections
 
 
-def raise_for(status: int, c_field: str | None, obj, path: str, cfg=None, what: str | None = None) -> None:
-    """Raise for a C rejection of ``obj``'s struct; ``c_field`` is the C member path the core named.
+def validate(fn, cfg, obj, path: str, *args, what: str | None = None, table: Struct | None = None) -> None:
+    """Run the C core's validator ``fn(cfg, *args, &field)`` on ``obj``'s struct and :func:`raise_for` its verdict."""
+    field = ffi.new("const char **")
+    status = fn(cfg, *args, field)
+    if status == lib.FC_OK:
+        return
+    name = ffi.string(field[0]).decode() if field[0] != ffi.NULL else None
+    rule_fn = getattr(lib, "fc_field_rule", None)
+    rule = rule_fn(field[0]) if rule_fn is not None and field[0] != ffi.NULL else ffi.NULL
+    raise_for(
+        status,
+        name,
+        obj,
+        path,
+        cfg,
+        what=what,
+        rule=ffi.string(rule).decode() if rule != ffi.NULL else None,
+        table=table,
+    )
 
-    The Python field is found through the tables (the reverse of :func:`fill`): a
-    :class:`FieldError` ``<path>.<python field>: rejected by the C core (FC_ERR_X), got <value>``.
-    A member no table fills (``period``) is named by its C path, its value read from ``cfg``.
-    Without a member name: the plain :class:`fricomp.CoreError` ``<what>: rejected by the C core``.
+
+def raise_for(
+    status: int,
+    c_field: str | None,
+    obj,
+    path: str,
+    cfg=None,
+    *,
+    what: str | None = None,
+    rule: str | None = None,
+    table: Struct | None = None,
+) -> None:
+    """Raise for a C rejection of ``obj``'s struct ``cfg``; ``c_field`` is the C member path the core named.
+
+    This is the one place a C member path becomes a Python field: through the tables (the
+    reverse of :func:`fill`), a :class:`FieldError` ``<path>.<python field>: <rule> (FC_ERR_X),
+    got <value>``, the rule being the C core's (``fc_field_rule``). A member no table fills is
+    named by its C path. The value is the Python one, or the C one where the Python field is
+    None (a default the C core filled in). Without a member name: the plain
+    :class:`fricomp.CoreError` ``<what>: rejected by the C core (FC_ERR_X)``.
     """
     if status == lib.FC_OK:
         return
     name = status_name(status)
-    problem = f"rejected by the C core ({name})"
+    problem = f"{rule} ({name})" if rule else f"rejected by the C core ({name})"
     if not c_field:
         raise CoreError(what or path, status)
-    found = _python_field(obj, c_field, path)
-    if found is not None:
-        raise FieldError(found[0], problem, found[1], name)
-    value: Any = "?"
-    if cfg is not None:
-        try:
-            parent, member = _parent(cfg, c_field)
-            value = getattr(parent, member)
-            value = float(value) if isinstance(value, float) else value
-        except (AttributeError, TypeError):
-            pass
-    raise FieldError(f"{path}.{c_field}" if path else c_field, problem, value, name)
+    found = _search(obj, table or table_of(obj), c_field, path)
+    field, value = found if found is not None else (f"{path}.{c_field}" if path else c_field, None)
+    if value is None and cfg is not None:
+        value = _c_value(cfg, c_field)
+    raise FieldError(field, problem, value, name)
 
 
-def _python_field(obj, c_field: str, path: str):
-    """``(python path, value)`` of the table row of ``obj`` that fills C member ``c_field``, or None."""
+def _c_value(cfg, c_field: str):
     try:
-        table = table_of(obj)
-    except TypeError:
+        parent, member = _parent(cfg, c_field)
+        value = getattr(parent, member)
+    except (AttributeError, TypeError):
         return None
-    return _search(obj, table, c_field, path)
+    if isinstance(value, ffi.CData) and ffi.typeof(value).kind == "array":
+        return [list(v) if isinstance(v, ffi.CData) else v for v in value]
+    return value
 
 
 def _search(obj, table: Struct, c_field: str, path: str):
@@ -342,11 +371,9 @@ def _search(obj, table: Struct, c_field: str, path: str):
                 return where, _get(obj, m.attr)
             if c_field.startswith(member + "."):
                 value = _get(obj, m.attr)
-                if value is None:
-                    return where, None
                 sub = m.table or getattr(type(value), "C_TABLE", None)
-                if sub is None:
-                    return where, value
+                if value is None or sub is None:
+                    return where, None
                 return _search(value, sub, c_field[len(member) + 1 :], where)
     return None
 

@@ -15,12 +15,15 @@ True
 
 from __future__ import annotations
 
+from typing import ClassVar
+
 import numpy as np
 
 from fricomp import marshal, params
 from fricomp._c import check, ffi, lib
 from fricomp.codes import CommissionReason, Fault, Phase
 from fricomp.controllers import Controller, NeuroFuzzyController, OracleController
+from fricomp.marshal import Member, Struct
 from fricomp.plant import Plant, Sensor
 from fricomp.result import Result
 
@@ -204,7 +207,9 @@ class ControllerRuntime(_ControllerOps):
         self.controller = controller
         self.period = period
         self._c = ffi.new("fc_controller_t *")
-        check(lib.fc_controller_init(self._c, controller.c_config(period)), "controller")
+        cfg = controller.c_config(period)
+        _validate("fc_controller_validate", cfg, controller, "controller", "controller")
+        check(lib.fc_controller_init(self._c, cfg), "controller")
         _warn_unset_floor(controller)
 
     def _controller_ptr(self):
@@ -427,6 +432,13 @@ SIGNALS = (
 )
 
 
+def _validate(name: str, cfg, obj, path: str, what: str) -> None:
+    """Run the C core's validator ``name``: a rejection names the Python field (:func:`fricomp.marshal.raise_for`)."""
+    fn = getattr(lib, name, None)
+    if fn is not None:  # a core built before the validators: its *_init still refuses, without the field
+        marshal.validate(fn, cfg, obj, path, what=what)
+
+
 class Simulation(_ControllerOps):
     """A closed loop of plant, sensor and controller, run in C.
 
@@ -444,15 +456,20 @@ class Simulation(_ControllerOps):
         When the C core rejects the configuration; the message names the status.
     """
 
+    C_TABLE: ClassVar[Struct] = Struct(
+        "fc_sim_config_t",
+        (Member("plant"), Member("sensor"), Member("controller")),
+        default=lambda _: lib.fc_sim_default_config(),
+    )
+
     def __init__(self, plant: Plant, controller: Controller, sensor: Sensor | None = None, period: float = 0.001):
         self.plant = plant
         self.controller = controller
         self.sensor = sensor if sensor is not None else Sensor()
         self.period = float(period)
-        cfg = ffi.new("fc_sim_config_t *", lib.fc_sim_default_config())
-        marshal.fill(plant, cfg.plant, "plant")
-        marshal.fill(self.sensor, cfg.sensor, "sensor")
-        cfg.controller = controller.c_config(self.period)[0]
+        cfg = marshal.new(self, "")
+        cfg.controller.period = self.period
+        _validate("fc_sim_validate", cfg, self, "", "simulation")
         self._cfg = cfg
         self._sim = ffi.new("fc_sim_t *")
         check(lib.fc_sim_init(self._sim, cfg), "simulation")

@@ -1,0 +1,282 @@
+"""The table-driven marshalling (fricomp.marshal): every field reaches its C member, and a
+wrong type or shape is refused by name, for every configuration class (not only the examples)."""
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+
+import fricomp as fc
+from fricomp import friction as fr
+from fricomp import marshal, presets
+from fricomp._c import ffi, lib
+from fricomp.baselines import CoulombFeedforward, FriedlandPark, LuGreObserver
+from fricomp.marshal import FieldError
+
+FRICTIONS = [fr.NoFriction(), fr.Coulomb(), fr.Stribeck(), fr.Asymmetric(), fr.LuGre(), fr.Dahl(), fr.TanhCoulomb()]
+FRICTIONS.append(fr.Table())
+CONTROLLERS = [
+    fc.PIController(),
+    fc.OracleController(),
+    fc.NeuroFuzzyController(),
+    presets.neurofuzzy_controller(),
+    CoulombFeedforward(),
+    LuGreObserver(),
+    FriedlandPark(),
+]
+NOT_IN_C = {(fc.NeuroFuzzyController, "jacobian_floor_fraction")}  # a protocol setting (fricomp.protocol)
+
+
+def _classes():
+    out = [fc.Armature, fc.Plant, fc.Sensor, fc.PI, fc.NNI, fc.NFN, fc.Commission, fc.Plausibility]
+    return out + [type(f) for f in FRICTIONS] + [type(c) for c in CONTROLLERS]
+
+
+def _leaves(ctype, prefix=""):
+    for name, f in ffi.typeof(ctype).fields:
+        if f.type.kind == "struct":
+            yield from _leaves(f.type.cname, prefix + name + ".")
+        else:
+            yield prefix + name
+
+
+def _rows(table, prefix=""):
+    """Every C leaf member a table writes, through nested tables."""
+    for m in table.members:
+        for c in m.members:
+            t = marshal._member_type(ffi.typeof(table.ctype), c)
+            if t.kind == "struct":
+                sub = m.table
+                if sub is None:
+                    continue  # the nested object's own table: checked for its class
+                yield from _rows(sub, prefix + c + ".")
+            else:
+                yield prefix + c
+
+
+@pytest.mark.parametrize("cls", sorted(set(_classes()), key=lambda c: c.__name__), ids=lambda c: c.__name__)
+def test_every_field_has_a_row(cls):
+    rows = {m.attr.split(".")[0] for m in cls.C_TABLE.members}
+    for f in dataclasses.fields(cls):
+        if (cls, f.name) not in NOT_IN_C:
+            assert f.name in rows, f"{cls.__name__}.{f.name} is not marshalled"
+
+
+@pytest.mark.parametrize(
+    "cls, ctype, prefix",
+    [
+        (fc.Armature, "fc_armature_config_t", ""),
+        (fc.Sensor, "fc_sensor_config_t", ""),
+        (fc.PI, "fc_pi_config_t", ""),
+        (fc.NNI, "fc_nni_config_t", ""),
+        (fc.NFN, "fc_nfn_config_t", ""),
+        (fc.Commission, "fc_commission_config_t", ""),
+        (fc.Plausibility, "fc_plausibility_config_t", ""),
+        (CoulombFeedforward, "fc_coulomb_ff_config_t", "baseline.coulomb_ff."),
+        (LuGreObserver, "fc_lugre_observer_config_t", "baseline.lugre."),
+        (FriedlandPark, "fc_friedland_park_config_t", "baseline.friedland_park."),
+    ],
+    ids=lambda x: x.__name__ if isinstance(x, type) else None,
+)
+def test_every_c_member_is_written(cls, ctype, prefix):
+    written = set(_rows(cls.C_TABLE))
+    for leaf in _leaves(ctype):
+        assert prefix + leaf in written, f"{ctype}.{leaf} is never written from {cls.__name__}"
+
+
+def test_plant_and_neurofuzzy_members_are_all_written():
+    written = {m for row in fc.Plant.C_TABLE.members for m in row.members}
+    assert written == {name for name, _ in ffi.typeof("fc_plant_config_t").fields}
+    nf = {m.split(".")[1] for row in fc.NeuroFuzzyController.C_TABLE.members for m in row.members if "." in m}
+    assert nf == {name for name, _ in ffi.typeof("fc_nfc_config_t").fields}
+
+
+def test_values_reach_their_c_members():
+    """Hand-written expectations, independent of the tables."""
+    c = fr.Coulomb(coulomb=0.7, viscous=0.01).c_config()
+    assert (c.positive.coulomb, c.positive.breakaway, c.positive.viscous) == (0.7, 0.7, 0.01)
+    d = fr.Dahl(coulomb=0.2, stiffness=50.0, exponent=1.5).c_config()
+    assert (d.positive.breakaway, d.stiffness, d.dahl_exponent, d.model) == (0.2, 50.0, 1.5, lib.FC_FRICTION_DAHL)
+    a = fr.Asymmetric(negative=fr.Stribeck(0.1, 0.2, 0.03, 1.5, 0.02)).c_config()
+    n = a.negative
+    assert (n.coulomb, n.breakaway, n.stribeck_velocity, n.stribeck_exponent, n.viscous) == (0.1, 0.2, 0.03, 1.5, 0.02)
+    t = fr.Table(velocity=(0.0, 1.0), torque=(0.4, 0.2), viscous=0.05).c_config()
+    assert (t.table_size, list(t.table_velocity)[:2], list(t.table_torque)[:2]) == (2, [0.0, 1.0], [0.4, 0.2])
+    assert t.positive.viscous == 0.05
+    lugre = LuGreObserver(model=fr.LuGre(exponent=3.0, stiffness=70.0), gain=0.5).c_config(0.002)
+    assert (lugre.baseline.lugre.stribeck_exponent, lugre.baseline.lugre.stiffness) == (3.0, 70.0)
+    assert (lugre.baseline.lugre.gain, lugre.period, lugre.kind) == (0.5, 0.002, lib.FC_CONTROLLER_LUGRE_OBSERVER)
+    nfc = fc.NeuroFuzzyController(
+        nfn=fc.NFN(terms=(2, 3, 2), centres=[(-1, 1), (-1, 0, 1), (-0.5, 0.5)], weights=[0.5] * 12),
+        law="hybrid",
+        learn_nni=False,
+        sign_at_rest_from_error=np.bool_(True),
+    ).c_config(0.001)
+    nn = nfc.neurofuzzy
+    assert list(nn.nfn.terms) == [2, 3, 2] and list(nn.nfn.centre[2])[:2] == [-0.5, 0.5]
+    assert list(nn.nfn.width[1])[:3] == [1.0, 1.0, 1.0]  # fc_nfn_default_config's for 3 terms
+    assert list(nn.nfn.weight)[:13] == [0.5] * 12 + [0.0]
+    assert (nn.law, nn.learn_nni, nn.learn_nfn, nn.sign_at_rest_from_error) == (lib.FC_NFC_LAW_HYBRID, 0, 1, 1)
+    p = ffi.new("fc_plant_config_t *")
+    marshal.fill(fc.Plant(substeps=np.int64(7), armature=fc.Armature(mode="voltage")), p, "plant")
+    assert (p.substeps, p.armature.mode, p.friction.model) == (7, lib.FC_ARMATURE_VOLTAGE, lib.FC_FRICTION_NONE)
+
+
+def _instances():
+    """(label, object, how to hand it to the core, its path there)."""
+    plant, pi = presets.paper_plant(), fc.PIController()
+
+    def in_plant(f):
+        return lambda obj: fc.Simulation(dataclasses.replace(plant, friction=obj), pi)
+
+    out = [
+        ("plant", plant, lambda obj: fc.Simulation(obj, pi), "plant"),
+        ("armature", fc.Armature(), lambda obj: fc.Simulation(fc.Plant(armature=obj), pi), "plant.armature"),
+        ("sensor", fc.Sensor(), lambda obj: fc.Simulation(plant, pi, obj), "sensor"),
+    ]
+    out += [(f"friction-{f.name}", f, in_plant(f), "plant.friction") for f in FRICTIONS]
+    out += [
+        (f"controller-{c.name}", c, lambda obj: fc.ControllerRuntime(obj, 0.001), "controller") for c in CONTROLLERS
+    ]
+    nf = fc.NeuroFuzzyController()
+    for part in ("nfn", "nni", "pi", "commission", "plausibility"):
+        make = (lambda part: lambda obj: fc.ControllerRuntime(dataclasses.replace(nf, **{part: obj}), 0.001))(part)
+        out.append((f"nf-{part}", getattr(nf, part), make, f"controller.{part}"))
+    return out
+
+
+def _mutations(obj):
+    """(attr, bad value, expected problem) for every scalar row of obj's table."""
+    table = type(obj).C_TABLE
+    ctype = ffi.typeof(table.ctype)
+    for m in table.members:
+        if m.attr in ("model_id", "kind_id") or "." in m.attr or m.length:
+            continue
+        t = marshal._member_type(ctype, m.members[0])
+        if t.kind == "struct":
+            continue
+        if m.kind == marshal.BOOL:
+            yield m.attr, "yes", "must be True or False"
+            yield m.attr, 2, "must be True or False"
+        elif m.choices is not None:
+            yield m.attr, "no-such-name", "unknown "
+            yield m.attr, 1, "unknown "
+        elif t.kind == "array":
+            yield m.attr, 1.0, "must be a sequence"
+            yield m.attr, "abc", "must be a sequence"
+        elif t.cname in ("double", "float"):
+            yield m.attr, "0.5", "must be a number"
+            yield m.attr, None, "must be a number"
+            yield m.attr, True, "must be a number"
+            yield m.attr, 1j, "must be a number"
+        else:
+            yield m.attr, 2.5, "must be an integer"
+            yield m.attr, 3.0, "must be an integer"
+            yield m.attr, "3", "must be an integer"
+            yield m.attr, 2**40, "out of the range of the C core's"
+
+
+CASES = [
+    pytest.param(obj, make, path, attr, bad, problem, id=f"{label}.{attr}={bad!r}")
+    for label, obj, make, path in _instances()
+    for attr, bad, problem in _mutations(obj)
+]
+
+
+@pytest.mark.parametrize("obj, make, path, attr, bad, problem", CASES)
+def test_a_wrong_type_names_the_field_and_value(obj, make, path, attr, bad, problem):
+    mutated = dataclasses.replace(obj, **{attr: bad})
+    with pytest.raises(FieldError) as err:
+        make(mutated)
+    msg = str(err.value)
+    assert err.value.field == f"{path}.{attr}", msg
+    assert msg.startswith(f"{path}.{attr}: {problem}") and "\n" not in msg, msg
+    assert msg.endswith(f"got {bad!r}"), msg
+    assert isinstance(err.value, fc.CoreError) and err.value.status is None
+
+
+def test_no_silent_truncation():
+    """The issue's example and its family: an integer field never takes a fractional value."""
+    for bad in (2.5, 2.0, np.float64(3.0), "10"):
+        with pytest.raises(FieldError, match=r"^plant\.substeps: must be an integer"):
+            fc.Simulation(fc.Plant(substeps=bad), fc.PIController())
+    with pytest.raises(FieldError, match=r"^sensor\.seed: out of the range of the C core's uint32_t, got 4294967296$"):
+        fc.Simulation(fc.Plant(), fc.PIController(), fc.Sensor(seed=2**32))
+    fc.Simulation(fc.Plant(substeps=np.int32(12)), fc.PIController(), fc.Sensor(seed=2**32 - 1))
+
+
+@pytest.mark.parametrize(
+    "nfn, field, problem",
+    [
+        (fc.NFN(terms=(3, 3)), "controller.nfn.terms", "must have 3 values"),
+        (fc.NFN(terms=(3, 3, 2.0)), "controller.nfn.terms[2]", "must be an integer"),
+        (fc.NFN(input_scale=(1.0, 1.0, 1.0, 1.0)), "controller.nfn.input_scale", "must have 3 values"),
+        (fc.NFN(centres=[(-1, 0, 1), (-1, 0, 1)]), "controller.nfn.centres", "must have 3 values"),
+        (fc.NFN(centres=[(-1, 0, 1), (-1, 1), (-1, 1)]), "controller.nfn.centres[1]", "must have 3 values"),
+        (fc.NFN(widths=[(1, 1, 1), (1, 1, 1), (1, "1")]), "controller.nfn.widths[2][1]", "must be a number"),
+        (fc.NFN(weights=[0.0] * 17), "controller.nfn.weights", "must have 18 values"),
+        (fc.NFN(weights=[0.0] * 19), "controller.nfn.weights", "must have 18 values"),
+    ],
+)
+def test_array_shapes_name_the_element(nfn, field, problem):
+    with pytest.raises(FieldError) as err:
+        fc.ControllerRuntime(fc.NeuroFuzzyController(nfn=nfn), 0.001)
+    assert err.value.field == field and str(err.value).startswith(f"{field}: {problem}, got ")
+
+
+def test_table_lengths():
+    plant = presets.paper_plant
+    with pytest.raises(FieldError, match=r"^plant\.friction\.torque: must have 2 values, got \(0\.5, 0\.4, 0\.3\)$"):
+        fc.Simulation(plant(fr.Table(velocity=(0.0, 1.0), torque=(0.5, 0.4, 0.3))), fc.PIController())
+    n = lib.FC_TABLE_MAX + 1  # more points than the C table holds: refused by the C core, by its size
+    too_long = fr.Table(velocity=tuple(float(i) for i in range(n)), torque=(0.3,) * n)
+    with pytest.raises(fc.CoreError, match="FC_ERR_TABLE"):
+        fc.Simulation(plant(too_long), fc.PIController())
+
+
+def test_field_error_is_one_line_and_short():
+    err = FieldError("controller.nfn.weights", "must have 18 values", list(range(1000)))
+    assert "\n" not in str(err) and len(str(err)) < 200
+    assert str(FieldError("x", "must be a number", np.float64(math.nan))) == "x: must be a number, got nan"
+
+
+needs_validators = pytest.mark.skipif(not hasattr(lib, "fc_sim_validate"), reason="core without field validators")
+
+
+def _resolve(root: dict, field: str):
+    """The object at a Python path such as ``controller.nfn.widths[1]``."""
+    head, *rest = field.replace("]", "").replace("[", ".").split(".")
+    obj = root[head]
+    for part in rest:
+        obj = obj[int(part)] if part.isdigit() else getattr(obj, part)
+    return obj
+
+
+@needs_validators
+@pytest.mark.parametrize(
+    "plant, controller, sensor, field",
+    [
+        (fc.Plant(inertia=0.0), fc.PIController(), None, "plant.inertia"),
+        (fc.Plant(substeps=0), fc.PIController(), None, "plant.substeps"),
+        (fc.Plant(friction=fr.Coulomb(coulomb=-1.0)), fc.PIController(), None, "plant.friction.coulomb"),
+        (fc.Plant(friction=fr.Stribeck(0.5, 0.3)), fc.PIController(), None, "plant.friction.breakaway"),
+        (fc.Plant(friction=fr.LuGre(coulomb=0.3, stiffness=1e14)), fc.PIController(), None, "plant.friction.stiffness"),
+        (fc.Plant(armature=fc.Armature(inductance=0.0)), fc.PIController(), None, "plant.armature.inductance"),
+        (fc.Plant(), fc.PIController(), fc.Sensor(kind="encoder", counts_per_rev=2.0**33), "sensor.counts_per_rev"),
+        (fc.Plant(), fc.PIController(pi=fc.PI(output_limit=-1.0)), None, "controller.pi.output_limit"),
+        (fc.Plant(), fc.NeuroFuzzyController(nfn=fc.NFN(terms=(3, 9, 2))), None, "controller.nfn.terms"),
+        (fc.Plant(), fc.NeuroFuzzyController(nni=fc.NNI(hidden=0)), None, "controller.nni.hidden"),
+        (fc.Plant(), LuGreObserver(model=fr.LuGre(stiffness=-1.0)), None, "controller.model.stiffness"),
+        (fc.Plant(), FriedlandPark(inertia=0.0), None, "controller.inertia"),
+        (fc.Plant(), CoulombFeedforward(deadband=-1.0), None, "controller.deadband"),
+    ],
+)
+def test_c_rejections_name_the_python_field(plant, controller, sensor, field):
+    with pytest.raises(FieldError) as err:
+        fc.Simulation(plant, controller, sensor)
+    e = err.value
+    assert e.field == field and e.status.startswith("FC_ERR_"), str(e)
+    assert str(e).startswith(f"{field}: ") and f"({e.status})" in str(e) and "\n" not in str(e)
+    root = {"plant": plant, "sensor": sensor, "controller": controller}
+    assert _resolve(root, field) == e.value or (isinstance(e.value, float) and math.isnan(e.value))

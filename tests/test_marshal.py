@@ -127,22 +127,25 @@ def _instances():
     """(label, object, how to hand it to the core, its path there)."""
     plant, pi = presets.paper_plant(), fc.PIController()
 
-    def in_plant(f):
-        return lambda obj: fc.Simulation(dataclasses.replace(plant, friction=obj), pi)
+    def in_plant(obj):
+        return fc.Simulation(dataclasses.replace(plant, friction=obj), pi)
 
     out = [
         ("plant", plant, lambda obj: fc.Simulation(obj, pi), "plant"),
         ("armature", fc.Armature(), lambda obj: fc.Simulation(fc.Plant(armature=obj), pi), "plant.armature"),
         ("sensor", fc.Sensor(), lambda obj: fc.Simulation(plant, pi, obj), "sensor"),
     ]
-    out += [(f"friction-{f.name}", f, in_plant(f), "plant.friction") for f in FRICTIONS]
+    out += [(f"friction-{f.name}", f, in_plant, "plant.friction") for f in FRICTIONS]
     out += [
         (f"controller-{c.name}", c, lambda obj: fc.ControllerRuntime(obj, 0.001), "controller") for c in CONTROLLERS
     ]
     nf = fc.NeuroFuzzyController()
+
+    def in_nf(part):
+        return lambda obj: fc.ControllerRuntime(dataclasses.replace(nf, **{part: obj}), 0.001)
+
     for part in ("nfn", "nni", "pi", "commission", "plausibility"):
-        make = (lambda part: lambda obj: fc.ControllerRuntime(dataclasses.replace(nf, **{part: obj}), 0.001))(part)
-        out.append((f"nf-{part}", getattr(nf, part), make, f"controller.{part}"))
+        out.append((f"nf-{part}", getattr(nf, part), in_nf(part), f"controller.{part}"))
     return out
 
 

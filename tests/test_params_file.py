@@ -16,10 +16,12 @@ and all must agree on every file; every refusal must be a single line.
 
 from __future__ import annotations
 
+import copy
 import json
 import math
 import os
 import random
+import re
 import shutil
 import subprocess
 from pathlib import Path
@@ -648,13 +650,31 @@ def test_python_writes_strict_json_and_nothing_on_refusal(tmp_path):
     assert list(tmp_path.iterdir()) == [path]  # no temporary file left
 
 
+def _schema_from_the_c_limits(schema: dict) -> dict:
+    """The schema with every number it states rewritten from the C constants that own it."""
+    s = copy.deepcopy(schema)
+    nni, nfn = s["properties"]["nni"]["properties"], s["properties"]["nfn"]["properties"]
+    nni["hidden"]["maximum"] = lib.FC_NNI_MAX_HIDDEN
+    for key in ("v", "b", "w"):
+        nni[key]["maxItems"] = lib.FC_NNI_MAX_HIDDEN
+    nni["v"]["items"]["minItems"] = nni["v"]["items"]["maxItems"] = lib.FC_NNI_INPUTS
+    nfn["terms"]["minItems"] = nfn["terms"]["maxItems"] = lib.FC_NFN_INPUTS
+    nfn["terms"]["items"]["maximum"] = lib.FC_NFN_MAX_TERMS
+    nfn["weights"]["maxItems"] = lib.FC_NFN_MAX_RULES
+    per_input = s["$defs"]["per_input"]
+    per_input["minItems"] = per_input["maxItems"] = lib.FC_NFN_INPUTS
+    per_input["items"]["maxItems"] = lib.FC_NFN_MAX_TERMS
+    # the byte limit belongs to the file readers: rt/params_json.h (C) is its source
+    header = (ROOT / "rt" / "params_json.h").read_text()
+    s["x-fricomp-max-bytes"] = int(re.search(r"#define FC_RT_PARAMS_MAX_BYTES (\d+)", header).group(1))
+    return s
+
+
 def test_schema_maxima_are_the_core_capacities():
-    s = params.schema()["properties"]
-    nni, nfn = s["nni"]["properties"], s["nfn"]["properties"]
-    assert nni["hidden"]["maximum"] == nni["v"]["maxItems"] == nni["b"]["maxItems"] == lib.FC_NNI_MAX_HIDDEN
-    assert nni["v"]["items"]["maxItems"] == lib.FC_NNI_INPUTS
-    assert nfn["terms"]["maxItems"] == lib.FC_NFN_INPUTS and nfn["terms"]["items"]["maximum"] == lib.FC_NFN_MAX_TERMS
-    assert nfn["weights"]["maxItems"] == lib.FC_NFN_MAX_RULES
-    assert params.schema()["$defs"]["per_input"]["items"]["maxItems"] == lib.FC_NFN_MAX_TERMS
+    """The schema file writes its limits out (a JSON Schema cannot include a C header, and other
+    tools read the file as it is); the C constants are their source, and this regenerates every
+    one of them from C and compares."""
+    assert params.schema() == _schema_from_the_c_limits(params.schema())
+    assert params.MAX_BYTES == params.schema()["x-fricomp-max-bytes"]
     jsonschema.Draft202012Validator.check_schema(params.schema())
     jsonschema.Draft202012Validator.check_schema(params.schema_for(default_controller()))

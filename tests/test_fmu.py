@@ -410,3 +410,33 @@ def dataclasses_replace(obj, **changes):
     import dataclasses
 
     return dataclasses.replace(obj, **changes)
+
+
+def test_get_and_set_of_every_type_check_before_they_store(built):
+    """The Real, Integer and Boolean accessors: values round-trip, a wrong type, an output, a negative unsigned or a
+    non-number is refused with the variable's name, and a refused call stores none of its values."""
+    p = Instance(built[0]["plant"], "p")
+    s, vr = p.slave, p.vr
+    s.setupExperiment(startTime=0.0)
+    s.enterInitializationMode()
+    s.setInteger([vr["sensor.seed"], vr["plant.substeps"]], [7, 12])
+    s.setReal([vr["plant.inertia"]], [0.02])
+    assert s.getInteger([vr["sensor.seed"], vr["plant.substeps"]]) == [7, 12]
+    assert s.getReal([vr["plant.inertia"]]) == [0.02]
+    refusals = [
+        (lambda: s.setInteger([vr["plant.substeps"], vr["sensor.seed"]], [3, -1]), "sensor.seed = -1", "must be >= 0"),
+        (lambda: s.setReal([vr["plant.inertia"], vr["plant.damping"]], [0.5, float("nan")]), "plant.damping", "finite"),
+        (lambda: s.setReal([vr["plant.substeps"]], [2.0]), "plant.substeps", "is a Integer variable"),
+        (lambda: s.getBoolean([vr["plant.inertia"]]), "plant.inertia", "is a Real variable"),
+        (lambda: s.setReal([vr["velocity"]], [1.0]), "velocity", "is an output"),
+        (lambda: s.setString([vr["plant.inertia"]], ["x"]), "fmi2SetString", "no String variables"),
+    ]
+    for call, name, why in refusals:
+        with pytest.raises(FMICallException):
+            call()
+        assert name in p.messages[-1] and why in p.messages[-1], p.messages[-1]
+    # the refused calls changed nothing, not even the values before the refused one
+    assert s.getInteger([vr["plant.substeps"], vr["sensor.seed"]]) == [12, 7]
+    assert s.getReal([vr["plant.inertia"]]) == [0.02]
+    s.exitInitializationMode()
+    p.close()

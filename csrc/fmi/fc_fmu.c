@@ -478,7 +478,10 @@ static fmi2Status fmu_may_set(fmu_t *m, const char *fn, const fmu_var_t *v)
     return fmi2OK;
 }
 
-fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Real value[])
+/* The values of nvr variables of FMI type `want` (FMU_REAL, FMU_INT32 for every integer
+ * kind, FMU_BOOL) into value, an array of the matching fmi2 type. */
+static fmi2Status fmu_get(fmi2Component c, const char *fn, fmu_type_t want, const fmi2ValueReference vr[], size_t nvr,
+                          void *value)
 {
     fmu_t *m = (fmu_t *)c;
     size_t i;
@@ -486,114 +489,104 @@ fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nv
         return fmi2Error;
     for (i = 0; i < nvr; ++i) {
         const fmu_var_t *v = 0;
-        if (fmu_lookup(m, "fmi2GetReal", vr[i], FMU_REAL, &v) != fmi2OK)
+        const void *f;
+        if (fmu_lookup(m, fn, vr[i], want, &v) != fmi2OK)
             return fmi2Error;
-        value[i] = (fmi2Real) * (fc_real_t *)fmu_field(&m->s.d, v);
+        f = fmu_field(&m->s.d, v);
+        if (want == FMU_REAL)
+            ((fmi2Real *)value)[i] = (fmi2Real) * (const fc_real_t *)f;
+        else if (want == FMU_BOOL)
+            ((fmi2Boolean *)value)[i] = *(const int32_t *)f ? fmi2True : fmi2False;
+        else
+            ((fmi2Integer *)value)[i] = (fmi2Integer) * (const int32_t *)f;
     }
     return fmi2OK;
+}
+
+/* Sets nvr variables of FMI type `want` from value (as fmu_get). Every value is checked
+ * before any is stored: a refused call changes nothing. */
+static fmi2Status fmu_set(fmi2Component c, const char *fn, fmu_type_t want, const fmi2ValueReference vr[], size_t nvr,
+                          const void *value)
+{
+    fmu_t *m = (fmu_t *)c;
+    size_t i;
+    if (!m || (nvr && (!vr || !value)))
+        return fmi2Error;
+    for (i = 0; i < nvr; ++i) {
+        const fmu_var_t *v = 0;
+        if (fmu_lookup(m, fn, vr[i], want, &v) != fmi2OK || fmu_may_set(m, fn, v) != fmi2OK)
+            return fmi2Error;
+        if (want == FMU_REAL) {
+            fmi2Real x = ((const fmi2Real *)value)[i];
+            if (isnan(x) || (v->causality == FMU_INPUT && !isfinite(x)))
+                return fmu_fail(m, "%s: %s = %g refused: not a finite number", fn, v->name, x);
+        } else if (want == FMU_INT32 && v->type == FMU_UINT32 && ((const fmi2Integer *)value)[i] < 0) {
+            return fmu_fail(m, "%s: %s = %d refused: must be >= 0", fn, v->name, (int)((const fmi2Integer *)value)[i]);
+        }
+    }
+    for (i = 0; i < nvr; ++i) {
+        const fmu_var_t *v = fmu_find(vr[i]);
+        void *f = fmu_field(&m->s.d, v);
+        if (want == FMU_REAL)
+            *(fc_real_t *)f = (fc_real_t)((const fmi2Real *)value)[i];
+        else if (want == FMU_BOOL)
+            *(int32_t *)f = ((const fmi2Boolean *)value)[i] ? 1 : 0;
+        else if (v->type == FMU_UINT32)
+            *(uint32_t *)f = (uint32_t)((const fmi2Integer *)value)[i];
+        else
+            *(int32_t *)f = (int32_t)((const fmi2Integer *)value)[i];
+    }
+    return fmi2OK;
+}
+
+/* this FMU has no String variables: a call with nvr > 0 names no variable it has */
+static fmi2Status fmu_no_strings(fmi2Component c, const char *fn, size_t nvr)
+{
+    return nvr ? fmu_fail((fmu_t *)c, "%s: this FMU has no String variables", fn) : fmi2OK;
+}
+
+fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Real value[])
+{
+    return fmu_get(c, "fmi2GetReal", FMU_REAL, vr, nvr, value);
 }
 
 fmi2Status fmi2GetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Integer value[])
 {
-    fmu_t *m = (fmu_t *)c;
-    size_t i;
-    if (!m || (nvr && (!vr || !value)))
-        return fmi2Error;
-    for (i = 0; i < nvr; ++i) {
-        const fmu_var_t *v = 0;
-        if (fmu_lookup(m, "fmi2GetInteger", vr[i], FMU_INT32, &v) != fmi2OK)
-            return fmi2Error;
-        value[i] = (fmi2Integer) * (int32_t *)fmu_field(&m->s.d, v);
-    }
-    return fmi2OK;
+    return fmu_get(c, "fmi2GetInteger", FMU_INT32, vr, nvr, value);
 }
 
 fmi2Status fmi2GetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Boolean value[])
 {
-    fmu_t *m = (fmu_t *)c;
-    size_t i;
-    if (!m || (nvr && (!vr || !value)))
-        return fmi2Error;
-    for (i = 0; i < nvr; ++i) {
-        const fmu_var_t *v = 0;
-        if (fmu_lookup(m, "fmi2GetBoolean", vr[i], FMU_BOOL, &v) != fmi2OK)
-            return fmi2Error;
-        value[i] = *(int32_t *)fmu_field(&m->s.d, v) ? fmi2True : fmi2False;
-    }
-    return fmi2OK;
+    return fmu_get(c, "fmi2GetBoolean", FMU_BOOL, vr, nvr, value);
 }
 
 fmi2Status fmi2GetString(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2String value[])
 {
     (void)vr;
     (void)value;
-    return nvr ? fmu_fail((fmu_t *)c, "fmi2GetString: this FMU has no String variables") : fmi2OK;
+    return fmu_no_strings(c, "fmi2GetString", nvr);
 }
 
 fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Real value[])
 {
-    fmu_t *m = (fmu_t *)c;
-    size_t i;
-    if (!m || (nvr && (!vr || !value)))
-        return fmi2Error;
-    for (i = 0; i < nvr; ++i) { /* all checked first: a refused call changes nothing */
-        const fmu_var_t *v = 0;
-        if (fmu_lookup(m, "fmi2SetReal", vr[i], FMU_REAL, &v) != fmi2OK || fmu_may_set(m, "fmi2SetReal", v) != fmi2OK)
-            return fmi2Error;
-        if (isnan(value[i]) || (v->causality == FMU_INPUT && !isfinite(value[i])))
-            return fmu_fail(m, "fmi2SetReal: %s = %g refused: not a finite number", v->name, value[i]);
-    }
-    for (i = 0; i < nvr; ++i)
-        *(fc_real_t *)fmu_field(&m->s.d, fmu_find(vr[i])) = (fc_real_t)value[i];
-    return fmi2OK;
+    return fmu_set(c, "fmi2SetReal", FMU_REAL, vr, nvr, value);
 }
 
 fmi2Status fmi2SetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Integer value[])
 {
-    fmu_t *m = (fmu_t *)c;
-    size_t i;
-    if (!m || (nvr && (!vr || !value)))
-        return fmi2Error;
-    for (i = 0; i < nvr; ++i) {
-        const fmu_var_t *v = 0;
-        if (fmu_lookup(m, "fmi2SetInteger", vr[i], FMU_INT32, &v) != fmi2OK ||
-            fmu_may_set(m, "fmi2SetInteger", v) != fmi2OK)
-            return fmi2Error;
-        if (v->type == FMU_UINT32 && value[i] < 0)
-            return fmu_fail(m, "fmi2SetInteger: %s = %d refused: must be >= 0", v->name, (int)value[i]);
-    }
-    for (i = 0; i < nvr; ++i) {
-        const fmu_var_t *v = fmu_find(vr[i]);
-        if (v->type == FMU_UINT32)
-            *(uint32_t *)fmu_field(&m->s.d, v) = (uint32_t)value[i];
-        else
-            *(int32_t *)fmu_field(&m->s.d, v) = (int32_t)value[i];
-    }
-    return fmi2OK;
+    return fmu_set(c, "fmi2SetInteger", FMU_INT32, vr, nvr, value);
 }
 
 fmi2Status fmi2SetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Boolean value[])
 {
-    fmu_t *m = (fmu_t *)c;
-    size_t i;
-    if (!m || (nvr && (!vr || !value)))
-        return fmi2Error;
-    for (i = 0; i < nvr; ++i) {
-        const fmu_var_t *v = 0;
-        if (fmu_lookup(m, "fmi2SetBoolean", vr[i], FMU_BOOL, &v) != fmi2OK ||
-            fmu_may_set(m, "fmi2SetBoolean", v) != fmi2OK)
-            return fmi2Error;
-    }
-    for (i = 0; i < nvr; ++i)
-        *(int32_t *)fmu_field(&m->s.d, fmu_find(vr[i])) = value[i] ? 1 : 0;
-    return fmi2OK;
+    return fmu_set(c, "fmi2SetBoolean", FMU_BOOL, vr, nvr, value);
 }
 
 fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2String value[])
 {
     (void)vr;
     (void)value;
-    return nvr ? fmu_fail((fmu_t *)c, "fmi2SetString: this FMU has no String variables") : fmi2OK;
+    return fmu_no_strings(c, "fmi2SetString", nvr);
 }
 
 /* ---- FMU state: the whole core state is a fixed-size struct without pointers ---- */

@@ -26,6 +26,7 @@
 #include <math.h>
 #include <sched.h>
 #include <signal.h>
+#include <stddef.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -156,6 +157,59 @@ static double rt_number(const char *option, const char *value, double lo, double
     return x;
 }
 
+/* The numeric options of type double: the member each sets, its range and the words of its
+ * refusal. RT_ANY takes [lo, hi], RT_ABOVE (lo, hi], RT_WHOLE the whole numbers in [lo, hi]. */
+typedef enum { RT_ANY, RT_ABOVE, RT_WHOLE } rt_number_kind_t;
+
+typedef struct {
+    const char *name;
+    size_t offset; /* of the double in rt_options_t */
+    double lo, hi;
+    rt_number_kind_t kind;
+    const char *why;
+} rt_number_option_t;
+
+#define RT_MEMBER(m) offsetof(rt_options_t, m)
+static const rt_number_option_t rt_number_options[] = {
+    {"--rate", RT_MEMBER(rate), 1, RT_RATE_MAX, RT_ANY, "a rate in Hz, 1..1e6"},
+    {"--seconds", RT_MEMBER(seconds), 0, 1e7, RT_ABOVE, "a duration in s, > 0"},
+    {"--amplitude", RT_MEMBER(amplitude), -1e6, 1e6, RT_ANY, "a velocity in rad/s"},
+    {"--frequency", RT_MEMBER(frequency), 0, 1e6, RT_ABOVE, "a frequency in Hz, > 0"},
+    {"--step-time", RT_MEMBER(step_time), 0, 1e7, RT_ANY, "a time in s, >= 0"},
+    {"--cpr", RT_MEMBER(cpr), 1, 1e15, RT_WHOLE, "a whole number of counts per revolution, >= 1"},
+    {"--kp", RT_MEMBER(kp), 0, 1e6, RT_ANY, "a gain >= 0"},
+    {"--ki", RT_MEMBER(ki), 0, 1e6, RT_ANY, "a gain >= 0"},
+    {"--torque-limit", RT_MEMBER(torque_limit), 0, 1e6, RT_ABOVE, "a torque in N*m, > 0"},
+    {"--dither", RT_MEMBER(dither), 0, 1e6, RT_ANY, "a torque in N*m, >= 0"},
+    {"--excite-time", RT_MEMBER(excite_time), 0, 1e6, RT_ABOVE, "a duration in s, > 0"},
+    {"--learn-time", RT_MEMBER(learn_time), 0, 1e6, RT_ANY, "a duration in s, >= 0"},
+    {"--jacobian-min", RT_MEMBER(jacobian_min), -1e9, 1e9, RT_ANY, "a number in (rad/s)/(N*m)"},
+    {"--max-velocity", RT_MEMBER(max_velocity), 0, 1e12, RT_ABOVE, "a velocity in rad/s, > 0"},
+    {"--max-miss-ratio", RT_MEMBER(max_miss_ratio), 0, 1, RT_ANY, "a fraction 0..1, 1 = no limit"},
+    {"--max-read-failure-ratio", RT_MEMBER(max_read_failure_ratio), 0, 1, RT_ANY, "a fraction 0..1, 1 = no limit"},
+    {"--safety-window", RT_MEMBER(safety_window), 0, 1e7, RT_ABOVE, "a duration in s, > 0"},
+    {"--stall-time", RT_MEMBER(stall_time), 0, 1e7, RT_ANY, "a duration in s, >= 0, 0 = no stall check"},
+};
+#define RT_N_NUMBER_OPTIONS (sizeof rt_number_options / sizeof rt_number_options[0])
+
+/* Sets the double option `option` from `value` and returns 1, or returns 0 if it is none of them. */
+static int rt_number_option(rt_options_t *o, const char *option, const char *value)
+{
+    size_t j;
+    for (j = 0; j < RT_N_NUMBER_OPTIONS; ++j) {
+        const rt_number_option_t *n = &rt_number_options[j];
+        double x;
+        if (strcmp(option, n->name) != 0)
+            continue;
+        x = rt_number(option, value, n->lo, n->hi, n->why);
+        if ((n->kind == RT_ABOVE && !(x > n->lo)) || (n->kind == RT_WHOLE && x != floor(x)))
+            rt_bad(option, value, n->why);
+        *(double *)(void *)((char *)o + n->offset) = x;
+        return 1;
+    }
+    return 0;
+}
+
 static int64_t rt_count(const char *option, const char *value)
 {
     double x = rt_number(option, value, 0, 1e15, "a whole number >= 0, 0 = no limit");
@@ -208,13 +262,9 @@ static void rt_parse(int argc, char **argv, rt_options_t *o)
             exit(RT_EXIT_USAGE);
         }
         v = argv[++i];
-        if (strcmp(a, "--rate") == 0)
-            o->rate = rt_number(a, v, 1, RT_RATE_MAX, "a rate in Hz, 1..1e6");
-        else if (strcmp(a, "--seconds") == 0) {
-            o->seconds = rt_number(a, v, 0, 1e7, "a duration in s, > 0");
-            if (!(o->seconds > 0))
-                rt_bad(a, v, "a duration in s, > 0");
-        } else if (strcmp(a, "--controller") == 0) {
+        if (rt_number_option(o, a, v))
+            continue;
+        if (strcmp(a, "--controller") == 0) {
             if (strcmp(v, "pi") == 0)
                 o->neurofuzzy = 0;
             else if (strcmp(v, "neurofuzzy") == 0)
@@ -230,29 +280,7 @@ static void rt_parse(int argc, char **argv, rt_options_t *o)
                 o->reference = REF_LEVELS;
             else
                 rt_bad(a, v, "step, sine or levels");
-        } else if (strcmp(a, "--amplitude") == 0)
-            o->amplitude = rt_number(a, v, -1e6, 1e6, "a velocity in rad/s");
-        else if (strcmp(a, "--frequency") == 0) {
-            o->frequency = rt_number(a, v, 0, 1e6, "a frequency in Hz, > 0");
-            if (!(o->frequency > 0))
-                rt_bad(a, v, "a frequency in Hz, > 0");
-        } else if (strcmp(a, "--step-time") == 0)
-            o->step_time = rt_number(a, v, 0, 1e7, "a time in s, >= 0");
-        else if (strcmp(a, "--cpr") == 0) {
-            o->cpr = rt_number(a, v, 1, 1e15, "a whole number of counts per revolution, >= 1");
-            if (o->cpr != floor(o->cpr))
-                rt_bad(a, v, "a whole number of counts per revolution, >= 1");
-        } else if (strcmp(a, "--kp") == 0)
-            o->kp = rt_number(a, v, 0, 1e6, "a gain >= 0");
-        else if (strcmp(a, "--ki") == 0)
-            o->ki = rt_number(a, v, 0, 1e6, "a gain >= 0");
-        else if (strcmp(a, "--torque-limit") == 0) {
-            o->torque_limit = rt_number(a, v, 0, 1e6, "a torque in N*m, > 0");
-            if (!(o->torque_limit > 0))
-                rt_bad(a, v, "a torque in N*m, > 0");
-        } else if (strcmp(a, "--dither") == 0)
-            o->dither = rt_number(a, v, 0, 1e6, "a torque in N*m, >= 0");
-        else if (strcmp(a, "--learn") == 0) {
+        } else if (strcmp(a, "--learn") == 0) {
             if (strcmp(v, "both") == 0)
                 o->learn_nfn = o->learn_nni = 1;
             else if (strcmp(v, "nni") == 0)
@@ -268,15 +296,7 @@ static void rt_parse(int argc, char **argv, rt_options_t *o)
             if (!on && strcmp(v, "off") != 0)
                 rt_bad(a, v, "on or off");
             *(a[2] == 'c' ? &o->commission : &o->plausibility) = on;
-        } else if (strcmp(a, "--excite-time") == 0) {
-            o->excite_time = rt_number(a, v, 0, 1e6, "a duration in s, > 0");
-            if (!(o->excite_time > 0))
-                rt_bad(a, v, "a duration in s, > 0");
-        } else if (strcmp(a, "--learn-time") == 0)
-            o->learn_time = rt_number(a, v, 0, 1e6, "a duration in s, >= 0");
-        else if (strcmp(a, "--jacobian-min") == 0)
-            o->jacobian_min = rt_number(a, v, -1e9, 1e9, "a number in (rad/s)/(N*m)");
-        else if (strcmp(a, "--priority") == 0) {
+        } else if (strcmp(a, "--priority") == 0) {
             double p = rt_number(a, v, 0, 99, "an integer 0..99");
             if (p != floor(p))
                 rt_bad(a, v, "an integer 0..99");
@@ -289,24 +309,10 @@ static void rt_parse(int argc, char **argv, rt_options_t *o)
             o->save_params_path = v;
         else if (strcmp(a, "--device") == 0)
             o->device = v;
-        else if (strcmp(a, "--max-velocity") == 0) {
-            o->max_velocity = rt_number(a, v, 0, 1e12, "a velocity in rad/s, > 0");
-            if (!(o->max_velocity > 0))
-                rt_bad(a, v, "a velocity in rad/s, > 0");
-        } else if (strcmp(a, "--max-misses") == 0)
+        else if (strcmp(a, "--max-misses") == 0)
             o->max_misses = rt_count(a, v);
         else if (strcmp(a, "--max-read-failures") == 0)
             o->max_read_failures = rt_count(a, v);
-        else if (strcmp(a, "--max-miss-ratio") == 0)
-            o->max_miss_ratio = rt_number(a, v, 0, 1, "a fraction 0..1, 1 = no limit");
-        else if (strcmp(a, "--max-read-failure-ratio") == 0)
-            o->max_read_failure_ratio = rt_number(a, v, 0, 1, "a fraction 0..1, 1 = no limit");
-        else if (strcmp(a, "--safety-window") == 0) {
-            o->safety_window = rt_number(a, v, 0, 1e7, "a duration in s, > 0");
-            if (!(o->safety_window > 0))
-                rt_bad(a, v, "a duration in s, > 0");
-        } else if (strcmp(a, "--stall-time") == 0)
-            o->stall_time = rt_number(a, v, 0, 1e7, "a duration in s, >= 0, 0 = no stall check");
         else {
             fprintf(stderr, "%s: %s: unknown option (see --help)\n", rt_prog, a);
             exit(RT_EXIT_USAGE);

@@ -17,7 +17,7 @@ CC       ?= cc
 CORE     := ../csrc/fricomp
 BUILD    := build
 CORE_SRC := $(wildcard $(CORE)/*.c)
-HEADERS  := $(wildcard $(CORE)/*.h)
+HEADERS  := $(wildcard $(CORE)/*.h) stack_paint.h
 
 # the firmware's flags; bench/bench_footprint.py reads them from here (`make -s print-flags`)
 ARCH   := -mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16

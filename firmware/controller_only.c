@@ -15,26 +15,7 @@
 
 static fc_controller_t ctrl; /* static: no heap, sizeof(fc_controller_t) of RAM */
 
-extern uint32_t _stack_bottom[];
-#define PAINT 0xC0FFEE5Au
-
-static __attribute__((noinline)) uintptr_t paint_stack(void)
-{
-    uintptr_t sp;
-    volatile uint32_t *p = _stack_bottom;
-    __asm__ volatile("mov %0, sp" : "=r"(sp));
-    while ((uintptr_t)p < sp - 32)
-        *p++ = PAINT;
-    return sp;
-}
-
-static uint32_t stack_used(uintptr_t ref)
-{
-    const volatile uint32_t *p = _stack_bottom;
-    while (*p == PAINT)
-        ++p;
-    return (uint32_t)(ref - (uintptr_t)p);
-}
+#include "stack_paint.h"
 
 int main(void)
 {

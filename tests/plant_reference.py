@@ -204,28 +204,42 @@ def simulate_open_loop(m: RefModel, torque, ts: float, w0: float = 0.0, torque_l
     return w, th
 
 
+@dataclass
+class RefPI:
+    """The PI of eq. (7), written out again.
+
+    e = w_d - w, I_cand = I + Ts e (backward Euler), T = sat(Kp e + Ki I_cand);
+    I <- I_cand unless (anti-windup) the command is beyond the limit and e pushes further into it.
+    """
+
+    ts: float
+    kp: float = 4.0
+    ki: float = 2.0
+    limit: float = 10.0
+    anti_windup: bool = True
+    integral: float = 0.0
+
+    def step(self, reference: float, w: float) -> float:
+        e = reference - w
+        cand = self.integral + self.ts * e
+        command = self.kp * e + self.ki * cand
+        if not (self.anti_windup and abs(command) > self.limit and e * command > 0):
+            self.integral = cand
+        return min(max(command, -self.limit), self.limit)
+
+
 def simulate_pi(
     m: RefModel, reference, ts: float, kp: float = 4.0, ki: float = 2.0, limit: float = 10.0, anti_windup: bool = True
 ):
-    """Closed loop with the PI of eq. (7), written out again, and an ideal sensor.
-
-    e = w_d - w, I_cand = I + Ts e (backward Euler), T = sat(Kp e + Ki I_cand);
-    I <- I_cand unless the command is beyond the limit and e pushes further into it.
-    """
+    """Closed loop with :class:`RefPI` and an ideal sensor."""
     n = len(reference)
     w = np.empty(n)
     torque = np.empty(n)
     s = RefState(stuck=m.stiction)
-    integral = 0.0
+    pi = RefPI(ts, kp, ki, limit, anti_windup)
     for k in range(n):
         w[k] = s.w
-        e = reference[k] - s.w
-        cand = integral + ts * e
-        command = kp * e + ki * cand
-        t = min(max(command, -limit), limit)
-        if not (anti_windup and abs(command) > limit and e * command > 0):
-            integral = cand
-        torque[k] = t
+        torque[k] = t = pi.step(reference[k], s.w)
         advance(m, s, t, ts)
     return w, torque
 
@@ -289,12 +303,8 @@ class RefActuator:
 
 
 @dataclass
-class RefActState:
-    theta: float = 0.0
-    w: float = 0.0
-    z: float = 0.0
-    stuck: bool = False
-    xa: list = field(default_factory=list)
+class RefActState(RefState):
+    xa: list = field(default_factory=list)  # the actuator's states (RefActuator.states of them)
 
 
 def _mech_rate(m: RefModel, y, u: float, direction: int):
@@ -411,17 +421,10 @@ def simulate_pi_actuator(
     torque = np.empty(n)
     s = RefActState(stuck=m.stiction, xa=a.initial())
     fifo = [0.0] * a.delay
-    integral = 0.0
+    pi = RefPI(ts, kp, ki, limit)
     for k in range(n):
         w[k] = s.w
-        e = reference[k] - s.w
-        cand = integral + ts * e
-        command = kp * e + ki * cand
-        t = min(max(command, -limit), limit)
-        if not (abs(command) > limit and e * command > 0):
-            integral = cand
-        torque[k] = t
-        c = t
+        torque[k] = c = pi.step(reference[k], s.w)
         if a.delay:
             fifo.append(c)
             c = fifo.pop(0)

@@ -439,3 +439,88 @@ def test_default_preset_is_the_c_recommended_config(seed):
     paper = lib.fc_controller_default_config()
     assert paper.kind == lib.FC_CONTROLLER_PI and paper.neurofuzzy.law == lib.FC_NFC_LAW_INDIRECT
     assert paper.neurofuzzy.commission.enable == 0 and tuple(paper.neurofuzzy.nfn.terms) == presets.PAPER_NFN_TERMS
+
+
+def _arx_loop_poles(comm, kp):
+    """Closed-loop poles of the fitted ARX (difference form) under u = -kp w, by numpy's polynomial roots: an
+    independent check of the core's power iteration (fc_commission_loop_radius)."""
+    th = [comm.theta[i] for i in range(10)]  # c1, c2, b1..b6, f, d (FC_ARX_PARAMS; headers defines are not exported)
+    g = kp * comm.y_scale / comm.u_scale
+    # y(k+1) = (1 + c1 + c2) y(k) - c2 y(k-1) - g sum_i b_i y(k+1-i)
+    ch = np.zeros(6 + 2)
+    ch[0], ch[1], ch[2] = 1.0, -(1 + th[0] + th[1]), th[1]
+    ch[1 : 1 + 6] += g * np.array(th[2 : 2 + 6])
+    return np.roots(ch)
+
+
+# (J, B factors, lag [s], delay): the paper plant, a heavy lagged one, and a light one with lag and delay whose
+# PI loop oscillates (family seed 1 case 134, where the PI alone saturates for seconds)
+MARGINAL = dict(inertia=0.55, damping=0.44, torque_lag=0.0038, delay=2)
+
+
+@pytest.mark.parametrize(
+    "plant_kw", [dict(inertia=1.0, damping=1.0), dict(inertia=2.5, damping=0.5, torque_lag=0.004, delay=1), MARGINAL]
+)
+def test_loop_radius_matches_the_roots(plant_kw):
+    from fricomp._c import ffi
+
+    nominal = presets.paper_plant()
+    plant = nominal.replace(
+        inertia=nominal.inertia * plant_kw["inertia"],
+        damping=nominal.damping * plant_kw["damping"],
+        torque_lag=plant_kw.get("torque_lag", 0.0),
+        delay=plant_kw.get("delay", 0),
+    )
+    sim = fc.Simulation(
+        plant,
+        commissioning(2, commission=fc.Commission(enable=True, retune_radius=0.0)),
+        fc.Sensor(noise_std=0.002, seed=3),
+        TS,
+    )
+    sim.run(np.zeros(10000))
+    comm = sim._controller_ptr().nfc.comm
+    for kp in (4.0, 2.0, 1.0):
+        want = max(abs(_arx_loop_poles(comm, kp)))
+        assert lib.fc_commission_loop_radius(ffi.addressof(comm), kp) == pytest.approx(want, abs=0.01)
+    # retune off: nothing changed, nothing reported beyond NaN
+    assert sim.identification["pi_scale"] == 1.0 and math.isnan(sim.identification["loop_radius"])
+
+
+def test_a_marginal_pi_loop_is_retuned_during_the_excitation():
+    """A light plant with a current-loop lag and 2 periods of delay: its PI loop is close to oscillating.
+    The commissioning sees it in the fit, lowers Kp and Ki until the identified loop's slowest pole is within
+    retune_radius, says so in the identification, and the excitation no longer saturates; reset restores the gains."""
+    nominal = presets.paper_plant()
+    plant = nominal.replace(
+        inertia=nominal.inertia * MARGINAL["inertia"],
+        damping=nominal.damping * MARGINAL["damping"],
+        torque_lag=MARGINAL["torque_lag"],
+        delay=MARGINAL["delay"],
+    )
+    sensor = fc.Sensor(kind="encoder", counts_per_rev=2.0**15, noise_std=0.002, seed=5)
+    off = presets.neurofuzzy_controller(7, commission=fc.Commission(enable=True, retune_radius=0.0))
+    oscillating = fc.Simulation(plant, off, sensor, TS).run(np.zeros(10000))
+    # without the retune: its own excitation drives the loop into a limit cycle at the torque limit
+    assert np.mean(np.abs(oscillating.torque[3000:]) >= 10.0 - 1e-9) > 0.1
+    ctrl = presets.neurofuzzy_controller(7)
+    sim = fc.Simulation(plant, ctrl, sensor, TS)
+    excite = sim.run(np.zeros(10000))
+    ident = sim.identification
+    assert ident["valid"] and ident["loop_radius"] > ctrl.commission.retune_radius
+    assert ident["pi_scale"] < 1 and ident["retuned_radius"] <= ctrl.commission.retune_radius
+    cfg = sim._controller_ptr().pi.cfg
+    assert cfg.kp == pytest.approx(4.0 * ident["pi_scale"]) and cfg.ki == pytest.approx(2.0 * ident["pi_scale"])
+    # saturated in the first second or two at most, not in the rest of the excitation
+    assert np.mean(np.abs(excite.torque[3000:]) >= 10.0 - 1e-9) == 0
+    learn = sim.run(np.resize(0.5 * np.sin(2 * np.pi * 0.25 * np.arange(4000) * TS), 20000))
+    assert sim.phase == fc.Phase.COMPENSATE and np.all(np.abs(learn.torque) < 10.0)
+    sim.reset()
+    assert sim._controller_ptr().pi.cfg.kp == 4.0 and sim.identification["pi_scale"] == 1.0
+
+
+def test_a_well_damped_loop_is_not_retuned():
+    sim = fc.Simulation(presets.paper_plant(), presets.neurofuzzy_controller(3), presets.paper_sensor(3), TS)
+    sim.run(np.zeros(10000))
+    ident = sim.identification
+    assert ident["valid"] and 0 < ident["loop_radius"] < 0.9 and ident["pi_scale"] == 1.0
+    assert sim._controller_ptr().pi.cfg.kp == 4.0

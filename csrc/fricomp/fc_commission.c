@@ -24,6 +24,7 @@ fc_commission_config_t fc_commission_default_config(void)
     c.min_moving_fraction = FC_R(0.3);
     c.runaway_factor = 4;
     c.runaway_time = FC_R(0.1);
+    c.retune_radius = FC_R(0.97);
     return c;
 }
 
@@ -84,6 +85,8 @@ fc_status_t fc_commission_validate(const fc_commission_config_t *c, const char *
         return fc_reject(field, FIN("runaway_factor"), FC_ERR_NONFINITE);
     if (!FC_ISFINITE(c->runaway_time))
         return fc_reject(field, FIN("runaway_time"), FC_ERR_NONFINITE);
+    if (!FC_ISFINITE(c->retune_radius))
+        return fc_reject(field, FIN("retune_radius"), FC_ERR_NONFINITE);
     /* upper bounds keep the sample counts within int64 at any period and the times meaningful */
     if (c->excite_time <= 0)
         return fc_reject(field, F("excite_time", "must be > 0"), FC_ERR_LIMIT);
@@ -121,6 +124,10 @@ fc_status_t fc_commission_validate(const fc_commission_config_t *c, const char *
         return fc_reject(field, F("runaway_factor", "must be > 0"), FC_ERR_LIMIT);
     if (c->runaway_time <= 0)
         return fc_reject(field, F("runaway_time", "must be > 0"), FC_ERR_LIMIT);
+    if (c->retune_radius < 0)
+        return fc_reject(field, F("retune_radius", "must be >= 0"), FC_ERR_LIMIT);
+    if (c->retune_radius >= 1)
+        return fc_reject(field, F("retune_radius", "must be < 1"), FC_ERR_LIMIT);
     if (c->enable != 0 && c->enable != 1)
         return fc_reject(field, F("enable", "must be 0 or 1"), FC_ERR_LIMIT);
     return FC_OK;
@@ -230,6 +237,8 @@ void fc_commission_init(fc_commission_t *m, const fc_commission_config_t *cfg, c
         id->torque_std = id->velocity_std = id->moving_fraction = id->residual_std = NAN;
         id->peak_lag = id->horizon = 0;
         id->max_velocity_step = INFINITY;
+        id->loop_radius = id->retuned_radius = NAN;
+        id->pi_scale = 1;
     }
 }
 
@@ -265,6 +274,8 @@ void fc_commission_start(fc_commission_t *m)
     id->torque_std = id->velocity_std = id->moving_fraction = id->residual_std = NAN;
     id->peak_lag = id->horizon = 0;
     id->max_velocity_step = INFINITY;
+    id->loop_radius = id->retuned_radius = NAN;
+    id->pi_scale = 1;
     fc_commission_begin_excitation(m);
 }
 
@@ -532,6 +543,67 @@ int32_t fc_commission_record(fc_commission_t *m, fc_real_t measured, fc_real_t t
         }
     }
     return 0;
+}
+
+#define FC_RETUNE_SCALE_MIN FC_R(0.13) /* 1/sqrt(2)^6 = 0.125 is the last step */
+#define FC_LOOP_SAMPLES 300 /* power iteration: 150 samples to settle on the slowest mode, 150 to measure it */
+
+fc_real_t fc_commission_loop_radius(const fc_commission_t *m, fc_real_t kp)
+{
+    /* the difference form in scaled units: dy(k+1) = c1 y(k) + c2 (y(k) - y(k-1)) + sum b_i u(k+1-i),
+     * u(k) = -kp (y_scale / u_scale) y(k); the state (y(k), y(k-1), u(k-1..k-6)) is renormalised
+     * every sample and the logarithms of the factors summed over the second half */
+    const fc_real_t c1 = m->theta[0], c2 = m->theta[1], g = kp * m->y_scale / m->u_scale;
+    fc_real_t y0 = 1, y1 = 0, u[FC_ARX_TORQUE_LAGS] = {0}, growth = 0;
+    int32_t k, i;
+    for (k = 0; k < FC_LOOP_SAMPLES; ++k) {
+        fc_real_t dy, s;
+        for (i = FC_ARX_TORQUE_LAGS - 1; i > 0; --i)
+            u[i] = u[i - 1];
+        u[0] = -g * y0;
+        dy = c1 * y0 + c2 * (y0 - y1);
+        for (i = 0; i < FC_ARX_TORQUE_LAGS; ++i)
+            dy += m->theta[2 + i] * u[i];
+        y1 = y0;
+        y0 += dy;
+        s = FC_FABS(y0) > FC_FABS(y1) ? FC_FABS(y0) : FC_FABS(y1);
+        for (i = 0; i < FC_ARX_TORQUE_LAGS; ++i)
+            if (FC_FABS(u[i]) > s)
+                s = FC_FABS(u[i]);
+        if (!FC_ISFINITE(s))
+            return INFINITY;
+        if (s == 0)
+            return 0;
+        y0 /= s;
+        y1 /= s;
+        for (i = 0; i < FC_ARX_TORQUE_LAGS; ++i)
+            u[i] /= s;
+        if (k >= FC_LOOP_SAMPLES / 2)
+            growth += FC_LOG(s);
+    }
+    return FC_EXP(growth / (fc_real_t)(FC_LOOP_SAMPLES - FC_LOOP_SAMPLES / 2));
+}
+
+fc_real_t fc_commission_retune(fc_commission_t *m, fc_real_t kp)
+{
+    fc_identification_t *id = &m->ident;
+    fc_real_t scale = 1, r;
+    int32_t n;
+    if (m->cfg.retune_radius <= 0)
+        return 1;
+    r = fc_commission_loop_radius(m, kp);
+    if (isnan(id->loop_radius))
+        id->loop_radius = r; /* the first check: the configured gains */
+    id->retuned_radius = r;
+    if (!(r > m->cfg.retune_radius) || id->pi_scale <= FC_RETUNE_SCALE_MIN)
+        return 1;
+    for (n = 1; r > m->cfg.retune_radius && id->pi_scale * scale > FC_RETUNE_SCALE_MIN; ++n) {
+        scale *= FC_R(0.7071067811865476);
+        r = fc_commission_loop_radius(m, scale * kp);
+    }
+    id->pi_scale *= scale;
+    id->retuned_radius = r;
+    return scale;
 }
 
 int32_t fc_commission_tick(fc_commission_t *m)

@@ -87,6 +87,16 @@ typedef struct {
     fc_real_t min_moving_fraction;  /**< [0, 1]; default 0.3 */
     fc_real_t runaway_factor;       /**< run-away speed = this x (excite_amplitude + moving_velocity), > 0; default 4 */
     fc_real_t runaway_time;         /**< [s], > 0; default 0.1 */
+    fc_real_t retune_radius;        /**< in [0, 1); 0 = off; default 0.97. Identification passed, the identified
+                                         plant under the PI's proportional gain is checked: if its slowest pole
+                                         has a modulus above this (a light plant with a current-loop lag and a
+                                         delay: a loop close to oscillating, which friction compensation, taking
+                                         away the friction's damping, would push over), Kp and Ki are scaled by
+                                         the largest of 1/sqrt(2)^n that brings it within (1/8 at
+                                         most in all), checked every 0.5 s of the excitation after its first second
+                                         and at its end: a drive's auto-tune; reset and recommission restore the
+                                         configured gains. fc_identification_t says
+                                         what it found and did (loop_radius, pi_scale). */
 } fc_commission_config_t;
 
 typedef struct {
@@ -121,6 +131,9 @@ typedef struct {
     fc_real_t moving_fraction;   /**< [-] */
     fc_real_t residual_std;      /**< one-step residual of the fit [rad/s] */
     fc_real_t max_velocity_step; /**< derived plausibility bound per sample [rad/s]; INFINITY if none */
+    fc_real_t loop_radius;       /**< slowest pole modulus of the identified plant under the configured Kp */
+    fc_real_t pi_scale;          /**< factor the retune applied to Kp and Ki (1 = none) */
+    fc_real_t retuned_radius;    /**< the same modulus under the retuned Kp (= loop_radius without retune) */
 } fc_identification_t;
 
 /** Plausibility state (private by convention). */
@@ -214,6 +227,24 @@ void fc_plausibility_restart(fc_commission_t *m);
 fc_real_t fc_commission_progress(const fc_commission_t *m);
 /** Plant time left until COMPENSATE [s] (0 in NONE, COMPENSATE and FAILED). */
 fc_real_t fc_commission_time_left(const fc_commission_t *m);
+
+/**
+ * Largest pole modulus of the fitted ARX model (its linear part: c_1, c_2, b_1..b_6)
+ * in closed loop with a proportional gain kp [N·m/(rad/s)], u(k) = -kp w(k): the
+ * growth rate of its free response from an impulse, over samples 150..300 (a
+ * power iteration). 0 for a response that dies out exactly; INFINITY if non-finite.
+ */
+fc_real_t fc_commission_loop_radius(const fc_commission_t *m, fc_real_t kp);
+
+/**
+ * The retune of fc_commission_config_t.retune_radius for a PI of proportional gain
+ * kp (the gain in use): returns the factor for Kp and Ki (1 when retune_radius = 0
+ * or nothing is needed). ident.loop_radius keeps the first check's modulus (the
+ * configured gains), ident.pi_scale the product of the factors applied (at least
+ * 1/8 in all), ident.retuned_radius the modulus under the gains now. The controller
+ * checks every 0.5 s of the excitation after its first second, and at its end.
+ */
+fc_real_t fc_commission_retune(fc_commission_t *m, fc_real_t kp);
 
 /** "FC_PHASE_EXCITE", ... */
 const char *fc_phase_name(fc_phase_t phase);

@@ -204,6 +204,7 @@ void fc_controller_reset(fc_controller_t *c)
         fc_nni_reset(&c->nfc.nni);
         fc_nfn_reset(&c->nfc.nfn);
         c->nfc.cfg.jacobian_min = c->cfg.neurofuzzy.jacobian_min;
+        c->pi.cfg = c->cfg.pi; /* undo a commissioning's retune */
         fc_commission_init(&c->nfc.comm, &c->cfg.neurofuzzy.commission, &c->cfg.neurofuzzy.plausibility, c->cfg.period,
                            c->cfg.pi.output_limit, c->cfg.dither_seed);
         c->nfc.gain = c->nfc.cfg.gain;
@@ -328,15 +329,30 @@ static int32_t fc_nfc_permits(fc_controller_t *c, fc_real_t measured)
 }
 
 /* After the torque of an excitation sample: feed the fit, and on its end the checks. */
+static void fc_nfc_retune(fc_controller_t *c)
+{
+    fc_real_t scale = fc_commission_retune(&c->nfc.comm, c->pi.cfg.kp);
+    c->pi.cfg.kp *= scale;
+    c->pi.cfg.ki *= scale;
+}
+
 static void fc_nfc_commission_after(fc_controller_t *c, fc_real_t measured, fc_real_t torque)
 {
     fc_commission_t *m = &c->nfc.comm;
     if (m->phase == FC_PHASE_EXCITE) {
-        if (fc_commission_record(m, measured, torque, c->nfc.jacobian)) {
+        int32_t changed = fc_commission_record(m, measured, torque, c->nfc.jacobian);
+        /* a loop that oscillates under its own excitation is retuned as soon as the fit shows it
+         * (every sign check after the first second), not only at the end */
+        if (!changed && m->done >= m->second_samples && m->done % m->sign_check_samples == 0)
+            fc_nfc_retune(c);
+        if (changed) {
             if (m->phase == FC_PHASE_FAILED)
                 c->faults |= FC_FAULT_IDENTIFICATION;
-            else
+            else {
+                /* a loop close to oscillating gets gentler PI gains before anything learns on it */
+                fc_nfc_retune(c);
                 c->nfc.gain = m->ident.gain; /* what the learning laws other than INDIRECT read */
+            }
             if (m->phase != FC_PHASE_FAILED && m->cfg.floor_fraction > 0) {
                 /* today's protocol rule, in the controller: floor the NFN update's
                  * Jacobian at a fraction of the identified gain */
@@ -470,6 +486,7 @@ fc_status_t fc_controller_recommission(fc_controller_t *c)
         return FC_ERR_CONTROLLER;
     c->nfc.cfg.jacobian_min = c->cfg.neurofuzzy.jacobian_min;
     c->nfc.gain = c->cfg.neurofuzzy.gain;
+    c->pi.cfg = c->cfg.pi;
     c->faults &= ~(uint32_t)FC_FAULT_IDENTIFICATION;
     fc_commission_start(&c->nfc.comm);
     fc_controller_restart(c);

@@ -10,6 +10,7 @@
 #define FC_FABS fabsf
 #define FC_SQRT sqrtf
 #define FC_POW powf
+#define FC_LOG logf
 #define FC_FLOOR floorf
 #define FC_R(x) (x##f)
 #else
@@ -18,6 +19,7 @@
 #define FC_FABS fabs
 #define FC_SQRT sqrt
 #define FC_POW pow
+#define FC_LOG log
 #define FC_FLOOR floor
 #define FC_R(x) (x)
 #endif

@@ -200,6 +200,12 @@ class Commission:
         moving_velocity) for ``runaway_time``.
     runaway_time : float, default 0.1
         [s]
+    retune_radius : float, default 0.97
+        In [0, 1), 0 = off. Identification passed, the identified plant under the PI's Kp is checked: if its
+        slowest closed-loop pole has a modulus above this (a loop close to oscillating, e.g. a light plant with
+        a current-loop lag and a delay), Kp and Ki are scaled down by 1/sqrt(2) at a time (at most 6 times)
+        until it has not: a drive's auto-tune. ``ControllerRuntime.identification`` reports ``loop_radius``,
+        ``pi_scale`` and ``retuned_radius``.
     """
 
     enable: bool = bool(_COMMISSION_DEFAULT.enable)
@@ -218,6 +224,7 @@ class Commission:
     min_moving_fraction: float = float(_COMMISSION_DEFAULT.min_moving_fraction)
     runaway_factor: float = float(_COMMISSION_DEFAULT.runaway_factor)
     runaway_time: float = float(_COMMISSION_DEFAULT.runaway_time)
+    retune_radius: float = float(_COMMISSION_DEFAULT.retune_radius)
 
     C_TABLE: ClassVar[Struct] = Struct("fc_commission_config_t", same_named("fc_commission_config_t", ("enable",)))
 

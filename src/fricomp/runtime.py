@@ -51,6 +51,9 @@ _IDENTIFICATION_FIELDS = (
     "moving_fraction",
     "residual_std",
     "max_velocity_step",
+    "loop_radius",
+    "pi_scale",
+    "retuned_radius",
 )
 
 

@@ -289,6 +289,10 @@ static void armature(cfg_t *c)
       "controller.neurofuzzy.commission.runaway_factor", FC_ERR_LIMIT)                                                 \
     X(cm_runaway_time, (nf(c), c->controller.neurofuzzy.commission.runaway_time = NAN),                                \
       "controller.neurofuzzy.commission.runaway_time", FC_ERR_NONFINITE)                                               \
+    X(cm_retune, (nf(c), c->controller.neurofuzzy.commission.retune_radius = 1),                                       \
+      "controller.neurofuzzy.commission.retune_radius", FC_ERR_LIMIT)                                                  \
+    X(cm_retune_nan, (nf(c), c->controller.neurofuzzy.commission.retune_radius = NAN),                                 \
+      "controller.neurofuzzy.commission.retune_radius", FC_ERR_NONFINITE)                                              \
     X(pl_enable, (nf(c), c->controller.neurofuzzy.plausibility.enable = 3),                                            \
       "controller.neurofuzzy.plausibility.enable", FC_ERR_LIMIT)                                                       \
     X(pl_accel, (nf(c), c->controller.neurofuzzy.plausibility.max_acceleration = 0),                                   \

@@ -439,4 +439,15 @@ def test_get_and_set_of_every_type_check_before_they_store(built):
     assert s.getInteger([vr["plant.substeps"], vr["sensor.seed"]]) == [12, 7]
     assert s.getReal([vr["plant.inertia"]]) == [0.02]
     s.exitInitializationMode()
+    # the status queries: the one kind each answers, a named refusal of the others
+    s.doStep(0.0, presets.PERIOD)
+    assert s.getRealStatus(2) == pytest.approx(presets.PERIOD)  # fmi2LastSuccessfulTime
+    assert s.getBooleanStatus(3) is False  # fmi2Terminated
+    for call, why in [
+        (lambda: s.getRealStatus(3), "fmi2GetRealStatus: only fmi2LastSuccessfulTime is provided"),
+        (lambda: s.getIntegerStatus(2), "fmi2GetIntegerStatus: not provided by this FMU"),
+    ]:
+        with pytest.raises(FMICallException):
+            call()
+        assert p.messages[-1] == why
     p.close()

@@ -668,6 +668,12 @@ fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte bytes[], size
     return fmi2OK;
 }
 
+/* The error of an optional FMI function this FMU does not provide (its capability flag says so). */
+static fmi2Status fmu_not_provided(fmi2Component c, const char *fn)
+{
+    return fmu_fail((fmu_t *)c, "%s: not provided by this FMU", fn);
+}
+
 fmi2Status fmi2GetDirectionalDerivative(fmi2Component c, const fmi2ValueReference vUnknown_ref[], size_t nUnknown,
                                         const fmi2ValueReference vKnown_ref[], size_t nKnown, const fmi2Real dvKnown[],
                                         fmi2Real dvUnknown[])
@@ -678,7 +684,7 @@ fmi2Status fmi2GetDirectionalDerivative(fmi2Component c, const fmi2ValueReferenc
     (void)nKnown;
     (void)dvKnown;
     (void)dvUnknown;
-    return fmu_fail((fmu_t *)c, "fmi2GetDirectionalDerivative: not provided by this FMU");
+    return fmu_not_provided(c, "fmi2GetDirectionalDerivative");
 }
 
 /* ---- co-simulation ---- */
@@ -700,7 +706,7 @@ fmi2Status fmi2GetRealOutputDerivatives(fmi2Component c, const fmi2ValueReferenc
     (void)nvr;
     (void)order;
     (void)value;
-    return fmu_fail((fmu_t *)c, "fmi2GetRealOutputDerivatives: not provided by this FMU");
+    return fmu_not_provided(c, "fmi2GetRealOutputDerivatives");
 }
 
 fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint, fmi2Real communicationStepSize,
@@ -735,13 +741,26 @@ fmi2Status fmi2GetStatus(fmi2Component c, const fmi2StatusKind s, fmi2Status *va
     return fmi2OK;
 }
 
-fmi2Status fmi2GetRealStatus(fmi2Component c, const fmi2StatusKind s, fmi2Real *value)
+/* The instance when fn is asked for status kind `provided`, the one kind it answers;
+ * NULL (after logging which kind it answers when asked another) otherwise. */
+static fmu_t *fmu_status_query(fmi2Component c, const char *fn, fmi2StatusKind s, fmi2StatusKind provided,
+                               const char *provided_name, const void *value)
 {
     fmu_t *m = (fmu_t *)c;
     if (!m || !value)
+        return 0;
+    if (s != provided) {
+        fmu_fail(m, "%s: only %s is provided", fn, provided_name);
+        return 0;
+    }
+    return m;
+}
+
+fmi2Status fmi2GetRealStatus(fmi2Component c, const fmi2StatusKind s, fmi2Real *value)
+{
+    fmu_t *m = fmu_status_query(c, "fmi2GetRealStatus", s, fmi2LastSuccessfulTime, "fmi2LastSuccessfulTime", value);
+    if (!m)
         return fmi2Error;
-    if (s != fmi2LastSuccessfulTime)
-        return fmu_fail(m, "fmi2GetRealStatus: only fmi2LastSuccessfulTime is provided");
     *value = m->s.time;
     return fmi2OK;
 }
@@ -750,16 +769,13 @@ fmi2Status fmi2GetIntegerStatus(fmi2Component c, const fmi2StatusKind s, fmi2Int
 {
     (void)s;
     (void)value;
-    return fmu_fail((fmu_t *)c, "fmi2GetIntegerStatus: not provided by this FMU");
+    return fmu_not_provided(c, "fmi2GetIntegerStatus");
 }
 
 fmi2Status fmi2GetBooleanStatus(fmi2Component c, const fmi2StatusKind s, fmi2Boolean *value)
 {
-    fmu_t *m = (fmu_t *)c;
-    if (!m || !value)
+    if (!fmu_status_query(c, "fmi2GetBooleanStatus", s, fmi2Terminated, "fmi2Terminated", value))
         return fmi2Error;
-    if (s != fmi2Terminated)
-        return fmu_fail(m, "fmi2GetBooleanStatus: only fmi2Terminated is provided");
     *value = fmi2False;
     return fmi2OK;
 }
@@ -768,5 +784,5 @@ fmi2Status fmi2GetStringStatus(fmi2Component c, const fmi2StatusKind s, fmi2Stri
 {
     (void)s;
     (void)value;
-    return fmu_fail((fmu_t *)c, "fmi2GetStringStatus: not provided by this FMU");
+    return fmu_not_provided(c, "fmi2GetStringStatus");
 }

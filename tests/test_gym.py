@@ -166,7 +166,7 @@ def test_montecarlo_family_draws_a_plant_per_episode():
         ({"randomize": {"inertia": (2, 1)}}, "randomize.inertia"),
         ({"family": "wide"}, "family"),
         ({"dead_zone_weight": -1}, "dead_zone_weight"),
-        ({"plant": fc.Plant(inertia=-1.0)}, "C core"),
+        ({"plant": fc.Plant(inertia=-1.0)}, "plant.inertia: must be > 0 (FC_ERR_INERTIA), got -1.0"),
         ({"controller_params": {"nni": {}}}, "controller_params"),
         ({"load": "heavy"}, "load"),
     ],

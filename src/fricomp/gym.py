@@ -49,6 +49,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import types
 from typing import TypeVar
 
 import gymnasium
@@ -62,6 +63,7 @@ from fricomp._c import CoreError, ffi, lib
 from fricomp.controllers import Controller, NeuroFuzzyController
 from fricomp.metrics import STUCK_THRESHOLD
 from fricomp.plant import Plant, Sensor
+from fricomp.runtime import Simulation
 
 __all__ = [
     "OBSERVATION",
@@ -325,6 +327,11 @@ class _Episodes:
         marshal.fill(plant, cfg.plant, "plant")
         marshal.fill(sensor, cfg.sensor, "sensor")
         cfg.controller = self.controller.c_config(self.period)[0]
+        try:  # the C core's verdict, naming the field of the plant, sensor or controller given
+            parts = types.SimpleNamespace(plant=plant, sensor=sensor, controller=self.controller)
+            marshal.validate(lib.fc_env_validate, cfg, parts, "", self.mode, table=Simulation.C_TABLE)
+        except marshal.FieldError as err:
+            raise EnvOptionError(str(err)) from None
         st = lib.fc_env_init(env_ptr, cfg, self.mode)
         if st != lib.FC_OK:
             err = CoreError("environment", st)

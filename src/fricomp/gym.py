@@ -330,8 +330,8 @@ class _Episodes:
         try:  # the C core's verdict, naming the field of the plant, sensor or controller given
             parts = types.SimpleNamespace(plant=plant, sensor=sensor, controller=self.controller)
             marshal.validate(lib.fc_env_validate, cfg, parts, "", self.mode, table=Simulation.C_TABLE)
-        except marshal.FieldError as err:
-            raise EnvOptionError(str(err)) from None
+        except marshal.FieldError as refused:
+            raise EnvOptionError(str(refused)) from None
         st = lib.fc_env_init(env_ptr, cfg, self.mode)
         if st != lib.FC_OK:
             err = CoreError("environment", st)

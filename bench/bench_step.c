@@ -69,8 +69,9 @@ int main(int argc, char **argv)
     printf("neuro-fuzzy controller step (%s, NFN %dx%dx%d = %d rules, NNI 4-%d-1): "
            "median %.1f ns/step (loop with model %.1f, model alone %.1f; %d repeats x %d steps)\n",
            sizeof(fc_real_t) == 8 ? "double" : "float", cfg.neurofuzzy.nfn.terms[0], cfg.neurofuzzy.nfn.terms[1],
-           cfg.neurofuzzy.nfn.terms[2], c.nfc.nfn.rules, cfg.neurofuzzy.nni.hidden, per_step[r / 2] - model_only[r / 2],
-           per_step[r / 2], model_only[r / 2], r, n);
-    printf("faults %u, final T %.4f\n", (unsigned)c.faults, (double)c.torque + 0 * (double)sink);
+           cfg.neurofuzzy.nfn.terms[2], fc_controller_nfn_rules(&c), cfg.neurofuzzy.nni.hidden,
+           per_step[r / 2] - model_only[r / 2], per_step[r / 2], model_only[r / 2], r, n);
+    printf("faults %u, final T %.4f\n", (unsigned)fc_controller_faults(&c),
+           (double)fc_controller_torque(&c) + 0 * (double)sink);
     return 0;
 }

@@ -47,7 +47,7 @@ def test_pretrained_scenario_identifies_a_positive_gain_and_sets_the_floor(excit
     s = config.loads(BASE.format(kind="neurofuzzy", pretrain=f'excitation = "{excitation}"'))
     assert s.controller.jacobian_floor_fraction == 0.8
     sim = s.simulation()
-    floor = sim._sim.controller.nfc.cfg.jacobian_min
+    floor = sim.jacobian_floor  # the floor in force, through the C getter
     assert 0.8 * 0.03 < floor < 0.8 * 0.08  # 0.8 x an identified dw/dT near the true 0.0677
     res = sim.run(s.reference)
     assert res.metrics("sine")["faults"] == 0
@@ -56,4 +56,4 @@ def test_pretrained_scenario_identifies_a_positive_gain_and_sets_the_floor(excit
 def test_floor_fraction_zero_means_no_floor():
     s = config.loads(BASE.format(kind="neurofuzzy", pretrain="jacobian_floor_fraction = 0.0"))
     assert s.controller.jacobian_floor_fraction is None
-    assert s.simulation()._sim.controller.nfc.cfg.jacobian_min == float("-inf")
+    assert s.simulation().jacobian_floor == float("-inf")

@@ -32,22 +32,27 @@ def test_update_pairs_error_with_the_activations_that_produced_the_torque():
     """At sample k the NFN weights move by eta_c * e_c(k) * J(k) * s_o * phi(k-1), not phi(k)."""
     rt = runtime(nfn=fc.NFN(terms=(3, 3, 2), rate_centre=0.0, rate_width=0.0, output_scale=1.0), learn_nni=False)
     drive(rt, 50)
-    c = rt._c
-    phi_prev = np.array([c.nfc.trace.phi[k] for k in range(c.nfc.nfn.rules)])
-    w_before = np.array([c.nfc.nfn.weight[k] for k in range(c.nfc.nfn.rules)])
+    phi_prev = activations(rt)
+    w_before = weights(rt)
     ref, meas = 0.4, 0.1
     rt.step(ref, meas)
-    w_after = np.array([c.nfc.nfn.weight[k] for k in range(c.nfc.nfn.rules)])
-    phi_now = np.array([c.nfc.trace.phi[k] for k in range(c.nfc.nfn.rules)])
-    ec = ref - c.nfc.nni_output
-    expected = 0.015 * ec * c.nfc.jacobian * phi_prev
+    w_after = weights(rt)
+    phi_now = activations(rt)
+    ec = ref - rt.nni_output
+    expected = 0.015 * ec * rt.jacobian * phi_prev
     np.testing.assert_allclose(w_after - w_before, expected, rtol=1e-12, atol=1e-15)
     assert not np.allclose(phi_now, phi_prev)  # the test would notice the wrong pairing
 
 
 def weights(rt):
-    n = rt._c.nfc.nfn
-    return np.array([n.weight[k] for k in range(n.rules)])
+    return np.array(rt.get_params()["nfn"]["weights"])
+
+
+def activations(rt):
+    """phi of the NFN's last forward pass, through the C getters (the struct members are private)."""
+    c = rt._controller_ptr()
+    trace = lib.fc_controller_nfn_trace(c)
+    return np.array([trace.phi[k] for k in range(lib.fc_controller_nfn_rules(c))])
 
 
 def test_sigma_floor_and_weight_projection_hold_under_aggressive_learning():
@@ -62,9 +67,9 @@ def test_sigma_floor_and_weight_projection_hold_under_aggressive_learning():
     )
     rt = runtime(nfn=nfn)
     torques = drive(rt, 3000)
-    n = rt._c.nfc.nfn
-    widths = [n.width[i][j] for i in range(3) for j in range(n.cfg.terms[i])]
-    centres = [n.centre[i][j] for i in range(3) for j in range(n.cfg.terms[i])]
+    nfn_params = rt.get_params()["nfn"]
+    widths = [x for row in nfn_params["widths"] for x in row]
+    centres = [x for row in nfn_params["centres"] for x in row]
     assert min(widths) >= 0.2
     assert max(abs(c) for c in centres) <= 1.5
     assert np.max(np.abs(weights(rt))) <= 0.7 + 1e-12

@@ -199,10 +199,10 @@ static fmi2Status fmu_model_step(fmu_t *m, fmi2Real h)
     fc_controller_set_learning(&d->core, d->learning && d->cfg.neurofuzzy.learn_nfn,
                                d->learning && d->cfg.neurofuzzy.learn_nni);
     d->torque = fc_controller_step_extra(&d->core, d->reference, d->measured, d->feedforward);
-    d->t1 = d->core.t1;
-    d->t2 = d->core.t2;
-    d->nni_output = d->cfg.kind == FC_CONTROLLER_NEUROFUZZY ? d->core.nfc.nni_output : 0;
-    d->jacobian = d->cfg.kind == FC_CONTROLLER_NEUROFUZZY ? d->core.nfc.jacobian : 0;
+    d->t1 = fc_controller_t1(&d->core);
+    d->t2 = fc_controller_t2(&d->core);
+    d->nni_output = fc_controller_nni_output(&d->core);
+    d->jacobian = fc_controller_jacobian(&d->core);
     d->faults = (int32_t)fc_controller_faults(&d->core);
     d->phase = (int32_t)fc_controller_phase(&d->core);
     d->commission_reason = (int32_t)fc_controller_commission_reason(&d->core);

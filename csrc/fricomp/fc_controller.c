@@ -140,7 +140,10 @@ static fc_status_t fc_nfc_init(fc_nfc_t *n, const fc_nfc_config_t *cfg)
     st = fc_nni_init(&n->nni, &cfg->nni);
     if (st != FC_OK)
         return st;
-    n->cfg = *cfg;
+    /* the settings stay in the controller's cfg.neurofuzzy (stored once); only what changes at run time is state */
+    n->learn_nfn = cfg->learn_nfn ? 1 : 0;
+    n->learn_nni = cfg->learn_nni ? 1 : 0;
+    n->jacobian_floor = cfg->jacobian_min;
     return FC_OK;
 }
 
@@ -202,12 +205,12 @@ void fc_controller_reset(fc_controller_t *c)
 {
     if (c->cfg.kind == FC_CONTROLLER_NEUROFUZZY) {
         fc_nni_reset(&c->nfc.nni);
-        fc_nfn_reset(&c->nfc.nfn);
-        c->nfc.cfg.jacobian_min = c->cfg.neurofuzzy.jacobian_min;
+        fc_nfn_reset(&c->nfc.nfn, &c->cfg.neurofuzzy.nfn);
+        c->nfc.jacobian_floor = c->cfg.neurofuzzy.jacobian_min;
         c->pi.cfg = c->cfg.pi; /* undo a commissioning's retune */
         fc_commission_init(&c->nfc.comm, &c->cfg.neurofuzzy.commission, &c->cfg.neurofuzzy.plausibility, c->cfg.period,
                            c->cfg.pi.output_limit, c->cfg.dither_seed);
-        c->nfc.gain = c->nfc.cfg.gain;
+        c->nfc.gain = c->cfg.neurofuzzy.gain;
     }
     if (FC_CONTROLLER_IS_BASELINE(c->cfg.kind))
         fc_baseline_reset(&c->baseline);
@@ -220,32 +223,32 @@ void fc_controller_reset(fc_controller_t *c)
  * e_c times the clamped Jacobian, or one of the laws that need only the identified
  * gain (its sign, or its size to turn e_c into a torque), optionally NLMS-normalised
  * by the activations that produced T(k-1). */
-static fc_real_t fc_nfc_teaching(const fc_nfc_t *n, fc_real_t ec, fc_real_t jac, fc_real_t t1, fc_real_t t1p,
-                                 fc_real_t e, int32_t moving)
+static fc_real_t fc_nfc_teaching(const fc_nfc_t *n, const fc_nfc_config_t *cfg, fc_real_t ec, fc_real_t jac,
+                                 fc_real_t t1, fc_real_t t1p, fc_real_t e, int32_t moving)
 {
     fc_real_t g, energy = 0;
     int32_t k;
-    if (n->cfg.law == FC_NFC_LAW_INDIRECT)
-        return ec * fc_clamp(jac, n->cfg.jacobian_min, n->cfg.jacobian_max);
+    if (cfg->law == FC_NFC_LAW_INDIRECT)
+        return ec * fc_clamp(jac, n->jacobian_floor, cfg->jacobian_max);
     if (n->gain == 0 || n->saturated)
         return 0; /* not identified; or the last command saturated: T1 is then not the torque missing */
-    if (n->cfg.law == FC_NFC_LAW_SIGN)
+    if (cfg->law == FC_NFC_LAW_SIGN)
         g = n->gain > 0 ? ec : -ec;
-    else if (n->cfg.law == FC_NFC_LAW_NORMALISED)
+    else if (cfg->law == FC_NFC_LAW_NORMALISED)
         g = ec / n->gain;
-    else if (n->cfg.law == FC_NFC_LAW_FEEDBACK_ERROR || moving)
+    else if (cfg->law == FC_NFC_LAW_FEEDBACK_ERROR || moving)
         g = n->gain > 0 ? t1 : -t1;
     else {
         /* at rest: the PI's proportional part, or rest_gain * e once stuck for rest_samples */
-        if (n->cfg.rest_gain > 0 && n->rest_count > n->cfg.rest_samples)
-            t1p = n->cfg.rest_gain * e;
+        if (cfg->rest_gain > 0 && n->rest_count > cfg->rest_samples)
+            t1p = cfg->rest_gain * e;
         g = n->gain > 0 ? t1p : -t1p;
     }
-    if (n->cfg.normalise > 0) {
+    if (cfg->normalise > 0) {
         const fc_real_t so = n->nfn.cfg.output_scale;
         for (k = 0; k < n->nfn.rules; ++k)
             energy += n->trace.phi[k] * n->trace.phi[k];
-        g /= n->cfg.normalise + so * so * energy;
+        g /= cfg->normalise + so * so * energy;
     }
     return g;
 }
@@ -253,11 +256,11 @@ static fc_real_t fc_nfc_teaching(const fc_nfc_t *n, fc_real_t ec, fc_real_t jac,
 /* The neuro-fuzzy compensation for sample k: first learn from w(k) what T(k-1)
  * did (NNI and NFN, eqs. 4-12, paired with the activations that produced T(k-1)),
  * then evaluate the NFN for T2(k). Returns NaN if a parameter became non-finite. */
-static fc_real_t fc_nfc_compensate(fc_nfc_t *n, fc_real_t reference, fc_real_t measured, fc_real_t error,
-                                   fc_real_t integral, fc_real_t t1, fc_real_t t1p, int32_t learn_nfn,
+static fc_real_t fc_nfc_compensate(fc_nfc_t *n, const fc_nfc_config_t *cfg, fc_real_t reference, fc_real_t measured,
+                                   fc_real_t error, fc_real_t integral, fc_real_t t1, fc_real_t t1p, int32_t learn_nfn,
                                    int32_t learn_nni)
 {
-    const int32_t moving = FC_FABS(measured) > n->cfg.sign_deadband;
+    const int32_t moving = FC_FABS(measured) > cfg->sign_deadband;
     fc_real_t in[FC_NFN_INPUTS];
     if (moving)
         n->rest_count = 0;
@@ -278,11 +281,11 @@ static fc_real_t fc_nfc_compensate(fc_nfc_t *n, fc_real_t reference, fc_real_t m
         if (!FC_ISFINITE(estimate) || !FC_ISFINITE(jac))
             return NAN;
         if (learn_nni)
-            fc_nni_learn(&n->nni, measured, n->cfg.nni.rate);
+            fc_nni_learn(&n->nni, measured, cfg->nni.rate);
         if (learn_nfn) {
             /* e_c(k) = w_d(k) - w-hat(k)   (eq. 9) */
-            fc_real_t ec = reference - (n->cfg.error_from_plant ? measured : estimate);
-            fc_nfn_learn(&n->nfn, &n->trace, fc_nfc_teaching(n, ec, jac, t1, t1p, error, moving));
+            fc_real_t ec = reference - (cfg->error_from_plant ? measured : estimate);
+            fc_nfn_learn(&n->nfn, &n->trace, fc_nfc_teaching(n, cfg, ec, jac, t1, t1p, error, moving));
         }
         n->nni_output = estimate;
         n->jacobian = jac;
@@ -291,12 +294,12 @@ static fc_real_t fc_nfc_compensate(fc_nfc_t *n, fc_real_t reference, fc_real_t m
     in[1] = integral;
     if (moving) {
         in[2] = fc_sgn(measured);
-        if (n->cfg.low_speed_velocity > 0) {
-            fc_real_t slow = 1 - FC_FABS(measured) / n->cfg.low_speed_velocity;
+        if (cfg->low_speed_velocity > 0) {
+            fc_real_t slow = 1 - FC_FABS(measured) / cfg->low_speed_velocity;
             in[2] *= 1 + (slow > 0 ? slow : 0);
         }
     } else
-        in[2] = n->cfg.sign_at_rest_from_error ? n->cfg.rest_sign_level * fc_sgn(error) : 0;
+        in[2] = cfg->sign_at_rest_from_error ? cfg->rest_sign_level * fc_sgn(error) : 0;
     return fc_nfn_forward(&n->nfn, in, &n->trace);
 }
 
@@ -314,7 +317,7 @@ static void fc_nfc_record(fc_nfc_t *n, fc_real_t torque, fc_real_t measured)
 static int32_t fc_nfc_permits(fc_controller_t *c, fc_real_t measured)
 {
     fc_commission_t *m = &c->nfc.comm;
-    int32_t allow = (c->nfc.cfg.learn_nfn ? 1 : 0) | (c->nfc.cfg.learn_nni ? 2 : 0) | 4;
+    int32_t allow = (c->nfc.learn_nfn ? 1 : 0) | (c->nfc.learn_nni ? 2 : 0) | 4;
     uint32_t flags = fc_plausibility_check(m, measured, c->torque);
     c->faults |= flags;
     if (m->phase == FC_PHASE_EXCITE)
@@ -357,7 +360,8 @@ static void fc_nfc_commission_after(fc_controller_t *c, fc_real_t measured, fc_r
                 /* today's protocol rule, in the controller: floor the NFN update's
                  * Jacobian at a fraction of the identified gain */
                 fc_real_t floor = m->cfg.floor_fraction * m->ident.gain;
-                c->nfc.cfg.jacobian_min = floor < c->nfc.cfg.jacobian_max ? floor : c->nfc.cfg.jacobian_max;
+                fc_real_t max = c->cfg.neurofuzzy.jacobian_max;
+                c->nfc.jacobian_floor = floor < max ? floor : max;
             }
         }
     } else
@@ -424,8 +428,8 @@ static fc_real_t fc_controller_step_inputs(fc_controller_t *c, fc_real_t referen
     t1 = fc_pi_output(&c->pi, e, integral);
     if (c->compensating) {
         if (nf) {
-            t2 = fc_nfc_compensate(&c->nfc, reference, measured, e, integral, t1, c->pi.cfg.kp * e, allow & 1,
-                                   (allow >> 1) & 1);
+            t2 = fc_nfc_compensate(&c->nfc, &c->cfg.neurofuzzy, reference, measured, e, integral, t1, c->pi.cfg.kp * e,
+                                   allow & 1, (allow >> 1) & 1);
             if (!(allow & 4) && FC_ISFINITE(t2))
                 t2 = 0;
         } else if (c->cfg.kind == FC_CONTROLLER_ORACLE) {
@@ -469,8 +473,8 @@ static fc_real_t fc_controller_step_inputs(fc_controller_t *c, fc_real_t referen
 
 void fc_controller_set_learning(fc_controller_t *c, int32_t learn_nfn, int32_t learn_nni)
 {
-    c->nfc.cfg.learn_nfn = learn_nfn ? 1 : 0;
-    c->nfc.cfg.learn_nni = learn_nni ? 1 : 0;
+    c->nfc.learn_nfn = learn_nfn ? 1 : 0;
+    c->nfc.learn_nni = learn_nni ? 1 : 0;
 }
 
 uint32_t fc_controller_faults(const fc_controller_t *c)
@@ -484,7 +488,7 @@ fc_status_t fc_controller_recommission(fc_controller_t *c)
         return FC_ERR_NULL;
     if (c->cfg.kind != FC_CONTROLLER_NEUROFUZZY)
         return FC_ERR_CONTROLLER;
-    c->nfc.cfg.jacobian_min = c->cfg.neurofuzzy.jacobian_min;
+    c->nfc.jacobian_floor = c->cfg.neurofuzzy.jacobian_min;
     c->nfc.gain = c->cfg.neurofuzzy.gain;
     c->pi.cfg = c->cfg.pi;
     c->faults &= ~(uint32_t)FC_FAULT_IDENTIFICATION;
@@ -542,7 +546,27 @@ fc_real_t fc_controller_jacobian(const fc_controller_t *c)
 
 fc_real_t fc_controller_jacobian_floor(const fc_controller_t *c)
 {
-    return FC_NF(c) ? c->nfc.cfg.jacobian_min : -INFINITY;
+    return FC_NF(c) ? c->nfc.jacobian_floor : -INFINITY;
+}
+
+const fc_controller_config_t *fc_controller_config(const fc_controller_t *c)
+{
+    return &c->cfg;
+}
+
+const fc_nfn_trace_t *fc_controller_nfn_trace(const fc_controller_t *c)
+{
+    return FC_NF(c) ? &c->nfc.trace : 0;
+}
+
+int32_t fc_controller_nfn_rules(const fc_controller_t *c)
+{
+    return FC_NF(c) ? c->nfc.nfn.rules : 0;
+}
+
+fc_real_t fc_controller_baseline_estimate(const fc_controller_t *c)
+{
+    return FC_CONTROLLER_IS_BASELINE(c->cfg.kind) ? c->baseline.estimate : 0;
 }
 
 fc_real_t fc_controller_t1(const fc_controller_t *c)

@@ -89,9 +89,9 @@ typedef struct {
     fc_baseline_config_t baseline; /**< used by FC_CONTROLLER_COULOMB_FF, _LUGRE_OBSERVER, _FRIEDLAND_PARK */
 } fc_controller_config_t;
 
-/** Neuro-fuzzy compensator state. */
+/** Neuro-fuzzy compensator state (private: read it through the fc_controller_* getters). Its settings
+ *  are the controller's cfg.neurofuzzy, stored once; here is only what changes at run time. */
 typedef struct {
-    fc_nfc_config_t cfg;
     fc_nni_t nni;
     fc_nfn_t nfn;
     fc_nfn_trace_t trace;       /**< activations that produced the last torque */
@@ -104,8 +104,18 @@ typedef struct {
     fc_real_t gain;             /**< identified plant gain the learning law uses (cfg.gain at reset; kept by restart) */
     int32_t rest_count;         /**< consecutive samples at rest (|w| <= sign_deadband), saturating */
     int32_t saturated; /**< 1 when the last command hit the limit: the laws other than INDIRECT skip that sample */
+    fc_real_t jacobian_floor; /**< lower clamp of dw-hat/dT in force: cfg jacobian_min, or what commissioning set */
+    int32_t learn_nfn;        /**< online learning switches (cfg at init; fc_controller_set_learning) */
+    int32_t learn_nni;
 } fc_nfc_t;
 
+/**
+ * A controller instance. Its members are private (as in Fusion): code outside the core
+ * reads the state through the fc_controller_* getters below, so that the layout can change
+ * (as it did when the configuration came to be stored once). The configuration is `cfg`,
+ * the only copy of the neuro-fuzzy settings; the parts below keep only run-time state
+ * (and the small settings of the PI, NNI, commissioning and baseline they own).
+ */
 typedef struct {
     fc_controller_config_t cfg;
     fc_pi_t pi;
@@ -276,6 +286,15 @@ fc_real_t fc_controller_nni_output(const fc_controller_t *c);
 fc_real_t fc_controller_jacobian(const fc_controller_t *c);
 /** The Jacobian floor in force in the NFN update (jacobian_min, or the one commissioning set). */
 fc_real_t fc_controller_jacobian_floor(const fc_controller_t *c);
+/** The configuration the controller was initialised with (what commissioning changes is state, not here). */
+const fc_controller_config_t *fc_controller_config(const fc_controller_t *c);
+/** The activations of the NFN's last forward pass, the ones the next update pairs with; NULL unless neuro-fuzzy. */
+const fc_nfn_trace_t *fc_controller_nfn_trace(const fc_controller_t *c);
+/** The rules of the NFN (the product of its terms); 0 unless neuro-fuzzy. */
+int32_t fc_controller_nfn_rules(const fc_controller_t *c);
+/** The baseline observer's estimate [N·m]: LuGre F-hat, Friedland-Park a-hat; 0 for Coulomb feed-forward and the
+ *  kinds that are no baseline. */
+fc_real_t fc_controller_baseline_estimate(const fc_controller_t *c);
 /** The PI part T1, the compensation T2 and the command T of the last sample [N·m]. */
 fc_real_t fc_controller_t1(const fc_controller_t *c);
 fc_real_t fc_controller_t2(const fc_controller_t *c);

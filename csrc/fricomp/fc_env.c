@@ -5,8 +5,8 @@ static void fc_env_measure(fc_env_t *env)
 {
     fc_sim_t *sim = &env->sim;
     env->measured_past = env->measured;
-    env->measured =
-        fc_sensor_measure(&sim->sensor, sim->plant.position, sim->plant.velocity, sim->controller.cfg.period);
+    env->measured = fc_sensor_measure(&sim->sensor, sim->plant.position, sim->plant.velocity,
+                                      fc_controller_config(&sim->controller)->period);
 }
 
 fc_status_t fc_env_validate(const fc_sim_config_t *cfg, int32_t mode, const char **field)
@@ -43,15 +43,15 @@ void fc_env_step(fc_env_t *env, fc_real_t reference, fc_real_t action, fc_real_t
 {
     fc_sim_t *sim = &env->sim;
     fc_controller_t *c = &sim->controller;
-    fc_real_t dt = c->cfg.period, t;
+    fc_real_t dt = fc_controller_config(c)->period, t;
     if (env->mode == FC_ENV_WHOLE_TORQUE) {
         t = FC_ISFINITE(action) ? action : 0;
         out->t1 = out->t2 = 0;
     } else {
         t = fc_controller_step_ff(c, reference, env->measured, fc_sim_feedforward(sim, reference, env->measured),
                                   action);
-        out->t1 = c->t1;
-        out->t2 = c->t2;
+        out->t1 = fc_controller_t1(c);
+        out->t2 = fc_controller_t2(c);
     }
     if (FC_ISFINITE(reference))
         env->error_integral += dt * (reference - env->measured);
@@ -64,7 +64,7 @@ void fc_env_step(fc_env_t *env, fc_real_t reference, fc_real_t action, fc_real_t
     out->position = sim->plant.position;
     out->torque = t;
     out->friction = sim->plant.friction_torque;
-    out->faults = c->faults;
+    out->faults = fc_controller_faults(c);
 }
 
 fc_status_t fc_env_step_many(fc_env_t *envs, int32_t count, const fc_real_t *reference, const fc_real_t *action,

@@ -140,24 +140,33 @@ fc_status_t fc_nfn_init(fc_nfn_t *nfn, const fc_nfn_config_t *cfg)
         return st;
     for (i = 0; i < FC_NFN_INPUTS; ++i)
         rules *= cfg->terms[i];
-    nfn->cfg = *cfg;
-    nfn->rules = rules;
-    for (i = 0; i < FC_NFN_INPUTS; ++i)
+    for (i = 0; i < FC_NFN_INPUTS; ++i) {
+        nfn->cfg.terms[i] = cfg->terms[i];
+        nfn->cfg.input_scale[i] = cfg->input_scale[i];
         nfn->inv_input_scale[i] = FC_R(1.0) / cfg->input_scale[i];
-    fc_nfn_reset(nfn);
+    }
+    nfn->cfg.output_scale = cfg->output_scale;
+    nfn->cfg.rate_weight = cfg->rate_weight;
+    nfn->cfg.rate_centre = cfg->rate_centre;
+    nfn->cfg.rate_width = cfg->rate_width;
+    nfn->cfg.width_floor = cfg->width_floor;
+    nfn->cfg.weight_limit = cfg->weight_limit;
+    nfn->cfg.centre_limit = cfg->centre_limit;
+    nfn->rules = rules;
+    fc_nfn_reset(nfn, cfg);
     return FC_OK;
 }
 
-void fc_nfn_reset(fc_nfn_t *nfn)
+void fc_nfn_reset(fc_nfn_t *nfn, const fc_nfn_config_t *cfg)
 {
     int32_t i, j;
     for (i = 0; i < FC_NFN_INPUTS; ++i)
         for (j = 0; j < FC_NFN_MAX_TERMS; ++j) {
-            nfn->centre[i][j] = nfn->cfg.centre[i][j];
-            nfn->width[i][j] = nfn->cfg.width[i][j];
+            nfn->centre[i][j] = cfg->centre[i][j];
+            nfn->width[i][j] = cfg->width[i][j];
         }
     for (j = 0; j < FC_NFN_MAX_RULES; ++j)
-        nfn->weight[j] = j < nfn->rules ? nfn->cfg.weight[j] : 0;
+        nfn->weight[j] = j < nfn->rules ? cfg->weight[j] : 0;
 }
 
 fc_real_t fc_nfn_forward(const fc_nfn_t *nfn, const fc_real_t inputs[FC_NFN_INPUTS], fc_nfn_trace_t *tr)
@@ -233,7 +242,7 @@ void fc_nfn_gradient(const fc_nfn_t *nfn, const fc_nfn_trace_t *tr, fc_real_t d_
 
 void fc_nfn_learn(fc_nfn_t *nfn, const fc_nfn_trace_t *tr, fc_real_t g)
 {
-    const fc_nfn_config_t *c = &nfn->cfg;
+    const fc_nfn_settings_t *c = &nfn->cfg;
     const int32_t n0 = c->terms[0], n1 = c->terms[1], n2 = c->terms[2];
     const fc_real_t so = c->output_scale;
     const fc_real_t gm = c->rate_centre * g * so * 2, gs = c->rate_width * g * so * 2, gw = c->rate_weight * g * so;

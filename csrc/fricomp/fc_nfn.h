@@ -38,8 +38,24 @@ typedef struct {
     fc_real_t centre_limit;                            /**< projection |m_ij| <= limit (scaled units), > 0 */
 } fc_nfn_config_t;
 
+/** The settings the NFN's per-sample code reads: fc_nfn_config_t without the initial
+ *  parameters, which stay in the caller's configuration (stored once: fc_nfn_reset takes
+ *  them from there). Same member names as in fc_nfn_config_t. */
 typedef struct {
-    fc_nfn_config_t cfg;
+    int32_t terms[FC_NFN_INPUTS];
+    fc_real_t input_scale[FC_NFN_INPUTS];
+    fc_real_t output_scale;
+    fc_real_t rate_weight;
+    fc_real_t rate_centre;
+    fc_real_t rate_width;
+    fc_real_t width_floor;
+    fc_real_t weight_limit;
+    fc_real_t centre_limit;
+} fc_nfn_settings_t;
+
+/** NFN state (private to the core: the controller's getters and fc_controller_get_params read it). */
+typedef struct {
+    fc_nfn_settings_t cfg;
     int32_t rules; /**< product of terms */
     fc_real_t centre[FC_NFN_INPUTS][FC_NFN_MAX_TERMS];
     fc_real_t width[FC_NFN_INPUTS][FC_NFN_MAX_TERMS];
@@ -70,8 +86,8 @@ fc_status_t fc_nfn_validate(const fc_nfn_config_t *cfg, const char **field);
 
 /** fc_nfn_validate, then copies `cfg` and resets the parameters to it. @return as fc_nfn_validate. */
 fc_status_t fc_nfn_init(fc_nfn_t *nfn, const fc_nfn_config_t *cfg);
-/** Back to the configured initial centres, widths and weights. */
-void fc_nfn_reset(fc_nfn_t *nfn);
+/** Back to the initial centres, widths and weights of `cfg`, the configuration fc_nfn_init was given. */
+void fc_nfn_reset(fc_nfn_t *nfn, const fc_nfn_config_t *cfg);
 
 /** Forward pass for physical inputs (e, I, sgn); fills `trace`, returns T2 [N·m]. */
 fc_real_t fc_nfn_forward(const fc_nfn_t *nfn, const fc_real_t inputs[FC_NFN_INPUTS], fc_nfn_trace_t *trace);

@@ -52,7 +52,7 @@ fc_status_t fc_sim_init(fc_sim_t *sim, const fc_sim_config_t *cfg)
     st = fc_controller_init(&sim->controller, &cfg->controller);
     if (st != FC_OK)
         return st;
-    st = fc_plant_check_period(&sim->plant, sim->controller.cfg.period);
+    st = fc_plant_check_period(&sim->plant, fc_controller_config(&sim->controller)->period);
     if (st != FC_OK)
         return st;
     sim->samples = 0;
@@ -102,7 +102,7 @@ static fc_status_t fc_sim_loop(fc_sim_t *sim, int32_t n, const fc_real_t *refere
     int32_t k;
     if (!sim || (!reference && !torque_in) || !out)
         return FC_ERR_NULL;
-    dt = sim->controller.cfg.period;
+    dt = fc_controller_config(&sim->controller)->period;
     if (n < 0)
         return FC_ERR_SIZE;
     for (k = 0; k < n; ++k) {
@@ -129,17 +129,16 @@ static fc_status_t fc_sim_loop(fc_sim_t *sim, int32_t n, const fc_real_t *refere
             out->friction[k] = sim->plant.friction_torque;
         if (!torque_in) {
             const fc_controller_t *c = &sim->controller;
-            int nf = c->cfg.kind == FC_CONTROLLER_NEUROFUZZY;
             if (out->t1)
-                out->t1[k] = c->t1;
+                out->t1[k] = fc_controller_t1(c);
             if (out->t2)
-                out->t2[k] = c->t2;
+                out->t2[k] = fc_controller_t2(c);
             if (out->nni_output)
-                out->nni_output[k] = nf ? c->nfc.nni_output : 0;
+                out->nni_output[k] = fc_controller_nni_output(c);
             if (out->jacobian)
-                out->jacobian[k] = nf ? c->nfc.jacobian : 0;
+                out->jacobian[k] = fc_controller_jacobian(c);
             if (out->faults)
-                out->faults[k] = c->faults;
+                out->faults[k] = fc_controller_faults(c);
             if (out->phase)
                 out->phase[k] = (int32_t)fc_controller_phase(c);
         } else {

@@ -164,4 +164,4 @@ def estimate(sim) -> float:
     sim : fricomp.Simulation
         A simulation whose controller is a baseline (0 for Coulomb feedforward).
     """
-    return float(sim._controller_ptr().baseline.estimate)
+    return float(lib.fc_controller_baseline_estimate(sim._controller_ptr()))

@@ -161,7 +161,8 @@ from fricomp.controllers import (
 from fricomp.plant import Armature, Plant, Sensor
 from fricomp.protocol import EXCITATIONS
 from fricomp.result import Result
-from fricomp.runtime import SIGNALS, Simulation
+from fricomp.runtime import Simulation
+from fricomp.signals import COLUMNS, NEUROFUZZY_ONLY, SIGNALS
 
 __all__ = [
     "ConfigError",
@@ -188,7 +189,7 @@ DEFAULT_MEMORY_BUDGET = 2 * 2**30
 is checked against it before anything is allocated; ``fricomp simulate
 --memory-budget GIB`` raises it."""
 # What one simulated sample costs while a run is held: every signal of
-# fricomp.system.SIGNALS plus t, reference and load as float64, the fault bits and
+# fricomp.signals.SIGNALS plus t, reference and load as float64, the fault bits and
 # the commissioning phase (4 bytes each), twice over while
 # fricomp.progress.run_chunked joins its chunks.
 BYTES_PER_SAMPLE = 2 * ((len(SIGNALS) + 3) * 8 + 4 + 4)
@@ -202,7 +203,6 @@ CONTROLLERS: dict[str, type[Controller]] = {
 }
 REFERENCE_KINDS = ("step", "sine", "sine_step", "square", "triangle", "ramp", "array")
 METRIC_KINDS = ("auto", "tracking", "step", "sine")
-COLUMNS = ("t", "reference", "velocity", "measured", "torque", "t1", "t2", "friction", "load", "nni_output", "jacobian")
 
 _MISSING = object()
 
@@ -1163,7 +1163,7 @@ def from_dict(
     if output.columns == ():
         raise ConfigError("output.columns", "must name at least one column (omit it for every column)", [])
     for i, c in enumerate(output.columns or ()):
-        if c in ("nni_output", "jacobian") and controller.name != "neurofuzzy":
+        if c in NEUROFUZZY_ONLY and controller.name != "neurofuzzy":
             raise ConfigError(
                 f"output.columns[{i}]", f'only for controller.kind = "neurofuzzy", not "{controller.name}"', c
             )

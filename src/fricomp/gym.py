@@ -50,7 +50,7 @@ from __future__ import annotations
 import dataclasses
 import math
 import types
-from typing import TypeVar
+from typing import Any, TypeVar
 
 import gymnasium
 import numpy as np
@@ -64,6 +64,7 @@ from fricomp.controllers import Controller, NeuroFuzzyController
 from fricomp.metrics import STUCK_THRESHOLD
 from fricomp.plant import Plant, Sensor
 from fricomp.runtime import Simulation
+from fricomp.signals import NEUROFUZZY_ONLY, RECORDED
 
 __all__ = [
     "OBSERVATION",
@@ -79,6 +80,8 @@ __all__ = [
     "BUILTINS",
 ]
 
+_INFO_SIGNALS = ("velocity", "measured", "torque", "t2", "friction")
+"""The signals of a step's ``info`` (members of the C core's ``fc_env_sample_t``)."""
 OBSERVATION = ("reference", "measured", "error", "error_integral", "previous_measured", "previous_torque")
 MODES = {"add": lib.FC_ENV_ADD_TO_CONTROLLER, "torque": lib.FC_ENV_WHOLE_TORQUE}
 ENV_ID = "fricomp/FrictionCompensation-v0"
@@ -518,11 +521,9 @@ class FrictionCompensationVectorEnv(gymnasium.vector.VectorEnv):
         self._out = ffi.new("fc_env_sample_t[]", n)
         out_dtype = np.dtype(
             {
-                "names": ["velocity", "measured", "torque", "t2", "friction"],
-                "formats": [np.float64] * 5,
-                "offsets": [
-                    ffi.offsetof("fc_env_sample_t", k) for k in ("velocity", "measured", "torque", "t2", "friction")
-                ],
+                "names": list(_INFO_SIGNALS),
+                "formats": [np.float64] * len(_INFO_SIGNALS),
+                "offsets": [ffi.offsetof("fc_env_sample_t", k) for k in _INFO_SIGNALS],
                 "itemsize": ffi.sizeof("fc_env_sample_t"),
             }
         )
@@ -649,18 +650,11 @@ def evaluate(env: FrictionCompensationEnv, policy=None, *, seed=None) -> dict:
             velocity[k + 1] = info["velocity"]
         torque[k], t2[k], faults[k] = info["torque"], info["t2"], info["faults"]
     t = env.period * np.arange(n)
-    arrays = {
-        "velocity": velocity,
-        "measured": np.full(n, np.nan),
-        "position": np.full(n, np.nan),
-        "torque": torque,
-        "t1": torque - t2,
-        "t2": t2,
-        "friction": np.full(n, np.nan),
-        "nni_output": np.zeros(n),
-        "jacobian": np.zeros(n),
-    }
-    res = Result(t=t, drive=ref, load=None, faults=faults, arrays=arrays, controller="agent")
+    # what an episode does not observe is NaN; an agent has no identifier (0, as for every non-neuro-fuzzy run)
+    arrays: dict[str, Any] = {name: np.full(n, np.nan) for name in RECORDED}
+    arrays.update({name: np.zeros(n) for name in NEUROFUZZY_ONLY})
+    arrays.update(velocity=velocity, torque=torque, t1=torque - t2, t2=t2)
+    res = Result(t=t, reference=ref, faults=faults, controller="agent", **arrays)
     return protocol._score(res, kind)
 
 

@@ -25,6 +25,7 @@ from typing import TYPE_CHECKING, NoReturn
 import numpy as np
 
 from fricomp.result import Result
+from fricomp.signals import SIGNALS
 
 if TYPE_CHECKING:
     from tqdm import tqdm
@@ -150,28 +151,29 @@ def concatenate(parts: list[Result]) -> Result:
     if len(parts) == 1:
         return parts[0]
     first = parts[0]
-    names = ("velocity", "measured", "position", "torque", "t1", "t2", "friction", "nni_output", "jacobian")
-    arrays = {k: np.concatenate([getattr(p, k) for p in parts]) for k in names}
+    last = parts[-1]
     drive = np.concatenate([p.reference for p in parts])
-    n = drive.size
     # recomputed rather than concatenated: k·Ts exactly, as one uninterrupted run would give
-    t = first.t[0] + first.period * np.arange(n)
-    load = np.concatenate([p.load for p in parts])
-    res = Result(
+    t = first.t[0] + first.period * np.arange(drive.size)
+
+    def joined(name):
+        return None if getattr(first, name) is None else np.concatenate([getattr(p, name) for p in parts])
+
+    return Result(
         t=t,
-        drive=drive,
-        load=load,
-        faults=np.concatenate([p.faults for p in parts]),
-        arrays=arrays,
+        reference=drive,
+        load=joined("load"),
+        faults=joined("faults"),
+        phase=joined("phase"),
         controller=first.controller,
         open_loop=first.open_loop,
+        unknown=first.unknown,
+        # the plant's fault bits are sticky: the last part holds those of the whole run
+        plant_faults=last.plant_faults,
+        divergence_signal=last.divergence_signal,
+        divergence_time=last.divergence_time,
+        **{name: joined(name) for name in SIGNALS},
     )
-    if first.true_jacobian is not None:
-        res.true_jacobian = np.concatenate([p.true_jacobian for p in parts])
-    if first.phase is not None:
-        res.phase = np.concatenate([p.phase for p in parts])
-    res.unknown = first.unknown
-    return res
 
 
 def run_chunked(

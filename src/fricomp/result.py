@@ -3,17 +3,26 @@
 from __future__ import annotations
 
 import csv
+import dataclasses
+from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
 from fricomp import metrics as _metrics
 from fricomp._io import atomic_open
+from fricomp.codes import Phase
+from fricomp.signals import COLUMNS, NEUROFUZZY_ONLY, ON_REQUEST, SIGNALS
 
 __all__ = ["Result"]
 
 
+@dataclass(kw_only=True, eq=False)
 class Result:
     """Signals of one run, sample k at ``t[k]``.
+
+    A dataclass with one typed field per signal of :data:`fricomp.signals.SIGNALS` (the C
+    core's ``fc_sim_outputs_t``); build one with keywords, e.g. by the runtimes.
 
     Attributes
     ----------
@@ -23,6 +32,14 @@ class Result:
         w_d [rad/s] (closed loop), or the commanded torque (open loop, ``open_loop`` True).
     velocity, measured, position, torque, t1, t2, friction, nni_output, jacobian : ndarray
         See ``fc_sim_outputs_t`` in ``csrc/fricomp/fc_sim.h``.
+    load : ndarray
+        The load torque T_d [N·m] (zeros when none; None given is zeros).
+    controller : str
+        The controller's name (``Controller.name``).
+    open_loop : bool
+        True for :meth:`fricomp.Simulation.run_open_loop`.
+    unknown : tuple of str
+        Signals the run could not observe, NaN by design (a user plant's friction).
     true_jacobian : ndarray or None
         The plant's dw(k+1)/dT(k), when requested.
     faults : ndarray of uint32
@@ -45,22 +62,31 @@ class Result:
         None when it did not.
     """
 
-    plant_faults = 0
-    divergence_signal = None
-    divergence_time = None
+    t: np.ndarray
+    reference: np.ndarray
+    velocity: np.ndarray
+    measured: np.ndarray
+    position: np.ndarray
+    torque: np.ndarray
+    t1: np.ndarray
+    t2: np.ndarray
+    friction: np.ndarray
+    nni_output: np.ndarray
+    jacobian: np.ndarray
+    faults: np.ndarray
+    load: np.ndarray = None  # type: ignore[assignment]  # None -> zeros (__post_init__)
+    true_jacobian: np.ndarray | None = None
+    phase: np.ndarray | None = None
+    controller: str = ""
+    open_loop: bool = False
+    unknown: tuple[str, ...] = ()
+    plant_faults: int = 0
+    divergence_signal: str | None = None
+    divergence_time: float | None = None
 
-    def __init__(self, t, drive, load, faults, arrays, controller="", open_loop=False):
-        self.t = t
-        self.reference = drive
-        self.load = load if load is not None else np.zeros_like(t)
-        self.faults = faults
-        self.controller = controller
-        self.open_loop = open_loop
-        self.true_jacobian = None
-        self.phase = None
-        self.unknown = ()  # signals the run could not observe (NaN by design, e.g. a user plant's friction)
-        for k, v in arrays.items():
-            setattr(self, k, v)
+    def __post_init__(self):
+        if self.load is None:
+            self.load = np.zeros_like(self.t)
 
     def first_nonfinite(self):
         """The first signal and sample where the run stopped being finite, as ``(name, k)``, or None.
@@ -76,18 +102,7 @@ class Result:
         True
         """
         first = None
-        for name in (
-            "velocity",
-            "measured",
-            "position",
-            "torque",
-            "t1",
-            "t2",
-            "friction",
-            "nni_output",
-            "jacobian",
-            "true_jacobian",
-        ):
+        for name in SIGNALS:
             values = getattr(self, name, None)
             if values is None or name in self.unknown:
                 continue
@@ -125,27 +140,17 @@ class Result:
         """e = w_d - w [rad/s] (true velocity)."""
         return self.reference - self.velocity
 
-    def window(self, start: float | None = None, stop: float | None = None) -> "Result":
+    def window(self, start: float | None = None, stop: float | None = None) -> Result:
         """The samples with start <= t < stop, as a new Result (arrays are views)."""
         lo = 0 if start is None else int(np.searchsorted(self.t, start - 1e-12))
         hi = self.t.size if stop is None else int(np.searchsorted(self.t, stop - 1e-12))
         sl = slice(lo, hi)
-        arrays = {
-            k: getattr(self, k)[sl]
-            for k in ("velocity", "measured", "position", "torque", "t1", "t2", "friction", "nni_output", "jacobian")
+        arrays: dict[str, Any] = {
+            k: v[sl]
+            for k, v in ((f.name, getattr(self, f.name)) for f in dataclasses.fields(self))
+            if isinstance(v, np.ndarray)
         }
-        r = Result(
-            self.t[sl], self.reference[sl], self.load[sl], self.faults[sl], arrays, self.controller, self.open_loop
-        )
-        r.true_jacobian = None if self.true_jacobian is None else self.true_jacobian[sl]
-        r.phase = None if self.phase is None else self.phase[sl]
-        r.unknown = self.unknown
-        r.plant_faults, r.divergence_signal, r.divergence_time = (
-            self.plant_faults,
-            self.divergence_signal,
-            self.divergence_time,
-        )
-        return r
+        return dataclasses.replace(self, **arrays)
 
     def phase_start(self, phase) -> float | None:
         """Time of the first sample in ``phase`` (a :class:`fricomp.Phase` or its name) [s]; None if never.
@@ -154,8 +159,6 @@ class Result:
         """
         if self.phase is None:
             return None
-        from fricomp.codes import Phase
-
         value = Phase[phase] if isinstance(phase, str) else Phase(phase)
         hit = np.flatnonzero(self.phase == value)
         return float(self.t[hit[0]]) if hit.size else None
@@ -183,22 +186,13 @@ class Result:
 
     def columns(self) -> dict:
         """The signals by CSV column name (``nni_output``, ``jacobian`` for neuro-fuzzy runs only)."""
-        cols = {
-            "t": self.t,
-            "reference": self.reference,
-            "velocity": self.velocity,
-            "measured": self.measured,
-            "torque": self.torque,
-            "t1": self.t1,
-            "t2": self.t2,
-            "friction": self.friction,
-            "load": self.load,
-        }
-        if self.controller == "neurofuzzy":
-            cols["nni_output"] = self.nni_output
-            cols["jacobian"] = self.jacobian
-        if self.true_jacobian is not None:
-            cols["true_jacobian"] = self.true_jacobian
+        cols = {name: getattr(self, name) for name in COLUMNS}
+        if self.controller != "neurofuzzy":
+            for name in NEUROFUZZY_ONLY:
+                del cols[name]
+        for name in ON_REQUEST:
+            if getattr(self, name) is not None:
+                cols[name] = getattr(self, name)
         return cols
 
     def to_csv(self, path, columns=None) -> None:
@@ -216,3 +210,9 @@ class Result:
         from fricomp import plots
 
         return plots.plot_response(self, ax=ax, label=label, reference=reference)
+
+
+# every signal of the C core's output struct is a typed field above
+_fields = {f.name for f in dataclasses.fields(Result)}
+if not set(SIGNALS) <= _fields:  # pragma: no cover
+    raise ImportError(f"Result lacks the signals {sorted(set(SIGNALS) - _fields)} of fc_sim_outputs_t")

@@ -15,7 +15,7 @@ True
 
 from __future__ import annotations
 
-from typing import ClassVar
+from typing import Any, ClassVar
 
 import numpy as np
 
@@ -26,6 +26,7 @@ from fricomp.controllers import Controller, NeuroFuzzyController, OracleControll
 from fricomp.marshal import Member, Struct
 from fricomp.plant import Plant, Sensor
 from fricomp.result import Result
+from fricomp.signals import ON_REQUEST, PLANT_SIGNALS, RECORDED, SIGNALS
 
 __all__ = ["ControllerRuntime", "PlantLoop", "Simulation", "SIGNALS", "PLANT_SIGNALS"]
 
@@ -211,7 +212,12 @@ class ControllerRuntime(_ControllerOps):
         self.period = period
         self._c = ffi.new("fc_controller_t *")
         cfg = controller.c_config(period)
-        _validate("fc_controller_validate", cfg, controller, "controller", "controller")
+        try:
+            _validate("fc_controller_validate", cfg, controller, "controller", "controller")
+        except marshal.FieldError as err:
+            if err.field != "controller.period":
+                raise
+            raise marshal.FieldError("period", err.problem, err.value, err.status) from None  # the runtime's argument
         check(lib.fc_controller_init(self._c, cfg), "controller")
         _warn_unset_floor(controller)
 
@@ -367,8 +373,7 @@ class PlantLoop(_ControllerOps):
         if drive.ndim != 1 or not np.all(np.isfinite(drive)):
             raise ValueError("reference: must be a 1-D array of finite values")
         n = drive.shape[0]
-        names = [k for k in SIGNALS if k != "true_jacobian"]
-        arrays = {k: np.empty(n) for k in names}
+        arrays: dict[str, Any] = {k: np.empty(n) for k in RECORDED}
         faults = np.zeros(n, dtype=np.uint32)
         c = self._controller_ptr()
         nf = isinstance(self.controller, NeuroFuzzyController)
@@ -406,33 +411,15 @@ class PlantLoop(_ControllerOps):
         arrays["friction"][:] = np.nan
         t = self.time + self.period * np.arange(n)
         self.time += self.period * n
-        res = Result(t=t, drive=drive, load=None, faults=faults, arrays=arrays, controller=self.controller.name)
-        res.unknown = ("friction",)
-        res.phase = phase
-        return res
-
-
-PLANT_SIGNALS = {
-    lib.FC_PLANT_SIGNAL_VELOCITY: "velocity",
-    lib.FC_PLANT_SIGNAL_POSITION: "position",
-    lib.FC_PLANT_SIGNAL_BRISTLE: "friction",
-    lib.FC_PLANT_SIGNAL_CURRENT: "current",
-}
-"""The diverged plant state (``fc_plant_t.fault_signal``) by the name of the signal it shows in."""
-
-
-SIGNALS = (
-    "velocity",
-    "measured",
-    "position",
-    "torque",
-    "t1",
-    "t2",
-    "friction",
-    "nni_output",
-    "jacobian",
-    "true_jacobian",
-)
+        return Result(
+            t=t,
+            reference=drive,
+            faults=faults,
+            phase=phase,
+            controller=self.controller.name,
+            unknown=("friction",),
+            **arrays,
+        )
 
 
 def _validate(name: str, cfg, obj, path: str, what: str) -> None:
@@ -461,7 +448,8 @@ class Simulation(_ControllerOps):
 
     C_TABLE: ClassVar[Struct] = Struct(
         "fc_sim_config_t",
-        (Member("plant"), Member("sensor"), Member("controller")),
+        # period after controller: the controller row starts from fc_controller_default_config()
+        (Member("plant"), Member("sensor"), Member("controller"), Member("period", "controller.period")),
         default=lambda _: lib.fc_sim_default_config(),
     )
 
@@ -471,7 +459,6 @@ class Simulation(_ControllerOps):
         self.sensor = sensor if sensor is not None else Sensor()
         self.period = float(period)
         cfg = marshal.new(self, "")
-        cfg.controller.period = self.period
         _validate("fc_sim_validate", cfg, self, "", "simulation")
         self._cfg = cfg
         self._sim = ffi.new("fc_sim_t *")
@@ -499,11 +486,11 @@ class Simulation(_ControllerOps):
         load_arr = None
         if load is not None:
             load_arr = np.ascontiguousarray(np.broadcast_to(np.asarray(load, dtype=np.float64), (n,)))
-        names = [k for k in SIGNALS if k != "true_jacobian" or true_jacobian]
+        names = RECORDED + (ON_REQUEST if true_jacobian else ())
         # one block for every signal: a single allocation (and first touch) instead of
         # ten page-aligned ones, which cost more than the simulation on short runs
         block = np.empty((len(names), n))
-        arrays = dict(zip(names, block, strict=True))
+        arrays: dict[str, Any] = dict(zip(names, block, strict=True))
         faults = np.zeros(n, dtype=np.uint32)
         out = ffi.new("fc_sim_outputs_t *")
         for k, a in arrays.items():
@@ -516,21 +503,22 @@ class Simulation(_ControllerOps):
         check(fn(self._sim, n, ffi.cast("fc_real_t *", ffi.from_buffer(drive)), ld, out), "simulation.run")
         t = self.time + self.period * np.arange(n)
         self.time += self.period * n
-        res = Result(
+        plant_faults = self.plant_faults
+        return Result(
             t=t,
-            drive=drive,
-            load=load_arr,
+            reference=drive,
+            load=np.zeros(n) if load_arr is None else load_arr,
             faults=faults,
-            arrays=arrays,
+            phase=phase,
             controller=self.controller.name,
             open_loop=(fn is lib.fc_sim_open_loop),
+            plant_faults=plant_faults,
+            divergence_signal=PLANT_SIGNALS.get(int(self._sim.plant.fault_signal), "velocity")
+            if plant_faults
+            else None,
+            divergence_time=float(self._sim.fault_sample + 1) * self.period if plant_faults else None,
+            **arrays,
         )
-        res.phase = phase
-        res.plant_faults = self.plant_faults
-        if res.plant_faults:
-            res.divergence_signal = PLANT_SIGNALS.get(int(self._sim.plant.fault_signal), "velocity")
-            res.divergence_time = float(self._sim.fault_sample + 1) * self.period
-        return res
 
     @property
     def plant_faults(self) -> int:

@@ -10,6 +10,7 @@ from fricomp import presets, protocol
 from fricomp.controllers import PIController
 from fricomp.experiments import common
 from fricomp.runtime import Simulation
+from fricomp.signals import COLUMNS, NEUROFUZZY_ONLY
 
 __all__ = ["run_pair", "write_pair", "jacobian_figure", "learning_curve", "plot_learning_curve", "protocol_summary"]
 
@@ -92,24 +93,12 @@ def write_pair(out_dir: Path, pi, nf) -> None:
     common.write_csv(
         pi.result,
         out_dir / "pi.csv",
-        columns=["t", "reference", "velocity", "measured", "torque", "t1", "t2", "friction"],
+        columns=[c for c in COLUMNS if c not in ("load", *NEUROFUZZY_ONLY)],
     )
     common.write_csv(
         nf.result,
         out_dir / "nf.csv",
-        columns=[
-            "t",
-            "reference",
-            "velocity",
-            "measured",
-            "torque",
-            "t1",
-            "t2",
-            "friction",
-            "nni_output",
-            "jacobian",
-            "true_jacobian",
-        ],
+        columns=[c for c in COLUMNS if c != "load"] + ["true_jacobian"],
     )
     common.write_csv(
         nf.learning,

@@ -125,7 +125,7 @@ fc_baseline_config_t fc_baseline_default_config(void);
 
 /**
  * Checks the settings of baseline `kind` (the other two are ignored); on an error names the
- * member in *field, e.g. "lugre.stiffness" (fc_types.h, "validator reports"; field may be NULL;
+ * member in `field`, e.g. "lugre.stiffness" (fc_types.h, "validator reports"; field may be NULL;
  * NULL for an unknown kind).
  * @return FC_OK, FC_ERR_NULL, FC_ERR_CONTROLLER (unknown kind or velocity source),
  *         FC_ERR_NONFINITE, FC_ERR_FRICTION_PARAM (LuGre parameters), FC_ERR_GAIN,

@@ -180,10 +180,10 @@ fc_commission_config_t fc_commission_default_config(void);
 /** Defaults as documented per field (enable = 0). */
 fc_plausibility_config_t fc_plausibility_default_config(void);
 
-/** Checks `cfg`; on an error names the member in *field (fc_types.h, "validator reports"; field may be NULL).
+/** Checks `cfg`; on an error names the member in `field` (fc_types.h, "validator reports"; field may be NULL).
  *  @return FC_OK, FC_ERR_NULL, FC_ERR_NONFINITE or FC_ERR_LIMIT. */
 fc_status_t fc_commission_validate(const fc_commission_config_t *cfg, const char **field);
-/** Checks `cfg`; on an error names the member in *field (fc_types.h, "validator reports"; field may be NULL).
+/** Checks `cfg`; on an error names the member in `field` (fc_types.h, "validator reports"; field may be NULL).
  *  @return FC_OK, FC_ERR_NULL, FC_ERR_NONFINITE or FC_ERR_LIMIT. */
 fc_status_t fc_plausibility_validate(const fc_plausibility_config_t *cfg, const char **field);
 

@@ -147,7 +147,7 @@ typedef struct {
 fc_controller_config_t fc_controller_default_config(void);
 
 /**
- * Checks `cfg` and the parts its kind uses; on an error names the member in *field, e.g.
+ * Checks `cfg` and the parts its kind uses; on an error names the member in `field`, e.g.
  * "neurofuzzy.nfn.terms" or "baseline.lugre.stiffness" (fc_types.h, "validator reports";
  * field may be NULL).
  * @return FC_OK, FC_ERR_NULL, FC_ERR_NONFINITE, FC_ERR_PERIOD, FC_ERR_CONTROLLER,

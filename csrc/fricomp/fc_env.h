@@ -44,7 +44,7 @@ typedef struct {
     uint32_t faults;    /**< controller fault bits */
 } fc_env_sample_t;
 
-/** FC_ERR_CONTROLLER (*field NULL) for a bad mode, else fc_sim_validate (field may be NULL). */
+/** FC_ERR_CONTROLLER (`field` NULL) for a bad mode, else fc_sim_validate (field may be NULL). */
 fc_status_t fc_env_validate(const fc_sim_config_t *cfg, int32_t mode, const char **field);
 
 /** fc_sim_init, then the first measurement y(0). @return as fc_sim_init, or FC_ERR_CONTROLLER for a bad mode. */

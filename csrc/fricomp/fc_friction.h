@@ -70,7 +70,7 @@ fc_friction_config_t fc_friction_default_config(void);
 
 /**
  * Checks a friction configuration (only the members its model uses); on an error names
- * the member in *field, e.g. "negative.breakaway" (fc_types.h, "validator reports";
+ * the member in `field`, e.g. "negative.breakaway" (fc_types.h, "validator reports";
  * field may be NULL).
  * @return FC_OK, FC_ERR_NULL, FC_ERR_NONFINITE, FC_ERR_FRICTION_MODEL,
  *         FC_ERR_FRICTION_PARAM or FC_ERR_TABLE.

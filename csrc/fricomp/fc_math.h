@@ -40,7 +40,7 @@
 #define FC_STR(x) FC_STR_(x) /* "8" for FC_MAX_DELAY: a bound's value in a rule */
 #define FC_FINITE_RULE "must be finite"
 
-/* Sets *field (if field is not NULL) and returns status: `return fc_reject(field, F("kp", ...), FC_ERR_GAIN);` */
+/* Sets `field` (if field is not NULL) and returns status: `return fc_reject(field, F("kp", ...), FC_ERR_GAIN);` */
 static inline fc_status_t fc_reject(const char **field, const char *name, fc_status_t status)
 {
     if (field)

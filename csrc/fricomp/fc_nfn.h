@@ -80,7 +80,7 @@ typedef struct {
  */
 fc_nfn_config_t fc_nfn_default_config(int32_t terms0, int32_t terms1, int32_t terms2);
 
-/** Checks `cfg`; on an error names the member in *field (fc_types.h, "validator reports"; field may be NULL).
+/** Checks `cfg`; on an error names the member in `field` (fc_types.h, "validator reports"; field may be NULL).
  *  @return FC_OK, FC_ERR_NULL, FC_ERR_NONFINITE, FC_ERR_SIZE, FC_ERR_RATE or FC_ERR_LIMIT. */
 fc_status_t fc_nfn_validate(const fc_nfn_config_t *cfg, const char **field);
 

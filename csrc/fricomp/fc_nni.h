@@ -46,7 +46,7 @@ typedef struct {
 /** Paper form: 5 hidden, eta = 0.015, no bias, unit scales, init +-0.5, seed 1. */
 fc_nni_config_t fc_nni_default_config(void);
 
-/** Checks `cfg`; on an error names the member in *field (fc_types.h, "validator reports"; field may be NULL).
+/** Checks `cfg`; on an error names the member in `field` (fc_types.h, "validator reports"; field may be NULL).
  *  @return FC_OK, FC_ERR_NULL, FC_ERR_NONFINITE, FC_ERR_SIZE, FC_ERR_RATE or FC_ERR_LIMIT. */
 fc_status_t fc_nni_validate(const fc_nni_config_t *cfg, const char **field);
 

@@ -28,7 +28,7 @@ typedef struct {
 /** Paper gains K_p = 4, K_i = 2, limit 10 N·m, anti-windup on. */
 fc_pi_config_t fc_pi_default_config(void);
 
-/** Checks `cfg`; on an error names the member in *field (fc_types.h, "validator reports"; field may be NULL).
+/** Checks `cfg`; on an error names the member in `field` (fc_types.h, "validator reports"; field may be NULL).
  *  @return FC_OK, FC_ERR_NULL, FC_ERR_NONFINITE, FC_ERR_GAIN or FC_ERR_LIMIT. */
 fc_status_t fc_pi_validate(const fc_pi_config_t *cfg, const char **field);
 

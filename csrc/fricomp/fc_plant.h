@@ -143,7 +143,7 @@ fc_plant_config_t fc_plant_default_config(void);
 
 /**
  * Checks `cfg` (the friction and the actuator included); on an error names the member in
- * *field, e.g. "friction.positive.coulomb" (fc_types.h, "validator reports"; field may be NULL).
+ * `field`, e.g. "friction.positive.coulomb" (fc_types.h, "validator reports"; field may be NULL).
  * @return FC_OK, FC_ERR_NULL, FC_ERR_NONFINITE, FC_ERR_INERTIA, FC_ERR_DAMPING,
  *         FC_ERR_LIMIT, FC_ERR_SUBSTEPS, FC_ERR_ACTUATOR or a friction error.
  */
@@ -151,7 +151,7 @@ fc_status_t fc_plant_validate(const fc_plant_config_t *cfg, const char **field);
 
 /**
  * fc_plant_validate, then the test of fc_plant_check_period at control period `dt` [s] without
- * a plant: FC_ERR_PERIOD (dt not finite and > 0; *field NULL) or FC_ERR_STIFF, *field naming the
+ * a plant: FC_ERR_PERIOD (dt not finite and > 0; `field` NULL) or FC_ERR_STIFF, `field` naming the
  * member whose term dominates the stiffness bound ("friction.stiffness", "friction.tanh_velocity",
  * "armature.inductance"), or NULL when it is the damping over the inertia: then dt is too long.
  */

@@ -35,7 +35,7 @@ typedef struct {
 /** Ideal sensor, no noise, 4096 counts/rev when switched to ENCODER. */
 fc_sensor_config_t fc_sensor_default_config(void);
 
-/** Checks `cfg`; on an error names the member in *field (fc_types.h, "validator reports"; field may be NULL).
+/** Checks `cfg`; on an error names the member in `field` (fc_types.h, "validator reports"; field may be NULL).
  *  @return FC_OK, FC_ERR_NULL, FC_ERR_NONFINITE or FC_ERR_SENSOR. */
 fc_status_t fc_sensor_validate(const fc_sensor_config_t *cfg, const char **field);
 

@@ -47,7 +47,7 @@ typedef struct {
 fc_sim_config_t fc_sim_default_config(void);
 
 /**
- * Checks `cfg` as fc_sim_init would; on an error names the member by its path in *field, e.g.
+ * Checks `cfg` as fc_sim_init would; on an error names the member by its path in `field`, e.g.
  * "controller.neurofuzzy.nfn.terms" or, for FC_ERR_STIFF, the member whose term dominates the
  * stiffness bound ("plant.friction.stiffness") or "controller.period" (fc_types.h, "validator
  * reports"; field may be NULL).

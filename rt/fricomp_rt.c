@@ -158,7 +158,9 @@ static double rt_number(const char *option, const char *value, double lo, double
 }
 
 /* The numeric options of type double: the member each sets, its range and the words of its
- * refusal. RT_ANY takes [lo, hi], RT_ABOVE (lo, hi], RT_WHOLE the whole numbers in [lo, hi]. */
+ * refusal. RT_ANY takes [lo, hi], RT_ABOVE (lo, hi], RT_WHOLE the whole numbers in [lo, hi].
+ * The options that set the controller's configuration (--kp ... --learn-time) are bounded here
+ * only as far as this program needs; their limits are the C core's (rt_core_refusal). */
 typedef enum { RT_ANY, RT_ABOVE, RT_WHOLE } rt_number_kind_t;
 
 typedef struct {
@@ -177,12 +179,12 @@ static const rt_number_option_t rt_number_options[] = {
     {"--frequency", RT_MEMBER(frequency), 0, 1e6, RT_ABOVE, "a frequency in Hz, > 0"},
     {"--step-time", RT_MEMBER(step_time), 0, 1e7, RT_ANY, "a time in s, >= 0"},
     {"--cpr", RT_MEMBER(cpr), 1, 1e15, RT_WHOLE, "a whole number of counts per revolution, >= 1"},
-    {"--kp", RT_MEMBER(kp), 0, 1e6, RT_ANY, "a gain >= 0"},
-    {"--ki", RT_MEMBER(ki), 0, 1e6, RT_ANY, "a gain >= 0"},
-    {"--torque-limit", RT_MEMBER(torque_limit), 0, 1e6, RT_ABOVE, "a torque in N*m, > 0"},
-    {"--dither", RT_MEMBER(dither), 0, 1e6, RT_ANY, "a torque in N*m, >= 0"},
-    {"--excite-time", RT_MEMBER(excite_time), 0, 1e6, RT_ABOVE, "a duration in s, > 0"},
-    {"--learn-time", RT_MEMBER(learn_time), 0, 1e6, RT_ANY, "a duration in s, >= 0"},
+    {"--kp", RT_MEMBER(kp), -1e6, 1e6, RT_ANY, "a gain <= 1e6"},
+    {"--ki", RT_MEMBER(ki), -1e6, 1e6, RT_ANY, "a gain <= 1e6"},
+    {"--torque-limit", RT_MEMBER(torque_limit), -1e6, 1e6, RT_ANY, "a torque in N*m, <= 1e6"},
+    {"--dither", RT_MEMBER(dither), -1e6, 1e6, RT_ANY, "a torque in N*m, <= 1e6"},
+    {"--excite-time", RT_MEMBER(excite_time), -1e7, 1e7, RT_ANY, "a duration in s"},
+    {"--learn-time", RT_MEMBER(learn_time), -1e7, 1e7, RT_ANY, "a duration in s"},
     {"--jacobian-min", RT_MEMBER(jacobian_min), -1e9, 1e9, RT_ANY, "a number in (rad/s)/(N*m)"},
     {"--max-velocity", RT_MEMBER(max_velocity), 0, 1e12, RT_ABOVE, "a velocity in rad/s, > 0"},
     {"--max-miss-ratio", RT_MEMBER(max_miss_ratio), 0, 1, RT_ANY, "a fraction 0..1, 1 = no limit"},
@@ -191,6 +193,44 @@ static const rt_number_option_t rt_number_options[] = {
     {"--stall-time", RT_MEMBER(stall_time), 0, 1e7, RT_ANY, "a duration in s, >= 0, 0 = no stall check"},
 };
 #define RT_N_NUMBER_OPTIONS (sizeof rt_number_options / sizeof rt_number_options[0])
+
+/* The text given for each numeric option (NULL: the default), for refusals that name it. */
+static const char *rt_number_given[RT_N_NUMBER_OPTIONS];
+
+/* The controller members the options set, as fc_controller_validate names them. */
+static const struct {
+    const char *field, *option;
+} rt_core_options[] = {
+    {"pi.kp", "--kp"},
+    {"pi.ki", "--ki"},
+    {"pi.output_limit", "--torque-limit"},
+    {"dither", "--dither"},
+    {"period", "--rate"},
+    {"neurofuzzy.jacobian_min", "--jacobian-min"},
+    {"neurofuzzy.commission.excite_time", "--excite-time"},
+    {"neurofuzzy.commission.learn_time", "--learn-time"},
+};
+
+/* A configuration the C core refuses: one line naming the option that set the member, its value
+ * and the core's rule (fc_field_rule), exit 2. */
+static void rt_core_refusal(fc_status_t st, const char *field)
+{
+    size_t i, j;
+    for (i = 0; field && i < sizeof rt_core_options / sizeof rt_core_options[0]; ++i) {
+        if (strcmp(field, rt_core_options[i].field) != 0)
+            continue;
+        for (j = 0; j < RT_N_NUMBER_OPTIONS; ++j)
+            if (strcmp(rt_number_options[j].name, rt_core_options[i].option) == 0)
+                break;
+        fprintf(stderr, "%s: %s: invalid value '%s' (%s, %s)\n", rt_prog, rt_core_options[i].option,
+                j < RT_N_NUMBER_OPTIONS && rt_number_given[j] ? rt_number_given[j] : "its default",
+                fc_field_rule(field), fc_status_name(st));
+        exit(RT_EXIT_USAGE);
+    }
+    fprintf(stderr, "%s: controller rejected the options: %s %s (%s)\n", rt_prog, field ? field : "",
+            field ? fc_field_rule(field) : "", fc_status_name(st));
+    exit(RT_EXIT_USAGE);
+}
 
 /* Sets the double option `option` from `value` and returns 1, or returns 0 if it is none of them. */
 static int rt_number_option(rt_options_t *o, const char *option, const char *value)
@@ -205,6 +245,7 @@ static int rt_number_option(rt_options_t *o, const char *option, const char *val
         if ((n->kind == RT_ABOVE && !(x > n->lo)) || (n->kind == RT_WHOLE && x != floor(x)))
             rt_bad(option, value, n->why);
         *(double *)(void *)((char *)o + n->offset) = x;
+        rt_number_given[j] = value;
         return 1;
     }
     return 0;
@@ -783,6 +824,17 @@ int main(int argc, char **argv)
     cc.neurofuzzy.commission.excite_time = (fc_real_t)o.excite_time;
     cc.neurofuzzy.commission.learn_time = (fc_real_t)o.learn_time;
     cc.neurofuzzy.plausibility.enable = o.plausibility;
+    {
+        /* and as a neuro-fuzzy controller too: an option the PI does not use is still refused */
+        fc_controller_config_t nf = cc;
+        const char *field;
+        nf.kind = FC_CONTROLLER_NEUROFUZZY;
+        st = fc_controller_validate(&cc, &field);
+        if (st == FC_OK)
+            st = fc_controller_validate(&nf, &field);
+        if (st != FC_OK)
+            rt_core_refusal(st, field);
+    }
     st = fc_controller_init(&ctrl, &cc);
     if (st != FC_OK) {
         fprintf(stderr, "%s: controller rejected the options: %s\n", rt_prog, fc_status_name(st));

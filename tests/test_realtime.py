@@ -281,6 +281,12 @@ def read_log_of(exe, tmp_path, rate):
         (["--cpr", "1.5"], "--cpr"),
         (["--frequency", "nan"], "--frequency"),
         (["--torque-limit", "0"], "--torque-limit"),
+        # the controller's own limits: the C core's rule, by option
+        (["--kp", "-1"], "--kp"),
+        (["--ki", "-0.5"], "--ki"),
+        (["--dither", "-1"], "--dither"),
+        (["--excite-time", "0"], "--excite-time"),
+        (["--learn-time", "-1"], "--learn-time"),
         (["--bogus", "1"], "--bogus"),
         (["--rate"], "--rate"),
         (["--params", "x.json"], "--params"),  # needs --controller neurofuzzy
@@ -306,6 +312,16 @@ def test_bad_option_is_one_line_and_exit_2(exe, args, option):
     if len(args) > 1 and "unknown" not in lines[0]:
         assert f"'{args[1]}'" in lines[0]  # the value is named
     assert proc.stdout == ""
+
+
+def test_controller_options_quote_the_core_rule(exe):
+    """The controller's limits are the C core's: the refusal quotes fc_field_rule and the status."""
+    proc = run(exe, "--kp", "-1")
+    assert proc.returncode == 2
+    assert proc.stderr.strip() == "fricomp_rt: --kp: invalid value '-1' (must be >= 0, FC_ERR_GAIN)"
+    # an option the PI does not use is checked all the same
+    proc = run(exe, "--controller", "pi", "--excite-time", "0")
+    assert proc.returncode == 2 and "--excite-time: invalid value '0' (must be > 0, FC_ERR_LIMIT)" in proc.stderr
 
 
 def test_params_round_trip_with_python(exe, tmp_path):

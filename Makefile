@@ -100,7 +100,8 @@ lint: install $(LINT_STAMP) layers
 	$(VENV)/bin/ruff check --quiet --output-format concise $(PY_LINT_DIRS)
 	$(VENV)/bin/ruff format --check --quiet $(PY_LINT_DIRS)
 	$(VENV)/bin/mypy
-	$(VENV)/bin/clang-format --dry-run -Werror $(C_LINT_FILES)
+	@echo "$(VENV)/bin/clang-format --dry-run -Werror <the $(words $(C_LINT_FILES)) C files>"
+	@$(VENV)/bin/clang-format --dry-run -Werror $(C_LINT_FILES)
 	@echo "lint: ruff, ruff format, mypy, clang-format ($(words $(C_LINT_FILES)) C files) and layers clean"
 
 ## libFuzzer harnesses (tests/fuzz): a time-boxed smoke run of each when clang has

@@ -231,6 +231,8 @@ def test_bad_parameters_fail_initialisation_with_a_message_naming_them(built):
     with pytest.raises(FMICallException):
         p.init(**{"plant.inertia": -0.01})
     assert any("plant.inertia" in m and "FC_ERR_INERTIA" in m for m in p.messages), p.messages
+    # the C core's validator names the member and its rule (fc_field_rule)
+    assert any("plant.inertia = -0.01 rejected by the C core (FC_ERR_INERTIA: must be > 0)" in m for m in p.messages)
     p.slave.freeInstance()
 
     p = Instance(paths["plant"], "p")

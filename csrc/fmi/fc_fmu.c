@@ -63,6 +63,7 @@ typedef struct {
     size_t offset;
     fmu_causality_t causality;
     const char *name;
+    const char *member; /* the member of fc_fmu_data_t it sets, as written in offsetof ("cfg.pi.kp") */
 } fmu_var_t;
 
 #include "fc_fmu_model.h" /* generated: FMU_GUID, FMU_VARS, FMU_CONFIG_BYTES, ... */
@@ -255,7 +256,43 @@ static fmi2Status fmu_model_step(fmu_t *m, fmi2Real h)
 }
 #endif
 
-/* The first parameter whose start value, put back, changes the core's verdict: the one to name. */
+/* The member of fc_fmu_data_t the C core's validators name ("cfg.pi.kp", NULL if none) and the rule it
+ * failed, into buf: the core owns the limits and names the field (fc_types.h, "validator reports"). */
+static const char *fmu_core_member(const fc_fmu_data_t *d, char *buf, size_t size, const char **rule)
+{
+    const char *field = 0, *prefix = "cfg.";
+    fc_status_t st;
+#if defined(FC_FMU_CONTROLLER)
+    st = fc_controller_validate(&d->cfg, &field);
+#else
+    st = fc_plant_validate_period(&d->cfg, d->integration_period, &field);
+    if (st == FC_OK) {
+        st = fc_sensor_validate(&d->sensor_cfg, &field);
+        prefix = "sensor_cfg.";
+    } else if (!field) { /* the period itself: not finite and > 0, or too long for the plant's stiffness */
+        *rule = st == FC_ERR_STIFF ? "too long for the plant integrator's sub-steps" : "must be > 0";
+        return "integration_period";
+    }
+#endif
+    if (st == FC_OK || !field)
+        return 0;
+    *rule = fc_field_rule(field);
+    snprintf(buf, size, "%s%s", prefix, field);
+    return buf;
+}
+
+/* The parameter that sets `member`, if one does. */
+static const fmu_var_t *fmu_var_of(const char *member)
+{
+    size_t i, n = sizeof FMU_VARS / sizeof FMU_VARS[0];
+    for (i = 0; member && i < n; ++i)
+        if (FMU_VARS[i].causality == FMU_PARAMETER && strcmp(FMU_VARS[i].member, member) == 0)
+            return &FMU_VARS[i];
+    return 0;
+}
+
+/* The first parameter whose start value, put back, changes the core's verdict: the one to name
+ * when the core names a member no single parameter sets (an array element, trained parameters). */
 static const fmu_var_t *fmu_culprit(const fmu_t *m, fc_status_t status)
 {
     size_t i, n = sizeof FMU_VARS / sizeof FMU_VARS[0];
@@ -414,8 +451,17 @@ fmi2Status fmi2ExitInitializationMode(fmi2Component c)
         return fmu_fail(m, "fmi2ExitInitializationMode: only allowed in initialization mode");
     st = fmu_model_init(&m->s.d);
     if (st != FC_OK) {
-        const fmu_var_t *v = fmu_culprit(m, st);
+        char member[160];
+        const char *rule = 0;
+        const fmu_var_t *v = fmu_var_of(fmu_core_member(&m->s.d, member, sizeof member, &rule));
         m->s.phase = ST_ERROR;
+        if (v && rule) {
+            char value[64];
+            fmu_describe(m, v, value, sizeof value);
+            return fmu_fail(m, "fmi2ExitInitializationMode: %s = %s rejected by the C core (%s: %s)", v->name, value,
+                            fc_status_name(st), rule);
+        }
+        v = fmu_culprit(m, st);
         if (v) {
             char value[64];
             fmu_describe(m, v, value, sizeof value);

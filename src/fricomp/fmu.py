@@ -583,7 +583,7 @@ def _model_header(kind: str, variables, guid: str, blobs: dict, defines: dict) -
     for vr, v in enumerate(variables):
         out.append(
             f"    {{{vr}u, {_C_TYPE[v.type]}, offsetof(fc_fmu_data_t, {v.path}), "
-            f'{_C_CAUSALITY[v.causality]}, "{v.name}"}},'
+            f'{_C_CAUSALITY[v.causality]}, "{v.name}", "{v.path}"}},'
         )
     out.append("};")
     return "\n".join(out) + "\n"

@@ -133,12 +133,15 @@ def test_toml_keys():
         ("[plant.armature]\ntorque_constant = 0.0", "plant.armature.torque_constant: must be > 0, got 0.0"),
         ("[plant.armature]\ncurrent_ki = -1.0", "plant.armature.current_ki: must be >= 0, got -1.0"),
         ("[plant.armature]\nfoo = 1", "plant.armature.foo: unknown key"),
-        ("[plant]\ntorque_lag = 0.001\n[plant.armature]", "plant.torque_lag: must be 0 with [plant.armature]"),
+        (
+            "[plant]\ntorque_lag = 0.001\n[plant.armature]",
+            "plant.torque_lag: must be 0 with the armature circuit, got 0.001",
+        ),
         ('[sensor]\nkind = "encoder"\ncounts_per_rev = 1e300', "sensor.counts_per_rev: must be <= 4294967296"),
         (
             '[plant.friction]\nmodel = "lugre"\ncoulomb = 0.3\nbreakaway = 0.5\nstiffness = 1e14',
-            "plant.friction.stiffness: too stiff for the plant integrator at period 0.001 s even with "
-            f"{lib.FC_MAX_SUBSTEPS} RK4 sub-steps (FC_ERR_STIFF), got 100000000000000.0",
+            "plant.friction.stiffness: too stiff for the plant integrator at this period even with "
+            f"{lib.FC_MAX_SUBSTEPS} RK4 sub-steps, got 100000000000000.0",
         ),
     ],
 )

@@ -166,7 +166,7 @@ BAD = [
     (
         "jacobian-order",
         [("controller", NEUROFUZZY), ("controller.jacobian_min", 1.0), ("controller.jacobian_max", 0.5)],
-        "controller.jacobian_max",
+        "controller.jacobian_min",  # the C core's check names the first of the pair
     ),
     ("negative-seed", [("sensor.seed", -1)], "sensor.seed"),
     ("load-stop-before-start", [("load", {"torque": 0.1, "start": 1.0, "stop": 0.5})], "load.stop"),
@@ -177,11 +177,12 @@ BAD = [
     ("array-file-missing", [("reference", {"kind": "array", "file": "no-such-file.csv"})], "reference.file"),
     ("step-to-zero", [("reference.amplitude", 0.0)], "reference"),
     ("neurofuzzy-column-for-pi", [("output", {"columns": ["t", "jacobian"]})], "output.columns[1]"),
-    # the core's own check, where Python's would pass (default widths below the floor)
+    # the core's own check on a value the scenario does not hold (the default widths, below the floor):
+    # the core names the array, config.py the element
     (
         "core-rejects",
         [("controller", NEUROFUZZY), ("controller.nfn.terms", [5, 3, 2]), ("controller.nfn.width_floor", 0.9)],
-        "controller",
+        "controller.nfn.widths[0][0]",
     ),
 ]
 
@@ -469,10 +470,10 @@ def test_neurofuzzy_learning_law_keys():
             'controller.nni: only for controller.kind = "neurofuzzy", not "pi", got a table {hidden}',
         ),
         ([("simulation.substeps", 2.5)], "simulation.substeps: must be an integer, not a float, got 2.5"),
-        ([("sensor.seed", 2**32)], "sensor.seed: must be <= 4294967295, got 4294967296"),
+        ([("sensor.seed", 2**32)], "sensor.seed: out of the range of the C core's uint32_t, got 4294967296"),
         ([("plant.torque_limit", -INF)], "plant.torque_limit: must be finite (or inf, meaning no limit), got -inf"),
         ([("plant.torque_limit", NAN)], "plant.torque_limit: must be finite, got nan"),
-        ([("controller.pi.output_limit", 0)], "controller.pi.output_limit: must be > 0, got 0"),
+        ([("controller.pi.output_limit", 0)], "controller.pi.output_limit: must be > 0, got 0.0"),
         ([("output", {"columns": ["t", 3]})], "output.columns[1]: must be a string, not an integer, got 3"),
         ([("description", ["a"])], 'description: must be a string, not an array, got ["a"]'),
     ],

@@ -123,7 +123,9 @@ import inspect
 import io
 import json
 import math
+import operator
 import os
+import re
 import stat
 import tomllib
 from dataclasses import dataclass, field
@@ -145,7 +147,7 @@ from pydantic import (
 from fricomp import friction as fr
 from fricomp import marshal
 from fricomp import reference as ref
-from fricomp._c import CoreError, ffi, lib, status_name
+from fricomp._c import CoreError, lib
 from fricomp.controllers import (
     LEARNING_LAWS,
     NFN,
@@ -460,10 +462,6 @@ def _num(
     return Annotated[(float, *meta)]
 
 
-def _int(ge: int | None = None, le: int | None = None) -> Any:
-    return Annotated[int, Field(ge=ge, le=le)]
-
-
 def _choice_check(what: str, names: Any) -> Any:
     names = tuple(names)
 
@@ -482,10 +480,7 @@ def _choice(what: str, names: Any) -> Any:
 REAL = Annotated[float, Field(allow_inf_nan=False)]
 POS = Annotated[float, Field(gt=0.0, allow_inf_nan=False)]
 NONNEG = Annotated[float, Field(ge=0.0, allow_inf_nan=False)]
-POS_INF = Annotated[float, Field(gt=0.0), BeforeValidator(_finite_or(True, False))]  # inf = no limit
-SEED = Annotated[int, Field(ge=0, le=2**32 - 1)]  # uint32_t in the C core
-INT32 = Annotated[int, Field(ge=-(2**31), le=2**31 - 1)]
-TERMS = Annotated[int, Field(ge=1, le=lib.FC_NFN_MAX_TERMS)]
+REAL_INF = Annotated[float, Field(), BeforeValidator(_finite_or(True, False))]  # inf = no limit
 COLUMN = Annotated[str, AfterValidator(_choice_check("column", COLUMNS))]
 
 
@@ -500,6 +495,8 @@ def _table(name: str, defaults: Any = None, *, tag: tuple[str, str] | None = Non
     spec: dict[str, Any] = {tag[0]: (Literal[tag[1]], ...)} if tag else {}
     for key, tp in fields.items():
         default = known.get(key)
+        if tp is None:  # a field the scenario sets elsewhere
+            continue
         if isinstance(tp, tuple):
             spec[key] = tp
         elif default is None or default is dataclasses.MISSING:
@@ -518,108 +515,56 @@ _TAGS = {"plant.friction": "model", "controller": "kind", "reference": "kind"}
 _UNIONS: dict[str, tuple[str, ...]] = {}  # where a table is chosen by its tag: pydantic's error paths name the tag
 
 
-def _friction_fields(cls: type, side: Any = None) -> dict[str, Any]:
-    """The parameters of one friction model; the ranges are those of fc_friction.h."""
-    positive = cls in (fr.LuGre, fr.Dahl)  # these divide by F_c
-    types = {
-        "coulomb": POS if positive else NONNEG,
-        "breakaway": NONNEG,
-        "stribeck_velocity": POS,
-        "stiffness": POS,
-        "damping": NONNEG,
-        "exponent": _num(ge=1.0) if cls is fr.Dahl else POS,
-        "velocity_scale": POS,
-        "viscous": NONNEG,
-        "velocity": list[NONNEG],
-        "torque": list[NONNEG],
-        "positive": side,
-        "negative": side,
-    }
-    return {f.name: types[f.name] for f in dataclasses.fields(cls)}
+def _types(cls: type, **special: Any) -> dict[str, Any]:
+    """Every field of ``cls`` typed from its default (bool, int, finite float, array of floats);
+    ``special`` gives the others. The ranges are the C core's: it names the field it refuses."""
+    types: dict[str, Any] = {}
+    for f in dataclasses.fields(cls):
+        default: Any = f.default
+        if f.name in special:
+            types[f.name] = special[f.name]
+        elif isinstance(default, bool):
+            types[f.name] = bool
+        elif isinstance(default, int):
+            types[f.name] = int
+        elif isinstance(default, tuple):
+            types[f.name] = Annotated[list[REAL], _INPUTS] if cls is NFN else list[REAL]
+        else:
+            types[f.name] = _num(inf=math.isinf(default) and default > 0, neg_inf=math.isinf(default) and default < 0)
+    return types
 
 
-_SIDE = _table("friction_side", fr.Stribeck, **_friction_fields(fr.Stribeck))  # of fr.Asymmetric
+_INPUTS = Field(min_length=lib.FC_NFN_INPUTS, max_length=lib.FC_NFN_INPUTS)
+_SIDE = _table("friction_side", fr.Stribeck, **_types(fr.Stribeck))  # of fr.Asymmetric
 _FRICTION = _union(
     "plant.friction",
-    {n: _table(f"friction_{n}", c, tag=("model", n), **_friction_fields(c, _SIDE)) for n, c in fr.MODELS.items()},
+    {
+        n: _table(f"friction_{n}", c, tag=("model", n), **_types(c, positive=_SIDE, negative=_SIDE))
+        for n, c in fr.MODELS.items()
+    },
 )
 _ARMATURE = _table(
-    "armature",
-    Armature,
-    mode=_choice("armature mode", Armature.MODES),
-    inductance=POS,
-    resistance=NONNEG,
-    torque_constant=POS,
-    emf_constant=NONNEG,
-    voltage_limit=POS_INF,
-    current_kp=NONNEG,
-    current_ki=NONNEG,
+    "armature", Armature, **_types(Armature, mode=_choice("armature mode", Armature.MODES), voltage_limit=REAL_INF)
 )
 _PLANT = _table(
     "plant",
     Plant,
-    inertia=POS,
-    damping=NONNEG,
-    torque_limit=POS_INF,
-    initial_velocity=REAL,
-    friction=(_FRICTION, None),
-    torque_lag=NONNEG,
-    delay=_int(0, lib.FC_MAX_DELAY),
-    armature=_ARMATURE,
+    **_types(Plant, torque_limit=REAL_INF, friction=(_FRICTION, None), armature=_ARMATURE, substeps=None),
 )
-_SENSOR = _table(
-    "sensor",
-    Sensor,
-    kind=_choice("sensor kind", Sensor.KINDS),
-    counts_per_rev=_num(ge=1.0, le=lib.FC_MAX_COUNTS_PER_REV),  # the C core's bound (fc_types.h)
-    noise_std=NONNEG,
-    seed=SEED,
-)
-_PI = _table("pi", PI, kp=NONNEG, ki=NONNEG, output_limit=POS_INF, anti_windup=bool)
-_NNI = _table(
-    "nni",
-    NNI,
-    hidden=_int(1, lib.FC_NNI_MAX_HIDDEN),
-    rate=NONNEG,
-    use_bias=bool,
-    torque_scale=POS,
-    velocity_scale=POS,
-    init_range=NONNEG,
-    seed=SEED,
-)
-_INPUTS = Field(min_length=lib.FC_NFN_INPUTS, max_length=lib.FC_NFN_INPUTS)
+_SENSOR = _table("sensor", Sensor, **_types(Sensor, kind=_choice("sensor kind", Sensor.KINDS)))
+_PI = _table("pi", PI, **_types(PI, output_limit=REAL_INF))
+_NNI = _table("nni", NNI, **_types(NNI))
 _NFN = _table(
     "nfn",
     NFN,
-    terms=Annotated[list[TERMS], _INPUTS],
-    input_scale=Annotated[list[POS], _INPUTS],
-    output_scale=POS,
-    centres=Annotated[list[list[REAL]], _INPUTS],
-    widths=Annotated[list[list[REAL]], _INPUTS],
-    weights=list[REAL],
-    rate_weight=NONNEG,
-    rate_centre=NONNEG,
-    rate_width=NONNEG,
-    width_floor=POS,
-    weight_limit=POS,
-    centre_limit=POS,
+    **_types(
+        NFN,
+        terms=Annotated[list[int], _INPUTS],
+        centres=Annotated[list[list[REAL]], _INPUTS],
+        widths=Annotated[list[list[REAL]], _INPUTS],
+        weights=list[REAL],
+    ),
 )
-
-
-def _core_fields(cls: type) -> dict[str, Any]:
-    """Commission, Plausibility: types from the defaults; the C core checks the ranges (see _core_table)."""
-    types: dict[str, Any] = {}
-    for f in dataclasses.fields(cls):
-        default: Any = f.default
-        if isinstance(default, bool):
-            types[f.name] = bool
-        elif isinstance(default, int):
-            types[f.name] = INT32
-        else:
-            types[f.name] = _num(inf=math.isinf(default))
-    return types
-
-
 _PRETRAIN = _table(
     "pretrain",
     Pretrain,
@@ -629,31 +574,22 @@ _PRETRAIN = _table(
     amplitude=POS,
     jacobian_floor_fraction=(NONNEG, 0.8),
 )
-_COMMON = dict(pi=_PI, dither=NONNEG, dither_seed=SEED)
+_COMMON = dict(pi=_PI, dither=REAL, dither_seed=int)
 _NEUROFUZZY = _table(
     "neurofuzzy",
     NeuroFuzzyController,
     tag=("kind", "neurofuzzy"),
-    **_COMMON,
-    learn_nfn=bool,
-    learn_nni=bool,
-    jacobian_min=_num(neg_inf=True),
-    jacobian_max=_num(inf=True),
-    sign_deadband=NONNEG,
-    sign_at_rest_from_error=bool,
-    error_from_plant=bool,
-    law=_choice("learning law", LEARNING_LAWS),
-    gain=REAL,
-    normalise=NONNEG,
-    rest_gain=NONNEG,
-    rest_samples=_int(0, 2**31 - 1),
-    rest_sign_level=POS,
-    low_speed_velocity=NONNEG,
-    nfn=_NFN,
-    nni=_NNI,
+    **_types(
+        NeuroFuzzyController,
+        **_COMMON,
+        law=_choice("learning law", LEARNING_LAWS),
+        nfn=_NFN,
+        nni=_NNI,
+        commission=_table("commission", Commission, **_types(Commission)),
+        plausibility=_table("plausibility", Plausibility, **_types(Plausibility)),
+        jacobian_floor_fraction=None,  # [controller.pretrain]'s
+    ),
     pretrain=(_PRETRAIN | None, None),
-    commission=_table("commission", Commission, **_core_fields(Commission)),
-    plausibility=_table("plausibility", Plausibility, **_core_fields(Plausibility)),
 )
 _CONTROLLERS: dict[str, Any] = {}
 for _kind, _cls in CONTROLLERS.items():
@@ -703,7 +639,7 @@ _SIMULATION = _table(
     period=(POS, DEFAULT_PERIOD),
     rate_hz=(POS | None, None),
     duration=(POS | None, None),
-    substeps=(_int(1, lib.FC_MAX_SUBSTEPS), Plant.substeps),
+    substeps=(int, Plant.substeps),  # the plant's, checked by the C core
 )
 _LOAD = _table("load", torque=(REAL, 0.0), start=(NONNEG, 0.0), stop=(_num(inf=True), math.inf))
 _OUTPUT = _table(
@@ -795,90 +731,21 @@ def _values(table: Any, *skip: str) -> dict[str, Any]:
     return {k: tup(v) for k, v in table if v is not None and k not in skip}
 
 
-def _friction_params(t: Any, key: str, cls: type) -> dict[str, Any]:
-    p = _values(t, "model")
-    if "breakaway" in p and p["breakaway"] < p["coulomb"]:
-        raise ConfigError(f"{key}.breakaway", f"must be >= coulomb ({p['coulomb']:g})", p["breakaway"])
-    if cls is fr.Table:
-        velocity, torque = p["velocity"], p["torque"]
-        if not 2 <= len(velocity) <= lib.FC_TABLE_MAX:
-            raise ConfigError(f"{key}.velocity", f"must have 2..{lib.FC_TABLE_MAX} points", list(velocity))
-        if velocity[0] != 0.0 or any(b <= a for a, b in zip(velocity, velocity[1:], strict=False)):
-            raise ConfigError(f"{key}.velocity", "must start at 0 and increase strictly", list(velocity))
-        if len(torque) != len(velocity):
-            raise ConfigError(f"{key}.torque", f"must have as many points as velocity ({len(velocity)})", list(torque))
-    return p
-
-
 def _friction(t: Any) -> fr.Friction:
     if t is None:
         return fr.NoFriction()
     cls = fr.MODELS[t.model]
     if cls is fr.Asymmetric:
-        sides = {}
-        for side in ("positive", "negative"):
-            if getattr(t, side) is not None:
-                sides[side] = fr.Stribeck(**_friction_params(getattr(t, side), f"plant.friction.{side}", fr.Stribeck))
+        sides = {k: fr.Stribeck(**_values(v)) for k in ("positive", "negative") if (v := getattr(t, k)) is not None}
         return fr.Asymmetric(**sides)
-    return cls(**_friction_params(t, "plant.friction", cls))
+    return cls(**_values(t, "model"))
 
 
 def _plant(t: Any, substeps: int) -> Plant:
     if t is None:
         return Plant(substeps=substeps)
     arm = None if t.armature is None else Armature(**_values(t.armature))
-    if arm is not None and t.torque_lag > 0:
-        raise ConfigError(
-            "plant.torque_lag", "must be 0 with [plant.armature] (the circuit is the current loop)", t.torque_lag
-        )
     return Plant(**_values(t, "friction", "armature"), substeps=substeps, friction=_friction(t.friction), armature=arm)
-
-
-def _sensor(t: Any) -> Sensor:
-    if t is None:
-        return Sensor()
-    return Sensor(**_values(t))
-
-
-def _nfn(t: Any) -> NFN:
-    if t is None:
-        return NFN()
-    p = _values(t)
-    terms, key = p["terms"], "controller.nfn"
-    for name in ("centres", "widths"):
-        for i, row in enumerate(p.get(name, ())):
-            if len(row) != terms[i]:
-                raise ConfigError(f"{key}.{name}[{i}]", f"must be an array of {terms[i]} numbers (terms[{i}])", row)
-    for i, row in enumerate(p.get("widths", ())):
-        for j, w in enumerate(row):
-            if not w > p["width_floor"]:
-                raise ConfigError(f"{key}.widths[{i}][{j}]", f"must be > {p['width_floor']:g}", w)
-    rules = int(np.prod(terms))
-    if "weights" in p and len(p["weights"]) != rules:
-        raise ConfigError(f"{key}.weights", f"must have one value per rule ({rules})", list(p["weights"]))
-    return NFN(**p)
-
-
-def _core_table(t: Any, key: str, cls: type, ctype: str, default_fn: Any, validate_fn: Any) -> Any:
-    """A table of the fields of ``cls`` (Commission, Plausibility), each range checked by the C core.
-
-    The fields are applied one at a time onto the core's defaults and the core's
-    validator runs after each, so the first value it refuses is the one named.
-    """
-    if t is None:
-        return cls()
-    cfg = ffi.new(f"{ctype} *", default_fn())
-    values = _values(t)
-    for name, value in values.items():
-        setattr(cfg, name, int(value) if isinstance(value, bool) else value)
-        st = validate_fn(cfg, ffi.NULL)
-        if st != lib.FC_OK:
-            raise ConfigError(
-                f"{key}.{name}",
-                f"out of range (the C core refuses it: {status_name(st)}; see {ctype} in csrc/fricomp/fc_commission.h)",
-                value,
-            )
-    return cls(**values)
 
 
 def _controller(t: Any) -> tuple[Controller, Pretrain | None]:
@@ -887,24 +754,8 @@ def _controller(t: Any) -> tuple[Controller, Pretrain | None]:
     pi = PI() if t.pi is None else PI(**_values(t.pi))
     if t.kind != "neurofuzzy":
         return CONTROLLERS[t.kind](**_values(t, "kind", "pi"), pi=pi), None
-    if t.jacobian_min > t.jacobian_max:
-        raise ConfigError("controller.jacobian_max", f"must be >= jacobian_min ({t.jacobian_min:g})", t.jacobian_max)
-    commission = _core_table(
-        t.commission,
-        "controller.commission",
-        Commission,
-        "fc_commission_config_t",
-        lib.fc_commission_default_config,
-        lib.fc_commission_validate,
-    )
-    plausibility = _core_table(
-        t.plausibility,
-        "controller.plausibility",
-        Plausibility,
-        "fc_plausibility_config_t",
-        lib.fc_plausibility_default_config,
-        lib.fc_plausibility_validate,
-    )
+    commission = Commission() if t.commission is None else Commission(**_values(t.commission))
+    plausibility = Plausibility() if t.plausibility is None else Plausibility(**_values(t.plausibility))
     pretrain, fraction = None, None
     if t.pretrain is not None:
         if commission.enable:
@@ -918,7 +769,7 @@ def _controller(t: Any) -> tuple[Controller, Pretrain | None]:
     c = NeuroFuzzyController(
         **_values(t, "kind", "pi", "nfn", "nni", "pretrain", "commission", "plausibility"),
         pi=pi,
-        nfn=_nfn(t.nfn),
+        nfn=NFN() if t.nfn is None else NFN(**_values(t.nfn)),
         nni=NNI() if t.nni is None else NNI(**_values(t.nni)),
         commission=commission,
         plausibility=plausibility,
@@ -1045,43 +896,51 @@ def _reference_column(column, header, width: int, column_key: str, shown: str) -
 # --------------------------------------------------------------------------- the C core
 
 
-def _plant_status(plant: Plant, pcfg, period: float) -> int:
-    """fc_plant_init, then whether the plant can be integrated at this period (FC_ERR_STIFF)."""
-    p = ffi.new("fc_plant_t *")
-    status = lib.fc_plant_init(p, pcfg)
-    if status == lib.FC_OK and lib.fc_plant_check_period(p, period) == lib.FC_ERR_STIFF:
-        # name the setting that makes it stiff: the bristles, the circuit, or else the period itself
-        if hasattr(plant.friction, "stiffness"):
-            key, value = "plant.friction.stiffness", plant.friction.stiffness
-        elif plant.armature is not None:
-            key, value = "plant.armature.inductance", plant.armature.inductance
-        else:
-            key, value = "simulation.period", period
-        raise ConfigError(
-            key,
-            f"too stiff for the plant integrator at period {period:g} s even with "
-            f"{lib.FC_MAX_SUBSTEPS} RK4 sub-steps (FC_ERR_STIFF)",
-            value,
-        )
-    return status
+# Python fields whose TOML key is elsewhere in the scenario
+_TOML_KEYS = {
+    "plant.substeps": "simulation.substeps",
+    "controller.period": "simulation.period",
+    "controller.jacobian_floor_fraction": "controller.pretrain.jacobian_floor_fraction",
+}
+_RULE = re.compile(r"must be (>=|<=|>|<) (\S+)")
+
+
+def _element(key: str, value: Any, rule: str, parent: Any) -> tuple[str, Any]:
+    """The C core names an array without an index: the first element that breaks ``rule``."""
+    m = _RULE.fullmatch(rule)
+    if m is None or not isinstance(value, (list, tuple)):
+        return key, value
+    bound: Any = m.group(2)
+    try:
+        bound = float(bound)
+    except ValueError:  # a sibling field: "must be >= width_floor"
+        bound = getattr(parent, bound, None)
+    if not isinstance(bound, (int, float)):
+        return key, value
+    holds = {">=": operator.ge, "<=": operator.le, ">": operator.gt, "<": operator.lt}[m.group(1)]
+
+    def first(k: str, v: Any) -> tuple[str, Any] | None:
+        if isinstance(v, (list, tuple)):
+            return next((f for i, x in enumerate(v) if (f := first(f"{k}[{i}]", x)) is not None), None)
+        return None if holds(v, bound) else (k, v)
+
+    return first(key, value) or (key, value)
 
 
 def _core_check(plant: Plant, sensor: Sensor, controller: Controller, period: float) -> None:
-    """Let the C core validate each part, so a core rejection still names the section."""
-    fcfg = plant.friction.c_config()
-    parts = [("plant.friction", lambda: lib.fc_friction_validate(fcfg, ffi.NULL))]
-    pcfg = ffi.new("fc_plant_config_t *", lib.fc_plant_default_config())
-    marshal.fill(plant, pcfg, "plant")
-    parts.append(("plant", lambda: _plant_status(plant, pcfg, period)))
-    scfg = ffi.new("fc_sensor_config_t *", lib.fc_sensor_default_config())
-    marshal.fill(sensor, scfg, "sensor")
-    parts.append(("sensor", lambda: lib.fc_sensor_init(ffi.new("fc_sensor_t *"), scfg, 0.0)))
-    ccfg = controller.c_config(period)
-    parts.append(("controller", lambda: lib.fc_controller_init(ffi.new("fc_controller_t *"), ccfg)))
-    for key, init in parts:
-        status = init()
-        if status != lib.FC_OK:
-            raise ConfigError(key, f"rejected by the C core ({status_name(status)})")
+    """The C core validates the whole loop (it owns every limit); its verdict names the TOML key."""
+    try:
+        Simulation(plant, controller, sensor, period=period)
+    except marshal.FieldError as exc:
+        rule = exc.problem.removesuffix(f" ({exc.status})")
+        root, _, rest = exc.field.partition(".")
+        parent = {"plant": plant, "sensor": sensor, "controller": controller}.get(root)
+        for name in rest.split(".")[:-1]:
+            parent = getattr(parent, name, None)
+        key, value = _element(_TOML_KEYS.get(exc.field, exc.field), exc.value, rule, parent)
+        raise ConfigError(key, rule, value) from None
+    except CoreError as exc:
+        raise ConfigError("simulation", f"rejected by the C core ({exc.status})") from None
 
 
 def core_error_message(err: CoreError) -> str:

@@ -10,11 +10,13 @@ the offending value::
 
     plant.inertia: must be > 0, got -1.0
 
-The shape (strict types, unknown keys, nesting, defaults) is a pydantic v2 schema
-built from the package's dataclasses, whose first ``ValidationError`` is turned
-into that line; what spans keys (``breakaway >= coulomb``), reads a file or
-depends on the memory budget is checked after it, and every part is finally
-handed to the C core's own validators.
+The shape (strict types, finiteness, unknown keys, nesting, defaults) is a
+pydantic v2 schema built from the package's dataclasses, whose first
+``ValidationError`` becomes that line. The limits of everything the C core runs
+(the ranges below, ``breakaway >= coulomb``, the sizes of the networks) are the
+C core's alone: its validators name the field they refuse and the message names
+the TOML key. Python's own bounds are those of what it computes: the memory
+budget, durations and rates, reference files and the reference parameters.
 
 Schema (every key optional unless marked *required*; omitted values take the
 defaults of the dataclasses in :mod:`fricomp.system` and :mod:`fricomp.friction`,

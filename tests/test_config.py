@@ -539,3 +539,35 @@ def test_every_rejection_is_ours_not_pydantics(name, tmp_path):
                 text = str(err)
                 assert "\n" not in text and "Input should" not in text and "pydantic" not in text, text
                 assert text.startswith(err.key + ":") and err.key.split(".")[0].split("[")[0] in data, text
+
+
+@pytest.mark.parametrize(
+    "changes, message",
+    [
+        ([("plant.friction.coulomb", 3)], "plant.friction.breakaway: must be >= coulomb (3), got 0.5"),
+        (
+            [("controller", NEUROFUZZY), ("controller.nfn.terms", [2, 2, 7])],
+            "controller.nfn.terms[2]: must be <= 5, got 7",
+        ),
+        (
+            [("controller", NEUROFUZZY), ("controller.nfn.input_scale", [1, 1, -1])],
+            "controller.nfn.input_scale[2]: must be > 0, got -1.0",
+        ),
+        (
+            [("controller", NEUROFUZZY), ("controller.nfn.widths", [[1, 1, 0.01], [1, 1, 1], [1, 1]])],
+            "controller.nfn.widths[0][2]: must be >= width_floor (0.05), got 0.01",
+        ),
+        (
+            [("controller", NEUROFUZZY), ("controller.jacobian_min", 2), ("controller.jacobian_max", 1)],
+            "controller.jacobian_min: must be <= jacobian_max (1), got 2.0",
+        ),
+        ([("simulation.substeps", 0)], "simulation.substeps: must be >= 1, got 0"),
+        ([("plant.delay", -1)], "plant.delay: must be >= 0, got -1"),
+        ([("sensor.noise_std", -0.5)], "sensor.noise_std: must be >= 0, got -0.5"),
+    ],
+)
+def test_the_c_cores_limits_name_the_toml_key(changes, message):
+    """The limits are the C core's: its validators name the field, config.py the key (and the element)."""
+    with pytest.raises(ConfigError) as info:
+        config.from_dict(build(*changes))
+    assert str(info.value) == message

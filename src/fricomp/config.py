@@ -907,18 +907,21 @@ _TOML_KEYS = {
 _RULE = re.compile(r"must be (>=|<=|>|<) (\S+)")
 
 
-def _element(key: str, value: Any, rule: str, parent: Any) -> tuple[str, Any]:
-    """The C core names an array without an index: the first element that breaks ``rule``."""
+def _element(key: str, value: Any, rule: str, parent: Any) -> tuple[str, Any, str]:
+    """Key, value and rule as the user wrote them: a bound that is another field gets its value
+    ("must be >= coulomb (0.3)"), and for an array, which the C core names without an index,
+    the first element that breaks the rule."""
     m = _RULE.fullmatch(rule)
-    if m is None or not isinstance(value, (list, tuple)):
-        return key, value
+    if m is None:
+        return key, value, rule
     bound: Any = m.group(2)
     try:
         bound = float(bound)
     except ValueError:  # a sibling field: "must be >= width_floor"
         bound = getattr(parent, bound, None)
-    if not isinstance(bound, (int, float)):
-        return key, value
+        if not isinstance(bound, (int, float)):
+            return key, value, rule
+        rule = f"{rule} ({bound:g})"
     holds = {">=": operator.ge, "<=": operator.le, ">": operator.gt, "<": operator.lt}[m.group(1)]
 
     def first(k: str, v: Any) -> tuple[str, Any] | None:
@@ -926,7 +929,8 @@ def _element(key: str, value: Any, rule: str, parent: Any) -> tuple[str, Any]:
             return next((f for i, x in enumerate(v) if (f := first(f"{k}[{i}]", x)) is not None), None)
         return None if holds(v, bound) else (k, v)
 
-    return first(key, value) or (key, value)
+    key, value = first(key, value) or (key, value)
+    return key, value, rule
 
 
 def _core_check(plant: Plant, sensor: Sensor, controller: Controller, period: float) -> None:
@@ -939,7 +943,7 @@ def _core_check(plant: Plant, sensor: Sensor, controller: Controller, period: fl
         parent = {"plant": plant, "sensor": sensor, "controller": controller}.get(root)
         for name in rest.split(".")[:-1]:
             parent = getattr(parent, name, None)
-        key, value = _element(_TOML_KEYS.get(exc.field, exc.field), exc.value, rule, parent)
+        key, value, rule = _element(_TOML_KEYS.get(exc.field, exc.field), exc.value, rule, parent)
         raise ConfigError(key, rule, value) from None
     except CoreError as exc:
         raise ConfigError("simulation", f"rejected by the C core ({exc.status})") from None

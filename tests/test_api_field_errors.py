@@ -135,7 +135,7 @@ def test_every_field_is_named(root, obj, base, path, index):
         except marshal.FieldError as err:
             text = str(err)
             assert "\n" not in text and text.startswith(f"{err.field}: "), text
-            assert err.field.split(".")[0] in ("plant", "sensor", "controller"), text
+            assert err.field.split(".")[0] in ("plant", "sensor", "controller", "period"), text
             assert " got " in text, text
             named.append(err.field.split("[")[0])
         # any other exception (a bare CoreError without a field, a TypeError...) fails the test

@@ -283,3 +283,17 @@ def test_c_rejections_name_the_python_field(plant, controller, sensor, field):
     assert str(e).startswith(f"{field}: ") and f"({e.status})" in str(e) and "\n" not in str(e)
     root = {"plant": plant, "sensor": sensor, "controller": controller}
     assert _resolve(root, field) == e.value or (isinstance(e.value, float) and math.isnan(e.value))
+
+
+@needs_validators
+def test_the_period_is_named_as_the_caller_gave_it():
+    with pytest.raises(FieldError) as err:
+        fc.Simulation(fc.Plant(), fc.PIController(), period=0.0)
+    assert str(err.value) == "period: must be > 0 (FC_ERR_PERIOD), got 0.0"
+    assert (err.value.field, err.value.problem, err.value.status) == ("period", "must be > 0", "FC_ERR_PERIOD")
+    with pytest.raises(FieldError, match=r"^period: must be > 0 \(FC_ERR_PERIOD\), got -1\.0$"):
+        fc.ControllerRuntime(fc.PIController(), period=-1.0)
+    stiff = fc.Plant(friction=fr.LuGre(stiffness=1e12))
+    fc.Simulation(stiff, fc.PIController(), period=1e-6)  # fine at 1 MHz, too stiff at 1 kHz:
+    with pytest.raises(FieldError, match=r"^plant\.friction\.stiffness: too stiff .*\(FC_ERR_STIFF\)"):
+        fc.Simulation(stiff, fc.PIController(), period=1e-3)

@@ -331,7 +331,7 @@ class _Episodes:
         marshal.fill(sensor, cfg.sensor, "sensor")
         cfg.controller = self.controller.c_config(self.period)[0]
         try:  # the C core's verdict, naming the field of the plant, sensor or controller given
-            parts = types.SimpleNamespace(plant=plant, sensor=sensor, controller=self.controller)
+            parts = types.SimpleNamespace(plant=plant, sensor=sensor, controller=self.controller, period=self.period)
             marshal.validate(lib.fc_env_validate, cfg, parts, "", self.mode, table=Simulation.C_TABLE)
         except marshal.FieldError as refused:
             raise EnvOptionError(str(refused)) from None

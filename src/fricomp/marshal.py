@@ -22,6 +22,7 @@ from typing import Any
 import numpy as np
 
 from fricomp._c import CoreError, ffi, lib, status_name
+from fricomp._c import validate as c_validate
 
 __all__ = [
     "FieldError",
@@ -53,6 +54,8 @@ class FieldError(CoreError):
     """A configuration field is refused: ``str(err)`` is one line, ``field: problem, got value``.
 
     A :class:`fricomp.CoreError`, so code that catches the core's rejections catches it too.
+    For a C rejection the text carries the status after the problem:
+    ``plant.inertia: must be > 0 (FC_ERR_INERTIA), got 0.0``.
 
     Attributes
     ----------
@@ -60,7 +63,7 @@ class FieldError(CoreError):
         The Python attribute path from the object the caller built, e.g. ``plant.substeps``,
         ``controller.nfn.widths[1]``.
     problem : str
-        What is wrong, e.g. ``must be an integer`` or ``rejected by the C core (FC_ERR_LIMIT)``.
+        What is wrong, e.g. ``must be an integer``, or the C core's rule (``must be > 0``).
     value : object
         The offending value.
     status : str or None
@@ -72,7 +75,8 @@ class FieldError(CoreError):
         self.problem = problem
         self.value = value
         self.status = status  # type: ignore[assignment]
-        ValueError.__init__(self, " ".join(f"{field}: {problem}, got {_show(value)}".split()))
+        said = f"{problem} ({status})" if status else problem
+        ValueError.__init__(self, " ".join(f"{field}: {said}, got {_show(value)}".split()))
 
 
 # ----------------------------------------------------------------------------- tables
@@ -300,23 +304,9 @@ def _fill_array(dst, value, shape: tuple, where: str) -> None:
 
 def validate(fn, cfg, obj, path: str, *args, what: str | None = None, table: Struct | None = None) -> None:
     """Run the C core's validator ``fn(cfg, *args, &field)`` on ``obj``'s struct and :func:`raise_for` its verdict."""
-    field = ffi.new("const char **")
-    status = fn(cfg, *args, field)
-    if status == lib.FC_OK:
-        return
-    name = ffi.string(field[0]).decode() if field[0] != ffi.NULL else None
-    rule_fn = getattr(lib, "fc_field_rule", None)
-    rule = rule_fn(field[0]) if rule_fn is not None and field[0] != ffi.NULL else ffi.NULL
-    raise_for(
-        status,
-        name,
-        obj,
-        path,
-        cfg,
-        what=what,
-        rule=ffi.string(rule).decode() if rule != ffi.NULL else None,
-        table=table,
-    )
+    report = c_validate(fn, cfg, *args)
+    if report.status != lib.FC_OK:
+        raise_for(report.status, report.field, obj, path, cfg, what=what, rule=report.rule, table=table)
 
 
 def raise_for(
@@ -342,7 +332,7 @@ def raise_for(
     if status == lib.FC_OK:
         return
     name = status_name(status)
-    problem = f"{rule} ({name})" if rule else f"rejected by the C core ({name})"
+    problem = rule or "rejected by the C core"
     if not c_field:
         raise CoreError(what or path, status)
     found = _search(obj, table or table_of(obj), c_field, path)
@@ -374,7 +364,9 @@ def _search(obj, table: Struct, c_field: str, path: str):
                 sub = m.table or getattr(type(value), "C_TABLE", None)
                 if value is None or sub is None:
                     return where, None
-                return _search(value, sub, c_field[len(member) + 1 :], where)
+                found = _search(value, sub, c_field[len(member) + 1 :], where)
+                if found is not None:
+                    return found  # else a later row may fill it (the simulation's period)
     return None
 
 

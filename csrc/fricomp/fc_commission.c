@@ -545,7 +545,7 @@ int32_t fc_commission_record(fc_commission_t *m, fc_real_t measured, fc_real_t t
     return 0;
 }
 
-#define FC_RETUNE_SCALE_MIN FC_R(0.13) /* 1/sqrt(2)^6 = 0.125 is the last step */
+#define FC_RETUNE_SCALE_MIN FC_R(0.249) /* 1/sqrt(2)^4 = 1/4 is the last step */
 #define FC_LOOP_SAMPLES 300 /* power iteration: 150 samples to settle on the slowest mode, 150 to measure it */
 
 fc_real_t fc_commission_loop_radius(const fc_commission_t *m, fc_real_t kp)
@@ -584,22 +584,24 @@ fc_real_t fc_commission_loop_radius(const fc_commission_t *m, fc_real_t kp)
     return FC_EXP(growth / (fc_real_t)(FC_LOOP_SAMPLES - FC_LOOP_SAMPLES / 2));
 }
 
-fc_real_t fc_commission_retune(fc_commission_t *m, fc_real_t kp)
+fc_real_t fc_commission_retune(fc_commission_t *m, fc_real_t kp, int32_t final)
 {
     fc_identification_t *id = &m->ident;
-    fc_real_t scale = 1, r;
-    int32_t n;
+    const fc_real_t step = FC_R(0.7071067811865476);
+    /* during the excitation only a loop the fit shows growing (an early fit with little torque
+     * information reads as the open loop, whose slowest pole is just inside 1) */
+    fc_real_t scale = 1, r, limit = final ? m->cfg.retune_radius : 1;
     if (m->cfg.retune_radius <= 0)
         return 1;
     r = fc_commission_loop_radius(m, kp);
-    if (isnan(id->loop_radius))
-        id->loop_radius = r; /* the first check: the configured gains */
+    if (final)
+        id->loop_radius = id->pi_scale == 1 ? r : fc_commission_loop_radius(m, kp / id->pi_scale);
     id->retuned_radius = r;
-    if (!(r > m->cfg.retune_radius) || id->pi_scale <= FC_RETUNE_SCALE_MIN)
-        return 1;
-    for (n = 1; r > m->cfg.retune_radius && id->pi_scale * scale > FC_RETUNE_SCALE_MIN; ++n) {
-        scale *= FC_R(0.7071067811865476);
+    while (r > limit && id->pi_scale * scale * step >= FC_RETUNE_SCALE_MIN) {
+        scale *= step;
         r = fc_commission_loop_radius(m, scale * kp);
+        if (!final)
+            break; /* one step per check: the next check sees the loop with it */
     }
     id->pi_scale *= scale;
     id->retuned_radius = r;

@@ -92,10 +92,10 @@ typedef struct {
                                          has a modulus above this (a light plant with a current-loop lag and a
                                          delay: a loop close to oscillating, which friction compensation, taking
                                          away the friction's damping, would push over), Kp and Ki are scaled by
-                                         the largest of 1/sqrt(2)^n that brings it within (1/8 at
-                                         most in all), checked every 0.5 s of the excitation after its first second
-                                         and at its end: a drive's auto-tune; reset and recommission restore the
-                                         configured gains. fc_identification_t says
+                                         the largest of 1/sqrt(2)^n that brings it within (1/4 at
+                                         most): a drive's auto-tune. A loop already growing is stepped down during
+                                         the excitation, every 0.5 s. A failed identification, reset and
+                                         recommission restore the configured gains. fc_identification_t says
                                          what it found and did (loop_radius, pi_scale). */
 } fc_commission_config_t;
 
@@ -237,14 +237,16 @@ fc_real_t fc_commission_time_left(const fc_commission_t *m);
 fc_real_t fc_commission_loop_radius(const fc_commission_t *m, fc_real_t kp);
 
 /**
- * The retune of fc_commission_config_t.retune_radius for a PI of proportional gain
- * kp (the gain in use): returns the factor for Kp and Ki (1 when retune_radius = 0
- * or nothing is needed). ident.loop_radius keeps the first check's modulus (the
- * configured gains), ident.pi_scale the product of the factors applied (at least
- * 1/8 in all), ident.retuned_radius the modulus under the gains now. The controller
- * checks every 0.5 s of the excitation after its first second, and at its end.
+ * The retune of fc_commission_config_t.retune_radius for a PI whose proportional
+ * gain is kp now: returns the factor for Kp and Ki (1 when retune_radius = 0 or
+ * nothing is needed). During the excitation (final = 0, every 0.5 s after its first
+ * second) one step of 1/sqrt(2) when the identified loop grows (modulus > 1); at its
+ * end (final = 1, the checks passed) as many steps as bring the modulus within
+ * retune_radius. Never below 1/4 of the configured gains in all. Fills
+ * ident.loop_radius (final fit, configured gains), ident.pi_scale (the product of
+ * the factors) and ident.retuned_radius (the gains now).
  */
-fc_real_t fc_commission_retune(fc_commission_t *m, fc_real_t kp);
+fc_real_t fc_commission_retune(fc_commission_t *m, fc_real_t kp, int32_t final);
 
 /** "FC_PHASE_EXCITE", ... */
 const char *fc_phase_name(fc_phase_t phase);

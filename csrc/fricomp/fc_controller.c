@@ -239,8 +239,10 @@ static fc_real_t fc_nfc_teaching(const fc_nfc_t *n, const fc_nfc_config_t *cfg, 
     else if (cfg->law == FC_NFC_LAW_FEEDBACK_ERROR || moving)
         g = n->gain > 0 ? t1 : -t1;
     else {
-        /* at rest: the PI's proportional part, or rest_gain * e once stuck for rest_samples */
-        if (cfg->rest_gain > 0 && n->rest_count > cfg->rest_samples)
+        /* at rest: the PI's proportional part, or rest_gain * e once stuck for rest_samples with an
+         * error beyond the at-rest dead band (within it the error is the sensor's noise around a
+         * reference at rest, not a breakaway to learn: both directions' levels would grow on it) */
+        if (cfg->rest_gain > 0 && n->rest_count > cfg->rest_samples && FC_FABS(e) > cfg->sign_deadband)
             t1p = cfg->rest_gain * e;
         g = n->gain > 0 ? t1p : -t1p;
     }
@@ -332,9 +334,9 @@ static int32_t fc_nfc_permits(fc_controller_t *c, fc_real_t measured)
 }
 
 /* After the torque of an excitation sample: feed the fit, and on its end the checks. */
-static void fc_nfc_retune(fc_controller_t *c)
+static void fc_nfc_retune(fc_controller_t *c, int32_t final)
 {
-    fc_real_t scale = fc_commission_retune(&c->nfc.comm, c->pi.cfg.kp);
+    fc_real_t scale = fc_commission_retune(&c->nfc.comm, c->pi.cfg.kp, final);
     c->pi.cfg.kp *= scale;
     c->pi.cfg.ki *= scale;
 }
@@ -347,13 +349,16 @@ static void fc_nfc_commission_after(fc_controller_t *c, fc_real_t measured, fc_r
         /* a loop that oscillates under its own excitation is retuned as soon as the fit shows it
          * (every sign check after the first second), not only at the end */
         if (!changed && m->done >= m->second_samples && m->done % m->sign_check_samples == 0)
-            fc_nfc_retune(c);
+            fc_nfc_retune(c, 0);
         if (changed) {
-            if (m->phase == FC_PHASE_FAILED)
+            if (m->phase == FC_PHASE_FAILED) {
                 c->faults |= FC_FAULT_IDENTIFICATION;
-            else {
+                /* an untrusted model retunes nothing: the configured PI */
+                c->pi.cfg = c->cfg.pi;
+                m->ident.pi_scale = 1;
+            } else {
                 /* a loop close to oscillating gets gentler PI gains before anything learns on it */
-                fc_nfc_retune(c);
+                fc_nfc_retune(c, 1);
                 c->nfc.gain = m->ident.gain; /* what the learning laws other than INDIRECT read */
             }
             if (m->phase != FC_PHASE_FAILED && m->cfg.floor_fraction > 0) {

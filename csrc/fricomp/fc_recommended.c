@@ -28,10 +28,13 @@ fc_controller_config_t fc_controller_recommended_config(uint32_t seed)
     nfn->rate_centre = FC_R(2.2e-4);
     nfn->rate_width = FC_R(2.64e-4);
     n->law = FC_NFC_LAW_HYBRID;
-    /* stuck for more than 20 ms (longer than a coarse encoder reads 0 while the shaft
-     * creeps), the error teaches with 10 x Kp */
+    /* stuck for more than 10 ms with an error beyond the dead band, the error teaches with
+     * 100 x Kp: the breakaway level is learned within the first reversals, and slow references
+     * (the 0.05 Hz triangle) no longer stop early where the Stribeck rise begins
+     * (docs/learning.md: 10 x Kp after 20 ms cut PI's stuck time by 80 % in 89 % of the
+     * family, this in 97.5 %) */
     n->rest_gain = FC_RECOMMENDED_REST_GAIN_FACTOR * cfg.pi.kp;
-    n->rest_samples = 20;
+    n->rest_samples = 10;
     /* the Karnopp direction at rest: sgn(e) within 0.005 rad/s (2.5 sigma of the preset's noise) */
     n->sign_at_rest_from_error = 1;
     n->sign_deadband = FC_R(0.005);

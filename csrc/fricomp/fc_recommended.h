@@ -10,7 +10,7 @@
  * and NNI; self-commissioning on (10 s of its own excitation and identification,
  * then 20 s of learning on the caller's reference: 30 s of plant time) and the
  * plausibility checks on; the hybrid feedback-error law (FC_NFC_LAW_HYBRID) with
- * rest teaching 10 Kp e after 20 periods stuck; an NFN (1, 1, 2): one wide term on
+ * rest teaching 100 Kp e after 10 periods stuck (beyond the at-rest dead band); an NFN (1, 1, 2): one wide term on
  * e and on I (input scales 3 rad/s, 3 rad) and two narrow direction terms (width 1
  * at -1 and +1), weights bounded by +-2 N·m, rates 3.3e-4 / 2.2e-4 / 2.64e-4 per N·m
  * of teaching torque; sgn(e) as the direction input at rest, "at rest" meaning
@@ -22,10 +22,10 @@
 
 #include "fc_controller.h"
 
-#define FC_RECOMMENDED_NFN_TERMS_E 1       /**< terms on e */
-#define FC_RECOMMENDED_NFN_TERMS_I 1       /**< terms on I */
-#define FC_RECOMMENDED_NFN_TERMS_SGN 2     /**< terms on the direction */
-#define FC_RECOMMENDED_REST_GAIN_FACTOR 10 /**< rest_gain = this x Kp */
+#define FC_RECOMMENDED_NFN_TERMS_E 1        /**< terms on e */
+#define FC_RECOMMENDED_NFN_TERMS_I 1        /**< terms on I */
+#define FC_RECOMMENDED_NFN_TERMS_SGN 2      /**< terms on the direction */
+#define FC_RECOMMENDED_REST_GAIN_FACTOR 100 /**< rest_gain = this x Kp */
 
 /**
  * The recommended configuration at the paper's period (1 ms) and PI; `seed`

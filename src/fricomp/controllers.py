@@ -203,9 +203,10 @@ class Commission:
     retune_radius : float, default 0.97
         In [0, 1), 0 = off. Identification passed, the identified plant under the PI's Kp is checked: if its
         slowest closed-loop pole has a modulus above this (a loop close to oscillating, e.g. a light plant with
-        a current-loop lag and a delay), Kp and Ki are scaled down by 1/sqrt(2) at a time (at most 6 times)
-        until it has not: a drive's auto-tune. ``ControllerRuntime.identification`` reports ``loop_radius``,
-        ``pi_scale`` and ``retuned_radius``.
+        a current-loop lag and a delay), Kp and Ki are scaled down by 1/sqrt(2) at a time (to 1/4 at most)
+        until it has not: a drive's auto-tune. A loop the fit already shows growing is stepped down during the
+        excitation (every 0.5 s); a failed identification keeps the configured gains.
+        ``ControllerRuntime.identification`` reports ``loop_radius``, ``pi_scale`` and ``retuned_radius``.
     """
 
     enable: bool = bool(_COMMISSION_DEFAULT.enable)

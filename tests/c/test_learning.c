@@ -132,7 +132,8 @@ static void check_steps_rest_gain(int32_t law, double gain, double normalise, in
         else if (law == FC_NFC_LAW_FEEDBACK_ERROR || fabs(meas) > 0.005)
             g = c.t1;
         else
-            g = (rest_gain > 0 ? rest_gain : c.cfg.pi.kp) * e; /* hybrid at rest: the PI's proportional part */
+            /* hybrid at rest: the PI's proportional part, rest_gain beyond the dead band */
+            g = (rest_gain > 0 && fabs(e) > c.cfg.neurofuzzy.sign_deadband ? rest_gain : c.cfg.pi.kp) * e;
         if (gain < 0)
             g = -g;
         if (gain == 0 || saturated)

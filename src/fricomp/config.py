@@ -902,6 +902,7 @@ def _reference_column(column, header, width: int, column_key: str, shown: str) -
 _TOML_KEYS = {
     "plant.substeps": "simulation.substeps",
     "controller.period": "simulation.period",
+    "period": "simulation.period",  # a Simulation names its period argument so (marshal: Simulation.C_TABLE)
     "controller.jacobian_floor_fraction": "controller.pretrain.jacobian_floor_fraction",
 }
 _RULE = re.compile(r"must be (>=|<=|>|<) (\S+)")

@@ -447,7 +447,7 @@ static void run_sim(reader_t *r, const fc_sim_config_t *cfg, int mode, int n, co
 
 static void run_controller(reader_t *r, const fc_sim_config_t *cfg, int mode, int n, const fc_real_t *ref)
 {
-    static fc_real_t meas[MAX_SAMPLES];
+    static fc_real_t meas[MAX_SAMPLES], ext[MAX_SAMPLES];
     const fc_plant_t *truth = NULL;
     int k;
     fc_status_t st = fc_controller_init(&g_ctrl, &cfg->controller);
@@ -463,17 +463,21 @@ static void run_controller(reader_t *r, const fc_sim_config_t *cfg, int mode, in
     if (mode & M_SET_PARAMS)
         edit_params(r, &g_ctrl);
     make_signal(r, meas, n, 1);
+    make_signal(r, ext, n, 1); /* read last: the inputs before it keep their meaning */
     for (k = 0; k < n; ++k) {
+        fc_real_t t;
         if ((mode & M_MIDWAY) && k == n / 2) {
             fc_controller_set_learning(&g_ctrl, 1, 0);
             fc_controller_restart(&g_ctrl);
         }
-        /* without a plant the oracle is refused (0 N·m), also a path to exercise */
-        fc_real_t t = truth
-                          ? fc_controller_step_ff(
-                                &g_ctrl, ref[k], meas[k],
-                                fc_plant_oracle_friction(truth, fc_controller_pi_preview(&g_ctrl, ref[k], meas[k])), 0)
-                          : fc_controller_step(&g_ctrl, ref[k], meas[k]);
+        if (truth) /* the oracle's feed-forward as fc_sim computes it; an outer torque on top */
+            t = fc_controller_step_ff(
+                &g_ctrl, ref[k], meas[k],
+                fc_plant_oracle_friction(truth, fc_controller_pi_preview(&g_ctrl, ref[k], meas[k])), ext[k]);
+        else if (k & 1) /* fuzzed feed-forward and outer torque (NaN, huge, ...) */
+            t = fc_controller_step_ff(&g_ctrl, ref[k], meas[k], ext[k], k % 3 ? 0 : ext[k]);
+        else /* no feed-forward: an oracle is refused (0 N·m), the other kinds step as usual */
+            t = fc_controller_step(&g_ctrl, ref[k], meas[k]);
         check_torque(t, cfg->controller.pi.output_limit, k);
     }
 }

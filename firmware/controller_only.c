@@ -9,7 +9,7 @@
 #include <stdint.h>
 #include <stdio.h>
 
-#include "fc_controller.h"
+#include "fc_recommended.h"
 
 #define STEPS 4000
 
@@ -19,14 +19,16 @@ static fc_controller_t ctrl; /* static: no heap, sizeof(fc_controller_t) of RAM 
 
 int main(void)
 {
-    fc_controller_config_t cfg = fc_controller_default_config();
+    /* the recommended controller (fc_recommended.h), its commissioning shortened so that
+     * the STEPS run through every phase: excitation, learning, compensation */
+    fc_controller_config_t cfg = fc_controller_recommended_config(1);
     float w = 0, worst = 0;
     uintptr_t ref;
     uint32_t used;
     int k;
-    cfg.kind = FC_CONTROLLER_NEUROFUZZY;
     cfg.period = 0.001f;
-    cfg.neurofuzzy.jacobian_min = 20;
+    cfg.neurofuzzy.commission.excite_time = 1.5f;
+    cfg.neurofuzzy.commission.learn_time = 1.0f;
     if (fc_controller_init(&ctrl, &cfg) != FC_OK) {
         printf("result FAIL fc_controller_init\n");
         return 1;
@@ -43,6 +45,11 @@ int main(void)
     used = stack_used(ref);
     printf("stack fc_controller_step(neurofuzzy,alone) %lu\n", (unsigned long)used);
     printf("sizeof fc_controller_t %lu\n", (unsigned long)sizeof(fc_controller_t));
+    printf("phase %s\n", fc_phase_name(fc_controller_phase(&ctrl)));
+    if (fc_controller_phase(&ctrl) != FC_PHASE_COMPENSATE) {
+        printf("result FAIL commissioning did not reach FC_PHASE_COMPENSATE\n");
+        return 1;
+    }
     if (!(worst <= cfg.pi.output_limit)) {
         printf("result FAIL torque beyond the limit\n");
         return 1;

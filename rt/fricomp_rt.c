@@ -90,7 +90,8 @@ static void rt_usage(FILE *f)
             "usage: fricomp_rt [options]\n"
             "  --rate HZ             control rate (default 1000); refused at start-up if this machine cannot keep it\n"
             "  --seconds S           run length (default 5); Ctrl-C stops early\n"
-            "  --controller K        pi | neurofuzzy (default pi)\n"
+            "  --controller K        pi | neurofuzzy (default pi); neurofuzzy is the core's recommended configuration\n"
+            "                        (fc_controller_recommended_config: NFN 1 1 2, hybrid law, self-commissioning)\n"
             "  --reference R         step | sine | levels (default step)\n"
             "  --amplitude A         reference amplitude [rad/s] (default 1)\n"
             "  --frequency F         sine frequency [Hz] (default 0.25)\n"
@@ -805,8 +806,10 @@ int main(int argc, char **argv)
         return RT_EXIT_USAGE;
     }
 
-    /* the controller: the core's defaults (paper gains at the project preset) with the options on top */
-    cc = fc_controller_default_config();
+    /* the controller: the core's recommended configuration (fc_recommended.h, the one
+     * fricomp.presets.neurofuzzy_controller is built from: self-commissioning, the hybrid
+     * learning law, NFN (1, 1, 2), sgn(e) at rest), with the options on top */
+    cc = fc_controller_recommended_config(1);
     cc.kind = o.neurofuzzy ? FC_CONTROLLER_NEUROFUZZY : FC_CONTROLLER_PI;
     cc.period = (fc_real_t)ts;
     cc.pi.kp = (fc_real_t)o.kp;
@@ -816,10 +819,6 @@ int main(int argc, char **argv)
     cc.neurofuzzy.learn_nfn = o.learn_nfn;
     cc.neurofuzzy.learn_nni = o.learn_nni;
     cc.neurofuzzy.jacobian_min = (fc_real_t)o.jacobian_min;
-    /* as the project preset (fricomp.presets.neurofuzzy_controller): at rest the NFN's
-     * direction input is sgn(e), since an encoder at standstill reads exactly 0 */
-    cc.neurofuzzy.sign_at_rest_from_error = 1;
-    cc.neurofuzzy.sign_deadband = (fc_real_t)0.005;
     cc.neurofuzzy.commission.enable = o.commission;
     cc.neurofuzzy.commission.excite_time = (fc_real_t)o.excite_time;
     cc.neurofuzzy.commission.learn_time = (fc_real_t)o.learn_time;

@@ -7,7 +7,8 @@
  *   params_check --write OUT FILE   reads FILE and writes it to OUT with fc_rt_params_write
  *
  * --load also loads each file into the core's default neuro-fuzzy controller (NNI 4-5-1 without
- * biases, NFN terms 3 3 2, fc_controller_default_config), as `fricomp_rt --params` does. */
+ * biases, NFN terms 3 3 2, fc_controller_default_config) with the loader `fricomp_rt --params` uses (which
+ * itself loads into fc_controller_recommended_config: NFN terms 1 1 2). */
 #include <stdio.h>
 #include <string.h>
 

@@ -96,8 +96,9 @@ def offline(controller, seconds, amplitude=1.0):
 
 CONTROLLERS = {
     "pi": fc.PIController(pi=presets.paper_pi()),
-    # the loop with --commission off --plausibility off: the paper preset without the protocol's floor
-    "neurofuzzy": presets.paper_neurofuzzy_controller(jacobian_floor_fraction=None),
+    # the loop with --commission off --plausibility off: the default preset (fc_controller_recommended_config,
+    # which the loop starts from) without its commissioning and plausibility checks
+    "neurofuzzy": presets.neurofuzzy_controller(1, commission=fc.Commission(), plausibility=fc.Plausibility()),
 }
 # the loop commissions a neuro-fuzzy controller by default; the runs compared with CONTROLLERS do not
 NO_COMMISSIONING = {"pi": (), "neurofuzzy": ("--commission", "off", "--plausibility", "off")}

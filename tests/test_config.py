@@ -564,6 +564,10 @@ def test_every_rejection_is_ours_not_pydantics(name, tmp_path):
         ([("simulation.substeps", 0)], "simulation.substeps: must be >= 1, got 0"),
         ([("plant.delay", -1)], "plant.delay: must be >= 0, got -1"),
         ([("sensor.noise_std", -0.5)], "sensor.noise_std: must be >= 0, got -0.5"),
+        (
+            [("plant.inertia", 1e-12), ("simulation.period", DELETE), ("simulation.rate_hz", 1000.0)],
+            "simulation.rate_hz: too long for the plant integrator with 1000 RK4 sub-steps, got 1000.0",
+        ),
     ],
 )
 def test_the_c_cores_limits_name_the_toml_key(changes, message):

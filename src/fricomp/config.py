@@ -934,7 +934,7 @@ def _element(key: str, value: Any, rule: str, parent: Any) -> tuple[str, Any, st
     return key, value, rule
 
 
-def _core_check(plant: Plant, sensor: Sensor, controller: Controller, period: float) -> None:
+def _core_check(plant: Plant, sensor: Sensor, controller: Controller, period: float, rate_hz: float | None) -> None:
     """The C core validates the whole loop (it owns every limit); its verdict names the TOML key."""
     try:
         Simulation(plant, controller, sensor, period=period)
@@ -945,6 +945,8 @@ def _core_check(plant: Plant, sensor: Sensor, controller: Controller, period: fl
         for name in rest.split(".")[:-1]:
             parent = getattr(parent, name, None)
         key, value, rule = _element(_TOML_KEYS.get(exc.field, exc.field), exc.value, rule, parent)
+        if key == "simulation.period" and rate_hz is not None:  # the scenario gave the rate
+            key, value = "simulation.rate_hz", rate_hz
         raise ConfigError(key, rule, value) from None
     except CoreError as exc:
         raise ConfigError("simulation", f"rejected by the C core ({exc.status})") from None
@@ -1033,7 +1035,7 @@ def from_dict(
             raise ConfigError(
                 f"output.columns[{i}]", f'only for controller.kind = "neurofuzzy", not "{controller.name}"', c
             )
-    _core_check(plant, sensor, controller, period)
+    _core_check(plant, sensor, controller, period, None if top.simulation is None else top.simulation.rate_hz)
     scenario = Scenario(
         plant=plant,
         sensor=sensor,

@@ -34,8 +34,15 @@
  * name's NUL the requirement the member failed (fc_field_rule), written next to the check it states.
  * FC_WIDEN turns the report of the validator of a nested struct (prefix `inner`) into one seen from
  * the enclosing struct (prefix `outer`, a prefix of `inner`): the same literal, a longer tail. */
+#ifdef FC_NO_FIELD_TEXT
+/* A target that prints nothing: no names or rules in flash (about 9 kB of literals for the whole
+ * core); the validators return the same statuses and report every field as "". */
+#define FC_FIELD(prefix, name, rule) ("")
+#define FC_WIDEN(field, inner, outer) (field)
+#else
 #define FC_FIELD(prefix, name, rule) ((prefix name "\0" rule) + (sizeof(prefix) - 1))
 #define FC_WIDEN(field, inner, outer) ((field) - (sizeof(inner) - sizeof(outer)))
+#endif
 #define FC_STR_(x) #x
 #define FC_STR(x) FC_STR_(x) /* "8" for FC_MAX_DELAY: a bound's value in a rule */
 #define FC_FINITE_RULE "must be finite"

@@ -11,6 +11,9 @@ const char *fc_field_rule(const char *field)
     /* the rule follows the name's NUL in the same literal (FC_FIELD in fc_math.h) */
     if (!field)
         return 0;
+#ifdef FC_NO_FIELD_TEXT
+    return ""; /* every field is "" in this build */
+#endif
     while (*field)
         ++field;
     return field + 1;

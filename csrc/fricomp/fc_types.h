@@ -103,7 +103,9 @@ enum {
  * these prefixes say where each struct sits there, and the validator of a struct reports the
  * tail of that literal past its own prefix (so fc_sim_validate reports
  * "controller.neurofuzzy.nfn.terms" and fc_nfn_validate "terms", the same bytes).
- * fc_field_rule(field) gives the requirement the member failed, e.g. "must be > 0". */
+ * fc_field_rule(field) gives the requirement the member failed, e.g. "must be > 0".
+ * Build with -DFC_NO_FIELD_TEXT on a target that prints nothing: the statuses stay, the names
+ * and rules (about 9 kB of flash) go, and every field (and its rule) is reported as "". */
 #define FC_PATH_SIM ""
 #define FC_PATH_PLANT "plant."
 #define FC_PATH_FRICTION "plant.friction."

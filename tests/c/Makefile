@@ -2,6 +2,7 @@
 #   double   the default build
 #   float    -DFC_USE_FLOAT (single precision, as on an MCU with an FPU)
 #   asan     double under AddressSanitizer + UndefinedBehaviorSanitizer
+#   notext   float with -DFC_NO_FIELD_TEXT (no field names in flash: same statuses, fields "")
 # Every variant: -std=c99 -Wall -Wextra -Werror -pedantic. `make all` builds and runs
 # every test program (TESTS) in every variant.
 
@@ -15,9 +16,10 @@ CFLAGS_COMMON := $(WARN) -O2 -g -I$(SRC_DIR)
 SAN     := -fsanitize=address,undefined,float-cast-overflow -fno-sanitize-recover=all -fno-omit-frame-pointer
 
 TESTS    := test_core test_baselines test_params test_commission test_learning test_validate
-VARIANTS := double float asan
+VARIANTS := double float asan notext
 FLAGS_double :=
 FLAGS_float  := -DFC_USE_FLOAT
+FLAGS_notext := -DFC_USE_FLOAT -DFC_NO_FIELD_TEXT
 FLAGS_asan   := -O1 $(SAN)
 RUNS := $(foreach t,$(TESTS),$(foreach v,$(VARIANTS),run-$(t)-$(v)))
 

@@ -16,6 +16,13 @@
 
 typedef fc_sim_config_t cfg_t;
 
+/* -DFC_NO_FIELD_TEXT (the "notext" variant): the same statuses, every field and rule reported as "" */
+#ifdef FC_NO_FIELD_TEXT
+#define SHOWN(text) ((void)(text), "")
+#else
+#define SHOWN(text) (text)
+#endif
+
 /* a neuro-fuzzy controller, and friction models made valid before one member is broken */
 static void nf(cfg_t *c)
 {
@@ -398,7 +405,7 @@ static int starts_with(const char *s, const char *prefix)
 /* The validator of the struct at `prefix` reports the path's tail. */
 static void check_tail(const case_t *k, const cfg_t *c, const char *prefix, fc_status_t st, const char *field)
 {
-    const char *tail = k->path + strlen(prefix);
+    const char *tail = SHOWN(k->path + strlen(prefix));
     if (st != k->status || !field || strcmp(field, tail) != 0) {
         ++g_failed;
         printf("FAIL %s: validator of %s gave %s \"%s\", expected %s \"%s\"\n", k->name, prefix, fc_status_name(st),
@@ -417,7 +424,7 @@ static void run_case(const case_t *k)
     fc_status_t st;
     k->apply(&c);
     st = fc_sim_validate(&c, &field);
-    if (st != k->status || !field || strcmp(field, k->path) != 0) {
+    if (st != k->status || !field || strcmp(field, SHOWN(k->path)) != 0) {
         ++g_failed;
         printf("FAIL %s: fc_sim_validate gave %s \"%s\", expected %s \"%s\"\n", k->name, fc_status_name(st),
                field ? field : "(null)", fc_status_name(k->status), k->path);
@@ -428,11 +435,12 @@ static void run_case(const case_t *k)
     CHECK_STATUS(fc_sim_init(&sim, &c), k->status);
     CHECK_STATUS(fc_sim_validate(&c, NULL), k->status);
     CHECK_STATUS(fc_env_validate(&c, FC_ENV_ADD_TO_CONTROLLER, &field), k->status);
-    CHECK(field && strcmp(field, k->path) == 0);
+    CHECK(field && strcmp(field, SHOWN(k->path)) == 0);
     /* a requirement follows the name */
     {
         const char *rule = fc_field_rule(field);
-        CHECK(rule && (starts_with(rule, "must") || starts_with(rule, "unknown") || starts_with(rule, "too")));
+        CHECK(rule && (starts_with(rule, "must") || starts_with(rule, "unknown") || starts_with(rule, "too") ||
+                       strcmp(rule, SHOWN("-")) == 0));
     }
     if (k->status == FC_ERR_STIFF) {
         if (starts_with(k->path, FC_PATH_PLANT)) {

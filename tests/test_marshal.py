@@ -297,3 +297,24 @@ def test_the_period_is_named_as_the_caller_gave_it():
     fc.Simulation(stiff, fc.PIController(), period=1e-6)  # fine at 1 MHz, too stiff at 1 kHz:
     with pytest.raises(FieldError, match=r"^plant\.friction\.stiffness: too stiff .*\(FC_ERR_STIFF\)"):
         fc.Simulation(stiff, fc.PIController(), period=1e-3)
+
+
+@pytest.mark.parametrize(
+    "make, message",
+    [
+        (lambda: fc.Simulation(fc.Plant(friction="stribeck"), fc.PIController()), "plant.friction: must be a Friction"),
+        (lambda: fc.Simulation(fc.Plant(armature=5), fc.PIController()), "plant.armature: must be an Armature or None"),
+        (
+            lambda: fc.ControllerRuntime(fc.NeuroFuzzyController(nfn={"terms": (3, 3, 2)})),
+            "controller.nfn: must be a NFN",
+        ),
+        (lambda: fc.ControllerRuntime(LuGreObserver(model=fr.Coulomb())), "controller.model: must be a LuGre"),
+        (lambda: fc.Simulation("plant", fc.PIController()), "plant: must be a Plant"),
+        (lambda: fc.Simulation(fc.Plant(), fc.PIController(), fc.Plant()), "sensor: must be a Sensor or None"),
+        (lambda: fc.Simulation(fc.Plant(), fc.Sensor()), "controller: must be a Controller"),
+    ],
+)
+def test_a_nested_object_of_the_wrong_kind_is_named(make, message):
+    with pytest.raises(FieldError) as err:
+        make()
+    assert str(err.value).startswith(message + ", got ") and "\n" not in str(err.value)

@@ -13,6 +13,8 @@ member); :func:`raise_for` turns such a C member path back into the Python field
 
 from __future__ import annotations
 
+import dataclasses
+import inspect
 import numbers
 import operator
 from collections.abc import Callable, Mapping, Sequence
@@ -193,7 +195,7 @@ def fill(obj, cfg, path: str, table: Struct | None = None) -> None:
     if ctype.kind == "pointer":
         ctype = ctype.item
     for m in table.members:
-        value = _get(obj, m.attr)
+        value = _get(obj, m.attr, path)
         where = f"{path}.{m.attr}" if path else m.attr
         if m.length:
             if isinstance(value, (str, bytes)) or not isinstance(value, (Sequence, np.ndarray)):
@@ -203,7 +205,7 @@ def fill(obj, cfg, path: str, table: Struct | None = None) -> None:
             t = _member_type(ctype, member)
             parent, name = _parent(cfg, member)
             if t.kind == "struct":
-                sub = m.table or (table_of(value) if value is not None else None)
+                sub = m.table or (_table_for(obj, m.attr, value, where, t.cname) if value is not None else None)
                 if m.default is not None:
                     setattr(parent, name, m.default(value))
                 elif sub is not None and sub.default is not None:
@@ -217,10 +219,43 @@ def fill(obj, cfg, path: str, table: Struct | None = None) -> None:
                 _set(parent, name, _convert(value, m, t, where), value, where, t)
 
 
-def _get(obj, attr: str):
+def _get(obj, attr: str, path: str | None = None):
+    """``obj.<attr>`` (dotted); with ``path``, a nested object of the wrong type is a :class:`FieldError`."""
+    owner, done = obj, path
     for part in attr.split("."):
-        obj = getattr(obj, part)
-    return obj
+        try:
+            value = getattr(owner, part)
+        except AttributeError:
+            if path is None or owner is obj:
+                raise
+            raise FieldError(done or "", f"must be {_annotation(obj, attr.split('.')[0])}", owner) from None
+        done = f"{done}.{part}" if done else part
+        owner = value
+    return owner
+
+
+def _annotation(obj, attr: str) -> str:
+    """What ``obj`` declares for ``attr`` (a dataclass field, else an argument of its class), for a message."""
+    declared: Any = None
+    if dataclasses.is_dataclass(obj):
+        declared = next((f.type for f in dataclasses.fields(obj) if f.name == attr), None)
+    else:
+        param = inspect.signature(type(obj)).parameters.get(attr)
+        declared = None if param is None else param.annotation
+    if declared is None or declared is inspect.Parameter.empty:
+        return "a fricomp configuration object"
+    name = declared if isinstance(declared, str) else getattr(declared, "__name__", str(declared))
+    optional = name.endswith(" | None")
+    name = name.removesuffix(" | None")
+    article = "an" if name[:1] in "AEIOU" else "a"
+    return f"{article} {name}" + (" or None" if optional else "")
+
+
+def _table_for(obj, attr: str, value, where: str, ctype: str) -> Struct:
+    table = getattr(type(value), "C_TABLE", None)
+    if table is None or table.ctype != ctype:
+        raise FieldError(where, f"must be {_annotation(obj, attr)}", value)
+    return table
 
 
 def _parent(cfg, member: str):

@@ -91,7 +91,8 @@ static void rt_usage(FILE *f)
             "  --rate HZ             control rate (default 1000); refused at start-up if this machine cannot keep it\n"
             "  --seconds S           run length (default 5); Ctrl-C stops early\n"
             "  --controller K        pi | neurofuzzy (default pi); neurofuzzy is the core's recommended configuration\n"
-            "                        (fc_controller_recommended_config: NFN 1 1 2, hybrid law, self-commissioning)\n"
+            "                        (fc_controller_recommended_config: NFN 1 1 2, hybrid law, self-commissioning;\n"
+            "                        with --commission off the paper's: NFN 3 3 2, indirect law)\n"
             "  --reference R         step | sine | levels (default step)\n"
             "  --amplitude A         reference amplitude [rad/s] (default 1)\n"
             "  --frequency F         sine frequency [Hz] (default 0.25)\n"
@@ -808,8 +809,17 @@ int main(int argc, char **argv)
 
     /* the controller: the core's recommended configuration (fc_recommended.h, the one
      * fricomp.presets.neurofuzzy_controller is built from: self-commissioning, the hybrid
-     * learning law, NFN (1, 1, 2), sgn(e) at rest), with the options on top */
-    cc = fc_controller_recommended_config(1);
+     * learning law, NFN (1, 1, 2), sgn(e) at rest), with the options on top. With
+     * --commission off the paper's configuration (fc_controller_default_config: the
+     * indirect law, NFN (3, 3, 2)), whose Jacobian floor the hand-run procedure of
+     * docs/realtime.md passes with --jacobian-min: the hybrid law learns only with the gain
+     * commissioning identifies. */
+    if (o.neurofuzzy && !o.commission) {
+        cc = fc_controller_default_config();
+        cc.neurofuzzy.sign_at_rest_from_error = 1; /* an encoder at standstill reads exactly 0 */
+        cc.neurofuzzy.sign_deadband = (fc_real_t)0.005;
+    } else
+        cc = fc_controller_recommended_config(1);
     cc.kind = o.neurofuzzy ? FC_CONTROLLER_NEUROFUZZY : FC_CONTROLLER_PI;
     cc.period = (fc_real_t)ts;
     cc.pi.kp = (fc_real_t)o.kp;

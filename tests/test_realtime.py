@@ -96,10 +96,12 @@ def offline(controller, seconds, amplitude=1.0):
 
 CONTROLLERS = {
     "pi": fc.PIController(pi=presets.paper_pi()),
-    # the loop with --commission off --plausibility off: the default preset (fc_controller_recommended_config,
-    # which the loop starts from) without its commissioning and plausibility checks
-    "neurofuzzy": presets.neurofuzzy_controller(1, commission=fc.Commission(), plausibility=fc.Plausibility()),
+    # the loop with --commission off --plausibility off: the paper preset without the protocol's floor (with
+    # commissioning on, the loop is presets.neurofuzzy_controller: test_neurofuzzy_commissions_itself_like_the_core)
+    "neurofuzzy": presets.paper_neurofuzzy_controller(jacobian_floor_fraction=None),
 }
+# what --controller neurofuzzy is with commissioning on (the default): the default preset, its (1, 1, 2) files load
+DEFAULT_NF = presets.neurofuzzy_controller(1)
 # the loop commissions a neuro-fuzzy controller by default; the runs compared with CONTROLLERS do not
 NO_COMMISSIONING = {"pi": (), "neurofuzzy": ("--commission", "off", "--plausibility", "off")}
 
@@ -205,9 +207,8 @@ def test_neurofuzzy_commissions_itself_like_the_core(exe, tmp_path):
     assert proc.returncode == 0, proc.stderr
     d = read_log(log)
     assert np.all(d["phase"][:1499] == int(fc.Phase.EXCITE))
-    ctrl = CONTROLLERS["neurofuzzy"].replace(
-        commission=fc.Commission(enable=True, excite_time=1.5, learn_time=0.5),
-        plausibility=fc.Plausibility(enable=True),
+    ctrl = presets.neurofuzzy_controller(1).replace(
+        commission=fc.Commission(enable=True, excite_time=1.5, learn_time=0.5)
     )
     sim = fc.Simulation(presets.paper_plant(), ctrl, fc.Sensor(kind="encoder", counts_per_rev=CPR), period=1 / RATE)
     res = sim.run(fc.reference.step(2.5, 1 / RATE, 1.0))
@@ -327,7 +328,7 @@ def test_controller_options_quote_the_core_rule(exe):
 
 def test_params_round_trip_with_python(exe, tmp_path):
     """Parameters saved by Python load into the loop (--params), and the loop's --save-params loads into Python."""
-    sim = fc.Simulation(presets.paper_plant(), CONTROLLERS["neurofuzzy"], period=1 / RATE)
+    sim = fc.Simulation(presets.paper_plant(), DEFAULT_NF, period=1 / RATE)
     sim.run(fc.reference.step(0.5, 1 / RATE, 1.0))
     trained = tmp_path / "trained.json"
     sim.save_params(trained)
@@ -347,7 +348,7 @@ def test_params_round_trip_with_python(exe, tmp_path):
     )
     assert proc.returncode == 0, proc.stderr
     assert json.loads(out.read_text()) == json.loads(trained.read_text())  # frozen: the same numbers
-    rt = fc.ControllerRuntime(CONTROLLERS["neurofuzzy"], period=1 / RATE)
+    rt = fc.ControllerRuntime(DEFAULT_NF, period=1 / RATE)
     rt.load_params(out)
     assert rt.get_params() == sim.get_params()
 
@@ -393,7 +394,7 @@ def test_params_loaded_drive_the_loop_like_python(exe, tmp_path):
     ids=["format", "hidden", "weights-short", "terms", "not-a-number"],
 )
 def test_bad_params_file_is_refused(exe, tmp_path, mutate, message):
-    rt = fc.ControllerRuntime(CONTROLLERS["neurofuzzy"], period=1 / RATE)
+    rt = fc.ControllerRuntime(DEFAULT_NF, period=1 / RATE)
     d = rt.get_params()
     mutate(d)
     path = tmp_path / "bad.json"
@@ -404,7 +405,7 @@ def test_bad_params_file_is_refused(exe, tmp_path, mutate, message):
 
 
 def test_nan_in_params_file_is_refused(exe, tmp_path):
-    rt = fc.ControllerRuntime(CONTROLLERS["neurofuzzy"], period=1 / RATE)
+    rt = fc.ControllerRuntime(DEFAULT_NF, period=1 / RATE)
     d = rt.get_params()
     d["nni"]["bo"] = math.nan
     path = tmp_path / "nan.json"

@@ -126,7 +126,8 @@ def paper_neurofuzzy_controller(seed: int = 1, **changes):
 # identified gain, so inertia, actuator lag and delay do not change its learning rate;
 # an NFN (1, 1, 2): one wide term on e and on I and two narrow direction terms (T2 is a
 # learned level per direction); weights bounded (what an oscillating loop can teach);
-# stronger teaching after 20 ms stuck.
+# much stronger teaching after 10 ms stuck (beyond the at-rest dead band); commissioning retunes a PI
+# loop close to oscillating (retune_radius).
 
 
 def _recommended(seed: int):

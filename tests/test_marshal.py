@@ -268,7 +268,7 @@ def _resolve(root: dict, field: str):
         (fc.Plant(armature=fc.Armature(inductance=0.0)), fc.PIController(), None, "plant.armature.inductance"),
         (fc.Plant(), fc.PIController(), fc.Sensor(kind="encoder", counts_per_rev=2.0**33), "sensor.counts_per_rev"),
         (fc.Plant(), fc.PIController(pi=fc.PI(output_limit=-1.0)), None, "controller.pi.output_limit"),
-        (fc.Plant(), fc.NeuroFuzzyController(nfn=fc.NFN(terms=(3, 9, 2))), None, "controller.nfn.terms"),
+        (fc.Plant(), fc.NeuroFuzzyController(nfn=fc.NFN(terms=(3, 9, 2))), None, "controller.nfn.terms[1]"),
         (fc.Plant(), fc.NeuroFuzzyController(nni=fc.NNI(hidden=0)), None, "controller.nni.hidden"),
         (fc.Plant(), LuGreObserver(model=fr.LuGre(stiffness=-1.0)), None, "controller.model.stiffness"),
         (fc.Plant(), FriedlandPark(inertia=0.0), None, "controller.inertia"),
@@ -318,3 +318,28 @@ def test_a_nested_object_of_the_wrong_kind_is_named(make, message):
     with pytest.raises(FieldError) as err:
         make()
     assert str(err.value).startswith(message + ", got ") and "\n" not in str(err.value)
+
+
+@needs_validators
+@pytest.mark.parametrize(
+    "controller, message",
+    [
+        (
+            fc.NeuroFuzzyController(nfn=fc.NFN(widths=[(0.5, 0.01, 1), (1, 1, 1), (1, 1)])),
+            "controller.nfn.widths[0][1]: must be >= width_floor (0.05) (FC_ERR_LIMIT), got 0.01",
+        ),
+        (
+            fc.NeuroFuzzyController(commission=fc.Commission(gain_min=5.0, gain_max=1.0)),
+            "controller.commission.gain_max: must be > gain_min (5) (FC_ERR_LIMIT), got 1.0",
+        ),
+        (
+            LuGreObserver(model=fr.LuGre(coulomb=0.5, breakaway=0.3)),
+            "controller.model.breakaway: must be >= coulomb (0.5) (FC_ERR_FRICTION_PARAM), got 0.3",
+        ),
+    ],
+)
+def test_a_rule_names_the_element_and_the_bound(controller, message):
+    """The C core names an array without its index and a bound by its field: the message gives both."""
+    with pytest.raises(FieldError) as err:
+        fc.Simulation(fc.Plant(), controller)
+    assert str(err.value) == message

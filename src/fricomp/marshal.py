@@ -17,6 +17,7 @@ import dataclasses
 import inspect
 import numbers
 import operator
+import re
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -371,10 +372,44 @@ def raise_for(
     if not c_field:
         raise CoreError(what or path, status)
     found = _search(obj, table or table_of(obj), c_field, path)
-    field, value = found if found is not None else (f"{path}.{c_field}" if path else c_field, None)
+    field, value, owner = found if found is not None else (f"{path}.{c_field}" if path else c_field, None, None)
     if value is None and cfg is not None:
         value = _c_value(cfg, c_field)
+    field, value, problem = _element(field, value, problem, owner)
     raise FieldError(field, problem, value, name)
+
+
+_RULE = re.compile(r"must be (>=|<=|>|<) (\S+)")
+_HOLDS = {">=": operator.ge, "<=": operator.le, ">": operator.gt, "<": operator.lt}
+
+
+def _element(field: str, value: Any, rule: str, owner: Any) -> tuple[str, Any, str]:
+    """Field, value and rule as the caller wrote them: a bound that is another field gets its value
+    (``must be >= coulomb (0.3)``), and for an array, which the C core names without an index,
+    the first element that breaks the rule (``controller.nfn.widths[0][1]``)."""
+    m = _RULE.fullmatch(rule)
+    if m is None:
+        return field, value, rule
+    bound: Any = m.group(2)
+    try:
+        bound = float(bound)
+    except ValueError:  # a sibling field: "must be >= width_floor"
+        bound = getattr(owner, bound, None)
+        if not isinstance(bound, (int, float)) or isinstance(bound, bool):
+            return field, value, rule
+        rule = f"{rule} ({bound:g})"
+    holds = _HOLDS[m.group(1)]
+
+    def first(k: str, v: Any) -> tuple[str, Any] | None:
+        if isinstance(v, (list, tuple, np.ndarray)):
+            return next((f for i, x in enumerate(v) if (f := first(f"{k}[{i}]", x)) is not None), None)
+        try:
+            return None if holds(v, bound) else (k, v)
+        except TypeError:
+            return None
+
+    field, value = first(field, value) or (field, value)
+    return field, value, rule
 
 
 def _c_value(cfg, c_field: str):
@@ -391,14 +426,16 @@ def _c_value(cfg, c_field: str):
 def _search(obj, table: Struct, c_field: str, path: str):
     for m in table.members:
         where = f"{path}.{m.attr}" if path else m.attr
+        head, _, _ = m.attr.rpartition(".")
+        owner = _get(obj, head) if head else obj  # whose field it is (a sibling may bound it)
         for member in m.members:
             if c_field == member:
-                return where, _get(obj, m.attr)
+                return where, _get(obj, m.attr), owner
             if c_field.startswith(member + "."):
                 value = _get(obj, m.attr)
                 sub = m.table or getattr(type(value), "C_TABLE", None)
                 if value is None or sub is None:
-                    return where, None
+                    return where, None, owner
                 found = _search(value, sub, c_field[len(member) + 1 :], where)
                 if found is not None:
                     return found  # else a later row may fill it (the simulation's period)

@@ -343,3 +343,18 @@ def test_a_rule_names_the_element_and_the_bound(controller, message):
     with pytest.raises(FieldError) as err:
         fc.Simulation(fc.Plant(), controller)
     assert str(err.value) == message
+
+
+def test_numpy_arrays_fill_as_sequences():
+    """terms, centres and weights given as numpy arrays fill the same struct as tuples do."""
+    centres = [(-1.0, 0.0, 1.0), (-0.5, 0.0, 0.5), (-1.0, 1.0)]
+    as_tuples = fc.NFN(terms=(3, 3, 2), centres=centres, weights=[0.1] * 18)
+    as_arrays = fc.NFN(terms=np.array([3, 3, 2]), centres=[np.array(c) for c in centres], weights=np.full(18, 0.1))
+    a = fc.NeuroFuzzyController(nfn=as_tuples).c_config(0.001)
+    b = fc.NeuroFuzzyController(nfn=as_arrays).c_config(0.001)
+    na, nb = a.neurofuzzy.nfn, b.neurofuzzy.nfn
+    for name in ("terms", "input_scale", "centre", "width", "weight"):
+        va, vb = getattr(na, name), getattr(nb, name)
+        rows = [list(r) for r in va] if ffi.typeof(va).item.kind == "array" else [list(va)]
+        assert rows == ([list(r) for r in vb] if ffi.typeof(vb).item.kind == "array" else [list(vb)]), name
+    assert list(b.neurofuzzy.nfn.centre[1])[:3] == [-0.5, 0.0, 0.5]

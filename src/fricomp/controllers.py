@@ -129,11 +129,11 @@ class NFN:
 
     def c_default(self):
         """The core's default layout (``fc_nfn_default_config``) for these terms, over which the fields are written."""
-        terms = self.terms
-        ok = isinstance(terms, (tuple, list)) and len(terms) == lib.FC_NFN_INPUTS
+        terms = list(self.terms) if isinstance(self.terms, (tuple, list, np.ndarray)) else []
+        ok = len(terms) == lib.FC_NFN_INPUTS
         ok = ok and all(isinstance(t, (int, np.integer)) and -(2**31) <= t < 2**31 for t in terms)
         # a wrong type or shape is refused while the fields are written, a wrong count by the C core
-        return lib.fc_nfn_default_config(*(terms if ok else (1, 1, 1)))
+        return lib.fc_nfn_default_config(*([int(t) for t in terms] if ok else (1, 1, 1)))
 
     C_TABLE: ClassVar[Struct] = Struct(
         "fc_nfn_config_t",

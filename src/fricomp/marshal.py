@@ -329,7 +329,7 @@ def _fill_array(dst, value, shape: tuple, where: str) -> None:
     item = ffi.typeof(dst).item
     for i, v in enumerate(value):
         if rest:
-            row = rest[0][i] if isinstance(rest[0], Sequence) else rest[0]
+            row = rest[0][i] if isinstance(rest[0], (Sequence, np.ndarray)) else rest[0]
             _fill_array(dst[i], v, (row, *rest[1:]), f"{where}[{i}]")
         else:
             _set(dst, i, _scalar(v, item.cname, f"{where}[{i}]"), v, f"{where}[{i}]", item)

@@ -524,3 +524,21 @@ def test_a_well_damped_loop_is_not_retuned():
     ident = sim.identification
     assert ident["valid"] and 0 < ident["loop_radius"] < 0.9 and ident["pi_scale"] == 1.0
     assert sim._controller_ptr().pi.cfg.kp == 4.0
+
+
+def test_noise_at_rest_does_not_grow_the_learned_levels():
+    """A reference held at 0 with the shaft at rest: the measurement is sensor noise around 0, within the at-rest
+    dead band. The strong rest teaching of the default (100 Kp e after 10 ms stuck) must not learn from it (it
+    would grow both directions' levels to the weight bound: torque chatter at standstill)."""
+    rt = fc.ControllerRuntime(presets.neurofuzzy_controller(5), TS)
+    motor = Motor()
+    drive(rt, motor, 30000)  # commissioned on the 0.25 Hz sine
+    assert rt.phase == fc.Phase.COMPENSATE
+    before = np.array(rt.get_params()["nfn"]["weights"])
+    rng = np.random.default_rng(3)
+    x = 0.0
+    for _ in range(10000):  # 10 s at rest: slowly varying sensor noise (AR(1), 50 ms), within the 5 mrad/s dead band
+        x = 0.98 * x + 0.2 * rng.normal(0.0, 0.002)
+        rt.step(0.0, float(np.clip(x, -0.0049, 0.0049)))
+    after = np.array(rt.get_params()["nfn"]["weights"])
+    assert np.max(np.abs(after - before)) < 0.05

@@ -143,11 +143,15 @@ class Struct:
     default: Callable[[Any], Any] | None = None
 
     def __post_init__(self):
-        # every C member named must exist: a renamed C field fails at import, not at run time
+        # every C member named must exist: a renamed C field fails at import, not at run time.
+        # The plan resolves each row once (its C members' parent path, name and type), so that
+        # fill does no type lookups per call: a Simulation is built in sweeps thousands of times.
         t = ffi.typeof(self.ctype)
-        for m in self.members:
-            for path in m.members:
-                _member_type(t, path)
+        plan = tuple(
+            (m, tuple((tuple(c.split(".")[:-1]), c.split(".")[-1], _member_type(t, c)) for c in m.members))
+            for m in self.members
+        )
+        object.__setattr__(self, "plan", plan)
 
     def extend(self, *members: Member, ctype: str | None = None, default=None) -> Struct:
         """This table with more rows (a subclass's fields)."""
@@ -192,19 +196,17 @@ def new(obj, path: str, table: Struct | None = None):
 def fill(obj, cfg, path: str, table: Struct | None = None) -> None:
     """Write ``obj`` into the C struct ``cfg`` through its table (a :class:`FieldError` for a wrong type or shape)."""
     table = table or table_of(obj)
-    ctype = ffi.typeof(cfg)
-    if ctype.kind == "pointer":
-        ctype = ctype.item
-    for m in table.members:
-        value = _get(obj, m.attr, path)
+    for m, targets in table.plan:  # type: ignore[attr-defined]
+        value = getattr(obj, m.attr) if "." not in m.attr else _get(obj, m.attr, path)
         where = f"{path}.{m.attr}" if path else m.attr
         if m.length:
             if isinstance(value, (str, bytes)) or not isinstance(value, (Sequence, np.ndarray)):
                 raise FieldError(where, "must be a sequence", value)
             value = len(value)
-        for member in m.members:
-            t = _member_type(ctype, member)
-            parent, name = _parent(cfg, member)
+        for head, name, t in targets:
+            parent = cfg
+            for part in head:
+                parent = getattr(parent, part)
             if t.kind == "struct":
                 sub = m.table or (_table_for(obj, m.attr, value, where, t.cname) if value is not None else None)
                 if m.default is not None:
@@ -288,6 +290,17 @@ def _convert(value, m: Member, t, where: str):
 
 def _scalar(value, cname: str, where: str):
     """``value`` as the C type ``cname`` wants it: a float for a real, an int for an integer (never truncated)."""
+    kind = type(value)
+    if kind is float or kind is int:  # the common case, without the numbers ABCs
+        return (
+            float(value)
+            if cname in ("double", "float")
+            else (value if kind is int else _scalar_slow(value, cname, where))
+        )
+    return _scalar_slow(value, cname, where)
+
+
+def _scalar_slow(value, cname: str, where: str):
     if cname in ("double", "float"):
         if isinstance(value, (numbers.Real, np.floating, np.integer)) and not isinstance(value, (bool, np.bool_)):
             try:

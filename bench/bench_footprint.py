@@ -19,7 +19,8 @@ the host compiler and, when ``arm-none-eabi-gcc`` is installed, for a Cortex-M4F
   QEMU (firmware/Makefile, its flags and objects): the linked firmware of the
   controller alone (firmware/controller_only.c: init once, one step per period,
   --gc-sections), split by its link map into the core's objects, libm and the rest
-  (start-up, newlib, semihosting); and, when qemu-system-arm is installed, the stack
+  (start-up, newlib, semihosting), and the same link with the core built -DFC_NO_FIELD_TEXT
+  (no validator field names or rules); and, when qemu-system-arm is installed, the stack
   high-water marks measured on the target by stack painting (`make -C firmware test`).
 
 The core's state lives in the structs (no heap), so RAM = sizeof(fc_controller_t)
@@ -214,34 +215,16 @@ def map_sizes(path):
     return res, sorted(libm)
 
 
-def report_firmware(arm_cc, size_tool, nm):
-    """The Cortex-M4F figures from firmware/'s build (and its QEMU run, if qemu is there)."""
-    have_qemu = shutil.which("qemu-system-arm") is not None
-    goals = ["build/controller_only.elf", "build/libm/closed_loop.elf"]
-    if have_qemu:
-        goals = ["test"]
-    subprocess.run(["make", "-s", "-C", FIRMWARE, *goals], check=True, stdout=subprocess.DEVNULL)
-    flags = sh(["make", "-s", "-C", FIRMWARE, "print-flags"]).stdout.split()
-    report_target(
-        "Cortex-M4F, float: the firmware build (firmware/Makefile)",
-        arm_cc,
-        size_tool,
-        nm,
-        [f for f in flags if f != "-Os" and not f.startswith("-I")],
-        False,
-        objdir=os.path.join(FIRMWARE, "build", "libm", "core"),
-    )
-    sizes, libm = map_sizes(os.path.join(FIRMWARE, "build", "controller_only.map"))
+def report_link(map_name, label):
+    """Flash and static RAM of one link of the controller alone, by owner, from its map."""
+    sizes, libm = map_sizes(os.path.join(FIRMWARE, "build", map_name))
     ctrl = [sum(sizes.get(n, [0, 0])[i] for n in CONTROLLER) for i in (0, 1)]
     oracle = [sum(sizes.get(n, [0, 0])[i] for n in ORACLE_DEPS) for i in (0, 1)]
     rest = [
         sum(v[i] for k, v in sizes.items() if k not in CONTROLLER + ORACLE_DEPS + ["libm", "other"]) for i in (0, 1)
     ]
     lm, other = sizes.get("libm", [0, 0]), sizes.get("other", [0, 0])
-    print(
-        "  linked firmware/build/controller_only.elf (one neuro-fuzzy controller: init, then one step per "
-        "period; --gc-sections), from its link map:"
-    )
+    print("  " + label)
     print(f"    controller objects (*)      flash {ctrl[0]:>6} B, static RAM {ctrl[1]} B")
     print(
         f"    fc_plant + fc_friction (o)  flash {oracle[0]:>6} B, static RAM {oracle[1]} B "
@@ -255,6 +238,35 @@ def report_firmware(arm_cc, size_tool, nm):
         f"with libm; its RAM is the controller instance (controller_only.c: static fc_controller_t) "
         f"plus the stack. Start-up, newlib and semihosting of the test: flash {other[0]} B, RAM {other[1]} B "
         "(not the core's)"
+    )
+
+
+def report_firmware(arm_cc, size_tool, nm):
+    """The Cortex-M4F figures from firmware/'s build (and its QEMU run, if qemu is there)."""
+    have_qemu = shutil.which("qemu-system-arm") is not None
+    goals = ["build/controller_only.elf", "build/controller_only_notext.elf", "build/libm/closed_loop.elf"]
+    if have_qemu:
+        goals = ["test"]
+    subprocess.run(["make", "-s", "-C", FIRMWARE, *goals], check=True, stdout=subprocess.DEVNULL)
+    flags = sh(["make", "-s", "-C", FIRMWARE, "print-flags"]).stdout.split()
+    report_target(
+        "Cortex-M4F, float: the firmware build (firmware/Makefile)",
+        arm_cc,
+        size_tool,
+        nm,
+        [f for f in flags if f != "-Os" and not f.startswith("-I")],
+        False,
+        objdir=os.path.join(FIRMWARE, "build", "libm", "core"),
+    )
+    report_link(
+        "controller_only.map",
+        "linked firmware/build/controller_only.elf (one neuro-fuzzy controller: init, then one step per "
+        "period; --gc-sections), from its link map:",
+    )
+    report_link(
+        "controller_only_notext.map",
+        "the same link, core built -DFC_NO_FIELD_TEXT (no validator field names or rules in flash), "
+        "firmware/build/controller_only_notext.elf:",
     )
     if not have_qemu:
         print("  stack measured on the target: skipped (qemu-system-arm not found)")

@@ -80,6 +80,16 @@ $(foreach v,$(VARIANTS),$(eval $(call variant_rules,$(v))))
 $(BUILD)/controller_only.elf: $(BUILD)/libm/controller_only.o $(BUILD)/libm/startup_m4.o $(filter $(BUILD)/libm/core/%,$(libm_OBJ)) mps2_an386.ld
 	$(ARM_CC) $(ARCH) $(TARGET_LDFLAGS) -Wl,-Map=$(BUILD)/controller_only.map -o $@ \
 	  $(BUILD)/libm/controller_only.o $(BUILD)/libm/startup_m4.o $(filter $(BUILD)/libm/core/%,$(libm_OBJ)) -lm
+
+# the same link with the core built -DFC_NO_FIELD_TEXT (no validator field names or rules in
+# flash: what a target that prints nothing ships); linked only, for its size and symbols
+NOTEXT_OBJ := $(patsubst $(CORE)/%.c,$(BUILD)/notext/core/%.o,$(CORE_SRC))
+$(BUILD)/notext/core/%.o: $(CORE)/%.c $(HEADERS)
+	@mkdir -p $(@D)
+	$(ARM_CC) $(TARGET_CFLAGS) -DFC_NO_FIELD_TEXT -c -o $@ $<
+$(BUILD)/controller_only_notext.elf: $(BUILD)/libm/controller_only.o $(BUILD)/libm/startup_m4.o $(NOTEXT_OBJ) mps2_an386.ld
+	$(ARM_CC) $(ARCH) $(TARGET_LDFLAGS) -Wl,-Map=$(BUILD)/controller_only_notext.map -o $@ \
+	  $(BUILD)/libm/controller_only.o $(BUILD)/libm/startup_m4.o $(NOTEXT_OBJ) -lm
 $(BUILD)/controller_only.out: $(BUILD)/controller_only.elf
 	timeout $(QEMU_TIMEOUT) $(QEMU_RUN) $< > $@.tmp; st=$$?; \
 	  if [ $$st -ne 0 ]; then tail -5 $@.tmp; echo "target-test: QEMU run of $< exited $$st"; exit 1; fi
@@ -88,15 +98,15 @@ $(BUILD)/controller_only.out: $(BUILD)/controller_only.elf
 # The controller does not know the plant (issue 8): its firmware link holds no code of the
 # simulator's models. Fails on any fc_plant/fc_friction/fc_sim/fc_env/fc_sensor symbol in it.
 SIM_SYMBOLS := ' fc_(plant|friction|sim|env|sensor)_'
-$(BUILD)/controller_only.symbols: $(BUILD)/controller_only.elf
+$(BUILD)/%.symbols: $(BUILD)/%.elf
 	@$(ARM_NM) $< > $@.tmp
 	@if grep -E $(SIM_SYMBOLS) $@.tmp; then \
-	  echo "target-test: the controller-only firmware links the simulator's code above"; rm -f $@.tmp; exit 1; fi
+	  echo "target-test: the controller-only firmware $< links the simulator's code above"; rm -f $@.tmp; exit 1; fi
 	@mv $@.tmp $@
-	@echo "target-test: controller-only firmware: no fc_plant/fc_friction/fc_sim/fc_env/fc_sensor symbol in the link"
+	@echo "target-test: $(notdir $<): no fc_plant/fc_friction/fc_sim/fc_env/fc_sensor symbol in the link"
 
 test: $(foreach v,$(VARIANTS),$(BUILD)/$(v)/target.out $(BUILD)/$(v)/host.out) $(BUILD)/controller_only.out \
-      $(BUILD)/controller_only.symbols
+      $(BUILD)/controller_only.symbols $(BUILD)/controller_only_notext.symbols
 	python3 compare.py $(BUILD)
 
 sizes: $(BUILD)/libm/closed_loop.elf

@@ -125,9 +125,7 @@ import inspect
 import io
 import json
 import math
-import operator
 import os
-import re
 import stat
 import tomllib
 from dataclasses import dataclass, field
@@ -905,33 +903,6 @@ _TOML_KEYS = {
     "period": "simulation.period",  # a Simulation names its period argument so (marshal: Simulation.C_TABLE)
     "controller.jacobian_floor_fraction": "controller.pretrain.jacobian_floor_fraction",
 }
-_RULE = re.compile(r"must be (>=|<=|>|<) (\S+)")
-
-
-def _element(key: str, value: Any, rule: str, parent: Any) -> tuple[str, Any, str]:
-    """Key, value and rule as the user wrote them: a bound that is another field gets its value
-    ("must be >= coulomb (0.3)"), and for an array, which the C core names without an index,
-    the first element that breaks the rule."""
-    m = _RULE.fullmatch(rule)
-    if m is None:
-        return key, value, rule
-    bound: Any = m.group(2)
-    try:
-        bound = float(bound)
-    except ValueError:  # a sibling field: "must be >= width_floor"
-        bound = getattr(parent, bound, None)
-        if not isinstance(bound, (int, float)):
-            return key, value, rule
-        rule = f"{rule} ({bound:g})"
-    holds = {">=": operator.ge, "<=": operator.le, ">": operator.gt, "<": operator.lt}[m.group(1)]
-
-    def first(k: str, v: Any) -> tuple[str, Any] | None:
-        if isinstance(v, (list, tuple)):
-            return next((f for i, x in enumerate(v) if (f := first(f"{k}[{i}]", x)) is not None), None)
-        return None if holds(v, bound) else (k, v)
-
-    key, value = first(key, value) or (key, value)
-    return key, value, rule
 
 
 def _core_check(plant: Plant, sensor: Sensor, controller: Controller, period: float, rate_hz: float | None) -> None:
@@ -939,15 +910,11 @@ def _core_check(plant: Plant, sensor: Sensor, controller: Controller, period: fl
     try:
         Simulation(plant, controller, sensor, period=period)
     except marshal.FieldError as exc:
-        rule = exc.problem.removesuffix(f" ({exc.status})")
-        root, _, rest = exc.field.partition(".")
-        parent = {"plant": plant, "sensor": sensor, "controller": controller}.get(root)
-        for name in rest.split(".")[:-1]:
-            parent = getattr(parent, name, None)
-        key, value, rule = _element(_TOML_KEYS.get(exc.field, exc.field), exc.value, rule, parent)
+        # the field, the element of an array and a sibling bound's value come from marshal.raise_for
+        key, value = _TOML_KEYS.get(exc.field, exc.field), exc.value
         if key == "simulation.period" and rate_hz is not None:  # the scenario gave the rate
             key, value = "simulation.rate_hz", rate_hz
-        raise ConfigError(key, rule, value) from None
+        raise ConfigError(key, exc.problem, value) from None
     except CoreError as exc:
         raise ConfigError("simulation", f"rejected by the C core ({exc.status})") from None
 

@@ -619,6 +619,12 @@ fc_status_t fc_controller_get_params(const fc_controller_t *c, fc_nfc_params_t *
     }
     for (j = 0; j < FC_NFN_MAX_RULES; ++j)
         p->weight[j] = c->nfc.nfn.weight[j];
+    p->has_commissioning = 1;
+    p->plant_gain = c->nfc.gain;
+    p->pi_kp = c->pi.cfg.kp;
+    p->pi_ki = c->pi.cfg.ki;
+    p->jacobian_floor = c->nfc.jacobian_floor;
+    p->max_velocity_step = c->nfc.comm.ident.max_velocity_step;
     return FC_OK;
 }
 
@@ -709,6 +715,25 @@ fc_status_t fc_controller_check_params(const fc_controller_t *c, const fc_nfc_pa
             bad = fc_params_value(f, "nfn.widths", i, j, p->width[i][j], s.width_floor, INFINITY);
     for (j = 0; j < rules && !bad; ++j)
         bad = fc_params_value(f, "nfn.weights", j, -1, p->weight[j], -s.weight_limit, s.weight_limit);
+    if (p->has_commissioning && !bad) {
+        /* the limits of the configuration these values stand for: neurofuzzy.gain, fc_pi_validate */
+        const fc_real_t jmax = c->cfg.neurofuzzy.jacobian_max, step = p->max_velocity_step;
+        bad = fc_params_value(f, "commissioning.plant_gain", -1, -1, p->plant_gain, -INFINITY, INFINITY) ||
+              fc_params_value(f, "commissioning.pi_kp", -1, -1, p->pi_kp, 0, INFINITY) ||
+              fc_params_value(f, "commissioning.pi_ki", -1, -1, p->pi_ki, 0, INFINITY);
+        /* -INFINITY is "no floor" (the paper's); +INFINITY would make every update infinite */
+        if (!bad && p->jacobian_floor != -INFINITY)
+            bad = fc_params_value(f, "commissioning.jacobian_floor", -1, -1, p->jacobian_floor, -INFINITY, jmax);
+        /* INFINITY is "no bound"; 0 would flag every sample implausible */
+        if (!bad && step != INFINITY) {
+            if (!FC_ISFINITE(step))
+                bad = fc_params_refuse(f, FC_PARAMS_NONFINITE, "commissioning.max_velocity_step", -1, -1, step, 0,
+                                       INFINITY);
+            else if (!(step > 0))
+                bad = fc_params_refuse(f, FC_PARAMS_NOT_POSITIVE, "commissioning.max_velocity_step", -1, -1, step, 0,
+                                       INFINITY);
+        }
+    }
     return bad ? FC_ERR_PARAMS : FC_OK;
 }
 
@@ -733,6 +758,14 @@ fc_status_t fc_controller_set_params(fc_controller_t *c, const fc_nfc_params_t *
         }
     for (j = 0; j < c->nfc.nfn.rules; ++j)
         c->nfc.nfn.weight[j] = p->weight[j];
+    if (p->has_commissioning) {
+        /* what commissioning left (fc_nfc_commission_after), so that the loaded controller is the trained one */
+        c->nfc.gain = p->plant_gain;
+        c->pi.cfg.kp = p->pi_kp;
+        c->pi.cfg.ki = p->pi_ki;
+        c->nfc.jacobian_floor = p->jacobian_floor;
+        c->nfc.comm.ident.max_velocity_step = p->max_velocity_step;
+    }
     /* trained parameters: no commissioning needed (FC_PHASE_NONE stays NONE) */
     fc_commission_skip(&c->nfc.comm);
     c->faults &= ~(uint32_t)FC_FAULT_IDENTIFICATION;

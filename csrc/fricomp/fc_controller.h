@@ -141,6 +141,19 @@ typedef struct {
     fc_real_t centre[FC_NFN_INPUTS][FC_NFN_MAX_TERMS];
     fc_real_t width[FC_NFN_INPUTS][FC_NFN_MAX_TERMS];
     fc_real_t weight[FC_NFN_MAX_RULES];
+    /* What commissioning identified and tuned (the file's "commissioning" section, format /2): without
+     * it a loaded controller would run the configured PI and, with gain 0, a law other than INDIRECT
+     * would never learn again. fc_controller_get_params always fills it (has_commissioning = 1). */
+    int32_t has_commissioning;   /**< 0: the values below are not part of the set (a /1 file): set_params keeps
+                                      the controller's own */
+    fc_real_t plant_gain;        /**< the gain the learning law uses [(rad/s)/(N·m)], finite; 0 = not identified:
+                                      the laws other than FC_NFC_LAW_INDIRECT (the hybrid default) then do not learn */
+    fc_real_t pi_kp;             /**< the PI gains in force (commissioning's retune applied) [N·m/(rad/s)], >= 0 */
+    fc_real_t pi_ki;             /**< [N·m/rad], >= 0 */
+    fc_real_t jacobian_floor;    /**< the Jacobian floor in force [(rad/s)/(N·m)]; -INFINITY = none; not NaN or
+                                      +INFINITY, <= the configured jacobian_max */
+    fc_real_t max_velocity_step; /**< the plausibility bound of one sample's velocity change [rad/s]
+                                      (fc_identification_t.max_velocity_step); INFINITY = none; > 0, not NaN */
 } fc_nfc_params_t;
 
 /** PI with the paper's gains at 1 kHz; neuro-fuzzy settings at the project preset. */
@@ -244,14 +257,18 @@ typedef enum {
         1, /**< a size (or use_bias) differs from the configuration; `low` = `high` = the configured one */
     FC_PARAMS_NONFINITE = 2, /**< NaN or infinite (in a float build also a double beyond the float range) */
     FC_PARAMS_RANGE =
-        3 /**< outside [low, high]: the projection of the learning law (NFN), 0 for biases without use_bias */
+        3, /**< outside [low, high]: the projection of the learning law (NFN), 0 for biases without use_bias,
+                [0, INFINITY] for the PI gains, [-INFINITY, jacobian_max] for the Jacobian floor */
+    FC_PARAMS_NOT_POSITIVE = 4 /**< not > 0 (`low` = 0, `high` = INFINITY): commissioning.max_velocity_step */
 } fc_params_fault_kind_t;
 
 /** The first value fc_controller_check_params refused, named as in the parameter file. */
 typedef struct {
     fc_params_fault_kind_t kind;
     const char *field;   /**< "nni.hidden", "nni.use_bias", "nni.v", "nni.b", "nni.w", "nni.bo", "nfn.terms",
-                              "nfn.centres", "nfn.widths" or "nfn.weights"; NULL when accepted */
+                              "nfn.centres", "nfn.widths", "nfn.weights", "commissioning.plant_gain",
+                              "commissioning.pi_kp", "commissioning.pi_ki", "commissioning.jacobian_floor" or
+                              "commissioning.max_velocity_step"; NULL when accepted */
     int32_t index[2];    /**< the element: index[0] into the field, index[1] into its row; -1 = not used */
     fc_real_t value;     /**< the refused value */
     fc_real_t low, high; /**< the accepted closed range (high may be INFINITY) */
@@ -300,14 +317,19 @@ fc_real_t fc_controller_t1(const fc_controller_t *c);
 fc_real_t fc_controller_t2(const fc_controller_t *c);
 fc_real_t fc_controller_torque(const fc_controller_t *c);
 
-/** Copies the learned parameters out. @return FC_OK, FC_ERR_NULL or FC_ERR_CONTROLLER (not neuro-fuzzy). */
+/** Copies the learned parameters out, with what commissioning identified and tuned (has_commissioning = 1;
+ *  a controller that has not identified gives its configured values: plant_gain = neurofuzzy.gain, 0 by
+ *  default). @return FC_OK, FC_ERR_NULL or FC_ERR_CONTROLLER (not neuro-fuzzy). */
 fc_status_t fc_controller_get_params(const fc_controller_t *c, fc_nfc_params_t *params);
 /** The shape and limits a parameter set must have. @return FC_OK, FC_ERR_NULL or FC_ERR_CONTROLLER. */
 fc_status_t fc_controller_params_shape(const fc_controller_t *c, fc_nfc_params_shape_t *shape);
 /**
  * Checks a parameter set against the controller without loading it: sizes equal to the
  * configuration, every value finite, NFN weights, centres and widths within the limits
- * the learning law's projection keeps them in, biases 0 without use_bias.
+ * the learning law's projection keeps them in, biases 0 without use_bias; with
+ * has_commissioning also plant_gain finite, pi_kp and pi_ki finite and >= 0 (as fc_pi's
+ * validator), jacobian_floor -INFINITY or finite and <= jacobian_max, max_velocity_step
+ * INFINITY or finite and > 0.
  * @param fault  receives the first refused value (may be NULL)
  * @return FC_OK, FC_ERR_NULL, FC_ERR_CONTROLLER or FC_ERR_PARAMS.
  */
@@ -316,9 +338,14 @@ fc_status_t fc_controller_check_params(const fc_controller_t *c, const fc_nfc_pa
 /**
  * Loads learned parameters after fc_controller_check_params accepted them; a refused
  * set changes nothing. @return FC_OK, FC_ERR_NULL, FC_ERR_CONTROLLER or FC_ERR_PARAMS.
- * A commissioning controller then skips commissioning: phase COMPENSATE (the
- * Jacobian floor stays as configured: the parameters carry no identified gain),
- * FC_FAULT_IDENTIFICATION cleared.
+ * A commissioning controller then skips commissioning: phase COMPENSATE,
+ * FC_FAULT_IDENTIFICATION cleared (phase NONE stays NONE). With has_commissioning the
+ * learning law's gain, the PI's Kp and Ki, the Jacobian floor and the plausibility bound
+ * become the set's, as commissioning would have left them (the bound goes into
+ * fc_identification_t.max_velocity_step; the rest of that report stays cleared, valid = 0:
+ * this controller identified nothing);
+ * without, they stay as they are. restart keeps them; reset and recommission go back to
+ * the configuration.
  */
 fc_status_t fc_controller_set_params(fc_controller_t *c, const fc_nfc_params_t *params);
 

@@ -518,6 +518,9 @@ static void survey_random(int n, double excite_time)
            alarmed, ok[0], flagged, 40000L * ok[0], (unsigned)flag_bits);
 }
 
+static void test_loaded_is_the_trained(fc_controller_t *trained, const fc_controller_config_t *cfg,
+                                       const test_plant_t *plant);
+
 /* stuck samples (|r| > 0.01 and |w| <= 0.01) of n samples of the 0.25 Hz sine on p */
 static long run_stuck(fc_controller_t *c, test_plant_t *p, long n)
 {
@@ -573,6 +576,79 @@ static void test_recommended(void)
     CHECK(pi_stuck > 200);
     CHECK(nf_stuck < pi_stuck / 5);
     CHECK((fc_controller_faults(&c) & ~(uint32_t)FC_FAULT_SATURATED) == 0);
+    test_loaded_is_the_trained(&c, &rec, &p);
+}
+
+/* Weights of the NFN differ between two parameter sets. */
+static int nfn_weights_differ(const fc_nfc_params_t *a, const fc_nfc_params_t *b)
+{
+    return memcmp(a->weight, b->weight, sizeof a->weight) != 0;
+}
+
+/* The parameters of a commissioned controller, loaded into a fresh one of the same configuration,
+ * give the controller that was trained: the same torques, sample for sample, as the original after
+ * restart on the same plant state, and it keeps learning (the hybrid law needs the identified gain).
+ * Without the commissioning values (a /1 file) the loaded one runs the configured PI with gain 0
+ * and its NFN never learns again: the failure this carries over. */
+static void test_loaded_is_the_trained(fc_controller_t *trained, const fc_controller_config_t *cfg,
+                                       const test_plant_t *plant)
+{
+    static fc_controller_t loaded, old_style;
+    fc_nfc_params_t p, before, after, old_params;
+    const fc_identification_t *id = fc_controller_identification(trained);
+    test_plant_t pa = *plant, pb = *plant, pc = *plant;
+    long k, differ = 0;
+    CHECK_STATUS(fc_controller_get_params(trained, &p), FC_OK);
+    CHECK(p.has_commissioning == 1);
+    CHECK(p.plant_gain == id->gain && p.plant_gain > 0);
+    CHECK_NEAR(p.pi_kp, cfg->pi.kp * id->pi_scale, 1e-6 * cfg->pi.kp);
+    CHECK_NEAR(p.pi_ki, cfg->pi.ki * id->pi_scale, 1e-6 * cfg->pi.ki);
+    CHECK(p.jacobian_floor == fc_controller_jacobian_floor(trained) && p.jacobian_floor > 0);
+    CHECK(p.max_velocity_step == id->max_velocity_step && isfinite((double)p.max_velocity_step));
+    CHECK_STATUS(fc_controller_init(&loaded, cfg), FC_OK);
+    CHECK_STATUS(fc_controller_set_params(&loaded, &p), FC_OK);
+    CHECK(fc_controller_phase(&loaded) == FC_PHASE_COMPENSATE);
+    CHECK(fc_controller_jacobian_floor(&loaded) == p.jacobian_floor);
+    CHECK(isnan(fc_controller_identified_gain(&loaded))); /* it identified nothing itself */
+    CHECK_STATUS(fc_controller_get_params(&loaded, &before), FC_OK);
+    CHECK(before.plant_gain == p.plant_gain && before.pi_kp == p.pi_kp && before.pi_ki == p.pi_ki);
+    CHECK(before.jacobian_floor == p.jacobian_floor && before.max_velocity_step == p.max_velocity_step);
+    CHECK(!nfn_weights_differ(&before, &p));
+    fc_controller_restart(trained);
+    for (k = 0; k < 8000; ++k) {
+        double ya = plant_measure(&pa, TS), yb = plant_measure(&pb, TS);
+        double r = sin(6.283185307179586 * 0.25 * (double)k * TS);
+        fc_real_t ua = fc_controller_step(trained, (fc_real_t)r, (fc_real_t)ya);
+        fc_real_t ub = fc_controller_step(&loaded, (fc_real_t)r, (fc_real_t)yb);
+        differ += ua != ub;
+        plant_step(&pa, ua, TS);
+        plant_step(&pb, ub, TS);
+    }
+    CHECK(differ == 0);
+    printf("  loaded into a fresh controller: gain %.4g, PI x %.4g, floor %.4g; %ld of 8000 torques differ\n",
+           (double)p.plant_gain, (double)id->pi_scale, (double)p.jacobian_floor, differ);
+    CHECK_STATUS(fc_controller_get_params(&loaded, &after), FC_OK);
+    CHECK(nfn_weights_differ(&before, &after)); /* it learns */
+    /* the same weights without the commissioning values: gain 0, so the hybrid law learns nothing */
+    old_params = p;
+    old_params.has_commissioning = 0;
+    old_params.plant_gain = 12345; /* ignored without has_commissioning */
+    CHECK_STATUS(fc_controller_init(&old_style, cfg), FC_OK);
+    CHECK_STATUS(fc_controller_set_params(&old_style, &old_params), FC_OK);
+    run_stuck(&old_style, &pc, 8000);
+    CHECK_STATUS(fc_controller_get_params(&old_style, &after), FC_OK);
+    CHECK(after.plant_gain == 0 && after.pi_kp == cfg->pi.kp);
+    CHECK(!nfn_weights_differ(&old_params, &after));
+    /* reset and recommission go back to the configuration */
+    fc_controller_reset(&loaded);
+    CHECK_STATUS(fc_controller_get_params(&loaded, &after), FC_OK);
+    CHECK(after.plant_gain == cfg->neurofuzzy.gain && after.pi_kp == cfg->pi.kp && after.pi_ki == cfg->pi.ki);
+    CHECK(after.jacobian_floor == cfg->neurofuzzy.jacobian_min && after.max_velocity_step == INFINITY);
+    CHECK_STATUS(fc_controller_set_params(&loaded, &p), FC_OK);
+    CHECK_STATUS(fc_controller_recommission(&loaded), FC_OK);
+    CHECK_STATUS(fc_controller_get_params(&loaded, &after), FC_OK);
+    CHECK(after.plant_gain == cfg->neurofuzzy.gain && after.pi_kp == cfg->pi.kp && after.pi_ki == cfg->pi.ki);
+    CHECK(after.jacobian_floor == cfg->neurofuzzy.jacobian_min && after.max_velocity_step == INFINITY);
 }
 
 int main(int argc, char **argv)

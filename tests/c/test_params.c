@@ -96,9 +96,75 @@ static void test_refuses_each_field_by_name(void)
     p = good, p.width[0][1] = -1, expect_refused(&p, "nfn.widths", 0, 1, FC_PARAMS_RANGE);
     p = good, p.weight[17] = (fc_real_t)1e30, expect_refused(&p, "nfn.weights", 17, -1, FC_PARAMS_RANGE);
     p = good, p.weight[5] = -NAN, expect_refused(&p, "nfn.weights", 5, -1, FC_PARAMS_NONFINITE);
+    /* what commissioning left, checked against the limits of the configuration it stands for */
+    p = good, p.plant_gain = NAN, expect_refused(&p, "commissioning.plant_gain", -1, -1, FC_PARAMS_NONFINITE);
+    p = good, p.pi_kp = -1, expect_refused(&p, "commissioning.pi_kp", -1, -1, FC_PARAMS_RANGE);
+    p = good, p.pi_kp = INFINITY, expect_refused(&p, "commissioning.pi_kp", -1, -1, FC_PARAMS_NONFINITE);
+    p = good, p.pi_ki = (fc_real_t)-1e-30, expect_refused(&p, "commissioning.pi_ki", -1, -1, FC_PARAMS_RANGE);
+    p = good, p.jacobian_floor = INFINITY,
+    expect_refused(&p, "commissioning.jacobian_floor", -1, -1, FC_PARAMS_NONFINITE);
+    p = good, p.jacobian_floor = NAN, expect_refused(&p, "commissioning.jacobian_floor", -1, -1, FC_PARAMS_NONFINITE);
+    p = good, p.max_velocity_step = 0,
+    expect_refused(&p, "commissioning.max_velocity_step", -1, -1, FC_PARAMS_NOT_POSITIVE);
+    p = good, p.max_velocity_step = -INFINITY,
+    expect_refused(&p, "commissioning.max_velocity_step", -1, -1, FC_PARAMS_NONFINITE);
+    p = good, p.max_velocity_step = NAN,
+    expect_refused(&p, "commissioning.max_velocity_step", -1, -1, FC_PARAMS_NONFINITE);
+    /* without has_commissioning those values are not part of the set */
+    p = good, p.has_commissioning = 0, p.plant_gain = NAN, p.pi_kp = -1, p.jacobian_floor = NAN;
+    p.max_velocity_step = 0;
+    CHECK_STATUS(fc_controller_check_params(&ctrl, &p, NULL), FC_OK);
     /* values beyond the configured sizes are not part of the set: ignored */
     p = good, p.weight[18] = NAN, p.centre[2][2] = NAN, p.nni_v[5][0] = NAN;
     CHECK_STATUS(fc_controller_check_params(&ctrl, &p, NULL), FC_OK);
+}
+
+/* get_params carries what commissioning left; set_params restores it, or keeps the controller's own
+ * without has_commissioning; the Jacobian floor is bounded by the configured jacobian_max */
+static void test_commissioning_values(void)
+{
+    static fc_controller_t c;
+    fc_controller_config_t cfg = fc_controller_default_config();
+    fc_nfc_params_t p, q;
+    fc_params_fault_t f;
+    cfg.kind = FC_CONTROLLER_NEUROFUZZY;
+    cfg.neurofuzzy.gain = (fc_real_t)0.25;
+    cfg.neurofuzzy.jacobian_max = 40;
+    CHECK_STATUS(fc_controller_init(&c, &cfg), FC_OK);
+    CHECK_STATUS(fc_controller_get_params(&c, &p), FC_OK);
+    CHECK(p.has_commissioning == 1 && p.plant_gain == (fc_real_t)0.25);
+    CHECK(p.pi_kp == cfg.pi.kp && p.pi_ki == cfg.pi.ki);
+    CHECK(p.jacobian_floor == -INFINITY && p.max_velocity_step == INFINITY); /* none: accepted */
+    CHECK_STATUS(fc_controller_check_params(&c, &p, NULL), FC_OK);
+    p.plant_gain = -3; /* any finite gain, as neurofuzzy.gain: the laws use its sign */
+    p.pi_kp = 0;       /* >= 0, as fc_pi_validate */
+    p.pi_ki = (fc_real_t)7.5;
+    p.jacobian_floor = 40; /* the configured jacobian_max, the largest accepted */
+    p.max_velocity_step = (fc_real_t)0.125;
+    CHECK_STATUS(fc_controller_set_params(&c, &p), FC_OK);
+    CHECK_STATUS(fc_controller_get_params(&c, &q), FC_OK);
+    CHECK(q.plant_gain == -3 && q.pi_kp == 0 && q.pi_ki == (fc_real_t)7.5);
+    CHECK(q.jacobian_floor == 40 && fc_controller_jacobian_floor(&c) == 40);
+    CHECK(q.max_velocity_step == (fc_real_t)0.125);
+    CHECK(fc_controller_identification(&c)->max_velocity_step == (fc_real_t)0.125);
+    /* restart keeps them */
+    fc_controller_restart(&c);
+    CHECK_STATUS(fc_controller_get_params(&c, &q), FC_OK);
+    CHECK(q.plant_gain == -3 && q.pi_ki == (fc_real_t)7.5 && q.jacobian_floor == 40);
+    /* a /1 set (no commissioning values) keeps the controller's */
+    p.has_commissioning = 0, p.plant_gain = 9, p.pi_ki = 1;
+    CHECK_STATUS(fc_controller_set_params(&c, &p), FC_OK);
+    CHECK_STATUS(fc_controller_get_params(&c, &q), FC_OK);
+    CHECK(q.plant_gain == -3 && q.pi_ki == (fc_real_t)7.5);
+    p.has_commissioning = 1, p.jacobian_floor = (fc_real_t)40.5;
+    CHECK_STATUS(fc_controller_check_params(&c, &p, &f), FC_ERR_PARAMS);
+    CHECK(f.field && strcmp(f.field, "commissioning.jacobian_floor") == 0 && f.kind == FC_PARAMS_RANGE);
+    CHECK(f.low == -INFINITY && f.high == 40 && f.value == (fc_real_t)40.5);
+    /* reset: the configuration's again */
+    fc_controller_reset(&c);
+    CHECK_STATUS(fc_controller_get_params(&c, &q), FC_OK);
+    CHECK(q.plant_gain == (fc_real_t)0.25 && q.pi_kp == cfg.pi.kp && q.pi_ki == cfg.pi.ki);
+    CHECK(q.jacobian_floor == -INFINITY && q.max_velocity_step == INFINITY);
 }
 
 static void test_refuses_other_kinds_and_null(void)
@@ -121,6 +187,7 @@ int main(void)
     test_limits_come_from_the_configuration();
     test_accepts_its_own_and_boundary_values();
     test_refuses_each_field_by_name();
+    test_commissioning_values();
     test_refuses_other_kinds_and_null();
     return check_summary("test_params (" VARIANT ")");
 }

@@ -1,0 +1,611 @@
+"""Issue 7's opening table, redone as a new user would: a plant of their own, the controllers through ControllerRuntime.
+
+The plant is simulated here in plain Python/numpy, independently of fricomp (no
+fricomp import in the simulator part): J dw/dt = T - B w - T_f(w) - T_load with
+Stribeck friction and stiction (asymmetric levels allowed), a first-order torque
+lag, a transport delay, an encoder (quantised angle differenced over the period)
+or an exact velocity, Gaussian measurement noise and a load step. fricomp is used
+only as the controller, one sample at a time through ``fricomp.ControllerRuntime``:
+
+* PI (the paper's Kp = 4, Ki = 2), Coulomb FF, LuGre observer, Friedland-Park with
+  their nominal (paper-plant) parameters, as ``fricomp.bench.make_controller``
+  builds them: scored from rest on the evaluation reference;
+* ``presets.neurofuzzy_controller(seed)`` stepped with nothing else done: the
+  user's reference runs from power-on (the controller ignores it while it excites
+  the plant by itself), until the runtime reports COMPENSATE (or FAILED); then
+  ``restart()``, the plant back at rest, and the same scored run as the others
+  (learning still on, as in the project's protocol).
+
+The scored run's metrics are fricomp.metrics' (stuck time per zero crossing with
+the 0.01 rad/s threshold, RMS and maximum error), on the true velocity. The load
+is applied in the scored run only, as fricomp.protocol does.
+
+    nice .venv/bin/python bench/user_table.py                 # 7 cases x 5 seeds, Pool(2), a few minutes
+    nice .venv/bin/python bench/user_table.py --cases paper lag --seeds 1 2 --show
+
+Prints a markdown table (median and range over the seeds, the cut against PI, the
+RMS and maximum-error ratios to PI, the commissioning phase reached and when) and,
+with ``--show``, every run. docs/benchmark.md ("Issue 7's table, redone on an
+independent simulator") holds its output. tests/test_user_table.py checks this
+simulator against fricomp's own plant and one short case end to end.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import os
+import sys
+import time
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+
+PERIOD = 0.001  # s: the 1 kHz control period of the project's preset
+TWO_PI = 2.0 * math.pi
+
+# ---------------------------------------------------------------------------------------------
+# The plant: written from the motor equation, nothing from fricomp.
+# ---------------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class Side:
+    """Stribeck friction of one direction: g(|w|) = F_c + (F_s - F_c) exp(-(|w|/w_s)^2) [N·m]."""
+
+    coulomb: float = 0.3
+    breakaway: float = 0.5
+    stribeck_velocity: float = 0.05
+
+    def level(self, speed: float) -> float:
+        x = speed / self.stribeck_velocity
+        return self.coulomb + (self.breakaway - self.coulomb) * math.exp(-x * x)
+
+
+@dataclass(frozen=True)
+class MotorSpec:
+    """The user's drive; defaults: the paper's motor (eq. 13) and Stribeck friction, an exact velocity + noise."""
+
+    inertia: float = 0.0143  # J [kg·m²]
+    damping: float = 0.9385  # B [N·m·s/rad]
+    forward: Side = field(default_factory=Side)  # friction for w > 0
+    backward: Side = field(default_factory=Side)  # friction for w < 0
+    torque_limit: float = 10.0  # the drive saturates the command [N·m]
+    torque_lag: float = 0.0  # tau [s] of the current loop: tau dT/dt = T_c - T (0: none)
+    delay: int = 0  # transport delay [control periods]
+    counts_per_rev: float | None = None  # encoder counts/rev; None: the exact velocity is measured
+    noise_std: float = 0.002  # Gaussian measurement noise [rad/s]
+    substeps: int = 10  # integration sub-steps per control period
+
+
+class Motor:
+    """One drive, stepped one control period at a time: ``step(torque, load) -> measured velocity``.
+
+    Integration: classical RK4 on (theta, w) over ``substeps`` sub-steps, the shaft
+    torque of the lag taken in closed form at every stage (the command is held over
+    the period, so T(t) = T_c + (T(0) - T_c) e^{-t/tau}). Stiction is event-based:
+    a sub-step that would carry w through zero is cut at the crossing (bisection on
+    the RK4 flow); at w = 0 the shaft sticks while -F_s^- <= T - T_load <= F_s^+ and
+    otherwise breaks away in the direction of T - T_load, on that side's Stribeck
+    branch. A stuck shaft breaks away at the instant T(t) - T_load leaves the static
+    band (located in closed form: T(t) is monotone over a period).
+    """
+
+    def __init__(self, spec: MotorSpec, period: float = PERIOD, seed: int = 1):
+        if spec.inertia <= 0 or spec.damping < 0 or spec.torque_lag < 0 or spec.delay < 0 or spec.substeps < 1:
+            raise ValueError(f"motor: bad spec {spec}")
+        self.spec, self.period = spec, period
+        self.rng = np.random.default_rng(seed)
+        self.reset()
+
+    def reset(self) -> float:
+        """At rest, shaft unloaded, no command in flight; returns the first measurement."""
+        self.velocity = 0.0  # w [rad/s], the true state (scored)
+        self.position = 0.0  # theta [rad]
+        self.shaft_torque = 0.0  # T after the lag [N·m]
+        self.stuck = True
+        self.in_flight = [0.0] * self.spec.delay
+        self.count = 0
+        self._noise, self._next = self.rng.standard_normal(4096), 0
+        return self._measure(0)
+
+    # --- measurement ---------------------------------------------------------------------
+    def _gauss(self) -> float:
+        if self._next == self._noise.size:
+            self._noise, self._next = self.rng.standard_normal(4096), 0
+        self._next += 1
+        return float(self._noise[self._next - 1])
+
+    def _measure(self, last_count: int) -> float:
+        s = self.spec
+        if s.counts_per_rev is None:
+            w = self.velocity
+        else:  # backward difference of the quantised angle
+            w = (self.count - last_count) * TWO_PI / (s.counts_per_rev * self.period)
+        return w + s.noise_std * self._gauss() if s.noise_std > 0 else w
+
+    # --- dynamics --------------------------------------------------------------------------
+    def _torque_at(self, t: float) -> float:
+        """Shaft torque t seconds into the period."""
+        if self._tau == 0.0:
+            return self._applied
+        return self._applied + (self._t0 - self._applied) * math.exp(-t / self._tau)
+
+    def _accel(self, t: float, w: float, direction: int, load: float) -> float:
+        side = self.spec.forward if direction > 0 else self.spec.backward
+        friction = direction * side.level(abs(w))
+        return (self._torque_at(t) - load - self.spec.damping * w - friction) / self.spec.inertia
+
+    def _rk4(self, t: float, h: float, th: float, w: float, d: int, load: float) -> tuple[float, float]:
+        a = self._accel
+        k1 = a(t, w, d, load)
+        w2 = w + 0.5 * h * k1
+        k2 = a(t + 0.5 * h, w2, d, load)
+        w3 = w + 0.5 * h * k2
+        k3 = a(t + 0.5 * h, w3, d, load)
+        w4 = w + h * k3
+        k4 = a(t + h, w4, d, load)
+        return th + h / 6.0 * (w + 2.0 * w2 + 2.0 * w3 + w4), w + h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+
+    def _breakaway_time(self, t0: float, t1: float, load: float) -> float | None:
+        """First instant in [t0, t1] at which T(t) - load leaves the static band, None if it stays inside."""
+        s = self.spec
+        lo, hi = -s.backward.breakaway, s.forward.breakaway
+        u0, u1 = self._torque_at(t0) - load, self._torque_at(t1) - load
+        if u0 > hi or u0 < lo:
+            return t0
+        if lo <= u1 <= hi:
+            return None  # T(t) monotone over the period: inside at both ends, inside throughout
+        edge = (hi if u1 > hi else lo) + load  # the shaft torque at the edge of the band
+        ratio = (edge - self._applied) / (self._t0 - self._applied)
+        return min(t1, max(t0, -self._tau * math.log(ratio)))
+
+    def _advance(self, t0: float, t1: float, load: float) -> None:
+        """Integrate from t0 to t1 (one sub-step), with every stick/slip event inside it."""
+        s = self.spec
+        t = t0
+        while t1 - t > 1e-15:
+            if self.stuck:
+                tb = self._breakaway_time(t, t1, load)
+                if tb is None:
+                    return
+                self.stuck = False
+                self.velocity = 0.0
+                self._dir = 1 if self._torque_at(tb) - load > 0 else -1
+                t = tb
+                continue
+            d = self._dir
+            th, w = self._rk4(t, t1 - t, self.position, self.velocity, d, load)
+            if w * d > 0:
+                self.position, self.velocity = th, w
+                return
+            # w reaches 0 inside [t, t1]: bisect the RK4 flow for the crossing
+            lo, hi = 0.0, t1 - t
+            for _ in range(40):
+                mid = 0.5 * (lo + hi)
+                if self._rk4(t, mid, self.position, self.velocity, d, load)[1] * d > 0:
+                    lo = mid
+                else:
+                    hi = mid
+                if hi - lo < 1e-12:
+                    break
+            self.position = self._rk4(t, hi, self.position, self.velocity, d, load)[0]
+            self.velocity = 0.0
+            t += hi
+            u = self._torque_at(t) - load
+            if -s.backward.breakaway <= u <= s.forward.breakaway:
+                self.stuck = True
+            else:
+                self._dir = 1 if u > 0 else -1
+
+    def step(self, command: float, load: float = 0.0) -> float:
+        """Apply the torque command for one period under a load torque [N·m]; return the next measurement."""
+        s = self.spec
+        if not math.isfinite(command):
+            raise ValueError(f"torque command: not finite ({command})")
+        command = min(s.torque_limit, max(-s.torque_limit, command))
+        if s.delay:
+            self.in_flight.append(command)
+            command = self.in_flight.pop(0)
+        self._applied, self._tau, self._t0 = command, s.torque_lag, self.shaft_torque
+        if not self.stuck:
+            self._dir = 1 if self.velocity > 0 else -1
+        h = self.period / s.substeps
+        for i in range(s.substeps):
+            self._advance(i * h, (i + 1) * h, load)
+        self.shaft_torque = self._torque_at(self.period)
+        last = self.count
+        if s.counts_per_rev is not None:
+            self.count = math.floor(self.position * s.counts_per_rev / TWO_PI)
+        return self._measure(last)
+
+
+# ---------------------------------------------------------------------------------------------
+# The user's references and cases (plain numpy).
+# ---------------------------------------------------------------------------------------------
+
+
+def sine(duration: float, amplitude: float = 1.0, frequency: float = 0.25) -> np.ndarray:
+    t = np.arange(int(round(duration / PERIOD))) * PERIOD
+    return amplitude * np.sin(TWO_PI * frequency * t)
+
+
+def triangle(duration: float, amplitude: float = 1.0, frequency: float = 0.05) -> np.ndarray:
+    """Through zero at t = 0, rising."""
+    t = np.arange(int(round(duration / PERIOD))) * PERIOD
+    return amplitude * (1.0 - 4.0 * np.abs((t * frequency + 0.25) % 1.0 - 0.5))
+
+
+PAPER = MotorSpec()
+FC = PAPER.forward.coulomb
+LOAD = 0.5 * FC  # a load step of half the Coulomb level (the issue's family goes up to that)
+LOAD_TIME = 1.0  # s into the scored run: before its first zero crossing (2 s)
+
+
+@dataclass(frozen=True)
+class Case:
+    label: str
+    motor: MotorSpec
+    reference: str = "sine"  # sine: the Fig. 8 sine, 1 rad/s 0.25 Hz 8 s; triangle: 1 rad/s 0.05 Hz 20 s
+    load: float = 0.0  # [N·m] from LOAD_TIME on
+    score: str = "mean"  # mean: stuck time per crossing; first: the first crossing's
+
+    def evaluation(self) -> np.ndarray:
+        return sine(8.0) if self.reference == "sine" else triangle(20.0)
+
+    def load_signal(self, n: int) -> np.ndarray:
+        return np.where(np.arange(n) * PERIOD >= LOAD_TIME, self.load, 0.0)
+
+
+CASES = {
+    "paper": Case("paper plant, Stribeck", PAPER),
+    "asymmetric": Case(
+        "asymmetric friction, backward × 1.3 (0.39/0.65 N·m)", replace(PAPER, backward=Side(0.39, 0.65, 0.05))
+    ),
+    "load_coarse": Case(
+        "load step 0.15 N·m + coarse encoder (2^14 counts/rev)", replace(PAPER, counts_per_rev=2.0**14), load=LOAD
+    ),
+    "heavy": Case("J × 2.5, B × 0.5", replace(PAPER, inertia=2.5 * PAPER.inertia, damping=0.5 * PAPER.damping)),
+    "lag": Case("first-order actuator lag, τ = 3 ms", replace(PAPER, torque_lag=0.003)),
+    "triangle": Case("slow triangle, 0.05 Hz", PAPER, reference="triangle"),
+    "fine_load": Case(
+        "2^20 counts/rev encoder + load step 0.15 N·m: first crossing",
+        replace(PAPER, counts_per_rev=2.0**20),
+        load=LOAD,
+        score="first",
+    ),
+}
+CONTROLLERS = ("pi", "coulomb_ff", "lugre_observer", "friedland_park", "neurofuzzy")
+BASELINES = ("coulomb_ff", "lugre_observer", "friedland_park")
+LABELS = {"coulomb_ff": "Coulomb FF", "lugre_observer": "LuGre observer", "friedland_park": "Friedland–Park"}
+COMMISSION_LIMIT = 120.0  # s of plant time: a controller still commissioning after this is reported as such
+
+
+# ---------------------------------------------------------------------------------------------
+# The controller, as a user steps it: fricomp.ControllerRuntime only.
+# ---------------------------------------------------------------------------------------------
+
+
+def closed_loop(rt, motor: Motor, reference: np.ndarray, load: np.ndarray | None = None) -> np.ndarray:
+    """Run from rest; returns the true velocity w(k) at each sample (before the command of sample k acts)."""
+    measured = motor.reset()
+    velocity = np.empty(reference.size)
+    step, plant = rt.step, motor.step
+    for k in range(reference.size):
+        torque = step(float(reference[k]), measured)
+        velocity[k] = motor.velocity
+        measured = plant(torque, 0.0 if load is None else float(load[k]))
+    return velocity
+
+
+def commission(rt, motor: Motor, reference: np.ndarray) -> dict:
+    """Step an untrained neuro-fuzzy runtime on the user's reference (repeated) until it says it compensates."""
+    from fricomp import Phase
+
+    measured = motor.reset()
+    n_max = int(round(COMMISSION_LIMIT / PERIOD))
+    learn_start = None
+    k = 0
+    while k < n_max:
+        phase = rt.phase
+        if phase in (Phase.COMPENSATE, Phase.FAILED):
+            break
+        if phase == Phase.LEARN and learn_start is None:
+            learn_start = k * PERIOD
+        measured = motor.step(rt.step(float(reference[k % reference.size]), measured))
+        k += 1
+    return {
+        "phase": rt.phase.name,
+        "time": k * PERIOD,
+        "learn_start": learn_start,
+        "identified_gain": rt.identified_gain,
+        "faults": int(rt.faults),
+        "reason": rt.commission_reason.name,
+    }
+
+
+def make_controller(name: str, seed: int):
+    from fricomp import presets
+    from fricomp.bench import make_controller as bench_controller
+
+    return presets.neurofuzzy_controller(seed) if name == "neurofuzzy" else bench_controller(name, seed)
+
+
+def run_one(job: tuple[str, str, int]) -> dict:
+    """One controller on one case and seed (the seed seeds the measurement noise and the neuro-fuzzy controller)."""
+    import fricomp as fc
+    from fricomp import metrics
+
+    case_name, controller, seed = job
+    case = CASES[case_name]
+    start = time.perf_counter()
+    motor = Motor(case.motor, PERIOD, seed=1000 + seed)
+    rt = fc.ControllerRuntime(make_controller(controller, seed), PERIOD)
+    reference = case.evaluation()
+    out: dict = {"case": case_name, "controller": controller, "seed": seed}
+    if controller == "neurofuzzy":
+        out["commissioning"] = commission(rt, motor, reference)
+        rt.restart()  # a new run: what was identified and learned is kept
+    velocity = closed_loop(rt, motor, reference, case.load_signal(reference.size))
+    t = np.arange(reference.size) * PERIOD
+    stuck = metrics.stuck_times(t, reference, velocity)
+    m = metrics.tracking(reference, velocity, PERIOD)
+    out.update(
+        stuck=(float(np.mean(stuck)) if stuck else 0.0) if case.score == "mean" else (stuck[0] if stuck else 0.0),
+        stuck_mean=float(np.mean(stuck)) if stuck else 0.0,
+        stuck_times=stuck,
+        rms=m["rms_error"],
+        max=m["max_error"],
+        faults=int(rt.faults),
+        finite=bool(np.all(np.isfinite(velocity))),
+        seconds=time.perf_counter() - start,
+    )
+    return out
+
+
+# ---------------------------------------------------------------------------------------------
+# The same cases through the project's protocol on fricomp's own plant (--crosscheck): the
+# comparison the issue states ("the same numbers within a few %"), and what the test checks
+# the simulator above against. Nothing above uses this.
+# ---------------------------------------------------------------------------------------------
+
+
+def fricomp_plant(spec: MotorSpec):
+    """fricomp's :class:`~fricomp.Plant` for ``spec`` (asymmetric Stribeck, exponent 2)."""
+    import fricomp as fc
+    from fricomp import friction as fr
+
+    def side(s: Side):
+        return fr.Stribeck(s.coulomb, s.breakaway, s.stribeck_velocity, 2.0)
+
+    return fc.Plant(
+        inertia=spec.inertia,
+        damping=spec.damping,
+        torque_limit=spec.torque_limit,
+        substeps=spec.substeps,
+        friction=fr.Asymmetric(positive=side(spec.forward), negative=side(spec.backward)),
+        torque_lag=spec.torque_lag,
+        delay=spec.delay,
+    )
+
+
+def fricomp_sensor(spec: MotorSpec, seed: int):
+    import fricomp as fc
+
+    if spec.counts_per_rev is None:
+        return fc.Sensor(noise_std=spec.noise_std, seed=seed)
+    return fc.Sensor(kind="encoder", counts_per_rev=spec.counts_per_rev, noise_std=spec.noise_std, seed=seed)
+
+
+def run_protocol(job: tuple[str, str, int]) -> dict:
+    """One job of :func:`run_one` through ``fricomp.protocol.run_case`` on fricomp's own plant and sensor."""
+    from fricomp import protocol
+
+    case_name, controller, seed = job
+    case = CASES[case_name]
+    reference = case.evaluation()
+    res = protocol.run_case(
+        make_controller(controller, seed),
+        fricomp_plant(case.motor),
+        fricomp_sensor(case.motor, 1000 + seed),
+        "sine",
+        evaluation=reference,
+        load=case.load_signal(reference.size),
+        keep_signals=False,
+    )
+    stuck = res.metrics["stuck_times"]
+    mean = float(np.mean(stuck)) if stuck else 0.0
+    return {
+        "case": case_name,
+        "controller": controller,
+        "seed": seed,
+        "stuck": mean if case.score == "mean" else (stuck[0] if stuck else 0.0),
+        "rms": res.metrics["rms_error"],
+        "max": res.metrics["max_error"],
+    }
+
+
+# ---------------------------------------------------------------------------------------------
+# The table.
+# ---------------------------------------------------------------------------------------------
+
+
+def _ms(x: float) -> str:
+    return f"{1000 * x:.1f}" if 1000 * x < 10 else f"{1000 * x:.0f}"
+
+
+def _pct(x: float) -> str:
+    return f"{x:+.0f}".replace("-", "−")
+
+
+def _spread(values, fmt, unit: str = "") -> str:
+    """``median unit (min–max)`` over the seeds (just the value for one seed)."""
+    v = np.asarray(values, float)
+    if v.size == 1 or fmt(v.min()) == fmt(v.max()):
+        return fmt(v[0]) + unit
+    dash = " … " if v.min() < 0 else "–"
+    return f"{fmt(np.median(v))}{unit} ({fmt(v.min())}{dash}{fmt(v.max())})"
+
+
+def table(rows: list[dict], seeds) -> str:
+    by: dict = {}
+    for r in rows:
+        by.setdefault(r["case"], {}).setdefault(r["controller"], {})[r["seed"]] = r
+    lines = [
+        "| case | PI stuck / crossing | best fixed baseline | neuro-fuzzy | cut vs PI | RMS / PI | max / PI "
+        "| commissioning |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    for name, case in CASES.items():
+        runs = by.get(name)
+        if not runs or "pi" not in runs:
+            continue
+        s = [x for x in seeds if x in runs["pi"]]
+        pi = np.array([runs["pi"][x]["stuck"] for x in s])
+        cells = [case.label, _spread(pi, _ms, " ms")]
+        fixed = {b: np.median([runs[b][x]["stuck"] for x in s]) for b in BASELINES if b in runs}
+        if fixed:
+            best = min(fixed, key=fixed.get)
+            cells.append(f"{_ms(fixed[best])} ms ({LABELS[best]})")
+        else:
+            cells.append("–")
+        nf = runs.get("neurofuzzy")
+        if nf:
+            stuck = np.array([nf[x]["stuck"] for x in s])
+            cut = 1 - stuck / pi
+            rms = np.array([nf[x]["rms"] / runs["pi"][x]["rms"] for x in s])
+            mx = np.array([nf[x]["max"] / runs["pi"][x]["max"] for x in s])
+            phases: dict = {}
+            for x in s:
+                c = nf[x]["commissioning"]
+                phases.setdefault(c["phase"], []).append(c["time"])
+            comm = ", ".join(
+                f"{p} {len(ts)}/{len(s)} at {_spread(ts, lambda v: f'{v:.1f}')} s" for p, ts in phases.items()
+            )
+            cells += [
+                _spread(stuck, _ms, " ms"),
+                _spread(-100 * cut, _pct, " %"),
+                _spread(rms, lambda v: f"{v:.2f}"),
+                _spread(mx, lambda v: f"{v:.2f}"),
+                comm,
+            ]
+        else:
+            cells += ["–"] * 5
+        lines.append("| " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
+def per_controller(rows: list[dict], seeds) -> str:
+    """Median stuck time [ms] of every controller per case (the baselines' detail)."""
+    by: dict = {}
+    for r in rows:
+        by.setdefault(r["case"], {}).setdefault(r["controller"], []).append(r["stuck"])
+    head = ["PI", *(LABELS[b] for b in BASELINES), "neuro-fuzzy"]
+    lines = ["| case | " + " | ".join(head) + " |", "|---" * (len(head) + 1) + "|"]
+    for name, case in CASES.items():
+        if name not in by:
+            continue
+        lines.append(
+            f"| {case.label} | "
+            + " | ".join(_ms(np.median(by[name][c])) if c in by[name] else "–" for c in CONTROLLERS)
+            + " |"
+        )
+    return "\n".join(lines)
+
+
+def crosscheck(mine: list[dict], theirs: list[dict]) -> str:
+    """Medians of PI and neuro-fuzzy on this simulator and on fricomp's plant (the protocol), per case."""
+
+    def med(rows, case, ctrl, key):
+        v = [r[key] for r in rows if r["case"] == case and r["controller"] == ctrl]
+        return float(np.median(v)) if v else float("nan")
+
+    lines = [
+        "| case | PI stuck, this simulator | PI stuck, fricomp plant | neuro-fuzzy, this simulator | "
+        "neuro-fuzzy, fricomp plant |",
+        "|---|---|---|---|---|",
+    ]
+    for name, case in CASES.items():
+        cells = []
+        for ctrl in ("pi", "neurofuzzy"):
+            a, b = med(mine, name, ctrl, "stuck"), med(theirs, name, ctrl, "stuck")
+            if np.isnan(a) or np.isnan(b):
+                cells += ["–", "–"]
+            else:
+                cells += [f"{_ms(a)} ms", f"{_ms(b)} ms"]
+        if any(c != "–" for c in cells):
+            lines.append(f"| {case.label} | " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
+def _map(fn, jobs, workers: int) -> list:
+    if workers <= 1:
+        return [fn(j) for j in jobs]
+    from multiprocessing import Pool
+
+    with Pool(workers) as pool:
+        return list(pool.imap_unordered(fn, jobs, chunksize=1))
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--cases", nargs="+", default=list(CASES), choices=list(CASES), metavar="CASE")
+    ap.add_argument("--seeds", nargs="+", type=int, default=[1, 2, 3, 4, 5])
+    ap.add_argument("--controllers", nargs="+", default=list(CONTROLLERS), choices=CONTROLLERS)
+    ap.add_argument("--workers", type=int, default=2, help="processes (default 2)")
+    ap.add_argument("--show", action="store_true", help="print every run too")
+    ap.add_argument(
+        "--crosscheck", action="store_true", help="also run every job through fricomp.protocol on fricomp's own plant"
+    )
+    ap.add_argument("--json", metavar="PATH", help="write every run's record to PATH")
+    args = ap.parse_args(argv)
+    if "pi" not in args.controllers:
+        ap.error("--controllers: PI is the reference every cut is taken against; include pi")
+    # the neuro-fuzzy runs (30 s of commissioning each) first, so the pool ends evenly
+    jobs = [(c, k, s) for c in args.cases for k in args.controllers for s in args.seeds]
+    jobs.sort(key=lambda j: (j[1] != "neurofuzzy", CASES[j[0]].reference != "triangle"))
+    start = time.perf_counter()
+    rows = _map(run_one, jobs, args.workers)
+    wall = time.perf_counter() - start
+    import fricomp
+
+    print(
+        f"Issue 7's table on an independent plant simulator (bench/user_table.py), fricomp {fricomp.__version__}, "
+        f"seeds {' '.join(map(str, args.seeds))}: median (range) over the seeds\n"
+    )
+    print(table(rows, args.seeds))
+    print("\nMedian stuck time per crossing [ms] of every controller (first crossing where the case says so):\n")
+    print(per_controller(rows, args.seeds))
+    if args.crosscheck:
+        theirs = _map(run_protocol, [j for j in jobs if j[1] in ("pi", "neurofuzzy")], args.workers)
+        print("\nThe same jobs through fricomp.protocol.run_case on fricomp's own plant (medians):\n")
+        print(crosscheck(rows, theirs))
+    if args.show:
+        print("\n| case | controller | seed | stuck [ms] | mean stuck [ms] | RMS | max | faults | commissioning |")
+        print("|---|---|---|---|---|---|---|---|---|")
+        order = list(CASES)
+        for r in sorted(rows, key=lambda r: (order.index(r["case"]), CONTROLLERS.index(r["controller"]), r["seed"])):
+            c = r.get("commissioning")
+            comm = f"{c['phase']} at {c['time']:.1f} s, gain {c['identified_gain']:.3g}, {c['reason']}" if c else ""
+            print(
+                f"| {r['case']} | {r['controller']} | {r['seed']} | {_ms(r['stuck'])} | {_ms(r['stuck_mean'])} | "
+                f"{r['rms']:.3f} | {r['max']:.3f} | {r['faults']} | {comm} |"
+            )
+    if args.json:
+        import json
+
+        with open(args.json, "w") as fh:
+            json.dump(rows, fh, indent=1)
+    bad = [r for r in rows if not r["finite"]]
+    cpu = sum(r["seconds"] for r in rows)
+    print(f"\n{len(rows)} runs, {wall:.0f} s wall, {cpu:.0f} s in the runs, {args.workers} workers")
+    if bad:
+        print(f"non-finite velocity in {len(bad)} runs", file=sys.stderr)
+        return 1
+    return 0
+
+
+if __name__ == "__main__":
+    if hasattr(os, "nice") and os.environ.get("USER_TABLE_NO_NICE") is None:
+        os.nice(5)
+    sys.exit(main())

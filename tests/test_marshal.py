@@ -358,3 +358,157 @@ def test_numpy_arrays_fill_as_sequences():
         rows = [list(r) for r in va] if ffi.typeof(va).item.kind == "array" else [list(va)]
         assert rows == ([list(r) for r in vb] if ffi.typeof(vb).item.kind == "array" else [list(vb)]), name
     assert list(b.neurofuzzy.nfn.centre[1])[:3] == [-0.5, 0.0, 0.5]
+
+
+# ----------------------------------------------------------------------------- read: the reverse of fill
+
+READ_BACK = [
+    fc.Plant(),
+    fc.Plant(friction=fr.LuGre(stiffness=70.0), armature=fc.Armature(mode="voltage"), delay=2, torque_lag=0.0),
+    fc.Sensor(kind="encoder", counts_per_rev=4096, noise_std=0.01, seed=9),
+    fc.NFN(terms=(2, 3, 2), centres=((-1.0, 1.0), (-1.0, 0.0, 1.0), (-0.5, 0.5)), weights=(0.5,) * 12),
+    fc.NeuroFuzzyController(
+        nfn=fc.NFN(terms=(1, 2, 3), widths=((0.7,), (1.0, 2.0), (0.5, 0.5, 0.5))), law="sign", rest_samples=4
+    ),
+    LuGreObserver(model=fr.LuGre(exponent=3.0, stiffness=70.0), gain=0.5, velocity_source="reference"),
+    fr.Asymmetric(negative=fr.Stribeck(0.1, 0.2, 0.03, 1.5, 0.02)),
+    fr.Table(velocity=(0.0, 0.1, 1.0), torque=(0.5, 0.3, 0.3), viscous=0.01),
+    *FRICTIONS,
+    *CONTROLLERS,
+]
+
+
+@pytest.mark.parametrize("obj", READ_BACK, ids=lambda o: type(o).__name__)
+def test_read_gives_back_what_fill_wrote(obj):
+    """read(type, new(obj)) == obj for every class with a table, nested and dotted rows, arrays and enums."""
+    assert marshal.read(type(obj), marshal.new(obj, "x"), "x") == obj
+
+
+@pytest.mark.parametrize("obj", [*CONTROLLERS, *FRICTIONS], ids=lambda o: type(o).__name__)
+def test_read_picks_the_class_from_the_c_kind(obj):
+    base = fc.Controller if isinstance(obj, fc.Controller) else fr.Friction
+    got = marshal.read(base, marshal.new(obj, "x"), "x")
+    assert type(got) is type(obj) and got == obj
+
+
+def test_read_keeps_implicit_defaults_implicit():
+    """A field None by default stays None where the C holds what fill writes for None (default layout, no armature)."""
+    nfn = marshal.read(fc.NFN, fc.NFN(terms=(3, 3, 2)).c_default())
+    assert (nfn.centres, nfn.widths, nfn.weights) == (None, None, None)
+    assert marshal.read(fc.Plant, marshal.new(fc.Plant(), "plant")).armature is None
+    moved = fc.NFN(terms=(3, 3, 2)).c_default()
+    moved.centre[1][2] = 0.9
+    assert marshal.read(fc.NFN, moved).centres == ((-1.0, 0.0, 1.0), (-1.0, 0.0, 0.9), (-1.0, 1.0))
+
+
+def test_read_refuses_what_no_object_holds():
+    cfg = marshal.new(fr.Coulomb(coulomb=0.3), "f")
+    cfg.positive.breakaway = 0.4  # a Coulomb's level is also its breakaway level
+    with pytest.raises(ValueError, match=r"^f\.coulomb: one field fills positive\.coulomb = 0\.3, positive\.br"):
+        marshal.read(fr.Coulomb, cfg, "f")
+    ctrl = presets.neurofuzzy_controller(1).c_config(0.001)
+    ctrl.neurofuzzy.law = 99
+    with pytest.raises(ValueError, match=r"^controller\.law: 99 is no learning law"):
+        marshal.read(fc.NeuroFuzzyController, ctrl, "controller")
+    with pytest.raises(ValueError, match="no PIController holds"):
+        marshal.read(fc.PIController, presets.neurofuzzy_controller(1).c_config(0.001), "controller")
+
+
+def _c_leaves(cdata, prefix=""):
+    t = ffi.typeof(cdata)
+    for name, f in t.fields:
+        value = getattr(cdata, name)
+        if f.type.kind == "struct":
+            yield from _c_leaves(value, f"{prefix}{name}.")
+        elif f.type.kind == "array":
+            yield from ((f"{prefix}{name}", i) for i in range(f.type.length) if f.type.item.kind != "array")
+            if f.type.item.kind == "array":
+                yield from ((f"{prefix}{name}", i, j) for i in range(f.type.length) for j in range(f.type.item.length))
+        else:
+            yield (f"{prefix}{name}",)
+
+
+def _slot(cfg, leaf):
+    *head, name = leaf[0].split(".")
+    for part in head:
+        cfg = getattr(cfg, part)
+    return (getattr(cfg, name), leaf[1:]) if len(leaf) > 1 else (cfg, name)
+
+
+def _get_leaf(cfg, leaf):
+    owner, key = _slot(cfg, leaf)
+    if isinstance(key, str):
+        return getattr(owner, key)
+    for k in key[:-1]:
+        owner = owner[k]
+    return owner[key[-1]]
+
+
+def _set_leaf(cfg, leaf, value):
+    owner, key = _slot(cfg, leaf)
+    if isinstance(key, str):
+        setattr(owner, key, value)
+        return
+    for k in key[:-1]:
+        owner = owner[k]
+    owner[key[-1]] = value
+
+
+def _mutated(value, ctype):
+    if ctype.kind == "enum":
+        others = sorted(v for v in ctype.elements if v != value and v >= 0)
+        return others[0] if others else value
+    if isinstance(value, float):
+        return value * 1.5 + 0.25 if math.isfinite(value) else 0.75
+    return 1 - value if value in (0, 1) else value - 1  # another valid enum value (law, mode) too
+
+
+def _leaf_type(cfg, leaf):
+    t = ffi.typeof(cfg)
+    for part in leaf[0].split("."):
+        t = dict(t.fields)[part].type
+    while t.kind == "array":
+        t = t.item
+    return t
+
+
+@pytest.mark.parametrize("seed", [1, 2, 123456789])
+def test_every_member_of_the_recommended_config_reads_back(seed):
+    """Each member of fc_controller_recommended_config(seed) changed alone survives read and c_config: a C field
+    the tables do not carry (a new one without its row) fails here, by name."""
+    base = lib.fc_controller_recommended_config(seed)
+    skip = {"kind", "period", "neurofuzzy.nfn.terms"}  # the class, c_config's argument, the layout (below)
+    skip |= {n for n, f in ffi.typeof("fc_controller_config_t").fields if n == "baseline"}  # another kind's
+    lost, checked = [], 0
+    for leaf in _c_leaves(base):
+        if leaf[0] in skip or leaf[0].split(".")[0] in skip:
+            continue
+        cfg = ffi.new("fc_controller_config_t *", base)
+        t = _leaf_type(cfg[0], leaf)
+        _set_leaf(cfg[0], leaf, _mutated(_get_leaf(cfg[0], leaf), t))
+        obj = marshal.read(fc.NeuroFuzzyController, cfg, "controller")
+        back = obj.c_config(float(cfg.period))
+        if not marshal._same(marshal._leaves(back[0]), marshal._leaves(cfg[0])):
+            lost.append(leaf)
+        checked += 1
+    # cells beyond the layout (centre[0][5] with 1 term) are not the object's: fill leaves the default there
+    used = [leaf for leaf in lost if not _beyond_layout(base, leaf)]
+    assert used == [] and checked > 60
+
+
+def _beyond_layout(cfg, leaf):
+    terms = list(cfg.neurofuzzy.nfn.terms)
+    name = leaf[0]
+    if name in ("neurofuzzy.nfn.centre", "neurofuzzy.nfn.width"):
+        return leaf[2] >= terms[leaf[1]]
+    if name == "neurofuzzy.nfn.weight":
+        return leaf[1] >= int(np.prod(terms))
+    return False
+
+
+def test_the_default_preset_is_read_through_the_tables():
+    """presets.neurofuzzy_controller holds nothing the tables do not: the same object as reading the C config."""
+    for seed in (1, 5, 2**32 - 1):
+        rec = lib.fc_controller_recommended_config(seed)
+        assert presets.neurofuzzy_controller(seed) == marshal.read(fc.Controller, rec, "controller")
+        assert presets.neurofuzzy_controller(seed).nni.seed == rec.neurofuzzy.nni.seed

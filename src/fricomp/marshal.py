@@ -18,6 +18,8 @@ import inspect
 import numbers
 import operator
 import re
+import types
+import typing
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -33,6 +35,7 @@ __all__ = [
     "Struct",
     "fill",
     "new",
+    "read",
     "validate",
     "raise_for",
     "named",
@@ -346,6 +349,231 @@ def _fill_array(dst, value, shape: tuple, where: str) -> None:
             _fill_array(dst[i], v, (row, *rest[1:]), f"{where}[{i}]")
         else:
             _set(dst, i, _scalar(v, item.cname, f"{where}[{i}]"), v, f"{where}[{i}]", item)
+
+
+# ----------------------------------------------------------------------------- read
+
+
+def read(cls: type, cfg, path: str = "", table: Struct | None = None):
+    """The ``cls`` object that :func:`fill` would write as the C struct ``cfg``: fill reversed, through the same table.
+
+    ``cls`` is a dataclass with a table (or ``table`` given). A row whose Python attribute is a class constant
+    (``kind_id``, ``model_id``) picks the class: ``cls`` or its subclass whose constants the C values match,
+    so ``read(Controller, cfg)`` gives the controller of ``cfg.kind``. A field whose default is None stays None
+    when the C struct holds what fill writes for None (the core's default layout, the default armature).
+    Arrays are tuples, as :mod:`fricomp.config` makes them. A C value no ``cls`` can hold (an unknown enum
+    value, two members one field fills that differ) is a :class:`ValueError` naming ``path``.
+    """
+    if isinstance(cfg, ffi.CData) and ffi.typeof(cfg).kind == "pointer":
+        cfg = cfg[0]
+    if table is None:
+        cls = _read_class(cls, cfg, path)
+    rows: Struct = table or cls.C_TABLE  # type: ignore[attr-defined]
+    fields = {f.name: f for f in dataclasses.fields(cls) if f.init}
+    values: dict[str, Any] = {}
+    nested: dict[str, dict] = {}
+    lengths: dict[str, int] = {}
+    partial = _Partial(cls, values)
+    for m, targets in rows.plan:  # type: ignore[attr-defined]
+        if m.length:
+            lengths[m.attr] = int(_c_member(cfg, targets[0]))
+    for m, targets in rows.plan:  # type: ignore[attr-defined]
+        top, _, rest = m.attr.partition(".")
+        where = f"{path}.{m.attr}" if path else m.attr
+        if m.length:
+            continue
+        if top in fields and not rest and fields[top].default is None and _unset(rows, m, cfg, targets[0], partial):
+            values[top] = None
+            continue
+        got = [_read_member(cls, m, cfg, target, partial, lengths, where) for target in targets]
+        if any(not _same(g, got[0]) for g in got[1:]):
+            shown = ", ".join(f"{c} = {_show(g)}" for c, g in zip(m.members, got, strict=True))
+            raise ValueError(f"{where}: one field fills {shown}: they must be equal")
+        value = got[0]
+        if top not in fields:
+            if rest or not hasattr(cls, top):
+                raise ValueError(f"{where}: {cls.__name__} has no field {top!r}")
+            if not _same(value, getattr(cls, top)):
+                raise ValueError(f"{where}: {_show(value)} is not {cls.__name__}'s ({_show(getattr(cls, top))})")
+            continue
+        if rest:
+            _put(nested.setdefault(top, {}), rest, value)
+            continue
+        values[top] = value
+    for top, kwargs in nested.items():
+        values[top] = _build(_hint(cls, top), kwargs)
+    return cls(**values)
+
+
+class _Partial:
+    """The object being read, as far as it is read: for a row's shape (``n.terms``, ``n.rules``) and the default."""
+
+    def __init__(self, cls: type, values: dict):
+        self._cls, self._values = cls, values
+
+    def __getattr__(self, name: str):
+        if name in self._values:
+            return self._values[name]
+        attr = inspect.getattr_static(self._cls, name)
+        if isinstance(attr, property):
+            return attr.fget(self)  # type: ignore[misc]
+        if inspect.isfunction(attr):
+            return attr.__get__(self)
+        return getattr(self._cls, name)  # a class constant or a field's default
+
+
+def _read_class(cls: type, cfg, path: str) -> type:
+    """The class that declares ``cfg``'s constants: ``cls``, or the subclass that sets them to ``cfg``'s values
+    (``NoFriction`` for ``Friction`` and model 0; a subclass that only inherits them is not picked)."""
+    ctype = ffi.typeof(cfg).cname
+
+    def declares(c: type, inherited: bool) -> bool:
+        table = getattr(c, "C_TABLE", None)
+        if table is None or table.ctype != ctype or not dataclasses.is_dataclass(c):
+            return False
+        own = any(m.attr in vars(c) for m in table.members if _is_constant(c, m.attr))
+        return (inherited or own) and _constants_match(c, table, cfg)
+
+    def search(c: type, inherited: bool) -> type | None:
+        subclasses: list[type] = type.__subclasses__(c)
+        for sub in subclasses:
+            found = search(sub, False)
+            if found is not None:
+                return found
+        return c if declares(c, inherited) else None
+
+    found = search(cls, True)
+    if found is None:
+        raise ValueError(f"{path or ctype}: no {cls.__name__} holds this {ctype}")
+    return found
+
+
+def _is_constant(cls: type, attr: str) -> bool:
+    """A row of a class constant (``kind_id``), not of a field."""
+    return "." not in attr and attr not in {f.name for f in dataclasses.fields(cls)} and hasattr(cls, attr)
+
+
+def _constants_match(cls: type, table: Struct, cfg) -> bool:
+    for m, targets in table.plan:  # type: ignore[attr-defined]
+        if _is_constant(cls, m.attr):
+            want = getattr(cls, m.attr)
+            try:
+                got = _read_member(cls, m, cfg, targets[0], None, {}, m.attr)
+            except ValueError:
+                return False
+            if not _same(got, want):
+                return False
+    return True
+
+
+def _c_member(cfg, target):
+    head, name, _ = target
+    for part in head:
+        cfg = getattr(cfg, part)
+    return getattr(cfg, name)
+
+
+def _read_member(cls: type, m: Member, cfg, target, partial, lengths: dict, where: str):
+    """The Python value of one C member of a row (``target`` from the table's plan)."""
+    t = target[2]
+    raw = _c_member(cfg, target)
+    if t.kind == "struct":
+        sub = _hint(cls, m.attr)
+        return read(sub, raw, where, m.table) if m.table is not None else read(sub, raw, where)
+    if t.kind == "array":
+        shape = list(_shape(m.shape, partial))
+        if m.attr in lengths:
+            shape[0] = lengths[m.attr]
+        return _read_array(raw, tuple(shape), where)
+    if m.kind == BOOL:
+        return bool(raw)
+    if m.choices is not None:
+        names = [k for k, v in m.choices.items() if v == raw]
+        if not names:
+            raise ValueError(f"{where}: {raw!r} is no {m.what or 'name'} ({', '.join(m.choices)})")
+        return names[0]
+    return float(raw) if t.cname in ("double", "float") else int(raw)
+
+
+def _read_array(src, shape: tuple, where: str) -> tuple:
+    n, rest = shape[0], shape[1:]
+    n = len(src) if n is None else n
+    if not (_is_integer(n) and 0 <= n <= len(src)):
+        raise ValueError(f"{where}: {n!r} values do not fit its C array of {len(src)}")
+    cname = ffi.typeof(src).item.cname
+    out: list[Any] = []
+    for i in range(n):
+        if rest or ffi.typeof(src).item.kind == "array":
+            row = (rest or (None,))[0]
+            row = row[i] if isinstance(row, (Sequence, np.ndarray)) else row
+            out.append(_read_array(src[i], (row, *rest[1:]), f"{where}[{i}]"))
+        else:
+            out.append(float(src[i]) if cname in ("double", "float") else int(src[i]))
+    return tuple(out)
+
+
+def _unset(table: Struct, m: Member, cfg, target, partial) -> bool:
+    """Whether a row's C member holds what fill writes for None: ``m.default(None)``, else what the table's
+    default struct holds there (fill writes nothing)."""
+    _, _, t = target
+    if m.default is not None:
+        base = ffi.new(t.cname + " *", m.default(None))[0]
+    else:
+        whole = ffi.new(table.ctype + " *", table.default(partial)) if table.default else ffi.new(table.ctype + " *")
+        base = _c_member(whole[0], target)
+    return _same(_c_member(cfg, target), base)
+
+
+def _same(a, b) -> bool:
+    """Equal values (NaN equal to NaN), C structs compared member by member."""
+    if isinstance(a, ffi.CData) or isinstance(b, ffi.CData):
+        a, b = (_leaves(x) if isinstance(x, ffi.CData) else x for x in (a, b))
+        if not isinstance(a, list) or not isinstance(b, list):
+            return False
+        return len(a) == len(b) and all(_same(x, y) for x, y in zip(a, b, strict=True))
+    if isinstance(a, tuple) and isinstance(b, (tuple, list)):
+        return len(a) == len(b) and all(_same(x, y) for x, y in zip(a, b, strict=True))
+    if isinstance(a, float) and isinstance(b, float) and a != a and b != b:
+        return True
+    try:
+        return bool(a == b)
+    except (TypeError, ValueError):
+        return False
+
+
+def _leaves(cdata) -> list:
+    if not isinstance(cdata, ffi.CData):
+        return [cdata]  # an array's number
+    t = ffi.typeof(cdata)
+    if t.kind == "struct":
+        return [x for name, _ in t.fields for x in _leaves(getattr(cdata, name))]
+    if t.kind == "array":
+        return [x for i in range(t.length) for x in _leaves(cdata[i])]
+    return [cdata]
+
+
+def _put(kwargs: dict, attr: str, value) -> None:
+    head, _, rest = attr.partition(".")
+    if rest:
+        _put(kwargs.setdefault(head, {}), rest, value)
+    else:
+        kwargs[head] = value
+
+
+def _build(cls: type, kwargs: dict):
+    """``cls(**kwargs)``, the nested dicts (rows ``model.coulomb``) built as their fields' classes."""
+    return cls(**{k: _build(_hint(cls, k), v) if isinstance(v, dict) else v for k, v in kwargs.items()})
+
+
+def _hint(cls: type, attr: str) -> type:
+    """The class ``cls`` declares for the field ``attr`` (``X | None`` gives X)."""
+    hint = typing.get_type_hints(cls).get(attr.split(".")[0])
+    args = [a for a in typing.get_args(hint) if a is not type(None)]
+    if args and typing.get_origin(hint) in (typing.Union, types.UnionType):
+        hint = args[0]
+    if not isinstance(hint, type):
+        raise TypeError(f"{cls.__name__}.{attr} declares no class to read")
+    return hint
 
 
 # ----------------------------------------------------------------------------- C rejections

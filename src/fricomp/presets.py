@@ -8,12 +8,9 @@ documented choices (docs/paper-preset.md).
 
 from __future__ import annotations
 
-import dataclasses
-
-import numpy as np
-
-from fricomp.controllers import LEARNING_LAWS, PI
+from fricomp.controllers import PI
 from fricomp.friction import Stribeck
+from fricomp.marshal import read
 from fricomp.plant import Plant, Sensor
 
 __all__ = [
@@ -136,80 +133,6 @@ def _recommended(seed: int):
     return lib.fc_controller_recommended_config(int(seed) & 0xFFFFFFFF)
 
 
-_REC = _recommended(1).neurofuzzy
-DEFAULT_LAW = LEARNING_LAWS[int(_REC.law)]
-DEFAULT_RATE_WEIGHT = float(_REC.nfn.rate_weight)
-DEFAULT_RATE_CENTRE = float(_REC.nfn.rate_centre)
-DEFAULT_RATE_WIDTH = float(_REC.nfn.rate_width)
-DEFAULT_NFN_TERMS = tuple(int(t) for t in _REC.nfn.terms)
-DEFAULT_INPUT_SCALE = tuple(float(x) for x in _REC.nfn.input_scale)
-DEFAULT_SIGN_WIDTH = float(_REC.nfn.width[2][0])
-DEFAULT_WEIGHT_LIMIT = float(_REC.nfn.weight_limit)
-DEFAULT_REST_SAMPLES = int(_REC.rest_samples)
-DEFAULT_REST_GAIN_FACTOR = float(_REC.rest_gain) / float(_recommended(1).pi.kp)
-del _REC
-
-
-def _from_c(cfg):
-    """A :class:`fricomp.NeuroFuzzyController` holding the C ``fc_controller_config_t`` ``cfg``."""
-    from fricomp.controllers import NFN, NNI, Commission, NeuroFuzzyController, Plausibility
-
-    n, f = cfg.neurofuzzy, cfg.neurofuzzy.nfn
-    terms = tuple(int(t) for t in f.terms)
-    default = NFN(terms=terms).c_default()
-    centres = [[float(f.centre[i][j]) for j in range(terms[i])] for i in range(3)]
-    nfn = NFN(
-        terms=terms,
-        input_scale=tuple(float(x) for x in f.input_scale),
-        output_scale=float(f.output_scale),
-        # centres as the core's default layout stay implicit (None), as before this preset read the C
-        centres=None
-        if all(centres[i][j] == default.centre[i][j] for i in range(3) for j in range(terms[i]))
-        else centres,
-        widths=[[float(f.width[i][j]) for j in range(terms[i])] for i in range(3)],
-        weights=None
-        if all(f.weight[k] == 0 for k in range(int(np.prod(terms))))
-        else [float(f.weight[k]) for k in range(int(np.prod(terms)))],
-        rate_weight=float(f.rate_weight),
-        rate_centre=float(f.rate_centre),
-        rate_width=float(f.rate_width),
-        width_floor=float(f.width_floor),
-        weight_limit=float(f.weight_limit),
-        centre_limit=float(f.centre_limit),
-    )
-    nni = NNI(
-        **{k: getattr(n.nni, k) for k in ("hidden", "rate", "torque_scale", "velocity_scale", "init_range", "seed")},
-        use_bias=bool(n.nni.use_bias),
-    )
-
-    def fields(cls, c):
-        return {f.name: type(f.default)(getattr(c, f.name)) for f in dataclasses.fields(cls)}
-
-    return NeuroFuzzyController(
-        pi=PI(kp=cfg.pi.kp, ki=cfg.pi.ki, output_limit=cfg.pi.output_limit, anti_windup=bool(cfg.pi.anti_windup)),
-        dither=float(cfg.dither),
-        dither_seed=int(cfg.dither_seed),
-        nfn=nfn,
-        nni=nni,
-        learn_nfn=bool(n.learn_nfn),
-        learn_nni=bool(n.learn_nni),
-        jacobian_min=float(n.jacobian_min),
-        jacobian_max=float(n.jacobian_max),
-        sign_deadband=float(n.sign_deadband),
-        sign_at_rest_from_error=bool(n.sign_at_rest_from_error),
-        error_from_plant=bool(n.error_from_plant),
-        rest_sign_level=float(n.rest_sign_level),
-        low_speed_velocity=float(n.low_speed_velocity),
-        law=LEARNING_LAWS[int(n.law)],
-        gain=float(n.gain),
-        normalise=float(n.normalise),
-        rest_gain=float(n.rest_gain),
-        rest_samples=int(n.rest_samples),
-        commission=Commission(**fields(Commission, n.commission)),
-        plausibility=Plausibility(**fields(Plausibility, n.plausibility)),
-    )
-
-
 def neurofuzzy_controller(seed: int = 1, **changes):
     """The default neuro-fuzzy controller: it commissions itself on any plant.
 
@@ -232,5 +155,23 @@ def neurofuzzy_controller(seed: int = 1, **changes):
     **changes
         Fields of :class:`fricomp.NeuroFuzzyController` to override.
     """
-    ctrl = _from_c(_recommended(seed))
+    from fricomp.controllers import NeuroFuzzyController
+
+    # read through the marshalling table: a field the C config gains needs only its row there
+    ctrl = read(NeuroFuzzyController, _recommended(seed), "controller")
     return ctrl.replace(**changes) if changes else ctrl
+
+
+# named values of the default, for studies that vary them (bench/ablation_*.py)
+_DEFAULT = neurofuzzy_controller(1)
+DEFAULT_LAW = _DEFAULT.law
+DEFAULT_RATE_WEIGHT = _DEFAULT.nfn.rate_weight
+DEFAULT_RATE_CENTRE = _DEFAULT.nfn.rate_centre
+DEFAULT_RATE_WIDTH = _DEFAULT.nfn.rate_width
+DEFAULT_NFN_TERMS = tuple(_DEFAULT.nfn.terms)
+DEFAULT_INPUT_SCALE = tuple(_DEFAULT.nfn.input_scale)
+DEFAULT_SIGN_WIDTH = float((_DEFAULT.nfn.widths or _DEFAULT.nfn.c_default().width)[2][0])
+DEFAULT_WEIGHT_LIMIT = _DEFAULT.nfn.weight_limit
+DEFAULT_REST_SAMPLES = _DEFAULT.rest_samples
+DEFAULT_REST_GAIN_FACTOR = _DEFAULT.rest_gain / _DEFAULT.pi.kp
+del _DEFAULT

@@ -453,3 +453,54 @@ def test_get_and_set_of_every_type_check_before_they_store(built):
             call()
         assert p.messages[-1] == why
     p.close()
+
+
+def test_variables_are_named_and_typed_from_the_c_paths():
+    """The FMU's names are its interface (importers set them): derived from the C path by the naming rules, they
+    must stay what they were; the type and an enum's range come from the C member and the marshalling table."""
+    from fricomp._c import lib
+
+    var = {v.name: v for v in fmu.CONTROLLER_VARIABLES + fmu.PLANT_VARIABLES if v.causality == "parameter"}
+    expected = {
+        "controller.kind": ("cfg.kind", "enum", 0, 5),
+        "period": ("cfg.period", "real", 0, None),
+        "pi.anti_windup": ("cfg.pi.anti_windup", "bool", None, None),
+        "dither_seed": ("cfg.dither_seed", "uint", 0, None),
+        "neurofuzzy.nfn.rate_weight": ("cfg.neurofuzzy.nfn.rate_weight", "real", 0, None),
+        "commission.enable": ("cfg.neurofuzzy.commission.enable", "bool", None, None),
+        "plausibility.max_velocity": ("cfg.neurofuzzy.plausibility.max_velocity", "real", 0, None),
+        "lugre.stribeck_velocity": ("cfg.baseline.lugre.stribeck_velocity", "real", 0, None),
+        "plant.substeps": ("cfg.substeps", "int", 1, lib.FC_MAX_SUBSTEPS),
+        "plant.delay": ("cfg.delay", "int", 0, lib.FC_MAX_DELAY),
+        "plant.integration_period": ("integration_period", "real", 0, None),
+        "friction.model": ("cfg.friction.model", "enum", 0, lib.FC_FRICTION_TABLE),
+        "friction.coulomb": ("cfg.friction.positive.coulomb", "real", 0, None),
+        "friction.negative.viscous": ("cfg.friction.negative.viscous", "real", 0, None),
+        "friction.dahl_exponent": ("cfg.friction.dahl_exponent", "real", 1, None),
+        "sensor.kind": ("sensor_cfg.kind", "enum", 0, 1),
+        "sensor.seed": ("sensor_cfg.seed", "uint", 0, None),
+    }
+    assert {n: (var[n].path, var[n].type, var[n].min, var[n].max) for n in expected} == expected
+    assert len({v.name for v in fmu.CONTROLLER_VARIABLES}) == len(fmu.CONTROLLER_VARIABLES)
+    assert len({v.name for v in fmu.PLANT_VARIABLES}) == len(fmu.PLANT_VARIABLES)
+
+
+def test_every_config_parameter_is_a_configuration_field():
+    """An FMU parameter of a core config struct is a member the Python configuration fills too (by its table),
+    so the FMU exposes nothing the API cannot set; the control period is c_config's argument."""
+    from fricomp import marshal
+    from fricomp.baselines import LuGreObserver
+
+    classes = {"cfg": fc.Controller}
+    for v in fmu.CONTROLLER_VARIABLES:
+        if v.causality == "parameter" and v.path.startswith("cfg.") and v.path != "cfg.period":
+            assert marshal.row_for(classes["cfg"], v.path[4:]) is not None, v.name
+    for v in fmu.PLANT_VARIABLES:
+        head, _, member = v.path.partition(".")
+        if v.causality == "parameter" and member:
+            assert marshal.row_for({"cfg": fc.Plant, "sensor_cfg": fc.Sensor}[head], member) is not None, v.name
+    assert marshal.row_for(fc.Controller, "baseline.lugre.stribeck_exponent").attr == "model.exponent"
+    assert marshal.row_for(LuGreObserver, "baseline.lugre.gain").attr == "gain"
+    assert marshal.row_for(fc.Controller, "neurofuzzy.commission.enable").kind == marshal.BOOL
+    assert marshal.row_for(fc.Plant, "friction.negative.stribeck_exponent").attr == "exponent"
+    assert marshal.row_for(fc.Controller, "period") is None and marshal.row_for(fc.Plant, "nothing") is None

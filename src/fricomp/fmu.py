@@ -38,8 +38,12 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from xml.sax.saxutils import escape, quoteattr
 
+import fricomp.baselines  # noqa: F401  (its controllers' tables name the baseline members)
 from fricomp import marshal
 from fricomp._c import CoreError, ffi, lib
+from fricomp.controllers import Controller
+from fricomp.plant import Plant, Sensor
+from fricomp.signals import SIGNALS
 
 __all__ = [
     "Variable",
@@ -93,171 +97,151 @@ UNITS = {
     "N.m/(rad/s)": {"kg": 1, "m": 2, "s": -1, "rad": -1},
 }
 
-_NFC = "cfg.neurofuzzy"
-_BL = "cfg.baseline"
+# The FMU names a configuration member by its C path in the FMI layer's data (``cfg.pi.kp``) under the first
+# prefix that matches (``pi.kp``); the FMI type is the C member's (a real, an enum, a uint32_t seed, an int32_t
+# that the marshalling table fills from a bool, else an integer) and an enum's range the C enum's. So each
+# variable below is written once, by its C path, with what only the FMU says: unit, description, bounds.
+_CONTROLLER_NAMES = (
+    ("cfg.kind", "controller.kind"),
+    ("cfg.neurofuzzy.commission.", "commission."),
+    ("cfg.neurofuzzy.plausibility.", "plausibility."),
+    ("cfg.neurofuzzy.", "neurofuzzy."),
+    ("cfg.baseline.", ""),
+    ("cfg.", ""),
+)
+_PLANT_NAMES = (
+    ("cfg.friction.positive.", "friction."),
+    ("cfg.friction.", "friction."),
+    ("cfg.", "plant."),
+    ("sensor_cfg.", "sensor."),
+    ("integration_period", "plant.integration_period"),
+)
+
+
+def _fmi_type(cls: type, member: str) -> str:
+    """The FMI type of the C member ``member`` that ``cls``'s table (or a subclass's) fills."""
+    t = marshal.c_member_type(cls.C_TABLE.ctype, member)  # type: ignore[attr-defined]
+    if t.kind == "enum":
+        return "enum"
+    if t.cname in ("double", "float"):
+        return R
+    if t.cname == "uint32_t":
+        return "uint"
+    row = marshal.row_for(cls, member)
+    if row is None:
+        raise ImportError(f"fmu: no configuration field fills {cls.C_TABLE.ctype}.{member}")  # type: ignore[attr-defined]
+    return "bool" if row.kind == marshal.BOOL else "int"
+
+
+@dataclass(frozen=True)
+class _Model:
+    """How one FMU names its variables: ``prefixes`` (C path prefix -> name prefix, the first that matches) and
+    the configuration class whose table fills each config struct of the FMI layer's data (``cfg``, ...)."""
+
+    prefixes: tuple[tuple[str, str], ...]
+    classes: dict
+
+    def name(self, path: str) -> str:
+        return next((new + path[len(old) :] for old, new in self.prefixes if path.startswith(old)), path)
+
+    def param(self, path: str, unit: str = "", description: str = "", low=None, high=None) -> Variable:
+        """A parameter: the member ``path`` of one of the core's config structs."""
+        head, _, member = path.partition(".")
+        cls = self.classes[head]
+        kind = _fmi_type(cls, member)
+        if kind == "enum" and low is None and high is None:
+            values = marshal.c_member_type(cls.C_TABLE.ctype, member).elements
+            low, high = min(values), max(values)
+        return Variable(self.name(path), path, kind, P, unit, description, low, high)
+
+    def layer(self, path: str, type: str, causality: str, unit: str = "", description: str = "", **kw) -> Variable:
+        """A member of the FMI layer's data itself (an input, an output, a layer setting), not of a core config."""
+        if causality == O and path in SIGNALS and type != R:  # pragma: no cover
+            raise ImportError(f"fmu: {path} is a signal of the core, a real")
+        return Variable(self.name(path), path, type, causality, unit, description, **kw)
+
+
+_CONTROLLER = _Model(_CONTROLLER_NAMES, {"cfg": Controller})
+_cv, _cl = _CONTROLLER.param, _CONTROLLER.layer
 
 CONTROLLER_VARIABLES = (
-    Variable("period", "cfg.period", R, P, "s", "control period Ts: the FMU's fixed communication step size", 0),
-    Variable(
-        "controller.kind",
+    _cv("cfg.period", "s", "control period Ts: the FMU's fixed communication step size", 0),
+    _cv(
         "cfg.kind",
-        "enum",
-        P,
         "",
         "0 PI, 1 neuro-fuzzy, 3 Coulomb feed-forward, "
         "4 LuGre observer, 5 Friedland-Park (2, the oracle, needs the true plant and is refused)",
-        0,
-        5,
     ),
-    Variable("pi.kp", "cfg.pi.kp", R, P, "N.m/(rad/s)", "proportional gain Kp of T1 = Kp e + Ki integral(e)", 0),
-    Variable("pi.ki", "cfg.pi.ki", R, P, "N.m/rad", "integral gain Ki", 0),
-    Variable("pi.output_limit", "cfg.pi.output_limit", R, P, "N.m", "limit of the whole command |T|", 0),
-    Variable("pi.anti_windup", "cfg.pi.anti_windup", "bool", P, "", "conditional integration while saturated"),
-    Variable("dither", "cfg.dither", R, P, "N.m", "seeded uniform torque dither amplitude (identification)", 0),
-    Variable("dither_seed", "cfg.dither_seed", "uint", P, "", "dither seed", 0),
-    Variable("neurofuzzy.learn_nfn", f"{_NFC}.learn_nfn", "bool", P, "", "the NFN learns online"),
-    Variable("neurofuzzy.learn_nni", f"{_NFC}.learn_nni", "bool", P, "", "the NNI learns online"),
-    Variable(
-        "neurofuzzy.jacobian_min",
-        f"{_NFC}.jacobian_min",
-        R,
-        P,
-        "rad/(N.m.s)",
-        "lower clamp of the NNI Jacobian in the NFN update (-inf: none)",
-    ),
-    Variable(
-        "neurofuzzy.jacobian_max",
-        f"{_NFC}.jacobian_max",
-        R,
-        P,
-        "rad/(N.m.s)",
-        "upper clamp of the NNI Jacobian in the NFN update (inf: none)",
-    ),
-    Variable("neurofuzzy.sign_deadband", f"{_NFC}.sign_deadband", R, P, "rad/s", "sgn(w) = 0 while |w| <= this", 0),
-    Variable(
-        "neurofuzzy.sign_at_rest_from_error",
-        f"{_NFC}.sign_at_rest_from_error",
-        "bool",
-        P,
-        "",
-        "at rest the NFN's direction input is sgn(e)",
-    ),
-    Variable(
-        "neurofuzzy.error_from_plant",
-        f"{_NFC}.error_from_plant",
-        "bool",
-        P,
-        "",
-        "NFN error w_d - w instead of the paper's w_d - w_hat",
-    ),
-    Variable("neurofuzzy.nfn.rate_weight", f"{_NFC}.nfn.rate_weight", R, P, "", "NFN learning rate eta_c", 0),
-    Variable("neurofuzzy.nfn.rate_centre", f"{_NFC}.nfn.rate_centre", R, P, "", "NFN learning rate eta_m", 0),
-    Variable("neurofuzzy.nfn.rate_width", f"{_NFC}.nfn.rate_width", R, P, "", "NFN learning rate eta_sigma", 0),
-    Variable("neurofuzzy.nfn.output_scale", f"{_NFC}.nfn.output_scale", R, P, "N.m", "T2 = output_scale sum(w phi)", 0),
-    Variable("neurofuzzy.nfn.width_floor", f"{_NFC}.nfn.width_floor", R, P, "", "floor of the membership widths", 0),
-    Variable("neurofuzzy.nfn.weight_limit", f"{_NFC}.nfn.weight_limit", R, P, "", "projection |w_k| <= limit", 0),
-    Variable("neurofuzzy.nfn.centre_limit", f"{_NFC}.nfn.centre_limit", R, P, "", "projection |m_ij| <= limit", 0),
-    Variable("neurofuzzy.nni.rate", f"{_NFC}.nni.rate", R, P, "", "NNI learning rate eta", 0),
-    Variable("neurofuzzy.nni.init_range", f"{_NFC}.nni.init_range", R, P, "", "initial NNI weights in +-range", 0),
-    Variable("neurofuzzy.nni.seed", f"{_NFC}.nni.seed", "uint", P, "", "NNI weight-initialisation seed", 0),
-    Variable(
-        "commission.enable",
-        f"{_NFC}.commission.enable",
-        "bool",
-        P,
+    _cv("cfg.pi.kp", "N.m/(rad/s)", "proportional gain Kp of T1 = Kp e + Ki integral(e)", 0),
+    _cv("cfg.pi.ki", "N.m/rad", "integral gain Ki", 0),
+    _cv("cfg.pi.output_limit", "N.m", "limit of the whole command |T|", 0),
+    _cv("cfg.pi.anti_windup", "", "conditional integration while saturated"),
+    _cv("cfg.dither", "N.m", "seeded uniform torque dither amplitude (identification)", 0),
+    _cv("cfg.dither_seed", "", "dither seed", 0),
+    _cv("cfg.neurofuzzy.learn_nfn", "", "the NFN learns online"),
+    _cv("cfg.neurofuzzy.learn_nni", "", "the NNI learns online"),
+    _cv("cfg.neurofuzzy.jacobian_min", "rad/(N.m.s)", "lower clamp of the NNI Jacobian in the NFN update (-inf: none)"),
+    _cv("cfg.neurofuzzy.jacobian_max", "rad/(N.m.s)", "upper clamp of the NNI Jacobian in the NFN update (inf: none)"),
+    _cv("cfg.neurofuzzy.sign_deadband", "rad/s", "sgn(w) = 0 while |w| <= this", 0),
+    _cv("cfg.neurofuzzy.sign_at_rest_from_error", "", "at rest the NFN's direction input is sgn(e)"),
+    _cv("cfg.neurofuzzy.error_from_plant", "", "NFN error w_d - w instead of the paper's w_d - w_hat"),
+    _cv("cfg.neurofuzzy.nfn.rate_weight", "", "NFN learning rate eta_c", 0),
+    _cv("cfg.neurofuzzy.nfn.rate_centre", "", "NFN learning rate eta_m", 0),
+    _cv("cfg.neurofuzzy.nfn.rate_width", "", "NFN learning rate eta_sigma", 0),
+    _cv("cfg.neurofuzzy.nfn.output_scale", "N.m", "T2 = output_scale sum(w phi)", 0),
+    _cv("cfg.neurofuzzy.nfn.width_floor", "", "floor of the membership widths", 0),
+    _cv("cfg.neurofuzzy.nfn.weight_limit", "", "projection |w_k| <= limit", 0),
+    _cv("cfg.neurofuzzy.nfn.centre_limit", "", "projection |m_ij| <= limit", 0),
+    _cv("cfg.neurofuzzy.nni.rate", "", "NNI learning rate eta", 0),
+    _cv("cfg.neurofuzzy.nni.init_range", "", "initial NNI weights in +-range", 0),
+    _cv("cfg.neurofuzzy.nni.seed", "", "NNI weight-initialisation seed", 0),
+    _cv(
+        "cfg.neurofuzzy.commission.enable",
         "",
         "an untrained neuro-fuzzy controller commissions itself (excite, identify, check, learn, compensate)",
     ),
-    Variable("commission.excite_time", f"{_NFC}.commission.excite_time", R, P, "s", "excitation + identification", 0),
-    Variable(
-        "commission.excite_amplitude",
-        f"{_NFC}.commission.excite_amplitude",
-        R,
-        P,
-        "rad/s",
-        "levels of the excitation's own reference in +-this",
-        0,
-    ),
-    Variable(
-        "commission.excite_dither",
-        f"{_NFC}.commission.excite_dither",
-        R,
-        P,
-        "N.m",
-        "torque dither during the excitation",
-        0,
-    ),
-    Variable(
-        "commission.learn_time", f"{_NFC}.commission.learn_time", R, P, "s", "learning phase before compensating", 0
-    ),
-    Variable(
-        "commission.floor_fraction",
-        f"{_NFC}.commission.floor_fraction",
-        R,
-        P,
+    _cv("cfg.neurofuzzy.commission.excite_time", "s", "excitation + identification", 0),
+    _cv("cfg.neurofuzzy.commission.excite_amplitude", "rad/s", "levels of the excitation's own reference in +-this", 0),
+    _cv("cfg.neurofuzzy.commission.excite_dither", "N.m", "torque dither during the excitation", 0),
+    _cv("cfg.neurofuzzy.commission.learn_time", "s", "learning phase before compensating", 0),
+    _cv(
+        "cfg.neurofuzzy.commission.floor_fraction",
         "",
         "Jacobian floor = this x identified gain on entering the learning phase (0: keep)",
         0,
     ),
-    Variable(
-        "plausibility.enable",
-        f"{_NFC}.plausibility.enable",
-        "bool",
-        P,
-        "",
-        "check every measurement; implausible samples are not learned from",
-    ),
-    Variable(
-        "plausibility.max_velocity",
-        f"{_NFC}.plausibility.max_velocity",
-        R,
-        P,
-        "rad/s",
-        "plausible |w| bound (inf: none)",
-        0,
-    ),
-    Variable("coulomb_ff.coulomb", f"{_BL}.coulomb_ff.coulomb", R, P, "N.m", "Coulomb feed-forward level F_c", 0),
-    Variable("coulomb_ff.deadband", f"{_BL}.coulomb_ff.deadband", R, P, "rad/s", "T2 = 0 while |v| <= this", 0),
-    Variable("lugre.coulomb", f"{_BL}.lugre.coulomb", R, P, "N.m", "LuGre observer F_c", 0),
-    Variable("lugre.breakaway", f"{_BL}.lugre.breakaway", R, P, "N.m", "LuGre observer F_s", 0),
-    Variable("lugre.stribeck_velocity", f"{_BL}.lugre.stribeck_velocity", R, P, "rad/s", "LuGre observer w_s", 0),
-    Variable("lugre.stiffness", f"{_BL}.lugre.stiffness", R, P, "N.m/rad", "LuGre observer sigma_0", 0),
-    Variable("lugre.damping", f"{_BL}.lugre.damping", R, P, "N.m.s/rad", "LuGre observer sigma_1", 0),
-    Variable("lugre.viscous", f"{_BL}.lugre.viscous", R, P, "N.m.s/rad", "LuGre observer sigma_2", 0),
-    Variable("lugre.gain", f"{_BL}.lugre.gain", R, P, "", "LuGre observer error gain k", 0),
-    Variable("friedland_park.gain", f"{_BL}.friedland_park.gain", R, P, "", "Friedland-Park gain k", 0),
-    Variable("friedland_park.exponent", f"{_BL}.friedland_park.exponent", R, P, "", "Friedland-Park exponent mu", 0),
-    Variable("friedland_park.inertia", f"{_BL}.friedland_park.inertia", R, P, "kg.m2", "nominal J", 0),
-    Variable("friedland_park.damping", f"{_BL}.friedland_park.damping", R, P, "N.m.s/rad", "nominal B", 0),
-    Variable(
-        "use_trained_params",
+    _cv("cfg.neurofuzzy.plausibility.enable", "", "check every measurement; implausible samples are not learned from"),
+    _cv("cfg.neurofuzzy.plausibility.max_velocity", "rad/s", "plausible |w| bound (inf: none)", 0),
+    _cv("cfg.baseline.coulomb_ff.coulomb", "N.m", "Coulomb feed-forward level F_c", 0),
+    _cv("cfg.baseline.coulomb_ff.deadband", "rad/s", "T2 = 0 while |v| <= this", 0),
+    _cv("cfg.baseline.lugre.coulomb", "N.m", "LuGre observer F_c", 0),
+    _cv("cfg.baseline.lugre.breakaway", "N.m", "LuGre observer F_s", 0),
+    _cv("cfg.baseline.lugre.stribeck_velocity", "rad/s", "LuGre observer w_s", 0),
+    _cv("cfg.baseline.lugre.stiffness", "N.m/rad", "LuGre observer sigma_0", 0),
+    _cv("cfg.baseline.lugre.damping", "N.m.s/rad", "LuGre observer sigma_1", 0),
+    _cv("cfg.baseline.lugre.viscous", "N.m.s/rad", "LuGre observer sigma_2", 0),
+    _cv("cfg.baseline.lugre.gain", "", "LuGre observer error gain k", 0),
+    _cv("cfg.baseline.friedland_park.gain", "", "Friedland-Park gain k", 0),
+    _cv("cfg.baseline.friedland_park.exponent", "", "Friedland-Park exponent mu", 0),
+    _cv("cfg.baseline.friedland_park.inertia", "kg.m2", "nominal J", 0),
+    _cv("cfg.baseline.friedland_park.damping", "N.m.s/rad", "nominal B", 0),
+    _cl(
         "use_trained_params",
         "bool",
         P,
         "",
         "load the neuro-fuzzy parameters baked in at build time (false when none were given)",
     ),
-    Variable("reference", "reference", R, I, "rad/s", "velocity reference w_d", start=0.0),
-    Variable("measured", "measured", R, I, "rad/s", "measured velocity w", start=0.0),
-    Variable(
-        "feedforward", "feedforward", R, I, "N.m", "external torque added to T1 + T2 before saturation", start=0.0
-    ),
-    Variable(
-        "learning",
-        "learning",
-        "bool",
-        I,
-        "",
-        "online learning allowed (and-ed with the learn_* parameters)",
-        start=True,
-    ),
-    Variable("torque", "torque", R, O, "N.m", "torque command T = sat(T1 + T2 + feedforward)"),
-    Variable("t1", "t1", R, O, "N.m", "PI part T1"),
-    Variable("t2", "t2", R, O, "N.m", "compensation torque T2"),
-    Variable("nni_output", "nni_output", R, O, "rad/s", "NNI velocity estimate w_hat (neuro-fuzzy only)"),
-    Variable("jacobian", "jacobian", R, O, "rad/(N.m.s)", "NNI Jacobian dw_hat/dT (neuro-fuzzy only)"),
-    Variable(
-        "faults",
+    _cl("reference", R, I, "rad/s", "velocity reference w_d", start=0.0),
+    _cl("measured", R, I, "rad/s", "measured velocity w", start=0.0),
+    _cl("feedforward", R, I, "N.m", "external torque added to T1 + T2 before saturation", start=0.0),
+    _cl("learning", "bool", I, "", "online learning allowed (and-ed with the learn_* parameters)", start=True),
+    _cl("torque", R, O, "N.m", "torque command T = sat(T1 + T2 + feedforward)"),
+    _cl("t1", R, O, "N.m", "PI part T1"),
+    _cl("t2", R, O, "N.m", "compensation torque T2"),
+    _cl("nni_output", R, O, "rad/s", "NNI velocity estimate w_hat (neuro-fuzzy only)"),
+    _cl("jacobian", R, O, "rad/(N.m.s)", "NNI Jacobian dw_hat/dT (neuro-fuzzy only)"),
+    _cl(
         "faults",
         "int",
         O,
@@ -266,16 +250,14 @@ CONTROLLER_VARIABLES = (
         "(compensator off), 4 saturated, 8 identification failed, 16 implausible acceleration, 32 implausible "
         "velocity, 64 frozen measurement, 128 sign inconsistent",
     ),
-    Variable(
-        "phase",
+    _cl(
         "phase",
         "int",
         O,
         "",
         "self-commissioning phase: 0 none (off), 1 excite, 2 learn, 3 compensate, 4 failed (PI only)",
     ),
-    Variable(
-        "commission_reason",
+    _cl(
         "commission_reason",
         "int",
         O,
@@ -285,79 +267,58 @@ CONTROLLER_VARIABLES = (
     ),
 )
 
-_F = "cfg.friction"
+_PLANT = _Model(_PLANT_NAMES, {"cfg": Plant, "sensor_cfg": Sensor})
+_pv, _pl = _PLANT.param, _PLANT.layer
+
+
 PLANT_VARIABLES = (
-    Variable("plant.inertia", "cfg.inertia", R, P, "kg.m2", "J", 0),
-    Variable("plant.damping", "cfg.damping", R, P, "N.m.s/rad", "viscous coefficient B", 0),
-    Variable("plant.torque_limit", "cfg.torque_limit", R, P, "N.m", "actuator saturation T_max (inf: none)", 0),
-    Variable("plant.substeps", "cfg.substeps", "int", P, "", "RK4 sub-steps per integration period", 1, 1000),
-    Variable("plant.initial_velocity", "cfg.initial_velocity", R, P, "rad/s", "w(0)"),
-    Variable(
-        "plant.integration_period",
+    _pv("cfg.inertia", "kg.m2", "J", 0),
+    _pv("cfg.damping", "N.m.s/rad", "viscous coefficient B", 0),
+    _pv("cfg.torque_limit", "N.m", "actuator saturation T_max (inf: none)", 0),
+    _pv("cfg.substeps", "", "RK4 sub-steps per integration period", 1, lib.FC_MAX_SUBSTEPS),
+    _pv("cfg.initial_velocity", "rad/s", "w(0)"),
+    _pl(
         "integration_period",
         R,
         P,
         "s",
         "longest plant step inside a communication step (a step of h runs ceil(h/this) equal pieces)",
-        0,
+        min=0,
     ),
-    Variable("plant.torque_lag", "cfg.torque_lag", R, P, "s", "first-order torque (current-loop) lag tau, 0: none", 0),
-    Variable("plant.delay", "cfg.delay", "int", P, "", "transport delay in integration periods (pieces)", 0, 8),
-    Variable(
-        "friction.model",
-        f"{_F}.model",
-        "enum",
-        P,
+    _pv("cfg.torque_lag", "s", "first-order torque (current-loop) lag tau, 0: none", 0),
+    _pv("cfg.delay", "", "transport delay in integration periods (pieces)", 0, lib.FC_MAX_DELAY),
+    _pv(
+        "cfg.friction.model",
         "",
         "0 none, 1 Coulomb, 2 Stribeck, 3 asymmetric Stribeck, 4 LuGre, 5 Dahl, 6 tanh, 7 table",
-        0,
-        7,
     ),
-    Variable("friction.coulomb", f"{_F}.positive.coulomb", R, P, "N.m", "F_c (w > 0 side for asymmetric)", 0),
-    Variable("friction.breakaway", f"{_F}.positive.breakaway", R, P, "N.m", "F_s", 0),
-    Variable("friction.stribeck_velocity", f"{_F}.positive.stribeck_velocity", R, P, "rad/s", "w_s", 0),
-    Variable("friction.stribeck_exponent", f"{_F}.positive.stribeck_exponent", R, P, "", "delta", 0),
-    Variable("friction.viscous", f"{_F}.positive.viscous", R, P, "N.m.s/rad", "F_v, added to B", 0),
-    Variable("friction.negative.coulomb", f"{_F}.negative.coulomb", R, P, "N.m", "asymmetric: F_c for w < 0", 0),
-    Variable("friction.negative.breakaway", f"{_F}.negative.breakaway", R, P, "N.m", "asymmetric: F_s for w < 0", 0),
-    Variable(
-        "friction.negative.stribeck_velocity",
-        f"{_F}.negative.stribeck_velocity",
-        R,
-        P,
-        "rad/s",
-        "asymmetric: w_s for w < 0",
-        0,
-    ),
-    Variable(
-        "friction.negative.stribeck_exponent",
-        f"{_F}.negative.stribeck_exponent",
-        R,
-        P,
-        "",
-        "asymmetric: delta for w < 0",
-        0,
-    ),
-    Variable("friction.negative.viscous", f"{_F}.negative.viscous", R, P, "N.m.s/rad", "asymmetric: F_v for w < 0", 0),
-    Variable("friction.stiffness", f"{_F}.stiffness", R, P, "N.m/rad", "LuGre/Dahl sigma_0", 0),
-    Variable("friction.damping", f"{_F}.damping", R, P, "N.m.s/rad", "LuGre sigma_1", 0),
-    Variable("friction.dahl_exponent", f"{_F}.dahl_exponent", R, P, "", "Dahl alpha", 1),
-    Variable("friction.tanh_velocity", f"{_F}.tanh_velocity", R, P, "rad/s", "tanh epsilon", 0),
-    Variable("sensor.kind", "sensor_cfg.kind", "enum", P, "", "0 ideal, 1 encoder (differentiated counts)", 0, 1),
-    Variable("sensor.counts_per_rev", "sensor_cfg.counts_per_rev", R, P, "", "encoder counts per revolution", 1),
-    Variable("sensor.noise_std", "sensor_cfg.noise_std", R, P, "rad/s", "std of Gaussian velocity noise", 0),
-    Variable("sensor.seed", "sensor_cfg.seed", "uint", P, "", "noise seed", 0),
-    Variable("torque", "torque", R, I, "N.m", "commanded torque T (saturated at the limit)", start=0.0),
-    Variable("load", "load", R, I, "N.m", "load torque T_d", start=0.0),
-    Variable("velocity", "velocity", R, O, "rad/s", "true velocity w"),
-    Variable("position", "position", R, O, "rad", "position theta"),
-    Variable("measured", "measured", R, O, "rad/s", "sensor output (ideal or encoder, with noise)"),
-    Variable("friction", "friction", R, O, "N.m", "friction torque T_f at the end of the step"),
-    Variable("applied_torque", "applied_torque", R, O, "N.m", "torque applied after saturation"),
-    Variable("stuck", "stuck", "int", O, "", "1 while stiction holds the shaft at rest"),
-    Variable(
-        "plant_faults", "plant_faults", "int", O, "", "sticky plant fault bits: 1 non-finite state, 2 runaway speed"
-    ),
+    _pv("cfg.friction.positive.coulomb", "N.m", "F_c (w > 0 side for asymmetric)", 0),
+    _pv("cfg.friction.positive.breakaway", "N.m", "F_s", 0),
+    _pv("cfg.friction.positive.stribeck_velocity", "rad/s", "w_s", 0),
+    _pv("cfg.friction.positive.stribeck_exponent", "", "delta", 0),
+    _pv("cfg.friction.positive.viscous", "N.m.s/rad", "F_v, added to B", 0),
+    _pv("cfg.friction.negative.coulomb", "N.m", "asymmetric: F_c for w < 0", 0),
+    _pv("cfg.friction.negative.breakaway", "N.m", "asymmetric: F_s for w < 0", 0),
+    _pv("cfg.friction.negative.stribeck_velocity", "rad/s", "asymmetric: w_s for w < 0", 0),
+    _pv("cfg.friction.negative.stribeck_exponent", "", "asymmetric: delta for w < 0", 0),
+    _pv("cfg.friction.negative.viscous", "N.m.s/rad", "asymmetric: F_v for w < 0", 0),
+    _pv("cfg.friction.stiffness", "N.m/rad", "LuGre/Dahl sigma_0", 0),
+    _pv("cfg.friction.damping", "N.m.s/rad", "LuGre sigma_1", 0),
+    _pv("cfg.friction.dahl_exponent", "", "Dahl alpha", 1),
+    _pv("cfg.friction.tanh_velocity", "rad/s", "tanh epsilon", 0),
+    _pv("sensor_cfg.kind", "", "0 ideal, 1 encoder (differentiated counts)"),
+    _pv("sensor_cfg.counts_per_rev", "", "encoder counts per revolution", 1),
+    _pv("sensor_cfg.noise_std", "rad/s", "std of Gaussian velocity noise", 0),
+    _pv("sensor_cfg.seed", "", "noise seed", 0),
+    _pl("torque", R, I, "N.m", "commanded torque T (saturated at the limit)", start=0.0),
+    _pl("load", R, I, "N.m", "load torque T_d", start=0.0),
+    _pl("velocity", R, O, "rad/s", "true velocity w"),
+    _pl("position", R, O, "rad", "position theta"),
+    _pl("measured", R, O, "rad/s", "sensor output (ideal or encoder, with noise)"),
+    _pl("friction", R, O, "N.m", "friction torque T_f at the end of the step"),
+    _pl("applied_torque", R, O, "N.m", "torque applied after saturation"),
+    _pl("stuck", "int", O, "", "1 while stiction holds the shaft at rest"),
+    _pl("plant_faults", "int", O, "", "sticky plant fault bits: 1 non-finite state, 2 runaway speed"),
 )
 
 _FMI_TYPE = {"real": "Real", "int": "Integer", "uint": "Integer", "enum": "Integer", "bool": "Boolean"}

@@ -41,6 +41,8 @@ __all__ = [
     "named",
     "same_named",
     "c_fields",
+    "c_member_type",
+    "row_for",
     "c_constants",
     "c_enum",
 ]
@@ -176,6 +178,43 @@ def _member_type(ctype, path: str):
     for part in path.split("."):
         t = dict(t.fields)[part].type
     return t
+
+
+def c_member_type(ctype: str, path: str):
+    """The cffi type of the member ``path`` (dotted) of the C struct ``ctype``."""
+    return _member_type(ffi.typeof(ctype), path)
+
+
+def row_for(cls: type, c_path: str) -> Member | None:
+    """The row that fills the C member ``c_path`` of ``cls``'s struct: in ``cls``'s table, a subclass's
+    (another controller kind's members) or a nested object's; None when no table fills it."""
+    for c in [cls, *_subclasses(cls)]:
+        table = getattr(c, "C_TABLE", None)
+        found = _row_in(c, table, c_path) if table is not None else None
+        if found is not None:
+            return found
+    return None
+
+
+def _subclasses(cls: type) -> list:
+    out: list[type] = []
+    subclasses: list[type] = type.__subclasses__(cls)
+    for sub in subclasses:
+        out += [sub, *_subclasses(sub)]
+    return out
+
+
+def _row_in(cls: type, table: Struct, c_path: str) -> Member | None:
+    for m, targets in table.plan:  # type: ignore[attr-defined]
+        for c, (_, _, t) in zip(m.members, targets, strict=True):
+            if c == c_path:
+                return m
+            if t.kind == "struct" and c_path.startswith(c + "."):
+                sub, rest = _hint(cls, m.attr), c_path[len(c) + 1 :]
+                found = _row_in(sub, m.table, rest) if m.table is not None else row_for(sub, rest)
+                if found is not None:
+                    return found
+    return None
 
 
 # ----------------------------------------------------------------------------- fill

@@ -273,3 +273,33 @@ def test_docstring_examples(module):
 
     result = doctest.testmod(importlib.import_module(module), optionflags=doctest.ELLIPSIS)
     assert result.failed == 0 and result.attempted > 0
+
+
+@pytest.mark.parametrize(
+    "argv, message",
+    [
+        (["bench", "--delay", "9"], "--delay: must be <= {max_delay}, got 9"),
+        (["bench", "--delay", "-1"], "--delay: must be >= 0, got -1"),
+        (["bench", "--torque-lag", "nan"], "--torque-lag: must be finite, got nan"),
+        (["bench", "--torque-lag", "-0.5"], "--torque-lag: must be >= 0, got -0.5"),
+        (["montecarlo", "--max-delay", "9"], "--max-delay: must be <= {max_delay}, got 9"),
+        (["montecarlo", "--max-lag", "inf"], "--max-lag: must be finite, got inf"),
+    ],
+)
+def test_actuator_options_are_checked_by_the_c_core(argv, message, tmp_path, capsys):
+    """--delay, --torque-lag, --max-delay, --max-lag: refused by the C plant validator's rule (the C owns the
+    bound FC_MAX_DELAY), one line naming the option, nothing written."""
+    from fricomp._c import lib
+
+    assert cli.main([*argv, "--out", str(tmp_path / "out"), "--quiet"]) == 2
+    err = capsys.readouterr().err
+    assert err == f"fricomp: error: {message.format(max_delay=lib.FC_MAX_DELAY)}\n"
+    assert not (tmp_path / "out").exists()
+
+
+def test_actuator_options_at_the_c_bound_are_accepted():
+    from fricomp._c import lib
+    from fricomp.bench import check_plant_options
+
+    check_plant_options(torque_lag=("--torque-lag", 0.01), delay=("--delay", lib.FC_MAX_DELAY))
+    check_plant_options(torque_lag=("--max-lag", 0.0), delay=("--max-delay", 0))

@@ -33,7 +33,7 @@ from pathlib import Path
 import numpy as np
 
 from fricomp import friction as fr
-from fricomp import presets, protocol
+from fricomp import marshal, presets, protocol
 from fricomp._c import lib
 from fricomp.baselines import CoulombFeedforward, FriedlandPark, LuGreObserver
 from fricomp.controllers import NeuroFuzzyController, OracleController, PIController
@@ -424,11 +424,20 @@ def write_outputs(out_dir, rows, plots: bool = True, command: str = "fricomp ben
 # --------------------------------------------------------------------------- CLI
 
 
+def check_plant_options(**options: tuple[str, object]) -> None:
+    """Command-line options that set :class:`fricomp.Plant` fields (``field=(option, value)``), checked by the
+    C core's plant validator on the paper plant (the C owns the limits): a refused value is a
+    :class:`UsageError` naming the option with the C core's rule (``--delay: must be <= 8, got 9``)."""
+    plant = presets.paper_plant().replace(**{f: v for f, (_, v) in options.items()})
+    try:
+        marshal.validate(lib.fc_plant_validate, marshal.new(plant, "plant"), plant, "plant")
+    except marshal.FieldError as err:
+        option = next((o for f, (o, _) in options.items() if err.field == f"plant.{f}"), err.field)
+        raise UsageError(f"{option}: {err.problem}, got {err.value}") from None
+
+
 def _cmd_bench(args) -> int:
-    if not (math.isfinite(args.torque_lag) and args.torque_lag >= 0):
-        raise UsageError(f"--torque-lag: must be a finite number >= 0 [s], got {args.torque_lag}")
-    if not 0 <= args.delay <= lib.FC_MAX_DELAY:
-        raise UsageError(f"--delay: must be in 0..{lib.FC_MAX_DELAY} periods, got {args.delay}")
+    check_plant_options(torque_lag=("--torque-lag", args.torque_lag), delay=("--delay", args.delay))
     target = Path(args.out) / "bench"
 
     def body(tmp, state):

@@ -29,15 +29,23 @@ from __future__ import annotations
 import csv
 import io
 import itertools
-import math
 from pathlib import Path
 
 import numpy as np
 
 from fricomp import friction as fr
 from fricomp import presets, protocol
-from fricomp._c import lib
-from fricomp.bench import CONTROLLERS, FRICTIONS, LABELS, METRICS, assess, json_metrics, make_controller, make_friction
+from fricomp.bench import (
+    CONTROLLERS,
+    FRICTIONS,
+    LABELS,
+    METRICS,
+    assess,
+    check_plant_options,
+    json_metrics,
+    make_controller,
+    make_friction,
+)
 from fricomp.errors import UsageError
 from fricomp.plant import Plant, Sensor
 from fricomp.sweep import add_common_sweep_arguments, copy_records, run_cli_sweep, run_sweep
@@ -1017,10 +1025,8 @@ def _cmd_montecarlo(args) -> int:
         raise UsageError(f"--friction: unknown {args.friction!r} (known: {', '.join(FRICTIONS)})")
     if args.reference not in protocol.REFERENCE_KINDS:
         raise UsageError(f"--reference: unknown {args.reference!r} (known: {', '.join(protocol.REFERENCE_KINDS)})")
-    if not (math.isfinite(args.max_lag) and args.max_lag >= 0):
-        raise UsageError(f"--max-lag: must be a finite number >= 0 [s], got {args.max_lag}")
-    if not 0 <= args.max_delay <= lib.FC_MAX_DELAY:
-        raise UsageError(f"--max-delay: must be in 0..{lib.FC_MAX_DELAY} periods, got {args.max_delay}")
+    # the cases draw 0..max: a plant at the maximum is what the C core must accept
+    check_plant_options(torque_lag=("--max-lag", args.max_lag), delay=("--max-delay", args.max_delay))
     target = Path(args.out) / "montecarlo"
     command = (
         f"fricomp montecarlo --cases {args.cases} --seed {args.seed} --friction {args.friction} "

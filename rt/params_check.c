@@ -2,17 +2,24 @@
  * for tests/test_params_file.py, which compares it with the Python reader; built under
  * ASan + UBSan by `make -C rt params-check`.
  *
- *   params_check [--load] FILE...   one line per file: "ok" or "refused<TAB>reason"
- *   params_check [--load] -         the same for the file names on standard input, one a line
+ *   params_check [LOAD] FILE...     one line per file: "ok" or "refused<TAB>reason"
+ *   params_check [LOAD] -           the same for the file names on standard input, one a line
  *   params_check --write OUT FILE   reads FILE and writes it to OUT with fc_rt_params_write
  *
- * --load also loads each file into the core's default neuro-fuzzy controller (NNI 4-5-1 without
- * biases, NFN terms 3 3 2, fc_controller_default_config) with the loader `fricomp_rt --params` uses (which
- * itself loads into fc_controller_recommended_config: NFN terms 1 1 2). */
+ * LOAD also loads each file, with the loader of `fricomp_rt --params` (fc_rt_params_load), into
+ * the controller that fricomp_rt loads into:
+ *   --load, --load-recommended  `--controller neurofuzzy`: fc_controller_recommended_config
+ *                               (NNI 4-5-1 without biases, NFN terms 1 1 2, weight limit 2)
+ *   --load-default              `--controller neurofuzzy --commission off`: fc_controller_default_config
+ *                               of the neuro-fuzzy kind (NFN terms 3 3 2, weight limit 100)
+ * (fricomp_rt's other options change no size or limit a parameter file is checked against). */
 #include <stdio.h>
 #include <string.h>
 
+#include "fc_recommended.h"
 #include "params_json.h"
+
+enum { LOAD_NONE = 0, LOAD_RECOMMENDED = 1, LOAD_DEFAULT = 2 };
 
 static int check(const char *path, int load)
 {
@@ -21,7 +28,8 @@ static int check(const char *path, int load)
     char err[512];
     int rc;
     if (load) {
-        fc_controller_config_t cfg = fc_controller_default_config();
+        fc_controller_config_t cfg =
+            load == LOAD_DEFAULT ? fc_controller_default_config() : fc_controller_recommended_config(1);
         cfg.kind = FC_CONTROLLER_NEUROFUZZY;
         if (fc_controller_init(&ctrl, &cfg) != FC_OK)
             return fprintf(stderr, "params_check: the default controller is refused\n"), -1;
@@ -47,10 +55,13 @@ int main(int argc, char **argv)
             return fprintf(stderr, "params_check: %s\n", err), 1;
         return 0;
     }
-    if (i < argc && strcmp(argv[i], "--load") == 0)
-        load = 1, ++i;
+    if (i < argc && (strcmp(argv[i], "--load") == 0 || strcmp(argv[i], "--load-recommended") == 0))
+        load = LOAD_RECOMMENDED, ++i;
+    else if (i < argc && strcmp(argv[i], "--load-default") == 0)
+        load = LOAD_DEFAULT, ++i;
     if (i == argc) {
-        fprintf(stderr, "usage: params_check [--load] FILE... | -  or  params_check --write OUT FILE\n");
+        fprintf(stderr, "usage: params_check [--load | --load-recommended | --load-default] FILE... | -  or  "
+                        "params_check --write OUT FILE\n");
         return 2;
     }
     if (strcmp(argv[i], "-") == 0) {

@@ -1,9 +1,14 @@
 /* The neuro-fuzzy parameter file (schema: src/fricomp/schemas/params.schema.json):
  *
- *   {"format": "fricomp-neurofuzzy-params/1",
+ *   {"format": "fricomp-neurofuzzy-params/2",
  *    "nni": {"hidden": H, "use_bias": bool, "v": [[4 numbers] x H], "b": [H], "w": [H], "bo": x},
  *    "nfn": {"terms": [n0, n1, n2], "centres": [[n_i numbers] x 3], "widths": [[n_i] x 3],
- *            "weights": [n0 n1 n2 numbers]}}
+ *            "weights": [n0 n1 n2 numbers]},
+ *    "commissioning": {"plant_gain": x, "pi_kp": x, "pi_ki": x,
+ *                      "jacobian_floor": x or null, "max_velocity_step": x or null}}
+ *
+ * Format /1 is the same without "commissioning" (which it must not have); /2 must have it.
+ * null stands for the infinities JSON cannot write: no floor (-inf), no bound (+inf).
  *
  * Three passes, each refusing with one line:
  *  1. bytes: at most FC_RT_PARAMS_MAX_BYTES, well-formed UTF-8 (as Python's strict decoder),
@@ -35,7 +40,8 @@
 
 #include "params_json.h"
 
-#define PJ_FORMAT "fricomp-neurofuzzy-params/1"
+#define PJ_FORMAT_1 "fricomp-neurofuzzy-params/1" /* without "commissioning": read, written for such a set */
+#define PJ_FORMAT "fricomp-neurofuzzy-params/2"   /* with it: what get_params gives */
 #define PJ_MAX_TOKENS 512
 #define PJ_MAX_DEPTH 4 /* containers: the object, nni/nfn, v/centres/widths, their rows */
 #define PJ_KEY 64      /* "nfn.centres[2][4]": room for every path of the format */
@@ -363,8 +369,10 @@ static const char *pj_show_key(const pj_t *j, const jsmntok_t *t, char out[32])
     return out;
 }
 
-/* The value tokens of the object at `obj` for each of `names` (all required, no others, none twice). */
-static int pj_members(pj_t *j, int obj, const char *where, const char *const *names, int count, int *value)
+/* The value tokens of the object at `obj` for each of `names` (the first `required` required, the
+ * others optional: -1 when absent; no others, none twice). */
+static int pj_members_of(pj_t *j, int obj, const char *where, const char *const *names, int count, int required,
+                         int *value)
 {
     int m, k, key = obj + 1;
     char shown[32];
@@ -381,10 +389,15 @@ static int pj_members(pj_t *j, int obj, const char *where, const char *const *na
         value[m] = key + 1;
         key = pj_skip(j, key + 1);
     }
-    for (m = 0; m < count; ++m)
+    for (m = 0; m < required; ++m)
         if (value[m] < 0)
             return pj_fail(j, "%s%s%s: missing", where, *where ? "." : "", names[m]);
     return 0;
+}
+
+static int pj_members(pj_t *j, int obj, const char *where, const char *const *names, int count, int *value)
+{
+    return pj_members_of(j, obj, where, names, count, count, value);
 }
 
 /* What the value at i is, for "must be X, got Y" (numbers are shown as written, up to 24 bytes). */
@@ -427,6 +440,19 @@ static int pj_number(pj_t *j, int i, const char *key, fc_real_t *out)
         return -1;
     *out = pj_real(x);
     return 0;
+}
+
+/* A number, or null for `none` (an infinity JSON cannot write). */
+static int pj_number_or_null(pj_t *j, int i, const char *key, fc_real_t none, fc_real_t *out)
+{
+    const jsmntok_t *t = &j->t[i];
+    if (t->type == JSMN_PRIMITIVE && t->end - t->start == 4 && memcmp(j->s + t->start, "null", 4) == 0) {
+        *out = none;
+        return 0;
+    }
+    if (!pj_is_number(j, i))
+        return pj_got(j, i, key, "a number or null");
+    return pj_number(j, i, key, out);
 }
 
 /* An integer in [lo, hi]; written as a number of any form (5, 5.0, 5e0), never truncated. */
@@ -543,12 +569,29 @@ static int pj_nfn(pj_t *j, int obj, fc_nfc_params_t *p)
     return 0;
 }
 
+static int pj_commissioning(pj_t *j, int obj, fc_nfc_params_t *p)
+{
+    static const char *const names[] = {"plant_gain", "pi_kp", "pi_ki", "jacobian_floor", "max_velocity_step"};
+    int at[5];
+    if (j->t[obj].type != JSMN_OBJECT)
+        return pj_got(j, obj, "commissioning", "an object");
+    if (pj_members(j, obj, "commissioning", names, 5, at) ||
+        pj_number(j, at[0], "commissioning.plant_gain", &p->plant_gain) ||
+        pj_number(j, at[1], "commissioning.pi_kp", &p->pi_kp) ||
+        pj_number(j, at[2], "commissioning.pi_ki", &p->pi_ki) ||
+        pj_number_or_null(j, at[3], "commissioning.jacobian_floor", -INFINITY, &p->jacobian_floor) ||
+        pj_number_or_null(j, at[4], "commissioning.max_velocity_step", INFINITY, &p->max_velocity_step))
+        return -1;
+    p->has_commissioning = 1;
+    return 0;
+}
+
 int fc_rt_params_parse(const char *text, size_t len, fc_nfc_params_t *params, char *error, size_t error_size)
 {
-    static const char *const names[] = {"format", "nni", "nfn"};
+    static const char *const names[] = {"format", "nni", "nfn", "commissioning"};
     jsmntok_t tokens[PJ_MAX_TOKENS];
     pj_t j;
-    int at[3], rows[3];
+    int at[4], rows[3], v2;
     char shown[32];
     memset(&j, 0, sizeof j);
     memset(params, 0, sizeof *params);
@@ -562,14 +605,20 @@ int fc_rt_params_parse(const char *text, size_t len, fc_nfc_params_t *params, ch
         return -1;
     if (tokens[0].type != JSMN_OBJECT)
         return pj_got(&j, 0, "the file", "an object");
-    if (pj_members(&j, 0, "", names, 3, at))
+    if (pj_members_of(&j, 0, "", names, 4, 3, at))
         return -1;
-    if (tokens[at[0]].type != JSMN_STRING || !pj_is(&j, &tokens[at[0]], PJ_FORMAT)) {
+    v2 = tokens[at[0]].type == JSMN_STRING && pj_is(&j, &tokens[at[0]], PJ_FORMAT);
+    if (!v2 && (tokens[at[0]].type != JSMN_STRING || !pj_is(&j, &tokens[at[0]], PJ_FORMAT_1))) {
         if (tokens[at[0]].type == JSMN_STRING)
-            return pj_fail(&j, "format: must be \"%s\", got \"%s\"", PJ_FORMAT, pj_show_key(&j, &tokens[at[0]], shown));
-        return pj_got(&j, at[0], "format", "\"" PJ_FORMAT "\"");
+            return pj_fail(&j, "format: must be \"%s\" or \"%s\", got \"%s\"", PJ_FORMAT, PJ_FORMAT_1,
+                           pj_show_key(&j, &tokens[at[0]], shown));
+        return pj_got(&j, at[0], "format", "\"" PJ_FORMAT "\" or \"" PJ_FORMAT_1 "\"");
     }
-    if (pj_nni(&j, at[1], params, rows) || pj_nfn(&j, at[2], params)) {
+    if (v2 && at[3] < 0)
+        return pj_fail(&j, "commissioning: missing (format %s)", PJ_FORMAT);
+    if (!v2 && at[3] >= 0)
+        return pj_fail(&j, "commissioning: not a field of the format %s", PJ_FORMAT_1);
+    if (pj_nni(&j, at[1], params, rows) || pj_nfn(&j, at[2], params) || (v2 && pj_commissioning(&j, at[3], params))) {
         memset(params, 0, sizeof *params);
         return -1;
     }
@@ -670,8 +719,21 @@ int fc_rt_params_load(const char *path, fc_controller_t *ctrl, char *error, size
                  f.low != 0 ? "true" : "false", f.value != 0 ? "true" : "false");
     else if (f.kind == FC_PARAMS_MISMATCH)
         snprintf(error, error_size, "%s: must be %s as the controller is configured, got %s", key, low, value);
+    else if (f.kind == FC_PARAMS_NONFINITE && strcmp(f.field, "commissioning.jacobian_floor") == 0)
+        snprintf(error, error_size, "%s: must be finite in the core's precision or null (no floor), got %s", key,
+                 value);
+    else if (f.kind == FC_PARAMS_NONFINITE && strcmp(f.field, "commissioning.max_velocity_step") == 0)
+        snprintf(error, error_size, "%s: must be finite in the core's precision or null (no bound), got %s", key,
+                 value);
     else if (f.kind == FC_PARAMS_NONFINITE)
         snprintf(error, error_size, "%s: must be finite in the core's precision, got %s", key, value);
+    else if (f.kind == FC_PARAMS_NOT_POSITIVE)
+        snprintf(error, error_size, "%s: must be > 0 or null (no bound), got %s", key, value);
+    else if (strcmp(f.field, "commissioning.jacobian_floor") == 0)
+        snprintf(error, error_size, "%s: must be <= %s, the controller's jacobian_max, or null (no floor), got %s", key,
+                 high, value);
+    else if (strncmp(f.field, "commissioning.", 14) == 0)
+        snprintf(error, error_size, "%s: must be >= %s, as the PI's gains, got %s", key, low, value);
     else if (f.low == 0 && f.high == 0)
         snprintf(error, error_size, "%s: must be 0 without nni.use_bias, got %s", key, value);
     else if (isinf(f.high))
@@ -749,14 +811,18 @@ long fc_rt_params_format(const fc_nfc_params_t *p, char *text, size_t size, char
         ok = ok && pj_finite_rows(p->nni_v[m], FC_NNI_INPUTS);
     ok = ok && pj_finite_rows(p->nni_b, p->hidden) && pj_finite_rows(p->nni_w, p->hidden) &&
          pj_finite_rows(&p->nni_bo, 1) && pj_finite_rows(p->weight, rules);
+    if (p->has_commissioning) /* the floor's -inf and the bound's +inf are written as null */
+        ok = ok && isfinite(p->plant_gain) && isfinite(p->pi_kp) && isfinite(p->pi_ki) &&
+             (isfinite(p->jacobian_floor) || p->jacobian_floor == -INFINITY) &&
+             (isfinite(p->max_velocity_step) || p->max_velocity_step == INFINITY);
     if (!ok)
         return pj_fail(&j, "a parameter is not finite; nothing written");
     o.s = text;
     o.n = 0;
     o.size = size;
     o.full = size == 0;
-    pj_put(&o, "{\n \"format\": \"%s\",\n \"nni\": {\n  \"hidden\": %d,\n  \"use_bias\": %s,\n  \"v\": [", PJ_FORMAT,
-           (int)p->hidden, p->use_bias ? "true" : "false");
+    pj_put(&o, "{\n \"format\": \"%s\",\n \"nni\": {\n  \"hidden\": %d,\n  \"use_bias\": %s,\n  \"v\": [",
+           p->has_commissioning ? PJ_FORMAT : PJ_FORMAT_1, (int)p->hidden, p->use_bias ? "true" : "false");
     for (m = 0; m < p->hidden; ++m) {
         pj_put(&o, m ? ", " : "");
         pj_put_row(&o, p->nni_v[m], FC_NNI_INPUTS);
@@ -779,7 +845,21 @@ long fc_rt_params_format(const fc_nfc_params_t *p, char *text, size_t size, char
     }
     pj_put(&o, "],\n  \"weights\": ");
     pj_put_row(&o, p->weight, rules);
-    pj_put(&o, "\n }\n}\n");
+    pj_put(&o, "\n }");
+    if (p->has_commissioning) {
+        char x[5][32];
+        pj_shortest((double)p->plant_gain, x[0]);
+        pj_shortest((double)p->pi_kp, x[1]);
+        pj_shortest((double)p->pi_ki, x[2]);
+        pj_shortest((double)p->jacobian_floor, x[3]);
+        pj_shortest((double)p->max_velocity_step, x[4]);
+        pj_put(&o,
+               ",\n \"commissioning\": {\n  \"plant_gain\": %s,\n  \"pi_kp\": %s,\n  \"pi_ki\": %s,\n"
+               "  \"jacobian_floor\": %s,\n  \"max_velocity_step\": %s\n }",
+               x[0], x[1], x[2], isfinite(p->jacobian_floor) ? x[3] : "null",
+               isfinite(p->max_velocity_step) ? x[4] : "null");
+    }
+    pj_put(&o, "\n}\n");
     if (o.full)
         return pj_fail(&j, "longer than %lu bytes; nothing written", (unsigned long)size);
     return (long)o.n;

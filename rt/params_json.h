@@ -1,10 +1,16 @@
 /**
  * @file params_json.h
  * @brief Reads and writes the neuro-fuzzy parameter file, format
- *        "fricomp-neurofuzzy-params/1" (schema: src/fricomp/schemas/params.schema.json),
+ *        "fricomp-neurofuzzy-params/2" (schema: src/fricomp/schemas/params.schema.json),
  *        which Python writes with `save_params` and reads with `load_params`
  *        (src/fricomp/params.py), so parameters trained in Python or on the motor move
  *        between the two without conversion.
+ *
+ * Format /2 adds the section "commissioning" (fc_nfc_params_t.has_commissioning: the plant
+ * gain, the PI gains, the Jacobian floor and the plausibility bound commissioning left) to
+ * the weights of /1. A /1 file is still read (has_commissioning = 0: loading it keeps those
+ * values of the controller it is loaded into); a set without the section is written as /1,
+ * one with it as /2 (fc_controller_get_params always gives it).
  *
  * The reader accepts exactly the files the Python reader accepts (tests/test_params_file.py
  * checks both on mutated files): one RFC 8259 JSON object in UTF-8, keys in any order and

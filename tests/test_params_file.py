@@ -7,9 +7,14 @@ non-UTF-8 bytes, nesting, size limits). Every variant is read by
 
 - ``fricomp.params.read`` (Python) and ``rt/build/params_check`` (the C reader of
   ``fricomp_rt``, built under ASan + UBSan, one process for all files), file level;
-- the same two, loading into the core's default neuro-fuzzy controller (``--load``), where
-  the C core's ``fc_controller_check_params`` judges the sizes and limits;
-- jsonschema with ``schema_for`` of that controller: the exact schema, from the C limits;
+- the same two, loading into each controller ``fricomp_rt --params`` loads into: the
+  recommended one of ``--controller neurofuzzy`` (NFN 1, 1, 2; ``--load-recommended``) and the
+  default neuro-fuzzy one of ``--commission off`` (NFN 3, 3, 2; ``--load-default``), where the
+  C core's ``fc_controller_check_params`` judges the sizes and limits;
+- jsonschema with ``schema_for`` of each controller: the exact schema, from the C limits;
+
+Files of both formats are mutated: /2 (what the writers write, with the section
+``commissioning``) and /1 (the weights only, still read).
 
 and all must agree on every file; every refusal must be a single line.
 """
@@ -52,9 +57,10 @@ def checker():
     return CHECK
 
 
-def c_verdicts(checker, paths, load=False) -> list[tuple[bool, str]]:
-    """(accepted, reason) of the C reader for each file, one process for all of them."""
-    args = [str(checker)] + (["--load"] if load else []) + ["-"]
+def c_verdicts(checker, paths, load=None) -> list[tuple[bool, str]]:
+    """(accepted, reason) of the C reader for each file, one process for all of them; `load`:
+    None (read only), "default" or "recommended" (the controller it is loaded into)."""
+    args = [str(checker)] + ([f"--load-{load}"] if load else []) + ["-"]
     env = dict(os.environ, ASAN_OPTIONS="detect_leaks=0", UBSAN_OPTIONS="print_stacktrace=1")
     proc = subprocess.run(
         args, input="".join(f"{p}\n" for p in paths), capture_output=True, text=True, env=env, timeout=300
@@ -66,12 +72,26 @@ def c_verdicts(checker, paths, load=False) -> list[tuple[bool, str]]:
 
 
 def default_controller():
-    """The controller params_check --load uses: fc_controller_default_config of the neuro-fuzzy kind."""
+    """The controller of params_check --load-default (fricomp_rt --commission off):
+    fc_controller_default_config of the neuro-fuzzy kind."""
+    return _controller(lib.fc_controller_default_config())
+
+
+def recommended_controller():
+    """The controller of params_check --load-recommended (fricomp_rt --controller neurofuzzy):
+    fc_controller_recommended_config, the one presets.neurofuzzy_controller is built from."""
+    return _controller(lib.fc_controller_recommended_config(1))
+
+
+def _controller(config):
     ctrl = ffi.new("fc_controller_t *")
-    cfg = ffi.new("fc_controller_config_t *", lib.fc_controller_default_config())
+    cfg = ffi.new("fc_controller_config_t *", config)
     cfg.kind = lib.FC_CONTROLLER_NEUROFUZZY
     assert lib.fc_controller_init(ctrl, cfg) == lib.FC_OK
     return ctrl
+
+
+CONTROLLERS = {"default": default_controller, "recommended": recommended_controller}
 
 
 def py_verdict(path, ctrl=None) -> tuple[bool, str]:
@@ -93,15 +113,18 @@ def py_load_verdict(read_verdict, path, ctrl) -> tuple[bool, str]:
 # ---- valid files to start from ----
 
 
-def random_params(rng: random.Random, hidden: int, use_bias: bool, terms: list[int], limits=(100.0, 3.0, 0.05)):
+def random_params(
+    rng: random.Random, hidden: int, use_bias: bool, terms: list[int], limits=(100.0, 3.0, 0.05), commissioning=True
+):
+    """A valid set of these sizes within these limits: format /2 with commissioning values, else /1."""
     wl, cl, floor = limits
     rules = terms[0] * terms[1] * terms[2]
 
     def real(lo, hi):
         return rng.uniform(lo, hi)
 
-    return {
-        "format": params.FORMAT,
+    d = {
+        "format": params.FORMAT if commissioning else params.FORMAT_1,
         "nni": {
             "hidden": hidden,
             "use_bias": use_bias,
@@ -117,14 +140,31 @@ def random_params(rng: random.Random, hidden: int, use_bias: bool, terms: list[i
             "weights": [real(-wl, wl) for _ in range(rules)],
         },
     }
+    if commissioning:
+        d["commissioning"] = {
+            "plant_gain": rng.choice([0.0, real(0.001, 50), real(-5, 5)]),
+            "pi_kp": rng.choice([0.0, real(0.01, 20)]),
+            "pi_ki": rng.choice([0.0, real(0.01, 50)]),
+            "jacobian_floor": rng.choice([None, real(-1, 40)]),
+            "max_velocity_step": rng.choice([None, real(1e-3, 10)]),
+        }
+    return d
 
 
 def base_files(rng: random.Random) -> list[dict]:
     d = params.from_c(_get(default_controller()))
+    r = params.from_c(_get(recommended_controller()))
     return [
         random_params(rng, d["nni"]["hidden"], d["nni"]["use_bias"], d["nfn"]["terms"]),  # loads into the default
+        random_params(rng, d["nni"]["hidden"], d["nni"]["use_bias"], d["nfn"]["terms"], commissioning=False),
         d,
+        params.without_commissioning(d),
+        r,
+        # loads into the recommended controller (its weight limit is 2)
+        random_params(rng, r["nni"]["hidden"], r["nni"]["use_bias"], r["nfn"]["terms"], (2.0, 3.0, 0.05)),
+        random_params(rng, r["nni"]["hidden"], r["nni"]["use_bias"], r["nfn"]["terms"], (2.0, 3.0, 0.05), False),
         random_params(rng, 3, True, [2, 1, 4]),
+        random_params(rng, 16, False, [5, 5, 5], commissioning=False),
         random_params(rng, 16, False, [5, 5, 5]),
         random_params(rng, 1, True, [1, 1, 1]),
     ]
@@ -197,6 +237,8 @@ ODD_VALUES = [
     100.0,
     100.00000000000001,
     -100.0,
+    2.0,
+    2.0000000000000004,
     3.0,
     3.0000000000000004,
     0.05,
@@ -214,7 +256,14 @@ ODD_VALUES = [
 
 def mutate_structure(rng: random.Random, d) -> object:
     d = json.loads(json.dumps(d))
-    op = rng.randrange(11)
+    try:
+        return _mutate_structure(rng, d)
+    except (KeyError, IndexError, TypeError, AttributeError):  # a part an earlier mutation removed
+        return d
+
+
+def _mutate_structure(rng: random.Random, d) -> object:
+    op = rng.randrange(12)
     containers = list(_containers(d))
     leaves = list(_leaves(d))
     if op == 0:  # delete a key or an element
@@ -251,8 +300,27 @@ def mutate_structure(rng: random.Random, d) -> object:
         d["nni"]["use_bias"] = not d["nni"]["use_bias"]
         if rng.random() < 0.5:
             d["nni"]["b"] = [rng.uniform(-1, 1) for _ in d["nni"]["b"]]
-    else:  # values at and just beyond the projection limits of the default controller
-        field, limit = rng.choice([("weights", 100.0), ("centres", 3.0), ("widths", 0.05)])
+    elif op == 11:  # the commissioning section: dropped, added to /1, the format flipped, values at its limits
+        which = rng.randrange(4)
+        if which == 0:
+            d.pop("commissioning", None)
+        elif which == 1:
+            d["commissioning"] = {
+                "plant_gain": 0.5,
+                "pi_kp": 4.0,
+                "pi_ki": 2.0,
+                "jacobian_floor": None,
+                "max_velocity_step": None,
+            }
+        elif which == 2:
+            d["format"] = params.FORMAT_1 if d["format"] == params.FORMAT else params.FORMAT
+        elif "commissioning" in d:
+            key = rng.choice(list(d["commissioning"]))
+            d["commissioning"][key] = rng.choice(
+                [None, 0.0, -0.0, -5e-324, 5e-324, -1.0, 1e300, -1e300, 1e-300, True, "0", [0.0], {}]
+            )
+    else:  # values at and just beyond the projection limits of the default and the recommended controller
+        field, limit = rng.choice([("weights", 100.0), ("weights", 2.0), ("centres", 3.0), ("widths", 0.05)])
         target = d["nfn"][field]
         if field == "weights":
             k = rng.randrange(len(target))
@@ -319,6 +387,11 @@ NUMBER_TOKENS = [
 ]
 STRING_TOKENS = [
     '"fricomp-neurofuzzy-params/1"',
+    '"fricomp-neurofuzzy-params/3"',
+    '"fricomp-neurofuzzy-params/2 "',
+    '"fricomp-neurofuzzy-params\\/2"',
+    '"fricomp-neurofuzzy-params/\\u0032"',
+    '"fricomp-neurofuzzy-params/"',
     '"fricomp\\u002dneurofuzzy-params/1"',
     '"fricomp-neurofuzzy-params\\/1"',
     '"\\u0066ricomp-neurofuzzy-params/1"',
@@ -353,6 +426,8 @@ KEY_FORMS = {  # valid spellings of a key (escapes) and invalid ones
     '"weights"': ['"weight\\u0073"', '"w\\u0065ights"', '"weights\\/"', '"weights"' * 2, '"weights\\"'],
     '"hidden"': ['"hidde\\u006e"', '"hidden\\u0020"', '"hid\\u0000den"'],
     '"format"': ['"\\u0066ormat"', '"format\\b"'],
+    '"commissioning"': ['"commissionin\\u0067"', '"Commissioning"', '"commissioning "', '"nni"'],
+    '"jacobian_floor"': ['"jacobian\\u005ffloor"', '"jacobian_min"', '"max_velocity_step"'],
 }
 SNIPPETS = [
     ",",
@@ -405,8 +480,6 @@ BAD_BYTES = [
 
 
 def _number_spans(text: str):
-    import re
-
     return [m.span() for m in re.finditer(r"-?\d+(?:\.\d+)?(?:[eE][-+]?\d+)?", text)]
 
 
@@ -417,16 +490,15 @@ def mutate_text(rng: random.Random, text: str) -> bytes:
         a, b = rng.choice(spans)
         text = text[:a] + rng.choice(NUMBER_TOKENS) + text[b:]
     elif op == 1:  # the format string
-        i = text.find('"fricomp-neurofuzzy-params/1"')
-        text = text[:i] + rng.choice(STRING_TOKENS) + text[i + len('"fricomp-neurofuzzy-params/1"') :]
+        m = re.search(r'"fricomp-neurofuzzy-params/[12]"', text)
+        if m:  # (a structural mutation may have taken it)
+            text = text[: m.start()] + rng.choice(STRING_TOKENS) + text[m.end() :]
     elif op == 2:  # a key spelled otherwise
         key = rng.choice([k for k in KEY_FORMS if k in text])
         text = text.replace(key, rng.choice(KEY_FORMS[key]), 1)
     elif op == 3:  # truncated
         text = text[: rng.randrange(len(text))]
     elif op == 4:  # a repeated key: a member's text copied after itself
-        import re
-
         members = list(re.finditer(r'"(\w+)"\s*:\s*(-?[\d.eE+-]+|true|false|"[^"]*")', text))
         if members:
             m = rng.choice(members)
@@ -496,12 +568,11 @@ def test_python_and_c_readers_accept_exactly_the_same_files(checker, tmp_path, c
         path = tmp_path / name
         path.write_bytes(data)
         paths.append(path)
-    ctrl = default_controller()
-    exact = params.schema_for(ctrl)
     counts, file_ok, read = {}, [], []
-    for level, load in (("file", False), ("load", True)):
+    for load in (None, "default", "recommended"):
         c = c_verdicts(checker, paths, load=load)
         if load:
+            ctrl = CONTROLLERS[load]()
             py = [py_load_verdict(r, p, ctrl) for r, p in zip(read, paths)]
         else:
             py = read = [py_verdict(p) for p in paths]
@@ -511,36 +582,53 @@ def test_python_and_c_readers_accept_exactly_the_same_files(checker, tmp_path, c
             if not ok_py:  # a clean one-line refusal from both
                 assert why_py and "\n" not in why_py and "Traceback" not in why_py
                 assert why_c and "\n" not in why_c and "\r" not in why_c
-        counts[level] = sum(ok for ok, _ in py)
+        counts[load or "file"] = sum(ok for ok, _ in py)
         if not load:
             file_ok = [ok for ok, _ in py]
+            formats = [params.read(p)["format"] for p, ok in zip(paths, file_ok) if ok]
         else:  # the exact schema of the controller, from its C limits, agrees on every well-formed file
-            validator = jsonschema.Draft202012Validator(exact)
+            validator = jsonschema.Draft202012Validator(params.schema_for(ctrl))
             for p, (ok, _), well_formed in zip(paths, py, file_ok):
                 if well_formed:
                     assert validator.is_valid(params.read(p)) == ok, p.name
-    assert 0 < counts["load"] < counts["file"] < len(paths)
+    assert 0 < counts["default"] < counts["file"] < len(paths)
+    assert 0 < counts["recommended"] < counts["file"]
+    # both formats are read, and each is refused in some mutants
+    assert formats.count(params.FORMAT) > 100 and formats.count(params.FORMAT_1) > 100
     with capsys.disabled():
         print(
-            f"\n  params files: {len(paths)} mutants; file level {counts['file']} accepted, "
-            f"{len(paths) - counts['file']} refused; loading into the default controller {counts['load']} "
-            f"accepted, {len(paths) - counts['load']} refused; Python and C agree on all"
+            f"\n  params files: {len(paths)} mutants; file level {counts['file']} accepted "
+            f"({formats.count(params.FORMAT)} /2, {formats.count(params.FORMAT_1)} /1), "
+            f"{len(paths) - counts['file']} refused; loading into the default controller {counts['default']} "
+            f"and into the recommended one {counts['recommended']} accepted; Python and C agree on all"
         )
 
 
 def test_valid_spellings_are_accepted_by_both(checker, tmp_path):
-    """Escapes in keys and strings, any white space, counts as 5.0, exponents, key order, -0."""
+    """Escapes in keys and strings, any white space, counts as 5.0, exponents, key order, -0, null."""
     ctrl = default_controller()
     d = params.from_c(_get(ctrl))
     text = json.dumps(d, indent=2)
+    assert '"jacobian_floor": null' in text and '"max_velocity_step": null' in text
     variants = {
         "escapes": text.replace('"nni"', '"\\u006e\\u006Ei"')
         .replace('"format"', '"\\u0066ormat"')
-        .replace("params/1", "params\\/1"),
+        .replace("params/2", "params\\/2")
+        .replace('"commissioning"', '"commissionin\\u0067"'),
+        "format-1": json.dumps(params.without_commissioning(d), indent=2).replace("params/1", "params\\/1"),
         "counts-as-reals": text.replace('"hidden": 5', '"hidden": 5.0').replace('"terms": [\n   3', '"terms": [3e0'),
         "compact": json.dumps(d, separators=(",", ":")),
         "reordered": json.dumps(
-            {"nfn": d["nfn"], "nni": dict(reversed(list(d["nni"].items()))), "format": d["format"]}
+            {
+                "commissioning": dict(reversed(list(d["commissioning"].items()))),
+                "nfn": d["nfn"],
+                "nni": dict(reversed(list(d["nni"].items()))),
+                "format": d["format"],
+            }
+        ),
+        "null-spaced": text.replace('"jacobian_floor": null', '"jacobian_floor"  :\n null \t'),
+        "floor-set": text.replace('"jacobian_floor": null', '"jacobian_floor": -1e300').replace(
+            '"max_velocity_step": null', '"max_velocity_step": 5e-324'
         ),
         "whitespace": "\r\n\t " + json.dumps(d, indent="\t") + "\t\r\n",
         "tiny": text.replace('"bo": 0.0', '"bo": 1e-400'),
@@ -551,7 +639,7 @@ def test_valid_spellings_are_accepted_by_both(checker, tmp_path):
         (tmp_path / name).write_text(t)
         paths.append(tmp_path / name)
     assert [py_verdict(p, ctrl) for p in paths] == [(True, "")] * len(paths)
-    assert all(ok for ok, _ in c_verdicts(checker, paths, load=True)), c_verdicts(checker, paths, load=True)
+    assert all(ok for ok, _ in c_verdicts(checker, paths, load="default")), c_verdicts(checker, paths, "default")
 
 
 @pytest.mark.parametrize(
@@ -565,7 +653,21 @@ def test_valid_spellings_are_accepted_by_both(checker, tmp_path):
         (lambda t: t.replace('"bo": 0.0', '"bo": 1e999'), "beyond the double range"),
         (lambda t: t.replace('"bo": 0.0', '"bo": 0.0, "extra": 1'), "nni.extra: not a field of the format"),
         (lambda t: t.replace('"bo": 0.0', '"bo": 0.0, "bo": 0.0'), "twice"),
-        (lambda t: t.replace("params/1", "params/2"), 'format: must be "fricomp-neurofuzzy-params/1"'),
+        (
+            lambda t: t.replace("params/2", "params/3"),
+            'format: must be "fricomp-neurofuzzy-params/2" or "fricomp-neurofuzzy-params/1"',
+        ),
+        (lambda t: t.replace("params/2", "params/1"), "commissioning: not a field of the format"),
+        (lambda t: re.sub(r',\s*"commissioning": \{[^}]*\}', "", t), "commissioning: missing"),
+        (lambda t: t.replace('"pi_kp": 4.0', '"pi_kp": null'), "commissioning.pi_kp: must be a number, got null"),
+        (
+            lambda t: t.replace('"jacobian_floor": null', '"jacobian_floor": "none"'),
+            "commissioning.jacobian_floor: must be a number or null",
+        ),
+        (
+            lambda t: t.replace('"pi_ki": 2.0', '"pi_ki": 2.0, "pi_scale": 1'),
+            "commissioning.pi_scale: not a field of the format",
+        ),
         (lambda t: '"x"', "must be an object"),
         (lambda t: "", "JSON"),
     ],
@@ -579,6 +681,11 @@ def test_valid_spellings_are_accepted_by_both(checker, tmp_path):
         "extra-key",
         "repeated-key",
         "format",
+        "section-in-1",
+        "section-missing",
+        "kp-null",
+        "floor-string",
+        "section-extra-key",
         "string",
         "empty",
     ],
@@ -591,6 +698,51 @@ def test_refusals_name_the_path(checker, tmp_path, change, where):
     assert not ok and not c_ok
     assert where in why and str(path) in why
     assert where.split(":")[0] in c_why  # the same path (C words the reason its own way)
+
+
+@pytest.mark.parametrize(
+    "key, value, python, c",
+    [
+        ("pi_kp", -1.0, "must be >= 0.0, as the PI's gains, got -1.0", "must be >= 0, as the PI's gains, got -1"),
+        ("pi_ki", -5e-324, "must be >= 0.0, as the PI's gains, got -5e-324", "got -5e-324"),
+        ("max_velocity_step", 0.0, "must be > 0 or null (no bound), got 0.0", "must be > 0 or null (no bound), got 0"),
+        ("max_velocity_step", -2.5, "must be > 0 or null (no bound), got -2.5", "got -2.5"),
+    ],
+)
+def test_commissioning_values_beyond_the_limits_are_refused_on_load(checker, tmp_path, key, value, python, c):
+    """Both readers name the commissioning value the C core refuses, in both controllers fricomp_rt loads into."""
+    for load, make in CONTROLLERS.items():
+        ctrl = make()
+        d = params.from_c(_get(ctrl))
+        d["commissioning"][key] = value
+        path = tmp_path / f"{load}.json"
+        params.write(path, d)
+        assert py_verdict(path) == (True, "")  # a valid file: the limits are the controller's
+        ok, why = py_verdict(path, ctrl)
+        ((c_ok, c_why),) = c_verdicts(checker, [path], load=load)
+        assert not ok and not c_ok
+        assert why == f"commissioning.{key}: {python}"
+        assert c_why.startswith(f"commissioning.{key}: ") and c_why.endswith(c), c_why
+
+
+def test_the_jacobian_floor_is_bounded_by_the_controllers_jacobian_max(tmp_path):
+    nf = fc.NeuroFuzzyController(jacobian_max=40.0)
+    rt = fc.ControllerRuntime(nf, period=0.001)
+    d = rt.get_params()
+    d["commissioning"]["jacobian_floor"] = 40.0  # the largest accepted
+    rt.set_params(d)
+    assert rt.get_params()["commissioning"]["jacobian_floor"] == 40.0
+    d["commissioning"]["jacobian_floor"] = 40.5
+    with pytest.raises(
+        fc.ParamsError,
+        match=r"^commissioning\.jacobian_floor: must be <= 40\.0, the controller's jacobian_max, or null \(no floor\), "
+        r"got 40\.5$",
+    ):
+        rt.set_params(d)
+    assert params.schema_for(rt._controller_ptr())["properties"]["commissioning"]["properties"]["jacobian_floor"] == {
+        "type": ["number", "null"],
+        "maximum": 40.0,
+    }
 
 
 def test_huge_values_and_limits_are_refused_on_load(tmp_path):
@@ -634,6 +786,7 @@ def test_writers_write_the_schema_and_read_back_exactly(checker, tmp_path):
         assert proc.returncode == 0, proc.stderr
         validator.validate(json.loads(c_file.read_text()))
         assert params.read(c_file) == params.read(py_file) == params.validate(d)
+        assert json.loads(c_file.read_text())["format"] == d["format"]  # /2 with the section, /1 without
         assert oct(c_file.stat().st_mode & 0o777) == oct(py_file.stat().st_mode & 0o777)
 
 
@@ -646,6 +799,13 @@ def test_python_writes_strict_json_and_nothing_on_refusal(tmp_path):
         d["nni"]["w"][1] = bad
         with pytest.raises(fc.ParamsError, match=r"^nni\.w\[1\]: must be finite; nothing written"):
             params.write(path, d)
+        assert path.read_text() == good
+    d = params.from_c(_get(default_controller()))
+    for key in ("plant_gain", "jacobian_floor"):  # null is "none"; an infinity is not written
+        e = copy.deepcopy(d)
+        e["commissioning"][key] = -math.inf
+        with pytest.raises(fc.ParamsError, match=rf"^commissioning\.{key}: must be finite; nothing written"):
+            params.write(path, e)
         assert path.read_text() == good
     assert list(tmp_path.iterdir()) == [path]  # no temporary file left
 

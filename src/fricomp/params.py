@@ -1,4 +1,12 @@
-"""The neuro-fuzzy parameter file, format ``fricomp-neurofuzzy-params/1``: read, check, write.
+"""The neuro-fuzzy parameter file, format ``fricomp-neurofuzzy-params/2``: read, check, write.
+
+Format /2 holds the learned weights (``nni``, ``nfn``) and what commissioning left in the
+controller (``commissioning``: the plant gain the learning law uses, the retuned PI gains, the
+Jacobian floor and the plausibility bound; ``null`` for "none"), so that a controller loading
+the file is the one that was trained, learning included. Format /1 (the weights only) is still
+read: loading it keeps the controller's own commissioning values. The writers write /2 for a
+set with the section (every set :meth:`~fricomp.ControllerRuntime.get_params` gives) and /1 for
+one without (a /1 file read back).
 
 The format is the JSON Schema shipped beside this module (``schemas/params.schema.json``)
 plus the cross-field rules listed in it under ``x-fricomp-rules``. Whether a file loads into
@@ -27,6 +35,7 @@ from fricomp._c import ffi, lib, real_dtype
 
 __all__ = [
     "FORMAT",
+    "FORMAT_1",
     "MAX_BYTES",
     "ParamsError",
     "schema",
@@ -39,6 +48,7 @@ __all__ = [
     "from_c",
     "to_c",
     "check_against",
+    "without_commissioning",
 ]
 
 
@@ -81,8 +91,13 @@ def schema() -> dict:
     return json.loads(text)
 
 
-FORMAT: str = schema()["properties"]["format"]["const"]
+FORMAT: str  # what get_params gives and the writers write: "fricomp-neurofuzzy-params/2"
+FORMAT_1: str  # the weights only, still read: "fricomp-neurofuzzy-params/1"
+FORMAT, FORMAT_1 = schema()["properties"]["format"]["enum"]
 MAX_BYTES: int = schema()["x-fricomp-max-bytes"]
+# the commissioning values whose infinity a file writes as null: the one each stands for
+_NONE_IS = {"jacobian_floor": -math.inf, "max_velocity_step": math.inf}
+_COMMISSIONING = ("plant_gain", "pi_kp", "pi_ki", "jacobian_floor", "max_velocity_step")
 
 
 def _show(value: Any) -> str:
@@ -202,6 +217,7 @@ _TYPES = {
     "array": "an array",
     "object": "an object",
     "string": "a string",
+    "null": "null",
 }
 
 
@@ -216,9 +232,14 @@ def _schema_error(err) -> ParamsError:
         extra = sorted(k for k in got if k not in known)[0]
         return ParamsError(_key(path + [extra]), "not a field of the format")
     if kind == "type":
-        return ParamsError(_key(path), f"must be {_TYPES.get(want, want)}", got)
+        want = " or ".join(_TYPES.get(t, t) for t in want) if isinstance(want, list) else _TYPES.get(want, want)
+        return ParamsError(_key(path), f"must be {want}", got)
     if kind == "const":
         return ParamsError(_key(path), f"must be {json.dumps(want)}", got)
+    if kind == "enum":
+        return ParamsError(_key(path), "must be " + " or ".join(json.dumps(w) for w in want), got)
+    if kind == "not":  # format /1 with the section of /2
+        return ParamsError(_key(path + ["commissioning"]), f"not a field of the format {FORMAT_1}")
     if kind in ("minItems", "maxItems"):
         lo, hi = err.schema.get("minItems", 0), err.schema.get("maxItems")
         count = f"{lo}" if lo == hi else f"{lo} to {hi}"
@@ -271,8 +292,8 @@ def validate(value) -> dict:
         raise ParamsError(
             "nfn.weights", f"must have {rules} values (the product of nfn.terms), got {len(nfn['weights'])}"
         )
-    return {
-        "format": FORMAT,
+    out = {
+        "format": value["format"],
         "nni": {
             "hidden": hidden,
             "use_bias": nni["use_bias"],
@@ -288,6 +309,19 @@ def validate(value) -> dict:
             "weights": [float(x) for x in nfn["weights"]],
         },
     }
+    if "commissioning" in value:
+        c = value["commissioning"]
+        out["commissioning"] = {k: None if c[k] is None else float(c[k]) for k in _COMMISSIONING}
+    return out
+
+
+def without_commissioning(params: dict) -> dict:
+    """The weights of ``params`` alone, as format /1: loading them keeps the controller's own plant
+    gain, PI gains, Jacobian floor and plausibility bound (e.g. a loop whose floor was set apart)."""
+    d = validate(params)
+    d.pop("commissioning", None)
+    d["format"] = FORMAT_1
+    return d
 
 
 def dumps(params: dict) -> str:
@@ -321,18 +355,21 @@ def _values(d: dict):
                 yield f"nfn.{name}[{i}][{j}]", x
     for k, x in enumerate(nfn["weights"]):
         yield f"nfn.weights[{k}]", x
+    for name, x in d.get("commissioning", {}).items():
+        if x is not None:  # null: none, the infinity a file cannot write
+            yield f"commissioning.{name}", x
 
 
 # ---- C struct <-> dict, and the controller's own check ----
 
 
 def from_c(p) -> dict:
-    """The dict of an ``fc_nfc_params_t``."""
+    """The dict of an ``fc_nfc_params_t``: format /2 with its commissioning values, /1 without."""
     h = int(p.hidden)
     terms = [int(p.terms[i]) for i in range(lib.FC_NFN_INPUTS)]
     rules = terms[0] * terms[1] * terms[2]
-    return {
-        "format": FORMAT,
+    out = {
+        "format": FORMAT if p.has_commissioning else FORMAT_1,
         "nni": {
             "hidden": h,
             "use_bias": bool(p.use_bias),
@@ -348,6 +385,10 @@ def from_c(p) -> dict:
             "weights": [float(p.weight[k]) for k in range(rules)],
         },
     }
+    if p.has_commissioning:
+        values = {k: float(getattr(p, k)) for k in _COMMISSIONING}
+        out["commissioning"] = {k: None if x == _NONE_IS.get(k) else x for k, x in values.items()}
+    return out
 
 
 @functools.cache
@@ -386,6 +427,10 @@ def _to_c(d: dict):
             p.width[i][j] = _real(nfn["widths"][i][j])
     for k, w in enumerate(nfn["weights"]):
         p.weight[k] = _real(w)
+    if "commissioning" in d:
+        p.has_commissioning = 1
+        for k, x in d["commissioning"].items():
+            setattr(p, k, _NONE_IS[k] if x is None else _real(x))
     return p
 
 
@@ -403,8 +448,18 @@ def _fault_error(f, d: dict) -> ParamsError:
     if f.kind == lib.FC_PARAMS_MISMATCH:
         want = ("true" if lo else "false") if field == "nni.use_bias" else int(lo)
         return ParamsError(key, f"must be {want} as the controller is configured", node)
+    none = {
+        "commissioning.jacobian_floor": " or null (no floor)",
+        "commissioning.max_velocity_step": " or null (no bound)",
+    }
     if f.kind == lib.FC_PARAMS_NONFINITE:
-        return ParamsError(key, "must be finite in the core's precision", node)
+        return ParamsError(key, "must be finite in the core's precision" + none.get(field, ""), node)
+    if f.kind == lib.FC_PARAMS_NOT_POSITIVE:
+        return ParamsError(key, "must be > 0" + none.get(field, ""), node)
+    if field == "commissioning.jacobian_floor":
+        return ParamsError(key, f"must be <= {hi!r}, the controller's jacobian_max, or null (no floor)", node)
+    if field.startswith("commissioning."):
+        return ParamsError(key, f"must be >= {lo!r}, as the PI's gains", node)
     if lo == hi == 0:
         return ParamsError(key, "must be 0 without nni.use_bias", node)
     if math.isinf(hi):
@@ -450,6 +505,15 @@ def schema_for(controller_ptr) -> dict:
     out = copy.deepcopy(schema())
     out["$id"] = out["$id"] + ":controller"
     nni, nfn = out["properties"]["nni"]["properties"], out["properties"]["nfn"]["properties"]
+    jmax = float(lib.fc_controller_config(controller_ptr).neurofuzzy.jacobian_max)
+    # the limits of fc_controller_check_params, which are those of the configuration the values stand for
+    out["properties"]["commissioning"]["properties"].update(
+        plant_gain=real,
+        pi_kp={"type": "number", "minimum": 0},
+        pi_ki={"type": "number", "minimum": 0},
+        jacobian_floor={"type": ["number", "null"], **({"maximum": jmax} if math.isfinite(jmax) else {})},
+        max_velocity_step={"type": ["number", "null"], "exclusiveMinimum": 0},
+    )
     nni.update(
         hidden={"const": h},
         use_bias={"const": bool(s.use_bias)},

@@ -20,6 +20,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from fricomp import params as params_file
 from fricomp import presets
 from fricomp import reference as ref
 from fricomp.controllers import Controller, NeuroFuzzyController
@@ -196,7 +197,8 @@ def pretrained_simulation(
     pre_sim = closed_loop(plant, controller.replace(dither=dither, learn_nfn=False, learn_nni=True), sensor, period)
     pre = pre_sim.run(excitation, true_jacobian=true_jacobian)
     sim = closed_loop(plant, _with_jacobian_floor(controller, pre), sensor, period)
-    sim.set_params(pre_sim.get_params())
+    # the identified weights only: this loop's Jacobian floor is the one set from pre-training above
+    sim.set_params(params_file.without_commissioning(pre_sim.get_params()))
     return sim, pre
 
 

@@ -3,6 +3,7 @@
 Valid files of several sizes (the default controller's, with biases, the largest network
 with short numbers), the spellings the reader must accept (escapes, exponents, counts
 written as reals, white space) and a few near misses; all below the harness's 4096 bytes.
+Format /1 (the weights only) and /2 (with the section "commissioning", null for none).
 """
 
 import json
@@ -11,6 +12,7 @@ from pathlib import Path
 
 OUT = Path(__file__).resolve().parent / "corpus" / "params"
 FORMAT = "fricomp-neurofuzzy-params/1"
+FORMAT_2 = "fricomp-neurofuzzy-params/2"
 
 
 def params(rng, hidden, use_bias, terms, digits):
@@ -62,6 +64,28 @@ def main():
         "near-nan.json": json.dumps(default, **compact).replace('"bo":0.0', '"bo":NaN'),
         "near-truncated.json": json.dumps(default, **compact)[:700],
     }
+    rng2 = random.Random(2)  # apart, so that the /1 seeds above stay as they were
+    recommended = params(rng2, 5, False, [1, 1, 2], 17)
+    recommended["nfn"]["weights"] = [round(rng2.uniform(-2, 2), 17) for _ in range(2)]
+    section = {"plant_gain": 0.0310, "pi_kp": 4.0, "pi_ki": 2.0, "jacobian_floor": 0.0248, "max_velocity_step": 2.5}
+    v2 = {**recommended, "format": FORMAT_2, "commissioning": section}
+    none = {
+        **default,
+        "format": FORMAT_2,
+        "commissioning": {**section, "jacobian_floor": None, "max_velocity_step": None},
+    }
+    seeds.update(
+        {
+            "valid-v2-recommended.json": json.dumps(v2, indent=1),
+            "valid-v2-default-nulls.json": json.dumps(none, **compact),
+            "near-v2-no-section.json": json.dumps({**default, "format": FORMAT_2}, **compact),
+            "near-v1-with-section.json": json.dumps({**v2, "format": FORMAT}, **compact),
+            "near-v2-kp-negative.json": json.dumps(v2, **compact).replace('"pi_kp":4.0', '"pi_kp":-4.0'),
+            "near-v2-step-zero.json": json.dumps(v2, **compact).replace(
+                '"max_velocity_step":2.5', '"max_velocity_step":0'
+            ),
+        }
+    )
     for name, text in seeds.items():
         (OUT / name).write_text(text)
 

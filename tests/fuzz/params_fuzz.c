@@ -2,11 +2,13 @@
  * libFuzzer harness of the parameter-file reader of rt/ (rt/params_json.c, jsmn inside):
  * arbitrary bytes into fc_rt_params_parse. Properties:
  *  - it returns 0 or -1, and a refusal is one line of printable ASCII;
- *  - an accepted set has sizes within the capacities and finite values;
+ *  - an accepted set has sizes within the capacities and finite values (the commissioning
+ *    section's floor may be -inf and its bound +inf: the file's null);
  *  - fc_rt_params_format writes text that parses back to the identical set (bit for bit);
- *  - loading it into the core's default neuro-fuzzy controller: fc_controller_check_params
- *    and fc_controller_set_params agree, and a loaded controller gives finite torques
- *    within the limit.
+ *  - loading it into the core's default neuro-fuzzy controller and into the recommended one
+ *    (the two fricomp_rt --params loads into): fc_controller_check_params and
+ *    fc_controller_set_params agree, and a loaded controller gives finite torques within
+ *    the limit.
  * Build and run: make -C tests/fuzz (tests/fuzz/Makefile; EXTRA_SRC_params = rt/params_json.c).
  */
 #include <stdint.h>
@@ -14,6 +16,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "fc_recommended.h"
 #include "params_json.h"
 
 #define FAIL(what)                                                                                                     \
@@ -57,6 +60,12 @@ static void check_accepted(const fc_nfc_params_t *p)
     for (k = 0; k < rules; ++k)
         if (!fc_is_finite(p->weight[k]))
             FAIL("accepted a non-finite NFN weight");
+    if (p->has_commissioning != 0 && p->has_commissioning != 1)
+        FAIL("accepted a commissioning flag other than 0 or 1");
+    if (p->has_commissioning && (!fc_is_finite(p->plant_gain) || !fc_is_finite(p->pi_kp) || !fc_is_finite(p->pi_ki) ||
+                                 !(fc_is_finite(p->jacobian_floor) || p->jacobian_floor < 0) ||
+                                 !(fc_is_finite(p->max_velocity_step) || p->max_velocity_step > 0)))
+        FAIL("accepted a NaN or a wrong-signed infinity in the commissioning section");
 }
 
 static void check_round_trip(const fc_nfc_params_t *p)
@@ -72,10 +81,10 @@ static void check_round_trip(const fc_nfc_params_t *p)
         FAIL("the written text reads back to another set");
 }
 
-static void check_load(const fc_nfc_params_t *p)
+static void check_load(const fc_nfc_params_t *p, int recommended)
 {
     static fc_controller_t ctrl;
-    fc_controller_config_t cfg = fc_controller_default_config();
+    fc_controller_config_t cfg = recommended ? fc_controller_recommended_config(1) : fc_controller_default_config();
     fc_params_fault_t fault;
     fc_status_t checked, set;
     int k;
@@ -110,6 +119,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     }
     check_accepted(&p);
     check_round_trip(&p);
-    check_load(&p);
+    check_load(&p, 0);
+    check_load(&p, 1);
     return 0;
 }

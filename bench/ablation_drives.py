@@ -41,7 +41,13 @@ def _nfn(**changes):
 # name: seed -> controller; each differs from the default only as named
 VARIANTS = {
     "default": _v(),
-    "rest 10 Kp after 20 ms (the previous default)": _v(rest_gain=10 * KP, rest_samples=20),
+    # the viscous feedforward b * w_d (docs/learning.md): off is the previous default
+    "no viscous feedforward (the previous default)": _v(viscous_rate=0.0),
+    "viscous rate 5e-5": _v(viscous_rate=5e-5),
+    "viscous rate 2e-4": _v(viscous_rate=2e-4),
+    "viscous rate 3e-4": _v(viscous_rate=3e-4),
+    "viscous rate 1e-3": _v(viscous_rate=1e-3),
+    "rest 10 Kp after 20 ms (the default before that)": _v(rest_gain=10 * KP, rest_samples=20),
     "rest 10 Kp after 20 ms, no retune": _v(
         rest_gain=10 * KP, rest_samples=20, commission=Commission(enable=True, retune_radius=0.0)
     ),

@@ -542,3 +542,26 @@ def test_noise_at_rest_does_not_grow_the_learned_levels():
         rt.step(0.0, float(np.clip(x, -0.0049, 0.0049)))
     after = np.array(rt.get_params()["nfn"]["weights"])
     assert np.max(np.abs(after - before)) < 0.05
+
+
+def test_the_default_learns_a_viscous_feedforward_and_the_paper_preset_does_not():
+    """The default's T2 = NFN + b·w_d: b grows from 0 towards the motor's B while it moves, stays
+    within [0, viscous_limit]; reset forgets it; the paper configuration has none (b stays 0)."""
+    ctrl = presets.neurofuzzy_controller(5)
+    assert ctrl.viscous_rate > 0 and ctrl.viscous_limit > 0
+    rt, motor = fc.ControllerRuntime(ctrl, TS), Motor(seed=5)
+    drive(rt, motor, 34000)
+    assert phase(rt) == lib.FC_PHASE_COMPENSATE
+    # b only learns after the 10 s excitation: it has the share of B the NFN's levels did not take
+    assert 0.05 * motor.B < rt.viscous < 1.5 * motor.B, rt.viscous
+    rt.reset()
+    assert rt.viscous == 0.0
+    paper = fc.ControllerRuntime(presets.paper_neurofuzzy_controller(5), TS)
+    drive(paper, Motor(seed=5), 5000)
+    assert paper.viscous == 0.0
+
+
+@pytest.mark.parametrize("field,value", [("viscous_rate", -1.0), ("viscous_limit", float("nan"))])
+def test_viscous_settings_are_checked_by_the_core(field, value):
+    with pytest.raises(fc.marshal.FieldError, match=rf"^controller\.{field}: must"):
+        fc.ControllerRuntime(presets.neurofuzzy_controller(1, **{field: value}), TS)

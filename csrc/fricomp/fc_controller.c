@@ -31,6 +31,8 @@ fc_controller_config_t fc_controller_default_config(void)
     cfg.neurofuzzy.normalise = 0;
     cfg.neurofuzzy.rest_gain = 0;
     cfg.neurofuzzy.rest_samples = 0;
+    cfg.neurofuzzy.viscous_rate = 0;
+    cfg.neurofuzzy.viscous_limit = 0;
     cfg.baseline = fc_baseline_default_config();
     return cfg;
 }
@@ -58,6 +60,10 @@ static fc_status_t fc_nfc_validate(const fc_nfc_config_t *cfg, const char **fiel
         return fc_reject(field, FIN("low_speed_velocity"), FC_ERR_NONFINITE);
     if (!FC_ISFINITE(cfg->rest_gain))
         return fc_reject(field, FIN("rest_gain"), FC_ERR_NONFINITE);
+    if (!FC_ISFINITE(cfg->viscous_rate))
+        return fc_reject(field, FIN("viscous_rate"), FC_ERR_NONFINITE);
+    if (!FC_ISFINITE(cfg->viscous_limit))
+        return fc_reject(field, FIN("viscous_limit"), FC_ERR_NONFINITE);
     if (cfg->jacobian_min > cfg->jacobian_max)
         return fc_reject(field, F("jacobian_min", "must be <= jacobian_max"), FC_ERR_LIMIT);
     if (cfg->sign_deadband < 0)
@@ -72,6 +78,10 @@ static fc_status_t fc_nfc_validate(const fc_nfc_config_t *cfg, const char **fiel
         return fc_reject(field, F("rest_gain", "must be >= 0"), FC_ERR_LIMIT);
     if (cfg->rest_samples < 0)
         return fc_reject(field, F("rest_samples", "must be >= 0"), FC_ERR_LIMIT);
+    if (cfg->viscous_rate < 0)
+        return fc_reject(field, F("viscous_rate", "must be >= 0"), FC_ERR_LIMIT);
+    if (cfg->viscous_limit < 0)
+        return fc_reject(field, F("viscous_limit", "must be >= 0"), FC_ERR_LIMIT);
     st = fc_commission_validate(&cfg->commission, &f);
     if (st != FC_OK)
         return fc_reject(field, FC_WIDEN(f, FC_PATH_COMMISSION, FC_PATH_NFC), st);
@@ -157,6 +167,7 @@ static void fc_nfc_restart(fc_nfc_t *n)
     n->rest_count = 0;
     n->saturated = 0;
     n->trace.output = 0;
+    n->reference_past = 0;
 }
 
 fc_status_t fc_controller_init(fc_controller_t *c, const fc_controller_config_t *cfg)
@@ -211,6 +222,7 @@ void fc_controller_reset(fc_controller_t *c)
         fc_commission_init(&c->nfc.comm, &c->cfg.neurofuzzy.commission, &c->cfg.neurofuzzy.plausibility, c->cfg.period,
                            c->cfg.pi.output_limit, c->cfg.dither_seed);
         c->nfc.gain = c->cfg.neurofuzzy.gain;
+        c->nfc.viscous = 0;
     }
     if (FC_CONTROLLER_IS_BASELINE(c->cfg.kind))
         fc_baseline_reset(&c->baseline);
@@ -287,7 +299,12 @@ static fc_real_t fc_nfc_compensate(fc_nfc_t *n, const fc_nfc_config_t *cfg, fc_r
         if (learn_nfn) {
             /* e_c(k) = w_d(k) - w-hat(k)   (eq. 9) */
             fc_real_t ec = reference - (cfg->error_from_plant ? measured : estimate);
-            fc_nfn_learn(&n->nfn, &n->trace, fc_nfc_teaching(n, cfg, ec, jac, t1, t1p, error, moving));
+            fc_real_t g = fc_nfc_teaching(n, cfg, ec, jac, t1, t1p, error, moving);
+            fc_nfn_learn(&n->nfn, &n->trace, g);
+            /* the viscous part of what the PI supplies goes to b, not into the NFN's levels; at rest
+             * g is the breakaway's, which w_d(k-1) ~ 0 would barely move anyway */
+            if (cfg->viscous_rate > 0 && moving && cfg->law >= FC_NFC_LAW_FEEDBACK_ERROR)
+                n->viscous = fc_clamp(n->viscous + cfg->viscous_rate * g * n->reference_past, 0, cfg->viscous_limit);
         }
         n->nni_output = estimate;
         n->jacobian = jac;
@@ -302,6 +319,10 @@ static fc_real_t fc_nfc_compensate(fc_nfc_t *n, const fc_nfc_config_t *cfg, fc_r
         }
     } else
         in[2] = cfg->sign_at_rest_from_error ? cfg->rest_sign_level * fc_sgn(error) : 0;
+    n->reference_past = reference;
+    /* b stays 0 without viscous_rate: the paper's T2 is the NFN's output alone, bit for bit */
+    if (n->viscous != 0)
+        return fc_nfn_forward(&n->nfn, in, &n->trace) + n->viscous * reference;
     return fc_nfn_forward(&n->nfn, in, &n->trace);
 }
 
@@ -547,6 +568,11 @@ fc_real_t fc_controller_nni_output(const fc_controller_t *c)
 fc_real_t fc_controller_jacobian(const fc_controller_t *c)
 {
     return FC_NF(c) ? c->nfc.jacobian : 0;
+}
+
+fc_real_t fc_controller_viscous(const fc_controller_t *c)
+{
+    return FC_NF(c) ? c->nfc.viscous : 0;
 }
 
 fc_real_t fc_controller_jacobian_floor(const fc_controller_t *c)

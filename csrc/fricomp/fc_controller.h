@@ -77,6 +77,13 @@ typedef struct {
      *  creeps); before that, and with 0, the PI's Kp. >= 0. */
     fc_real_t rest_gain;
     int32_t rest_samples; /**< see rest_gain; >= 0 */
+    /** > 0: T2 also holds a learned viscous feedforward b * w_d(k) on the reference velocity, taught by the
+     *  same g as the NFN while the shaft moves (laws FEEDBACK_ERROR and HYBRID): b += viscous_rate * g *
+     *  w_d(k-1), within [0, viscous_limit]. Without it the NFN's per-direction level absorbs B * |w| and
+     *  overshoots at every reversal (docs/learning.md). Feedforward on w_d, not feedback of the measured
+     *  w: it cannot destabilise the loop. 0 = none (paper). >= 0, finite [per N·m of g per rad/s]. */
+    fc_real_t viscous_rate;
+    fc_real_t viscous_limit; /**< upper bound of b [N·m·s/rad]; >= 0, finite */
 } fc_nfc_config_t;
 
 typedef struct {
@@ -103,6 +110,8 @@ typedef struct {
     fc_commission_t comm;       /**< phase, identification and plausibility state */
     fc_real_t gain;             /**< identified plant gain the learning law uses (cfg.gain at reset; kept by restart) */
     int32_t rest_count;         /**< consecutive samples at rest (|w| <= sign_deadband), saturating */
+    fc_real_t viscous;          /**< learned viscous feedforward b [N·m·s/rad] (viscous_rate; kept by restart) */
+    fc_real_t reference_past;   /**< w_d(k-1), the reference the last b * w_d was formed from [rad/s] */
     int32_t saturated; /**< 1 when the last command hit the limit: the laws other than INDIRECT skip that sample */
     fc_real_t jacobian_floor; /**< lower clamp of dw-hat/dT in force: cfg jacobian_min, or what commissioning set */
     int32_t learn_nfn;        /**< online learning switches (cfg at init; fc_controller_set_learning) */
@@ -303,6 +312,8 @@ fc_real_t fc_controller_nni_output(const fc_controller_t *c);
 fc_real_t fc_controller_jacobian(const fc_controller_t *c);
 /** The Jacobian floor in force in the NFN update (jacobian_min, or the one commissioning set). */
 fc_real_t fc_controller_jacobian_floor(const fc_controller_t *c);
+/** The learned viscous feedforward b [N·m·s/rad] (fc_nfc_config_t.viscous_rate); 0 for other kinds. */
+fc_real_t fc_controller_viscous(const fc_controller_t *c);
 /** The configuration the controller was initialised with (what commissioning changes is state, not here). */
 const fc_controller_config_t *fc_controller_config(const fc_controller_t *c);
 /** The activations of the NFN's last forward pass, the ones the next update pairs with; NULL unless neuro-fuzzy. */

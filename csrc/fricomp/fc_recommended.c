@@ -38,6 +38,11 @@ fc_controller_config_t fc_controller_recommended_config(uint32_t seed)
     /* the Karnopp direction at rest: sgn(e) within 0.005 rad/s (2.5 sigma of the preset's noise) */
     n->sign_at_rest_from_error = 1;
     n->sign_deadband = FC_R(0.005);
+    /* the PI's viscous share goes to a feedforward b * w_d (fc_nfc_config_t.viscous_rate): the levels then
+     * hold the friction, not B |w| as well, and stop overshooting at reversals; slow (b takes tens of
+     * seconds), so the levels still carry part of it (docs/learning.md: 1e-4 against 0, 3e-4, 1e-3) */
+    n->viscous_rate = FC_R(1e-4);
+    n->viscous_limit = 5;
     n->commission.enable = 1;
     n->plausibility.enable = 1;
     return cfg;

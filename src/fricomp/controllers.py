@@ -369,6 +369,13 @@ class NeuroFuzzyController(Controller):
         "hybrid" at rest teaches with rest_gain·e [N·m/(rad/s)] once at rest for more than
         ``rest_samples`` samples (before that, and with 0, the PI's Kp).
     rest_samples : int, default 0
+    viscous_rate : float, default 0
+        > 0 (laws "feedback_error" and "hybrid"): T2 also holds a learned viscous feedforward
+        b·w_d on the reference velocity, b += viscous_rate·g·w_d while the shaft moves, so the
+        NFN's levels learn the friction and not B·|w| as well (they overshoot at reversals
+        otherwise); 0 = none (paper). The learned b: ``fricomp.ControllerRuntime.viscous``.
+    viscous_limit : float, default 0
+        b stays within [0, viscous_limit] [N·m·s/rad].
     jacobian_floor_fraction : float, optional
         Not a C setting: when given, :func:`fricomp.protocol.run_case` sets
         ``jacobian_min`` to this fraction of the Jacobian identified in pre-training.
@@ -396,6 +403,8 @@ class NeuroFuzzyController(Controller):
     normalise: float = 0.0
     rest_gain: float = 0.0
     rest_samples: int = 0
+    viscous_rate: float = 0.0
+    viscous_limit: float = 0.0
     jacobian_floor_fraction: float | None = None
     commission: Commission = field(default_factory=Commission)
     plausibility: Plausibility = field(default_factory=Plausibility)
@@ -411,4 +420,5 @@ class NeuroFuzzyController(Controller):
         Member("law", "neurofuzzy.law", choices=_LAWS, what="learning law"),
         *named("gain", "normalise", "rest_gain", "rest_samples", "rest_sign_level", prefix="neurofuzzy."),
         Member("low_speed_velocity", "neurofuzzy.low_speed_velocity"),
+        *named("viscous_rate", "viscous_limit", prefix="neurofuzzy."),
     )

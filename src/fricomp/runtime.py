@@ -123,6 +123,11 @@ class _ControllerOps:
         return float(_core("fc_controller_jacobian_floor")(self._controller_ptr()))
 
     @property
+    def viscous(self) -> float:
+        """The learned viscous feedforward b of T2 = NFN + b·w_d [N·m·s/rad] (``viscous_rate``; 0 otherwise)."""
+        return float(_core("fc_controller_viscous")(self._controller_ptr()))
+
+    @property
     def plausibility_flags(self) -> Fault:
         """The plausibility :class:`Fault` bits raised by the last sample alone (not sticky)."""
         return Fault(int(_core("fc_controller_plausibility_flags")(self._controller_ptr())))

@@ -230,6 +230,67 @@ static void test_no_learning_after_saturation(void)
     CHECK(moved == 0);
 }
 
+/* The viscous feedforward: b(k) = clamp(b(k-1) + viscous_rate * g * w_d(k-1)) while moving, and
+ * T2 = NFN + b * w_d(k); b unchanged at rest, kept by restart, zeroed by reset, and off (0) at rate 0. */
+static void test_viscous_feedforward(void)
+{
+    fc_controller_config_t cfg = nf_config(FC_NFC_LAW_HYBRID, 0.05);
+    fc_controller_t c;
+    motor_t m = {0};
+    double w = 0, worst = 0, ref_past = 0, worst_t2 = 0;
+    const double rate = 2e-3, limit = 0.5;
+    int k, moved_steps = 0, rest_steps_changed = 0;
+    cfg.neurofuzzy.viscous_rate = (fc_real_t)rate;
+    cfg.neurofuzzy.viscous_limit = (fc_real_t)limit;
+    CHECK_STATUS(fc_controller_init(&c, &cfg), FC_OK);
+    for (k = 0; k < 4000; ++k) {
+        double ref = sin(2 * 3.14159265358979 * 0.5 * k * 1e-3), meas = w, g, expected;
+        double before = fc_controller_viscous(&c);
+        const int saturated = c.nfc.saturated;
+        w = motor_step(&m, fc_controller_step(&c, (fc_real_t)ref, (fc_real_t)meas));
+        /* T2 = the NFN's output + b * w_d(k), with the b after this sample's update */
+        {
+            double t2 = c.nfc.trace.output + fc_controller_viscous(&c) * ref;
+            double err = fabs(c.t2 - t2);
+            if (err > worst_t2)
+                worst_t2 = err;
+        }
+        if (k < 2) {
+            ref_past = ref;
+            continue;
+        }
+        if (fabs(meas) > 0.005 && !saturated) {
+            g = c.t1;
+            expected = before + rate * g * ref_past;
+            expected = expected < 0 ? 0 : (expected > limit ? limit : expected);
+            if (fabs(fc_controller_viscous(&c) - expected) > worst)
+                worst = fabs(fc_controller_viscous(&c) - expected);
+            ++moved_steps;
+        } else if (fc_controller_viscous(&c) != before)
+            ++rest_steps_changed;
+        ref_past = ref;
+    }
+    CHECK(worst <= TOL_STEP * 10);
+    CHECK(worst_t2 <= TOL_STEP * 10);
+    CHECK(moved_steps > 1000);
+    CHECK(rest_steps_changed == 0);
+    CHECK(fc_controller_viscous(&c) > 0 && fc_controller_viscous(&c) <= limit);
+    {
+        double b = fc_controller_viscous(&c);
+        fc_controller_restart(&c);
+        CHECK(fc_controller_viscous(&c) == b); /* learned: a new run keeps it */
+        fc_controller_reset(&c);
+        CHECK(fc_controller_viscous(&c) == 0);
+    }
+    /* rate 0 (the paper's and the default config's): b stays 0 */
+    cfg.neurofuzzy.viscous_rate = 0;
+    CHECK_STATUS(fc_controller_init(&c, &cfg), FC_OK);
+    m.w = w = 0;
+    for (k = 0; k < 2000; ++k)
+        w = motor_step(&m, fc_controller_step(&c, (fc_real_t)sin(3.14159265358979 * k * 1e-3), (fc_real_t)w));
+    CHECK(fc_controller_viscous(&c) == 0);
+}
+
 int main(void)
 {
     test_validation();
@@ -237,6 +298,7 @@ int main(void)
     test_gain_reset_and_restart();
     test_direction_input();
     test_no_learning_after_saturation();
+    test_viscous_feedforward();
     printf("variant: %s\n", VARIANT);
     return check_summary("test_learning (" VARIANT ")");
 }

@@ -190,6 +190,14 @@ static void armature(cfg_t *c)
       FC_ERR_NONFINITE)                                                                                                \
     X(nf_rest_samples, (nf(c), c->controller.neurofuzzy.rest_samples = -1), "controller.neurofuzzy.rest_samples",      \
       FC_ERR_LIMIT)                                                                                                    \
+    X(nf_viscous_rate, (nf(c), c->controller.neurofuzzy.viscous_rate = -1), "controller.neurofuzzy.viscous_rate",      \
+      FC_ERR_LIMIT)                                                                                                    \
+    X(nf_viscous_rate_inf, (nf(c), c->controller.neurofuzzy.viscous_rate = INFINITY),                                  \
+      "controller.neurofuzzy.viscous_rate", FC_ERR_NONFINITE)                                                          \
+    X(nf_viscous_limit, (nf(c), c->controller.neurofuzzy.viscous_limit = -1), "controller.neurofuzzy.viscous_limit",   \
+      FC_ERR_LIMIT)                                                                                                    \
+    X(nf_viscous_limit_nan, (nf(c), c->controller.neurofuzzy.viscous_limit = NAN),                                     \
+      "controller.neurofuzzy.viscous_limit", FC_ERR_NONFINITE)                                                         \
     X(nf_law, (nf(c), c->controller.neurofuzzy.law = 9), "controller.neurofuzzy.law", FC_ERR_CONTROLLER)               \
     X(nfn_terms, (nf(c), c->controller.neurofuzzy.nfn.terms[1] = FC_NFN_MAX_TERMS + 1),                                \
       "controller.neurofuzzy.nfn.terms", FC_ERR_SIZE)                                                                  \

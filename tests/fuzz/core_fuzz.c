@@ -230,6 +230,10 @@ static const field_t FIELDS[] = {
     SIMR(controller.baseline.friedland_park.initial_estimate),
     SIMR(controller.baseline.friedland_park.estimate_limit),
     SIMR(controller.baseline.friedland_park.velocity_floor), SIMR(controller.baseline.friedland_park.deadband),
+    /* appended, so that the corpus's field indices keep naming the fields they named */
+    SIMR(controller.neurofuzzy.rest_gain), SIMI(controller.neurofuzzy.rest_samples),
+    SIMR(controller.neurofuzzy.rest_sign_level), SIMR(controller.neurofuzzy.low_speed_velocity),
+    SIMR(controller.neurofuzzy.viscous_rate), SIMR(controller.neurofuzzy.viscous_limit),
 };
 #define NFIELDS (sizeof FIELDS / sizeof FIELDS[0])
 /* clang-format on */
@@ -345,8 +349,11 @@ enum {
     M_MIDWAY = 8,          /* freeze learning, clear faults and restart half-way */
     M_LOAD = 16,           /* a load torque signal */
     M_RERUN = 32,          /* fc_sim_reset and run again: must give the same torques */
-    M_COMMISSION = 64      /* self-commissioning and plausibility checks on, with phases short
+    M_COMMISSION = 64,     /* self-commissioning and plausibility checks on, with phases short
                               enough to pass through within the run */
+    M_RECOMMENDED = 128    /* the controller starts from fc_controller_recommended_config (the
+                              default a user gets: hybrid law, rest teaching, viscous feedforward)
+                              instead of the paper's, whatever the kind byte says */
 };
 
 static void edit_params(reader_t *r, fc_controller_t *c)
@@ -496,6 +503,8 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     /* the fuzzer's cheap way to the neuro-fuzzy controller and a friction model */
     cfg.controller.kind = (fc_controller_kind_t)(take_u8(&r) % 6);
     cfg.plant.friction.model = (fc_friction_model_t)(take_u8(&r) % 8);
+    if (mode & M_RECOMMENDED)
+        cfg.controller = fc_controller_recommended_config(1u + mode);
     if (mode & M_COMMISSION) {
         cfg.controller.neurofuzzy.commission.enable = 1;
         cfg.controller.neurofuzzy.commission.excite_time = (fc_real_t)0.03;

@@ -16,7 +16,7 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 OUT = os.path.join(HERE, "corpus", "core")
 
 # modes (core_fuzz.c)
-CONTROLLER_ONLY, ALL_OUTPUTS, SET_PARAMS, MIDWAY, LOAD, RERUN, COMMISSION = 1, 2, 4, 8, 16, 32, 64
+CONTROLLER_ONLY, ALL_OUTPUTS, SET_PARAMS, MIDWAY, LOAD, RERUN, COMMISSION, RECOMMENDED = 1, 2, 4, 8, 16, 32, 64, 128
 KINDS = {"pi": 0, "neurofuzzy": 1, "oracle": 2, "coulomb-ff": 3, "lugre-obs": 4, "friedland-park": 5}
 MODELS = {"none": 0, "coulomb": 1, "stribeck": 2, "asym": 3, "lugre": 4, "dahl": 5, "tanh": 6, "table": 7}
 
@@ -84,6 +84,22 @@ def main():
             COMMISSION, 32, "neurofuzzy", model, friction if model != "none" else ()
         )
     seeds["ctrl-neurofuzzy-commission-garbage"] = seed(COMMISSION | CONTROLLER_ONLY, 32, "neurofuzzy", "none")
+    # the default controller a user gets (fc_controller_recommended_config), commissioning, then learning
+    for model in ("stribeck", "asym"):
+        seeds[f"sim-recommended-commission-{model}"] = seed(
+            RECOMMENDED | COMMISSION | LOAD | RERUN, 64, "neurofuzzy", model, friction, ref=signal(2, small(3), 40)
+        )
+    seeds["ctrl-recommended-commission-garbage"] = seed(
+        RECOMMENDED | COMMISSION | CONTROLLER_ONLY, 64, "neurofuzzy", "none"
+    )
+    seeds["sim-recommended-midway-set-params"] = seed(
+        RECOMMENDED | MIDWAY | SET_PARAMS,
+        32,
+        "neurofuzzy",
+        "stribeck",
+        friction,
+        extra=bytes([2, 3, 0, 13, 20, 9, 1, 12, 7]),
+    )
     for name, data in seeds.items():
         with open(os.path.join(OUT, name), "wb") as fh:
             fh.write(data)

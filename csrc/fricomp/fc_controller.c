@@ -651,6 +651,7 @@ fc_status_t fc_controller_get_params(const fc_controller_t *c, fc_nfc_params_t *
     p->pi_ki = c->pi.cfg.ki;
     p->jacobian_floor = c->nfc.jacobian_floor;
     p->max_velocity_step = c->nfc.comm.ident.max_velocity_step;
+    p->viscous = c->nfc.viscous;
     return FC_OK;
 }
 
@@ -746,7 +747,8 @@ fc_status_t fc_controller_check_params(const fc_controller_t *c, const fc_nfc_pa
         const fc_real_t jmax = c->cfg.neurofuzzy.jacobian_max, step = p->max_velocity_step;
         bad = fc_params_value(f, "commissioning.plant_gain", -1, -1, p->plant_gain, -INFINITY, INFINITY) ||
               fc_params_value(f, "commissioning.pi_kp", -1, -1, p->pi_kp, 0, INFINITY) ||
-              fc_params_value(f, "commissioning.pi_ki", -1, -1, p->pi_ki, 0, INFINITY);
+              fc_params_value(f, "commissioning.pi_ki", -1, -1, p->pi_ki, 0, INFINITY) ||
+              fc_params_value(f, "commissioning.viscous", -1, -1, p->viscous, 0, c->cfg.neurofuzzy.viscous_limit);
         /* -INFINITY is "no floor" (the paper's); +INFINITY would make every update infinite */
         if (!bad && p->jacobian_floor != -INFINITY)
             bad = fc_params_value(f, "commissioning.jacobian_floor", -1, -1, p->jacobian_floor, -INFINITY, jmax);
@@ -791,6 +793,7 @@ fc_status_t fc_controller_set_params(fc_controller_t *c, const fc_nfc_params_t *
         c->pi.cfg.ki = p->pi_ki;
         c->nfc.jacobian_floor = p->jacobian_floor;
         c->nfc.comm.ident.max_velocity_step = p->max_velocity_step;
+        c->nfc.viscous = p->viscous;
     }
     /* trained parameters: no commissioning needed (FC_PHASE_NONE stays NONE) */
     fc_commission_skip(&c->nfc.comm);

@@ -163,6 +163,8 @@ typedef struct {
                                       +INFINITY, <= the configured jacobian_max */
     fc_real_t max_velocity_step; /**< the plausibility bound of one sample's velocity change [rad/s]
                                       (fc_identification_t.max_velocity_step); INFINITY = none; > 0, not NaN */
+    fc_real_t viscous; /**< the learned viscous feedforward b [N·m·s/rad] (fc_nfc_config_t.viscous_rate), within
+                            [0, the configured viscous_limit] */
 } fc_nfc_params_t;
 
 /** PI with the paper's gains at 1 kHz; neuro-fuzzy settings at the project preset. */

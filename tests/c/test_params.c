@@ -110,6 +110,9 @@ static void test_refuses_each_field_by_name(void)
     expect_refused(&p, "commissioning.max_velocity_step", -1, -1, FC_PARAMS_NONFINITE);
     p = good, p.max_velocity_step = NAN,
     expect_refused(&p, "commissioning.max_velocity_step", -1, -1, FC_PARAMS_NONFINITE);
+    /* the learned viscous feedforward: within [0, viscous_limit] of the configuration (0 here: none) */
+    p = good, p.viscous = (fc_real_t)1e-3, expect_refused(&p, "commissioning.viscous", -1, -1, FC_PARAMS_RANGE);
+    p = good, p.viscous = -NAN, expect_refused(&p, "commissioning.viscous", -1, -1, FC_PARAMS_NONFINITE);
     /* without has_commissioning those values are not part of the set */
     p = good, p.has_commissioning = 0, p.plant_gain = NAN, p.pi_kp = -1, p.jacobian_floor = NAN;
     p.max_velocity_step = 0;

@@ -512,3 +512,40 @@ def test_the_default_preset_is_read_through_the_tables():
         rec = lib.fc_controller_recommended_config(seed)
         assert presets.neurofuzzy_controller(seed) == marshal.read(fc.Controller, rec, "controller")
         assert presets.neurofuzzy_controller(seed).nni.seed == rec.neurofuzzy.nni.seed
+
+
+def _slow_new(obj, path, table=None):
+    """marshal.new through the checking path alone (every row by _fill_row), for the generated writer to match."""
+    table = table or obj.C_TABLE
+    cfg = ffi.new(table.ctype + " *", table.default(obj)) if table.default else ffi.new(table.ctype + " *")
+    for i in range(len(table.plan)):
+        marshal._fill_row(obj, cfg[0], path, table, i)
+    return cfg
+
+
+@pytest.mark.parametrize(
+    "obj",
+    [
+        *READ_BACK,
+        fc.PI(kp=4, ki=np.float64(2.0), anti_windup=np.bool_(False)),  # not the fast types: the checking path
+        fc.NNI(hidden=np.int64(7), use_bias=1, seed=2**32 - 1),
+        fc.Plant(inertia=1, substeps=np.int32(3), delay=1, friction=fr.Coulomb(coulomb=1)),
+    ],
+    ids=lambda o: type(o).__name__,
+)
+def test_generated_writer_writes_what_the_checking_path_writes(obj):
+    """The straight assignments a table's writer makes for float/int/bool values give the same C struct as the
+    checking path (conversions, shapes, nested defaults) row by row, member for member."""
+    fast, slow = marshal.new(obj, "x"), _slow_new(obj, "x")
+    assert marshal._same(marshal._leaves(fast[0]), marshal._leaves(slow[0]))
+
+
+def test_generated_writer_still_refuses_out_of_range_integers():
+    with pytest.raises(FieldError, match=r"^sensor\.seed: out of the range of the C core's uint32_t"):
+        marshal.new(fc.Sensor(seed=2**32), "sensor")
+    with pytest.raises(FieldError, match=r"^sensor\.seed: out of the range"):
+        marshal.new(fc.Sensor(seed=-1), "sensor")
+    with pytest.raises(FieldError, match=r"^plant\.substeps: must be an integer, got 2\.5"):
+        marshal.new(fc.Plant(substeps=2.5), "plant")
+    with pytest.raises(FieldError, match=r"^pi\.anti_windup: must be True or False, got 2"):
+        marshal.new(fc.PI(anti_windup=2), "pi")

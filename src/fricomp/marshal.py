@@ -150,13 +150,15 @@ class Struct:
     def __post_init__(self):
         # every C member named must exist: a renamed C field fails at import, not at run time.
         # The plan resolves each row once (its C members' parent path, name and type), so that
-        # fill does no type lookups per call: a Simulation is built in sweeps thousands of times.
+        # fill does no type lookups per call: a Simulation is built in sweeps thousands of times; the writer
+        # generated from the plan assigns the common values straight (_compile).
         t = ffi.typeof(self.ctype)
         plan = tuple(
             (m, tuple((tuple(c.split(".")[:-1]), c.split(".")[-1], _member_type(t, c)) for c in m.members))
             for m in self.members
         )
         object.__setattr__(self, "plan", plan)
+        object.__setattr__(self, "writer", _compile(plan, tuple(_fast_kind(m, targets) for m, targets in plan)))
 
     def extend(self, *members: Member, ctype: str | None = None, default=None) -> Struct:
         """This table with more rows (a subclass's fields)."""
@@ -171,6 +173,22 @@ def named(*names: str, prefix: str = "", booleans: Sequence[str] = ()) -> tuple[
 def same_named(ctype: str, booleans: Sequence[str] = ()) -> tuple[Member, ...]:
     """Rows for a struct whose Python fields are named as all its C members."""
     return named(*c_fields(ctype), booleans=booleans)
+
+
+def _fast_kind(m: Member, targets) -> type | None:
+    """The Python type (float, int, bool) that a row writes as it is, with no conversion or check: a plain
+    attribute into real (integer) C members. fill takes a value of exactly that type straight to the C members
+    (most rows, most values); any other value, or row, goes the checking path."""
+    if m.choices is not None or m.length or not m.attr.isidentifier() or m.kind not in (None, BOOL):
+        return None
+    if not all(name.isidentifier() and all(p.isidentifier() for p in head) for head, name, _ in targets):
+        return None
+    kinds = {t.cname in ("double", "float") if t.kind == "primitive" else None for _, _, t in targets}
+    if kinds == {True} and m.kind is None:
+        return float
+    if kinds == {False} and all(t.cname not in ("char", "_Bool") for _, _, t in targets):
+        return bool if m.kind == BOOL else int  # True/False as they are into an integer member: 1/0
+    return None
 
 
 def _member_type(ctype, path: str):
@@ -238,30 +256,61 @@ def new(obj, path: str, table: Struct | None = None):
 def fill(obj, cfg, path: str, table: Struct | None = None) -> None:
     """Write ``obj`` into the C struct ``cfg`` through its table (a :class:`FieldError` for a wrong type or shape)."""
     table = table or table_of(obj)
-    for m, targets in table.plan:  # type: ignore[attr-defined]
-        value = getattr(obj, m.attr) if "." not in m.attr else _get(obj, m.attr, path)
-        where = f"{path}.{m.attr}" if path else m.attr
-        if m.length:
-            if isinstance(value, (str, bytes)) or not isinstance(value, (Sequence, np.ndarray)):
-                raise FieldError(where, "must be a sequence", value)
-            value = len(value)
-        for head, name, t in targets:
-            parent = cfg
-            for part in head:
-                parent = getattr(parent, part)
-            if t.kind == "struct":
-                sub = m.table or (_table_for(obj, m.attr, value, where, t.cname) if value is not None else None)
-                if m.default is not None:
-                    setattr(parent, name, m.default(value))
-                elif sub is not None and sub.default is not None:
-                    setattr(parent, name, sub.default(value))
-                if value is not None:
-                    fill(value, getattr(parent, name), where, sub)
-            elif t.kind == "array":
-                if value is not None:
-                    _fill_array(getattr(parent, name), value, _shape(m.shape, obj), where)
-            else:
-                _set(parent, name, _convert(value, m, t, where), value, where, t)
+    table.writer(obj, cfg, path, table, _fill_row)  # type: ignore[attr-defined]
+
+
+def _compile(plan, fast) -> Callable:
+    """The table's fill routine, generated once from its rows (as dataclasses generates ``__init__``).
+
+    A row in ``fast`` (a plain attribute into real, or integer, C members) is one straight assignment when the
+    value has exactly that Python type (most rows, most values): nothing to convert or check. Every other row,
+    or value, goes through :func:`_fill_row`, the checking path, in the table's order (a nested struct's
+    default is written before the rows that fill its members).
+    """
+    heads = sorted({head for (m, targets), f in zip(plan, fast, strict=True) if f for head, _, _ in targets if head})
+    names = {(): "cfg", **{head: f"p{k}" for k, head in enumerate(heads)}}
+    lines = ["def writer(obj, cfg, path, table, slow):"]
+    lines += [f"    p{k} = cfg.{'.'.join(head)}" for k, head in enumerate(heads)]
+    for i, ((m, targets), f) in enumerate(zip(plan, fast, strict=True)):
+        if f is None:
+            lines.append(f"    slow(obj, cfg, path, table, {i})")
+            continue
+        lines += [f"    v = obj.{m.attr}", f"    if type(v) is {f.__name__}:", "        try:"]
+        lines += [f"            {names[head]}.{name} = v" for head, name, _ in targets]
+        lines += ["        except OverflowError:", f"            slow(obj, cfg, path, table, {i})"]
+        lines += ["    else:", f"        slow(obj, cfg, path, table, {i})"]
+    lines.append("    return None")
+    namespace: dict = {}
+    exec("\n".join(lines), namespace)  # noqa: S102 - the names are the tables' own (checked identifiers)
+    return namespace["writer"]
+
+
+def _fill_row(obj, cfg, path: str, table: Struct, i: int) -> None:
+    """Write row ``i`` of ``table``, checking the value's type and shape (a :class:`FieldError` names it)."""
+    m, targets = table.plan[i]  # type: ignore[attr-defined]
+    value = getattr(obj, m.attr) if "." not in m.attr else _get(obj, m.attr, path)
+    where = f"{path}.{m.attr}" if path else m.attr
+    if m.length:
+        if isinstance(value, (str, bytes)) or not isinstance(value, (Sequence, np.ndarray)):
+            raise FieldError(where, "must be a sequence", value)
+        value = len(value)
+    for head, name, t in targets:
+        parent = cfg
+        for part in head:
+            parent = getattr(parent, part)
+        if t.kind == "struct":
+            sub = m.table or (_table_for(obj, m.attr, value, where, t.cname) if value is not None else None)
+            if m.default is not None:
+                setattr(parent, name, m.default(value))
+            elif sub is not None and sub.default is not None:
+                setattr(parent, name, sub.default(value))
+            if value is not None:
+                fill(value, getattr(parent, name), where, sub)
+        elif t.kind == "array":
+            if value is not None:
+                _fill_array(getattr(parent, name), value, _shape(m.shape, obj), where)
+        else:
+            _set(parent, name, _convert(value, m, t, where), value, where, t)
 
 
 def _get(obj, attr: str, path: str | None = None):
@@ -382,12 +431,20 @@ def _fill_array(dst, value, shape: tuple, where: str) -> None:
     if len(value) > len(dst):
         return  # more than the C array holds: refused by the C core through its size field
     item = ffi.typeof(dst).item
+    if rest:
+        rows = rest[0] if isinstance(rest[0], (Sequence, np.ndarray)) else None
+        for i, v in enumerate(value):
+            _fill_array(dst[i], v, (rows[i] if rows is not None else rest[0], *rest[1:]), f"{where}[{i}]")
+        return
+    fast = float if item.cname in ("double", "float") else int
     for i, v in enumerate(value):
-        if rest:
-            row = rest[0][i] if isinstance(rest[0], (Sequence, np.ndarray)) else rest[0]
-            _fill_array(dst[i], v, (row, *rest[1:]), f"{where}[{i}]")
-        else:
-            _set(dst, i, _scalar(v, item.cname, f"{where}[{i}]"), v, f"{where}[{i}]", item)
+        if type(v) is fast:  # as fill's fast path: the value as it is, no conversion to check
+            try:
+                dst[i] = v
+                continue
+            except OverflowError:
+                pass
+        _set(dst, i, _scalar(v, item.cname, f"{where}[{i}]"), v, f"{where}[{i}]", item)
 
 
 # ----------------------------------------------------------------------------- read

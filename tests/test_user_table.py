@@ -150,3 +150,48 @@ def test_table_renders_the_runs():
     assert (
         "| paper plant, Stribeck | 155 ms | 74 ms (Coulomb FF) | 3.1 ms | −98 % | 0.33 | 0.50 | COMPENSATE 1/1" in text
     )
+
+
+def test_verdicts_list_every_miss_and_a_held_reference_is_scored_on_its_error():
+    base = {"commissioning": {"phase": "COMPENSATE", "time": 30.0}}
+    rows = [
+        {"case": "hold", "controller": "pi", "seed": 1, "stuck": 0.0, "rms": 0.0, "max": 0.0},
+        {"case": "hold", "controller": "coulomb_ff", "seed": 1, "stuck": 0.0, "rms": 0.0, "max": 0.0},
+        {"case": "hold", "controller": "neurofuzzy", "seed": 1, "stuck": 0.0, "rms": 0.06, "max": 0.14, **base},
+        {"case": "lag", "controller": "pi", "seed": 1, "stuck": 0.16, "rms": 0.18, "max": 0.27},
+        {"case": "lag", "controller": "neurofuzzy", "seed": 1, "stuck": 0.04, "rms": 0.1, "max": 0.3, **base},
+    ]
+    text = ut.verdicts(rows, ["lag", "hold"])
+    assert "cut >= 80 % against PI: 1/2" in text and "worse than PI by > 5 % (stuck, RMS or max): 2" in text
+    assert "- lag seed 1: cut < 80 %; worse than PI on max" in text
+    assert "- hold seed 1: worse than PI on rms, max" in text
+    hold = ut.table(rows, [1], ["hold"])
+    assert "– (PI never sticks) | 0.06 rad/s (PI 0) | 0.14 rad/s (PI 0)" in hold
+
+
+@pytest.mark.parametrize(
+    "setting, message",
+    [
+        ("delay=x", "--set delay = 'x': not a number"),
+        ("inertia=-1", "motor.inertia = -1.0: must be > 0"),
+        ("mass=2", "--set 'mass=2': expected FIELD=VALUE"),
+        ("counts_per_rev=0.5", "motor.counts_per_rev = 0.5: must be >= 1"),
+    ],
+)
+def test_bad_settings_are_one_line_errors_before_anything_runs(setting, message, capsys):
+    with pytest.raises(SystemExit) as exit_:
+        ut.main(["--cases", "paper", "--set", setting])
+    assert exit_.value.code == 2
+    err = capsys.readouterr().err
+    assert message in err and err.count("\n") == 1
+
+
+def test_doc_block_is_replaced_and_a_file_without_it_refused(tmp_path):
+    doc = tmp_path / "b.md"
+    doc.write_text(f"# x\n\n{ut.DOC_BEGIN}\nold\n{ut.DOC_END}\n\nafter\n")
+    ut.write_doc(str(doc), "new table")
+    assert doc.read_text() == f"# x\n\n{ut.DOC_BEGIN}\n\nnew table\n\n{ut.DOC_END}\n\nafter\n"
+    doc.write_text("no block\n")
+    with pytest.raises(ValueError, match="needs exactly one"):
+        ut.write_doc(str(doc), "new table")
+    assert doc.read_text() == "no block\n"

@@ -108,7 +108,9 @@ static void rt_usage(FILE *f)
             "  --excite-time S       commissioning: excitation on its own reference + dither (default 10)\n"
             "  --learn-time S        commissioning: learning on --reference before compensating (default 20)\n"
             "  --plausibility on|off neurofuzzy: implausible readings are flagged and not learned (default on)\n"
-            "  --params FILE         load neuro-fuzzy parameters (JSON of save_params)\n"
+            "  --params FILE         load neuro-fuzzy parameters (JSON of save_params); a /2 file also brings\n"
+            "                        the gain, PI gains, Jacobian floor and plausibility bound commissioning\n"
+            "                        left (--kp, --ki, --jacobian-min given here win over the file's)\n"
             "  --save-params FILE    write the learned parameters after the run\n"
             "  --log FILE.csv        log every sample (written after the run, at most %d samples)\n"
             "  --priority P          SCHED_FIFO priority 1..99, 0 = do not ask (default 80)\n"
@@ -250,6 +252,16 @@ static int rt_number_option(rt_options_t *o, const char *option, const char *val
         rt_number_given[j] = value;
         return 1;
     }
+    return 0;
+}
+
+/* 1 when the numeric option was given on the command line (not its default). */
+static int rt_given(const char *option)
+{
+    size_t j;
+    for (j = 0; j < RT_N_NUMBER_OPTIONS; ++j)
+        if (strcmp(rt_number_options[j].name, option) == 0)
+            return rt_number_given[j] != NULL;
     return 0;
 }
 
@@ -849,8 +861,22 @@ int main(int argc, char **argv)
         fprintf(stderr, "%s: controller rejected the options: %s\n", rt_prog, fc_status_name(st));
         return RT_EXIT_USAGE;
     }
-    if (o.params_path && fc_rt_params_load(o.params_path, &ctrl, err, sizeof err) != 0)
-        rt_bad("--params", o.params_path, err); /* names the value: sizes, type, or the controller's limits */
+    if (o.params_path) {
+        /* a /2 file brings the PI gains and the Jacobian floor commissioning left; an option
+         * given on the command line says otherwise on purpose, and wins */
+        if (fc_rt_params_read(o.params_path, &params, err, sizeof err) != 0)
+            rt_bad("--params", o.params_path, err); /* names the value: sizes, type */
+        if (params.has_commissioning) {
+            if (rt_given("--kp"))
+                params.pi_kp = cc.pi.kp;
+            if (rt_given("--ki"))
+                params.pi_ki = cc.pi.ki;
+            if (rt_given("--jacobian-min"))
+                params.jacobian_floor = cc.neurofuzzy.jacobian_min;
+        }
+        if (fc_rt_params_apply(&ctrl, &params, err, sizeof err) != 0)
+            rt_bad("--params", o.params_path, err); /* the controller's limits */
+    }
     rt_warn_stability(&o, ts);
 
     /* real-time privileges, if permitted: reported, never required */

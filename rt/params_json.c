@@ -694,14 +694,19 @@ static void pj_shortest(double x, char out[32])
 int fc_rt_params_load(const char *path, fc_controller_t *ctrl, char *error, size_t error_size)
 {
     fc_nfc_params_t p;
+    if (fc_rt_params_read(path, &p, error, error_size) != 0)
+        return -1;
+    return fc_rt_params_apply(ctrl, &p, error, error_size);
+}
+
+int fc_rt_params_apply(fc_controller_t *ctrl, const fc_nfc_params_t *params, char *error, size_t error_size)
+{
     fc_params_fault_t f;
     fc_status_t st;
     char key[PJ_KEY], value[32], low[32], high[32];
-    if (fc_rt_params_read(path, &p, error, error_size) != 0)
-        return -1;
-    st = fc_controller_check_params(ctrl, &p, &f);
+    st = fc_controller_check_params(ctrl, params, &f);
     if (st == FC_OK)
-        return fc_controller_set_params(ctrl, &p) == FC_OK ? 0 : -1;
+        return fc_controller_set_params(ctrl, params) == FC_OK ? 0 : -1;
     if (st != FC_ERR_PARAMS || !f.field) {
         snprintf(error, error_size, "the controller takes no parameters: %s", fc_status_name(st));
         return -1;

@@ -47,6 +47,10 @@ int fc_rt_params_read(const char *path, fc_nfc_params_t *params, char *error, si
  */
 int fc_rt_params_load(const char *path, fc_controller_t *ctrl, char *error, size_t error_size);
 
+/** The load of fc_rt_params_load for a set already read (and perhaps edited): checked, refused
+ *  in one line naming the value, else loaded. @return 0 on success, -1 on failure */
+int fc_rt_params_apply(fc_controller_t *ctrl, const fc_nfc_params_t *params, char *error, size_t error_size);
+
 /** Longest text fc_rt_params_format writes (the largest network, every number at full length). */
 #define FC_RT_PARAMS_TEXT_MAX 16384
 

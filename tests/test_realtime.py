@@ -34,6 +34,7 @@ import numpy as np
 import pytest
 
 import fricomp as fc
+from fricomp import params as params_file
 from fricomp import presets
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -380,6 +381,62 @@ def test_params_loaded_drive_the_loop_like_python(exe, tmp_path):
     sim.load_params(path)
     res = sim.run(fc.reference.step(0.3, 1 / RATE, 1.0))
     np.testing.assert_array_equal(read_log(log)["torque"], res.torque)
+
+
+def test_params_carry_what_commissioning_found_into_the_loop(exe, tmp_path):
+    """The default controller commissioned in Python (30 s), its /2 file loaded with --params into the
+    loop's fresh controller: commissioning skipped, the torques those of a fresh Simulation loading the
+    same file, and it keeps learning with the identified gain (--save-params: new weights, the same
+    commissioning values)."""
+    sensor = fc.Sensor(kind="encoder", counts_per_rev=CPR)
+    teacher = fc.Simulation(presets.paper_plant(), DEFAULT_NF, sensor, period=1 / RATE)
+    teacher.run(fc.reference.sine(32.0, 1 / RATE, 1.0, 0.25))
+    assert teacher.phase == fc.Phase.COMPENSATE
+    path, out, log = tmp_path / "p.json", tmp_path / "out.json", tmp_path / "p.csv"
+    teacher.save_params(path)
+    trained = params_file.read(path)
+    assert trained["commissioning"]["plant_gain"] == teacher.identified_gain > 0
+    proc = run(
+        exe,
+        "--controller",
+        "neurofuzzy",
+        "--seconds",
+        2,
+        "--reference",
+        "sine",
+        "--cpr",
+        CPR,
+        "--params",
+        path,
+        "--log",
+        log,
+        "--save-params",
+        out,
+    )
+    assert proc.returncode == 0, proc.stderr
+    assert "commissioning: on, phase FC_PHASE_COMPENSATE" in proc.stdout
+    d = read_log(log)
+    assert np.all(d["phase"] == int(fc.Phase.COMPENSATE))
+    sim = fc.Simulation(presets.paper_plant(), DEFAULT_NF, sensor, period=1 / RATE)
+    sim.load_params(path)
+    res = sim.run(d["reference"])
+    np.testing.assert_array_equal(d["torque"], res.torque)
+    saved = params_file.read(out)
+    assert saved["commissioning"] == trained["commissioning"]
+    assert saved["nfn"]["weights"] != trained["nfn"]["weights"]  # learned on in the loop
+    assert saved == sim.get_params()
+    # --kp, --ki, --jacobian-min given on the command line win over the file's values; the rest is the file's
+    proc = run(
+        exe,
+        *("--controller", "neurofuzzy", "--seconds", 0.01, "--learn", "none", "--params", path),
+        *("--kp", 3, "--jacobian-min", 0.01, "--save-params", out),
+    )
+    assert proc.returncode == 0, proc.stderr
+    assert params_file.read(out)["commissioning"] == {
+        **trained["commissioning"],
+        "pi_kp": 3.0,
+        "jacobian_floor": 0.01,
+    }
 
 
 @pytest.mark.parametrize(

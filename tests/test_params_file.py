@@ -147,6 +147,7 @@ def random_params(
             "pi_ki": rng.choice([0.0, real(0.01, 50)]),
             "jacobian_floor": rng.choice([None, real(-1, 40)]),
             "max_velocity_step": rng.choice([None, real(1e-3, 10)]),
+            "viscous": rng.choice([0.0, 0.0, real(0, 5)]),  # within the recommended limit (5); 0 for the default
         }
     return d
 
@@ -311,13 +312,30 @@ def _mutate_structure(rng: random.Random, d) -> object:
                 "pi_ki": 2.0,
                 "jacobian_floor": None,
                 "max_velocity_step": None,
+                "viscous": 0.0,
             }
         elif which == 2:
             d["format"] = params.FORMAT_1 if d["format"] == params.FORMAT else params.FORMAT
         elif "commissioning" in d:
             key = rng.choice(list(d["commissioning"]))
             d["commissioning"][key] = rng.choice(
-                [None, 0.0, -0.0, -5e-324, 5e-324, -1.0, 1e300, -1e300, 1e-300, True, "0", [0.0], {}]
+                [
+                    None,
+                    0.0,
+                    -0.0,
+                    -5e-324,
+                    5e-324,
+                    -1.0,
+                    5.0,
+                    5.000000000000001,
+                    1e300,
+                    -1e300,
+                    1e-300,
+                    True,
+                    "0",
+                    [0.0],
+                    {},
+                ]
             )
     else:  # values at and just beyond the projection limits of the default and the recommended controller
         field, limit = rng.choice([("weights", 100.0), ("weights", 2.0), ("centres", 3.0), ("widths", 0.05)])
@@ -707,6 +725,7 @@ def test_refusals_name_the_path(checker, tmp_path, change, where):
         ("pi_ki", -5e-324, "must be >= 0.0, as the PI's gains, got -5e-324", "got -5e-324"),
         ("max_velocity_step", 0.0, "must be > 0 or null (no bound), got 0.0", "must be > 0 or null (no bound), got 0"),
         ("max_velocity_step", -2.5, "must be > 0 or null (no bound), got -2.5", "got -2.5"),
+        ("viscous", -1.0, "must be within [0.0, ", "got -1"),
     ],
 )
 def test_commissioning_values_beyond_the_limits_are_refused_on_load(checker, tmp_path, key, value, python, c):
@@ -721,7 +740,7 @@ def test_commissioning_values_beyond_the_limits_are_refused_on_load(checker, tmp
         ok, why = py_verdict(path, ctrl)
         ((c_ok, c_why),) = c_verdicts(checker, [path], load=load)
         assert not ok and not c_ok
-        assert why == f"commissioning.{key}: {python}"
+        assert why.startswith(f"commissioning.{key}: {python}") and why.endswith(f"got {value!r}"), why
         assert c_why.startswith(f"commissioning.{key}: ") and c_why.endswith(c), c_why
 
 

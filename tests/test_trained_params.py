@@ -86,7 +86,9 @@ def test_loaded_into_a_fresh_controller_it_is_the_trained_one(trained):
     assert np.any(again.t2 != 0)  # it compensates
     after = loaded.get_params()
     assert np.any(_weights(after) != _weights(before))  # and it keeps learning
-    assert after["commissioning"] == before["commissioning"]  # what commissioning left stays
+    a, b = dict(after["commissioning"]), dict(before["commissioning"])
+    assert a.pop("viscous") != b.pop("viscous")  # the viscous feedforward learns too
+    assert a == b  # what commissioning left stays
 
 
 def test_a_runtime_loading_the_file_gives_the_simulations_torques(trained):
@@ -129,7 +131,8 @@ def test_reset_and_recommission_go_back_to_the_configuration(trained):
     loaded.load_params(path)
     loaded.recommission()
     assert loaded.phase == fc.Phase.EXCITE
-    assert loaded.get_params()["commissioning"] == own
+    kept = params.read(path)["commissioning"]["viscous"]  # learned, kept as the weights are
+    assert loaded.get_params()["commissioning"] == {**own, "viscous": kept}
     loaded.load_params(path)
     loaded.reset()
     assert loaded.get_params()["commissioning"] == own

@@ -97,7 +97,7 @@ FORMAT, FORMAT_1 = schema()["properties"]["format"]["enum"]
 MAX_BYTES: int = schema()["x-fricomp-max-bytes"]
 # the commissioning values whose infinity a file writes as null: the one each stands for
 _NONE_IS = {"jacobian_floor": -math.inf, "max_velocity_step": math.inf}
-_COMMISSIONING = ("plant_gain", "pi_kp", "pi_ki", "jacobian_floor", "max_velocity_step")
+_COMMISSIONING = ("plant_gain", "pi_kp", "pi_ki", "jacobian_floor", "max_velocity_step", "viscous")
 
 
 def _show(value: Any) -> str:
@@ -458,6 +458,8 @@ def _fault_error(f, d: dict) -> ParamsError:
         return ParamsError(key, "must be > 0" + none.get(field, ""), node)
     if field == "commissioning.jacobian_floor":
         return ParamsError(key, f"must be <= {hi!r}, the controller's jacobian_max, or null (no floor)", node)
+    if field == "commissioning.viscous":
+        return ParamsError(key, f"must be within [{lo!r}, {hi!r}], the controller's viscous_limit", node)
     if field.startswith("commissioning."):
         return ParamsError(key, f"must be >= {lo!r}, as the PI's gains", node)
     if lo == hi == 0:
@@ -505,7 +507,8 @@ def schema_for(controller_ptr) -> dict:
     out = copy.deepcopy(schema())
     out["$id"] = out["$id"] + ":controller"
     nni, nfn = out["properties"]["nni"]["properties"], out["properties"]["nfn"]["properties"]
-    jmax = float(lib.fc_controller_config(controller_ptr).neurofuzzy.jacobian_max)
+    cfg = lib.fc_controller_config(controller_ptr)
+    jmax = float(cfg.neurofuzzy.jacobian_max)
     # the limits of fc_controller_check_params, which are those of the configuration the values stand for
     out["properties"]["commissioning"]["properties"].update(
         plant_gain=real,
@@ -513,6 +516,7 @@ def schema_for(controller_ptr) -> dict:
         pi_ki={"type": "number", "minimum": 0},
         jacobian_floor={"type": ["number", "null"], **({"maximum": jmax} if math.isfinite(jmax) else {})},
         max_velocity_step={"type": ["number", "null"], "exclusiveMinimum": 0},
+        viscous={"type": "number", "minimum": 0, "maximum": float(cfg.neurofuzzy.viscous_limit)},
     )
     nni.update(
         hidden={"const": h},

@@ -67,7 +67,14 @@ def main():
     rng2 = random.Random(2)  # apart, so that the /1 seeds above stay as they were
     recommended = params(rng2, 5, False, [1, 1, 2], 17)
     recommended["nfn"]["weights"] = [round(rng2.uniform(-2, 2), 17) for _ in range(2)]
-    section = {"plant_gain": 0.0310, "pi_kp": 4.0, "pi_ki": 2.0, "jacobian_floor": 0.0248, "max_velocity_step": 2.5}
+    section = {
+        "plant_gain": 0.0310,
+        "pi_kp": 4.0,
+        "pi_ki": 2.0,
+        "jacobian_floor": 0.0248,
+        "max_velocity_step": 2.5,
+        "viscous": 0.0,
+    }
     v2 = {**recommended, "format": FORMAT_2, "commissioning": section}
     none = {
         **default,

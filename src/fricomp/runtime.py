@@ -141,7 +141,9 @@ class _ControllerOps:
         lib.fc_controller_clear_faults(self._controller_ptr())
 
     def get_params(self) -> dict:
-        """The learned parameters of a neuro-fuzzy controller as a JSON-ready dict (see :mod:`fricomp.params`)."""
+        """The learned parameters of a neuro-fuzzy controller as a JSON-ready dict (see :mod:`fricomp.params`):
+        the NNI and NFN weights and, under ``"commissioning"``, what commissioning left (the gain the
+        learning law uses, the PI gains in force, the Jacobian floor, the plausibility bound)."""
         p = ffi.new("fc_nfc_params_t *")
         check(lib.fc_controller_get_params(self._controller_ptr(), p), "controller.params")
         return params.from_c(p)
@@ -149,7 +151,8 @@ class _ControllerOps:
     def set_params(self, values: dict) -> None:
         """Load parameters from :meth:`get_params`; a refused set raises :class:`fricomp.params.ParamsError`
         naming the value (sizes must match the configuration, values within its projection limits)
-        and changes nothing."""
+        and changes nothing. A commissioning controller then skips commissioning; the set's
+        ``"commissioning"`` values replace the controller's (a set without them, format /1, keeps them)."""
         check(
             lib.fc_controller_set_params(self._controller_ptr(), params.check_against(self._controller_ptr(), values)),
             "controller.params",

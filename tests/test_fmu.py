@@ -21,6 +21,7 @@ from fmpy.validation import validate_fmu  # noqa: E402
 
 import fricomp as fc  # noqa: E402
 from fricomp import fmu, presets, protocol  # noqa: E402
+from fricomp import params as params_file  # noqa: E402
 from fricomp.cli import main  # noqa: E402
 
 TS = presets.PERIOD
@@ -504,3 +505,30 @@ def test_every_config_parameter_is_a_configuration_field():
     assert marshal.row_for(fc.Controller, "neurofuzzy.commission.enable").kind == marshal.BOOL
     assert marshal.row_for(fc.Plant, "friction.negative.stribeck_exponent").attr == "exponent"
     assert marshal.row_for(fc.Controller, "period") is None and marshal.row_for(fc.Plant, "nothing") is None
+
+
+def test_a_controller_fmu_with_a_commissioned_file_is_the_trained_controller(built, tmp_path):
+    """The default controller commissioned on the paper plant (30 s), its /2 file baked into a controller
+    FMU: the FMU runs like a fresh Simulation loading the same file, with the identified gain (its hybrid
+    law learns on) and the PI and floor the file carries, not the FMU's start values (the same weights
+    as a /1 file give other torques)."""
+    paths, plant, sensor, _ = built
+    ctrl = presets.neurofuzzy_controller(1)
+    teacher = fc.Simulation(plant, ctrl, sensor, TS)
+    teacher.run(fc.reference.sine(32.0, TS, 1.0, 0.25))
+    assert teacher.phase == fc.Phase.COMPENSATE
+    trained = teacher.get_params()
+    assert trained["commissioning"]["plant_gain"] > 0
+    path = fmu.build_controller(tmp_path / "commissioned.fmu", ctrl, params=trained)
+    reference = protocol.evaluation_reference("sine")[:2500]
+    w, torque, t2 = closed_loop(path, paths["plant"], reference)
+    sim = fc.Simulation(plant, ctrl, sensor, TS)
+    sim.set_params(trained)
+    res = sim.run(reference)
+    assert sim.get_params()["nfn"]["weights"] != trained["nfn"]["weights"]  # it learned on
+    assert np.max(np.abs(torque - res.torque)) <= MATCH_TOL
+    assert np.max(np.abs(t2 - res.t2)) <= MATCH_TOL
+    assert np.max(np.abs(w - res.velocity)) <= MATCH_TOL
+    sim = fc.Simulation(plant, ctrl, sensor, TS)
+    sim.set_params(params_file.without_commissioning(trained))
+    assert np.max(np.abs(sim.run(reference).torque - res.torque)) > 1e-3

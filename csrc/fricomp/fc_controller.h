@@ -267,9 +267,10 @@ typedef enum {
     FC_PARAMS_MISMATCH =
         1, /**< a size (or use_bias) differs from the configuration; `low` = `high` = the configured one */
     FC_PARAMS_NONFINITE = 2, /**< NaN or infinite (in a float build also a double beyond the float range) */
-    FC_PARAMS_RANGE =
-        3, /**< outside [low, high]: the projection of the learning law (NFN), 0 for biases without use_bias,
-                [0, INFINITY] for the PI gains, [-INFINITY, jacobian_max] for the Jacobian floor */
+    /** outside [low, high]: the projection of the learning law (NFN), 0 for biases without use_bias,
+     *  [0, INFINITY] for the PI gains, [-INFINITY, jacobian_max] for the Jacobian floor, [0, viscous_limit]
+     *  for the viscous feedforward */
+    FC_PARAMS_RANGE = 3,
     FC_PARAMS_NOT_POSITIVE = 4 /**< not > 0 (`low` = 0, `high` = INFINITY): commissioning.max_velocity_step */
 } fc_params_fault_kind_t;
 
@@ -278,8 +279,8 @@ typedef struct {
     fc_params_fault_kind_t kind;
     const char *field;   /**< "nni.hidden", "nni.use_bias", "nni.v", "nni.b", "nni.w", "nni.bo", "nfn.terms",
                               "nfn.centres", "nfn.widths", "nfn.weights", "commissioning.plant_gain",
-                              "commissioning.pi_kp", "commissioning.pi_ki", "commissioning.jacobian_floor" or
-                              "commissioning.max_velocity_step"; NULL when accepted */
+                              "commissioning.pi_kp", "commissioning.pi_ki", "commissioning.jacobian_floor",
+                              "commissioning.max_velocity_step" or "commissioning.viscous"; NULL when accepted */
     int32_t index[2];    /**< the element: index[0] into the field, index[1] into its row; -1 = not used */
     fc_real_t value;     /**< the refused value */
     fc_real_t low, high; /**< the accepted closed range (high may be INFINITY) */
@@ -342,7 +343,7 @@ fc_status_t fc_controller_params_shape(const fc_controller_t *c, fc_nfc_params_s
  * the learning law's projection keeps them in, biases 0 without use_bias; with
  * has_commissioning also plant_gain finite, pi_kp and pi_ki finite and >= 0 (as fc_pi's
  * validator), jacobian_floor -INFINITY or finite and <= jacobian_max, max_velocity_step
- * INFINITY or finite and > 0.
+ * INFINITY or finite and > 0, viscous within [0, viscous_limit].
  * @param fault  receives the first refused value (may be NULL)
  * @return FC_OK, FC_ERR_NULL, FC_ERR_CONTROLLER or FC_ERR_PARAMS.
  */
@@ -356,9 +357,11 @@ fc_status_t fc_controller_check_params(const fc_controller_t *c, const fc_nfc_pa
  * learning law's gain, the PI's Kp and Ki, the Jacobian floor and the plausibility bound
  * become the set's, as commissioning would have left them (the bound goes into
  * fc_identification_t.max_velocity_step; the rest of that report stays cleared, valid = 0:
- * this controller identified nothing);
- * without, they stay as they are. restart keeps them; reset and recommission go back to
- * the configuration.
+ * this controller identified nothing), and the learned viscous feedforward becomes the
+ * set's too. Without has_commissioning all of
+ * them stay as they are. restart keeps them; reset and recommission put the gain, the PI
+ * gains, the floor and the bound back to the configuration (recommission keeps the viscous
+ * feedforward, as it keeps the weights).
  */
 fc_status_t fc_controller_set_params(fc_controller_t *c, const fc_nfc_params_t *params);
 

@@ -532,3 +532,42 @@ def test_a_controller_fmu_with_a_commissioned_file_is_the_trained_controller(bui
     sim = fc.Simulation(plant, ctrl, sensor, TS)
     sim.set_params(params_file.without_commissioning(trained))
     assert np.max(np.abs(sim.run(reference).torque - res.torque)) > 1e-3
+
+
+@pytest.mark.parametrize(
+    "build, message",
+    [
+        (dict(kind="plant", sets=["plant.inertia=-1"]), "plant.inertia: must be > 0 (FC_ERR_INERTIA), got -1.0"),
+        (dict(kind="plant", sets=["plant.delay=9"]), "plant.delay: must be <= 8 (FC_ERR_ACTUATOR), got 9"),
+        (dict(kind="plant", sets=["sensor.counts_per_rev=0"]), "sensor.counts_per_rev: must be >= 1 (FC_ERR_SENSOR)"),
+        (dict(kind="plant", sets=["friction.model=4", "friction.stiffness=1e12"]), "friction.stiffness: too stiff"),
+        (
+            dict(kind="plant", integration_period=0.0),
+            "plant.integration_period: rejected by the C core (FC_ERR_PERIOD)",
+        ),
+        (dict(kind="plant", plant=fc.Plant(inertia=-2.0)), "plant.inertia: must be > 0 (FC_ERR_INERTIA), got -2.0"),
+        (dict(kind="controller", sets=["pi.kp=-1"]), "pi.kp: must be >= 0 (FC_ERR_GAIN), got -1.0"),
+        (dict(kind="controller", sets=["period=0"]), "period: must be > 0 (FC_ERR_PERIOD), got 0.0"),
+        (dict(kind="controller", period=float("nan")), "period: must be finite (FC_ERR_NONFINITE), got nan"),
+        (
+            dict(
+                kind="controller",
+                controller=fc.NeuroFuzzyController(nfn=fc.NFN(widths=((1, 1, 0.01), (1,) * 3, (1, 1)))),
+            ),
+            "controller.nfn.widths[0][2]: must be >= width_floor (0.05) (FC_ERR_LIMIT), got 0.01",
+        ),
+        (
+            dict(kind="controller", controller="neurofuzzy", sets=["neurofuzzy.nfn.width_floor=5"]),
+            "controller.neurofuzzy.nfn.width: must be >= width_floor (FC_ERR_LIMIT) with neurofuzzy.nfn.width_floor = ",
+        ),
+    ],
+)
+def test_a_build_the_c_core_refuses_names_the_variable(build, message, tmp_path):
+    """Before compiling, the C core's validators check what the FMU would run: the message is the C rule and
+    names the FMU variable (or the configuration field the caller gave), nothing is written."""
+    out = tmp_path / "bad.fmu"
+    kind = build.pop("kind")
+    with pytest.raises(fmu.FmuError) as err:
+        (fmu.build_plant if kind == "plant" else fmu.build_controller)(out, **build)
+    assert str(err.value).startswith(message) and "\n" not in str(err.value)
+    assert not out.exists()

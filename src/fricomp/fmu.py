@@ -41,6 +41,7 @@ from xml.sax.saxutils import escape, quoteattr
 import fricomp.baselines  # noqa: F401  (its controllers' tables name the baseline members)
 from fricomp import marshal
 from fricomp._c import CoreError, ffi, lib
+from fricomp._c import validate as c_validate
 from fricomp.controllers import Controller
 from fricomp.plant import Plant, Sensor
 from fricomp.signals import SIGNALS
@@ -686,6 +687,31 @@ def _documentation(name, variables, data: _Data, description: str) -> str:
     )
 
 
+def _validate(fn, data: _Data, struct: str, variables, done, obj, path: str, *args, unnamed: tuple = ()) -> None:
+    """Run the C core's validator ``fn`` on the config struct ``struct`` of ``data`` (with ``args``): a refusal
+    is an FmuError with the C core's rule, named by the FMU variable of the member the core names; a member
+    that is no variable is named by the configuration object's field (:func:`fricomp.marshal.raise_for`)
+    while no ``set`` (``done``) changed the struct, else by its C path with the sets; no member: ``unnamed``
+    (name, value)."""
+    report = c_validate(fn, data.structs[struct], *args)
+    if report.status == lib.FC_OK:
+        return
+    status = CoreError(path, report.status).status
+    var = next((v for v in variables if report.field and v.path == f"{struct}.{report.field}"), None)
+    if var is not None:
+        raise FmuError(f"{var.name}: {report.rule} ({status}), got {data.get(var)!r}")
+    if not report.field:
+        name, value = unnamed or (path, None)
+        raise FmuError(f"{name}: rejected by the C core ({status})" + (f", got {value!r}" if unnamed else ""))
+    if not done:
+        try:
+            marshal.raise_for(report.status, report.field, obj, path, data.structs[struct], rule=report.rule)
+        except CoreError as err:
+            raise FmuError(str(err)) from None
+    sets = ", ".join(f"{v.name} = {val}" for v, val in done)
+    raise FmuError(f"{path}.{report.field}: {report.rule} ({status}) with {sets}")
+
+
 def _check_core(what: str, init, done) -> None:
     """Raise FmuError naming the ``set`` item the C core rejects (or the preset, if none was set)."""
     status = init()
@@ -724,8 +750,6 @@ def build_controller(
     if not isinstance(controller, Controller):
         raise FmuError(f"controller: expected a fricomp Controller or a preset name, got {type(controller).__name__}")
     period = presets.PERIOD if period is None else float(period)
-    if not (period > 0 and math.isfinite(period)):
-        raise FmuError(f"period: {period} must be a finite number > 0")
     cfg = controller.c_config(period)
     p_bytes = None
     if params is not None:
@@ -741,6 +765,7 @@ def build_controller(
         raise FmuError("controller.kind: 2 (oracle) needs the true plant and cannot run in a controller FMU")
     if data.scalars["use_trained_params"] and p_bytes is None:
         raise FmuError("use_trained_params: true, but no trained parameters were given (params)")
+    _validate(lib.fc_controller_validate, data, "cfg", CONTROLLER_VARIABLES, done, controller, "controller")
     c = ffi.new("fc_controller_t *")
 
     def init():
@@ -813,8 +838,10 @@ def build_plant(
     data = _Data({"cfg": cfg, "sensor_cfg": scfg}, {"integration_period": ip})
     done = _apply_sets(data, PLANT_VARIABLES, sets)
     ip = data.scalars["integration_period"]
-    if not (ip > 0 and math.isfinite(ip)):
-        raise FmuError(f"plant.integration_period: {ip} must be a finite number > 0")
+    # the plant at its longest step (a shorter piece is less stiff); the core names no member for the period
+    period = ("plant.integration_period", ip)
+    _validate(lib.fc_plant_validate_period, data, "cfg", PLANT_VARIABLES, done, plant, "plant", ip, unnamed=period)
+    _validate(lib.fc_sensor_validate, data, "sensor_cfg", PLANT_VARIABLES, done, sensor, "sensor")
     pl = ffi.new("fc_plant_t *")
     se = ffi.new("fc_sensor_t *")
 

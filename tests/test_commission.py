@@ -206,7 +206,18 @@ def test_recommission_and_reset_start_over():
     assert phase(rt) == lib.FC_PHASE_EXCITE
     assert lib.fc_controller_commission_time_left(rt._controller_ptr()) == pytest.approx(30.0)
     assert math.isnan(lib.fc_controller_identified_gain(rt._controller_ptr()))
-    assert rt.get_params() == params  # the weights are the starting point, kept
+    after = rt.get_params()
+    assert (after["nni"], after["nfn"]) == (params["nni"], params["nfn"])  # the weights are the starting point, kept
+    # what the identification left goes: the configured gain, PI and floor (the learned viscous b stays)
+    assert params["commissioning"]["plant_gain"] > 0 and params["commissioning"]["jacobian_floor"] is not None
+    assert {**after["commissioning"], "viscous": 0} == {
+        "plant_gain": 0.0,
+        "pi_kp": rt.controller.pi.kp,
+        "pi_ki": rt.controller.pi.ki,
+        "jacobian_floor": None,
+        "max_velocity_step": None,
+        "viscous": 0,
+    }
     rt.reset()  # back to the configuration: untrained, commissioning again
     assert phase(rt) == lib.FC_PHASE_EXCITE and rt.faults == 0
     assert rt.get_params() != params

@@ -232,7 +232,7 @@ def _schema_error(err) -> ParamsError:
         extra = sorted(k for k in got if k not in known)[0]
         return ParamsError(_key(path + [extra]), "not a field of the format")
     if kind == "type":
-        want = " or ".join(_TYPES.get(t, t) for t in want) if isinstance(want, list) else _TYPES.get(want, want)
+        want = " or ".join(str(_TYPES.get(t, t)) for t in want) if isinstance(want, list) else _TYPES.get(want, want)
         return ParamsError(_key(path), f"must be {want}", got)
     if kind == "const":
         return ParamsError(_key(path), f"must be {json.dumps(want)}", got)

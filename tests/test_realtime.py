@@ -415,6 +415,8 @@ def test_params_carry_what_commissioning_found_into_the_loop(exe, tmp_path):
     )
     assert proc.returncode == 0, proc.stderr
     assert "commissioning: on, phase FC_PHASE_COMPENSATE" in proc.stdout
+    c = trained["commissioning"]
+    assert f"loaded: plant gain {c['plant_gain']:.6g} (rad/s)/(N*m), Kp {c['pi_kp']:.6g}" in proc.stdout
     d = read_log(log)
     assert np.all(d["phase"] == int(fc.Phase.COMPENSATE))
     sim = fc.Simulation(presets.paper_plant(), DEFAULT_NF, sensor, period=1 / RATE)

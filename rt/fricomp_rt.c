@@ -876,6 +876,10 @@ int main(int argc, char **argv)
         }
         if (fc_rt_params_apply(&ctrl, &params, err, sizeof err) != 0)
             rt_bad("--params", o.params_path, err); /* the controller's limits */
+        if (params.has_commissioning) {             /* the stability warning below is about the gains in force */
+            o.kp = (double)params.pi_kp;
+            o.ki = (double)params.pi_ki;
+        }
     }
     rt_warn_stability(&o, ts);
 

@@ -43,6 +43,9 @@ VARIANTS = {
     "default": _v(),
     # the viscous feedforward b * w_d (docs/learning.md): off is the previous default
     "no viscous feedforward (the previous default)": _v(viscous_rate=0.0),
+    "no hold at rest (hold_deadband 0)": _v(hold_deadband=0.0),
+    "hold_deadband 1e-3": _v(hold_deadband=1e-3),
+    "hold_deadband 1e-4": _v(hold_deadband=1e-4),
     "viscous rate 5e-5": _v(viscous_rate=5e-5),
     "viscous rate 2e-4": _v(viscous_rate=2e-4),
     "viscous rate 3e-4": _v(viscous_rate=3e-4),

@@ -576,3 +576,31 @@ def test_the_default_learns_a_viscous_feedforward_and_the_paper_preset_does_not(
 def test_viscous_settings_are_checked_by_the_core(field, value):
     with pytest.raises(fc.marshal.FieldError, match=rf"^controller\.{field}: must"):
         fc.ControllerRuntime(presets.neurofuzzy_controller(1, **{field: value}), TS)
+
+
+def test_a_reference_held_at_rest_gets_no_compensation_and_teaches_nothing():
+    """hold_deadband: with the reference at 0 the default's T2 is 0 whatever the (noisy) measurement says,
+    so it cannot kick a shaft the PI holds still; nothing is learned; with the reference moving T2 is back."""
+    ctrl = presets.neurofuzzy_controller(4)
+    assert ctrl.hold_deadband > 0
+    rt, motor = fc.ControllerRuntime(ctrl, TS), Motor(seed=4)
+    drive(rt, motor, 31000)
+    assert phase(rt) == lib.FC_PHASE_COMPENSATE
+    before = rt.get_params()
+    rng = np.random.default_rng(4)
+    t2 = []
+    for w in 0.02 * rng.standard_normal(3000):  # noise ten times the sensor's, beyond sign_deadband too
+        rt.step(0.0, float(w))
+        t2.append(rt.t2)
+    assert max(abs(x) for x in t2) == 0.0
+    assert rt.get_params()["nfn"] == before["nfn"]
+    rt.step(0.5, 0.0)
+    assert abs(rt.t2) > 0.05  # a moving reference: compensation again
+    # off: the paper-style at-rest direction follows the noise
+    free = fc.ControllerRuntime(presets.neurofuzzy_controller(4, hold_deadband=0.0), TS)
+    free.set_params(before)
+    kicks = []
+    for w in 0.02 * rng.standard_normal(300):
+        free.step(0.0, float(w))
+        kicks.append(abs(free.t2))
+    assert max(kicks) > 0.1

@@ -31,6 +31,7 @@ fc_controller_config_t fc_controller_default_config(void)
     cfg.neurofuzzy.normalise = 0;
     cfg.neurofuzzy.rest_gain = 0;
     cfg.neurofuzzy.rest_samples = 0;
+    cfg.neurofuzzy.hold_deadband = 0;
     cfg.neurofuzzy.viscous_rate = 0;
     cfg.neurofuzzy.viscous_limit = 0;
     cfg.baseline = fc_baseline_default_config();
@@ -60,6 +61,8 @@ static fc_status_t fc_nfc_validate(const fc_nfc_config_t *cfg, const char **fiel
         return fc_reject(field, FIN("low_speed_velocity"), FC_ERR_NONFINITE);
     if (!FC_ISFINITE(cfg->rest_gain))
         return fc_reject(field, FIN("rest_gain"), FC_ERR_NONFINITE);
+    if (!FC_ISFINITE(cfg->hold_deadband))
+        return fc_reject(field, FIN("hold_deadband"), FC_ERR_NONFINITE);
     if (!FC_ISFINITE(cfg->viscous_rate))
         return fc_reject(field, FIN("viscous_rate"), FC_ERR_NONFINITE);
     if (!FC_ISFINITE(cfg->viscous_limit))
@@ -78,6 +81,8 @@ static fc_status_t fc_nfc_validate(const fc_nfc_config_t *cfg, const char **fiel
         return fc_reject(field, F("rest_gain", "must be >= 0"), FC_ERR_LIMIT);
     if (cfg->rest_samples < 0)
         return fc_reject(field, F("rest_samples", "must be >= 0"), FC_ERR_LIMIT);
+    if (cfg->hold_deadband < 0)
+        return fc_reject(field, F("hold_deadband", "must be >= 0"), FC_ERR_LIMIT);
     if (cfg->viscous_rate < 0)
         return fc_reject(field, F("viscous_rate", "must be >= 0"), FC_ERR_LIMIT);
     if (cfg->viscous_limit < 0)
@@ -168,6 +173,7 @@ static void fc_nfc_restart(fc_nfc_t *n)
     n->saturated = 0;
     n->trace.output = 0;
     n->reference_past = 0;
+    n->held = 0;
 }
 
 fc_status_t fc_controller_init(fc_controller_t *c, const fc_controller_config_t *cfg)
@@ -275,7 +281,8 @@ static fc_real_t fc_nfc_compensate(fc_nfc_t *n, const fc_nfc_config_t *cfg, fc_r
                                    int32_t learn_nni)
 {
     const int32_t moving = FC_FABS(measured) > cfg->sign_deadband;
-    fc_real_t in[FC_NFN_INPUTS];
+    const int32_t holding = cfg->hold_deadband > 0 && FC_FABS(reference) <= cfg->hold_deadband;
+    fc_real_t in[FC_NFN_INPUTS], t2;
     if (moving)
         n->rest_count = 0;
     else if (n->rest_count < INT32_MAX)
@@ -296,7 +303,8 @@ static fc_real_t fc_nfc_compensate(fc_nfc_t *n, const fc_nfc_config_t *cfg, fc_r
             return NAN;
         if (learn_nni)
             fc_nni_learn(&n->nni, measured, cfg->nni.rate);
-        if (learn_nfn) {
+        /* held: T(k-1) had no T2 (nothing to correct), or both are at rest now (nothing to learn) */
+        if (learn_nfn && !n->held && !holding) {
             /* e_c(k) = w_d(k) - w-hat(k)   (eq. 9) */
             fc_real_t ec = reference - (cfg->error_from_plant ? measured : estimate);
             fc_real_t g = fc_nfc_teaching(n, cfg, ec, jac, t1, t1p, error, moving);
@@ -320,10 +328,14 @@ static fc_real_t fc_nfc_compensate(fc_nfc_t *n, const fc_nfc_config_t *cfg, fc_r
     } else
         in[2] = cfg->sign_at_rest_from_error ? cfg->rest_sign_level * fc_sgn(error) : 0;
     n->reference_past = reference;
+    n->held = holding;
+    t2 = fc_nfn_forward(&n->nfn, in, &n->trace);
+    if (holding)
+        return FC_ISFINITE(t2) ? 0 : t2; /* a non-finite NFN still switches the compensation off */
     /* b stays 0 without viscous_rate: the paper's T2 is the NFN's output alone, bit for bit */
     if (n->viscous != 0)
-        return fc_nfn_forward(&n->nfn, in, &n->trace) + n->viscous * reference;
-    return fc_nfn_forward(&n->nfn, in, &n->trace);
+        return t2 + n->viscous * reference;
+    return t2;
 }
 
 static void fc_nfc_record(fc_nfc_t *n, fc_real_t torque, fc_real_t measured)

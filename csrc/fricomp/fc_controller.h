@@ -77,6 +77,12 @@ typedef struct {
      *  creeps); before that, and with 0, the PI's Kp. >= 0. */
     fc_real_t rest_gain;
     int32_t rest_samples; /**< see rest_gain; >= 0 */
+    /** > 0: while the reference is at rest (|w_d| <= hold_deadband) T2 = 0 and nothing is learned from that
+     *  sample or the next. A reference at rest asks for no motion: friction then helps hold or stop the shaft,
+     *  and the direction of T2 would follow the sensor's noise (sgn(e) at rest, sgn(w) on a noise sample beyond
+     *  sign_deadband), kicking the shaft with +-the learned level at random. 0 = off (paper). >= 0, finite
+     *  [rad/s]. */
+    fc_real_t hold_deadband;
     /** > 0: T2 also holds a learned viscous feedforward b * w_d(k) on the reference velocity, taught by the
      *  same g as the NFN while the shaft moves (laws FEEDBACK_ERROR and HYBRID): b += viscous_rate * g *
      *  w_d(k-1), within [0, viscous_limit]. Without it the NFN's per-direction level absorbs B * |w| and
@@ -112,6 +118,7 @@ typedef struct {
     int32_t rest_count;         /**< consecutive samples at rest (|w| <= sign_deadband), saturating */
     fc_real_t viscous;          /**< learned viscous feedforward b [N·m·s/rad] (viscous_rate; kept by restart) */
     fc_real_t reference_past;   /**< w_d(k-1), the reference the last b * w_d was formed from [rad/s] */
+    int32_t held;               /**< 1 when the last T2 was 0 by hold_deadband: the next sample learns nothing */
     int32_t saturated; /**< 1 when the last command hit the limit: the laws other than INDIRECT skip that sample */
     fc_real_t jacobian_floor; /**< lower clamp of dw-hat/dT in force: cfg jacobian_min, or what commissioning set */
     int32_t learn_nfn;        /**< online learning switches (cfg at init; fc_controller_set_learning) */

@@ -38,6 +38,11 @@ fc_controller_config_t fc_controller_recommended_config(uint32_t seed)
     /* the Karnopp direction at rest: sgn(e) within 0.005 rad/s (2.5 sigma of the preset's noise) */
     n->sign_at_rest_from_error = 1;
     n->sign_deadband = FC_R(0.005);
+    /* a reference at rest with the shaft at rest: no T2 (the direction sgn(e) would be the noise's, and
+     * every kick of +-the learned level breaks the shaft away: 0.06 rad/s RMS on a held reference where
+     * the PI keeps it still, bench/user_table.py). 1 mrad/s: a crossing reference passes it in a few ms
+     * (the 0.05 Hz triangle: 5 ms; 5 mrad/s cost a case of the family's cut, docs/learning.md) */
+    n->hold_deadband = FC_R(0.001);
     /* the PI's viscous share goes to a feedforward b * w_d (fc_nfc_config_t.viscous_rate): the levels then
      * hold the friction, not B |w| as well, and stop overshooting at reversals; slow (b takes tens of
      * seconds), so the levels still carry part of it (docs/learning.md: 1e-4 against 0, 3e-4, 1e-3) */

@@ -376,6 +376,10 @@ class NeuroFuzzyController(Controller):
         otherwise); 0 = none (paper). The learned b: ``fricomp.ControllerRuntime.viscous``.
     viscous_limit : float, default 0
         b stays within [0, viscous_limit] [N·m·s/rad].
+    hold_deadband : float, default 0
+        > 0: while the reference is at rest (|w_d| ≤ this) [rad/s], T2 = 0 and nothing is
+        learned: a reference at rest asks for no motion (friction helps hold or stop the
+        shaft), and T2's direction would follow the sensor's noise.
     jacobian_floor_fraction : float, optional
         Not a C setting: when given, :func:`fricomp.protocol.run_case` sets
         ``jacobian_min`` to this fraction of the Jacobian identified in pre-training.
@@ -405,6 +409,7 @@ class NeuroFuzzyController(Controller):
     rest_samples: int = 0
     viscous_rate: float = 0.0
     viscous_limit: float = 0.0
+    hold_deadband: float = 0.0
     jacobian_floor_fraction: float | None = None
     commission: Commission = field(default_factory=Commission)
     plausibility: Plausibility = field(default_factory=Plausibility)
@@ -420,5 +425,5 @@ class NeuroFuzzyController(Controller):
         Member("law", "neurofuzzy.law", choices=_LAWS, what="learning law"),
         *named("gain", "normalise", "rest_gain", "rest_samples", "rest_sign_level", prefix="neurofuzzy."),
         Member("low_speed_velocity", "neurofuzzy.low_speed_velocity"),
-        *named("viscous_rate", "viscous_limit", prefix="neurofuzzy."),
+        *named("viscous_rate", "viscous_limit", "hold_deadband", prefix="neurofuzzy."),
     )

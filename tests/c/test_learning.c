@@ -291,6 +291,35 @@ static void test_viscous_feedforward(void)
     CHECK(fc_controller_viscous(&c) == 0);
 }
 
+/* hold_deadband: a reference at rest gives T2 = 0 whatever the measurement, and teaches nothing */
+static void test_hold_at_rest(void)
+{
+    fc_controller_config_t cfg = nf_config(FC_NFC_LAW_HYBRID, 0.05);
+    fc_controller_t c;
+    fc_real_t before[FC_NFN_MAX_RULES];
+    uint32_t state = 12345u;
+    int k, nonzero = 0, j, changed = 0;
+    cfg.neurofuzzy.hold_deadband = (fc_real_t)1e-3;
+    cfg.neurofuzzy.rest_gain = 400;
+    for (j = 0; j < FC_NFN_MAX_RULES; ++j)
+        cfg.neurofuzzy.nfn.weight[j] = (fc_real_t)0.4;
+    CHECK_STATUS(fc_controller_init(&c, &cfg), FC_OK);
+    memcpy(before, c.nfc.nfn.weight, sizeof before);
+    for (k = 0; k < 3000; ++k) {
+        double noise;
+        state = state * 1664525u + 1013904223u;
+        noise = 0.04 * ((double)(state >> 8) / 16777216.0 - 0.5); /* +-0.02 rad/s, beyond sign_deadband */
+        fc_controller_step(&c, (fc_real_t)(k % 2 ? 5e-4 : 0.0), (fc_real_t)noise);
+        nonzero += c.t2 != 0;
+    }
+    for (j = 0; j < c.nfc.nfn.rules; ++j)
+        changed += c.nfc.nfn.weight[j] != before[j];
+    CHECK(nonzero == 0);
+    CHECK(changed == 0);
+    fc_controller_step(&c, (fc_real_t)0.5, 0);
+    CHECK(fabs(c.t2) > 0.05); /* the reference moves: compensation again */
+}
+
 int main(void)
 {
     test_validation();
@@ -299,6 +328,7 @@ int main(void)
     test_direction_input();
     test_no_learning_after_saturation();
     test_viscous_feedforward();
+    test_hold_at_rest();
     printf("variant: %s\n", VARIANT);
     return check_summary("test_learning (" VARIANT ")");
 }

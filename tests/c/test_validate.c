@@ -190,6 +190,10 @@ static void armature(cfg_t *c)
       FC_ERR_NONFINITE)                                                                                                \
     X(nf_rest_samples, (nf(c), c->controller.neurofuzzy.rest_samples = -1), "controller.neurofuzzy.rest_samples",      \
       FC_ERR_LIMIT)                                                                                                    \
+    X(nf_hold_deadband, (nf(c), c->controller.neurofuzzy.hold_deadband = -1), "controller.neurofuzzy.hold_deadband",   \
+      FC_ERR_LIMIT)                                                                                                    \
+    X(nf_hold_deadband_nan, (nf(c), c->controller.neurofuzzy.hold_deadband = NAN),                                     \
+      "controller.neurofuzzy.hold_deadband", FC_ERR_NONFINITE)                                                         \
     X(nf_viscous_rate, (nf(c), c->controller.neurofuzzy.viscous_rate = -1), "controller.neurofuzzy.viscous_rate",      \
       FC_ERR_LIMIT)                                                                                                    \
     X(nf_viscous_rate_inf, (nf(c), c->controller.neurofuzzy.viscous_rate = INFINITY),                                  \

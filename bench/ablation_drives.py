@@ -46,6 +46,7 @@ VARIANTS = {
     "no hold at rest (hold_deadband 0)": _v(hold_deadband=0.0),
     "hold_deadband 1e-3": _v(hold_deadband=1e-3),
     "hold_deadband 1e-4": _v(hold_deadband=1e-4),
+    "NFN centres and widths learned (the previous default)": _v(nfn=_nfn(rate_centre=2.2e-4, rate_width=2.64e-4)),
     "viscous rate 5e-5": _v(viscous_rate=5e-5),
     "viscous rate 2e-4": _v(viscous_rate=2e-4),
     "viscous rate 3e-4": _v(viscous_rate=3e-4),
@@ -70,8 +71,8 @@ VARIANTS = {
         rest_samples=20,
         nfn=_nfn(
             rate_weight=2 * presets.DEFAULT_RATE_WEIGHT,
-            rate_centre=2 * presets.DEFAULT_RATE_CENTRE,
-            rate_width=2 * presets.DEFAULT_RATE_WIDTH,
+            rate_centre=2 * 2.2e-4,  # the default's centre and width rates when this was measured
+            rate_width=2 * 2.64e-4,
         ),
     ),
     "at-rest dead band 0.05 rad/s (rest 10 Kp after 20 ms)": _v(rest_gain=10 * KP, rest_samples=20, sign_deadband=0.05),

@@ -130,11 +130,15 @@ def _variant(rate, sign_width, terms, sign_centres, input_scale, weight_limit, *
         input_scale=input_scale,
         weight_limit=weight_limit,
         rate_weight=presets.DEFAULT_RATE_WEIGHT * rate,
-        rate_centre=presets.DEFAULT_RATE_CENTRE * rate,
-        rate_width=presets.DEFAULT_RATE_WIDTH * rate,
+        rate_centre=ROUND_RATE_CENTRE * rate,
+        rate_width=ROUND_RATE_WIDTH * rate,
     )
     return lambda s: presets.neurofuzzy_controller(s, nfn=nfn, **changes)
 
+
+# the centre and width rates every row of this round was measured with (the default learned the terms'
+# centres and widths then; it keeps them fixed since: docs/learning.md, third round)
+ROUND_RATE_CENTRE, ROUND_RATE_WIDTH = 2.2e-4, 2.64e-4
 
 # the paper's effective rate: eta times the Jacobian floor it runs at on the paper plant (0.8 x 0.055)
 _PAPER_EFFECTIVE = 0.015 * 0.044 / presets.DEFAULT_RATE_WEIGHT

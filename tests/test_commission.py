@@ -15,7 +15,7 @@ import pytest
 
 import fricomp as fc
 from fricomp import presets
-from fricomp._c import lib
+from fricomp._c import ffi, lib
 
 TS = 0.001
 
@@ -535,6 +535,23 @@ def test_a_well_damped_loop_is_not_retuned():
     ident = sim.identification
     assert ident["valid"] and 0 < ident["loop_radius"] < 0.9 and ident["pi_scale"] == 1.0
     assert sim._controller_ptr().pi.cfg.kp == 4.0
+
+
+def test_a_slow_heavy_loop_is_not_retuned_slower():
+    """A heavy inertia's slowest mode is a real pole near 1: beyond retune_radius, but a lower Kp moves it
+    closer to 1, so the retune takes no step (it went to 1/4 of the gains before, bench/beyond_family.py 91)."""
+    import dataclasses
+
+    nominal = presets.paper_plant()
+    plant = dataclasses.replace(nominal, inertia=12 * nominal.inertia, damping=0.15 * nominal.damping, torque_lag=0.005)
+    sim = fc.Simulation(plant, presets.neurofuzzy_controller(3), presets.paper_sensor(3), TS)
+    sim.run(np.zeros(10000))
+    ident = sim.identification
+    assert ident["valid"] and ident["loop_radius"] > 0.97  # beyond the radius: the old rule would have retuned
+    assert ident["pi_scale"] == 1.0 and sim._controller_ptr().pi.cfg.kp == 4.0
+    # the step the old rule took: it moves the slowest mode outward on this fit
+    comm = ffi.addressof(sim._controller_ptr().nfc.comm)
+    assert lib.fc_commission_loop_radius(comm, 4.0 / 2**0.5) >= ident["loop_radius"]
 
 
 def test_noise_at_rest_does_not_grow_the_learned_levels():

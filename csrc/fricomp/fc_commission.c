@@ -598,8 +598,13 @@ fc_real_t fc_commission_retune(fc_commission_t *m, fc_real_t kp, int32_t final)
         id->loop_radius = id->pi_scale == 1 ? r : fc_commission_loop_radius(m, kp / id->pi_scale);
     id->retuned_radius = r;
     while (r > limit && id->pi_scale * scale * step >= FC_RETUNE_SCALE_MIN) {
+        /* only a step that brings the slowest mode inward: a loop that is slow rather than close to
+         * oscillating (a heavy inertia: a real pole near 1) gets slower still with a lower Kp */
+        fc_real_t lower = fc_commission_loop_radius(m, scale * step * kp);
+        if (!(lower < r))
+            break;
         scale *= step;
-        r = fc_commission_loop_radius(m, scale * kp);
+        r = lower;
         if (!final)
             break; /* one step per check: the next check sees the loop with it */
     }

@@ -25,8 +25,12 @@ fc_controller_config_t fc_controller_recommended_config(uint32_t seed)
     nfn->weight_limit = 2;
     /* per N·m of teaching torque: about 3 s to learn 0.3 N·m */
     nfn->rate_weight = FC_R(3.3e-4);
-    nfn->rate_centre = FC_R(2.2e-4);
-    nfn->rate_width = FC_R(2.64e-4);
+    /* the terms stay where they are: a learned centre or width of the single e (or I) term shapes T2 by
+     * the error again, i.e. copies the PI's gain into it, and on a marginal loop (5.7 ms of lag and 4
+     * periods of delay) that oscillated at 1.8 x PI's RMS; on the family it changed nothing
+     * (docs/learning.md) */
+    nfn->rate_centre = 0;
+    nfn->rate_width = 0;
     n->law = FC_NFC_LAW_HYBRID;
     /* stuck for more than 10 ms with an error beyond the dead band, the error teaches with
      * 100 x Kp: the breakaway level is learned within the first reversals, and slow references

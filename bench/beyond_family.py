@@ -1,0 +1,96 @@
+"""Beyond the drives family: the default neuro-fuzzy controller against PI on wider ranges.
+
+The drives family (``fricomp montecarlo --family drives``) draws J x0.5-3, B x0.3-2,
+friction x0.5-1.5, lag 0-5 ms, delay 0-2. This draw takes each case of the family
+(same seed stream) and widens those axes to J x0.2-10, B x0.1-5, friction levels
+x0.2-3, lag 0-10 ms, delay 0-4 periods, to look for failure modes the family does not
+reach. Each case runs PI and ``presets.neurofuzzy_controller`` exactly as the family
+does (``fricomp.protocol.run_case``); printed: every case where the neuro-fuzzy
+controller is worse than PI by more than 5 % on RMS or maximum error, diverged
+(``fricomp.bench.assess``), or did not end commissioning in COMPENSATE, then the count.
+
+    .venv/bin/python bench/beyond_family.py --cases 300
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from multiprocessing import Pool
+
+import numpy as np
+
+from fricomp import montecarlo as mc
+from fricomp import protocol
+from fricomp.bench import assess
+from fricomp.montecarlo import _loguniform
+
+MARGIN = mc.WORSE_MARGIN
+WIDE_STREAM = 99
+
+
+def draw(seed: int, i: int) -> dict:
+    """Case i of the family (seed), its plant axes widened (docs/learning.md quotes cases 91 and 95 of seed 7)."""
+    p = mc.family_draw(seed, i, "drives")
+    rng = np.random.default_rng([WIDE_STREAM, int(i)])  # the widened axes: the same for every --seed
+    p["inertia_factor"] = _loguniform(rng, 0.2, 10.0)
+    p["damping_factor"] = _loguniform(rng, 0.1, 5.0)
+    p["coulomb_factor"] = float(rng.uniform(0.2, 3.0))
+    p["breakaway_factor"] = float(rng.uniform(0.2, 3.0))
+    p["torque_lag"] = float(rng.uniform(0.0, 0.010))
+    p["delay"] = int(rng.integers(0, 5))
+    return p
+
+
+def _job(args):
+    seed, i, name = args
+    p = draw(seed, i)
+    evaluation, load = mc.family_reference(p)
+    case = protocol.run_case(
+        mc._family_controller(name, p["controller_seed"]),
+        mc.family_plant(p),
+        mc.family_sensor(p),
+        "sine",
+        evaluation=evaluation,
+        load=load,
+    )
+    m = case.metrics
+    return (i, name), {
+        "rms": m["rms_error"],
+        "max": m["max_error"],
+        "stuck": m["stuck_time_per_crossing"],
+        "phase": (case.commissioning or {}).get("phase"),
+        "failed": assess(case, 10.0, 0.001)["failed"],
+    }
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--cases", type=int, default=300)
+    ap.add_argument("--seed", type=int, default=7)
+    ap.add_argument("--workers", type=int, default=2)
+    args = ap.parse_args(argv)
+    jobs = [(args.seed, i, c) for i in range(args.cases) for c in ("pi", "neurofuzzy")]
+    with Pool(args.workers) as pool:
+        res = dict(pool.map(_job, jobs, chunksize=4))
+    flagged = failed_commissioning = 0
+    for i in range(args.cases):
+        pi, nf = res[(i, "pi")], res[(i, "neurofuzzy")]
+        rms, mx = nf["rms"] / pi["rms"], nf["max"] / pi["max"]
+        if rms > 1 + MARGIN or mx > 1 + MARGIN or nf["failed"] or nf["phase"] != "COMPENSATE":
+            flagged += 1
+            failed_commissioning += nf["phase"] != "COMPENSATE"
+            print(
+                f"{i}: {mc.describe_case(draw(args.seed, i))} | {nf['phase']}, RMS x{rms:.2f}, max x{mx:.2f}, "
+                f"stuck PI {1e3 * pi['stuck']:.0f} ms NF {1e3 * nf['stuck']:.0f} ms, diverged {nf['failed']}, "
+                f"PI RMS {pi['rms']:.3f} rad/s"
+            )
+    print(
+        f"{flagged} of {args.cases} cases flagged ({failed_commissioning} not in COMPENSATE: "
+        "the controller stays PI and raises Fault.IDENTIFICATION)"
+    )
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -11,20 +11,11 @@ import pathlib
 
 import pytest
 
-from fricomp.bench import bench_case, bench_specs
+from fricomp.bench import PAPER_PRESET_COLUMNS, bench_case, bench_specs
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
-# the comparison table's columns: (reference, metric)
-DOC_COLUMNS = [
-    ("sine", "rms_error"),
-    ("sine", "max_error"),
-    ("sine", "stuck_time_per_crossing"),
-    ("triangle", "rms_error"),
-    ("triangle", "stuck_time_per_crossing"),
-    ("step", "rms_error"),
-    ("step", "settling_time"),
-    ("step", "overshoot"),
-]
+# the comparison table's columns: (reference, metric), as fricomp bench writes them
+DOC_COLUMNS = list(PAPER_PRESET_COLUMNS)
 README_COLUMNS = [DOC_COLUMNS[i] for i in (0, 2, 4, 5, 6)]
 
 

@@ -112,6 +112,19 @@ def make_controller(name: str, seed: int = 1):
     raise ValueError(f"controller: unknown {name!r} ({', '.join(CONTROLLERS)})")
 
 
+# the columns of the paper-preset comparison table: (reference, metric)
+PAPER_PRESET_COLUMNS = (
+    ("sine", "rms_error"),
+    ("sine", "max_error"),
+    ("sine", "stuck_time_per_crossing"),
+    ("triangle", "rms_error"),
+    ("triangle", "stuck_time_per_crossing"),
+    ("step", "rms_error"),
+    ("step", "settling_time"),
+    ("step", "overshoot"),
+)
+
+
 def make_friction(name: str):
     """The bench's friction model ``name`` (see :data:`FRICTIONS`)."""
     if name == "coulomb":
@@ -311,17 +324,7 @@ def markdown_table(rows, command: str = "fricomp bench") -> str:
         "controller, 1 kHz, ideal velocity + 0.002 rad/s noise. Metrics on the true velocity (fricomp.metrics).\n\n"
     )
     if "stribeck" in fricts:
-        cols = [
-            ("sine", "rms_error"),
-            ("sine", "max_error"),
-            ("sine", "stuck_time_per_crossing"),
-            ("triangle", "rms_error"),
-            ("triangle", "stuck_time_per_crossing"),
-            ("step", "rms_error"),
-            ("step", "settling_time"),
-            ("step", "overshoot"),
-        ]
-        cols = [c for c in cols if c[0] in refs]
+        cols = [c for c in PAPER_PRESET_COLUMNS if c[0] in refs]
         p("### Paper preset (Stribeck friction with stiction)\n\n")
         p("| controller | " + " | ".join(f"{r} {METRICS[m][0]} [{METRICS[m][1]}]" for r, m in cols) + " |\n")
         p("|---|" + "---:|" * len(cols) + "\n")

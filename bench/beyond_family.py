@@ -27,6 +27,8 @@ from fricomp.montecarlo import _loguniform
 
 MARGIN = mc.WORSE_MARGIN
 WIDE_STREAM = 99
+# the axes redrawn; every other axis is the family's own draw
+WIDENED = ("inertia_factor", "damping_factor", "coulomb_factor", "breakaway_factor", "torque_lag", "delay")
 
 
 def draw(seed: int, i: int) -> dict:
@@ -71,8 +73,11 @@ def main(argv=None) -> int:
     ap.add_argument("--workers", type=int, default=2)
     args = ap.parse_args(argv)
     jobs = [(args.seed, i, c) for i in range(args.cases) for c in ("pi", "neurofuzzy")]
-    with Pool(args.workers) as pool:
-        res = dict(pool.map(_job, jobs, chunksize=4))
+    if args.workers > 1:
+        with Pool(args.workers) as pool:
+            res = dict(pool.map(_job, jobs, chunksize=4))
+    else:
+        res = dict(map(_job, jobs))
     flagged = failed_commissioning = 0
     for i in range(args.cases):
         pi, nf = res[(i, "pi")], res[(i, "neurofuzzy")]

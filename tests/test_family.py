@@ -222,3 +222,25 @@ def test_family_cli_resumes_an_interrupted_run(tmp_path, capsys):
     assert main(argv) == 0
     assert "1 cases computed, 3 resumed" in capsys.readouterr().out
     assert not state.exists() and (tmp_path / "family-drives" / "summary.md").exists()
+
+
+def test_the_wider_draw_widens_the_family_and_runs(capsys):
+    """bench/beyond_family.py: each case is the family's with J, B, friction, lag and delay redrawn on the
+    wider ranges docs/learning.md quotes, and the script runs end to end (2 cases, 1 worker)."""
+    import importlib.util
+    import pathlib
+
+    path = pathlib.Path(__file__).resolve().parents[1] / "bench" / "beyond_family.py"
+    spec = importlib.util.spec_from_file_location("beyond_family", path)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    draws = [mod.draw(7, i) for i in range(200)]
+    j = [d["inertia_factor"] for d in draws]
+    assert min(j) < 0.5 and max(j) > 3.0 and all(0.2 <= x <= 10.0 for x in j)  # beyond the family's 0.5-3
+    assert max(d["delay"] for d in draws) == 4 and max(d["torque_lag"] for d in draws) > 0.005
+    base = mc.family_draw(7, 3, "drives")
+    assert {k: v for k, v in mod.draw(7, 3).items() if k not in mod.WIDENED} == {
+        k: v for k, v in base.items() if k not in mod.WIDENED
+    }
+    assert mod.main(["--cases", "2", "--workers", "1"]) == 0
+    assert "of 2 cases flagged" in capsys.readouterr().out

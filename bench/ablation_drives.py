@@ -47,6 +47,16 @@ VARIANTS = {
     "hold_deadband 1e-3": _v(hold_deadband=1e-3),
     "hold_deadband 1e-4": _v(hold_deadband=1e-4),
     "NFN centres and widths learned (the previous default)": _v(nfn=_nfn(rate_centre=2.2e-4, rate_width=2.64e-4)),
+    # the second round's separate rules for breaking away / low speed, rerun with today's rest teaching
+    "breakaway rules (1,1,4), rest input 2": _v(
+        rest_sign_level=2.0,
+        nfn=_nfn(terms=(1, 1, 4), centres=[[0.0], [0.0], [-2.0, -1.0, 1.0, 2.0]], widths=[[1.0], [1.0], [0.5] * 4]),
+    ),
+    "low-speed rules v 0.1 (1,1,4) w 1, rest input 2": _v(
+        rest_sign_level=2.0,
+        low_speed_velocity=0.1,
+        nfn=_nfn(terms=(1, 1, 4), centres=[[0.0], [0.0], [-2.0, -1.0, 1.0, 2.0]], widths=[[1.0], [1.0], [1.0] * 4]),
+    ),
     "viscous rate 5e-5": _v(viscous_rate=5e-5),
     "viscous rate 2e-4": _v(viscous_rate=2e-4),
     "viscous rate 3e-4": _v(viscous_rate=3e-4),
@@ -107,6 +117,21 @@ def _job(spec):
     return spec, mc.family_case(spec)
 
 
+def _print_ratios(vs) -> None:
+    """How close the cases come to "worse than PI": the tail of neuro-fuzzy / PI per metric."""
+    import numpy as np
+
+    for label, nf, pi in (("stuck", "nf_stuck", "pi_stuck"), ("RMS", "nf_rms", "pi_rms"), ("max", "nf_max", "pi_max")):
+        pairs = [(x[nf] / x[pi], x["case"]) for x in vs if x[pi] and np.isfinite(x[nf])]
+        r = np.array([p[0] for p in pairs])
+        q = " / ".join(f"{v:.2f}" for v in np.quantile(r, [0.5, 0.9, 0.95, 0.99, 1.0]))
+        top = ", ".join(f"{c} ({v:.2f})" for v, c in sorted(pairs, reverse=True)[:5])
+        print(
+            f"    {label} NF/PI: median / 90 / 95 / 99 % / max {q}; > 1: {int(np.sum(r > 1))}, "
+            f"> {1 + mc.WORSE_MARGIN:.2f}: {int(np.sum(r > 1 + mc.WORSE_MARGIN))}; highest: {top}"
+        )
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--seed", type=int, default=2, help="family seed (default 2: the tuning set)")
@@ -115,6 +140,9 @@ def main(argv=None) -> int:
     ap.add_argument("--variants", nargs="+", default=["default"], choices=list(VARIANTS), metavar="NAME")
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--show", action="store_true", help="list every failing case per variant")
+    ap.add_argument(
+        "--ratios", action="store_true", help="per variant: quantiles of neuro-fuzzy / PI on stuck, RMS and max error"
+    )
     args = ap.parse_args(argv)
     cases = args.only if args.only else range(args.cases)
     fixed = mc.FAMILY_CONTROLLERS[:-1]  # PI and the baselines
@@ -142,6 +170,8 @@ def main(argv=None) -> int:
             flush=True,
         )
         failing[v] = [x for x in vs if x["failed"]]
+        if args.ratios:
+            _print_ratios(vs)
     if args.show:
         for v, xs in failing.items():
             print(f"\n{v}: {len(xs)} failing")

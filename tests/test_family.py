@@ -2,6 +2,7 @@
 
 import csv
 import json
+import sys
 
 import numpy as np
 import pytest
@@ -244,3 +245,27 @@ def test_the_wider_draw_widens_the_family_and_runs(capsys):
     }
     assert mod.main(["--cases", "2", "--workers", "1"]) == 0
     assert "of 2 cases flagged" in capsys.readouterr().out
+
+
+def test_the_ablation_script_builds_every_variant_and_prints_the_ratios(capsys):
+    """bench/ablation_drives.py (docs/learning.md's second to fourth rounds): every named variant is a
+    controller the C core accepts, and one case runs end to end with the NF/PI ratio quantiles."""
+    import importlib.util
+    import pathlib
+
+    from fricomp.runtime import ControllerRuntime
+
+    path = pathlib.Path(__file__).resolve().parents[1] / "bench" / "ablation_drives.py"
+    spec = importlib.util.spec_from_file_location("ablation_drives", path)
+    mod = importlib.util.module_from_spec(spec)
+    sys.modules["ablation_drives"] = mod  # its pool pickles the job by module name (forked workers)
+    spec.loader.exec_module(mod)
+    try:
+        for name, make in mod.VARIANTS.items():
+            ControllerRuntime(make(1))  # raises on a configuration the core refuses
+        assert mod.main(["--seed", "2", "--only", "0", "--workers", "1", "--ratios"]) == 0
+    finally:
+        mc._family_controller = mod._family_controller  # the script swaps the sweep's runner
+        del sys.modules["ablation_drives"]
+    out = capsys.readouterr().out
+    assert "| default | 1 |" in out and "max NF/PI: median" in out

@@ -261,7 +261,7 @@ def test_the_ablation_script_builds_every_variant_and_prints_the_ratios(capsys):
     sys.modules["ablation_drives"] = mod  # its pool pickles the job by module name (forked workers)
     spec.loader.exec_module(mod)
     try:
-        for name, make in mod.VARIANTS.items():
+        for make in mod.VARIANTS.values():
             ControllerRuntime(make(1))  # raises on a configuration the core refuses
         assert mod.main(["--seed", "2", "--only", "0", "--workers", "1", "--ratios"]) == 0
     finally:

@@ -308,8 +308,13 @@ def test_docs_list_every_variable_and_their_example_runs(tmp_path, monkeypatch):
     import re
 
     doc = (pathlib.Path(__file__).resolve().parents[1] / "docs" / "fmi.md").read_text()
+    variables = fmu.CONTROLLER_VARIABLES + fmu.PLANT_VARIABLES
     listed = re.findall(r"^\| `([^`]+)` \|", doc.split("## Variables")[1], re.M)
-    assert listed == [v.name for v in fmu.CONTROLLER_VARIABLES + fmu.PLANT_VARIABLES]
+    assert listed == [v.name for v in variables]
+    # each row as modelDescription.xml says it (the codes of an enum or flag output come from the C core)
+    for v in variables:
+        row = f"| `{v.name}` | {v.causality} | {fmu._FMI_TYPE[v.type]} | {v.unit} | {v.description} |"
+        assert row in doc, row
     fmu.build_plant(tmp_path / "fricomp_plant.fmu")
     monkeypatch.chdir(tmp_path)
     for code in re.findall(r"```python\n(.*?)```", doc, re.S):

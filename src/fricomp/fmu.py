@@ -34,6 +34,7 @@ import sysconfig
 import tempfile
 import uuid
 import zipfile
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from xml.sax.saxutils import escape, quoteattr
@@ -42,6 +43,7 @@ import fricomp.baselines  # noqa: F401  (its controllers' tables name the baseli
 from fricomp import marshal
 from fricomp._c import CoreError, ffi, lib
 from fricomp._c import validate as c_validate
+from fricomp.codes import CommissionReason, Fault, Phase
 from fricomp.controllers import Controller
 from fricomp.plant import Plant, Sensor
 from fricomp.signals import SIGNALS
@@ -134,6 +136,19 @@ def _fmi_type(cls: type, member: str) -> str:
     return "bool" if row.kind == marshal.BOOL else "int"
 
 
+def _codes(names: Mapping[str, int]) -> str:
+    """``"0 PI, 1 NEUROFUZZY, ..."``: the codes of a C enum or flag set (``{name: value}``) in value order. The C
+    core names every code; the descriptions only list them, so a code the core adds is listed too."""
+    return ", ".join(f"{v} {k}" for k, v in sorted(names.items(), key=lambda kv: kv[1]))
+
+
+def _enum_codes(elements: dict) -> dict:
+    """A C enum's ``{value: "FC_CONTROLLER_PI"}`` as ``{"PI": value}``: the prefix all its names share cut off."""
+    prefix = os.path.commonprefix(list(elements.values()))
+    prefix = prefix[: prefix.rfind("_") + 1]
+    return {name[len(prefix) :]: value for value, name in elements.items()}
+
+
 @dataclass(frozen=True)
 class _Model:
     """How one FMU names its variables: ``prefixes`` (C path prefix -> name prefix, the first that matches) and
@@ -150,9 +165,11 @@ class _Model:
         head, _, member = path.partition(".")
         cls = self.classes[head]
         kind = _fmi_type(cls, member)
-        if kind == "enum" and low is None and high is None:
+        if kind == "enum":  # its range and the meaning of each value are the C enum's
             values = marshal.c_member_type(cls.C_TABLE.ctype, member).elements
-            low, high = min(values), max(values)
+            if low is None and high is None:
+                low, high = min(values), max(values)
+            description = f"{description}: {_codes(_enum_codes(values))}"
         return Variable(self.name(path), path, kind, P, unit, description, low, high)
 
     def layer(self, path: str, type: str, causality: str, unit: str = "", description: str = "", **kw) -> Variable:
@@ -167,12 +184,7 @@ _cv, _cl = _CONTROLLER.param, _CONTROLLER.layer
 
 CONTROLLER_VARIABLES = (
     _cv("cfg.period", "s", "control period Ts: the FMU's fixed communication step size", 0),
-    _cv(
-        "cfg.kind",
-        "",
-        "0 PI, 1 neuro-fuzzy, 3 Coulomb feed-forward, "
-        "4 LuGre observer, 5 Friedland-Park (2, the oracle, needs the true plant and is refused)",
-    ),
+    _cv("cfg.kind", "", "controller kind (ORACLE, which needs the true plant, is refused)"),
     _cv("cfg.pi.kp", "N.m/(rad/s)", "proportional gain Kp of T1 = Kp e + Ki integral(e)", 0),
     _cv("cfg.pi.ki", "N.m/rad", "integral gain Ki", 0),
     _cv("cfg.pi.output_limit", "N.m", "limit of the whole command |T|", 0),
@@ -242,33 +254,19 @@ CONTROLLER_VARIABLES = (
     _cl("t2", R, O, "N.m", "compensation torque T2"),
     _cl("nni_output", R, O, "rad/s", "NNI velocity estimate w_hat (neuro-fuzzy only)"),
     _cl("jacobian", R, O, "rad/(N.m.s)", "NNI Jacobian dw_hat/dT (neuro-fuzzy only)"),
-    _cl(
-        "faults",
-        "int",
-        O,
-        "",
-        "sticky fault bits: 1 non-finite input, 2 non-finite state "
-        "(compensator off), 4 saturated, 8 identification failed, 16 implausible acceleration, 32 implausible "
-        "velocity, 64 frozen measurement, 128 sign inconsistent",
-    ),
-    _cl(
-        "phase",
-        "int",
-        O,
-        "",
-        "self-commissioning phase: 0 none (off), 1 excite, 2 learn, 3 compensate, 4 failed (PI only)",
-    ),
+    _cl("faults", "int", O, "", f"sticky fault bits (fricomp.Fault): {_codes(Fault.__members__)}"),
+    _cl("phase", "int", O, "", f"self-commissioning phase (fricomp.Phase): {_codes(Phase.__members__)}"),
     _cl(
         "commission_reason",
         "int",
         O,
         "",
-        "why commissioning failed: 0 ok, 1 no "
-        "excitation, 2 not moving, 3 runaway, 4 non-finite, 5 gain sign, 6 gain range, 7 gain uncertain",
+        f"why commissioning failed (fricomp.CommissionReason): {_codes(CommissionReason.__members__)}",
     ),
 )
 
 _PLANT = _Model(_PLANT_NAMES, {"cfg": Plant, "sensor_cfg": Sensor})
+_PLANT_FAULTS = {k: v for k, v in marshal.c_constants("FC_PLANT_FAULT_").items() if v}
 _pv, _pl = _PLANT.param, _PLANT.layer
 
 
@@ -288,11 +286,7 @@ PLANT_VARIABLES = (
     ),
     _pv("cfg.torque_lag", "s", "first-order torque (current-loop) lag tau, 0: none", 0),
     _pv("cfg.delay", "", "transport delay in integration periods (pieces)", 0, lib.FC_MAX_DELAY),
-    _pv(
-        "cfg.friction.model",
-        "",
-        "0 none, 1 Coulomb, 2 Stribeck, 3 asymmetric Stribeck, 4 LuGre, 5 Dahl, 6 tanh, 7 table",
-    ),
+    _pv("cfg.friction.model", "", "friction model"),
     _pv("cfg.friction.positive.coulomb", "N.m", "F_c (w > 0 side for asymmetric)", 0),
     _pv("cfg.friction.positive.breakaway", "N.m", "F_s", 0),
     _pv("cfg.friction.positive.stribeck_velocity", "rad/s", "w_s", 0),
@@ -307,7 +301,7 @@ PLANT_VARIABLES = (
     _pv("cfg.friction.damping", "N.m.s/rad", "LuGre sigma_1", 0),
     _pv("cfg.friction.dahl_exponent", "", "Dahl alpha", 1),
     _pv("cfg.friction.tanh_velocity", "rad/s", "tanh epsilon", 0),
-    _pv("sensor_cfg.kind", "", "0 ideal, 1 encoder (differentiated counts)"),
+    _pv("sensor_cfg.kind", "", "sensor (ENCODER: differentiated counts)"),
     _pv("sensor_cfg.counts_per_rev", "", "encoder counts per revolution", 1),
     _pv("sensor_cfg.noise_std", "rad/s", "std of Gaussian velocity noise", 0),
     _pv("sensor_cfg.seed", "", "noise seed", 0),
@@ -319,7 +313,7 @@ PLANT_VARIABLES = (
     _pl("friction", R, O, "N.m", "friction torque T_f at the end of the step"),
     _pl("applied_torque", R, O, "N.m", "torque applied after saturation"),
     _pl("stuck", "int", O, "", "1 while stiction holds the shaft at rest"),
-    _pl("plant_faults", "int", O, "", "sticky plant fault bits: 1 non-finite state, 2 runaway speed"),
+    _pl("plant_faults", "int", O, "", f"sticky plant fault bits: {_codes(_PLANT_FAULTS)}"),
 )
 
 _FMI_TYPE = {"real": "Real", "int": "Integer", "uint": "Integer", "enum": "Integer", "bool": "Boolean"}

@@ -16,46 +16,14 @@ True
 
 from __future__ import annotations
 
+from fricomp import codes, controllers, plant, runtime
 from fricomp._c import CoreError
-from fricomp.codes import CommissionReason, Fault, Phase
-from fricomp.controllers import (
-    LEARNING_LAWS,
-    NFN,
-    NNI,
-    PI,
-    Commission,
-    Controller,
-    NeuroFuzzyController,
-    OracleController,
-    PIController,
-    Plausibility,
-)
+from fricomp.codes import *  # noqa: F403  (the re-export: each module's __all__, written once there)
+from fricomp.controllers import *  # noqa: F403
 from fricomp.marshal import c_fields as _c_fields
-from fricomp.plant import Armature, Plant, Sensor
-from fricomp.runtime import PLANT_SIGNALS, SIGNALS, ControllerRuntime, PlantLoop, Simulation, _commissions
+from fricomp.plant import *  # noqa: F403
+from fricomp.runtime import *  # noqa: F403
+from fricomp.runtime import _commissions
 
-__all__ = [
-    "Plant",
-    "Armature",
-    "Sensor",
-    "PI",
-    "NNI",
-    "NFN",
-    "Commission",
-    "Plausibility",
-    "Controller",
-    "PIController",
-    "NeuroFuzzyController",
-    "OracleController",
-    "Simulation",
-    "ControllerRuntime",
-    "PlantLoop",
-    "CoreError",
-    "Fault",
-    "Phase",
-    "CommissionReason",
-    "LEARNING_LAWS",
-    "SIGNALS",
-    "PLANT_SIGNALS",
-]
+__all__ = [*plant.__all__, *controllers.__all__, *runtime.__all__, "CoreError", *codes.__all__]
 _private = (_c_fields, _commissions)  # re-exported for older imports (tests/test_commission.py, protocol)

@@ -205,21 +205,8 @@ def test_family_cli_resumes_an_interrupted_run(tmp_path, capsys):
     specs = mc.family_specs(cases=2, seed=1, controllers=("pi", "coulomb_ff"))
     state = bench.sweep_state_file(tmp_path / "family-drives")
     run_sweep(specs[:3], mc.family_case, state, workers=1, progress=False)  # killed after 3 of 4
-    argv = [
-        "montecarlo",
-        "--family",
-        "drives",
-        "--cases",
-        "2",
-        "--controllers",
-        "pi,coulomb_ff",
-        "--out",
-        str(tmp_path),
-        "--workers",
-        "1",
-        "--judge",
-        "coulomb_ff",
-    ]
+    argv = "montecarlo --family drives --cases 2 --controllers pi,coulomb_ff --workers 1 --judge coulomb_ff".split()
+    argv += ["--out", str(tmp_path)]
     assert main(argv) == 0
     assert "1 cases computed, 3 resumed" in capsys.readouterr().out
     assert not state.exists() and (tmp_path / "family-drives" / "summary.md").exists()

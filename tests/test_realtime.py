@@ -74,11 +74,13 @@ def faults(built):
 SAN_ENV = {**os.environ, "ASAN_OPTIONS": "detect_leaks=0:abort_on_error=0", "UBSAN_OPTIONS": "print_stacktrace=1"}
 
 
-def run(exe, *args, timeout=20, strict=False):
-    """The binary with args; the deadline-miss policy is off unless strict."""
+def run(exe, *args, timeout=20, strict=False, **options):
+    """The binary with args, then each keyword as its option (save_params=p: --save-params p); the
+    deadline-miss policy is off unless strict."""
     head = [] if strict else list(NO_DEADLINE_POLICY)
+    tail = [a for name, value in options.items() for a in (f"--{name.replace('_', '-')}", value)]
     proc = subprocess.run(
-        [str(exe), *map(str, head + list(args))], capture_output=True, text=True, timeout=timeout, env=SAN_ENV
+        [str(exe), *map(str, head + list(args) + tail)], capture_output=True, text=True, timeout=timeout, env=SAN_ENV
     )
     assert "runtime error" not in proc.stderr and "Sanitizer" not in proc.stderr, proc.stderr
     return proc
@@ -112,21 +114,14 @@ def step_run(request, exe, tmp_path_factory):
     log = tmp_path_factory.mktemp("rt") / f"{request.param}.csv"
     proc = run(
         exe,
-        "--rate",
-        RATE,
-        "--seconds",
-        1,
-        "--controller",
-        request.param,
-        "--reference",
-        "step",
-        "--amplitude",
-        1.0,
-        "--cpr",
-        CPR,
-        "--log",
-        log,
         *NO_COMMISSIONING[request.param],
+        rate=RATE,
+        seconds=1,
+        controller=request.param,
+        reference="step",
+        amplitude=1.0,
+        cpr=CPR,
+        log=log,
     )
     return request.param, proc, read_log(log)
 
@@ -190,21 +185,7 @@ def test_neurofuzzy_commissions_itself_like_the_core(exe, tmp_path):
     """By default the loop commissions a neuro-fuzzy controller: its own excitation first (the log's
     phase column), the phase in the report, and every torque equal to fc_sim's with the same settings."""
     log = tmp_path / "c.csv"
-    proc = run(
-        exe,
-        "--controller",
-        "neurofuzzy",
-        "--seconds",
-        2.5,
-        "--excite-time",
-        1.5,
-        "--learn-time",
-        0.5,
-        "--cpr",
-        CPR,
-        "--log",
-        log,
-    )
+    proc = run(exe, controller="neurofuzzy", seconds=2.5, excite_time=1.5, learn_time=0.5, cpr=CPR, log=log)
     assert proc.returncode == 0, proc.stderr
     d = read_log(log)
     assert np.all(d["phase"][:1499] == int(fc.Phase.EXCITE))
@@ -334,19 +315,7 @@ def test_params_round_trip_with_python(exe, tmp_path):
     trained = tmp_path / "trained.json"
     sim.save_params(trained)
     out = tmp_path / "out.json"
-    proc = run(
-        exe,
-        "--controller",
-        "neurofuzzy",
-        "--seconds",
-        0.01,
-        "--learn",
-        "none",
-        "--params",
-        trained,
-        "--save-params",
-        out,
-    )
+    proc = run(exe, controller="neurofuzzy", seconds=0.01, learn="none", params=trained, save_params=out)
     assert proc.returncode == 0, proc.stderr
     assert json.loads(out.read_text()) == json.loads(trained.read_text())  # frozen: the same numbers
     rt = fc.ControllerRuntime(DEFAULT_NF, period=1 / RATE)
@@ -363,18 +332,7 @@ def test_params_loaded_drive_the_loop_like_python(exe, tmp_path):
     teacher.save_params(path)
     log = tmp_path / "p.csv"
     proc = run(
-        exe,
-        "--controller",
-        "neurofuzzy",
-        "--seconds",
-        0.3,
-        "--cpr",
-        CPR,
-        "--params",
-        path,
-        "--log",
-        log,
-        *NO_COMMISSIONING["neurofuzzy"],
+        exe, *NO_COMMISSIONING["neurofuzzy"], controller="neurofuzzy", seconds=0.3, cpr=CPR, params=path, log=log
     )
     assert proc.returncode == 0, proc.stderr
     sim = fc.Simulation(presets.paper_plant(), ctrl, fc.Sensor(kind="encoder", counts_per_rev=CPR), period=1 / RATE)
@@ -397,21 +355,7 @@ def test_params_carry_what_commissioning_found_into_the_loop(exe, tmp_path):
     trained = params_file.read(path)
     assert trained["commissioning"]["plant_gain"] == teacher.identified_gain > 0
     proc = run(
-        exe,
-        "--controller",
-        "neurofuzzy",
-        "--seconds",
-        2,
-        "--reference",
-        "sine",
-        "--cpr",
-        CPR,
-        "--params",
-        path,
-        "--log",
-        log,
-        "--save-params",
-        out,
+        exe, controller="neurofuzzy", seconds=2, reference="sine", cpr=CPR, params=path, log=log, save_params=out
     )
     assert proc.returncode == 0, proc.stderr
     assert "commissioning: on, phase FC_PHASE_COMPENSATE" in proc.stdout

@@ -152,18 +152,7 @@ def test_montecarlo_cli_writes_and_resumes(tmp_path, capsys):
     specs = montecarlo.montecarlo_specs(cases=2, seed=1, controllers=("pi", "coulomb_ff"))
     state = bench.sweep_state_file(tmp_path / "montecarlo")
     run_sweep(specs[:3], montecarlo.montecarlo_case, state, workers=1, progress=False)
-    args = [
-        "montecarlo",
-        "--cases",
-        "2",
-        "--controllers",
-        "pi,coulomb_ff",
-        "--out",
-        str(tmp_path),
-        "--workers",
-        "1",
-        "--no-plots",
-    ]
+    args = "montecarlo --cases 2 --controllers pi,coulomb_ff --workers 1 --no-plots".split() + ["--out", str(tmp_path)]
     assert main(args) == 0
     assert "5 cases computed, 3 resumed" in capsys.readouterr().out
     summary = (tmp_path / "montecarlo" / "summary.md").read_text()

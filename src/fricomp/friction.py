@@ -228,11 +228,7 @@ class Dahl(Friction):
     coulomb : float
         F_c [N·m], > 0.
     stiffness : float
-        sigma0 [N·m/rad], > 0. Stiff bristles are integrated with more RK4 sub-steps,
-        chosen per period from sqrt(sigma0/J) near rest and sigma0 |w| / F_c while
-        sliding (see "Stiffness" in ``csrc/fricomp/fc_plant.h``); a stiffness that would
-        need more than the core's maximum at the control period is refused
-        (``FC_ERR_STIFF``).
+        sigma0 [N·m/rad], > 0; stiff bristles take more RK4 sub-steps, as for :class:`LuGre`.
     exponent : float, default 1
         alpha [-], >= 1.
     viscous : float, default 0

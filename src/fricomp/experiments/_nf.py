@@ -12,7 +12,16 @@ from fricomp.experiments import common
 from fricomp.runtime import Simulation
 from fricomp.signals import COLUMNS, NEUROFUZZY_ONLY
 
-__all__ = ["run_pair", "write_pair", "jacobian_figure", "learning_curve", "plot_learning_curve", "protocol_summary"]
+__all__ = [
+    "run_pair",
+    "write_pair",
+    "run_and_write",
+    "finish",
+    "jacobian_figure",
+    "learning_curve",
+    "plot_learning_curve",
+    "protocol_summary",
+]
 
 
 def run_pair(kind: str, progress, seed: int = 1):
@@ -23,6 +32,22 @@ def run_pair(kind: str, progress, seed: int = 1):
         presets.paper_neurofuzzy_controller(seed), plant, sensor, kind, true_jacobian=True, progress=progress
     )
     return pi, nf
+
+
+def run_and_write(kind: str, out_dir: Path, progress, window: float):
+    """What both figures start with: :func:`run_pair` on `kind`, its CSVs (:func:`write_pair`), the learning
+    curve in windows of `window` s and jacobian.png; returns ``(pi, nf, curve, jacobian_stats)``."""
+    pi, nf = run_pair(kind, progress)
+    write_pair(out_dir, pi, nf)
+    return pi, nf, learning_curve(nf, window=window), jacobian_figure(nf, out_dir / "jacobian.png")
+
+
+def finish(fig, figure_path: Path, metrics: dict) -> dict:
+    """What both figures end with: the figure laid out and saved, `metrics` into metrics.json beside it."""
+    fig.tight_layout()
+    common.save_figure(fig, figure_path)
+    common.write_json(figure_path.parent / "metrics.json", metrics)
+    return metrics
 
 
 def _window_rms(error, n):

@@ -13,23 +13,13 @@ from __future__ import annotations
 from pathlib import Path
 
 from fricomp.experiments import common
-from fricomp.experiments._nf import (
-    jacobian_figure,
-    learning_curve,
-    plot_learning_curve,
-    protocol_summary,
-    run_pair,
-    write_pair,
-)
+from fricomp.experiments._nf import finish, plot_learning_curve, protocol_summary, run_and_write
 
 KIND = "step"
 
 
 def run(out_dir: Path, progress) -> dict:
-    pi, nf = run_pair(KIND, progress)
-    write_pair(out_dir, pi, nf)
-    curve = learning_curve(nf, window=5.0)
-    jac = jacobian_figure(nf, out_dir / "jacobian.png")
+    pi, nf, curve, jac = run_and_write(KIND, out_dir, progress, window=5.0)
 
     plt = common.plots.plt
     fig, axes = plt.subplots(3, 1, figsize=(8, 9))
@@ -51,9 +41,6 @@ def run(out_dir: Path, progress) -> dict:
     ax.legend(fontsize=8)
     ax.grid(True, alpha=0.3)
     plot_learning_curve(axes[2], curve, "(c) learning curve (square wave ±1 rad/s)")
-    fig.tight_layout()
-    common.save_figure(fig, out_dir / "fig6.png")
-
     metrics = {
         "reference": "step 1 rad/s, 10 s, from rest",
         "protocol": protocol_summary("square wave ±1 rad/s, 0.1 Hz"),
@@ -62,8 +49,7 @@ def run(out_dir: Path, progress) -> dict:
         "learning_curve": curve,
         "jacobian": jac,
     }
-    common.write_json(out_dir / "metrics.json", metrics)
-    return metrics
+    return finish(fig, out_dir / "fig6.png", metrics)
 
 
 EXPERIMENT = common.Experiment(

@@ -17,23 +17,13 @@ import numpy as np
 from fricomp import metrics as fm
 from fricomp import protocol
 from fricomp.experiments import common
-from fricomp.experiments._nf import (
-    jacobian_figure,
-    learning_curve,
-    plot_learning_curve,
-    protocol_summary,
-    run_pair,
-    write_pair,
-)
+from fricomp.experiments._nf import finish, plot_learning_curve, protocol_summary, run_and_write
 
 KIND = protocol.FIG8_KIND
 
 
 def run(out_dir: Path, progress) -> dict:
-    pi, nf = run_pair(KIND, progress)
-    write_pair(out_dir, pi, nf)
-    curve = learning_curve(nf, window=4.0)
-    jac = jacobian_figure(nf, out_dir / "jacobian.png")
+    pi, nf, curve, jac = run_and_write(KIND, out_dir, progress, window=4.0)
 
     plt = common.plots.plt
     fig = plt.figure(figsize=(10, 8))
@@ -71,9 +61,6 @@ def run(out_dir: Path, progress) -> dict:
     ax.legend(fontsize=8)
     ax.grid(True, alpha=0.3)
     plot_learning_curve(fig.add_subplot(grid[2, 1]), curve, "(e) learning curve")
-    fig.tight_layout()
-    common.save_figure(fig, out_dir / "fig8.png")
-
     metrics = {
         "reference": "sine 1 rad/s 0.25 Hz for 8 s, then a 1 rad/s step for 4 s",
         "stuck_threshold_rad_s": fm.STUCK_THRESHOLD,
@@ -85,8 +72,7 @@ def run(out_dir: Path, progress) -> dict:
         "learning_curve": curve,
         "jacobian": jac,
     }
-    common.write_json(out_dir / "metrics.json", metrics)
-    return metrics
+    return finish(fig, out_dir / "fig8.png", metrics)
 
 
 EXPERIMENT = common.Experiment(

@@ -177,18 +177,23 @@ DIVERGING = {
 }
 
 
+def _simulate_in_a_child(tmp_path, name: str, scenario: str):
+    """``fricomp simulate NAME.toml --out o`` in tmp_path, in a fresh interpreter where a RuntimeWarning is an error."""
+    (tmp_path / f"{name}.toml").write_text(scenario)
+    return subprocess.run(
+        [sys.executable, "-W", "error::RuntimeWarning", "-m", "fricomp.cli", "simulate", f"{name}.toml", "--out", "o"],
+        cwd=tmp_path,
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+
+
 @pytest.mark.parametrize("name", list(DIVERGING))
 def test_a_diverging_run_is_exit_3_with_one_line_and_nothing_written(tmp_path, name):
-    (tmp_path / "d.toml").write_text(DIVERGING[name])
     with warnings.catch_warnings():
         warnings.simplefilter("error")  # no numpy RuntimeWarning may precede the one line
-        r = subprocess.run(
-            [sys.executable, "-W", "error::RuntimeWarning", "-m", "fricomp.cli", "simulate", "d.toml", "--out", "o"],
-            cwd=tmp_path,
-            capture_output=True,
-            text=True,
-            timeout=120,
-        )
+        r = _simulate_in_a_child(tmp_path, "d", DIVERGING[name])
     assert r.returncode == cli.EXIT_DIVERGED, r.stderr
     assert r.stderr.startswith("fricomp: error: d.toml: the simulation diverged: ") and r.stderr.count("\n") == 1
     assert "is not finite from t = " in r.stderr or "ran away at t = " in r.stderr
@@ -337,13 +342,8 @@ def test_metrics_of_huge_but_finite_errors_stay_finite_or_stop_the_cli(tmp_path)
     m = metrics.tracking(np.full(10, 1.3e154), np.zeros(10), 0.001)
     assert m["rms_error"] == pytest.approx(1.3e154) and np.isfinite(m["ise"])
     assert metrics.tracking(np.ones(3), np.zeros(3), 0.1)["iae"] == 3 * 0.1  # plain formulas below 1e150
-    (tmp_path / "h.toml").write_text('[reference]\nkind = "step"\namplitude = 1e160\n[simulation]\nduration = 5.0\n')
-    r = subprocess.run(
-        [sys.executable, "-W", "error::RuntimeWarning", "-m", "fricomp.cli", "simulate", "h.toml", "--out", "o"],
-        cwd=tmp_path,
-        capture_output=True,
-        text=True,
-        timeout=120,
+    r = _simulate_in_a_child(
+        tmp_path, "h", '[reference]\nkind = "step"\namplitude = 1e160\n[simulation]\nduration = 5.0\n'
     )
     assert r.returncode == cli.EXIT_DIVERGED, r.stderr
     assert "metric ise is infinite" in r.stderr and r.stderr.count("\n") == 1

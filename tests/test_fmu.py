@@ -96,6 +96,22 @@ def closed_loop(cpath, ppath, reference):
     return w, torque, t2
 
 
+def inputs(**columns):
+    """FMPy's input signal: every column (one sample per period) against time k Ts."""
+    n = len(next(iter(columns.values())))
+    dtype = [("time", float)] + [(name, float) for name in columns]
+    return np.array(list(zip(np.arange(n) * TS, *columns.values())), dtype=dtype)
+
+
+def simulate_per_period(path, signal, outputs):
+    """FMPy's simulation of the FMU at `path` at one communication step a period, over the samples of `signal`;
+    FMPy records the outputs after each step, so row k+1 is the state after input sample k."""
+    n = signal.size
+    return fmpy.simulate_fmu(
+        str(path), stop_time=(n - 1) * TS, step_size=TS, output_interval=TS, input=signal, output=list(outputs)
+    )
+
+
 @pytest.fixture(scope="module")
 def built(tmp_path_factory):
     d = tmp_path_factory.mktemp("fmu")
@@ -136,19 +152,9 @@ def test_fmpy_simulates_the_plant_as_the_core_does(built):
     paths, plant, sensor, _ = built
     n = 600
     torque = np.where(np.arange(n) < 300, 2.0, -0.4)
-    signal = np.array(
-        list(zip(np.arange(n) * TS, torque, np.zeros(n))), dtype=[("time", float), ("torque", float), ("load", float)]
-    )
-    out = fmpy.simulate_fmu(
-        str(paths["plant"]),
-        stop_time=(n - 1) * TS,
-        step_size=TS,
-        output_interval=TS,
-        input=signal,
-        output=["velocity", "measured", "friction"],
-    )
+    signal = inputs(torque=torque, load=np.zeros(n))
+    out = simulate_per_period(paths["plant"], signal, ["velocity", "measured", "friction"])
     ref = fc.Simulation(plant, fc.PIController(), sensor, TS).run_open_loop(torque)
-    # fmpy records the outputs after each step: row k+1 is the state after torque[k]
     np.testing.assert_allclose(out["velocity"][1:n], ref.velocity[1:n], rtol=0, atol=MATCH_TOL)
     assert out["velocity"][299] > 1.5  # (2 - F_c) / B = 1.81 rad/s after 20 time constants
     # any communication step works: 2.5 ms steps (3 pieces of 0.83 ms) stay close to the 1 ms run
@@ -167,19 +173,8 @@ def test_fmpy_simulates_the_plant_as_the_core_does(built):
 def test_fmpy_simulates_the_controller_as_the_runtime_does(built):
     paths = built[0]
     n = 50
-    t = np.arange(n) * TS
-    signal = np.array(
-        list(zip(t, np.ones(n), np.linspace(0, 0.5, n))),
-        dtype=[("time", float), ("reference", float), ("measured", float)],
-    )
-    out = fmpy.simulate_fmu(
-        str(paths["pi"]),
-        stop_time=(n - 1) * TS,
-        step_size=TS,
-        output_interval=TS,
-        input=signal,
-        output=["torque", "t1"],
-    )
+    signal = inputs(reference=np.ones(n), measured=np.linspace(0, 0.5, n))
+    out = simulate_per_period(paths["pi"], signal, ["torque", "t1"])
     rt = fc.ControllerRuntime(fc.PIController(pi=presets.paper_pi()), TS)
     expected = [rt.step(1.0, m) for m in signal["measured"][: n - 1]]
     np.testing.assert_allclose(out["torque"][1:], expected, atol=MATCH_TOL)
@@ -397,17 +392,7 @@ def test_plant_fmu_with_actuator_lag_and_delay_matches_the_core(tmp_path):
     path = fmu.build_plant(tmp_path / "lag.fmu", sets=["plant.torque_lag=0.003", "plant.delay=2"])
     n = 300
     torque = np.where(np.arange(n) < 150, 1.5, -1.0)
-    signal = np.array(
-        list(zip(np.arange(n) * TS, torque, np.zeros(n))), dtype=[("time", float), ("torque", float), ("load", float)]
-    )
-    out = fmpy.simulate_fmu(
-        str(path),
-        stop_time=(n - 1) * TS,
-        step_size=TS,
-        output_interval=TS,
-        input=signal,
-        output=["velocity", "plant_faults"],
-    )
+    out = simulate_per_period(path, inputs(torque=torque, load=np.zeros(n)), ["velocity", "plant_faults"])
     ref = fc.Simulation(plant, fc.PIController()).run_open_loop(torque)
     np.testing.assert_allclose(out["velocity"][1:n], ref.velocity[1:n], rtol=0, atol=MATCH_TOL)
     assert ref.velocity[2] == 0 and ref.velocity[4] > 0  # the delay is really there

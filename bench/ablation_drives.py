@@ -44,6 +44,7 @@ VARIANTS = {
     # the viscous feedforward b * w_d (docs/learning.md): off is the previous default
     "no viscous feedforward (the previous default)": _v(viscous_rate=0.0),
     "no hold at rest (hold_deadband 0)": _v(hold_deadband=0.0),
+    "direction sgn(w) against the reference too (the previous default)": _v(reference_direction=False),
     "hold_deadband 1e-3": _v(hold_deadband=1e-3),
     "hold_deadband 1e-4": _v(hold_deadband=1e-4),
     "NFN centres and widths learned (the previous default)": _v(nfn=_nfn(rate_centre=2.2e-4, rate_width=2.64e-4)),

@@ -621,3 +621,23 @@ def test_a_reference_held_at_rest_gets_no_compensation_and_teaches_nothing():
         free.step(0.0, float(w))
         kicks.append(abs(free.t2))
     assert max(kicks) > 0.1
+
+
+@pytest.mark.parametrize("seed", [3, 4])
+def test_the_default_brakes_a_shaft_moving_against_the_reference(seed):
+    """reference_direction: with T2's direction taken from the shaft (sgn(w)) everywhere, a learned level
+    above the friction and the PI's counter-torque drives a shaft that set off the wrong way on, for
+    0.1-0.25 s (the paper plant with Coulomb friction, the bench's triangle, seeds 3 and 4: a start from rest
+    and the reversal at 10 s); with the reference's direction while moving against it, only the loop's lag
+    remains (a few ms)."""
+    from fricomp import bench, protocol
+
+    def wrong_way_samples(controller):
+        plant = presets.paper_plant(bench.make_friction("coulomb"))
+        r = protocol.run_case(controller, plant, presets.paper_sensor(seed=seed), "triangle").result
+        against = np.sign(r.velocity) != np.sign(r.reference)
+        return int(np.count_nonzero(against & (np.abs(r.velocity) > 0.01) & (np.abs(r.reference) > 1e-3)))
+
+    assert presets.neurofuzzy_controller(seed).reference_direction
+    assert wrong_way_samples(presets.neurofuzzy_controller(seed)) <= 5
+    assert wrong_way_samples(presets.neurofuzzy_controller(seed, reference_direction=False)) > 100

@@ -31,6 +31,7 @@ UNCHECKED = {
     "controller.neurofuzzy.learn_nni": "0 or non-zero",
     "controller.neurofuzzy.sign_at_rest_from_error": "0 or non-zero",
     "controller.neurofuzzy.error_from_plant": "0 or non-zero",
+    "controller.neurofuzzy.reference_direction": "0 or non-zero",
     "controller.pi.anti_windup": "0 or non-zero",
 }
 

@@ -32,6 +32,7 @@ fc_controller_config_t fc_controller_default_config(void)
     cfg.neurofuzzy.rest_gain = 0;
     cfg.neurofuzzy.rest_samples = 0;
     cfg.neurofuzzy.hold_deadband = 0;
+    cfg.neurofuzzy.reference_direction = 0;
     cfg.neurofuzzy.viscous_rate = 0;
     cfg.neurofuzzy.viscous_limit = 0;
     cfg.baseline = fc_baseline_default_config();
@@ -327,6 +328,8 @@ static fc_real_t fc_nfc_compensate(fc_nfc_t *n, const fc_nfc_config_t *cfg, fc_r
         }
     } else
         in[2] = cfg->sign_at_rest_from_error ? cfg->rest_sign_level * fc_sgn(error) : 0;
+    if (cfg->reference_direction && moving && !holding && fc_sgn(measured) != fc_sgn(reference))
+        in[2] = fc_sgn(reference);
     n->reference_past = reference;
     n->held = holding;
     t2 = fc_nfn_forward(&n->nfn, in, &n->trace);

@@ -83,6 +83,12 @@ typedef struct {
      *  sign_deadband), kicking the shaft with +-the learned level at random. 0 = off (paper). >= 0, finite
      *  [rad/s]. */
     fc_real_t hold_deadband;
+    /** 1: while the shaft moves against the reference (sgn(w) != sgn(w_d), the reference outside
+     *  hold_deadband), the third input is sgn(w_d) instead of sgn(w), so T2 brakes a shaft that moves the
+     *  wrong way instead of driving it on. With sgn(w) a learned level above the friction plus the PI's
+     *  counter-torque is positive feedback: the shaft kept going the wrong way for 0.1-0.25 s at up to
+     *  0.06 rad/s after a start or a reversal on the paper plant (docs/learning.md). 0 = off (paper). */
+    int32_t reference_direction;
     /** > 0: T2 also holds a learned viscous feedforward b * w_d(k) on the reference velocity, taught by the
      *  same g as the NFN while the shaft moves (laws FEEDBACK_ERROR and HYBRID): b += viscous_rate * g *
      *  w_d(k-1), within [0, viscous_limit]. Without it the NFN's per-direction level absorbs B * |w| and

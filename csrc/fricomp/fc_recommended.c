@@ -47,6 +47,10 @@ fc_controller_config_t fc_controller_recommended_config(uint32_t seed)
      * the PI keeps it still, bench/user_table.py). 1 mrad/s: a crossing reference passes it in a few ms
      * (the 0.05 Hz triangle: 5 ms; 5 mrad/s cost a case of the family's cut, docs/learning.md) */
     n->hold_deadband = FC_R(0.001);
+    /* a shaft moving against the reference gets T2 in the reference's direction, not its own: with sgn(w)
+     * the learned level drove it on the wrong way for 0.1-0.25 s after starts and reversals (paper plant,
+     * Coulomb friction); on the drives family the counts stay within a case (docs/learning.md) */
+    n->reference_direction = 1;
     /* the PI's viscous share goes to a feedforward b * w_d (fc_nfc_config_t.viscous_rate): the levels then
      * hold the friction, not B |w| as well, and stop overshooting at reversals; slow (b takes tens of
      * seconds), so the levels still carry part of it (docs/learning.md: 1e-4 against 0, 3e-4, 1e-3) */

@@ -57,7 +57,8 @@ which are the paper's values, see ``configs/paper.toml``)::
     # neurofuzzy only: learn_nfn, learn_nni, jacobian_min (-inf = none),
     # jacobian_max (inf = none), sign_deadband, sign_at_rest_from_error, error_from_plant,
     # law (indirect | sign | normalised | feedback_error | hybrid), gain, normalise, rest_gain,
-    # rest_samples, rest_sign_level, low_speed_velocity, viscous_rate, viscous_limit, hold_deadband
+    # rest_samples, rest_sign_level, low_speed_velocity, viscous_rate, viscous_limit, hold_deadband,
+    # reference_direction
     # (fricomp.NeuroFuzzyController, docs/learning.md)
     [controller.pi]         # kp, ki (>= 0), output_limit (> 0, inf = none), anti_windup
     [controller.nfn]        # neurofuzzy only: the fields of fricomp.system.NFN

@@ -329,7 +329,7 @@ class OracleController(Controller):
 _LAWS = c_choices("fc_nfc_law_t", "FC_NFC_LAW_")
 LEARNING_LAWS = tuple(_LAWS)
 """Names of the NFN learning laws, in the order of the core's fc_nfc_law_t (read from it)."""
-_BOOLS = ("sign_at_rest_from_error", "error_from_plant")
+_BOOLS = ("sign_at_rest_from_error", "error_from_plant", "reference_direction")
 
 
 @dataclass(frozen=True)
@@ -380,6 +380,11 @@ class NeuroFuzzyController(Controller):
         > 0: while the reference is at rest (|w_d| ≤ this) [rad/s], T2 = 0 and nothing is
         learned: a reference at rest asks for no motion (friction helps hold or stop the
         shaft), and T2's direction would follow the sensor's noise.
+    reference_direction : bool, default False
+        While the shaft moves against the reference (outside ``hold_deadband``), T2's
+        direction input is sgn(w_d) instead of sgn(w): T2 brakes a shaft moving the wrong
+        way instead of driving it on (positive feedback with a learned level above the
+        friction).
     jacobian_floor_fraction : float, optional
         Not a C setting: when given, :func:`fricomp.protocol.run_case` sets
         ``jacobian_min`` to this fraction of the Jacobian identified in pre-training.
@@ -410,6 +415,7 @@ class NeuroFuzzyController(Controller):
     viscous_rate: float = 0.0
     viscous_limit: float = 0.0
     hold_deadband: float = 0.0
+    reference_direction: bool = False
     jacobian_floor_fraction: float | None = None
     commission: Commission = field(default_factory=Commission)
     plausibility: Plausibility = field(default_factory=Plausibility)
@@ -426,4 +432,5 @@ class NeuroFuzzyController(Controller):
         *named("gain", "normalise", "rest_gain", "rest_samples", "rest_sign_level", prefix="neurofuzzy."),
         Member("low_speed_velocity", "neurofuzzy.low_speed_velocity"),
         *named("viscous_rate", "viscous_limit", "hold_deadband", prefix="neurofuzzy."),
+        *named("reference_direction", prefix="neurofuzzy.", booleans=_BOOLS),
     )

@@ -320,6 +320,32 @@ static void test_hold_at_rest(void)
     CHECK(fabs(c.t2) > 0.05); /* the reference moves: compensation again */
 }
 
+/* reference_direction: a shaft moving against the reference gets the reference's direction, one moving with
+ * it (or a reference inside the hold band) its own; off, the shaft's sign everywhere (the paper's input) */
+static void test_reference_direction(void)
+{
+    fc_controller_config_t cfg = nf_config(FC_NFC_LAW_HYBRID, 0.05);
+    fc_controller_t c;
+    int32_t on;
+    cfg.neurofuzzy.hold_deadband = (fc_real_t)1e-3;
+    for (on = 0; on <= 1; ++on) {
+        cfg.neurofuzzy.reference_direction = on;
+        CHECK_STATUS(fc_controller_init(&c, &cfg), FC_OK);
+        fc_controller_step(&c, (fc_real_t)0.2, (fc_real_t)-0.05); /* moving backwards, asked forwards */
+        CHECK_NEAR(c.nfc.trace.x[2], on ? 1.0 : -1.0, 1e-6);
+        fc_controller_step(&c, (fc_real_t)-0.2, (fc_real_t)0.05); /* and the other way round */
+        CHECK_NEAR(c.nfc.trace.x[2], on ? -1.0 : 1.0, 1e-6);
+        fc_controller_step(&c, (fc_real_t)0.2, (fc_real_t)0.05); /* with the reference: its own sign */
+        CHECK_NEAR(c.nfc.trace.x[2], 1.0, 1e-6);
+        fc_controller_step(&c, (fc_real_t)-0.2, (fc_real_t)-0.3);
+        CHECK_NEAR(c.nfc.trace.x[2], -1.0, 1e-6);
+        fc_controller_step(&c, (fc_real_t)5e-4, (fc_real_t)-0.05); /* reference held: T2 = 0 either way */
+        CHECK(c.t2 == 0);
+        fc_controller_step(&c, (fc_real_t)0.2, (fc_real_t)0.001); /* at rest: sgn(e) as before */
+        CHECK_NEAR(c.nfc.trace.x[2], 1.0, 1e-6);
+    }
+}
+
 int main(void)
 {
     test_validation();
@@ -329,6 +355,7 @@ int main(void)
     test_no_learning_after_saturation();
     test_viscous_feedforward();
     test_hold_at_rest();
+    test_reference_direction();
     printf("variant: %s\n", VARIANT);
     return check_summary("test_learning (" VARIANT ")");
 }

@@ -234,7 +234,7 @@ static const field_t FIELDS[] = {
     SIMR(controller.neurofuzzy.rest_gain), SIMI(controller.neurofuzzy.rest_samples),
     SIMR(controller.neurofuzzy.rest_sign_level), SIMR(controller.neurofuzzy.low_speed_velocity),
     SIMR(controller.neurofuzzy.viscous_rate), SIMR(controller.neurofuzzy.viscous_limit),
-    SIMR(controller.neurofuzzy.hold_deadband),
+    SIMR(controller.neurofuzzy.hold_deadband), SIMI(controller.neurofuzzy.reference_direction),
 };
 #define NFIELDS (sizeof FIELDS / sizeof FIELDS[0])
 /* clang-format on */

@@ -641,3 +641,19 @@ def test_the_default_brakes_a_shaft_moving_against_the_reference(seed):
     assert presets.neurofuzzy_controller(seed).reference_direction
     assert wrong_way_samples(presets.neurofuzzy_controller(seed)) <= 5
     assert wrong_way_samples(presets.neurofuzzy_controller(seed, reference_direction=False)) > 100
+
+
+def test_the_wrong_way_script_runs(capsys):
+    """bench/wrong_way.py (docs/learning.md): one seed, every friction model and reference, both controllers."""
+    import importlib.util
+    import pathlib
+
+    path = pathlib.Path(__file__).resolve().parents[1] / "bench" / "wrong_way.py"
+    spec = importlib.util.spec_from_file_location("wrong_way", path)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    assert mod.main(["--seeds", "3"]) == 0
+    rows = [r for r in capsys.readouterr().out.splitlines() if r.startswith("| ") and "---" not in r]
+    assert len(rows) == 1 + 4 * 2 * 2
+    off = next(r for r in rows if r.startswith("| coulomb | triangle | reference_direction off"))
+    assert int(off.split("|")[4]) > 100

@@ -17,9 +17,11 @@ thing: how long it learns, on what, or what it learned.
    (measured along the old direction of motion: > 0 means the friction is a stored
    bristle force that now pushes the shaft into the new direction), for how long up to
    the peak the friction pushes along the motion (F·w < 0 with |w| above the controller's sign
-   dead band), and the shaft's speed at the peak. Then variants that change one thing
-   (:data:`TRIANGLE_VARIANTS`): the hold band off, 200 s of learning, b set to the true
-   B with the levels relearned, the levels set to ±F_c.
+   dead band), and the shaft's speed at the peak; then the last change of T2 up to the peak (the one
+   that sets the shaft off: the new level after the hold band) and the friction over the 10 ms after
+   it. Then variants that change one thing (:data:`TRIANGLE_VARIANTS`): the hold band off, 200 s of
+   learning, b set to the true B with the levels relearned, the levels set to ±F_c,
+   ``reference_direction`` off.
 2. **A 0.5 rad/s step after learning on the ±1 rad/s square wave** overshoots. Per
    variant: the learned b and levels before the scored run, the feedforward's excess
    at 0.5 rad/s (level + b·0.5 minus the steady torque the plant needs there, F(0.5)
@@ -83,6 +85,8 @@ TRIANGLE_VARIANTS = {
     "learning 200 s": dict(learn=200.0),
     "b = B, levels relearned 20 s": dict(changes=dict(viscous_rate=0.0), hook=_set(viscous=B), relearn=20.0),
     "levels set to ±F_c, frozen": dict(hook=_set(levels=FC), frozen=True),
+    # the default before reference_direction: sgn(w), not sgn(w_d), while the shaft moves against the reference
+    "reference_direction off": dict(changes=dict(reference_direction=False)),
 }
 B_LOWERED = "b = B, levels lowered by (B − b)·1 rad/s, frozen"
 STEP_VARIANTS = {
@@ -147,14 +151,22 @@ def reversal(res, deadband: float, step: float) -> dict:
     (the step the shaft sees); the friction's mean over the 10 ms after the change along the old direction
     (the sign of T2 before it: > 0, the friction still holds the old direction's sign and pushes the shaft
     into the new one); and for how long, from the change to the peak, the friction pushes along the
-    motion (F·w < 0 with |w| above ``deadband``, the controller's sign dead band).
+    motion (F·w < 0 with |w| above ``deadband``, the controller's sign dead band). The same for the last
+    change by more than ``step`` up to the peak, the one that sets the shaft off towards it ("lunge_*"):
+    the first change and this one differ where T2 changes more than once (the hold band, then the new
+    level; or, on Stribeck friction, the direction input flipping at rest before the crossing). And the
+    largest |e| from the first change to the crossing ("before_crossing": a shaft that sets off into the
+    new direction while the reference still asks for the old one).
     """
     t, t2, f, w = res.t, res.t2, res.friction, res.velocity
     win = np.flatnonzero((t >= CROSSING + WINDOW[0]) & (t <= CROSSING + WINDOW[1]))
-    k = int(win[1:][np.abs(np.diff(t2[win])) > step][0])
+    changes = win[1:][np.abs(np.diff(t2[win])) > step]
+    k = int(changes[0])
     e = np.abs(res.reference - w)
     p = int(win[np.argmax(e[win])])
+    j = int(changes[changes <= p][-1]) if np.any(changes <= p) else k
     old = float(np.sign(t2[k - 1]))
+    ten = int(round(0.01 / PERIOD))
     span = np.arange(k, max(p, k) + 1)
     aiding = (f[span] * w[span] < 0) & (np.abs(w[span]) > deadband)
     return {
@@ -162,7 +174,12 @@ def reversal(res, deadband: float, step: float) -> dict:
         "wd_at_switch": float(res.reference[k]),
         "w_at_switch": float(w[k]),
         "t2_step": float(t2[k - 1] - t2[p]),
-        "friction_old_direction": float(old * np.mean(f[k : k + int(round(0.01 / PERIOD))])),
+        "friction_old_direction": float(old * np.mean(f[k : k + ten])),
+        "lunge_at": float(t[j] - CROSSING),
+        "wd_at_lunge": float(res.reference[j]),
+        "w_at_lunge": float(w[j]),
+        "friction_after_lunge": float(old * np.mean(f[j : j + ten])),
+        "before_crossing": float(e[k : int(np.searchsorted(t, CROSSING))].max(initial=0.0)),
         "aiding": float(np.count_nonzero(aiding) * PERIOD),
         "peak": float(e[p]),
         "peak_at": float(t[p] - CROSSING),
@@ -210,6 +227,8 @@ def triangle_part(seeds) -> None:
         ("T2 before the change minus T2 at the peak [N·m]", "t2_step"),
         ("friction over the 10 ms after the change, along the old direction [N·m]", "friction_old_direction"),
         ("friction pushing along the motion, change to peak [s]", "aiding"),
+        ("last change of T2 up to the peak (sets the shaft off): when [s], w_d, w [rad/s]", None),
+        ("friction over the 10 ms after that last change, along the old direction [N·m]", "friction_after_lunge"),
         ("peak |e| [rad/s], when [s], w there [rad/s]", None),
     )
     rows: dict[str, list[str]] = {k: [] for k, _ in keys}
@@ -229,6 +248,10 @@ def triangle_part(seeds) -> None:
             f"{cell([r['switch_at'] for r in rs], '+.3f')}, {cell([r['wd_at_switch'] for r in rs], '+.4f')}, "
             f"{cell([r['w_at_switch'] for r in rs], '+.3f')}"
         )
+        rows["last change of T2 up to the peak (sets the shaft off): when [s], w_d, w [rad/s]"].append(
+            f"{cell([r['lunge_at'] for r in rs], '+.3f')}, {cell([r['wd_at_lunge'] for r in rs], '+.4f')}, "
+            f"{cell([r['w_at_lunge'] for r in rs], '+.3f')}"
+        )
         for k, key in keys:
             if key is not None:
                 rows[k].append(cell([r[key] for r in rs]))
@@ -242,7 +265,8 @@ def triangle_part(seeds) -> None:
         print(f"| {k} | " + " | ".join(rows[k]) + " |")
 
     print(
-        "\n## Variants: the triangle's max |e| (in the reversal window) [rad/s], the first change of T2 [s],"
+        "\n## Variants: the triangle's max |e| [rad/s] and when [s after the crossing] (max |e| in the reversal"
+        " window), the first change of T2 [s], max |e| from it to the crossing [rad/s],"
         " stuck time per crossing [s], |level| [N·m]\n"
     )
     print("| variant | " + " | ".join(FRICTIONS) + " |")
@@ -250,16 +274,20 @@ def triangle_part(seeds) -> None:
     for name, kw in TRIANGLE_VARIANTS.items():
         row = []
         for fname in FRICTIONS:
-            ps, stuck, lv, sw = [], [], [], []
+            ps, stuck, lv, sw, pre = [], [], [], [], []
             for s in seeds:
                 res, learned = nf_run(fname, "triangle", s, **kw)
                 ps.append(peaks(res))
                 stuck.append(res.metrics("sine")["stuck_time_per_crossing"])
                 lv.append(_levels(learned))
-                sw.append(reversal(res, deadband, 0.5 * min(abs(lv[-1][0]), abs(lv[-1][1])))["switch_at"])
+                rv = reversal(res, deadband, 0.5 * min(abs(lv[-1][0]), abs(lv[-1][1])))
+                sw.append(rv["switch_at"])
+                pre.append(rv["before_crossing"])
             row.append(
-                f"{cell([p['max'] for p in ps])} ({cell([p['reversal'] for p in ps])}), "
-                f"change at {cell(sw, '+.3f')}, stuck {cell(stuck)}, ±{cell([(abs(a) + abs(b)) / 2 for a, b, _ in lv])}"
+                f"{cell([p['max'] for p in ps])} at {cell([p['at'] for p in ps], '+.3f')} "
+                f"({cell([p['reversal'] for p in ps])}), "
+                f"change at {cell(sw, '+.3f')}, before the crossing {cell(pre)}, "
+                f"stuck {cell(stuck)}, ±{cell([(abs(a) + abs(b)) / 2 for a, b, _ in lv])}"
             )
         print(f"| {name} | " + " | ".join(row) + " |", flush=True)
 

@@ -48,14 +48,22 @@ class Motor:
 
 
 def run(controller, seed, n=40000):
+    """The tracking error of every sample, the runtime, and what a controller with one level per direction
+    (the default's NFN (1, 1, 2)) had learned: its levels and viscous b before the garbage, at its end and
+    at the end of the run (empty for PI and the paper's NFN)."""
     rt, motor = fc.ControllerRuntime(controller, TS), Motor(seed)
     err = np.empty(n)
+    learned = []
     for k in range(n):
+        if k in (GARBAGE[0], GARBAGE[1], n - 1) and hasattr(controller, "nfn"):
+            p = rt.get_params()
+            if len(p["nfn"]["weights"]) == 2:
+                learned.append((*p["nfn"]["weights"], p["commissioning"]["viscous"]))
         r = math.sin(2 * math.pi * 0.25 * k * TS)
         y = 1e6 if GARBAGE[0] <= k < GARBAGE[1] else motor.measure()
         err[k] = r - motor.w
         motor.step(rt.step(r, y))
-    return err, rt
+    return err, rt, learned
 
 
 def rms(err, a, b):
@@ -69,17 +77,18 @@ def main():
     print(
         "| seed | controller | plausibility | "
         + " | ".join(f"RMS {a:g}-{b:g} s / PI's" for a, b in WINDOWS)
-        + " | faults |"
+        + " | faults | levels −, + and b: before, after the garbage, at 40 s |"
     )
-    print("|---|---|---|" + "---|" * len(WINDOWS) + "---|")
+    print("|---|---|---|" + "---|" * len(WINDOWS) + "---|---|")
     for seed in range(1, 4):
-        pi_err, _ = run(fc.PIController(pi=presets.paper_pi()), seed)
+        pi_err, _, _ = run(fc.PIController(pi=presets.paper_pi()), seed)
         for (law, make), on in ((lw, on) for lw in LAWS.items() for on in (True, False)):
             ctrl = make(seed).replace(commission=fc.Commission(enable=True), plausibility=fc.Plausibility(enable=on))
-            err, rt = run(ctrl, seed)
+            err, rt, learned = run(ctrl, seed)
             ratios = " | ".join(f"{rms(err, a, b) / rms(pi_err, a, b):.2f}" for a, b in WINDOWS)
             names = getattr(rt.faults, "name", None) or str(int(rt.faults))
-            print(f"| {seed} | {law} | {'on' if on else 'off'} | {ratios} | {names.replace('|', ', ')} |")
+            lv = "; ".join(", ".join(f"{x:.2f}" for x in s) for s in learned) or "—"
+            print(f"| {seed} | {law} | {'on' if on else 'off'} | {ratios} | {names.replace('|', ', ')} | {lv} |")
 
 
 if __name__ == "__main__":

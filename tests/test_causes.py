@@ -13,22 +13,15 @@ default changes so that one of these stops holding, the doc's explanation is sta
 
 from __future__ import annotations
 
-import importlib.util
-import sys
-from pathlib import Path
-
 import numpy as np
 import pytest
 
+import bench_scripts
 from fricomp import presets
 from fricomp import reference as ref
 from fricomp.bench import make_friction
 
-_PATH = Path(__file__).resolve().parent.parent / "bench" / "bench_causes.py"
-_spec = importlib.util.spec_from_file_location("bench_causes", _PATH)
-bc = importlib.util.module_from_spec(_spec)
-sys.modules["bench_causes"] = bc
-_spec.loader.exec_module(bc)
+bc = bench_scripts.load("bench_causes")
 
 DEADBAND = presets.neurofuzzy_controller(1).sign_deadband
 

@@ -13,6 +13,7 @@ import math
 import numpy as np
 import pytest
 
+import bench_scripts
 import fricomp as fc
 from fricomp import presets
 from fricomp._c import ffi, lib
@@ -630,28 +631,15 @@ def test_the_default_brakes_a_shaft_moving_against_the_reference(seed):
     0.1-0.25 s (the paper plant with Coulomb friction, the bench's triangle, seeds 3 and 4: a start from rest
     and the reversal at 10 s); with the reference's direction while moving against it, only the loop's lag
     remains (a few ms)."""
-    from fricomp import bench, protocol
-
-    def wrong_way_samples(controller):
-        plant = presets.paper_plant(bench.make_friction("coulomb"))
-        r = protocol.run_case(controller, plant, presets.paper_sensor(seed=seed), "triangle").result
-        against = np.sign(r.velocity) != np.sign(r.reference)
-        return int(np.count_nonzero(against & (np.abs(r.velocity) > 0.01) & (np.abs(r.reference) > 1e-3)))
-
+    wrong_way = bench_scripts.load("wrong_way")  # bench/wrong_way.py: the bench's case and the count
     assert presets.neurofuzzy_controller(seed).reference_direction
-    assert wrong_way_samples(presets.neurofuzzy_controller(seed)) <= 5
-    assert wrong_way_samples(presets.neurofuzzy_controller(seed, reference_direction=False)) > 100
+    assert wrong_way.run("coulomb", "triangle", seed, reference_direction=True)[0] <= 5
+    assert wrong_way.run("coulomb", "triangle", seed, reference_direction=False)[0] > 100
 
 
 def test_the_wrong_way_script_runs(capsys):
     """bench/wrong_way.py (docs/learning.md): one seed, every friction model and reference, both controllers."""
-    import importlib.util
-    import pathlib
-
-    path = pathlib.Path(__file__).resolve().parents[1] / "bench" / "wrong_way.py"
-    spec = importlib.util.spec_from_file_location("wrong_way", path)
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
+    mod = bench_scripts.load("wrong_way")
     assert mod.main(["--seeds", "3"]) == 0
     rows = [r for r in capsys.readouterr().out.splitlines() if r.startswith("| ") and "---" not in r]
     assert len(rows) == 1 + 4 * 2 * 2

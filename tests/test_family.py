@@ -7,6 +7,7 @@ import sys
 import numpy as np
 import pytest
 
+import bench_scripts
 from fricomp import montecarlo as mc
 from fricomp import presets
 from fricomp.cli import main
@@ -215,13 +216,7 @@ def test_family_cli_resumes_an_interrupted_run(tmp_path, capsys):
 def test_the_wider_draw_widens_the_family_and_runs(capsys):
     """bench/beyond_family.py: each case is the family's with J, B, friction, lag and delay redrawn on the
     wider ranges docs/learning.md quotes, and the script runs end to end (2 cases, 1 worker)."""
-    import importlib.util
-    import pathlib
-
-    path = pathlib.Path(__file__).resolve().parents[1] / "bench" / "beyond_family.py"
-    spec = importlib.util.spec_from_file_location("beyond_family", path)
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
+    mod = bench_scripts.load("beyond_family")
     draws = [mod.draw(7, i) for i in range(200)]
     j = [d["inertia_factor"] for d in draws]
     assert min(j) < 0.5 and max(j) > 3.0 and all(0.2 <= x <= 10.0 for x in j)  # beyond the family's 0.5-3
@@ -237,16 +232,9 @@ def test_the_wider_draw_widens_the_family_and_runs(capsys):
 def test_the_ablation_script_builds_every_variant_and_prints_the_ratios(capsys):
     """bench/ablation_drives.py (docs/learning.md's second to fourth rounds): every named variant is a
     controller the C core accepts, and one case runs end to end with the NF/PI ratio quantiles."""
-    import importlib.util
-    import pathlib
-
     from fricomp.runtime import ControllerRuntime
 
-    path = pathlib.Path(__file__).resolve().parents[1] / "bench" / "ablation_drives.py"
-    spec = importlib.util.spec_from_file_location("ablation_drives", path)
-    mod = importlib.util.module_from_spec(spec)
-    sys.modules["ablation_drives"] = mod  # its pool pickles the job by module name (forked workers)
-    spec.loader.exec_module(mod)
+    mod = bench_scripts.load("ablation_drives")
     try:
         for make in mod.VARIANTS.values():
             ControllerRuntime(make(1))  # raises on a configuration the core refuses

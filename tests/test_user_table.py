@@ -11,23 +11,18 @@ with nothing else done, commissions itself and ends compensating.
 
 from __future__ import annotations
 
-import importlib.util
 import math
 import subprocess
 import sys
 from dataclasses import replace
-from pathlib import Path
 
 import numpy as np
 import pytest
 
+import bench_scripts
 import fricomp as fc
 
-_PATH = Path(__file__).resolve().parent.parent / "bench" / "user_table.py"
-_spec = importlib.util.spec_from_file_location("user_table", _PATH)
-ut = importlib.util.module_from_spec(_spec)
-sys.modules["user_table"] = ut  # dataclasses resolve their module by name
-_spec.loader.exec_module(ut)
+ut = bench_scripts.load("user_table")
 
 
 def test_simulator_runs_without_fricomp():
@@ -38,7 +33,7 @@ def test_simulator_runs_without_fricomp():
         "assert 0.5 < m.velocity < 1.1, m.velocity; assert 'fricomp' not in {k.split('.')[0] for k in sys.modules "
         "if sys.modules[k] is not None}"
     )
-    subprocess.run([sys.executable, "-c", code, str(_PATH.parent)], check=True)
+    subprocess.run([sys.executable, "-c", code, str(bench_scripts.BENCH)], check=True)
 
 
 def _drive(spec, torque, load=0.0):

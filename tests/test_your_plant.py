@@ -27,7 +27,6 @@ def test_the_doc_has_the_plant_the_runtime_and_the_protocol_examples():
     assert "import fricomp" not in BLOCKS[0]  # the plant is plain numpy
 
 
-@pytest.mark.skipif(not SELF_COMMISSIONING, reason="the default controller does not commission itself in this build")
 def _quoted_output(after: str) -> list[str]:
     """The indented output lines the page quotes right after the text ``after``."""
     text = DOC.read_text()
@@ -36,6 +35,7 @@ def _quoted_output(after: str) -> list[str]:
     return [line[4:] for line in block.splitlines()]
 
 
+@pytest.mark.skipif(not SELF_COMMISSIONING, reason="the default controller does not commission itself in this build")
 def test_the_runtime_alone_ends_up_compensating_on_the_numpy_plant(capsys):
     ns = _namespace()
     exec(compile(BLOCKS[1], str(DOC), "exec"), ns)
@@ -43,6 +43,36 @@ def test_the_runtime_alone_ends_up_compensating_on_the_numpy_plant(capsys):
     assert ns["rt"].phase == fc.Phase.COMPENSATE and not (ns["rt"].faults & fc.Fault.IDENTIFICATION)
     assert ns["rt"].identified_gain > 0
     assert ns["nf_stuck"] <= 0.2 * ns["pi_stuck"]  # the issue's cut of >= 80 %, with nothing else done
+
+
+@pytest.mark.parametrize("period", [0.01, 0.004])
+def test_the_default_learns_as_fast_per_second_at_another_control_rate(period):
+    """tuned_period: the default's per-sample settings were chosen at 1 kHz; at the paper's 100 Hz (and at
+    250 Hz) the controller rescales them, so it learns as fast per second and waits as long at rest. The
+    page's motor, stepped at that period (its lag 2 ms: stable Euler sub-steps of 1 ms), the Fig. 8 sine:
+    measured 10 ms stuck per crossing (one sample) and 0.036 rad/s RMS at 100 Hz against 40 ms and 0.084
+    per sample as given; PI sticks 170-180 ms."""
+    ns = _namespace()
+    t = np.arange(0.0, 60.0, period)
+    reference = np.sin(2 * np.pi * 0.25 * t)
+    last = t >= 52.0
+
+    def run(controller):
+        motor, rt = ns["NumpyMotor"](lag=0.002, period=period), fc.ControllerRuntime(controller, period)
+        velocity, measured = np.empty_like(t), 0.0
+        for k, r in enumerate(reference):
+            torque = rt.step(reference=r, measured=measured)
+            velocity[k] = motor.velocity
+            measured = motor.step(torque)
+        stuck = float(np.mean(fc.metrics.stuck_times(t[last], reference[last], velocity[last])))
+        return stuck, float(np.sqrt(np.mean((reference[last] - velocity[last]) ** 2))), rt
+
+    pi_stuck, pi_rms, _ = run(fc.PIController(pi=presets.paper_pi()))
+    stuck, rms, rt = run(presets.neurofuzzy_controller(1))
+    per_sample_stuck, per_sample_rms, _ = run(presets.neurofuzzy_controller(1, tuned_period=0.0))
+    assert rt.phase == fc.Phase.COMPENSATE
+    assert stuck <= 0.1 * pi_stuck and rms <= 0.25 * pi_rms
+    assert rms < 0.8 * per_sample_rms and stuck <= per_sample_stuck
 
 
 def test_the_protocol_runs_on_the_numpy_plant(capsys):

@@ -35,6 +35,7 @@ fc_controller_config_t fc_controller_default_config(void)
     cfg.neurofuzzy.reference_direction = 0;
     cfg.neurofuzzy.viscous_rate = 0;
     cfg.neurofuzzy.viscous_limit = 0;
+    cfg.neurofuzzy.tuned_period = 0;
     cfg.baseline = fc_baseline_default_config();
     return cfg;
 }
@@ -68,6 +69,8 @@ static fc_status_t fc_nfc_validate(const fc_nfc_config_t *cfg, const char **fiel
         return fc_reject(field, FIN("viscous_rate"), FC_ERR_NONFINITE);
     if (!FC_ISFINITE(cfg->viscous_limit))
         return fc_reject(field, FIN("viscous_limit"), FC_ERR_NONFINITE);
+    if (!FC_ISFINITE(cfg->tuned_period))
+        return fc_reject(field, FIN("tuned_period"), FC_ERR_NONFINITE);
     if (cfg->jacobian_min > cfg->jacobian_max)
         return fc_reject(field, F("jacobian_min", "must be <= jacobian_max"), FC_ERR_LIMIT);
     if (cfg->sign_deadband < 0)
@@ -88,6 +91,8 @@ static fc_status_t fc_nfc_validate(const fc_nfc_config_t *cfg, const char **fiel
         return fc_reject(field, F("viscous_rate", "must be >= 0"), FC_ERR_LIMIT);
     if (cfg->viscous_limit < 0)
         return fc_reject(field, F("viscous_limit", "must be >= 0"), FC_ERR_LIMIT);
+    if (cfg->tuned_period < 0)
+        return fc_reject(field, F("tuned_period", "must be >= 0"), FC_ERR_LIMIT);
     st = fc_commission_validate(&cfg->commission, &f);
     if (st != FC_OK)
         return fc_reject(field, FC_WIDEN(f, FC_PATH_COMMISSION, FC_PATH_NFC), st);
@@ -134,6 +139,10 @@ fc_status_t fc_controller_validate(const fc_controller_config_t *cfg, const char
         st = fc_nfc_validate(&cfg->neurofuzzy, &f);
         if (st != FC_OK)
             return fc_reject(field, FC_WIDEN(f, FC_PATH_NFC, FC_PATH_CONTROLLER), st);
+        /* the rescaled steps stay within 1000 x of the tuned ones: a finite step, and a rest wait in int32 */
+        if (cfg->neurofuzzy.tuned_period > 0 &&
+            (cfg->neurofuzzy.tuned_period > 1000 * cfg->period || cfg->period > 1000 * cfg->neurofuzzy.tuned_period))
+            return fc_reject(field, F("neurofuzzy.tuned_period", "must be 0 or within 1000 x of period"), FC_ERR_LIMIT);
     }
     if (FC_CONTROLLER_IS_BASELINE(cfg->kind)) {
         st = fc_baseline_validate((fc_baseline_kind_t)(cfg->kind - FC_CONTROLLER_COULOMB_FF), &cfg->baseline, &f);
@@ -147,7 +156,7 @@ fc_status_t fc_controller_validate(const fc_controller_config_t *cfg, const char
 #undef FIN
 
 /* Initialises a validated configuration (fc_nfc_validate). */
-static fc_status_t fc_nfc_init(fc_nfc_t *n, const fc_nfc_config_t *cfg)
+static fc_status_t fc_nfc_init(fc_nfc_t *n, const fc_nfc_config_t *cfg, fc_real_t period)
 {
     fc_status_t st;
     st = fc_nfn_init(&n->nfn, &cfg->nfn);
@@ -160,6 +169,17 @@ static fc_status_t fc_nfc_init(fc_nfc_t *n, const fc_nfc_config_t *cfg)
     n->learn_nfn = cfg->learn_nfn ? 1 : 0;
     n->learn_nni = cfg->learn_nni ? 1 : 0;
     n->jacobian_floor = cfg->jacobian_min;
+    n->rate_scale = 1;
+    n->rest_samples = cfg->rest_samples;
+    if (cfg->tuned_period > 0) {
+        /* exactly 1 and rest_samples at the tuned period: the recommended controller at 1 kHz is bit for bit the
+         * one its settings were measured with */
+        const fc_real_t waits = (fc_real_t)cfg->rest_samples * cfg->tuned_period / period;
+        n->rate_scale = period / cfg->tuned_period;
+        n->rest_samples = (int32_t)FC_FLOOR(waits + FC_R(0.5));
+        if (cfg->rest_samples >= 1 && n->rest_samples < 1)
+            n->rest_samples = 1;
+    }
     return FC_OK;
 }
 
@@ -189,7 +209,7 @@ fc_status_t fc_controller_init(fc_controller_t *c, const fc_controller_config_t 
     if (st != FC_OK)
         return st;
     if (cfg->kind == FC_CONTROLLER_NEUROFUZZY) {
-        st = fc_nfc_init(&c->nfc, &cfg->neurofuzzy);
+        st = fc_nfc_init(&c->nfc, &cfg->neurofuzzy, cfg->period);
         if (st != FC_OK)
             return st;
         fc_commission_init(&c->nfc.comm, &cfg->neurofuzzy.commission, &cfg->neurofuzzy.plausibility, cfg->period,
@@ -261,7 +281,7 @@ static fc_real_t fc_nfc_teaching(const fc_nfc_t *n, const fc_nfc_config_t *cfg, 
         /* at rest: the PI's proportional part, or rest_gain * e once stuck for rest_samples with an
          * error beyond the at-rest dead band (within it the error is the sensor's noise around a
          * reference at rest, not a breakaway to learn: both directions' levels would grow on it) */
-        if (cfg->rest_gain > 0 && n->rest_count > cfg->rest_samples && FC_FABS(e) > cfg->sign_deadband)
+        if (cfg->rest_gain > 0 && n->rest_count > n->rest_samples && FC_FABS(e) > cfg->sign_deadband)
             t1p = cfg->rest_gain * e;
         g = n->gain > 0 ? t1p : -t1p;
     }
@@ -271,7 +291,7 @@ static fc_real_t fc_nfc_teaching(const fc_nfc_t *n, const fc_nfc_config_t *cfg, 
             energy += n->trace.phi[k] * n->trace.phi[k];
         g /= cfg->normalise + so * so * energy;
     }
-    return g;
+    return g * n->rate_scale; /* tuned_period: as fast per second at any control period */
 }
 
 /* The neuro-fuzzy compensation for sample k: first learn from w(k) what T(k-1)

@@ -96,6 +96,16 @@ typedef struct {
      *  w: it cannot destabilise the loop. 0 = none (paper). >= 0, finite [per N·m of g per rad/s]. */
     fc_real_t viscous_rate;
     fc_real_t viscous_limit; /**< upper bound of b [N·m·s/rad]; >= 0, finite */
+    /** > 0: the control period [s] the per-sample settings of the learning law were chosen at. At another
+     *  period the controller rescales them when it is initialised, so that they learn as fast per second and
+     *  wait as long: every teaching step of the laws other than INDIRECT (the NFN's rates and viscous_rate)
+     *  times period / tuned_period, rest_samples times tuned_period / period (rounded; at least 1 when
+     *  rest_samples >= 1). Without it the recommended settings, chosen at 1 kHz, learned 10 x slower per
+     *  second at the paper's 100 Hz and waited 100 ms, not 10, before teaching a stuck shaft (stuck 40 ms
+     *  per crossing instead of 10, docs/learning.md). The NNI's rate stays per sample (its LMS stability
+     *  bound is per step). 0 = every setting per sample as given (paper). 0 or within 1000 x of period in
+     *  either direction, finite. */
+    fc_real_t tuned_period;
 } fc_nfc_config_t;
 
 typedef struct {
@@ -124,6 +134,8 @@ typedef struct {
     int32_t rest_count;         /**< consecutive samples at rest (|w| <= sign_deadband), saturating */
     fc_real_t viscous;          /**< learned viscous feedforward b [N·m·s/rad] (viscous_rate; kept by restart) */
     fc_real_t reference_past;   /**< w_d(k-1), the reference the last b * w_d was formed from [rad/s] */
+    fc_real_t rate_scale;       /**< period / tuned_period: the teaching steps' factor (1 without tuned_period) */
+    int32_t rest_samples;       /**< rest_samples rescaled to the period (tuned_period), set at init */
     int32_t held;               /**< 1 when the last T2 was 0 by hold_deadband: the next sample learns nothing */
     int32_t saturated; /**< 1 when the last command hit the limit: the laws other than INDIRECT skip that sample */
     fc_real_t jacobian_floor; /**< lower clamp of dw-hat/dT in force: cfg jacobian_min, or what commissioning set */

@@ -56,6 +56,10 @@ fc_controller_config_t fc_controller_recommended_config(uint32_t seed)
      * seconds), so the levels still carry part of it (docs/learning.md: 1e-4 against 0, 3e-4, 1e-3) */
     n->viscous_rate = FC_R(1e-4);
     n->viscous_limit = 5;
+    /* every per-sample setting above was chosen at the default 1 kHz: at another control period the controller
+     * rescales them to learn as fast per second and wait as long (at the paper's 100 Hz unscaled they learned
+     * 10 x slower and waited 100 ms at rest: 40 ms stuck per crossing instead of 10, docs/learning.md) */
+    n->tuned_period = cfg.period;
     n->commission.enable = 1;
     n->plausibility.enable = 1;
     return cfg;

@@ -376,6 +376,12 @@ class NeuroFuzzyController(Controller):
         otherwise); 0 = none (paper). The learned b: ``fricomp.ControllerRuntime.viscous``.
     viscous_limit : float, default 0
         b stays within [0, viscous_limit] [N·m·s/rad].
+    tuned_period : float, default 0
+        > 0: the control period [s] the per-sample settings of the learning law were chosen
+        at; at another period the controller rescales them (teaching steps × period /
+        tuned_period, ``rest_samples`` × tuned_period / period), so they learn as fast per
+        second and wait as long at 100 Hz as at 1 kHz. 0 = per sample as given (paper).
+        The default controller has 0.001, the period its settings were measured at.
     hold_deadband : float, default 0
         > 0: while the reference is at rest (|w_d| ≤ this) [rad/s], T2 = 0 and nothing is
         learned: a reference at rest asks for no motion (friction helps hold or stop the
@@ -414,6 +420,7 @@ class NeuroFuzzyController(Controller):
     rest_samples: int = 0
     viscous_rate: float = 0.0
     viscous_limit: float = 0.0
+    tuned_period: float = 0.0
     hold_deadband: float = 0.0
     reference_direction: bool = False
     jacobian_floor_fraction: float | None = None
@@ -431,6 +438,6 @@ class NeuroFuzzyController(Controller):
         Member("law", "neurofuzzy.law", choices=_LAWS, what="learning law"),
         *named("gain", "normalise", "rest_gain", "rest_samples", "rest_sign_level", prefix="neurofuzzy."),
         Member("low_speed_velocity", "neurofuzzy.low_speed_velocity"),
-        *named("viscous_rate", "viscous_limit", "hold_deadband", prefix="neurofuzzy."),
+        *named("viscous_rate", "viscous_limit", "hold_deadband", "tuned_period", prefix="neurofuzzy."),
         *named("reference_direction", prefix="neurofuzzy.", booleans=_BOOLS),
     )

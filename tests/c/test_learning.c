@@ -103,7 +103,8 @@ static double motor_step(motor_t *m, double torque)
 
 /* Runs n samples and checks every weight step from sample 3 on against the law's
  * g; `rest` forces the measurement to 0 (the shaft at rest) on every sample. */
-static void check_steps_rest_gain(int32_t law, double gain, double normalise, int rest, int n, double rest_gain)
+static void check_steps_scaled(int32_t law, double gain, double normalise, int rest, int n, double rest_gain,
+                               double scale)
 {
     fc_controller_config_t cfg = nf_config(law, gain);
     fc_controller_t c;
@@ -112,6 +113,8 @@ static void check_steps_rest_gain(int32_t law, double gain, double normalise, in
     int k, j;
     cfg.neurofuzzy.normalise = (fc_real_t)normalise;
     cfg.neurofuzzy.rest_gain = (fc_real_t)rest_gain;
+    if (scale != 1) /* tuned at another period: every step of these laws times period / tuned_period */
+        cfg.neurofuzzy.tuned_period = (fc_real_t)(1e-3 / scale);
     CHECK_STATUS(fc_controller_init(&c, &cfg), FC_OK);
     for (k = 0; k < n; ++k) {
         fc_real_t before[FC_NFN_MAX_RULES], phi[FC_NFN_MAX_RULES];
@@ -142,6 +145,7 @@ static void check_steps_rest_gain(int32_t law, double gain, double normalise, in
             energy += phi[j] * phi[j];
         if (normalise > 0)
             g /= normalise + so * so * energy;
+        g *= scale;
         for (j = 0; j < rules; ++j) {
             double step = c.nfc.nfn.weight[j] - before[j], expected = eta * so * g * phi[j];
             double err = fabs(step - expected) / (1e-3 + fabs(expected));
@@ -160,6 +164,11 @@ static void check_steps_rest_gain(int32_t law, double gain, double normalise, in
     if (worst > TOL_STEP * 1e3)
         printf("  law %d gain %g normalise %g rest %d: worst relative step error %.3g\n", (int)law, gain, normalise,
                rest, worst);
+}
+
+static void check_steps_rest_gain(int32_t law, double gain, double normalise, int rest, int n, double rest_gain)
+{
+    check_steps_scaled(law, gain, normalise, rest, n, rest_gain, 1);
 }
 
 static void check_steps(int32_t law, double gain, double normalise, int rest, int n)
@@ -346,6 +355,60 @@ static void test_reference_direction(void)
     }
 }
 
+/* tuned_period: the teaching steps times period / tuned_period, rest_samples times tuned_period / period */
+static void test_tuned_period(void)
+{
+    fc_controller_config_t cfg = nf_config(FC_NFC_LAW_HYBRID, 0.05);
+    fc_controller_t c;
+    check_steps_scaled(FC_NFC_LAW_HYBRID, 0.05, 0, 0, 3000, 0, 4);
+    check_steps_scaled(FC_NFC_LAW_HYBRID, 0.05, 0, 1, 500, 12.0, 0.1);
+    check_steps_scaled(FC_NFC_LAW_FEEDBACK_ERROR, -0.05, 0.5, 0, 3000, 0, 10);
+    check_steps_scaled(FC_NFC_LAW_SIGN, 0.05, 0, 0, 3000, 0, 2.5);
+    cfg.neurofuzzy.rest_samples = 10;
+    cfg.neurofuzzy.tuned_period = (fc_real_t)1e-3;
+    cfg.period = (fc_real_t)1e-2; /* the paper's 100 Hz: 10 samples tuned at 1 kHz wait 1 */
+    CHECK_STATUS(fc_controller_init(&c, &cfg), FC_OK);
+    CHECK(c.nfc.rest_samples == 1);
+    CHECK_NEAR(c.nfc.rate_scale, 10.0, 1e-6);
+    cfg.period = (fc_real_t)5e-4;
+    CHECK_STATUS(fc_controller_init(&c, &cfg), FC_OK);
+    CHECK(c.nfc.rest_samples == 20);
+    cfg.period = (fc_real_t)0.1; /* 0.1 sample rounds to 0: a wait configured stays at least one */
+    CHECK_STATUS(fc_controller_init(&c, &cfg), FC_OK);
+    CHECK(c.nfc.rest_samples == 1);
+    cfg.neurofuzzy.rest_samples = 0;
+    CHECK_STATUS(fc_controller_init(&c, &cfg), FC_OK);
+    CHECK(c.nfc.rest_samples == 0);
+    cfg.neurofuzzy.tuned_period = 0; /* per sample as given */
+    cfg.neurofuzzy.rest_samples = 7;
+    CHECK_STATUS(fc_controller_init(&c, &cfg), FC_OK);
+    CHECK(c.nfc.rest_samples == 7 && c.nfc.rate_scale == 1);
+    /* the recommended controller at its own 1 kHz: exactly the settings it was measured with */
+    cfg = fc_controller_recommended_config(1);
+    CHECK(cfg.neurofuzzy.tuned_period == cfg.period);
+    CHECK_STATUS(fc_controller_init(&c, &cfg), FC_OK);
+    CHECK(c.nfc.rate_scale == 1 && c.nfc.rest_samples == cfg.neurofuzzy.rest_samples);
+    cfg.period = (fc_real_t)1e-2;
+    CHECK_STATUS(fc_controller_init(&c, &cfg), FC_OK);
+    CHECK(c.nfc.rest_samples == 1);
+    /* validation: finite, >= 0, within 1000 x of the period */
+    cfg = nf_config(FC_NFC_LAW_HYBRID, 0.05);
+    cfg.neurofuzzy.tuned_period = (fc_real_t)-1e-3;
+    CHECK_STATUS(status_of(cfg), FC_ERR_LIMIT);
+    cfg.neurofuzzy.tuned_period = (fc_real_t)NAN;
+    CHECK_STATUS(status_of(cfg), FC_ERR_NONFINITE);
+    cfg.neurofuzzy.tuned_period = (fc_real_t)INFINITY;
+    CHECK_STATUS(status_of(cfg), FC_ERR_NONFINITE);
+    cfg.neurofuzzy.tuned_period = (fc_real_t)1.001; /* period 1 ms */
+    CHECK_STATUS(status_of(cfg), FC_ERR_LIMIT);
+    cfg.neurofuzzy.tuned_period = (fc_real_t)0.999e-6;
+    CHECK_STATUS(status_of(cfg), FC_ERR_LIMIT);
+    cfg.neurofuzzy.tuned_period = (fc_real_t)1e-6 * (fc_real_t)1.001;
+    CHECK_STATUS(status_of(cfg), FC_OK);
+    cfg.neurofuzzy.tuned_period = (fc_real_t)0.999;
+    CHECK_STATUS(status_of(cfg), FC_OK);
+}
+
 int main(void)
 {
     test_validation();
@@ -356,6 +419,7 @@ int main(void)
     test_viscous_feedforward();
     test_hold_at_rest();
     test_reference_direction();
+    test_tuned_period();
     printf("variant: %s\n", VARIANT);
     return check_summary("test_learning (" VARIANT ")");
 }

@@ -75,6 +75,37 @@ def test_the_default_learns_as_fast_per_second_at_another_control_rate(period):
     assert rms < 0.8 * per_sample_rms and stuck <= per_sample_stuck
 
 
+def test_the_default_controls_a_drive_with_other_torques_exactly_as_the_nominal_one():
+    """tuned_torque_limit: the default's torque-valued settings were chosen for the PI's 10 N·m limit; on a
+    drive with s x the torques (inertia, damping, friction, gains and limit x s) the controller rescales them,
+    so it commissions, learns and compensates exactly as on the nominal drive. With s a power of 2 every
+    product is exact: the velocities are bit for bit the nominal run's. Unscaled, T2's weight bound of 2 N·m
+    capped the compensation of 10 x the page's motor (friction 3.6 N·m) at 45 % of PI's stuck time."""
+    import dataclasses
+
+    ns = _namespace()
+    period, pi = 0.001, presets.paper_pi()
+    t = np.arange(0.0, 34.0, period)
+    reference = np.sin(2 * np.pi * 0.25 * t)
+
+    def run(s):
+        motor = ns["NumpyMotor"](J=0.0215 * s, B=0.9 * s, Fc=0.36 * s, Fs=0.55 * s)
+        scaled = dataclasses.replace(pi, kp=pi.kp * s, ki=pi.ki * s, output_limit=pi.output_limit * s)
+        rt = fc.ControllerRuntime(presets.neurofuzzy_controller(1, pi=scaled), period)
+        velocity, measured = np.empty_like(t), 0.0
+        for k, r in enumerate(reference):
+            measured = motor.step(rt.step(reference=r, measured=measured))
+            velocity[k] = motor.velocity
+        return velocity, rt
+
+    nominal, rt = run(1.0)
+    assert rt.phase == fc.Phase.COMPENSATE
+    for s in (1 / 64, 64.0):
+        velocity, scaled = run(s)
+        assert scaled.phase == fc.Phase.COMPENSATE and scaled.identified_gain == rt.identified_gain / s
+        np.testing.assert_array_equal(velocity, nominal)
+
+
 def test_the_protocol_runs_on_the_numpy_plant(capsys):
     ns = _namespace()
     ns.update(fc=fc, presets=presets)

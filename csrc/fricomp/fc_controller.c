@@ -36,6 +36,7 @@ fc_controller_config_t fc_controller_default_config(void)
     cfg.neurofuzzy.viscous_rate = 0;
     cfg.neurofuzzy.viscous_limit = 0;
     cfg.neurofuzzy.tuned_period = 0;
+    cfg.neurofuzzy.tuned_torque_limit = 0;
     cfg.baseline = fc_baseline_default_config();
     return cfg;
 }
@@ -71,6 +72,8 @@ static fc_status_t fc_nfc_validate(const fc_nfc_config_t *cfg, const char **fiel
         return fc_reject(field, FIN("viscous_limit"), FC_ERR_NONFINITE);
     if (!FC_ISFINITE(cfg->tuned_period))
         return fc_reject(field, FIN("tuned_period"), FC_ERR_NONFINITE);
+    if (!FC_ISFINITE(cfg->tuned_torque_limit))
+        return fc_reject(field, FIN("tuned_torque_limit"), FC_ERR_NONFINITE);
     if (cfg->jacobian_min > cfg->jacobian_max)
         return fc_reject(field, F("jacobian_min", "must be <= jacobian_max"), FC_ERR_LIMIT);
     if (cfg->sign_deadband < 0)
@@ -93,6 +96,8 @@ static fc_status_t fc_nfc_validate(const fc_nfc_config_t *cfg, const char **fiel
         return fc_reject(field, F("viscous_limit", "must be >= 0"), FC_ERR_LIMIT);
     if (cfg->tuned_period < 0)
         return fc_reject(field, F("tuned_period", "must be >= 0"), FC_ERR_LIMIT);
+    if (cfg->tuned_torque_limit < 0)
+        return fc_reject(field, F("tuned_torque_limit", "must be >= 0"), FC_ERR_LIMIT);
     st = fc_commission_validate(&cfg->commission, &f);
     if (st != FC_OK)
         return fc_reject(field, FC_WIDEN(f, FC_PATH_COMMISSION, FC_PATH_NFC), st);
@@ -112,6 +117,20 @@ static fc_status_t fc_nfc_validate(const fc_nfc_config_t *cfg, const char **fiel
 
 #undef F
 #define F(name, rule) FC_FIELD(FC_PATH_CONTROLLER, name, rule)
+
+/* 1 when every setting tuned_torque_limit rescales (fc_nfc_scale_torque) stays valid: finite, the NNI's torque
+ * scale > 0, commissioning's gain bounds apart (the other rules are kept by monotone rounding) */
+static int32_t fc_nfc_torque_scalable(const fc_nfc_config_t *n, fc_real_t output_limit)
+{
+    const fc_real_t s = output_limit / n->tuned_torque_limit;
+    const fc_real_t gain_min = n->commission.gain_min / s, gain_max = n->commission.gain_max / s;
+    const fc_real_t ts = n->nni.torque_scale * s;
+    return FC_ISFINITE(n->nfn.weight_limit * s) && FC_ISFINITE(n->rest_gain * s) && FC_ISFINITE(n->viscous_limit * s) &&
+           FC_ISFINITE(ts) && ts > 0 && FC_ISFINITE(n->commission.excite_dither * s) &&
+           FC_ISFINITE(n->commission.min_torque_std * s) && FC_ISFINITE(n->gain / s) && !isnan(n->jacobian_min / s) &&
+           !isnan(n->jacobian_max / s) && FC_ISFINITE(gain_min) && FC_ISFINITE(gain_max) && gain_min > 0 &&
+           gain_max > gain_min;
+}
 
 fc_status_t fc_controller_validate(const fc_controller_config_t *cfg, const char **field)
 {
@@ -143,6 +162,14 @@ fc_status_t fc_controller_validate(const fc_controller_config_t *cfg, const char
         if (cfg->neurofuzzy.tuned_period > 0 &&
             (cfg->neurofuzzy.tuned_period > 1000 * cfg->period || cfg->period > 1000 * cfg->neurofuzzy.tuned_period))
             return fc_reject(field, F("neurofuzzy.tuned_period", "must be 0 or within 1000 x of period"), FC_ERR_LIMIT);
+        if (cfg->neurofuzzy.tuned_torque_limit > 0 &&
+            (cfg->neurofuzzy.tuned_torque_limit > FC_R(1e6) * cfg->pi.output_limit ||
+             cfg->pi.output_limit > FC_R(1e6) * cfg->neurofuzzy.tuned_torque_limit))
+            return fc_reject(field, F("neurofuzzy.tuned_torque_limit", "must be 0 or within 1e6 x of pi.output_limit"),
+                             FC_ERR_LIMIT);
+        if (cfg->neurofuzzy.tuned_torque_limit > 0 && !fc_nfc_torque_scalable(&cfg->neurofuzzy, cfg->pi.output_limit))
+            return fc_reject(field, F("neurofuzzy.tuned_torque_limit", "rescales a torque setting out of its range"),
+                             FC_ERR_LIMIT);
     }
     if (FC_CONTROLLER_IS_BASELINE(cfg->kind)) {
         st = fc_baseline_validate((fc_baseline_kind_t)(cfg->kind - FC_CONTROLLER_COULOMB_FF), &cfg->baseline, &f);
@@ -197,14 +224,49 @@ static void fc_nfc_restart(fc_nfc_t *n)
     n->held = 0;
 }
 
-fc_status_t fc_controller_init(fc_controller_t *c, const fc_controller_config_t *cfg)
+/* tuned_torque_limit: the torque-valued settings rescaled to this drive's torque limit (fc_nfc_config_t) */
+static void fc_nfc_scale_torque(fc_nfc_config_t *n, fc_real_t output_limit)
+{
+    fc_real_t s;
+    int32_t j;
+    if (n->tuned_torque_limit <= 0)
+        return;
+    s = output_limit / n->tuned_torque_limit;
+    n->nfn.weight_limit *= s;
+    for (j = 0; j < FC_NFN_MAX_RULES; ++j)
+        n->nfn.weight[j] *= s;
+    n->rest_gain *= s;
+    n->viscous_limit *= s;
+    n->nni.torque_scale *= s;
+    n->commission.excite_dither *= s;
+    n->commission.min_torque_std *= s;
+    n->gain /= s;
+    n->jacobian_min /= s;
+    n->jacobian_max /= s;
+    n->commission.gain_min /= s;
+    n->commission.gain_max /= s;
+    n->tuned_torque_limit = output_limit; /* what is stored is this drive's: initialising from it scales by 1 */
+}
+
+fc_status_t fc_controller_init(fc_controller_t *c, const fc_controller_config_t *given)
 {
     fc_status_t st;
-    if (!c || !cfg)
+    const fc_controller_config_t *cfg;
+    if (!c || !given)
         return FC_ERR_NULL;
-    st = fc_controller_validate(cfg, 0);
+    st = fc_controller_validate(given, 0);
     if (st != FC_OK)
         return st;
+    /* the settings are stored once, in c->cfg, and everything below initialises from them: rescaled in place
+     * there, not in a copy on the stack (a firmware's init may run on a small one) */
+    c->cfg = *given;
+    cfg = &c->cfg;
+    if (cfg->kind == FC_CONTROLLER_NEUROFUZZY && cfg->neurofuzzy.tuned_torque_limit > 0) {
+        fc_nfc_scale_torque(&c->cfg.neurofuzzy, cfg->pi.output_limit);
+        st = fc_controller_validate(cfg, 0); /* a guard: fc_nfc_torque_scalable accepted the rescaled settings */
+        if (st != FC_OK)
+            return st;
+    }
     st = fc_pi_init(&c->pi, &cfg->pi);
     if (st != FC_OK)
         return st;
@@ -221,7 +283,6 @@ fc_status_t fc_controller_init(fc_controller_t *c, const fc_controller_config_t 
         if (st != FC_OK)
             return st;
     }
-    c->cfg = *cfg;
     fc_controller_reset(c);
     return FC_OK;
 }

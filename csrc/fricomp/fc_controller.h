@@ -106,6 +106,17 @@ typedef struct {
      *  bound is per step). 0 = every setting per sample as given (paper). 0 or within 1000 x of period in
      *  either direction, finite. */
     fc_real_t tuned_period;
+    /** > 0: the PI output limit [N·m] (the drive's torque limit) the torque-valued settings were chosen for.
+     *  fc_controller_init rescales them by s = pi.output_limit / tuned_torque_limit, so that a drive with s x
+     *  the torques (friction, inertia, damping, gains and limit all x s) is controlled exactly as this one:
+     *  times s the NFN's weight_limit and initial weights, rest_gain, viscous_limit, the NNI's torque_scale,
+     *  commissioning's excite_dither and min_torque_std; divided by s gain, jacobian_min, jacobian_max and
+     *  commissioning's gain_min and gain_max. The controller's stored configuration (fc_controller_config)
+     *  holds the rescaled values, with tuned_torque_limit = pi.output_limit, so it initialises another
+     *  controller to the same. Without it the recommended settings, chosen at 10 N·m, capped T2 at 2 N·m:
+     *  a drive with 10 x the paper's torques kept 55 % of PI's stuck time (docs/learning.md). 0 = as given
+     *  (paper). 0 or within 1e6 x of pi.output_limit in either direction, finite. */
+    fc_real_t tuned_torque_limit;
 } fc_nfc_config_t;
 
 typedef struct {

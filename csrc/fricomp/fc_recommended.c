@@ -60,6 +60,10 @@ fc_controller_config_t fc_controller_recommended_config(uint32_t seed)
      * rescales them to learn as fast per second and wait as long (at the paper's 100 Hz unscaled they learned
      * 10 x slower and waited 100 ms at rest: 40 ms stuck per crossing instead of 10, docs/learning.md) */
     n->tuned_period = cfg.period;
+    /* and every torque-valued one for the default PI's 10 N·m limit: on a drive with another torque limit they
+     * are rescaled with it (at 10 x the paper's torques T2 was capped at 2 N·m and kept 55 % of PI's stuck
+     * time; docs/learning.md) */
+    n->tuned_torque_limit = cfg.pi.output_limit;
     n->commission.enable = 1;
     n->plausibility.enable = 1;
     return cfg;

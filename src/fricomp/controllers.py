@@ -382,6 +382,14 @@ class NeuroFuzzyController(Controller):
         tuned_period, ``rest_samples`` × tuned_period / period), so they learn as fast per
         second and wait as long at 100 Hz as at 1 kHz. 0 = per sample as given (paper).
         The default controller has 0.001, the period its settings were measured at.
+    tuned_torque_limit : float, default 0
+        > 0: the PI output limit [N·m] the torque-valued settings were chosen for; the C
+        controller rescales them by s = ``pi.output_limit`` / tuned_torque_limit when it is
+        initialised (× s the NFN's weight bound and initial weights, ``rest_gain``,
+        ``viscous_limit``, the NNI's torque scale, commissioning's dither and torque floor;
+        ÷ s ``gain``, the Jacobian bounds and commissioning's gain bounds), so a drive with
+        s × the torques is controlled as this one. Set ``pi.output_limit`` to the drive's
+        torque limit. 0 = as given (paper). The default controller has 10, its PI's limit.
     hold_deadband : float, default 0
         > 0: while the reference is at rest (|w_d| ≤ this) [rad/s], T2 = 0 and nothing is
         learned: a reference at rest asks for no motion (friction helps hold or stop the
@@ -421,6 +429,7 @@ class NeuroFuzzyController(Controller):
     viscous_rate: float = 0.0
     viscous_limit: float = 0.0
     tuned_period: float = 0.0
+    tuned_torque_limit: float = 0.0
     hold_deadband: float = 0.0
     reference_direction: bool = False
     jacobian_floor_fraction: float | None = None
@@ -438,6 +447,7 @@ class NeuroFuzzyController(Controller):
         Member("law", "neurofuzzy.law", choices=_LAWS, what="learning law"),
         *named("gain", "normalise", "rest_gain", "rest_samples", "rest_sign_level", prefix="neurofuzzy."),
         Member("low_speed_velocity", "neurofuzzy.low_speed_velocity"),
-        *named("viscous_rate", "viscous_limit", "hold_deadband", "tuned_period", prefix="neurofuzzy."),
+        *named("viscous_rate", "viscous_limit", "hold_deadband", prefix="neurofuzzy."),
+        *named("tuned_period", "tuned_torque_limit", prefix="neurofuzzy."),
         *named("reference_direction", prefix="neurofuzzy.", booleans=_BOOLS),
     )

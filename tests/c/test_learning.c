@@ -409,6 +409,68 @@ static void test_tuned_period(void)
     CHECK_STATUS(status_of(cfg), FC_OK);
 }
 
+/* tuned_torque_limit: the torque-valued settings rescaled by pi.output_limit / tuned_torque_limit, stored so */
+static void test_tuned_torque_limit(void)
+{
+    fc_controller_config_t cfg = fc_controller_recommended_config(1), stored;
+    fc_controller_t c, again;
+    const double s = 8;
+    CHECK(cfg.neurofuzzy.tuned_torque_limit == cfg.pi.output_limit);
+    cfg.neurofuzzy.nfn.weight[0] = (fc_real_t)0.25;
+    cfg.neurofuzzy.gain = (fc_real_t)0.04;
+    cfg.neurofuzzy.jacobian_max = (fc_real_t)2;
+    cfg.pi.output_limit *= (fc_real_t)s;
+    CHECK_STATUS(fc_controller_init(&c, &cfg), FC_OK);
+    stored = *fc_controller_config(&c);
+    CHECK(stored.neurofuzzy.tuned_torque_limit == cfg.pi.output_limit);
+    CHECK(stored.neurofuzzy.nfn.weight_limit == cfg.neurofuzzy.nfn.weight_limit * (fc_real_t)s);
+    CHECK(stored.neurofuzzy.nfn.weight[0] == (fc_real_t)(0.25 * s) && c.nfc.nfn.weight[0] == (fc_real_t)(0.25 * s));
+    CHECK(c.nfc.nfn.cfg.weight_limit == stored.neurofuzzy.nfn.weight_limit);
+    CHECK(stored.neurofuzzy.rest_gain == cfg.neurofuzzy.rest_gain * (fc_real_t)s);
+    CHECK(stored.neurofuzzy.viscous_limit == cfg.neurofuzzy.viscous_limit * (fc_real_t)s);
+    CHECK(stored.neurofuzzy.nni.torque_scale == cfg.neurofuzzy.nni.torque_scale * (fc_real_t)s);
+    CHECK(stored.neurofuzzy.commission.excite_dither == cfg.neurofuzzy.commission.excite_dither * (fc_real_t)s);
+    CHECK(stored.neurofuzzy.commission.min_torque_std == cfg.neurofuzzy.commission.min_torque_std * (fc_real_t)s);
+    CHECK(stored.neurofuzzy.gain == cfg.neurofuzzy.gain / (fc_real_t)s && c.nfc.gain == stored.neurofuzzy.gain);
+    CHECK(stored.neurofuzzy.jacobian_max == cfg.neurofuzzy.jacobian_max / (fc_real_t)s);
+    CHECK(stored.neurofuzzy.commission.gain_min == cfg.neurofuzzy.commission.gain_min / (fc_real_t)s);
+    CHECK(stored.neurofuzzy.commission.gain_max == cfg.neurofuzzy.commission.gain_max / (fc_real_t)s);
+    CHECK(c.nfc.comm.cfg.excite_dither == stored.neurofuzzy.commission.excite_dither);
+    /* what is stored initialises another controller to the same: it is not rescaled twice */
+    CHECK_STATUS(fc_controller_init(&again, &stored), FC_OK);
+    CHECK(memcmp(fc_controller_config(&again), &stored, sizeof stored) == 0);
+    /* a reset keeps the rescaled settings */
+    fc_controller_reset(&c);
+    CHECK(c.nfc.nfn.weight[0] == (fc_real_t)(0.25 * s) && c.nfc.gain == stored.neurofuzzy.gain);
+    /* off: as given */
+    cfg.neurofuzzy.tuned_torque_limit = 0;
+    CHECK_STATUS(fc_controller_init(&c, &cfg), FC_OK);
+    CHECK(fc_controller_config(&c)->neurofuzzy.nfn.weight_limit == cfg.neurofuzzy.nfn.weight_limit);
+    /* validation: finite, >= 0, within 1e6 x of the limit, and nothing rescaled out of its range */
+    cfg = fc_controller_recommended_config(1);
+    cfg.neurofuzzy.tuned_torque_limit = -1;
+    CHECK_STATUS(status_of(cfg), FC_ERR_LIMIT);
+    cfg.neurofuzzy.tuned_torque_limit = (fc_real_t)NAN;
+    CHECK_STATUS(status_of(cfg), FC_ERR_NONFINITE);
+    cfg.neurofuzzy.tuned_torque_limit = (fc_real_t)INFINITY;
+    CHECK_STATUS(status_of(cfg), FC_ERR_NONFINITE);
+    cfg.neurofuzzy.tuned_torque_limit = cfg.pi.output_limit * (fc_real_t)1.01e6;
+    CHECK_STATUS(status_of(cfg), FC_ERR_LIMIT);
+    cfg.neurofuzzy.tuned_torque_limit = cfg.pi.output_limit / (fc_real_t)1.01e6;
+    CHECK_STATUS(status_of(cfg), FC_ERR_LIMIT);
+    cfg.neurofuzzy.tuned_torque_limit = cfg.pi.output_limit / (fc_real_t)0.99e6;
+    CHECK_STATUS(status_of(cfg), FC_OK);
+    cfg.neurofuzzy.nfn.weight_limit = (fc_real_t)(sizeof(fc_real_t) == 4 ? 1e38 : 1e305); /* finite; x 1e6 not */
+    CHECK_STATUS(status_of(cfg), FC_ERR_LIMIT);
+    {
+        const char *field = 0;
+        CHECK_STATUS(fc_controller_validate(&cfg, &field), FC_ERR_LIMIT);
+#ifndef FC_NO_FIELD_TEXT
+        CHECK(field && strcmp(field, "neurofuzzy.tuned_torque_limit") == 0);
+#endif
+    }
+}
+
 int main(void)
 {
     test_validation();
@@ -420,6 +482,7 @@ int main(void)
     test_hold_at_rest();
     test_reference_direction();
     test_tuned_period();
+    test_tuned_torque_limit();
     printf("variant: %s\n", VARIANT);
     return check_summary("test_learning (" VARIANT ")");
 }

@@ -158,7 +158,7 @@ fc_status_t fc_controller_validate(const fc_controller_config_t *cfg, const char
         st = fc_nfc_validate(&cfg->neurofuzzy, &f);
         if (st != FC_OK)
             return fc_reject(field, FC_WIDEN(f, FC_PATH_NFC, FC_PATH_CONTROLLER), st);
-        /* the rescaled steps stay within 1000 x of the tuned ones: a finite step, and a rest wait in int32 */
+        /* the rescaled steps stay within 1000 x of the tuned ones: a finite step (the wait saturates in int32) */
         if (cfg->neurofuzzy.tuned_period > 0 &&
             (cfg->neurofuzzy.tuned_period > 1000 * cfg->period || cfg->period > 1000 * cfg->neurofuzzy.tuned_period))
             return fc_reject(field, F("neurofuzzy.tuned_period", "must be 0 or within 1000 x of period"), FC_ERR_LIMIT);
@@ -203,7 +203,8 @@ static fc_status_t fc_nfc_init(fc_nfc_t *n, const fc_nfc_config_t *cfg, fc_real_
          * one its settings were measured with */
         const fc_real_t waits = (fc_real_t)cfg->rest_samples * cfg->tuned_period / period;
         n->rate_scale = period / cfg->tuned_period;
-        n->rest_samples = (int32_t)FC_FLOOR(waits + FC_R(0.5));
+        /* up to 1000 x rest_samples: saturated at INT32_MAX (a wait that never ends, as rest_count saturates) */
+        n->rest_samples = waits < FC_R(2147483647.0) ? (int32_t)FC_FLOOR(waits + FC_R(0.5)) : INT32_MAX;
         if (cfg->rest_samples >= 1 && n->rest_samples < 1)
             n->rest_samples = 1;
     }

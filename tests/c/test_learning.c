@@ -379,6 +379,12 @@ static void test_tuned_period(void)
     cfg.neurofuzzy.rest_samples = 0;
     CHECK_STATUS(fc_controller_init(&c, &cfg), FC_OK);
     CHECK(c.nfc.rest_samples == 0);
+    cfg.neurofuzzy.rest_samples = 2000000000; /* x 1000 is beyond int32: the wait saturates, it never ends */
+    cfg.neurofuzzy.tuned_period = (fc_real_t)1e-3;
+    cfg.period = (fc_real_t)1e-6;
+    CHECK_STATUS(fc_controller_init(&c, &cfg), FC_OK);
+    CHECK(c.nfc.rest_samples == INT32_MAX);
+    cfg.period = (fc_real_t)1e-2;
     cfg.neurofuzzy.tuned_period = 0; /* per sample as given */
     cfg.neurofuzzy.rest_samples = 7;
     CHECK_STATUS(fc_controller_init(&c, &cfg), FC_OK);

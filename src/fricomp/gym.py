@@ -216,6 +216,7 @@ class _Episodes:
 
     def __init__(
         self,
+        *,
         plant,
         friction,
         sensor,
@@ -427,21 +428,22 @@ class FrictionCompensationEnv(gymnasium.Env):
         dead_zone_weight=0.0,
         action_weight=0.0,
     ):
+        # keywords: fourteen options of one kind (names) passed in order were one swap from a silent mix-up
         self._episodes = _Episodes(
-            plant,
-            friction,
-            sensor,
-            controller,
-            controller_params,
-            reference,
-            mode,
-            period,
-            family,
-            family_friction,
-            randomize,
-            reseed_sensor,
-            load,
-            controller_from,
+            plant=plant,
+            friction=friction,
+            sensor=sensor,
+            controller=controller,
+            controller_params=controller_params,
+            reference=reference,
+            mode=mode,
+            period=period,
+            family=family,
+            family_friction=family_friction,
+            randomize=randomize,
+            reseed_sensor=reseed_sensor,
+            load=load,
+            controller_from=controller_from,
         )
         self.reward_scale = _number("reward_scale", reward_scale, 0)
         self.dead_zone_weight = _number("dead_zone_weight", dead_zone_weight, 0)

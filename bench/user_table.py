@@ -396,12 +396,16 @@ def closed_loop(rt, motor: Motor, reference: np.ndarray, load: np.ndarray | None
     return velocity
 
 
-def commission(rt, motor: Motor, reference: np.ndarray) -> dict:
-    """Step an untrained neuro-fuzzy runtime on the user's reference (repeated) until it says it compensates."""
+def commission(rt, motor: Motor, reference: np.ndarray, limit: float = COMMISSION_LIMIT) -> dict:
+    """Step an untrained neuro-fuzzy runtime on the user's reference (repeated) until it says it compensates.
+
+    ``reference`` is sampled at the motor's period; ``limit`` [s of plant time] bounds the run.
+    """
     from fricomp import Phase
 
     measured = motor.reset()
-    n_max = int(round(COMMISSION_LIMIT / PERIOD))
+    period = motor.period
+    n_max = int(round(limit / period))
     learn_start = None
     k = 0
     while k < n_max:
@@ -409,12 +413,12 @@ def commission(rt, motor: Motor, reference: np.ndarray) -> dict:
         if phase in (Phase.COMPENSATE, Phase.FAILED):
             break
         if phase == Phase.LEARN and learn_start is None:
-            learn_start = k * PERIOD
+            learn_start = k * period
         measured = motor.step(rt.step(float(reference[k % reference.size]), measured))
         k += 1
     return {
         "phase": rt.phase.name,
-        "time": k * PERIOD,
+        "time": k * period,
         "learn_start": learn_start,
         "identified_gain": rt.identified_gain,
         "faults": int(rt.faults),

@@ -497,6 +497,51 @@ def test_every_config_parameter_is_a_configuration_field():
     assert marshal.row_for(fc.Controller, "period") is None and marshal.row_for(fc.Plant, "nothing") is None
 
 
+def test_a_controller_fmu_at_another_rate_and_torque_limit_is_the_runtime(tmp_path):
+    """The default controller's FMU built at 100 Hz for a drive with twice the torques (PI gains and limit x 2):
+    it initialises from its period and output limit as ControllerRuntime does, so tuned_period and
+    tuned_torque_limit rescale its settings there too. Closed loop on a numpy motor (J, B, Coulomb x 2) through
+    commissioning into learning: the FMU's torques are the runtime's, and not those of the settings unscaled."""
+    import dataclasses
+
+    period, s = 0.01, 2.0
+    base = presets.paper_pi()
+    pi = dataclasses.replace(base, kp=base.kp * s, ki=base.ki * s, output_limit=base.output_limit * s)
+    ctrl = presets.neurofuzzy_controller(1, pi=pi)
+    path = fmu.build_controller(tmp_path / "nf100.fmu", ctrl, period=period)
+    n = 1300  # 13 s: 10 s of excitation, 3 of learning
+    reference = np.sin(2 * np.pi * 0.25 * period * np.arange(n))
+
+    def loop(step):
+        w, torque = 0.0, np.empty(n)
+        rng = np.random.default_rng(5)
+        for k in range(n):
+            torque[k] = step(k, reference[k], w + 0.002 * rng.standard_normal())
+            accel = (torque[k] - s * 0.9385 * w - s * 0.3 * np.sign(w)) / (s * 0.0143)
+            for _ in range(20):  # Euler sub-steps of 0.5 ms
+                w_next = w + 0.0005 * accel
+                w = 0.0 if w != 0 and np.sign(w_next) != np.sign(w) else w_next
+                accel = (torque[k] - s * 0.9385 * w - s * 0.3 * np.sign(w)) / (s * 0.0143)
+        return torque
+
+    c = Instance(path, "controller").init()
+
+    def fmu_step(k, r, y):
+        c.slave.setReal([c.vr["reference"], c.vr["measured"]], [r, y])
+        c.slave.doStep(k * period, period)
+        return c.get("torque")[0]
+
+    from_fmu = loop(fmu_step)
+    c.close()
+    rt = fc.ControllerRuntime(ctrl, period)
+    from_runtime = loop(lambda k, r, y: rt.step(r, y))
+    assert rt.phase == fc.Phase.LEARN
+    np.testing.assert_array_equal(from_fmu, from_runtime)
+    for unscaled in (dict(tuned_period=0.0), dict(tuned_torque_limit=0.0)):
+        other = fc.ControllerRuntime(ctrl.replace(**unscaled), period)
+        assert np.max(np.abs(loop(lambda k, r, y, o=other: o.step(r, y)) - from_runtime)) > 1e-3, unscaled
+
+
 def test_a_controller_fmu_with_a_commissioned_file_is_the_trained_controller(built, tmp_path):
     """The default controller commissioned on the paper plant (30 s), its /2 file baked into a controller
     FMU: the FMU runs like a fresh Simulation loading the same file, with the identified gain (its hybrid

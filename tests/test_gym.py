@@ -97,6 +97,23 @@ def test_builtin_compensators_score_as_in_fricomp_bench(name):
         assert m[key] == pytest.approx(ref[key], rel=1e-12, abs=1e-15), key
 
 
+def test_builtin_neurofuzzy_at_another_control_period_scores_as_run_case():
+    """evaluate_builtin(period=...) prepares the controller at the environment's period (it refused before: its
+    controller_from was prepared at 1 ms), so the default's tuned_period applies; at 250 Hz it scores as
+    run_case at that period, and better than with the per-sample settings as chosen at 1 kHz."""
+    period = 0.004
+    m = fg.evaluate_builtin("neurofuzzy", "sine", period=period)
+    ctrl = bench.make_controller("neurofuzzy", 1)
+    plant, sensor = presets.paper_plant(), presets.paper_sensor(1)
+    ref = protocol.run_case(ctrl, plant, sensor, "sine", period=period).metrics
+    for key in ("rms_error", "max_error", "stuck_time_per_crossing"):
+        assert m[key] == pytest.approx(ref[key], rel=1e-12, abs=1e-15), key
+    per_sample = protocol.run_case(ctrl.replace(tuned_period=0.0), plant, sensor, "sine", period=period).metrics
+    assert m["rms_error"] < 0.8 * per_sample["rms_error"]  # measured 0.041 against 0.063 rad/s
+    with pytest.raises(fg.EnvOptionError, match="period: -1 must be finite and > 0"):
+        fg.builtin_controller("neurofuzzy", period=-1)
+
+
 def test_controller_from_a_prepared_simulation_scores_as_run_case():
     """The paper's (pre-trained) neuro-fuzzy controller, prepared outside the environment."""
     ctrl = presets.paper_neurofuzzy_controller(1)

@@ -660,13 +660,17 @@ def evaluate(env: FrictionCompensationEnv, policy=None, *, seed=None) -> dict:
     return protocol._score(res, kind)
 
 
-def builtin_controller(name: str, kind: str = "sine", *, plant=None, sensor="paper", seed: int = 1):
+def builtin_controller(
+    name: str, kind: str = "sine", *, plant=None, sensor="paper", seed: int = 1, period: float = presets.PERIOD
+):
     """A built-in compensator ready for an evaluation episode, prepared as ``fricomp bench`` prepares it.
 
     The fixed controllers are :func:`fricomp.bench.make_controller`'s. The neuro-fuzzy one
     goes through the phases :func:`fricomp.protocol.run_case` runs before its scored run:
     NNI pre-training and the learning phase on ``kind``, or, for a self-commissioning
-    controller, its own excitation and identification followed by the learning phase.
+    controller, its own excitation and identification followed by the learning phase, at
+    the control ``period`` [s] of the environment it is for (the default controller's
+    per-sample settings follow it: ``tuned_period``, docs/learning.md).
     Returns ``(controller, simulation or None)``: pass the simulation as ``controller_from``.
     """
     from fricomp import bench
@@ -678,7 +682,7 @@ def builtin_controller(name: str, kind: str = "sine", *, plant=None, sensor="pap
         return ctrl, None
     plant = plant if plant is not None else presets.paper_plant()
     sensor = _sensor_option(sensor)
-    period = presets.PERIOD
+    period = _number("period", period, 0, strict=True)
     learning = protocol.learning_reference(kind, period)
     if protocol.commissions(ctrl):
         c = ctrl.commission
@@ -702,7 +706,8 @@ def evaluate_builtin(name: str, kind: str = "sine", *, seed: int = 1, **options)
     """
     sensor = options.pop("sensor", presets.paper_sensor(seed))
     plant = options.get("plant")
-    ctrl, sim = builtin_controller(name, kind, plant=plant, sensor=sensor, seed=seed)
+    period = options.get("period", presets.PERIOD)
+    ctrl, sim = builtin_controller(name, kind, plant=plant, sensor=sensor, seed=seed, period=period)
     env = FrictionCompensationEnv(
         controller=ctrl, controller_from=sim, sensor=sensor, reference=kind, reseed_sensor=False, **options
     )

@@ -31,7 +31,7 @@ the noise and the controller). "phase" is where the runtime is after the scored 
 many seeds got there, the plant time commissioning took (median) and the PI gain factor the
 commissioning's retune chose (1: the configured gains kept).
 
-    .venv/bin/python bench/drive_scale.py              # both tables, 3 seeds, Pool(2): ~1 min (~2 min on one core)
+    .venv/bin/python bench/drive_scale.py              # both tables, 3 seeds, 162 runs: 124 s with --workers 1
     .venv/bin/python bench/drive_scale.py --rates 100 1000 --scales --seeds 1   # one table, a few rows
     .venv/bin/python bench/drive_scale.py --lag 0 --rates 50 100 --scales      # the paper motor without the lag
 

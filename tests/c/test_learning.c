@@ -466,6 +466,10 @@ static void test_tuned_torque_limit(void)
     CHECK_STATUS(status_of(cfg), FC_ERR_LIMIT);
     cfg.neurofuzzy.tuned_torque_limit = cfg.pi.output_limit / (fc_real_t)0.99e6;
     CHECK_STATUS(status_of(cfg), FC_OK);
+    cfg.neurofuzzy.tuned_torque_limit = cfg.pi.output_limit * (fc_real_t)5.5;                 /* s < 1 */
+    cfg.neurofuzzy.nfn.weight_limit = (fc_real_t)(sizeof(fc_real_t) == 4 ? 1e-45 : 4.9e-324); /* x s is 0 */
+    CHECK_STATUS(status_of(cfg), FC_ERR_LIMIT);
+    cfg.neurofuzzy.tuned_torque_limit = cfg.pi.output_limit / (fc_real_t)0.99e6;
     cfg.neurofuzzy.nfn.weight_limit = (fc_real_t)(sizeof(fc_real_t) == 4 ? 1e38 : 1e305); /* finite; x 1e6 not */
     CHECK_STATUS(status_of(cfg), FC_ERR_LIMIT);
     {

@@ -45,6 +45,17 @@ def test_the_runtime_alone_ends_up_compensating_on_the_numpy_plant(capsys):
     assert ns["nf_stuck"] <= 0.2 * ns["pi_stuck"]  # the issue's cut of >= 80 %, with nothing else done
 
 
+def _closed_loop(motor, controller, reference, period):
+    """Step ``controller`` through ControllerRuntime on the page's motor: (true velocity at each sample, runtime)."""
+    rt = fc.ControllerRuntime(controller, period)
+    velocity, measured = np.empty_like(reference), 0.0
+    for k, r in enumerate(reference):
+        torque = rt.step(reference=r, measured=measured)
+        velocity[k] = motor.velocity
+        measured = motor.step(torque)
+    return velocity, rt
+
+
 @pytest.mark.parametrize("period", [0.01, 0.004])
 def test_the_default_learns_as_fast_per_second_at_another_control_rate(period):
     """tuned_period: the default's per-sample settings were chosen at 1 kHz; at the paper's 100 Hz (and at
@@ -58,12 +69,7 @@ def test_the_default_learns_as_fast_per_second_at_another_control_rate(period):
     last = t >= 52.0
 
     def run(controller):
-        motor, rt = ns["NumpyMotor"](lag=0.002, period=period), fc.ControllerRuntime(controller, period)
-        velocity, measured = np.empty_like(t), 0.0
-        for k, r in enumerate(reference):
-            torque = rt.step(reference=r, measured=measured)
-            velocity[k] = motor.velocity
-            measured = motor.step(torque)
+        velocity, rt = _closed_loop(ns["NumpyMotor"](lag=0.002, period=period), controller, reference, period)
         stuck = float(np.mean(fc.metrics.stuck_times(t[last], reference[last], velocity[last])))
         return stuck, float(np.sqrt(np.mean((reference[last] - velocity[last]) ** 2))), rt
 
@@ -91,12 +97,7 @@ def test_the_default_controls_a_drive_with_other_torques_exactly_as_the_nominal_
     def run(s):
         motor = ns["NumpyMotor"](J=0.0215 * s, B=0.9 * s, Fc=0.36 * s, Fs=0.55 * s)
         scaled = dataclasses.replace(pi, kp=pi.kp * s, ki=pi.ki * s, output_limit=pi.output_limit * s)
-        rt = fc.ControllerRuntime(presets.neurofuzzy_controller(1, pi=scaled), period)
-        velocity, measured = np.empty_like(t), 0.0
-        for k, r in enumerate(reference):
-            measured = motor.step(rt.step(reference=r, measured=measured))
-            velocity[k] = motor.velocity
-        return velocity, rt
+        return _closed_loop(motor, presets.neurofuzzy_controller(1, pi=scaled), reference, period)
 
     nominal, rt = run(1.0)
     assert rt.phase == fc.Phase.COMPENSATE

@@ -1101,11 +1101,13 @@ int main(int argc, char **argv)
     if (o.neurofuzzy) {
         const fc_identification_t *id = fc_controller_identification(&ctrl);
         printf("commissioning: %s, phase %s (%s), %.6g s left; identified gain %.6g (rad/s)/(N*m) at lag %d, "
-               "horizon gain %.6g, NNI %.6g; Jacobian floor %.6g\n",
+               "horizon gain %.6g, NNI %.6g; Jacobian floor %.6g; PI gains x %.3g (%d excitations started again "
+               "after a run-away both ways)\n",
                o.commission ? "on" : "off", fc_phase_name(fc_controller_phase(&ctrl)),
                fc_commission_reason_name(fc_controller_commission_reason(&ctrl)),
                (double)fc_controller_commission_time_left(&ctrl), (double)id->gain, (int)id->peak_lag,
-               (double)id->horizon_gain, (double)id->nni_jacobian, (double)fc_controller_jacobian_floor(&ctrl));
+               (double)id->horizon_gain, (double)id->nni_jacobian, (double)fc_controller_jacobian_floor(&ctrl),
+               (double)id->pi_scale, (int)id->retries);
         if (o.params_path) /* this run identified nothing: what the file brought instead */
             printf("parameters: %s, %s\n", o.params_path,
                    params.has_commissioning ? "with what commissioning found"

@@ -1,5 +1,6 @@
 """Any plant: docs/your-plant.md runs as written, and PlantLoop steps the controller exactly as the C loop does."""
 
+import dataclasses
 import pathlib
 import re
 
@@ -81,13 +82,59 @@ def test_the_default_learns_as_fast_per_second_at_another_control_rate(period):
     assert rms < 0.8 * per_sample_rms and stuck <= per_sample_stuck
 
 
+class _Delayed:
+    """The page's motor with its torque command applied one period late (a transport delay)."""
+
+    def __init__(self, motor):
+        self.motor, self.queued = motor, 0.0
+
+    @property
+    def velocity(self):
+        return self.motor.velocity
+
+    def step(self, torque):
+        self.queued, torque = torque, self.queued
+        return self.motor.step(torque)
+
+
+def test_a_pi_loop_that_runs_away_both_ways_is_commissioned_again_with_gentler_gains():
+    """At 50 Hz with a period of delay (20 ms late) the paper's PI oscillates between the torque limits; under
+    commissioning's excitation it runs away in both directions within the first second. The controller then starts
+    the excitation again a retune step (1/sqrt(2)) lower, until the loop holds, and commissions as on any plant;
+    before, it ended FAILED (RUNAWAY) at 1 s and stayed that unstable PI. Measured on this motor: 3 retries
+    (PI x 0.35), COMPENSATE after 33 s of plant time, RMS 0.14 rad/s against PI's 5.7."""
+    ns = _namespace()
+    period = 0.02
+    t = np.arange(0.0, 60.0, period)
+    reference = np.sin(2 * np.pi * 0.25 * t)
+    last = t >= 52.0
+
+    def run(controller):
+        motor = _Delayed(ns["NumpyMotor"](lag=0.002, period=period))
+        velocity, rt = _closed_loop(motor, controller, reference, period)
+        return float(np.sqrt(np.mean((reference[last] - velocity[last]) ** 2))), rt
+
+    pi_rms, _ = run(fc.PIController(pi=presets.paper_pi()))
+    rms, rt = run(presets.neurofuzzy_controller(1))
+    ident = rt.identification
+    assert pi_rms > 1.0  # the configured PI alone is unstable here
+    assert rt.phase == fc.Phase.COMPENSATE and not (rt.faults & fc.Fault.IDENTIFICATION)
+    assert 1 <= ident["retries"] <= 4 and 0.249 <= ident["pi_scale"] <= 2 ** (-ident["retries"] / 2) + 1e-9
+    assert ident["horizon"] >= 6  # the fit's torque lags: the delayed response is inside the horizon
+    assert rms < 0.1 * pi_rms
+    # with the retune off nothing is retried: FAILED (RUNAWAY), the configured PI, as unstable as before
+    default = presets.neurofuzzy_controller(1)
+    off_rms, off = run(default.replace(commission=dataclasses.replace(default.commission, retune_radius=0.0)))
+    assert off.phase == fc.Phase.FAILED and off.commission_reason.name == "RUNAWAY"
+    assert off.identification["retries"] == 0 and off_rms > 1.0
+
+
 def test_the_default_controls_a_drive_with_other_torques_exactly_as_the_nominal_one():
     """tuned_torque_limit: the default's torque-valued settings were chosen for the PI's 10 N·m limit; on a
     drive with s x the torques (inertia, damping, friction, gains and limit x s) the controller rescales them,
     so it commissions, learns and compensates exactly as on the nominal drive. With s a power of 2 every
     product is exact: the velocities are bit for bit the nominal run's. Unscaled, T2's weight bound of 2 N·m
     capped the compensation of 10 x the page's motor (friction 3.6 N·m) at 45 % of PI's stuck time."""
-    import dataclasses
 
     ns = _namespace()
     period, pi = 0.001, presets.paper_pi()

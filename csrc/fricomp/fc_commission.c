@@ -1,9 +1,11 @@
 #include "fc_commission.h"
 #include "fc_math.h"
 
-#define FC_ARX_P0 FC_R(1000.0)             /* initial covariance of the fit (scaled units): a vague prior */
-#define FC_COMMISSION_SIGN_CHECK FC_R(0.5) /* [s] period of the early sign check during the excitation */
-#define FC_COMMISSION_SAMPLES_MAX 1e15     /* 31 700 years at 1 MHz */
+#define FC_ARX_P0 FC_R(1000.0)                  /* initial covariance of the fit (scaled units): a vague prior */
+#define FC_COMMISSION_SIGN_CHECK FC_R(0.5)      /* [s] period of the early sign check during the excitation */
+#define FC_COMMISSION_SAMPLES_MAX 1e15          /* 31 700 years at 1 MHz */
+#define FC_RETUNE_STEP FC_R(0.7071067811865476) /* 1/sqrt(2): one step of the PI gains' retune */
+#define FC_RETUNE_SCALE_MIN FC_R(0.249)         /* 1/sqrt(2)^4 = 1/4 is the last step */
 
 fc_commission_config_t fc_commission_default_config(void)
 {
@@ -239,6 +241,7 @@ void fc_commission_init(fc_commission_t *m, const fc_commission_config_t *cfg, c
         id->max_velocity_step = INFINITY;
         id->loop_radius = id->retuned_radius = NAN;
         id->pi_scale = 1;
+        id->retries = 0;
     }
 }
 
@@ -261,6 +264,7 @@ static void fc_commission_begin_excitation(fc_commission_t *m)
     m->history = 0;
     m->skip = 0;
     m->fit_n = m->stat_n = m->moving_n = m->runaway_n = m->runaway_total = m->jac_n = 0;
+    m->runaway_signs = 0;
     m->res_sum2 = m->t_mean = m->t_m2 = m->w_mean = m->w_m2 = m->jac_sum = 0;
 }
 
@@ -276,6 +280,7 @@ void fc_commission_start(fc_commission_t *m)
     id->max_velocity_step = INFINITY;
     id->loop_radius = id->retuned_radius = NAN;
     id->pi_scale = 1;
+    id->retries = 0;
     fc_commission_begin_excitation(m);
 }
 
@@ -381,6 +386,10 @@ static void fc_arx_response(const fc_commission_t *m, int32_t horizon, fc_real_t
 static int32_t fc_commission_horizon(const fc_commission_t *m)
 {
     int64_t horizon = fc_samples(m->cfg.horizon_time, m->period);
+    /* at least the fit's own torque lags: at a slow rate horizon_time is a sample or two, and a
+     * delay of a period or two then leaves the whole response beyond it (GAIN_SIGN on a good plant) */
+    if (horizon < FC_ARX_TORQUE_LAGS)
+        horizon = FC_ARX_TORQUE_LAGS;
     return horizon > FC_COMMISSION_HORIZON_MAX ? FC_COMMISSION_HORIZON_MAX : (int32_t)horizon;
 }
 
@@ -466,9 +475,19 @@ int32_t fc_commission_record(fc_commission_t *m, fc_real_t measured, fc_real_t t
     ++m->done;
     if (FC_FABS(measured) > runaway) {
         ++m->runaway_total;
+        m->runaway_signs |= measured > 0 ? 1u : 2u;
         /* beyond the run-away speed for runaway_time on end, or (in bursts) for a
          * quarter of the time after the first second */
         if (++m->runaway_n >= m->runaway_samples || (m->done >= m->second_samples && 4 * m->runaway_total > m->done)) {
+            /* both ways: the PI loop oscillates (an inverted torque runs away one way), and a drive's
+             * auto-tune tries again with gentler gains rather than give up on the plant */
+            if (m->runaway_signs == 3u && m->cfg.retune_radius > 0 &&
+                m->ident.pi_scale * FC_RETUNE_STEP >= FC_RETUNE_SCALE_MIN) {
+                m->ident.pi_scale *= FC_RETUNE_STEP;
+                ++m->ident.retries;
+                fc_commission_begin_excitation(m);
+                return 2;
+            }
             fc_commission_evaluate(m);
             fc_commission_finish(m, FC_COMMISSION_RUNAWAY);
             return 1;
@@ -545,7 +564,6 @@ int32_t fc_commission_record(fc_commission_t *m, fc_real_t measured, fc_real_t t
     return 0;
 }
 
-#define FC_RETUNE_SCALE_MIN FC_R(0.249) /* 1/sqrt(2)^4 = 1/4 is the last step */
 #define FC_LOOP_SAMPLES 300 /* power iteration: 150 samples to settle on the slowest mode, 150 to measure it */
 
 fc_real_t fc_commission_loop_radius(const fc_commission_t *m, fc_real_t kp)
@@ -587,7 +605,7 @@ fc_real_t fc_commission_loop_radius(const fc_commission_t *m, fc_real_t kp)
 fc_real_t fc_commission_retune(fc_commission_t *m, fc_real_t kp, int32_t final)
 {
     fc_identification_t *id = &m->ident;
-    const fc_real_t step = FC_R(0.7071067811865476);
+    const fc_real_t step = FC_RETUNE_STEP;
     /* during the excitation only a loop the fit shows growing (an early fit with little torque
      * information reads as the open loop, whose slowest pole is just inside 1) */
     fc_real_t scale = 1, r, limit = final ? m->cfg.retune_radius : 1;

@@ -56,7 +56,10 @@ typedef enum {
     FC_COMMISSION_NOT_MOVING = 2,    /**< |w| > moving_velocity in less than min_moving_fraction of the samples */
     FC_COMMISSION_RUNAWAY = 3,       /**< |w| > runaway_factor x (excite_amplitude + moving_velocity) for runaway_time
                                           on end, or for a quarter of the excitation after its first second, or for
-                                          half of it at its end (e.g. inverted torque): the excitation stops at once */
+                                          half of it at its end (e.g. inverted torque): the excitation stops at once.
+                                          A run-away in both directions (the PI loop oscillating) with retune_radius
+                                          > 0 starts the excitation again under Kp, Ki x 1/sqrt(2) instead, down to
+                                          1/4 of the configured gains; this reason is given when that is spent */
     FC_COMMISSION_NONFINITE = 4,     /**< the fit or the NNI became non-finite */
     FC_COMMISSION_GAIN_SIGN = 5,     /**< the identified torque -> velocity gain is not positive */
     FC_COMMISSION_GAIN_RANGE = 6,    /**< the horizon gain is outside [gain_min, gain_max] */
@@ -78,7 +81,8 @@ typedef struct {
     fc_real_t learn_time;       /**< LEARN phase before COMPENSATE [s], >= 0; default 20 */
     fc_real_t
         floor_fraction;     /**< > 0: jacobian_min := this x identified gain on entering LEARN; 0 = keep; default 0.8 */
-    fc_real_t horizon_time; /**< horizon of the step-response gain [s], > 0; default 0.02 */
+    fc_real_t horizon_time; /**< horizon of the step-response gain [s], > 0; default 0.02; at least
+                                 FC_ARX_TORQUE_LAGS samples (below 300 Hz by default) */
     fc_real_t gain_min;     /**< accepted horizon gain [(rad/s)/(N·m)], > 0; default 1e-3 */
     fc_real_t gain_max;     /**< > gain_min; default 1e3 */
     fc_real_t max_gain_uncertainty; /**< standard error / gain at most, > 0; default 0.5 */
@@ -94,7 +98,9 @@ typedef struct {
                                          away the friction's damping, would push over), Kp and Ki are scaled by
                                          the largest of 1/sqrt(2)^n that brings it within (1/4 at
                                          most): a drive's auto-tune. A loop already growing is stepped down during
-                                         the excitation, every 0.5 s. A failed identification, reset and
+                                         the excitation, every 0.5 s; one that runs away in both directions
+                                         has its excitation started again a step lower (RUNAWAY, retries).
+                                         A failed identification, reset and
                                          recommission restore the configured gains. fc_identification_t says
                                          what it found and did (loop_radius, pi_scale). */
 } fc_commission_config_t;
@@ -134,6 +140,7 @@ typedef struct {
     fc_real_t loop_radius;       /**< slowest pole modulus of the identified plant under the configured Kp */
     fc_real_t pi_scale;          /**< factor the retune applied to Kp and Ki (1 = none) */
     fc_real_t retuned_radius;    /**< the same modulus under the retuned Kp (= loop_radius without retune) */
+    int32_t retries; /**< excitations started again after a run-away in both directions (retune_radius > 0) */
 } fc_identification_t;
 
 /** Plausibility state (private by convention). */
@@ -171,6 +178,7 @@ typedef struct {
     fc_real_t y_past[2];
     int32_t history, skip;
     int64_t fit_n, stat_n, moving_n, runaway_n, runaway_total, jac_n;
+    uint32_t runaway_signs; /**< bit 0: beyond the run-away speed forwards, bit 1: backwards, this excitation */
     fc_real_t res_sum2, t_mean, t_m2, w_mean, w_m2, jac_sum;
     fc_real_t u_scale, y_scale;
 } fc_commission_t;
@@ -204,7 +212,10 @@ fc_real_t fc_commission_reference(fc_commission_t *m);
  * Records sample k of the excitation: the measurement w(k) and the torque T(k)
  * just commanded, and the NNI's Jacobian of this sample. Ends the excitation
  * (checks, then phase LEARN or FAILED) when its time is up or on a run-away.
- * @return 1 when the phase changed
+ * A run-away in both directions with a retune step left (FC_COMMISSION_RUNAWAY)
+ * starts the excitation again instead, with ident.pi_scale one step lower.
+ * @return 1 when the phase changed, 2 when the excitation started again (the caller
+ *         applies ident.pi_scale to the configured gains and restarts its loop state)
  */
 int32_t fc_commission_record(fc_commission_t *m, fc_real_t measured, fc_real_t torque, fc_real_t nni_jacobian);
 

@@ -469,7 +469,14 @@ static void fc_nfc_commission_after(fc_controller_t *c, fc_real_t measured, fc_r
          * (every sign check after the first second), not only at the end */
         if (!changed && m->done >= m->second_samples && m->done % m->sign_check_samples == 0)
             fc_nfc_retune(c, 0);
-        if (changed) {
+        if (changed == 2) {
+            /* it ran away both ways: the excitation starts again from scratch under gentler gains,
+             * the PI's integral and the NNI's weights with it (they learned the oscillation) */
+            c->pi.cfg.kp = c->cfg.pi.kp * m->ident.pi_scale;
+            c->pi.cfg.ki = c->cfg.pi.ki * m->ident.pi_scale;
+            fc_pi_reset(&c->pi);
+            fc_nni_reset(&c->nfc.nni);
+        } else if (changed) {
             if (m->phase == FC_PHASE_FAILED) {
                 c->faults |= FC_FAULT_IDENTIFICATION;
                 /* an untrusted model retunes nothing: the configured PI */

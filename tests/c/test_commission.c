@@ -275,6 +275,78 @@ static void test_restart_in_excitation(void)
     CHECK_NEAR(fc_controller_commission_time_left(&c), 30.0, 1e-3);
 }
 
+/* Runs the untrained controller on p at period ts, reference 0, until the excitation ends or
+ * n samples; returns the samples stepped. */
+static long excite(fc_controller_t *c, test_plant_t *p, long n, double ts)
+{
+    long k;
+    for (k = 0; k < n && fc_controller_phase(c) == FC_PHASE_EXCITE; ++k) {
+        double y = plant_measure(p, ts);
+        double u = (double)fc_controller_step(c, 0, (fc_real_t)y);
+        plant_step(p, u, ts);
+    }
+    return k;
+}
+
+/* At 50 Hz with a period of delay the configured PI (Kp = 4) oscillates beyond the run-away
+ * speed in both directions under the excitation: the excitation starts again, gains a step
+ * lower each time (the PI's integral and the NNI started over), until the loop holds; then it
+ * identifies as on any plant. With the retune off it fails as before, at once. */
+static void test_oscillating_runaway_is_retried(void)
+{
+    static fc_controller_t c;
+    test_plant_t p;
+    fc_controller_config_t cc = nf_config();
+    const double ts = 0.02, step = 0.7071067811865476;
+    const fc_identification_t *id;
+    long k;
+    cc.period = (fc_real_t)ts;
+    plant_init(&p, PJ, PB, 0.3, 0.5);
+    p.tau = 0.002;
+    p.delay = 1;
+    CHECK_STATUS(fc_controller_init(&c, &cc), FC_OK);
+    k = excite(&c, &p, 5000, ts);
+    id = fc_controller_identification(&c);
+    CHECK(fc_controller_phase(&c) == FC_PHASE_LEARN);
+    CHECK(fc_controller_commission_reason(&c) == FC_COMMISSION_OK);
+    CHECK(id->retries >= 1 && id->retries <= 4);
+    /* each retry one step, the final retune perhaps more; never below 1/4 */
+    CHECK(id->pi_scale <= pow(step, id->retries) * (1 + 1e-6) && id->pi_scale >= 0.249);
+    CHECK_NEAR(c.pi.cfg.kp, cc.pi.kp * id->pi_scale, 1e-6);
+    CHECK_NEAR(c.pi.cfg.ki, cc.pi.ki * id->pi_scale, 1e-6);
+    /* each failed attempt took about its first second; the last one the whole excitation */
+    CHECK(k * ts > 10 && k * ts < 10 + 1.6 * id->retries);
+    CHECK(id->gain > 0 && id->peak_lag >= 2); /* the delay seen: at least FC_ARX_TORQUE_LAGS samples examined */
+    CHECK(id->horizon == FC_ARX_TORQUE_LAGS);
+    /* reset starts over with the configured gains */
+    fc_controller_reset(&c);
+    CHECK(c.pi.cfg.kp == cc.pi.kp && fc_controller_identification(&c)->retries == 0);
+    /* the retune off: no retry, RUNAWAY within the first two seconds, the configured PI */
+    cc.neurofuzzy.commission.retune_radius = 0;
+    plant_init(&p, PJ, PB, 0.3, 0.5);
+    p.tau = 0.002;
+    p.delay = 1;
+    CHECK_STATUS(fc_controller_init(&c, &cc), FC_OK);
+    k = excite(&c, &p, 5000, ts);
+    id = fc_controller_identification(&c);
+    CHECK(fc_controller_phase(&c) == FC_PHASE_FAILED);
+    CHECK(fc_controller_commission_reason(&c) == FC_COMMISSION_RUNAWAY);
+    CHECK(id->retries == 0 && k * ts < 2);
+    CHECK((fc_controller_faults(&c) & FC_FAULT_IDENTIFICATION) != 0 && c.pi.cfg.kp == cc.pi.kp);
+    /* too light for even 1/4 of the gains: four retries, then RUNAWAY and the configured PI */
+    cc.neurofuzzy.commission.retune_radius = (fc_real_t)0.97;
+    plant_init(&p, 0.2 * PJ, PB, 0.3, 0.5);
+    p.tau = 0.002;
+    p.delay = 2;
+    CHECK_STATUS(fc_controller_init(&c, &cc), FC_OK);
+    k = excite(&c, &p, 5000, ts);
+    id = fc_controller_identification(&c);
+    CHECK(fc_controller_phase(&c) == FC_PHASE_FAILED);
+    CHECK(fc_controller_commission_reason(&c) == FC_COMMISSION_RUNAWAY);
+    CHECK(id->retries == 4 && id->pi_scale == 1 && c.pi.cfg.kp == cc.pi.kp);
+    CHECK(k * ts < 5 * 1.6);
+}
+
 static long g_excited; /* samples the last commission() excited for */
 
 static int commission(test_plant_t *p, fc_controller_config_t cc, fc_commission_reason_t *reason)
@@ -316,7 +388,7 @@ static void test_unidentifiable(void)
     p.sign = -1;
     CHECK(commission(&p, cc, &r) == 0);
     CHECK(r == FC_COMMISSION_RUNAWAY);
-    CHECK(g_excited < 1000); /* stopped within the first second */
+    CHECK(g_excited < 1000); /* stopped within the first second: one way only, no retry */
     /* inverted with a torque limit too small to run away: the fitted sign says it */
     plant_init(&p, PJ, PB, 0.03, 0.05);
     p.sign = -1;
@@ -665,6 +737,7 @@ int main(int argc, char **argv)
     test_config_validation();
     test_phases_paper_plant();
     test_restart_in_excitation();
+    test_oscillating_runaway_is_retried();
     test_unidentifiable();
     test_family(0);
     test_recommended();

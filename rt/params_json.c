@@ -5,7 +5,8 @@
  *    "nfn": {"terms": [n0, n1, n2], "centres": [[n_i numbers] x 3], "widths": [[n_i] x 3],
  *            "weights": [n0 n1 n2 numbers]},
  *    "commissioning": {"plant_gain": x, "pi_kp": x, "pi_ki": x,
- *                      "jacobian_floor": x or null, "max_velocity_step": x or null, "viscous": x}}
+ *                      "jacobian_floor": x or null, "max_velocity_step": x or null, "viscous": x,
+ *                      "latency": x (optional, 0 when absent: written before it existed)}}
  *
  * Format /1 is the same without "commissioning" (which it must not have); /2 must have it.
  * null stands for the infinities JSON cannot write: no floor (-inf), no bound (+inf).
@@ -571,18 +572,20 @@ static int pj_nfn(pj_t *j, int obj, fc_nfc_params_t *p)
 
 static int pj_commissioning(pj_t *j, int obj, fc_nfc_params_t *p)
 {
-    static const char *const names[] = {"plant_gain",        "pi_kp",  "pi_ki", "jacobian_floor",
-                                        "max_velocity_step", "viscous"};
-    int at[6];
+    /* latency last and optional: files written before it paced nothing (0) */
+    static const char *const names[] = {"plant_gain",        "pi_kp",   "pi_ki",  "jacobian_floor",
+                                        "max_velocity_step", "viscous", "latency"};
+    int at[7];
     if (j->t[obj].type != JSMN_OBJECT)
         return pj_got(j, obj, "commissioning", "an object");
-    if (pj_members(j, obj, "commissioning", names, 6, at) ||
+    if (pj_members_of(j, obj, "commissioning", names, 7, 6, at) ||
         pj_number(j, at[0], "commissioning.plant_gain", &p->plant_gain) ||
         pj_number(j, at[1], "commissioning.pi_kp", &p->pi_kp) ||
         pj_number(j, at[2], "commissioning.pi_ki", &p->pi_ki) ||
         pj_number_or_null(j, at[3], "commissioning.jacobian_floor", -INFINITY, &p->jacobian_floor) ||
         pj_number_or_null(j, at[4], "commissioning.max_velocity_step", INFINITY, &p->max_velocity_step) ||
-        pj_number(j, at[5], "commissioning.viscous", &p->viscous))
+        pj_number(j, at[5], "commissioning.viscous", &p->viscous) ||
+        (at[6] >= 0 && pj_number(j, at[6], "commissioning.latency", &p->latency)))
         return -1;
     p->has_commissioning = 1;
     return 0;
@@ -742,6 +745,8 @@ int fc_rt_params_apply(fc_controller_t *ctrl, const fc_nfc_params_t *params, cha
     else if (strcmp(f.field, "commissioning.viscous") == 0)
         snprintf(error, error_size, "%s: must be within [%s, %s], the controller's viscous_limit, got %s", key, low,
                  high, value);
+    else if (strcmp(f.field, "commissioning.latency") == 0)
+        snprintf(error, error_size, "%s: must be >= %s, a response latency [s], got %s", key, low, value);
     else if (strncmp(f.field, "commissioning.", 14) == 0)
         snprintf(error, error_size, "%s: must be >= %s, as the PI's gains, got %s", key, low, value);
     else if (f.low == 0 && f.high == 0)
@@ -823,7 +828,7 @@ long fc_rt_params_format(const fc_nfc_params_t *p, char *text, size_t size, char
          pj_finite_rows(&p->nni_bo, 1) && pj_finite_rows(p->weight, rules);
     if (p->has_commissioning) /* the floor's -inf and the bound's +inf are written as null */
         ok = ok && isfinite(p->plant_gain) && isfinite(p->pi_kp) && isfinite(p->pi_ki) && isfinite(p->viscous) &&
-             (isfinite(p->jacobian_floor) || p->jacobian_floor == -INFINITY) &&
+             isfinite(p->latency) && (isfinite(p->jacobian_floor) || p->jacobian_floor == -INFINITY) &&
              (isfinite(p->max_velocity_step) || p->max_velocity_step == INFINITY);
     if (!ok)
         return pj_fail(&j, "a parameter is not finite; nothing written");
@@ -857,18 +862,19 @@ long fc_rt_params_format(const fc_nfc_params_t *p, char *text, size_t size, char
     pj_put_row(&o, p->weight, rules);
     pj_put(&o, "\n }");
     if (p->has_commissioning) {
-        char x[6][32];
+        char x[7][32];
         pj_shortest((double)p->plant_gain, x[0]);
         pj_shortest((double)p->pi_kp, x[1]);
         pj_shortest((double)p->pi_ki, x[2]);
         pj_shortest((double)p->jacobian_floor, x[3]);
         pj_shortest((double)p->max_velocity_step, x[4]);
         pj_shortest((double)p->viscous, x[5]);
+        pj_shortest((double)p->latency, x[6]);
         pj_put(&o,
                ",\n \"commissioning\": {\n  \"plant_gain\": %s,\n  \"pi_kp\": %s,\n  \"pi_ki\": %s,\n"
-               "  \"jacobian_floor\": %s,\n  \"max_velocity_step\": %s,\n  \"viscous\": %s\n }",
+               "  \"jacobian_floor\": %s,\n  \"max_velocity_step\": %s,\n  \"viscous\": %s,\n  \"latency\": %s\n }",
                x[0], x[1], x[2], isfinite(p->jacobian_floor) ? x[3] : "null",
-               isfinite(p->max_velocity_step) ? x[4] : "null", x[5]);
+               isfinite(p->max_velocity_step) ? x[4] : "null", x[5], x[6]);
     }
     pj_put(&o, "\n}\n");
     if (o.full)

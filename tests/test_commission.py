@@ -218,6 +218,7 @@ def test_recommission_and_reset_start_over():
         "jacobian_floor": None,
         "max_velocity_step": None,
         "viscous": 0,
+        "latency": 0.0,  # the pace commissioning set (tuned_latency) goes with it
     }
     rt.reset()  # back to the configuration: untrained, commissioning again
     assert phase(rt) == lib.FC_PHASE_EXCITE and rt.faults == 0

@@ -48,7 +48,11 @@ def test_the_runtime_alone_ends_up_compensating_on_the_numpy_plant(capsys):
 
 def _closed_loop(motor, controller, reference, period):
     """Step ``controller`` through ControllerRuntime on the page's motor: (true velocity at each sample, runtime)."""
-    rt = fc.ControllerRuntime(controller, period)
+    return _closed_loop_with(fc.ControllerRuntime(controller, period), motor, reference)
+
+
+def _closed_loop_with(rt, motor, reference):
+    """Step the runtime ``rt`` on ``motor`` from its state: (true velocity at each sample, runtime)."""
     velocity, measured = np.empty_like(reference), 0.0
     for k, r in enumerate(reference):
         torque = rt.step(reference=r, measured=measured)
@@ -83,18 +87,18 @@ def test_the_default_learns_as_fast_per_second_at_another_control_rate(period):
 
 
 class _Delayed:
-    """The page's motor with its torque command applied one period late (a transport delay)."""
+    """The page's motor with its torque command applied ``periods`` periods late (a transport delay)."""
 
-    def __init__(self, motor):
-        self.motor, self.queued = motor, 0.0
+    def __init__(self, motor, periods=1):
+        self.motor, self.queue = motor, [0.0] * periods
 
     @property
     def velocity(self):
         return self.motor.velocity
 
     def step(self, torque):
-        self.queued, torque = torque, self.queued
-        return self.motor.step(torque)
+        self.queue.append(torque)
+        return self.motor.step(self.queue.pop(0))
 
 
 def test_a_pi_loop_that_runs_away_both_ways_is_commissioned_again_with_gentler_gains():
@@ -127,6 +131,44 @@ def test_a_pi_loop_that_runs_away_both_ways_is_commissioned_again_with_gentler_g
     off_rms, off = run(default.replace(commission=dataclasses.replace(default.commission, retune_radius=0.0)))
     assert off.phase == fc.Phase.FAILED and off.commission_reason.name == "RUNAWAY"
     assert off.identification["retries"] == 0 and off_rms > 1.0
+
+
+def test_a_loop_that_answers_late_is_learned_at_a_slower_pace_and_the_pace_is_saved():
+    """tuned_latency: at the paper's 100 Hz with 2 periods of delay the motor answers a torque 30 ms late
+    (commissioning's identified latency); the learning law, paced for answers within 10 ms, is paced as if
+    tuned at 3 ms instead of 1 ms. Measured on this motor (seeds 1, 2): max error 0.37-0.39 rad/s against
+    0.49-0.50 unpaced (tuned_latency = 0), RMS the same (0.121 against 0.117-0.119), 10 ms stuck per crossing
+    either way; PI alone is unstable here (RMS 4.4). The pace is part of the trained parameters: a fresh
+    controller loading them controls the motor exactly as the trained one."""
+    ns = _namespace()
+    period = 0.01
+    t = np.arange(0.0, 40.0, period)
+    reference = np.sin(2 * np.pi * 0.25 * t)
+    last = t >= 32.0
+
+    def motor():
+        return _Delayed(ns["NumpyMotor"](lag=0.002, period=period), periods=2)
+
+    def run(controller):
+        velocity, rt = _closed_loop(motor(), controller, reference, period)
+        e = reference[last] - velocity[last]
+        return float(np.sqrt(np.mean(e**2))), float(np.max(np.abs(e))), rt
+
+    pi_rms, _, _ = run(fc.PIController(pi=presets.paper_pi()))
+    rms, peak, rt = run(presets.neurofuzzy_controller(1))
+    off_rms, off_peak, off = run(presets.neurofuzzy_controller(1, tuned_latency=0.0))
+    assert rt.phase == off.phase == fc.Phase.COMPENSATE
+    assert rt.identification["latency"] == pytest.approx(3 * period)  # the sample and 2 periods of delay
+    assert rt.get_params()["commissioning"]["latency"] == pytest.approx(3 * period)
+    assert pi_rms > 1.0 and rms < 0.1 * pi_rms
+    assert peak < 0.8 * off_peak and rms < 1.05 * off_rms
+    # the pace travels with the parameters: loaded into a fresh controller, the same torques on the same motor
+    trained = rt.get_params()
+    fresh = fc.ControllerRuntime(presets.neurofuzzy_controller(1), period)
+    fresh.set_params(trained)
+    rt.restart()
+    (a, _), (b, _) = _closed_loop_with(rt, motor(), reference[:800]), _closed_loop_with(fresh, motor(), reference[:800])
+    np.testing.assert_array_equal(a, b)
 
 
 def test_the_default_controls_a_drive_with_other_torques_exactly_as_the_nominal_one():

@@ -239,7 +239,7 @@ void fc_commission_init(fc_commission_t *m, const fc_commission_config_t *cfg, c
         id->torque_std = id->velocity_std = id->moving_fraction = id->residual_std = NAN;
         id->peak_lag = id->horizon = 0;
         id->max_velocity_step = INFINITY;
-        id->loop_radius = id->retuned_radius = NAN;
+        id->loop_radius = id->retuned_radius = id->latency = NAN;
         id->pi_scale = 1;
         id->retries = 0;
     }
@@ -278,7 +278,7 @@ void fc_commission_start(fc_commission_t *m)
     id->torque_std = id->velocity_std = id->moving_fraction = id->residual_std = NAN;
     id->peak_lag = id->horizon = 0;
     id->max_velocity_step = INFINITY;
-    id->loop_radius = id->retuned_radius = NAN;
+    id->loop_radius = id->retuned_radius = id->latency = NAN;
     id->pi_scale = 1;
     id->retries = 0;
     fc_commission_begin_excitation(m);
@@ -383,6 +383,22 @@ static void fc_arx_response(const fc_commission_t *m, int32_t horizon, fc_real_t
     }
 }
 
+/* The first i at which the impulse response h(i) reaches half its peak (the horizon if none does). */
+static int32_t fc_arx_rise(const fc_commission_t *m, int32_t horizon, fc_real_t peak)
+{
+    const fc_real_t a1 = m->theta[0] + 1 + m->theta[1], a2 = -m->theta[1];
+    fc_real_t h1 = 0, h2 = 0;
+    int32_t i;
+    for (i = 1; i <= horizon; ++i) {
+        const fc_real_t h = a1 * h1 + a2 * h2 + (i <= FC_ARX_TORQUE_LAGS ? m->theta[1 + i] : 0);
+        if (h >= FC_R(0.5) * peak)
+            return i;
+        h2 = h1;
+        h1 = h;
+    }
+    return horizon;
+}
+
 static int32_t fc_commission_horizon(const fc_commission_t *m)
 {
     int64_t horizon = fc_samples(m->cfg.horizon_time, m->period);
@@ -428,6 +444,7 @@ static fc_commission_reason_t fc_commission_evaluate(fc_commission_t *m)
     var = fc_quadratic(m, grad);
     id->gain = peak * unit;
     id->peak_lag = lag;
+    id->latency = (fc_real_t)fc_arx_rise(m, horizon, peak) * m->period;
     id->one_step_gain = one * unit;
     id->horizon_gain = sum * unit;
     id->gain_std = FC_SQRT(var * res_var) * unit;

@@ -126,8 +126,10 @@ typedef struct {
     int32_t valid; /**< 1 once the checks passed */
     fc_real_t
         gain; /**< peak of h(i) = dw(k+i)/dT(k), i = 1..horizon [(rad/s)/(N·m)]: the hand-off to the learning law */
-    int32_t peak_lag;            /**< i at the peak (1 = no delay) */
-    fc_real_t gain_std;          /**< standard error of gain (from the fit's covariance) */
+    int32_t peak_lag;   /**< i at the peak (1 = no delay) */
+    fc_real_t latency;  /**< [s] the first i at which h(i) reaches half the peak, times the period: how late the loop
+                             answers a torque (a period, the delay, most of a current-loop lag) */
+    fc_real_t gain_std; /**< standard error of gain (from the fit's covariance) */
     fc_real_t one_step_gain;     /**< h(1) */
     fc_real_t horizon_gain;      /**< sum of h(i) over the horizon: the step response after horizon_time */
     int32_t horizon;             /**< samples */

@@ -37,6 +37,7 @@ fc_controller_config_t fc_controller_default_config(void)
     cfg.neurofuzzy.viscous_limit = 0;
     cfg.neurofuzzy.tuned_period = 0;
     cfg.neurofuzzy.tuned_torque_limit = 0;
+    cfg.neurofuzzy.tuned_latency = 0;
     cfg.baseline = fc_baseline_default_config();
     return cfg;
 }
@@ -74,6 +75,8 @@ static fc_status_t fc_nfc_validate(const fc_nfc_config_t *cfg, const char **fiel
         return fc_reject(field, FIN("tuned_period"), FC_ERR_NONFINITE);
     if (!FC_ISFINITE(cfg->tuned_torque_limit))
         return fc_reject(field, FIN("tuned_torque_limit"), FC_ERR_NONFINITE);
+    if (!FC_ISFINITE(cfg->tuned_latency))
+        return fc_reject(field, FIN("tuned_latency"), FC_ERR_NONFINITE);
     if (cfg->jacobian_min > cfg->jacobian_max)
         return fc_reject(field, F("jacobian_min", "must be <= jacobian_max"), FC_ERR_LIMIT);
     if (cfg->sign_deadband < 0)
@@ -98,6 +101,8 @@ static fc_status_t fc_nfc_validate(const fc_nfc_config_t *cfg, const char **fiel
         return fc_reject(field, F("tuned_period", "must be >= 0"), FC_ERR_LIMIT);
     if (cfg->tuned_torque_limit < 0)
         return fc_reject(field, F("tuned_torque_limit", "must be >= 0"), FC_ERR_LIMIT);
+    if (cfg->tuned_latency < 0)
+        return fc_reject(field, F("tuned_latency", "must be >= 0"), FC_ERR_LIMIT);
     st = fc_commission_validate(&cfg->commission, &f);
     if (st != FC_OK)
         return fc_reject(field, FC_WIDEN(f, FC_PATH_COMMISSION, FC_PATH_NFC), st);
@@ -163,6 +168,9 @@ fc_status_t fc_controller_validate(const fc_controller_config_t *cfg, const char
         if (cfg->neurofuzzy.tuned_period > 0 &&
             (cfg->neurofuzzy.tuned_period > 1000 * cfg->period || cfg->period > 1000 * cfg->neurofuzzy.tuned_period))
             return fc_reject(field, F("neurofuzzy.tuned_period", "must be 0 or within 1000 x of period"), FC_ERR_LIMIT);
+        /* a latency is at most FC_COMMISSION_HORIZON_MAX periods: the pace's factor stays within 1e6 */
+        if (cfg->neurofuzzy.tuned_latency > 0 && cfg->neurofuzzy.tuned_latency < FC_R(1e-3) * cfg->period)
+            return fc_reject(field, F("neurofuzzy.tuned_latency", "must be 0 or >= period / 1000"), FC_ERR_LIMIT);
         if (cfg->neurofuzzy.tuned_torque_limit > 0 &&
             (cfg->neurofuzzy.tuned_torque_limit > FC_R(1e6) * cfg->pi.output_limit ||
              cfg->pi.output_limit > FC_R(1e6) * cfg->neurofuzzy.tuned_torque_limit))
@@ -183,6 +191,30 @@ fc_status_t fc_controller_validate(const fc_controller_config_t *cfg, const char
 #undef F
 #undef FIN
 
+/* The learning law's pace at this period (tuned_period), for a loop that answers `latency` [s] late
+ * (tuned_latency; 0 = not identified): the teaching steps' factor and the rest wait. */
+static void fc_nfc_pace(fc_nfc_t *n, const fc_nfc_config_t *cfg, fc_real_t period, fc_real_t latency)
+{
+    fc_real_t tuned = cfg->tuned_period, waits;
+    n->rate_scale = 1;
+    n->rest_samples = cfg->rest_samples;
+    n->latency = latency > 0 && FC_ISFINITE(latency) ? latency : 0;
+    if (!(tuned > 0))
+        return;
+    /* a later answer than the pace was chosen for: as if tuned at a proportionally longer period (the teaching
+     * acts on a loop that shows its effect only latency later; faster, it overshoots) */
+    if (cfg->tuned_latency > 0 && n->latency > cfg->tuned_latency)
+        tuned *= n->latency / cfg->tuned_latency;
+    /* exactly 1 and rest_samples at the tuned period: the recommended controller at 1 kHz is bit for bit the
+     * one its settings were measured with */
+    waits = (fc_real_t)cfg->rest_samples * tuned / period;
+    n->rate_scale = period / tuned;
+    /* up to 1e9 x rest_samples: saturated at INT32_MAX (a wait that never ends, as rest_count saturates) */
+    n->rest_samples = waits < FC_R(2147483647.0) ? (int32_t)FC_FLOOR(waits + FC_R(0.5)) : INT32_MAX;
+    if (cfg->rest_samples >= 1 && n->rest_samples < 1)
+        n->rest_samples = 1;
+}
+
 /* Initialises a validated configuration (fc_nfc_validate). */
 static fc_status_t fc_nfc_init(fc_nfc_t *n, const fc_nfc_config_t *cfg, fc_real_t period)
 {
@@ -197,18 +229,7 @@ static fc_status_t fc_nfc_init(fc_nfc_t *n, const fc_nfc_config_t *cfg, fc_real_
     n->learn_nfn = cfg->learn_nfn ? 1 : 0;
     n->learn_nni = cfg->learn_nni ? 1 : 0;
     n->jacobian_floor = cfg->jacobian_min;
-    n->rate_scale = 1;
-    n->rest_samples = cfg->rest_samples;
-    if (cfg->tuned_period > 0) {
-        /* exactly 1 and rest_samples at the tuned period: the recommended controller at 1 kHz is bit for bit the
-         * one its settings were measured with */
-        const fc_real_t waits = (fc_real_t)cfg->rest_samples * cfg->tuned_period / period;
-        n->rate_scale = period / cfg->tuned_period;
-        /* up to 1000 x rest_samples: saturated at INT32_MAX (a wait that never ends, as rest_count saturates) */
-        n->rest_samples = waits < FC_R(2147483647.0) ? (int32_t)FC_FLOOR(waits + FC_R(0.5)) : INT32_MAX;
-        if (cfg->rest_samples >= 1 && n->rest_samples < 1)
-            n->rest_samples = 1;
-    }
+    fc_nfc_pace(n, cfg, period, 0);
     return FC_OK;
 }
 
@@ -308,7 +329,8 @@ void fc_controller_reset(fc_controller_t *c)
         fc_nni_reset(&c->nfc.nni);
         fc_nfn_reset(&c->nfc.nfn, &c->cfg.neurofuzzy.nfn);
         c->nfc.jacobian_floor = c->cfg.neurofuzzy.jacobian_min;
-        c->pi.cfg = c->cfg.pi; /* undo a commissioning's retune */
+        c->pi.cfg = c->cfg.pi;                                      /* undo a commissioning's retune */
+        fc_nfc_pace(&c->nfc, &c->cfg.neurofuzzy, c->cfg.period, 0); /* and its pace */
         fc_commission_init(&c->nfc.comm, &c->cfg.neurofuzzy.commission, &c->cfg.neurofuzzy.plausibility, c->cfg.period,
                            c->cfg.pi.output_limit, c->cfg.dither_seed);
         c->nfc.gain = c->cfg.neurofuzzy.gain;
@@ -486,6 +508,7 @@ static void fc_nfc_commission_after(fc_controller_t *c, fc_real_t measured, fc_r
                 /* a loop close to oscillating gets gentler PI gains before anything learns on it */
                 fc_nfc_retune(c, 1);
                 c->nfc.gain = m->ident.gain; /* what the learning laws other than INDIRECT read */
+                fc_nfc_pace(&c->nfc, &c->cfg.neurofuzzy, c->cfg.period, m->ident.latency);
             }
             if (m->phase != FC_PHASE_FAILED && m->cfg.floor_fraction > 0) {
                 /* today's protocol rule, in the controller: floor the NFN update's
@@ -622,6 +645,7 @@ fc_status_t fc_controller_recommission(fc_controller_t *c)
     c->nfc.jacobian_floor = c->cfg.neurofuzzy.jacobian_min;
     c->nfc.gain = c->cfg.neurofuzzy.gain;
     c->pi.cfg = c->cfg.pi;
+    fc_nfc_pace(&c->nfc, &c->cfg.neurofuzzy, c->cfg.period, 0);
     c->faults &= ~(uint32_t)FC_FAULT_IDENTIFICATION;
     fc_commission_start(&c->nfc.comm);
     fc_controller_restart(c);
@@ -757,6 +781,7 @@ fc_status_t fc_controller_get_params(const fc_controller_t *c, fc_nfc_params_t *
     p->jacobian_floor = c->nfc.jacobian_floor;
     p->max_velocity_step = c->nfc.comm.ident.max_velocity_step;
     p->viscous = c->nfc.viscous;
+    p->latency = c->nfc.latency;
     return FC_OK;
 }
 
@@ -853,7 +878,8 @@ fc_status_t fc_controller_check_params(const fc_controller_t *c, const fc_nfc_pa
         bad = fc_params_value(f, "commissioning.plant_gain", -1, -1, p->plant_gain, -INFINITY, INFINITY) ||
               fc_params_value(f, "commissioning.pi_kp", -1, -1, p->pi_kp, 0, INFINITY) ||
               fc_params_value(f, "commissioning.pi_ki", -1, -1, p->pi_ki, 0, INFINITY) ||
-              fc_params_value(f, "commissioning.viscous", -1, -1, p->viscous, 0, c->cfg.neurofuzzy.viscous_limit);
+              fc_params_value(f, "commissioning.viscous", -1, -1, p->viscous, 0, c->cfg.neurofuzzy.viscous_limit) ||
+              fc_params_value(f, "commissioning.latency", -1, -1, p->latency, 0, INFINITY);
         /* -INFINITY is "no floor" (the paper's); +INFINITY would make every update infinite */
         if (!bad && p->jacobian_floor != -INFINITY)
             bad = fc_params_value(f, "commissioning.jacobian_floor", -1, -1, p->jacobian_floor, -INFINITY, jmax);
@@ -899,6 +925,7 @@ fc_status_t fc_controller_set_params(fc_controller_t *c, const fc_nfc_params_t *
         c->nfc.jacobian_floor = p->jacobian_floor;
         c->nfc.comm.ident.max_velocity_step = p->max_velocity_step;
         c->nfc.viscous = p->viscous;
+        fc_nfc_pace(&c->nfc, &c->cfg.neurofuzzy, c->cfg.period, p->latency);
     }
     /* trained parameters: no commissioning needed (FC_PHASE_NONE stays NONE) */
     fc_commission_skip(&c->nfc.comm);

@@ -117,6 +117,15 @@ typedef struct {
      *  a drive with 10 x the paper's torques kept 55 % of PI's stuck time (docs/learning.md). 0 = as given
      *  (paper). 0 or within 1e6 x of pi.output_limit in either direction, finite. */
     fc_real_t tuned_torque_limit;
+    /** > 0 (with tuned_period and commissioning): the latest response [s] the per-second pace of tuned_period
+     *  was chosen for. When commissioning identifies a loop that answers later (fc_identification_t.latency:
+     *  a delay of whole periods, a slow current loop, a slow rate), the learning law is paced as if tuned at
+     *  tuned_period x latency / tuned_latency: its teaching steps smaller and its rest wait longer in that
+     *  proportion. At the paper's 100 Hz with a period of delay the per-second pace of 1 kHz overshot (max
+     *  error 0.63 rad/s against 0.40 paced; docs/learning.md). Loading trained parameters restores the pace
+     *  they were learned at (fc_nfc_params_t.latency); reset and recommission undo it. 0 = never (paper).
+     *  0 or >= period / 1000, finite. */
+    fc_real_t tuned_latency;
 } fc_nfc_config_t;
 
 typedef struct {
@@ -147,6 +156,8 @@ typedef struct {
     fc_real_t reference_past;   /**< w_d(k-1), the reference the last b * w_d was formed from [rad/s] */
     fc_real_t rate_scale;       /**< period / tuned_period: the teaching steps' factor (1 without tuned_period) */
     int32_t rest_samples;       /**< rest_samples rescaled to the period (tuned_period), set at init */
+    fc_real_t latency;          /**< the response latency [s] the two above were paced for (tuned_latency); 0 =
+                                     none */
     int32_t held;               /**< 1 when the last T2 was 0 by hold_deadband: the next sample learns nothing */
     int32_t saturated; /**< 1 when the last command hit the limit: the laws other than INDIRECT skip that sample */
     fc_real_t jacobian_floor; /**< lower clamp of dw-hat/dT in force: cfg jacobian_min, or what commissioning set */
@@ -201,6 +212,8 @@ typedef struct {
                                       (fc_identification_t.max_velocity_step); INFINITY = none; > 0, not NaN */
     fc_real_t viscous; /**< the learned viscous feedforward b [N·m·s/rad] (fc_nfc_config_t.viscous_rate), within
                             [0, the configured viscous_limit] */
+    fc_real_t latency; /**< the response latency [s] the learning law was paced for (fc_nfc_config_t.tuned_latency);
+                            0 = none; finite, >= 0 */
 } fc_nfc_params_t;
 
 /** PI with the paper's gains at 1 kHz; neuro-fuzzy settings at the project preset. */
@@ -316,7 +329,8 @@ typedef struct {
     const char *field;   /**< "nni.hidden", "nni.use_bias", "nni.v", "nni.b", "nni.w", "nni.bo", "nfn.terms",
                               "nfn.centres", "nfn.widths", "nfn.weights", "commissioning.plant_gain",
                               "commissioning.pi_kp", "commissioning.pi_ki", "commissioning.jacobian_floor",
-                              "commissioning.max_velocity_step" or "commissioning.viscous"; NULL when accepted */
+                              "commissioning.max_velocity_step", "commissioning.viscous" or
+                              "commissioning.latency"; NULL when accepted */
     int32_t index[2];    /**< the element: index[0] into the field, index[1] into its row; -1 = not used */
     fc_real_t value;     /**< the refused value */
     fc_real_t low, high; /**< the accepted closed range (high may be INFINITY) */

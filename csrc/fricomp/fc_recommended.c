@@ -64,6 +64,10 @@ fc_controller_config_t fc_controller_recommended_config(uint32_t seed)
      * are rescaled with it (at 10 x the paper's torques T2 was capped at 2 N·m and kept 55 % of PI's stuck
      * time; docs/learning.md) */
     n->tuned_torque_limit = cfg.pi.output_limit;
+    /* that pace holds on loops that answer within 10 ms: the family's at 1 kHz (at most about 6 ms with 2 periods
+     * of delay and a 5 ms current loop) and the paper's 100 Hz without delay; a later one learns proportionally
+     * slower (at 100 Hz with a period of delay the 1 kHz pace overshot: max error 0.63 rad/s against 0.40) */
+    n->tuned_latency = FC_R(0.010);
     n->commission.enable = 1;
     n->plausibility.enable = 1;
     return cfg;

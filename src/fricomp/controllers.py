@@ -390,6 +390,13 @@ class NeuroFuzzyController(Controller):
         ÷ s ``gain``, the Jacobian bounds and commissioning's gain bounds), so a drive with
         s × the torques is controlled as this one. Set ``pi.output_limit`` to the drive's
         torque limit. 0 = as given (paper). The default controller has 10, its PI's limit.
+    tuned_latency : float, default 0
+        > 0 (with ``tuned_period`` and commissioning): the latest response [s] that pace was
+        chosen for. When commissioning identifies a loop that answers later
+        (``identification["latency"]``: a delay of whole periods, a slow current loop, a slow
+        rate), the law is paced as if tuned at tuned_period × latency / tuned_latency (smaller
+        teaching steps, a longer rest wait). Saved and loaded with the trained parameters
+        (``commissioning.latency``). 0 = never (paper). The default controller has 0.01.
     hold_deadband : float, default 0
         > 0: while the reference is at rest (|w_d| ≤ this) [rad/s], T2 = 0 and nothing is
         learned: a reference at rest asks for no motion (friction helps hold or stop the
@@ -430,6 +437,7 @@ class NeuroFuzzyController(Controller):
     viscous_limit: float = 0.0
     tuned_period: float = 0.0
     tuned_torque_limit: float = 0.0
+    tuned_latency: float = 0.0
     hold_deadband: float = 0.0
     reference_direction: bool = False
     jacobian_floor_fraction: float | None = None
@@ -448,6 +456,6 @@ class NeuroFuzzyController(Controller):
         *named("gain", "normalise", "rest_gain", "rest_samples", "rest_sign_level", prefix="neurofuzzy."),
         Member("low_speed_velocity", "neurofuzzy.low_speed_velocity"),
         *named("viscous_rate", "viscous_limit", "hold_deadband", prefix="neurofuzzy."),
-        *named("tuned_period", "tuned_torque_limit", prefix="neurofuzzy."),
+        *named("tuned_period", "tuned_torque_limit", "tuned_latency", prefix="neurofuzzy."),
         *named("reference_direction", prefix="neurofuzzy.", booleans=_BOOLS),
     )

@@ -97,7 +97,9 @@ FORMAT, FORMAT_1 = schema()["properties"]["format"]["enum"]
 MAX_BYTES: int = schema()["x-fricomp-max-bytes"]
 # the commissioning values whose infinity a file writes as null: the one each stands for
 _NONE_IS = {"jacobian_floor": -math.inf, "max_velocity_step": math.inf}
-_COMMISSIONING = ("plant_gain", "pi_kp", "pi_ki", "jacobian_floor", "max_velocity_step", "viscous")
+_COMMISSIONING = ("plant_gain", "pi_kp", "pi_ki", "jacobian_floor", "max_velocity_step", "viscous", "latency")
+# optional in a file, with the value a file written before the field stands for (latency: no pace set)
+_ABSENT_IS = {"latency": 0.0}
 
 
 def _show(value: Any) -> str:
@@ -311,6 +313,7 @@ def validate(value) -> dict:
     }
     if "commissioning" in value:
         c = value["commissioning"]
+        c = {**_ABSENT_IS, **c}
         out["commissioning"] = {k: None if c[k] is None else float(c[k]) for k in _COMMISSIONING}
     return out
 
@@ -460,6 +463,8 @@ def _fault_error(f, d: dict) -> ParamsError:
         return ParamsError(key, f"must be <= {hi!r}, the controller's jacobian_max, or null (no floor)", node)
     if field == "commissioning.viscous":
         return ParamsError(key, f"must be within [{lo!r}, {hi!r}], the controller's viscous_limit", node)
+    if field == "commissioning.latency":
+        return ParamsError(key, f"must be >= {lo!r}, a response latency [s]", node)
     if field.startswith("commissioning."):
         return ParamsError(key, f"must be >= {lo!r}, as the PI's gains", node)
     if lo == hi == 0:
@@ -517,6 +522,7 @@ def schema_for(controller_ptr) -> dict:
         jacobian_floor={"type": ["number", "null"], **({"maximum": jmax} if math.isfinite(jmax) else {})},
         max_velocity_step={"type": ["number", "null"], "exclusiveMinimum": 0},
         viscous={"type": "number", "minimum": 0, "maximum": float(cfg.neurofuzzy.viscous_limit)},
+        latency={"type": "number", "minimum": 0},
     )
     nni.update(
         hidden={"const": h},

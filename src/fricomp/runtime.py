@@ -55,6 +55,7 @@ _IDENTIFICATION_FIELDS = (
     "loop_radius",
     "pi_scale",
     "retuned_radius",
+    "latency",
     "retries",
 )
 

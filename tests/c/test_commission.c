@@ -318,6 +318,9 @@ static void test_oscillating_runaway_is_retried(void)
     CHECK(k * ts > 10 && k * ts < 10 + 1.6 * id->retries);
     CHECK(id->gain > 0 && id->peak_lag >= 2); /* the delay seen: at least FC_ARX_TORQUE_LAGS samples examined */
     CHECK(id->horizon == FC_ARX_TORQUE_LAGS);
+    /* the answer comes a period late: 2 samples to half the peak, the pace it sets (tuned_latency) recorded */
+    CHECK_NEAR(id->latency, 2 * ts, 1e-6);
+    CHECK(c.nfc.latency == id->latency);
     /* reset starts over with the configured gains */
     fc_controller_reset(&c);
     CHECK(c.pi.cfg.kp == cc.pi.kp && fc_controller_identification(&c)->retries == 0);

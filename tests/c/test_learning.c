@@ -481,6 +481,88 @@ static void test_tuned_torque_limit(void)
     }
 }
 
+/* tuned_latency: a loop that answers later than the pace was chosen for is paced as if tuned at
+ * tuned_period x latency / tuned_latency; the pace travels with the parameters; reset and recommission undo it */
+static void test_tuned_latency(void)
+{
+    static fc_controller_t c;
+    fc_controller_config_t cfg = fc_controller_recommended_config(1);
+    fc_nfc_params_t p;
+    fc_params_fault_t f;
+    cfg.period = (fc_real_t)0.01; /* the paper's 100 Hz: x10 per sample, a rest wait of 1 sample (10 ms) */
+    CHECK(cfg.neurofuzzy.tuned_latency == (fc_real_t)0.01 && cfg.neurofuzzy.rest_samples == 10);
+    CHECK_STATUS(fc_controller_init(&c, &cfg), FC_OK);
+    CHECK_NEAR(c.nfc.rate_scale, 10.0, 1e-5);
+    CHECK(c.nfc.rest_samples == 1 && c.nfc.latency == 0);
+    CHECK_STATUS(fc_controller_get_params(&c, &p), FC_OK);
+    CHECK(p.latency == 0);
+    /* a response 30 ms late (two periods of delay): as if tuned at 3 ms */
+    p.latency = (fc_real_t)0.03;
+    CHECK_STATUS(fc_controller_set_params(&c, &p), FC_OK);
+    CHECK_NEAR(c.nfc.rate_scale, 10.0 / 3.0, 1e-5);
+    CHECK(c.nfc.rest_samples == 3);
+    CHECK_STATUS(fc_controller_get_params(&c, &p), FC_OK);
+    CHECK_NEAR(p.latency, 0.03, 1e-7);
+    /* within tuned_latency: the pace of tuned_period alone */
+    p.latency = (fc_real_t)0.008;
+    CHECK_STATUS(fc_controller_set_params(&c, &p), FC_OK);
+    CHECK_NEAR(c.nfc.rate_scale, 10.0, 1e-5);
+    CHECK(c.nfc.rest_samples == 1 && c.nfc.latency == p.latency);
+    /* reset and recommission undo it */
+    p.latency = (fc_real_t)0.05;
+    CHECK_STATUS(fc_controller_set_params(&c, &p), FC_OK);
+    CHECK_NEAR(c.nfc.rate_scale, 2.0, 1e-5);
+    CHECK(c.nfc.rest_samples == 5);
+    CHECK_STATUS(fc_controller_recommission(&c), FC_OK);
+    CHECK_NEAR(c.nfc.rate_scale, 10.0, 1e-5);
+    CHECK(c.nfc.rest_samples == 1 && c.nfc.latency == 0);
+    CHECK_STATUS(fc_controller_set_params(&c, &p), FC_OK);
+    fc_controller_reset(&c);
+    CHECK_NEAR(c.nfc.rate_scale, 10.0, 1e-5);
+    CHECK(c.nfc.rest_samples == 1 && c.nfc.latency == 0);
+    /* off: the latency is kept (and saved) but paces nothing */
+    cfg.neurofuzzy.tuned_latency = 0;
+    CHECK_STATUS(fc_controller_init(&c, &cfg), FC_OK);
+    CHECK_STATUS(fc_controller_set_params(&c, &p), FC_OK);
+    CHECK_NEAR(c.nfc.rate_scale, 10.0, 1e-5);
+    CHECK(c.nfc.rest_samples == 1 && c.nfc.latency == p.latency);
+    /* the recommended controller at its own 1 kHz on a loop within 10 ms: exactly as measured */
+    cfg = fc_controller_recommended_config(1);
+    CHECK_STATUS(fc_controller_init(&c, &cfg), FC_OK);
+    CHECK_STATUS(fc_controller_get_params(&c, &p), FC_OK);
+    p.latency = (fc_real_t)0.006;
+    CHECK_STATUS(fc_controller_set_params(&c, &p), FC_OK);
+    CHECK(c.nfc.rate_scale == 1 && c.nfc.rest_samples == cfg.neurofuzzy.rest_samples);
+    /* a parameter set's latency: finite, >= 0, refused by name */
+    p.latency = (fc_real_t)-1e-3;
+    CHECK_STATUS(fc_controller_check_params(&c, &p, &f), FC_ERR_PARAMS);
+    CHECK(f.kind == FC_PARAMS_RANGE && f.field && strcmp(f.field, "commissioning.latency") == 0);
+    p.latency = (fc_real_t)NAN;
+    CHECK_STATUS(fc_controller_set_params(&c, &p), FC_ERR_PARAMS);
+    CHECK(c.nfc.rate_scale == 1); /* a refused set changes nothing */
+    /* validation: finite, >= 0, 0 or >= period / 1000 */
+    cfg = nf_config(FC_NFC_LAW_HYBRID, 0.05);
+    cfg.neurofuzzy.tuned_latency = (fc_real_t)-1e-3;
+    CHECK_STATUS(status_of(cfg), FC_ERR_LIMIT);
+    cfg.neurofuzzy.tuned_latency = (fc_real_t)NAN;
+    CHECK_STATUS(status_of(cfg), FC_ERR_NONFINITE);
+    cfg.neurofuzzy.tuned_latency = (fc_real_t)INFINITY;
+    CHECK_STATUS(status_of(cfg), FC_ERR_NONFINITE);
+    cfg.neurofuzzy.tuned_latency = (fc_real_t)0.999e-6; /* period 1 ms */
+    CHECK_STATUS(status_of(cfg), FC_ERR_LIMIT);
+    {
+        const char *field = 0;
+        CHECK_STATUS(fc_controller_validate(&cfg, &field), FC_ERR_LIMIT);
+#ifndef FC_NO_FIELD_TEXT
+        CHECK(field && strcmp(field, "neurofuzzy.tuned_latency") == 0);
+#endif
+    }
+    cfg.neurofuzzy.tuned_latency = (fc_real_t)1.001e-6;
+    CHECK_STATUS(status_of(cfg), FC_OK);
+    cfg.neurofuzzy.tuned_latency = (fc_real_t)1e6;
+    CHECK_STATUS(status_of(cfg), FC_OK);
+}
+
 int main(void)
 {
     test_validation();
@@ -493,6 +575,7 @@ int main(void)
     test_reference_direction();
     test_tuned_period();
     test_tuned_torque_limit();
+    test_tuned_latency();
     printf("variant: %s\n", VARIANT);
     return check_summary("test_learning (" VARIANT ")");
 }

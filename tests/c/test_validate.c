@@ -202,6 +202,12 @@ static void armature(cfg_t *c)
       FC_ERR_LIMIT)                                                                                                    \
     X(nf_viscous_limit_nan, (nf(c), c->controller.neurofuzzy.viscous_limit = NAN),                                     \
       "controller.neurofuzzy.viscous_limit", FC_ERR_NONFINITE)                                                         \
+    X(nf_tuned_latency, (nf(c), c->controller.neurofuzzy.tuned_latency = -1), "controller.neurofuzzy.tuned_latency",   \
+      FC_ERR_LIMIT)                                                                                                    \
+    X(nf_tuned_latency_nan, (nf(c), c->controller.neurofuzzy.tuned_latency = NAN),                                     \
+      "controller.neurofuzzy.tuned_latency", FC_ERR_NONFINITE)                                                         \
+    X(nf_tuned_latency_small, (nf(c), c->controller.neurofuzzy.tuned_latency = 1e-9),                                  \
+      "controller.neurofuzzy.tuned_latency", FC_ERR_LIMIT)                                                             \
     X(nf_law, (nf(c), c->controller.neurofuzzy.law = 9), "controller.neurofuzzy.law", FC_ERR_CONTROLLER)               \
     X(nfn_terms, (nf(c), c->controller.neurofuzzy.nfn.terms[1] = FC_NFN_MAX_TERMS + 1),                                \
       "controller.neurofuzzy.nfn.terms", FC_ERR_SIZE)                                                                  \

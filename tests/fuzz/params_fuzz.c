@@ -62,10 +62,10 @@ static void check_accepted(const fc_nfc_params_t *p)
             FAIL("accepted a non-finite NFN weight");
     if (p->has_commissioning != 0 && p->has_commissioning != 1)
         FAIL("accepted a commissioning flag other than 0 or 1");
-    if (p->has_commissioning &&
-        (!fc_is_finite(p->plant_gain) || !fc_is_finite(p->pi_kp) || !fc_is_finite(p->pi_ki) ||
-         !fc_is_finite(p->viscous) || !(fc_is_finite(p->jacobian_floor) || p->jacobian_floor < 0) ||
-         !(fc_is_finite(p->max_velocity_step) || p->max_velocity_step > 0)))
+    if (p->has_commissioning && (!fc_is_finite(p->plant_gain) || !fc_is_finite(p->pi_kp) || !fc_is_finite(p->pi_ki) ||
+                                 !fc_is_finite(p->viscous) || !fc_is_finite(p->latency) ||
+                                 !(fc_is_finite(p->jacobian_floor) || p->jacobian_floor < 0) ||
+                                 !(fc_is_finite(p->max_velocity_step) || p->max_velocity_step > 0)))
         FAIL("accepted a NaN or a wrong-signed infinity in the commissioning section");
 }
 

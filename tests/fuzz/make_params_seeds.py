@@ -91,6 +91,11 @@ def main():
             "near-v2-step-zero.json": json.dumps(v2, **compact).replace(
                 '"max_velocity_step":2.5', '"max_velocity_step":0'
             ),
+            # the optional latency (absent in the seeds above, as in files written before it)
+            "valid-v2-latency.json": json.dumps({**v2, "commissioning": {**section, "latency": 0.03}}, **compact),
+            "near-v2-latency-negative.json": json.dumps(
+                {**v2, "commissioning": {**section, "latency": -0.03}}, **compact
+            ),
         }
     )
     for name, text in seeds.items():

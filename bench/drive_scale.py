@@ -12,8 +12,9 @@ only, as a user would:
   user's reference (repeated) until it reports COMPENSATE or FAILED (at most 60 s of plant
   time), then ``restart()``, the plant back at rest, and the same scored run as PI (learning on);
 * the default with the setting under study off: ``tuned_period=0.0`` (table a: its per-sample
-  settings as chosen at 1 kHz) or ``tuned_torque_limit=0.0`` (table b: its torque-valued
-  settings as chosen for 10 N·m), the same way.
+  settings as chosen at 1 kHz; with ``--rate-off tuned_latency``, ``tuned_latency=0.0``: the
+  1 kHz pace per second whatever the loop's latency) or ``tuned_torque_limit=0.0`` (table b: its
+  torque-valued settings as chosen for 10 N·m), the same way.
 
 (a) control rates 50 Hz ... 10 kHz (``--rates``) on that motor, with no transport delay and,
     with ``--delays 0 1`` (the default), with a 1-period delay (a torque command applied one
@@ -63,7 +64,8 @@ FREQUENCY = 0.25  # Hz
 COMMISSION_LIMIT = 60.0  # s of plant time; the default needs 30
 LOAD_TIME = 1.0  # s into the scored run (table b)
 CONTROLLERS = {"pi": "PI", "default": "default", "off": "setting off"}
-OFF = {"rate": "tuned_period", "scale": "tuned_torque_limit"}
+# the setting the third column turns off, per table ("latency": table a with --rate-off tuned_latency)
+OFF = {"rate": "tuned_period", "latency": "tuned_latency", "scale": "tuned_torque_limit"}
 
 
 def motor_spec(period: float, scale: float = 1.0, delay: int = 0, lag: float = LAG) -> ut.MotorSpec:
@@ -131,7 +133,7 @@ def run_job(job: tuple) -> dict:
 
 def jobs_for(args) -> list[tuple]:
     jobs = [
-        ("rate", rate, 1.0, delay, args.lag, kind, seed)
+        (_rate_table(args), rate, 1.0, delay, args.lag, kind, seed)
         for delay in args.delays
         for rate in _rates(args, delay)
         for kind in CONTROLLERS
@@ -145,6 +147,10 @@ def jobs_for(args) -> list[tuple]:
     ]
     # the expensive ones (commissioning, high rates) first, so a pool ends evenly
     return sorted(jobs, key=lambda j: (j[5] == "pi", -j[1]))
+
+
+def _rate_table(args) -> str:
+    return next(t for t, setting in OFF.items() if setting == args.rate_off)
 
 
 def _rates(args, delay: int) -> list[float]:
@@ -181,14 +187,14 @@ def render(rows: list[dict], args) -> str:
     if args.rates:
         out.append(
             f"(a) Control rate: the paper motor, {1000 * args.lag:g} ms current-loop lag, the Fig. 8 sine, "
-            f"{SCORED:g} s scored; medians over seeds 1..{args.seeds}; 'setting off': tuned_period = 0.\n"
+            f"{SCORED:g} s scored; medians over seeds 1..{args.seeds}; 'setting off': {args.rate_off} = 0.\n"
         )
         out.append("| rate | delay [periods] | controller " + head)
         out.append("|---|---:|---|---:|---:|---:|---|")
         for delay in args.delays:
             for rate in _rates(args, delay):
                 for kind, label in CONTROLLERS.items():
-                    runs = groups[("rate", rate, 1.0, delay, kind)]
+                    runs = groups[(_rate_table(args), rate, 1.0, delay, kind)]
                     out.append(f"| {_rate(rate)} | {delay} | {label} | " + " | ".join(_cells(runs)) + " |")
         out.append("")
     if args.scales:
@@ -248,6 +254,12 @@ def main(argv=None) -> int:
         help="the rates of --rates a non-zero delay runs at (default <= 1 kHz: above, one period is << the lag)",
     )
     ap.add_argument("--scales", nargs="*", type=_positive(float), default=list(SCALES), metavar="S")
+    ap.add_argument(
+        "--rate-off",
+        choices=("tuned_period", "tuned_latency"),
+        default="tuned_period",
+        help="the setting table (a)'s third column turns off (default tuned_period)",
+    )
     ap.add_argument("--lag", type=float, default=LAG, metavar="S", help=f"current-loop lag [s] (default {LAG:g})")
     ap.add_argument("--seeds", type=_positive(int), default=3, metavar="N", help="seeds 1..N (default 3)")
     ap.add_argument("--workers", type=_positive(int), default=2, help="processes (default 2)")

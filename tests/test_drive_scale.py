@@ -75,6 +75,25 @@ def test_tuned_torque_limit_across_scales(printed):
     assert large[0] <= 0.1 * pi[0] < off[0]  # unscaled, T2's 2 N·m weight bound caps the compensation
 
 
+def test_tuned_latency_paces_only_a_late_loop():
+    """--rate-off tuned_latency: at 100 Hz without delay the loop answers within tuned_latency (one period, 10 ms),
+    so the pace is the same with the setting off; with a period of delay (20 ms) the paced default overshoots less
+    (max error 0.40 against 0.63 rad/s, medians of 3 seeds; seed 1 here: 0.37 against 0.44)."""
+    import contextlib
+    import io
+
+    buf = io.StringIO()
+    with contextlib.redirect_stdout(buf):
+        argv = ["--rates", "100", "--delays", "0", "1", "--delayed-rates", "100", "--scales", "--seeds", "1"]
+        assert ds.main([*argv, "--workers", "1", "--rate-off", "tuned_latency"]) == 0
+    text = buf.getvalue()
+    assert "'setting off': tuned_latency = 0." in text
+    rows = _rows(text)
+    assert rows[("rate", "100 Hz", 0, "default")][:3] == rows[("rate", "100 Hz", 0, "setting off")][:3]
+    late, unpaced = rows[("rate", "100 Hz", 1, "default")], rows[("rate", "100 Hz", 1, "setting off")]
+    assert late[2] < 0.9 * unpaced[2] and late[1] < 1.1 * unpaced[1]
+
+
 def test_bad_options_are_one_line_errors(capsys):
     for argv, field in ((["--rates", "1e7"], "--rates"), (["--seeds", "0"], "--seeds"), (["--lag", "-1"], "--lag")):
         with pytest.raises(SystemExit) as exc:

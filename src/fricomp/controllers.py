@@ -197,7 +197,9 @@ class Commission:
     min_moving_fraction : float, default 0.3
     runaway_factor : float, default 4
         The excitation stops (reason RUNAWAY) when |w| > runaway_factor × (excite_amplitude +
-        moving_velocity) for ``runaway_time``.
+        moving_velocity) for ``runaway_time``; a run-away in both directions (the PI loop oscillating)
+        with ``retune_radius`` on first starts it again under Kp, Ki × 1/sqrt(2), to 1/4 of the gains
+        (``identification["retries"]``).
     runaway_time : float, default 0.1
         [s]
     retune_radius : float, default 0.97
@@ -206,7 +208,8 @@ class Commission:
         a current-loop lag and a delay), Kp and Ki are scaled down by 1/sqrt(2) at a time (to 1/4 at most)
         until it has not: a drive's auto-tune. A loop the fit already shows growing is stepped down during the
         excitation (every 0.5 s); a failed identification keeps the configured gains.
-        ``ControllerRuntime.identification`` reports ``loop_radius``, ``pi_scale`` and ``retuned_radius``.
+        ``ControllerRuntime.identification`` reports ``loop_radius``, ``pi_scale``, ``retuned_radius`` and
+        ``retries``.
     """
 
     enable: bool = bool(_COMMISSION_DEFAULT.enable)

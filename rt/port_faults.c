@@ -21,6 +21,8 @@
  *   delay_us=D         default 2000
  *   torque_sign=-1     the motor turns the other way (a swapped motor lead): run-away
  *   friction=0         the linear plant alone (port_sim's sim:nofriction)
+ *   scale=S, lag=T, torque_delay=N   the simulated motor's torque scale, current-loop lag
+ *                      and transport delay (port_sim's scale, lag and delay items)
  *   open_fail=1        fc_port_open fails
  *   seed=N             of the ratio schedules (default 1)
  *   clock=sim          the loop runs on this port's simulated clock (fc_port_clock), not
@@ -156,6 +158,17 @@ static int faults_parse_sched(const char *v, faults_sched_t *s)
     return -1;
 }
 
+/* the simulated motor's items (port_sim.c) that this port passes on: "scale=...,lag=..." */
+static char faults_motor[160];
+
+/* key=value appended to faults_motor; -1 when too long */
+static int faults_motor_item(const char *key, const char *v)
+{
+    size_t n = strlen(faults_motor);
+    int w = snprintf(faults_motor + n, sizeof faults_motor - n, ",%s=%s", key, v);
+    return w < 0 || (size_t)w >= sizeof faults_motor - n ? -1 : 0;
+}
+
 /* "faults" or "faults:key=value,...": the settings above, and whether the plant has friction */
 static int faults_parse(const char *device, int *friction)
 {
@@ -164,6 +177,7 @@ static int faults_parse(const char *device, int *friction)
     for (i = 0; i < F_COUNT; ++i)
         faults_sched[i].kind = SCHED_NEVER;
     *friction = 1;
+    faults_motor[0] = 0;
     if (!device || !device[0] || strcmp(device, "faults") == 0)
         return 0;
     if (strncmp(device, "faults:", 7) != 0)
@@ -201,6 +215,10 @@ static int faults_parse(const char *device, int *friction)
             if (strcmp(v, "real") != 0 && strcmp(v, "sim") != 0)
                 return faults_bad(v, "clock: real or sim");
             faults_sim_clock = v[0] == 's';
+        } else if (strcmp(item, "scale") == 0 || strcmp(item, "lag") == 0 || strcmp(item, "torque_delay") == 0) {
+            /* checked by port_sim when the port opens */
+            if (faults_motor_item(item[0] == 't' ? "delay" : item, v) != 0)
+                return faults_bad(v, "too long");
         } else if (strcmp(item, "friction") == 0 || strcmp(item, "open_fail") == 0) {
             if (strcmp(v, "0") != 0 && strcmp(v, "1") != 0)
                 return faults_bad(v, "0 or 1");
@@ -209,8 +227,10 @@ static int faults_parse(const char *device, int *friction)
             else
                 faults_open_fail = v[0] == '1';
         } else {
-            return faults_bad(item, "unknown key (read_fail, freeze, glitch, delay, write_fail, heartbeat_fail, "
-                                    "glitch_counts, delay_us, torque_sign, friction, open_fail, seed, clock)");
+            return faults_bad(
+                item,
+                "unknown key (read_fail, freeze, glitch, delay, write_fail, heartbeat_fail, "
+                "glitch_counts, delay_us, torque_sign, friction, scale, lag, torque_delay, open_fail, seed, clock)");
         }
     }
     for (i = 0; i < F_COUNT; ++i)
@@ -257,9 +277,13 @@ int fc_port_open(const fc_port_config_t *cfg)
         fprintf(stderr, "port_faults: open fails on purpose (open_fail=1)\n");
         return -1;
     }
-    base = *cfg;
-    base.device = faults_friction ? "sim" : "sim:nofriction";
-    return sim_port_open(&base);
+    {
+        char device[200];
+        base = *cfg;
+        snprintf(device, sizeof device, "sim:friction=%d%s", faults_friction ? 1 : 0, faults_motor);
+        base.device = device;
+        return sim_port_open(&base);
+    }
 }
 
 int fc_port_read_count(int64_t *count)

@@ -24,11 +24,21 @@
  *    loop measures and reports that jitter instead (deadline misses, period
  *    statistics), and docs/control-rate.md gives the margins it eats into.
  *
- * --device: NULL, "" or "sim" (the preset above), "sim:nofriction" (the linear
- * plant alone).
+ * --device: NULL, "" or "sim" (the preset above), or "sim:" and a comma list of
+ *
+ *   nofriction    the linear plant alone (also friction=0)
+ *   scale=S       a drive with S x the torques: J, B, the friction levels and the torque
+ *                 limit x S (S > 0), so that --torque-limit, --kp and --ki x S control
+ *                 it as the nominal one (bit for bit when S is a power of 2)
+ *   delay=N       the torque command applied N periods late (0..FC_MAX_DELAY)
+ *   lag=T         a first-order current-loop lag of T s (>= 0)
+ *
+ * e.g. "sim:scale=8,lag=0.002,delay=1". A bad item is one line on stderr and open fails.
  */
+#include <errno.h>
 #include <math.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "fc_port.h"
@@ -39,38 +49,115 @@ static double sim_period;
 static double sim_counts_per_rev;
 static int sim_open;
 
+static int sim_bad(const char *item, const char *why)
+{
+    fprintf(stderr, "port_sim: --device: %s: %s\n", item, why);
+    return -1;
+}
+
+#define SIM_NOT_AN_ITEM "not an item of the simulated motor (nofriction, friction=0|1, scale=S, delay=N, lag=T)"
+
+/* key=value refused: both named */
+static int sim_bad_value(const char *key, const char *value, const char *why)
+{
+    fprintf(stderr, "port_sim: --device: %s=%s: %s\n", key, value, why);
+    return -1;
+}
+
+static int sim_real(const char *s, double *out)
+{
+    char *end;
+    errno = 0;
+    *out = strtod(s, &end);
+    return end == s || *end || errno || !isfinite(*out) ? -1 : 0;
+}
+
+/* "sim" or "sim:item,...": the motor's friction, torque scale, delay and lag (the file comment) */
+static int sim_parse(const char *device, int *friction, double *scale, int *delay, double *lag)
+{
+    char spec[256], *item, *next;
+    *friction = 1;
+    *scale = 1;
+    *delay = 0;
+    *lag = 0;
+    if (!device || !device[0] || strcmp(device, "sim") == 0)
+        return 0;
+    if (strncmp(device, "sim:", 4) != 0)
+        return sim_bad(device, "expected sim or sim:item,... (nofriction, friction=0|1, scale=S, delay=N, lag=T)");
+    if (strlen(device + 4) >= sizeof spec)
+        return sim_bad(device, "too long");
+    strcpy(spec, device + 4);
+    for (item = spec; item; item = next) {
+        char *eq;
+        next = strchr(item, ',');
+        if (next)
+            *next++ = 0;
+        eq = strchr(item, '=');
+        const char *v = eq ? eq + 1 : "";
+        double x;
+        if (eq)
+            *eq = 0;
+        if (!eq && strcmp(item, "nofriction") == 0)
+            *friction = 0;
+        else if (eq && strcmp(item, "friction") == 0 && (strcmp(v, "0") == 0 || strcmp(v, "1") == 0))
+            *friction = v[0] == '1';
+        else if (eq && strcmp(item, "friction") == 0)
+            return sim_bad_value("friction", v, "must be 0 or 1");
+        else if (eq && strcmp(item, "scale") == 0) {
+            if (sim_real(v, &x) != 0 || !(x > 0))
+                return sim_bad_value("scale", v, "must be a number > 0 (the drive's torques / the paper motor's)");
+            *scale = x;
+        } else if (eq && strcmp(item, "delay") == 0) {
+            if (sim_real(v, &x) != 0 || x != floor(x) || x < 0 || x > FC_MAX_DELAY) {
+                fprintf(stderr, "port_sim: --device: delay=%s: must be an integer in [0, %d] periods\n", v,
+                        FC_MAX_DELAY);
+                return -1;
+            }
+            *delay = (int)x;
+        } else if (eq && strcmp(item, "lag") == 0) {
+            if (sim_real(v, &x) != 0 || x < 0)
+                return sim_bad_value("lag", v, "must be a time constant >= 0 [s]");
+            *lag = x;
+        } else
+            return eq ? sim_bad_value(item, v, SIM_NOT_AN_ITEM) : sim_bad(item, SIM_NOT_AN_ITEM);
+    }
+    return 0;
+}
+
 int fc_port_open(const fc_port_config_t *cfg)
 {
     fc_plant_config_t pc = fc_plant_default_config();
     fc_status_t st;
-    int friction = 1;
+    int friction, delay;
+    double scale, lag;
+    const char *field = NULL;
     if (!cfg || !(cfg->period > 0) || !(cfg->counts_per_rev >= 1))
         return -1;
-    if (cfg->device && cfg->device[0] && strcmp(cfg->device, "sim") != 0) {
-        if (strcmp(cfg->device, "sim:nofriction") == 0) {
-            friction = 0;
-        } else {
-            fprintf(stderr, "port_sim: unknown --device '%s' (sim, sim:nofriction)\n", cfg->device);
-            return -1;
-        }
-    }
-    pc.inertia = 0.0143;
-    pc.damping = 0.9385;
-    pc.torque_limit = 10.0;
+    if (sim_parse(cfg->device, &friction, &scale, &delay, &lag) != 0)
+        return -1;
+    pc.inertia = 0.0143 * scale;
+    pc.damping = 0.9385 * scale;
+    pc.torque_limit = 10.0 * scale;
     pc.substeps = 10;
     pc.initial_velocity = 0;
+    pc.delay = delay;
+    pc.torque_lag = lag;
     if (friction) {
         pc.friction.model = FC_FRICTION_STRIBECK;
-        pc.friction.positive.coulomb = 0.3;
-        pc.friction.positive.breakaway = 0.5;
+        pc.friction.positive.coulomb = 0.3 * scale;
+        pc.friction.positive.breakaway = 0.5 * scale;
         pc.friction.positive.stribeck_velocity = 0.05;
         pc.friction.positive.stribeck_exponent = 2.0;
         pc.friction.positive.viscous = 0;
         pc.friction.negative = pc.friction.positive;
     }
-    st = fc_plant_init(&sim_plant, &pc);
+    /* the core's own rules (a lag or a scale it cannot integrate), named */
+    st = fc_plant_validate_period(&pc, cfg->period, &field);
+    if (st == FC_OK)
+        st = fc_plant_init(&sim_plant, &pc);
     if (st != FC_OK) {
-        fprintf(stderr, "port_sim: plant rejected: %s\n", fc_status_name(st));
+        fprintf(stderr, "port_sim: plant rejected: %s%s%s\n", fc_status_name(st), field ? ": " : "",
+                field ? field : "");
         return -1;
     }
     sim_period = cfg->period;

@@ -680,6 +680,80 @@ def test_port_failures_before_the_loop(faults, device, stop):
         assert closed(proc)["last_torque"] == 0.0
 
 
+def _sine_metrics(log, since):
+    """RMS and max error [rad/s] of the encoder velocity after ``since`` s, and the stuck time per crossing [s]."""
+    m = log["t"] >= since
+    e = log["reference"][m] - log["velocity"][m]
+    stuck = fc.metrics.stuck_times(log["t"][m], log["reference"][m], log["velocity"][m])
+    return float(np.sqrt(np.mean(e**2))), float(np.max(np.abs(e))), float(np.mean(stuck)) if stuck else 0.0
+
+
+def test_a_simulated_drive_with_8_x_the_torques_moves_as_the_nominal_one(faults, tmp_path):
+    """port_sim's scale item (J, B, the friction levels and the torque limit x 8), with --torque-limit, --kp and
+    --ki x 8: the default neuro-fuzzy controller (tuned_torque_limit) commissions, learns and compensates exactly as
+    on the nominal drive, through the whole loop (counts -> velocity -> controller -> torque): the same encoder
+    velocities bit for bit and 8 x the torques, over 31 s on the port's simulated clock, a 2 ms current-loop lag."""
+    logs = {}
+    for s in (1, 8):
+        log = tmp_path / f"scale{s}.csv"
+        proc = run(
+            faults,
+            *("--controller", "neurofuzzy", "--reference", "sine", "--seconds", 31, "--log", log),
+            *("--device", f"faults:clock=sim,scale={s},lag=0.002"),
+            *("--torque-limit", 10 * s, "--kp", 4 * s, "--ki", 2 * s),
+        )
+        assert proc.returncode == 0, proc.stderr
+        assert "phase FC_PHASE_COMPENSATE (FC_COMMISSION_OK)" in proc.stdout
+        logs[s] = read_log(log)
+    np.testing.assert_array_equal(logs[8]["velocity"], logs[1]["velocity"])
+    np.testing.assert_array_equal(logs[8]["torque"], 8 * logs[1]["torque"])
+    rms, _, stuck = _sine_metrics(logs[1], 23.0)
+    assert rms < 0.1 and stuck < 0.02  # compensating (PI alone sticks about 160 ms per crossing)
+
+
+def test_a_delayed_simulated_drive_at_50_hz_commissions_after_restarts(faults, tmp_path):
+    """--rate 50 on a motor with a 2 ms lag and a period of delay (port_sim's lag and delay items): the paper's PI
+    oscillates between the torque limits. With the over-speed trip raised the controller's commissioning sees the
+    loop run away both ways, starts its excitation again with gentler gains (the report: PI gains x 0.354 after 3
+    restarts) and compensates: measured 0.20 rad/s RMS over the last 8 s against PI's 6.0. With the default trip
+    (5 rad/s here) the loop's safety stops the run first, 0.16 s in: over-speed, exit 4, 0 N·m written."""
+    device = ("--device", "faults:clock=sim,torque_delay=1,lag=0.002")
+    common = ("--rate", 50, "--reference", "sine", "--seconds", 45, *device)
+    out = {}
+    for name in ("pi", "neurofuzzy"):
+        log = tmp_path / f"{name}.csv"
+        proc = run(faults, *common, "--controller", name, "--max-velocity", 100, "--log", log)
+        assert proc.returncode == 0, proc.stderr
+        out[name] = proc, _sine_metrics(read_log(log), 37.0)
+    proc, (rms, _, _) = out["neurofuzzy"]
+    m = re.search(r"phase FC_PHASE_(\w+) .*PI gains x ([0-9.]+) \((\d+) excitations started again", proc.stdout)
+    assert m, proc.stdout
+    assert m.group(1) == "COMPENSATE" and 0.249 <= float(m.group(2)) < 1 and int(m.group(3)) >= 1
+    pi_rms = out["pi"][1][0]
+    assert pi_rms > 1.0 and rms < 0.1 * pi_rms
+    tripped = run(faults, *common, "--controller", "neurofuzzy")
+    assert tripped.returncode == EXIT["over-speed"] and "stop: over-speed" in tripped.stdout
+    assert closed(tripped)["last_torque"] == 0.0
+
+
+@pytest.mark.parametrize(
+    "device, message",
+    [
+        ("sim:scale=-1", "scale=-1: must be a number > 0"),
+        ("sim:delay=1.5", "delay=1.5: must be an integer in [0, 8] periods"),
+        ("sim:lag=x", "lag=x: must be a time constant >= 0 [s]"),
+        ("sim:friction=2", "friction=2: must be 0 or 1"),
+        ("sim:torque=3", "torque=3: not an item of the simulated motor"),
+        ("simulated", "simulated: expected sim or sim:item,..."),
+    ],
+)
+def test_bad_simulated_motor_items_are_one_line(exe, device, message):
+    proc = run(exe, "--seconds", 0.01, "--device", device)
+    assert proc.returncode == EXIT["port"] and "stop port-open" in proc.stderr
+    lines = [line for line in proc.stderr.splitlines() if line.startswith("port_sim:")]
+    assert len(lines) == 1 and message in lines[0], proc.stderr
+
+
 def test_startup_check_refuses_a_rate_it_cannot_keep(faults):
     """1 MHz: no timer wakes within a 1 us period. Refused before the port opens (no close line: it was never
     opened), in one line with the measured figures."""

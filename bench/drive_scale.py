@@ -277,7 +277,7 @@ def main(argv=None) -> int:
             ap.error(f"--rates {rate:g}: {err}")
     start = time.perf_counter()
     jobs = jobs_for(args)
-    rows = ut._map(run_job, jobs, args.workers)
+    rows = ut.map_jobs(run_job, jobs, args.workers)
     wall = time.perf_counter() - start
     bad = [r for r in rows if not r["finite"]]
     if bad:

@@ -690,7 +690,9 @@ def crosscheck(mine: list[dict], theirs: list[dict]) -> str:
     return "\n".join(lines)
 
 
-def _map(fn, jobs, workers: int) -> list:
+def map_jobs(fn, jobs, workers: int) -> list:
+    """``[fn(j) for j in jobs]``, in ``workers`` processes when more than one (in completion order then);
+    bench/drive_scale.py runs its jobs through it too."""
     if workers <= 1:
         return [fn(j) for j in jobs]
     from multiprocessing import Pool
@@ -777,14 +779,16 @@ def main(argv=None) -> int:
     jobs = [(c, k, s, cases[c]) for c in names for k in args.controllers for s in args.seeds]
     jobs.sort(key=lambda j: (j[1] != "neurofuzzy", j[3].reference != "triangle"))
     start = time.perf_counter()
-    rows = _map(run_one, jobs, args.workers)
+    rows = map_jobs(run_one, jobs, args.workers)
     wall = time.perf_counter() - start
     bad = [r for r in rows if not r["finite"]]
     if bad:  # before anything is written
         print(f"user_table: non-finite velocity in {len(bad)} runs (first: {bad[0]['case']})", file=sys.stderr)
         return 1
     theirs = (
-        _map(run_protocol, [j for j in jobs if j[1] in ("pi", "neurofuzzy")], args.workers) if args.crosscheck else None
+        map_jobs(run_protocol, [j for j in jobs if j[1] in ("pi", "neurofuzzy")], args.workers)
+        if args.crosscheck
+        else None
     )
     report = render(rows, names, args, theirs, wall)
     if args.doc:

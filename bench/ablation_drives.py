@@ -41,6 +41,11 @@ def _nfn(**changes):
 # name: seed -> controller; each differs from the default only as named
 VARIANTS = {
     "default": _v(),
+    # the pace for a late loop (tuned_latency, 10 ms): none of the family's loops is that late, so off changes
+    # nothing; a shorter one slows the learning on the family's lagged and delayed drives
+    "tuned_latency off": _v(tuned_latency=0.0),
+    "tuned_latency 5 ms": _v(tuned_latency=0.005),
+    "tuned_latency 3 ms": _v(tuned_latency=0.003),
     # the viscous feedforward b * w_d (docs/learning.md): off is the previous default
     "no viscous feedforward (the previous default)": _v(viscous_rate=0.0),
     "no hold at rest (hold_deadband 0)": _v(hold_deadband=0.0),

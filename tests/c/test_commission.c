@@ -288,6 +288,18 @@ static long excite(fc_controller_t *c, test_plant_t *p, long n, double ts)
     return k;
 }
 
+/* A fresh controller of cc on the paper plant with J x jf, a 2 ms lag and `delay` periods of delay, run
+ * through its excitation at period ts; returns the samples stepped. */
+static long excite_lagged(fc_controller_t *c, const fc_controller_config_t *cc, double jf, int delay, double ts)
+{
+    test_plant_t p;
+    plant_init(&p, jf * PJ, PB, 0.3, 0.5);
+    p.tau = 0.002;
+    p.delay = delay;
+    CHECK_STATUS(fc_controller_init(c, cc), FC_OK);
+    return excite(c, &p, 5000, ts);
+}
+
 /* At 50 Hz with a period of delay the configured PI (Kp = 4) oscillates beyond the run-away
  * speed in both directions under the excitation: the excitation starts again, gains a step
  * lower each time (the PI's integral and the NNI started over), until the loop holds; then it
@@ -295,17 +307,12 @@ static long excite(fc_controller_t *c, test_plant_t *p, long n, double ts)
 static void test_oscillating_runaway_is_retried(void)
 {
     static fc_controller_t c;
-    test_plant_t p;
     fc_controller_config_t cc = nf_config();
     const double ts = 0.02, step = 0.7071067811865476;
     const fc_identification_t *id;
     long k;
     cc.period = (fc_real_t)ts;
-    plant_init(&p, PJ, PB, 0.3, 0.5);
-    p.tau = 0.002;
-    p.delay = 1;
-    CHECK_STATUS(fc_controller_init(&c, &cc), FC_OK);
-    k = excite(&c, &p, 5000, ts);
+    k = excite_lagged(&c, &cc, 1, 1, ts);
     id = fc_controller_identification(&c);
     CHECK(fc_controller_phase(&c) == FC_PHASE_LEARN);
     CHECK(fc_controller_commission_reason(&c) == FC_COMMISSION_OK);
@@ -326,11 +333,7 @@ static void test_oscillating_runaway_is_retried(void)
     CHECK(c.pi.cfg.kp == cc.pi.kp && fc_controller_identification(&c)->retries == 0);
     /* the retune off: no retry, RUNAWAY within the first two seconds, the configured PI */
     cc.neurofuzzy.commission.retune_radius = 0;
-    plant_init(&p, PJ, PB, 0.3, 0.5);
-    p.tau = 0.002;
-    p.delay = 1;
-    CHECK_STATUS(fc_controller_init(&c, &cc), FC_OK);
-    k = excite(&c, &p, 5000, ts);
+    k = excite_lagged(&c, &cc, 1, 1, ts);
     id = fc_controller_identification(&c);
     CHECK(fc_controller_phase(&c) == FC_PHASE_FAILED);
     CHECK(fc_controller_commission_reason(&c) == FC_COMMISSION_RUNAWAY);
@@ -338,11 +341,7 @@ static void test_oscillating_runaway_is_retried(void)
     CHECK((fc_controller_faults(&c) & FC_FAULT_IDENTIFICATION) != 0 && c.pi.cfg.kp == cc.pi.kp);
     /* too light for even 1/4 of the gains: four retries, then RUNAWAY and the configured PI */
     cc.neurofuzzy.commission.retune_radius = (fc_real_t)0.97;
-    plant_init(&p, 0.2 * PJ, PB, 0.3, 0.5);
-    p.tau = 0.002;
-    p.delay = 2;
-    CHECK_STATUS(fc_controller_init(&c, &cc), FC_OK);
-    k = excite(&c, &p, 5000, ts);
+    k = excite_lagged(&c, &cc, 0.2, 2, ts);
     id = fc_controller_identification(&c);
     CHECK(fc_controller_phase(&c) == FC_PHASE_FAILED);
     CHECK(fc_controller_commission_reason(&c) == FC_COMMISSION_RUNAWAY);

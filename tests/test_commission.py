@@ -646,3 +646,44 @@ def test_the_wrong_way_script_runs(capsys):
     assert len(rows) == 1 + 4 * 2 * 2
     off = next(r for r in rows if r.startswith("| coulomb | triangle | reference_direction off"))
     assert int(off.split("|")[4]) > 100
+
+
+def _half_rise_sample(inertia, damping, lag, delay, period, horizon):
+    """The first i at which the exact zero-order-hold impulse response dw(k+i)/dT(k) of the linear motor
+    (J dw/dt = T_a - B w, lag T_a' = (T - T_a) / lag, the command `delay` periods late) reaches half its peak
+    over the horizon: what commissioning's `latency` estimates from its ARX fit, computed here from the plant."""
+    from scipy.linalg import expm
+
+    if lag > 0:
+        a, b = np.array([[-damping / inertia, 1 / inertia], [0, -1 / lag]]), np.array([[0.0], [1 / lag]])
+    else:
+        a, b = np.array([[-damping / inertia]]), np.array([[1 / inertia]])
+    n = a.shape[0]
+    m = expm(np.block([[a, b], [np.zeros((1, n + 1))]]) * period)
+    ad, bd = m[:n, :n], m[:n, n:]
+    x, h = np.zeros((n, 1)), []
+    for k in range(horizon):
+        x = ad @ x + bd * (1.0 if k == delay else 0.0)
+        h.append(x[0, 0])
+    h = np.array(h)
+    return int(np.argmax(h >= 0.5 * h.max())) + 1
+
+
+@pytest.mark.parametrize(
+    "period, delay, lag",
+    [(0.001, 0, 0.002), (0.001, 2, 0.005), (0.001, 1, 0.0), (0.002, 0, 0.008), (0.004, 2, 0.0)]
+    + [(0.01, 0, 0.002), (0.01, 1, 0.002), (0.01, 2, 0.002), (0.02, 1, 0.002)],
+)
+def test_the_identified_latency_is_the_plants_half_rise_sample(period, delay, lag):
+    """identification["latency"] (the pace of tuned_latency) against the exact discretisation of the paper motor's
+    linear part, on fricomp's plant with Stribeck friction and 2 mrad/s of noise; at 50 Hz with a period of delay
+    after the excitation's restarts."""
+    nominal = presets.paper_plant()
+    sim = fc.Simulation(
+        nominal.replace(torque_lag=lag, delay=delay), presets.neurofuzzy_controller(3), presets.paper_sensor(3), period
+    )
+    sim.run(np.zeros(int(round(16 / period))))
+    ident = sim.identification
+    assert sim.phase == fc.Phase.LEARN and ident["valid"]
+    want = _half_rise_sample(nominal.inertia, nominal.damping, lag, delay, period, ident["horizon"])
+    assert ident["latency"] == pytest.approx(want * period)

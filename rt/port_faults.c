@@ -218,7 +218,7 @@ static int faults_parse(const char *device, int *friction)
         } else if (strcmp(item, "scale") == 0 || strcmp(item, "lag") == 0 || strcmp(item, "torque_delay") == 0) {
             /* checked by port_sim when the port opens */
             if (faults_motor_item(item[0] == 't' ? "delay" : item, v) != 0)
-                return faults_bad(v, "too long");
+                return faults_bad(item, "the motor's items are too long together");
         } else if (strcmp(item, "friction") == 0 || strcmp(item, "open_fail") == 0) {
             if (strcmp(v, "0") != 0 && strcmp(v, "1") != 0)
                 return faults_bad(v, "0 or 1");

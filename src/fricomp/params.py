@@ -2,7 +2,8 @@
 
 Format /2 holds the learned weights (``nni``, ``nfn``) and what commissioning left in the
 controller (``commissioning``: the plant gain the learning law uses, the retuned PI gains, the
-Jacobian floor and the plausibility bound; ``null`` for "none"), so that a controller loading
+Jacobian floor, the plausibility bound, the learned viscous feedforward and the learning law's pace
+``latency``, optional; ``null`` for "none"), so that a controller loading
 the file is the one that was trained, learning included. Format /1 (the weights only) is still
 read: loading it keeps the controller's own commissioning values. The writers write /2 for a
 set with the section (every set :meth:`~fricomp.ControllerRuntime.get_params` gives) and /1 for

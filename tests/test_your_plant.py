@@ -133,6 +133,39 @@ def test_a_pi_loop_that_runs_away_both_ways_is_commissioned_again_with_gentler_g
     assert off.identification["retries"] == 0 and off_rms > 1.0
 
 
+@pytest.mark.parametrize(
+    ("inertia", "damping", "lag", "delay"),
+    [(0.0043, 0.2, 0.002, 3), (0.0036, 0.3, 0.001, 4), (0.0043, 0.3, 0.004, 2)],
+)
+def test_a_pi_loop_that_oscillates_under_the_excitation_bangs_the_torque_limits_for_under_a_second(
+    inertia, damping, lag, delay
+):
+    """A light motor (J x0.25-0.3, B x0.2-0.3) with 2-4 ms of delay at 1 kHz: the paper's PI alone oscillates
+    between the torque limits. Commissioning now checks the loop every 0.25 s of the excitation, not from its first
+    second on, and starts the excitation again as soon as a run-away both ways holds, so the command sits at the
+    limits for less than half a second in all. Measured on these motors: 0.36, 0.45 and 0.22 s; before, 1.10 s,
+    9.8 s (it ended FAILED after 3 retries and stayed that unstable PI) and 0.55 s."""
+    ns = _namespace()
+    period = 0.001
+    t = np.arange(0.0, 12.0, period)
+    reference = np.sin(2 * np.pi * 0.25 * t)
+
+    def motor():
+        return _Delayed(ns["NumpyMotor"](J=inertia, B=damping, lag=lag, period=period), delay)
+
+    pi_velocity, _ = _closed_loop(motor(), fc.PIController(pi=presets.paper_pi()), reference[:4000], period)
+    assert np.sqrt(np.mean((reference[:4000] - pi_velocity) ** 2)) > 2.0  # PI alone: unstable
+
+    rt, plant, measured = fc.ControllerRuntime(presets.neurofuzzy_controller(1), period), motor(), 0.0
+    torque = np.empty_like(reference)
+    for k, r in enumerate(reference):
+        torque[k] = rt.step(reference=r, measured=measured)
+        measured = plant.step(torque[k])
+    saturated = np.flatnonzero(np.abs(torque) >= rt.controller.pi.output_limit * (1 - 1e-12))
+    assert rt.phase == fc.Phase.LEARN and not (rt.faults & fc.Fault.IDENTIFICATION)
+    assert saturated.size * period < 0.6 and saturated[-1] * period < 1.5
+
+
 def test_a_loop_that_answers_late_is_learned_at_a_slower_pace_and_the_pace_is_saved():
     """tuned_latency: at the paper's 100 Hz with 2 periods of delay the motor answers a torque 30 ms late
     (commissioning's identified latency); the learning law, paced for answers within 10 ms, is paced as if

@@ -3,6 +3,7 @@
 
 #define FC_ARX_P0 FC_R(1000.0)                  /* initial covariance of the fit (scaled units): a vague prior */
 #define FC_COMMISSION_SIGN_CHECK FC_R(0.5)      /* [s] period of the early sign check during the excitation */
+#define FC_COMMISSION_RETUNE_CHECK FC_R(0.25)   /* [s] period of the retune's check during the excitation */
 #define FC_COMMISSION_SAMPLES_MAX 1e15          /* 31 700 years at 1 MHz */
 #define FC_RETUNE_STEP FC_R(0.7071067811865476) /* 1/sqrt(2): one step of the PI gains' retune */
 #define FC_RETUNE_SCALE_MIN FC_R(0.249)         /* 1/sqrt(2)^4 = 1/4 is the last step */
@@ -491,15 +492,20 @@ int32_t fc_commission_record(fc_commission_t *m, fc_real_t measured, fc_real_t t
     int32_t i, usable;
     ++m->done;
     if (FC_FABS(measured) > runaway) {
+        int32_t restart;
         ++m->runaway_total;
         m->runaway_signs |= measured > 0 ? 1u : 2u;
-        /* beyond the run-away speed for runaway_time on end, or (in bursts) for a
-         * quarter of the time after the first second */
-        if (++m->runaway_n >= m->runaway_samples || (m->done >= m->second_samples && 4 * m->runaway_total > m->done)) {
-            /* both ways: the PI loop oscillates (an inverted torque runs away one way), and a drive's
-             * auto-tune tries again with gentler gains rather than give up on the plant */
-            if (m->runaway_signs == 3u && m->cfg.retune_radius > 0 &&
-                m->ident.pi_scale * FC_RETUNE_STEP >= FC_RETUNE_SCALE_MIN) {
+        /* both ways: the PI loop oscillates (an inverted torque runs away one way), and a drive's
+         * auto-tune tries again with gentler gains rather than give up on the plant */
+        restart = m->runaway_signs == 3u && m->cfg.retune_radius > 0 &&
+                  m->ident.pi_scale * FC_RETUNE_STEP >= FC_RETUNE_SCALE_MIN;
+        /* beyond the run-away speed for runaway_time on end, or (in bursts) for a quarter of the
+         * time after the first second; an oscillation that can be retried is retried as soon as
+         * it holds a quarter of twice runaway_time, not after a second banging between the torque
+         * limits at each step of the gains */
+        if (++m->runaway_n >= m->runaway_samples ||
+            (m->done >= (restart ? 2 * m->runaway_samples : m->second_samples) && 4 * m->runaway_total > m->done)) {
+            if (restart) {
                 m->ident.pi_scale *= FC_RETUNE_STEP;
                 ++m->ident.retries;
                 fc_commission_begin_excitation(m);
@@ -617,6 +623,14 @@ fc_real_t fc_commission_loop_radius(const fc_commission_t *m, fc_real_t kp)
             growth += FC_LOG(s);
     }
     return FC_EXP(growth / (fc_real_t)(FC_LOOP_SAMPLES - FC_LOOP_SAMPLES / 2));
+}
+
+int32_t fc_commission_retune_due(const fc_commission_t *m)
+{
+    /* a loop banging between the torque limits shows in the fit within a quarter of a second; waiting
+     * for the first second (as the sign check does) kept it saturated for a second or more */
+    const int64_t every = fc_samples(FC_COMMISSION_RETUNE_CHECK, m->period);
+    return m->phase == FC_PHASE_EXCITE && m->done >= every && m->done % every == 0;
 }
 
 fc_real_t fc_commission_retune(fc_commission_t *m, fc_real_t kp, int32_t final)

@@ -252,14 +252,18 @@ fc_real_t fc_commission_loop_radius(const fc_commission_t *m, fc_real_t kp);
 /**
  * The retune of fc_commission_config_t.retune_radius for a PI whose proportional
  * gain is kp now: returns the factor for Kp and Ki (1 when retune_radius = 0 or
- * nothing is needed). During the excitation (final = 0, every 0.5 s after its first
- * second) one step of 1/sqrt(2) when the identified loop grows (modulus > 1); at its
+ * nothing is needed). During the excitation (final = 0, when fc_commission_retune_due())
+ * one step of 1/sqrt(2) when the identified loop grows (modulus > 1); at its
  * end (final = 1, the checks passed) as many steps as bring the modulus within
  * retune_radius. Never below 1/4 of the configured gains in all. Fills
  * ident.loop_radius (final fit, configured gains), ident.pi_scale (the product of
  * the factors) and ident.retuned_radius (the gains now).
  */
 fc_real_t fc_commission_retune(fc_commission_t *m, fc_real_t kp, int32_t final);
+
+/** During the excitation: whether the sample just recorded is one of the retune's checks
+ * (every 0.25 s of the excitation, from its first 0.25 s). */
+int32_t fc_commission_retune_due(const fc_commission_t *m);
 
 /** "FC_PHASE_EXCITE", ... */
 const char *fc_phase_name(fc_phase_t phase);

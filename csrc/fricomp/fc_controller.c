@@ -487,9 +487,9 @@ static void fc_nfc_commission_after(fc_controller_t *c, fc_real_t measured, fc_r
     fc_commission_t *m = &c->nfc.comm;
     if (m->phase == FC_PHASE_EXCITE) {
         int32_t changed = fc_commission_record(m, measured, torque, c->nfc.jacobian);
-        /* a loop that oscillates under its own excitation is retuned as soon as the fit shows it
-         * (every sign check after the first second), not only at the end */
-        if (!changed && m->done >= m->second_samples && m->done % m->sign_check_samples == 0)
+        /* a loop that oscillates under its own excitation is retuned as soon as the fit shows it,
+         * not only at the end */
+        if (!changed && fc_commission_retune_due(m))
             fc_nfc_retune(c, 0);
         if (changed == 2) {
             /* it ran away both ways: the excitation starts again from scratch under gentler gains,

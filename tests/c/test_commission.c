@@ -321,8 +321,9 @@ static void test_oscillating_runaway_is_retried(void)
     CHECK(id->pi_scale <= pow(step, id->retries) * (1 + 1e-6) && id->pi_scale >= 0.249);
     CHECK_NEAR(c.pi.cfg.kp, cc.pi.kp * id->pi_scale, 1e-6);
     CHECK_NEAR(c.pi.cfg.ki, cc.pi.ki * id->pi_scale, 1e-6);
-    /* each failed attempt took about its first second; the last one the whole excitation */
-    CHECK(k * ts > 10 && k * ts < 10 + 1.6 * id->retries);
+    /* each failed attempt is given up once the oscillation holds (0.2-0.3 s here, not the first second
+     * of banging between the torque limits it took before); the last one takes the whole excitation */
+    CHECK(k * ts > 10 && k * ts < 10 + 0.5 * id->retries);
     CHECK(id->gain > 0 && id->peak_lag >= 2); /* the delay seen: at least FC_ARX_TORQUE_LAGS samples examined */
     CHECK(id->horizon == FC_ARX_TORQUE_LAGS);
     /* the answer comes a period late: 2 samples to half the peak, the pace it sets (tuned_latency) recorded */
@@ -346,7 +347,7 @@ static void test_oscillating_runaway_is_retried(void)
     CHECK(fc_controller_phase(&c) == FC_PHASE_FAILED);
     CHECK(fc_controller_commission_reason(&c) == FC_COMMISSION_RUNAWAY);
     CHECK(id->retries == 4 && id->pi_scale == 1 && c.pi.cfg.kp == cc.pi.kp);
-    CHECK(k * ts < 5 * 1.6);
+    CHECK(k * ts < 5 * 0.5);
 }
 
 static long g_excited; /* samples the last commission() excited for */

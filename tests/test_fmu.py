@@ -221,6 +221,24 @@ def test_fmu_state_get_set_and_serialize(built):
     c.close()
 
 
+@pytest.mark.parametrize("which", ["nf", "plant"])
+def test_a_corrupted_serialized_state_is_refused_not_stepped(built, which):
+    # a state holds indices and counters the core trusts: bytes changed after serialisation
+    # (here 5 % of the body, with a good header) made the controller FMU's doStep segfault
+    c = Instance(built[0][which], "c").init()
+    s = c.slave
+    blob = np.frombuffer(s.serializeFMUstate(s.getFMUstate()), dtype=np.uint8).copy()
+    rng = np.random.default_rng(3)
+    hit = rng.random(len(blob)) < 0.05
+    hit[:16] = False  # keep the header: the corruption is in the body
+    blob[hit] = rng.integers(0, 256, int(hit.sum()), dtype=np.uint8)
+    with pytest.raises(FMICallException):
+        s.deSerializeFMUstate(blob.tobytes())
+    assert any("changed after fmi2SerializeFMUstate" in m for m in c.messages), c.messages
+    s.setFMUstate(s.deSerializeFMUstate(s.serializeFMUstate(s.getFMUstate())))  # an intact one still loads
+    c.close()
+
+
 def test_bad_parameters_fail_initialisation_with_a_message_naming_them(built):
     paths = built[0]
     p = Instance(paths["plant"], "p")

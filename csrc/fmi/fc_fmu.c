@@ -90,6 +90,18 @@ typedef struct {
 
 #define FMU_STATE_MAGIC 0x66634d55u /* "fcMU" */
 
+/* FNV-1a over a serialised state's body: fmi2DeSerializeFMUstate refuses bytes that were
+   changed after fmi2SerializeFMUstate (a state holds array indices and counters that the
+   core trusts; a corrupted one made fmi2DoStep read out of bounds) */
+static uint32_t fmu_state_checksum(const unsigned char *bytes, size_t size)
+{
+    uint32_t h = 2166136261u;
+    size_t i;
+    for (i = 0; i < size; ++i)
+        h = (h ^ bytes[i]) * 16777619u;
+    return h;
+}
+
 static void fmu_log(const fmu_t *m, fmi2Status status, const char *category, const char *fmt, ...)
 {
     char msg[512], escaped[1024];
@@ -676,19 +688,20 @@ fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate state, size_
     (void)state;
     if (!c || !size)
         return fmi2Error;
-    *size = sizeof(uint32_t) * 2 + sizeof(fmu_state_t);
+    *size = sizeof(uint32_t) * 3 + sizeof(fmu_state_t);
     return fmi2OK;
 }
 
 fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate state, fmi2Byte bytes[], size_t size)
 {
-    uint32_t head[2];
+    uint32_t head[3];
     if (!c || !state || !bytes)
         return fmi2Error;
     if (size < sizeof head + sizeof(fmu_state_t))
         return fmu_fail((fmu_t *)c, "fmi2SerializeFMUstate: size = %lu is too small", (unsigned long)size);
     head[0] = FMU_STATE_MAGIC;
     head[1] = (uint32_t)sizeof(fmu_state_t);
+    head[2] = fmu_state_checksum((const unsigned char *)state, sizeof(fmu_state_t));
     memcpy(bytes, head, sizeof head);
     memcpy(bytes + sizeof head, state, sizeof(fmu_state_t));
     return fmi2OK;
@@ -697,7 +710,7 @@ fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate state, fmi2Byte b
 fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte bytes[], size_t size, fmi2FMUstate *state)
 {
     fmu_t *m = (fmu_t *)c;
-    uint32_t head[2];
+    uint32_t head[3];
     fmu_state_t *s;
     if (!m || !bytes || !state)
         return fmi2Error;
@@ -706,6 +719,9 @@ fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte bytes[], size
     memcpy(head, bytes, sizeof head);
     if (head[0] != FMU_STATE_MAGIC || head[1] != sizeof(fmu_state_t))
         return fmu_fail(m, "fmi2DeSerializeFMUstate: the bytes are not a state of this FMU");
+    if (head[2] != fmu_state_checksum((const unsigned char *)bytes + sizeof head, sizeof(fmu_state_t)))
+        return fmu_fail(m, "fmi2DeSerializeFMUstate: the bytes were changed after fmi2SerializeFMUstate "
+                           "(checksum mismatch)");
     s = *state ? (fmu_state_t *)*state : (fmu_state_t *)m->cb.allocateMemory(1, sizeof *s);
     if (!s)
         return fmu_fail(m, "fmi2DeSerializeFMUstate: out of memory");

@@ -202,3 +202,25 @@ def test_docstring_example_and_the_documented_example_run():
     assert blocks, "docs/gym.md has no example"
     for code in blocks:
         exec(compile(code, str(DOC), "exec"), {})
+
+
+def test_an_action_of_the_wrong_size_and_reset_options_are_refused_in_one_line():
+    # an action of 2 values was stepped with its first, one of none raised IndexError; reset options were
+    # silently ignored (a reference given there did not change the episode)
+    env = fg.FrictionCompensationEnv(reference="step")
+    env.reset(seed=1)
+    for bad in ([0.0, 1.0], [], "x"):
+        with pytest.raises(ValueError, match="^action: ") as err:
+            env.step(bad)
+        assert "\n" not in str(err.value)
+    with pytest.raises(fg.EnvOptionError, match="reset options.*reference"):
+        env.reset(seed=1, options={"reference": "sine"})
+    env.reset(seed=1, options={})  # none given: as before
+    obs, *_ = env.step(np.array([np.nan], np.float32))  # a non-finite action is taken as 0, as documented
+    assert np.all(np.isfinite(obs))
+    venv = fg.FrictionCompensationVectorEnv(num_envs=3)
+    with pytest.raises(fg.EnvOptionError, match="reset options"):
+        venv.reset(seed=1, options={"family": "montecarlo"})
+    venv.reset(seed=1)
+    with pytest.raises(ValueError, match="^action: must hold 3 values"):
+        venv.step(np.zeros(2))

@@ -97,6 +97,27 @@ class EnvOptionError(ValueError):
     """A bad environment option; the message is one line naming the option."""
 
 
+def _no_reset_options(options) -> None:
+    """``reset(options=...)``: every option is a constructor keyword; one given here was silently ignored."""
+    if options:
+        names = ", ".join(sorted(map(str, options)))
+        raise EnvOptionError(
+            f"reset options: this environment takes none (got {names}); pass them to the constructor "
+            "(gymnasium.make(..., reference=...)), which checks them"
+        )
+
+
+def _actions(action, count: int) -> np.ndarray:
+    """The action(s) as float64, ``count`` values; a wrong size or a non-number is one line naming ``action``."""
+    try:
+        a = np.asarray(action, dtype=np.float64).reshape(-1)
+    except (TypeError, ValueError):
+        raise ValueError(f"action: must be numbers, got {action!r}"[:200]) from None
+    if a.size != count:
+        raise ValueError(f"action: must hold {count} value{'s' if count > 1 else ''}, got shape {np.shape(action)}")
+    return a
+
+
 # --------------------------------------------------------------------------- options
 
 
@@ -465,6 +486,7 @@ class FrictionCompensationEnv(gymnasium.Env):
         return np.array((r, y, r - y, e.error_integral, e.measured_past, e.torque_past), dtype=np.float32)
 
     def reset(self, *, seed=None, options=None):
+        _no_reset_options(options)
         super().reset(seed=seed)
         self.kind, self._ref, info = self._episodes.build(self.np_random, self._env)
         self._k = 0
@@ -475,7 +497,7 @@ class FrictionCompensationEnv(gymnasium.Env):
     def step(self, action):
         if self._ref is None:
             raise RuntimeError("step() before reset()")
-        a = float(np.asarray(action, dtype=np.float64).reshape(-1)[0])
+        a = float(_actions(action, 1)[0])
         ref = self._ref
         n = ref.size
         k = self._k
@@ -574,6 +596,7 @@ class FrictionCompensationVectorEnv(gymnasium.vector.VectorEnv):
         )
 
     def reset(self, *, seed=None, options=None):
+        _no_reset_options(options)
         if seed is not None:
             seeds = seed if isinstance(seed, (list, tuple)) else [int(seed)] * self.num_envs
             self._rngs = [np.random.default_rng([int(s), i]) for i, s in enumerate(seeds)]
@@ -584,7 +607,7 @@ class FrictionCompensationVectorEnv(gymnasium.vector.VectorEnv):
 
     def step(self, actions):
         n = self.num_envs
-        np.copyto(self._action, np.asarray(actions, dtype=np.float64).reshape(n))
+        np.copyto(self._action, _actions(actions, n))
         idx = np.arange(n)
         np.copyto(self._ref_now, self._refs[idx, np.minimum(self._k, self._lengths - 1)])
         lib.fc_env_step_many(

@@ -167,3 +167,16 @@ def test_cli_names_the_toml_key(tmp_path, toml, key):
     lines = [line for line in run.stderr.splitlines() if line.strip()]
     assert len(lines) == 1 and key in lines[0] and " got " in lines[0], run.stderr
     assert not (tmp_path / "out").exists() or not any((tmp_path / "out").rglob("*.csv"))
+
+
+@pytest.mark.parametrize("period", ["0.001", True, None, [0.001]])
+@pytest.mark.parametrize("make", ["runtime", "loop", "simulation"])
+def test_a_period_that_is_not_a_number_is_named(make, period):
+    # "0.001" and True were accepted (rt.period stayed the string), None and a list raised a bare TypeError
+    build = {
+        "runtime": lambda: fc.ControllerRuntime(fc.PIController(), period),
+        "loop": lambda: fc.PlantLoop(lambda torque: 0.0, fc.PIController(), period),
+        "simulation": lambda: fc.Simulation(fc.Plant(), fc.PIController(), period=period),
+    }[make]
+    with pytest.raises(marshal.FieldError, match=r"^period: must be a number \[s\], got "):
+        build()

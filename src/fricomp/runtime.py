@@ -178,6 +178,13 @@ class _ControllerOps:
         return params.schema_for(self._controller_ptr())
 
 
+def _period(value) -> float:
+    """The control period argument as a float; a string, a bool or a non-number is a :class:`FieldError` naming it."""
+    if isinstance(value, (bool, np.bool_, str, bytes)) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise marshal.FieldError("period", "must be a number [s]", value)
+    return float(value)
+
+
 def _commissions(controller) -> bool:
     return bool(getattr(getattr(controller, "commission", None), "enable", False))
 
@@ -219,7 +226,7 @@ class ControllerRuntime(_ControllerOps):
 
     def __init__(self, controller: Controller, period: float = 0.001):
         self.controller = controller
-        self.period = period
+        self.period = _period(period)
         self._c = ffi.new("fc_controller_t *")
         cfg = controller.c_config(period)
         try:
@@ -343,7 +350,7 @@ class PlantLoop(_ControllerOps):
         self._step = step
         self._oracle = oracle if isinstance(controller, OracleController) else None
         self.controller = controller
-        self.period = float(period)
+        self.period = _period(period)
         self.runtime = ControllerRuntime(controller, self.period)
         self.measurement = float(initial_measurement)
         self.time = 0.0
@@ -467,7 +474,7 @@ class Simulation(_ControllerOps):
         self.plant = plant
         self.controller = controller
         self.sensor = sensor if sensor is not None else Sensor()
-        self.period = float(period)
+        self.period = _period(period)
         cfg = marshal.new(self, "")
         _validate("fc_sim_validate", cfg, self, "", "simulation")
         self._cfg = cfg

@@ -178,5 +178,5 @@ def test_a_period_that_is_not_a_number_is_named(make, period):
         "loop": lambda: fc.PlantLoop(lambda torque: 0.0, fc.PIController(), period),
         "simulation": lambda: fc.Simulation(fc.Plant(), fc.PIController(), period=period),
     }[make]
-    with pytest.raises(marshal.FieldError, match=r"^period: must be a number \[s\], got "):
+    with pytest.raises(marshal.FieldError, match=r"^period: must be a number, got "):
         build()

@@ -340,6 +340,23 @@ class InvertedMotor(LinearMotor):
         return super().step(-torque)
 
 
+@pytest.mark.parametrize(("freeze", "value"), [(0.0, 0.3), (3.0, 0.3), (7.5, -1.0)])
+def test_a_reading_frozen_during_the_excitation_stops_it_with_a_named_reason(freeze, value):
+    """A sensor stuck at a non-zero reading while commissioning excites the motor: the excitation stops 0.5 s into the
+    freeze (10 x frozen_time with the command moving), FAILED with CommissionReason.IMPLAUSIBLE and the
+    FROZEN_MEASUREMENT fault. Before, it drove the motor blind to the end of its 10 s and said RUNAWAY (NONFINITE for
+    the late freeze)."""
+    ns = _namespace()
+    motor, rt, measured, k = ns["NumpyMotor"](), fc.ControllerRuntime(presets.neurofuzzy_controller(1), 0.001), 0.0, 0
+    while k < 11000 and rt.phase in (fc.Phase.NONE, fc.Phase.EXCITE):
+        velocity = motor.step(rt.step(reference=0.0, measured=measured))
+        measured = value if k * 0.001 >= freeze else velocity
+        k += 1
+    assert rt.phase == fc.Phase.FAILED and rt.commission_reason == fc.CommissionReason.IMPLAUSIBLE
+    assert rt.faults & fc.Fault.FROZEN_MEASUREMENT and rt.faults & fc.Fault.IDENTIFICATION
+    assert freeze + 0.5 < k * 0.001 < freeze + 0.8
+
+
 def test_a_plant_that_cannot_be_identified_ends_in_pi_with_a_named_fault():
     loop = fc.PlantLoop(InvertedMotor(), _commissioning())
     res = loop.run(np.zeros(15000))

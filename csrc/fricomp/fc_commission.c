@@ -264,7 +264,7 @@ static void fc_commission_begin_excitation(fc_commission_t *m)
     m->y_past[0] = m->y_past[1] = 0;
     m->history = 0;
     m->skip = 0;
-    m->fit_n = m->stat_n = m->moving_n = m->runaway_n = m->runaway_total = m->jac_n = 0;
+    m->fit_n = m->stat_n = m->moving_n = m->runaway_n = m->runaway_total = m->implausible_total = m->jac_n = 0;
     m->runaway_signs = 0;
     m->res_sum2 = m->t_mean = m->t_m2 = m->w_mean = m->w_m2 = m->jac_sum = 0;
 }
@@ -449,10 +449,12 @@ static fc_commission_reason_t fc_commission_evaluate(fc_commission_t *m)
     id->one_step_gain = one * unit;
     id->horizon_gain = sum * unit;
     id->gain_std = FC_SQRT(var * res_var) * unit;
-    /* most samples beyond the run-away speed (in bursts shorter than runaway_time) */
+    /* most samples unusable: beyond the run-away speed (in bursts shorter than runaway_time), or
+     * flagged by the plausibility checks (a frozen or garbage measurement) */
     if (2 * m->stat_n < m->done)
-        return FC_COMMISSION_RUNAWAY;
-    if (!(id->torque_std >= c->min_torque_std) || m->stat_n < 2)
+        return m->implausible_total > m->runaway_total ? FC_COMMISSION_IMPLAUSIBLE : FC_COMMISSION_RUNAWAY;
+    /* too short an excitation to fit (no residual yet) is too little excitation, not a non-finite fit */
+    if (!(id->torque_std >= c->min_torque_std) || m->stat_n < 2 || m->fit_n <= FC_ARX_PARAMS)
         return FC_COMMISSION_NO_EXCITATION;
     if (!(id->moving_fraction >= c->min_moving_fraction))
         return FC_COMMISSION_NOT_MOVING;
@@ -520,6 +522,17 @@ int32_t fc_commission_record(fc_commission_t *m, fc_real_t measured, fc_real_t t
     /* a sample the plausibility checks flagged, or beyond the run-away speed, and
      * the lags that hold it afterwards, stay out of the fit and the statistics */
     usable = !(m->plaus.flags || FC_FABS(measured) > runaway);
+    if (m->plaus.flags) {
+        ++m->implausible_total;
+        /* a reading frozen for long while the command moves: the excitation would go on driving the
+         * motor blind (the real shaft may be at the torque limit's speed); no fit can come of it */
+        if ((m->plaus.flags & FC_FAULT_FROZEN_MEASUREMENT) &&
+            m->plaus.frozen_count >= FC_COMMISSION_FROZEN_FACTOR * m->frozen_samples) {
+            fc_commission_evaluate(m);
+            fc_commission_finish(m, FC_COMMISSION_IMPLAUSIBLE);
+            return 1;
+        }
+    }
     if (!usable)
         m->skip = FC_ARX_TORQUE_LAGS + 2;
     else if (m->skip > 0)
@@ -713,7 +726,7 @@ uint32_t fc_plausibility_check(fc_commission_t *m, fc_real_t w, fc_real_t last_t
     /* frozen: the identical non-zero reading while the command moved */
     if (w != 0 && w == p->frozen_value) {
         fc_real_t dev = FC_FABS(last_torque - p->frozen_torque0);
-        if (p->frozen_count < m->frozen_samples)
+        if (p->frozen_count < FC_COMMISSION_FROZEN_FACTOR * m->frozen_samples)
             ++p->frozen_count;
         if (dev > p->frozen_torque_dev)
             p->frozen_torque_dev = dev;
@@ -800,6 +813,8 @@ const char *fc_commission_reason_name(fc_commission_reason_t reason)
         return "FC_COMMISSION_GAIN_RANGE";
     case FC_COMMISSION_GAIN_UNCERTAIN:
         return "FC_COMMISSION_GAIN_UNCERTAIN";
+    case FC_COMMISSION_IMPLAUSIBLE:
+        return "FC_COMMISSION_IMPLAUSIBLE";
     }
     return "FC_COMMISSION_UNKNOWN";
 }

@@ -51,22 +51,27 @@ typedef enum {
 
 /** Which identification check failed (fc_controller_commission_reason). */
 typedef enum {
-    FC_COMMISSION_OK = 0,            /**< no check failed (yet) */
-    FC_COMMISSION_NO_EXCITATION = 1, /**< torque standard deviation below min_torque_std */
-    FC_COMMISSION_NOT_MOVING = 2,    /**< |w| > moving_velocity in less than min_moving_fraction of the samples */
-    FC_COMMISSION_RUNAWAY = 3,       /**< |w| > runaway_factor x (excite_amplitude + moving_velocity) for runaway_time
-                                          on end, or for a quarter of the excitation after its first second, or for
-                                          half of it at its end (e.g. inverted torque): the excitation stops at once.
-                                          A run-away in both directions (the PI loop oscillating) with retune_radius
-                                          > 0 starts the excitation again under Kp, Ki x 1/sqrt(2) instead, down to
-                                          1/4 of the configured gains; this reason is given when that is spent */
-    FC_COMMISSION_NONFINITE = 4,     /**< the fit or the NNI became non-finite */
-    FC_COMMISSION_GAIN_SIGN = 5,     /**< the identified torque -> velocity gain is not positive */
-    FC_COMMISSION_GAIN_RANGE = 6,    /**< the horizon gain is outside [gain_min, gain_max] */
-    FC_COMMISSION_GAIN_UNCERTAIN = 7 /**< the gain's standard error exceeds max_gain_uncertainty x gain */
+    FC_COMMISSION_OK = 0,             /**< no check failed (yet) */
+    FC_COMMISSION_NO_EXCITATION = 1,  /**< torque standard deviation below min_torque_std, or too few samples to fit */
+    FC_COMMISSION_NOT_MOVING = 2,     /**< |w| > moving_velocity in less than min_moving_fraction of the samples */
+    FC_COMMISSION_RUNAWAY = 3,        /**< |w| > runaway_factor x (excite_amplitude + moving_velocity) for runaway_time
+                                           on end, or for a quarter of the excitation after its first second, or for
+                                           half of it at its end (e.g. inverted torque): the excitation stops at once.
+                                           A run-away in both directions (the PI loop oscillating) with retune_radius
+                                           > 0 starts the excitation again under Kp, Ki x 1/sqrt(2) instead, down to
+                                           1/4 of the configured gains; this reason is given when that is spent */
+    FC_COMMISSION_NONFINITE = 4,      /**< the fit or the NNI became non-finite */
+    FC_COMMISSION_GAIN_SIGN = 5,      /**< the identified torque -> velocity gain is not positive */
+    FC_COMMISSION_GAIN_RANGE = 6,     /**< the horizon gain is outside [gain_min, gain_max] */
+    FC_COMMISSION_GAIN_UNCERTAIN = 7, /**< the gain's standard error exceeds max_gain_uncertainty x gain */
+    FC_COMMISSION_IMPLAUSIBLE = 8     /**< the measurement failed the plausibility checks: the same reading for
+                                           FC_COMMISSION_FROZEN_FACTOR x frozen_time while the command moved (the
+                                           excitation stops at once: it would drive the motor blind), or flagged
+                                           in more samples than ran away when most were unusable */
 } fc_commission_reason_t;
 
 #define FC_ARX_TORQUE_LAGS 6             /**< b_1..b_6 */
+#define FC_COMMISSION_FROZEN_FACTOR 10   /**< a reading frozen this x frozen_time stops the excitation */
 #define FC_ARX_PARAMS 10                 /**< c_1, c_2, b_1..b_6, f, d */
 #define FC_COMMISSION_HORIZON_MAX 1000   /**< samples of impulse response examined at most */
 #define FC_COMMISSION_TIME_MAX 1000000   /**< [s] bound of excite_time, learn_time and frozen_time */
@@ -150,7 +155,8 @@ typedef struct {
     int32_t have_last;
     fc_real_t last_velocity; /**< last plausible measurement [rad/s] */
     int32_t since_last;      /**< samples since it */
-    int64_t frozen_count;    /**< identical readings in a row, saturating at frozen_samples */
+    int64_t
+        frozen_count; /**< identical readings in a row, saturating at FC_COMMISSION_FROZEN_FACTOR x frozen_samples */
     fc_real_t frozen_value, frozen_torque0, frozen_torque_dev;
     fc_real_t sign_avg;
     int32_t suspend; /**< samples of learning still suspended */
@@ -179,7 +185,7 @@ typedef struct {
     fc_real_t u_past[FC_ARX_TORQUE_LAGS];
     fc_real_t y_past[2];
     int32_t history, skip;
-    int64_t fit_n, stat_n, moving_n, runaway_n, runaway_total, jac_n;
+    int64_t fit_n, stat_n, moving_n, runaway_n, runaway_total, implausible_total, jac_n;
     uint32_t runaway_signs; /**< bit 0: beyond the run-away speed forwards, bit 1: backwards, this excitation */
     fc_real_t res_sum2, t_mean, t_m2, w_mean, w_m2, jac_sum;
     fc_real_t u_scale, y_scale;

@@ -79,6 +79,9 @@ static fc_status_t fc_nfc_validate(const fc_nfc_config_t *cfg, const char **fiel
         return fc_reject(field, FIN("tuned_latency"), FC_ERR_NONFINITE);
     if (cfg->jacobian_min > cfg->jacobian_max)
         return fc_reject(field, F("jacobian_min", "must be <= jacobian_max"), FC_ERR_LIMIT);
+    /* the plant's dw/dT is positive: a ceiling at or below 0 stops or inverts every indirect step */
+    if (!(cfg->jacobian_max > 0))
+        return fc_reject(field, F("jacobian_max", "must be > 0"), FC_ERR_LIMIT);
     if (cfg->sign_deadband < 0)
         return fc_reject(field, F("sign_deadband", "must be >= 0"), FC_ERR_LIMIT);
     if (cfg->normalise < 0)

@@ -47,7 +47,7 @@ typedef struct {
     int32_t learn_nfn;      /**< 1 = NFN learns online */
     int32_t learn_nni;      /**< 1 = NNI learns online (series-parallel) */
     fc_real_t jacobian_min; /**< lower clamp of dw-hat/dT in the NFN update [(rad/s)/(N·m)]; -INFINITY = none (paper) */
-    fc_real_t jacobian_max; /**< upper clamp; INFINITY = none (paper) */
+    fc_real_t jacobian_max; /**< upper clamp, > 0; INFINITY = none (paper) */
     fc_real_t sign_deadband; /**< sgn(w) = 0 while |w| <= this [rad/s], >= 0; 0 = paper */
     /** 0: the third NFN input is sgn(w) (paper; 0 at rest). 1: sgn(w) while moving and
      *  sgn(e) at rest (|w| <= sign_deadband), the direction the shaft must break away in. */

@@ -36,6 +36,7 @@ __all__ = [
     "fill",
     "new",
     "read",
+    "real",
     "validate",
     "raise_for",
     "named",
@@ -389,6 +390,11 @@ def _scalar(value, cname: str, where: str):
             else (value if kind is int else _scalar_slow(value, cname, where))
         )
     return _scalar_slow(value, cname, where)
+
+
+def real(value, where: str) -> float:
+    """``value`` as a C real, or a :class:`FieldError` naming ``where`` (a bool or a string is not a number)."""
+    return _scalar(value, "double", where)
 
 
 def _scalar_slow(value, cname: str, where: str):

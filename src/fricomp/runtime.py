@@ -179,10 +179,9 @@ class _ControllerOps:
 
 
 def _period(value) -> float:
-    """The control period argument as a float; a string, a bool or a non-number is a :class:`FieldError` naming it."""
-    if isinstance(value, (bool, np.bool_, str, bytes)) or not isinstance(value, (int, float, np.integer, np.floating)):
-        raise marshal.FieldError("period", "must be a number [s]", value)
-    return float(value)
+    """The control period argument as a float; a string, a bool or a non-number is a :class:`FieldError` naming it
+    (its range is the core's to check)."""
+    return marshal.real(value, "period")
 
 
 def _commissions(controller) -> bool:

@@ -350,6 +350,53 @@ static void test_oscillating_runaway_is_retried(void)
     CHECK(k * ts < 5 * 0.5);
 }
 
+/* A reading frozen during the excitation (a stuck encoder, a frozen bus frame, at a non-zero speed): the
+ * excitation stops once it has lasted FC_COMMISSION_FROZEN_FACTOR x frozen_time with the command moving, FAILED
+ * with IMPLAUSIBLE. Before, it went on driving the motor blind to the end of its 10 s and then failed RUNAWAY
+ * (most samples unusable), or NONFINITE when the freeze came late. A healthy excitation is not stopped. */
+static void test_frozen_measurement_stops_the_excitation(void)
+{
+    static fc_controller_t c;
+    fc_controller_config_t cc = nf_config();
+    const double ts = 0.001, freeze[2] = {2.0, 7.5}, value[2] = {0.3, -1.0};
+    int i;
+    for (i = 0; i < 2; ++i) {
+        test_plant_t p;
+        long k;
+        plant_init(&p, PJ, PB, 0.3, 0.5);
+        CHECK_STATUS(fc_controller_init(&c, &cc), FC_OK);
+        for (k = 0; k < 12000 && fc_controller_phase(&c) == FC_PHASE_EXCITE; ++k) {
+            double y = plant_measure(&p, ts);
+            double u = (double)fc_controller_step(&c, 0, (fc_real_t)(k * ts >= freeze[i] ? value[i] : y));
+            plant_step(&p, u, ts);
+        }
+        CHECK(fc_controller_phase(&c) == FC_PHASE_FAILED);
+        CHECK(fc_controller_commission_reason(&c) == FC_COMMISSION_IMPLAUSIBLE);
+        CHECK((fc_controller_faults(&c) & FC_FAULT_FROZEN_MEASUREMENT) != 0);
+        CHECK((fc_controller_faults(&c) & FC_FAULT_IDENTIFICATION) != 0);
+        /* 0.5 s of freeze (10 x 50 ms), counted from the first sample the command had moved enough */
+        CHECK(k * ts > freeze[i] + 0.5 && k * ts < freeze[i] + 0.8);
+        CHECK(c.pi.cfg.kp == cc.pi.kp); /* an untrusted model retunes nothing */
+    }
+    /* the same plant, nothing frozen: the whole excitation, then LEARN */
+    {
+        test_plant_t p;
+        long k;
+        plant_init(&p, PJ, PB, 0.3, 0.5);
+        CHECK_STATUS(fc_controller_init(&c, &cc), FC_OK);
+        k = excite(&c, &p, 12000, ts);
+        CHECK(fc_controller_phase(&c) == FC_PHASE_LEARN && k == 10000);
+        CHECK((fc_controller_faults(&c) & FC_FAULT_FROZEN_MEASUREMENT) == 0);
+        /* an excitation too short to fit (10 samples, no residual yet) is NO_EXCITATION, not NONFINITE */
+        cc.neurofuzzy.commission.excite_time = (fc_real_t)0.01;
+        plant_init(&p, PJ, PB, 0.3, 0.5);
+        CHECK_STATUS(fc_controller_init(&c, &cc), FC_OK);
+        k = excite(&c, &p, 100, ts);
+        CHECK(fc_controller_phase(&c) == FC_PHASE_FAILED && k == 10);
+        CHECK(fc_controller_commission_reason(&c) == FC_COMMISSION_NO_EXCITATION);
+    }
+}
+
 static long g_excited; /* samples the last commission() excited for */
 
 static int commission(test_plant_t *p, fc_controller_config_t cc, fc_commission_reason_t *reason)
@@ -741,6 +788,7 @@ int main(int argc, char **argv)
     test_phases_paper_plant();
     test_restart_in_excitation();
     test_oscillating_runaway_is_retried();
+    test_frozen_measurement_stops_the_excitation();
     test_unidentifiable();
     test_family(0);
     test_recommended();

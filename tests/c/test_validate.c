@@ -169,6 +169,10 @@ static void armature(cfg_t *c)
       FC_ERR_NONFINITE)                                                                                                \
     X(nf_jmin, (nf(c), c->controller.neurofuzzy.jacobian_min = 2, c->controller.neurofuzzy.jacobian_max = 1),          \
       "controller.neurofuzzy.jacobian_min", FC_ERR_LIMIT)                                                              \
+    X(nf_jmax_zero, (nf(c), c->controller.neurofuzzy.jacobian_max = 0), "controller.neurofuzzy.jacobian_max",          \
+      FC_ERR_LIMIT)                                                                                                    \
+    X(nf_jmax_neginf, (nf(c), c->controller.neurofuzzy.jacobian_max = -INFINITY),                                      \
+      "controller.neurofuzzy.jacobian_max", FC_ERR_LIMIT)                                                              \
     X(nf_deadband, (nf(c), c->controller.neurofuzzy.sign_deadband = -1), "controller.neurofuzzy.sign_deadband",        \
       FC_ERR_LIMIT)                                                                                                    \
     X(nf_deadband_nan, (nf(c), c->controller.neurofuzzy.sign_deadband = NAN), "controller.neurofuzzy.sign_deadband",   \

@@ -127,8 +127,8 @@ static fc_status_t fc_nfc_validate(const fc_nfc_config_t *cfg, const char **fiel
 #define F(name, rule) FC_FIELD(FC_PATH_CONTROLLER, name, rule)
 
 /* 1 when every setting tuned_torque_limit rescales (fc_nfc_scale_torque) stays valid: finite, the NFN's weight
- * bound and the NNI's torque scale > 0 (a denormal x s < 1 is 0), commissioning's gain bounds apart (the other
- * rules are kept by monotone rounding) */
+ * bound, the NNI's torque scale and the Jacobian's ceiling > 0 (a denormal x s < 1 is 0), commissioning's gain
+ * bounds apart (the other rules are kept by monotone rounding) */
 static int32_t fc_nfc_torque_scalable(const fc_nfc_config_t *n, fc_real_t output_limit)
 {
     const fc_real_t s = output_limit / n->tuned_torque_limit;
@@ -137,7 +137,7 @@ static int32_t fc_nfc_torque_scalable(const fc_nfc_config_t *n, fc_real_t output
     return FC_ISFINITE(n->nfn.weight_limit * s) && n->nfn.weight_limit * s > 0 && FC_ISFINITE(n->rest_gain * s) &&
            FC_ISFINITE(n->viscous_limit * s) && FC_ISFINITE(ts) && ts > 0 &&
            FC_ISFINITE(n->commission.excite_dither * s) && FC_ISFINITE(n->commission.min_torque_std * s) &&
-           FC_ISFINITE(n->gain / s) && !isnan(n->jacobian_min / s) && !isnan(n->jacobian_max / s) &&
+           FC_ISFINITE(n->gain / s) && !isnan(n->jacobian_min / s) && n->jacobian_max / s > 0 &&
            FC_ISFINITE(gain_min) && FC_ISFINITE(gain_max) && gain_min > 0 && gain_max > gain_min;
 }
 

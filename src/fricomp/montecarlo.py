@@ -951,6 +951,12 @@ def run_family(
 # --------------------------------------------------------------------------- CLI
 
 
+def _refuse_repeats(option: str, names) -> None:
+    twice = sorted({x for x in names if names.count(x) > 1})
+    if twice:
+        raise UsageError(f"{option}: {', '.join(twice)} listed more than once, got {','.join(names)}")
+
+
 def _cmd_family(args) -> int:
     if args.family not in FAMILIES:
         raise UsageError(f"--family: unknown {args.family!r} (known: {', '.join(FAMILIES)})")
@@ -962,6 +968,7 @@ def _cmd_family(args) -> int:
     bad = [c for c in controllers if c not in known]
     if bad or not controllers:
         raise UsageError(f"--controllers: unknown {', '.join(bad) or '(none)'} (known: {', '.join(known)})")
+    _refuse_repeats("--controllers", controllers)
     judge = args.judge or "neurofuzzy"
     if judge not in controllers:
         raise UsageError(f"--judge: {judge!r} is not among the controllers run ({','.join(controllers)})")
@@ -1005,6 +1012,8 @@ def _cmd_family(args) -> int:
 def _cmd_montecarlo(args) -> int:
     if args.cases < 1:
         raise UsageError(f"--cases: must be >= 1, got {args.cases}")
+    if args.seed < 0:  # numpy's SeedSequence takes non-negative integers only
+        raise UsageError(f"--seed: must be >= 0, got {args.seed}")
     if args.family is not None:
         return _cmd_family(args)
     if args.doc is not None or args.judge is not None:
@@ -1017,10 +1026,12 @@ def _cmd_montecarlo(args) -> int:
     bad = [c for c in controllers if c not in CONTROLLERS]
     if bad or not controllers:
         raise UsageError(f"--controllers: unknown {', '.join(bad) or '(none)'} (known: {', '.join(CONTROLLERS)})")
+    _refuse_repeats("--controllers", controllers)
     sensors = tuple(x for x in args.sensors.split(",") if x)
     bad = [x for x in sensors if x not in SENSORS]
     if bad or not sensors:
         raise UsageError(f"--sensors: unknown {', '.join(bad) or '(none)'} (known: {', '.join(SENSORS)})")
+    _refuse_repeats("--sensors", sensors)
     if args.friction not in FRICTIONS:
         raise UsageError(f"--friction: unknown {args.friction!r} (known: {', '.join(FRICTIONS)})")
     if args.reference not in protocol.REFERENCE_KINDS:

@@ -63,6 +63,7 @@ __all__ = [
 ]
 
 DASK_CONNECT_TIMEOUT = "10s"  # how long to try reaching a scheduler given by address
+WORKERS_PER_CORE = 4  # --workers above this many per core only forks processes that wait for a core
 
 
 def default_workers() -> int:
@@ -226,7 +227,8 @@ def _iter_local(fn, todo, workers):
         for spec in todo:
             yield spec, fn(spec)
         return
-    with cf.ProcessPoolExecutor(max_workers=workers, initializer=_die_with_parent) as pool:
+    # never more processes than cases: a fork start method starts every worker at once
+    with cf.ProcessPoolExecutor(max_workers=min(workers, len(todo)), initializer=_die_with_parent) as pool:
         futures = {pool.submit(fn, spec): spec for spec in todo}
         try:
             for fut in cf.as_completed(futures):
@@ -246,7 +248,10 @@ def _iter_dask(fn, todo, scheduler):
 
     own = isinstance(scheduler, str)
     if own:
-        client = Client(scheduler, timeout=DASK_CONNECT_TIMEOUT)
+        try:
+            client = Client(scheduler, timeout=DASK_CONNECT_TIMEOUT)
+        except ValueError as exc:  # not an address (no port, unknown protocol): the user's, not a bug
+            raise UsageError(f"scheduler {scheduler!r}: {exc}") from None
     elif isinstance(scheduler, Client):
         client = scheduler
     else:  # a cluster object (LocalCluster, ...)
@@ -366,6 +371,9 @@ def add_common_sweep_arguments(p) -> None:
 def check_sweep_arguments(args, error) -> None:
     if args.workers is not None and args.workers < 1:
         raise error(f"--workers: must be >= 1, got {args.workers}")
+    most = WORKERS_PER_CORE * default_workers()
+    if args.workers is not None and args.workers > most:
+        raise error(f"--workers: must be <= {most} ({WORKERS_PER_CORE} per core of this machine), got {args.workers}")
     if args.scheduler is not None:
         try:
             import dask.distributed  # noqa: F401

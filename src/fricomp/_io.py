@@ -10,7 +10,7 @@ from pathlib import Path
 
 from fricomp.errors import UsageError
 
-__all__ = ["atomic_open", "atomic_write_text", "output_directory"]
+__all__ = ["atomic_open", "atomic_write_text", "output_directory", "refuse_inputs_inside"]
 
 
 def _umask_mode() -> int:
@@ -105,13 +105,28 @@ def _replace_directory(new: Path, target: Path) -> None:
     shutil.rmtree(backup, ignore_errors=True)
 
 
+def refuse_inputs_inside(target, inputs) -> None:
+    """Raise UsageError when an input file lies inside ``target``: replacing ``target`` would delete it."""
+    where = Path(target).resolve()
+    for path in inputs:
+        if path is None:
+            continue
+        resolved = Path(path).resolve()
+        if resolved == where or where in resolved.parents:
+            raise UsageError(
+                f"--out: the output {target} holds the input {path}, which writing it would delete; "
+                "choose another --out or move the input"
+            )
+
+
 @contextmanager
-def output_directory(target):
+def output_directory(target, inputs=()):
     """A fresh temporary directory beside ``target`` that becomes ``target`` when the block succeeds.
 
     On an exception the temporary directory, and any parent this call created,
     are removed, and an existing ``target`` is untouched. What a killed earlier
-    run left beside ``target`` is cleaned up first (:func:`_clean_stale`).
+    run left beside ``target`` is cleaned up first (:func:`_clean_stale`). ``inputs``
+    (paths the run reads) must not lie inside ``target`` (:func:`refuse_inputs_inside`).
 
     Examples
     --------
@@ -123,6 +138,7 @@ def output_directory(target):
     'done'
     """
     target = Path(target)
+    refuse_inputs_inside(target, inputs)
     missing = []
     parent = target.parent
     while not parent.exists():

@@ -272,7 +272,8 @@ def _cmd_simulate(args) -> int:
     source = scenario.source
     assert source is not None  # config.load records the file it read
     target = Path(args.out) / "simulate" / source.stem
-    with output_directory(target) as tmp, _progress(args, source.stem) as bar:
+    # the reference file must survive the replacement of the target (the scenario is copied into it)
+    with output_directory(target, inputs=(scenario.reference_file,)) as tmp, _progress(args, source.stem) as bar:
         res = scenario.run(progress=bar)
         if res.diverged:  # the core's plant fault: a non-finite or runaway state
             raise DivergedError(
@@ -322,6 +323,8 @@ def _cmd_fmu(args) -> int:
     out = Path(args.out)
     if out.suffix != ".fmu":
         out = out / f"fricomp_{args.model}.fmu"
+    if args.params is not None and Path(args.params).resolve() == out.resolve():
+        raise UsageError(f"fmu: --out {out} is the --params file; writing the FMU would destroy it")
     try:
         if args.model == "controller":
             controller, params = fmu.controller_preset(args.preset or "pi"), args.params
@@ -373,6 +376,8 @@ def main(argv=None) -> int:
     parser = _build_parser()
     try:
         args = parser.parse_args(argv)
+        if args.out == "":  # Path("") is the current directory: never what was meant
+            raise UsageError(f"--out: must name a directory, got {args.out!r}")
         return args.handler(args)
     except UsageError as exc:
         return _error(str(exc))

@@ -228,6 +228,7 @@ class ConfigError(ValueError):
         self.key = key
         self.problem = problem
         self.value = None if value is _MISSING else value
+        key = key if len(key) <= 120 else key[:117] + "..."  # a key can be as long as the file
         text = f"{key}: {problem}" if value is _MISSING else f"{key}: {problem}, got {_show(value)}"
         super().__init__(" ".join(text.split()))  # one line whatever the value holds
 
@@ -309,6 +310,8 @@ class Scenario:
     description : str
     source : pathlib.Path or None
         The file the scenario was read from.
+    reference_file : pathlib.Path or None
+        The CSV file ``reference.file`` named (resolved), None for any other reference.
     """
 
     plant: Plant
@@ -322,6 +325,7 @@ class Scenario:
     description: str = ""
     source: Path | None = None
     pretrain: Pretrain | None = None
+    reference_file: Path | None = None
 
     @property
     def samples(self) -> int:
@@ -623,7 +627,9 @@ _POSITIVE = {"frequency"}
 
 
 def _column(value: Any) -> Any:
-    if value is not None and (isinstance(value, bool) or not isinstance(value, (str, int))):
+    if value is not None and (
+        isinstance(value, bool) or not isinstance(value, (str, int)) or (isinstance(value, int) and value < 0)
+    ):  # a negative index would count from the right: not a 0-based index
         raise _Bad("", "must be a header name or a 0-based index", value)
     return value
 
@@ -780,11 +786,28 @@ def _controller(t: Any) -> tuple[Controller, Pretrain | None]:
     return c, pretrain
 
 
+def _reference_path(t: Any, base_dir: Path | None) -> Path | None:
+    """The file ``reference.file`` names, relative to the scenario's directory; None for any other reference."""
+    if t.kind != "array" or not t.file:
+        return None
+    path = Path(t.file).expanduser()
+    return base_dir / path if not path.is_absolute() and base_dir is not None else path
+
+
 def _reference(t: Any, period: float, duration: float | None, base_dir: Path | None, max_samples: int) -> np.ndarray:
     if t.kind != "array":
         if duration is None:
             raise ConfigError("simulation.duration", "missing required value")
-        return getattr(ref, t.kind)(duration=duration, period=period, **_values(t, "kind"))
+        parameters = _values(t, "kind")
+        with np.errstate(all="ignore"):  # huge finite parameters can overflow: refused below, not warned about
+            values = getattr(ref, t.kind)(duration=duration, period=period, **parameters)
+        bad = np.flatnonzero(~np.isfinite(values))
+        if bad.size:
+            given = ", ".join(f"{k} = {v:g}" for k, v in parameters.items() if isinstance(v, (int, float)))
+            raise ConfigError(
+                "reference", f"{t.kind} with {given} gives a non-finite w_d from t = {bad[0] * period:g} s"
+            )
+        return values
     if (t.values is None) == (t.file is None):
         raise ConfigError("reference.values", 'give exactly one of "values" or "file" for kind = "array"')
     if t.values is not None:
@@ -796,9 +819,10 @@ def _reference(t: Any, period: float, duration: float | None, base_dir: Path | N
         if values.size > max_samples:
             _check_budget("reference.values", values.size, f"{values.size} values", max_samples * BYTES_PER_SAMPLE)
     else:
-        path = Path(t.file).expanduser()
-        if not path.is_absolute() and base_dir is not None:
-            path = base_dir / path
+        if not t.file:  # Path("") is the scenario's own directory
+            raise ConfigError("reference.file", "must name a file", t.file)
+        path = _reference_path(t, base_dir)
+        assert path is not None
         values = _read_reference_csv(path, t.column, "reference.file", "reference.column", t.file, max_samples)
     if duration is not None and abs(duration / period - values.size) > 0.5:
         raise ConfigError(
@@ -999,7 +1023,10 @@ def from_dict(
     output = Output() if top.output is None else Output(**_values(top.output))
     if output.columns == ():
         raise ConfigError("output.columns", "must name at least one column (omit it for every column)", [])
-    for i, c in enumerate(output.columns or ()):
+    columns = output.columns or ()
+    for i, c in enumerate(columns):
+        if c in columns[:i]:  # the CSV would hold two columns of one name
+            raise ConfigError(f"output.columns[{i}]", "listed more than once", c)
         if c in NEUROFUZZY_ONLY and controller.name != "neurofuzzy":
             raise ConfigError(
                 f"output.columns[{i}]", f'only for controller.kind = "neurofuzzy", not "{controller.name}"', c
@@ -1017,6 +1044,7 @@ def from_dict(
         description=top.description,
         source=source,
         pretrain=pretrain,
+        reference_file=_reference_path(top.reference, base_dir),
     )
     if scenario.metrics_kind == "step" and reference[-1] == 0.0:
         raise ConfigError(
@@ -1034,7 +1062,8 @@ def loads(
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
-        raise ConfigError(str(source) if source else "toml", f"invalid TOML: {exc}") from None
+        # "config" (as for a file that cannot be read): the message names the file once
+        raise ConfigError("config", f"{source}: invalid TOML: {exc}" if source else f"invalid TOML: {exc}") from None
     return from_dict(data, base_dir=base_dir, source=source, memory_budget=memory_budget)
 
 

@@ -397,16 +397,27 @@ def _apply_sets(data: _Data, variables, sets) -> list:
     by_name = {v.name: v for v in variables if v.causality == P}
     items = sets.items() if isinstance(sets, dict) else [_split_set(s) for s in (sets or ())]
     done = []
+    seen = set()
     for name, text in items:
         var = by_name.get(name)
         if var is None:
             raise FmuError(f"set: unknown parameter {name!r} (known: {', '.join(by_name)})")
+        if name in seen:  # which of the two was meant? neither silently
+            raise FmuError(f"set: {name} is given more than once, got {text!r} again")
+        seen.add(name)
         value = text if not isinstance(text, str) else _parse_value(var, text)
         if isinstance(value, float) and math.isnan(value):
             raise FmuError(f"set: {name} = nan is not a number")
         data.set(var, value)
         done.append((var, value))
     return done
+
+
+def _refuse_both(value, argument: str, sets, name: str) -> None:
+    """An argument and a ``sets`` entry for the same parameter: refused, as neither would win visibly."""
+    names = sets.keys() if isinstance(sets, dict) else [str(s).partition("=")[0].strip() for s in (sets or ())]
+    if value is not None and name in names:
+        raise FmuError(f"set: {name} is also given as {argument} = {value!r}; give one of them")
 
 
 def _split_set(item: str):
@@ -743,6 +754,7 @@ def build_controller(
         controller = controller_preset(controller or "pi")
     if not isinstance(controller, Controller):
         raise FmuError(f"controller: expected a fricomp Controller or a preset name, got {type(controller).__name__}")
+    _refuse_both(period, "period", sets, "period")
     period = presets.PERIOD if period is None else float(period)
     cfg = controller.c_config(period)
     p_bytes = None
@@ -828,6 +840,7 @@ def build_plant(
     marshal.fill(plant, cfg, "plant")
     scfg = ffi.new("fc_sensor_config_t *", lib.fc_sensor_default_config())
     marshal.fill(sensor, scfg, "sensor")
+    _refuse_both(integration_period, "integration_period", sets, "plant.integration_period")
     ip = presets.PERIOD if integration_period is None else float(integration_period)
     data = _Data({"cfg": cfg, "sensor_cfg": scfg}, {"integration_period": ip})
     done = _apply_sets(data, PLANT_VARIABLES, sets)

@@ -14,7 +14,7 @@ from typing import ClassVar
 import numpy as np
 
 from fricomp._c import lib
-from fricomp.marshal import Member, Struct, c_choices, named, new, same_named
+from fricomp.marshal import Member, Struct, c_choices, named, new, real, same_named
 
 __all__ = [
     "PI",
@@ -305,7 +305,7 @@ class Controller:
     def c_config(self, period: float):
         """A new C ``fc_controller_config_t`` holding this controller at control period ``period`` [s]."""
         cfg = new(self, "controller")
-        cfg.period = float(period)
+        cfg.period = real(period, "controller.period")
         return cfg
 
     def replace(self, **changes):

@@ -368,7 +368,13 @@ def _is_integer(value) -> bool:
     return isinstance(value, (numbers.Integral, np.integer)) and not isinstance(value, (bool, np.bool_))
 
 
+def _unwrap(value):
+    """A 0-d numpy array (``np.array(0.02)``, ``x.sum()`` of a masked array...) as its scalar."""
+    return value[()] if isinstance(value, np.ndarray) and value.ndim == 0 else value
+
+
 def _convert(value, m: Member, t, where: str):
+    value = _unwrap(value)
     if m.kind == BOOL:
         if isinstance(value, (bool, np.bool_)) or (_is_integer(value) and value in (0, 1)):
             return 1 if value else 0
@@ -393,11 +399,13 @@ def _scalar(value, cname: str, where: str):
 
 
 def real(value, where: str) -> float:
-    """``value`` as a C real, or a :class:`FieldError` naming ``where`` (a bool or a string is not a number)."""
+    """``value`` as a float for a real argument (``period``...): a number, numpy scalars and 0-d arrays
+    included, never a bool or a string (a :class:`FieldError` naming ``where``)."""
     return _scalar(value, "double", where)
 
 
 def _scalar_slow(value, cname: str, where: str):
+    value = _unwrap(value)
     if cname in ("double", "float"):
         if isinstance(value, (numbers.Real, np.floating, np.integer)) and not isinstance(value, (bool, np.bool_)):
             try:

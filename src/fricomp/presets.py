@@ -8,6 +8,8 @@ documented choices (docs/paper-preset.md).
 
 from __future__ import annotations
 
+import numpy as np
+
 from fricomp.controllers import PI
 from fricomp.friction import Stribeck
 from fricomp.marshal import read
@@ -129,8 +131,14 @@ def paper_neurofuzzy_controller(seed: int = 1, **changes):
 
 def _recommended(seed: int):
     from fricomp._c import lib
+    from fricomp.marshal import FieldError, _is_integer
 
-    return lib.fc_controller_recommended_config(int(seed) & 0xFFFFFFFF)
+    seed = seed[()] if isinstance(seed, np.ndarray) and seed.ndim == 0 else seed
+    if not _is_integer(seed):  # not True, 1.5 or "1": the C core takes a uint32_t
+        raise FieldError("seed", "must be an integer", seed)
+    if not 0 <= seed <= 0xFFFFFFFF:  # a wrapped seed would be another controller's
+        raise FieldError("seed", "out of the range of the C core's uint32_t", seed)
+    return lib.fc_controller_recommended_config(int(seed))
 
 
 def neurofuzzy_controller(seed: int = 1, **changes):

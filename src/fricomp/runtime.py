@@ -178,12 +178,6 @@ class _ControllerOps:
         return params.schema_for(self._controller_ptr())
 
 
-def _period(value) -> float:
-    """The control period argument as a float; a string, a bool or a non-number is a :class:`FieldError` naming it
-    (its range is the core's to check)."""
-    return marshal.real(value, "period")
-
-
 def _commissions(controller) -> bool:
     return bool(getattr(getattr(controller, "commission", None), "enable", False))
 
@@ -206,6 +200,21 @@ def _warn_unset_floor(controller) -> None:
     )
 
 
+def _sample(value, where: str) -> float:
+    """One sample for the core: a number (numpy scalars and 0-d arrays too), not a bool or a string.
+
+    A non-finite sample is the core's to handle (a measurement fault, never a non-finite torque).
+    """
+    if type(value) is float:
+        return value
+    if isinstance(value, (bool, np.bool_)):
+        raise marshal.FieldError(where, "must be a number, not a bool", value)
+    try:
+        return marshal.real(value, where)
+    except marshal.FieldError:
+        raise marshal.FieldError(where, "must be a number", value) from None
+
+
 class ControllerRuntime(_ControllerOps):
     """A controller stepped one sample at a time (for a real-time loop or a custom plant).
 
@@ -225,7 +234,7 @@ class ControllerRuntime(_ControllerOps):
 
     def __init__(self, controller: Controller, period: float = 0.001):
         self.controller = controller
-        self.period = _period(period)
+        self.period = period = marshal.real(period, "period")
         self._c = ffi.new("fc_controller_t *")
         cfg = controller.c_config(period)
         try:
@@ -247,6 +256,8 @@ class ControllerRuntime(_ControllerOps):
         not know the plant: the loop passes the true friction, see :meth:`pi_preview`) and
         is required for it; the other kinds compute their own T2 and do not take one.
         """
+        if type(reference) is not float or type(measured) is not float:  # the common case costs one test
+            reference, measured = _sample(reference, "reference"), _sample(measured, "measured")
         if feedforward is None:
             if lib.fc_controller_needs_feedforward(self._c):
                 raise ValueError(
@@ -256,7 +267,7 @@ class ControllerRuntime(_ControllerOps):
             return float(lib.fc_controller_step(self._c, reference, measured))
         if not lib.fc_controller_needs_feedforward(self._c):
             raise ValueError(f"feedforward: only the oracle controller takes one, not {self.controller.name!r}")
-        return float(lib.fc_controller_step_ff(self._c, reference, measured, feedforward, 0.0))
+        return float(lib.fc_controller_step_ff(self._c, reference, measured, _sample(feedforward, "feedforward"), 0.0))
 
     def pi_preview(self, reference: float, measured: float) -> float:
         """The PI part T1 [N·m] the next :meth:`step` with these inputs computes, state untouched.
@@ -349,7 +360,7 @@ class PlantLoop(_ControllerOps):
         self._step = step
         self._oracle = oracle if isinstance(controller, OracleController) else None
         self.controller = controller
-        self.period = _period(period)
+        self.period = marshal.real(period, "period")
         self.runtime = ControllerRuntime(controller, self.period)
         self.measurement = float(initial_measurement)
         self.time = 0.0
@@ -385,9 +396,9 @@ class PlantLoop(_ControllerOps):
             raise ValueError("load: a user plant applies its own load; use fricomp.Simulation for a load signal")
         if true_jacobian:
             raise ValueError("true_jacobian: needs fricomp's own plant model (fricomp.Simulation)")
-        drive = np.ascontiguousarray(reference, dtype=np.float64)
+        drive = _samples(reference, "reference")
         if drive.ndim != 1 or not np.all(np.isfinite(drive)):
-            raise ValueError("reference: must be a 1-D array of finite values")
+            raise marshal.FieldError("reference", "must be a 1-D array of finite values", drive)
         n = drive.shape[0]
         arrays: dict[str, Any] = {k: np.empty(n) for k in RECORDED}
         faults = np.zeros(n, dtype=np.uint32)
@@ -417,7 +428,13 @@ class PlantLoop(_ControllerOps):
             faults[k] = get_faults(c)
             if phase is not None:
                 phase[k] = lib.fc_controller_phase(c)
-            m = float(step_p(u))
+            out = step_p(u)
+            try:
+                m = float(out)
+            except (TypeError, ValueError):  # None, an array of several values, text...
+                raise marshal.FieldError(
+                    "plant", "step(torque) must return the measured velocity as one number", out
+                ) from None
         self.measurement = m
         if not nf:
             nni_output[:] = 0.0
@@ -443,6 +460,21 @@ def _validate(name: str, cfg, obj, path: str, what: str) -> None:
     fn = getattr(lib, name, None)
     if fn is not None:  # a core built before the validators: its *_init still refuses, without the field
         marshal.validate(fn, cfg, obj, path, what=what)
+
+
+def _samples(values, label: str) -> np.ndarray:
+    """``values`` as a contiguous float64 array; booleans, complex numbers and text are refused, not converted."""
+    arr = np.asarray(values)
+    if arr.dtype.kind not in "fiu":
+        numbers = arr.dtype.kind == "O"  # an object array of numbers converts; of anything else it does not
+        if numbers:
+            try:
+                arr = np.asarray(arr, dtype=np.float64)
+            except (TypeError, ValueError):
+                numbers = False
+        if not numbers:
+            raise marshal.FieldError(label, f"must be numbers, not {arr.dtype}", values)
+    return np.ascontiguousarray(arr, dtype=np.float64)
 
 
 class Simulation(_ControllerOps):
@@ -473,7 +505,7 @@ class Simulation(_ControllerOps):
         self.plant = plant
         self.controller = controller
         self.sensor = sensor if sensor is not None else Sensor()
-        self.period = _period(period)
+        self.period = marshal.real(period, "period")
         cfg = marshal.new(self, "")
         _validate("fc_sim_validate", cfg, self, "", "simulation")
         self._cfg = cfg
@@ -495,13 +527,19 @@ class Simulation(_ControllerOps):
         self.time = 0.0
 
     def _run(self, fn, drive, load, true_jacobian: bool, label: str):
-        drive = np.ascontiguousarray(drive, dtype=np.float64)
+        drive = _samples(drive, label)
         n = drive.shape[0]
         if drive.ndim != 1 or not np.all(np.isfinite(drive)):
-            raise ValueError(f"{label}: must be a 1-D array of finite values")
+            raise marshal.FieldError(label, "must be a 1-D array of finite values", drive)
+        if n == 0:
+            raise marshal.FieldError(label, "must hold at least one sample", drive)
         load_arr = None
         if load is not None:
-            load_arr = np.ascontiguousarray(np.broadcast_to(np.asarray(load, dtype=np.float64), (n,)))
+            load_arr = _samples(load, "load")
+            if load_arr.size == 1:  # a constant load torque
+                load_arr = np.full(n, load_arr.reshape(-1)[0])
+            if load_arr.shape != (n,) or not np.all(np.isfinite(load_arr)):
+                raise marshal.FieldError("load", f"must be a number or a 1-D array of {n} finite values", load_arr)
         names = RECORDED + (ON_REQUEST if true_jacobian else ())
         # one block for every signal: a single allocation (and first touch) instead of
         # ten page-aligned ones, which cost more than the simulation on short runs

@@ -32,7 +32,9 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/mman.h>
+#include <sys/stat.h>
 #include <time.h>
+#include <unistd.h>
 
 #include "fc_port.h"
 #include "fricomp.h"
@@ -149,6 +151,44 @@ static void rt_bad(const char *option, const char *value, const char *why)
 {
     fprintf(stderr, "%s: %s: invalid value '%s' (%s)\n", rt_prog, option, value, why);
     exit(RT_EXIT_USAGE);
+}
+
+/* Whether two paths name one file: the same text, or one existing file (a link or another spelling). */
+static int rt_same_file(const char *a, const char *b)
+{
+    struct stat sa, sb;
+    if (strcmp(a, b) == 0)
+        return 1;
+    return stat(a, &sa) == 0 && stat(b, &sb) == 0 && sa.st_dev == sb.st_dev && sa.st_ino == sb.st_ino;
+}
+
+/* An output file the run writes at its end: not a directory, in a directory it may create files in
+ * (both writers put a temporary file beside it and rename it into place). */
+static void rt_check_output(const char *option, const char *path)
+{
+    struct stat st;
+    char dir[4096];
+    const char *slash = strrchr(path, '/');
+    size_t n = slash ? (size_t)(slash - path) : 0;
+    if (!path[0])
+        rt_bad(option, path, "must name a file");
+    if (stat(path, &st) == 0 && S_ISDIR(st.st_mode))
+        rt_bad(option, path, "is a directory");
+    if (n >= sizeof dir)
+        rt_bad(option, path, "the path is too long");
+    if (!slash)
+        strcpy(dir, ".");
+    else if (n == 0)
+        strcpy(dir, "/");
+    else {
+        memcpy(dir, path, n);
+        dir[n] = 0;
+    }
+    if (access(dir, W_OK | X_OK) != 0) {
+        char why[160];
+        snprintf(why, sizeof why, "cannot write in %s: %s", dir, strerror(errno));
+        rt_bad(option, path, why);
+    }
 }
 
 static double rt_number(const char *option, const char *value, double lo, double hi, const char *why)
@@ -394,6 +434,15 @@ static void rt_parse(int argc, char **argv, rt_options_t *o)
         if (o->save_params_path)
             rt_bad("--save-params", o->save_params_path, "needs --controller neurofuzzy");
     }
+    /* the outputs are written after the run: what would stop them is refused before the motor turns */
+    if (o->log_path && o->params_path && rt_same_file(o->log_path, o->params_path))
+        rt_bad("--log", o->log_path, "is the --params file: the log would overwrite it");
+    if (o->log_path && o->save_params_path && rt_same_file(o->log_path, o->save_params_path))
+        rt_bad("--log", o->log_path, "is also the --save-params file: one output would overwrite the other");
+    if (o->log_path)
+        rt_check_output("--log", o->log_path);
+    if (o->save_params_path)
+        rt_check_output("--save-params", o->save_params_path);
 }
 
 /* ------------------------------------------------------------------ time */
@@ -605,13 +654,36 @@ static void rt_print_faults(uint32_t f)
            f & FC_FAULT_SIGN_INCONSISTENT ? " SIGN_INCONSISTENT" : "");
 }
 
+/* Writes the log into a temporary file beside path and renames it into place: a failed write
+ * (a full disk) leaves no half log and an earlier file of that name untouched. */
 static int rt_write_log(const char *path, int64_t n, double ts)
 {
-    FILE *f = fopen(path, "w");
+    char tmp[4096 + 8];
+    FILE *f;
     int64_t k;
-    int ok;
-    if (!f)
+    int ok, fd, saved;
+    mode_t mask;
+    if (strlen(path) > 4096) {
+        errno = ENAMETOOLONG;
         return -1;
+    }
+    snprintf(tmp, sizeof tmp, "%s.XXXXXX", path);
+    fd = mkstemp(tmp);
+    if (fd < 0)
+        return -1;
+    mask = umask(0); /* mkstemp makes 0600; the log gets the usual permissions */
+    umask(mask);
+    f = fdopen(fd, "w");
+    if (!f || fchmod(fd, 0666 & ~mask) != 0) {
+        saved = errno;
+        if (f)
+            fclose(f);
+        else
+            close(fd);
+        unlink(tmp);
+        errno = saved;
+        return -1;
+    }
     fputs("t,reference,velocity,torque,t1,t2,latency_us,compute_us,phase\n", f);
     for (k = 0; k < n; ++k) {
         const rt_record_t *r = &rt_log[k];
@@ -619,7 +691,13 @@ static int rt_write_log(const char *path, int64_t n, double ts)
                 r->torque, r->t1, r->t2, r->latency_ns * 1e-3, r->compute_ns * 1e-3, (int)r->phase);
     }
     ok = !ferror(f);
-    return fclose(f) == 0 && ok ? 0 : -1;
+    ok = fclose(f) == 0 && ok;
+    if (ok && rename(tmp, path) == 0)
+        return 0;
+    saved = errno;
+    unlink(tmp);
+    errno = saved;
+    return -1;
 }
 
 /* ------------------------------------------------------------------ start-up check */

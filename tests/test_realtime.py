@@ -833,3 +833,47 @@ def test_the_tripping_sample_is_not_learned(faults, tmp_path):
     assert proc.returncode == EXIT["over-speed"] and "at t = 0.199 s" in proc.stdout
     assert run(faults, "--controller", "neurofuzzy", "--seconds", 0.199, "--save-params", clean).returncode == 0
     assert json.loads(tripped.read_text()) == json.loads(clean.read_text())
+
+
+# --------------------------------------------------------------------------- outputs checked before the motor turns
+
+
+def _trained(tmp_path):
+    path = tmp_path / "trained.json"
+    fc.ControllerRuntime(presets.neurofuzzy_controller()).save_params(path)
+    return path
+
+
+@pytest.mark.parametrize(
+    "log, save, why",
+    [
+        ("trained.json", None, "is the --params file: the log would overwrite it"),  # the params were lost
+        ("link.json", None, "is the --params file"),  # the same file by another name
+        ("out.json", "out.json", "is also the --save-params file"),
+        ("", None, "must name a file"),
+        (".", None, "is a directory"),
+        ("no/such/dir/log.csv", None, "cannot write in no/such/dir"),  # was found only after the run
+    ],
+)
+def test_outputs_that_cannot_be_written_are_refused_at_start(exe, tmp_path, log, save, why):
+    params = _trained(tmp_path)
+    (tmp_path / "link.json").symlink_to(params)
+    before = params.read_bytes()
+    args = ["--controller", "neurofuzzy", "--seconds", 0.05, "--priority", 0, "--params", params, "--log", log]
+    args += ["--save-params", save] if save else []
+    proc = subprocess.run(
+        [str(exe), *map(str, args)], capture_output=True, text=True, timeout=20, env=SAN_ENV, cwd=tmp_path
+    )
+    assert proc.returncode == 2, proc.stderr
+    assert proc.stdout == "" and proc.stderr.count("\n") == 1 and why in proc.stderr, proc.stderr
+    assert params.read_bytes() == before
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["link.json", "trained.json"]
+
+
+def test_the_log_is_written_whole_or_not_at_all(exe, tmp_path):
+    old = tmp_path / "log.csv"
+    old.write_text("an earlier log\n")
+    proc = run(exe, "--seconds", 0.05, "--priority", 0, log=old)
+    assert proc.returncode == 0, proc.stderr
+    assert read_log(old).size == 50
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["log.csv"]  # no temporary file left beside it

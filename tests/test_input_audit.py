@@ -244,3 +244,38 @@ def test_a_user_plant_that_returns_no_number_is_named(returned):
     loop = fc.PlantLoop(lambda u: returned, fc.PIController())
     with pytest.raises(FieldError, match=r"^plant: step\(torque\) must return the measured velocity"):
         loop.run(np.ones(5))
+
+
+# --------------------------------------------------------------------------- parameter sets
+
+
+@pytest.mark.parametrize(
+    "name, words",
+    [
+        (".", "cannot write: is a directory"),  # was IsADirectoryError naming the temporary file
+        ("no/such/dir/p.json", "no/such/dir/p.json: cannot write: No such file or directory"),
+        ("", "cannot write: the file name is empty"),
+    ],
+)
+def test_save_params_names_the_file_it_cannot_write(tmp_path, monkeypatch, name, words):
+    monkeypatch.chdir(tmp_path)
+    rt = fc.ControllerRuntime(presets.neurofuzzy_controller())
+    with pytest.raises(fc.ParamsError) as info:
+        rt.save_params(name)
+    assert words in str(info.value) and ".tmp" not in str(info.value)
+    assert list(tmp_path.iterdir()) == []  # no temporary file left anywhere
+    assert list(tmp_path.parent.glob(f"{tmp_path.name}*.tmp")) == []
+
+
+def test_a_parameter_set_holding_numpy_values_loads():
+    rt = fc.ControllerRuntime(presets.neurofuzzy_controller())
+    d = rt.get_params()
+    d["nfn"]["weights"] = np.array(d["nfn"]["weights"]) + 0.25
+    d["commissioning"]["pi_kp"] = np.array(3.5)
+    d["nni"]["hidden"] = np.int64(d["nni"]["hidden"])
+    rt.set_params(d)
+    back = rt.get_params()
+    assert back["nfn"]["weights"] == d["nfn"]["weights"].tolist() and back["commissioning"]["pi_kp"] == 3.5
+    d["nni"]["use_bias"] = np.array([True])  # an array where a boolean belongs is still refused
+    with pytest.raises(fc.ParamsError, match=r"^nni.use_bias: "):
+        rt.set_params(d)

@@ -277,8 +277,23 @@ def _check_schema(value) -> None:
         raise _schema_error(err)
 
 
+def _plain(value):
+    """numpy values as the Python ones JSON holds (an array as a list, a scalar or 0-d array as its
+    number, np.bool_ as bool, which the format then refuses where a number belongs)."""
+    if isinstance(value, dict):
+        return {k: _plain(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_plain(v) for v in value]
+    if type(value).__module__ == "numpy" and hasattr(value, "tolist"):
+        return value.tolist()
+    return value
+
+
 def validate(value) -> dict:
-    """``value`` checked against the format; returns a copy with counts as int and values as float."""
+    """``value`` checked against the format; returns a copy with counts as int and values as float.
+
+    numpy arrays and scalars in a dict are taken as the lists and numbers they hold."""
+    value = _plain(value)
     _check_schema(value)
     nni, nfn = value["nni"], value["nfn"]
     hidden = int(nni["hidden"])
@@ -341,7 +356,15 @@ def write(path, params: dict) -> None:
     """Writes a parameter set atomically: the file is complete or untouched."""
     from fricomp._io import atomic_write_text
 
-    atomic_write_text(path, dumps(params))
+    text = dumps(params)
+    if not str(path):
+        raise ParamsError("", "cannot write: the file name is empty")
+    if os.path.isdir(path):  # the temporary file would go beside it, into its parent
+        raise ParamsError("", "cannot write: is a directory", file=path)
+    try:
+        atomic_write_text(path, text)
+    except OSError as exc:  # the message names the file asked for, not the temporary one
+        raise ParamsError("", f"cannot write: {exc.strerror or exc}", file=path) from None
 
 
 def _values(d: dict):

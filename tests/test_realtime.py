@@ -803,8 +803,15 @@ def test_signal_stops_with_128_plus_n(faults, sig):
 
 
 def test_unwritable_log_is_exit_8(exe, tmp_path):
-    proc = run(exe, "--seconds", 0.02, "--log", tmp_path / "no" / "such" / "dir.csv")
+    # a log that cannot be written at the end of the run: a name the file system takes, but not
+    # the temporary name beside it (7 characters longer than NAME_MAX = 255)
+    log = tmp_path / ("a" * 246 + ".csv")
+    proc = run(exe, "--seconds", 0.02, "--log", log)
     assert proc.returncode == EXIT["output"] and "--log" in proc.stderr
+    assert list(tmp_path.iterdir()) == []
+    # one that cannot be written at all is refused before the run (it was exit 8 after it)
+    proc = run(exe, "--seconds", 0.02, "--log", tmp_path / "no" / "such" / "dir.csv")
+    assert proc.returncode == EXIT["usage"] and "--log" in proc.stderr and proc.stdout == ""
 
 
 def test_overspeed_window_grows_on_a_coarse_encoder(exe):

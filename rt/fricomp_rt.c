@@ -185,8 +185,8 @@ static void rt_check_output(const char *option, const char *path)
         dir[n] = 0;
     }
     if (access(dir, W_OK | X_OK) != 0) {
-        char why[160];
-        snprintf(why, sizeof why, "cannot write in %s: %s", dir, strerror(errno));
+        char why[sizeof dir + 160];
+        snprintf(why, sizeof why, "cannot write in %s: %.120s", dir, strerror(errno));
         rt_bad(option, path, why);
     }
 }

@@ -279,3 +279,34 @@ def test_a_parameter_set_holding_numpy_values_loads():
     d["nni"]["use_bias"] = np.array([True])  # an array where a boolean belongs is still refused
     with pytest.raises(fc.ParamsError, match=r"^nni.use_bias: "):
         rt.set_params(d)
+
+
+# --------------------------------------------------------------------------- the Gymnasium environments
+
+
+BAD_ACTIONS = [None, "x", np.array([True]), np.array([0.1, 0.2]), np.array([math.nan]), [math.inf]]
+
+
+@pytest.mark.parametrize("action", BAD_ACTIONS)
+def test_an_env_action_that_is_not_one_finite_number_is_refused(action):
+    from fricomp import gym as fg
+
+    env = fg.FrictionCompensationEnv()
+    env.reset(seed=1)
+    with pytest.raises(fg.EnvOptionError, match=r"^action: must be"):  # None was NaN, [0.1, 0.2] was 0.1
+        env.step(action)
+    env.step(np.array([0.1], dtype=np.float32))  # the env still runs
+    vec = fg.FrictionCompensationVectorEnv(num_envs=2)
+    vec.reset(seed=1)
+    with pytest.raises(fg.EnvOptionError, match=r"^action: must be"):
+        vec.step(np.array([math.nan, 0.0]))
+
+
+def test_env_options_are_numbers_and_reset_takes_none():
+    from fricomp import gym as fg
+
+    for value in (True, "0.001"):
+        with pytest.raises(fg.EnvOptionError, match=r"^period: .* is not a number"):
+            fg.FrictionCompensationEnv(period=value)
+    with pytest.raises(fg.EnvOptionError, match=r"^options: "):  # was silently ignored
+        fg.FrictionCompensationEnv().reset(seed=1, options={"friction": "lugre"})

@@ -97,31 +97,12 @@ class EnvOptionError(ValueError):
     """A bad environment option; the message is one line naming the option."""
 
 
-def _no_reset_options(options) -> None:
-    """``reset(options=...)``: every option is a constructor keyword; one given here was silently ignored."""
-    if options:
-        names = ", ".join(sorted(map(str, options)))
-        raise EnvOptionError(
-            f"reset options: this environment takes none (got {names}); pass them to the constructor "
-            "(gymnasium.make(..., reference=...)), which checks them"
-        )
-
-
-def _actions(action, count: int) -> np.ndarray:
-    """The action(s) as float64, ``count`` values; a wrong size or a non-number is one line naming ``action``."""
-    try:
-        a = np.asarray(action, dtype=np.float64).reshape(-1)
-    except (TypeError, ValueError):
-        raise ValueError(f"action: must be numbers, got {action!r}"[:200]) from None
-    if a.size != count:
-        raise ValueError(f"action: must hold {count} value{'s' if count > 1 else ''}, got shape {np.shape(action)}")
-    return a
-
-
 # --------------------------------------------------------------------------- options
 
 
 def _number(name, value, low=None, *, strict=False) -> float:
+    if isinstance(value, (bool, np.bool_, str, bytes)):  # float() would take True as 1 and "0.001" as a number
+        raise EnvOptionError(f"{name}: {value!r} is not a number")
     try:
         v = float(value)
     except (TypeError, ValueError):
@@ -486,7 +467,7 @@ class FrictionCompensationEnv(gymnasium.Env):
         return np.array((r, y, r - y, e.error_integral, e.measured_past, e.torque_past), dtype=np.float32)
 
     def reset(self, *, seed=None, options=None):
-        _no_reset_options(options)
+        _no_options(options)
         super().reset(seed=seed)
         self.kind, self._ref, info = self._episodes.build(self.np_random, self._env)
         self._k = 0
@@ -497,7 +478,7 @@ class FrictionCompensationEnv(gymnasium.Env):
     def step(self, action):
         if self._ref is None:
             raise RuntimeError("step() before reset()")
-        a = float(_actions(action, 1)[0])
+        a = float(action) if type(action) is float and math.isfinite(action) else float(_actions(action, 1)[0])
         ref = self._ref
         n = ref.size
         k = self._k
@@ -516,6 +497,22 @@ class FrictionCompensationEnv(gymnasium.Env):
             reward -= self.action_weight * a * a
         info = {"velocity": w, "torque": out.torque, "t2": out.t2, "friction": out.friction, "faults": out.faults}
         return self._obs(k if k < n else n - 1), float(reward), False, truncated, info
+
+
+def _actions(action, n: int, dtype=np.float64) -> np.ndarray:
+    """``n`` finite torques [N·m] from an action (None, text, booleans or another count are refused)."""
+    arr = np.asarray(action)
+    if arr.size != n or arr.dtype.kind not in "fiu":
+        raise EnvOptionError(f"action: must be {n} number{'s' if n > 1 else ''}, got {action!r}"[:200])
+    out = arr.astype(dtype).reshape(n)
+    if not np.all(np.isfinite(out)):
+        raise EnvOptionError(f"action: must be finite, got {action!r}"[:200])
+    return out
+
+
+def _no_options(options) -> None:
+    if options:  # nothing is read from them: an option given here would be silently ignored
+        raise EnvOptionError(f"options: reset() takes none (set them when making the env), got {options!r}"[:200])
 
 
 class FrictionCompensationVectorEnv(gymnasium.vector.VectorEnv):
@@ -596,7 +593,7 @@ class FrictionCompensationVectorEnv(gymnasium.vector.VectorEnv):
         )
 
     def reset(self, *, seed=None, options=None):
-        _no_reset_options(options)
+        _no_options(options)
         if seed is not None:
             seeds = seed if isinstance(seed, (list, tuple)) else [int(seed)] * self.num_envs
             self._rngs = [np.random.default_rng([int(s), i]) for i, s in enumerate(seeds)]

@@ -213,14 +213,16 @@ def test_an_action_of_the_wrong_size_and_reset_options_are_refused_in_one_line()
         with pytest.raises(ValueError, match="^action: ") as err:
             env.step(bad)
         assert "\n" not in str(err.value)
-    with pytest.raises(fg.EnvOptionError, match="reset options.*reference"):
+    with pytest.raises(fg.EnvOptionError, match=r"^options: reset\(\) takes none.*reference"):
         env.reset(seed=1, options={"reference": "sine"})
     env.reset(seed=1, options={})  # none given: as before
-    obs, *_ = env.step(np.array([np.nan], np.float32))  # a non-finite action is taken as 0, as documented
+    with pytest.raises(fg.EnvOptionError, match="^action: must be finite"):  # a NaN action made the reward NaN
+        env.step(np.array([np.nan], np.float32))
+    obs, *_ = env.step(np.array([0.5], np.float32))  # the episode goes on after a refused action
     assert np.all(np.isfinite(obs))
     venv = fg.FrictionCompensationVectorEnv(num_envs=3)
-    with pytest.raises(fg.EnvOptionError, match="reset options"):
+    with pytest.raises(fg.EnvOptionError, match=r"^options: reset\(\) takes none"):
         venv.reset(seed=1, options={"family": "montecarlo"})
     venv.reset(seed=1)
-    with pytest.raises(ValueError, match="^action: must hold 3 values"):
+    with pytest.raises(ValueError, match="^action: must be 3 numbers"):
         venv.step(np.zeros(2))

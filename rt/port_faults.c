@@ -173,7 +173,8 @@ static int faults_motor_item(const char *key, const char *v)
 static int faults_parse(const char *device, int *friction)
 {
     char spec[512], *item, *save = NULL;
-    int i;
+    const char *seen[64]; /* the keys so far: one given twice would silently keep the last */
+    int i, n_seen = 0;
     for (i = 0; i < F_COUNT; ++i)
         faults_sched[i].kind = SCHED_NEVER;
     *friction = 1;
@@ -192,6 +193,11 @@ static int faults_parse(const char *device, int *friction)
             return faults_bad(item, "expected key=value");
         *eq = 0;
         v = eq + 1;
+        for (i = 0; i < n_seen; ++i)
+            if (strcmp(seen[i], item) == 0)
+                return faults_bad(item, "given more than once");
+        if (n_seen < (int)(sizeof seen / sizeof seen[0]))
+            seen[n_seen++] = item;
         for (i = 0; i < F_COUNT; ++i)
             if (strcmp(item, faults_keys[i]) == 0)
                 break;

@@ -76,6 +76,7 @@ static int sim_real(const char *s, double *out)
 static int sim_parse(const char *device, int *friction, double *scale, int *delay, double *lag)
 {
     char spec[256], *item, *next;
+    unsigned seen = 0;
     *friction = 1;
     *scale = 1;
     *delay = 0;
@@ -88,7 +89,9 @@ static int sim_parse(const char *device, int *friction, double *scale, int *dela
         return sim_bad(device, "too long");
     strcpy(spec, device + 4);
     for (item = spec; item; item = next) {
+        static const char *const keys[] = {"friction", "scale", "delay", "lag"};
         char *eq;
+        unsigned k;
         next = strchr(item, ',');
         if (next)
             *next++ = 0;
@@ -97,6 +100,13 @@ static int sim_parse(const char *device, int *friction, double *scale, int *dela
         double x;
         if (eq)
             *eq = 0;
+        /* an item given twice (nofriction counts as friction) would silently keep the last */
+        for (k = 0; k < sizeof keys / sizeof keys[0]; ++k)
+            if (strcmp(item, keys[k]) == 0 || (k == 0 && strcmp(item, "nofriction") == 0)) {
+                if (seen & (1u << k))
+                    return sim_bad(keys[k], "given more than once");
+                seen |= 1u << k;
+            }
         if (!eq && strcmp(item, "nofriction") == 0)
             *friction = 0;
         else if (eq && strcmp(item, "friction") == 0 && (strcmp(v, "0") == 0 || strcmp(v, "1") == 0))

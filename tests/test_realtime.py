@@ -745,6 +745,9 @@ def test_a_delayed_simulated_drive_at_50_hz_commissions_after_restarts(faults, t
         ("sim:friction=2", "friction=2: must be 0 or 1"),
         ("sim:torque=3", "torque=3: not an item of the simulated motor"),
         ("simulated", "simulated: expected sim or sim:item,..."),
+        # an item given twice kept the last one silently
+        ("sim:scale=1,scale=2", "scale: given more than once"),
+        ("sim:nofriction,friction=1", "friction: given more than once"),
     ],
 )
 def test_bad_simulated_motor_items_are_one_line(exe, device, message):
@@ -752,6 +755,14 @@ def test_bad_simulated_motor_items_are_one_line(exe, device, message):
     assert proc.returncode == EXIT["port"] and "stop port-open" in proc.stderr
     lines = [line for line in proc.stderr.splitlines() if line.startswith("port_sim:")]
     assert len(lines) == 1 and message in lines[0], proc.stderr
+
+
+@pytest.mark.parametrize("device", ["faults:clock=sim,lag=0.001,lag=0.002", "faults:seed=1,read_fail=never,seed=2"])
+def test_a_fault_port_key_given_twice_is_refused(faults, device):
+    proc = run(faults, "--seconds", 0.01, "--device", device)
+    assert proc.returncode == EXIT["port"] and "stop port-open" in proc.stderr
+    lines = [line for line in proc.stderr.splitlines() if line.startswith("port_faults: --device")]
+    assert len(lines) == 1 and "given more than once" in lines[0], proc.stderr
 
 
 def test_startup_check_refuses_a_rate_it_cannot_keep(faults):

@@ -715,8 +715,9 @@ def test_a_delayed_simulated_drive_at_50_hz_commissions_after_restarts(faults, t
     """--rate 50 on a motor with a 2 ms lag and a period of delay (port_sim's lag and delay items): the paper's PI
     oscillates between the torque limits. With the over-speed trip raised the controller's commissioning sees the
     loop run away both ways, starts its excitation again with gentler gains (the report: PI gains x 0.25 after 3
-    restarts and a last retune step) and compensates: measured 0.16 rad/s RMS over the last 8 s against PI's 6.0. With the default trip
-    (5 rad/s here) the loop's safety stops the run first, 0.16 s in: over-speed, exit 4, 0 N·m written."""
+    restarts and a last retune step) and compensates: measured 0.16 rad/s RMS over the last 8 s against PI's 6.0.
+    With the default trip (5 rad/s here) the loop's safety stops the run first, 0.16 s in: over-speed, exit 4, 0 N·m
+    written."""
     device = ("--device", "faults:clock=sim,torque_delay=1,lag=0.002")
     common = ("--rate", 50, "--reference", "sine", "--seconds", 45, *device)
     out = {}

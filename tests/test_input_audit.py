@@ -255,6 +255,7 @@ def test_a_user_plant_that_returns_no_number_is_named(returned):
         (".", "cannot write: is a directory"),  # was IsADirectoryError naming the temporary file
         ("no/such/dir/p.json", "no/such/dir/p.json: cannot write: No such file or directory"),
         ("", "cannot write: the file name is empty"),
+        (None, "cannot write: the file name must be a path, got None"),  # was os.stat's TypeError
     ],
 )
 def test_save_params_names_the_file_it_cannot_write(tmp_path, monkeypatch, name, words):
@@ -265,6 +266,13 @@ def test_save_params_names_the_file_it_cannot_write(tmp_path, monkeypatch, name,
     assert words in str(info.value) and ".tmp" not in str(info.value)
     assert list(tmp_path.iterdir()) == []  # no temporary file left anywhere
     assert list(tmp_path.parent.glob(f"{tmp_path.name}*.tmp")) == []
+
+
+@pytest.mark.parametrize("name", [None, 3.5])
+def test_load_params_of_a_name_that_is_not_a_path_is_a_params_error(name):
+    rt = fc.ControllerRuntime(presets.neurofuzzy_controller())
+    with pytest.raises(fc.ParamsError, match="cannot open: the file name must be a path"):
+        rt.load_params(name)  # was os.open's TypeError
 
 
 def test_a_parameter_set_holding_numpy_values_loads():

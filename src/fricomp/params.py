@@ -180,6 +180,8 @@ def parse(data: bytes) -> dict:
 
 def read(path) -> dict:
     """:func:`parse` of a file: only a regular file is read (a FIFO or a device is refused unread)."""
+    if not isinstance(path, (str, bytes, os.PathLike)):  # None, a number: os.open's TypeError named no file
+        raise ParamsError("", f"cannot open: the file name must be a path, got {path!r}"[:200])
     try:
         return _read(path)
     except ParamsError as err:
@@ -357,6 +359,8 @@ def write(path, params: dict) -> None:
     from fricomp._io import atomic_write_text
 
     text = dumps(params)
+    if not isinstance(path, (str, bytes, os.PathLike)):  # None, a number: os.stat's TypeError named no file
+        raise ParamsError("", f"cannot write: the file name must be a path, got {path!r}"[:200])
     if not str(path):
         raise ParamsError("", "cannot write: the file name is empty")
     if os.path.isdir(path):  # the temporary file would go beside it, into its parent

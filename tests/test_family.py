@@ -244,3 +244,18 @@ def test_the_ablation_script_builds_every_variant_and_prints_the_ratios(capsys):
         del sys.modules["ablation_drives"]
     out = capsys.readouterr().out
     assert "| default | 1 |" in out and "max NF/PI: median" in out
+
+
+def test_the_kick_after_a_breakaway_is_where_the_maximum_error_is_lost():
+    """docs/learning.md, fifth round: seed 4 case 117 (0.05 Hz triangle, 3.8 ms of latency, J x0.56) is worse
+    than PI on the maximum error only, and bench/breakaway_kick.py says why: the maximum is the kick within a
+    few latencies after the reversal, the size of (F_s - F_c) L / J, with the learned level at or above F_s."""
+    mod = bench_scripts.load("breakaway_kick")
+    a = mod.anatomy(4, 117)
+    assert a["reference"] == "triangle" and a["after"] == "crossing"
+    assert a["neurofuzzy"] > (1 + mc.WORSE_MARGIN) * a["pi"]
+    assert 0 < a["at"] < 10 * a["latency"]
+    assert a["level"] >= a["breakaway"] > a["coulomb"]
+    kick = a["kick"][a["direction"]]
+    assert kick == pytest.approx((a["breakaway"] - a["coulomb"]) * a["latency"] / a["inertia"])
+    assert 0.7 * a["neurofuzzy"] < kick < 1.3 * a["neurofuzzy"]

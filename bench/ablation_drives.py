@@ -78,6 +78,8 @@ VARIANTS = {
     "rest 200 Kp after 10 ms": _v(rest_gain=200 * KP, rest_samples=10),
     # the default's own rest settings, spelled out: for a core of another commit (docs/learning.md)
     "rest 100 Kp after 10 ms": _v(rest_gain=100 * KP, rest_samples=10),
+    "rest 100 Kp after 5 ms": _v(rest_gain=100 * KP, rest_samples=5),
+    "rest 100 Kp after 3 ms": _v(rest_gain=100 * KP, rest_samples=3),
     "rest 100 Kp after 40 ms": _v(rest_gain=100 * KP, rest_samples=40),
     "learning 60 s (rest 10 Kp after 20 ms)": _v(
         rest_gain=10 * KP, rest_samples=20, commission=Commission(enable=True, learn_time=60.0)

@@ -338,12 +338,29 @@ def run_case(
     )
 
 
+def _cut(value: float, pi: float) -> float:
+    """1 - value / pi; a PI with nothing to cut (0: it never sticks) gives NaN, or -inf if value > 0."""
+    if pi > 0:
+        return 1 - value / pi
+    return float("nan") if value == 0 else float("-inf")
+
+
 TARGETS = {"stuck_cut": 0.70, "rms_cut": 0.30, "steady_state_error": 1.0, "extra_overshoot": 5.0}
 """The paper preset's acceptance targets against PI with the same gains (issue 3)."""
 
 
-def compare_with_pi(make_controller, seeds=range(1, 21), plant=None, noise_std: float | None = None) -> list[dict]:
-    """Score a controller against PI on the sine and the step, one row per seed.
+def compare_with_pi(
+    make_controller,
+    seeds=range(1, 21),
+    plant=None,
+    noise_std: float | None = None,
+    *,
+    period: float = presets.PERIOD,
+) -> list[dict]:
+    """Score a controller against PI with the same gains on the sine and the step, one row per seed.
+
+    The PI is the controller's own PI (its gains and torque limit: on a drive of another
+    torque scale, the drive's PI), ``presets.paper_pi()`` for a controller without one.
 
     Parameters
     ----------
@@ -353,21 +370,29 @@ def compare_with_pi(make_controller, seeds=range(1, 21), plant=None, noise_std: 
         Each seed also seeds the sensor noise (``presets.paper_sensor(seed)``).
     plant : Plant, or a plant of your own, optional
         Default ``presets.paper_plant()``. A plant of your own (see :func:`closed_loop`)
-        measures for itself, and needs a ``reset()`` for every run to start at rest.
+        measures for itself, and needs a ``reset()`` for every run to start at rest (a
+        plant without one is refused: each run would start where the last one stopped).
     noise_std : float, optional
         Sensor noise [rad/s] of fricomp's plant; default the preset's (``presets.paper_sensor``).
+    period : float, default presets.PERIOD
+        Control period Ts [s] of every run (a plant of your own must advance by this much per step).
 
     Returns
     -------
     list of dict
         Per seed: PI's and the controller's sine and step metrics, the relative cuts
-        ``stuck_cut`` and ``rms_cut`` (fractions), ``extra_overshoot`` (percentage
-        points) and ``passed`` against :data:`TARGETS`.
+        ``stuck_cut`` and ``rms_cut`` (fractions; NaN when PI's value is 0 and so is the
+        controller's, -inf when only PI's is: a PI that never sticks has no dead zone to
+        cut), ``extra_overshoot`` (percentage points) and ``passed`` against :data:`TARGETS`.
     """
     from fricomp.controllers import PIController
 
     plant = plant if plant is not None else presets.paper_plant()
-    pi = PIController(pi=presets.paper_pi())
+    if not isinstance(plant, Plant) and not callable(getattr(plant, "reset", None)):
+        raise TypeError(
+            "plant: compare_with_pi runs the PI and the controller on the same plant, each from rest; "
+            "a plant of your own needs a reset() method that puts it at rest"
+        )
     rows = []
     for seed in seeds:
         if not isinstance(plant, Plant):
@@ -377,11 +402,13 @@ def compare_with_pi(make_controller, seeds=range(1, 21), plant=None, noise_std: 
         else:
             sensor = presets.paper_sensor(seed, noise_std)
         ctrl = make_controller(seed)
+        # PI with the same gains: the controller's own (a drive's gains and torque limit), not the paper's
+        pi = PIController(pi=getattr(ctrl, "pi", None) or presets.paper_pi())
         row = {"seed": seed}
         for kind in ("sine", "step"):
-            row[f"pi_{kind}"] = run_case(pi, plant, sensor, kind, keep_signals=False).metrics
+            row[f"pi_{kind}"] = run_case(pi, plant, sensor, kind, period=period, keep_signals=False).metrics
             try:
-                row[f"nf_{kind}"] = run_case(ctrl, plant, sensor, kind, keep_signals=False).metrics
+                row[f"nf_{kind}"] = run_case(ctrl, plant, sensor, kind, period=period, keep_signals=False).metrics
             except PretrainingError as exc:
                 row["error"] = str(exc)
         if "error" in row:
@@ -389,8 +416,8 @@ def compare_with_pi(make_controller, seeds=range(1, 21), plant=None, noise_std: 
             rows.append(row)
             continue
         s_pi, s_nf, t_pi, t_nf = row["pi_sine"], row["nf_sine"], row["pi_step"], row["nf_step"]
-        row["stuck_cut"] = 1 - s_nf["stuck_time_per_crossing"] / s_pi["stuck_time_per_crossing"]
-        row["rms_cut"] = 1 - s_nf["rms_error"] / s_pi["rms_error"]
+        row["stuck_cut"] = _cut(s_nf["stuck_time_per_crossing"], s_pi["stuck_time_per_crossing"])
+        row["rms_cut"] = _cut(s_nf["rms_error"], s_pi["rms_error"])
         row["extra_overshoot"] = t_nf["overshoot"] - t_pi["overshoot"]
         row["passed"] = bool(
             row["stuck_cut"] >= TARGETS["stuck_cut"]

@@ -1,0 +1,95 @@
+"""Findings of the audit on plants that are not fricomp's own (plain-Python plants, the protocol's any-plant path)."""
+
+import math
+
+import numpy as np
+import pytest
+
+import fricomp as fc
+from fricomp import presets, protocol
+
+
+class ScaledMotor:
+    """J dw/dt = T - B w - F_c sgn(w) on s x the paper motor's J, B and Coulomb level (explicit Euler, 10 sub-steps).
+
+    A drive with s x the torques of the paper's: it moves as the paper motor under s x the paper's PI.
+    """
+
+    def __init__(self, scale=1.0, period=0.001):
+        self.J, self.B, self.Fc = 0.0143 * scale, 0.9385 * scale, 0.3 * scale
+        self.period, self.steps = period, 0
+        self.reset()
+
+    def reset(self):
+        self.velocity = 0.0
+
+    def step(self, torque):
+        self.steps += 1
+        h = self.period / 10
+        for _ in range(10):
+            w = self.velocity
+            if w == 0.0 and abs(torque) <= self.Fc:
+                continue
+            d = math.copysign(1.0, w) if w != 0.0 else math.copysign(1.0, torque)
+            new = w + h * (torque - self.B * w - d * self.Fc) / self.J
+            self.velocity = 0.0 if w != 0.0 and (new > 0) != (w > 0) else new
+        return self.velocity
+
+
+def _drive_pi(scale):
+    return fc.PI(kp=4.0 * scale, ki=2.0 * scale, output_limit=10.0 * scale, anti_windup=True)
+
+
+def test_compare_with_pi_compares_against_the_controllers_own_pi():
+    """On a 100 N·m drive (the paper motor x 10, the PI x 10) the baseline is that drive's PI, not the paper's
+    Kp = 4, |T| <= 10: against itself a PI cuts nothing. Before, the baseline was presets.paper_pi() whatever
+    the controller: a 10 x too weak PI, whose RMS error (0.68 rad/s against 0.18 on the sine) made the
+    default's cut look like 94 % instead of 78 %."""
+    rows = protocol.compare_with_pi(lambda s: fc.PIController(pi=_drive_pi(10.0)), seeds=[1], plant=ScaledMotor(10))
+    row = rows[0]
+    for kind in ("sine", "step"):
+        for key in ("rms_error", "max_error"):
+            assert row[f"pi_{kind}"][key] == row[f"nf_{kind}"][key], (kind, key)
+    assert row["rms_cut"] == 0.0 and row["stuck_cut"] == 0.0
+    # the paper's controllers carry the paper's PI: their comparisons are unchanged
+    assert presets.paper_neurofuzzy_controller(1).pi == presets.paper_pi() == presets.neurofuzzy_controller(1).pi
+
+
+def test_compare_with_pi_refuses_a_user_plant_without_reset():
+    """Each run must start at rest; a bare callable used to go on from the last run's state (the neuro-fuzzy
+    step run started at -1 rad/s: maximum error 2.0 on a 1 rad/s step) and the row still said passed."""
+    motor = ScaledMotor()
+    with pytest.raises(TypeError, match=r"plant: .*reset\(\)"):
+        protocol.compare_with_pi(lambda s: fc.PIController(), seeds=[1], plant=motor.step)
+    assert motor.steps == 0  # refused before anything ran
+
+
+def test_compare_with_pi_takes_the_period():
+    """Every run at the given period: the 8 s sine and the 10 s step, for PI and the controller."""
+    motor = ScaledMotor(period=0.004)
+    rows = protocol.compare_with_pi(lambda s: fc.PIController(), seeds=[1], plant=motor, period=0.004)
+    assert motor.steps == 2 * (2000 + 2500)
+    assert rows[0]["pi_sine"]["stuck_time_per_crossing"] > 0.05  # 250 Hz: the PI sticks as at 1 kHz
+
+
+class NeverStill:
+    """A shaft that never comes near rest (a PI loop oscillating at the torque limit): nothing ever sticks."""
+
+    def reset(self):
+        self.velocity, self.k = 5.0, 0
+
+    def step(self, torque):
+        self.k += 1
+        self.velocity = 5.0 if self.k % 2 == 0 else -5.0
+        return self.velocity
+
+
+def test_compare_with_pi_when_the_pi_never_sticks():
+    """A PI with no stuck time has no dead zone to cut: the cut is NaN (not passed), not a ZeroDivisionError
+    (measured on a light motor, J x 0.1 without lag, whose PI oscillates between the torque limits)."""
+    plant = NeverStill()
+    plant.reset()
+    rows = protocol.compare_with_pi(lambda s: fc.PIController(), seeds=[1], plant=plant)
+    assert rows[0]["pi_sine"]["stuck_time_per_crossing"] == 0.0
+    assert np.isnan(rows[0]["stuck_cut"]) and rows[0]["passed"] is False
+    assert protocol._cut(0.1, 0.0) == -np.inf and protocol._cut(0.05, 0.1) == pytest.approx(0.5)

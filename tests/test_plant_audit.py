@@ -93,3 +93,72 @@ def test_compare_with_pi_when_the_pi_never_sticks():
     assert rows[0]["pi_sine"]["stuck_time_per_crossing"] == 0.0
     assert np.isnan(rows[0]["stuck_cut"]) and rows[0]["passed"] is False
     assert protocol._cut(0.1, 0.0) == -np.inf and protocol._cut(0.05, 0.1) == pytest.approx(0.5)
+
+
+class CoggingMotor:
+    """The paper motor with Stribeck friction and stiction, a 1 ms current-loop lag and a cogging torque
+    A sin(n x) (position-dependent); or, with ``load``, a 10 Hz flexible coupling to a load of 3 x its inertia.
+
+    Explicit Euler, 0.1 ms sub-steps; step(command) applies the command for 1 ms and returns the true velocity.
+    """
+
+    def __init__(self, cogging=0.6, n=8, flexible=False):
+        self.A, self.n, self.flexible = cogging, n, flexible
+        self.J = 0.0143 * (0.5 if flexible else 1.0)
+        self.JL = 3 * self.J
+        self.k = self.JL * (2 * math.pi * 10) ** 2
+        self.reset()
+
+    def reset(self):
+        self.velocity = self.position = self.torque = self.wl = self.xl = 0.0
+
+    def step(self, command):
+        h = 1e-4
+        for _ in range(10):
+            self.torque += h / 0.001 * (command - self.torque)
+            w = self.velocity
+            ext = self.A * math.sin(self.n * self.position)
+            if self.flexible:
+                spring = self.k * (self.position - self.xl) + 0.05 * (w - self.wl)
+                ext += spring
+                self.wl += h * spring / self.JL
+                self.xl += h * self.wl
+            net = self.torque - ext
+            if w == 0.0 and abs(net) <= 0.5:
+                continue
+            d = math.copysign(1.0, w) if w != 0.0 else math.copysign(1.0, net)
+            friction = d * (0.3 + 0.2 * math.exp(-((w / 0.05) ** 2)))
+            new = w + h * (net - 0.9385 * w - friction) / self.J
+            self.velocity = 0.0 if w != 0.0 and (new > 0) != (w > 0) else new
+            self.position += h * self.velocity
+        return self.velocity
+
+
+def _stepped(controller, motor, reference):
+    rt, velocity, m = fc.ControllerRuntime(controller, 0.001), np.empty_like(reference), 0.0
+    for k, r in enumerate(reference):
+        u = rt.step(float(r), m)
+        velocity[k] = motor.velocity
+        m = motor.step(u)
+    return velocity, rt
+
+
+@pytest.mark.parametrize("flexible", [False, True], ids=["cogging", "flexible-load"])
+def test_commissioning_does_not_retune_a_mode_the_pi_gain_does_not_move(flexible):
+    """The final retune lowered Kp and Ki by 1/sqrt(2) steps while the fit's slowest mode lay beyond
+    retune_radius (0.97) and each step moved it inward by anything at all. With a cogging torque (0.6 N·m,
+    8 per turn) or a 10 Hz flexible load that mode is the disturbance's or the resonance's, not the PI
+    loop's: 1/4 of Kp moved it 0.9908 -> 0.9888 (cogging), 0.9726 -> 0.9712 (flexible), and the retune went
+    to the last step. Scored RMS then 0.253 rad/s (1.2 x PI's 0.212) and 0.123 (0.040 without the retune);
+    now a step must move the mode by a tenth of 1 - retune_radius: no retune, 0.102 and 0.040."""
+    t = np.arange(0.0, 38.0, 0.001)
+    reference = np.sin(2 * np.pi * 0.25 * t)
+    last = t >= 30.0
+    velocity, rt = _stepped(presets.neurofuzzy_controller(1), CoggingMotor(flexible=flexible), reference)
+    assert rt.phase == fc.Phase.COMPENSATE
+    ident = rt.identification
+    assert ident["loop_radius"] > 0.97 and ident["pi_scale"] == 1.0
+    pi_velocity, _ = _stepped(fc.PIController(pi=presets.paper_pi()), CoggingMotor(flexible=flexible), reference)
+    rms = float(np.sqrt(np.mean((reference[last] - velocity[last]) ** 2)))
+    pi_rms = float(np.sqrt(np.mean((reference[last] - pi_velocity[last]) ** 2)))
+    assert rms < 0.6 * pi_rms

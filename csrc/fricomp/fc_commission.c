@@ -7,6 +7,9 @@
 #define FC_COMMISSION_SAMPLES_MAX 1e15          /* 31 700 years at 1 MHz */
 #define FC_RETUNE_STEP FC_R(0.7071067811865476) /* 1/sqrt(2): one step of the PI gains' retune */
 #define FC_RETUNE_SCALE_MIN FC_R(0.249)         /* 1/sqrt(2)^4 = 1/4 is the last step */
+/* a step must move the slowest mode inward by this fraction of (1 - retune_radius) at least: a mode
+ * that a 1/sqrt(2) lower Kp moves by less is not the PI loop's (a cogging torque's, a resonance's) */
+#define FC_RETUNE_MIN_MOVE FC_R(0.1)
 
 fc_commission_config_t fc_commission_default_config(void)
 {
@@ -663,7 +666,7 @@ fc_real_t fc_commission_retune(fc_commission_t *m, fc_real_t kp, int32_t final)
         /* only a step that brings the slowest mode inward: a loop that is slow rather than close to
          * oscillating (a heavy inertia: a real pole near 1) gets slower still with a lower Kp */
         fc_real_t lower = fc_commission_loop_radius(m, scale * step * kp);
-        if (!(lower < r))
+        if (!(lower < r - FC_RETUNE_MIN_MOVE * (1 - m->cfg.retune_radius)))
             break;
         scale *= step;
         r = lower;

@@ -261,7 +261,10 @@ fc_real_t fc_commission_loop_radius(const fc_commission_t *m, fc_real_t kp);
  * nothing is needed). During the excitation (final = 0, when fc_commission_retune_due())
  * one step of 1/sqrt(2) when the identified loop grows (modulus > 1); at its
  * end (final = 1, the checks passed) as many steps as bring the modulus within
- * retune_radius. Never below 1/4 of the configured gains in all. Fills
+ * retune_radius. A step is taken only if it moves the modulus inward by at least
+ * 0.1 x (1 - retune_radius): a slow mode that a lower Kp does not move (a heavy
+ * inertia's, a cogging torque's, a resonance's) keeps the gains. Never below 1/4 of
+ * the configured gains in all. Fills
  * ident.loop_radius (final fit, configured gains), ident.pi_scale (the product of
  * the factors) and ident.retuned_radius (the gains now).
  */

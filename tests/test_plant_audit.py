@@ -162,3 +162,68 @@ def test_commissioning_does_not_retune_a_mode_the_pi_gain_does_not_move(flexible
     rms = float(np.sqrt(np.mean((reference[last] - velocity[last]) ** 2)))
     pi_rms = float(np.sqrt(np.mean((reference[last] - pi_velocity[last]) ** 2)))
     assert rms < 0.6 * pi_rms
+
+
+class EncoderMotor:
+    """The paper motor (Stribeck friction with stiction, 1 ms lag), measured by an encoder of ``counts`` per
+    turn differenced over the period (0: the exact velocity); breakaway level ``fs``, Coulomb ``fc``."""
+
+    def __init__(self, counts=0, period=0.001, fc=0.3, fs=0.5):
+        self.counts, self.period, self.fc, self.fs = counts, period, fc, fs
+        self.reset()
+
+    def reset(self):
+        self.velocity = self.position = self.torque = 0.0
+        self.count = 0
+
+    def step(self, command):
+        n = max(1, round(self.period / 1e-4))
+        h = self.period / n
+        for _ in range(n):
+            self.torque += h / 0.001 * (command - self.torque)
+            w = self.velocity
+            if w == 0.0 and abs(self.torque) <= self.fs:
+                continue
+            d = math.copysign(1.0, w) if w != 0.0 else math.copysign(1.0, self.torque)
+            friction = d * (self.fc + (self.fs - self.fc) * math.exp(-((w / 0.05) ** 2)))
+            new = w + h * (self.torque - 0.9385 * w - friction) / 0.0143
+            self.velocity = 0.0 if w != 0.0 and (new > 0) != (w > 0) else new
+            self.position += h * self.velocity
+        if not self.counts:
+            return self.velocity
+        c = math.floor(self.position * self.counts / (2 * math.pi))
+        measured = (c - self.count) * 2 * math.pi / self.counts / self.period
+        self.count = c
+        return measured
+
+
+def _excite(motor, period=0.001, seconds=10.05):
+    """The default stepped through its excitation (it ignores the reference) on ``motor``: the runtime and the
+    fraction of samples in which the true shaft moved faster than 0.05 rad/s."""
+    rt, moving, m, n = fc.ControllerRuntime(presets.neurofuzzy_controller(1), period), 0, 0.0, round(seconds / period)
+    for _ in range(n):
+        m = motor.step(rt.step(0.0, m))
+        moving += abs(motor.velocity) > 0.05
+    return rt, moving / n
+
+
+@pytest.mark.parametrize(
+    ("counts", "period", "phase"),
+    [(2**12, 0.001, fc.Phase.FAILED), (2**12, 0.01, fc.Phase.LEARN)],
+    ids=["1kHz", "100Hz"],
+)
+def test_an_encoder_too_coarse_for_the_rate_reads_as_not_moving(counts, period, phase):
+    """docs/commissioning.md, limits: NOT_MOVING is about the measured speed. 2^12 counts at 1 kHz are
+    1.5 rad/s a count per sample: the shaft moves in most of the excitation, the reading is mostly 0."""
+    rt, moving = _excite(EncoderMotor(counts, period), period)
+    assert rt.phase == phase
+    if phase == fc.Phase.FAILED:
+        assert rt.commission_reason == fc.CommissionReason.NOT_MOVING and moving > 0.8
+
+
+def test_a_breakaway_the_excitations_pi_does_not_reach_is_not_moving():
+    """docs/commissioning.md, limits: breakaway 8 N·m under a 10 N·m limit; the excitation's PI (Kp 4,
+    ±1.5 rad/s levels, ±1 N·m dither) never breaks the shaft away."""
+    rt, moving = _excite(EncoderMotor(fc=6.0, fs=8.0))
+    assert rt.phase == fc.Phase.FAILED and rt.commission_reason == fc.CommissionReason.NOT_MOVING
+    assert moving < 0.3

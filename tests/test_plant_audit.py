@@ -227,3 +227,47 @@ def test_a_breakaway_the_excitations_pi_does_not_reach_is_not_moving():
     rt, moving = _excite(EncoderMotor(fc=6.0, fs=8.0))
     assert rt.phase == fc.Phase.FAILED and rt.commission_reason == fc.CommissionReason.NOT_MOVING
     assert moving < 0.3
+
+
+class LightMotor:
+    """The paper motor with a tenth of its inertia, Stribeck friction, no lag, exact velocity plus 2 mrad/s of noise.
+
+    Explicit Euler, 10 sub-steps per 1 ms; the shaft stops for a sub-step at each zero crossing. The paper's PI
+    (Kp = 4) is unstable on it at 1 kHz (Kp Ts / J = 2.8 > 2): it bangs between the torque limits at up to 4 rad/s.
+    """
+
+    def __init__(self):
+        self.J, self.B, self.Fc, self.Fs, self.ws = 0.00143, 0.9385, 0.3, 0.5, 0.05
+        self.rng = np.random.default_rng(1)
+        self.velocity = 0.0
+
+    def step(self, torque):
+        h = 1e-4
+        for _ in range(10):
+            w = self.velocity
+            if w == 0.0 and abs(torque) <= self.Fs:
+                continue
+            d = np.sign(w) if w != 0.0 else np.sign(torque)
+            friction = d * (self.Fc + (self.Fs - self.Fc) * np.exp(-((w / self.ws) ** 2)))
+            new = w + h * (torque - self.B * w - friction) / self.J
+            self.velocity = 0.0 if w != 0.0 and np.sign(new) != np.sign(w) else new
+        return self.velocity + 0.002 * self.rng.standard_normal()
+
+
+def test_a_pi_banging_between_the_torque_limits_is_retried_with_gentler_gains():
+    """The audit's J x 0.1 motor: under the excitation the configured PI banged between the torque limits (within
+    the run-away speed, so no run-away tripped) and the fit read the loop as stable (modulus 0.96: the torque follows
+    sgn(w), the Coulomb term's regressor). Commissioning said OK with the configured gains, and the torque sat at
+    a limit 24 s of the 30 of commissioning. Now two retune windows of it start the excitation again a step lower."""
+    motor, rt = LightMotor(), fc.ControllerRuntime(presets.neurofuzzy_controller(1), 0.001)
+    measured, saturated, k = 0.0, 0, 0
+    while rt.phase == fc.Phase.EXCITE and k < 13000:
+        torque = rt.step(0.0, measured)
+        saturated += abs(torque) >= 10.0 - 1e-9
+        measured = motor.step(torque)
+        k += 1
+    ident = rt.identification
+    assert rt.phase == fc.Phase.LEARN and rt.commission_reason == fc.CommissionReason.OK
+    assert ident["retries"] >= 1 and ident["pi_scale"] < 1
+    assert saturated * 0.001 < 0.6 * ident["retries"]  # each attempt given up after two 0.25 s windows
+    assert k * 0.001 <= 10.0 + 0.6 * ident["retries"]

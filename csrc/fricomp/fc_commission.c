@@ -269,6 +269,8 @@ static void fc_commission_begin_excitation(fc_commission_t *m)
     m->skip = 0;
     m->fit_n = m->stat_n = m->moving_n = m->runaway_n = m->runaway_total = m->implausible_total = m->jac_n = 0;
     m->runaway_signs = 0;
+    m->saturated_total = m->saturated_flips = 0;
+    m->saturated_sign = m->bang_windows = 0;
     m->res_sum2 = m->t_mean = m->t_m2 = m->w_mean = m->w_m2 = m->jac_sum = 0;
 }
 
@@ -490,36 +492,68 @@ static void fc_commission_finish(fc_commission_t *m, fc_commission_reason_t reas
     }
 }
 
-int32_t fc_commission_record(fc_commission_t *m, fc_real_t measured, fc_real_t torque, fc_real_t nni_jacobian)
+/* The excitation starts again from scratch a retune step lower (return 2), or, the steps spent, fails RUNAWAY
+ * (return 1): the PI loop oscillates. */
+static int32_t fc_commission_retry(fc_commission_t *m, int32_t restart)
+{
+    if (restart) {
+        m->ident.pi_scale *= FC_RETUNE_STEP;
+        ++m->ident.retries;
+        fc_commission_begin_excitation(m);
+        return 2;
+    }
+    fc_commission_evaluate(m);
+    fc_commission_finish(m, FC_COMMISSION_RUNAWAY);
+    return 1;
+}
+
+/* another retune step is left (a drive's auto-tune tries again with gentler gains rather than give up) */
+static int32_t fc_commission_can_retry(const fc_commission_t *m)
+{
+    return m->cfg.retune_radius > 0 && m->ident.pi_scale * FC_RETUNE_STEP >= FC_RETUNE_SCALE_MIN;
+}
+
+int32_t fc_commission_record(fc_commission_t *m, fc_real_t measured, fc_real_t torque, fc_real_t loop_torque,
+                             fc_real_t nni_jacobian)
 {
     const fc_commission_config_t *c = &m->cfg;
     fc_real_t runaway = c->runaway_factor * (c->excite_amplitude + c->moving_velocity);
     int32_t i, usable;
     ++m->done;
+    if (FC_ISFINITE(m->torque_limit) && FC_FABS(loop_torque) >= m->torque_limit) {
+        const int32_t sign = loop_torque > 0 ? 1 : -1;
+        ++m->saturated_total;
+        if (m->saturated_sign == -sign)
+            ++m->saturated_flips;
+        m->saturated_sign = sign;
+    }
+    if (fc_commission_retune_due(m)) {
+        /* T1 banging from one torque limit to the other within the run-away speed: the PI loop oscillates (a
+         * light shaft whose gain is too high for the rate, Kp Ts / J above 2), which the fit may not see (the
+         * torque follows sgn(w), the Coulomb term's regressor) and the run-away speed never catches; retried
+         * with gentler gains as a run-away both ways is, when it banged through two windows and the retune
+         * between them did not step (fc_commission_retune resets the count when it does) */
+        const int64_t window = fc_samples(FC_COMMISSION_RETUNE_CHECK, m->period);
+        const int32_t banging = 4 * m->saturated_total > window &&
+                                m->saturated_flips * m->second_samples >= FC_COMMISSION_BANG_RATE * window;
+        m->bang_windows = banging ? m->bang_windows + 1 : 0;
+        m->saturated_total = m->saturated_flips = 0;
+        if (m->bang_windows >= 2)
+            return fc_commission_retry(m, fc_commission_can_retry(m));
+    }
     if (FC_FABS(measured) > runaway) {
         int32_t restart;
         ++m->runaway_total;
         m->runaway_signs |= measured > 0 ? 1u : 2u;
-        /* both ways: the PI loop oscillates (an inverted torque runs away one way), and a drive's
-         * auto-tune tries again with gentler gains rather than give up on the plant */
-        restart = m->runaway_signs == 3u && m->cfg.retune_radius > 0 &&
-                  m->ident.pi_scale * FC_RETUNE_STEP >= FC_RETUNE_SCALE_MIN;
+        /* both ways: the PI loop oscillates (an inverted torque runs away one way) */
+        restart = m->runaway_signs == 3u && fc_commission_can_retry(m);
         /* beyond the run-away speed for runaway_time on end, or (in bursts) for a quarter of the
          * time after the first second; an oscillation that can be retried is retried as soon as
          * it holds a quarter of twice runaway_time, not after a second banging between the torque
          * limits at each step of the gains */
         if (++m->runaway_n >= m->runaway_samples ||
-            (m->done >= (restart ? 2 * m->runaway_samples : m->second_samples) && 4 * m->runaway_total > m->done)) {
-            if (restart) {
-                m->ident.pi_scale *= FC_RETUNE_STEP;
-                ++m->ident.retries;
-                fc_commission_begin_excitation(m);
-                return 2;
-            }
-            fc_commission_evaluate(m);
-            fc_commission_finish(m, FC_COMMISSION_RUNAWAY);
-            return 1;
-        }
+            (m->done >= (restart ? 2 * m->runaway_samples : m->second_samples) && 4 * m->runaway_total > m->done))
+            return fc_commission_retry(m, restart);
     } else
         m->runaway_n = 0;
     /* a sample the plausibility checks flagged, or beyond the run-away speed, and
@@ -675,6 +709,8 @@ fc_real_t fc_commission_retune(fc_commission_t *m, fc_real_t kp, int32_t final)
     }
     id->pi_scale *= scale;
     id->retuned_radius = r;
+    if (scale < 1)
+        m->bang_windows = 0; /* the gains just moved: the next window shows whether that calmed the loop */
     return scale;
 }
 

@@ -76,6 +76,12 @@ typedef enum {
 #define FC_COMMISSION_HORIZON_MAX 1000   /**< samples of impulse response examined at most */
 #define FC_COMMISSION_TIME_MAX 1000000   /**< [s] bound of excite_time, learn_time and frozen_time */
 #define FC_PLAUSIBILITY_HOLD_MAX 1000000 /**< bound of hold_samples */
+/** Changes of the PI's output T1 between the two torque limits per second, with T1 at a limit for a quarter
+ *  of the time, in two retune windows on end (0.25 s each) without a retune step between them, at which
+ *  the PI loop is taken as oscillating and retried with gentler gains, as a run-away both ways is. A level
+ *  change of the excitation saturates one way and overshoots at most once the other; T1 excludes the dither,
+ *  which can swing a saturated command across a small torque limit at random. */
+#define FC_COMMISSION_BANG_RATE 20
 
 typedef struct {
     int32_t enable;             /**< 1 = an untrained controller commissions itself; 0 (default) = paper path */
@@ -186,7 +192,11 @@ typedef struct {
     fc_real_t y_past[2];
     int32_t history, skip;
     int64_t fit_n, stat_n, moving_n, runaway_n, runaway_total, implausible_total, jac_n;
-    uint32_t runaway_signs; /**< bit 0: beyond the run-away speed forwards, bit 1: backwards, this excitation */
+    uint32_t runaway_signs;  /**< bit 0: beyond the run-away speed forwards, bit 1: backwards, this excitation */
+    int64_t saturated_total; /**< samples of T1 at a torque limit this retune window */
+    int64_t saturated_flips; /**< changes of that limit this retune window */
+    int32_t saturated_sign;  /**< the limit (+1, -1) of T1's last saturated sample; 0 = none yet */
+    int32_t bang_windows;    /**< retune windows on end in which T1 banged between the torque limits */
     fc_real_t res_sum2, t_mean, t_m2, w_mean, w_m2, jac_sum;
     fc_real_t u_scale, y_scale;
 } fc_commission_t;
@@ -217,15 +227,19 @@ void fc_commission_skip(fc_commission_t *m);
 fc_real_t fc_commission_reference(fc_commission_t *m);
 
 /**
- * Records sample k of the excitation: the measurement w(k) and the torque T(k)
- * just commanded, and the NNI's Jacobian of this sample. Ends the excitation
- * (checks, then phase LEARN or FAILED) when its time is up or on a run-away.
- * A run-away in both directions with a retune step left (FC_COMMISSION_RUNAWAY)
- * starts the excitation again instead, with ident.pi_scale one step lower.
+ * Records sample k of the excitation: the measurement w(k), the torque T(k) just
+ * commanded, the PI's own output T1(k) (before the dither and the torque limit),
+ * and the NNI's Jacobian of this sample. Ends the excitation (checks, then phase
+ * LEARN or FAILED) when its time is up or on a run-away. A run-away in both
+ * directions, or T1 banging from one torque limit to the other for two retune
+ * windows (FC_COMMISSION_BANG_RATE), with a retune step left starts the excitation again
+ * instead, with ident.pi_scale one step lower; the steps spent, it fails
+ * FC_COMMISSION_RUNAWAY.
  * @return 1 when the phase changed, 2 when the excitation started again (the caller
  *         applies ident.pi_scale to the configured gains and restarts its loop state)
  */
-int32_t fc_commission_record(fc_commission_t *m, fc_real_t measured, fc_real_t torque, fc_real_t nni_jacobian);
+int32_t fc_commission_record(fc_commission_t *m, fc_real_t measured, fc_real_t torque, fc_real_t loop_torque,
+                             fc_real_t nni_jacobian);
 
 /** Advances the LEARN timer by one sample; @return 1 when it moved on to COMPENSATE. */
 int32_t fc_commission_tick(fc_commission_t *m);

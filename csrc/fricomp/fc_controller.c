@@ -485,11 +485,11 @@ static void fc_nfc_retune(fc_controller_t *c, int32_t final)
     c->pi.cfg.ki *= scale;
 }
 
-static void fc_nfc_commission_after(fc_controller_t *c, fc_real_t measured, fc_real_t torque)
+static void fc_nfc_commission_after(fc_controller_t *c, fc_real_t measured, fc_real_t torque, fc_real_t t1)
 {
     fc_commission_t *m = &c->nfc.comm;
     if (m->phase == FC_PHASE_EXCITE) {
-        int32_t changed = fc_commission_record(m, measured, torque, c->nfc.jacobian);
+        int32_t changed = fc_commission_record(m, measured, torque, t1, c->nfc.jacobian);
         /* a loop that oscillates under its own excitation is retuned as soon as the fit shows it,
          * not only at the end */
         if (!changed && fc_commission_retune_due(m))
@@ -618,7 +618,7 @@ static fc_real_t fc_controller_step_inputs(fc_controller_t *c, fc_real_t referen
     if (nf) {
         fc_nfc_record(&c->nfc, torque, measured);
         if (c->nfc.comm.phase != FC_PHASE_NONE)
-            fc_nfc_commission_after(c, measured, torque);
+            fc_nfc_commission_after(c, measured, torque, t1);
     }
     if (FC_CONTROLLER_IS_BASELINE(c->cfg.kind))
         fc_baseline_record(&c->baseline, torque, measured);

@@ -350,6 +350,58 @@ static void test_oscillating_runaway_is_retried(void)
     CHECK(k * ts < 5 * 0.5);
 }
 
+/* Runs the untrained controller on p, reference 0, through its excitation (at most n samples); counts the samples
+ * the command sat at the torque limit. */
+static long excite_saturated(fc_controller_t *c, test_plant_t *p, long n, long *saturated)
+{
+    long k;
+    const double limit = (double)c->cfg.pi.output_limit;
+    *saturated = 0;
+    for (k = 0; k < n && fc_controller_phase(c) == FC_PHASE_EXCITE; ++k) {
+        double y = plant_measure(p, TS);
+        double u = (double)fc_controller_step(c, 0, (fc_real_t)y);
+        *saturated += fabs(u) >= limit * (1 - 1e-9);
+        plant_step(p, u, TS);
+    }
+    return k;
+}
+
+/* The PI's output banging between the torque limits within the run-away speed (a shaft so light that Kp Ts / J
+ * > 2) restarts the excitation a step lower after two retune windows of it (tests/test_plant_audit.py has a plant
+ * on which the fit does not see it; on this one the retune does): either way it is calmed within a second. A loop
+ * that saturates one way, then the other, only at the excitation's level changes (a heavy shaft under a small torque
+ * limit), or under a dither larger than a small torque limit (T1 itself does not change limit), keeps its gains. */
+static void test_banging_loop_is_retried(void)
+{
+    static fc_controller_t c;
+    test_plant_t p;
+    fc_controller_config_t cc = nf_config();
+    const fc_identification_t *id;
+    long k, saturated;
+    plant_init(&p, 0.1 * PJ, PB, 0.3, 0.5);
+    p.noise = 0.002;
+    CHECK_STATUS(fc_controller_init(&c, &cc), FC_OK);
+    k = excite_saturated(&c, &p, 12000, &saturated);
+    id = fc_controller_identification(&c);
+    CHECK(fc_controller_phase(&c) == FC_PHASE_LEARN && id->pi_scale < 1);
+    CHECK(saturated < 1000 && k * TS <= 10 + 0.6 * id->retries);
+    /* the heavy shaft under a 2 N·m limit: saturated at the level changes, both ways, no retry */
+    cc.pi.output_limit = 2;
+    plant_init(&p, 3 * PJ, PB, 0.3, 0.5);
+    CHECK_STATUS(fc_controller_init(&c, &cc), FC_OK);
+    k = excite_saturated(&c, &p, 12000, &saturated);
+    CHECK(saturated > 250 && k == 10000);
+    CHECK(fc_controller_phase(&c) == FC_PHASE_LEARN && fc_controller_identification(&c)->retries == 0);
+    /* the dither (1 N·m) swings a saturated command across a 0.4 N·m limit at random: T1 does not, no retry */
+    cc.pi.output_limit = (fc_real_t)0.4;
+    plant_init(&p, PJ, PB, 0.3, 0.5);
+    CHECK_STATUS(fc_controller_init(&c, &cc), FC_OK);
+    k = excite_saturated(&c, &p, 12000, &saturated);
+    CHECK(saturated > 5000 && k == 10000);
+    CHECK(fc_controller_commission_reason(&c) == FC_COMMISSION_NOT_MOVING);
+    CHECK(fc_controller_identification(&c)->retries == 0);
+}
+
 /* A reading frozen during the excitation (a stuck encoder, a frozen bus frame, at a non-zero speed): the
  * excitation stops once it has lasted FC_COMMISSION_FROZEN_FACTOR x frozen_time with the command moving, FAILED
  * with IMPLAUSIBLE. Before, it went on driving the motor blind to the end of its 10 s and then failed RUNAWAY
@@ -788,6 +840,7 @@ int main(int argc, char **argv)
     test_phases_paper_plant();
     test_restart_in_excitation();
     test_oscillating_runaway_is_retried();
+    test_banging_loop_is_retried();
     test_frozen_measurement_stops_the_excitation();
     test_unidentifiable();
     test_family(0);

@@ -314,6 +314,25 @@ static int64_t rt_count(const char *option, const char *value)
     return (int64_t)x;
 }
 
+/* The options that take a text value (the numeric ones are rt_number_options). */
+static const char *const rt_text_options[] = {
+    "--controller", "--reference", "--learn",       "--commission", "--plausibility", "--priority",
+    "--log",        "--params",    "--save-params", "--device",     "--max-misses",   "--max-read-failures",
+};
+
+/* 1 when `a` is the name of an option (every option takes a value). */
+static int rt_known_option(const char *a)
+{
+    size_t j;
+    for (j = 0; j < RT_N_NUMBER_OPTIONS; ++j)
+        if (strcmp(rt_number_options[j].name, a) == 0)
+            return 1;
+    for (j = 0; j < sizeof rt_text_options / sizeof rt_text_options[0]; ++j)
+        if (strcmp(rt_text_options[j], a) == 0)
+            return 1;
+    return 0;
+}
+
 static void rt_parse(int argc, char **argv, rt_options_t *o)
 {
     int i;
@@ -353,7 +372,12 @@ static void rt_parse(int argc, char **argv, rt_options_t *o)
             fprintf(stderr, "%s: %s: unexpected argument (options start with --; see --help)\n", rt_prog, a);
             exit(RT_EXIT_USAGE);
         }
-        if (i + 1 >= argc) {
+        if (!rt_known_option(a)) { /* named as unknown wherever it is, the last argument too */
+            fprintf(stderr, "%s: %s: unknown option (see --help)\n", rt_prog, a);
+            exit(RT_EXIT_USAGE);
+        }
+        /* no value, or the next option where the value should be (--log --seconds 2) */
+        if (i + 1 >= argc || rt_known_option(argv[i + 1])) {
             fprintf(stderr, "%s: %s: missing value\n", rt_prog, a);
             exit(RT_EXIT_USAGE);
         }

@@ -298,6 +298,23 @@ def test_bad_option_is_one_line_and_exit_2(exe, args, option):
     assert proc.stdout == ""
 
 
+@pytest.mark.parametrize(
+    "args, line",
+    [
+        # the last argument: not "missing value"
+        (["--seconds", "1", "--bogus"], "fricomp_rt: --bogus: unknown option (see --help)"),
+        (["--bogus"], "fricomp_rt: --bogus: unknown option (see --help)"),
+        (["--seconds"], "fricomp_rt: --seconds: missing value"),
+        # a forgotten value is not taken from the next option (a log file named "--seconds")
+        (["--log", "--seconds", "1"], "fricomp_rt: --log: missing value"),
+    ],
+    ids=lambda v: " ".join(v) if isinstance(v, list) else None,
+)
+def test_unknown_option_and_missing_value_are_told_apart(exe, args, line):
+    proc = run(exe, *args)
+    assert proc.returncode == 2 and proc.stderr.strip() == line and proc.stdout == ""
+
+
 def test_controller_options_quote_the_core_rule(exe):
     """The controller's limits are the C core's: the refusal quotes fc_field_rule and the status."""
     proc = run(exe, "--kp", "-1")

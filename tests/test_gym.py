@@ -226,3 +226,33 @@ def test_an_action_of_the_wrong_size_and_reset_options_are_refused_in_one_line()
     venv.reset(seed=1)
     with pytest.raises(ValueError, match="^action: must be 3 numbers"):
         venv.step(np.zeros(2))
+
+
+@pytest.mark.parametrize("mode", ["add", "torque"])
+def test_a_huge_finite_action_has_a_finite_reward(mode):
+    """An action of 1e308 made the action penalty -inf: it is taken within the action space (the
+    torque is the same as with the space's largest action, the plant saturates it)."""
+    big = fg.FrictionCompensationEnv(reference="step", sensor="ideal", mode=mode, action_weight=1.0)
+    edge = fg.FrictionCompensationEnv(reference="step", sensor="ideal", mode=mode, action_weight=1.0)
+    lim = big.action_space.high[0]
+    for env in (big, edge):
+        env.reset(seed=1)
+    for a in (1e308, -1e308, np.finfo(np.float64).max):
+        _, r_big, _, _, info_big = big.step(np.array([a]))
+        _, r_edge, _, _, info_edge = edge.step(np.array([np.sign(a) * lim]))
+        assert np.isfinite(r_big)
+        if mode == "torque":  # the same torque: the same reward
+            assert info_big["torque"] == info_edge["torque"] and r_big == r_edge
+    # inside the space the penalty is a² as before
+    inside = fg.FrictionCompensationEnv(reference="step", sensor="ideal", action_weight=2.0)
+    none = fg.FrictionCompensationEnv(reference="step", sensor="ideal")
+    inside.reset(seed=1), none.reset(seed=1)
+    assert inside.step(np.array([3.0]))[1] == pytest.approx(none.step(np.array([3.0]))[1] - 2.0 * 9.0)
+    # the vector environment alike, and a reward beyond the float range is saturated, not -inf
+    venv = fg.FrictionCompensationVectorEnv(num_envs=2, action_weight=1.0)
+    venv.reset(seed=1)
+    assert np.all(np.isfinite(venv.step(np.array([1e308, -1e308]))[1]))
+    huge = fg.FrictionCompensationEnv(reference="step", reward_scale=1e308)
+    huge.reset(seed=1)
+    for _ in range(50):
+        assert np.isfinite(huge.step(np.array([0.0]))[1])

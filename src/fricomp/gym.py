@@ -25,7 +25,11 @@ Reward of step k: ``-reward_scale · e(k+1)² - dead_zone_weight · stuck(k+1) -
 action_weight · a(k)²`` with e = w_d - w on the *true* velocity (as
 :mod:`fricomp.metrics` scores), w_d(n) taken as w_d(n-1) at the end, and stuck = 1
 while the reference asks for motion (|w_d| > 0.01 rad/s) and the shaft does not
-move (|w| <= 0.01 rad/s): the paper's dead zone, the metrics' stuck time.
+move (|w| <= 0.01 rad/s): the paper's dead zone, the metrics' stuck time. The action
+penalty takes a(k) clipped to the action space (as Gymnasium's Pendulum does; the
+plant gets the action as given and saturates the torque), so a huge finite action
+costs what the largest one in the space costs, and the reward is always finite
+(a sum beyond the floating-point range is -``sys.float_info.max``).
 
 An episode is one benchmark reference (:func:`fricomp.protocol.evaluation_reference`:
 ``sine`` 8 s, ``step`` 10 s, ``triangle`` 20 s, ``sine_step`` 12 s) from rest, and
@@ -351,15 +355,22 @@ class _Episodes:
         return kind, ref, {"plant": plant, "sensor_seed": sensor.seed, **drawn}
 
 
-def _reward_terms(reference_next, velocity, action, scale, dead_zone_weight, action_weight):
-    e = reference_next - velocity
-    r = -scale * e * e
-    if dead_zone_weight:
-        stuck = (np.abs(reference_next) > STUCK_THRESHOLD) & (np.abs(velocity) <= STUCK_THRESHOLD)
-        r = r - dead_zone_weight * stuck
-    if action_weight:
-        r = r - action_weight * action * action
-    return r
+def _reward_terms(reference_next, velocity, action, scale, dead_zone_weight, action_weight, action_limit):
+    """The rewards of a batch (module docstring): the action penalty on the action clipped to
+    the action space, a sum beyond the floating-point range saturated at -float max."""
+    with np.errstate(over="ignore", invalid="ignore"):
+        e = reference_next - velocity
+        r = -scale * e * e
+        if dead_zone_weight:
+            stuck = (np.abs(reference_next) > STUCK_THRESHOLD) & (np.abs(velocity) <= STUCK_THRESHOLD)
+            r = r - dead_zone_weight * stuck
+        if action_weight:
+            a = np.clip(action, -action_limit, action_limit)
+            r = r - action_weight * a * a
+    return np.nan_to_num(r, nan=-_FLOAT_MAX, neginf=-_FLOAT_MAX)
+
+
+_FLOAT_MAX = float(np.finfo(np.float64).max)
 
 
 class FrictionCompensationEnv(gymnasium.Env):
@@ -493,8 +504,12 @@ class FrictionCompensationEnv(gymnasium.Env):
         reward = -self.reward_scale * e * e
         if self.dead_zone_weight and abs(r_next) > STUCK_THRESHOLD and abs(w) <= STUCK_THRESHOLD:
             reward -= self.dead_zone_weight
-        if self.action_weight:
-            reward -= self.action_weight * a * a
+        if self.action_weight:  # on the action within the action space (module docstring)
+            lim = self._episodes.action_limit
+            ac = a if -lim <= a <= lim else math.copysign(lim, a)
+            reward -= self.action_weight * ac * ac
+        if not math.isfinite(reward):  # beyond the floating-point range (huge weights or velocity)
+            reward = -_FLOAT_MAX
         info = {"velocity": w, "torque": out.torque, "t2": out.t2, "friction": out.friction, "faults": out.faults}
         return self._obs(k if k < n else n - 1), float(reward), False, truncated, info
 
@@ -620,7 +635,13 @@ class FrictionCompensationVectorEnv(gymnasium.vector.VectorEnv):
         r_next = self._refs[idx, k_next]
         s = self._single
         reward = _reward_terms(
-            r_next, self._samples["velocity"], self._action, s.reward_scale, s.dead_zone_weight, s.action_weight
+            r_next,
+            self._samples["velocity"],
+            self._action,
+            s.reward_scale,
+            s.dead_zone_weight,
+            s.action_weight,
+            self._episodes.action_limit,
         )
         truncated = self._k >= self._lengths
         terminated = np.zeros(n, dtype=bool)

@@ -20,8 +20,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from fricomp import marshal, presets
 from fricomp import params as params_file
-from fricomp import presets
 from fricomp import reference as ref
 from fricomp.controllers import Controller, NeuroFuzzyController
 from fricomp.plant import Plant, Sensor
@@ -195,11 +195,35 @@ def pretrained_simulation(
     if excitation is None:
         excitation = pretrain_reference(period, controller.nni.seed)
     pre_sim = closed_loop(plant, controller.replace(dither=dither, learn_nfn=False, learn_nni=True), sensor, period)
-    pre = pre_sim.run(excitation, true_jacobian=true_jacobian)
+    pre = _run(pre_sim, excitation, "pre-training", true_jacobian=true_jacobian)
     sim = closed_loop(plant, _with_jacobian_floor(controller, pre), sensor, period)
     # the identified weights only: this loop's Jacobian floor is the one set from pre-training above
     sim.set_params(params_file.without_commissioning(pre_sim.get_params()))
     return sim, pre
+
+
+def _run(sim, reference, phase: str, load=None, *, true_jacobian: bool = False) -> Result:
+    """One phase of the protocol on ``sim``; on a plant of your own its velocities must be finite.
+
+    A non-finite *measurement* alone is the controller's to handle (a measurement fault, 0 N·m,
+    as in :meth:`fricomp.ControllerRuntime.step`) and the run goes on. The velocity the metrics
+    are computed on (the plant's ``velocity``, else its measurement) cannot be scored when it is
+    not finite: that stops the run with a :class:`fricomp.marshal.FieldError` naming the plant's
+    signal, the sample and the phase (the metrics were NaN, silently).
+    """
+    res = sim.run(reference, load, true_jacobian=true_jacobian)
+    if isinstance(sim, PlantLoop):
+        bad = np.flatnonzero(~np.isfinite(res.velocity))
+        if bad.size:
+            k = int(bad[0])
+            where = "plant.velocity" if hasattr(sim.plant, "velocity") else "plant"
+            what = "is not finite" if where == "plant.velocity" else "step(torque) returned a non-finite measurement"
+            raise marshal.FieldError(
+                where,
+                f"{what} at sample {k} (t = {res.t[k]:.6g} s) of the {phase} run; the protocol cannot score it",
+                float(res.velocity[k]),
+            )
+    return res
 
 
 def _with_jacobian_floor(controller: NeuroFuzzyController, pre: Result) -> NeuroFuzzyController:
@@ -305,18 +329,18 @@ def run_case(
 
     if self_commissioning:
         sim = closed_loop(plant, controller, sensor, period)
-        learn = sim.run(phases[0], true_jacobian=true_jacobian)
+        learn = _run(sim, phases[0], "commissioning", true_jacobian=true_jacobian)
         advance(phases[0].size)
         sim.restart()
     elif nf is not None:
         sim, pre = pretrained_simulation(nf, plant, sensor, period, excitation=phases[0], true_jacobian=true_jacobian)
         advance(phases[0].size)
-        learn = sim.run(phases[1], true_jacobian=true_jacobian)
+        learn = _run(sim, phases[1], "learning", true_jacobian=true_jacobian)
         advance(phases[1].size)
         sim.restart()
     else:
         sim = closed_loop(plant, controller, sensor, period)
-    res = sim.run(evaluation, load, true_jacobian=true_jacobian)
+    res = _run(sim, evaluation, "scored", load, true_jacobian=true_jacobian)
     advance(evaluation.size)
     if isinstance(controller, NeuroFuzzyController):
         params = sim.get_params()

@@ -1,0 +1,93 @@
+"""The second input audit: entry points mutated as a hurried user or a corrupted file would, each
+refused in one line naming the field and the value (or, where the runtime's convention is to go
+on, going on with finite numbers). The first audit's cases are in test_input_audit.py.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import io
+
+import numpy as np
+import pytest
+
+import fricomp as fc
+from fricomp import cli, config, presets, protocol
+from fricomp.marshal import FieldError
+
+PAPER = config.CONFIG_DIR / "paper.toml"
+
+
+def run_cli(*args) -> tuple[int, str]:
+    err = io.StringIO()
+    with contextlib.redirect_stderr(err), contextlib.redirect_stdout(io.StringIO()):
+        status = cli.main([str(a) for a in args])
+    return status, err.getvalue()
+
+
+def one_line_refusal(status: int, stderr: str, *words: str) -> None:
+    assert status == cli.EXIT_USAGE, stderr
+    assert stderr.startswith("fricomp: error: ") and stderr.count("\n") == 1, stderr
+    for w in words:
+        assert w in stderr, stderr
+
+
+# --------------------------------------------------------------------------- a user plant that returns NaN
+
+
+class _Motor:
+    """J dw/dt = -B w + T (explicit Euler, 1 kHz); step ``nan_at`` (and, ``forever``, every later one)
+    measures NaN; ``true_velocity``: the plant exposes its state as ``velocity``."""
+
+    def __init__(self, nan_at: int, forever: bool = False):
+        self.nan_at, self.forever = nan_at, forever
+        self.reset()
+
+    def reset(self):
+        self.v, self.k = 0.0, 0
+
+    def step(self, torque):
+        self.k += 1
+        self.v += 0.001 * (torque - 0.9385 * self.v) / 0.0143
+        if self.k == self.nan_at or (self.forever and self.k > self.nan_at):
+            return float("nan")
+        return self.v
+
+
+class _MotorWithState(_Motor):
+    @property
+    def velocity(self):
+        return self.v if not (self.forever and self.k >= self.nan_at) else float("nan")
+
+
+@pytest.mark.parametrize("forever", [False, True])
+def test_run_case_on_a_plant_that_measures_nan_names_the_sample(forever):
+    """run_case scored NaN metrics silently when the plant's measurement (the scored velocity of a plant
+    without a ``velocity``) became NaN mid-run."""
+    with pytest.raises(
+        FieldError,
+        match=r"^plant: step\(torque\) returned a non-finite measurement at sample 500 "
+        r"\(t = 0\.5 s\) of the scored run.*got nan$",
+    ):
+        protocol.run_case(fc.PIController(), _Motor(500, forever), kind="step")
+
+
+def test_the_phase_before_the_scored_run_is_named():
+    with pytest.raises(FieldError, match=r"^plant: .* at sample 300 \(t = 0\.3 s\) of the pre-training run"):
+        protocol.run_case(presets.paper_neurofuzzy_controller(1), _Motor(300), kind="sine")
+    with pytest.raises(FieldError, match=r"^plant: .* at sample 300 .* of the pre-training run"):
+        protocol.pretrained_simulation(presets.paper_neurofuzzy_controller(1), _Motor(300))
+    with pytest.raises(FieldError, match=r"^plant: .* at sample 200 .* of the commissioning run"):
+        protocol.run_case(presets.neurofuzzy_controller(1), _Motor(200), kind="step")
+    with pytest.raises(FieldError, match=r"of the scored run"):
+        protocol.compare_with_pi(presets.paper_neurofuzzy_controller, seeds=[1], plant=_Motor(700))
+
+
+def test_a_nan_measurement_of_a_plant_with_a_true_velocity_is_the_controllers_fault_to_handle():
+    """As ControllerRuntime.step: a NaN measurement is a measurement fault (0 N·m, counted), the run goes on
+    and the metrics, on the plant's finite velocity, are finite; a NaN true velocity is named."""
+    case = protocol.run_case(fc.PIController(), _MotorWithState(500), kind="step")
+    assert np.isnan(case.result.measured[500]) and case.result.torque[500] == 0.0
+    assert case.metrics["faults"] != 0 and all(np.isfinite(v) for v in case.metrics.values())
+    with pytest.raises(FieldError, match=r"^plant\.velocity: is not finite at sample 500 .* scored run.*got nan$"):
+        protocol.run_case(fc.PIController(), _MotorWithState(500, forever=True), kind="step")

@@ -91,3 +91,23 @@ def test_a_nan_measurement_of_a_plant_with_a_true_velocity_is_the_controllers_fa
     assert case.metrics["faults"] != 0 and all(np.isfinite(v) for v in case.metrics.values())
     with pytest.raises(FieldError, match=r"^plant\.velocity: is not finite at sample 500 .* scored run.*got nan$"):
         protocol.run_case(fc.PIController(), _MotorWithState(500, forever=True), kind="step")
+
+
+# --------------------------------------------------------------------------- fricomp fmu
+
+
+@pytest.mark.parametrize("model, words", [("controller", ["preset", "''"]), ("plant", ["friction", "''"])])
+def test_fmu_empty_preset_is_refused_not_the_default(tmp_path, model, words):
+    """--preset '' built the default (pi, or the Stribeck plant) as if no preset were given."""
+    one_line_refusal(*run_cli("--out", tmp_path / "x.fmu", "fmu", model, "--preset", ""), *words)
+    assert not (tmp_path / "x.fmu").exists()
+
+
+def test_fmu_out_that_is_a_directory_or_under_a_file_is_refused_by_its_name_before_compiling(tmp_path):
+    """--out DIR.fmu (an existing directory) compiled the FMU, then failed naming the temporary file."""
+    (tmp_path / "d.fmu").mkdir()
+    one_line_refusal(*run_cli("--out", tmp_path / "d.fmu", "fmu", "plant"), f"out: {tmp_path / 'd.fmu'} is a directory")
+    assert list((tmp_path / "d.fmu").iterdir()) == [] and sorted(p.name for p in tmp_path.iterdir()) == ["d.fmu"]
+    (tmp_path / "f.txt").write_text("mine\n")
+    one_line_refusal(*run_cli("--out", tmp_path / "f.txt", "fmu", "plant"), f"{tmp_path / 'f.txt'} is not a directory")
+    assert (tmp_path / "f.txt").read_text() == "mine\n"

@@ -327,13 +327,14 @@ def _cmd_fmu(args) -> int:
         raise UsageError(f"fmu: --out {out} is the --params file; writing the FMU would destroy it")
     try:
         if args.model == "controller":
-            controller, params = fmu.controller_preset(args.preset or "pi"), args.params
+            preset = "pi" if args.preset is None else args.preset  # --preset '' is refused, not the default
+            controller, params = fmu.controller_preset(preset), args.params
             if args.pretrain:
                 from fricomp import presets, protocol
                 from fricomp.controllers import NeuroFuzzyController
 
                 if not isinstance(controller, NeuroFuzzyController):
-                    raise UsageError(f"fmu: --pretrain needs a neuro-fuzzy preset, not {args.preset or 'pi'!r}")
+                    raise UsageError(f"fmu: --pretrain needs a neuro-fuzzy preset, not {preset!r}")
                 if params is not None:
                     raise UsageError("fmu: give --params or --pretrain, not both")
                 sim, _ = protocol.pretrained_simulation(

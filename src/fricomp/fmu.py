@@ -630,6 +630,14 @@ def _build(
     fixed_step: float | None,
 ) -> Path:
     out = Path(out)
+    # refused before the compiler runs, by the path the caller gave (not the temporary file beside it)
+    if out.is_dir():
+        raise FmuError(f"out: {out} is a directory, not a .fmu file")
+    for parent in out.parents:
+        if parent.exists():
+            if not parent.is_dir():
+                raise FmuError(f"out: {parent} is not a directory, so {out} cannot be written")
+            break
     csrc = csrc_directory()
     core = sorted((csrc / "fricomp").glob("*.[ch]"))
     fmi_headers = sorted((csrc / "fmi" / "fmi2").glob("*.h"))
@@ -829,7 +837,7 @@ def build_plant(
     from fricomp.plant import Plant, Sensor
 
     if plant is None or isinstance(plant, str):
-        name = plant or "stribeck"
+        name = "stribeck" if plant is None else plant  # "" is no friction name, not the default
         if name not in PLANT_FRICTIONS:
             raise FmuError(f"friction: unknown {name!r} ({', '.join(PLANT_FRICTIONS)})")
         plant = presets.paper_plant(NoFriction() if name == "none" else bench.make_friction(name))

@@ -17,8 +17,8 @@
  *   delay=S            the read sleeps delay_us first (a slow bus)
  *   write_fail=S       the torque write fails (returns -1; the torque is not applied)
  *   heartbeat_fail=S   fc_port_heartbeat fails
- *   glitch_counts=G    default 100000
- *   delay_us=D         default 2000
+ *   glitch_counts=G    default 100000, |G| <= 1e15
+ *   delay_us=D         default 2000, at most 1e7 (10 s)
  *   torque_sign=-1     the motor turns the other way (a swapped motor lead): run-away
  *   friction=0         the linear plant alone (port_sim's sim:nofriction)
  *   scale=S, lag=T, torque_delay=N   the simulated motor's torque scale, current-loop lag
@@ -102,7 +102,7 @@ static int faults_hit(faults_sched_t *s, int64_t i)
     case SCHED_RATIO:
         return (double)fc_rng_uniform(&s->rng) < s->ratio;
     case SCHED_AT:
-        return i >= s->a && (s->b < 0 || i < s->a + s->b);
+        return i >= s->a && (s->b < 0 || i - s->a < s->b); /* not a + b: at:K+M may overflow */
     }
     return 0;
 }
@@ -113,16 +113,26 @@ static int faults_bad(const char *item, const char *why)
     return -1;
 }
 
-static int faults_int(const char *s, int64_t lo, int64_t *out)
+/* The largest |glitch_counts| and delay_us: a count + glitch and the simulated clock's ns stay far
+ * from int64's range (an overflow there was undefined behaviour). */
+#define FAULTS_GLITCH_MAX 1000000000000000LL
+#define FAULTS_DELAY_US_MAX 10000000LL
+
+static int faults_int_in(const char *s, int64_t lo, int64_t hi, int64_t *out)
 {
     char *end;
     long long v;
     errno = 0;
     v = strtoll(s, &end, 10);
-    if (end == s || *end || errno || v < lo)
+    if (end == s || *end || errno || v < lo || v > hi)
         return -1;
     *out = v;
     return 0;
+}
+
+static int faults_int(const char *s, int64_t lo, int64_t *out)
+{
+    return faults_int_in(s, lo, INT64_MAX, out);
 }
 
 static int faults_parse_sched(const char *v, faults_sched_t *s)
@@ -205,11 +215,11 @@ static int faults_parse(const char *device, int *friction)
             if (faults_parse_sched(v, &faults_sched[i]) != 0)
                 return faults_bad(v, "a schedule: never, every:N, ratio:R, at:K or at:K+M");
         } else if (strcmp(item, "glitch_counts") == 0) {
-            if (faults_int(v, -INT64_MAX, &faults_glitch) != 0)
-                return faults_bad(v, "glitch_counts: an integer");
+            if (faults_int_in(v, -FAULTS_GLITCH_MAX, FAULTS_GLITCH_MAX, &faults_glitch) != 0)
+                return faults_bad(v, "glitch_counts: an integer, |G| <= 1e15");
         } else if (strcmp(item, "delay_us") == 0) {
-            if (faults_int(v, 0, &faults_delay_us) != 0)
-                return faults_bad(v, "delay_us: an integer >= 0");
+            if (faults_int_in(v, 0, FAULTS_DELAY_US_MAX, &faults_delay_us) != 0)
+                return faults_bad(v, "delay_us: an integer 0..1e7 (10 s)");
         } else if (strcmp(item, "seed") == 0) {
             if (faults_int(v, 0, &faults_seed) != 0)
                 return faults_bad(v, "seed: an integer >= 0");

@@ -615,6 +615,26 @@ def test_read_failures_in_a_row(faults, tmp_path):
     assert np.all(np.isnan(d["velocity"][-3:])) and np.all(d["torque"][-3:] == 0)
 
 
+def test_a_fault_window_to_the_end_of_int64_does_not_overflow(faults, tmp_path):
+    """at:K+M computed K + M, which overflowed (undefined behaviour; in practice no read ever failed)."""
+    stopped(faults, tmp_path, f"faults:read_fail=at:100+{2**63 - 1}", reason="read-failures", code=EXIT["encoder"])
+
+
+@pytest.mark.parametrize(
+    "device, words",
+    [
+        (f"faults:glitch=every:1,glitch_counts={2**63 - 1}", "glitch_counts: an integer, |G| <= 1e15"),
+        (f"faults:delay=every:1,delay_us={2**63 - 1},clock=sim", "delay_us: an integer 0..1e7"),
+        ("faults:scale=1e308", "scale=1e308: must be a number in (0, 1e300]"),  # the torque limit became inf
+    ],
+)
+def test_device_values_that_overflowed_are_refused(faults, device, words):
+    """A glitch of 2^63 - 1 counts and a delay of 2^63 - 1 us overflowed int64 (undefined behaviour), a scale
+    of 1e308 made the simulated motor's torque limit inf ("no limit")."""
+    proc = run(faults, "--seconds", 0.1, "--device", device)
+    assert proc.returncode == 1 and words in proc.stderr and "the port did not open" in proc.stderr
+
+
 def test_intermittent_read_failures_stop_on_the_ratio(faults, tmp_path):
     """A read failing every other sample (never 2 in a row): 11 failures in the 1 s window trip the 1 % ratio."""
     proc, d, port, detail = stopped(

@@ -335,7 +335,7 @@ static int rt_known_option(const char *a)
 
 static void rt_parse(int argc, char **argv, rt_options_t *o)
 {
-    int i;
+    int i, j;
     o->rate = 1000;
     o->seconds = 5;
     o->amplitude = 1;
@@ -382,6 +382,12 @@ static void rt_parse(int argc, char **argv, rt_options_t *o)
             exit(RT_EXIT_USAGE);
         }
         v = argv[++i];
+        /* every option takes one value, so the options so far are argv[1], argv[3], ... */
+        for (j = 1; j + 1 < i; j += 2)
+            if (strcmp(argv[j], a) == 0) { /* the last one silently won */
+                fprintf(stderr, "%s: %s: given more than once ('%s', then '%s')\n", rt_prog, a, argv[j + 1], v);
+                exit(RT_EXIT_USAGE);
+            }
         if (rt_number_option(o, a, v))
             continue;
         if (strcmp(a, "--controller") == 0) {

@@ -117,7 +117,7 @@ static int sim_parse(const char *device, int *friction, double *scale, int *dela
             /* the scaled torque limit must stay finite: beyond 1e300 it became inf, "no limit", silently */
             if (sim_real(v, &x) != 0 || !(x > 0) || !(x <= 1e300))
                 return sim_bad_value("scale", v,
-                                     "must be a number in (0, 1e300] (the drive's torques / the paper motor's)");
+                                     "must be a number > 0 and <= 1e300 (the drive's torques / the paper motor's)");
             *scale = x;
         } else if (eq && strcmp(item, "delay") == 0) {
             if (sim_real(v, &x) != 0 || x != floor(x) || x < 0 || x > FC_MAX_DELAY) {

@@ -307,6 +307,12 @@ def test_bad_option_is_one_line_and_exit_2(exe, args, option):
         (["--seconds"], "fricomp_rt: --seconds: missing value"),
         # a forgotten value is not taken from the next option (a log file named "--seconds")
         (["--log", "--seconds", "1"], "fricomp_rt: --log: missing value"),
+        # an option given twice: the last one silently won
+        (["--rate", "10", "--rate", "20"], "fricomp_rt: --rate: given more than once ('10', then '20')"),
+        (
+            ["--device", "sim", "--seconds", "1", "--device", "sim:nofriction"],
+            "fricomp_rt: --device: given more than once ('sim', then 'sim:nofriction')",
+        ),
     ],
     ids=lambda v: " ".join(v) if isinstance(v, list) else None,
 )
@@ -625,7 +631,7 @@ def test_a_fault_window_to_the_end_of_int64_does_not_overflow(faults, tmp_path):
     [
         (f"faults:glitch=every:1,glitch_counts={2**63 - 1}", "glitch_counts: an integer, |G| <= 1e15"),
         (f"faults:delay=every:1,delay_us={2**63 - 1},clock=sim", "delay_us: an integer 0..1e7"),
-        ("faults:scale=1e308", "scale=1e308: must be a number in (0, 1e300]"),  # the torque limit became inf
+        ("faults:scale=1e308", "scale=1e308: must be a number > 0 and <= 1e300"),  # the torque limit became inf
     ],
 )
 def test_device_values_that_overflowed_are_refused(faults, device, words):

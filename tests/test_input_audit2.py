@@ -111,3 +111,29 @@ def test_fmu_out_that_is_a_directory_or_under_a_file_is_refused_by_its_name_befo
     (tmp_path / "f.txt").write_text("mine\n")
     one_line_refusal(*run_cli("--out", tmp_path / "f.txt", "fmu", "plant"), f"{tmp_path / 'f.txt'} is not a directory")
     assert (tmp_path / "f.txt").read_text() == "mine\n"
+
+
+# --------------------------------------------------------------------------- repeated options
+
+
+@pytest.mark.parametrize(
+    "args, words",
+    [
+        (["fmu", "plant", "--period", "0.001", "--period", "0.002"], ["--period", "given more than once", "0.002"]),
+        (["fmu", "controller", "--preset", "pi", "--preset", "neurofuzzy"], ["--preset", "'pi', then 'neurofuzzy'"]),
+        (["simulate", "--memory-budget", "1", "--memory-budget", "2", "paper"], ["--memory-budget", "more than once"]),
+        (["montecarlo", "--seed", "1", "--seed", "2"], ["--seed", "(1, then 2)"]),
+        (["bench", "--workers", "1", "--workers", "2"], ["--workers", "more than once"]),
+        (["list", "--out", "a", "--out", "b"], ["--out", "'a', then 'b'"]),
+    ],
+    ids=lambda v: " ".join(v) if isinstance(v, list) and v and v[0] != "--period" else None,
+)
+def test_an_option_given_twice_is_refused_not_the_last_one_winning(tmp_path, args, words):
+    one_line_refusal(*run_cli(*args), *words)
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_out_before_and_after_the_subcommand_still_overrides():
+    """The documented override: --out after the subcommand wins over the one before it (two levels)."""
+    args = cli._build_parser().parse_args(["--out", "a", "-q", "fmu", "plant", "--out", "b.fmu", "-q"])
+    assert args.out == "b.fmu" and args.quiet

@@ -49,8 +49,30 @@ class DivergedError(Exception):
     """The simulated signals stopped being finite numbers (exit status 3, nothing written)."""
 
 
+class _StoreOnce(argparse._StoreAction):
+    """argparse's ``store``, but an option given twice on one command level is refused: the last
+    one silently won (``--period 0.001 ... --period 0.002``). ``--out`` and ``--quiet`` before and
+    after the subcommand are two levels, and the one after still overrides the one before."""
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        given = f"_fricomp_given_{self.dest}"
+        if given in vars(namespace):
+            said = ""
+            if self.type in (None, int, float):  # as typed (--memory-budget holds bytes, not the GiB given)
+                said = f" ({vars(namespace)[given]!r}, then {values!r})"
+            parser.error(f"argument {option_string}: given more than once{said}")
+        setattr(namespace, given, values)
+        super().__call__(parser, namespace, values, option_string)
+
+
 class _Parser(argparse.ArgumentParser):
-    """argparse, but errors are raised (and reported in one line by ``main``) instead of printed with usage."""
+    """argparse, but errors are raised (and reported in one line by ``main``) instead of printed with usage;
+    a single-valued option given twice is refused (:class:`_StoreOnce`)."""
+
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        self.register("action", None, _StoreOnce)  # the default action of add_argument
+        self.register("action", "store", _StoreOnce)
 
     def error(self, message):
         raise UsageError(f"{message} (see '{self.prog} --help')")

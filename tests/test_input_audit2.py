@@ -129,7 +129,7 @@ def test_fmu_out_that_is_a_directory_or_under_a_file_is_refused_by_its_name_befo
     ids=lambda v: " ".join(v) if isinstance(v, list) and v and v[0] != "--period" else None,
 )
 def test_an_option_given_twice_is_refused_not_the_last_one_winning(tmp_path, args, words):
-    one_line_refusal(*run_cli(*args), *words)
+    one_line_refusal(*run_cli("--out", tmp_path / "o", *args), *words)  # a regression writes into tmp_path
     assert list(tmp_path.iterdir()) == []
 
 

@@ -256,3 +256,55 @@ def test_a_huge_finite_action_has_a_finite_reward(mode):
     huge.reset(seed=1)
     for _ in range(50):
         assert np.isfinite(huge.step(np.array([0.0]))[1])
+
+
+def test_stepping_past_the_end_or_before_reset_is_a_runtime_error():
+    """After the last sample step() raised IndexError from the reference; the vector env stepped
+    never-initialised plants before reset() and returned zeros."""
+    env = fg.FrictionCompensationEnv(reference=np.array([1.0, 1.0, 1.0]))
+    env.reset(seed=1)
+    assert [env.step(np.zeros(1))[3] for _ in range(3)] == [False, False, True]
+    with pytest.raises(RuntimeError, match=r"^step\(\) after the episode ended \(truncated after 3 steps\)"):
+        env.step(np.zeros(1))
+    env.reset(seed=1)
+    env.step(np.zeros(1))  # a new episode steps again
+    venv = fg.FrictionCompensationVectorEnv(num_envs=2)
+    with pytest.raises(RuntimeError, match=r"^step\(\) before reset\(\)"):
+        venv.step(np.zeros(2))
+
+
+@pytest.mark.parametrize(
+    "seed, message",
+    [
+        ([1], "seed: a list must hold num_envs = 2 seeds, got 1"),  # IndexError
+        ([1, 2, 3], "seed: a list must hold num_envs = 2 seeds, got 3"),  # the third silently dropped
+        (-1, "seed: -1 must be an integer >= 0"),  # numpy's "expected non-negative integer"
+        ("a", "seed: 'a' must be an integer >= 0"),  # int('a')'s ValueError
+        (1.5, "seed: 1.5 must be an integer >= 0"),  # int(1.5) = 1, silently
+        ([1, True], "seed: True must be an integer >= 0"),
+    ],
+)
+def test_vector_env_seeds_are_checked(seed, message):
+    venv = fg.FrictionCompensationVectorEnv(num_envs=2)
+    with pytest.raises(fg.EnvOptionError, match="^" + re.escape(message)):
+        venv.reset(seed=seed)
+    obs, _ = venv.reset(seed=[np.int64(1), 2])  # numpy integers are integers
+    assert obs.shape == (2, 6)
+
+
+@pytest.mark.parametrize(
+    "options, message",
+    [
+        ({"period": 10.0}, "period: 10.0 gives the 8 s 'sine' reference 1 samples (it needs 2 to 1e+08)"),  # IndexError
+        ({"period": 1e-300}, "period: 1e-300 gives the 8 s 'sine' reference 8e+300 samples"),  # numpy's size error
+        # a kind drawn only at a later reset: refused at construction too
+        ({"reference": ("triangle", "sine"), "period": 6.0}, "period: 6.0 gives the 8 s 'sine' reference 1 samples"),
+        ({"reference": np.array([True, False])}, "reference: an array must hold numbers, not bool"),  # read as 1, 0
+        ({"reference": np.array([1e308, -1e308])}, "reference: |w_d| must be <= 100000 rad/s"),  # float32 overflow
+        ({"reseed_sensor": "no"}, "reseed_sensor: 'no' is not True or False"),  # bool("no") is True
+    ],
+    ids=["period-10", "period-1e-300", "a-later-kind", "bool-array", "1e308", "reseed-text"],
+)
+def test_env_options_that_failed_later_or_were_misread_are_refused(options, message):
+    with pytest.raises(fg.EnvOptionError, match=re.escape(message)):
+        fg.FrictionCompensationEnv(**options)

@@ -91,6 +91,9 @@ MODES = {"add": lib.FC_ENV_ADD_TO_CONTROLLER, "torque": lib.FC_ENV_WHOLE_TORQUE}
 ENV_ID = "fricomp/FrictionCompensation-v0"
 TORQUE_ENV_ID = "fricomp/FrictionTorque-v0"
 REFERENCES = protocol.REFERENCE_KINDS + (protocol.FIG8_KIND,)
+_DURATIONS = {"sine": 8.0, "step": 10.0, "triangle": 20.0, "sine_step": 12.0}  # s, protocol.evaluation_reference
+MAX_SAMPLES = 10**8
+"""Samples an episode's reference may hold (800 MB of float64)."""
 RANDOMIZABLE = ("inertia", "damping", "friction")
 SENSORS = ("ideal", "paper", "encoder")
 FAMILIES = (None, "montecarlo")
@@ -166,9 +169,17 @@ def _reference_option(reference):
     if isinstance(reference, str):
         reference = (reference,)
     if isinstance(reference, np.ndarray):
+        if reference.dtype.kind not in "fiu":  # booleans were read as 0/1, text failed in numpy
+            raise EnvOptionError(f"reference: an array must hold numbers, not {reference.dtype}")
         arr = np.asarray(reference, dtype=float)
         if arr.ndim != 1 or arr.size < 2 or not np.all(np.isfinite(arr)):
             raise EnvOptionError("reference: an array must be 1-D, finite, with at least 2 samples")
+        peak = float(np.max(np.abs(arr)))
+        if peak > lib.FC_MAX_SPEED:  # 1e308 overflowed the float32 observation (inf and a numpy warning)
+            raise EnvOptionError(
+                f"reference: |w_d| must be <= {lib.FC_MAX_SPEED} rad/s (FC_MAX_SPEED, a runaway beyond it), "
+                f"got {peak:g}"
+            )
         return [arr.copy()]
     try:
         kinds = tuple(reference)
@@ -275,6 +286,14 @@ class _Episodes:
             except params_format.ParamsError as exc:
                 raise EnvOptionError(f"controller_params: {exc}") from None
         self.references = _reference_option(reference)
+        for kind in self.references:  # an episode of 0 or 1 samples failed in step(), one of 1e300 in numpy
+            if isinstance(kind, str):
+                n = round(_DURATIONS[kind] / self.period)
+                if not 2 <= n <= MAX_SAMPLES:
+                    raise EnvOptionError(
+                        f"period: {period!r} gives the {_DURATIONS[kind]:g} s {kind!r} reference {n:.3g} samples "
+                        f"(it needs 2 to {MAX_SAMPLES:.0e})"
+                    )
         if family not in FAMILIES:
             raise EnvOptionError(f"family: unknown {family!r} (None or 'montecarlo')")
         self.family = family
@@ -287,6 +306,8 @@ class _Episodes:
                 raise EnvOptionError(f"family_friction: {family_friction!r} cannot be randomised") from None
         self.family_friction = family_friction
         self.randomize = _randomize_option(randomize)
+        if not isinstance(reseed_sensor, (bool, np.bool_)):  # bool("no") was True
+            raise EnvOptionError(f"reseed_sensor: {reseed_sensor!r} is not True or False")
         self.reseed_sensor = bool(reseed_sensor)
         self.load = _number("load", load)
         self._kind_cache = {}
@@ -489,6 +510,8 @@ class FrictionCompensationEnv(gymnasium.Env):
     def step(self, action):
         if self._ref is None:
             raise RuntimeError("step() before reset()")
+        if self._k >= self._ref.size:  # was an IndexError from the reference array
+            raise RuntimeError(f"step() after the episode ended (truncated after {self._k} steps); call reset()")
         a = float(action) if type(action) is float and math.isfinite(action) else float(_actions(action, 1)[0])
         ref = self._ref
         n = ref.size
@@ -586,6 +609,7 @@ class FrictionCompensationVectorEnv(gymnasium.vector.VectorEnv):
         self._ref_now = np.zeros(n)
         self._loads = np.full(n, self._episodes.load)
         self.kinds = [None] * n
+        self._started = False
 
     def _reset_one(self, i):
         kind, ref, _ = self._episodes.build(self._rngs[i], self._envs + i)
@@ -610,14 +634,22 @@ class FrictionCompensationVectorEnv(gymnasium.vector.VectorEnv):
     def reset(self, *, seed=None, options=None):
         _no_options(options)
         if seed is not None:
-            seeds = seed if isinstance(seed, (list, tuple)) else [int(seed)] * self.num_envs
+            seeds = list(seed) if isinstance(seed, (list, tuple)) else [seed] * self.num_envs
+            if len(seeds) != self.num_envs:  # a shorter list was an IndexError, a longer one silently cut
+                raise EnvOptionError(f"seed: a list must hold num_envs = {self.num_envs} seeds, got {len(seeds)}")
+            for s in seeds:
+                if isinstance(s, (bool, np.bool_)) or not isinstance(s, (int, np.integer)) or s < 0:
+                    raise EnvOptionError(f"seed: {s!r} must be an integer >= 0"[:200])
             self._rngs = [np.random.default_rng([int(s), i]) for i, s in enumerate(seeds)]
         for i in range(self.num_envs):
             self._reset_one(i)
         self._autoreset[:] = False
+        self._started = True
         return self._obs(), {}
 
     def step(self, actions):
+        if not self._started:  # stepped plants that were never initialised, silently
+            raise RuntimeError("step() before reset()")
         n = self.num_envs
         np.copyto(self._action, _actions(actions, n))
         idx = np.arange(n)

@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import contextlib
 import io
+import re
 
 import numpy as np
 import pytest
@@ -137,3 +138,54 @@ def test_out_before_and_after_the_subcommand_still_overrides():
     """The documented override: --out after the subcommand wins over the one before it (two levels)."""
     args = cli._build_parser().parse_args(["--out", "a", "-q", "fmu", "plant", "--out", "b.fmu", "-q"])
     assert args.out == "b.fmu" and args.quiet
+
+
+# --------------------------------------------------------------------------- Python API
+
+
+def test_simulation_and_runtimes_refuse_a_missing_plant_or_controller():
+    """Simulation(plant, None) ran a default PI until run() failed with AttributeError; Simulation(None, c)
+    simulated the default plant with sim.plant None; ControllerRuntime(None) was an AttributeError."""
+    from fricomp.runtime import ControllerRuntime, PlantLoop, Simulation
+
+    for make, field in (
+        (lambda: Simulation(fc.Plant(), None), "controller"),
+        (lambda: Simulation(None, fc.PIController()), "plant"),
+        (lambda: ControllerRuntime(None), "controller"),
+        (lambda: ControllerRuntime("pi"), "controller"),
+        (lambda: PlantLoop(lambda t: 0.0, None), "controller"),
+    ):
+        with pytest.raises(FieldError, match=f"^{field}: must be a"):
+            make()
+    with pytest.raises(FieldError, match=r"^reference: must be numbers, not None, got None$"):  # "got [nan]"
+        Simulation(fc.Plant(), fc.PIController()).run(None)
+
+
+@pytest.mark.parametrize(
+    "call, message",
+    [
+        (lambda: fc.reference.step(1.0, None), "period: must be a positive number, got None"),  # numpy's ufunc error
+        (lambda: fc.reference.sine("8", 0.001), "duration: must be a positive number, got '8'"),
+        (lambda: fc.reference.sine(True, 0.001), "duration: must be a positive number, got True"),
+        (lambda: fc.reference.step(1.0, 1e-300), "1e+300 samples, more than 1e+09"),  # numpy's size error
+        (lambda: fc.reference.sine(1e308, 0.001), "inf samples, more than 1e+09"),  # OverflowError
+        (lambda: protocol.evaluation_reference("sine", "0.001"), "period: must be a positive number, got '0.001'"),
+    ],
+    ids=["period-None", "duration-text", "duration-bool", "period-tiny", "duration-huge", "protocol"],
+)
+def test_reference_functions_refuse_what_numpy_failed_on(call, message):
+    with pytest.raises(ValueError, match=re.escape(message)):
+        call()
+
+
+def test_metrics_of_no_samples_or_a_step_time_outside_the_run_are_named():
+    """res.metrics('step', step_time=nan) and the metrics of a window beyond the run were IndexErrors."""
+    res = fc.Simulation(fc.Plant(), fc.PIController()).run(fc.reference.step(0.1, 0.001))
+    for t in (float("nan"), 1e9):
+        with pytest.raises(ValueError, match=r"^step_time: must be a time within the samples \(up to 0\.099 s\)"):
+            res.metrics("step", step_time=t)
+    with pytest.raises(ValueError, match="^metrics: the result holds no samples"):
+        res.window(1e9).metrics("step")
+    with pytest.raises(ValueError, match="^kind: unknown metric set 'bogus'"):
+        res.window(1e9).metrics("bogus")
+    assert "rise_time" in res.metrics("step", step_time=0.0)

@@ -61,10 +61,14 @@ def step_response(t, reference, velocity, step_time: float | None = None) -> dic
     t = np.asarray(t, float)
     r_arr = np.asarray(reference, float)
     y = np.asarray(velocity, float)
+    if t.size == 0:
+        raise ValueError("step_response: no samples")
     if step_time is None:
         changes = np.flatnonzero(np.diff(r_arr) != 0)
         step_time = t[changes[0] + 1] if changes.size else t[0]
     after = t >= step_time
+    if not after.any():  # nan, or after the last sample: was an IndexError
+        raise ValueError(f"step_time: must be a time within the samples (up to {t[-1]:g} s), got {step_time!r}")
     r = float(r_arr[after][-1])
     if r == 0:
         raise ValueError("step_response: the final reference is 0; no step to measure")

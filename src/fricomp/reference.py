@@ -18,13 +18,32 @@ import numpy as np
 __all__ = ["times", "step", "sine", "sine_step", "square", "triangle", "ramp", "from_array"]
 
 
+MAX_SAMPLES = 10**9
+"""Samples a reference may hold (8 GB of float64): beyond, numpy's size error or an OverflowError."""
+
+
+def _positive(name: str, value) -> float:
+    # None and text raised numpy's "ufunc 'isfinite' not supported"; True was 1
+    if isinstance(value, (bool, np.bool_, str, bytes)) or value is None:
+        raise ValueError(f"{name}: must be a positive number, got {value!r}")
+    try:
+        x = float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name}: must be a positive number, got {value!r}") from None
+    if not (np.isfinite(x) and x > 0):
+        raise ValueError(f"{name}: must be a positive number, got {value!r}")
+    return x
+
+
 def times(duration: float, period: float) -> np.ndarray:
-    """Sample times k·period for k = 0 .. round(duration/period) - 1 [s]."""
-    if not (np.isfinite(duration) and duration > 0):
-        raise ValueError(f"duration: must be a positive number, got {duration!r}")
-    if not (np.isfinite(period) and period > 0):
-        raise ValueError(f"period: must be a positive number, got {period!r}")
-    return np.arange(int(round(duration / period))) * period
+    """Sample times k·period for k = 0 .. round(duration/period) - 1 [s] (at most :data:`MAX_SAMPLES`)."""
+    duration, period = _positive("duration", duration), _positive("period", period)
+    n = duration / period
+    if not n < MAX_SAMPLES + 0.5:
+        raise ValueError(
+            f"duration / period: {duration:g} s / {period:g} s is {n:.3g} samples, more than {MAX_SAMPLES:.0e}"
+        )
+    return np.arange(int(round(n))) * period
 
 
 def step(

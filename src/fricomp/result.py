@@ -172,6 +172,10 @@ class Result:
             ``tracking``: RMS, max, IAE, ISE. ``step`` adds the step metrics, ``sine``
             the stuck time per zero crossing.
         """
+        if kind not in ("tracking", "step", "sine"):
+            raise ValueError(f"kind: unknown metric set {kind!r} (tracking, step, sine)")
+        if self.t.size == 0:  # e.g. a window beyond the run: was an IndexError
+            raise ValueError("metrics: the result holds no samples")
         m = _metrics.tracking(self.reference, self.velocity, self.period)
         if kind == "step":
             m.update(_metrics.step_response(self.t, self.reference, self.velocity, **kw))

@@ -200,6 +200,11 @@ def _warn_unset_floor(controller) -> None:
     )
 
 
+def _require(value, cls, where: str, what: str) -> None:
+    if not isinstance(value, cls):
+        raise marshal.FieldError(where, f"must be {what}", value)
+
+
 def _sample(value, where: str) -> float:
     """One sample for the core: a number (numpy scalars and 0-d arrays too), not a bool or a string.
 
@@ -233,6 +238,7 @@ class ControllerRuntime(_ControllerOps):
     """
 
     def __init__(self, controller: Controller, period: float = 0.001):
+        _require(controller, Controller, "controller", "a Controller")
         self.controller = controller
         self.period = period = marshal.real(period, "period")
         self._c = ffi.new("fc_controller_t *")
@@ -464,6 +470,8 @@ def _validate(name: str, cfg, obj, path: str, what: str) -> None:
 
 def _samples(values, label: str) -> np.ndarray:
     """``values`` as a contiguous float64 array; booleans, complex numbers and text are refused, not converted."""
+    if values is None:  # an object array that float64 made [nan]: the message said "got [nan]"
+        raise marshal.FieldError(label, "must be numbers, not None", values)
     arr = np.asarray(values)
     if arr.dtype.kind not in "fiu":
         numbers = arr.dtype.kind == "O"  # an object array of numbers converts; of anything else it does not
@@ -502,6 +510,9 @@ class Simulation(_ControllerOps):
     )
 
     def __init__(self, plant: Plant, controller: Controller, sensor: Sensor | None = None, period: float = 0.001):
+        # None was taken as the default plant or PI silently (and a controller None failed in run())
+        _require(plant, Plant, "plant", "a Plant")
+        _require(controller, Controller, "controller", "a Controller")
         self.plant = plant
         self.controller = controller
         self.sensor = sensor if sensor is not None else Sensor()

@@ -189,3 +189,28 @@ def test_metrics_of_no_samples_or_a_step_time_outside_the_run_are_named():
     with pytest.raises(ValueError, match="^kind: unknown metric set 'bogus'"):
         res.window(1e9).metrics("bogus")
     assert "rise_time" in res.metrics("step", step_time=0.0)
+
+
+# --------------------------------------------------------------------------- fricomp montecarlo --doc
+
+
+def test_montecarlo_doc_that_is_not_utf8_or_lacks_the_end_marker_is_refused_before_the_run(tmp_path):
+    """--doc with bytes that are not UTF-8 was a UnicodeDecodeError traceback; a file with the begin marker
+    but no end marker ran the whole family and then failed with a ValueError traceback."""
+    from fricomp import montecarlo
+
+    begin = montecarlo.DOC_BEGIN.format(family="drives")
+    cases = {
+        "bin.md": (b"\xff\xfe" + begin.encode(), "is not UTF-8 text"),
+        "noend.md": ((begin + "\nno end\n").encode(), "has no generated block for family 'drives'"),
+    }
+    for name, (data, words) in cases.items():
+        (tmp_path / name).write_bytes(data)
+        out = tmp_path / "out"
+        one_line_refusal(
+            *run_cli("--out", out, "montecarlo", "--family", "drives", "--doc", tmp_path / name, "--cases", 1), words
+        )
+        assert not out.exists() and (tmp_path / name).read_bytes() == data
+    one_line_refusal(
+        *run_cli("--out", tmp_path / "o", "montecarlo", "--family", "drives", "--doc", tmp_path), "not a file"
+    )

@@ -973,11 +973,20 @@ def _cmd_family(args) -> int:
     if judge not in controllers:
         raise UsageError(f"--judge: {judge!r} is not among the controllers run ({','.join(controllers)})")
     doc = None
-    if args.doc is not None:
+    if args.doc is not None:  # checked whole before the run: after it, a bad file was a traceback
         doc = Path(args.doc)
-        begin = DOC_BEGIN.format(family=args.family)
-        if not doc.is_file() or begin not in doc.read_text(encoding="utf-8"):
-            raise UsageError(f"--doc: {doc} has no generated block for family {args.family!r} ({begin})")
+        begin, end = DOC_BEGIN.format(family=args.family), DOC_END.format(family=args.family)
+        if not doc.is_file():
+            raise UsageError(f"--doc: {doc} is not a file")
+        try:
+            text = doc.read_text(encoding="utf-8")
+        except OSError as exc:
+            raise UsageError(f"--doc: {doc}: {exc.strerror or exc}") from None
+        except UnicodeDecodeError as exc:
+            raise UsageError(f"--doc: {doc} is not UTF-8 text (byte {exc.start})") from None
+        i, j = text.find(begin), text.find(end)
+        if i < 0 or j < i:
+            raise UsageError(f"--doc: {doc} has no generated block for family {args.family!r} ({begin} ... {end})")
     target = Path(args.out) / f"family-{args.family}"
     command = f"fricomp montecarlo --family {args.family} --cases {args.cases} --seed {args.seed}"
     if args.controllers is not None:

@@ -214,3 +214,12 @@ def test_montecarlo_doc_that_is_not_utf8_or_lacks_the_end_marker_is_refused_befo
     one_line_refusal(
         *run_cli("--out", tmp_path / "o", "montecarlo", "--family", "drives", "--doc", tmp_path), "not a file"
     )
+
+
+@pytest.mark.parametrize("extra", [[], ["--family", "drives"]])
+def test_montecarlo_cases_beyond_the_maximum_are_refused_before_drawing(tmp_path, extra):
+    """--cases 99999999999 drew specifications until the memory ran out (gigabytes in a minute)."""
+    one_line_refusal(
+        *run_cli("--out", tmp_path, "montecarlo", *extra, "--cases", 99999999999), "--cases: must be <= 100000"
+    )
+    assert list(tmp_path.iterdir()) == []

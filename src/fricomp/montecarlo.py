@@ -1018,9 +1018,16 @@ def _cmd_family(args) -> int:
     return rc
 
 
+MAX_CASES = 100_000
+"""``--cases`` at most: every case's specification is drawn before the run (0.4-9 kB each, per
+controller and sensor), so 1e11 cases filled gigabytes of memory in a minute and never ran."""
+
+
 def _cmd_montecarlo(args) -> int:
     if args.cases < 1:
         raise UsageError(f"--cases: must be >= 1, got {args.cases}")
+    if args.cases > MAX_CASES:
+        raise UsageError(f"--cases: must be <= {MAX_CASES}, got {args.cases}")
     if args.seed < 0:  # numpy's SeedSequence takes non-negative integers only
         raise UsageError(f"--seed: must be >= 0, got {args.seed}")
     if args.family is not None:
@@ -1089,7 +1096,9 @@ def add_cli(subparsers, parents=()) -> None:
         "summary.md (failure counts, medians), cases.csv, boxplots. An interrupted run resumes where it stopped "
         "(DIR/.montecarlo.*.cases.jsonl).",
     )
-    p.add_argument("--cases", type=int, default=200, metavar="N", help="randomised plants (default 200)")
+    p.add_argument(
+        "--cases", type=int, default=200, metavar="N", help=f"randomised plants (default 200, at most {MAX_CASES})"
+    )
     p.add_argument("--seed", type=int, default=1, metavar="S", help="seed of the draw (default 1)")
     p.add_argument(
         "--family",

@@ -223,3 +223,39 @@ def test_montecarlo_cases_beyond_the_maximum_are_refused_before_drawing(tmp_path
         *run_cli("--out", tmp_path, "montecarlo", *extra, "--cases", 99999999999), "--cases: must be <= 100000"
     )
     assert list(tmp_path.iterdir()) == []
+
+
+# --------------------------------------------------------------------------- reference files
+
+
+@pytest.mark.parametrize(
+    "csv_text, column, message",
+    [
+        ("w,w\n0,1\n1,2\n", '"w"', 'reference.column: names 2 columns of ref.csv, got "w"'),  # read the first, silently
+        (
+            "t,w\n0,1\n1,2\n",
+            "5",
+            "reference.column: beyond the 2 columns of ref.csv, got 5",
+        ),  # "not a number ... got ''"
+        # a first value that is no number and no name was taken as a header and dropped, silently
+        (
+            "1..0\n2\n3\n",
+            None,
+            'reference.file: line 1 of ref.csv: not a number in column 0 (nor a header), got "1..0"',
+        ),
+        ("\u22121\n2\n", None, "reference.file: line 1 of ref.csv: not a number in column 0 (nor a header)"),
+    ],
+    ids=["repeated-header", "column-beyond", "bad-first-value", "unicode-minus"],
+)
+def test_reference_files_that_were_read_silently_wrong_are_refused(tmp_path, csv_text, column, message):
+    (tmp_path / "ref.csv").write_text(csv_text, encoding="utf-8")
+    extra = f"column = {column}\n" if column else ""
+    (tmp_path / "s.toml").write_text(
+        f'[reference]\nkind = "array"\nfile = "ref.csv"\n{extra}[simulation]\nperiod = 0.001\n', encoding="utf-8"
+    )
+    with pytest.raises(config.ConfigError) as err:
+        config.load(tmp_path / "s.toml")
+    assert str(err.value) == message or str(err.value).startswith(message)
+    (tmp_path / "ref.csv").write_text("w\n1\n2\n", encoding="utf-8")  # a header of a name is still a header
+    if column is None:
+        assert config.load(tmp_path / "s.toml").samples == 2

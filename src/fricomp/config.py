@@ -878,6 +878,12 @@ def _read_reference_csv(path: Path, column, file_key: str, column_key: str, show
                 try:
                     float(row[0])
                 except ValueError:
+                    if not any(ch.isalpha() for c in row for ch in c):
+                        # no name in it: a first value that is not a number ("1..0", "−1"), which a header
+                        # row would have dropped silently
+                        raise ConfigError(
+                            file_key, f"line {line} of {shown}: not a number in column 0 (nor a header)", row[0]
+                        ) from None
                     header = [c.strip() for c in row]
                     index = _reference_column(column, header, len(row), column_key, shown)
                     continue
@@ -915,7 +921,11 @@ def _reference_column(column, header, width: int, column_key: str, shown: str) -
                 f"no such column in {shown}" + (f" ({', '.join(header)})" if header else " (it has no header)"),
                 column,
             )
+        if header.count(column) > 1:  # the first of them was read, silently
+            raise ConfigError(column_key, f"names {header.count(column)} columns of {shown}", column)
         return header.index(column)
+    if column >= width:  # was "not a number in column 5, got ''" on the first line
+        raise ConfigError(column_key, f"beyond the {width} column{'s' if width > 1 else ''} of {shown}", column)
     return column
 
 

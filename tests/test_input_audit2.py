@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 import fricomp as fc
-from fricomp import cli, config, presets, protocol
+from fricomp import cli, config, fmu, presets, protocol
 from fricomp.marshal import FieldError
 
 PAPER = config.CONFIG_DIR / "paper.toml"
@@ -259,3 +259,40 @@ def test_reference_files_that_were_read_silently_wrong_are_refused(tmp_path, csv
     (tmp_path / "ref.csv").write_text("w\n1\n2\n", encoding="utf-8")  # a header of a name is still a header
     if column is None:
         assert config.load(tmp_path / "s.toml").samples == 2
+
+
+@pytest.mark.parametrize(
+    "build, message",
+    [
+        (lambda out: fmu.build_controller(out, period="0.001"), "period: must be a number, got '0.001'"),  # float()
+        (lambda out: fmu.build_controller(out, period=True), "period: must be a number, got True"),  # 1 s
+        (lambda out: fmu.build_controller(out, sets={"pi.kp": True}), "set: pi.kp = True is not a number"),  # kp 1
+        (lambda out: fmu.build_controller(out, sets={"pi.anti_windup": 0}), "set: pi.anti_windup = 0 is not a Boolean"),
+        (lambda out: fmu.build_controller(out, sets={"dither_seed": 3.5}), "set: dither_seed = 3.5 is not an integer"),
+        # a string was iterated by character ("'p' is not NAME=VALUE"), a number was a TypeError
+        (lambda out: fmu.build_controller(out, sets="pi.kp=3"), "set: must be a mapping or a list of 'NAME=VALUE'"),
+        (lambda out: fmu.build_plant(out, sets=3), "set: must be a mapping or a list of 'NAME=VALUE'"),
+        (lambda out: fmu.build_controller(out, ""), "preset: unknown controller preset ''"),  # built pi
+        (lambda out: fmu.build_plant(out, sensor="ideal"), "sensor: expected a fricomp Sensor, got str"),  # TypeError
+        (lambda out: fmu.build_plant(out, integration_period="1e-3"), "integration_period: must be a number"),
+        (lambda out: fmu.build_plant(None), "out: must be a path to a .fmu file, got None"),  # TypeError
+    ],
+    ids=[
+        "period-text",
+        "period-bool",
+        "set-bool-real",
+        "set-int-bool",
+        "set-float-int",
+        "sets-text",
+        "sets-number",
+        "preset-empty",
+        "sensor-text",
+        "integration-period-text",
+        "out-none",
+    ],
+)
+def test_fmu_build_arguments_of_the_wrong_type_are_refused_before_compiling(tmp_path, build, message):
+    out = tmp_path / "x.fmu"
+    with pytest.raises(fmu.FmuError, match="^" + re.escape(message)):
+        build(out if "None" not in message else None)
+    assert list(tmp_path.iterdir()) == []

@@ -39,6 +39,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from xml.sax.saxutils import escape, quoteattr
 
+import numpy as np
+
 import fricomp.baselines  # noqa: F401  (its controllers' tables name the baseline members)
 from fricomp import marshal
 from fricomp._c import CoreError, ffi, lib
@@ -395,7 +397,8 @@ def _parse_value(var: Variable, text: str):
 def _apply_sets(data: _Data, variables, sets) -> list:
     """Apply ``sets`` (mapping or "name=value" strings) to the parameters; returns [(var, value)]."""
     by_name = {v.name: v for v in variables if v.causality == P}
-    items = sets.items() if isinstance(sets, dict) else [_split_set(s) for s in (sets or ())]
+    _check_sets(sets)
+    items = sets.items() if isinstance(sets, Mapping) else [_split_set(s) for s in (sets or ())]
     done = []
     seen = set()
     for name, text in items:
@@ -405,7 +408,7 @@ def _apply_sets(data: _Data, variables, sets) -> list:
         if name in seen:  # which of the two was meant? neither silently
             raise FmuError(f"set: {name} is given more than once, got {text!r} again")
         seen.add(name)
-        value = text if not isinstance(text, str) else _parse_value(var, text)
+        value = _parse_value(var, text) if isinstance(text, str) else _given_value(var, text)
         if isinstance(value, float) and math.isnan(value):
             raise FmuError(f"set: {name} = nan is not a number")
         data.set(var, value)
@@ -413,9 +416,37 @@ def _apply_sets(data: _Data, variables, sets) -> list:
     return done
 
 
+def _check_sets(sets) -> None:
+    # a string was iterated by character ("'p' is not NAME=VALUE"), a number raised TypeError
+    if sets is not None and (isinstance(sets, (str, bytes)) or not isinstance(sets, (Mapping, list, tuple))):
+        raise FmuError(f"set: must be a mapping or a list of 'NAME=VALUE' strings, got {sets!r}"[:200])
+
+
+def _given_value(var: Variable, value):
+    """A value of a ``sets`` mapping that is not text: a bool only for a Boolean (True was pi.kp = 1)."""
+    if isinstance(value, (bool, np.bool_)) != (var.type == "bool"):
+        need = "a Boolean (true/false)" if var.type == "bool" else "a number"
+        raise FmuError(f"set: {var.name} = {value!r} is not {need}")
+    if var.type == "bool":
+        return bool(value)
+    if var.type == "real" and isinstance(value, (int, float, np.integer, np.floating)):
+        return _parse_value(var, repr(float(value)))
+    if var.type != "real" and isinstance(value, (int, np.integer)):
+        return _parse_value(var, str(int(value)))
+    raise FmuError(f"set: {var.name} = {value!r} is not {'a number' if var.type == 'real' else 'an integer'}"[:200])
+
+
+def _real_argument(value, name: str) -> float:
+    """``period`` / ``integration_period``: a number (float() took "0.001" and True)."""
+    try:
+        return marshal.real(value, name)
+    except marshal.FieldError as exc:
+        raise FmuError(str(exc)) from None
+
+
 def _refuse_both(value, argument: str, sets, name: str) -> None:
     """An argument and a ``sets`` entry for the same parameter: refused, as neither would win visibly."""
-    names = sets.keys() if isinstance(sets, dict) else [str(s).partition("=")[0].strip() for s in (sets or ())]
+    names = sets.keys() if isinstance(sets, Mapping) else [str(s).partition("=")[0].strip() for s in (sets or ())]
     if value is not None and name in names:
         raise FmuError(f"set: {name} is also given as {argument} = {value!r}; give one of them")
 
@@ -629,6 +660,8 @@ def _build(
     description: str,
     fixed_step: float | None,
 ) -> Path:
+    if not isinstance(out, (str, os.PathLike)) or str(out) == "":  # Path(None) was a TypeError
+        raise FmuError(f"out: must be a path to a .fmu file, got {out!r}")
     out = Path(out)
     # refused before the compiler runs, by the path the caller gave (not the temporary file beside it)
     if out.is_dir():
@@ -759,11 +792,12 @@ def build_controller(
     from fricomp.controllers import Controller
 
     if controller is None or isinstance(controller, str):
-        controller = controller_preset(controller or "pi")
+        controller = controller_preset("pi" if controller is None else controller)  # "" is no preset name
     if not isinstance(controller, Controller):
         raise FmuError(f"controller: expected a fricomp Controller or a preset name, got {type(controller).__name__}")
+    _check_sets(sets)
     _refuse_both(period, "period", sets, "period")
-    period = presets.PERIOD if period is None else float(period)
+    period = presets.PERIOD if period is None else _real_argument(period, "period")
     cfg = controller.c_config(period)
     p_bytes = None
     if params is not None:
@@ -844,12 +878,15 @@ def build_plant(
     if not isinstance(plant, Plant):
         raise FmuError(f"plant: expected a fricomp Plant or a friction name, got {type(plant).__name__}")
     sensor = sensor if sensor is not None else Sensor()
+    if not isinstance(sensor, Sensor):  # was TypeError "str has no C table"
+        raise FmuError(f"sensor: expected a fricomp Sensor, got {type(sensor).__name__}")
     cfg = ffi.new("fc_plant_config_t *", lib.fc_plant_default_config())
     marshal.fill(plant, cfg, "plant")
     scfg = ffi.new("fc_sensor_config_t *", lib.fc_sensor_default_config())
     marshal.fill(sensor, scfg, "sensor")
+    _check_sets(sets)
     _refuse_both(integration_period, "integration_period", sets, "plant.integration_period")
-    ip = presets.PERIOD if integration_period is None else float(integration_period)
+    ip = presets.PERIOD if integration_period is None else _real_argument(integration_period, "integration_period")
     data = _Data({"cfg": cfg, "sensor_cfg": scfg}, {"integration_period": ip})
     done = _apply_sets(data, PLANT_VARIABLES, sets)
     ip = data.scalars["integration_period"]

@@ -296,3 +296,71 @@ def test_fmu_build_arguments_of_the_wrong_type_are_refused_before_compiling(tmp_
     with pytest.raises(fmu.FmuError, match="^" + re.escape(message)):
         build(out if "None" not in message else None)
     assert list(tmp_path.iterdir()) == []
+
+
+class _Returns:
+    """A user plant whose step() returns ``out`` and whose ``velocity``/``reset()`` give ``velocity``/``first``."""
+
+    def __init__(self, out=0.0, **attrs):
+        self.out = out
+        for k, v in attrs.items():
+            setattr(self, k, v)
+
+    def step(self, torque):
+        return self.out
+
+
+@pytest.mark.parametrize(
+    "plant, message",
+    [
+        (_Returns(True), "plant: step(torque) must return the measured velocity as one number, got True"),  # 1.0
+        (_Returns("0.5"), "plant: step(torque) must return the measured velocity as one number, got '0.5'"),  # 0.5
+        (_Returns(velocity="0"), "plant.velocity: must be one number, got '0'"),  # float("0")
+        (_Returns(velocity=np.array([0.0])), "plant.velocity: must be one number, got [0.0]"),  # TypeError
+        (_Returns(position=True), "plant.position: must be one number, got True"),
+    ],
+    ids=["step-bool", "step-text", "velocity-text", "velocity-array", "position-bool"],
+)
+def test_what_a_user_plant_gives_is_a_number_not_a_bool_or_text(plant, message):
+    with pytest.raises(FieldError, match="^" + re.escape(message)):
+        fc.PlantLoop(plant, fc.PIController()).run([1.0] * 3)
+
+
+def test_user_plant_reset_and_initial_measurement_are_numbers():
+    """reset() returning text was a bare ValueError of float(); initial_measurement='1' was float()ed."""
+    plant = _Returns()
+    plant.reset = lambda: "x"
+    with pytest.raises(FieldError, match=r"^plant: reset\(\) must return the first measurement or None, got 'x'"):
+        fc.PlantLoop(plant, fc.PIController()).restart()
+    with pytest.raises(FieldError, match="^initial_measurement: must be a number, got '1'"):
+        fc.PlantLoop(_Returns(), fc.PIController(), initial_measurement="1")
+    loop = fc.PlantLoop(_Returns(np.float64(0.25), velocity=np.float64(0.25)), fc.PIController())
+    assert loop.run([1.0] * 3).measured[-1] == 0.25  # numpy scalars are numbers
+
+
+@pytest.mark.parametrize(
+    "call, message",
+    [
+        (lambda: config.load(None), "config: must be a file name or the name of a shipped config, got None"),
+        (lambda: config.load(b"paper"), "config: must be a file name or the name of a shipped config"),
+        (lambda: config.loads(b"x = 1"), "config: must be TOML text (a str), not bytes"),
+        (lambda: config.from_dict([1]), "config: must be a table"),  # ": must be a table" named no key
+        (lambda: config.from_dict({"plant": {1: 2}}), "plant: keys must be strings, got the key 1"),  # TypeError
+        (lambda: config.load("paper", memory_budget=-1), "memory_budget: must be a positive number of bytes, got -1"),
+        (lambda: config.load("paper", memory_budget="1"), "memory_budget: must be a positive number of bytes"),
+        (lambda: config.load("paper", memory_budget=float("nan")), "memory_budget: must be a positive number"),
+    ],
+    ids=[
+        "load-None",
+        "load-bytes",
+        "loads-bytes",
+        "from-list",
+        "int-key",
+        "budget-negative",
+        "budget-text",
+        "budget-nan",
+    ],
+)
+def test_config_api_arguments_of_the_wrong_type_are_config_errors(call, message):
+    with pytest.raises(config.ConfigError, match="^" + re.escape(message)):
+        call()

@@ -991,6 +991,9 @@ def from_dict(
     >>> s.period, s.samples, s.controller.name
     (0.01, 3, 'pi')
     """
+    if not isinstance(data, dict):  # the message named no key (": must be a table")
+        raise ConfigError("config", "must be a table (a dict of the scenario's tables)", data)
+    _check_keys(data)
     try:
         top = _SCENARIO.model_validate(data)
     except ValidationError as exc:
@@ -1007,7 +1010,7 @@ def from_dict(
     plant = _plant(top.plant, substeps)
     sensor = Sensor() if top.sensor is None else Sensor(**_values(top.sensor))
     controller, pretrain = _controller(top.controller)
-    budget = DEFAULT_MEMORY_BUDGET if memory_budget is None else memory_budget
+    budget = DEFAULT_MEMORY_BUDGET if memory_budget is None else _memory_budget(memory_budget)
     pre_samples = 0.0
     if pretrain is not None:
         if pretrain.duration < period:
@@ -1069,12 +1072,34 @@ def loads(
     text: str, base_dir: Path | None = None, source: Path | None = None, *, memory_budget: int | None = None
 ) -> Scenario:
     """Parse TOML text into a :class:`Scenario` (see the module docstring for the schema)."""
+    if not isinstance(text, str):  # bytes and None failed inside tomllib
+        raise ConfigError("config", f"must be TOML text (a str), not {type(text).__name__}")
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         # "config" (as for a file that cannot be read): the message names the file once
         raise ConfigError("config", f"{source}: invalid TOML: {exc}" if source else f"invalid TOML: {exc}") from None
     return from_dict(data, base_dir=base_dir, source=source, memory_budget=memory_budget)
+
+
+def _memory_budget(value) -> int:
+    # -1 gave "above the memory budget of -9.31e-10 GiB", "1" a TypeError, nan a ValueError
+    ok = isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(value, (bool, np.bool_))
+    if not ok or not (math.isfinite(value) and value > 0):
+        raise ConfigError("memory_budget", "must be a positive number of bytes", value)
+    return int(min(value, 2**62))
+
+
+def _check_keys(data, where: str = "") -> None:
+    """Every key of a document is a string (an int key of a hand-built dict was a TypeError in the message)."""
+    if isinstance(data, dict):
+        for key, value in data.items():
+            if not isinstance(key, str):
+                raise ConfigError(where or "config", f"keys must be strings, got the key {key!r}")
+            _check_keys(value, f"{where}.{key}" if where else key)
+    elif isinstance(data, list):
+        for i, value in enumerate(data):
+            _check_keys(value, f"{where}[{i}]")
 
 
 def shipped_configs() -> dict[str, Path]:
@@ -1097,6 +1122,8 @@ def resolve(name_or_path) -> Path:
     ConfigError
         Neither a readable file nor a shipped name.
     """
+    if not isinstance(name_or_path, (str, os.PathLike)):  # None, bytes, a number: TypeErrors in Path()
+        raise ConfigError("config", "must be a file name or the name of a shipped config", name_or_path)
     path = Path(name_or_path).expanduser()
     if path.is_file():
         return path

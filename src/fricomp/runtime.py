@@ -200,6 +200,14 @@ def _warn_unset_floor(controller) -> None:
     )
 
 
+def _plant_number(value, problem: str, where: str = "plant") -> float:
+    """A number a user plant gave (numpy scalars and 0-d arrays too; not a bool, text or a longer array)."""
+    try:
+        return marshal.real(value, where)
+    except marshal.FieldError:
+        raise marshal.FieldError(where, problem, value) from None
+
+
 def _require(value, cls, where: str, what: str) -> None:
     if not isinstance(value, cls):
         raise marshal.FieldError(where, f"must be {what}", value)
@@ -368,7 +376,7 @@ class PlantLoop(_ControllerOps):
         self.controller = controller
         self.period = marshal.real(period, "period")
         self.runtime = ControllerRuntime(controller, self.period)
-        self.measurement = float(initial_measurement)
+        self.measurement = marshal.real(initial_measurement, "initial_measurement")  # float() took "1"
         self.time = 0.0
 
     def _controller_ptr(self):
@@ -378,7 +386,9 @@ class PlantLoop(_ControllerOps):
         reset = getattr(self.plant, "reset", None)
         if callable(reset):
             first = reset()
-            self.measurement = float(first) if first is not None else 0.0
+            self.measurement = (
+                _plant_number(first, "reset() must return the first measurement or None") if first is not None else 0.0
+            )
         self.time = 0.0
 
     def reset(self) -> None:
@@ -421,9 +431,14 @@ class PlantLoop(_ControllerOps):
         phase = np.zeros(n, dtype=np.int32) if _commissions(self.controller) else None
         for k in range(n):
             measured[k] = m
-            velocity[k] = float(self.plant.velocity) if has_v else m
+            if has_v:
+                v = self.plant.velocity
+                velocity[k] = v if isinstance(v, float) else _plant_number(v, "must be one number", "plant.velocity")
+            else:
+                velocity[k] = m
             if has_x:
-                position[k] = float(self.plant.position)
+                x = self.plant.position
+                position[k] = x if isinstance(x, float) else _plant_number(x, "must be one number", "plant.position")
             if oracle is None:
                 u = float(step_c(c, drive[k], m))
             else:
@@ -435,12 +450,12 @@ class PlantLoop(_ControllerOps):
             if phase is not None:
                 phase[k] = lib.fc_controller_phase(c)
             out = step_p(u)
-            try:
-                m = float(out)
-            except (TypeError, ValueError):  # None, an array of several values, text...
-                raise marshal.FieldError(
-                    "plant", "step(torque) must return the measured velocity as one number", out
-                ) from None
+            # None, an array of several values, text, a bool (float() took "0.5" and True)...
+            m = (
+                float(out)
+                if isinstance(out, float)  # numpy's float64 too
+                else _plant_number(out, "step(torque) must return the measured velocity as one number")
+            )
         self.measurement = m
         if not nf:
             nni_output[:] = 0.0

@@ -173,7 +173,7 @@ def test_family_cli_writes_summary_csv_and_the_doc_block(tmp_path, capsys):
             ["--family", "drives", "--controllers", "pi,coulomb_ff", "--judge", "neurofuzzy"],
             "--judge: 'neurofuzzy' is not among the controllers run",
         ),
-        (["--family", "drives", "--doc", "missing.md"], "--doc: missing.md has no generated block"),
+        (["--family", "drives", "--doc", "missing.md"], "--doc: missing.md is not a file"),
     ],
 )
 def test_family_cli_errors_are_one_line(argv, message, tmp_path, capsys, monkeypatch):

@@ -5,8 +5,6 @@ on, going on with finite numbers). The first audit's cases are in test_input_aud
 
 from __future__ import annotations
 
-import contextlib
-import io
 import re
 
 import numpy as np
@@ -15,23 +13,7 @@ import pytest
 import fricomp as fc
 from fricomp import cli, config, fmu, presets, protocol
 from fricomp.marshal import FieldError
-
-PAPER = config.CONFIG_DIR / "paper.toml"
-
-
-def run_cli(*args) -> tuple[int, str]:
-    err = io.StringIO()
-    with contextlib.redirect_stderr(err), contextlib.redirect_stdout(io.StringIO()):
-        status = cli.main([str(a) for a in args])
-    return status, err.getvalue()
-
-
-def one_line_refusal(status: int, stderr: str, *words: str) -> None:
-    assert status == cli.EXIT_USAGE, stderr
-    assert stderr.startswith("fricomp: error: ") and stderr.count("\n") == 1, stderr
-    for w in words:
-        assert w in stderr, stderr
-
+from test_input_audit import one_line_refusal, run_cli
 
 # --------------------------------------------------------------------------- a user plant that returns NaN
 

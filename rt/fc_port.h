@@ -48,10 +48,15 @@ typedef struct {
     const char *device;    /**< the --device string, meaning defined by the port (NULL when not given) */
 } fc_port_config_t;
 
+/** fc_port_open's value for a --device string the port refuses (a user error, not a drive failure). */
+#define FC_PORT_BAD_DEVICE (-2)
+
 /**
  * Opens the drive: connect, configure the encoder and the amplifier, command
  * zero torque, enable. May print a one-line diagnostic to stderr on failure.
- * @return 0 on success, a negative value on failure (the loop then exits 1).
+ * @return 0 on success; FC_PORT_BAD_DEVICE when the --device string is refused
+ *         (the loop then exits 2, as for any invalid option); another negative
+ *         value on any other failure (the loop then exits 1).
  */
 int fc_port_open(const fc_port_config_t *cfg);
 

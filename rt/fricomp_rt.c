@@ -1049,10 +1049,19 @@ int main(int argc, char **argv)
         return RT_EXIT_STARTUP;
     }
 
-    if (fc_port_open(&pc) != 0) {
-        fprintf(stderr, "%s: the port did not open (exit %d, stop port-open)\n", rt_prog, RT_EXIT_PORT);
-        fc_port_close();
-        return RT_EXIT_PORT;
+    {
+        const int opened = fc_port_open(&pc);
+        if (opened == FC_PORT_BAD_DEVICE) {
+            /* the port refused --device (it said why): a user error, as any invalid option */
+            fprintf(stderr, "%s: --device refused by the port (exit %d, stop port-open)\n", rt_prog, RT_EXIT_USAGE);
+            fc_port_close();
+            return RT_EXIT_USAGE;
+        }
+        if (opened != 0) {
+            fprintf(stderr, "%s: the port did not open (exit %d, stop port-open)\n", rt_prog, RT_EXIT_PORT);
+            fc_port_close();
+            return RT_EXIT_PORT;
+        }
     }
     if (fc_port_read_count(&last_count) != 0) {
         fprintf(stderr, "%s: the port gave no initial encoder reading (exit %d, stop port-no-reading)\n", rt_prog,

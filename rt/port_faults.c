@@ -288,7 +288,7 @@ int fc_port_open(const fc_port_config_t *cfg)
 {
     fc_port_config_t base;
     if (!cfg || faults_setup(cfg) != 0)
-        return -1;
+        return FC_PORT_BAD_DEVICE;
     if (faults_open_fail) {
         fprintf(stderr, "port_faults: open fails on purpose (open_fail=1)\n");
         return -1;

@@ -146,7 +146,7 @@ int fc_port_open(const fc_port_config_t *cfg)
     if (!cfg || !(cfg->period > 0) || !(cfg->counts_per_rev >= 1))
         return -1;
     if (sim_parse(cfg->device, &friction, &scale, &delay, &lag) != 0)
-        return -1;
+        return FC_PORT_BAD_DEVICE;
     pc.inertia = 0.0143 * scale;
     pc.damping = 0.9385 * scale;
     pc.torque_limit = 10.0 * scale;
@@ -170,7 +170,7 @@ int fc_port_open(const fc_port_config_t *cfg)
     if (st != FC_OK) {
         fprintf(stderr, "port_sim: plant rejected: %s%s%s\n", fc_status_name(st), field ? ": " : "",
                 field ? field : "");
-        return -1;
+        return FC_PORT_BAD_DEVICE; /* a scale or lag of --device that the core cannot integrate */
     }
     sim_period = cfg->period;
     sim_counts_per_rev = cfg->counts_per_rev;

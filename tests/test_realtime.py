@@ -638,7 +638,22 @@ def test_device_values_that_overflowed_are_refused(faults, device, words):
     """A glitch of 2^63 - 1 counts and a delay of 2^63 - 1 us overflowed int64 (undefined behaviour), a scale
     of 1e308 made the simulated motor's torque limit inf ("no limit")."""
     proc = run(faults, "--seconds", 0.1, "--device", device)
-    assert proc.returncode == 1 and words in proc.stderr and "the port did not open" in proc.stderr
+    assert proc.returncode == EXIT["usage"] and words in proc.stderr and "--device refused by the port" in proc.stderr
+
+
+@pytest.mark.parametrize("device", ["sim:bogus", "sim:scale=-1", "faults:bogus=1", "faults:lag=-0.1"])
+def test_a_device_string_the_port_refuses_is_a_usage_error(exe, faults, device):
+    """A --device the port refuses is the user's error, as any invalid option: exit 2, one line from the port naming
+    the item and one from the loop. It used to be exit 1, the status of a drive that did not open."""
+    proc = run(exe if device.startswith("sim") else faults, "--seconds", 0.1, "--device", device)
+    assert proc.returncode == EXIT["usage"], proc.stderr
+    assert "--device" in proc.stderr and "refused by the port" in proc.stderr
+
+
+def test_a_port_that_fails_to_open_is_still_a_port_failure(faults):
+    """The drive itself not opening (here on purpose) stays exit 1."""
+    proc = run(faults, "--seconds", 0.1, "--device", "faults:open_fail=1")
+    assert proc.returncode == EXIT["port"] and "the port did not open" in proc.stderr
 
 
 def test_intermittent_read_failures_stop_on_the_ratio(faults, tmp_path):
@@ -718,7 +733,9 @@ def test_heartbeat_failure(faults, tmp_path):
 )
 def test_port_failures_before_the_loop(faults, device, stop):
     proc = run(faults, "--seconds", 0.1, "--device", device)
-    assert proc.returncode == EXIT["port"] and f"stop {stop}" in proc.stderr
+    # a --device the port refuses is the user's error (exit 2); a drive that does not open or read, the port's
+    refused = "=sometimes" in device or "=maybe" in device
+    assert proc.returncode == EXIT["usage" if refused else "port"] and f"stop {stop}" in proc.stderr
     if stop == "port-no-reading":
         assert closed(proc)["last_torque"] == 0.0
 
@@ -796,7 +813,7 @@ def test_a_delayed_simulated_drive_at_50_hz_commissions_after_restarts(faults, t
 )
 def test_bad_simulated_motor_items_are_one_line(exe, device, message):
     proc = run(exe, "--seconds", 0.01, "--device", device)
-    assert proc.returncode == EXIT["port"] and "stop port-open" in proc.stderr
+    assert proc.returncode == EXIT["usage"] and "stop port-open" in proc.stderr
     lines = [line for line in proc.stderr.splitlines() if line.startswith("port_sim:")]
     assert len(lines) == 1 and message in lines[0], proc.stderr
 
@@ -804,7 +821,7 @@ def test_bad_simulated_motor_items_are_one_line(exe, device, message):
 @pytest.mark.parametrize("device", ["faults:clock=sim,lag=0.001,lag=0.002", "faults:seed=1,read_fail=never,seed=2"])
 def test_a_fault_port_key_given_twice_is_refused(faults, device):
     proc = run(faults, "--seconds", 0.01, "--device", device)
-    assert proc.returncode == EXIT["port"] and "stop port-open" in proc.stderr
+    assert proc.returncode == EXIT["usage"] and "stop port-open" in proc.stderr
     lines = [line for line in proc.stderr.splitlines() if line.startswith("port_faults: --device")]
     assert len(lines) == 1 and "given more than once" in lines[0], proc.stderr
 

@@ -105,8 +105,23 @@ $(BUILD)/%.symbols: $(BUILD)/%.elf
 	@mv $@.tmp $@
 	@echo "target-test: $(notdir $<): no fc_plant/fc_friction/fc_sim/fc_env/fc_sensor symbol in the link"
 
+# The float core on a single-precision FPU does no double arithmetic: no fc_ function of the controller-only
+# link calls (or tail-calls) a software double routine of libgcc (__aeabi_d*, the conversions to and from
+# double, and the float-to-int64 ones, which libgcc does through double) or a double libm function.
+# The test's own printf (newlib) does, and is not the core's.
+DOUBLE_CALLS := [ \t](bl|b|b\.w)[ \t]+[0-9a-f]+ <(__aeabi_(d[a-z0-9]+|f2d|u?i2d|u?l2d|f2u?lz)|exp|log|pow|sqrt|floor|ceil|sin|cos|tanh|expm1|fabs)>
+ARM_OBJDUMP ?= arm-none-eabi-objdump
+$(BUILD)/%.nodouble: $(BUILD)/%.elf
+	@$(ARM_OBJDUMP) -d $< | awk -v re='$(DOUBLE_CALLS)' \
+	  '/^[0-9a-f]+ <[^>]+>:$$/ { fn = $$2; next } fn ~ /^<fc_/ && $$0 ~ re { print fn, $$0 }' > $@.tmp
+	@if [ -s $@.tmp ]; then cat $@.tmp; \
+	  echo "target-test: the core's functions above in $< call software double-precision code"; rm -f $@.tmp; exit 1; fi
+	@mv $@.tmp $@
+	@echo "target-test: $(notdir $<): no fc_ function calls a double-precision routine"
+
 test: $(foreach v,$(VARIANTS),$(BUILD)/$(v)/target.out $(BUILD)/$(v)/host.out) $(BUILD)/controller_only.out \
-      $(BUILD)/controller_only.symbols $(BUILD)/controller_only_notext.symbols
+      $(BUILD)/controller_only.symbols $(BUILD)/controller_only_notext.symbols \
+      $(BUILD)/controller_only.nodouble $(BUILD)/controller_only_notext.nodouble
 	python3 compare.py $(BUILD)
 
 sizes: $(BUILD)/libm/closed_loop.elf

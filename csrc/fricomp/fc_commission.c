@@ -206,10 +206,25 @@ fc_status_t fc_plausibility_validate(const fc_plausibility_config_t *c, const ch
  * double to int64 is undefined (the cap also keeps every sum of counts in range). */
 static int64_t fc_samples(fc_real_t seconds, fc_real_t period)
 {
+#ifdef FC_USE_FLOAT
+    /* The same count without double arithmetic, which a single-precision FPU does in software (the
+     * excitation calls this every sample): n is a whole float; no float is 1e15, the least one above it
+     * is 1000000054099968, so n >= 1e15 exactly when n >= that; and n goes to int64 in two 32-bit halves
+     * (exact: n < 2^50), as a float-to-int64 conversion is a double-precision library routine there. */
+    const float n = FC_FLOOR(seconds / period + FC_R(0.5));
+    float high;
+    if (!(n >= 1))
+        return 1;
+    if (n >= 1000000054099968.0f)
+        return (int64_t)FC_COMMISSION_SAMPLES_MAX;
+    high = FC_FLOOR(n * (1.0f / 4294967296.0f));
+    return (int64_t)(uint32_t)high * 4294967296 + (int64_t)(uint32_t)(n - high * 4294967296.0f);
+#else
     double n = FC_FLOOR(seconds / period + FC_R(0.5));
     if (!(n >= 1))
         return 1;
     return n >= FC_COMMISSION_SAMPLES_MAX ? (int64_t)FC_COMMISSION_SAMPLES_MAX : (int64_t)n;
+#endif
 }
 
 void fc_commission_init(fc_commission_t *m, const fc_commission_config_t *cfg, const fc_plausibility_config_t *pcfg,

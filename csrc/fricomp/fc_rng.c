@@ -21,8 +21,14 @@ static uint64_t fc_rng_next(fc_rng_t *rng)
 fc_real_t fc_rng_uniform(fc_rng_t *rng)
 {
     /* top 53 bits -> [0, 1) in double; a float build rounds, so clamp below 1 */
+#ifdef FC_USE_FLOAT
+    /* the same float as rounding the exact double below (one rounding of the 53-bit integer, then an exact
+     * power-of-two scale), without double arithmetic: a single-precision FPU does that in software */
+    fc_real_t r = (fc_real_t)(fc_rng_next(rng) >> 11) * (1.0f / 9007199254740992.0f);
+#else
     double u = (double)(fc_rng_next(rng) >> 11) * (1.0 / 9007199254740992.0);
     fc_real_t r = (fc_real_t)u;
+#endif
     return r < (fc_real_t)1 ? r : (fc_real_t)0.99999994;
 }
 

@@ -56,6 +56,10 @@
 
 #include "fc_types.h"
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 typedef enum {
     FC_VELOCITY_REFERENCE = 0, /**< w_d, the reference */
     FC_VELOCITY_MEASURED = 1   /**< w, the measured velocity */
@@ -156,5 +160,9 @@ fc_real_t fc_baseline_step(fc_baseline_t *b, fc_real_t reference, fc_real_t meas
 
 /** Records the torque applied in this period (after saturation) and w(k), for the observers. */
 void fc_baseline_record(fc_baseline_t *b, fc_real_t applied_torque, fc_real_t measured);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif /* FC_BASELINES_H */

@@ -40,6 +40,10 @@
 
 #include "fc_rng.h"
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 /** Phase of a neuro-fuzzy controller (fc_controller_phase). */
 typedef enum {
     FC_PHASE_NONE = 0,       /**< no commissioning: runs as configured (the paper's path, PI and baselines) */
@@ -292,5 +296,9 @@ int32_t fc_commission_retune_due(const fc_commission_t *m);
 const char *fc_phase_name(fc_phase_t phase);
 /** "FC_COMMISSION_GAIN_SIGN", ... */
 const char *fc_commission_reason_name(fc_commission_reason_t reason);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

@@ -19,6 +19,10 @@
 #include "fc_baselines.h"
 #include "fc_commission.h"
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 typedef enum {
     FC_CONTROLLER_PI = 0,             /**< T2 = 0 */
     FC_CONTROLLER_NEUROFUZZY = 1,     /**< T2 from the NFN trained through the NNI (the paper) */
@@ -414,5 +418,9 @@ fc_status_t fc_controller_check_params(const fc_controller_t *c, const fc_nfc_pa
  * feedforward, as it keeps the weights).
  */
 fc_status_t fc_controller_set_params(fc_controller_t *c, const fc_nfc_params_t *params);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

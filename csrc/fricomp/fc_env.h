@@ -18,6 +18,10 @@
 
 #include "fc_sim.h"
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 typedef enum {
     FC_ENV_ADD_TO_CONTROLLER = 0, /**< T = sat(T1 + T2 + a) */
     FC_ENV_WHOLE_TORQUE = 1       /**< T = a (saturated by the plant) */
@@ -63,5 +67,9 @@ void fc_env_step(fc_env_t *env, fc_real_t reference, fc_real_t action, fc_real_t
  */
 fc_status_t fc_env_step_many(fc_env_t *envs, int32_t count, const fc_real_t *reference, const fc_real_t *action,
                              const fc_real_t *load, fc_env_sample_t *out);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

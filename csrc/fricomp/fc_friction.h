@@ -19,6 +19,10 @@
 
 #include "fc_types.h"
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 typedef enum {
     FC_FRICTION_NONE = 0, /**< T_f = 0 */
     /** Viscous + Coulomb: @f$T_f = F_c\,\mathrm{sgn}(w) + F_v w@f$, stiction at F_c. */
@@ -108,5 +112,9 @@ fc_real_t fc_friction_dynamic(const fc_friction_config_t *cfg, fc_real_t z, fc_r
  * the characteristic of the paper's Fig. 1 and 5(b).
  */
 fc_real_t fc_friction_steady(const fc_friction_config_t *cfg, fc_real_t w);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif /* FC_FRICTION_H */

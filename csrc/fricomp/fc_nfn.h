@@ -23,6 +23,10 @@
 
 #include "fc_types.h"
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 typedef struct {
     int32_t terms[FC_NFN_INPUTS];                      /**< terms per input, 1..FC_NFN_MAX_TERMS */
     fc_real_t input_scale[FC_NFN_INPUTS];              /**< s_i, > 0 (units of e, I, sgn) */
@@ -108,5 +112,9 @@ void fc_nfn_learn(fc_nfn_t *nfn, const fc_nfn_trace_t *trace, fc_real_t g);
 
 /** 1 when every parameter is finite. */
 int fc_nfn_is_finite(const fc_nfn_t *nfn);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

@@ -20,6 +20,10 @@
 
 #include "fc_rng.h"
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 typedef struct {
     int32_t hidden;           /**< hidden units, 1..FC_NNI_MAX_HIDDEN; paper 5 */
     fc_real_t rate;           /**< eta [-], >= 0; paper 0.015 */
@@ -79,5 +83,9 @@ void fc_nni_learn(fc_nni_t *nni, fc_real_t target, fc_real_t rate);
 
 /** 1 when every weight is finite. */
 int fc_nni_is_finite(const fc_nni_t *nni);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

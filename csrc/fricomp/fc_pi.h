@@ -13,6 +13,10 @@
 
 #include "fc_types.h"
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 typedef struct {
     fc_real_t kp;           /**< K_p [N·m/(rad/s)], >= 0; paper 4 */
     fc_real_t ki;           /**< K_i [N·m/rad], >= 0; paper 2 */
@@ -50,5 +54,9 @@ void fc_pi_commit(fc_pi_t *pi, fc_real_t error, fc_real_t candidate, fc_real_t c
 
 /** Clamps to +-output_limit; a non-finite command gives 0. */
 fc_real_t fc_pi_saturate(const fc_pi_t *pi, fc_real_t command);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

@@ -66,6 +66,10 @@
 
 #include "fc_friction.h"
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 /** How the command reaches the shaft when the armature circuit is simulated. */
 typedef enum {
     FC_ARMATURE_OFF = 0,        /**< no circuit: ideal actuator or torque lag */
@@ -197,5 +201,9 @@ fc_real_t fc_plant_friction_now(const fc_plant_t *plant, fc_real_t net_torque);
  * level in the direction the PI part `pi_torque` pushes (0 when it is 0).
  */
 fc_real_t fc_plant_oracle_friction(const fc_plant_t *plant, fc_real_t pi_torque);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif /* FC_PLANT_H */

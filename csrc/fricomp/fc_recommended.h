@@ -22,6 +22,10 @@
 
 #include "fc_controller.h"
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 #define FC_RECOMMENDED_NFN_TERMS_E 1        /**< terms on e */
 #define FC_RECOMMENDED_NFN_TERMS_I 1        /**< terms on I */
 #define FC_RECOMMENDED_NFN_TERMS_SGN 2      /**< terms on the direction */
@@ -33,5 +37,9 @@
  * Change the period, the PI or the torque limit in the result as the drive needs.
  */
 fc_controller_config_t fc_controller_recommended_config(uint32_t seed);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

@@ -9,6 +9,10 @@
 
 #include "fc_types.h"
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 typedef struct {
     uint64_t state;
     int32_t has_spare; /**< Box-Muller produces normals in pairs */
@@ -20,5 +24,9 @@ void fc_rng_seed(fc_rng_t *rng, uint64_t seed);
 fc_real_t fc_rng_uniform(fc_rng_t *rng);
 /** Standard normal (Box-Muller). */
 fc_real_t fc_rng_normal(fc_rng_t *rng);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

@@ -14,6 +14,10 @@
 
 #include "fc_rng.h"
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 typedef enum {
     FC_SENSOR_IDEAL = 0,  /**< the true velocity */
     FC_SENSOR_ENCODER = 1 /**< differentiated quantised position */
@@ -47,5 +51,9 @@ void fc_sensor_reset(fc_sensor_t *sensor, fc_real_t position);
 
 /** Measured velocity [rad/s] at true (position, velocity), `period` [s] after the last call. */
 fc_real_t fc_sensor_measure(fc_sensor_t *sensor, fc_real_t position, fc_real_t velocity, fc_real_t period);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

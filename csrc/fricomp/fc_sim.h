@@ -14,6 +14,10 @@
 #include "fc_plant.h"
 #include "fc_sensor.h"
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 typedef struct {
     fc_plant_config_t plant;
     fc_sensor_config_t sensor;
@@ -91,5 +95,9 @@ fc_real_t fc_sim_feedforward(const fc_sim_t *sim, fc_real_t reference, fc_real_t
  */
 fc_status_t fc_sim_open_loop(fc_sim_t *sim, int32_t n, const fc_real_t *torque, const fc_real_t *load,
                              const fc_sim_outputs_t *out);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

@@ -16,6 +16,10 @@
 #include <stdint.h>
 #endif
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 #ifdef FC_USE_FLOAT
 typedef float fc_real_t;
 #else
@@ -131,5 +135,9 @@ const char *fc_field_rule(const char *field);
 
 /** sizeof(fc_real_t): 4 in a float build, 8 in a double build. */
 int fc_real_size(void);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif /* FC_TYPES_H */

@@ -4,7 +4,8 @@
 #   asan     double under AddressSanitizer + UndefinedBehaviorSanitizer
 #   notext   float with -DFC_NO_FIELD_TEXT (no field names in flash: same statuses, fields "")
 # Every variant: -std=c99 -Wall -Wextra -Werror -pedantic. `make all` builds and runs
-# every test program (TESTS) in every variant.
+# every test program (TESTS) in every variant, and test_cxx.cpp: the public headers from C++
+# ($(CXX) -std=c++11 and -std=c++17, double and float) linked against the core built as C.
 
 CC      ?= cc
 SRC_DIR := ../../csrc/fricomp
@@ -22,10 +23,13 @@ FLAGS_float  := -DFC_USE_FLOAT
 FLAGS_notext := -DFC_USE_FLOAT -DFC_NO_FIELD_TEXT
 FLAGS_asan   := -O1 $(SAN)
 RUNS := $(foreach t,$(TESTS),$(foreach v,$(VARIANTS),run-$(t)-$(v)))
+CXX_STDS := c++11 c++17
+CXX_VARIANTS := double float
+CXX_RUNS := $(foreach s,$(CXX_STDS),$(foreach v,$(CXX_VARIANTS),run-cxx-$(s)-$(v)))
 
-.PHONY: all clean $(RUNS)
+.PHONY: all clean $(RUNS) $(CXX_RUNS)
 
-all: $(RUNS)
+all: $(RUNS) $(CXX_RUNS)
 
 $(BUILD):
 	mkdir -p $@
@@ -39,6 +43,23 @@ run-$(1)-$(2): $(BUILD)/$(1)_$(2)
 	ASAN_OPTIONS=detect_leaks=0:abort_on_error=0 UBSAN_OPTIONS=print_stacktrace=1 ./$$<
 endef
 $(foreach t,$(TESTS),$(foreach v,$(VARIANTS),$(eval $(call test_rules,$(t),$(v)))))
+
+# The core compiled as C, once per precision, for the C++ test to link
+define core_rules
+$(BUILD)/core-$(1)/%.o: $(SRC_DIR)/%.c $(HEADERS)
+	@mkdir -p $$(@D)
+	$$(CC) $$(CFLAGS_COMMON) $$(FLAGS_$(1)) -c -o $$@ $$<
+endef
+$(foreach v,$(CXX_VARIANTS),$(eval $(call core_rules,$(v))))
+define cxx_rules
+$(BUILD)/test_cxx_$(1)_$(2): test_cxx.cpp $(patsubst $(SRC_DIR)/%.c,$(BUILD)/core-$(2)/%.o,$(SOURCES)) $(HEADERS)
+	$$(CXX) -std=$(1) -Wall -Wextra -Werror -pedantic -O2 -g -I$$(SRC_DIR) $$(FLAGS_$(2)) -o $$@ test_cxx.cpp \
+	  $(patsubst $(SRC_DIR)/%.c,$(BUILD)/core-$(2)/%.o,$(SOURCES)) -lm
+run-cxx-$(1)-$(2):
+	@if command -v $$(CXX) >/dev/null; then $$(MAKE) -s $(BUILD)/test_cxx_$(1)_$(2) && ./$(BUILD)/test_cxx_$(1)_$(2); \
+	  else echo "test_cxx: SKIPPED, no C++ compiler ($$(CXX))"; fi
+endef
+$(foreach s,$(CXX_STDS),$(foreach v,$(CXX_VARIANTS),$(eval $(call cxx_rules,$(s),$(v)))))
 
 clean:
 	rm -rf $(BUILD)

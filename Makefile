@@ -40,7 +40,9 @@ layers: install
 ## The C core as a CMake package (csrc/CMakeLists.txt): built, installed under build/cmake/
 ## and consumed by tests/cmake/ twice, as the default (static, double, with the simulator:
 ## the C tests against the installed library) and as a firmware build (shared, float, no
-## simulator: tests/cmake/controller_only.c). CMake comes from PyPI into the .venv.
+## simulator: tests/cmake/controller_only.c); then a copy of csrc/ alone, without the rest of
+## the repository, is add_subdirectory()'d by tests/cmake/vendored/ (float, no simulator) and
+## controller_only.c runs against it. CMake comes from PyPI into the .venv.
 CMAKE       := $(VENV)/bin/cmake
 CMAKE_BUILD := build/cmake
 define cmake_case
@@ -61,6 +63,12 @@ cmake-check: $(CMAKE)
 	rm -rf $(CMAKE_BUILD) && mkdir -p $(CMAKE_BUILD)
 	$(call cmake_case,default,)
 	$(call cmake_case,firmware,-DBUILD_SHARED_LIBS=ON -DFRICOMP_USE_FLOAT=ON -DFRICOMP_SIMULATION=OFF)
+	cp -r csrc $(CMAKE_BUILD)/vendored-csrc
+	$(CMAKE) -S tests/cmake/vendored -B $(CMAKE_BUILD)/vendored -DCMAKE_BUILD_TYPE=Release \
+	  -DFRICOMP_VENDORED_DIR=$(CURDIR)/$(CMAKE_BUILD)/vendored-csrc > $(CMAKE_BUILD)/vendored.log 2>&1 \
+	  || { cat $(CMAKE_BUILD)/vendored.log; exit 1; }
+	$(CMAKE) --build $(CMAKE_BUILD)/vendored -j2 >> $(CMAKE_BUILD)/vendored.log 2>&1 || { cat $(CMAKE_BUILD)/vendored.log; exit 1; }
+	$(VENV)/bin/ctest --test-dir $(CMAKE_BUILD)/vendored --output-on-failure
 
 ## The API reference into build/docs/index.html: the Python docstrings and the C headers
 ## (docs/api/conf.py), warnings are errors. Installs the `docs` extra's requirements into the

@@ -10,15 +10,24 @@
 #                       target_link_libraries(app PRIVATE fricomp::fricomp)
 #                       #include "fricomp.h"   (or only the headers it uses)
 #
-# A project that vendors csrc/ can add_subdirectory() it and link fricomp::fricomp too.
+# A project that vendors csrc/ (alone or with the repository) can add_subdirectory() it
+# and link fricomp::fricomp too.
 cmake_minimum_required(VERSION 3.16)
 
-# The version is written once, in the Python package; read it from there.
-file(STRINGS "${CMAKE_CURRENT_LIST_DIR}/../src/fricomp/__init__.py" _fricomp_version_line
-     REGEX "^__version__ = \"[0-9]+\\.[0-9]+\\.[0-9]+")
-string(REGEX MATCH "[0-9]+\\.[0-9]+\\.[0-9]+" FRICOMP_VERSION "${_fricomp_version_line}")
-if(NOT FRICOMP_VERSION)
-    message(FATAL_ERROR "fricomp: no __version__ found in src/fricomp/__init__.py")
+# The version is written once, in the Python package; read it from there. A project that
+# vendors csrc/ alone (add_subdirectory) has no Python package: there the version is
+# FRICOMP_VERSION if the project sets it, else 0.0.0.
+set(_fricomp_init "${CMAKE_CURRENT_LIST_DIR}/../src/fricomp/__init__.py")
+if(EXISTS "${_fricomp_init}")
+    file(STRINGS "${_fricomp_init}" _fricomp_version_line
+         REGEX "^__version__ = \"[0-9]+\\.[0-9]+\\.[0-9]+")
+    string(REGEX MATCH "[0-9]+\\.[0-9]+\\.[0-9]+" FRICOMP_VERSION "${_fricomp_version_line}")
+    if(NOT FRICOMP_VERSION)
+        message(FATAL_ERROR "fricomp: no __version__ found in src/fricomp/__init__.py")
+    endif()
+elseif(NOT FRICOMP_VERSION)
+    set(FRICOMP_VERSION 0.0.0)
+    message(STATUS "fricomp: csrc/ without src/fricomp/__init__.py: version ${FRICOMP_VERSION} (set FRICOMP_VERSION)")
 endif()
 
 project(fricomp VERSION ${FRICOMP_VERSION} LANGUAGES C

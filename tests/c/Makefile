@@ -5,7 +5,8 @@
 #   notext   float with -DFC_NO_FIELD_TEXT (no field names in flash: same statuses, fields "")
 # Every variant: -std=c99 -Wall -Wextra -Werror -pedantic. `make all` builds and runs
 # every test program (TESTS) in every variant, and test_cxx.cpp: the public headers from C++
-# ($(CXX) -std=c++11 and -std=c++17, double and float) linked against the core built as C.
+# ($(CXX) -std=c++11 and -std=c++17, double and float) linked against the core built as C,
+# and firmware_doc.py: docs/firmware.md's file list and C examples, built and run.
 
 CC      ?= cc
 SRC_DIR := ../../csrc/fricomp
@@ -27,9 +28,13 @@ CXX_STDS := c++11 c++17
 CXX_VARIANTS := double float
 CXX_RUNS := $(foreach s,$(CXX_STDS),$(foreach v,$(CXX_VARIANTS),run-cxx-$(s)-$(v)))
 
-.PHONY: all clean $(RUNS) $(CXX_RUNS)
+.PHONY: all clean $(RUNS) $(CXX_RUNS) run-firmware-doc
 
-all: $(RUNS) $(CXX_RUNS)
+all: $(RUNS) $(CXX_RUNS) run-firmware-doc
+
+# docs/firmware.md followed as written: its file list and its C examples built and run
+run-firmware-doc:
+	python3 firmware_doc.py $(CC)
 
 $(BUILD):
 	mkdir -p $@

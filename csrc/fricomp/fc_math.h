@@ -35,8 +35,8 @@
  * FC_WIDEN turns the report of the validator of a nested struct (prefix `inner`) into one seen from
  * the enclosing struct (prefix `outer`, a prefix of `inner`): the same literal, a longer tail. */
 #ifdef FC_NO_FIELD_TEXT
-/* A target that prints nothing: no names or rules in flash (about 9 kB of literals for the whole
- * core); the validators return the same statuses and report every field as "". */
+/* A target that prints nothing: no names or rules in flash (about 16 kB for the whole core on a
+ * Cortex-M4F, fc_types.h); the validators return the same statuses and report every field as "". */
 #define FC_FIELD(prefix, name, rule) ("")
 #define FC_WIDEN(field, inner, outer) (field)
 #else

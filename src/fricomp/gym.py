@@ -91,7 +91,6 @@ MODES = {"add": lib.FC_ENV_ADD_TO_CONTROLLER, "torque": lib.FC_ENV_WHOLE_TORQUE}
 ENV_ID = "fricomp/FrictionCompensation-v0"
 TORQUE_ENV_ID = "fricomp/FrictionTorque-v0"
 REFERENCES = protocol.REFERENCE_KINDS + (protocol.FIG8_KIND,)
-_DURATIONS = {"sine": 8.0, "step": 10.0, "triangle": 20.0, "sine_step": 12.0}  # s, protocol.evaluation_reference
 MAX_SAMPLES = 10**8
 """Samples an episode's reference may hold (800 MB of float64)."""
 RANDOMIZABLE = ("inertia", "damping", "friction")
@@ -288,10 +287,11 @@ class _Episodes:
         self.references = _reference_option(reference)
         for kind in self.references:  # an episode of 0 or 1 samples failed in step(), one of 1e300 in numpy
             if isinstance(kind, str):
-                n = round(_DURATIONS[kind] / self.period)
+                duration = protocol.EVALUATION_DURATIONS[kind]
+                n = round(duration / self.period)
                 if not 2 <= n <= MAX_SAMPLES:
                     raise EnvOptionError(
-                        f"period: {period!r} gives the {_DURATIONS[kind]:g} s {kind!r} reference {n:.3g} samples "
+                        f"period: {period!r} gives the {duration:g} s {kind!r} reference {n:.3g} samples "
                         f"(it needs 2 to {MAX_SAMPLES:.0e})"
                     )
         if family not in FAMILIES:

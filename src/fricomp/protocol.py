@@ -54,16 +54,21 @@ PRETRAIN_TIME = 10.0  # s, NNI pre-training on excitation data (with LEARNING_TI
 PRETRAIN_DITHER = 1.0  # N·m, uniform torque dither during pre-training
 
 
+EVALUATION_DURATIONS = {"sine": 8.0, "step": 10.0, "triangle": 20.0, FIG8_KIND: 12.0}
+"""Length [s] of each kind's scored reference (:func:`evaluation_reference`)."""
+
+
 def evaluation_reference(kind: str, period: float = presets.PERIOD) -> np.ndarray:
     """The reference a case is scored on: the Fig. 8 sine (8 s), a 1 rad/s step (10 s), or a slow triangle (20 s)."""
+    duration = EVALUATION_DURATIONS.get(kind)
     if kind == "sine":
-        return ref.sine(8.0, period, presets.SINE_AMPLITUDE, presets.SINE_FREQUENCY)
+        return ref.sine(duration, period, presets.SINE_AMPLITUDE, presets.SINE_FREQUENCY)
     if kind == "step":
-        return ref.step(10.0, period, presets.STEP_AMPLITUDE)
+        return ref.step(duration, period, presets.STEP_AMPLITUDE)
     if kind == "triangle":
-        return ref.triangle(20.0, period, 1.0, 0.05)
+        return ref.triangle(duration, period, 1.0, 0.05)
     if kind == FIG8_KIND:
-        return ref.sine_step(12.0, period, presets.SINE_AMPLITUDE, presets.SINE_FREQUENCY, step_time=8.0)
+        return ref.sine_step(duration, period, presets.SINE_AMPLITUDE, presets.SINE_FREQUENCY, step_time=8.0)
     raise ValueError(f"reference: unknown kind {kind!r} ({', '.join(REFERENCE_KINDS)})")
 
 

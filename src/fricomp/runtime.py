@@ -222,10 +222,7 @@ def _sample(value, where: str) -> float:
         return value
     if isinstance(value, (bool, np.bool_)):
         raise marshal.FieldError(where, "must be a number, not a bool", value)
-    try:
-        return marshal.real(value, where)
-    except marshal.FieldError:
-        raise marshal.FieldError(where, "must be a number", value) from None
+    return marshal.real(value, where)  # its refusal already says "must be a number"
 
 
 class ControllerRuntime(_ControllerOps):

@@ -60,16 +60,16 @@ EVALUATION_DURATIONS = {"sine": 8.0, "step": 10.0, "triangle": 20.0, FIG8_KIND: 
 
 def evaluation_reference(kind: str, period: float = presets.PERIOD) -> np.ndarray:
     """The reference a case is scored on: the Fig. 8 sine (8 s), a 1 rad/s step (10 s), or a slow triangle (20 s)."""
-    duration = EVALUATION_DURATIONS.get(kind)
+    if not isinstance(kind, str) or kind not in EVALUATION_DURATIONS:
+        raise ValueError(f"reference: unknown kind {kind!r} ({', '.join(REFERENCE_KINDS)})")
+    duration = EVALUATION_DURATIONS[kind]
     if kind == "sine":
         return ref.sine(duration, period, presets.SINE_AMPLITUDE, presets.SINE_FREQUENCY)
     if kind == "step":
         return ref.step(duration, period, presets.STEP_AMPLITUDE)
     if kind == "triangle":
         return ref.triangle(duration, period, 1.0, 0.05)
-    if kind == FIG8_KIND:
-        return ref.sine_step(duration, period, presets.SINE_AMPLITUDE, presets.SINE_FREQUENCY, step_time=8.0)
-    raise ValueError(f"reference: unknown kind {kind!r} ({', '.join(REFERENCE_KINDS)})")
+    return ref.sine_step(duration, period, presets.SINE_AMPLITUDE, presets.SINE_FREQUENCY, step_time=8.0)
 
 
 def learning_reference(kind: str, period: float = presets.PERIOD) -> np.ndarray:

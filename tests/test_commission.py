@@ -273,8 +273,68 @@ def test_garbage_measurements_are_flagged_and_not_learned():
     assert rms(nf_rec) <= 1.2 * rms(pi_rec)
     assert nf.faults & lib.FC_FAULT_IMPLAUSIBLE_ACCELERATION  # the flag says why
     assert phase(nf) == lib.FC_PHASE_COMPENSATE
-    assert all(x[2] == 0.0 for x in nf_rec[k0:k1])  # no compensation on garbage
+    # the first stand_in_time of it is replaced by the last plausible reading (T2 goes on with it); after
+    # that the readings are believed, and get no compensation
+    stand_in = round(fc.Plausibility().stand_in_time / TS)
+    assert stand_in == 5
+    assert all(x[2] == 0.0 for x in nf_rec[k0 + stand_in : k1])
     assert lib.fc_controller_plausibility_flags(nf._controller_ptr()) == 0  # the last sample was plausible
+
+
+def _spiky_run(rt, spikes, value, n=36000, k0=31000):
+    """The sine after commissioning, with `spikes` = [(first sample, length), ...] of `value` readings;
+    returns the maximum tracking error and |T| over 31-36 s."""
+    motor, err, torque = Motor(), 0.0, 0.0
+    bad = set()
+    for first, length in spikes:
+        bad.update(range(first, first + length))
+    for k in range(n):
+        y = value if k in bad else motor.measure()
+        u = rt.step(sine(k), y)
+        if k >= k0:
+            err, torque = max(err, abs(sine(k) - motor.w)), max(torque, abs(u))
+        motor.step(u)
+    return err, torque
+
+
+SPIKES = [(31500 + 1000 * i, 1 + i % 5) for i in range(4)]  # 1-4 samples, once a second
+
+
+@pytest.mark.parametrize("value", [50.0, -1e6, float("nan"), float("inf")])
+def test_a_spike_or_dropout_of_a_few_samples_is_stood_in_for(value):
+    """A spike or a missing reading of 1-4 samples (within stand_in_time) does not reach the PI:
+    the tracking error and the torque are those of the run without it, within 2 %; with the stand-in
+    off, a spike puts the command at the torque limit and a dropout cuts the torque to 0."""
+    clean_err, clean_torque = _spiky_run(fc.ControllerRuntime(commissioning(1), TS), [], 0.0)
+    rt = fc.ControllerRuntime(commissioning(1), TS)
+    err, torque = _spiky_run(rt, SPIKES, value)
+    assert err <= 1.02 * clean_err and torque <= 1.02 * clean_torque
+    assert phase(rt) == lib.FC_PHASE_COMPENSATE
+    bit = lib.FC_FAULT_IMPLAUSIBLE_ACCELERATION if np.isfinite(value) else lib.FC_FAULT_NONFINITE_INPUT
+    assert rt.faults & bit  # said, though handled
+    off = fc.ControllerRuntime(commissioning(1, plausibility=fc.Plausibility(enable=True, stand_in_time=0.0)), TS)
+    off_err, off_torque = _spiky_run(off, SPIKES, value)
+    assert off_err > 1.5 * clean_err
+    if np.isfinite(value):
+        assert off_torque == pytest.approx(presets.paper_pi().output_limit)
+
+
+def test_a_long_dropout_ends_in_zero_torque_and_the_excitation_is_never_stood_in_for():
+    rt = fc.ControllerRuntime(commissioning(1), TS)
+    motor = Motor()
+    drive(rt, motor, 31000)
+    torques = []
+    for k in range(31000, 31020):  # 20 ms without a reading: 5 stood in for, then 0 N·m
+        torques.append(rt.step(sine(k), float("nan")))
+        motor.step(torques[-1])
+    assert all(t != 0.0 for t in torques[:5]) and all(t == 0.0 for t in torques[5:])
+    assert rt.step(sine(31020), motor.measure()) != 0.0  # a reading again: controlled again
+    fresh = fc.ControllerRuntime(commissioning(1), TS)
+    drive(fresh, Motor(), 1000)
+    assert phase(fresh) == lib.FC_PHASE_EXCITE
+    progress = fresh.commission_progress
+    assert fresh.step(sine(1000), float("nan")) == 0.0  # the excitation pauses: every sample is measured
+    assert fresh.commission_progress == progress
 
 
 def test_plausibility_off_learns_the_garbage():

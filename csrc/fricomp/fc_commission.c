@@ -48,6 +48,7 @@ fc_plausibility_config_t fc_plausibility_default_config(void)
     c.sign_velocity = FC_R(0.2);
     c.sign_torque_fraction = FC_R(0.1);
     c.hold_samples = 3;
+    c.stand_in_time = FC_R(0.005);
     return c;
 }
 
@@ -166,6 +167,8 @@ fc_status_t fc_plausibility_validate(const fc_plausibility_config_t *c, const ch
         return fc_reject(field, FIN("sign_velocity"), FC_ERR_NONFINITE);
     if (!FC_ISFINITE(c->sign_torque_fraction))
         return fc_reject(field, FIN("sign_torque_fraction"), FC_ERR_NONFINITE);
+    if (!FC_ISFINITE(c->stand_in_time))
+        return fc_reject(field, FIN("stand_in_time"), FC_ERR_NONFINITE);
     if (c->max_acceleration <= 0)
         return fc_reject(field, F("max_acceleration", "must be > 0"), FC_ERR_LIMIT);
     if (c->max_velocity <= 0)
@@ -194,6 +197,10 @@ fc_status_t fc_plausibility_validate(const fc_plausibility_config_t *c, const ch
         return fc_reject(field, F("hold_samples", "must be >= 0"), FC_ERR_LIMIT);
     if (c->hold_samples > FC_PLAUSIBILITY_HOLD_MAX)
         return fc_reject(field, F("hold_samples", "must be <= " FC_STR(FC_PLAUSIBILITY_HOLD_MAX)), FC_ERR_LIMIT);
+    if (c->stand_in_time < 0)
+        return fc_reject(field, F("stand_in_time", "must be >= 0"), FC_ERR_LIMIT);
+    if (c->stand_in_time > (fc_real_t)FC_PLAUSIBILITY_STAND_IN_MAX)
+        return fc_reject(field, F("stand_in_time", "must be <= " FC_STR(FC_PLAUSIBILITY_STAND_IN_MAX)), FC_ERR_LIMIT);
     if (c->enable != 0 && c->enable != 1)
         return fc_reject(field, F("enable", "must be 0 or 1"), FC_ERR_LIMIT);
     return FC_OK;
@@ -242,6 +249,8 @@ void fc_commission_init(fc_commission_t *m, const fc_commission_config_t *cfg, c
     m->runaway_samples = fc_samples(cfg->runaway_time, period);
     m->sign_check_samples = fc_samples(FC_COMMISSION_SIGN_CHECK, period);
     m->frozen_samples = fc_samples(pcfg->frozen_time, period);
+    m->retune_samples = fc_samples(FC_COMMISSION_RETUNE_CHECK, period);
+    m->stand_in_samples = pcfg->stand_in_time > 0 ? fc_samples(pcfg->stand_in_time, period) : 0;
     /* the fit runs in units where torque and velocity are O(1) (conditioning, float builds) */
     m->u_scale = FC_ISFINITE(torque_limit) ? torque_limit : FC_R(10.0);
     m->y_scale = cfg->excite_amplitude > FC_R(0.1) ? cfg->excite_amplitude : FC_R(0.1);
@@ -548,7 +557,7 @@ int32_t fc_commission_record(fc_commission_t *m, fc_real_t measured, fc_real_t t
          * torque follows sgn(w), the Coulomb term's regressor) and the run-away speed never catches; retried
          * with gentler gains as a run-away both ways is, when it banged through two windows and the retune
          * between them did not step (fc_commission_retune resets the count when it does) */
-        const int64_t window = fc_samples(FC_COMMISSION_RETUNE_CHECK, m->period);
+        const int64_t window = m->retune_samples;
         const int32_t banging = 4 * m->saturated_total > window &&
                                 m->saturated_flips * m->second_samples >= FC_COMMISSION_BANG_RATE * window;
         m->bang_windows = banging ? m->bang_windows + 1 : 0;
@@ -694,7 +703,7 @@ int32_t fc_commission_retune_due(const fc_commission_t *m)
 {
     /* a loop banging between the torque limits shows in the fit within a quarter of a second; waiting
      * for the first second (as the sign check does) kept it saturated for a second or more */
-    const int64_t every = fc_samples(FC_COMMISSION_RETUNE_CHECK, m->period);
+    const int64_t every = m->retune_samples;
     return m->phase == FC_PHASE_EXCITE && m->done >= every && m->done % every == 0;
 }
 
@@ -749,18 +758,37 @@ void fc_plausibility_restart(fc_commission_t *m)
     p->frozen_count = 0;
     p->frozen_value = p->frozen_torque0 = p->frozen_torque_dev = 0;
     p->sign_avg = 1;
-    p->suspend = 0;
+    p->suspend = p->withhold = 0;
+    p->stood_in = 0;
     p->flags = 0;
 }
 
-uint32_t fc_plausibility_check(fc_commission_t *m, fc_real_t w, fc_real_t last_torque)
+uint32_t fc_plausibility_check(fc_commission_t *m, fc_real_t *measured, fc_real_t last_torque)
 {
     const fc_plausibility_config_t *c = &m->pcfg;
     fc_plausibility_t *p = &m->plaus;
     uint32_t f = 0;
+    int32_t stood_in = 0;
+    const fc_real_t w = *measured;
     fc_real_t step = m->ident.max_velocity_step;
     if (!c->enable)
         return 0;
+    if (!FC_ISFINITE(w)) {
+        /* a reading that did not come (NaN, inf): the last plausible one stands in for a few samples, as a
+         * drive holds its last good value, so that a dropout of a sample or two does not cut the torque;
+         * never during the excitation, whose every sample must be measured (it pauses instead) */
+        if (m->phase == FC_PHASE_EXCITE || !p->have_last || p->stood_in >= m->stand_in_samples)
+            return FC_FAULT_NONFINITE_INPUT;
+        ++p->stood_in;
+        if (p->since_last < 1000000000)
+            ++p->since_last;
+        *measured = p->last_velocity;
+        p->suspend = c->hold_samples + 1;
+        if (p->withhold > 0)
+            --p->withhold;
+        p->flags = FC_FAULT_NONFINITE_INPUT;
+        return FC_FAULT_NONFINITE_INPUT;
+    }
     if (!FC_ISFINITE(step) && FC_ISFINITE(c->max_acceleration))
         step = c->max_acceleration * m->period;
     /* speed and acceleration: against the last plausible reading, allowing the
@@ -773,10 +801,21 @@ uint32_t fc_plausibility_check(fc_commission_t *m, fc_real_t w, fc_real_t last_t
         if (f == 0) {
             p->last_velocity = w;
             p->have_last = 1;
+            p->stood_in = 0;
         }
         p->since_last = 1;
-    } else if (p->since_last < 1000000000)
-        ++p->since_last;
+    } else {
+        if (p->since_last < 1000000000)
+            ++p->since_last;
+        /* a spike of the encoder's count or of the link would reach the PI's proportional term at once
+         * (a sample at the torque limit): the last plausible reading stands in for it; a run of them
+         * longer than stand_in_time is believed (a real shock the bound did not foresee) */
+        if (p->stood_in < m->stand_in_samples) {
+            ++p->stood_in;
+            *measured = p->last_velocity;
+            stood_in = 1;
+        }
+    }
     /* frozen: the identical non-zero reading while the command moved */
     if (w != 0 && w == p->frozen_value) {
         fc_real_t dev = FC_FABS(last_torque - p->frozen_torque0);
@@ -801,10 +840,16 @@ uint32_t fc_plausibility_check(fc_commission_t *m, fc_real_t w, fc_real_t last_t
     }
     if (p->sign_avg < c->sign_threshold)
         f |= FC_FAULT_SIGN_INCONSISTENT;
+    /* learning waits until the NNI's regressors are clear of the sample; T2 is withheld only when the
+     * controller acts on a reading it doubts (a stand-in is the last plausible one) */
     if (f)
         p->suspend = c->hold_samples + 1;
     else if (p->suspend > 0)
         --p->suspend;
+    if (f && !(stood_in && (f & ~(uint32_t)(FC_FAULT_IMPLAUSIBLE_ACCELERATION | FC_FAULT_IMPLAUSIBLE_VELOCITY)) == 0))
+        p->withhold = c->hold_samples + 1;
+    else if (p->withhold > 0)
+        --p->withhold;
     p->flags = f;
     return f;
 }
@@ -812,6 +857,11 @@ uint32_t fc_plausibility_check(fc_commission_t *m, fc_real_t w, fc_real_t last_t
 int32_t fc_commission_suspended(const fc_commission_t *m)
 {
     return m->plaus.suspend > 0;
+}
+
+int32_t fc_commission_withheld(const fc_commission_t *m)
+{
+    return m->plaus.withhold > 0;
 }
 
 fc_real_t fc_commission_progress(const fc_commission_t *m)

@@ -32,8 +32,13 @@
  * command moved (FC_FAULT_FROZEN_MEASUREMENT), a velocity persistently opposite
  * to a large torque although the identified gain is positive
  * (FC_FAULT_SIGN_INCONSISTENT). Such a sample, and `hold_samples` after it, is
- * not learned from and gets T2 = 0 (the PI still acts on it), so garbage never
- * reaches the learned parameters.
+ * not learned from, so garbage never reaches the learned parameters. A reading
+ * too far from the last plausible one (acceleration, speed), or a missing one
+ * (NaN, inf) outside the excitation, is replaced by that last plausible reading
+ * for up to `stand_in_time` in a row: one spike does not put a sample at the
+ * torque limit, and T2 goes on. A flagged reading acted on as it is (frozen,
+ * sign, a run of spikes beyond stand_in_time) gets T2 = 0 for it and the
+ * `hold_samples` after it.
  */
 #ifndef FC_COMMISSION_H
 #define FC_COMMISSION_H
@@ -80,6 +85,7 @@ typedef enum {
 #define FC_COMMISSION_HORIZON_MAX 1000   /**< samples of impulse response examined at most */
 #define FC_COMMISSION_TIME_MAX 1000000   /**< [s] bound of excite_time, learn_time and frozen_time */
 #define FC_PLAUSIBILITY_HOLD_MAX 1000000 /**< bound of hold_samples */
+#define FC_PLAUSIBILITY_STAND_IN_MAX 1   /**< [s] bound of stand_in_time: longer, the drive would run blind */
 /** Changes of the PI's output T1 between the two torque limits per second, with T1 at a limit for a quarter
  *  of the time, in two retune windows on end (0.25 s each) without a retune step between them, at which
  *  the PI loop is taken as oscillating and retried with gentler gains, as a run-away both ways is. A level
@@ -133,7 +139,11 @@ typedef struct {
     fc_real_t sign_threshold;   /**< average of sgn(w) sgn(T) below this is inconsistent, in (-1, 1); default -0.5 */
     fc_real_t sign_velocity;    /**< only samples with |w| above this [rad/s] count, >= 0; default 0.2 */
     fc_real_t sign_torque_fraction; /**< ... and |T| above this x torque limit, in [0, 1); default 0.1 */
-    int32_t hold_samples; /**< learning stays suspended this many samples after a flagged one, >= 0; default 3 */
+    int32_t hold_samples;    /**< learning stays suspended this many samples after a flagged one, >= 0; default 3 */
+    fc_real_t stand_in_time; /**< [s] a reading implausibly far from the last plausible one, or missing (NaN,
+                                  inf; not during the excitation), is replaced by that last plausible one for
+                                  up to this long in a row, in [0, FC_PLAUSIBILITY_STAND_IN_MAX]; default 0.005;
+                                  0 = the PI acts on every finite reading and a missing one gives 0 N·m */
 } fc_plausibility_config_t;
 
 /** What commissioning identified (all NAN/0 until it ran). */
@@ -169,8 +179,10 @@ typedef struct {
         frozen_count; /**< identical readings in a row, saturating at FC_COMMISSION_FROZEN_FACTOR x frozen_samples */
     fc_real_t frozen_value, frozen_torque0, frozen_torque_dev;
     fc_real_t sign_avg;
-    int32_t suspend; /**< samples of learning still suspended */
-    uint32_t flags;  /**< FC_FAULT_* plausibility bits raised by the last sample */
+    int32_t suspend;  /**< samples of learning still suspended */
+    int32_t withhold; /**< samples of T2 still withheld (a flagged reading acted on as it was) */
+    int64_t stood_in; /**< readings replaced by last_velocity in a row */
+    uint32_t flags;   /**< FC_FAULT_* plausibility bits raised by the last sample */
 } fc_plausibility_t;
 
 /** Commissioning state (private by convention; read it with the fc_controller_* getters). */
@@ -188,7 +200,8 @@ typedef struct {
     uint32_t seed;
     fc_real_t level;
     int64_t hold_samples, block;
-    int64_t second_samples, runaway_samples, sign_check_samples, frozen_samples; /**< derived at init */
+    int64_t second_samples, runaway_samples, sign_check_samples, frozen_samples, retune_samples,
+        stand_in_samples; /**< derived at init */
     /* fit and statistics of the excitation */
     fc_real_t theta[FC_ARX_PARAMS];
     fc_real_t p[FC_ARX_PARAMS][FC_ARX_PARAMS];
@@ -249,14 +262,19 @@ int32_t fc_commission_record(fc_commission_t *m, fc_real_t measured, fc_real_t t
 int32_t fc_commission_tick(fc_commission_t *m);
 
 /**
- * Checks measurement w(k) against the last plausible one and the torque T(k-1)
- * last commanded; @return the FC_FAULT_* plausibility bits of this sample (0 when
- * plausible or when disabled). fc_commission_suspended() then says whether this
- * sample may be learned from.
+ * Checks the measurement w(k), read through `measured`, against the last plausible
+ * one and the torque T(k-1) last commanded; @return the FC_FAULT_* plausibility bits
+ * of this sample (0 when plausible or when disabled; FC_FAULT_NONFINITE_INPUT for a
+ * missing reading). An implausible or missing reading is replaced, through
+ * `measured`, by the last plausible one within stand_in_time; a missing reading left
+ * non-finite could not be stood in for. fc_commission_suspended() then says whether
+ * this sample may be learned from.
  */
-uint32_t fc_plausibility_check(fc_commission_t *m, fc_real_t measured, fc_real_t last_torque);
-/** 1 while learning (and T2) is suspended by a recent implausible sample. */
+uint32_t fc_plausibility_check(fc_commission_t *m, fc_real_t *measured, fc_real_t last_torque);
+/** 1 while learning is suspended by a recent implausible sample. */
 int32_t fc_commission_suspended(const fc_commission_t *m);
+/** 1 while T2 is withheld: a recent flagged reading that was acted on as it was (not stood in for). */
+int32_t fc_commission_withheld(const fc_commission_t *m);
 /** Clears the plausibility history (a new run). */
 void fc_plausibility_restart(fc_commission_t *m);
 

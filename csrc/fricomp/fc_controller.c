@@ -460,7 +460,7 @@ static void fc_nfc_record(fc_nfc_t *n, fc_real_t torque, fc_real_t measured)
 }
 
 /* What the phase allows this sample: bit 0 NFN learns, bit 1 NNI learns, bit 2 T2 applied. */
-static int32_t fc_nfc_permits(fc_controller_t *c, fc_real_t measured)
+static int32_t fc_nfc_permits(fc_controller_t *c, fc_real_t *measured)
 {
     fc_commission_t *m = &c->nfc.comm;
     int32_t allow = (c->nfc.learn_nfn ? 1 : 0) | (c->nfc.learn_nni ? 2 : 0) | 4;
@@ -473,7 +473,9 @@ static int32_t fc_nfc_permits(fc_controller_t *c, fc_real_t measured)
     else if (m->phase == FC_PHASE_LEARN)
         allow |= 1 | 2;
     if (fc_commission_suspended(m))
-        allow = 0; /* implausible: nothing learned from it, no T2 on it */
+        allow &= 4; /* implausible: nothing learned from it */
+    if (fc_commission_withheld(m))
+        allow = 0; /* ... and no T2 on a reading the controller doubts but acts on */
     return allow;
 }
 
@@ -560,6 +562,8 @@ static fc_real_t fc_controller_step_inputs(fc_controller_t *c, fc_real_t referen
 {
     fc_real_t e, integral, t1, t2 = 0, command, torque, dither = c->cfg.dither;
     int32_t nf = c->cfg.kind == FC_CONTROLLER_NEUROFUZZY, allow = 0;
+    if (FC_ISFINITE(reference) && nf)
+        allow = fc_nfc_permits(c, &measured); /* a missing or implausible reading may be stood in for */
     if (!FC_ISFINITE(reference) || !FC_ISFINITE(measured)) {
         /* nothing sensible can be computed: command zero torque and say so */
         c->faults |= FC_FAULT_NONFINITE_INPUT;
@@ -573,7 +577,6 @@ static fc_real_t fc_controller_step_inputs(fc_controller_t *c, fc_real_t referen
         return 0;
     }
     if (nf) {
-        allow = fc_nfc_permits(c, measured);
         if (c->nfc.comm.phase == FC_PHASE_EXCITE) {
             /* auto-tune: the controller's own reference and dither replace the caller's */
             reference = fc_commission_reference(&c->nfc.comm);

@@ -243,7 +243,11 @@ class Plausibility:
     at a non-zero value while the command moved (``FC_FAULT_FROZEN_MEASUREMENT``) or a
     speed persistently opposite to a large torque (``FC_FAULT_SIGN_INCONSISTENT``)
     raises that fault; the sample and ``hold_samples`` after it are not learned from
-    and get T2 = 0. Defaults are read from ``fc_plausibility_default_config()``.
+    and get T2 = 0. A reading implausibly far from the last plausible one (acceleration,
+    speed), or a missing one (NaN, inf, ``FC_FAULT_NONFINITE_INPUT``) outside the
+    excitation, is replaced by that last plausible reading for up to ``stand_in_time``
+    in a row, so one spike or dropout does not reach the PI. Defaults are read from
+    ``fc_plausibility_default_config()``.
 
     Parameters
     ----------
@@ -265,6 +269,9 @@ class Plausibility:
         [rad/s]
     sign_torque_fraction : float, default 0.1
     hold_samples : int, default 3
+    stand_in_time : float, default 0.005
+        [s], at most ``FC_PLAUSIBILITY_STAND_IN_MAX`` (1 s); 0 = the PI acts on every finite
+        reading, and a missing one gives 0 N·m (as with ``enable`` off).
     """
 
     enable: bool = bool(_PLAUSIBILITY_DEFAULT.enable)
@@ -278,6 +285,7 @@ class Plausibility:
     sign_velocity: float = float(_PLAUSIBILITY_DEFAULT.sign_velocity)
     sign_torque_fraction: float = float(_PLAUSIBILITY_DEFAULT.sign_torque_fraction)
     hold_samples: int = int(_PLAUSIBILITY_DEFAULT.hold_samples)
+    stand_in_time: float = float(_PLAUSIBILITY_DEFAULT.stand_in_time)
 
     C_TABLE: ClassVar[Struct] = Struct("fc_plausibility_config_t", same_named("fc_plausibility_config_t", ("enable",)))
 

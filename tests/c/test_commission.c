@@ -825,6 +825,58 @@ static void test_loaded_is_the_trained(fc_controller_t *trained, const fc_contro
     CHECK(after.jacobian_floor == cfg->neurofuzzy.jacobian_min && after.max_velocity_step == INFINITY);
 }
 
+/* A spike of the reading, or a dropout (NaN), within stand_in_time: the controller acts on the last
+ * plausible reading -- the same command as on that reading itself -- and keeps compensating; beyond it a
+ * dropout gives 0 N·m; during the excitation a dropout pauses it */
+static void test_stand_in(void)
+{
+    static fc_controller_t c, twin;
+    test_plant_t p;
+    fc_controller_config_t cc = nf_config();
+    double y, ref = 0.5;
+    long k, stand_in;
+    uint32_t before;
+    plant_init(&p, PJ, PB, 0.3, 0.5);
+    CHECK_STATUS(fc_controller_init(&c, &cc), FC_OK);
+    stand_in = (long)c.nfc.comm.stand_in_samples;
+    CHECK(stand_in == 5);
+    for (k = 0; k < 100; ++k)
+        plant_step(&p, (double)fc_controller_step(&c, 0, (fc_real_t)plant_measure(&p, TS)), TS);
+    CHECK(fc_controller_phase(&c) == FC_PHASE_EXCITE);
+    CHECK(fc_controller_step(&c, 0, NAN) == 0); /* the excitation is never stood in for */
+    run(&c, &p, 31000, 1.0, TS);
+    CHECK(fc_controller_phase(&c) == FC_PHASE_COMPENSATE);
+    y = plant_measure(&p, TS);
+    plant_step(&p, (double)fc_controller_step(&c, (fc_real_t)ref, (fc_real_t)y), TS);
+    before = fc_controller_faults(&c);
+    CHECK((before & FC_FAULT_IMPLAUSIBLE_ACCELERATION) == 0);
+    {
+        const fc_real_t spikes[] = {(fc_real_t)1e6, (fc_real_t)-40.0, NAN, INFINITY, (fc_real_t)1e30};
+        int i;
+        for (i = 0; i < 5; ++i) {
+            fc_real_t u, expect;
+            twin = c; /* the same controller, given the reading it stands in with (and not learning from it) */
+            fc_controller_set_learning(&twin, 0, 0);
+            expect = fc_controller_step(&twin, (fc_real_t)ref, c.nfc.comm.plaus.last_velocity);
+            u = fc_controller_step(&c, (fc_real_t)ref, spikes[i]);
+            CHECK(isfinite(u) && fabs(u) < 10);
+            CHECK_NEAR(u, expect, 1e-9 + 1e-6 * fabs(expect));
+            CHECK(fc_controller_t2(&c) != 0); /* compensation goes on with the stand-in */
+            plant_step(&p, (double)u, TS);
+        }
+    }
+    CHECK(fc_controller_faults(&c) & FC_FAULT_IMPLAUSIBLE_ACCELERATION);
+    CHECK(fc_controller_faults(&c) & FC_FAULT_NONFINITE_INPUT);
+    CHECK(fc_controller_step(&c, (fc_real_t)ref, NAN) == 0); /* the sixth in a row: 0 N·m */
+    for (k = 0; k < 3; ++k)
+        plant_step(&p, (double)fc_controller_step(&c, (fc_real_t)ref, (fc_real_t)1e6), TS);
+    CHECK(fc_controller_torque(&c) == -10);       /* a run of spikes beyond stand_in_time is believed */
+    CHECK(fc_controller_t2(&c) == 0);             /* ... with no T2 on it */
+    cc.neurofuzzy.plausibility.stand_in_time = 0; /* off: as before the stand-in */
+    CHECK_STATUS(fc_controller_init(&c, &cc), FC_OK);
+    CHECK(c.nfc.comm.stand_in_samples == 0);
+}
+
 int main(int argc, char **argv)
 {
     if (argc > 1 && strcmp(argv[1], "survey") == 0) {
@@ -842,6 +894,7 @@ int main(int argc, char **argv)
     test_oscillating_runaway_is_retried();
     test_banging_loop_is_retried();
     test_frozen_measurement_stops_the_excitation();
+    test_stand_in();
     test_unidentifiable();
     test_family(0);
     test_recommended();

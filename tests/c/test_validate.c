@@ -350,6 +350,12 @@ static void armature(cfg_t *c)
       "controller.neurofuzzy.plausibility.hold_samples", FC_ERR_LIMIT)                                                 \
     X(pl_hold_max, (nf(c), c->controller.neurofuzzy.plausibility.hold_samples = FC_PLAUSIBILITY_HOLD_MAX + 1),         \
       "controller.neurofuzzy.plausibility.hold_samples", FC_ERR_LIMIT)                                                 \
+    X(pl_stand_in, (nf(c), c->controller.neurofuzzy.plausibility.stand_in_time = -1),                                  \
+      "controller.neurofuzzy.plausibility.stand_in_time", FC_ERR_LIMIT)                                                \
+    X(pl_stand_in_max, (nf(c), c->controller.neurofuzzy.plausibility.stand_in_time = 2),                               \
+      "controller.neurofuzzy.plausibility.stand_in_time", FC_ERR_LIMIT)                                                \
+    X(pl_stand_in_nan, (nf(c), c->controller.neurofuzzy.plausibility.stand_in_time = NAN),                             \
+      "controller.neurofuzzy.plausibility.stand_in_time", FC_ERR_NONFINITE)                                            \
     X(ff_coulomb, (c->controller.kind = FC_CONTROLLER_COULOMB_FF, c->controller.baseline.coulomb_ff.coulomb = -1),     \
       "controller.baseline.coulomb_ff.coulomb", FC_ERR_LIMIT)                                                          \
     X(ff_deadband, (c->controller.kind = FC_CONTROLLER_COULOMB_FF, c->controller.baseline.coulomb_ff.deadband = NAN),  \

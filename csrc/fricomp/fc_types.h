@@ -109,7 +109,7 @@ enum {
  * "controller.neurofuzzy.nfn.terms" and fc_nfn_validate "terms", the same bytes).
  * fc_field_rule(field) gives the requirement the member failed, e.g. "must be > 0".
  * Build with -DFC_NO_FIELD_TEXT on a target that prints nothing: the statuses stay, the names
- * and rules (on a Cortex-M4F about 16 kB of flash for the whole core, 11.4 kB of a controller-only
+ * and rules (on a Cortex-M4F about 16 kB of flash for the whole core, 11.7 kB of a controller-only
  * firmware, docs/firmware.md) go, and every field (and its rule) is reported as "". */
 #define FC_PATH_SIM ""
 #define FC_PATH_PLANT "plant."

@@ -16,9 +16,9 @@ import json
 import pathlib
 import re
 
-import bench_scripts
 import pytest
 
+import bench_scripts
 from fricomp import cli, presets, protocol
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
@@ -103,3 +103,25 @@ def test_learning_identification_table_is_bench_identification(capsys):
     block = next(b for b in section.split("\n\n") if b.startswith("|"))  # the section's first table
     documented = block.splitlines()
     assert documented == printed
+
+
+def test_baselines_measured_sign_figures():
+    """docs/baselines.md, (c): on the Coulomb triangle the measured sign with a 5 mrad/s dead band
+    sticks slightly less than the reference sign (0.39 against 0.42 s per crossing)."""
+    from fricomp.baselines import CoulombFeedforward
+    from fricomp.bench import make_friction
+
+    def stuck(controller):
+        plant = presets.paper_plant(make_friction("coulomb"))
+        return protocol.run_case(controller, plant, presets.paper_sensor(1), "triangle").metrics[
+            "stuck_time_per_crossing"
+        ]
+
+    reference = stuck(CoulombFeedforward(pi=presets.paper_pi(), coulomb=0.3))
+    measured = stuck(CoulombFeedforward(pi=presets.paper_pi(), coulomb=0.3, sign_source="measured", deadband=0.005))
+    text = (ROOT / "docs" / "baselines.md").read_text(encoding="utf-8")
+    found = re.search(r"sticks slightly \*less\* \((\S+) s vs (\S+) s per crossing on\s+Coulomb friction", text)
+    assert found, "docs/baselines.md's sentence is not where the test looks"
+    assert measured < reference
+    _as_printed(found.group(1), measured)
+    _as_printed(found.group(2), reference)

@@ -125,3 +125,15 @@ def test_baselines_measured_sign_figures():
     assert measured < reference
     _as_printed(found.group(1), measured)
     _as_printed(found.group(2), reference)
+
+
+def test_firmware_ram_figure_is_the_struct_size():
+    """docs/firmware.md's RAM of one controller in double is sizeof(fc_controller_t) of this (double) build:
+    the figures of bench/bench_footprint.py drift with every field the core adds, this one shows it here."""
+    from fricomp._core import ffi
+
+    text = (ROOT / "docs" / "firmware.md").read_text(encoding="utf-8")
+    found = re.search(r"RAM is one `fc_controller_t`: \*\*([\d ]+) B\*\* in float and ([\d ]+) B in double", text)
+    assert found, "docs/firmware.md's RAM sentence is not where the test looks"
+    assert ffi.sizeof("fc_real_t") == 8  # the package builds the core in double
+    assert int(found.group(2).replace(" ", "")) == ffi.sizeof("fc_controller_t")

@@ -1,6 +1,7 @@
 /* Times one full neuro-fuzzy controller step (NFN forward, NNI forward and
  * backward, every update, PI, saturation) on the core compiled as the user
- * builds it. The measurement comes from a first-order model of the motor so
+ * builds it: the paper's configuration, then the self-commissioning default
+ * per phase. The measurement comes from a first-order model of the motor so
  * the learning sees realistic signals; its cost is timed separately and
  * subtracted. Prints the median over repeats. */
 #define _POSIX_C_SOURCE 199309L
@@ -27,6 +28,62 @@ static int cmp(const void *a, const void *b)
 static fc_real_t model(fc_real_t w, fc_real_t t)
 {
     return (fc_real_t)(0.9365 * w + 0.0677 * (t - 0.3 * ((w > 0) - (w < 0))));
+}
+
+/* The self-commissioning default (fc_controller_recommended_config), from untrained, the way a user
+ * runs it: 10 s of excitation and identification (the ARX fit, the plausibility checks, the retune
+ * checks), then learning. Timed per phase, from a fresh controller each repeat. */
+static void time_recommended(int repeats)
+{
+    static fc_controller_t c;
+    const fc_controller_config_t cfg = fc_controller_recommended_config(1);
+    const int n = 20000;
+    double excite[64], learn[64], model_only[64];
+    int r, k;
+    volatile fc_real_t sink = 0;
+    for (r = 0; r < repeats && r < 64; ++r) {
+        fc_real_t w = 0, t = 0;
+        double t0, t1, t2;
+        int switched = 0;
+        if (fc_controller_init(&c, &cfg) != FC_OK)
+            return;
+        t0 = t1 = now();
+        for (k = 0; k < n; ++k) {
+            fc_real_t ref = (fc_real_t)sin(0.0015707963 * (double)k);
+            if (!switched && fc_controller_phase(&c) != FC_PHASE_EXCITE) {
+                t1 = now();
+                switched = k;
+            }
+            t = fc_controller_step(&c, ref, w);
+            w = model(w, t);
+        }
+        t2 = now();
+        if (!switched)
+            return;
+        excite[r] = (t1 - t0) / switched * 1e9;
+        learn[r] = (t2 - t1) / (n - switched) * 1e9;
+        sink += w;
+        w = 0;
+        t0 = now();
+        for (k = 0; k < n; ++k) {
+            fc_real_t ref = (fc_real_t)sin(0.0015707963 * (double)k);
+            t = ref * 4 - w;
+            w = model(w, t);
+        }
+        model_only[r] = (now() - t0) / n * 1e9;
+        sink += w;
+    }
+    qsort(excite, (size_t)r, sizeof(double), cmp);
+    qsort(learn, (size_t)r, sizeof(double), cmp);
+    qsort(model_only, (size_t)r, sizeof(double), cmp);
+    printf("self-commissioning default (%s, NFN %dx%dx%d, NNI 4-%d-1, from untrained): median %.1f ns/step "
+           "while exciting and identifying, %.1f ns/step learning and compensating (model subtracted; phase %d "
+           "at 20 s; %d repeats)\n",
+           sizeof(fc_real_t) == 8 ? "double" : "float", cfg.neurofuzzy.nfn.terms[0], cfg.neurofuzzy.nfn.terms[1],
+           cfg.neurofuzzy.nfn.terms[2], cfg.neurofuzzy.nni.hidden, excite[r / 2] - model_only[r / 2],
+           learn[r / 2] - model_only[r / 2], (int)fc_controller_phase(&c), r);
+    if (sink != sink)
+        printf("(non-finite)\n");
 }
 
 int main(int argc, char **argv)
@@ -73,5 +130,6 @@ int main(int argc, char **argv)
            per_step[r / 2] - model_only[r / 2], per_step[r / 2], model_only[r / 2], r, n);
     printf("faults %u, final T %.4f\n", (unsigned)fc_controller_faults(&c),
            (double)fc_controller_torque(&c) + 0 * (double)sink);
+    time_recommended(repeats);
     return 0;
 }

@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import argparse
 import copy
+import dataclasses
 import math
 from dataclasses import dataclass, field
 
@@ -219,14 +220,28 @@ def flag_names(f) -> str:
     return (getattr(f, "name", None) or "-").replace("|", ",") if int(f) else "-"
 
 
-def run_case(variant: str, fault: Fault, forks: dict, seed: int = 1) -> dict:
+def neurofuzzy(seed: int, plausibility: dict | None = None):
+    """The default controller, with fields of its ``Plausibility`` changed (``--plausibility``)."""
+    ctrl = presets.neurofuzzy_controller(seed)
+    if plausibility:
+        ctrl = ctrl.replace(plausibility=dataclasses.replace(ctrl.plausibility, **plausibility))
+    return ctrl
+
+
+def run_case(variant: str, fault: Fault, forks: dict, seed: int = 1, plausibility: dict | None = None) -> dict:
     """NF and PI on one fault. ``forks`` caches each (variant, controller) base at FORK."""
     res = {}
     for name, make in (
-        ("nf", lambda: presets.neurofuzzy_controller(seed)),
+        ("nf", lambda: neurofuzzy(seed, plausibility)),
         ("pi", lambda: fc.PIController(pi=presets.paper_pi())),
     ):
-        key = (variant, name, seed, (fault.kind, fault.value) if fault.start else None)
+        key = (
+            variant,
+            name,
+            seed,
+            (fault.kind, fault.value) if fault.start else None,
+            tuple(sorted((plausibility or {}).items())),
+        )
         if key not in forks:
             forks[key] = base(variant, make(), seed, fault)
         rt0, motor0, m0, faults0 = forks[key]
@@ -292,10 +307,14 @@ def cases(quick: bool = False):
         (E, "period jitter +-30 %", Fault("jitter", 0.3)),
         (E, "missed tick every 50 ms", Fault("missed", period=0.05)),
         (E, "scale x2 to the end", Fault("scale", 2.0)),
+        (E, "reads 0 for 10 ms", Fault("zero", duration=0.01)),
+        (E, "reads 0 for 100 ms", Fault("zero", duration=0.1)),
+        (E, "frozen at 0 for 1 s", Fault("zero", duration=1.0)),
         (E14, "fault-free", Fault()),
         (E14, "period jitter +-30 %", Fault("jitter", 0.3)),
         (E14, "+2 sample latency to the end", Fault("latency", 2)),
         (E14, "reads 0 for 10 ms", Fault("zero", duration=0.01)),
+        (E14, "frozen at 0 for 1 s", Fault("zero", duration=1.0)),
         (E, "encoder 2^12 from the start", Fault("counts", 2**12, start=True)),
         (E, "encoder 2^10 from the start", Fault("counts", 2**10, start=True)),
     ]
@@ -309,7 +328,15 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="a few cases on the paper motor")
     ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument(
+        "--plausibility",
+        action="append",
+        default=[],
+        metavar="FIELD=VALUE",
+        help="a field of the controller's fricomp.Plausibility (accel_margin=2, frozen_torque_fraction=0.05)",
+    )
     args = ap.parse_args(argv)
+    plaus = {k: float(v) for k, v in (a.split("=", 1) for a in args.plausibility)}
     forks: dict = {}
     clean: dict = {}
     print(
@@ -318,7 +345,7 @@ def main(argv=None):
     )
     print("|---|---|---|---|---|---|---|---|---|")
     for variant, label, fault in cases(args.quick):
-        r = run_case(variant, fault, forks, args.seed)
+        r = run_case(variant, fault, forks, args.seed, plaus)
         nf, pi = r["nf"], r["pi"]
         if fault.kind == "none":
             clean[variant] = r
@@ -326,7 +353,7 @@ def main(argv=None):
         # the fault-free RMS in this case's own after-window
         a, b = nf["after_window"]
         same = ref["after_window"] == (a, b)
-        ff_after = ref["after"] if same else _window_rms(variant, a, b, forks, args.seed)
+        ff_after = ref["after"] if same else _window_rms(variant, a, b, forks, args.seed, plaus)
         fin = "" if nf["finite"] and pi["finite"] else " NONFINITE"
         ph = f"{nf['phase'].name}" + (f", {nf['reason'].name}" if int(nf["reason"]) else "")
         print(
@@ -338,9 +365,9 @@ def main(argv=None):
         )
 
 
-def _window_rms(variant, a, b, forks, seed):
+def _window_rms(variant, a, b, forks, seed, plaus):
     """The fault-free NF run's RMS over [a, b) (recomputed from a fresh fork)."""
-    rt0, motor0, m0, _ = forks[(variant, "nf", seed, None)]
+    rt0, motor0, m0, _ = forks[(variant, "nf", seed, None, tuple(sorted(plaus.items())))]
     vel, _, _ = simulate(clone_runtime(rt0), copy.deepcopy(motor0), Fault(), round(FORK / TS), round(END / TS), m0)
     t = (round(FORK / TS) + np.arange(len(vel))) * TS
     e = np.sin(TWO_PI * 0.25 * t) - vel

@@ -155,3 +155,14 @@ def test_an_encoder_too_coarse_for_1_khz_fails_commissioning_by_name_and_stays_a
 def test_a_dropout_that_reads_0_is_caught(run):
     r = run(F("zero", duration=0.01))
     assert r["nf"]["faults"] != Fault(0) and r["nf"]["max"] <= r["pi"]["max"]
+
+
+def test_a_tighter_plausibility_bound_catches_spikes_below_the_default_one(run):
+    # accel_margin 2 (bound 2.7 rad/s a sample here instead of 5.2): the +5 rad/s spikes and the
+    # 5-sample bursts the default lets through are stood in for, as the larger ones are
+    clean = run(F())["nf"]
+    forks: dict = {}
+    for fault in (F("spike", 5.0, period=0.1), F("spike", 20.0, period=1.0, state={"burst": 5})):
+        nf = sf.run_case("paper", fault, forks, plausibility={"accel_margin": 2.0})["nf"]
+        assert nf["rms"] <= 1.05 * clean["rms"] and nf["max_torque"] < 2.0
+        assert Fault.IMPLAUSIBLE_ACCELERATION in nf["faults"] and Fault.SATURATED not in nf["faults"]

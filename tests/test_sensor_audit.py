@@ -5,7 +5,7 @@ The default controller commissions itself on the bench's plain-Python motor, is 
 (a velocity peak of the Fig. 8 sine) with the motor, and each fault runs on the copy to 52 s; the PI
 alone gets the same faults. These tests pin what holds now: the torque is finite and within the limit,
 the faults that are caught are named, timing faults cost nothing, and what commissioning does with an
-encoder too coarse or a wrong scale. The gap found (a dropout that reads 0 is not caught) is an xfail.
+encoder too coarse or a wrong scale. A dropout that reads 0 is caught since the audit (FROZEN_MEASUREMENT).
 """
 
 from __future__ import annotations
@@ -101,14 +101,12 @@ def test_single_large_spikes_are_caught_while_pi_saturates(run):
         assert r["pi"]["max_torque"] == sf.LIMIT
 
 
-def test_spikes_within_the_plausibility_bound_or_longer_than_the_stand_in_reach_the_pi(run):
-    # 5 rad/s is below the bound (4 x the largest one-sample change the torque limit allows, 5.2 rad/s
-    # here) and 10 samples outlast stand_in_time: both get through, as the design says; the flag is raised
-    for fault in (F("spike", 5.0, period=0.1), F("spike", 20.0, period=1.0, state={"burst": 10})):
-        r = run(fault)
-        assert Fault.IMPLAUSIBLE_ACCELERATION in r["nf"]["faults"]
-        assert Fault.SATURATED in r["nf"]["faults"]
-        assert r["nf"]["rms"] > 3 * run(F())["nf"]["rms"]
+def test_spike_bursts_longer_than_the_stand_in_reach_the_pi(run):
+    # 10 samples outlast stand_in_time: believed, as the design says; the flag is raised
+    r = run(F("spike", 20.0, period=1.0, state={"burst": 10}))
+    assert Fault.IMPLAUSIBLE_ACCELERATION in r["nf"]["faults"]
+    assert Fault.SATURATED in r["nf"]["faults"]
+    assert r["nf"]["rms"] > 3 * run(F())["nf"]["rms"]
 
 
 def test_a_sign_flip_is_named_and_the_controller_recovers_when_it_ends(run):
@@ -151,18 +149,26 @@ def test_an_encoder_too_coarse_for_1_khz_fails_commissioning_by_name_and_stays_a
     assert nf["rms"] == pytest.approx(pi["rms"], rel=0.6)  # a PI (after any retune), not worse
 
 
-@pytest.mark.xfail(strict=True, reason="a dropout reading 0 passes the plausibility bound (docs/commissioning.md)")
-def test_a_dropout_that_reads_0_is_caught(run):
-    r = run(F("zero", duration=0.01))
-    assert r["nf"]["faults"] != Fault(0) and r["nf"]["max"] <= r["pi"]["max"]
+@pytest.mark.parametrize("variant", ["paper", "lag 2 ms"])
+def test_a_dropout_that_reads_0_is_caught(run, variant):
+    # an exact 0 under a torque beyond 1.5 x any the excitation read 0 under: FROZEN_MEASUREMENT, the last
+    # plausible reading stands in (this sensor is noisy: it never read 0 from motion), nothing is learned
+    r = run(F("zero", duration=0.01), variant)
+    assert Fault.FROZEN_MEASUREMENT in r["nf"]["faults"]
+    assert r["nf"]["max"] <= r["pi"]["max"]
+    longer = run(F("zero", duration=0.1), variant)["nf"]
+    assert longer["after"] <= 1.1 * run(F(), variant)["nf"]["after"]  # the levels were not taught
 
 
-def test_a_tighter_plausibility_bound_catches_spikes_below_the_default_one(run):
-    # accel_margin 2 (bound 2.7 rad/s a sample here instead of 5.2): the +5 rad/s spikes and the
-    # 5-sample bursts the default lets through are stood in for, as the larger ones are
+def test_spikes_below_the_old_bound_are_caught_and_reached_the_pi_with_it(run):
+    # the default accel_margin 2 (bound 2.7 rad/s a sample here): the +5 rad/s spikes and the 5-sample
+    # bursts are stood in for, as the larger ones are; with the old default 4 (5.2 rad/s) they got through
     clean = run(F())["nf"]
+    assert fc.Plausibility().accel_margin == 2.0
     forks: dict = {}
     for fault in (F("spike", 5.0, period=0.1), F("spike", 20.0, period=1.0, state={"burst": 5})):
-        nf = sf.run_case("paper", fault, forks, plausibility={"accel_margin": 2.0})["nf"]
+        nf = run(fault)["nf"]
         assert nf["rms"] <= 1.05 * clean["rms"] and nf["max_torque"] < 2.0
         assert Fault.IMPLAUSIBLE_ACCELERATION in nf["faults"] and Fault.SATURATED not in nf["faults"]
+        old = sf.run_case("paper", fault, forks, plausibility={"accel_margin": 4.0})["nf"]
+        assert Fault.SATURATED in old["faults"] and old["rms"] > 3 * clean["rms"]

@@ -1,11 +1,8 @@
 #include "fc_commission.h"
 #include "fc_math.h"
 
-#define FC_ARX_P0 FC_R(1000.0)             /* initial covariance of the fit (scaled units): a vague prior */
-#define FC_COMMISSION_SIGN_CHECK FC_R(0.5) /* [s] period of the early sign check during the excitation */
-/* a reading of 0 after commissioning is a dropout when |T| exceeds this x the largest the excitation read 0 under:
- * a stuck shaft's torque there was its breakaway, and the margin leaves room for a load of half it */
-#define FC_COMMISSION_ZERO_TORQUE_FACTOR FC_R(1.5)
+#define FC_ARX_P0 FC_R(1000.0)                  /* initial covariance of the fit (scaled units): a vague prior */
+#define FC_COMMISSION_SIGN_CHECK FC_R(0.5)      /* [s] period of the early sign check during the excitation */
 #define FC_COMMISSION_RETUNE_CHECK FC_R(0.25)   /* [s] period of the retune's check during the excitation */
 #define FC_COMMISSION_SAMPLES_MAX 1e15          /* 31 700 years at 1 MHz */
 #define FC_RETUNE_STEP FC_R(0.7071067811865476) /* 1/sqrt(2): one step of the PI gains' retune */
@@ -257,8 +254,6 @@ void fc_commission_init(fc_commission_t *m, const fc_commission_config_t *cfg, c
     /* the fit runs in units where torque and velocity are O(1) (conditioning, float builds) */
     m->u_scale = FC_ISFINITE(torque_limit) ? torque_limit : FC_R(10.0);
     m->y_scale = cfg->excite_amplitude > FC_R(0.1) ? cfg->excite_amplitude : FC_R(0.1);
-    m->rest_torque = INFINITY; /* unknown until an excitation measures it */
-    m->zero_moving = 0;
     fc_plausibility_restart(m);
     if (cfg->enable)
         fc_commission_start(m);
@@ -301,8 +296,6 @@ static void fc_commission_begin_excitation(fc_commission_t *m)
     m->saturated_total = m->saturated_flips = 0;
     m->saturated_sign = m->bang_windows = 0;
     m->res_sum2 = m->t_mean = m->t_m2 = m->w_mean = m->w_m2 = m->jac_sum = 0;
-    m->rest_torque = 0;
-    m->zero_moving = 0;
 }
 
 void fc_commission_start(fc_commission_t *m)
@@ -333,8 +326,6 @@ void fc_commission_skip(fc_commission_t *m)
     if (m->phase != FC_PHASE_NONE) {
         m->phase = FC_PHASE_COMPENSATE;
         m->reason = FC_COMMISSION_OK;
-        /* loaded parameters do not carry the torque the sensor read 0 under: no zero-reading check */
-        m->rest_torque = INFINITY;
     }
 }
 
@@ -769,7 +760,6 @@ void fc_plausibility_restart(fc_commission_t *m)
     p->sign_avg = 1;
     p->suspend = p->withhold = 0;
     p->stood_in = 0;
-    p->zero_run = 0;
     p->flags = 0;
 }
 
@@ -778,8 +768,7 @@ uint32_t fc_plausibility_check(fc_commission_t *m, fc_real_t *measured, fc_real_
     const fc_plausibility_config_t *c = &m->pcfg;
     fc_plausibility_t *p = &m->plaus;
     uint32_t f = 0;
-    uint32_t standable = FC_FAULT_IMPLAUSIBLE_ACCELERATION | FC_FAULT_IMPLAUSIBLE_VELOCITY;
-    int32_t stood_in = 0, zero = 0;
+    int32_t stood_in = 0;
     const fc_real_t w = *measured;
     fc_real_t step = m->ident.max_velocity_step;
     if (!c->enable)
@@ -808,24 +797,8 @@ uint32_t fc_plausibility_check(fc_commission_t *m, fc_real_t *measured, fc_real_
         f |= FC_FAULT_IMPLAUSIBLE_VELOCITY;
     if (p->have_last && FC_ISFINITE(step) && FC_FABS(w - p->last_velocity) > (fc_real_t)p->since_last * step)
         f |= FC_FAULT_IMPLAUSIBLE_ACCELERATION;
-    /* a reading of exactly 0 after commissioning under a torque beyond any the shaft stood still under
-     * during the excitation (rest_torque): a dropout that reads 0, a sensor stuck at 0. Not learned from
-     * (it would teach the NFN a stuck shaft: its level at the limit within 40 ms) */
-    if (m->phase == FC_PHASE_EXCITE && w == 0) {
-        if (FC_FABS(last_torque) > m->rest_torque)
-            m->rest_torque = FC_FABS(last_torque);
-        if (p->have_last && p->last_velocity != 0 && m->zero_moving < 1000000000)
-            ++m->zero_moving;
-    }
-    if ((m->phase == FC_PHASE_LEARN || m->phase == FC_PHASE_COMPENSATE) && w == 0 && p->have_last &&
-        FC_FABS(last_torque) > FC_COMMISSION_ZERO_TORQUE_FACTOR * m->rest_torque) {
-        zero = 1;
-        if (p->zero_run < 1000000000)
-            ++p->zero_run;
-    } else
-        p->zero_run = 0;
-    if ((f == 0 && !zero) || !p->have_last) {
-        if (f == 0 && !zero) {
+    if (f == 0 || !p->have_last) {
+        if (f == 0) {
             p->last_velocity = w;
             p->have_last = 1;
             p->stood_in = 0;
@@ -836,17 +809,13 @@ uint32_t fc_plausibility_check(fc_commission_t *m, fc_real_t *measured, fc_real_
             ++p->since_last;
         /* a spike of the encoder's count or of the link would reach the PI's proportional term at once
          * (a sample at the torque limit): the last plausible reading stands in for it; a run of them
-         * longer than stand_in_time is believed (a real shock the bound did not foresee). A 0 is stood in
-         * for only from a sensor that never read 0 from motion during the excitation; an encoder's 0 (its
-         * count unchanged at low speed) is acted on as it is */
-        if (p->stood_in < m->stand_in_samples && (f || m->zero_moving == 0)) {
+         * longer than stand_in_time is believed (a real shock the bound did not foresee) */
+        if (p->stood_in < m->stand_in_samples) {
             ++p->stood_in;
             *measured = p->last_velocity;
             stood_in = 1;
         }
     }
-    if (zero)
-        f |= FC_FAULT_FROZEN_MEASUREMENT;
     /* frozen: the identical non-zero reading while the command moved */
     if (w != 0 && w == p->frozen_value) {
         fc_real_t dev = FC_FABS(last_torque - p->frozen_torque0);
@@ -877,11 +846,7 @@ uint32_t fc_plausibility_check(fc_commission_t *m, fc_real_t *measured, fc_real_
         p->suspend = c->hold_samples + 1;
     else if (p->suspend > 0)
         --p->suspend;
-    if (zero && m->zero_moving == 0)
-        standable |= FC_FAULT_FROZEN_MEASUREMENT;
-    /* an encoder's 0 acted on as it is keeps T2 for stand_in_time in a row */
-    if (f && !(stood_in && (f & ~standable) == 0) &&
-        !(zero && p->zero_run <= m->stand_in_samples && f == FC_FAULT_FROZEN_MEASUREMENT))
+    if (f && !(stood_in && (f & ~(uint32_t)(FC_FAULT_IMPLAUSIBLE_ACCELERATION | FC_FAULT_IMPLAUSIBLE_VELOCITY)) == 0))
         p->withhold = c->hold_samples + 1;
     else if (p->withhold > 0)
         --p->withhold;

@@ -29,9 +29,7 @@
  * beyond what the torque limit can produce through the identified gain
  * (FC_FAULT_IMPLAUSIBLE_ACCELERATION), a speed beyond `max_velocity`
  * (FC_FAULT_IMPLAUSIBLE_VELOCITY), a reading frozen at a non-zero value while the
- * command moved, or after commissioning a reading of exactly 0 under a torque
- * beyond 1.5 x any the excitation read 0 under
- * (FC_FAULT_FROZEN_MEASUREMENT), a velocity persistently opposite
+ * command moved (FC_FAULT_FROZEN_MEASUREMENT), a velocity persistently opposite
  * to a large torque although the identified gain is positive
  * (FC_FAULT_SIGN_INCONSISTENT). Such a sample, and `hold_samples` after it, is
  * not learned from, so garbage never reaches the learned parameters. A reading
@@ -184,7 +182,6 @@ typedef struct {
     int32_t suspend;  /**< samples of learning still suspended */
     int32_t withhold; /**< samples of T2 still withheld (a flagged reading acted on as it was) */
     int64_t stood_in; /**< readings replaced by last_velocity in a row */
-    int64_t zero_run; /**< readings of 0 flagged under torque in a row (a sensor that reads 0 while moving) */
     uint32_t flags;   /**< FC_FAULT_* plausibility bits raised by the last sample */
 } fc_plausibility_t;
 
@@ -219,12 +216,6 @@ typedef struct {
     int32_t bang_windows;    /**< retune windows on end in which T1 banged between the torque limits */
     fc_real_t res_sum2, t_mean, t_m2, w_mean, w_m2, jac_sum;
     fc_real_t u_scale, y_scale;
-    fc_real_t rest_torque; /**< largest |T| under which the excitation read exactly 0 [N·m] (a shaft at rest under
-                                stiction, or an encoder's zero count); a reading of 0 frozen after commissioning
-                                while |T| exceeds 1.5 x this is FC_FAULT_FROZEN_MEASUREMENT; INFINITY (no check)
-                                until an excitation ran, and after loading parameters */
-    int64_t zero_moving;   /**< readings of exactly 0 right after a non-zero one during the excitation: an encoder's
-                                zero count at low speed; none (a noisy sensor) lets a 0 be stood in for */
 } fc_commission_t;
 
 /** Defaults as documented per field (enable = 0). */

@@ -240,8 +240,7 @@ class Plausibility:
     With ``enable`` a measurement that implies an acceleration beyond what the torque
     limit can produce through the identified gain (``FC_FAULT_IMPLAUSIBLE_ACCELERATION``),
     a speed beyond ``max_velocity`` (``FC_FAULT_IMPLAUSIBLE_VELOCITY``), a reading frozen
-    at a non-zero value while the command moved, or after commissioning a reading of exactly 0
-    under 1.5 × any torque the excitation read 0 under (``FC_FAULT_FROZEN_MEASUREMENT``), or a
+    at a non-zero value while the command moved (``FC_FAULT_FROZEN_MEASUREMENT``) or a
     speed persistently opposite to a large torque (``FC_FAULT_SIGN_INCONSISTENT``)
     raises that fault; the sample and ``hold_samples`` after it are not learned from
     and get T2 = 0. A reading implausibly far from the last plausible one (acceleration,

@@ -877,44 +877,6 @@ static void test_stand_in(void)
     CHECK(c.nfc.comm.stand_in_samples == 0);
 }
 
-/* A reading of exactly 0 under a torque beyond 1.5 x any the excitation read 0 under (a dropout, a sensor stuck at
- * 0): FROZEN_MEASUREMENT, nothing learned; from a noisy sensor (it never read 0 from motion) the last plausible
- * reading stands in. Loaded parameters carry no such torque: no check. */
-static void test_zero_reading(void)
-{
-    static fc_controller_t c, twin, loaded;
-    static fc_nfc_params_t params;
-    test_plant_t p;
-    fc_controller_config_t cc = nf_config();
-    fc_real_t u, expect;
-    long k;
-    plant_init(&p, PJ, PB, 0.3, 0.5);
-    p.noise = 0.002;
-    CHECK_STATUS(fc_controller_init(&c, &cc), FC_OK);
-    CHECK(c.nfc.comm.rest_torque == 0); /* measured from the start of the excitation */
-    run(&c, &p, 31000, 1.0, TS);
-    CHECK(fc_controller_phase(&c) == FC_PHASE_COMPENSATE);
-    CHECK(isfinite(c.nfc.comm.rest_torque) && c.nfc.comm.zero_moving == 0);
-    for (k = 0; k < 250; ++k) /* to the sine's peak, where the torque is well beyond the breakaway */
-        plant_step(&p, (double)fc_controller_step(&c, 1, (fc_real_t)plant_measure(&p, TS)), TS);
-    CHECK(fabs(fc_controller_torque(&c)) > 1.5 * c.nfc.comm.rest_torque);
-    fc_controller_clear_faults(&c);
-    twin = c;
-    fc_controller_set_learning(&twin, 0, 0);
-    expect = fc_controller_step(&twin, 1, c.nfc.comm.plaus.last_velocity);
-    u = fc_controller_step(&c, 1, 0);
-    CHECK(fc_controller_faults(&c) & FC_FAULT_FROZEN_MEASUREMENT);
-    CHECK_NEAR(u, expect, 1e-9 + 1e-6 * fabs(expect)); /* stood in for */
-    CHECK_STATUS(fc_controller_get_params(&c, &params), FC_OK);
-    CHECK_STATUS(fc_controller_init(&loaded, &cc), FC_OK);
-    CHECK_STATUS(fc_controller_set_params(&loaded, &params), FC_OK);
-    CHECK(fc_controller_phase(&loaded) == FC_PHASE_COMPENSATE && isinf(loaded.nfc.comm.rest_torque));
-    for (k = 0; k < 50; ++k)
-        (void)fc_controller_step(&loaded, 1, (fc_real_t)(0.9 + 0.001 * (double)k));
-    (void)fc_controller_step(&loaded, 1, 0);
-    CHECK((fc_controller_faults(&loaded) & FC_FAULT_FROZEN_MEASUREMENT) == 0);
-}
-
 int main(int argc, char **argv)
 {
     if (argc > 1 && strcmp(argv[1], "survey") == 0) {
@@ -933,7 +895,6 @@ int main(int argc, char **argv)
     test_banging_loop_is_retried();
     test_frozen_measurement_stops_the_excitation();
     test_stand_in();
-    test_zero_reading();
     test_unidentifiable();
     test_family(0);
     test_recommended();

@@ -30,6 +30,22 @@ static fc_real_t model(fc_real_t w, fc_real_t t)
     return (fc_real_t)(0.9365 * w + 0.0677 * (t - 0.3 * ((w > 0) - (w < 0))));
 }
 
+/* The same loop with a proportional law in place of the controller: the model's and the loop's own cost
+ * [ns/step], subtracted from the controller's figures */
+static double time_model(int n, volatile fc_real_t *sink)
+{
+    fc_real_t w = 0, t;
+    double t0 = now();
+    int k;
+    for (k = 0; k < n; ++k) {
+        fc_real_t ref = (fc_real_t)sin(0.0015707963 * (double)k);
+        t = ref * 4 - w;
+        w = model(w, t);
+    }
+    *sink += w;
+    return (now() - t0) / n * 1e9;
+}
+
 /* The self-commissioning default (fc_controller_recommended_config), from untrained, the way a user
  * runs it: 10 s of excitation and identification (the ARX fit, the plausibility checks, the retune
  * checks), then learning. Timed per phase, from a fresh controller each repeat. */
@@ -63,15 +79,7 @@ static void time_recommended(int repeats)
         excite[r] = (t1 - t0) / switched * 1e9;
         learn[r] = (t2 - t1) / (n - switched) * 1e9;
         sink += w;
-        w = 0;
-        t0 = now();
-        for (k = 0; k < n; ++k) {
-            fc_real_t ref = (fc_real_t)sin(0.0015707963 * (double)k);
-            t = ref * 4 - w;
-            w = model(w, t);
-        }
-        model_only[r] = (now() - t0) / n * 1e9;
-        sink += w;
+        model_only[r] = time_model(n, &sink);
     }
     qsort(excite, (size_t)r, sizeof(double), cmp);
     qsort(learn, (size_t)r, sizeof(double), cmp);
@@ -110,16 +118,7 @@ int main(int argc, char **argv)
         t1 = now();
         per_step[r] = (t1 - t0) / n * 1e9;
         sink += w;
-        w = 0;
-        t0 = now();
-        for (k = 0; k < n; ++k) {
-            fc_real_t ref = (fc_real_t)sin(0.0015707963 * (double)k);
-            t = ref * 4 - w;
-            w = model(w, t);
-        }
-        t1 = now();
-        model_only[r] = (t1 - t0) / n * 1e9;
-        sink += w;
+        model_only[r] = time_model(n, &sink);
     }
     qsort(per_step, (size_t)r, sizeof(double), cmp);
     qsort(model_only, (size_t)r, sizeof(double), cmp);

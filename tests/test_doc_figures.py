@@ -46,31 +46,35 @@ def paper(tmp_path_factory):
     return json.loads((out / "paper" / "metrics.json").read_text())
 
 
-def test_readme_fig5_table_is_make_demo(paper):
-    table = _table(README, "| PI step, 10 s | no friction | with friction |")
-    m = paper["fig5"]
-    for label, metric in [
-        ("IAE [rad]", "iae"),
-        ("rise time 10–90 % [s]", "rise_time"),
-        ("settling time 2 % [s]", "settling_time"),
-    ]:
-        clean, rough = table[label]
-        _as_printed(clean, m["pi_no_friction"][metric])
-        _as_printed(rough, m["pi_friction"][metric])
-
-
-def test_readme_fig6_table_is_make_demo(paper):
-    table = _table(README, "| step with friction, seed 1 | PI | neuro-fuzzy |")
-    m = paper["fig6"]
-    for label, metric in [
-        ("RMS error [rad/s]", "rms_error"),
-        ("settling time 2 % [s]", "settling_time"),
-        ("steady-state error [%]", "steady_state_error"),
-        ("overshoot [%]", "overshoot"),
-    ]:
-        pi, nf = table[label]
-        _as_printed(pi, m["pi"][metric])
-        _as_printed(nf, m["neurofuzzy"][metric])
+@pytest.mark.parametrize(
+    "header, figure, rows, columns",
+    [
+        (
+            "| PI step, 10 s | no friction | with friction |",
+            "fig5",
+            [("IAE [rad]", "iae"), ("rise time 10–90 % [s]", "rise_time"), ("settling time 2 % [s]", "settling_time")],
+            ("pi_no_friction", "pi_friction"),
+        ),
+        (
+            "| step with friction, seed 1 | PI | neuro-fuzzy |",
+            "fig6",
+            [
+                ("RMS error [rad/s]", "rms_error"),
+                ("settling time 2 % [s]", "settling_time"),
+                ("steady-state error [%]", "steady_state_error"),
+                ("overshoot [%]", "overshoot"),
+            ],
+            ("pi", "neurofuzzy"),
+        ),
+    ],
+    ids=["fig5", "fig6"],
+)
+def test_readme_figure_tables_are_make_demo(paper, header, figure, rows, columns):
+    table = _table(README, header)
+    m = paper[figure]
+    for label, metric in rows:
+        for printed, run in zip(table[label], columns, strict=True):
+            _as_printed(printed, m[run][metric])
 
 
 def test_readme_fig8_sentence_is_make_demo(paper):

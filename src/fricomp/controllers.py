@@ -242,11 +242,13 @@ class Plausibility:
     a speed beyond ``max_velocity`` (``FC_FAULT_IMPLAUSIBLE_VELOCITY``), a reading frozen
     at a non-zero value while the command moved (``FC_FAULT_FROZEN_MEASUREMENT``) or a
     speed persistently opposite to a large torque (``FC_FAULT_SIGN_INCONSISTENT``)
-    raises that fault; the sample and ``hold_samples`` after it are not learned from
-    and get T2 = 0. A reading implausibly far from the last plausible one (acceleration,
-    speed), or a missing one (NaN, inf, ``FC_FAULT_NONFINITE_INPUT``) outside the
-    excitation, is replaced by that last plausible reading for up to ``stand_in_time``
-    in a row, so one spike or dropout does not reach the PI. Defaults are read from
+    raises that fault; the sample and ``hold_samples`` after it are not learned from.
+    A reading implausibly far from the last plausible one (acceleration, speed), or a
+    missing one (NaN, inf, ``FC_FAULT_NONFINITE_INPUT``) outside the excitation, is
+    replaced by that last plausible reading for up to ``stand_in_time`` in a row, so one
+    spike or dropout does not reach the PI, and T2 goes on with it; a flagged reading the
+    controller acts on as it is (frozen, sign-inconsistent, a run of spikes longer than
+    that) gets T2 = 0 for it and the ``hold_samples`` after it. Defaults are read from
     ``fc_plausibility_default_config()``.
 
     Parameters

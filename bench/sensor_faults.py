@@ -191,7 +191,8 @@ def base(variant: str, controller, seed: int, fault: Fault | None = None):
         motor.scale = f.value
     elif f.kind == "counts":
         motor.set_counts(int(f.value))
-    _, _, m = simulate(rt, motor, Fault(), 0, round(FORK / TS), 0.0)
+    # a spike "start" fault is the link's, not the motor's: it runs through commissioning as well
+    _, _, m = simulate(rt, motor, f if f.kind == "spike" else Fault(), 0, round(FORK / TS), 0.0)
     return rt, motor, m, rt.faults
 
 
@@ -248,7 +249,8 @@ def run_case(variant: str, fault: Fault, forks: dict, seed: int = 1, plausibilit
         rt, motor = clone_runtime(rt0), copy.deepcopy(motor0)
         f = copy.deepcopy(fault)
         f.state = dict(fault.state)
-        run_fault = Fault() if fault.start else f  # a "start" fault is the motor's own since t = 0
+        # a "start" scale or resolution is the motor's own since t = 0; a start spike goes on after FORK
+        run_fault = Fault() if fault.start and fault.kind != "spike" else f
         vel, tor, _ = simulate(rt, motor, run_fault, round(FORK / TS), round(END / TS), m0)
         r = score(vel, tor, fault)
         new = rt.faults if fault.start else fc.Fault(int(rt.faults) & ~int(faults0))
@@ -289,6 +291,8 @@ def cases(quick: bool = False):
     rows.append((P, "+5 rad/s spike every 100 ms", Fault("spike", 5.0, period=0.1)))
     for n in (2, 5, 10):
         rows.append((P, f"{n}-sample +20 rad/s burst every 1 s", Fault("spike", 20.0, period=1.0, state={"burst": n})))
+    for v in (1e300, 1e30):  # before any bound is identified (a float's exponent hit: 1e30 and beyond)
+        rows.append((P, f"{v:g} rad/s spike every 1 s from the start", Fault("spike", v, period=1.0, start=True)))
     L = "lag 2 ms"
     rows += [
         (L, "fault-free", Fault()),

@@ -337,6 +337,21 @@ def test_a_long_dropout_ends_in_zero_torque_and_the_excitation_is_never_stood_in
     assert fresh.commission_progress == progress
 
 
+@pytest.mark.parametrize("value", [1e300, -1e300, 1e30, 1e6])
+@pytest.mark.parametrize("k0, length", [(500, 1), (3000, 3), (8000, 20)])
+def test_a_huge_reading_during_the_excitation_is_not_learned(value, k0, length):
+    """A huge but finite reading while the controller excites the plant (before any bound is identified)
+    stays out of the NNI's learning as it stays out of the fit: the controller commissions and compensates
+    as without it. A 1e300 reading learned by the NNI made its weights non-finite, which switched the
+    compensation off for good (NONFINITE_STATE, the PI's error)."""
+    clean_err, _ = _spiky_run(fc.ControllerRuntime(commissioning(1), TS), [], 0.0)
+    rt = fc.ControllerRuntime(commissioning(1), TS)
+    err, _ = _spiky_run(rt, [(k0, length)], value)
+    assert phase(rt) == lib.FC_PHASE_COMPENSATE
+    assert not rt.faults & (lib.FC_FAULT_NONFINITE_STATE | lib.FC_FAULT_IDENTIFICATION)
+    assert err <= 1.05 * clean_err
+
+
 def test_plausibility_off_learns_the_garbage():
     # the same run without the checks: the failure issue 9 describes (not a requirement, the contrast), with
     # the paper's learning law, whose error e_c = w_d - w-hat goes through the NNI the garbage ruins (the

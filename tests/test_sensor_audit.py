@@ -167,3 +167,13 @@ def test_spikes_below_the_old_bound_are_caught_and_reached_the_pi_with_it(run):
         assert Fault.IMPLAUSIBLE_ACCELERATION in nf["faults"] and Fault.SATURATED not in nf["faults"]
         old = sf.run_case("paper", fault, forks, plausibility={"accel_margin": 4.0})["nf"]
         assert Fault.SATURATED in old["faults"] and old["rms"] > 3 * clean["rms"]
+
+
+@pytest.mark.parametrize("value", [1e300, 1e30])
+def test_a_huge_reading_every_second_from_the_start_is_harmless(run, value):
+    # through the excitation (no bound identified yet) and after: nothing non-finite is learned
+    r = run(F("spike", value, period=1.0, start=True))
+    clean = run(F())
+    assert r["nf"]["phase"] == fc.Phase.COMPENSATE
+    assert not r["nf"]["faults"] & (Fault.NONFINITE_STATE | Fault.IDENTIFICATION)
+    assert r["nf"]["rms"] <= 1.05 * clean["nf"]["rms"]

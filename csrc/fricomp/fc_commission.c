@@ -859,6 +859,13 @@ int32_t fc_commission_suspended(const fc_commission_t *m)
     return m->plaus.suspend > 0;
 }
 
+int32_t fc_commission_unusable(const fc_commission_t *m, fc_real_t measured)
+{
+    const fc_commission_config_t *c = &m->cfg;
+    return m->phase == FC_PHASE_EXCITE &&
+           (m->skip > 0 || !(FC_FABS(measured) <= c->runaway_factor * (c->excite_amplitude + c->moving_velocity)));
+}
+
 int32_t fc_commission_withheld(const fc_commission_t *m)
 {
     return m->plaus.withhold > 0;

@@ -273,6 +273,9 @@ int32_t fc_commission_tick(fc_commission_t *m);
 uint32_t fc_plausibility_check(fc_commission_t *m, fc_real_t *measured, fc_real_t last_torque);
 /** 1 while learning is suspended by a recent implausible sample. */
 int32_t fc_commission_suspended(const fc_commission_t *m);
+/** During the excitation: 1 when the reading w(k) would stay out of the fit (beyond the run-away speed, or
+ *  within the samples after one whose regressors still hold it), so that the NNI does not learn it either. */
+int32_t fc_commission_unusable(const fc_commission_t *m, fc_real_t measured);
 /** 1 while T2 is withheld: a recent flagged reading that was acted on as it was (not stood in for). */
 int32_t fc_commission_withheld(const fc_commission_t *m);
 /** Clears the plausibility history (a new run). */

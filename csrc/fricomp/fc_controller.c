@@ -467,7 +467,9 @@ static int32_t fc_nfc_permits(fc_controller_t *c, fc_real_t *measured)
     uint32_t flags = fc_plausibility_check(m, measured, c->torque);
     c->faults |= flags;
     if (m->phase == FC_PHASE_EXCITE)
-        allow = 2; /* identification: the NNI learns, the NFN waits, no T2 */
+        /* identification: the NNI learns, the NFN waits, no T2; the NNI learns what the fit does (a single
+         * 1e300 reading, learned, made its weights non-finite and switched the compensation off for good) */
+        allow = fc_commission_unusable(m, *measured) ? 0 : 2;
     else if (m->phase == FC_PHASE_FAILED)
         allow = 0; /* an untrusted model is neither learned nor used */
     else if (m->phase == FC_PHASE_LEARN)

@@ -877,6 +877,41 @@ static void test_stand_in(void)
     CHECK(c.nfc.comm.stand_in_samples == 0);
 }
 
+/* A huge finite reading during the excitation, before any bound is identified, stays out of the NNI's
+ * learning as out of the fit: learned, a 1e300 (or, in float, a 1e30) reading made the NNI's weights
+ * non-finite and switched the compensation off for good. */
+static void test_huge_reading_while_exciting(void)
+{
+    static fc_controller_t c, clean;
+    test_plant_t p, q;
+    fc_controller_config_t cc = nf_config();
+#ifdef FC_USE_FLOAT
+    const fc_real_t huge[] = {(fc_real_t)1e30, (fc_real_t)-1e30, (fc_real_t)1e38, (fc_real_t)3e4};
+#else
+    const fc_real_t huge[] = {1e300, -1e300, 1e30, 3e4};
+#endif
+    long k;
+    int i;
+    for (i = 0; i < 4; ++i) {
+        plant_init(&p, PJ, PB, 0.3, 0.5);
+        plant_init(&q, PJ, PB, 0.3, 0.5);
+        CHECK_STATUS(fc_controller_init(&c, &cc), FC_OK);
+        CHECK_STATUS(fc_controller_init(&clean, &cc), FC_OK);
+        for (k = 0; k < 31000; ++k) {
+            fc_real_t y = (fc_real_t)plant_measure(&p, TS);
+            if (k >= 2000 + 1000 * i && k < 2003 + 1000 * i)
+                y = huge[i];
+            plant_step(&p, (double)fc_controller_step(&c, 0, y), TS);
+            plant_step(&q, (double)fc_controller_step(&clean, 0, (fc_real_t)plant_measure(&q, TS)), TS);
+        }
+        CHECK(fc_controller_phase(&c) == FC_PHASE_COMPENSATE);
+        CHECK((fc_controller_faults(&c) & (FC_FAULT_NONFINITE_STATE | FC_FAULT_IDENTIFICATION)) == 0);
+        CHECK(fc_controller_phase(&clean) == FC_PHASE_COMPENSATE);
+        CHECK_NEAR(fc_controller_identified_gain(&c), fc_controller_identified_gain(&clean),
+                   0.02 * fc_controller_identified_gain(&clean));
+    }
+}
+
 int main(int argc, char **argv)
 {
     if (argc > 1 && strcmp(argv[1], "survey") == 0) {
@@ -895,6 +930,7 @@ int main(int argc, char **argv)
     test_banging_loop_is_retried();
     test_frozen_measurement_stops_the_excitation();
     test_stand_in();
+    test_huge_reading_while_exciting();
     test_unidentifiable();
     test_family(0);
     test_recommended();

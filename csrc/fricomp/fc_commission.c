@@ -537,11 +537,17 @@ static int32_t fc_commission_can_retry(const fc_commission_t *m)
     return m->cfg.retune_radius > 0 && m->ident.pi_scale * FC_RETUNE_STEP >= FC_RETUNE_SCALE_MIN;
 }
 
+/* the run-away speed: the excitation gives up beyond it, and leaves what is beyond it out of the fit */
+static fc_real_t fc_commission_runaway_speed(const fc_commission_config_t *c)
+{
+    return c->runaway_factor * (c->excite_amplitude + c->moving_velocity);
+}
+
 int32_t fc_commission_record(fc_commission_t *m, fc_real_t measured, fc_real_t torque, fc_real_t loop_torque,
                              fc_real_t nni_jacobian)
 {
     const fc_commission_config_t *c = &m->cfg;
-    fc_real_t runaway = c->runaway_factor * (c->excite_amplitude + c->moving_velocity);
+    fc_real_t runaway = fc_commission_runaway_speed(c);
     int32_t i, usable;
     ++m->done;
     if (FC_ISFINITE(m->torque_limit) && FC_FABS(loop_torque) >= m->torque_limit) {
@@ -861,9 +867,7 @@ int32_t fc_commission_suspended(const fc_commission_t *m)
 
 int32_t fc_commission_unusable(const fc_commission_t *m, fc_real_t measured)
 {
-    const fc_commission_config_t *c = &m->cfg;
-    return m->phase == FC_PHASE_EXCITE &&
-           (m->skip > 0 || !(FC_FABS(measured) <= c->runaway_factor * (c->excite_amplitude + c->moving_velocity)));
+    return m->phase == FC_PHASE_EXCITE && (m->skip > 0 || !(FC_FABS(measured) <= fc_commission_runaway_speed(&m->cfg)));
 }
 
 int32_t fc_commission_withheld(const fc_commission_t *m)

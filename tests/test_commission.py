@@ -352,6 +352,42 @@ def test_a_huge_reading_during_the_excitation_is_not_learned(value, k0, length):
     assert err <= 1.05 * clean_err
 
 
+def test_a_locked_rotor_is_named_and_nothing_is_learned_from_it():
+    """A shaft held at rest (a jammed load) under the PI's growing torque: once the torque one way exceeds
+    stall_factor x the largest it broke away under, for stall_time, FROZEN_MEASUREMENT, T2 = 0 and no
+    learning; freed, the controller tracks as before. With the check off the rest teaching pumps the
+    levels: its error after the release is larger."""
+
+    def locked_run(controller):
+        rt, motor = fc.ControllerRuntime(controller, TS), Motor()
+        drive(rt, motor, 32000)  # commissioned; at 32 s the sine starts its rise from 0
+        assert phase(rt) == lib.FC_PHASE_COMPENSATE and not rt.faults & lib.FC_FAULT_FROZEN_MEASUREMENT
+        t2_after_flag, flagged_at = [], None
+        for k in range(32000, 32300):  # 0.3 s locked, the reference rising to 0.9 rad/s
+            rt.step(sine(k), motor.measure())  # the torque moves nothing: the shaft is held
+            motor.w = 0.0
+            if flagged_at is None and lib.fc_controller_plausibility_flags(rt._controller_ptr()):
+                flagged_at = k - 32000
+            if flagged_at is not None:
+                t2_after_flag.append(rt.t2)
+        rec: list = []
+        drive(rt, motor, 5000, start=32300, record=rec)
+        err = np.array([r - w for r, w, _ in rec[2000:]])  # 2-5 s after the release
+        return rt, flagged_at, t2_after_flag, float(np.sqrt(np.mean(err**2)))
+
+    rt, flagged_at, t2s, err = locked_run(commissioning(1))
+    assert rt.faults & lib.FC_FAULT_FROZEN_MEASUREMENT
+    assert flagged_at is not None and flagged_at < 100
+    # T2 withheld while it lasts: it lapses only while the PI alone is below the breakaway torque (the torque
+    # without T2 is then one friction could hold), for stall_time at a time
+    assert sum(t != 0.0 for t in t2s) <= 0.1 * len(t2s)
+    off_rt, off_flagged, _, off_err = locked_run(
+        commissioning(1, plausibility=fc.Plausibility(enable=True, stall_factor=0.0))
+    )
+    assert off_flagged is None or not off_rt.faults & lib.FC_FAULT_FROZEN_MEASUREMENT
+    assert err < 0.8 * off_err
+
+
 def test_plausibility_off_learns_the_garbage():
     # the same run without the checks: the failure issue 9 describes (not a requirement, the contrast), with
     # the paper's learning law, whose error e_c = w_d - w-hat goes through the NNI the garbage ruins (the

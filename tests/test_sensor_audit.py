@@ -5,7 +5,8 @@ The default controller commissions itself on the bench's plain-Python motor, is 
 (a velocity peak of the Fig. 8 sine) with the motor, and each fault runs on the copy to 52 s; the PI
 alone gets the same faults. These tests pin what holds now: the torque is finite and within the limit,
 the faults that are caught are named, timing faults cost nothing, and what commissioning does with an
-encoder too coarse or a wrong scale. The gap found (a dropout that reads 0 is not caught) is an xfail.
+encoder too coarse or a wrong scale. The gap left (a dropout that reads 0 for less than stall_time is not
+caught) is an xfail.
 """
 
 from __future__ import annotations
@@ -149,7 +150,26 @@ def test_an_encoder_too_coarse_for_1_khz_fails_commissioning_by_name_and_stays_a
     assert nf["rms"] == pytest.approx(pi["rms"], rel=0.6)  # a PI (after any retune), not worse
 
 
-@pytest.mark.xfail(strict=True, reason="a dropout reading 0 passes the plausibility checks (docs/commissioning.md)")
+@pytest.mark.parametrize("variant", ["paper", "enc 2^20", "enc 2^14"])
+def test_a_reading_stuck_at_0_under_a_large_torque_is_caught_after_10_ms(run, variant):
+    # the shaft reads rest under more than 3 x the torque it broke away under: FROZEN_MEASUREMENT, T2
+    # withheld and nothing learned (stall_factor); with it off the rest teaching pumped the levels to their
+    # limit and the neuro-fuzzy controller ended 1.4-1.7 x worse than PI (docs/commissioning.md)
+    clean = run(F(), variant)["nf"]
+    forks: dict = {}
+    for duration in (0.1, 1.0):
+        if variant == "enc 2^14" and duration < 1.0:
+            continue  # not in the table
+        r = run(F("zero", duration=duration), variant)
+        assert Fault.FROZEN_MEASUREMENT in r["nf"]["faults"]
+        assert r["nf"]["rms"] < r["pi"]["rms"] and r["nf"]["max"] < r["pi"]["max"]
+        off = sf.run_case(variant, F("zero", duration=duration), forks, plausibility={"stall_factor": 0.0})["nf"]
+        assert off["rms"] > r["pi"]["rms"] > r["nf"]["rms"]
+        if duration < 1.0:
+            assert r["nf"]["after"] <= 1.05 * clean["after"] < off["after"]
+
+
+@pytest.mark.xfail(strict=True, reason="a 10 ms dropout reading 0 ends before the stall check (docs/commissioning.md)")
 def test_a_dropout_that_reads_0_is_caught(run):
     r = run(F("zero", duration=0.01))
     assert r["nf"]["faults"] != Fault(0) and r["nf"]["max"] <= r["pi"]["max"]

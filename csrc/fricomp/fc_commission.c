@@ -34,6 +34,10 @@ fc_commission_config_t fc_commission_default_config(void)
     return c;
 }
 
+/* the stall check's "at rest": within a tenth of the moving speed (0.005 rad/s by default, 2.5 sigma of the
+ * preset's noise); a shaft creeping at 0.045 rad/s under its level is moving (LuGre's presliding) */
+#define FC_STALL_REST_FRACTION FC_R(0.1)
+
 fc_plausibility_config_t fc_plausibility_default_config(void)
 {
     fc_plausibility_config_t c;
@@ -49,6 +53,8 @@ fc_plausibility_config_t fc_plausibility_default_config(void)
     c.sign_torque_fraction = FC_R(0.1);
     c.hold_samples = 3;
     c.stand_in_time = FC_R(0.005);
+    c.stall_factor = 3;
+    c.stall_time = FC_R(0.01);
     return c;
 }
 
@@ -169,6 +175,10 @@ fc_status_t fc_plausibility_validate(const fc_plausibility_config_t *c, const ch
         return fc_reject(field, FIN("sign_torque_fraction"), FC_ERR_NONFINITE);
     if (!FC_ISFINITE(c->stand_in_time))
         return fc_reject(field, FIN("stand_in_time"), FC_ERR_NONFINITE);
+    if (!FC_ISFINITE(c->stall_factor))
+        return fc_reject(field, FIN("stall_factor"), FC_ERR_NONFINITE);
+    if (!FC_ISFINITE(c->stall_time))
+        return fc_reject(field, FIN("stall_time"), FC_ERR_NONFINITE);
     if (c->max_acceleration <= 0)
         return fc_reject(field, F("max_acceleration", "must be > 0"), FC_ERR_LIMIT);
     if (c->max_velocity <= 0)
@@ -193,6 +203,12 @@ fc_status_t fc_plausibility_validate(const fc_plausibility_config_t *c, const ch
         return fc_reject(field, F("sign_torque_fraction", "must be >= 0"), FC_ERR_LIMIT);
     if (c->sign_torque_fraction >= 1)
         return fc_reject(field, F("sign_torque_fraction", "must be < 1"), FC_ERR_LIMIT);
+    if (c->stall_factor < 0)
+        return fc_reject(field, F("stall_factor", "must be >= 0"), FC_ERR_LIMIT);
+    if (c->stall_time <= 0)
+        return fc_reject(field, F("stall_time", "must be > 0"), FC_ERR_LIMIT);
+    if (c->stall_time > (fc_real_t)FC_COMMISSION_TIME_MAX)
+        return fc_reject(field, F("stall_time", "must be <= " FC_STR(FC_COMMISSION_TIME_MAX)), FC_ERR_LIMIT);
     if (c->hold_samples < 0)
         return fc_reject(field, F("hold_samples", "must be >= 0"), FC_ERR_LIMIT);
     if (c->hold_samples > FC_PLAUSIBILITY_HOLD_MAX)
@@ -251,6 +267,7 @@ void fc_commission_init(fc_commission_t *m, const fc_commission_config_t *cfg, c
     m->frozen_samples = fc_samples(pcfg->frozen_time, period);
     m->retune_samples = fc_samples(FC_COMMISSION_RETUNE_CHECK, period);
     m->stand_in_samples = pcfg->stand_in_time > 0 ? fc_samples(pcfg->stand_in_time, period) : 0;
+    m->stall_samples = fc_samples(pcfg->stall_time, period);
     /* the fit runs in units where torque and velocity are O(1) (conditioning, float builds) */
     m->u_scale = FC_ISFINITE(torque_limit) ? torque_limit : FC_R(10.0);
     m->y_scale = cfg->excite_amplitude > FC_R(0.1) ? cfg->excite_amplitude : FC_R(0.1);
@@ -767,6 +784,11 @@ void fc_plausibility_restart(fc_commission_t *m)
     p->suspend = p->withhold = 0;
     p->stood_in = 0;
     p->flags = 0;
+    p->still = p->stalled = p->moving = 0;
+    p->break_candidate = 0;
+    p->break_way = 0;
+    p->stick_torque[0] = p->stick_torque[1] = 0;
+    p->break_torque[0] = p->break_torque[1] = 0;
 }
 
 uint32_t fc_plausibility_check(fc_commission_t *m, fc_real_t *measured, fc_real_t last_torque)
@@ -836,6 +858,48 @@ uint32_t fc_plausibility_check(fc_commission_t *m, fc_real_t *measured, fc_real_
         p->frozen_count = 0;
         p->frozen_torque0 = last_torque;
         p->frozen_torque_dev = 0;
+    }
+    /* stalled: at rest under a torque well beyond the breakaway torques the shaft has shown that way, for
+     * stall_time; friction holds a shaft up to its breakaway torque, so what holds it beyond is the sensor (a
+     * dropout reading 0, on which the rest teaching pumped the level to its limit in 10-40 ms) or a locked
+     * rotor. A breakaway torque is the largest the shaft stood under, in readings nothing doubted, through a
+     * stick of stall_time or more that ended in stall_time of readings moving that way before the next stick
+     * (not the spring-back of LuGre's bristles, not the end of a fault). */
+    if (c->stall_factor > 0 && m->phase != FC_PHASE_EXCITE && m->phase != FC_PHASE_FAILED) {
+        const int32_t still = FC_FABS(w) <= FC_STALL_REST_FRACTION * m->cfg.moving_velocity, way = last_torque > 0;
+        const int32_t latched = p->stalled > m->stall_samples;
+        fc_real_t bound;
+        if (still) {
+            if (p->still == 0)
+                p->stick_torque[0] = p->stick_torque[1] = 0;
+            if (f == 0 && p->suspend == 0 && FC_FABS(last_torque) > p->stick_torque[way])
+                p->stick_torque[way] = FC_FABS(last_torque);
+            if ((int64_t)p->still + 1 >= m->stall_samples)
+                p->break_candidate = 0; /* a new stick: the last one's departure did not become motion */
+        } else if (f != 0 || (p->break_candidate > 0 && (w > 0) != p->break_way))
+            p->break_candidate = 0; /* doubted, or going back: a spring-back */
+        else if (p->still >= m->stall_samples) {
+            p->break_way = w > 0; /* left rest after a stick: a candidate until it has moved that way */
+            p->break_candidate = p->stick_torque[p->break_way];
+            p->moving = 0;
+        }
+        /* stall_time of readings that way, not necessarily in a row: a coarse encoder reads 0 between counts */
+        if (p->break_candidate > 0 && !still && (p->moving += p->moving < INT32_MAX) >= m->stall_samples) {
+            if (p->break_candidate > p->break_torque[p->break_way])
+                p->break_torque[p->break_way] = p->break_candidate;
+            p->break_candidate = 0;
+        }
+        p->still = still ? p->still + (p->still < INT32_MAX) : 0;
+        /* once flagged, it lasts while the reading stays near rest (within moving_velocity: a locked rotor's noise)
+         * under more than the breakaway torque (T2, withheld, is no longer in the torque) */
+        bound = latched ? p->break_torque[way] : c->stall_factor * p->break_torque[way];
+        if ((latched ? FC_FABS(w) <= m->cfg.moving_velocity : still) && p->break_torque[way] > 0 &&
+            FC_FABS(last_torque) > bound)
+            p->stalled += p->stalled < INT32_MAX;
+        else
+            p->stalled = 0;
+        if (p->stalled > m->stall_samples)
+            f |= FC_FAULT_FROZEN_MEASUREMENT;
     }
     /* sign: with a positive gain a large torque and the speed it holds agree in
      * sign, except briefly while reversing; a running average tells them apart */

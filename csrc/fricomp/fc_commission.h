@@ -144,6 +144,14 @@ typedef struct {
                                   inf; not during the excitation), is replaced by that last plausible one for
                                   up to this long in a row, in [0, FC_PLAUSIBILITY_STAND_IN_MAX]; default 0.005;
                                   0 = the PI acts on every finite reading and a missing one gives 0 N·m */
+    /** > 0: a reading at rest (|w| <= 0.1 x commissioning's moving_velocity) for more than stall_time while the torque
+     *  commanded one way exceeds stall_factor x the largest it has broken away under that way (the largest torque
+     *  it stood under through a stick of stall_time that ended in motion that way for stall_time; since the last
+     *  restart, outside the excitation) is FC_FAULT_FROZEN_MEASUREMENT:
+     *  a sensor that reads 0 (a dropout that is not NaN) or a locked rotor, not friction to learn. Armed in each
+     *  direction once the shaft has broken away that way. >= 0, finite; default 3; 0 = off. */
+    fc_real_t stall_factor;
+    fc_real_t stall_time; /**< see stall_factor [s], > 0, <= FC_COMMISSION_TIME_MAX; default 0.01 */
 } fc_plausibility_config_t;
 
 /** What commissioning identified (all NAN/0 until it ran). */
@@ -179,10 +187,17 @@ typedef struct {
         frozen_count; /**< identical readings in a row, saturating at FC_COMMISSION_FROZEN_FACTOR x frozen_samples */
     fc_real_t frozen_value, frozen_torque0, frozen_torque_dev;
     fc_real_t sign_avg;
-    int32_t suspend;  /**< samples of learning still suspended */
-    int32_t withhold; /**< samples of T2 still withheld (a flagged reading acted on as it was) */
-    int64_t stood_in; /**< readings replaced by last_velocity in a row */
-    uint32_t flags;   /**< FC_FAULT_* plausibility bits raised by the last sample */
+    int32_t suspend;           /**< samples of learning still suspended */
+    int32_t withhold;          /**< samples of T2 still withheld (a flagged reading acted on as it was) */
+    int64_t stood_in;          /**< readings replaced by last_velocity in a row */
+    uint32_t flags;            /**< FC_FAULT_* plausibility bits raised by the last sample */
+    int32_t still;             /**< readings at rest in a row (stall_factor) */
+    int32_t stalled;           /**< ... of them under a torque beyond stall_factor x the breakaway torque that way */
+    int32_t moving;            /**< readings moving the candidate breakaway's way since it left rest */
+    fc_real_t break_candidate; /**< |T| it left rest under, until it has moved for stall_time; 0 = none */
+    int32_t break_way;         /**< its direction: 1 forwards, 0 backwards */
+    fc_real_t stick_torque[2]; /**< the largest |T| each way through the current stick [N·m] */
+    fc_real_t break_torque[2]; /**< the largest |T| the shaft left rest under, backwards / forwards [N·m]; 0 = none */
 } fc_plausibility_t;
 
 /** Commissioning state (private by convention; read it with the fc_controller_* getters). */
@@ -200,7 +215,7 @@ typedef struct {
     uint32_t seed;
     fc_real_t level;
     int64_t hold_samples, block;
-    int64_t second_samples, runaway_samples, sign_check_samples, frozen_samples, retune_samples,
+    int64_t second_samples, runaway_samples, sign_check_samples, frozen_samples, retune_samples, stall_samples,
         stand_in_samples; /**< derived at init */
     /* fit and statistics of the excitation */
     fc_real_t theta[FC_ARX_PARAMS];

@@ -274,6 +274,14 @@ class Plausibility:
     stand_in_time : float, default 0.005
         [s], at most ``FC_PLAUSIBILITY_STAND_IN_MAX`` (1 s); 0 = the PI acts on every finite
         reading, and a missing one gives 0 N·m (as with ``enable`` off).
+    stall_factor : float, default 3
+        A reading at rest (within ``Commission.moving_velocity``) for more than ``stall_time``
+        while the torque one way exceeds this × the largest the shaft has broken away under
+        that way (left rest after ``stall_time`` at rest) is ``FC_FAULT_FROZEN_MEASUREMENT`` (a
+        dropout that reads 0, or a locked rotor): not learned from, no T2. Armed in each
+        direction once the shaft has broken away that way outside the excitation; 0 = off.
+    stall_time : float, default 0.01
+        [s]
     """
 
     enable: bool = bool(_PLAUSIBILITY_DEFAULT.enable)
@@ -288,6 +296,8 @@ class Plausibility:
     sign_torque_fraction: float = float(_PLAUSIBILITY_DEFAULT.sign_torque_fraction)
     hold_samples: int = int(_PLAUSIBILITY_DEFAULT.hold_samples)
     stand_in_time: float = float(_PLAUSIBILITY_DEFAULT.stand_in_time)
+    stall_factor: float = float(_PLAUSIBILITY_DEFAULT.stall_factor)
+    stall_time: float = float(_PLAUSIBILITY_DEFAULT.stall_time)
 
     C_TABLE: ClassVar[Struct] = Struct("fc_plausibility_config_t", same_named("fc_plausibility_config_t", ("enable",)))
 

@@ -912,6 +912,52 @@ static void test_huge_reading_while_exciting(void)
     }
 }
 
+static double weight_change(const fc_controller_t *a, const fc_controller_t *b)
+{
+    double most = 0;
+    int32_t k;
+    for (k = 0; k < a->nfc.nfn.rules; ++k)
+        if (fabs((double)(a->nfc.nfn.weight[k] - b->nfc.nfn.weight[k])) > most)
+            most = fabs((double)(a->nfc.nfn.weight[k] - b->nfc.nfn.weight[k]));
+    return most;
+}
+
+/* A reading stuck at 0 while the shaft turns (a dropout that is not NaN): once it has read rest for
+ * stall_time under a torque beyond stall_factor x the breakaway torques seen, it is FROZEN_MEASUREMENT,
+ * T2 is withheld and nothing is learned; with the check off the rest teaching pumps the levels. */
+static void test_stall(void)
+{
+    static fc_controller_t c, before, off;
+    test_plant_t p, q;
+    fc_controller_config_t cc = nf_config();
+    long k, flagged_at = -1;
+    plant_init(&p, PJ, PB, 0.3, 0.5);
+    CHECK_STATUS(fc_controller_init(&c, &cc), FC_OK);
+    run(&c, &p, 33000, 1.0, TS); /* commissioned; at 33 s the sine is at its peak */
+    CHECK(fc_controller_phase(&c) == FC_PHASE_COMPENSATE);
+    CHECK((fc_controller_faults(&c) & FC_FAULT_FROZEN_MEASUREMENT) == 0); /* no false alarm at the reversals */
+    CHECK(c.nfc.comm.plaus.break_torque[0] > 0 && c.nfc.comm.plaus.break_torque[1] > 0);
+    CHECK(c.nfc.comm.plaus.break_torque[0] < 2 && c.nfc.comm.plaus.break_torque[1] < 2);
+    before = c;
+    off = c;
+    off.nfc.comm.pcfg.stall_factor = 0;
+    q = p;
+    for (k = 0; k < 100; ++k) {
+        double r = sin(6.283185307179586 * 0.25 * (double)(33000 + k) * TS);
+        plant_step(&p, (double)fc_controller_step(&c, (fc_real_t)r, 0), TS);
+        plant_step(&q, (double)fc_controller_step(&off, (fc_real_t)r, 0), TS);
+        if (flagged_at < 0 && (fc_controller_plausibility_flags(&c) & FC_FAULT_FROZEN_MEASUREMENT))
+            flagged_at = k;
+        if (flagged_at >= 0)
+            CHECK(fc_controller_t2(&c) == 0);
+    }
+    CHECK(flagged_at >= 10 && flagged_at <= 12); /* stall_time 10 ms */
+    CHECK((fc_controller_faults(&off) & FC_FAULT_FROZEN_MEASUREMENT) == 0);
+    CHECK(weight_change(&c, &before) < 0.2 * weight_change(&off, &before));
+    printf("  100 ms reading 0 at 1 rad/s: flagged after %ld ms; largest NFN weight change %.3g (check off %.3g)\n",
+           flagged_at, weight_change(&c, &before), weight_change(&off, &before));
+}
+
 int main(int argc, char **argv)
 {
     if (argc > 1 && strcmp(argv[1], "survey") == 0) {
@@ -931,6 +977,7 @@ int main(int argc, char **argv)
     test_frozen_measurement_stops_the_excitation();
     test_stand_in();
     test_huge_reading_while_exciting();
+    test_stall();
     test_unidentifiable();
     test_family(0);
     test_recommended();

@@ -356,6 +356,16 @@ static void armature(cfg_t *c)
       "controller.neurofuzzy.plausibility.stand_in_time", FC_ERR_LIMIT)                                                \
     X(pl_stand_in_nan, (nf(c), c->controller.neurofuzzy.plausibility.stand_in_time = NAN),                             \
       "controller.neurofuzzy.plausibility.stand_in_time", FC_ERR_NONFINITE)                                            \
+    X(pl_stall_factor, (nf(c), c->controller.neurofuzzy.plausibility.stall_factor = -1),                               \
+      "controller.neurofuzzy.plausibility.stall_factor", FC_ERR_LIMIT)                                                 \
+    X(pl_stall_factor_inf, (nf(c), c->controller.neurofuzzy.plausibility.stall_factor = INFINITY),                     \
+      "controller.neurofuzzy.plausibility.stall_factor", FC_ERR_NONFINITE)                                             \
+    X(pl_stall_time, (nf(c), c->controller.neurofuzzy.plausibility.stall_time = 0),                                    \
+      "controller.neurofuzzy.plausibility.stall_time", FC_ERR_LIMIT)                                                   \
+    X(pl_stall_time_max, (nf(c), c->controller.neurofuzzy.plausibility.stall_time = 2e6),                              \
+      "controller.neurofuzzy.plausibility.stall_time", FC_ERR_LIMIT)                                                   \
+    X(pl_stall_time_nan, (nf(c), c->controller.neurofuzzy.plausibility.stall_time = NAN),                              \
+      "controller.neurofuzzy.plausibility.stall_time", FC_ERR_NONFINITE)                                               \
     X(ff_coulomb, (c->controller.kind = FC_CONTROLLER_COULOMB_FF, c->controller.baseline.coulomb_ff.coulomb = -1),     \
       "controller.baseline.coulomb_ff.coulomb", FC_ERR_LIMIT)                                                          \
     X(ff_deadband, (c->controller.kind = FC_CONTROLLER_COULOMB_FF, c->controller.baseline.coulomb_ff.deadband = NAN),  \

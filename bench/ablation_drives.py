@@ -52,6 +52,10 @@ VARIANTS = {
     "direction sgn(w) against the reference too (the previous default)": _v(reference_direction=False),
     "hold_deadband 1e-3": _v(hold_deadband=1e-3),
     "hold_deadband 1e-4": _v(hold_deadband=1e-4),
+    # the sixth round (docs/learning.md): a wait at every reversal, T2 = 0 while |w_d| is within the band
+    "hold_deadband 0.02": _v(hold_deadband=0.02),
+    "hold_deadband 0.04": _v(hold_deadband=0.04),
+    "hold_deadband 0.08": _v(hold_deadband=0.08),
     "NFN centres and widths learned (the previous default)": _v(nfn=_nfn(rate_centre=2.2e-4, rate_width=2.64e-4)),
     # the second round's separate rules for breaking away / low speed, rerun with today's rest teaching
     "breakaway rules (1,1,4), rest input 2": _v(

@@ -240,7 +240,8 @@ class Plausibility:
     With ``enable`` a measurement that implies an acceleration beyond what the torque
     limit can produce through the identified gain (``FC_FAULT_IMPLAUSIBLE_ACCELERATION``),
     a speed beyond ``max_velocity`` (``FC_FAULT_IMPLAUSIBLE_VELOCITY``), a reading frozen
-    at a non-zero value while the command moved (``FC_FAULT_FROZEN_MEASUREMENT``) or a
+    at a non-zero value while the command moved, or at rest under several times the
+    shaft's breakaway torque (``FC_FAULT_FROZEN_MEASUREMENT``) or a
     speed persistently opposite to a large torque (``FC_FAULT_SIGN_INCONSISTENT``)
     raises that fault; the sample and ``hold_samples`` after it are not learned from.
     A reading implausibly far from the last plausible one (acceleration, speed), or a
@@ -275,11 +276,14 @@ class Plausibility:
         [s], at most ``FC_PLAUSIBILITY_STAND_IN_MAX`` (1 s); 0 = the PI acts on every finite
         reading, and a missing one gives 0 N·m (as with ``enable`` off).
     stall_factor : float, default 3
-        A reading at rest (within ``Commission.moving_velocity``) for more than ``stall_time``
-        while the torque one way exceeds this × the largest the shaft has broken away under
-        that way (left rest after ``stall_time`` at rest) is ``FC_FAULT_FROZEN_MEASUREMENT`` (a
-        dropout that reads 0, or a locked rotor): not learned from, no T2. Armed in each
-        direction once the shaft has broken away that way outside the excitation; 0 = off.
+        A reading at rest (within 0.1 × ``Commission.moving_velocity``) for more than
+        ``stall_time`` while the torque one way exceeds this × the shaft's breakaway torque that
+        way is ``FC_FAULT_FROZEN_MEASUREMENT`` (a dropout that reads 0, or a locked rotor): not
+        learned from, no T2, until the reading moves beyond ``moving_velocity`` or the torque
+        falls to the breakaway torque. The breakaway torque is the largest torque the shaft
+        stood under through a stick of ``stall_time`` or more that ended in ``stall_time`` of
+        readings moving that way (plausible readings since the last restart, outside the
+        excitation); until then the direction is not checked. 0 = off.
     stall_time : float, default 0.01
         [s]
     """

@@ -5,8 +5,8 @@ The default controller commissions itself on the bench's plain-Python motor, is 
 (a velocity peak of the Fig. 8 sine) with the motor, and each fault runs on the copy to 52 s; the PI
 alone gets the same faults. These tests pin what holds now: the torque is finite and within the limit,
 the faults that are caught are named, timing faults cost nothing, and what commissioning does with an
-encoder too coarse or a wrong scale. The gap left (a dropout that reads 0 for less than stall_time is not
-caught) is an xfail.
+encoder too coarse or a wrong scale. The gap left (a dropout that reads 0 on a 2^14 encoder, whose
+quantisation hides the stop) is an xfail.
 """
 
 from __future__ import annotations
@@ -169,9 +169,35 @@ def test_a_reading_stuck_at_0_under_a_large_torque_is_caught_after_10_ms(run, va
             assert r["nf"]["after"] <= 1.05 * clean["after"] < off["after"]
 
 
-@pytest.mark.xfail(strict=True, reason="a 10 ms dropout reading 0 ends before the stall check (docs/commissioning.md)")
-def test_a_dropout_that_reads_0_is_caught(run):
-    r = run(F("zero", duration=0.01))
+@pytest.mark.parametrize("variant", ["paper", "lag 2 ms", "enc 2^20"])
+@pytest.mark.parametrize("duration", [0.001, 0.005, 0.01])
+def test_a_dropout_that_reads_0_is_caught_at_its_first_sample(run, variant, duration):
+    # a sudden stop the NNI's prediction cannot explain (residual_factor): the last plausible reading stands in
+    # for stand_in_time, so the torque holds; before it the PI and T2 pushed on the 0 and the neuro-fuzzy
+    # controller's largest error was 1.5-1.6 x PI's (10 ms: 2.04 against 1.34 on the paper motor)
+    clean = run(F(), variant)["nf"]
+    r = run(F("zero", duration=duration), variant)
+    nf, pi = r["nf"], r["pi"]
+    assert Fault.IMPLAUSIBLE_ACCELERATION in nf["faults"] and Fault.FROZEN_MEASUREMENT not in nf["faults"]
+    assert nf["max"] < 0.7 * pi["max"] and nf["rms"] <= 1.1 * clean["rms"]
+    if duration <= 0.005:  # bridged: the stand-ins last as long as the dropout
+        assert nf["max"] <= 1.05 * clean["max"] and nf["max_torque"] <= 1.05 * clean["max_torque"]
+    if duration >= 0.005:
+        off = sf.run_case(variant, F("zero", duration=duration), {}, plausibility={"residual_factor": 0.0})["nf"]
+        assert off["max"] > 1.5 * nf["max"]
+
+
+def test_a_dropout_that_reads_0_beyond_the_stand_ins_is_no_worse_than_pi(run):
+    # 20 ms: the stand-ins end after 5 ms, the 0 is believed (the PI pushes on it as PI alone does) and the
+    # stall check names it; the neuro-fuzzy controller ends within a few % of PI's largest error
+    r = run(F("zero", duration=0.02))
+    assert Fault.FROZEN_MEASUREMENT in r["nf"]["faults"]
+    assert r["nf"]["max"] <= 1.05 * r["pi"]["max"] and r["nf"]["rms"] < r["pi"]["rms"]
+
+
+@pytest.mark.xfail(strict=True, reason="on a 2^14 encoder a count is 0.38 rad/s a sample: the stop is within the noise")
+def test_a_dropout_that_reads_0_on_a_coarse_encoder_is_caught(run):
+    r = run(F("zero", duration=0.01), "enc 2^14")
     assert r["nf"]["faults"] != Fault(0) and r["nf"]["max"] <= r["pi"]["max"]
 
 

@@ -55,6 +55,7 @@ fc_plausibility_config_t fc_plausibility_default_config(void)
     c.stand_in_time = FC_R(0.005);
     c.stall_factor = 3;
     c.stall_time = FC_R(0.01);
+    c.residual_factor = 8;
     return c;
 }
 
@@ -179,6 +180,8 @@ fc_status_t fc_plausibility_validate(const fc_plausibility_config_t *c, const ch
         return fc_reject(field, FIN("stall_factor"), FC_ERR_NONFINITE);
     if (!FC_ISFINITE(c->stall_time))
         return fc_reject(field, FIN("stall_time"), FC_ERR_NONFINITE);
+    if (!FC_ISFINITE(c->residual_factor))
+        return fc_reject(field, FIN("residual_factor"), FC_ERR_NONFINITE);
     if (c->max_acceleration <= 0)
         return fc_reject(field, F("max_acceleration", "must be > 0"), FC_ERR_LIMIT);
     if (c->max_velocity <= 0)
@@ -209,6 +212,8 @@ fc_status_t fc_plausibility_validate(const fc_plausibility_config_t *c, const ch
         return fc_reject(field, F("stall_time", "must be > 0"), FC_ERR_LIMIT);
     if (c->stall_time > (fc_real_t)FC_COMMISSION_TIME_MAX)
         return fc_reject(field, F("stall_time", "must be <= " FC_STR(FC_COMMISSION_TIME_MAX)), FC_ERR_LIMIT);
+    if (c->residual_factor < 0)
+        return fc_reject(field, F("residual_factor", "must be >= 0"), FC_ERR_LIMIT);
     if (c->hold_samples < 0)
         return fc_reject(field, F("hold_samples", "must be >= 0"), FC_ERR_LIMIT);
     if (c->hold_samples > FC_PLAUSIBILITY_HOLD_MAX)
@@ -268,6 +273,7 @@ void fc_commission_init(fc_commission_t *m, const fc_commission_config_t *cfg, c
     m->retune_samples = fc_samples(FC_COMMISSION_RETUNE_CHECK, period);
     m->stand_in_samples = pcfg->stand_in_time > 0 ? fc_samples(pcfg->stand_in_time, period) : 0;
     m->stall_samples = fc_samples(pcfg->stall_time, period);
+    m->residual_samples = fc_samples(FC_PLAUSIBILITY_RESIDUAL_TIME, period);
     /* the fit runs in units where torque and velocity are O(1) (conditioning, float builds) */
     m->u_scale = FC_ISFINITE(torque_limit) ? torque_limit : FC_R(10.0);
     m->y_scale = cfg->excite_amplitude > FC_R(0.1) ? cfg->excite_amplitude : FC_R(0.1);
@@ -783,22 +789,29 @@ void fc_plausibility_restart(fc_commission_t *m)
     p->sign_avg = 1;
     p->suspend = p->withhold = 0;
     p->stood_in = 0;
+    p->clean = 0;
     p->flags = 0;
     p->still = p->stalled = p->moving = 0;
     p->break_candidate = 0;
     p->break_way = 0;
     p->stick_torque[0] = p->stick_torque[1] = 0;
     p->break_torque[0] = p->break_torque[1] = 0;
+    p->residual_ms = 0;
+    p->residual_n = 0;
+    p->torque_prev = p->torque_swing = 0;
+    p->swing_latency = NAN; /* NaN != any latency: the decay is computed on the first check */
+    p->swing_decay = 0;
 }
 
-uint32_t fc_plausibility_check(fc_commission_t *m, fc_real_t *measured, fc_real_t last_torque)
+uint32_t fc_plausibility_check(fc_commission_t *m, fc_real_t *measured, fc_real_t last_torque, fc_real_t predicted,
+                               fc_real_t gain, fc_real_t latency)
 {
     const fc_plausibility_config_t *c = &m->pcfg;
     fc_plausibility_t *p = &m->plaus;
     uint32_t f = 0;
     int32_t stood_in = 0;
     const fc_real_t w = *measured;
-    fc_real_t step = m->ident.max_velocity_step;
+    fc_real_t step = m->ident.max_velocity_step, residual = NAN;
     if (!c->enable)
         return 0;
     if (!FC_ISFINITE(w)) {
@@ -808,6 +821,7 @@ uint32_t fc_plausibility_check(fc_commission_t *m, fc_real_t *measured, fc_real_
         if (m->phase == FC_PHASE_EXCITE || !p->have_last || p->stood_in >= m->stand_in_samples)
             return FC_FAULT_NONFINITE_INPUT;
         ++p->stood_in;
+        p->clean = 0;
         if (p->since_last < 1000000000)
             ++p->since_last;
         *measured = p->last_velocity;
@@ -825,11 +839,42 @@ uint32_t fc_plausibility_check(fc_commission_t *m, fc_real_t *measured, fc_real_
         f |= FC_FAULT_IMPLAUSIBLE_VELOCITY;
     if (p->have_last && FC_ISFINITE(step) && FC_FABS(w - p->last_velocity) > (fc_real_t)p->since_last * step)
         f |= FC_FAULT_IMPLAUSIBLE_ACCELERATION;
+    /* a sudden stop: the acceleration bound allows the torque's whole range, so a moving shaft that reads 0 (a
+     * dropout that is not NaN) passes it from 1 rad/s on the paper's motor. A reading at rest where the NNI's
+     * one-step prediction is not is checked against what the prediction misses on a healthy reading: its usual
+     * residual plus what it does not model, friction up to the breakaway torque and torque changes older than its
+     * regressors. Only a stop: a reading that leaves rest may be the true speed coming back after a dropout the
+     * model, predicting from the readings it was given, came to follow, and must not be stood in for by them.
+     * The regressors are what the controller went on (stand-ins, or readings believed after stand_in_time), so
+     * the bound does not grow with the samples since the last plausible reading. */
+    if (c->residual_factor > 0 && m->phase != FC_PHASE_EXCITE && m->phase != FC_PHASE_FAILED) {
+        const fc_real_t brk = p->break_torque[0] > p->break_torque[1] ? p->break_torque[0] : p->break_torque[1];
+        const fc_real_t r = w - predicted;
+        if (latency != p->swing_latency) { /* exp once per identified latency, not per sample */
+            p->swing_latency = latency;
+            p->swing_decay = FC_EXP(-m->period / (latency > m->period ? latency : m->period));
+        }
+        p->torque_swing = p->torque_swing * p->swing_decay + FC_FABS(last_torque - p->torque_prev);
+        if (p->residual_n >= m->residual_samples && brk > 0 && FC_ISFINITE(r) && gain > 0 && FC_ISFINITE(gain)) {
+            const fc_real_t tight =
+                c->residual_factor * FC_SQRT(p->residual_ms) + c->accel_margin * gain * (2 * brk + p->torque_swing);
+            if (FC_FABS(w) <= FC_STALL_REST_FRACTION * m->cfg.moving_velocity && FC_FABS(r) > tight)
+                f |= FC_FAULT_IMPLAUSIBLE_ACCELERATION;
+        }
+        residual = r;
+    }
+    p->torque_prev = last_torque;
     if (f == 0 || !p->have_last) {
         if (f == 0) {
             p->last_velocity = w;
             p->have_last = 1;
-            p->stood_in = 0;
+            /* the stand-ins' budget refills after as long a run of plausible readings as it lasts: a dropout
+             * longer than it, believed (and so, to the model, plausible) before the true reading came back,
+             * must not have that return stood in for by the dropout's value */
+            if (p->clean < m->stand_in_samples)
+                ++p->clean;
+            if (p->clean >= m->stand_in_samples)
+                p->stood_in = 0;
         }
         p->since_last = 1;
     } else {
@@ -838,6 +883,7 @@ uint32_t fc_plausibility_check(fc_commission_t *m, fc_real_t *measured, fc_real_
         /* a spike of the encoder's count or of the link would reach the PI's proportional term at once
          * (a sample at the torque limit): the last plausible reading stands in for it; a run of them
          * longer than stand_in_time is believed (a real shock the bound did not foresee) */
+        p->clean = 0;
         if (p->stood_in < m->stand_in_samples) {
             ++p->stood_in;
             *measured = p->last_velocity;
@@ -912,6 +958,12 @@ uint32_t fc_plausibility_check(fc_commission_t *m, fc_real_t *measured, fc_real_
         f |= FC_FAULT_SIGN_INCONSISTENT;
     /* learning waits until the NNI's regressors are clear of the sample; T2 is withheld only when the
      * controller acts on a reading it doubts (a stand-in is the last plausible one) */
+    /* the residual's RMS learns from readings nothing doubted, whose regressors nothing doubted either */
+    if (f == 0 && p->suspend == 0 && FC_ISFINITE(residual)) {
+        if (p->residual_n < m->residual_samples)
+            ++p->residual_n;
+        p->residual_ms += (residual * residual - p->residual_ms) / (fc_real_t)p->residual_n;
+    }
     if (f)
         p->suspend = c->hold_samples + 1;
     else if (p->suspend > 0)

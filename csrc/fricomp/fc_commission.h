@@ -80,6 +80,7 @@ typedef enum {
 } fc_commission_reason_t;
 
 #define FC_ARX_TORQUE_LAGS 6             /**< b_1..b_6 */
+#define FC_PLAUSIBILITY_RESIDUAL_TIME 1  /**< [s] the residual's RMS is over this long (residual_factor) */
 #define FC_COMMISSION_FROZEN_FACTOR 10   /**< a reading frozen this x frozen_time stops the excitation */
 #define FC_ARX_PARAMS 10                 /**< c_1, c_2, b_1..b_6, f, d */
 #define FC_COMMISSION_HORIZON_MAX 1000   /**< samples of impulse response examined at most */
@@ -152,6 +153,15 @@ typedef struct {
      *  direction once the shaft has broken away that way. >= 0, finite; default 3; 0 = off. */
     fc_real_t stall_factor;
     fc_real_t stall_time; /**< see stall_factor [s], > 0, <= FC_COMMISSION_TIME_MAX; default 0.01 */
+    /** > 0: a reading at rest (as for stall_factor) farther from the NNI's one-step prediction than this x the RMS
+     *  of its residual (over the last FC_PLAUSIBILITY_RESIDUAL_TIME of plausible readings) plus accel_margin x the
+     *  larger of the identified gain and the NNI's own answer to torque x (twice the largest breakaway torque the stall
+     * check has seen + the torque's recent swing), a stop the model cannot explain, is
+     * FC_FAULT_IMPLAUSIBLE_ACCELERATION and stood in for like a reading beyond the acceleration bound: a dropout that
+     * reads 0 from a moving shaft is caught at its first sample, not after stall_time. Armed outside the excitation
+     * once FC_PLAUSIBILITY_RESIDUAL_TIME of plausible readings and a breakaway have been seen since the last restart.
+     * >= 0, finite; default 8; 0 = off. */
+    fc_real_t residual_factor;
 } fc_plausibility_config_t;
 
 /** What commissioning identified (all NAN/0 until it ran). */
@@ -189,7 +199,8 @@ typedef struct {
     fc_real_t sign_avg;
     int32_t suspend;           /**< samples of learning still suspended */
     int32_t withhold;          /**< samples of T2 still withheld (a flagged reading acted on as it was) */
-    int64_t stood_in;          /**< readings replaced by last_velocity in a row */
+    int64_t stood_in;          /**< readings replaced by last_velocity since the budget last refilled */
+    int64_t clean;             /**< plausible readings in a row, saturating at stand_in_samples */
     uint32_t flags;            /**< FC_FAULT_* plausibility bits raised by the last sample */
     int32_t still;             /**< readings at rest in a row (stall_factor) */
     int32_t stalled;           /**< ... of them under a torque beyond stall_factor x the breakaway torque that way */
@@ -198,6 +209,12 @@ typedef struct {
     int32_t break_way;         /**< its direction: 1 forwards, 0 backwards */
     fc_real_t stick_torque[2]; /**< the largest |T| each way through the current stick [N·m] */
     fc_real_t break_torque[2]; /**< the largest |T| the shaft left rest under, backwards / forwards [N·m]; 0 = none */
+    fc_real_t residual_ms;     /**< mean square of the NNI's one-step residual over plausible readings [(rad/s)^2] */
+    int64_t residual_n;        /**< plausible readings in it, saturating at residual_samples */
+    fc_real_t torque_prev;     /**< the torque commanded the sample before last_torque [N·m] */
+    fc_real_t torque_swing;    /**< sum of |torque changes|, decaying over the identified latency [N·m] */
+    fc_real_t swing_latency;   /**< the latency swing_decay was computed for [s] (NaN: none yet) */
+    fc_real_t swing_decay;     /**< exp(-period / that latency) */
 } fc_plausibility_t;
 
 /** Commissioning state (private by convention; read it with the fc_controller_* getters). */
@@ -216,7 +233,7 @@ typedef struct {
     fc_real_t level;
     int64_t hold_samples, block;
     int64_t second_samples, runaway_samples, sign_check_samples, frozen_samples, retune_samples, stall_samples,
-        stand_in_samples; /**< derived at init */
+        stand_in_samples, residual_samples; /**< derived at init */
     /* fit and statistics of the excitation */
     fc_real_t theta[FC_ARX_PARAMS];
     fc_real_t p[FC_ARX_PARAMS][FC_ARX_PARAMS];
@@ -278,14 +295,17 @@ int32_t fc_commission_tick(fc_commission_t *m);
 
 /**
  * Checks the measurement w(k), read through `measured`, against the last plausible
- * one and the torque T(k-1) last commanded; @return the FC_FAULT_* plausibility bits
+ * one, the torque T(k-1) last commanded and `predicted`, the NNI's w-hat(k) (NaN: none),
+ * with `gain`, how much that prediction moves per N·m (the larger of the identified gain and
+ * the NNI's own), and the identified `latency` [s]; @return the FC_FAULT_* plausibility bits
  * of this sample (0 when plausible or when disabled; FC_FAULT_NONFINITE_INPUT for a
  * missing reading). An implausible or missing reading is replaced, through
  * `measured`, by the last plausible one within stand_in_time; a missing reading left
  * non-finite could not be stood in for. fc_commission_suspended() then says whether
  * this sample may be learned from.
  */
-uint32_t fc_plausibility_check(fc_commission_t *m, fc_real_t *measured, fc_real_t last_torque);
+uint32_t fc_plausibility_check(fc_commission_t *m, fc_real_t *measured, fc_real_t last_torque, fc_real_t predicted,
+                               fc_real_t gain, fc_real_t latency);
 /** 1 while learning is suspended by a recent implausible sample. */
 int32_t fc_commission_suspended(const fc_commission_t *m);
 /** During the excitation: 1 when the reading w(k) would stay out of the fit (beyond the run-away speed, or

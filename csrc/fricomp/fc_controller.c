@@ -248,6 +248,7 @@ static void fc_nfc_restart(fc_nfc_t *n)
     n->trace.output = 0;
     n->reference_past = 0;
     n->held = 0;
+    n->nni_ready = 0;
 }
 
 /* tuned_torque_limit: the torque-valued settings rescaled to this drive's torque limit (fc_nfc_config_t) */
@@ -382,6 +383,15 @@ static fc_real_t fc_nfc_teaching(const fc_nfc_t *n, const fc_nfc_config_t *cfg, 
     return g * n->rate_scale; /* tuned_period: as fast per second at any control period */
 }
 
+/* The NNI's inputs for w-hat(k): [T(k-1), T(k-2), w(k-1), w(k-2)] */
+static void fc_nfc_regressors(const fc_nfc_t *n, fc_real_t x[FC_NNI_INPUTS])
+{
+    x[0] = n->torque_past[0];
+    x[1] = n->torque_past[1];
+    x[2] = n->velocity_past[0];
+    x[3] = n->velocity_past[1];
+}
+
 /* The neuro-fuzzy compensation for sample k: first learn from w(k) what T(k-1)
  * did (NNI and NFN, eqs. 4-12, paired with the activations that produced T(k-1)),
  * then evaluate the NFN for T2(k). Returns NaN if a parameter became non-finite. */
@@ -399,11 +409,9 @@ static fc_real_t fc_nfc_compensate(fc_nfc_t *n, const fc_nfc_config_t *cfg, fc_r
     if (n->history >= 2) {
         fc_real_t x[FC_NNI_INPUTS];
         fc_real_t estimate, jac;
-        x[0] = n->torque_past[0];
-        x[1] = n->torque_past[1];
-        x[2] = n->velocity_past[0];
-        x[3] = n->velocity_past[1];
-        estimate = fc_nni_forward(&n->nni, x);
+        fc_nfc_regressors(n, x);
+        estimate = n->nni_ready ? n->nni.output : fc_nni_forward(&n->nni, x);
+        n->nni_ready = 0;
         jac = fc_nni_jacobian(&n->nni);
         /* A non-finite NNI weight always reaches the estimate or the Jacobian (NaN and
          * inf propagate through every product and tanh here), and one in the NFN
@@ -464,7 +472,24 @@ static int32_t fc_nfc_permits(fc_controller_t *c, fc_real_t *measured)
 {
     fc_commission_t *m = &c->nfc.comm;
     int32_t allow = (c->nfc.learn_nfn ? 1 : 0) | (c->nfc.learn_nni ? 2 : 0) | 4;
-    uint32_t flags = fc_plausibility_check(m, measured, c->torque);
+    fc_real_t predicted = NAN, sensitivity = c->nfc.gain;
+    uint32_t flags;
+    c->nfc.nni_ready = 0;
+    if (m->pcfg.enable && m->pcfg.residual_factor > 0 && c->nfc.history >= 2 && m->phase != FC_PHASE_EXCITE &&
+        m->phase != FC_PHASE_FAILED) {
+        /* the sudden-stop check needs this sample's w-hat(k) before the reading is used: the forward pass
+         * fc_nfc_compensate would run on the same regressors and weights, done once */
+        fc_real_t x[FC_NNI_INPUTS], nni_gain;
+        fc_nfc_regressors(&c->nfc, x);
+        predicted = fc_nni_forward(&c->nfc.nni, x);
+        c->nfc.nni_ready = 1;
+        /* the NNI's own answer to a torque change can be a few times the plant's, or of the wrong sign: what it
+         * mispredicts while the plant has not answered yet scales with the larger */
+        nni_gain = FC_FABS(fc_nni_input_jacobian(&c->nfc.nni, 0)) + FC_FABS(fc_nni_input_jacobian(&c->nfc.nni, 1));
+        if (nni_gain > sensitivity)
+            sensitivity = nni_gain;
+    }
+    flags = fc_plausibility_check(m, measured, c->torque, predicted, sensitivity, c->nfc.latency);
     c->faults |= flags;
     if (m->phase == FC_PHASE_EXCITE)
         /* identification: the NNI learns, the NFN waits, no T2; the NNI learns what the fit does (a single

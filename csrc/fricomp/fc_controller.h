@@ -163,6 +163,7 @@ typedef struct {
     fc_real_t latency;          /**< the response latency [s] the two above were paced for (tuned_latency); 0 =
                                      none */
     int32_t held;               /**< 1 when the last T2 was 0 by hold_deadband: the next sample learns nothing */
+    int32_t nni_ready;          /**< 1 when this sample's NNI forward pass is done (the plausibility check ran it) */
     int32_t saturated; /**< 1 when the last command hit the limit: the laws other than INDIRECT skip that sample */
     fc_real_t jacobian_floor; /**< lower clamp of dw-hat/dT in force: cfg jacobian_min, or what commissioning set */
     int32_t learn_nfn;        /**< online learning switches (cfg at init; fc_controller_set_learning) */

@@ -286,6 +286,15 @@ class Plausibility:
         excitation); until then the direction is not checked. 0 = off.
     stall_time : float, default 0.01
         [s]
+    residual_factor : float, default 8
+        A reading at rest (as for ``stall_factor``) farther from the NNI's one-step
+        prediction than this × the RMS of its residual (over the last second of plausible
+        readings) plus ``accel_margin`` × the larger of the identified gain and the NNI's own
+        answer to torque × (twice the largest breakaway torque seen + the torque's recent
+        swing), a stop the model cannot explain, is ``FC_FAULT_IMPLAUSIBLE_ACCELERATION`` and
+        stood in for like a spike: a moving shaft that suddenly reads 0 is caught at its first
+        sample, not after ``stall_time``. Armed once a second of plausible readings and a
+        breakaway have been seen since the last restart, outside the excitation. 0 = off.
     """
 
     enable: bool = bool(_PLAUSIBILITY_DEFAULT.enable)
@@ -302,6 +311,7 @@ class Plausibility:
     stand_in_time: float = float(_PLAUSIBILITY_DEFAULT.stand_in_time)
     stall_factor: float = float(_PLAUSIBILITY_DEFAULT.stall_factor)
     stall_time: float = float(_PLAUSIBILITY_DEFAULT.stall_time)
+    residual_factor: float = float(_PLAUSIBILITY_DEFAULT.residual_factor)
 
     C_TABLE: ClassVar[Struct] = Struct("fc_plausibility_config_t", same_named("fc_plausibility_config_t", ("enable",)))
 

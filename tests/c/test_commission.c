@@ -666,8 +666,11 @@ static void survey_random(int n, double excite_time)
                     uint32_t fl = fc_controller_plausibility_flags(&c);
                     plant_step(&p, u, TS);
                     flagged += fl != 0;
-                    if (fl)
+                    if (fl) {
                         flag_bits |= fl;
+                        printf("member %d: plausibility 0x%x at %.3f s of the sine + triangle, reading %.4g rad/s\n", i,
+                               (unsigned)fl, t, y);
+                    }
                 }
                 if (fc_controller_faults(&c) & ~(uint32_t)FC_FAULT_SATURATED)
                     ++alarmed;
@@ -931,6 +934,7 @@ static void test_stall(void)
     test_plant_t p, q;
     fc_controller_config_t cc = nf_config();
     long k, flagged_at = -1;
+    cc.neurofuzzy.plausibility.residual_factor = 0; /* the stall check alone (test_sudden_stop: the first sample) */
     plant_init(&p, PJ, PB, 0.3, 0.5);
     CHECK_STATUS(fc_controller_init(&c, &cc), FC_OK);
     run(&c, &p, 33000, 1.0, TS); /* commissioned; at 33 s the sine is at its peak */
@@ -958,6 +962,48 @@ static void test_stall(void)
            flagged_at, weight_change(&c, &before), weight_change(&off, &before));
 }
 
+/* The same dropout, 10 ms of 0 from a shaft at 1 rad/s, ends before stall_time: the sudden stop the NNI's
+ * prediction cannot explain is IMPLAUSIBLE_ACCELERATION at its first sample and the last plausible reading
+ * stands in for stand_in_time, so the torque holds and the shaft keeps tracking; with residual_factor 0 the
+ * PI and T2 push on the 0 for all 10 ms. The true speed comes back unflagged by this check (not at rest). */
+static void test_sudden_stop(void)
+{
+    static fc_controller_t c, off;
+    test_plant_t p, q;
+    fc_controller_config_t cc = nf_config();
+    double torque0, most = 0, most_off = 0;
+    long k;
+    plant_init(&p, PJ, PB, 0.3, 0.5);
+    CHECK_STATUS(fc_controller_init(&c, &cc), FC_OK);
+    run(&c, &p, 33000, 1.0, TS);
+    CHECK(fc_controller_phase(&c) == FC_PHASE_COMPENSATE);
+    CHECK((fc_controller_faults(&c) & FC_FAULT_IMPLAUSIBLE_ACCELERATION) == 0); /* no false alarm before */
+    off = c;
+    off.nfc.comm.pcfg.residual_factor = 0;
+    q = p;
+    torque0 = (double)fc_controller_torque(&c);
+    for (k = 0; k < 100; ++k) {
+        double r = sin(6.283185307179586 * 0.25 * (double)(33000 + k) * TS);
+        double y = k < 10 ? 0 : plant_measure(&p, TS), yq = k < 10 ? 0 : plant_measure(&q, TS);
+        double u = (double)fc_controller_step(&c, (fc_real_t)r, (fc_real_t)y);
+        plant_step(&p, u, TS);
+        plant_step(&q, (double)fc_controller_step(&off, (fc_real_t)r, (fc_real_t)yq), TS);
+        if (k == 0)
+            CHECK(fc_controller_plausibility_flags(&c) & FC_FAULT_IMPLAUSIBLE_ACCELERATION);
+        if (k < 5) /* stand_in_time 5 ms: the torque of the shaft tracking at 1 rad/s */
+            CHECK_NEAR(u, torque0, 0.05);
+        if (k >= 10)
+            CHECK((fc_controller_plausibility_flags(&c) & FC_FAULT_FROZEN_MEASUREMENT) == 0);
+        if (fabs(p.w - r) > most)
+            most = fabs(p.w - r);
+        if (fabs(q.w - r) > most_off)
+            most_off = fabs(q.w - r);
+    }
+    CHECK(most < 0.5 * most_off);
+    CHECK(fabs(p.w - sin(6.283185307179586 * 0.25 * 33.1)) < 0.1); /* tracking again */
+    printf("  10 ms reading 0 at 1 rad/s: largest speed error %.3g rad/s (residual check off %.3g)\n", most, most_off);
+}
+
 int main(int argc, char **argv)
 {
     if (argc > 1 && strcmp(argv[1], "survey") == 0) {
@@ -978,6 +1024,7 @@ int main(int argc, char **argv)
     test_stand_in();
     test_huge_reading_while_exciting();
     test_stall();
+    test_sudden_stop();
     test_unidentifiable();
     test_family(0);
     test_recommended();

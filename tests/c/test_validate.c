@@ -366,6 +366,10 @@ static void armature(cfg_t *c)
       "controller.neurofuzzy.plausibility.stall_time", FC_ERR_LIMIT)                                                   \
     X(pl_stall_time_nan, (nf(c), c->controller.neurofuzzy.plausibility.stall_time = NAN),                              \
       "controller.neurofuzzy.plausibility.stall_time", FC_ERR_NONFINITE)                                               \
+    X(pl_residual_factor, (nf(c), c->controller.neurofuzzy.plausibility.residual_factor = -1),                         \
+      "controller.neurofuzzy.plausibility.residual_factor", FC_ERR_LIMIT)                                              \
+    X(pl_residual_factor_nan, (nf(c), c->controller.neurofuzzy.plausibility.residual_factor = NAN),                    \
+      "controller.neurofuzzy.plausibility.residual_factor", FC_ERR_NONFINITE)                                          \
     X(ff_coulomb, (c->controller.kind = FC_CONTROLLER_COULOMB_FF, c->controller.baseline.coulomb_ff.coulomb = -1),     \
       "controller.baseline.coulomb_ff.coulomb", FC_ERR_LIMIT)                                                          \
     X(ff_deadband, (c->controller.kind = FC_CONTROLLER_COULOMB_FF, c->controller.baseline.coulomb_ff.deadband = NAN),  \

@@ -219,6 +219,7 @@ static const field_t FIELDS[] = {
     SIMR(controller.neurofuzzy.plausibility.sign_velocity), SIMR(controller.neurofuzzy.plausibility.sign_torque_fraction),
     SIMI(controller.neurofuzzy.plausibility.hold_samples), SIMR(controller.neurofuzzy.plausibility.stand_in_time),
     SIMR(controller.neurofuzzy.plausibility.stall_factor), SIMR(controller.neurofuzzy.plausibility.stall_time),
+    SIMR(controller.neurofuzzy.plausibility.residual_factor),
     SIMR(controller.baseline.coulomb_ff.coulomb), SIMI(controller.baseline.coulomb_ff.sign_source),
     SIMR(controller.baseline.coulomb_ff.deadband),
     SIMR(controller.baseline.lugre.coulomb), SIMR(controller.baseline.lugre.breakaway),

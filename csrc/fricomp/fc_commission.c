@@ -956,14 +956,14 @@ uint32_t fc_plausibility_check(fc_commission_t *m, fc_real_t *measured, fc_real_
     }
     if (p->sign_avg < c->sign_threshold)
         f |= FC_FAULT_SIGN_INCONSISTENT;
-    /* learning waits until the NNI's regressors are clear of the sample; T2 is withheld only when the
-     * controller acts on a reading it doubts (a stand-in is the last plausible one) */
     /* the residual's RMS learns from readings nothing doubted, whose regressors nothing doubted either */
     if (f == 0 && p->suspend == 0 && FC_ISFINITE(residual)) {
         if (p->residual_n < m->residual_samples)
             ++p->residual_n;
         p->residual_ms += (residual * residual - p->residual_ms) / (fc_real_t)p->residual_n;
     }
+    /* learning waits until the NNI's regressors are clear of the sample; T2 is withheld only when the
+     * controller acts on a reading it doubts (a stand-in is the last plausible one) */
     if (f)
         p->suspend = c->hold_samples + 1;
     else if (p->suspend > 0)

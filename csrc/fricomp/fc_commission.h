@@ -153,14 +153,14 @@ typedef struct {
      *  direction once the shaft has broken away that way. >= 0, finite; default 3; 0 = off. */
     fc_real_t stall_factor;
     fc_real_t stall_time; /**< see stall_factor [s], > 0, <= FC_COMMISSION_TIME_MAX; default 0.01 */
-    /** > 0: a reading at rest (as for stall_factor) farther from the NNI's one-step prediction than this x the RMS
-     *  of its residual (over the last FC_PLAUSIBILITY_RESIDUAL_TIME of plausible readings) plus accel_margin x the
-     *  larger of the identified gain and the NNI's own answer to torque x (twice the largest breakaway torque the stall
-     * check has seen + the torque's recent swing), a stop the model cannot explain, is
-     * FC_FAULT_IMPLAUSIBLE_ACCELERATION and stood in for like a reading beyond the acceleration bound: a dropout that
-     * reads 0 from a moving shaft is caught at its first sample, not after stall_time. Armed outside the excitation
-     * once FC_PLAUSIBILITY_RESIDUAL_TIME of plausible readings and a breakaway have been seen since the last restart.
-     * >= 0, finite; default 8; 0 = off. */
+    /** > 0: a sudden stop, a reading at rest (as for stall_factor) farther from the NNI's one-step prediction
+     *  than this x the RMS of its residual (over the last FC_PLAUSIBILITY_RESIDUAL_TIME of plausible readings)
+     *  + accel_margin x g x (twice the largest breakaway torque the stall check has seen + the torque's recent
+     *  swing), g the larger of the identified gain and the NNI's own answer to torque, is
+     *  FC_FAULT_IMPLAUSIBLE_ACCELERATION and stood in for like a reading beyond the acceleration bound: a
+     *  dropout that reads 0 from a moving shaft is caught at its first sample, not after stall_time. Armed
+     *  outside the excitation once FC_PLAUSIBILITY_RESIDUAL_TIME of plausible readings and a breakaway have
+     *  been seen since the last restart. >= 0, finite; default 8; 0 = off. */
     fc_real_t residual_factor;
 } fc_plausibility_config_t;
 

@@ -7,14 +7,17 @@ x0.2-3, lag 0-10 ms, delay 0-4 periods, to look for failure modes the family doe
 reach. Each case runs PI and ``presets.neurofuzzy_controller`` exactly as the family
 does (``fricomp.protocol.run_case``); printed: every case where the neuro-fuzzy
 controller is worse than PI by more than 5 % on RMS or maximum error, diverged
-(``fricomp.bench.assess``), or did not end commissioning in COMPENSATE, then the count.
+(``fricomp.bench.assess``), or did not end commissioning in COMPENSATE (with its reason),
+then the count.
 
     .venv/bin/python bench/beyond_family.py --cases 300
+    .venv/bin/python bench/beyond_family.py --only 38 --excite-dither 0.5   # one case, another dither
 """
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import sys
 from multiprocessing import Pool
 
@@ -44,12 +47,21 @@ def draw(seed: int, i: int) -> dict:
     return p
 
 
+def _controller(name: str, seed: int, excite_dither: float | None):
+    """The family's controller; the neuro-fuzzy one with another excitation dither if given."""
+    controller = mc._family_controller(name, seed)
+    if excite_dither is None or name != "neurofuzzy":
+        return controller
+    commission = dataclasses.replace(controller.commission, excite_dither=excite_dither)
+    return dataclasses.replace(controller, commission=commission)
+
+
 def _job(args):
-    seed, i, name = args
+    seed, i, name, excite_dither = args
     p = draw(seed, i)
     evaluation, load = mc.family_reference(p)
     case = protocol.run_case(
-        mc._family_controller(name, p["controller_seed"]),
+        _controller(name, p["controller_seed"], excite_dither),
         mc.family_plant(p),
         mc.family_sensor(p),
         "sine",
@@ -62,6 +74,8 @@ def _job(args):
         "max": m["max_error"],
         "stuck": m["stuck_time_per_crossing"],
         "phase": (case.commissioning or {}).get("phase"),
+        "reason": (case.commissioning or {}).get("reason"),
+        "gain": (case.commissioning or {}).get("identified_gain"),
         "failed": assess(case, 10.0, 0.001)["failed"],
     }
 
@@ -71,27 +85,35 @@ def main(argv=None) -> int:
     ap.add_argument("--cases", type=int, default=300)
     ap.add_argument("--seed", type=int, default=7)
     ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--only", type=int, nargs="+", metavar="I", help="only these case indices")
+    ap.add_argument(
+        "--excite-dither", type=float, metavar="N·m", help="the neuro-fuzzy controller's commissioning dither"
+    )
     args = ap.parse_args(argv)
-    jobs = [(args.seed, i, c) for i in range(args.cases) for c in ("pi", "neurofuzzy")]
+    cases = args.only if args.only else list(range(args.cases))
+    jobs = [(args.seed, i, c, args.excite_dither) for i in cases for c in ("pi", "neurofuzzy")]
     if args.workers > 1:
         with Pool(args.workers) as pool:
             res = dict(pool.map(_job, jobs, chunksize=4))
     else:
         res = dict(map(_job, jobs))
     flagged = failed_commissioning = 0
-    for i in range(args.cases):
+    for i in cases:
         pi, nf = res[(i, "pi")], res[(i, "neurofuzzy")]
         rms, mx = nf["rms"] / pi["rms"], nf["max"] / pi["max"]
-        if rms > 1 + MARGIN or mx > 1 + MARGIN or nf["failed"] or nf["phase"] != "COMPENSATE":
-            flagged += 1
-            failed_commissioning += nf["phase"] != "COMPENSATE"
+        flag = rms > 1 + MARGIN or mx > 1 + MARGIN or nf["failed"] or nf["phase"] != "COMPENSATE"
+        flagged += flag
+        failed_commissioning += nf["phase"] != "COMPENSATE"
+        if flag or args.only:  # the cases asked for by --only are printed whether flagged or not
+            phase = nf["phase"] if nf["phase"] == "COMPENSATE" else f"{nf['phase']} ({nf['reason']})"
             print(
-                f"{i}: {mc.describe_case(draw(args.seed, i))} | {nf['phase']}, RMS x{rms:.2f}, max x{mx:.2f}, "
+                f"{i}: {mc.describe_case(draw(args.seed, i))} | {phase}, RMS x{rms:.2f}, max x{mx:.2f}, "
                 f"stuck PI {1e3 * pi['stuck']:.0f} ms NF {1e3 * nf['stuck']:.0f} ms, diverged {nf['failed']}, "
-                f"PI RMS {pi['rms']:.3f} rad/s"
+                f"PI RMS {pi['rms']:.3f} rad/s, NF RMS {nf['rms']:.3f} rad/s, "
+                f"identified gain {nf['gain']:.3g} (rad/s)/(N·m)"
             )
     print(
-        f"{flagged} of {args.cases} cases flagged ({failed_commissioning} not in COMPENSATE: "
+        f"{flagged} of {len(cases)} cases flagged ({failed_commissioning} not in COMPENSATE: "
         "the controller stays PI and raises Fault.IDENTIFICATION)"
     )
     return 0

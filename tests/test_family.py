@@ -229,6 +229,23 @@ def test_the_wider_draw_widens_the_family_and_runs(capsys):
     assert "of 2 cases flagged" in capsys.readouterr().out
 
 
+def test_the_wider_draws_heavy_coarse_case_fails_identification_by_the_dither(capsys):
+    """docs/learning.md, beyond the family: case 38 (J x8.6, 9.5 ms lag, 3 periods of delay, 2^14 encoder) is
+    wired the right way round, yet its fit comes out negative (GAIN_SIGN) with the default 1 N·m dither and
+    stays PI; with 0.5 N·m it passes, compensates, and identifies a gain far from Ts / J."""
+    mod = bench_scripts.load("beyond_family")
+    assert mod.main(["--only", "38", "--workers", "1"]) == 0
+    out = capsys.readouterr().out
+    assert "38: J×8.56" in out and "| FAILED (GAIN_SIGN), RMS x1.00" in out and "1 of 1 cases flagged" in out
+    assert mod.main(["--only", "38", "--workers", "1", "--excite-dither", "0.5"]) == 0
+    out = capsys.readouterr().out
+    assert "| COMPENSATE, RMS x0." in out and "0 of 1 cases flagged" in out
+    p = mod.draw(7, 38)
+    ts_over_j = 0.001 / mc.family_plant(p).inertia
+    gain = float(out.split("identified gain ")[1].split()[0])
+    assert gain > 10 * ts_over_j  # the fit that passes is no closer to the plant than the one that failed
+
+
 def test_the_ablation_script_builds_every_variant_and_prints_the_ratios(capsys):
     """bench/ablation_drives.py (docs/learning.md's second to fourth rounds): every named variant is a
     controller the C core accepts, and one case runs end to end with the NF/PI ratio quantiles."""

@@ -16,11 +16,16 @@ A level above F_s adds (level - F_s) to the Stribeck excess; a level far above i
 share the level carries (docs/learning.md).
 
     nice .venv/bin/python bench/breakaway_kick.py --seeds 1 2 3 4 5 6     # about 1 min on 2 cores
+    nice .venv/bin/python bench/breakaway_kick.py --seeds 1 2 3 4 5 6 --lag-lead 0   # before the lead
+
+``--lag-lead`` runs the neuro-fuzzy controller with another ``lag_lead`` (the lead on the identified
+actuator lag, docs/learning.md): 0 is the controller the fifth round measured.
 """
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import sys
 from multiprocessing import Pool
 
@@ -29,9 +34,26 @@ import numpy as np
 from fricomp import montecarlo as mc
 from fricomp import presets, protocol
 
+_family_controller = mc._family_controller
+LAG_LEAD = None  # --lag-lead: the neuro-fuzzy controller's lag_lead instead of the default's
+
+
+def _controller(name: str, seed: int):
+    controller = _family_controller(name, seed)
+    if LAG_LEAD is None or name != "neurofuzzy":
+        return controller
+    return dataclasses.replace(controller, lag_lead=LAG_LEAD)
+
 
 def _job(spec):
     return spec, mc.family_case(spec)
+
+
+def with_lag_lead(lag_lead: float | None) -> None:
+    """Runs the cases below with the neuro-fuzzy controller's lag_lead set to this (None: the default)."""
+    global LAG_LEAD
+    LAG_LEAD = lag_lead
+    mc._family_controller = _controller if lag_lead is not None else _family_controller
 
 
 def worse_on_max(seed: int, cases: int, workers: int) -> list[int]:
@@ -58,7 +80,7 @@ def anatomy(seed: int, case: int) -> dict:
         d: (s.breakaway - s.coulomb) * latency / plant.inertia for d, s in (("+", f.positive), ("-", f.negative))
     }
     for name in ("pi", "neurofuzzy"):
-        controller = mc.make_controller(name, p["controller_seed"])
+        controller = mc._family_controller(name, p["controller_seed"])
         run = protocol.run_case(controller, plant, mc.family_sensor(p), "sine", evaluation=evaluation, load=load)
         out[name] = run.metrics["max_error"]
         if name == "neurofuzzy":
@@ -83,7 +105,9 @@ def main(argv=None) -> int:
     ap.add_argument("--seeds", type=int, nargs="+", default=[1, 2, 3])
     ap.add_argument("--cases", type=int, default=200)
     ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--lag-lead", type=float, metavar="F", help="the neuro-fuzzy controller's lag_lead (0: none)")
     args = ap.parse_args(argv)
+    with_lag_lead(args.lag_lead)
     print(
         "| seed | case | reference | L [ms] | J [kg·m²] | kick + / − [rad/s] | PI max | NF max | NF/PI "
         "| NF max at [s] | level / F_s / F_c [N·m] |"

@@ -6,7 +6,7 @@
  *            "weights": [n0 n1 n2 numbers]},
  *    "commissioning": {"plant_gain": x, "pi_kp": x, "pi_ki": x,
  *                      "jacobian_floor": x or null, "max_velocity_step": x or null, "viscous": x,
- *                      "latency": x (optional, 0 when absent: written before it existed)}}
+ *                      "latency": x, "lag": x (both optional, 0 when absent: written before they existed)}}
  *
  * Format /1 is the same without "commissioning" (which it must not have); /2 must have it.
  * null stands for the infinities JSON cannot write: no floor (-inf), no bound (+inf).
@@ -572,20 +572,21 @@ static int pj_nfn(pj_t *j, int obj, fc_nfc_params_t *p)
 
 static int pj_commissioning(pj_t *j, int obj, fc_nfc_params_t *p)
 {
-    /* latency last and optional: files written before it paced nothing (0) */
-    static const char *const names[] = {"plant_gain",        "pi_kp",   "pi_ki",  "jacobian_floor",
-                                        "max_velocity_step", "viscous", "latency"};
-    int at[7];
+    /* latency and lag last and optional: files written before them paced nothing and led nothing (0) */
+    static const char *const names[] = {"plant_gain",        "pi_kp",   "pi_ki",   "jacobian_floor",
+                                        "max_velocity_step", "viscous", "latency", "lag"};
+    int at[8];
     if (j->t[obj].type != JSMN_OBJECT)
         return pj_got(j, obj, "commissioning", "an object");
-    if (pj_members_of(j, obj, "commissioning", names, 7, 6, at) ||
+    if (pj_members_of(j, obj, "commissioning", names, 8, 6, at) ||
         pj_number(j, at[0], "commissioning.plant_gain", &p->plant_gain) ||
         pj_number(j, at[1], "commissioning.pi_kp", &p->pi_kp) ||
         pj_number(j, at[2], "commissioning.pi_ki", &p->pi_ki) ||
         pj_number_or_null(j, at[3], "commissioning.jacobian_floor", -INFINITY, &p->jacobian_floor) ||
         pj_number_or_null(j, at[4], "commissioning.max_velocity_step", INFINITY, &p->max_velocity_step) ||
         pj_number(j, at[5], "commissioning.viscous", &p->viscous) ||
-        (at[6] >= 0 && pj_number(j, at[6], "commissioning.latency", &p->latency)))
+        (at[6] >= 0 && pj_number(j, at[6], "commissioning.latency", &p->latency)) ||
+        (at[7] >= 0 && pj_number(j, at[7], "commissioning.lag", &p->lag)))
         return -1;
     p->has_commissioning = 1;
     return 0;
@@ -747,6 +748,8 @@ int fc_rt_params_apply(fc_controller_t *ctrl, const fc_nfc_params_t *params, cha
                  high, value);
     else if (strcmp(f.field, "commissioning.latency") == 0)
         snprintf(error, error_size, "%s: must be >= %s, a response latency [s], got %s", key, low, value);
+    else if (strcmp(f.field, "commissioning.lag") == 0)
+        snprintf(error, error_size, "%s: must be >= %s, an actuator lag [s], got %s", key, low, value);
     else if (strncmp(f.field, "commissioning.", 14) == 0)
         snprintf(error, error_size, "%s: must be >= %s, as the PI's gains, got %s", key, low, value);
     else if (f.low == 0 && f.high == 0)
@@ -828,7 +831,8 @@ long fc_rt_params_format(const fc_nfc_params_t *p, char *text, size_t size, char
          pj_finite_rows(&p->nni_bo, 1) && pj_finite_rows(p->weight, rules);
     if (p->has_commissioning) /* the floor's -inf and the bound's +inf are written as null */
         ok = ok && isfinite(p->plant_gain) && isfinite(p->pi_kp) && isfinite(p->pi_ki) && isfinite(p->viscous) &&
-             isfinite(p->latency) && (isfinite(p->jacobian_floor) || p->jacobian_floor == -INFINITY) &&
+             isfinite(p->latency) && isfinite(p->lag) &&
+             (isfinite(p->jacobian_floor) || p->jacobian_floor == -INFINITY) &&
              (isfinite(p->max_velocity_step) || p->max_velocity_step == INFINITY);
     if (!ok)
         return pj_fail(&j, "a parameter is not finite; nothing written");
@@ -862,7 +866,7 @@ long fc_rt_params_format(const fc_nfc_params_t *p, char *text, size_t size, char
     pj_put_row(&o, p->weight, rules);
     pj_put(&o, "\n }");
     if (p->has_commissioning) {
-        char x[7][32];
+        char x[8][32];
         pj_shortest((double)p->plant_gain, x[0]);
         pj_shortest((double)p->pi_kp, x[1]);
         pj_shortest((double)p->pi_ki, x[2]);
@@ -870,11 +874,13 @@ long fc_rt_params_format(const fc_nfc_params_t *p, char *text, size_t size, char
         pj_shortest((double)p->max_velocity_step, x[4]);
         pj_shortest((double)p->viscous, x[5]);
         pj_shortest((double)p->latency, x[6]);
+        pj_shortest((double)p->lag, x[7]);
         pj_put(&o,
                ",\n \"commissioning\": {\n  \"plant_gain\": %s,\n  \"pi_kp\": %s,\n  \"pi_ki\": %s,\n"
-               "  \"jacobian_floor\": %s,\n  \"max_velocity_step\": %s,\n  \"viscous\": %s,\n  \"latency\": %s\n }",
+               "  \"jacobian_floor\": %s,\n  \"max_velocity_step\": %s,\n  \"viscous\": %s,\n  \"latency\": %s,\n"
+               "  \"lag\": %s\n }",
                x[0], x[1], x[2], isfinite(p->jacobian_floor) ? x[3] : "null",
-               isfinite(p->max_velocity_step) ? x[4] : "null", x[5], x[6]);
+               isfinite(p->max_velocity_step) ? x[4] : "null", x[5], x[6], x[7]);
     }
     pj_put(&o, "\n}\n");
     if (o.full)

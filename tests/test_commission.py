@@ -219,6 +219,7 @@ def test_recommission_and_reset_start_over():
         "max_velocity_step": None,
         "viscous": 0,
         "latency": 0.0,  # the pace commissioning set (tuned_latency) goes with it
+        "lag": 0.0,  # and the lead on the identified actuator lag (lag_lead)
     }
     rt.reset()  # back to the configuration: untrained, commissioning again
     assert phase(rt) == lib.FC_PHASE_EXCITE and rt.faults == 0

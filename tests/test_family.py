@@ -264,11 +264,17 @@ def test_the_ablation_script_builds_every_variant_and_prints_the_ratios(capsys):
 
 
 def test_the_kick_after_a_breakaway_is_where_the_maximum_error_is_lost():
-    """docs/learning.md, fifth round: seed 4 case 117 (0.05 Hz triangle, 3.8 ms of latency, J x0.56) is worse
+    """docs/learning.md, fifth round: seed 4 case 117 (0.05 Hz triangle, 3.8 ms of latency, J x0.56) was worse
     than PI on the maximum error only, and bench/breakaway_kick.py says why: the maximum is the kick within a
-    few latencies after the reversal, the size of (F_s - F_c) L / J, with the learned level at or above F_s."""
+    few latencies after the reversal, the size of (F_s - F_c) L / J, with the learned level at or above F_s.
+    That is the controller without the lead on the actuator's lag (lag_lead 0); with the default's lead the
+    PI's answer to the kick reaches the shaft sooner and the case is no longer worse than PI (seventh round)."""
     mod = bench_scripts.load("breakaway_kick")
-    a = mod.anatomy(4, 117)
+    try:
+        mod.with_lag_lead(0.0)
+        a = mod.anatomy(4, 117)
+    finally:
+        mod.with_lag_lead(None)
     assert a["reference"] == "triangle" and a["after"] == "crossing"
     assert a["neurofuzzy"] > (1 + mc.WORSE_MARGIN) * a["pi"]
     assert 0 < a["at"] < 10 * a["latency"]
@@ -276,3 +282,5 @@ def test_the_kick_after_a_breakaway_is_where_the_maximum_error_is_lost():
     kick = a["kick"][a["direction"]]
     assert kick == pytest.approx((a["breakaway"] - a["coulomb"]) * a["latency"] / a["inertia"])
     assert 0.7 * a["neurofuzzy"] < kick < 1.3 * a["neurofuzzy"]
+    led = mod.anatomy(4, 117)
+    assert led["pi"] == a["pi"] and led["neurofuzzy"] < a["pi"] < a["neurofuzzy"]

@@ -204,6 +204,30 @@ def test_a_loop_that_answers_late_is_learned_at_a_slower_pace_and_the_pace_is_sa
     np.testing.assert_array_equal(a, b)
 
 
+@pytest.mark.parametrize("lag", [0.0, 0.004])
+def test_a_current_loop_lag_is_identified_and_led_on_the_numpy_plant(lag):
+    """lag_lead: commissioning fits the lag between command and torque that the dither shows
+    (identification["lag"]) on the doc's numpy motor, written apart from fricomp's plant: none without a current
+    loop, short of it by up to 2.5 x with one (the lead's 0.5 was measured with that bias); the lead on T1 is
+    lag_lead x lag / period, travels with the parameters, and the loop it leads tracks the sine."""
+    ns = _namespace()
+    period = 0.001
+    t = np.arange(0.0, 36.0, period)
+    reference = np.sin(2 * np.pi * 0.25 * t)
+    # lag = 1e-4 is its Euler sub-step: the torque is the command, no lag
+    motor = ns["NumpyMotor"](lag=lag if lag > 0 else 1e-4)
+    velocity, rt = _closed_loop(motor, presets.neurofuzzy_controller(1), reference, period)
+    assert rt.phase == fc.Phase.COMPENSATE
+    found = rt.identification["lag"]
+    if lag == 0:
+        assert found <= 0.5e-3
+    else:
+        assert 0.4 * lag <= found <= 1.5 * lag
+    assert rt.get_params()["commissioning"]["lag"] == found
+    e = reference[t >= 32.0] - velocity[t >= 32.0]
+    assert float(np.sqrt(np.mean(e**2))) < 0.05
+
+
 def test_the_default_controls_a_drive_with_other_torques_exactly_as_the_nominal_one():
     """tuned_torque_limit: the default's torque-valued settings were chosen for the PI's 10 N·m limit; on a
     drive with s x the torques (inertia, damping, friction, gains and limit x s) the controller rescales them,

@@ -290,7 +290,7 @@ void fc_commission_init(fc_commission_t *m, const fc_commission_config_t *cfg, c
         id->torque_std = id->velocity_std = id->moving_fraction = id->residual_std = NAN;
         id->peak_lag = id->horizon = 0;
         id->max_velocity_step = INFINITY;
-        id->loop_radius = id->retuned_radius = id->latency = NAN;
+        id->loop_radius = id->retuned_radius = id->latency = id->lag = NAN;
         id->pi_scale = 1;
         id->retries = 0;
     }
@@ -319,6 +319,12 @@ static void fc_commission_begin_excitation(fc_commission_t *m)
     m->saturated_total = m->saturated_flips = 0;
     m->saturated_sign = m->bang_windows = 0;
     m->res_sum2 = m->t_mean = m->t_m2 = m->w_mean = m->w_m2 = m->jac_sum = 0;
+    for (i = 0; i < FC_LAG_LAGS; ++i)
+        m->dither_past[i] = 0;
+    for (i = 0; i <= FC_LAG_LAGS; ++i)
+        m->r_dw[i] = m->r_td[i] = 0;
+    m->dw2 = m->d2 = m->w_prev = 0;
+    m->lag_n = 0;
 }
 
 void fc_commission_start(fc_commission_t *m)
@@ -331,7 +337,7 @@ void fc_commission_start(fc_commission_t *m)
     id->torque_std = id->velocity_std = id->moving_fraction = id->residual_std = NAN;
     id->peak_lag = id->horizon = 0;
     id->max_velocity_step = INFINITY;
-    id->loop_radius = id->retuned_radius = id->latency = NAN;
+    id->loop_radius = id->retuned_radius = id->latency = id->lag = NAN;
     id->pi_scale = 1;
     id->retries = 0;
     fc_commission_begin_excitation(m);
@@ -479,6 +485,74 @@ static fc_real_t fc_commission_residual_var(const fc_commission_t *m)
     return m->fit_n > FC_ARX_PARAMS ? m->res_sum2 / (fc_real_t)(m->fit_n - FC_ARX_PARAMS) : NAN;
 }
 
+#define FC_LAG_DELAYS 5         /* delays of 0..4 periods between the dither and the lag */
+#define FC_LAG_STEPS 40         /* lag time constants of 0..FC_LAG_STEPS / 4 periods, in quarter periods */
+#define FC_LAG_SELECT FC_R(4.0) /* a longer lag must fit better than the shortest by more than this x the noise */
+#define FC_LAG_MIN_SAMPLES 1000
+
+/* The actuator lag [s] the dither shows. Deconvolving its correlations gives the open-loop velocity response
+ * g(i) to a torque impulse, i = 1..FC_LAG_LAGS (E[dw(k) d(k-i)] = sum_j a(j) E[T(k-j) d(k-i)], a the increments
+ * of g, causal: a forward substitution). The ARX fit's own response is biased on a coarse encoder (the PI feeds
+ * its quantisation noise back into the regressors); this one is not, only noisier. Then a grid fit of
+ * g(i) = G h(i - delay), h the velocity response through a lag p = exp(-Ts / tau) and a mechanical decay q:
+ * h(1) = 1 - p, h(m + 1) = q h(m) + (1 - p) p^m. The shortest lag whose best fit is within FC_LAG_SELECT x
+ * the noise of the best of all is the answer: no lag unless the data show one (on a 2^14 encoder a delay of
+ * whole periods alone fitted 2-10 ms of lag otherwise). 0 = none shown, or too few samples. */
+static fc_real_t fc_commission_lag(const fc_commission_t *m)
+{
+    /* the mechanical decay rates tried [1/s]: B / J of the family and beyond */
+    static const fc_real_t decay[] = {0, 10, 20, 40, 60, 80, 120, 160, 240, 320};
+    fc_real_t a[FC_LAG_LAGS + 1], g[FC_LAG_LAGS + 1], best_sse = INFINITY, sse_of[FC_LAG_STEPS + 1], gg = 0, noise;
+    int32_t i, j, t, q, d;
+    if (m->lag_n < FC_LAG_MIN_SAMPLES || !(m->r_td[0] > 0) || !(m->d2 > 0))
+        return 0;
+    g[0] = a[0] = 0;
+    for (i = 1; i <= FC_LAG_LAGS; ++i) {
+        fc_real_t r = m->r_dw[i];
+        for (j = 1; j < i; ++j)
+            r -= a[j] * m->r_td[i - j];
+        a[i] = r / m->r_td[0];
+        g[i] = g[i - 1] + a[i];
+        gg += g[i] * g[i];
+    }
+    if (!FC_ISFINITE(gg))
+        return 0;
+    for (t = 0; t <= FC_LAG_STEPS; ++t) {
+        const fc_real_t p = t > 0 ? FC_EXP(-FC_R(4.0) / (fc_real_t)t) : 0;
+        sse_of[t] = INFINITY;
+        for (q = 0; q < (int32_t)(sizeof decay / sizeof decay[0]); ++q) {
+            const fc_real_t qd = FC_EXP(-decay[q] * m->period);
+            fc_real_t h[FC_LAG_LAGS + 1], pm = p;
+            h[0] = 0;
+            h[1] = 1 - p;
+            for (i = 2; i <= FC_LAG_LAGS; ++i) {
+                h[i] = qd * h[i - 1] + (1 - p) * pm;
+                pm *= p;
+            }
+            for (d = 0; d < FC_LAG_DELAYS; ++d) {
+                fc_real_t hg = 0, hh = 0, sse;
+                for (i = 1 + d; i <= FC_LAG_LAGS; ++i) {
+                    hg += h[i - d] * g[i];
+                    hh += h[i - d] * h[i - d];
+                }
+                if (!(hh > 0))
+                    continue;
+                sse = gg - hg * hg / hh; /* the residual of the least-squares G */
+                if (sse < sse_of[t])
+                    sse_of[t] = sse;
+            }
+        }
+        if (sse_of[t] < best_sse)
+            best_sse = sse_of[t];
+    }
+    /* g(i) sums i per-lag estimates, each of variance about mean(dw^2) / sum(d^2) */
+    noise = FC_LAG_SELECT * (m->dw2 / (fc_real_t)m->lag_n) / m->d2 * (fc_real_t)(FC_LAG_LAGS * (FC_LAG_LAGS + 1) / 2);
+    for (t = 0; t <= FC_LAG_STEPS; ++t)
+        if (sse_of[t] <= best_sse + noise)
+            return (fc_real_t)t / FC_R(4.0) * m->period;
+    return 0;
+}
+
 static fc_commission_reason_t fc_commission_evaluate(fc_commission_t *m)
 {
     fc_identification_t *id = &m->ident;
@@ -498,6 +572,7 @@ static fc_commission_reason_t fc_commission_evaluate(fc_commission_t *m)
     id->gain = peak * unit;
     id->peak_lag = lag;
     id->latency = (fc_real_t)fc_arx_rise(m, horizon, peak) * m->period;
+    id->lag = fc_commission_lag(m);
     id->one_step_gain = one * unit;
     id->horizon_gain = sum * unit;
     id->gain_std = FC_SQRT(var * res_var) * unit;
@@ -567,7 +642,7 @@ static fc_real_t fc_commission_runaway_speed(const fc_commission_config_t *c)
 }
 
 int32_t fc_commission_record(fc_commission_t *m, fc_real_t measured, fc_real_t torque, fc_real_t loop_torque,
-                             fc_real_t nni_jacobian)
+                             fc_real_t dither, fc_real_t nni_jacobian)
 {
     const fc_commission_config_t *c = &m->cfg;
     fc_real_t runaway = fc_commission_runaway_speed(c);
@@ -658,8 +733,27 @@ int32_t fc_commission_record(fc_commission_t *m, fc_real_t measured, fc_real_t t
                 ++m->fit_n;
             }
         }
+        /* the dither's correlations, over the same settled samples (and the same gaps) as the residual: what it
+         * drew is independent of everything before it, so E[dw(k) d(k-i)] and E[T(k) d(k-i)] carry the open-loop
+         * response however the PI feeds the sensor's noise back into T (fc_commission_lag) */
+        if (m->history >= FC_ARX_TORQUE_LAGS + 1 &&
+            m->done > (m->excite_samples / 2 < m->second_samples ? m->excite_samples / 2 : m->second_samples)) {
+            const fc_real_t dw = measured - m->w_prev;
+            m->r_td[0] += torque * dither;
+            for (i = 0; i < FC_LAG_LAGS; ++i) {
+                m->r_dw[1 + i] += dw * m->dither_past[i];
+                m->r_td[1 + i] += torque * m->dither_past[i];
+            }
+            m->dw2 += dw * dw;
+            m->d2 += dither * dither;
+            ++m->lag_n;
+        }
     }
     /* shift the histories (every sample, so the lags stay aligned in time) */
+    for (i = FC_LAG_LAGS - 1; i > 0; --i)
+        m->dither_past[i] = m->dither_past[i - 1];
+    m->dither_past[0] = FC_ISFINITE(dither) ? dither : 0;
+    m->w_prev = measured;
     for (i = FC_ARX_TORQUE_LAGS - 1; i > 0; --i)
         m->u_past[i] = m->u_past[i - 1];
     m->u_past[0] = torque / m->u_scale;

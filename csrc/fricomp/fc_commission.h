@@ -83,6 +83,7 @@ typedef enum {
 #define FC_PLAUSIBILITY_RESIDUAL_TIME 1  /**< [s] the residual's RMS is over this long (residual_factor) */
 #define FC_COMMISSION_FROZEN_FACTOR 10   /**< a reading frozen this x frozen_time stops the excitation */
 #define FC_ARX_PARAMS 10                 /**< c_1, c_2, b_1..b_6, f, d */
+#define FC_LAG_LAGS 16                   /**< lags of the dither's correlations the actuator lag is fitted on */
 #define FC_COMMISSION_HORIZON_MAX 1000   /**< samples of impulse response examined at most */
 #define FC_COMMISSION_TIME_MAX 1000000   /**< [s] bound of excite_time, learn_time and frozen_time */
 #define FC_PLAUSIBILITY_HOLD_MAX 1000000 /**< bound of hold_samples */
@@ -186,6 +187,10 @@ typedef struct {
     fc_real_t pi_scale;          /**< factor the retune applied to Kp and Ki (1 = none) */
     fc_real_t retuned_radius;    /**< the same modulus under the retuned Kp (= loop_radius without retune) */
     int32_t retries; /**< excitations started again after a run-away in both directions (retune_radius > 0) */
+    fc_real_t lag;   /**< [s] the first-order lag between command and torque (a current loop) that the torque dither
+                          shows: fitted to the open-loop response of the speed to the dither, which its correlations
+                          with the speed and the torque give unbiased by the PI's feedback of the sensor's noise
+                          (fc_commission.c); 0 = none shown; NAN before the excitation ended */
 } fc_identification_t;
 
 /** Plausibility state (private by convention). */
@@ -248,6 +253,11 @@ typedef struct {
     int32_t bang_windows;    /**< retune windows on end in which T1 banged between the torque limits */
     fc_real_t res_sum2, t_mean, t_m2, w_mean, w_m2, jac_sum;
     fc_real_t u_scale, y_scale;
+    /* the dither's correlations for the lag: d(k-1)..d(k-FC_LAG_LAGS), sum dw(k) d(k-i), sum T(k) d(k-i),
+     * sum dw^2 and sum d^2 over lag_n samples, and w(k-1) */
+    fc_real_t dither_past[FC_LAG_LAGS];
+    fc_real_t r_dw[FC_LAG_LAGS + 1], r_td[FC_LAG_LAGS + 1], dw2, d2, w_prev;
+    int64_t lag_n;
 } fc_commission_t;
 
 /** Defaults as documented per field (enable = 0). */
@@ -278,7 +288,7 @@ fc_real_t fc_commission_reference(fc_commission_t *m);
 /**
  * Records sample k of the excitation: the measurement w(k), the torque T(k) just
  * commanded, the PI's own output T1(k) (before the dither and the torque limit),
- * and the NNI's Jacobian of this sample. Ends the excitation (checks, then phase
+ * the dither drawn for it and the NNI's Jacobian of this sample. Ends the excitation (checks, then phase
  * LEARN or FAILED) when its time is up or on a run-away. A run-away in both
  * directions, or T1 banging from one torque limit to the other for two retune
  * windows (FC_COMMISSION_BANG_RATE), with a retune step left starts the excitation again
@@ -288,7 +298,7 @@ fc_real_t fc_commission_reference(fc_commission_t *m);
  *         applies ident.pi_scale to the configured gains and restarts its loop state)
  */
 int32_t fc_commission_record(fc_commission_t *m, fc_real_t measured, fc_real_t torque, fc_real_t loop_torque,
-                             fc_real_t nni_jacobian);
+                             fc_real_t dither, fc_real_t nni_jacobian);
 
 /** Advances the LEARN timer by one sample; @return 1 when it moved on to COMPENSATE. */
 int32_t fc_commission_tick(fc_commission_t *m);

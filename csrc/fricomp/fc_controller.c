@@ -38,6 +38,7 @@ fc_controller_config_t fc_controller_default_config(void)
     cfg.neurofuzzy.tuned_period = 0;
     cfg.neurofuzzy.tuned_torque_limit = 0;
     cfg.neurofuzzy.tuned_latency = 0;
+    cfg.neurofuzzy.lag_lead = 0;
     cfg.baseline = fc_baseline_default_config();
     return cfg;
 }
@@ -77,6 +78,8 @@ static fc_status_t fc_nfc_validate(const fc_nfc_config_t *cfg, const char **fiel
         return fc_reject(field, FIN("tuned_torque_limit"), FC_ERR_NONFINITE);
     if (!FC_ISFINITE(cfg->tuned_latency))
         return fc_reject(field, FIN("tuned_latency"), FC_ERR_NONFINITE);
+    if (!FC_ISFINITE(cfg->lag_lead))
+        return fc_reject(field, FIN("lag_lead"), FC_ERR_NONFINITE);
     if (cfg->jacobian_min > cfg->jacobian_max)
         return fc_reject(field, F("jacobian_min", "must be <= jacobian_max"), FC_ERR_LIMIT);
     /* the plant's dw/dT is positive: a ceiling at or below 0 stops or inverts every indirect step */
@@ -106,6 +109,8 @@ static fc_status_t fc_nfc_validate(const fc_nfc_config_t *cfg, const char **fiel
         return fc_reject(field, F("tuned_torque_limit", "must be >= 0"), FC_ERR_LIMIT);
     if (cfg->tuned_latency < 0)
         return fc_reject(field, F("tuned_latency", "must be >= 0"), FC_ERR_LIMIT);
+    if (cfg->lag_lead < 0 || cfg->lag_lead > 1)
+        return fc_reject(field, F("lag_lead", "must be within [0, 1]"), FC_ERR_LIMIT);
     st = fc_commission_validate(&cfg->commission, &f);
     if (st != FC_OK)
         return fc_reject(field, FC_WIDEN(f, FC_PATH_COMMISSION, FC_PATH_NFC), st);
@@ -218,6 +223,22 @@ static void fc_nfc_pace(fc_nfc_t *n, const fc_nfc_config_t *cfg, fc_real_t perio
         n->rest_samples = 1;
 }
 
+/* the lead's a beyond which a lag's cancellation would mostly amplify the sensor's noise */
+#define FC_NFC_LEAD_MAX FC_R(3.0)
+/* the lead's term at most this x the torque limit: a shaft's kick moves T1 by a fraction of a N·m a sample, a reading
+ * that drops out (believed once the stand-ins are spent) by Kp x the speed, which the lead would multiply */
+#define FC_NFC_LEAD_BOUND FC_R(0.1)
+
+/* The command's lead for an actuator lag of `lag` [s] (lag_lead; 0 = none identified). */
+static void fc_nfc_set_lead(fc_nfc_t *n, const fc_nfc_config_t *cfg, fc_real_t period, fc_real_t lag)
+{
+    fc_real_t a = 0;
+    n->lag = lag > 0 && FC_ISFINITE(lag) ? lag : 0;
+    if (cfg->lag_lead > 0 && n->lag > 0)
+        a = cfg->lag_lead * n->lag / period;
+    n->lead = a < FC_NFC_LEAD_MAX ? a : FC_NFC_LEAD_MAX;
+}
+
 /* Initialises a validated configuration (fc_nfc_validate). */
 static fc_status_t fc_nfc_init(fc_nfc_t *n, const fc_nfc_config_t *cfg, fc_real_t period)
 {
@@ -233,6 +254,7 @@ static fc_status_t fc_nfc_init(fc_nfc_t *n, const fc_nfc_config_t *cfg, fc_real_
     n->learn_nni = cfg->learn_nni ? 1 : 0;
     n->jacobian_floor = cfg->jacobian_min;
     fc_nfc_pace(n, cfg, period, 0);
+    fc_nfc_set_lead(n, cfg, period, 0);
     return FC_OK;
 }
 
@@ -249,6 +271,8 @@ static void fc_nfc_restart(fc_nfc_t *n)
     n->reference_past = 0;
     n->held = 0;
     n->nni_ready = 0;
+    n->lead_prev = 0;
+    n->lead_primed = 0;
 }
 
 /* tuned_torque_limit: the torque-valued settings rescaled to this drive's torque limit (fc_nfc_config_t) */
@@ -333,8 +357,9 @@ void fc_controller_reset(fc_controller_t *c)
         fc_nni_reset(&c->nfc.nni);
         fc_nfn_reset(&c->nfc.nfn, &c->cfg.neurofuzzy.nfn);
         c->nfc.jacobian_floor = c->cfg.neurofuzzy.jacobian_min;
-        c->pi.cfg = c->cfg.pi;                                      /* undo a commissioning's retune */
-        fc_nfc_pace(&c->nfc, &c->cfg.neurofuzzy, c->cfg.period, 0); /* and its pace */
+        c->pi.cfg = c->cfg.pi;                                          /* undo a commissioning's retune */
+        fc_nfc_pace(&c->nfc, &c->cfg.neurofuzzy, c->cfg.period, 0);     /* and its pace */
+        fc_nfc_set_lead(&c->nfc, &c->cfg.neurofuzzy, c->cfg.period, 0); /* and its lead */
         fc_commission_init(&c->nfc.comm, &c->cfg.neurofuzzy.commission, &c->cfg.neurofuzzy.plausibility, c->cfg.period,
                            c->cfg.pi.output_limit, c->cfg.dither_seed);
         c->nfc.gain = c->cfg.neurofuzzy.gain;
@@ -514,11 +539,12 @@ static void fc_nfc_retune(fc_controller_t *c, int32_t final)
     c->pi.cfg.ki *= scale;
 }
 
-static void fc_nfc_commission_after(fc_controller_t *c, fc_real_t measured, fc_real_t torque, fc_real_t t1)
+static void fc_nfc_commission_after(fc_controller_t *c, fc_real_t measured, fc_real_t torque, fc_real_t t1,
+                                    fc_real_t dither)
 {
     fc_commission_t *m = &c->nfc.comm;
     if (m->phase == FC_PHASE_EXCITE) {
-        int32_t changed = fc_commission_record(m, measured, torque, t1, c->nfc.jacobian);
+        int32_t changed = fc_commission_record(m, measured, torque, t1, dither, c->nfc.jacobian);
         /* a loop that oscillates under its own excitation is retuned as soon as the fit shows it,
          * not only at the end */
         if (!changed && fc_commission_retune_due(m))
@@ -541,6 +567,7 @@ static void fc_nfc_commission_after(fc_controller_t *c, fc_real_t measured, fc_r
                 fc_nfc_retune(c, 1);
                 c->nfc.gain = m->ident.gain; /* what the learning laws other than INDIRECT read */
                 fc_nfc_pace(&c->nfc, &c->cfg.neurofuzzy, c->cfg.period, m->ident.latency);
+                fc_nfc_set_lead(&c->nfc, &c->cfg.neurofuzzy, c->cfg.period, m->ident.lag);
             }
             if (m->phase != FC_PHASE_FAILED && m->cfg.floor_fraction > 0) {
                 /* today's protocol rule, in the controller: floor the NFN update's
@@ -587,7 +614,7 @@ int32_t fc_controller_needs_feedforward(const fc_controller_t *c)
 static fc_real_t fc_controller_step_inputs(fc_controller_t *c, fc_real_t reference, fc_real_t measured,
                                            int32_t has_feedforward, fc_real_t feedforward, fc_real_t extra)
 {
-    fc_real_t e, integral, t1, t2 = 0, command, torque, dither = c->cfg.dither;
+    fc_real_t e, integral, t1, t2 = 0, command, torque, dither = c->cfg.dither, drawn = 0;
     int32_t nf = c->cfg.kind == FC_CONTROLLER_NEUROFUZZY, allow = 0;
     if (FC_ISFINITE(reference) && nf)
         allow = fc_nfc_permits(c, &measured); /* a missing or implausible reading may be stood in for */
@@ -637,8 +664,19 @@ static fc_real_t fc_controller_step_inputs(fc_controller_t *c, fc_real_t referen
         c->faults |= FC_FAULT_NONFINITE_INPUT; /* ignored, and said so */
     else if (extra != 0)
         command += extra;
-    if (dither > 0)
-        command += dither * (2 * fc_rng_uniform(&c->dither_rng) - 1);
+    if (dither > 0) {
+        drawn = dither * (2 * fc_rng_uniform(&c->dither_rng) - 1);
+        command += drawn;
+    }
+    if (nf && c->nfc.lead > 0 && c->nfc.comm.phase != FC_PHASE_EXCITE && c->nfc.comm.phase != FC_PHASE_FAILED) {
+        /* lag_lead: the identified actuator lag partly cancelled; the first sample of a run has no past */
+        if (c->nfc.lead_primed) {
+            const fc_real_t bound = FC_NFC_LEAD_BOUND * c->pi.cfg.output_limit;
+            command += fc_clamp(c->nfc.lead * (t1 - c->nfc.lead_prev), -bound, bound);
+        }
+        c->nfc.lead_prev = t1;
+        c->nfc.lead_primed = 1;
+    }
     torque = fc_pi_saturate(&c->pi, command);
     if (torque != command)
         c->faults |= FC_FAULT_SATURATED;
@@ -648,7 +686,7 @@ static fc_real_t fc_controller_step_inputs(fc_controller_t *c, fc_real_t referen
     if (nf) {
         fc_nfc_record(&c->nfc, torque, measured);
         if (c->nfc.comm.phase != FC_PHASE_NONE)
-            fc_nfc_commission_after(c, measured, torque, t1);
+            fc_nfc_commission_after(c, measured, torque, t1, drawn);
     }
     if (FC_CONTROLLER_IS_BASELINE(c->cfg.kind))
         fc_baseline_record(&c->baseline, torque, measured);
@@ -679,6 +717,7 @@ fc_status_t fc_controller_recommission(fc_controller_t *c)
     c->nfc.gain = c->cfg.neurofuzzy.gain;
     c->pi.cfg = c->cfg.pi;
     fc_nfc_pace(&c->nfc, &c->cfg.neurofuzzy, c->cfg.period, 0);
+    fc_nfc_set_lead(&c->nfc, &c->cfg.neurofuzzy, c->cfg.period, 0);
     c->faults &= ~(uint32_t)FC_FAULT_IDENTIFICATION;
     fc_commission_start(&c->nfc.comm);
     fc_controller_restart(c);
@@ -815,6 +854,7 @@ fc_status_t fc_controller_get_params(const fc_controller_t *c, fc_nfc_params_t *
     p->max_velocity_step = c->nfc.comm.ident.max_velocity_step;
     p->viscous = c->nfc.viscous;
     p->latency = c->nfc.latency;
+    p->lag = c->nfc.lag;
     return FC_OK;
 }
 
@@ -912,7 +952,8 @@ fc_status_t fc_controller_check_params(const fc_controller_t *c, const fc_nfc_pa
               fc_params_value(f, "commissioning.pi_kp", -1, -1, p->pi_kp, 0, INFINITY) ||
               fc_params_value(f, "commissioning.pi_ki", -1, -1, p->pi_ki, 0, INFINITY) ||
               fc_params_value(f, "commissioning.viscous", -1, -1, p->viscous, 0, c->cfg.neurofuzzy.viscous_limit) ||
-              fc_params_value(f, "commissioning.latency", -1, -1, p->latency, 0, INFINITY);
+              fc_params_value(f, "commissioning.latency", -1, -1, p->latency, 0, INFINITY) ||
+              fc_params_value(f, "commissioning.lag", -1, -1, p->lag, 0, INFINITY);
         /* -INFINITY is "no floor" (the paper's); +INFINITY would make every update infinite */
         if (!bad && p->jacobian_floor != -INFINITY)
             bad = fc_params_value(f, "commissioning.jacobian_floor", -1, -1, p->jacobian_floor, -INFINITY, jmax);
@@ -959,6 +1000,7 @@ fc_status_t fc_controller_set_params(fc_controller_t *c, const fc_nfc_params_t *
         c->nfc.comm.ident.max_velocity_step = p->max_velocity_step;
         c->nfc.viscous = p->viscous;
         fc_nfc_pace(&c->nfc, &c->cfg.neurofuzzy, c->cfg.period, p->latency);
+        fc_nfc_set_lead(&c->nfc, &c->cfg.neurofuzzy, c->cfg.period, p->lag);
     }
     /* trained parameters: no commissioning needed (FC_PHASE_NONE stays NONE) */
     fc_commission_skip(&c->nfc.comm);

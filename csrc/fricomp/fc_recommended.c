@@ -68,6 +68,10 @@ fc_controller_config_t fc_controller_recommended_config(uint32_t seed)
      * of delay and a 5 ms current loop) and the paper's 100 Hz without delay; a later one learns proportionally
      * slower (at 100 Hz with a period of delay the 1 kHz pace overshot: max error 0.63 rad/s against 0.40) */
     n->tuned_latency = FC_R(0.010);
+    /* half the identified current-loop lag cancelled by a lead on the command: the PI's answer to the kick after a
+     * breakaway then reaches the shaft sooner; without it that kick, (F_s - F_c) x latency / J, made the cases of the
+     * drives family worse than PI (docs/learning.md) */
+    n->lag_lead = FC_R(0.5);
     n->commission.enable = 1;
     n->plausibility.enable = 1;
     return cfg;

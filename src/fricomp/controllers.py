@@ -434,6 +434,14 @@ class NeuroFuzzyController(Controller):
         rate), the law is paced as if tuned at tuned_period × latency / tuned_latency (smaller
         teaching steps, a longer rest wait). Saved and loaded with the trained parameters
         (``commissioning.latency``). 0 = never (paper). The default controller has 0.01.
+    lag_lead : float, default 0
+        Within [0, 1] (with commissioning): a lead on the command against the actuator's lag.
+        When commissioning identifies a first-order lag τ between command and torque
+        (``identification["lag"]``: a current loop), the command T = T1 + T2 goes out as
+        T + a·(T − T_prev), a = lag_lead × τ / period (at most 3), while learning and
+        compensating: the PI's answer to the shaft's kick after a breakaway reaches it
+        sooner. Saved and loaded with the trained parameters (``commissioning.lag``).
+        0 = none (paper). The default controller has 0.5.
     hold_deadband : float, default 0
         > 0: while the reference is at rest (|w_d| ≤ this) [rad/s], T2 = 0 and nothing is
         learned: a reference at rest asks for no motion (friction helps hold or stop the
@@ -475,6 +483,7 @@ class NeuroFuzzyController(Controller):
     tuned_period: float = 0.0
     tuned_torque_limit: float = 0.0
     tuned_latency: float = 0.0
+    lag_lead: float = 0.0
     hold_deadband: float = 0.0
     reference_direction: bool = False
     jacobian_floor_fraction: float | None = None
@@ -493,6 +502,6 @@ class NeuroFuzzyController(Controller):
         *named("gain", "normalise", "rest_gain", "rest_samples", "rest_sign_level", prefix="neurofuzzy."),
         Member("low_speed_velocity", "neurofuzzy.low_speed_velocity"),
         *named("viscous_rate", "viscous_limit", "hold_deadband", prefix="neurofuzzy."),
-        *named("tuned_period", "tuned_torque_limit", "tuned_latency", prefix="neurofuzzy."),
+        *named("tuned_period", "tuned_torque_limit", "tuned_latency", "lag_lead", prefix="neurofuzzy."),
         *named("reference_direction", prefix="neurofuzzy.", booleans=_BOOLS),
     )

@@ -2,8 +2,9 @@
 
 Format /2 holds the learned weights (``nni``, ``nfn``) and what commissioning left in the
 controller (``commissioning``: the plant gain the learning law uses, the retuned PI gains, the
-Jacobian floor, the plausibility bound, the learned viscous feedforward and the learning law's pace
-``latency``, optional; ``null`` for "none"), so that a controller loading
+Jacobian floor, the plausibility bound, the learned viscous feedforward, the learning law's pace
+``latency`` and the actuator ``lag`` the command's lead was set for, both optional; ``null`` for
+"none"), so that a controller loading
 the file is the one that was trained, learning included. Format /1 (the weights only) is still
 read: loading it keeps the controller's own commissioning values. The writers write /2 for a
 set with the section (every set :meth:`~fricomp.ControllerRuntime.get_params` gives) and /1 for
@@ -98,9 +99,9 @@ FORMAT, FORMAT_1 = schema()["properties"]["format"]["enum"]
 MAX_BYTES: int = schema()["x-fricomp-max-bytes"]
 # the commissioning values whose infinity a file writes as null: the one each stands for
 _NONE_IS = {"jacobian_floor": -math.inf, "max_velocity_step": math.inf}
-_COMMISSIONING = ("plant_gain", "pi_kp", "pi_ki", "jacobian_floor", "max_velocity_step", "viscous", "latency")
-# optional in a file, with the value a file written before the field stands for (latency: no pace set)
-_ABSENT_IS = {"latency": 0.0}
+_COMMISSIONING = ("plant_gain", "pi_kp", "pi_ki", "jacobian_floor", "max_velocity_step", "viscous", "latency", "lag")
+# optional in a file, with the value a file written before the field stands for (latency: no pace set; lag: no lead)
+_ABSENT_IS = {"latency": 0.0, "lag": 0.0}
 
 
 def _show(value: Any) -> str:
@@ -493,6 +494,8 @@ def _fault_error(f, d: dict) -> ParamsError:
         return ParamsError(key, f"must be within [{lo!r}, {hi!r}], the controller's viscous_limit", node)
     if field == "commissioning.latency":
         return ParamsError(key, f"must be >= {lo!r}, a response latency [s]", node)
+    if field == "commissioning.lag":
+        return ParamsError(key, f"must be >= {lo!r}, an actuator lag [s]", node)
     if field.startswith("commissioning."):
         return ParamsError(key, f"must be >= {lo!r}, as the PI's gains", node)
     if lo == hi == 0:
@@ -551,6 +554,7 @@ def schema_for(controller_ptr) -> dict:
         max_velocity_step={"type": ["number", "null"], "exclusiveMinimum": 0},
         viscous={"type": "number", "minimum": 0, "maximum": float(cfg.neurofuzzy.viscous_limit)},
         latency={"type": "number", "minimum": 0},
+        lag={"type": "number", "minimum": 0},
     )
     nni.update(
         hidden={"const": h},

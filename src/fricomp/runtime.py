@@ -57,6 +57,7 @@ _IDENTIFICATION_FIELDS = (
     "retuned_radius",
     "latency",
     "retries",
+    "lag",
 )
 
 

@@ -1004,6 +1004,94 @@ static void test_sudden_stop(void)
     printf("  10 ms reading 0 at 1 rad/s: largest speed error %.3g rad/s (residual check off %.3g)\n", most, most_off);
 }
 
+/* lag_lead: the actuator lag the dither shows (fc_identification_t.lag), on this file's plant, and the lead the
+ * controller puts on T1 for it; restored from the parameters, undone by recommission. */
+static void test_lag_and_lead(void)
+{
+    static fc_controller_t c, loaded;
+    static const double taus[] = {0, 0.002, 0.004};
+    static const int delays[] = {0, 1};
+    fc_controller_config_t cc = nf_config();
+    fc_nfc_params_t params;
+    int i, d;
+    CHECK(cc.neurofuzzy.lag_lead == 0); /* off but in the recommended configuration */
+    CHECK_NEAR(fc_controller_recommended_config(1).neurofuzzy.lag_lead, 0.5, 0);
+    cc.neurofuzzy.lag_lead = (fc_real_t)0.5;
+    for (i = 0; i < 3; ++i)
+        for (d = 0; d < 2; ++d) {
+            test_plant_t p;
+            const fc_identification_t *id;
+            double lag, want_lead;
+            plant_init(&p, PJ, PB, 0.3, 0.5);
+            p.tau = taus[i];
+            p.delay = delays[d];
+            p.noise = 0.002;
+            CHECK_STATUS(fc_controller_init(&c, &cc), FC_OK);
+            excite(&c, &p, 20000, TS);
+            CHECK(fc_controller_phase(&c) == FC_PHASE_LEARN);
+            id = fc_controller_identification(&c);
+            lag = (double)id->lag;
+            if (getenv("FC_TEST_VERBOSE"))
+                printf("tau %.1f ms delay %d: lag %.2f ms latency %.1f ms\n", taus[i] * 1e3, delays[d], lag * 1e3,
+                       (double)id->latency * 1e3);
+            /* no lag where there is none (a delay of whole periods is not one); where there is, short of it by up
+             * to 2.5 x (4 ms of lag: 1.75 and 2.25 ms; the family's 5 ms: 2.5), which lag_lead's 0.5 was measured
+             * with (docs/learning.md) */
+            if (taus[i] == 0)
+                CHECK(lag <= 0.5e-3);
+            else
+                CHECK(lag >= 0.4 * taus[i] && lag <= 1.5 * taus[i]);
+            want_lead = (double)cc.neurofuzzy.lag_lead * lag / TS;
+            CHECK_NEAR(c.nfc.lead, want_lead < 3 ? want_lead : 3, 1e-6);
+        }
+    /* the lead on T1 (the last plant: 4 ms, a period of delay): the command is T1 + T2 + the clamped
+     * lead x (T1 - T1 of the last sample) */
+    {
+        test_plant_t p;
+        double t1_prev = 0, bound = 0.1 * (double)cc.pi.output_limit;
+        int k, checked = 0;
+        plant_init(&p, PJ, PB, 0.3, 0.5);
+        p.tau = 0.004;
+        p.delay = 1;
+        p.noise = 0.002;
+        CHECK_STATUS(fc_controller_init(&c, &cc), FC_OK);
+        excite(&c, &p, 20000, TS);
+        CHECK(c.nfc.lead > 0.5 && c.nfc.lag > 0.001);
+        for (k = 0; k < 2000; ++k) {
+            double y = plant_measure(&p, TS), r = sin(6.283185307179586 * 0.25 * (double)k * TS);
+            double u = (double)fc_controller_step(&c, (fc_real_t)r, (fc_real_t)y);
+            double t1 = (double)fc_controller_t1(&c), t2 = (double)fc_controller_t2(&c);
+            double lead = (double)c.nfc.lead * (t1 - t1_prev);
+            lead = lead > bound ? bound : lead < -bound ? -bound : lead;
+            if (k > 0 && fabs(t1 + t2 + lead) < (double)cc.pi.output_limit) {
+                CHECK_NEAR(u, t1 + t2 + lead, 1e-4);
+                ++checked;
+            }
+            t1_prev = t1;
+            plant_step(&p, u, TS);
+        }
+        CHECK(checked > 1900);
+        /* the parameters carry the lag: a controller loading them leads as this one does */
+        CHECK_STATUS(fc_controller_get_params(&c, &params), FC_OK);
+        CHECK_NEAR(params.lag, c.nfc.lag, 0);
+        CHECK_STATUS(fc_controller_init(&loaded, &cc), FC_OK);
+        CHECK_STATUS(fc_controller_set_params(&loaded, &params), FC_OK);
+        CHECK_NEAR(loaded.nfc.lead, c.nfc.lead, 0);
+        /* a negative lag is refused */
+        params.lag = -1e-3;
+        CHECK_STATUS(fc_controller_set_params(&loaded, &params), FC_ERR_PARAMS);
+        /* recommission and reset undo it; lag_lead 0 never leads */
+        CHECK_STATUS(fc_controller_recommission(&c), FC_OK);
+        CHECK(c.nfc.lead == 0 && c.nfc.lag == 0);
+        cc.neurofuzzy.lag_lead = 0;
+        CHECK_STATUS(fc_controller_init(&c, &cc), FC_OK);
+        plant_init(&p, PJ, PB, 0.3, 0.5);
+        p.tau = 0.004;
+        excite(&c, &p, 20000, TS);
+        CHECK(fc_controller_identification(&c)->lag > 0 && c.nfc.lead == 0);
+    }
+}
+
 int main(int argc, char **argv)
 {
     if (argc > 1 && strcmp(argv[1], "survey") == 0) {
@@ -1025,6 +1113,7 @@ int main(int argc, char **argv)
     test_huge_reading_while_exciting();
     test_stall();
     test_sudden_stop();
+    test_lag_and_lead();
     test_unidentifiable();
     test_family(0);
     test_recommended();

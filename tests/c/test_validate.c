@@ -212,6 +212,11 @@ static void armature(cfg_t *c)
       "controller.neurofuzzy.tuned_latency", FC_ERR_NONFINITE)                                                         \
     X(nf_tuned_latency_small, (nf(c), c->controller.neurofuzzy.tuned_latency = 1e-9),                                  \
       "controller.neurofuzzy.tuned_latency", FC_ERR_LIMIT)                                                             \
+    X(nf_lag_lead, (nf(c), c->controller.neurofuzzy.lag_lead = -0.1), "controller.neurofuzzy.lag_lead", FC_ERR_LIMIT)  \
+    X(nf_lag_lead_big, (nf(c), c->controller.neurofuzzy.lag_lead = 1.5), "controller.neurofuzzy.lag_lead",             \
+      FC_ERR_LIMIT)                                                                                                    \
+    X(nf_lag_lead_nan, (nf(c), c->controller.neurofuzzy.lag_lead = NAN), "controller.neurofuzzy.lag_lead",             \
+      FC_ERR_NONFINITE)                                                                                                \
     X(nf_law, (nf(c), c->controller.neurofuzzy.law = 9), "controller.neurofuzzy.law", FC_ERR_CONTROLLER)               \
     X(nfn_terms, (nf(c), c->controller.neurofuzzy.nfn.terms[1] = FC_NFN_MAX_TERMS + 1),                                \
       "controller.neurofuzzy.nfn.terms", FC_ERR_SIZE)                                                                  \

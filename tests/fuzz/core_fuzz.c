@@ -238,7 +238,7 @@ static const field_t FIELDS[] = {
     SIMR(controller.neurofuzzy.viscous_rate), SIMR(controller.neurofuzzy.viscous_limit),
     SIMR(controller.neurofuzzy.hold_deadband), SIMI(controller.neurofuzzy.reference_direction),
     SIMR(controller.neurofuzzy.tuned_period), SIMR(controller.neurofuzzy.tuned_torque_limit),
-    SIMR(controller.neurofuzzy.tuned_latency),
+    SIMR(controller.neurofuzzy.tuned_latency), SIMR(controller.neurofuzzy.lag_lead),
 };
 #define NFIELDS (sizeof FIELDS / sizeof FIELDS[0])
 /* clang-format on */

@@ -96,6 +96,11 @@ def main():
             "near-v2-latency-negative.json": json.dumps(
                 {**v2, "commissioning": {**section, "latency": -0.03}}, **compact
             ),
+            # the optional actuator lag (lag_lead), likewise
+            "valid-v2-lag.json": json.dumps(
+                {**v2, "commissioning": {**section, "latency": 0.003, "lag": 0.0025}}, **compact
+            ),
+            "near-v2-lag-negative.json": json.dumps({**v2, "commissioning": {**section, "lag": -0.0025}}, **compact),
         }
     )
     for name, text in seeds.items():

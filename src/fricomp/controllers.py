@@ -437,11 +437,11 @@ class NeuroFuzzyController(Controller):
     lag_lead : float, default 0
         Within [0, 1] (with commissioning): a lead on the command against the actuator's lag.
         When commissioning identifies a first-order lag τ between command and torque
-        (``identification["lag"]``: a current loop), the command T = T1 + T2 goes out as
-        T + a·(T − T_prev), a = lag_lead × τ / period (at most 3), while learning and
-        compensating: the PI's answer to the shaft's kick after a breakaway reaches it
-        sooner. Saved and loaded with the trained parameters (``commissioning.lag``).
-        0 = none (paper). The default controller has 0.5.
+        (``identification["lag"]``: a current loop), the PI's part goes out as
+        T1 + a·(T1 − T1_prev), a = lag_lead × τ / period (at most 3; the added term at most
+        0.1 × the torque limit), while learning and compensating: the PI's answer to the
+        shaft's kick after a breakaway reaches it sooner. Saved and loaded with the trained
+        parameters (``commissioning.lag``). 0 = none (paper). The default controller has 0.5.
     hold_deadband : float, default 0
         > 0: while the reference is at rest (|w_d| ≤ this) [rad/s], T2 = 0 and nothing is
         learned: a reference at rest asks for no motion (friction helps hold or stop the

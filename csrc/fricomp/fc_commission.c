@@ -496,8 +496,8 @@ static fc_real_t fc_commission_residual_var(const fc_commission_t *m)
  * its quantisation noise back into the regressors); this one is not, only noisier. Then a grid fit of
  * g(i) = G h(i - delay), h the velocity response through a lag p = exp(-Ts / tau) and a mechanical decay q:
  * h(1) = 1 - p, h(m + 1) = q h(m) + (1 - p) p^m. The shortest lag whose best fit is within FC_LAG_SELECT x
- * the noise of the best of all is the answer: no lag unless the data show one (on a 2^14 encoder a delay of
- * whole periods alone fitted 2-10 ms of lag otherwise). 0 = none shown, or too few samples. */
+ * the noise of the best of all is the answer: no lag unless the data show one (the best fit alone found 2-10 ms
+ * of lag on lagless plants with a 2^14 encoder). 0 = none shown, or too few samples. */
 static fc_real_t fc_commission_lag(const fc_commission_t *m)
 {
     /* the mechanical decay rates tried [1/s]: B / J of the family and beyond */

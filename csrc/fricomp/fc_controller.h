@@ -131,12 +131,12 @@ typedef struct {
      *  0 or >= period / 1000, finite. */
     fc_real_t tuned_latency;
     /** > 0 (with commissioning): a lead on the command against the actuator's lag. When commissioning identifies
-     *  a first-order lag tau between command and torque (fc_identification_t.lag: a current loop), the command
-     *  T = T1 + T2 (the PI's part too) goes out as T + a (T - T_prev), a = lag_lead x tau / period (at most 3),
-     *  in LEARN and COMPENSATE: the torque then follows the command sooner, so the PI's answer to the shaft's
-     *  kick after a breakaway reaches it sooner. On the drives family the kick through a current-loop lag was
-     *  the cause of most cases worse than PI (docs/learning.md). Loading trained parameters restores it
-     *  (fc_nfc_params_t.lag); reset and recommission undo it. 0 = none (paper). Within [0, 1], finite. */
+     *  a first-order lag tau between command and torque (fc_identification_t.lag: a current loop), the PI's part
+     *  goes out as T1 + a (T1 - T1_prev), a = lag_lead x tau / period (at most 3; the added term at most 0.1 x
+     *  the torque limit), in LEARN and COMPENSATE: the PI's answer to the shaft's kick after a breakaway reaches
+     *  it sooner (a lead on T2 as well multiplied its step at every reversal). On the drives family the kick through a
+     * current-loop lag was the cause of most cases worse than PI (docs/learning.md). Loading trained parameters
+     * restores it (fc_nfc_params_t.lag); reset and recommission undo it. 0 = none (paper). Within [0, 1], finite. */
     fc_real_t lag_lead;
 } fc_nfc_config_t;
 
@@ -178,7 +178,7 @@ typedef struct {
     int32_t learn_nni;
     fc_real_t lag;       /**< the actuator lag [s] the lead was set for (lag_lead); 0 = none */
     fc_real_t lead;      /**< a of the lead: lag_lead x lag / period, at most FC_NFC_LEAD_MAX; 0 = none */
-    fc_real_t lead_prev; /**< the command before the lead, last sample [N·m] */
+    fc_real_t lead_prev; /**< T1 of the last sample [N·m] */
     int32_t lead_primed; /**< 1 once lead_prev holds a command of this run */
 } fc_nfc_t;
 

@@ -134,9 +134,10 @@ typedef struct {
      *  a first-order lag tau between command and torque (fc_identification_t.lag: a current loop), the PI's part
      *  goes out as T1 + a (T1 - T1_prev), a = lag_lead x tau / period (at most 3; the added term at most 0.1 x
      *  the torque limit), in LEARN and COMPENSATE: the PI's answer to the shaft's kick after a breakaway reaches
-     *  it sooner (a lead on T2 as well multiplied its step at every reversal). On the drives family the kick through a
-     * current-loop lag was the cause of most cases worse than PI (docs/learning.md). Loading trained parameters
-     * restores it (fc_nfc_params_t.lag); reset and recommission undo it. 0 = none (paper). Within [0, 1], finite. */
+     *  it sooner (a lead on T2 as well multiplied its step at every reversal). On the drives family the kick
+     *  through a current-loop lag was the cause of most cases worse than PI (docs/learning.md). Loading trained
+     *  parameters restores it (fc_nfc_params_t.lag); reset and recommission undo it. 0 = none (paper). Within
+     *  [0, 1], finite. */
     fc_real_t lag_lead;
 } fc_nfc_config_t;
 

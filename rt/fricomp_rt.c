@@ -1226,15 +1226,17 @@ int main(int argc, char **argv)
                (double)fc_controller_commission_time_left(&ctrl), (double)id->gain, (int)id->peak_lag,
                (double)id->horizon_gain, (double)id->nni_jacobian, (double)fc_controller_jacobian_floor(&ctrl),
                (double)id->pi_scale, (int)id->retries);
+        printf("actuator lag %.6g s identified (the PI's part led by lag_lead %.3g x lag / period)\n", (double)id->lag,
+               (double)fc_controller_config(&ctrl)->neurofuzzy.lag_lead);
         if (o.params_path) /* this run identified nothing: what the file brought instead */
             printf("parameters: %s, %s\n", o.params_path,
                    params.has_commissioning ? "with what commissioning found"
                                             : "format /1: the weights only (the loop's own gain, PI and floor kept)");
         if (o.params_path && params.has_commissioning)
             printf("  loaded: plant gain %.6g (rad/s)/(N*m), Kp %.6g, Ki %.6g, Jacobian floor %.6g, plausibility "
-                   "bound %.6g rad/s per sample, viscous %.6g N*m*s/rad\n",
+                   "bound %.6g rad/s per sample, viscous %.6g N*m*s/rad, actuator lag %.6g s\n",
                    (double)params.plant_gain, (double)params.pi_kp, (double)params.pi_ki, (double)params.jacobian_floor,
-                   (double)params.max_velocity_step, (double)params.viscous);
+                   (double)params.max_velocity_step, (double)params.viscous, (double)params.lag);
     }
     printf("final command: 0 N*m written%s, port closed\n",
            final_write_failed ? " (the write FAILED: the port's close must zero the drive)" : "");

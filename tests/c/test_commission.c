@@ -629,6 +629,8 @@ static void survey_random(int n, double excite_time)
             p.load_step = step;
             p.load_step_time = step_time;
             cc.neurofuzzy.commission.excite_time = (fc_real_t)excite_time;
+            /* the default's lead on the identified actuator lag: the plausibility checks run on the led loop */
+            cc.neurofuzzy.lag_lead = fc_controller_recommended_config(1).neurofuzzy.lag_lead;
             if (v == 1)
                 p.sign = -1;
             if (v == 2) {

@@ -268,7 +268,7 @@ def test_the_kick_after_a_breakaway_is_where_the_maximum_error_is_lost():
     than PI on the maximum error only, and bench/breakaway_kick.py says why: the maximum is the kick within a
     few latencies after the reversal, the size of (F_s - F_c) L / J, with the learned level at or above F_s.
     That is the controller without the lead on the actuator's lag (lag_lead 0); with the default's lead the
-    PI's answer to the kick reaches the shaft sooner and the case is no longer worse than PI (seventh round)."""
+    PI's answer to the kick reaches the shaft sooner and the case is no longer worse than PI (eighth round)."""
     mod = bench_scripts.load("breakaway_kick")
     try:
         mod.with_lag_lead(0.0)

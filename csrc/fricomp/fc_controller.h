@@ -180,7 +180,7 @@ typedef struct {
     fc_real_t lag;       /**< the actuator lag [s] the lead was set for (lag_lead); 0 = none */
     fc_real_t lead;      /**< a of the lead: lag_lead x lag / period, at most FC_NFC_LEAD_MAX; 0 = none */
     fc_real_t lead_prev; /**< T1 of the last sample [N·m] */
-    int32_t lead_primed; /**< 1 once lead_prev holds a command of this run */
+    int32_t lead_primed; /**< 1 once lead_prev holds a T1 of this run */
 } fc_nfc_t;
 
 /**

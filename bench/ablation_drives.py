@@ -67,9 +67,11 @@ VARIANTS = {
         low_speed_velocity=0.1,
         nfn=_nfn(terms=(1, 1, 4), centres=[[0.0], [0.0], [-2.0, -1.0, 1.0, 2.0]], widths=[[1.0], [1.0], [1.0] * 4]),
     ),
-    # the eighth round's lead on the identified actuator lag (docs/learning.md): off, and other fractions
+    # the eighth round's lead on the identified actuator lag (docs/learning.md): off, and other fractions (the
+    # ninth round measured them again on its fit of the lag)
     "no lag lead (the default before it)": _v(lag_lead=0.0),
     "lag lead 0.25": _v(lag_lead=0.25),
+    "lag lead 0.35": _v(lag_lead=0.35),
     "lag lead 0.75": _v(lag_lead=0.75),
     "viscous rate 5e-5": _v(viscous_rate=5e-5),
     "viscous rate 2e-4": _v(viscous_rate=2e-4),

@@ -54,7 +54,7 @@ static void time_recommended(int repeats)
     static fc_controller_t c;
     const fc_controller_config_t cfg = fc_controller_recommended_config(1);
     const int n = 20000;
-    double excite[64], learn[64], model_only[64];
+    double excite[64], learn[64], model_only[64], last[64];
     int r, k;
     volatile fc_real_t sink = 0;
     for (r = 0; r < repeats && r < 64; ++r) {
@@ -64,13 +64,21 @@ static void time_recommended(int repeats)
         if (fc_controller_init(&c, &cfg) != FC_OK)
             return;
         t0 = t1 = now();
+        last[r] = 0;
         for (k = 0; k < n; ++k) {
             fc_real_t ref = (fc_real_t)sin(0.0015707963 * (double)k);
-            if (!switched && fc_controller_phase(&c) != FC_PHASE_EXCITE) {
+            const int exciting = fc_controller_phase(&c) == FC_PHASE_EXCITE;
+            double ts = 0;
+            if (!switched && !exciting) {
                 t1 = now();
                 switched = k;
             }
+            if (exciting)
+                ts = now();
             t = fc_controller_step(&c, ref, w);
+            /* the step that ends the excitation evaluates the fits and checks at once: the longest one */
+            if (exciting && fc_controller_phase(&c) != FC_PHASE_EXCITE)
+                last[r] = (now() - ts) * 1e9;
             w = model(w, t);
         }
         t2 = now();
@@ -84,12 +92,14 @@ static void time_recommended(int repeats)
     qsort(excite, (size_t)r, sizeof(double), cmp);
     qsort(learn, (size_t)r, sizeof(double), cmp);
     qsort(model_only, (size_t)r, sizeof(double), cmp);
+    qsort(last, (size_t)r, sizeof(double), cmp);
     printf("self-commissioning default (%s, NFN %dx%dx%d, NNI 4-%d-1, from untrained): median %.1f ns/step "
            "while exciting and identifying, %.1f ns/step learning and compensating (model subtracted; phase %d "
            "at 20 s; %d repeats)\n",
            sizeof(fc_real_t) == 8 ? "double" : "float", cfg.neurofuzzy.nfn.terms[0], cfg.neurofuzzy.nfn.terms[1],
            cfg.neurofuzzy.nfn.terms[2], cfg.neurofuzzy.nni.hidden, excite[r / 2] - model_only[r / 2],
            learn[r / 2] - model_only[r / 2], (int)fc_controller_phase(&c), r);
+    printf("  the step that ends the excitation (the fits and the checks): median %.0f us\n", last[r / 2] * 1e-3);
     if (sink != sink)
         printf("(non-finite)\n");
 }

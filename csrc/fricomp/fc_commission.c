@@ -487,21 +487,29 @@ static fc_real_t fc_commission_residual_var(const fc_commission_t *m)
 
 #define FC_LAG_DELAYS 5         /* delays of 0..4 periods between the dither and the lag */
 #define FC_LAG_STEPS 40         /* lag time constants of 0..FC_LAG_STEPS / 4 periods, in quarter periods */
-#define FC_LAG_SELECT FC_R(4.0) /* a longer lag must fit better than the shortest by more than this x the noise */
+#define FC_LAG_SELECT FC_R(4.0) /* a longer lag must fit better by more than this x one increment's variance */
 #define FC_LAG_MIN_SAMPLES 1000
+#define FC_LAG_SUBSTEPS 8  /* of a period, in the model's response */
+#define FC_LAG_SIMULATED 3 /* periods of it simulated: the pulse and the mean's first period after it */
 
 /* The actuator lag [s] the dither shows. Deconvolving its correlations gives the open-loop velocity response
  * g(i) to a torque impulse, i = 1..FC_LAG_LAGS (E[dw(k) d(k-i)] = sum_j a(j) E[T(k-j) d(k-i)], a the increments
  * of g, causal: a forward substitution). The ARX fit's own response is biased on a coarse encoder (the PI feeds
  * its quantisation noise back into the regressors); this one is not, only noisier. Then a grid fit of
- * g(i) = G h(i - delay), h the velocity response through a lag p = exp(-Ts / tau) and a mechanical decay q:
- * h(1) = 1 - p, h(m + 1) = q h(m) + (1 - p) p^m. The shortest lag whose best fit is within FC_LAG_SELECT x
- * the noise of the best of all is the answer: no lag unless the data show one (the best fit alone found 2-10 ms
- * of lag on lagless plants with a 2^14 encoder). 0 = none shown, or too few samples. */
+ * g(i) = G h(i - delay), h the continuous plant's response to a one-period torque pulse (the zero-order hold)
+ * through a lag tau and a mechanical decay, read at the period's end (an instantaneous reading) or as the
+ * period's mean (an encoder's count difference). The shortest lag whose best fit is within FC_LAG_SELECT x the
+ * variance of one increment's estimate of the best of all is the answer: no lag unless the data show one.
+ * (A discrete lag's response, h(1) = 1 - p with p = exp(-Ts / tau), rises sooner than the held torque's
+ * through the same tau, h(1) = 1 - (tau / Ts) (1 - p); fitted with it, the best lag came out 1.5 x too long,
+ * and a threshold on the whole response's variance, large enough to hide that, found none through a 2^14 or
+ * 2^15 encoder: docs/learning.md, ninth round.) 0 = none shown, or too few samples. */
 static fc_real_t fc_commission_lag(const fc_commission_t *m)
 {
     /* the mechanical decay rates tried [1/s]: B / J of the family and beyond */
-    static const fc_real_t decay[] = {0, 10, 20, 40, 60, 80, 120, 160, 240, 320};
+    static const fc_real_t decay[] = {0,  8,   16,  24,  32,  40,  50,  60,  70,  80,
+                                      95, 110, 125, 140, 160, 180, 205, 235, 270, 320};
+    const fc_real_t hs = FC_R(1.0) / (fc_real_t)FC_LAG_SUBSTEPS; /* the model's substep [periods] */
     fc_real_t a[FC_LAG_LAGS + 1], g[FC_LAG_LAGS + 1], best_sse = INFINITY, sse_of[FC_LAG_STEPS + 1], gg = 0, noise;
     int32_t i, j, t, q, d;
     if (m->lag_n < FC_LAG_MIN_SAMPLES || !(m->r_td[0] > 0) || !(m->d2 > 0))
@@ -518,35 +526,57 @@ static fc_real_t fc_commission_lag(const fc_commission_t *m)
     if (!FC_ISFINITE(gg))
         return 0;
     for (t = 0; t <= FC_LAG_STEPS; ++t) {
-        const fc_real_t p = t > 0 ? FC_EXP(-FC_R(4.0) / (fc_real_t)t) : 0;
+        const fc_real_t tau = (fc_real_t)t / FC_R(4.0); /* [periods] */
+        const fc_real_t ph = t > 0 ? FC_EXP(-hs / tau) : 0, pp = t > 0 ? FC_EXP(-FC_R(1.0) / tau) : 0;
         sse_of[t] = INFINITY;
         for (q = 0; q < (int32_t)(sizeof decay / sizeof decay[0]); ++q) {
-            const fc_real_t qd = FC_EXP(-decay[q] * m->period);
-            fc_real_t h[FC_LAG_LAGS + 1], pm = p;
-            h[0] = 0;
-            h[1] = 1 - p;
-            for (i = 2; i <= FC_LAG_LAGS; ++i) {
-                h[i] = qd * h[i - 1] + (1 - p) * pm;
-                pm *= p;
-            }
-            for (d = 0; d < FC_LAG_DELAYS; ++d) {
-                fc_real_t hg = 0, hh = 0, sse;
-                for (i = 1 + d; i <= FC_LAG_LAGS; ++i) {
-                    hg += h[i - d] * g[i];
-                    hh += h[i - d] * h[i - d];
-                }
-                if (!(hh > 0))
+            const fc_real_t qh = FC_EXP(-decay[q] * m->period * hs), qp = FC_EXP(-decay[q] * m->period);
+            /* h[0]: the velocity at each period's end, h[1]: its mean over the period; ta the lagged torque,
+             * w the velocity, th its integral (units of the pulse and the period; G takes the scale) */
+            fc_real_t h[2][FC_LAG_LAGS + 1], ta = 0, w = 0, th = 0, th_prev = 0;
+            int32_t v, s;
+            h[0][0] = h[1][0] = 0;
+            for (i = 1; i <= FC_LAG_LAGS; ++i) {
+                const fc_real_t u = i == 1 ? FC_R(1.0) : FC_R(0.0);
+                if (i > FC_LAG_SIMULATED) {
+                    /* after the pulse both are sums of p^i and q^i (p, q the lag's and the decay's poles over a
+                     * period), whose recursion this is (also for p = q) */
+                    for (v = 0; v < 2; ++v)
+                        h[v][i] = (pp + qp) * h[v][i - 1] - pp * qp * h[v][i - 2];
                     continue;
-                sse = gg - hg * hg / hh; /* the residual of the least-squares G */
-                if (sse < sse_of[t])
-                    sse_of[t] = sse;
+                }
+                for (s = 0; s < FC_LAG_SUBSTEPS; ++s) {
+                    /* the lagged torque's integral over the substep is exact for the held input; the decay
+                     * over a substep (at most 0.04) is taken by the trapezoid */
+                    const fc_real_t area = u * hs + (ta - u) * tau * (1 - ph);
+                    const fc_real_t w_new = w * qh + area * (1 + qh) / 2;
+                    ta = u + (ta - u) * ph;
+                    th += hs * (w + w_new) / 2;
+                    w = w_new;
+                }
+                h[0][i] = w;
+                h[1][i] = th - th_prev;
+                th_prev = th;
             }
+            for (v = 0; v < 2; ++v)
+                for (d = 0; d < FC_LAG_DELAYS; ++d) {
+                    fc_real_t hg = 0, hh = 0, sse;
+                    for (i = 1 + d; i <= FC_LAG_LAGS; ++i) {
+                        hg += h[v][i - d] * g[i];
+                        hh += h[v][i - d] * h[v][i - d];
+                    }
+                    if (!(hh > 0))
+                        continue;
+                    sse = gg - hg * hg / hh; /* the residual of the least-squares G */
+                    if (sse < sse_of[t])
+                        sse_of[t] = sse;
+                }
         }
         if (sse_of[t] < best_sse)
             best_sse = sse_of[t];
     }
-    /* g(i) sums i per-lag estimates, each of variance about mean(dw^2) / sum(d^2) */
-    noise = FC_LAG_SELECT * (m->dw2 / (fc_real_t)m->lag_n) / m->d2 * (fc_real_t)(FC_LAG_LAGS * (FC_LAG_LAGS + 1) / 2);
+    /* each increment a(i) is estimated with a variance of about mean(dw^2) / sum(d^2) */
+    noise = FC_LAG_SELECT * (m->dw2 / (fc_real_t)m->lag_n) / m->d2;
     for (t = 0; t <= FC_LAG_STEPS; ++t)
         if (sse_of[t] <= best_sse + noise)
             return (fc_real_t)t / FC_R(4.0) * m->period;

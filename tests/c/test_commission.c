@@ -1015,37 +1015,39 @@ static void test_lag_and_lead(void)
     static const int delays[] = {0, 1};
     fc_controller_config_t cc = nf_config();
     fc_nfc_params_t params;
-    int i, d;
+    int i, d, e;
     CHECK(cc.neurofuzzy.lag_lead == 0); /* off but in the recommended configuration */
     CHECK_NEAR(fc_controller_recommended_config(1).neurofuzzy.lag_lead, 0.5, 0);
     cc.neurofuzzy.lag_lead = (fc_real_t)0.5;
-    for (i = 0; i < 3; ++i)
-        for (d = 0; d < 2; ++d) {
-            test_plant_t p;
-            const fc_identification_t *id;
-            double lag, want_lead;
-            plant_init(&p, PJ, PB, 0.3, 0.5);
-            p.tau = taus[i];
-            p.delay = delays[d];
-            p.noise = 0.002;
-            CHECK_STATUS(fc_controller_init(&c, &cc), FC_OK);
-            excite(&c, &p, 20000, TS);
-            CHECK(fc_controller_phase(&c) == FC_PHASE_LEARN);
-            id = fc_controller_identification(&c);
-            lag = (double)id->lag;
-            if (getenv("FC_TEST_VERBOSE"))
-                printf("tau %.1f ms delay %d: lag %.2f ms latency %.1f ms\n", taus[i] * 1e3, delays[d], lag * 1e3,
-                       (double)id->latency * 1e3);
-            /* no lag where there is none (a delay of whole periods is not one); where there is, short of it by up
-             * to 2.5 x (4 ms of lag: 1.75 and 2.25 ms; the family's 5 ms: 2.5), which lag_lead's 0.5 was measured
-             * with (docs/learning.md) */
-            if (taus[i] == 0)
-                CHECK(lag <= 0.5e-3);
-            else
-                CHECK(lag >= 0.4 * taus[i] && lag <= 1.5 * taus[i]);
-            want_lead = (double)cc.neurofuzzy.lag_lead * lag / TS;
-            CHECK_NEAR(c.nfc.lead, want_lead < 3 ? want_lead : 3, 1e-6);
-        }
+    for (e = 0; e < 2; ++e)
+        for (i = 0; i < 3; ++i)
+            for (d = 0; d < 2; ++d) {
+                test_plant_t p;
+                const fc_identification_t *id;
+                double lag, want_lead;
+                plant_init(&p, PJ, PB, 0.3, 0.5);
+                p.tau = taus[i];
+                p.delay = delays[d];
+                p.noise = e ? 0 : 0.002;
+                p.cpr = e ? 262144.0 : 0; /* a 2^18 encoder: the period's mean, not the period's end */
+                CHECK_STATUS(fc_controller_init(&c, &cc), FC_OK);
+                excite(&c, &p, 20000, TS);
+                CHECK(fc_controller_phase(&c) == FC_PHASE_LEARN);
+                id = fc_controller_identification(&c);
+                lag = (double)id->lag;
+                if (getenv("FC_TEST_VERBOSE"))
+                    printf("%s tau %.1f ms delay %d: lag %.2f ms latency %.1f ms\n", e ? "2^18" : "ideal",
+                           taus[i] * 1e3, delays[d], lag * 1e3, (double)id->latency * 1e3);
+                /* no lag where there is none (neither a delay of whole periods nor an encoder's mean over the
+                 * period is one); where there is, 0.9-1.6 x it (2 ms: 2.25-2.5, 4 ms: 4.75-6; over the drives
+                 * family with fine encoders or none, 0.7-1.5 x in 80 % of the cases, docs/learning.md) */
+                if (taus[i] == 0)
+                    CHECK(lag <= 0.25e-3);
+                else
+                    CHECK(lag >= 0.9 * taus[i] && lag <= 1.6 * taus[i]);
+                want_lead = (double)cc.neurofuzzy.lag_lead * lag / TS;
+                CHECK_NEAR(c.nfc.lead, want_lead < 3 ? want_lead : 3, 1e-6);
+            }
     /* the lead on T1 (the last plant: 4 ms, a period of delay): the command is T1 + T2 + the clamped
      * lead x (T1 - T1 of the last sample) */
     {
@@ -1058,7 +1060,7 @@ static void test_lag_and_lead(void)
         p.noise = 0.002;
         CHECK_STATUS(fc_controller_init(&c, &cc), FC_OK);
         excite(&c, &p, 20000, TS);
-        CHECK(c.nfc.lead > 0.5 && c.nfc.lag > 0.001);
+        CHECK(c.nfc.lead > 0.5 && c.nfc.lag > 0.002);
         for (k = 0; k < 2000; ++k) {
             double y = plant_measure(&p, TS), r = sin(6.283185307179586 * 0.25 * (double)k * TS);
             double u = (double)fc_controller_step(&c, (fc_real_t)r, (fc_real_t)y);

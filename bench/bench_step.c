@@ -54,7 +54,7 @@ static void time_recommended(int repeats)
     static fc_controller_t c;
     const fc_controller_config_t cfg = fc_controller_recommended_config(1);
     const int n = 20000;
-    double excite[64], learn[64], model_only[64], last[64];
+    double excite[64], learn[64], model_only[64], last[64], tail[64];
     int r, k;
     volatile fc_real_t sink = 0;
     for (r = 0; r < repeats && r < 64; ++r) {
@@ -64,7 +64,8 @@ static void time_recommended(int repeats)
         if (fc_controller_init(&c, &cfg) != FC_OK)
             return;
         t0 = t1 = now();
-        last[r] = 0;
+        double window[64] = {0};
+        last[r] = tail[r] = 0;
         for (k = 0; k < n; ++k) {
             fc_real_t ref = (fc_real_t)sin(0.0015707963 * (double)k);
             const int exciting = fc_controller_phase(&c) == FC_PHASE_EXCITE;
@@ -76,9 +77,19 @@ static void time_recommended(int repeats)
             if (exciting)
                 ts = now();
             t = fc_controller_step(&c, ref, w);
-            /* the step that ends the excitation evaluates the fits and checks at once: the longest one */
-            if (exciting && fc_controller_phase(&c) != FC_PHASE_EXCITE)
-                last[r] = (now() - ts) * 1e9;
+            if (exciting) {
+                /* the excitation's last 64 steps hold the fit of the actuator lag, one lag of its grid a step,
+                 * and the step that ends it evaluates the ARX fit and the checks */
+                const double dt = (now() - ts) * 1e9;
+                window[k % 64] = dt;
+                if (fc_controller_phase(&c) != FC_PHASE_EXCITE) {
+                    int i;
+                    last[r] = dt;
+                    for (i = 0; i < 64; ++i)
+                        if (window[i] > tail[r])
+                            tail[r] = window[i];
+                }
+            }
             w = model(w, t);
         }
         t2 = now();
@@ -93,13 +104,17 @@ static void time_recommended(int repeats)
     qsort(learn, (size_t)r, sizeof(double), cmp);
     qsort(model_only, (size_t)r, sizeof(double), cmp);
     qsort(last, (size_t)r, sizeof(double), cmp);
+    qsort(tail, (size_t)r, sizeof(double), cmp);
     printf("self-commissioning default (%s, NFN %dx%dx%d, NNI 4-%d-1, from untrained): median %.1f ns/step "
            "while exciting and identifying, %.1f ns/step learning and compensating (model subtracted; phase %d "
            "at 20 s; %d repeats)\n",
            sizeof(fc_real_t) == 8 ? "double" : "float", cfg.neurofuzzy.nfn.terms[0], cfg.neurofuzzy.nfn.terms[1],
            cfg.neurofuzzy.nfn.terms[2], cfg.neurofuzzy.nni.hidden, excite[r / 2] - model_only[r / 2],
            learn[r / 2] - model_only[r / 2], (int)fc_controller_phase(&c), r);
-    printf("  the step that ends the excitation (the fits and the checks): median %.0f us\n", last[r / 2] * 1e-3);
+    printf(
+        "  the step that ends the excitation (the ARX fit's evaluation and the checks): median %.1f us; the longest of "
+        "the excitation's last 64 steps (with the fit of the lag, a lag of its grid a step): median %.1f us\n",
+        last[r / 2] * 1e-3, tail[r / 2] * 1e-3);
     if (sink != sink)
         printf("(non-finite)\n");
 }

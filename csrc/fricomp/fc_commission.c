@@ -325,6 +325,8 @@ static void fc_commission_begin_excitation(fc_commission_t *m)
         m->r_dw[i] = m->r_td[i] = 0;
     m->dw2 = m->d2 = m->w_prev = 0;
     m->lag_n = 0;
+    m->lag_next = -1;
+    m->lag_gg = 0;
 }
 
 void fc_commission_start(fc_commission_t *m)
@@ -486,11 +488,93 @@ static fc_real_t fc_commission_residual_var(const fc_commission_t *m)
 }
 
 #define FC_LAG_DELAYS 5         /* delays of 0..4 periods between the dither and the lag */
-#define FC_LAG_STEPS 40         /* lag time constants of 0..FC_LAG_STEPS / 4 periods, in quarter periods */
 #define FC_LAG_SELECT FC_R(4.0) /* a longer lag must fit better by more than this x one increment's variance */
 #define FC_LAG_MIN_SAMPLES 1000
 #define FC_LAG_SUBSTEPS 8  /* of a period, in the model's response */
 #define FC_LAG_SIMULATED 3 /* periods of it simulated: the pulse and the mean's first period after it */
+
+/* Ends the dither's correlations: the open-loop response g(1..FC_LAG_LAGS) they give (fc_commission_lag), or
+ * lag_gg = NAN when there is none to fit (too few samples, a non-finite sum). */
+static void fc_lag_begin(fc_commission_t *m)
+{
+    fc_real_t a[FC_LAG_LAGS + 1], gg = 0;
+    int32_t i, j;
+    m->lag_next = 0;
+    m->lag_g[0] = a[0] = 0;
+    if (m->lag_n < FC_LAG_MIN_SAMPLES || !(m->r_td[0] > 0) || !(m->d2 > 0)) {
+        m->lag_gg = NAN;
+        return;
+    }
+    for (i = 1; i <= FC_LAG_LAGS; ++i) {
+        fc_real_t r = m->r_dw[i];
+        for (j = 1; j < i; ++j)
+            r -= a[j] * m->r_td[i - j];
+        a[i] = r / m->r_td[0];
+        m->lag_g[i] = m->lag_g[i - 1] + a[i];
+        gg += m->lag_g[i] * m->lag_g[i];
+    }
+    m->lag_gg = FC_ISFINITE(gg) ? gg : NAN;
+}
+
+/* The best residual of the grid's next lag, tau = lag_next / 4 periods, over the decays, the delays and the two
+ * readings (fc_commission_lag). */
+static void fc_lag_fit_next(fc_commission_t *m)
+{
+    /* the mechanical decay rates tried [1/s]: B / J of the family and beyond */
+    static const fc_real_t decay[] = {0,  8,   16,  24,  32,  40,  50,  60,  70,  80,
+                                      95, 110, 125, 140, 160, 180, 205, 235, 270, 320};
+    const fc_real_t hs = FC_R(1.0) / (fc_real_t)FC_LAG_SUBSTEPS; /* the model's substep [periods] */
+    const int32_t t = m->lag_next++;
+    const fc_real_t tau = (fc_real_t)t / FC_R(4.0); /* [periods] */
+    const fc_real_t ph = t > 0 ? FC_EXP(-hs / tau) : 0, pp = t > 0 ? FC_EXP(-FC_R(1.0) / tau) : 0;
+    const fc_real_t *g = m->lag_g;
+    fc_real_t best = INFINITY;
+    int32_t i, q, d;
+    for (q = 0; q < (int32_t)(sizeof decay / sizeof decay[0]); ++q) {
+        const fc_real_t qh = FC_EXP(-decay[q] * m->period * hs), qp = FC_EXP(-decay[q] * m->period);
+        /* h[0]: the velocity at each period's end, h[1]: its mean over the period; ta the lagged torque,
+         * w the velocity, th its integral (units of the pulse and the period; G takes the scale) */
+        fc_real_t h[2][FC_LAG_LAGS + 1], ta = 0, w = 0, th = 0, th_prev = 0;
+        int32_t v, s;
+        h[0][0] = h[1][0] = 0;
+        for (i = 1; i <= FC_LAG_LAGS; ++i) {
+            const fc_real_t u = i == 1 ? FC_R(1.0) : FC_R(0.0);
+            if (i > FC_LAG_SIMULATED) {
+                /* after the pulse both are sums of p^i and q^i (p, q the lag's and the decay's poles over a
+                 * period), whose recursion this is (also for p = q) */
+                for (v = 0; v < 2; ++v)
+                    h[v][i] = (pp + qp) * h[v][i - 1] - pp * qp * h[v][i - 2];
+                continue;
+            }
+            for (s = 0; s < FC_LAG_SUBSTEPS; ++s) {
+                /* the lagged torque's integral over the substep is exact for the held input; the decay
+                 * over a substep (at most 0.04) is taken by the trapezoid */
+                const fc_real_t area = u * hs + (ta - u) * tau * (1 - ph);
+                const fc_real_t w_new = w * qh + area * (1 + qh) / 2;
+                ta = u + (ta - u) * ph;
+                th += hs * (w + w_new) / 2;
+                w = w_new;
+            }
+            h[0][i] = w;
+            h[1][i] = th - th_prev;
+            th_prev = th;
+        }
+        for (v = 0; v < 2; ++v)
+            for (d = 0; d < FC_LAG_DELAYS; ++d) {
+                fc_real_t hg = 0, hh = 0, sse;
+                for (i = 1 + d; i <= FC_LAG_LAGS; ++i) {
+                    hg += h[v][i - d] * g[i];
+                    hh += h[v][i - d] * h[v][i - d];
+                }
+                if (!(hh > 0))
+                    continue;
+                sse = m->lag_gg - hg * hg / hh; /* the residual of the least-squares G */
+                if (sse < best)
+                    best = sse;
+            }
+    }
+    m->lag_sse[t] = best;
+}
 
 /* The actuator lag [s] the dither shows. Deconvolving its correlations gives the open-loop velocity response
  * g(i) to a torque impulse, i = 1..FC_LAG_LAGS (E[dw(k) d(k-i)] = sum_j a(j) E[T(k-j) d(k-i)], a the increments
@@ -504,81 +588,23 @@ static fc_real_t fc_commission_residual_var(const fc_commission_t *m)
  * through the same tau, h(1) = 1 - (tau / Ts) (1 - p); fitted with it, the best lag came out 1.5 x too long,
  * and a threshold on the whole response's variance, large enough to hide that, found none through a 2^14 or
  * 2^15 encoder: docs/learning.md, ninth round.) 0 = none shown, or too few samples. */
-static fc_real_t fc_commission_lag(const fc_commission_t *m)
+static fc_real_t fc_commission_lag(fc_commission_t *m)
 {
-    /* the mechanical decay rates tried [1/s]: B / J of the family and beyond */
-    static const fc_real_t decay[] = {0,  8,   16,  24,  32,  40,  50,  60,  70,  80,
-                                      95, 110, 125, 140, 160, 180, 205, 235, 270, 320};
-    const fc_real_t hs = FC_R(1.0) / (fc_real_t)FC_LAG_SUBSTEPS; /* the model's substep [periods] */
-    fc_real_t a[FC_LAG_LAGS + 1], g[FC_LAG_LAGS + 1], best_sse = INFINITY, sse_of[FC_LAG_STEPS + 1], gg = 0, noise;
-    int32_t i, j, t, q, d;
-    if (m->lag_n < FC_LAG_MIN_SAMPLES || !(m->r_td[0] > 0) || !(m->d2 > 0))
+    fc_real_t best_sse = INFINITY, noise;
+    int32_t t;
+    if (m->lag_next < 0)
+        fc_lag_begin(m);
+    if (!FC_ISFINITE(m->lag_gg))
         return 0;
-    g[0] = a[0] = 0;
-    for (i = 1; i <= FC_LAG_LAGS; ++i) {
-        fc_real_t r = m->r_dw[i];
-        for (j = 1; j < i; ++j)
-            r -= a[j] * m->r_td[i - j];
-        a[i] = r / m->r_td[0];
-        g[i] = g[i - 1] + a[i];
-        gg += g[i] * g[i];
-    }
-    if (!FC_ISFINITE(gg))
-        return 0;
-    for (t = 0; t <= FC_LAG_STEPS; ++t) {
-        const fc_real_t tau = (fc_real_t)t / FC_R(4.0); /* [periods] */
-        const fc_real_t ph = t > 0 ? FC_EXP(-hs / tau) : 0, pp = t > 0 ? FC_EXP(-FC_R(1.0) / tau) : 0;
-        sse_of[t] = INFINITY;
-        for (q = 0; q < (int32_t)(sizeof decay / sizeof decay[0]); ++q) {
-            const fc_real_t qh = FC_EXP(-decay[q] * m->period * hs), qp = FC_EXP(-decay[q] * m->period);
-            /* h[0]: the velocity at each period's end, h[1]: its mean over the period; ta the lagged torque,
-             * w the velocity, th its integral (units of the pulse and the period; G takes the scale) */
-            fc_real_t h[2][FC_LAG_LAGS + 1], ta = 0, w = 0, th = 0, th_prev = 0;
-            int32_t v, s;
-            h[0][0] = h[1][0] = 0;
-            for (i = 1; i <= FC_LAG_LAGS; ++i) {
-                const fc_real_t u = i == 1 ? FC_R(1.0) : FC_R(0.0);
-                if (i > FC_LAG_SIMULATED) {
-                    /* after the pulse both are sums of p^i and q^i (p, q the lag's and the decay's poles over a
-                     * period), whose recursion this is (also for p = q) */
-                    for (v = 0; v < 2; ++v)
-                        h[v][i] = (pp + qp) * h[v][i - 1] - pp * qp * h[v][i - 2];
-                    continue;
-                }
-                for (s = 0; s < FC_LAG_SUBSTEPS; ++s) {
-                    /* the lagged torque's integral over the substep is exact for the held input; the decay
-                     * over a substep (at most 0.04) is taken by the trapezoid */
-                    const fc_real_t area = u * hs + (ta - u) * tau * (1 - ph);
-                    const fc_real_t w_new = w * qh + area * (1 + qh) / 2;
-                    ta = u + (ta - u) * ph;
-                    th += hs * (w + w_new) / 2;
-                    w = w_new;
-                }
-                h[0][i] = w;
-                h[1][i] = th - th_prev;
-                th_prev = th;
-            }
-            for (v = 0; v < 2; ++v)
-                for (d = 0; d < FC_LAG_DELAYS; ++d) {
-                    fc_real_t hg = 0, hh = 0, sse;
-                    for (i = 1 + d; i <= FC_LAG_LAGS; ++i) {
-                        hg += h[v][i - d] * g[i];
-                        hh += h[v][i - d] * h[v][i - d];
-                    }
-                    if (!(hh > 0))
-                        continue;
-                    sse = gg - hg * hg / hh; /* the residual of the least-squares G */
-                    if (sse < sse_of[t])
-                        sse_of[t] = sse;
-                }
-        }
-        if (sse_of[t] < best_sse)
-            best_sse = sse_of[t];
-    }
+    while (m->lag_next <= FC_LAG_STEPS) /* what the last samples of an excitation cut short left */
+        fc_lag_fit_next(m);
+    for (t = 0; t <= FC_LAG_STEPS; ++t)
+        if (m->lag_sse[t] < best_sse)
+            best_sse = m->lag_sse[t];
     /* each increment a(i) is estimated with a variance of about mean(dw^2) / sum(d^2) */
     noise = FC_LAG_SELECT * (m->dw2 / (fc_real_t)m->lag_n) / m->d2;
     for (t = 0; t <= FC_LAG_STEPS; ++t)
-        if (sse_of[t] <= best_sse + noise)
+        if (m->lag_sse[t] <= best_sse + noise)
             return (fc_real_t)t / FC_R(4.0) * m->period;
     return 0;
 }
@@ -766,7 +792,7 @@ int32_t fc_commission_record(fc_commission_t *m, fc_real_t measured, fc_real_t t
         /* the dither's correlations, over the same settled samples (and the same gaps) as the residual: what it
          * drew is independent of everything before it, so E[dw(k) d(k-i)] and E[T(k) d(k-i)] carry the open-loop
          * response however the PI feeds the sensor's noise back into T (fc_commission_lag) */
-        if (m->history >= FC_ARX_TORQUE_LAGS + 1 &&
+        if (m->history >= FC_ARX_TORQUE_LAGS + 1 && m->lag_next < 0 &&
             m->done > (m->excite_samples / 2 < m->second_samples ? m->excite_samples / 2 : m->second_samples)) {
             const fc_real_t dw = measured - m->w_prev;
             m->r_td[0] += torque * dither;
@@ -794,6 +820,14 @@ int32_t fc_commission_record(fc_commission_t *m, fc_real_t measured, fc_real_t t
             ++m->history;
     } else
         m->history = 0;
+    /* the fit of the lag, one lag of its grid a sample over the excitation's last FC_LAG_STEPS + 2 samples:
+     * all at once it made the sample that ends the excitation about 15 x longer (docs/firmware.md) */
+    if (m->done >= m->excite_samples - (FC_LAG_STEPS + 2)) {
+        if (m->lag_next < 0)
+            fc_lag_begin(m);
+        else if (m->lag_next <= FC_LAG_STEPS && FC_ISFINITE(m->lag_gg))
+            fc_lag_fit_next(m);
+    }
     if (m->done >= m->excite_samples) {
         fc_commission_finish(m, fc_commission_evaluate(m));
         return 1;

@@ -84,6 +84,7 @@ typedef enum {
 #define FC_COMMISSION_FROZEN_FACTOR 10   /**< a reading frozen this x frozen_time stops the excitation */
 #define FC_ARX_PARAMS 10                 /**< c_1, c_2, b_1..b_6, f, d */
 #define FC_LAG_LAGS 16                   /**< lags of the dither's correlations the actuator lag is fitted on */
+#define FC_LAG_STEPS 40                  /**< the lags tried are 0..FC_LAG_STEPS / 4 periods, in quarter periods */
 #define FC_COMMISSION_HORIZON_MAX 1000   /**< samples of impulse response examined at most */
 #define FC_COMMISSION_TIME_MAX 1000000   /**< [s] bound of excite_time, learn_time and frozen_time */
 #define FC_PLAUSIBILITY_HOLD_MAX 1000000 /**< bound of hold_samples */
@@ -258,6 +259,11 @@ typedef struct {
     fc_real_t dither_past[FC_LAG_LAGS];
     fc_real_t r_dw[FC_LAG_LAGS + 1], r_td[FC_LAG_LAGS + 1], dw2, d2, w_prev;
     int64_t lag_n;
+    /* the fit of the lag, one lag of the grid a sample over the excitation's last samples: the response the
+     * correlations gave (NAN: none to fit), its sum of squares, each lag's best residual, and the next lag to
+     * fit (-1: the correlations still accumulate) */
+    fc_real_t lag_g[FC_LAG_LAGS + 1], lag_gg, lag_sse[FC_LAG_STEPS + 1];
+    int32_t lag_next;
 } fc_commission_t;
 
 /** Defaults as documented per field (enable = 0). */

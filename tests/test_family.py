@@ -284,3 +284,27 @@ def test_the_kick_after_a_breakaway_is_where_the_maximum_error_is_lost():
     assert 0.7 * a["neurofuzzy"] < kick < 1.3 * a["neurofuzzy"]
     led = mod.anatomy(4, 117)
     assert led["pi"] == a["pi"] and led["neurofuzzy"] < a["pi"] < a["neurofuzzy"]
+
+
+def test_the_fit_of_the_actuator_lag_follows_the_familys_true_lag():
+    """docs/learning.md, ninth round: commissioning's fit of the current-loop lag (identification["lag"]), run
+    through the excitation of seed 2's 200 family cases (bench/lag_fit.py), against each case's true tau. With
+    the ideal sensor or 2^16-2^20 encoders the lags above 1 ms come out 0.9-1.15 x tau at the median, and the
+    lagless plants' (tau < 0.5 ms) at most 1 ms in 90 % of them; through 2^14-2^15 encoders about half of tau,
+    found in most cases. The eighth round's fit gave medians of 0.46, 0.37 and 0 there."""
+    mod = bench_scripts.load("lag_fit")
+    rows = [mod.identified((2, case)) for case in range(200)]
+    rows = [r for r in rows if r["lag"] is not None]
+    assert len(rows) >= 195
+    for name, member in mod.CLASSES.items():
+        sub = [r for r in rows if member(r["bits"])]
+        ratio = np.array([r["lag"] / r["tau"] for r in sub if r["tau"] > 1e-3])
+        lagless = np.array([r["lag"] for r in sub if r["tau"] < 0.5e-3])
+        assert ratio.size >= 20 and lagless.size >= 3, name
+        if name.startswith("2^14"):
+            assert 0.3 <= np.median(ratio) <= 1.0, (name, np.median(ratio))
+            assert np.mean(ratio == 0) <= 0.2, name
+        else:
+            assert 0.9 <= np.median(ratio) <= 1.15, (name, np.median(ratio))
+            assert np.quantile(ratio, 0.9) <= 1.8, name
+        assert np.quantile(lagless, 0.9) <= 1e-3, name

@@ -548,7 +548,7 @@ static void fc_lag_fit_next(fc_commission_t *m)
             }
             for (s = 0; s < FC_LAG_SUBSTEPS; ++s) {
                 /* the lagged torque's integral over the substep is exact for the held input; the decay
-                 * over a substep (at most 0.04) is taken by the trapezoid */
+                 * over a substep (at most 0.04 at 1 kHz) is taken by the trapezoid */
                 const fc_real_t area = u * hs + (ta - u) * tau * (1 - ph);
                 const fc_real_t w_new = w * qh + area * (1 + qh) / 2;
                 ta = u + (ta - u) * ph;
@@ -585,7 +585,7 @@ static void fc_lag_fit_next(fc_commission_t *m)
  * period's mean (an encoder's count difference). The shortest lag whose best fit is within FC_LAG_SELECT x the
  * variance of one increment's estimate of the best of all is the answer: no lag unless the data show one.
  * (A discrete lag's response, h(1) = 1 - p with p = exp(-Ts / tau), rises sooner than the held torque's
- * through the same tau, h(1) = 1 - (tau / Ts) (1 - p); fitted with it, the best lag came out 1.5 x too long,
+ * through the same tau, h(1) = 1 - (tau / Ts) (1 - p); fitted with it, the best lag came out 1-1.9 x too long,
  * and a threshold on the whole response's variance, large enough to hide that, found none through a 2^14 or
  * 2^15 encoder: docs/learning.md, ninth round.) 0 = none shown, or too few samples. */
 static fc_real_t fc_commission_lag(fc_commission_t *m)

@@ -286,7 +286,7 @@ def test_the_kick_after_a_breakaway_is_where_the_maximum_error_is_lost():
     assert led["pi"] == a["pi"] and led["neurofuzzy"] < a["pi"] < a["neurofuzzy"]
 
 
-def test_the_fit_of_the_actuator_lag_follows_the_familys_true_lag():
+def test_the_fit_of_the_actuator_lag_follows_the_familys_true_lag(capsys):
     """docs/learning.md, ninth round: commissioning's fit of the current-loop lag (identification["lag"]), run
     through the excitation of seed 2's 200 family cases (bench/lag_fit.py), against each case's true tau. With
     the ideal sensor or 2^16-2^20 encoders the lags above 1 ms come out 0.9-1.15 x tau at the median, and the
@@ -308,3 +308,6 @@ def test_the_fit_of_the_actuator_lag_follows_the_familys_true_lag():
             assert 0.9 <= np.median(ratio) <= 1.15, (name, np.median(ratio))
             assert np.quantile(ratio, 0.9) <= 1.8, name
         assert np.quantile(lagless, 0.9) <= 1e-3, name
+    assert mod.main(["--seeds", "2", "--cases", "12", "--workers", "1"]) == 0
+    out = capsys.readouterr().out
+    assert "| ideal sensor |" in out and "| 2^16-2^20 encoders |" in out

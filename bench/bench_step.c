@@ -65,19 +65,22 @@ static void time_recommended(int repeats)
             return;
         t0 = t1 = now();
         double window[64] = {0};
+        /* only the excitation's last 64 steps are clocked one by one: clocking every step would add two
+         * clock reads to the per-phase figures above */
+        const long clocked_from = (long)((double)cfg.neurofuzzy.commission.excite_time / (double)cfg.period + 0.5) - 64;
         last[r] = tail[r] = 0;
         for (k = 0; k < n; ++k) {
             fc_real_t ref = (fc_real_t)sin(0.0015707963 * (double)k);
-            const int exciting = fc_controller_phase(&c) == FC_PHASE_EXCITE;
+            const int exciting = fc_controller_phase(&c) == FC_PHASE_EXCITE, clocked = exciting && k >= clocked_from;
             double ts = 0;
             if (!switched && !exciting) {
                 t1 = now();
                 switched = k;
             }
-            if (exciting)
+            if (clocked)
                 ts = now();
             t = fc_controller_step(&c, ref, w);
-            if (exciting) {
+            if (clocked) {
                 /* the excitation's last 64 steps hold the fit of the actuator lag, one lag of its grid a step,
                  * and the step that ends it evaluates the ARX fit and the checks */
                 const double dt = (now() - ts) * 1e9;

@@ -229,21 +229,22 @@ def test_the_wider_draw_widens_the_family_and_runs(capsys):
     assert "of 2 cases flagged" in capsys.readouterr().out
 
 
-def test_the_wider_draws_heavy_coarse_case_fails_identification_by_the_dither(capsys):
+def test_the_wider_draws_heavy_coarse_case_is_not_called_a_wiring_fault(capsys):
     """docs/learning.md, beyond the family: case 38 (J x8.6, 9.5 ms lag, 3 periods of delay, 2^14 encoder) is
-    wired the right way round, yet its fit comes out negative (GAIN_SIGN) with the default 1 N·m dither and
-    stays PI; with 0.5 N·m it passes, compensates, and identifies a gain far from Ts / J."""
+    wired the right way round, yet its fit comes out negative 1.5 s into the excitation. That was GAIN_SIGN, the
+    drive left as a PI; now the torque's work on the shaft (fc_commission.c) says the wiring is right, the
+    excitation goes on, and it compensates at a fraction of PI's RMS, with the default dither and with 0.5 N·m."""
     mod = bench_scripts.load("beyond_family")
-    assert mod.main(["--only", "38", "--workers", "1"]) == 0
-    out = capsys.readouterr().out
-    assert "38: J×8.56" in out and "| FAILED (GAIN_SIGN), RMS x1.00" in out and "1 of 1 cases flagged" in out
-    assert mod.main(["--only", "38", "--workers", "1", "--excite-dither", "0.5"]) == 0
-    out = capsys.readouterr().out
-    assert "| COMPENSATE, RMS x0." in out and "0 of 1 cases flagged" in out
+    for dither in ([], ["--excite-dither", "0.5"]):
+        assert mod.main(["--only", "38", "--workers", "1", *dither]) == 0
+        out = capsys.readouterr().out
+        assert "38: J×8.56" in out and "| COMPENSATE, RMS x0." in out and "0 of 1 cases flagged" in out
+        rms = float(out.split("RMS x")[1].split(",")[0])
+        assert rms < 0.5
     p = mod.draw(7, 38)
     ts_over_j = 0.001 / mc.family_plant(p).inertia
     gain = float(out.split("identified gain ")[1].split()[0])
-    assert gain > 10 * ts_over_j  # the fit that passes is no closer to the plant than the one that failed
+    assert gain > 5 * ts_over_j  # what passes is no model of the plant's first sample: the learning copes anyway
 
 
 def test_the_ablation_script_builds_every_variant_and_prints_the_ratios(capsys):

@@ -390,3 +390,59 @@ def test_a_plant_that_cannot_be_identified_ends_in_pi_with_a_named_fault():
     after = loop.run(fc.reference.sine(4.0, 0.001))
     assert np.all(after.t2 == 0)  # it does not compensate with a model it does not trust
     assert res.first_nonfinite() is None and np.all(np.isfinite(after.torque))
+
+
+class EncoderMotor:
+    """J dw/dt = T_a - B w - friction, T_a the command through `delay` periods and a first-order lag, read by an
+    encoder of `counts` per revolution (its count difference over the period; 0 = the exact speed) plus 2 mrad/s of
+    Gaussian noise; `sign` -1 wires the torque the wrong way round. Explicit Euler in 10 substeps, the friction Coulomb with a Stribeck peak that
+    holds the shaft while the net torque is below it: a plant of its own, not fricomp's."""
+
+    def __init__(self, inertia, damping, counts, lag=0.0, delay=0, sign=1, period=0.001):
+        self.J, self.B, self.lag, self.sign, self.period = inertia, damping, lag, sign, period
+        self.q = 2 * np.pi / counts if counts else 0.0
+        self.w = self.position = self.applied = 0.0
+        self.queue, self.count = [0.0] * delay, 0.0
+        self.noise = np.random.default_rng(1)
+
+    def step(self, torque):
+        self.queue.append(self.sign * torque)
+        command, h = self.queue.pop(0), self.period / 10
+        for _ in range(10):
+            self.applied += (command - self.applied) * (h / self.lag if self.lag > h else 1.0)
+            drive = self.applied - self.B * self.w
+            if self.w == 0 and abs(drive) <= 0.45:
+                continue
+            f = np.sign(self.w or drive) * (0.3 + 0.15 * np.exp(-((self.w / 0.05) ** 2)))
+            w = self.w + h * (drive - f) / self.J
+            self.w = 0.0 if self.w != 0 and np.sign(w) != np.sign(self.w) else w
+            self.position += h * self.w
+        measured = self.w
+        if self.q:
+            count = np.floor(self.position / self.q)
+            measured, self.count = (count - self.count) * self.q / self.period, count
+        return measured + 0.002 * self.noise.standard_normal()
+
+
+@pytest.mark.parametrize(
+    ("inertia", "damping", "counts", "lag", "delay"),
+    [(0.0143, 9.4, 0, 0.0, 0), (0.123, 9.4, 2**14, 0.005, 2), (0.0143, 18.8, 2**14, 0.0, 0), (0.043, 37.5, 2**16, 0.005, 2)],
+    ids=["ideal", "heavy-coarse-lagged", "coarse", "lagged"],
+)
+def test_torque_wired_the_wrong_way_round_is_named_so_within_two_seconds(inertia, damping, counts, lag, delay):
+    """GAIN_SIGN needs the torque's work on the shaft to agree with the fitted response (fc_commission.c): wired the
+    wrong way round, the shaft runs against the torque, and the excitation still stops on the early sign check with
+    the wiring named, on light and heavy, lagged and delayed plants read through coarse encoders. They are damped
+    10-80 x the paper's B, so that the reversed loop does not run away (a lighter damping ends in RUNAWAY, as
+    tests/c/test_commission.c checks). Wired the right way round the same plants commission."""
+    for sign in (-1, 1):
+        motor = EncoderMotor(inertia, damping, counts, lag, delay, sign)
+        rt, measured, k = fc.ControllerRuntime(presets.neurofuzzy_controller(1), 0.001), 0.0, 0
+        while k < 11000 and rt.phase in (fc.Phase.NONE, fc.Phase.EXCITE):
+            measured = motor.step(rt.step(reference=0.0, measured=measured))
+            k += 1
+        if sign < 0:
+            assert rt.phase == fc.Phase.FAILED and rt.commission_reason == fc.CommissionReason.GAIN_SIGN
+            assert k <= 2000 and fc.Fault.IDENTIFICATION in rt.faults
+        else:
+            assert rt.phase == fc.Phase.LEARN and rt.commission_reason == fc.CommissionReason.OK

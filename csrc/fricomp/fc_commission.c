@@ -318,7 +318,7 @@ static void fc_commission_begin_excitation(fc_commission_t *m)
     m->runaway_signs = 0;
     m->saturated_total = m->saturated_flips = 0;
     m->saturated_sign = m->bang_windows = 0;
-    m->res_sum2 = m->t_mean = m->t_m2 = m->w_mean = m->w_m2 = m->jac_sum = 0;
+    m->res_sum2 = m->t_mean = m->t_m2 = m->w_mean = m->w_m2 = m->tw = m->jac_sum = 0;
     for (i = 0; i < FC_LAG_LAGS; ++i)
         m->dither_past[i] = 0;
     for (i = 0; i <= FC_LAG_LAGS; ++i)
@@ -609,6 +609,21 @@ static fc_real_t fc_commission_lag(fc_commission_t *m)
     return 0;
 }
 
+/* Whether the torque did work on the shaft over the excitation: sum T w above FC_SIGN_CORRELATION x its bound
+ * sqrt(sum T^2 sum w^2). The fitted response's second opinion before a wiring fault is named. The fit regresses on a
+ * speed that the PI feeds back into the torque, and through a coarse encoder that feedback of the quantisation noise
+ * biased it to a significantly negative response on a heavy plant wired the right way round (J x 8.6 through a
+ * 2^14 encoder; docs/learning.md); there the torque's work was +0.70 of its bound. Torque wired the wrong way round
+ * drives the shaft against itself: -0.68 or below on every reversed plant tried (heavy, damped, lagged, delayed,
+ * coarsely read), as for a passive plant the torque it gets, not the one commanded, does the work. */
+#define FC_SIGN_CORRELATION FC_R(0.1)
+static int32_t fc_torque_drives_shaft(const fc_commission_t *m)
+{
+    const fc_real_t n = (fc_real_t)m->stat_n, tt = m->t_m2 + n * m->t_mean * m->t_mean,
+                    ww = m->w_m2 + n * m->w_mean * m->w_mean;
+    return m->tw > FC_SIGN_CORRELATION * FC_SQRT(tt * ww);
+}
+
 static fc_commission_reason_t fc_commission_evaluate(fc_commission_t *m)
 {
     fc_identification_t *id = &m->ident;
@@ -645,7 +660,8 @@ static fc_commission_reason_t fc_commission_evaluate(fc_commission_t *m)
         !FC_ISFINITE(id->residual_std) || !FC_ISFINITE(id->nni_jacobian))
         return FC_COMMISSION_NONFINITE;
     if (!(id->gain > 0) || !(id->horizon_gain > 0))
-        return FC_COMMISSION_GAIN_SIGN;
+        /* a shaft that followed the torque is not wired the wrong way round: the fit is what failed */
+        return fc_torque_drives_shaft(m) ? FC_COMMISSION_GAIN_UNCERTAIN : FC_COMMISSION_GAIN_SIGN;
     if (id->horizon_gain < c->gain_min || id->horizon_gain > c->gain_max)
         return FC_COMMISSION_GAIN_RANGE;
     if (id->gain_std > c->max_gain_uncertainty * id->gain)
@@ -765,6 +781,7 @@ int32_t fc_commission_record(fc_commission_t *m, fc_real_t measured, fc_real_t t
         d = torque - m->t_mean;
         m->t_mean += d / (fc_real_t)m->stat_n;
         m->t_m2 += d * (torque - m->t_mean);
+        m->tw += torque * measured;
         d = measured - m->w_mean;
         m->w_mean += d / (fc_real_t)m->stat_n;
         m->w_m2 += d * (measured - m->w_mean);
@@ -839,7 +856,8 @@ int32_t fc_commission_record(fc_commission_t *m, fc_real_t measured, fc_real_t t
         fc_real_t peak, one, sum, grad[FC_ARX_PARAMS], sum_grad[FC_ARX_PARAMS], res_var = fc_commission_residual_var(m);
         int32_t lag;
         fc_arx_response(m, fc_commission_horizon(m), &peak, &lag, &one, &sum, grad, sum_grad);
-        if (FC_ISFINITE(res_var) && sum + 3 * FC_SQRT(fc_quadratic(m, sum_grad) * res_var) < 0) {
+        if (FC_ISFINITE(res_var) && sum + 3 * FC_SQRT(fc_quadratic(m, sum_grad) * res_var) < 0 &&
+            !fc_torque_drives_shaft(m)) {
             fc_commission_evaluate(m);
             fc_commission_finish(m, FC_COMMISSION_GAIN_SIGN);
             return 1;

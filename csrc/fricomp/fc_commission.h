@@ -253,6 +253,7 @@ typedef struct {
     int32_t saturated_sign;  /**< the limit (+1, -1) of T1's last saturated sample; 0 = none yet */
     int32_t bang_windows;    /**< retune windows on end in which T1 banged between the torque limits */
     fc_real_t res_sum2, t_mean, t_m2, w_mean, w_m2, jac_sum;
+    fc_real_t tw; /**< sum of torque x speed over the same samples [N·m·rad/s]: the torque's work on the shaft */
     fc_real_t u_scale, y_scale;
     /* the dither's correlations for the lag: d(k-1)..d(k-FC_LAG_LAGS), sum dw(k) d(k-i), sum T(k) d(k-i),
      * sum dw^2 and sum d^2 over lag_n samples, and w(k-1) */

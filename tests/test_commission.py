@@ -760,6 +760,18 @@ def test_the_wrong_way_script_runs(capsys):
     assert int(off.split("|")[4]) > 100
 
 
+def test_the_reversed_wiring_script_names_every_reversed_motor_and_no_right_one(capsys):
+    """bench/reversed_wiring.py --quick (docs/commissioning.md): its own numpy motors, J x 1 and 8.6, heavily
+    damped, ideal and 2^14 and 2^16 encoders, with and without a lag and a delay. Wired the wrong way round each
+    stops on the early sign check with GAIN_SIGN; wired right none is called reversed."""
+    mod = bench_scripts.load("reversed_wiring")
+    assert mod.main(["--quick"]) == 0
+    out = capsys.readouterr().out
+    assert "wired the wrong way round (24): 24 FAILED (GAIN_SIGN) at 1.5 s" in out
+    right = next(r for r in out.splitlines() if r.startswith("wired right (24)"))
+    assert "GAIN_SIGN" not in right and "LEARN (OK)" in right
+
+
 def _half_rise_sample(inertia, damping, lag, delay, period, horizon):
     """The first i at which the exact zero-order-hold impulse response dw(k+i)/dT(k) of the linear motor
     (J dw/dt = T_a - B w, lag T_a' = (T - T_a) / lag, the command `delay` periods late) reaches half its peak

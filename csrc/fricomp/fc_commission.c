@@ -327,6 +327,12 @@ static void fc_commission_begin_excitation(fc_commission_t *m)
     m->lag_n = 0;
     m->lag_next = -1;
     m->lag_gg = 0;
+    /* never read before fc_lag_begin and fc_lag_fit_next write them; zeroed so that an excitation started again
+     * holds nothing of the last one */
+    for (i = 0; i <= FC_LAG_LAGS; ++i)
+        m->lag_g[i] = 0;
+    for (i = 0; i <= FC_LAG_STEPS; ++i)
+        m->lag_sse[i] = 0;
 }
 
 void fc_commission_start(fc_commission_t *m)
@@ -775,6 +781,9 @@ int32_t fc_commission_record(fc_commission_t *m, fc_real_t measured, fc_real_t t
     else if (m->skip > 0)
         --m->skip;
     if (usable && m->skip == 0) {
+        /* the fit has settled: after 1 s, or the second half of a shorter excitation */
+        const int32_t settled =
+            m->done > (m->excite_samples / 2 < m->second_samples ? m->excite_samples / 2 : m->second_samples);
         fc_real_t d;
         ++m->stat_n;
         /* Welford's running mean and sum of squared deviations */
@@ -800,8 +809,8 @@ int32_t fc_commission_record(fc_commission_t *m, fc_real_t measured, fc_real_t t
             phi[8] = fc_sgn(m->y_past[0]);
             phi[9] = 1;
             err = fc_rls_update(m, phi, y - m->y_past[0]);
-            /* residual once the fit has settled: after 1 s, or the second half of a shorter excitation */
-            if (m->done > (m->excite_samples / 2 < m->second_samples ? m->excite_samples / 2 : m->second_samples)) {
+            /* the residual once the fit has settled */
+            if (settled) {
                 m->res_sum2 += err * err;
                 ++m->fit_n;
             }
@@ -809,8 +818,7 @@ int32_t fc_commission_record(fc_commission_t *m, fc_real_t measured, fc_real_t t
         /* the dither's correlations, over the same settled samples (and the same gaps) as the residual: what it
          * drew is independent of everything before it, so E[dw(k) d(k-i)] and E[T(k) d(k-i)] carry the open-loop
          * response however the PI feeds the sensor's noise back into T (fc_commission_lag) */
-        if (m->history >= FC_ARX_TORQUE_LAGS + 1 && m->lag_next < 0 &&
-            m->done > (m->excite_samples / 2 < m->second_samples ? m->excite_samples / 2 : m->second_samples)) {
+        if (m->history >= FC_ARX_TORQUE_LAGS + 1 && m->lag_next < 0 && settled) {
             const fc_real_t dw = measured - m->w_prev;
             m->r_td[0] += torque * dither;
             for (i = 0; i < FC_LAG_LAGS; ++i) {

@@ -288,11 +288,13 @@ def test_the_kick_after_a_breakaway_is_where_the_maximum_error_is_lost():
 
 
 def test_the_fit_of_the_actuator_lag_follows_the_familys_true_lag(capsys):
-    """docs/learning.md, ninth round: commissioning's fit of the current-loop lag (identification["lag"]), run
-    through the excitation of seed 2's 200 family cases (bench/lag_fit.py), against each case's true tau. With
-    the ideal sensor or 2^16-2^20 encoders the lags above 1 ms come out 0.9-1.15 x tau at the median, and the
-    lagless plants' (tau < 0.5 ms) at most 1 ms in 90 % of them; through 2^14-2^15 encoders about half of tau,
-    found in most cases. The eighth round's fit gave medians of 0.46, 0.37 and 0 there."""
+    """docs/learning.md, ninth and tenth rounds: commissioning's fit of the current-loop lag
+    (identification["lag"]), run through the excitation of seed 2's 200 family cases (bench/lag_fit.py), against
+    each case's true tau. With the ideal sensor or 2^16-2^20 encoders the lags above 1 ms come out 0.85-1.15 x tau
+    at the median; through 2^14-2^15 encoders about half of tau, found in most cases. No lagless plant's
+    (tau < 0.5 ms) is found above 0.5 ms: the fit over the rise only (the tenth round's window) no longer trades
+    the lag for the decay's shape, which found up to 2.75 ms there (1.5 ms through a 2^14 encoder, where its lead
+    cost RMS). The eighth round's fit gave medians of 0.46, 0.37 and 0."""
     mod = bench_scripts.load("lag_fit")
     rows = [mod.identified((2, case)) for case in range(200)]
     rows = [r for r in rows if r["lag"] is not None]
@@ -306,9 +308,9 @@ def test_the_fit_of_the_actuator_lag_follows_the_familys_true_lag(capsys):
             assert 0.3 <= np.median(ratio) <= 1.0, (name, np.median(ratio))
             assert np.mean(ratio == 0) <= 0.2, name
         else:
-            assert 0.9 <= np.median(ratio) <= 1.15, (name, np.median(ratio))
-            assert np.quantile(ratio, 0.9) <= 1.8, name
-        assert np.quantile(lagless, 0.9) <= 1e-3, name
+            assert 0.85 <= np.median(ratio) <= 1.15, (name, np.median(ratio))
+            assert np.quantile(ratio, 0.9) <= 1.4, name
+        assert lagless.max() <= 0.5e-3, name
     assert mod.main(["--seeds", "2", "--cases", "12", "--workers", "1"]) == 0
     out = capsys.readouterr().out
     assert "| ideal sensor |" in out and "| 2^16-2^20 encoders |" in out

@@ -208,7 +208,7 @@ def test_a_loop_that_answers_late_is_learned_at_a_slower_pace_and_the_pace_is_sa
 def test_a_current_loop_lag_is_identified_and_led_on_the_numpy_plant(lag):
     """lag_lead: commissioning fits the lag between command and torque that the dither shows
     (identification["lag"]) on the doc's numpy motor, written apart from fricomp's plant: none without a current
-    loop, within 0.9-1.6 x it with one (4 ms: 4.5; the family's spread, docs/learning.md ninth round); the lead
+    loop, within 0.8-1.25 x it with one (4 ms: 3.25; the family's spread, docs/learning.md tenth round); the lead
     on T1 is lag_lead x lag / period, travels with the parameters, and the loop it leads tracks the sine."""
     ns = _namespace()
     period = 0.001
@@ -222,7 +222,7 @@ def test_a_current_loop_lag_is_identified_and_led_on_the_numpy_plant(lag):
     if lag == 0:
         assert found <= 0.5e-3
     else:
-        assert 0.9 * lag <= found <= 1.6 * lag
+        assert 0.8 * lag <= found <= 1.25 * lag
     assert rt.get_params()["commissioning"]["lag"] == found
     e = reference[t >= 32.0] - velocity[t >= 32.0]
     assert float(np.sqrt(np.mean(e**2))) < 0.05

@@ -494,7 +494,12 @@ static fc_real_t fc_commission_residual_var(const fc_commission_t *m)
 }
 
 #define FC_LAG_DELAYS 5         /* delays of 0..4 periods between the dither and the lag */
-#define FC_LAG_SELECT FC_R(4.0) /* a longer lag must fit better by more than this x one increment's variance */
+#define FC_LAG_SELECT FC_R(2.0) /* a longer lag must fit better by more than this x one increment's variance */
+/* the fit's window: the delay and this many samples after it. The lag shows in the rise; the decay after it is
+ * the shaft's under friction (stops and reversals erase a pulse's effect, about linearly, not exponentially), off
+ * every model of the grid, and fitted over all 16 lags it traded the lag for the decay's shape: up to 2.75 ms of
+ * lag found on lagless plants (bench/lag_fit.py; docs/learning.md, tenth round) */
+#define FC_LAG_WINDOW 10
 #define FC_LAG_MIN_SAMPLES 1000
 #define FC_LAG_SUBSTEPS 8  /* of a period, in the model's response */
 #define FC_LAG_SIMULATED 3 /* periods of it simulated: the pulse and the mean's first period after it */
@@ -534,8 +539,11 @@ static void fc_lag_fit_next(fc_commission_t *m)
     const fc_real_t tau = (fc_real_t)t / FC_R(4.0); /* [periods] */
     const fc_real_t ph = t > 0 ? FC_EXP(-hs / tau) : 0, pp = t > 0 ? FC_EXP(-FC_R(1.0) / tau) : 0;
     const fc_real_t *g = m->lag_g;
-    fc_real_t best = INFINITY;
+    fc_real_t best = INFINITY, gg[FC_LAG_LAGS + 1];
     int32_t i, q, d;
+    gg[0] = 0; /* gg[n]: sum of g(i)^2 over i = 1..n, the window's total */
+    for (i = 1; i <= FC_LAG_LAGS; ++i)
+        gg[i] = gg[i - 1] + g[i] * g[i];
     for (q = 0; q < (int32_t)(sizeof decay / sizeof decay[0]); ++q) {
         const fc_real_t qh = FC_EXP(-decay[q] * m->period * hs), qp = FC_EXP(-decay[q] * m->period);
         /* h[0]: the velocity at each period's end, h[1]: its mean over the period; ta the lagged torque,
@@ -567,14 +575,15 @@ static void fc_lag_fit_next(fc_commission_t *m)
         }
         for (v = 0; v < 2; ++v)
             for (d = 0; d < FC_LAG_DELAYS; ++d) {
+                const int32_t n = d + FC_LAG_WINDOW < FC_LAG_LAGS ? d + FC_LAG_WINDOW : FC_LAG_LAGS;
                 fc_real_t hg = 0, hh = 0, sse;
-                for (i = 1 + d; i <= FC_LAG_LAGS; ++i) {
+                for (i = 1 + d; i <= n; ++i) {
                     hg += h[v][i - d] * g[i];
                     hh += h[v][i - d] * h[v][i - d];
                 }
                 if (!(hh > 0))
                     continue;
-                sse = m->lag_gg - hg * hg / hh; /* the residual of the least-squares G */
+                sse = gg[n] - hg * hg / hh; /* the residual of the least-squares G over the window */
                 if (sse < best)
                     best = sse;
             }

@@ -1039,12 +1039,13 @@ static void test_lag_and_lead(void)
                     printf("%s tau %.1f ms delay %d: lag %.2f ms latency %.1f ms\n", e ? "2^18" : "ideal",
                            taus[i] * 1e3, delays[d], lag * 1e3, (double)id->latency * 1e3);
                 /* no lag where there is none (neither a delay of whole periods nor an encoder's mean over the
-                 * period is one); where there is, 0.9-1.6 x it (2 ms: 2.25-2.5, 4 ms: 4.75-5.75; over the drives
-                 * family with fine encoders or none, 0.7-1.5 x in 80 % of the cases, docs/learning.md) */
+                 * period is one); where there is, 0.85-1.25 x it (2 ms: 1.75-2, 4 ms: 3.5-4.25; over the drives
+                 * family with fine encoders or none, 0.7-1.3 x in 80 % of the cases, docs/learning.md tenth
+                 * round; the ninth round's fit over all 16 lags found 2.25-2.5 and 4.75-5.75 here) */
                 if (taus[i] == 0)
                     CHECK(lag <= 0.25e-3);
                 else
-                    CHECK(lag >= 0.9 * taus[i] && lag <= 1.6 * taus[i]);
+                    CHECK(lag >= 0.85 * taus[i] && lag <= 1.25 * taus[i]);
                 want_lead = (double)cc.neurofuzzy.lag_lead * lag / TS;
                 CHECK_NEAR(c.nfc.lead, want_lead < 3 ? want_lead : 3, 1e-6);
             }

@@ -82,7 +82,9 @@ def main(argv=None) -> int:
         phase, reason, t = commission(Motor(J0 * jf, B0 * bf, counts, lag, delay, sign))
         outcomes[sign][f"{phase} ({reason})" + (f" at {t:.1f} s" if sign < 0 else "")] += 1
         enc = f"2^{int(np.log2(counts))}" if counts else "ideal"
-        print(f"J×{jf} B×{bf} {enc} lag {1e3 * lag:.0f} ms delay {delay}, sign {sign:+d}: {phase} {reason} at {t:.2f} s")
+        print(
+            f"J×{jf} B×{bf} {enc} lag {1e3 * lag:.0f} ms delay {delay}, sign {sign:+d}: {phase} {reason} at {t:.2f} s"
+        )
     for sign, label in ((-1, "wired the wrong way round"), (1, "wired right")):
         total = sum(outcomes[sign].values())
         print(f"{label} ({total}): " + ", ".join(f"{n} {what}" for what, n in outcomes[sign].most_common()))

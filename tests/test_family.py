@@ -247,6 +247,41 @@ def test_the_wider_draws_heavy_coarse_case_is_not_called_a_wiring_fault(capsys):
     assert gain > 5 * ts_over_j  # what passes is no model of the plant's first sample: the learning copes anyway
 
 
+def test_the_core_fit_of_the_lag_agrees_with_its_python_reference():
+    """bench/lag_fit.py --reference 10 2 (docs/learning.md, tenth round): the same fit as the core's, from the
+    response the core deconvolved, with the model simulated in 64 substeps a period where the core simulates 8
+    for 3 periods and recurs after them. On seed 2's first 40 cases it finds the core's lag in most, and
+    within 0.5 ms (two steps of the grid) in all; the ninth round's fit over all 16 lags (0, 4) does not."""
+    mod = bench_scripts.load("lag_fit")
+    core = [mod.identified((2, case)) for case in range(40)]
+    try:
+        mod.REFERENCE = (10, 2.0)
+        ref = [mod.identified((2, case)) for case in range(40)]
+        mod.REFERENCE = (0, 4.0)
+        ninth = [mod.identified((2, case)) for case in range(40)]
+    finally:
+        mod.REFERENCE = None
+    pairs = [(c["lag"], r["lag"], n["lag"]) for c, r, n in zip(core, ref, ninth) if c["lag"] is not None]
+    assert len(pairs) >= 38
+    diff = np.array([abs(c - r) for c, r, _ in pairs])
+    assert np.mean(diff < 1e-9) >= 0.8 and diff.max() <= 0.5e-3 + 1e-9
+    assert max(abs(c - n) for c, _, n in pairs) > 0.5e-3
+
+
+def test_the_preview_script_reproduces_the_familys_run_without_preview(capsys):
+    """bench/preview_reference.py (docs/learning.md, tenth round): with factor 0 its scored run is the family's
+    own (seed 1 case 134: 9.3 ms stuck per crossing against PI's 4), and the reference previewed by the
+    identified latency moves that stuck time."""
+    mod = bench_scripts.load("preview_reference")
+    assert mod.main(["--seed", "1", "--only", "134", "--factors", "0", "1.5", "--workers", "1"]) == 0
+    out = capsys.readouterr().out.splitlines()
+    family = mc.family_case({"family": "drives", "seed": 1, "case": 134, "controller": "neurofuzzy"})
+    stuck = 1e3 * family["stuck_time_per_crossing"]
+    assert out[0].startswith("factor 0: ") and f"134 ({stuck:.1f} / 4 ms, n 0, worse than PI)" in out[0]
+    n = int(out[1].split(", n ")[1].split(")")[0].split(",")[0])
+    assert out[1].startswith("factor 1.5: ") and n == 9 and f"({stuck:.1f} /" not in out[1]
+
+
 def test_the_ablation_script_builds_every_variant_and_prints_the_ratios(capsys):
     """bench/ablation_drives.py (docs/learning.md's second to fourth rounds): every named variant is a
     controller the C core accepts, and one case runs end to end with the NF/PI ratio quantiles."""

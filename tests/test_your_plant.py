@@ -395,8 +395,9 @@ def test_a_plant_that_cannot_be_identified_ends_in_pi_with_a_named_fault():
 class EncoderMotor:
     """J dw/dt = T_a - B w - friction, T_a the command through `delay` periods and a first-order lag, read by an
     encoder of `counts` per revolution (its count difference over the period; 0 = the exact speed) plus 2 mrad/s of
-    Gaussian noise; `sign` -1 wires the torque the wrong way round. Explicit Euler in 10 substeps, the friction Coulomb with a Stribeck peak that
-    holds the shaft while the net torque is below it: a plant of its own, not fricomp's."""
+    Gaussian noise; `sign` -1 wires the torque the wrong way round. Explicit Euler in 10 substeps, the friction
+    Coulomb with a Stribeck peak that holds the shaft while the net torque is below it: a plant of its own, not
+    fricomp's."""
 
     def __init__(self, inertia, damping, counts, lag=0.0, delay=0, sign=1, period=0.001):
         self.J, self.B, self.lag, self.sign, self.period = inertia, damping, lag, sign, period
@@ -426,7 +427,12 @@ class EncoderMotor:
 
 @pytest.mark.parametrize(
     ("inertia", "damping", "counts", "lag", "delay"),
-    [(0.0143, 9.4, 0, 0.0, 0), (0.123, 9.4, 2**14, 0.005, 2), (0.0143, 18.8, 2**14, 0.0, 0), (0.043, 37.5, 2**16, 0.005, 2)],
+    [
+        (0.0143, 9.4, 0, 0.0, 0),
+        (0.123, 9.4, 2**14, 0.005, 2),
+        (0.0143, 18.8, 2**14, 0.0, 0),
+        (0.043, 37.5, 2**16, 0.005, 2),
+    ],
     ids=["ideal", "heavy-coarse-lagged", "coarse", "lagged"],
 )
 def test_torque_wired_the_wrong_way_round_is_named_so_within_two_seconds(inertia, damping, counts, lag, delay):

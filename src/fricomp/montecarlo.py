@@ -603,7 +603,10 @@ def family_verdicts(rows, judge: str = "neurofuzzy") -> list[dict]:
         if best is not None and not v["beats_baselines"]:
             reasons.append(f"stuck > {FAMILY_LABELS[best]}")
         if worse:
-            reasons.append("worse than PI: " + ", ".join(worse))
+            # counted as the issue asks; a PI that diverged itself (the family's rule) is said beside it
+            reasons.append(
+                "worse than PI: " + ", ".join(worse) + (" (PI diverged)" if "pi" in v["baselines_diverged"] else "")
+            )
         if v["diverged"]:
             reasons.append("diverged")
         if nf.get("error"):
@@ -744,6 +747,7 @@ def family_markdown(rows, command: str, judge: str = "neurofuzzy") -> str:
         cut = sum(v["cut_ok"] for v in verdicts)
         beat = sum(v["beats_baselines"] for v in verdicts)
         worse = sum(bool(v["worse_than_pi"]) for v in verdicts)
+        worse_diverged = sum(bool(v["worse_than_pi"]) and "pi" in v["baselines_diverged"] for v in verdicts)
         div = sum(v["diverged"] for v in verdicts)
         t = FAMILY_TARGETS
         p(
@@ -760,8 +764,9 @@ def family_markdown(rows, command: str, judge: str = "neurofuzzy") -> str:
             f"{'yes' if beat / n >= t['beats_baselines'] else '**no**'} |\n"
         )
         p(
-            f"| worse than PI by > {_pct(WORSE_MARGIN)} on stuck time, RMS or max error | 0 cases | {worse} | "
-            f"{'yes' if worse == 0 else '**no**'} |\n"
+            f"| worse than PI by > {_pct(WORSE_MARGIN)} on stuck time, RMS or max error | 0 cases | {worse}"
+            + (f" (PI itself diverged in {worse_diverged})" if worse_diverged else "")
+            + f" | {'yes' if worse == 0 else '**no**'} |\n"
         )
         p(f"| diverged | 0 cases | {div} | {'yes' if div == 0 else '**no**'} |\n")
         lt = [v["controllers"][judge].get("learning_time") for v in verdicts]

@@ -119,6 +119,27 @@ def test_verdicts_apply_the_issue_criteria():
     assert "### Failing cases (4 of 5), every one" in md and "worse than PI: RMS" in md
 
 
+def test_a_case_worse_than_a_pi_that_diverged_still_counts_and_says_so():
+    """Seed 1 case 134: PI (and every baseline) saturated for more than a second, the neuro-fuzzy controller did
+    not, and it stuck longer than the oscillating PI. It counts as worse than PI, as the issue asks, and the reason
+    and the targets table say that PI diverged there; a PI that did not diverge adds nothing."""
+    rows = []
+    for case, pi_failed in enumerate((True, False)):
+        rows.append(_row(case, "pi", 0.004, 1.96, 3.1, failed=pi_failed))
+        rows.append(_row(case, "neurofuzzy", 0.009, 0.04, 0.2))
+        for name in ("coulomb_ff", "lugre_observer", "friedland_park"):
+            rows.append(_row(case, name, 0.003, 2.0, 3.1, failed=pi_failed))
+    v = mc.family_verdicts(rows)
+    assert [x["worse_than_pi"] for x in v] == [["stuck"], ["stuck"]]
+    assert "worse than PI: stuck (PI diverged)" in v[0]["reasons"]
+    assert "worse than PI: stuck" in v[1]["reasons"] and "(PI diverged)" not in "; ".join(v[1]["reasons"])
+    md = mc.family_markdown(rows, "test")
+    assert (
+        "| worse than PI by > 5 % on stuck time, RMS or max error | 0 cases | 2 (PI itself diverged in 1) | **no** |"
+        in md
+    )
+
+
 def test_family_cli_writes_summary_csv_and_the_doc_block(tmp_path, capsys):
     doc = tmp_path / "bench.md"
     doc.write_text(

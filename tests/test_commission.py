@@ -768,8 +768,13 @@ def test_the_reversed_wiring_script_names_every_reversed_motor_and_no_right_one(
     assert mod.main(["--quick"]) == 0
     out = capsys.readouterr().out
     assert "wired the wrong way round (24): 24 FAILED (GAIN_SIGN) at 1.5 s" in out
-    right = next(r for r in out.splitlines() if r.startswith("wired right (24)"))
-    assert "GAIN_SIGN" not in right and "LEARN (OK)" in right
+    assert "wired right (24): 24 LEARN (OK)" in out
+    # and the fault is raised, the controller left a PI
+    motor = mod.Motor(mod.J0 * 8.6, mod.B0 * 20, 2**14, 0.005, 2, sign=-1)
+    rt, measured = fc.ControllerRuntime(presets.neurofuzzy_controller(1), mod.TS), 0.0
+    for _ in range(3000):
+        measured = motor.step(rt.step(reference=0.0, measured=measured))
+    assert rt.phase == fc.Phase.FAILED and fc.Fault.IDENTIFICATION in rt.faults and rt.t2 == 0
 
 
 def _half_rise_sample(inertia, damping, lag, delay, period, horizon):

@@ -70,9 +70,14 @@ typedef enum {
                                            > 0 starts the excitation again under Kp, Ki x 1/sqrt(2) instead, down to
                                            1/4 of the configured gains; this reason is given when that is spent */
     FC_COMMISSION_NONFINITE = 4,      /**< the fit or the NNI became non-finite */
-    FC_COMMISSION_GAIN_SIGN = 5,      /**< the identified torque -> velocity gain is not positive */
+    FC_COMMISSION_GAIN_SIGN = 5,      /**< the identified torque -> velocity gain is not positive and the torque did
+                                           no work on the shaft (sum T w over the excitation at most 0.1 x
+                                           sqrt(sum T^2 sum w^2)): the torque wired the wrong way round. Also
+                                           checked every 0.5 s of the excitation, which stops at once */
     FC_COMMISSION_GAIN_RANGE = 6,     /**< the horizon gain is outside [gain_min, gain_max] */
-    FC_COMMISSION_GAIN_UNCERTAIN = 7, /**< the gain's standard error exceeds max_gain_uncertainty x gain */
+    FC_COMMISSION_GAIN_UNCERTAIN = 7, /**< the gain's standard error exceeds max_gain_uncertainty x gain; or the
+                                           gain is not positive while the torque did work on the shaft (the fit
+                                           failed, not the wiring: a heavy plant behind a coarse encoder) */
     FC_COMMISSION_IMPLAUSIBLE = 8     /**< the measurement failed the plausibility checks: the same reading for
                                            FC_COMMISSION_FROZEN_FACTOR x frozen_time while the command moved (the
                                            excitation stops at once: it would drive the motor blind), or flagged

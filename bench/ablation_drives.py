@@ -1,13 +1,15 @@
 """Ablation of the default neuro-fuzzy controller on the drives family (fricomp montecarlo --family drives).
 
 Every case runs exactly as ``fricomp montecarlo --family drives`` runs it
-(``montecarlo.family_case``: the same draw, protocol and divergence check), PI and the
-three fixed baselines once, then each named variant of the default preset
-(``presets.neurofuzzy_controller``, i.e. the C core's fc_controller_recommended_config)
-in its place; the verdicts are ``montecarlo.family_verdicts``'s. Printed per variant:
-the counts of cases meeting each target of issue 7 (cut >= 80 % against PI, stuck time
-<= the best fixed baseline, worse than PI by > 5 % on stuck/RMS/max, diverged), and
-with ``--show`` every failing case.
+(``montecarlo.family_case``: the same draw, protocol and divergence check), PI, the
+three fixed baselines and the PI retuned by commissioning once, then each named variant
+of the default preset (``presets.neurofuzzy_controller``, i.e. the C core's
+fc_controller_recommended_config) in its place; the verdicts are
+``montecarlo.family_verdicts``'s. Printed per variant: the counts of cases meeting each
+target of issue 7 (cut >= 80 % against PI, stuck time <= the best fixed baseline, worse
+than PI by > 5 % on stuck/RMS/max, diverged), how many of the cases worse than PI are
+against a PI that diverged, and how many are worse than the retuned PI by > 5 %; with
+``--show`` every failing case.
 
     nice .venv/bin/python bench/ablation_drives.py --seed 2 --cases 200 --variants default "rest 10 Kp after 20 ms"
 
@@ -163,7 +165,7 @@ def main(argv=None) -> int:
     )
     args = ap.parse_args(argv)
     cases = args.only if args.only else range(args.cases)
-    fixed = mc.FAMILY_CONTROLLERS[:-1]  # PI and the baselines
+    fixed = mc.FAMILY_CONTROLLERS[:-1]  # PI, the baselines and the PI retuned by commissioning
     specs = [
         {"family": "drives", "seed": args.seed, "case": i, "controller": c}
         for i in cases
@@ -171,8 +173,11 @@ def main(argv=None) -> int:
     ]
     with Pool(args.workers) as pool:
         rows = pool.map(_job, specs, chunksize=1)
-    print("| variant | cases | cut >= 80 % | <= best fixed | worse than PI > 5 % | diverged | all targets |")
-    print("|---|---|---|---|---|---|---|")
+    print(
+        "| variant | cases | cut >= 80 % | <= best fixed | worse than PI > 5 % | diverged | all targets "
+        "| of the worse, PI diverged | worse than the retuned PI > 5 % |"
+    )
+    print("|---|---|---|---|---|---|---|---|---|")
     failing = {}
     for v in args.variants:
         mine = [
@@ -184,7 +189,9 @@ def main(argv=None) -> int:
         print(
             f"| {v} | {len(vs)} | {sum(x['cut_ok'] for x in vs)} | {sum(x['beats_baselines'] for x in vs)} | "
             f"{sum(bool(x['worse_than_pi']) for x in vs)} | {sum(x['diverged'] for x in vs)} | "
-            f"{sum(not x['failed'] for x in vs)} |",
+            f"{sum(not x['failed'] for x in vs)} | "
+            f"{sum(bool(x['worse_than_pi']) and 'pi' in x['baselines_diverged'] for x in vs)} | "
+            f"{sum(bool(x['retuned']['worse']) for x in vs if 'retuned' in x)} |",
             flush=True,
         )
         failing[v] = [x for x in vs if x["failed"]]

@@ -140,6 +140,43 @@ def test_a_case_worse_than_a_pi_that_diverged_still_counts_and_says_so():
     )
 
 
+def test_the_pi_retuned_by_commissioning_is_reported_beside_a_pi_that_diverged():
+    """With the sweep's `pi_retuned` runs, a case worse than a diverged PI also says how it compares with the PI
+    the commissioning retuned; the issue's count is unchanged, and the paragraph counts the same criteria
+    against the retuned PI over every case."""
+    rows = []
+    for case, (pi_failed, rt_stuck, rt_max) in enumerate(((True, 0.185, 0.3), (False, 0.1, 0.1))):
+        rows.append(_row(case, "pi", 0.004 if pi_failed else 0.1, 1.96, 3.1, failed=pi_failed))
+        rows.append(_row(case, "neurofuzzy", 0.009, 0.04, 0.2))
+        rows.append(_row(case, "pi_retuned", rt_stuck, 0.14, rt_max, pi_scale=0.7071 if pi_failed else 1.0))
+        for name in ("coulomb_ff", "lugre_observer", "friedland_park"):
+            rows.append(_row(case, name, 0.003, 2.0, 3.1, failed=pi_failed))
+    v = mc.family_verdicts(rows)
+    assert v[0]["worse_than_pi"] == ["stuck"] and v[0]["retuned"]["worse"] == []
+    assert v[0]["retuned"]["cut"] == pytest.approx(1 - 0.009 / 0.185)
+    assert "worse than PI: stuck (PI diverged; the PI retuned ×0.71 sticks 185 ms, cut 95 %)" in v[0]["reasons"]
+    assert v[1]["retuned"]["worse"] == ["max"]  # 0.2 against 0.1: the paragraph's count
+    md = mc.family_markdown(rows, "test")
+    assert "| 1 (PI itself diverged in 1; worse than the PI retuned by commissioning in 0 of them) | **no** |" in md
+    assert (
+        "scaled below 1 on 1 of 2 drives" in md and "which diverged in 0 cases where the nominal PI diverged in 1" in md
+    )
+    assert "cuts its stuck time by ≥ 80 % in 2/2 cases and is worse than it by > 5 % in 1 (case 1)" in md
+
+
+def test_seed_1_case_134_against_the_pi_commissioning_retuned():
+    """The family's one case worse than PI (seed 1 case 134) has a nominal PI that diverges; the PI its own
+    commissioning retunes (Kp, Ki × 1/sqrt 2 there) does not, and sticks far longer than the neuro-fuzzy controller."""
+    spec = {"family": "drives", "seed": 1, "case": 134}
+    pi = mc.family_case(dict(spec, controller="pi"))
+    rt = mc.family_case(dict(spec, controller="pi_retuned"))
+    nf = mc.family_case(dict(spec, controller="neurofuzzy"))
+    assert pi["failed"] and not rt["failed"] and not nf["failed"]
+    assert rt["pi_scale"] == pytest.approx(2**-0.5)
+    assert rt["stuck_time_per_crossing"] > 10 * nf["stuck_time_per_crossing"] > 10 * pi["stuck_time_per_crossing"]
+    assert nf["rms_error"] < 0.5 * rt["rms_error"] and nf["max_error"] < rt["max_error"]
+
+
 def test_family_cli_writes_summary_csv_and_the_doc_block(tmp_path, capsys):
     doc = tmp_path / "bench.md"
     doc.write_text(

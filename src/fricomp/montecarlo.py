@@ -351,13 +351,14 @@ def plot_boxplots(out_dir, rows) -> None:
 
 FAMILIES = ("drives",)
 FAMILY_STREAM = 7  # the issue number: keeps the family's draw apart from the plain Monte Carlo's
-FAMILY_CONTROLLERS = ("pi", "coulomb_ff", "lugre_observer", "friedland_park", "neurofuzzy")
+FAMILY_CONTROLLERS = ("pi", "coulomb_ff", "lugre_observer", "friedland_park", "pi_retuned", "neurofuzzy")
 FAMILY_OPTIONAL = ("neurofuzzy_paper", "neurofuzzy_commissioning", "oracle")
 FAMILY_BASELINES = ("coulomb_ff", "lugre_observer", "friedland_park")
 FAMILY_LABELS = dict(
     LABELS,
     neurofuzzy_paper="neuro-fuzzy (paper config)",
     neurofuzzy_commissioning="neuro-fuzzy (paper config, commissioning in C)",
+    pi_retuned="PI retuned by commissioning",
 )
 FAMILY_REFERENCES = ("fig8", "sine", "triangle")
 IDEAL_FRACTION = 0.25  # of the cases measure the velocity exactly; the others through an encoder
@@ -377,6 +378,7 @@ RUN_KEYS = (
     "phase",
     "learning_time",
     "identified_gain",
+    "pi_scale",
 )  # what a case keeps of each controller's run
 LEARNING_BUDGET = 30.0  # s of plant time for identification + learning (the issue's target)
 FAMILY_TARGETS = {"stuck_cut": 0.95, "beats_baselines": 0.90, "worse_than_pi": 0, "diverged": 0}
@@ -494,6 +496,27 @@ def family_reference(p: dict, period: float = presets.PERIOD) -> tuple[np.ndarra
     return evaluation, load
 
 
+def retuned_pi(plant, sensor, seed: int, period: float = presets.PERIOD):
+    """The PI the default controller's commissioning leaves on this drive: the paper PI with Kp and Ki × the
+    ``pi_scale`` its excitation chose (``fc_commission.h``, the retune of a marginal loop; 1 on most drives).
+
+    Not a compensator: the family runs it beside PI so that a case whose nominal PI diverges (the family's
+    rule) can also be read against a PI that does not. Returns ``(controller, pi_scale)``; the scale is 1
+    when commissioning did not get as far as choosing one.
+    """
+    import dataclasses
+
+    from fricomp.controllers import PIController
+
+    nf = presets.neurofuzzy_controller(seed)
+    sim = protocol.closed_loop(plant, nf, sensor, period)
+    sim.run(np.zeros(int(round(nf.commission.excite_time / period))))
+    scale = float(sim.identification.get("pi_scale", np.nan))
+    scale = scale if np.isfinite(scale) and scale > 0 else 1.0
+    pi = presets.paper_pi()
+    return PIController(pi=dataclasses.replace(pi, kp=pi.kp * scale, ki=pi.ki * scale)), scale
+
+
 def _family_controller(name: str, seed: int):
     if name == "neurofuzzy_paper":
         return presets.paper_neurofuzzy_controller(seed)
@@ -519,7 +542,11 @@ def family_case(spec: dict) -> dict:
     """Run one controller on one drawn plant: metrics, divergence checks, the drawn parameters (JSON-ready)."""
     p = family_draw(spec["seed"], spec["case"], spec["family"])
     plant = family_plant(p)
-    controller = _family_controller(spec["controller"], p["controller_seed"])
+    pi_scale = None
+    if spec["controller"] == "pi_retuned":
+        controller, pi_scale = retuned_pi(family_plant(p), family_sensor(p), p["controller_seed"])
+    else:
+        controller = _family_controller(spec["controller"], p["controller_seed"])
     evaluation, load = family_reference(p)
     try:
         case = protocol.run_case(
@@ -537,6 +564,8 @@ def family_case(spec: dict) -> dict:
         }
     out = json_metrics({k: v for k, v in case.metrics.items() if k != "stuck_times"})
     out["crossings"] = len(case.metrics.get("stuck_times", []))
+    if pi_scale is not None:
+        out["pi_scale"] = pi_scale
     # plant time spent identifying and learning before the scored run
     out["learning_time"] = sum(r.t.size for r in (case.pretrain, case.learning) if r is not None) * presets.PERIOD
     if case.commissioning is not None:
@@ -570,11 +599,8 @@ def family_verdicts(rows, judge: str = "neurofuzzy") -> list[dict]:
         cut = (1 - st_nf / st_pi) if st_pi > 0 else (1.0 if st_nf == 0 else -np.inf)
         base = {c: runs[c]["stuck_time_per_crossing"] for c in FAMILY_BASELINES if c in runs and c != judge}
         best = min(base, key=lambda c: base[c]) if base else None
-        worse = [
-            m
-            for m, key in (("stuck", "stuck_time_per_crossing"), ("RMS", "rms_error"), ("max", "max_error"))
-            if nf[key] > (1 + WORSE_MARGIN) * pi[key]
-        ]
+        worse = _worse(nf, pi)
+        retuned = runs.get("pi_retuned") if judge != "pi_retuned" else None
         v = {
             "family": family,
             "seed": seed,
@@ -595,6 +621,15 @@ def family_verdicts(rows, judge: str = "neurofuzzy") -> list[dict]:
             "baselines_diverged": [c for c in runs if c != judge and runs[c].get("failed")],
             "controllers": {c: {k: runs[c][k] for k in RUN_KEYS if k in runs[c]} for c in runs},
         }
+        if retuned is not None:
+            st_rt = retuned["stuck_time_per_crossing"]
+            v["retuned"] = {
+                "pi_scale": retuned.get("pi_scale"),
+                "stuck": st_rt,
+                "cut": float((1 - st_nf / st_rt) if st_rt > 0 else (1.0 if st_nf == 0 else -np.inf)),
+                "worse": _worse(nf, retuned),
+                "diverged": bool(retuned.get("failed")),
+            }
         v["cut_ok"] = bool(cut >= STUCK_CUT)
         v["beats_baselines"] = bool(best is None or st_nf <= base[best])
         reasons = []
@@ -604,9 +639,17 @@ def family_verdicts(rows, judge: str = "neurofuzzy") -> list[dict]:
             reasons.append(f"stuck > {FAMILY_LABELS[best]}")
         if worse:
             # counted as the issue asks; a PI that diverged itself (the family's rule) is said beside it
-            reasons.append(
-                "worse than PI: " + ", ".join(worse) + (" (PI diverged)" if "pi" in v["baselines_diverged"] else "")
-            )
+            note = ""
+            if "pi" in v["baselines_diverged"]:
+                note = " (PI diverged"
+                if "retuned" in v:
+                    rt = v["retuned"]
+                    note += (
+                        f"; the PI retuned ×{rt['pi_scale']:.2f} sticks {_ms(rt['stuck'])} ms, cut {_pct(rt['cut'])}"
+                        + (", worse than it: " + ", ".join(rt["worse"]) if rt["worse"] else "")
+                    )
+                note += ")"
+            reasons.append("worse than PI: " + ", ".join(worse) + note)
         if v["diverged"]:
             reasons.append("diverged")
         if nf.get("error"):
@@ -618,6 +661,15 @@ def family_verdicts(rows, judge: str = "neurofuzzy") -> list[dict]:
         v["failed"] = bool(reasons)
         out.append(v)
     return out
+
+
+def _worse(nf: dict, ref: dict) -> list[str]:
+    """The metrics on which run ``nf`` is worse than run ``ref`` by more than WORSE_MARGIN."""
+    return [
+        m
+        for m, key in (("stuck", "stuck_time_per_crossing"), ("RMS", "rms_error"), ("max", "max_error"))
+        if nf[key] > (1 + WORSE_MARGIN) * ref[key]
+    ]
 
 
 def _pct(x: float) -> str:
@@ -720,6 +772,35 @@ def _share(vs, key) -> str:
     return f"{k}/{n} ({100 * k / n:.0f} %)" if n else "–"
 
 
+def _retuned_note(verdicts) -> str:
+    """Beside the count of cases worse than a PI that diverged: how many are worse than the retuned PI too."""
+    vs = [v for v in verdicts if v["worse_than_pi"] and "pi" in v["baselines_diverged"] and "retuned" in v]
+    if not vs:
+        return ""
+    return f"; worse than the PI retuned by commissioning in {sum(bool(v['retuned']['worse']) for v in vs)} of them"
+
+
+def _retuned_paragraph(verdicts, judge_label: str) -> str:
+    """The same criteria against the PI the commissioning retunes (``retuned_pi``), when the sweep ran it."""
+    vs = [v for v in verdicts if "retuned" in v]
+    if not vs:
+        return ""
+    scaled = sum(1 for v in vs if (v["retuned"]["pi_scale"] or 1.0) < 1.0)
+    pi_div = sum("pi" in v["baselines_diverged"] for v in vs)
+    rt_div = sum(v["retuned"]["diverged"] for v in vs)
+    cut = sum(v["retuned"]["cut"] >= STUCK_CUT for v in vs)
+    worse = [v["case"] for v in vs if v["retuned"]["worse"]]
+    return (
+        f"Against the PI retuned by commissioning (the paper PI with Kp and Ki × the scale the {judge_label} "
+        f"controller's commissioning chose on the drive, run as a plain PI; scaled below 1 on {scaled} of "
+        f"{len(vs)} drives), which diverged in {rt_div} cases where the nominal PI diverged in {pi_div}: the "
+        f"{judge_label} controller cuts its stuck time by ≥ {_pct(STUCK_CUT)} in {cut}/{len(vs)} cases and is "
+        f"worse than it by > {_pct(WORSE_MARGIN)} in {len(worse)}"
+        + (f" (case{'s' if len(worse) > 1 else ''} {', '.join(map(str, worse))})" if worse else "")
+        + ". The issue's criteria above are against the nominal PI.\n\n"
+    )
+
+
 def family_markdown(rows, command: str, judge: str = "neurofuzzy") -> str:
     """The summary: targets, per-controller medians, the per-class table and every failing case."""
     verdicts = family_verdicts(rows, judge)
@@ -736,7 +817,8 @@ def family_markdown(rows, command: str, judge: str = "neurofuzzy") -> str:
         f"an ideal sensor in {_pct(IDEAL_FRACTION)} of the cases and otherwise an encoder of 2^14–2^20 counts/rev "
         f"differentiated over the period plus 0–{1000 * ENCODER_NOISE_MAX:g} mrad/s noise, a load step of up to "
         "±F_c/2 during the scored run; references: the Fig. 8 sine, a sine of 0.05–0.5 Hz (log-uniform), the "
-        "0.05 Hz triangle (a third each). Every controller at its nominal (paper preset) parameters.\n\n"
+        "0.05 Hz triangle (a third each). Every controller at its nominal (paper preset) parameters, the PI "
+        "retuned by commissioning apart (below).\n\n"
     )
     missing = [a for a, ok in avail.items() if not ok]
     if missing:
@@ -765,7 +847,7 @@ def family_markdown(rows, command: str, judge: str = "neurofuzzy") -> str:
         )
         p(
             f"| worse than PI by > {_pct(WORSE_MARGIN)} on stuck time, RMS or max error | 0 cases | {worse}"
-            + (f" (PI itself diverged in {worse_diverged})" if worse_diverged else "")
+            + (f" (PI itself diverged in {worse_diverged}{_retuned_note(verdicts)})" if worse_diverged else "")
             + f" | {'yes' if worse == 0 else '**no**'} |\n"
         )
         p(f"| diverged | 0 cases | {div} | {'yes' if div == 0 else '**no**'} |\n")
@@ -777,6 +859,7 @@ def family_markdown(rows, command: str, judge: str = "neurofuzzy") -> str:
                 f"{min(lt):g}–{max(lt):g} s | {'yes' if max(lt) <= LEARNING_BUDGET + 1e-9 else '**no**'} |\n"
             )
         p("\n")
+        p(_retuned_paragraph(verdicts, FAMILY_LABELS[judge]))
         phases = [v["controllers"][judge].get("phase") for v in verdicts]
         if any(phases):
             p(

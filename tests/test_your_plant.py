@@ -7,6 +7,7 @@ import re
 import numpy as np
 import pytest
 
+import bench_scripts
 import fricomp as fc
 from fricomp import presets, protocol
 
@@ -390,3 +391,26 @@ def test_a_plant_that_cannot_be_identified_ends_in_pi_with_a_named_fault():
     after = loop.run(fc.reference.sine(4.0, 0.001))
     assert np.all(after.t2 == 0)  # it does not compensate with a model it does not trust
     assert res.first_nonfinite() is None and np.all(np.isfinite(after.torque))
+
+
+def test_motors_far_beyond_the_family_compensate_or_stay_the_pi(capsys):
+    """bench/any_plant.py (docs/learning.md, "Any plant"): its numpy motor far outside the drives family, stepped
+    through ControllerRuntime with nothing else done. Case 0 (J x3.8, 2.7 ms lag, 2 periods of delay) compensates
+    and cuts PI's stuck time; case 48 (J x0.43, B x0.07, 3.4 ms lag, 3 periods) has a PI that diverges, the
+    commissioning retunes it, and the neuro-fuzzy controller is no worse than that retuned PI; case 1 (J x12.8,
+    2^12 counts/rev: one count a sample is 1.5 rad/s) is too coarse to see move and stays the PI, its runs the
+    PI's within 1 %."""
+    mod = bench_scripts.load("any_plant")
+    ok, retuned, coarse = (mod.case(i) for i in (0, 48, 1))
+    for r in (ok, retuned, coarse):
+        assert r["nf"]["finite"] and not r["nf"]["diverged"]
+    assert ok["phase"] == "COMPENSATE" and not ok["worse"] and ok["nf"]["stuck"] <= 0.2 * ok["pi"]["stuck"]
+    assert retuned["phase"] == "COMPENSATE" and retuned["pi"]["diverged"] and not retuned["retuned"]["diverged"]
+    assert (
+        retuned["scale"] < 1 and not retuned["worse_retuned"] and retuned["nf"]["rms"] < 0.5 * retuned["retuned"]["rms"]
+    )
+    assert (coarse["phase"], coarse["reason"]) == ("FAILED", "NOT_MOVING")
+    for m in ("rms", "max"):
+        assert coarse["nf"][m] == pytest.approx(coarse["pi"][m], rel=0.01)
+    assert mod.main(["--only", "1", "--workers", "1"]) == 0
+    assert "case 1 (J×12.77 B×2.37 2^12 lag 0.0 ms delay 4): FAILED (NOT_MOVING)" in capsys.readouterr().out

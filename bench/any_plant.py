@@ -15,7 +15,7 @@ compensates), the paper PI, and the PI retuned as that controller's commissionin
 its ``identification["pi_scale"]``). Scored on the true velocity over 40-60 s: RMS and maximum error,
 stuck time per zero crossing (``fricomp.metrics``); a run whose torque sat at its limit for more than
 1 s in all diverged, the family's rule. Printed: every case the neuro-fuzzy controller is worse than PI
-by more than 5 % on a metric or does not end in COMPENSATE, then the counts.
+or than the retuned PI by more than 5 % on a metric, or does not end in COMPENSATE, then the counts.
 
     .venv/bin/python bench/any_plant.py --cases 200        # about 5 min on 2 cores
 """
@@ -126,7 +126,7 @@ def main(argv=None) -> int:
     with Pool(args.workers) as pool:
         rows = pool.map(case, indices, chunksize=1)
     for r in rows:
-        if r["worse"] or r["phase"] != "COMPENSATE":
+        if r["worse"] or r["worse_retuned"] or r["phase"] != "COMPENSATE":
             nf, pi, rt = r["nf"], r["pi"], r["retuned"]
             print(
                 f"case {r['i']} ({describe(r['draw'])}): {r['phase']} ({r['reason']}); "

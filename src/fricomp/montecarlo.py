@@ -544,7 +544,7 @@ def family_case(spec: dict) -> dict:
     plant = family_plant(p)
     pi_scale = None
     if spec["controller"] == "pi_retuned":
-        controller, pi_scale = retuned_pi(family_plant(p), family_sensor(p), p["controller_seed"])
+        controller, pi_scale = retuned_pi(plant, family_sensor(p), p["controller_seed"])
     else:
         controller = _family_controller(spec["controller"], p["controller_seed"])
     evaluation, load = family_reference(p)
@@ -596,7 +596,7 @@ def family_verdicts(rows, judge: str = "neurofuzzy") -> list[dict]:
             continue
         pi, nf = runs["pi"], {k: (float("nan") if v is None else v) for k, v in runs[judge].items()}
         st_pi, st_nf = pi["stuck_time_per_crossing"], nf["stuck_time_per_crossing"]
-        cut = (1 - st_nf / st_pi) if st_pi > 0 else (1.0 if st_nf == 0 else -np.inf)
+        cut = _cut(st_nf, st_pi)
         base = {c: runs[c]["stuck_time_per_crossing"] for c in FAMILY_BASELINES if c in runs and c != judge}
         best = min(base, key=lambda c: base[c]) if base else None
         worse = _worse(nf, pi)
@@ -626,7 +626,7 @@ def family_verdicts(rows, judge: str = "neurofuzzy") -> list[dict]:
             v["retuned"] = {
                 "pi_scale": retuned.get("pi_scale"),
                 "stuck": st_rt,
-                "cut": float((1 - st_nf / st_rt) if st_rt > 0 else (1.0 if st_nf == 0 else -np.inf)),
+                "cut": _cut(st_nf, st_rt),
                 "worse": _worse(nf, retuned),
                 "diverged": bool(retuned.get("failed")),
             }
@@ -661,6 +661,11 @@ def family_verdicts(rows, judge: str = "neurofuzzy") -> list[dict]:
         v["failed"] = bool(reasons)
         out.append(v)
     return out
+
+
+def _cut(stuck: float, ref_stuck: float) -> float:
+    """The fraction of ``ref_stuck`` a stuck time of ``stuck`` cuts (1 when neither sticks, -inf against 0)."""
+    return float((1 - stuck / ref_stuck) if ref_stuck > 0 else (1.0 if stuck == 0 else -np.inf))
 
 
 def _worse(nf: dict, ref: dict) -> list[str]:

@@ -17,7 +17,7 @@ stuck time per zero crossing (``fricomp.metrics``); a run whose torque sat at it
 1 s in all diverged, the family's rule. Printed: every case the neuro-fuzzy controller is worse than PI
 or than the retuned PI by more than 5 % on a metric, or does not end in COMPENSATE, then the counts.
 
-    .venv/bin/python bench/any_plant.py --cases 200        # about 5 min on 2 cores
+    .venv/bin/python bench/any_plant.py --cases 200        # about 6 min on 2 cores
 """
 
 from __future__ import annotations
